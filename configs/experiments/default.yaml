@@ -1,0 +1,7 @@
+# The default experiment: the short loop s1 at 1 m/s with the high-end IMU, closed loop.
+name: default
+seed: 1
+mode: closed
+speed: 1.0          # m/s
+imu: adis16448      # configs/imus/adis16448.yaml
+trajectory: s1      # configs/trajectories/s1.yaml

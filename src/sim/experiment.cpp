@@ -1,0 +1,59 @@
+#include "clbench/sim/experiment.hpp"
+
+#include <algorithm>
+
+namespace clb::sim {
+namespace fs = std::filesystem;
+
+void Experiment::visit(config::Visitor& v) {
+  v.field("name", name, {.doc = "experiment label"});
+  v.field("seed", seed, {.doc = "master seed of every random stream"});
+  v.choice("mode", mode, {{"closed", LoopMode::kClosed}, {"open", LoopMode::kOpen}},
+           {.doc = "closed: controller fed the estimate; open: fed the truth"});
+  v.field("speed", speed, {.unit = "m/s", .doc = "desired speed", .rule = config::inRange(0.05, 5.0)});
+  v.part("imu", imu, "imus", {.doc = "IMU noise model (Kalibr keys)"});
+  v.part("trajectory", trajectory, "trajectories", {.doc = "desired path"});
+}
+
+Experiment loadExperiment(const std::string& source, const std::vector<std::string>& overrides,
+                          const fs::path& config_root) {
+  const fs::path root = config_root.empty() ? config::defaultConfigRoot() : config_root;
+  fs::path file(source);
+  const bool is_path = source.find('/') != std::string::npos || source.ends_with(".yaml");
+  if (!is_path) file = root / "experiments" / (source + ".yaml");
+  if (!fs::is_regular_file(file)) {
+    throw ConfigError(source, 0, "",
+                      is_path ? "no such experiment file"
+                              : "no experiment named '" + source + "' (looked for " + file.string() + ")");
+  }
+  Experiment e;
+  config::loadFile(file, e, {.config_root = root, .overrides = overrides});
+  return e;
+}
+
+std::vector<std::string> configKinds() {
+  Experiment e;
+  std::vector<std::string> kinds = config::partKinds(config::rootOf(e));
+  kinds.insert(kinds.begin(), "experiments");
+  return kinds;
+}
+
+void checkConfigFile(const fs::path& file, const std::string& kind_dir, const fs::path& config_root) {
+  const std::string kind = kind_dir.empty() ? fs::absolute(file).parent_path().filename().string() : kind_dir;
+  const auto kinds = configKinds();
+  if (std::find(kinds.begin(), kinds.end(), kind) == kinds.end()) {
+    std::string known;
+    for (const auto& k : kinds) known += (known.empty() ? "" : ", ") + k;
+    throw ConfigError(file.string(), 0, "",
+                      "cannot tell the config kind from folder '" + kind + "'; pass --kind, one of: " + known);
+  }
+  const config::LoadOptions options{.config_root = config_root, .overrides = {}};
+  Experiment e;
+  if (kind == "experiments") {
+    config::loadFile(file, e, options);
+  } else {
+    config::loadPartFile(file, kind, config::rootOf(e), options);
+  }
+}
+
+}  // namespace clb::sim

@@ -1,0 +1,53 @@
+# One test binary per module folder: tests/<module>/*_test.cpp -> <module>_test (label
+# unit), tests/<module>/*_integration_test.cpp -> <module>_integration_test (label
+# integration). Labels `slow` and `benchmark` are not run by scripts/test.sh.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+set(CLBENCH_TEST_DATA_DIR ${PROJECT_SOURCE_DIR}/../shared/data)
+
+function(clbench_add_test_binary name label)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE clbench::clbench clbench_warnings GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src)
+  target_compile_definitions(${name} PRIVATE
+    CLBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    CLBENCH_BINARY_DIR="${PROJECT_BINARY_DIR}"
+    CLBENCH_TEST_DATA_DIR="${CLBENCH_TEST_DATA_DIR}"
+    CLBENCH_CLI="$<TARGET_FILE:clbench_cli>")
+  gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+file(GLOB CLBENCH_TEST_MODULES LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
+foreach(dir ${CLBENCH_TEST_MODULES})
+  if(NOT IS_DIRECTORY ${dir})
+    continue()
+  endif()
+  get_filename_component(module ${dir} NAME)
+  file(GLOB all_tests CONFIGURE_DEPENDS ${dir}/*_test.cpp)
+  file(GLOB integration_tests CONFIGURE_DEPENDS ${dir}/*_integration_test.cpp)
+  file(GLOB slow_tests CONFIGURE_DEPENDS ${dir}/*_slow_test.cpp)
+  set(unit_tests ${all_tests})
+  if(integration_tests OR slow_tests)
+    list(REMOVE_ITEM unit_tests ${integration_tests} ${slow_tests})
+  endif()
+  if(unit_tests)
+    clbench_add_test_binary(${module}_test unit ${unit_tests})
+  endif()
+  if(integration_tests)
+    clbench_add_test_binary(${module}_integration_test integration ${integration_tests})
+    add_dependencies(${module}_integration_test clbench_cli)
+  endif()
+  if(slow_tests)
+    clbench_add_test_binary(${module}_slow_test slow ${slow_tests})
+  endif()
+endforeach()
+
+# The install consumer test: install into a scratch prefix, build tests/install/consumer
+# against it with find_package(clbench), and run it.
+add_test(NAME install.consumer
+  COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR}
+          -DSOURCE_DIR=${PROJECT_SOURCE_DIR}/tests/install/consumer
+          -DWORK_DIR=${PROJECT_BINARY_DIR}/install-test
+          -P ${PROJECT_SOURCE_DIR}/tests/install/run_consumer_test.cmake)
+set_tests_properties(install.consumer PROPERTIES LABELS integration TIMEOUT 600)
