@@ -14,5 +14,6 @@ class UsageError : public Error {
 };
 
 void addConfigCommands(CLI::App& app);
+void addTrajectoryCommands(CLI::App& app);
 
 }  // namespace clb::cli

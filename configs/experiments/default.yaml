@@ -5,3 +5,4 @@ mode: closed
 speed: 1.0          # m/s
 imu: adis16448      # configs/imus/adis16448.yaml
 trajectory: s1      # configs/trajectories/s1.yaml
+controller: near_identity  # configs/controllers/near_identity.yaml

@@ -13,6 +13,7 @@ void Experiment::visit(config::Visitor& v) {
   v.field("speed", speed, {.unit = "m/s", .doc = "desired speed", .rule = config::inRange(0.05, 5.0)});
   v.part("imu", imu, "imus", {.doc = "IMU noise model (Kalibr keys)"});
   v.part("trajectory", trajectory, "trajectories", {.doc = "desired path"});
+  v.part("controller", controller, "controllers", {.doc = "reference generator and tracking law"});
 }
 
 Experiment loadExperiment(const std::string& source, const std::vector<std::string>& overrides,

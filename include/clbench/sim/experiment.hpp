@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "clbench/config/config.hpp"
+#include "clbench/control/controller_params.hpp"
 #include "clbench/control/trajectory_spec.hpp"
 #include "clbench/sensors/imu_params.hpp"
 
@@ -25,6 +26,7 @@ struct Experiment {
   double speed = 1.0;  ///< m/s, desired speed along the path
   sensors::ImuParams imu;
   control::TrajectorySpec trajectory;
+  control::ControllerParams controller;
 
   void visit(config::Visitor& v);
 };

@@ -1,0 +1,138 @@
+// clbench trajectory show | export | stats
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "clbench/control/closed_loop.hpp"
+#include "clbench/control/desired_trajectory.hpp"
+#include "clbench/control/top_view_plot.hpp"
+#include "clbench/core/files.hpp"
+#include "commands.hpp"
+
+namespace clb::cli {
+namespace {
+
+struct TrajectoryArgs {
+  std::string name;
+  double speed = 1.0;
+  std::string controller = "near_identity";
+  std::string out;
+};
+
+// the options every trajectory subcommand shares
+void addCommonOptions(CLI::App* cmd, TrajectoryArgs& args) {
+  cmd->add_option("name", args.name, "trajectory name (configs/trajectories/NAME.yaml) or path")->required();
+  cmd->add_option("--speed", args.speed, "desired speed (m/s)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.05, 5.0));
+  cmd->add_option("--controller", args.controller,
+                  "controller parameters: name (configs/controllers/NAME.yaml) or path")
+      ->capture_default_str();
+}
+
+control::DesiredTrajectory desiredFrom(const TrajectoryArgs& args) {
+  const control::TrajectorySpec spec = control::loadTrajectorySpec(args.name);
+  const control::ControllerParams params = control::loadControllerParams(args.controller);
+  return control::makeDesiredTrajectory(spec, args.speed, params);
+}
+
+void show(const TrajectoryArgs& args) {
+  if (!args.out.ends_with(".png")) throw UsageError("--out must name a .png file, got '" + args.out + "'");
+  const control::TrajectorySpec spec = control::loadTrajectorySpec(args.name);
+  const control::DesiredTrajectory desired =
+      control::makeDesiredTrajectory(spec, args.speed, control::loadControllerParams(args.controller));
+
+  control::PlotSeries waypoints{.label = "waypoints", .rgb = {200, 30, 30}, .style = control::PlotSeries::Style::kMarkers};
+  for (const control::Waypoint& w : desired.path.waypoints()) {
+    waypoints.points.push_back(w.p);
+    waypoints.headings.push_back(w.yaw);
+  }
+  control::PlotSeries spline{.label = "spline", .points = desired.path.sample(0.05), .rgb = {120, 120, 120},
+                             .thickness_px = 4};
+  control::PlotSeries reference{.label = "reference", .rgb = {20, 90, 220}, .thickness_px = 2};
+  for (const control::ReferenceState& s : desired.reference.samples()) reference.points.emplace_back(s.T_w_b.x, s.T_w_b.y);
+
+  char title[200];
+  std::snprintf(title, sizeof title, "%s at %.2f m/s: spline %.1f m, reference %.1f m in %.1f s", spec.name.c_str(),
+                args.speed, desired.path.length(), desired.reference.pathLength(),
+                toSeconds(desired.reference.endTime() - desired.reference.startTime()));
+  const control::TopViewPlot plot{.title = title, .series = {spline, reference, waypoints}};
+  writeFileAtomic(args.out, control::renderTopViewPng(plot));
+}
+
+void exportTum(const TrajectoryArgs& args) {
+  const std::string tum = control::formatTum(desiredFrom(args).reference);
+  if (args.out.empty()) {
+    std::cout << tum;
+  } else {
+    writeFileAtomic(args.out, tum);
+  }
+}
+
+struct StatsArgs {
+  std::vector<std::string> names{"s1", "s2", "m1", "m2", "l1", "l2"};
+  std::vector<double> speeds{0.5, 1.0, 1.5};
+  std::string controller = "near_identity";
+  double lag_s = 0.0;
+};
+
+// one Markdown row per trajectory and speed: lengths, duration and kinematic tracking error
+void stats(const StatsArgs& args) {
+  const control::ControllerParams params = control::loadControllerParams(args.controller);
+  std::printf("| trajectory | speed (m/s) | spline (m) | reference (m) | duration (s) | converged | "
+              "RMSE (m) | max error (m) |\n|---|---|---|---|---|---|---|---|\n");
+  for (const std::string& name : args.names) {
+    const control::TrajectorySpec spec = control::loadTrajectorySpec(name);
+    for (double speed : args.speeds) {
+      const control::DesiredTrajectory desired = control::makeDesiredTrajectory(spec, speed, params);
+      control::KinematicUnicycle robot(control::startPoseWorld(spec), args.lag_s);
+      const control::ClosedLoopRun run =
+          control::runClosedLoop(desired.reference, params.tracking, robot.pose(), robot.plant());
+      const control::TrackingErrors errors = control::trackingErrors(run.actual, desired.reference);
+      std::printf("| %s | %.1f | %.1f | %.1f | %.1f | %s | %.4f | %.4f |\n", spec.name.c_str(), speed,
+                  desired.path.length(), desired.reference.pathLength(),
+                  toSeconds(desired.reference.endTime() - desired.reference.startTime()),
+                  desired.reference.converged() ? "yes" : "no", errors.rmse, errors.max);
+    }
+  }
+}
+
+}  // namespace
+
+void addTrajectoryCommands(CLI::App& app) {
+  CLI::App* trajectory = app.add_subcommand("trajectory", "Desired trajectories: plot, export, statistics");
+  trajectory->require_subcommand(1);
+
+  auto show_args = std::make_shared<TrajectoryArgs>();
+  CLI::App* show_cmd =
+      trajectory->add_subcommand("show", "Draw the waypoints, the spline and the reference path from above (PNG)");
+  addCommonOptions(show_cmd, *show_args);
+  show_cmd->add_option("--out", show_args->out, "PNG file to write")->required();
+  show_cmd->callback([show_args] { show(*show_args); });
+
+  auto export_args = std::make_shared<TrajectoryArgs>();
+  CLI::App* export_cmd = trajectory->add_subcommand(
+      "export", "Write the desired trajectory as TUM (t x y z qx qy qz qw; s, world frame)");
+  addCommonOptions(export_cmd, *export_args);
+  export_cmd->add_option("--out", export_args->out, "file to write (default: standard output)");
+  export_cmd->callback([export_args] { exportTum(*export_args); });
+
+  auto stats_args = std::make_shared<StatsArgs>();
+  CLI::App* stats_cmd = trajectory->add_subcommand(
+      "stats", "Markdown table: spline and reference lengths, kinematic-unicycle tracking error");
+  stats_cmd->add_option("names", stats_args->names, "trajectory names or paths")->capture_default_str();
+  stats_cmd->add_option("--speeds", stats_args->speeds, "desired speeds (m/s)")
+      ->capture_default_str()
+      ->delimiter(',')
+      ->check(CLI::Range(0.05, 5.0));
+  stats_cmd->add_option("--controller", stats_args->controller, "controller parameters: name or path")
+      ->capture_default_str();
+  stats_cmd->add_option("--lag", stats_args->lag_s, "first-order actuator lag of the unicycle (s)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 10.0));
+  stats_cmd->callback([stats_args] { stats(*stats_args); });
+}
+
+}  // namespace clb::cli

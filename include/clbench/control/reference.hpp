@@ -1,0 +1,55 @@
+#pragma once
+/// \file The desired trajectory over time: a feasible reference of poses and velocities.
+#include <string>
+#include <vector>
+
+#include "clbench/core/geometry.hpp"
+#include "clbench/core/time.hpp"
+
+namespace clb::control {
+
+/// One reference state: the planar pose T_w_b of base_link in the world and its body
+/// velocities (forward v in m/s, yaw rate w in rad/s).
+struct ReferenceState {
+  TimeNs t_ns = 0;
+  Pose2 T_w_b;
+  double v = 0.0;
+  double w = 0.0;
+};
+
+/// A reference sampled at a fixed rate, t_k = t0 + k * period (exact integer times).
+class ReferenceTrajectory {
+ public:
+  /// `samples` at the times of `RateSchedule(rate_hz, samples.front().t_ns)`; at least one.
+  /// `carrot_end_ns`: when the carrot reached the end of the path. `converged`: the
+  /// reference ended because the robot arrived and stopped (false: the time limit).
+  ReferenceTrajectory(std::vector<ReferenceState> samples, double rate_hz, TimeNs carrot_end_ns,
+                      bool converged);
+
+  /// The desired state at `t_ns`: linear interpolation of position, velocities and
+  /// (shortest-way) heading between the neighbouring samples. Before the start: the first
+  /// pose at rest; after the end: the last pose at rest (v = w = 0).
+  ReferenceState desired(TimeNs t_ns) const;
+
+  TimeNs startTime() const { return samples_.front().t_ns; }
+  TimeNs endTime() const { return samples_.back().t_ns; }
+  TimeNs carrotEndTime() const { return carrot_end_ns_; }
+  bool converged() const { return converged_; }
+  double rateHz() const { return rate_hz_; }
+  const std::vector<ReferenceState>& samples() const { return samples_; }
+
+  /// Length (m) of the reference path: sum of the distances between samples.
+  double pathLength() const;
+
+ private:
+  std::vector<ReferenceState> samples_;
+  double rate_hz_;
+  TimeNs carrot_end_ns_;
+  bool converged_;
+};
+
+/// The samples as TUM text, one line per sample: `t x y z qx qy qz qw` with t in seconds
+/// (exact to the nanosecond), world coordinates, z = 0 and the heading as a quaternion.
+std::string formatTum(const ReferenceTrajectory& reference);
+
+}  // namespace clb::control

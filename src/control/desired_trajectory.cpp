@@ -1,0 +1,58 @@
+#include "clbench/control/desired_trajectory.hpp"
+
+#include "clbench/config/config.hpp"
+#include "clbench/control/near_identity.hpp"
+#include "clbench/core/error.hpp"
+
+namespace clb::control {
+namespace fs = std::filesystem;
+
+Pose2 startPoseWorld(const TrajectorySpec& spec) {
+  return Pose2{spec.start_pose_world.x(), spec.start_pose_world.y(),
+               wrapAngle(degToRad(spec.start_pose_world.z()))};
+}
+
+std::vector<Waypoint> worldWaypoints(const TrajectorySpec& spec) {
+  const Pose2 T_w_s = startPoseWorld(spec);
+  std::vector<Waypoint> out;
+  out.reserve(spec.waypoints.size());
+  for (const Vec3& w : spec.waypoints) {
+    // keep the heading unwrapped: only its direction enters the spline
+    out.push_back({T_w_s.transform(Vec2(w.x(), w.y())), T_w_s.theta + degToRad(w.z())});
+  }
+  return out;
+}
+
+DesiredTrajectory makeDesiredTrajectory(const TrajectorySpec& spec, double speed,
+                                        const ControllerParams& params, TimeNs t0_ns) {
+  HermitePath path(worldWaypoints(spec), params.path.samples_per_metre);
+  ReferenceTrajectory reference = generateReference(path, speed, startPoseWorld(spec), params.reference, t0_ns);
+  return DesiredTrajectory{std::move(path), speed, std::move(reference)};
+}
+
+namespace {
+template <class T>
+T loadNamed(const std::string& name_or_path, const std::string& kind_dir, const fs::path& config_root) {
+  const fs::path root = config_root.empty() ? config::defaultConfigRoot() : config_root;
+  const bool is_path = name_or_path.find('/') != std::string::npos || name_or_path.ends_with(".yaml");
+  const fs::path file = is_path ? fs::path(name_or_path) : root / kind_dir / (name_or_path + ".yaml");
+  if (!fs::is_regular_file(file)) {
+    throw ConfigError(name_or_path, 0, "",
+                      is_path ? "no such file" : "no " + kind_dir + " entry named '" + name_or_path +
+                                                     "' (looked for " + file.string() + ")");
+  }
+  T params;
+  config::loadFile(file, params, {.config_root = root, .overrides = {}});
+  return params;
+}
+}  // namespace
+
+TrajectorySpec loadTrajectorySpec(const std::string& name_or_path, const fs::path& config_root) {
+  return loadNamed<TrajectorySpec>(name_or_path, "trajectories", config_root);
+}
+
+ControllerParams loadControllerParams(const std::string& name_or_path, const fs::path& config_root) {
+  return loadNamed<ControllerParams>(name_or_path, "controllers", config_root);
+}
+
+}  // namespace clb::control
