@@ -159,6 +159,11 @@ constexpr bool isFixedEigen() {
     return false;
   }
 }
+/// True for std::vector of fixed-size Eigen vectors (saved as rows of numbers).
+template <class T>
+struct IsEigenRowList : std::false_type {};
+template <class T, class A>
+struct IsEigenRowList<std::vector<T, A>> : std::bool_constant<isFixedEigen<T>()> {};
 }  // namespace internal
 
 template <class T>
@@ -186,8 +191,7 @@ void Visitor::field(std::string_view key, T& value, const FieldInfo& info) {
     numbers(key, value, -1, info);
   } else if constexpr (std::is_same_v<T, std::vector<std::string>>) {
     strings(key, value, info);
-  } else if constexpr (internal::IsStdVector<T>::value &&
-                       internal::isFixedEigen<typename T::value_type>()) {
+  } else if constexpr (internal::IsEigenRowList<T>::value) {
     using Row = typename T::value_type;
     std::vector<std::vector<double>> rows;
     for (const Row& r : value) rows.emplace_back(r.data(), r.data() + r.size());
