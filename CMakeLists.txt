@@ -68,7 +68,8 @@ install(EXPORT clbenchTargets NAMESPACE clbench::
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/clbench)
 configure_package_config_file(cmake/clbenchConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/clbenchConfig.cmake
-  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/clbench)
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/clbench
+  PATH_VARS CMAKE_INSTALL_DATADIR)
 write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/clbenchConfigVersion.cmake
   COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/clbenchConfig.cmake

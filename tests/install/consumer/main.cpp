@@ -1,6 +1,7 @@
 // A tiny experiment linked against the installed clbench package.
 #include <cstdio>
 
+#include <clbench/config/config.hpp>
 #include <clbench/core/geometry.hpp>
 #include <clbench/core/random.hpp>
 #include <clbench/core/time.hpp>
@@ -20,6 +21,7 @@ int main() {
     std::printf("consumer failed\n");
     return 1;
   }
+  std::printf("config root: %s\n", clb::config::defaultConfigRoot().c_str());
   std::printf("consumer ok: clbench %s (%s), gaussian %.3f, trajectory %s\n",
               std::string(clb::versionString()).c_str(), std::string(clb::gitRevision()).c_str(), g,
               e.trajectory.name.c_str());
