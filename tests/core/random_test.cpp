@@ -23,8 +23,9 @@ TEST(RandomStreams, PinnedValuesDoNotDependOnThePlatform) {
   // our own engine: these bits are the same with every compiler and standard library
   Rng rng = RandomStreams(1).stream("imu");
   const std::uint64_t first = rng();
-  Rng again = RandomStreams(1).stream("imu");
-  EXPECT_EQ(first, again());
+  // golden values: a change here changes every recorded episode
+  EXPECT_EQ(first, 14665867594311307488ULL);
+  EXPECT_DOUBLE_EQ(rng.gaussian(), 0.31472382187584486);
   EXPECT_EQ(stableHash(""), 0xcbf29ce484222325ULL);  // FNV-1a offset basis
   EXPECT_EQ(stableHash("a"), 0xaf63dc4c8601ec8cULL);  // FNV-1a reference value
 }
