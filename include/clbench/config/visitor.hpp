@@ -17,6 +17,7 @@
 /// The same `visit` loads (strictly: unknown keys, wrong types, missing required fields
 /// and broken rules are errors with file and line), saves, prints and documents the
 /// struct. Cross-field rules go through `Visitor::require`, checked on load only.
+#include <algorithm>
 #include <cmath>
 #include <concepts>
 #include <cstdint>
@@ -174,8 +175,12 @@ void Visitor::field(std::string_view key, T& value, const FieldInfo& info) {
   } else if constexpr (std::is_integral_v<T>) {
     std::int64_t wide = static_cast<std::int64_t>(value);
     FieldInfo narrowed = info;
-    narrowed.rule.min = std::max(narrowed.rule.min, static_cast<double>(std::numeric_limits<T>::min()));
-    narrowed.rule.max = std::min(narrowed.rule.max, static_cast<double>(std::numeric_limits<T>::max()));
+    // the range of T, where it is narrower than the int64 the file is read as
+    if constexpr (std::is_unsigned_v<T>) narrowed.rule.min = std::max(narrowed.rule.min, 0.0);
+    if constexpr (sizeof(T) < sizeof(std::int64_t)) {
+      narrowed.rule.min = std::max(narrowed.rule.min, static_cast<double>(std::numeric_limits<T>::min()));
+      narrowed.rule.max = std::min(narrowed.rule.max, static_cast<double>(std::numeric_limits<T>::max()));
+    }
     scalar(key, wide, narrowed);
     value = static_cast<T>(wide);
   } else if constexpr (std::is_same_v<T, float>) {
