@@ -21,7 +21,7 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs features2d video calib3d)
 find_package(embree 3 REQUIRED)
-find_package(Ceres REQUIRED)
+find_package(Ceres REQUIRED COMPONENTS SuiteSparse)  # sparse Schur solvers of the estimators
 find_package(CLI11 REQUIRED)
 find_package(SQLite3 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
@@ -29,11 +29,6 @@ find_package(tinyobjloader REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(ODE REQUIRED IMPORTED_TARGET ode)
 find_package(Threads REQUIRED)
-
-# Ceres must be built with SuiteSparse for the sparse Schur solvers of the estimators.
-if(DEFINED Ceres_SuiteSparse_FOUND AND NOT Ceres_SuiteSparse_FOUND)
-  message(FATAL_ERROR "clbench needs Ceres built with SuiteSparse")
-endif()
 
 # Shared compile settings for every target of this project.
 add_library(clbench_warnings INTERFACE)
