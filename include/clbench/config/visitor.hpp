@@ -17,6 +17,7 @@
 /// The same `visit` loads (strictly: unknown keys, wrong types, missing required fields
 /// and broken rules are errors with file and line), saves, prints and documents the
 /// struct. Cross-field rules go through `Visitor::require`, checked on load only.
+#include <algorithm>
 #include <cmath>
 #include <concepts>
 #include <cstdint>
@@ -159,6 +160,11 @@ constexpr bool isFixedEigen() {
     return false;
   }
 }
+/// True for std::vector of fixed-size Eigen vectors (saved as rows of numbers).
+template <class T>
+struct IsEigenRowList : std::false_type {};
+template <class T, class A>
+struct IsEigenRowList<std::vector<T, A>> : std::bool_constant<isFixedEigen<T>()> {};
 }  // namespace internal
 
 template <class T>
@@ -169,8 +175,12 @@ void Visitor::field(std::string_view key, T& value, const FieldInfo& info) {
   } else if constexpr (std::is_integral_v<T>) {
     std::int64_t wide = static_cast<std::int64_t>(value);
     FieldInfo narrowed = info;
-    narrowed.rule.min = std::max(narrowed.rule.min, static_cast<double>(std::numeric_limits<T>::min()));
-    narrowed.rule.max = std::min(narrowed.rule.max, static_cast<double>(std::numeric_limits<T>::max()));
+    // the range of T, where it is narrower than the int64 the file is read as
+    if constexpr (std::is_unsigned_v<T>) narrowed.rule.min = std::max(narrowed.rule.min, 0.0);
+    if constexpr (sizeof(T) < sizeof(std::int64_t)) {
+      narrowed.rule.min = std::max(narrowed.rule.min, static_cast<double>(std::numeric_limits<T>::min()));
+      narrowed.rule.max = std::min(narrowed.rule.max, static_cast<double>(std::numeric_limits<T>::max()));
+    }
     scalar(key, wide, narrowed);
     value = static_cast<T>(wide);
   } else if constexpr (std::is_same_v<T, float>) {
@@ -186,8 +196,7 @@ void Visitor::field(std::string_view key, T& value, const FieldInfo& info) {
     numbers(key, value, -1, info);
   } else if constexpr (std::is_same_v<T, std::vector<std::string>>) {
     strings(key, value, info);
-  } else if constexpr (internal::IsStdVector<T>::value &&
-                       internal::isFixedEigen<typename T::value_type>()) {
+  } else if constexpr (internal::IsEigenRowList<T>::value) {
     using Row = typename T::value_type;
     std::vector<std::vector<double>> rows;
     for (const Row& r : value) rows.emplace_back(r.data(), r.data() + r.size());
