@@ -82,7 +82,7 @@ struct StatsArgs {
 void stats(const StatsArgs& args) {
   const control::ControllerParams params = control::loadControllerParams(args.controller);
   std::printf("| trajectory | speed (m/s) | spline (m) | reference (m) | duration (s) | converged | "
-              "RMSE (m) | max error (m) |\n|---|---|---|---|---|---|---|---|\n");
+              "max carrot distance (m) | RMSE (m) | max error (m) |\n|---|---|---|---|---|---|---|---|---|\n");
   for (const std::string& name : args.names) {
     const control::TrajectorySpec spec = control::loadTrajectorySpec(name);
     for (double speed : args.speeds) {
@@ -91,10 +91,11 @@ void stats(const StatsArgs& args) {
       const control::ClosedLoopRun run =
           control::runClosedLoop(desired.reference, params.tracking, robot.pose(), robot.plant());
       const control::TrackingErrors errors = control::trackingErrors(run.actual, desired.reference);
-      std::printf("| %s | %.1f | %.1f | %.1f | %.1f | %s | %.4f | %.4f |\n", spec.name.c_str(), speed,
+      const control::ReferenceSummary& summary = desired.reference.summary();
+      std::printf("| %s | %.1f | %.1f | %.1f | %.1f | %s | %.2f | %.4f | %.4f |\n", spec.name.c_str(), speed,
                   desired.path.length(), desired.reference.pathLength(),
                   toSeconds(desired.reference.endTime() - desired.reference.startTime()),
-                  desired.reference.converged() ? "yes" : "no", errors.rmse, errors.max);
+                  summary.converged ? "yes" : "no", summary.max_carrot_distance, errors.rmse, errors.max);
     }
   }
 }

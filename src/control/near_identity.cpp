@@ -94,7 +94,8 @@ ReferenceTrajectory generateReference(const HermitePath& path, double speed, con
   State x{start.x, start.y, start.theta, 0.0, 0.0, params.lambda0};
   std::vector<ReferenceState> samples;
   samples.push_back({t0_ns, start, 0.0, 0.0});
-  bool converged = false;
+  ReferenceSummary summary;
+  summary.carrot_end_ns = t0_ns + fromSeconds(gen.travelTime());
   for (std::int64_t k = 1;; ++k) {
     // RK4 from output sample k-1 to k in equal substeps
     const double t_begin = toSeconds(schedule.at(k - 1) - t0_ns);
@@ -112,18 +113,18 @@ ReferenceTrajectory generateReference(const HermitePath& path, double speed, con
     }
     const TimeNs t_ns = schedule.at(k);
     samples.push_back({t_ns, Pose2{x[0], x[1], wrapAngle(x[2])}, x[3], x[4]});
+    const double distance = (gen.carrot(t_end).position - gen.virtualPoint(x)).norm();
+    summary.max_carrot_distance = std::max(summary.max_carrot_distance, distance);
     if (t_end >= gen.travelTime()) {
-      const double distance = (gen.carrot(t_end).position - gen.virtualPoint(x)).norm();
       if (distance <= params.settle_position_tolerance && std::abs(x[3]) <= params.settle_speed_tolerance &&
           std::abs(x[4]) <= params.settle_speed_tolerance) {
-        converged = true;
+        summary.converged = true;
         break;
       }
     }
     if (t_ns - t0_ns >= limit_ns) break;
   }
-  const TimeNs carrot_end_ns = t0_ns + fromSeconds(gen.travelTime());
-  return ReferenceTrajectory(std::move(samples), params.output_rate_hz, carrot_end_ns, converged);
+  return ReferenceTrajectory(std::move(samples), params.output_rate_hz, summary);
 }
 
 }  // namespace clb::control

@@ -9,8 +9,8 @@
 namespace clb::control {
 
 ReferenceTrajectory::ReferenceTrajectory(std::vector<ReferenceState> samples, double rate_hz,
-                                         TimeNs carrot_end_ns, bool converged)
-    : samples_(std::move(samples)), rate_hz_(rate_hz), carrot_end_ns_(carrot_end_ns), converged_(converged) {
+                                         const ReferenceSummary& summary)
+    : samples_(std::move(samples)), rate_hz_(rate_hz), summary_(summary) {
   CLB_CHECK(!samples_.empty(), "a reference needs at least one sample");
   const RateSchedule schedule(rate_hz_, samples_.front().t_ns);
   for (std::size_t k = 0; k < samples_.size(); ++k) {
@@ -61,7 +61,8 @@ std::string formatTum(const ReferenceTrajectory& reference) {
     const Quat q = quaternionFromYaw(s.T_w_b.theta);
     const std::lldiv_t sec = std::lldiv(std::llabs(s.t_ns), kNsPerSecond);
     std::snprintf(line, sizeof line, "%s%lld.%09lld %.9f %.9f %.9f %.9f %.9f %.9f %.9f\n",
-                  s.t_ns < 0 ? "-" : "", sec.quot, sec.rem, s.T_w_b.x, s.T_w_b.y, 0.0, q.x(), q.y(), q.z(), q.w());
+                  s.t_ns < 0 ? "-" : "", sec.quot, sec.rem, s.T_w_b.x, s.T_w_b.y, 0.0,
+                  q.x() + 0.0, q.y() + 0.0, q.z() + 0.0, q.w() + 0.0);  // + 0.0: no "-0"
     out += line;
   }
   return out;

@@ -80,7 +80,7 @@ std::string renderTopViewPng(const TopViewPlot& plot) {
   cv::rectangle(image, frame.toPixel({x_min, y_max}), frame.toPixel({x_max, y_min}), cv::Scalar(120, 120, 120), 1);
   cv::putText(image, "x [m]", cv::Point(plot.width_px / 2 - 20, height_px - 12), font, 0.5,
               cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
-  cv::putText(image, "y [m]", cv::Point(5, top - 10), font, 0.5, cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
+  cv::putText(image, "y [m]", cv::Point(left + 5, top - 8), font, 0.5, cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
   if (!plot.title.empty()) {
     cv::putText(image, plot.title, cv::Point(left, 30), font, 0.7, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   }

@@ -23,7 +23,7 @@ namespace clb::control {
 /// Fixed-step RK4 at 1 / (output_rate_hz * substeps); output at output_rate_hz. The
 /// reference ends at the first output sample after the carrot stopped at which
 /// |d* - p| <= settle_position_tolerance and |v|, |w| <= settle_speed_tolerance, or
-/// settle_time_limit after the carrot stopped (then `converged()` is false).
+/// settle_time_limit after the carrot stopped (then `summary().converged` is false).
 /// Deterministic: the same inputs give the same samples, bit for bit.
 ReferenceTrajectory generateReference(const HermitePath& path, double speed, const Pose2& start,
                                       const NearIdentityParams& params, TimeNs t0_ns = 0);

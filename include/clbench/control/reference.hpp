@@ -17,14 +17,19 @@ struct ReferenceState {
   double w = 0.0;
 };
 
+/// How the generation of a reference went.
+struct ReferenceSummary {
+  TimeNs carrot_end_ns = 0;  ///< when the carrot reached the end of the path
+  bool converged = false;    ///< the reference ended because the robot arrived and stopped
+                             ///< (false: it ended at the time limit)
+  double max_carrot_distance = 0.0;  ///< m, largest distance from the carrot to the virtual point
+};
+
 /// A reference sampled at a fixed rate, t_k = t0 + k * period (exact integer times).
 class ReferenceTrajectory {
  public:
   /// `samples` at the times of `RateSchedule(rate_hz, samples.front().t_ns)`; at least one.
-  /// `carrot_end_ns`: when the carrot reached the end of the path. `converged`: the
-  /// reference ended because the robot arrived and stopped (false: the time limit).
-  ReferenceTrajectory(std::vector<ReferenceState> samples, double rate_hz, TimeNs carrot_end_ns,
-                      bool converged);
+  ReferenceTrajectory(std::vector<ReferenceState> samples, double rate_hz, const ReferenceSummary& summary);
 
   /// The desired state at `t_ns`: linear interpolation of position, velocities and
   /// (shortest-way) heading between the neighbouring samples. Before the start: the first
@@ -33,8 +38,7 @@ class ReferenceTrajectory {
 
   TimeNs startTime() const { return samples_.front().t_ns; }
   TimeNs endTime() const { return samples_.back().t_ns; }
-  TimeNs carrotEndTime() const { return carrot_end_ns_; }
-  bool converged() const { return converged_; }
+  const ReferenceSummary& summary() const { return summary_; }
   double rateHz() const { return rate_hz_; }
   const std::vector<ReferenceState>& samples() const { return samples_; }
 
@@ -44,8 +48,7 @@ class ReferenceTrajectory {
  private:
   std::vector<ReferenceState> samples_;
   double rate_hz_;
-  TimeNs carrot_end_ns_;
-  bool converged_;
+  ReferenceSummary summary_;
 };
 
 /// The samples as TUM text, one line per sample: `t x y z qx qy qz qw` with t in seconds
