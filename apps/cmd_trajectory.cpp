@@ -23,7 +23,8 @@ struct TrajectoryArgs {
 
 // the options every trajectory subcommand shares
 void addCommonOptions(CLI::App* cmd, TrajectoryArgs& args) {
-  cmd->add_option("name", args.name, "trajectory name (configs/trajectories/NAME.yaml) or path")->required();
+  cmd->add_option("name", args.name, "trajectory name (configs/trajectories/NAME.yaml) or path")
+      ->required();
   cmd->add_option("--speed", args.speed, "desired speed (m/s)")
       ->capture_default_str()
       ->check(CLI::Range(0.05, 5.0));
@@ -39,24 +40,30 @@ control::DesiredTrajectory desiredFrom(const TrajectoryArgs& args) {
 }
 
 void show(const TrajectoryArgs& args) {
-  if (!args.out.ends_with(".png")) throw UsageError("--out must name a .png file, got '" + args.out + "'");
+  if (!args.out.ends_with(".png"))
+    throw UsageError("--out must name a .png file, got '" + args.out + "'");
   const control::TrajectorySpec spec = control::loadTrajectorySpec(args.name);
-  const control::DesiredTrajectory desired =
-      control::makeDesiredTrajectory(spec, args.speed, control::loadControllerParams(args.controller));
+  const control::DesiredTrajectory desired = control::makeDesiredTrajectory(
+      spec, args.speed, control::loadControllerParams(args.controller));
 
-  control::PlotSeries waypoints{.label = "waypoints", .rgb = {200, 30, 30}, .style = control::PlotSeries::Style::kMarkers};
+  control::PlotSeries waypoints{
+      .label = "waypoints", .rgb = {200, 30, 30}, .style = control::PlotSeries::Style::kMarkers};
   for (const control::Waypoint& w : desired.path.waypoints()) {
     waypoints.points.push_back(w.p);
     waypoints.headings.push_back(w.yaw);
   }
-  control::PlotSeries spline{.label = "spline", .points = desired.path.sample(0.05), .rgb = {120, 120, 120},
+  control::PlotSeries spline{.label = "spline",
+                             .points = desired.path.sample(0.05),
+                             .rgb = {120, 120, 120},
                              .thickness_px = 4};
   control::PlotSeries reference{.label = "reference", .rgb = {20, 90, 220}, .thickness_px = 2};
-  for (const control::ReferenceState& s : desired.reference.samples()) reference.points.emplace_back(s.T_w_b.x, s.T_w_b.y);
+  for (const control::ReferenceState& s : desired.reference.samples())
+    reference.points.emplace_back(s.T_w_b.x, s.T_w_b.y);
 
   char title[200];
-  std::snprintf(title, sizeof title, "%s at %.2f m/s: spline %.1f m, reference %.1f m in %.1f s", spec.name.c_str(),
-                args.speed, desired.path.length(), desired.reference.pathLength(),
+  std::snprintf(title, sizeof title, "%s at %.2f m/s: spline %.1f m, reference %.1f m in %.1f s",
+                spec.name.c_str(), args.speed, desired.path.length(),
+                desired.reference.pathLength(),
                 toSeconds(desired.reference.endTime() - desired.reference.startTime()));
   const control::TopViewPlot plot{.title = title, .series = {spline, reference, waypoints}};
   writeFileAtomic(args.out, control::renderTopViewPng(plot));
@@ -81,21 +88,25 @@ struct StatsArgs {
 // one Markdown row per trajectory and speed: lengths, duration and kinematic tracking error
 void stats(const StatsArgs& args) {
   const control::ControllerParams params = control::loadControllerParams(args.controller);
-  std::printf("| trajectory | speed (m/s) | spline (m) | reference (m) | duration (s) | converged | "
-              "max carrot distance (m) | RMSE (m) | max error (m) |\n|---|---|---|---|---|---|---|---|---|\n");
+  std::printf(
+      "| trajectory | speed (m/s) | spline (m) | reference (m) | duration (s) | converged | "
+      "max carrot distance (m) | RMSE (m) | max error (m) "
+      "|\n|---|---|---|---|---|---|---|---|---|\n");
   for (const std::string& name : args.names) {
     const control::TrajectorySpec spec = control::loadTrajectorySpec(name);
     for (double speed : args.speeds) {
-      const control::DesiredTrajectory desired = control::makeDesiredTrajectory(spec, speed, params);
+      const control::DesiredTrajectory desired =
+          control::makeDesiredTrajectory(spec, speed, params);
       control::KinematicUnicycle robot(control::startPoseWorld(spec), args.lag_s);
       const control::ClosedLoopRun run =
           control::runClosedLoop(desired.reference, params.tracking, robot.pose(), robot.plant());
       const control::TrackingErrors errors = control::trackingErrors(run.actual, desired.reference);
       const control::ReferenceSummary& summary = desired.reference.summary();
-      std::printf("| %s | %.1f | %.1f | %.1f | %.1f | %s | %.2f | %.4f | %.4f |\n", spec.name.c_str(), speed,
-                  desired.path.length(), desired.reference.pathLength(),
+      std::printf("| %s | %.1f | %.1f | %.1f | %.1f | %s | %.2f | %.4f | %.4f |\n",
+                  spec.name.c_str(), speed, desired.path.length(), desired.reference.pathLength(),
                   toSeconds(desired.reference.endTime() - desired.reference.startTime()),
-                  summary.converged ? "yes" : "no", summary.max_carrot_distance, errors.rmse, errors.max);
+                  summary.converged ? "yes" : "no", summary.max_carrot_distance, errors.rmse,
+                  errors.max);
     }
   }
 }
@@ -103,12 +114,13 @@ void stats(const StatsArgs& args) {
 }  // namespace
 
 void addTrajectoryCommands(CLI::App& app) {
-  CLI::App* trajectory = app.add_subcommand("trajectory", "Desired trajectories: plot, export, statistics");
+  CLI::App* trajectory =
+      app.add_subcommand("trajectory", "Desired trajectories: plot, export, statistics");
   trajectory->require_subcommand(1);
 
   auto show_args = std::make_shared<TrajectoryArgs>();
-  CLI::App* show_cmd =
-      trajectory->add_subcommand("show", "Draw the waypoints, the spline and the reference path from above (PNG)");
+  CLI::App* show_cmd = trajectory->add_subcommand(
+      "show", "Draw the waypoints, the spline and the reference path from above (PNG)");
   addCommonOptions(show_cmd, *show_args);
   show_cmd->add_option("--out", show_args->out, "PNG file to write")->required();
   show_cmd->callback([show_args] { show(*show_args); });
@@ -123,12 +135,14 @@ void addTrajectoryCommands(CLI::App& app) {
   auto stats_args = std::make_shared<StatsArgs>();
   CLI::App* stats_cmd = trajectory->add_subcommand(
       "stats", "Markdown table: spline and reference lengths, kinematic-unicycle tracking error");
-  stats_cmd->add_option("names", stats_args->names, "trajectory names or paths")->capture_default_str();
+  stats_cmd->add_option("names", stats_args->names, "trajectory names or paths")
+      ->capture_default_str();
   stats_cmd->add_option("--speeds", stats_args->speeds, "desired speeds (m/s)")
       ->capture_default_str()
       ->delimiter(',')
       ->check(CLI::Range(0.05, 5.0));
-  stats_cmd->add_option("--controller", stats_args->controller, "controller parameters: name or path")
+  stats_cmd
+      ->add_option("--controller", stats_args->controller, "controller parameters: name or path")
       ->capture_default_str();
   stats_cmd->add_option("--lag", stats_args->lag_s, "first-order actuator lag of the unicycle (s)")
       ->capture_default_str()

@@ -25,7 +25,8 @@ ClosedLoopRun runClosedLoop(const ReferenceTrajectory& reference, const Tracking
   return run;
 }
 
-TrackingErrors trackingErrors(const std::vector<TimedPose2>& actual, const ReferenceTrajectory& desired) {
+TrackingErrors trackingErrors(const std::vector<TimedPose2>& actual,
+                              const ReferenceTrajectory& desired) {
   if (actual.empty()) throw InvalidArgument("tracking error of an empty trajectory");
   TrackingErrors e;
   double sum_sq = 0.0;
@@ -47,7 +48,8 @@ double trackingRmse(const std::vector<TimedPose2>& actual, const ReferenceTrajec
 
 KinematicUnicycle::KinematicUnicycle(const Pose2& start, double lag_s, TimeNs step_ns)
     : T_w_b_(start), lag_s_(lag_s), step_ns_(step_ns) {
-  if (!(lag_s >= 0.0)) throw InvalidArgument("unicycle lag must be >= 0 s, got " + std::to_string(lag_s));
+  if (!(lag_s >= 0.0))
+    throw InvalidArgument("unicycle lag must be >= 0 s, got " + std::to_string(lag_s));
   if (step_ns <= 0) throw InvalidArgument("unicycle step must be > 0 ns");
 }
 
@@ -62,7 +64,8 @@ Pose2 KinematicUnicycle::advance(const VelocityCommand& cmd, TimeNs duration_ns)
     if (lag_s_ > 0.0) {
       const double decay = std::exp(-h / lag_s_);
       const double mean_factor = lag_s_ / h * (1.0 - decay);
-      mean = {cmd.v + (velocity_.v - cmd.v) * mean_factor, cmd.w + (velocity_.w - cmd.w) * mean_factor};
+      mean = {cmd.v + (velocity_.v - cmd.v) * mean_factor,
+              cmd.w + (velocity_.w - cmd.w) * mean_factor};
       velocity_ = {cmd.v + (velocity_.v - cmd.v) * decay, cmd.w + (velocity_.w - cmd.w) * decay};
     } else {
       velocity_ = cmd;

@@ -26,20 +26,25 @@ std::vector<Waypoint> worldWaypoints(const TrajectorySpec& spec) {
 DesiredTrajectory makeDesiredTrajectory(const TrajectorySpec& spec, double speed,
                                         const ControllerParams& params, TimeNs t0_ns) {
   HermitePath path(worldWaypoints(spec), params.path.samples_per_metre);
-  ReferenceTrajectory reference = generateReference(path, speed, startPoseWorld(spec), params.reference, t0_ns);
+  ReferenceTrajectory reference =
+      generateReference(path, speed, startPoseWorld(spec), params.reference, t0_ns);
   return DesiredTrajectory{std::move(path), speed, std::move(reference)};
 }
 
 namespace {
 template <class T>
-T loadNamed(const std::string& name_or_path, const std::string& kind_dir, const fs::path& config_root) {
+T loadNamed(const std::string& name_or_path, const std::string& kind_dir,
+            const fs::path& config_root) {
   const fs::path root = config_root.empty() ? config::defaultConfigRoot() : config_root;
-  const bool is_path = name_or_path.find('/') != std::string::npos || name_or_path.ends_with(".yaml");
-  const fs::path file = is_path ? fs::path(name_or_path) : root / kind_dir / (name_or_path + ".yaml");
+  const bool is_path =
+      name_or_path.find('/') != std::string::npos || name_or_path.ends_with(".yaml");
+  const fs::path file =
+      is_path ? fs::path(name_or_path) : root / kind_dir / (name_or_path + ".yaml");
   if (!fs::is_regular_file(file)) {
     throw ConfigError(name_or_path, 0, "",
-                      is_path ? "no such file" : "no " + kind_dir + " entry named '" + name_or_path +
-                                                     "' (looked for " + file.string() + ")");
+                      is_path ? "no such file"
+                              : "no " + kind_dir + " entry named '" + name_or_path +
+                                    "' (looked for " + file.string() + ")");
   }
   T params;
   config::loadFile(file, params, {.config_root = root, .overrides = {}});
@@ -51,7 +56,8 @@ TrajectorySpec loadTrajectorySpec(const std::string& name_or_path, const fs::pat
   return loadNamed<TrajectorySpec>(name_or_path, "trajectories", config_root);
 }
 
-ControllerParams loadControllerParams(const std::string& name_or_path, const fs::path& config_root) {
+ControllerParams loadControllerParams(const std::string& name_or_path,
+                                      const fs::path& config_root) {
   return loadNamed<ControllerParams>(name_or_path, "controllers", config_root);
 }
 

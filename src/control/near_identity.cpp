@@ -45,7 +45,8 @@ class Generator {
     // W V and (W - c_lambda I) lambda' e1
     const Vec2 w_v(-lambda * w * w, (w / lambda) * v + (lambda_dot / lambda) * w);
     const Vec2 w_e1(-p_.c_lambda * lambda_dot, (w / lambda) * lambda_dot);
-    double u1 = p_.c_p * e_pos.x() + p_.c_d * (e_vel.x() - v) - p_.c_d * lambda_dot - w_v.x() - w_e1.x();
+    double u1 =
+        p_.c_p * e_pos.x() + p_.c_d * (e_vel.x() - v) - p_.c_d * lambda_dot - w_v.x() - w_e1.x();
     double u2 = p_.c_p * e_pos.y() + p_.c_d * (e_vel.y() - w) - w_v.y() - w_e1.y();
     u1 = limitRate(std::clamp(u1, -p_.a_max, p_.a_max), v, p_.v_max);
     u2 = limitRate(std::clamp(u2, -p_.w_dot_max, p_.w_dot_max), w, p_.w_max);
@@ -81,7 +82,8 @@ State add(const State& a, const State& b, double h) {
 
 ReferenceTrajectory generateReference(const HermitePath& path, double speed, const Pose2& start,
                                       const NearIdentityParams& params, TimeNs t0_ns) {
-  if (!(speed > 0.0)) throw InvalidArgument("desired speed must be > 0, got " + std::to_string(speed));
+  if (!(speed > 0.0))
+    throw InvalidArgument("desired speed must be > 0, got " + std::to_string(speed));
   if (!(params.lambda0 > params.epsilon)) {
     throw InvalidArgument("near-identity lambda0 must be greater than epsilon");
   }
@@ -107,7 +109,8 @@ ReferenceTrajectory generateReference(const HermitePath& path, double speed, con
       const State k2 = gen.derivative(t + 0.5 * h, add(x, k1, 0.5 * h));
       const State k3 = gen.derivative(t + 0.5 * h, add(x, k2, 0.5 * h));
       const State k4 = gen.derivative(t + h, add(x, k3, h));
-      for (std::size_t j = 0; j < x.size(); ++j) x[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
+      for (std::size_t j = 0; j < x.size(); ++j)
+        x[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
       x[3] = std::clamp(x[3], -params.v_max, params.v_max);
       x[4] = std::clamp(x[4], -params.w_max, params.w_max);
     }
@@ -116,7 +119,8 @@ ReferenceTrajectory generateReference(const HermitePath& path, double speed, con
     const double distance = (gen.carrot(t_end).position - gen.virtualPoint(x)).norm();
     summary.max_carrot_distance = std::max(summary.max_carrot_distance, distance);
     if (t_end >= gen.travelTime()) {
-      if (distance <= params.settle_position_tolerance && std::abs(x[3]) <= params.settle_speed_tolerance &&
+      if (distance <= params.settle_position_tolerance &&
+          std::abs(x[3]) <= params.settle_speed_tolerance &&
           std::abs(x[4]) <= params.settle_speed_tolerance) {
         summary.converged = true;
         break;

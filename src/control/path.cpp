@@ -12,7 +12,8 @@ HermitePath::HermitePath(std::vector<Waypoint> waypoints, double samples_per_met
     : waypoints_(std::move(waypoints)) {
   if (waypoints_.size() < 2) throw InvalidArgument("a path needs at least 2 waypoints");
   if (!(samples_per_metre > 0.0)) {
-    throw InvalidArgument("path samples_per_metre must be > 0, got " + std::to_string(samples_per_metre));
+    throw InvalidArgument("path samples_per_metre must be > 0, got " +
+                          std::to_string(samples_per_metre));
   }
   std::vector<double> cumulative{0.0};
   for (std::size_t i = 1; i < waypoints_.size(); ++i) {
@@ -29,7 +30,8 @@ HermitePath::HermitePath(std::vector<Waypoint> waypoints, double samples_per_met
   knots_.back() = 1.0;
 
   // arc-length table, uniform in u
-  const auto n = static_cast<std::size_t>(std::max(2.0, std::ceil(samples_per_metre * polyline_length_)));
+  const auto n =
+      static_cast<std::size_t>(std::max(2.0, std::ceil(samples_per_metre * polyline_length_)));
   table_u_.resize(n + 1);
   arc_.resize(n + 1);
   Vec2 previous = pointAtU(0.0);
@@ -96,7 +98,8 @@ double HermitePath::uAtArcLength(double s) const {
   s = std::clamp(s, 0.0, length());
   const auto it = std::upper_bound(arc_.begin(), arc_.end(), s);
   if (it == arc_.end()) return 1.0;
-  const auto k = static_cast<std::size_t>(std::distance(arc_.begin(), it));  // arc_[k-1] <= s < arc_[k]
+  const auto k =
+      static_cast<std::size_t>(std::distance(arc_.begin(), it));  // arc_[k-1] <= s < arc_[k]
   const double span = arc_[k] - arc_[k - 1];
   const double alpha = span > 0.0 ? (s - arc_[k - 1]) / span : 0.0;
   return table_u_[k - 1] + alpha * (table_u_[k] - table_u_[k - 1]);

@@ -61,8 +61,8 @@ std::string formatTum(const ReferenceTrajectory& reference) {
     const Quat q = quaternionFromYaw(s.T_w_b.theta);
     const std::lldiv_t sec = std::lldiv(std::llabs(s.t_ns), kNsPerSecond);
     std::snprintf(line, sizeof line, "%s%lld.%09lld %.9f %.9f %.9f %.9f %.9f %.9f %.9f\n",
-                  s.t_ns < 0 ? "-" : "", sec.quot, sec.rem, s.T_w_b.x, s.T_w_b.y, 0.0,
-                  q.x() + 0.0, q.y() + 0.0, q.z() + 0.0, q.w() + 0.0);  // + 0.0: no "-0"
+                  s.t_ns < 0 ? "-" : "", sec.quot, sec.rem, s.T_w_b.x, s.T_w_b.y, 0.0, q.x() + 0.0,
+                  q.y() + 0.0, q.z() + 0.0, q.w() + 0.0);  // + 0.0: no "-0"
     out += line;
   }
   return out;

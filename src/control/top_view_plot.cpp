@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -12,7 +11,9 @@
 namespace clb::control {
 namespace {
 
-cv::Scalar bgr(const std::array<std::uint8_t, 3>& rgb) { return cv::Scalar(rgb[2], rgb[1], rgb[0]); }
+cv::Scalar bgr(const std::array<std::uint8_t, 3>& rgb) {
+  return cv::Scalar(rgb[2], rgb[1], rgb[0]);
+}
 
 // world (m) to pixel mapping: x right, y up
 struct Frame {
@@ -77,12 +78,15 @@ std::string renderTopViewPng(const TopViewPlot& plot) {
                   cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
     }
   }
-  cv::rectangle(image, frame.toPixel({x_min, y_max}), frame.toPixel({x_max, y_min}), cv::Scalar(120, 120, 120), 1);
+  cv::rectangle(image, frame.toPixel({x_min, y_max}), frame.toPixel({x_max, y_min}),
+                cv::Scalar(120, 120, 120), 1);
   cv::putText(image, "x [m]", cv::Point(plot.width_px / 2 - 20, height_px - 12), font, 0.5,
               cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
-  cv::putText(image, "y [m]", cv::Point(left + 5, top - 8), font, 0.5, cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
+  cv::putText(image, "y [m]", cv::Point(left + 5, top - 8), font, 0.5, cv::Scalar(60, 60, 60), 1,
+              cv::LINE_AA);
   if (!plot.title.empty()) {
-    cv::putText(image, plot.title, cv::Point(left, 30), font, 0.7, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+    cv::putText(image, plot.title, cv::Point(left, 30), font, 0.7, cv::Scalar(0, 0, 0), 1,
+                cv::LINE_AA);
   }
 
   for (const PlotSeries& s : plot.series) {
@@ -97,7 +101,8 @@ std::string renderTopViewPng(const TopViewPlot& plot) {
         const cv::Point c = frame.toPixel(s.points[i]);
         cv::circle(image, c, 3 + s.thickness_px, color, s.thickness_px, cv::LINE_AA);
         if (i < s.headings.size()) {
-          const Vec2 tip = s.points[i] + (30.0 / scale) * Vec2(std::cos(s.headings[i]), std::sin(s.headings[i]));
+          const Vec2 tip =
+              s.points[i] + (30.0 / scale) * Vec2(std::cos(s.headings[i]), std::sin(s.headings[i]));
           cv::arrowedLine(image, c, frame.toPixel(tip), color, 1, cv::LINE_AA, 0, 0.3);
         }
       }
@@ -111,30 +116,36 @@ std::string renderTopViewPng(const TopViewPlot& plot) {
   }
   const cv::Point bar_right(plot.width_px - right - 10, height_px - bottom - 15);
   const cv::Point bar_left = bar_right - cv::Point(static_cast<int>(std::lround(bar_m * scale)), 0);
-  cv::rectangle(image, bar_left - cv::Point(5, 22), bar_right + cv::Point(5, 6), cv::Scalar(255, 255, 255), cv::FILLED);
+  cv::rectangle(image, bar_left - cv::Point(5, 22), bar_right + cv::Point(5, 6),
+                cv::Scalar(255, 255, 255), cv::FILLED);
   cv::line(image, bar_left, bar_right, cv::Scalar(0, 0, 0), 3);
-  cv::putText(image, formatMetres(bar_m) + " m", bar_left + cv::Point(0, -8), font, 0.5, cv::Scalar(0, 0, 0), 1,
-              cv::LINE_AA);
+  cv::putText(image, formatMetres(bar_m) + " m", bar_left + cv::Point(0, -8), font, 0.5,
+              cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
 
   // legend, top left inside the frame
   const int row = 22;
   const cv::Point legend(left + 10, top + 10);
   const int legend_h = row * static_cast<int>(plot.series.size()) + 8;
-  cv::rectangle(image, legend, legend + cv::Point(260, legend_h), cv::Scalar(255, 255, 255), cv::FILLED);
+  cv::rectangle(image, legend, legend + cv::Point(260, legend_h), cv::Scalar(255, 255, 255),
+                cv::FILLED);
   cv::rectangle(image, legend, legend + cv::Point(260, legend_h), cv::Scalar(150, 150, 150), 1);
   for (std::size_t i = 0; i < plot.series.size(); ++i) {
     const PlotSeries& s = plot.series[i];
     const cv::Point y0 = legend + cv::Point(10, row * static_cast<int>(i) + 18);
     if (s.style == PlotSeries::Style::kLine) {
-      cv::line(image, y0 + cv::Point(0, -5), y0 + cv::Point(30, -5), bgr(s.rgb), s.thickness_px, cv::LINE_AA);
+      cv::line(image, y0 + cv::Point(0, -5), y0 + cv::Point(30, -5), bgr(s.rgb), s.thickness_px,
+               cv::LINE_AA);
     } else {
-      cv::circle(image, y0 + cv::Point(15, -5), 3 + s.thickness_px, bgr(s.rgb), s.thickness_px, cv::LINE_AA);
+      cv::circle(image, y0 + cv::Point(15, -5), 3 + s.thickness_px, bgr(s.rgb), s.thickness_px,
+                 cv::LINE_AA);
     }
-    cv::putText(image, s.label, y0 + cv::Point(40, 0), font, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+    cv::putText(image, s.label, y0 + cv::Point(40, 0), font, 0.5, cv::Scalar(0, 0, 0), 1,
+                cv::LINE_AA);
   }
 
   std::vector<unsigned char> png;
-  if (!cv::imencode(".png", image, png)) throw FileError("<png>", "could not encode the plot as PNG");
+  if (!cv::imencode(".png", image, png))
+    throw FileError("<png>", "could not encode the plot as PNG");
   return std::string(png.begin(), png.end());
 }
 

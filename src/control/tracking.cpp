@@ -16,7 +16,8 @@ VelocityCommand trackingCommand(const Pose2& T_w_b, const ReferenceState& desire
   return cmd;
 }
 
-VelocityCommand trackingCommand(const Pose2& T_w_b, TimeNs t_ns, const ReferenceTrajectory& reference,
+VelocityCommand trackingCommand(const Pose2& T_w_b, TimeNs t_ns,
+                                const ReferenceTrajectory& reference,
                                 const TrackingParams& params) {
   return trackingCommand(T_w_b, reference.desired(t_ns), params);
 }

@@ -44,19 +44,21 @@ TEST(KinematicUnicycle, FirstOrderLagFollowsTheCommand) {
 
 TEST(ClosedLoop, CallsThePlantOnceAPeriodOverTheReference) {
   const HermitePath path({{Vec2(0, 0), 0.0}, {Vec2(3, 0), 0.0}}, 100.0);
-  const ReferenceTrajectory ref = generateReference(path, 1.0, Pose2{}, NearIdentityParams{}, kNsPerSecond);
+  const ReferenceTrajectory ref =
+      generateReference(path, 1.0, Pose2{}, NearIdentityParams{}, kNsPerSecond);
   TrackingParams params;
   params.rate_hz = 50.0;
   TimeNs expected_from = ref.startTime();
   int calls = 0;
   KinematicUnicycle robot(Pose2{});
-  const ClosedLoopRun run = runClosedLoop(ref, params, Pose2{}, [&](const VelocityCommand& cmd, TimeNs from, TimeNs to) {
-    EXPECT_EQ(from, expected_from);
-    EXPECT_EQ(to - from, 20 * kNsPerMs);
-    expected_from = to;
-    ++calls;
-    return robot.advance(cmd, to - from);
-  });
+  const ClosedLoopRun run =
+      runClosedLoop(ref, params, Pose2{}, [&](const VelocityCommand& cmd, TimeNs from, TimeNs to) {
+        EXPECT_EQ(from, expected_from);
+        EXPECT_EQ(to - from, 20 * kNsPerMs);
+        expected_from = to;
+        ++calls;
+        return robot.advance(cmd, to - from);
+      });
   ASSERT_EQ(run.actual.size(), run.commands.size());
   EXPECT_EQ(static_cast<int>(run.actual.size()), calls + 1);
   EXPECT_EQ(run.actual.front().t_ns, ref.startTime());
@@ -66,8 +68,8 @@ TEST(ClosedLoop, CallsThePlantOnceAPeriodOverTheReference) {
 }
 
 TEST(ClosedLoop, TrackingErrorsPairByTime) {
-  const ReferenceTrajectory ref({{0, Pose2{0, 0, 0}, 1.0, 0.0}, {10 * kNsPerMs, Pose2{0.01, 0, 0}, 1.0, 0.0}},
-                                100.0, {});
+  const ReferenceTrajectory ref(
+      {{0, Pose2{0, 0, 0}, 1.0, 0.0}, {10 * kNsPerMs, Pose2{0.01, 0, 0}, 1.0, 0.0}}, 100.0, {});
   const std::vector<TimedPose2> actual{{0, Pose2{0, 0.3, 0}}, {5 * kNsPerMs, Pose2{0.005, 0.4, 0}}};
   const TrackingErrors e = trackingErrors(actual, ref);
   EXPECT_NEAR(e.rmse, std::sqrt((0.09 + 0.16) / 2.0), 1e-12);

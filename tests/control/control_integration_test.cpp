@@ -1,7 +1,6 @@
 // The desired trajectories end to end: tracking on all six trajectories at three speeds
 // with a kinematic unicycle, and the `clbench trajectory` commands run as a user would.
 #include <gtest/gtest.h>
-
 #include <sys/wait.h>
 
 #include <array>
@@ -30,20 +29,22 @@ double rmseTarget(double speed) { return speed <= 1.0 ? 0.05 : 0.10; }
 void trackAllSix(double lag_s) {
   const ControllerParams params;
   std::ostringstream table;
-  table << "kinematic unicycle, actuator lag " << lag_s << " s\n"
-        << "| trajectory | speed (m/s) | spline (m) | RMSE (m) | max (m) |\n|---|---|---|---|---|\n";
+  table
+      << "kinematic unicycle, actuator lag " << lag_s << " s\n"
+      << "| trajectory | speed (m/s) | spline (m) | RMSE (m) | max (m) |\n|---|---|---|---|---|\n";
   for (const char* name : {"s1", "s2", "m1", "m2", "l1", "l2"}) {
     const TrajectorySpec spec = loadTrajectorySpec(name, kConfigs);
     for (double speed : {0.5, 1.0, 1.5}) {
       const DesiredTrajectory desired = makeDesiredTrajectory(spec, speed, params);
       EXPECT_TRUE(desired.reference.summary().converged) << name << " " << speed;
       KinematicUnicycle robot(startPoseWorld(spec), lag_s);
-      const ClosedLoopRun run = runClosedLoop(desired.reference, params.tracking, robot.pose(), robot.plant());
+      const ClosedLoopRun run =
+          runClosedLoop(desired.reference, params.tracking, robot.pose(), robot.plant());
       const TrackingErrors e = trackingErrors(run.actual, desired.reference);
       EXPECT_LE(e.rmse, rmseTarget(speed)) << name << " at " << speed << " m/s";
       char row[160];
-      std::snprintf(row, sizeof row, "| %s | %.1f | %.1f | %.4f | %.4f |\n", name, speed, desired.path.length(),
-                    e.rmse, e.max);
+      std::snprintf(row, sizeof row, "| %s | %.1f | %.1f | %.4f | %.4f |\n", name, speed,
+                    desired.path.length(), e.rmse, e.max);
       table << row;
     }
   }
@@ -62,7 +63,8 @@ TEST(ControlIntegration, InitialOffsetDecaysAtEverySpeed) {
     const DesiredTrajectory desired = makeDesiredTrajectory(spec, speed, params);
     const Pose2 start = startPoseWorld(spec) * Pose2{0.0, -0.3, degToRad(-20.0)};
     KinematicUnicycle robot(start);
-    const ClosedLoopRun run = runClosedLoop(desired.reference, params.tracking, start, robot.plant());
+    const ClosedLoopRun run =
+        runClosedLoop(desired.reference, params.tracking, start, robot.plant());
     const std::vector<TimedPose2> late(run.actual.begin() + 1500, run.actual.end());  // after 15 s
     EXPECT_LT(trackingErrors(late, desired.reference).max, 0.02) << speed;
   }
@@ -76,7 +78,8 @@ struct Result {
 };
 
 Result run(const std::string& args) {
-  const fs::path err_file = fs::temp_directory_path() / ("clbench_control_cli_" + std::to_string(::getpid()) + ".err");
+  const fs::path err_file =
+      fs::temp_directory_path() / ("clbench_control_cli_" + std::to_string(::getpid()) + ".err");
   const std::string cmd = std::string(CLBENCH_CLI) + " " + args + " 2>" + err_file.string();
   Result r;
   FILE* pipe = ::popen(cmd.c_str(), "r");
@@ -90,10 +93,13 @@ Result run(const std::string& args) {
   return r;
 }
 
-int lineCount(const std::string& s) { return static_cast<int>(std::count(s.begin(), s.end(), '\n')); }
+int lineCount(const std::string& s) {
+  return static_cast<int>(std::count(s.begin(), s.end(), '\n'));
+}
 
 fs::path scratchDir() {
-  const fs::path dir = fs::temp_directory_path() / ("clbench_control_test_" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("clbench_control_test_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   return dir;
 }
@@ -165,9 +171,10 @@ TEST(TrajectoryCli, AcceptsAUserTrajectoryFile) {
 
 TEST(TrajectoryCli, BadArgumentsExitTwoWithOneLine) {
   const std::string png = (scratchDir() / "x.png").string();
-  for (const std::string& args : std::vector<std::string>{"trajectory", "trajectory show s1", "trajectory show s1 --speed -1 --out " + png,
-                                 "trajectory show s1 --out plot.jpg", "trajectory export",
-                                 "trajectory export s1 --speed fast", "trajectory stats --speeds 0"}) {
+  for (const std::string& args : std::vector<std::string>{
+           "trajectory", "trajectory show s1", "trajectory show s1 --speed -1 --out " + png,
+           "trajectory show s1 --out plot.jpg", "trajectory export",
+           "trajectory export s1 --speed fast", "trajectory stats --speeds 0"}) {
     const Result r = run(args);
     EXPECT_EQ(r.code, 2) << args << ": " << r.err;
     EXPECT_EQ(lineCount(r.err), 1) << args << ": " << r.err;

@@ -32,7 +32,8 @@ TEST(ControllerParams, ShippedFileHoldsTheReferenceFigures) {
 
 TEST(ControllerParams, RejectsLambdaNotAboveEpsilon) {
   ControllerParams p;
-  EXPECT_THROW(config::loadText("reference: {lambda0: 0.01, epsilon: 0.02}\n", "test.yaml", p), ConfigError);
+  EXPECT_THROW(config::loadText("reference: {lambda0: 0.01, epsilon: 0.02}\n", "test.yaml", p),
+               ConfigError);
   EXPECT_THROW(config::loadText("tracking: {k_x: -1}\n", "test.yaml", p), ConfigError);
   EXPECT_THROW(config::loadText("reference: {substeps: 0}\n", "test.yaml", p), ConfigError);
 }

@@ -11,10 +11,13 @@
 namespace clb::control {
 namespace {
 
-HermitePath straightPath(double length) { return HermitePath({{Vec2(0, 0), 0.0}, {Vec2(length, 0), 0.0}}, 100.0); }
+HermitePath straightPath(double length) {
+  return HermitePath({{Vec2(0, 0), 0.0}, {Vec2(length, 0), 0.0}}, 100.0);
+}
 
 HermitePath turningPath() {
-  return HermitePath({{Vec2(0, 0), 0.0}, {Vec2(6, 0), 0.0}, {Vec2(9, 3), kPi / 2}, {Vec2(6, 6), kPi}}, 100.0);
+  return HermitePath(
+      {{Vec2(0, 0), 0.0}, {Vec2(6, 0), 0.0}, {Vec2(9, 3), kPi / 2}, {Vec2(6, 6), kPi}}, 100.0);
 }
 
 // every sample obeys the generator's limits, to a small integration tolerance
@@ -27,8 +30,10 @@ void expectWithinLimits(const ReferenceTrajectory& ref, const NearIdentityParams
     ASSERT_LE(std::abs(s[k].v - s[k - 1].v), p.a_max * dt + 1e-9) << k;
     ASSERT_LE(std::abs(s[k].w - s[k - 1].w), p.w_dot_max * dt + 1e-9) << k;
     // the pose moves with the recorded velocities (unicycle, no side slip)
-    const double step = std::hypot(s[k].T_w_b.x - s[k - 1].T_w_b.x, s[k].T_w_b.y - s[k - 1].T_w_b.y);
-    ASSERT_NEAR(step, 0.5 * std::abs(s[k].v + s[k - 1].v) * dt, 0.5 * p.a_max * dt * dt + 1e-9) << k;
+    const double step =
+        std::hypot(s[k].T_w_b.x - s[k - 1].T_w_b.x, s[k].T_w_b.y - s[k - 1].T_w_b.y);
+    ASSERT_NEAR(step, 0.5 * std::abs(s[k].v + s[k - 1].v) * dt, 0.5 * p.a_max * dt * dt + 1e-9)
+        << k;
   }
 }
 
@@ -81,7 +86,8 @@ TEST(NearIdentity, SlowCarrotIsFollowedClosely) {
 TEST(NearIdentity, TimeOffsetShiftsTheReferenceOnly) {
   const HermitePath path = turningPath();
   const ReferenceTrajectory a = generateReference(path, 1.0, Pose2{}, NearIdentityParams{});
-  const ReferenceTrajectory b = generateReference(path, 1.0, Pose2{}, NearIdentityParams{}, 10 * kNsPerSecond);
+  const ReferenceTrajectory b =
+      generateReference(path, 1.0, Pose2{}, NearIdentityParams{}, 10 * kNsPerSecond);
   ASSERT_EQ(a.samples().size(), b.samples().size());
   for (std::size_t k = 0; k < a.samples().size(); k += 97) {
     EXPECT_EQ(b.samples()[k].t_ns, a.samples()[k].t_ns + 10 * kNsPerSecond);
@@ -93,7 +99,8 @@ TEST(NearIdentity, TimeOffsetShiftsTheReferenceOnly) {
 TEST(NearIdentity, IsDeterministic) {
   const HermitePath path = turningPath();
   const auto hash = [&] {
-    return std::hash<std::string>{}(formatTum(generateReference(path, 1.0, Pose2{}, NearIdentityParams{})));
+    return std::hash<std::string>{}(
+        formatTum(generateReference(path, 1.0, Pose2{}, NearIdentityParams{})));
   };
   EXPECT_EQ(hash(), hash());
 }

@@ -29,7 +29,8 @@ TEST(HermitePath, StraightLineIsExactAndArcLengthParameterized) {
 }
 
 TEST(HermitePath, PassesThroughWaypointsWithTheirHeadingsAndTangentLength) {
-  const std::vector<Waypoint> w{{Vec2(0, 0), 0.0}, {Vec2(4, 1), 1.2}, {Vec2(5, 5), kPi}, {Vec2(1, 6), -2.0}};
+  const std::vector<Waypoint> w{
+      {Vec2(0, 0), 0.0}, {Vec2(4, 1), 1.2}, {Vec2(5, 5), kPi}, {Vec2(1, 6), -2.0}};
   const HermitePath path(w, 100.0);
   const double total = path.polylineLength();
   double chord = 0.0;
@@ -71,7 +72,7 @@ TEST(HermitePath, RejectsBadInput) {
 
 TEST(HermitePath, ShippedTrajectoriesHaveTheReferenceLengths) {
   // spline lengths of the reference release (benchmark-setup.md), to within 15 %
-  const std::map<std::string, double> reference{{"s1", 37}, {"s2", 40},  {"m1", 103},
+  const std::map<std::string, double> reference{{"s1", 37},  {"s2", 40},  {"m1", 103},
                                                 {"m2", 115}, {"l1", 190}, {"l2", 229}};
   const ControllerParams defaults;
   for (const auto& [name, length] : reference) {
@@ -79,7 +80,8 @@ TEST(HermitePath, ShippedTrajectoriesHaveTheReferenceLengths) {
     const HermitePath path(worldWaypoints(spec), defaults.path.samples_per_metre);
     EXPECT_NEAR(path.length(), length, 0.15 * length) << name;
     // the table at 10 samples per metre (the reference's) agrees with ours
-    EXPECT_NEAR(HermitePath(worldWaypoints(spec), 10.0).length(), path.length(), 1e-3 * length) << name;
+    EXPECT_NEAR(HermitePath(worldWaypoints(spec), 10.0).length(), path.length(), 1e-3 * length)
+        << name;
   }
 }
 
@@ -99,7 +101,8 @@ TEST(DesiredTrajectory, WaypointsAreMappedFromTheStartFrameToTheWorld) {
 
 TEST(DesiredTrajectory, LoadsSpecsByNameOrPathAndReportsMissingOnes) {
   const TrajectorySpec by_name = loadTrajectorySpec("s1", kConfigs);
-  const TrajectorySpec by_path = loadTrajectorySpec((kConfigs / "trajectories" / "s1.yaml").string());
+  const TrajectorySpec by_path =
+      loadTrajectorySpec((kConfigs / "trajectories" / "s1.yaml").string());
   EXPECT_EQ(by_name.name, "s1");
   EXPECT_EQ(by_name.waypoints.size(), by_path.waypoints.size());
   EXPECT_THROW(loadTrajectorySpec("no_such_trajectory", kConfigs), ConfigError);

@@ -50,7 +50,8 @@ TEST(ReferenceTrajectory, FormatsTum) {
   int lines = 0;
   std::getline(in, line);
   ++lines;
-  EXPECT_EQ(line.rfind("1.500000001 0.000000000 0.000000000 0.000000000 0.000000000 0.000000000 ", 0), 0u)
+  EXPECT_EQ(
+      line.rfind("1.500000001 0.000000000 0.000000000 0.000000000 0.000000000 0.000000000 ", 0), 0u)
       << line;
   std::istringstream fields(line);
   double t, x, y, z, qx, qy, qz, qw;

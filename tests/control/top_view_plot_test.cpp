@@ -28,7 +28,7 @@ TEST(TopViewPlot, EncodesAPngOfTheRequestedWidth) {
   EXPECT_EQ(png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
   EXPECT_EQ(png.substr(12, 4), "IHDR");
   EXPECT_EQ(bigEndian(png, 16), 400u);
-  EXPECT_GT(bigEndian(png, 20), 100u);  // height follows the data's aspect ratio
+  EXPECT_GT(bigEndian(png, 20), 100u);     // height follows the data's aspect ratio
   EXPECT_EQ(renderTopViewPng(plot), png);  // deterministic
 }
 

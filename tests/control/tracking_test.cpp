@@ -27,7 +27,8 @@ TEST(Tracking, ErrorIsTakenInTheBodyFrame) {
   EXPECT_NEAR(ahead.v, 2.0 * 0.4 + 0.5, 1e-12);
   EXPECT_NEAR(ahead.w, 3.0 * 0.1 + 0.1, 1e-12);
   // heading error only, across the +-pi seam: desired is 0.2 rad counter-clockwise
-  const VelocityCommand turn = trackingCommand(Pose2{0, 0, kPi - 0.1}, at(Pose2{0, 0, -kPi + 0.1}, 0.0, 0.0), p);
+  const VelocityCommand turn =
+      trackingCommand(Pose2{0, 0, kPi - 0.1}, at(Pose2{0, 0, -kPi + 0.1}, 0.0, 0.0), p);
   EXPECT_NEAR(turn.v, 0.0, 1e-12);
   EXPECT_NEAR(turn.w, 5.0 * 0.2, 1e-9);
 }
@@ -42,16 +43,18 @@ TEST(Tracking, SaturatesOnlyWhenAsked) {
   const VelocityCommand clamped = trackingCommand(Pose2{}, far, p);
   EXPECT_EQ(clamped.v, p.v_max);
   EXPECT_EQ(clamped.w, p.w_max);
-  const VelocityCommand negative = trackingCommand(Pose2{}, at(Pose2{-5.0, -5.0, 0.0}, 0.0, 0.0), p);
+  const VelocityCommand negative =
+      trackingCommand(Pose2{}, at(Pose2{-5.0, -5.0, 0.0}, 0.0, 0.0), p);
   EXPECT_EQ(negative.v, -p.v_max);
   EXPECT_EQ(negative.w, -p.w_max);
 }
 
 TEST(Tracking, UsesTheDesiredStateAtTheFeedbackTimeStamp) {
-  const ReferenceTrajectory ref({{0, Pose2{0, 0, 0}, 1.0, 0.0}, {10 * kNsPerMs, Pose2{0.01, 0, 0}, 1.0, 0.0}},
-                                100.0, {});
+  const ReferenceTrajectory ref(
+      {{0, Pose2{0, 0, 0}, 1.0, 0.0}, {10 * kNsPerMs, Pose2{0.01, 0, 0}, 1.0, 0.0}}, 100.0, {});
   // a pose stamped 5 ms, exactly on the interpolated reference: pure feedforward
-  const VelocityCommand cmd = trackingCommand(Pose2{0.005, 0, 0}, 5 * kNsPerMs, ref, TrackingParams{});
+  const VelocityCommand cmd =
+      trackingCommand(Pose2{0.005, 0, 0}, 5 * kNsPerMs, ref, TrackingParams{});
   EXPECT_NEAR(cmd.v, 1.0, 1e-12);
   EXPECT_NEAR(cmd.w, 0.0, 1e-12);
 }

@@ -19,7 +19,8 @@ struct TimedPose2 {
 
 /// A plant driven by velocity commands: holds `cmd` from `t_from_ns` to `t_to_ns` and
 /// returns the true pose T_w_b at `t_to_ns`. Wraps any robot model (kinematic, ODE, ...).
-using PlantStep = std::function<Pose2(const VelocityCommand& cmd, TimeNs t_from_ns, TimeNs t_to_ns)>;
+using PlantStep =
+    std::function<Pose2(const VelocityCommand& cmd, TimeNs t_from_ns, TimeNs t_to_ns)>;
 
 /// What one closed-loop run recorded, at every control tick.
 struct ClosedLoopRun {
@@ -42,7 +43,8 @@ struct TrackingErrors {
   std::size_t count = 0;
 };
 /// Precondition: `actual` not empty.
-TrackingErrors trackingErrors(const std::vector<TimedPose2>& actual, const ReferenceTrajectory& desired);
+TrackingErrors trackingErrors(const std::vector<TimedPose2>& actual,
+                              const ReferenceTrajectory& desired);
 /// The RMS of the errors above (m).
 double trackingRmse(const std::vector<TimedPose2>& actual, const ReferenceTrajectory& desired);
 

@@ -19,9 +19,9 @@ struct ReferenceState {
 
 /// How the generation of a reference went.
 struct ReferenceSummary {
-  TimeNs carrot_end_ns = 0;  ///< when the carrot reached the end of the path
-  bool converged = false;    ///< the reference ended because the robot arrived and stopped
-                             ///< (false: it ended at the time limit)
+  TimeNs carrot_end_ns = 0;          ///< when the carrot reached the end of the path
+  bool converged = false;            ///< the reference ended because the robot arrived and stopped
+                                     ///< (false: it ended at the time limit)
   double max_carrot_distance = 0.0;  ///< m, largest distance from the carrot to the virtual point
 };
 
@@ -29,7 +29,8 @@ struct ReferenceSummary {
 class ReferenceTrajectory {
  public:
   /// `samples` at the times of `RateSchedule(rate_hz, samples.front().t_ns)`; at least one.
-  ReferenceTrajectory(std::vector<ReferenceState> samples, double rate_hz, const ReferenceSummary& summary);
+  ReferenceTrajectory(std::vector<ReferenceState> samples, double rate_hz,
+                      const ReferenceSummary& summary);
 
   /// The desired state at `t_ns`: linear interpolation of position, velocities and
   /// (shortest-way) heading between the neighbouring samples. Before the start: the first

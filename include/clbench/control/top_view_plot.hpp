@@ -12,8 +12,8 @@ namespace clb::control {
 /// One thing to draw, in world coordinates (m).
 struct PlotSeries {
   enum class Style { kLine, kMarkers };
-  std::string label;           ///< legend entry
-  std::vector<Vec2> points;    ///< m, world frame
+  std::string label;             ///< legend entry
+  std::vector<Vec2> points;      ///< m, world frame
   std::vector<double> headings;  ///< rad, optional (kMarkers): an arrow per point
   std::array<std::uint8_t, 3> rgb{0, 0, 0};
   Style style = Style::kLine;

@@ -20,7 +20,7 @@ VelocityCommand trackingCommand(const Pose2& T_w_b, const ReferenceState& desire
 
 /// The same with the desired state interpolated at the feedback time stamp `t_ns` (the
 /// capture time of the pose, which may lie in the past for a delayed estimate).
-VelocityCommand trackingCommand(const Pose2& T_w_b, TimeNs t_ns, const ReferenceTrajectory& reference,
-                                const TrackingParams& params);
+VelocityCommand trackingCommand(const Pose2& T_w_b, TimeNs t_ns,
+                                const ReferenceTrajectory& reference, const TrackingParams& params);
 
 }  // namespace clb::control
