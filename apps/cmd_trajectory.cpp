@@ -33,44 +33,33 @@ void addCommonOptions(CLI::App* cmd, TrajectoryArgs& args) {
       ->capture_default_str();
 }
 
-control::DesiredTrajectory desiredFrom(const TrajectoryArgs& args) {
-  const control::TrajectorySpec spec = control::loadTrajectorySpec(args.name);
-  const control::ControllerParams params = control::loadControllerParams(args.controller);
-  return control::makeDesiredTrajectory(spec, args.speed, params);
+struct Loaded {
+  control::TrajectorySpec spec;
+  control::DesiredTrajectory desired;
+};
+
+Loaded load(const TrajectoryArgs& args) {
+  control::TrajectorySpec spec = control::loadTrajectorySpec(args.name);
+  control::DesiredTrajectory desired = control::makeDesiredTrajectory(
+      spec, args.speed, control::loadControllerParams(args.controller));
+  return {std::move(spec), std::move(desired)};
 }
 
 void show(const TrajectoryArgs& args) {
-  if (!args.out.ends_with(".png"))
+  if (!args.out.ends_with(".png")) {
     throw UsageError("--out must name a .png file, got '" + args.out + "'");
-  const control::TrajectorySpec spec = control::loadTrajectorySpec(args.name);
-  const control::DesiredTrajectory desired = control::makeDesiredTrajectory(
-      spec, args.speed, control::loadControllerParams(args.controller));
-
-  control::PlotSeries waypoints{
-      .label = "waypoints", .rgb = {200, 30, 30}, .style = control::PlotSeries::Style::kMarkers};
-  for (const control::Waypoint& w : desired.path.waypoints()) {
-    waypoints.points.push_back(w.p);
-    waypoints.headings.push_back(w.yaw);
   }
-  control::PlotSeries spline{.label = "spline",
-                             .points = desired.path.sample(0.05),
-                             .rgb = {120, 120, 120},
-                             .thickness_px = 4};
-  control::PlotSeries reference{.label = "reference", .rgb = {20, 90, 220}, .thickness_px = 2};
-  for (const control::ReferenceState& s : desired.reference.samples())
-    reference.points.emplace_back(s.T_w_b.x, s.T_w_b.y);
-
+  const Loaded loaded = load(args);
+  const control::DesiredTrajectory& d = loaded.desired;
   char title[200];
   std::snprintf(title, sizeof title, "%s at %.2f m/s: spline %.1f m, reference %.1f m in %.1f s",
-                spec.name.c_str(), args.speed, desired.path.length(),
-                desired.reference.pathLength(),
-                toSeconds(desired.reference.endTime() - desired.reference.startTime()));
-  const control::TopViewPlot plot{.title = title, .series = {spline, reference, waypoints}};
-  writeFileAtomic(args.out, control::renderTopViewPng(plot));
+                loaded.spec.name.c_str(), args.speed, d.path.length(), d.reference.pathLength(),
+                toSeconds(d.reference.endTime() - d.reference.startTime()));
+  writeFileAtomic(args.out, control::renderTopViewPng(control::topView(d, title)));
 }
 
 void exportTum(const TrajectoryArgs& args) {
-  const std::string tum = control::formatTum(desiredFrom(args).reference);
+  const std::string tum = control::formatTum(load(args).desired.reference);
   if (args.out.empty()) {
     std::cout << tum;
   } else {

@@ -13,6 +13,7 @@ reference:
   w_dot_max: 1.78                 # rad/s^2
   v_max: 1.5                      # m/s
   w_max: 0.5                      # rad/s
+  carrot_acceleration: 0.0        # m/s^2; 0: the carrot starts and stops at full speed
   output_rate_hz: 100.0           # Hz
   substeps: 10                    # RK4 steps per output sample (1 ms)
   settle_position_tolerance: 0.005  # m

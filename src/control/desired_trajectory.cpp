@@ -31,6 +31,24 @@ DesiredTrajectory makeDesiredTrajectory(const TrajectorySpec& spec, double speed
   return DesiredTrajectory{std::move(path), speed, std::move(reference)};
 }
 
+TopViewPlot topView(const DesiredTrajectory& desired, std::string title) {
+  PlotSeries waypoints{
+      .label = "waypoints", .rgb = {200, 30, 30}, .style = PlotSeries::Style::kMarkers};
+  for (const Waypoint& w : desired.path.waypoints()) {
+    waypoints.points.push_back(w.p);
+    waypoints.headings.push_back(w.yaw);
+  }
+  PlotSeries spline{.label = "spline",
+                    .points = desired.path.sample(0.05),
+                    .rgb = {120, 120, 120},
+                    .thickness_px = 4};
+  PlotSeries reference{.label = "reference", .rgb = {20, 90, 220}, .thickness_px = 2};
+  for (const ReferenceState& s : desired.reference.samples()) {
+    reference.points.emplace_back(s.T_w_b.x, s.T_w_b.y);
+  }
+  return TopViewPlot{.title = std::move(title), .series = {spline, reference, waypoints}};
+}
+
 namespace {
 template <class T>
 T loadNamed(const std::string& name_or_path, const std::string& kind_dir,

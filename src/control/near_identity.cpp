@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <string>
+#include <utility>
 
 #include "clbench/core/error.hpp"
 
@@ -18,16 +19,50 @@ struct Carrot {
   Vec2 velocity;
 };
 
+// arc length s(t) and speed s'(t) of the carrot: constant `speed` from t = 0 to the end
+// when `accel` is 0, else a trapezoidal (or, on a short path, triangular) profile with
+// acceleration and deceleration `accel`
+class CarrotProfile {
+ public:
+  CarrotProfile(double length, double speed, double accel) : length_(length), accel_(accel) {
+    if (accel <= 0.0) {
+      peak_ = speed;
+      ramp_ = 0.0;
+      cruise_ = length / speed;
+    } else {
+      peak_ = std::min(speed, std::sqrt(accel * length));
+      ramp_ = peak_ / accel;
+      cruise_ = (length - peak_ * ramp_) / peak_;
+    }
+  }
+  double travelTime() const { return 2.0 * ramp_ + cruise_; }
+  // (s, s') at t seconds after the start
+  std::pair<double, double> at(double t) const {
+    if (t <= 0.0) return {0.0, 0.0};
+    if (t >= travelTime()) return {length_, 0.0};
+    if (t < ramp_) return {0.5 * accel_ * t * t, accel_ * t};
+    if (t <= ramp_ + cruise_) return {0.5 * peak_ * ramp_ + peak_ * (t - ramp_), peak_};
+    const double left = travelTime() - t;
+    return {length_ - 0.5 * accel_ * left * left, accel_ * left};
+  }
+
+ private:
+  double length_;
+  double accel_;
+  double peak_;    // m/s, cruise speed
+  double ramp_;    // s, duration of the acceleration (and of the deceleration)
+  double cruise_;  // s, duration at the cruise speed
+};
+
 class Generator {
  public:
   Generator(const HermitePath& path, double speed, const NearIdentityParams& p)
-      : path_(path), speed_(speed), p_(p), travel_time_(path.length() / speed) {}
+      : path_(path), p_(p), profile_(path.length(), speed, p.carrot_acceleration) {}
 
   // carrot at time t (s) after the start
   Carrot carrot(double t) const {
-    if (t >= travel_time_) return {path_.point(path_.length()), Vec2::Zero()};
-    const double s = speed_ * t;
-    return {path_.point(s), speed_ * path_.unitTangent(s)};
+    const auto [s, speed] = profile_.at(t);
+    return {path_.point(s), speed * path_.unitTangent(s)};
   }
 
   State derivative(double t, const State& x) const {
@@ -57,7 +92,7 @@ class Generator {
     return Vec2(x[0] + x[5] * std::cos(x[2]), x[1] + x[5] * std::sin(x[2]));
   }
 
-  double travelTime() const { return travel_time_; }
+  double travelTime() const { return profile_.travelTime(); }
 
  private:
   // no acceleration that would push |value| past `limit`
@@ -67,9 +102,8 @@ class Generator {
   }
 
   const HermitePath& path_;
-  double speed_;
   const NearIdentityParams& p_;
-  double travel_time_;  // s
+  CarrotProfile profile_;
 };
 
 State add(const State& a, const State& b, double h) {

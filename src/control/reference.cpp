@@ -10,12 +10,13 @@ namespace clb::control {
 
 ReferenceTrajectory::ReferenceTrajectory(std::vector<ReferenceState> samples, double rate_hz,
                                          const ReferenceSummary& summary)
-    : samples_(std::move(samples)), rate_hz_(rate_hz), summary_(summary) {
+    : samples_(std::move(samples)),
+      schedule_(rate_hz, samples_.empty() ? 0 : samples_.front().t_ns),
+      summary_(summary) {
   CLB_CHECK(!samples_.empty(), "a reference needs at least one sample");
-  const RateSchedule schedule(rate_hz_, samples_.front().t_ns);
   for (std::size_t k = 0; k < samples_.size(); ++k) {
-    CLB_CHECK(samples_[k].t_ns == schedule.at(static_cast<std::int64_t>(k)), "reference sample ", k,
-              " is not on the ", rate_hz_, " Hz schedule");
+    CLB_CHECK(samples_[k].t_ns == schedule_.at(static_cast<std::int64_t>(k)), "reference sample ",
+              k, " is not on the ", rate_hz, " Hz schedule");
   }
 }
 
@@ -29,8 +30,7 @@ ReferenceState ReferenceTrajectory::desired(TimeNs t_ns) const {
     rest.t_ns = t_ns;
     return rest;
   }
-  const RateSchedule schedule(rate_hz_, startTime());
-  const auto k = static_cast<std::size_t>(schedule.indexAtOrBefore(t_ns));
+  const auto k = static_cast<std::size_t>(schedule_.indexAtOrBefore(t_ns));
   const ReferenceState& a = samples_[k];
   const ReferenceState& b = samples_[k + 1];
   const double alpha = static_cast<double>(t_ns - a.t_ns) / static_cast<double>(b.t_ns - a.t_ns);

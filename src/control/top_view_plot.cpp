@@ -51,7 +51,7 @@ std::string renderTopViewPng(const TopViewPlot& plot) {
   x_max = std::ceil(x_max) + 1.0;
   y_max = std::ceil(y_max) + 1.0;
 
-  const int left = 60, right = 20, top = 50, bottom = 60;
+  const int left = 60, right = 20, top = 70, bottom = 60;
   const double scale = (plot.width_px - left - right) / (x_max - x_min);
   const int height_px = top + bottom + static_cast<int>(std::lround((y_max - y_min) * scale));
   const Frame frame{x_min, y_max, scale, left, top};

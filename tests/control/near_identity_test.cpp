@@ -105,6 +105,32 @@ TEST(NearIdentity, IsDeterministic) {
   EXPECT_EQ(hash(), hash());
 }
 
+double maxX(const ReferenceTrajectory& ref) {
+  double x = -1e300;
+  for (const ReferenceState& r : ref.samples()) x = std::max(x, r.T_w_b.x);
+  return x;
+}
+
+TEST(NearIdentity, CarrotRampAvoidsTheOvershootAtTheEnd) {
+  const HermitePath path = straightPath(10.0);
+  NearIdentityParams p;
+  // a carrot at full speed from start to end: the robot lags, then overshoots the end
+  const ReferenceTrajectory jump = generateReference(path, 1.0, Pose2{}, p);
+  EXPECT_GT(jump.summary().max_carrot_distance, 0.5);
+  EXPECT_GT(maxX(jump), 10.5);
+  p.carrot_acceleration = p.a_max;
+  const ReferenceTrajectory ramp = generateReference(path, 1.0, Pose2{}, p);
+  EXPECT_LT(ramp.summary().max_carrot_distance, 0.25);
+  EXPECT_LT(maxX(ramp), 10.2);
+  expectWithinLimits(ramp, p);
+  // trapezoid: L / v + v / a
+  EXPECT_EQ(ramp.summary().carrot_end_ns, fromSeconds(10.0 / 1.0 + 1.0 / p.a_max));
+  // triangle on a path too short to reach the speed: 2 sqrt(L / a)
+  const ReferenceTrajectory short_ramp = generateReference(straightPath(1.0), 1.5, Pose2{}, p);
+  EXPECT_EQ(short_ramp.summary().carrot_end_ns, fromSeconds(2.0 * std::sqrt(1.0 / p.a_max)));
+  EXPECT_TRUE(short_ramp.summary().converged);
+}
+
 TEST(NearIdentity, EndsAtTheTimeLimitWhenItCannotSettle) {
   NearIdentityParams p;
   p.settle_time_limit = 1.0;

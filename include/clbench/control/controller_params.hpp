@@ -23,17 +23,18 @@ struct PathParams {
 
 /// The near-identity reference generator (the paper's eqs. 1-4) and its limits.
 struct NearIdentityParams {
-  double c_p = 1.0;               ///< 1/s^2, position gain
-  double c_d = 5.0;               ///< 1/s, velocity gain
-  double c_lambda = 1.0;          ///< 1/s, rate at which the offset lambda decays to epsilon
-  double epsilon = 0.01;          ///< m, final offset of the virtual point ahead of the robot
-  double lambda0 = 0.1;           ///< m, initial offset lambda(0); > epsilon
-  double a_max = 0.55;            ///< m/s^2, limit on |dv/dt|
-  double w_dot_max = 1.78;        ///< rad/s^2, limit on |dw/dt|
-  double v_max = 1.5;             ///< m/s, limit on |v|
-  double w_max = 0.5;             ///< rad/s, limit on |w|
-  double output_rate_hz = 100.0;  ///< Hz, rate of the reference samples
-  int substeps = 10;              ///< RK4 steps per output sample (step = 1 / (rate * substeps))
+  double c_p = 1.0;                  ///< 1/s^2, position gain
+  double c_d = 5.0;                  ///< 1/s, velocity gain
+  double c_lambda = 1.0;             ///< 1/s, rate at which the offset lambda decays to epsilon
+  double epsilon = 0.01;             ///< m, final offset of the virtual point ahead of the robot
+  double lambda0 = 0.1;              ///< m, initial offset lambda(0); > epsilon
+  double a_max = 0.55;               ///< m/s^2, limit on |dv/dt|
+  double w_dot_max = 1.78;           ///< rad/s^2, limit on |dw/dt|
+  double v_max = 1.5;                ///< m/s, limit on |v|
+  double w_max = 0.5;                ///< rad/s, limit on |w|
+  double carrot_acceleration = 0.0;  ///< m/s^2, carrot's speed ramp at start and end; 0: none
+  double output_rate_hz = 100.0;     ///< Hz, rate of the reference samples
+  int substeps = 10;                 ///< RK4 steps per output sample (step = 1 / (rate * substeps))
   double settle_position_tolerance = 0.005;  ///< m, |carrot - virtual point| that counts as arrived
   double settle_speed_tolerance = 0.01;      ///< m/s and rad/s, |v| and |w| that count as stopped
   double settle_time_limit =
@@ -54,6 +55,10 @@ struct NearIdentityParams {
             {.unit = "rad/s^2", .doc = "limit on |dw/dt|", .rule = positive()});
     v.field("v_max", v_max, {.unit = "m/s", .doc = "limit on |v|", .rule = positive()});
     v.field("w_max", w_max, {.unit = "rad/s", .doc = "limit on |w|", .rule = positive()});
+    v.field("carrot_acceleration", carrot_acceleration,
+            {.unit = "m/s^2",
+             .doc = "carrot speed ramp at the start and the end; 0: constant speed, a jump at both",
+             .rule = config::atLeast(0.0)});
     v.field("output_rate_hz", output_rate_hz,
             {.unit = "Hz",
              .doc = "rate of the reference samples",

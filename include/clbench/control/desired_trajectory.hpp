@@ -7,6 +7,7 @@
 #include "clbench/control/controller_params.hpp"
 #include "clbench/control/path.hpp"
 #include "clbench/control/reference.hpp"
+#include "clbench/control/top_view_plot.hpp"
 #include "clbench/control/trajectory_spec.hpp"
 
 namespace clb::control {
@@ -28,6 +29,9 @@ struct DesiredTrajectory {
 /// start pose, at rest, from `t0_ns`. Throws InvalidArgument for a bad spec or speed.
 DesiredTrajectory makeDesiredTrajectory(const TrajectorySpec& spec, double speed,
                                         const ControllerParams& params, TimeNs t0_ns = 0);
+
+/// A plot from above of the waypoints (with headings), the spline and the reference path.
+TopViewPlot topView(const DesiredTrajectory& desired, std::string title);
 
 /// Loads a trajectory spec: `name_or_path` is a path (contains '/' or ends in .yaml) or
 /// the name of `<config root>/trajectories/<name>.yaml`. Throws ConfigError.

@@ -16,9 +16,10 @@ namespace clb::control {
 ///       - W V - (W - c_lambda I) lambda' e1,
 /// with R_l = R diag(1, lambda) and W = [[0, -lambda w], [w / lambda, lambda' / lambda]].
 /// The carrot d*(t) moves along the path at `speed` (m/s, > 0) from s = 0 at t0 and stops
-/// at the path's end (then d*' = 0). Limits: u is clamped to |u1| <= a_max and
-/// |u2| <= w_dot_max, and set to zero where it would push |v| past v_max or |w| past
-/// w_max; after each step v and w are clamped to their limits.
+/// at the path's end (then d*' = 0); with `carrot_acceleration` > 0 its speed ramps up
+/// from 0 and down to 0 at that rate (a trapezoidal profile; triangular on a short path). Limits: u
+/// is clamped to |u1| <= a_max and |u2| <= w_dot_max, and set to zero where it would push |v| past
+/// v_max or |w| past w_max; after each step v and w are clamped to their limits.
 ///
 /// Fixed-step RK4 at 1 / (output_rate_hz * substeps); output at output_rate_hz. The
 /// reference ends at the first output sample after the carrot stopped at which

@@ -40,7 +40,7 @@ class ReferenceTrajectory {
   TimeNs startTime() const { return samples_.front().t_ns; }
   TimeNs endTime() const { return samples_.back().t_ns; }
   const ReferenceSummary& summary() const { return summary_; }
-  double rateHz() const { return rate_hz_; }
+  double rateHz() const { return schedule_.rateHz(); }
   const std::vector<ReferenceState>& samples() const { return samples_; }
 
   /// Length (m) of the reference path: sum of the distances between samples.
@@ -48,7 +48,7 @@ class ReferenceTrajectory {
 
  private:
   std::vector<ReferenceState> samples_;
-  double rate_hz_;
+  RateSchedule schedule_;  // sample times
   ReferenceSummary summary_;
 };
 
