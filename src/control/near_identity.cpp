@@ -116,12 +116,13 @@ State add(const State& a, const State& b, double h) {
 
 ReferenceTrajectory generateReference(const HermitePath& path, double speed, const Pose2& start,
                                       const NearIdentityParams& params, TimeNs t0_ns) {
-  if (!(speed > 0.0))
+  if (!(speed > 0.0)) {
     throw InvalidArgument("desired speed must be > 0, got " + std::to_string(speed));
+  }
   if (!(params.lambda0 > params.epsilon)) {
     throw InvalidArgument("near-identity lambda0 must be greater than epsilon");
   }
-  CLB_CHECK(params.substeps >= 1 && params.output_rate_hz > 0.0);
+  if (params.substeps < 1) throw InvalidArgument("near-identity substeps must be >= 1");
   const Generator gen(path, speed, params);
   const RateSchedule schedule(params.output_rate_hz, t0_ns);
   const auto limit_ns =
@@ -143,8 +144,9 @@ ReferenceTrajectory generateReference(const HermitePath& path, double speed, con
       const State k2 = gen.derivative(t + 0.5 * h, add(x, k1, 0.5 * h));
       const State k3 = gen.derivative(t + 0.5 * h, add(x, k2, 0.5 * h));
       const State k4 = gen.derivative(t + h, add(x, k3, h));
-      for (std::size_t j = 0; j < x.size(); ++j)
+      for (std::size_t j = 0; j < x.size(); ++j) {
         x[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
+      }
       x[3] = std::clamp(x[3], -params.v_max, params.v_max);
       x[4] = std::clamp(x[4], -params.w_max, params.w_max);
     }

@@ -25,7 +25,9 @@ namespace clb::control {
 /// reference ends at the first output sample after the carrot stopped at which
 /// |d* - p| <= settle_position_tolerance and |v|, |w| <= settle_speed_tolerance, or
 /// settle_time_limit after the carrot stopped (then `summary().converged` is false).
-/// Deterministic: the same inputs give the same samples, bit for bit.
+/// Deterministic: the same inputs give the same samples, bit for bit. Throws
+/// InvalidArgument for speed <= 0, lambda0 <= epsilon or substeps < 1 (RateSchedule for a
+/// bad output rate).
 ReferenceTrajectory generateReference(const HermitePath& path, double speed, const Pose2& start,
                                       const NearIdentityParams& params, TimeNs t0_ns = 0);
 
