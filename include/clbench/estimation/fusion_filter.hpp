@@ -1,0 +1,98 @@
+#pragma once
+/// \file A loosely coupled, IMU-driven error-state EKF (MSF-style) for delayed poses.
+///
+/// State: position p_w, velocity v_w, orientation q_w_b of the IMU (body) frame, gyro
+/// bias b_g and accelerometer bias b_a. The IMU propagates the state at its rate; an
+/// absolute pose measurement stamped at its capture time t_m is applied on the state
+/// buffered at t_m, and the IMU samples (and later measurements) after t_m are replayed
+/// up to now. Error state (15): dp, dv, dtheta (right perturbation, q = q_hat Exp(dtheta)),
+/// db_g, db_a. World z is up; gravity is (0, 0, -g).
+#include <deque>
+#include <vector>
+
+#include "clbench/config/visitor.hpp"
+#include "clbench/core/geometry.hpp"
+#include "clbench/core/time.hpp"
+
+namespace clb::estimation {
+
+using Mat15 = Eigen::Matrix<double, 15, 15>;
+
+struct FusionParams {
+  double gravity = 9.8;                   ///< m/s^2
+  double gyro_noise_density = 4e-4;       ///< rad/s/sqrt(Hz)
+  double accel_noise_density = 2.2563e-3; ///< m/s^2/sqrt(Hz)
+  double gyro_random_walk = 3e-6;         ///< rad/s^2/sqrt(Hz)
+  double accel_random_walk = 8e-5;        ///< m/s^3/sqrt(Hz)
+  double pose_sigma_p = 0.005;            ///< m, position noise of a pose measurement
+  double pose_sigma_q = 0.005;            ///< rad, orientation noise of a pose measurement
+  double initial_sigma_p = 1e-3;          ///< m
+  double initial_sigma_v = 1e-2;          ///< m/s
+  double initial_sigma_q = 1e-3;          ///< rad
+  double initial_sigma_bg = 1e-3;         ///< rad/s
+  double initial_sigma_ba = 5e-2;         ///< m/s^2
+  double history_s = 2.0;                 ///< s of IMU history kept for delayed measurements
+
+  void visit(config::Visitor& v);
+};
+
+/// The filter's nominal state at one time.
+struct FusionState {
+  TimeNs t_ns = 0;
+  Vec3 p_w = Vec3::Zero();
+  Vec3 v_w = Vec3::Zero();
+  Quat q_w_b = Quat::Identity();
+  Vec3 b_g = Vec3::Zero();
+  Vec3 b_a = Vec3::Zero();
+  Mat15 P = Mat15::Identity();
+  SE3 T_w_b() const { return makeSE3(q_w_b, p_w); }
+};
+
+/// What became of a pose measurement.
+enum class MeasurementOutcome {
+  kApplied,
+  kTooOld,       ///< stamped before the kept history; ignored
+  kInTheFuture,  ///< stamped after the latest IMU sample; ignored
+};
+
+class FusionFilter {
+ public:
+  explicit FusionFilter(const FusionParams& params);
+
+  /// Starts the filter at `t_ns` with a known pose and velocity and zero biases.
+  void initialize(TimeNs t_ns, const SE3& T_w_b, const Vec3& v_w);
+  bool initialized() const { return !history_.empty(); }
+
+  /// One IMU sample: the mean angular rate (rad/s) and specific force (m/s^2) in the body
+  /// frame over (previous sample, t_ns]. `t_ns` must increase.
+  void addImu(TimeNs t_ns, const Vec3& gyro, const Vec3& accel);
+
+  /// An absolute pose of the body frame stamped at its capture time `t_ns` (at or before
+  /// the latest IMU sample). Applied on the buffered state, then replayed to now.
+  MeasurementOutcome addPose(TimeNs t_ns, const SE3& T_w_b);
+
+  /// The state at the latest IMU sample.
+  const FusionState& state() const;
+  /// The pose at `t_ns` >= latest sample, extrapolated with the latest IMU reading.
+  FusionState predict(TimeNs t_ns) const;
+
+ private:
+  struct Event {
+    TimeNs t_ns;
+    bool is_pose;
+    Vec3 gyro, accel;  // IMU reading
+    SE3 T_w_b;         // pose measurement
+  };
+  void propagate(FusionState& s, TimeNs t_ns, const Vec3& gyro, const Vec3& accel) const;
+  void update(FusionState& s, const SE3& T_w_b) const;
+  void trimHistory();
+
+  FusionParams params_;
+  // history_[i] is the state after events_[i]; history_[0] the initial state (no event)
+  std::deque<FusionState> history_;
+  std::deque<Event> events_;
+  Vec3 last_gyro_ = Vec3::Zero();
+  Vec3 last_accel_ = Vec3::Zero();
+};
+
+}  // namespace clb::estimation

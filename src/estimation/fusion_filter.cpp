@@ -1,0 +1,160 @@
+#include "clbench/estimation/fusion_filter.hpp"
+
+#include "clbench/core/error.hpp"
+
+namespace clb::estimation {
+
+void FusionParams::visit(config::Visitor& v) {
+  using config::atLeast;
+  using config::positive;
+  v.field("gravity", gravity, {.unit = "m/s^2", .doc = "gravity magnitude", .rule = positive()});
+  v.field("gyro_noise_density", gyro_noise_density, {.unit = "rad/s/sqrt(Hz)", .rule = atLeast(0)});
+  v.field("accel_noise_density", accel_noise_density, {.unit = "m/s^2/sqrt(Hz)", .rule = atLeast(0)});
+  v.field("gyro_random_walk", gyro_random_walk, {.unit = "rad/s^2/sqrt(Hz)", .rule = atLeast(0)});
+  v.field("accel_random_walk", accel_random_walk, {.unit = "m/s^3/sqrt(Hz)", .rule = atLeast(0)});
+  v.field("pose_sigma_p", pose_sigma_p, {.unit = "m", .doc = "position noise of a pose measurement", .rule = positive()});
+  v.field("pose_sigma_q", pose_sigma_q, {.unit = "rad", .doc = "orientation noise of a pose measurement", .rule = positive()});
+  v.field("initial_sigma_p", initial_sigma_p, {.unit = "m", .rule = positive()});
+  v.field("initial_sigma_v", initial_sigma_v, {.unit = "m/s", .rule = positive()});
+  v.field("initial_sigma_q", initial_sigma_q, {.unit = "rad", .rule = positive()});
+  v.field("initial_sigma_bg", initial_sigma_bg, {.unit = "rad/s", .rule = positive()});
+  v.field("initial_sigma_ba", initial_sigma_ba, {.unit = "m/s^2", .rule = positive()});
+  v.field("history_s", history_s, {.unit = "s", .doc = "IMU history kept for delayed measurements", .rule = positive()});
+}
+
+FusionFilter::FusionFilter(const FusionParams& params) : params_(params) {}
+
+void FusionFilter::initialize(TimeNs t_ns, const SE3& T_w_b, const Vec3& v_w) {
+  FusionState s;
+  s.t_ns = t_ns;
+  s.p_w = T_w_b.translation();
+  s.q_w_b = Quat(T_w_b.linear()).normalized();
+  s.v_w = v_w;
+  Eigen::Matrix<double, 15, 1> sigma;
+  sigma << Vec3::Constant(params_.initial_sigma_p), Vec3::Constant(params_.initial_sigma_v),
+      Vec3::Constant(params_.initial_sigma_q), Vec3::Constant(params_.initial_sigma_bg),
+      Vec3::Constant(params_.initial_sigma_ba);
+  s.P = sigma.array().square().matrix().asDiagonal();
+  history_.assign(1, s);
+  events_.clear();
+}
+
+const FusionState& FusionFilter::state() const {
+  CLB_CHECK(initialized(), "fusion filter used before initialize()");
+  return history_.back();
+}
+
+void FusionFilter::propagate(FusionState& s, TimeNs t_ns, const Vec3& gyro, const Vec3& accel) const {
+  const double dt = toSeconds(t_ns - s.t_ns);
+  if (dt <= 0.0) return;
+  const Vec3 omega = gyro - s.b_g;
+  const Vec3 a_b = accel - s.b_a;
+  const Mat3 R = s.q_w_b.toRotationMatrix();
+  const Mat3 dR = expSO3(omega * dt);
+  // the specific force rotated at the interval's midpoint orientation
+  const Mat3 R_mid = R * expSO3(0.5 * omega * dt);
+  const Vec3 a_w = R_mid * a_b + Vec3(0.0, 0.0, -params_.gravity);
+  s.p_w += s.v_w * dt + 0.5 * a_w * dt * dt;
+  s.v_w += a_w * dt;
+  s.q_w_b = (s.q_w_b * Quat(dR)).normalized();
+  s.t_ns = t_ns;
+
+  Mat15 Phi = Mat15::Identity();
+  const Mat3 Ra = R * hat(a_b);
+  Phi.block<3, 3>(0, 3) = Mat3::Identity() * dt;
+  Phi.block<3, 3>(0, 6) = -0.5 * Ra * dt * dt;
+  Phi.block<3, 3>(0, 12) = -0.5 * R * dt * dt;
+  Phi.block<3, 3>(3, 6) = -Ra * dt;
+  Phi.block<3, 3>(3, 12) = -R * dt;
+  Phi.block<3, 3>(6, 6) = dR.transpose();
+  Phi.block<3, 3>(6, 9) = -rightJacobianSO3(omega * dt) * dt;
+  Eigen::Matrix<double, 15, 1> q;
+  const double na = params_.accel_noise_density, ng = params_.gyro_noise_density;
+  const double wg = params_.gyro_random_walk, wa = params_.accel_random_walk;
+  q << Vec3::Zero(), Vec3::Constant(na * na * dt), Vec3::Constant(ng * ng * dt),
+      Vec3::Constant(wg * wg * dt), Vec3::Constant(wa * wa * dt);
+  s.P = Phi * s.P * Phi.transpose();
+  s.P.diagonal() += q;
+}
+
+void FusionFilter::update(FusionState& s, const SE3& T_w_b) const {
+  Eigen::Matrix<double, 6, 1> r;
+  r.head<3>() = T_w_b.translation() - s.p_w;
+  r.tail<3>() = logSO3(s.q_w_b.toRotationMatrix().transpose() * T_w_b.linear());
+  Eigen::Matrix<double, 6, 15> H = Eigen::Matrix<double, 6, 15>::Zero();
+  H.block<3, 3>(0, 0).setIdentity();
+  H.block<3, 3>(3, 6) = rightJacobianInvSO3(r.tail<3>());
+  Eigen::Matrix<double, 6, 6> Rm = Eigen::Matrix<double, 6, 6>::Zero();
+  Rm.diagonal() << Vec3::Constant(params_.pose_sigma_p * params_.pose_sigma_p),
+      Vec3::Constant(params_.pose_sigma_q * params_.pose_sigma_q);
+  const Eigen::Matrix<double, 6, 6> S = H * s.P * H.transpose() + Rm;
+  const Eigen::Matrix<double, 15, 6> K = s.P * H.transpose() * S.ldlt().solve(Eigen::Matrix<double, 6, 6>::Identity());
+  const Eigen::Matrix<double, 15, 1> dx = K * r;
+  s.p_w += dx.segment<3>(0);
+  s.v_w += dx.segment<3>(3);
+  s.q_w_b = (s.q_w_b * Quat(expSO3(dx.segment<3>(6)))).normalized();
+  s.b_g += dx.segment<3>(9);
+  s.b_a += dx.segment<3>(12);
+  // Joseph form keeps P symmetric and positive definite
+  const Mat15 IKH = Mat15::Identity() - K * H;
+  s.P = IKH * s.P * IKH.transpose() + K * Rm * K.transpose();
+  s.P = 0.5 * (s.P + s.P.transpose());
+}
+
+void FusionFilter::addImu(TimeNs t_ns, const Vec3& gyro, const Vec3& accel) {
+  CLB_CHECK(initialized(), "fusion filter used before initialize()");
+  CLB_CHECK(t_ns > history_.back().t_ns, "IMU samples must move forward in time");
+  FusionState s = history_.back();
+  propagate(s, t_ns, gyro, accel);
+  events_.push_back(Event{t_ns, false, gyro, accel, SE3::Identity()});
+  history_.push_back(s);
+  last_gyro_ = gyro;
+  last_accel_ = accel;
+  trimHistory();
+}
+
+MeasurementOutcome FusionFilter::addPose(TimeNs t_ns, const SE3& T_w_b) {
+  CLB_CHECK(initialized(), "fusion filter used before initialize()");
+  if (t_ns < history_.front().t_ns) return MeasurementOutcome::kTooOld;
+  if (t_ns > history_.back().t_ns) return MeasurementOutcome::kInTheFuture;
+  // insert after every event at or before t_ns, then replay from there
+  std::size_t pos = events_.size();
+  while (pos > 0 && events_[pos - 1].t_ns > t_ns) --pos;
+  events_.insert(events_.begin() + static_cast<std::ptrdiff_t>(pos),
+                 Event{t_ns, true, Vec3::Zero(), Vec3::Zero(), T_w_b});
+  history_.insert(history_.begin() + static_cast<std::ptrdiff_t>(pos + 1), FusionState{});
+  for (std::size_t i = pos; i < events_.size(); ++i) {
+    FusionState s = history_[i];
+    const Event& e = events_[i];
+    if (e.is_pose) {
+      if (s.t_ns < e.t_ns) {
+        // mid-interval: propagate with the reading of the IMU sample that spans the stamp
+        std::size_t j = i + 1;
+        while (j < events_.size() && events_[j].is_pose) ++j;
+        CLB_CHECK(j < events_.size(), "no IMU sample spans the pose stamp");
+        propagate(s, e.t_ns, events_[j].gyro, events_[j].accel);
+      }
+      update(s, e.T_w_b);
+    } else {
+      propagate(s, e.t_ns, e.gyro, e.accel);
+    }
+    history_[i + 1] = s;
+  }
+  return MeasurementOutcome::kApplied;
+}
+
+FusionState FusionFilter::predict(TimeNs t_ns) const {
+  FusionState s = state();
+  propagate(s, t_ns, last_gyro_, last_accel_);
+  return s;
+}
+
+void FusionFilter::trimHistory() {
+  const TimeNs keep_from = history_.back().t_ns - fromSeconds(params_.history_s);
+  while (events_.size() > 1 && history_[1].t_ns < keep_from) {
+    events_.pop_front();
+    history_.pop_front();
+  }
+}
+
+}  // namespace clb::estimation
