@@ -1,0 +1,29 @@
+#pragma once
+/// \file TUM trajectory files: one pose per line, `t x y z qx qy qz qw` (seconds,
+/// metres, Hamilton quaternion with w last); `#` starts a comment.
+#include <filesystem>
+#include <string>
+
+#include "clbench/core/trajectory.hpp"
+
+namespace clb::io {
+
+/// Formats a trajectory as TUM text. Stamps are written exactly (nanosecond digits),
+/// other values with 9 significant decimals.
+std::string toTum(const Trajectory& trajectory);
+
+/// Parses TUM text; `origin` names the source in errors. Stamps are read exactly from
+/// their decimal digits. Throws FileError naming the line on malformed input.
+Trajectory parseTum(const std::string& text, const std::string& origin);
+
+/// Reads and writes TUM files (writing is atomic).
+Trajectory readTum(const std::filesystem::path& path);
+void writeTum(const std::filesystem::path& path, const Trajectory& trajectory);
+
+/// Seconds as a decimal string, exact to the nanosecond ("12.000000500").
+std::string formatSecondsExact(TimeNs t_ns);
+/// Parses a decimal seconds string exactly into ns (at most 9 fraction digits are kept,
+/// further digits round); false when it is not a number.
+bool parseSecondsExact(const std::string& text, TimeNs& t_ns);
+
+}  // namespace clb::io

@@ -1,0 +1,50 @@
+#include "clbench/io/tum.hpp"
+
+#include <gtest/gtest.h>
+
+#include "clbench/core/error.hpp"
+
+namespace clb::io {
+namespace {
+
+TEST(Tum, StampsAreExactBothWays) {
+  EXPECT_EQ(formatSecondsExact(12'000'000'500), "12.000000500");
+  EXPECT_EQ(formatSecondsExact(-1'500'000'000), "-1.500000000");
+  TimeNs t = 0;
+  ASSERT_TRUE(parseSecondsExact("1403715273.262142976", t));
+  EXPECT_EQ(t, 1403715273262142976);  // beyond double precision
+  ASSERT_TRUE(parseSecondsExact("0.5", t));
+  EXPECT_EQ(t, 500'000'000);
+  ASSERT_TRUE(parseSecondsExact("2.0000000005", t));
+  EXPECT_EQ(t, 2'000'000'001);
+  ASSERT_TRUE(parseSecondsExact("1e-3", t));
+  EXPECT_EQ(t, 1'000'000);
+  EXPECT_FALSE(parseSecondsExact("abc", t));
+}
+
+TEST(Tum, RoundTrip) {
+  Trajectory traj;
+  for (int i = 0; i < 5; ++i) {
+    traj.push_back({i * 33'333'333LL, makeSE3(rotationFromYaw(0.3 * i), Vec3(i, -i * 0.5, 0.1))});
+  }
+  const Trajectory back = parseTum("# t x y z qx qy qz qw\n" + toTum(traj), "mem");
+  ASSERT_EQ(back.size(), traj.size());
+  for (std::size_t i = 0; i < traj.size(); ++i) {
+    EXPECT_EQ(back[i].t_ns, traj[i].t_ns);
+    EXPECT_TRUE(back[i].T_w_b.isApprox(traj[i].T_w_b, 1e-8));
+  }
+}
+
+TEST(Tum, MalformedLinesAreNamed) {
+  try {
+    parseTum("0 0 0 0 0 0 0 1\n1 2 3\n", "est.tum");
+    FAIL();
+  } catch (const FileError& e) {
+    EXPECT_STREQ(e.what(), "est.tum: line 2: expected 8 numbers 't x y z qx qy qz qw'");
+  }
+  EXPECT_THROW(parseTum("0 0 0 0 0 0 0 2\n", "q"), FileError);
+  EXPECT_THROW(parseTum("1 0 0 0 0 0 0 1\n0 0 0 0 0 0 0 1\n", "order"), FileError);
+}
+
+}  // namespace
+}  // namespace clb::io

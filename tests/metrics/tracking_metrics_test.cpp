@@ -1,0 +1,60 @@
+#include "clbench/metrics/tracking_metrics.hpp"
+
+#include <gtest/gtest.h>
+
+namespace clb::metrics {
+namespace {
+
+Trajectory line(TimeNs dt_ns, int n, double y_offset, TimeNs t0 = 0) {
+  Trajectory t;
+  for (int i = 0; i < n; ++i) t.push_back({t0 + i * dt_ns, makeSE3(Mat3::Identity(), Vec3(0.1 * i, y_offset, 0))});
+  return t;
+}
+
+TEST(TrackingMetrics, PairsByNearestStampWithinTheLimit) {
+  const Trajectory ref = line(10 * kNsPerMs, 100, 0.0);
+  const Trajectory est = line(33 * kNsPerMs, 40, 0.3, 4 * kNsPerMs);
+  const Association a = associate(ref, est, kDefaultMaxPairingDtNs);
+  EXPECT_EQ(a.pairs.size() + a.unmatched, est.size());
+  EXPECT_EQ(a.unmatched, 9u);  // est stamps after 0.99 s + 20 ms (i >= 31) have no partner
+  for (const auto& [r, e] : a.pairs) EXPECT_LE(std::abs(ref[r].t_ns - est[e].t_ns), 5 * kNsPerMs);
+}
+
+TEST(TrackingMetrics, RmseOfAConstantOffset) {
+  const Trajectory ref = line(10 * kNsPerMs, 50, 0.0);
+  const Trajectory est = line(10 * kNsPerMs, 50, 0.25);
+  const auto a = associate(ref, est, kDefaultMaxPairingDtNs);
+  const ErrorStats s = errorStats(positionErrors(ref, est, a));
+  EXPECT_EQ(s.count, 50u);
+  EXPECT_NEAR(s.rmse, 0.25, 1e-12);
+  EXPECT_NEAR(s.median, 0.25, 1e-12);
+  const ErrorStats m = errorStats({1, 2, 3, 10});
+  EXPECT_DOUBLE_EQ(m.median, 2.5);
+  EXPECT_DOUBLE_EQ(m.max, 10);
+  EXPECT_NEAR(m.rmse, std::sqrt((1 + 4 + 9 + 100) / 4.0), 1e-12);
+}
+
+TEST(TrackingMetrics, OrientationErrorInDegrees) {
+  Trajectory ref{{0, SE3::Identity()}};
+  Trajectory est{{0, makeSE3(rotationFromYaw(degToRad(5.0)), Vec3::Zero())}};
+  const auto e = orientationErrorsDeg(ref, est, associate(ref, est, 0));
+  ASSERT_EQ(e.size(), 1u);
+  EXPECT_NEAR(e[0], 5.0, 1e-9);
+}
+
+TEST(TrackingMetrics, TrackLoss) {
+  EXPECT_DOUBLE_EQ(trackLoss(60 * kNsPerSecond, 60 * kNsPerSecond), 0.0);
+  EXPECT_DOUBLE_EQ(trackLoss(15 * kNsPerSecond, 60 * kNsPerSecond), 0.75);
+  EXPECT_DOUBLE_EQ(trackLoss(0, 60 * kNsPerSecond), 1.0);
+}
+
+TEST(Trajectory, InterpolationAndNearest) {
+  const Trajectory t = line(100, 3, 0.0);
+  EXPECT_NEAR(interpolatePose(t, 150)->translation().x(), 0.15, 1e-12);
+  EXPECT_FALSE(interpolatePose(t, 201).has_value());
+  EXPECT_EQ(nearestSample(t, 140, 50).value(), 1u);
+  EXPECT_FALSE(nearestSample(t, 260, 50).has_value());
+}
+
+}  // namespace
+}  // namespace clb::metrics
