@@ -3,5 +3,6 @@ name: default
 seed: 1
 mode: closed
 speed: 1.0          # m/s
+robot: turtlebot2   # configs/robots/turtlebot2.yaml
 imu: adis16448      # configs/imus/adis16448.yaml
 trajectory: s1      # configs/trajectories/s1.yaml

@@ -11,6 +11,7 @@ void Experiment::visit(config::Visitor& v) {
   v.choice("mode", mode, {{"closed", LoopMode::kClosed}, {"open", LoopMode::kOpen}},
            {.doc = "closed: controller fed the estimate; open: fed the truth"});
   v.field("speed", speed, {.unit = "m/s", .doc = "desired speed", .rule = config::inRange(0.05, 5.0)});
+  v.part("robot", robot, "robots", {.doc = "robot body, drive and sensor mounts"});
   v.part("imu", imu, "imus", {.doc = "IMU noise model (Kalibr keys)"});
   v.part("trajectory", trajectory, "trajectories", {.doc = "desired path"});
 }

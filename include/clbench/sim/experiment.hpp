@@ -7,6 +7,7 @@
 
 #include "clbench/config/config.hpp"
 #include "clbench/control/trajectory_spec.hpp"
+#include "clbench/dynamics/robot_params.hpp"
 #include "clbench/sensors/imu_params.hpp"
 
 namespace clb::sim {
@@ -23,6 +24,7 @@ struct Experiment {
   std::uint64_t seed = 1;  ///< master seed of every random stream of the episode
   LoopMode mode = LoopMode::kClosed;
   double speed = 1.0;  ///< m/s, desired speed along the path
+  dynamics::RobotParams robot;
   sensors::ImuParams imu;
   control::TrajectorySpec trajectory;
 
