@@ -14,5 +14,6 @@ class UsageError : public Error {
 };
 
 void addConfigCommands(CLI::App& app);
+void addBenchCommands(CLI::App& app);
 
 }  // namespace clb::cli
