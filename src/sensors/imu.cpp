@@ -67,8 +67,8 @@ ImuNoiseModel::ImuNoiseModel(const ImuParams& params, const RandomStreams& strea
 Vec3 ImuNoiseModel::corrupt(const Vec3& truth, const Vec3& bias, const Channel& c, Rng& white) {
   Vec3 y = truth + bias + c.white_sigma * gaussian3(white);
   for (int i = 0; i < 3; ++i) {
-    if (c.saturation > 0.0) y[i] = std::clamp(y[i], -c.saturation, c.saturation);
     if (c.resolution > 0.0) y[i] = c.resolution * std::round(y[i] / c.resolution);
+    if (c.saturation > 0.0) y[i] = std::clamp(y[i], -c.saturation, c.saturation);
   }
   return y;
 }
