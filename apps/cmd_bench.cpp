@@ -36,7 +36,7 @@ void benchDynamics(const DynamicsBenchArgs& args) {
     checksum += robot.baseState().v_w.x();
   }
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  const double sim_s = toSeconds(robot.time());
+  const double sim_s = static_cast<double>(robot.time()) / static_cast<double>(kNsPerSecond);
   const nlohmann::json out = {
       {"bench", "dynamics"},
       {"robot", e.robot.name},

@@ -189,6 +189,18 @@ RobotDynamics::RobotDynamics(const RobotParams& params, const Pose2& start_w, Ti
     dBodySetFiniteRotationMode(body, 1);
     dBodySetFiniteRotationAxis(body, 0.0, 0.0, 0.0);
   }
+  settle();
+}
+
+void RobotDynamics::settle() {
+  // the robot is built touching the floor; let the contacts take its weight (a few um of
+  // compression, a short bounce), then clear every velocity so the episode starts at rest
+  for (int k = 0; k < kSettleSteps; ++k) step();
+  for (dBodyID body : {ode_->chassis, ode_->wheel[0], ode_->wheel[1]}) {
+    dBodySetLinearVel(body, 0.0, 0.0, 0.0);
+    dBodySetAngularVel(body, 0.0, 0.0, 0.0);
+  }
+  t_ -= kSettleSteps * params_.physics_step_ns;
   curr_ = readChassis();
   prev_ = curr_;
 }

@@ -58,6 +58,9 @@ class RobotDynamics {
   /// Places the robot at rest on the floor at planar pose `start_w` (x, y, yaw of
   /// base_link in the world), at time `t0_ns`, and seeds ODE's global random generator
   /// with `ode_seed` (dWorldStep does not draw from it; seeding makes that irrelevant).
+  /// Before t0 the robot settles on its contacts for `kSettleSteps` steps (they compress
+  /// by a few micrometres) and its velocities are cleared, so at t0 it is at rest in
+  /// equilibrium: the IMU reads gravity from the first sample on.
   /// Throws InvalidArgument for inconsistent parameters.
   RobotDynamics(const RobotParams& params, const Pose2& start_w, TimeNs t0_ns = 0,
                 std::uint64_t ode_seed = 0);
@@ -94,6 +97,8 @@ class RobotDynamics {
   std::int64_t odeMessageCount() const;
 
  private:
+  static constexpr int kSettleSteps = 300;
+  void settle();
   struct Ode;  // the ODE world, bodies, joints and geoms
   /// Pose and velocity of the chassis CoM at a step boundary.
   struct BodyState {
