@@ -114,10 +114,11 @@ void setPose(dBodyID body, const SE3& T_w) {
 RobotDynamics::RobotDynamics(const RobotParams& params, const Pose2& start_w, TimeNs t0_ns,
                              std::uint64_t ode_seed)
     : params_(params), ode_(std::make_unique<Ode>()), t_(t0_ns) {
-  if (params_.physics_step_ns <= 0 || params_.wheel_radius <= params_.base_link_height ||
+  if (params_.physics_step_ns <= 0 || params_.chassis_mass <= 0.0 || params_.chassis_inertia.minCoeff() <= 0.0 ||
+      params_.wheel_mass <= 0.0 || params_.wheel_radius <= params_.base_link_height ||
       params_.caster_radius <= params_.base_link_height) {
-    throw InvalidArgument("robot parameters: need physics_step_ns > 0 and wheel and caster radii "
-                          "above base_link_height");
+    throw InvalidArgument("robot parameters: need physics_step_ns > 0, positive masses and inertia, and "
+                          "wheel and caster radii above base_link_height");
   }
   ensureOdeForThisThread();
   dRandSetSeed(static_cast<unsigned long>(ode_seed));

@@ -66,11 +66,21 @@ TEST(ImuParams, LoadsAVerbatimKalibrImuYaml) {
   EXPECT_EQ(p.update_rate, 200.0);
 }
 
+TEST(ImuParams, RotorsPresetSwitchesOnTheOptionalTerms) {
+  ImuParams p;
+  config::loadFile(configPath("adis16448_rotors"), p);
+  EXPECT_EQ(p.gyroscope_bias_correlation_time, 1000.0);
+  EXPECT_EQ(p.accelerometer_bias_correlation_time, 300.0);
+  EXPECT_EQ(p.gyroscope_turn_on_bias_sigma, 8.73e-3);
+  EXPECT_EQ(p.accelerometer_turn_on_bias_sigma, 0.196);
+}
+
 TEST(ImuParams, RejectsNegativeDensitiesAndUnknownKeys) {
   ImuParams p;
   EXPECT_THROW(config::loadText("gyroscope_noise_density: -1\n", "imu.yaml", p), ConfigError);
   EXPECT_THROW(config::loadText("gyroscope_bias_correlation_time: -5\n", "imu.yaml", p), ConfigError);
   EXPECT_THROW(config::loadText("gyro_noise: 1\n", "imu.yaml", p), ConfigError);
+  EXPECT_THROW(config::loadText("update_rate: 200.0001\n", "imu.yaml", p), ConfigError);
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 #pragma once
 /// \file IMU noise parameters in Kalibr's `imu.yaml` convention (continuous-time densities).
+#include <cmath>
 #include <string>
 
 #include "clbench/config/visitor.hpp"
@@ -66,6 +67,8 @@ struct ImuParams {
             {.unit = "rad/s", .doc = "gyro quantization step (0 = none)", .rule = atLeast(0)});
     v.field("accelerometer_resolution", accelerometer_resolution,
             {.unit = "m/s^2", .doc = "accelerometer quantization step (0 = none)", .rule = atLeast(0)});
+    v.require(std::abs(update_rate * 1000.0 - std::round(update_rate * 1000.0)) < 1e-6, "update_rate",
+              "must have at most 3 decimals (sample times are exact integer nanoseconds)");
   }
 };
 
