@@ -3,7 +3,6 @@
 #include <cmath>
 #include <iostream>
 #include <memory>
-
 #include <nlohmann/json.hpp>
 
 #include "clbench/dynamics/robot_dynamics.hpp"
@@ -35,7 +34,8 @@ void benchDynamics(const DynamicsBenchArgs& args) {
     robot.step();
     checksum += robot.baseState().v_w.x();
   }
-  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const double sim_s = static_cast<double>(robot.time()) / static_cast<double>(kNsPerSecond);
   const nlohmann::json out = {
       {"bench", "dynamics"},
@@ -54,15 +54,18 @@ void benchDynamics(const DynamicsBenchArgs& args) {
 }  // namespace
 
 void addBenchCommands(CLI::App& app) {
-  CLI::App* bench = app.add_subcommand("bench", "Performance benchmarks; each prints one JSON line");
+  CLI::App* bench =
+      app.add_subcommand("bench", "Performance benchmarks; each prints one JSON line");
   bench->require_subcommand(1);
 
   auto dyn = std::make_shared<DynamicsBenchArgs>();
-  CLI::App* dyn_cmd = bench->add_subcommand("dynamics", "Step the ODE robot with a varying command");
+  CLI::App* dyn_cmd =
+      bench->add_subcommand("dynamics", "Step the ODE robot with a varying command");
   dyn_cmd->add_option("--duration", dyn->duration_s, "simulated seconds")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
-  dyn_cmd->add_option("--experiment", dyn->experiment, "experiment whose robot to use")->capture_default_str();
+  dyn_cmd->add_option("--experiment", dyn->experiment, "experiment whose robot to use")
+      ->capture_default_str();
   dyn_cmd->callback([dyn] { benchDynamics(*dyn); });
 }
 

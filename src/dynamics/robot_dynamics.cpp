@@ -1,10 +1,10 @@
 #include "clbench/dynamics/robot_dynamics.hpp"
 
+#include <ode/ode.h>
+
 #include <cstdarg>
 #include <cstdio>
 #include <string>
-
-#include <ode/ode.h>
 
 #include "clbench/core/error.hpp"
 #include "clbench/core/log.hpp"
@@ -114,11 +114,13 @@ void setPose(dBodyID body, const SE3& T_w) {
 RobotDynamics::RobotDynamics(const RobotParams& params, const Pose2& start_w, TimeNs t0_ns,
                              std::uint64_t ode_seed)
     : params_(params), ode_(std::make_unique<Ode>()), t_(t0_ns) {
-  if (params_.physics_step_ns <= 0 || params_.chassis_mass <= 0.0 || params_.chassis_inertia.minCoeff() <= 0.0 ||
-      params_.wheel_mass <= 0.0 || params_.wheel_radius <= params_.base_link_height ||
+  if (params_.physics_step_ns <= 0 || params_.chassis_mass <= 0.0 ||
+      params_.chassis_inertia.minCoeff() <= 0.0 || params_.wheel_mass <= 0.0 ||
+      params_.wheel_radius <= params_.base_link_height ||
       params_.caster_radius <= params_.base_link_height) {
-    throw InvalidArgument("robot parameters: need physics_step_ns > 0, positive masses and inertia, and "
-                          "wheel and caster radii above base_link_height");
+    throw InvalidArgument(
+        "robot parameters: need physics_step_ns > 0, positive masses and inertia, and "
+        "wheel and caster radii above base_link_height");
   }
   ensureOdeForThisThread();
   dRandSetSeed(static_cast<unsigned long>(ode_seed));
@@ -168,10 +170,12 @@ RobotDynamics::RobotDynamics(const RobotParams& params, const Pose2& start_w, Ti
   for (int i = 0; i < 2; ++i) {
     o.wheel[i] = dBodyCreate(o.world);
     dMass wheel_mass;
-    dMassSetCylinderTotal(&wheel_mass, params_.wheel_mass, 2, params_.wheel_radius, params_.wheel_width);
+    dMassSetCylinderTotal(&wheel_mass, params_.wheel_mass, 2, params_.wheel_radius,
+                          params_.wheel_width);
     dBodySetMass(o.wheel[i], &wheel_mass);
-    const SE3 T_w_wheel = T_w_b * makeSE3(Mat3::Identity(),
-                                          Vec3(0.0, side[i] * 0.5 * params_.wheel_separation, axle_z));
+    const SE3 T_w_wheel =
+        T_w_b *
+        makeSE3(Mat3::Identity(), Vec3(0.0, side[i] * 0.5 * params_.wheel_separation, axle_z));
     setPose(o.wheel[i], T_w_wheel);
     o.wheel_geom[i] = dCreateSphere(nullptr, params_.wheel_radius);
     dGeomSetBody(o.wheel_geom[i], o.wheel[i]);
@@ -275,13 +279,16 @@ FrameState RobotDynamics::frameFrom(const SE3& T_w_com, const SE3& T_b_s, TimeNs
   return s;
 }
 
-FrameState RobotDynamics::frameState(const SE3& T_b_s) const { return frameFrom(curr_.T_w_com, T_b_s, t_); }
+FrameState RobotDynamics::frameState(const SE3& T_b_s) const {
+  return frameFrom(curr_.T_w_com, T_b_s, t_);
+}
 
 FrameState RobotDynamics::frameStateAt(const SE3& T_b_s, TimeNs t_ns) const {
   if (t_ns == t_) return frameState(T_b_s);
   CLB_CHECK(t_ns < t_ && t_ns > t_ - params_.physics_step_ns, "frameStateAt(", t_ns,
             ") outside the last step (", t_ - params_.physics_step_ns, ", ", t_, "]");
-  const double alpha = 1.0 - static_cast<double>(t_ - t_ns) / static_cast<double>(params_.physics_step_ns);
+  const double alpha =
+      1.0 - static_cast<double>(t_ - t_ns) / static_cast<double>(params_.physics_step_ns);
   return frameFrom(interpolate(prev_.T_w_com, curr_.T_w_com, alpha), T_b_s, t_ns);
 }
 

@@ -12,13 +12,16 @@ std::vector<AllanPoint> allanDeviation(std::span<const double> rate, double tau0
                                        int points_per_decade) {
   const auto n = static_cast<std::int64_t>(rate.size());
   if (n < 3 || !(tau0_s > 0.0) || points_per_decade < 1) {
-    throw InvalidArgument(internal::concat("allanDeviation needs >= 3 samples, tau0 > 0 and >= 1 point "
-                                           "per decade (got ", n, " samples, tau0 ", tau0_s, ")"));
+    throw InvalidArgument(
+        internal::concat("allanDeviation needs >= 3 samples, tau0 > 0 and >= 1 point "
+                         "per decade (got ",
+                         n, " samples, tau0 ", tau0_s, ")"));
   }
   // theta_k = sum of the first k samples times tau0: the integrated signal (angle, velocity)
   std::vector<double> theta(static_cast<std::size_t>(n) + 1, 0.0);
   for (std::int64_t k = 0; k < n; ++k) {
-    theta[static_cast<std::size_t>(k) + 1] = theta[static_cast<std::size_t>(k)] + rate[static_cast<std::size_t>(k)] * tau0_s;
+    theta[static_cast<std::size_t>(k) + 1] =
+        theta[static_cast<std::size_t>(k)] + rate[static_cast<std::size_t>(k)] * tau0_s;
   }
   const std::int64_t m_max = (n - 1) / 2;
   std::vector<AllanPoint> points;
@@ -29,7 +32,8 @@ std::vector<AllanPoint> allanDeviation(std::span<const double> rate, double tau0
     const auto m = static_cast<std::int64_t>(std::floor(m_real));
     if (m == last_m) continue;
     last_m = m;
-    // overlapping estimator: sigma^2 = sum_k (theta_k+2m - 2 theta_k+m + theta_k)^2 / (2 tau^2 (n - 2m + 1))
+    // overlapping estimator: sigma^2 = sum_k (theta_k+2m - 2 theta_k+m + theta_k)^2 / (2 tau^2 (n -
+    // 2m + 1))
     const std::int64_t terms = n + 1 - 2 * m;
     double sum = 0.0;
     for (std::int64_t k = 0; k < terms; ++k) {
@@ -84,8 +88,9 @@ AllanLine fitAllanLine(const std::vector<AllanPoint>& points, double slope, doub
 AllanNoiseReading readAllanNoise(const std::vector<AllanPoint>& points, double record_s) {
   CLB_CHECK(!points.empty(), "readAllanNoise needs an Allan curve");
   AllanNoiseReading r;
-  const auto min_it = std::min_element(points.begin(), points.end(),
-                                       [](const AllanPoint& a, const AllanPoint& b) { return a.adev < b.adev; });
+  const auto min_it =
+      std::min_element(points.begin(), points.end(),
+                       [](const AllanPoint& a, const AllanPoint& b) { return a.adev < b.adev; });
   r.tau_min_s = min_it->tau_s;
   r.white_line = fitAllanLine(points, -0.5, 0.0, r.tau_min_s / 10.0);
   r.white_density = r.white_line.at(1.0);

@@ -1,11 +1,11 @@
 // `clbench bench dynamics` prints one JSON line with the figures the docs quote.
+#include <gtest/gtest.h>
+
 #include <array>
 #include <cstdio>
 #include <memory>
-#include <string>
-
-#include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <string>
 
 namespace {
 
@@ -14,14 +14,16 @@ std::string runCommand(const std::string& command, int& status) {
   FILE* pipe = popen(command.c_str(), "r");
   if (pipe == nullptr) return out;
   std::array<char, 4096> buffer{};
-  while (fgets(buffer.data(), static_cast<int>(buffer.size()), pipe) != nullptr) out += buffer.data();
+  while (fgets(buffer.data(), static_cast<int>(buffer.size()), pipe) != nullptr)
+    out += buffer.data();
   status = pclose(pipe);
   return out;
 }
 
 TEST(BenchDynamics, PrintsOneJsonLineWithTheRealTimeFactor) {
   int status = -1;
-  const std::string out = runCommand(std::string(CLBENCH_CLI) + " bench dynamics --duration 2", status);
+  const std::string out =
+      runCommand(std::string(CLBENCH_CLI) + " bench dynamics --duration 2", status);
   ASSERT_EQ(status, 0) << out;
   ASSERT_EQ(out.find('\n'), out.size() - 1) << "one line expected: " << out;
   const nlohmann::json j = nlohmann::json::parse(out);

@@ -1,10 +1,10 @@
 #include "clbench/dynamics/robot_dynamics.hpp"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <string>
 #include <string_view>
-
-#include <gtest/gtest.h>
 
 #include "clbench/core/random.hpp"
 

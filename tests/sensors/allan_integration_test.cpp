@@ -1,10 +1,10 @@
 // Allan-deviation check of the IMU noise model on long simulated static records.
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <cstdio>
 #include <string>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "clbench/config/config.hpp"
 #include "clbench/sensors/allan.hpp"
@@ -42,7 +42,8 @@ StaticRecord recordStatic(const ImuParams& params, double hours, std::uint64_t s
     double sum[6] = {0, 0, 0, 0, 0, 0};
     for (std::int64_t j = 0; j < per_second; ++j, ++k) {
       const ImuSample y = noise.apply(ideal);
-      const double values[6] = {y.gyro.x(), y.gyro.y(), y.gyro.z(), y.accel.x(), y.accel.y(), y.accel.z()};
+      const double values[6] = {y.gyro.x(),  y.gyro.y(),  y.gyro.z(),
+                                y.accel.x(), y.accel.y(), y.accel.z()};
       for (int c = 0; c < 6; ++c) {
         sum[c] += values[c];
         if (k < raw_samples) rec.raw[c].push_back(values[c]);
@@ -70,23 +71,26 @@ void checkPreset(const std::string& preset, double hours) {
       slow_curves.push_back(allanDeviation(rec.mean[c], 1.0));
       const AllanNoiseReading slow = readAllanNoise(slow_curves.back(), rec.duration_s);
       const double n_err = white.white_density / n_true - 1.0;
-      std::printf("%s %s axis %d: N %.4g (preset %.4g, %+.2f %%); K alone %.4g (%+.1f %%)\n", preset.c_str(),
-                  sensor, axis, white.white_density, n_true, 100.0 * n_err, slow.random_walk,
-                  100.0 * (slow.random_walk / k_true - 1.0));
+      std::printf("%s %s axis %d: N %.4g (preset %.4g, %+.2f %%); K alone %.4g (%+.1f %%)\n",
+                  preset.c_str(), sensor, axis, white.white_density, n_true, 100.0 * n_err,
+                  slow.random_walk, 100.0 * (slow.random_walk / k_true - 1.0));
       EXPECT_LT(std::abs(n_err), 0.05) << preset << " " << sensor << " axis " << axis;
     }
     const AllanNoiseReading pooled = readAllanNoise(poolAllanCurves(slow_curves), rec.duration_s);
     const double k_err = pooled.random_walk / k_true - 1.0;
-    std::printf("%s %s pooled: K %.4g (preset %.4g, %+.1f %%), +1/2 line over %d points from %.0f s, "
-                "tau_min %.0f s, record %.0f h\n",
-                preset.c_str(), sensor, pooled.random_walk, k_true, 100.0 * k_err,
-                pooled.random_walk_line.points_used, 5.0 * pooled.tau_min_s, pooled.tau_min_s, hours);
+    std::printf(
+        "%s %s pooled: K %.4g (preset %.4g, %+.1f %%), +1/2 line over %d points from %.0f s, "
+        "tau_min %.0f s, record %.0f h\n",
+        preset.c_str(), sensor, pooled.random_walk, k_true, 100.0 * k_err,
+        pooled.random_walk_line.points_used, 5.0 * pooled.tau_min_s, pooled.tau_min_s, hours);
     EXPECT_GE(pooled.random_walk_line.points_used, 3) << preset << " " << sensor;
     EXPECT_LT(std::abs(k_err), 0.20) << preset << " " << sensor;
   }
 }
 
-TEST(AllanDeviation, Adis16448StaticRecordReadsThePresetDensities) { checkPreset("adis16448", 24.0); }
+TEST(AllanDeviation, Adis16448StaticRecordReadsThePresetDensities) {
+  checkPreset("adis16448", 24.0);
+}
 
 TEST(AllanDeviation, Mpu6000StaticRecordReadsThePresetDensities) { checkPreset("mpu6000", 4.0); }
 

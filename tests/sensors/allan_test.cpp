@@ -1,9 +1,9 @@
 #include "clbench/sensors/allan.hpp"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "clbench/core/error.hpp"
 #include "clbench/core/random.hpp"

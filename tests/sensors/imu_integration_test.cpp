@@ -1,8 +1,8 @@
 // Dead reckoning: the noise-free IMU on the ODE robot, integrated, reproduces the true pose.
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <cstdio>
-
-#include <gtest/gtest.h>
 
 #include "clbench/dynamics/robot_dynamics.hpp"
 #include "clbench/sensors/imu.hpp"
@@ -69,7 +69,8 @@ void checkDeadReckoning(double rate_hz) {
     }
     if (t_next == commands.at(next_command)) {
       const double t = toSeconds(t_next);
-      robot.command(0.6 + 0.4 * std::sin(0.7 * t), 0.9 * std::sin(0.9 * t) + 0.3 * std::cos(2.1 * t));
+      robot.command(0.6 + 0.4 * std::sin(0.7 * t),
+                    0.9 * std::sin(0.9 * t) + 0.3 * std::cos(2.1 * t));
       ++next_command;
     }
     max_speed = std::max(max_speed, robot.baseState().v_w.norm());
@@ -81,9 +82,10 @@ void checkDeadReckoning(double rate_hz) {
   const double rotation_error = angleBetween(Quat(dr.R_w_i), Quat(truth.R_w_f()));
   const double velocity_error = (dr.v_w - truth.v_w).norm();
   const double travelled = (truth.T_w_f.translation() - start.T_w_f.translation()).norm();
-  std::printf("dead reckoning %.0f Hz over 10 s (%.2f m from the start, max %.2f m/s, %.2f rad/s): "
-              "position error %.3g m, rotation error %.3g rad, velocity error %.3g m/s\n",
-              rate_hz, travelled, max_speed, max_rate, position_error, rotation_error, velocity_error);
+  std::printf(
+      "dead reckoning %.0f Hz over 10 s (%.2f m from the start, max %.2f m/s, %.2f rad/s): "
+      "position error %.3g m, rotation error %.3g rad, velocity error %.3g m/s\n",
+      rate_hz, travelled, max_speed, max_rate, position_error, rotation_error, velocity_error);
   EXPECT_GT(travelled, 2.0);  // it really drove
   EXPECT_LT(position_error, 0.01);
   EXPECT_LT(rotation_error, 1e-6);

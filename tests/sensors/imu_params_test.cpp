@@ -1,8 +1,8 @@
 #include "clbench/sensors/imu_params.hpp"
 
-#include <string>
-
 #include <gtest/gtest.h>
+
+#include <string>
 
 #include "clbench/config/config.hpp"
 
@@ -78,7 +78,8 @@ TEST(ImuParams, RotorsPresetSwitchesOnTheOptionalTerms) {
 TEST(ImuParams, RejectsNegativeDensitiesAndUnknownKeys) {
   ImuParams p;
   EXPECT_THROW(config::loadText("gyroscope_noise_density: -1\n", "imu.yaml", p), ConfigError);
-  EXPECT_THROW(config::loadText("gyroscope_bias_correlation_time: -5\n", "imu.yaml", p), ConfigError);
+  EXPECT_THROW(config::loadText("gyroscope_bias_correlation_time: -5\n", "imu.yaml", p),
+               ConfigError);
   EXPECT_THROW(config::loadText("gyro_noise: 1\n", "imu.yaml", p), ConfigError);
   EXPECT_THROW(config::loadText("update_rate: 200.0001\n", "imu.yaml", p), ConfigError);
 }

@@ -1,10 +1,10 @@
 #include "clbench/sensors/imu.hpp"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <string>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 namespace clb::sensors {
 namespace {
@@ -147,7 +147,8 @@ TEST(ImuNoiseModel, QuantizesThenSaturates) {
   p.accelerometer_saturation = 20.0;
   p.accelerometer_resolution = 0.25;
   ImuNoiseModel noise(p, RandomStreams(5));
-  const ImuSample y = noise.apply({.t_ns = 0, .gyro = Vec3(5.0, -0.44, 0.46), .accel = Vec3(-50.0, 0.1, 9.8)});
+  const ImuSample y =
+      noise.apply({.t_ns = 0, .gyro = Vec3(5.0, -0.44, 0.46), .accel = Vec3(-50.0, 0.1, 9.8)});
   EXPECT_EQ(y.gyro.x(), 1.0);  // 5.1 after quantization, clamped to the range
   EXPECT_NEAR(y.gyro.y(), -0.3, 1e-15);
   EXPECT_NEAR(y.gyro.z(), 0.6, 1e-15);

@@ -28,7 +28,7 @@ struct FrameState {
   SE3 T_w_f = SE3::Identity();  ///< maps frame f to the world
   Vec3 v_w = Vec3::Zero();      ///< m/s, velocity of f's origin, in the world
   Vec3 omega_w = Vec3::Zero();  ///< rad/s, angular velocity, in the world
-  Vec3 a_w = Vec3::Zero();      ///< m/s^2, acceleration of f's origin over the last step, in the world
+  Vec3 a_w = Vec3::Zero();  ///< m/s^2, acceleration of f's origin over the last step, in the world
 
   Mat3 R_w_f() const { return T_w_f.linear(); }
   Vec3 v_f() const { return R_w_f().transpose() * v_w; }          ///< velocity in f

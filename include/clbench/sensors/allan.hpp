@@ -13,9 +13,9 @@ namespace clb::sensors {
 
 /// The Allan deviation at one averaging time.
 struct AllanPoint {
-  double tau_s = 0.0;     ///< averaging time, s (m * tau0)
-  double adev = 0.0;      ///< Allan deviation, in the signal's unit
-  std::int64_t m = 0;     ///< cluster size, samples
+  double tau_s = 0.0;  ///< averaging time, s (m * tau0)
+  double adev = 0.0;   ///< Allan deviation, in the signal's unit
+  std::int64_t m = 0;  ///< cluster size, samples
 };
 
 /// Overlapping Allan deviation of `rate` (samples every `tau0_s` seconds) at cluster
@@ -48,9 +48,9 @@ AllanLine fitAllanLine(const std::vector<AllanPoint>& points, double slope, doub
 
 /// White-noise density and bias random walk read from an Allan curve, per IEEE Std 952.
 struct AllanNoiseReading {
-  double tau_min_s = 0.0;         ///< averaging time of the curve's minimum
-  double white_density = 0.0;     ///< N: the -1/2 line at tau = 1 s (unit/sqrt(Hz))
-  double random_walk = 0.0;       ///< K: the +1/2 line at tau = 3 s (unit*sqrt(Hz)/s); NaN if unread
+  double tau_min_s = 0.0;      ///< averaging time of the curve's minimum
+  double white_density = 0.0;  ///< N: the -1/2 line at tau = 1 s (unit/sqrt(Hz))
+  double random_walk = 0.0;    ///< K: the +1/2 line at tau = 3 s (unit*sqrt(Hz)/s); NaN if unread
   AllanLine white_line;
   AllanLine random_walk_line;
 };

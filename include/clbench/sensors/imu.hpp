@@ -37,15 +37,17 @@ ImuSample idealImuSample(const dynamics::FrameState& prev, const dynamics::Frame
 ImuSample instantaneousImuSample(const dynamics::FrameState& state, double gravity);
 
 /// The noise model: reading = truth + turn-on bias + drifting bias + white noise, then
-/// quantization to the resolution, then saturation (so a reading never leaves the range). Kalibr's discrete convention at the nominal period dt:
-/// white sigma = n / sqrt(dt); the drifting bias steps by rw * sqrt(dt) per sample (pure
-/// random walk) or follows the exact discretisation of a first-order Gauss-Markov process
-/// b' = -b / tau + w, E[w w] = rw^2 (b_k+1 = e^-dt/tau b_k + rw sqrt(tau/2 (1 - e^-2dt/tau)) xi).
-/// The drifting bias starts at zero. Streams, each from `streams` under `prefix`:
+/// quantization to the resolution, then saturation (so a reading never leaves the range). Kalibr's
+/// discrete convention at the nominal period dt: white sigma = n / sqrt(dt); the drifting bias
+/// steps by rw * sqrt(dt) per sample (pure random walk) or follows the exact discretisation of a
+/// first-order Gauss-Markov process b' = -b / tau + w, E[w w] = rw^2 (b_k+1 = e^-dt/tau b_k + rw
+/// sqrt(tau/2 (1 - e^-2dt/tau)) xi). The drifting bias starts at zero. Streams, each from `streams`
+/// under `prefix`:
 /// `<prefix>.gyro_white`, `.gyro_bias`, `.accel_white`, `.accel_bias`, `.turn_on`.
 class ImuNoiseModel {
  public:
-  ImuNoiseModel(const ImuParams& params, const RandomStreams& streams, std::string_view prefix = "imu");
+  ImuNoiseModel(const ImuParams& params, const RandomStreams& streams,
+                std::string_view prefix = "imu");
 
   /// Corrupts one ideal reading and advances the drifting biases by one sample.
   ImuSample apply(const ImuSample& ideal);
