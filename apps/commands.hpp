@@ -14,6 +14,7 @@ class UsageError : public Error {
 };
 
 void addConfigCommands(CLI::App& app);
+void addBenchCommands(CLI::App& app);
 void addTrajectoryCommands(CLI::App& app);
 
 }  // namespace clb::cli
