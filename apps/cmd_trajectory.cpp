@@ -9,6 +9,8 @@
 #include "clbench/control/desired_trajectory.hpp"
 #include "clbench/control/top_view_plot.hpp"
 #include "clbench/core/files.hpp"
+#include "clbench/dynamics/robot_dynamics.hpp"
+#include "clbench/sim/experiment.hpp"
 #include "commands.hpp"
 
 namespace clb::cli {
@@ -70,13 +72,32 @@ void exportTum(const TrajectoryArgs& args) {
 struct StatsArgs {
   std::vector<std::string> names{"s1", "s2", "m1", "m2", "l1", "l2"};
   std::vector<double> speeds{0.5, 1.0, 1.5};
-  std::string controller = "near_identity";
+  std::string experiment = "default";
+  std::string plant = "unicycle";
   double lag_s = 0.0;
 };
 
-// one Markdown row per trajectory and speed: lengths, duration and kinematic tracking error
+// the tracked poses of one closed-loop run on the chosen plant, from the start pose
+control::ClosedLoopRun trackOnPlant(const StatsArgs& args, const sim::Experiment& e,
+                                    const control::ReferenceTrajectory& reference,
+                                    const Pose2& start) {
+  if (args.plant == "ode") {
+    dynamics::RobotDynamics robot(e.robot, start, reference.startTime(), e.seed);
+    return control::runClosedLoop(
+        reference, e.controller.tracking, start,
+        [&robot](const control::VelocityCommand& cmd, TimeNs, TimeNs t_to_ns) {
+          robot.command(cmd.v, cmd.w);
+          robot.stepTo(t_to_ns);
+          return Pose2::fromSE3(robot.baseState().T_w_f);
+        });
+  }
+  control::KinematicUnicycle robot(start, args.lag_s);
+  return control::runClosedLoop(reference, e.controller.tracking, start, robot.plant());
+}
+
+// one Markdown row per trajectory and speed: lengths, duration and tracking error
 void stats(const StatsArgs& args) {
-  const control::ControllerParams params = control::loadControllerParams(args.controller);
+  const sim::Experiment e = sim::loadExperiment(args.experiment);
   std::printf(
       "| trajectory | speed (m/s) | spline (m) | reference (m) | duration (s) | converged | "
       "max carrot distance (m) | RMSE (m) | max error (m) "
@@ -85,10 +106,9 @@ void stats(const StatsArgs& args) {
     const control::TrajectorySpec spec = control::loadTrajectorySpec(name);
     for (double speed : args.speeds) {
       const control::DesiredTrajectory desired =
-          control::makeDesiredTrajectory(spec, speed, params);
-      control::KinematicUnicycle robot(control::startPoseWorld(spec), args.lag_s);
+          control::makeDesiredTrajectory(spec, speed, e.controller);
       const control::ClosedLoopRun run =
-          control::runClosedLoop(desired.reference, params.tracking, robot.pose(), robot.plant());
+          trackOnPlant(args, e, desired.reference, control::startPoseWorld(spec));
       const control::TrackingErrors errors = control::trackingErrors(run.actual, desired.reference);
       const control::ReferenceSummary& summary = desired.reference.summary();
       std::printf("| %s | %.1f | %.1f | %.1f | %.1f | %s | %.2f | %.4f | %.4f |\n",
@@ -96,6 +116,7 @@ void stats(const StatsArgs& args) {
                   toSeconds(desired.reference.endTime() - desired.reference.startTime()),
                   summary.converged ? "yes" : "no", summary.max_carrot_distance, errors.rmse,
                   errors.max);
+      std::fflush(stdout);
     }
   }
 }
@@ -122,8 +143,10 @@ void addTrajectoryCommands(CLI::App& app) {
   export_cmd->callback([export_args] { exportTum(*export_args); });
 
   auto stats_args = std::make_shared<StatsArgs>();
-  CLI::App* stats_cmd = trajectory->add_subcommand(
-      "stats", "Markdown table: spline and reference lengths, kinematic-unicycle tracking error");
+  CLI::App* stats_cmd =
+      trajectory->add_subcommand("stats",
+                                 "Markdown table: spline and reference lengths, closed-loop "
+                                 "tracking error (true-pose feedback)");
   stats_cmd->add_option("names", stats_args->names, "trajectory names or paths")
       ->capture_default_str();
   stats_cmd->add_option("--speeds", stats_args->speeds, "desired speeds (m/s)")
@@ -131,9 +154,16 @@ void addTrajectoryCommands(CLI::App& app) {
       ->delimiter(',')
       ->check(CLI::Range(0.05, 5.0));
   stats_cmd
-      ->add_option("--controller", stats_args->controller, "controller parameters: name or path")
+      ->add_option("--experiment", stats_args->experiment,
+                   "experiment whose robot and controller to use: name or path")
       ->capture_default_str();
-  stats_cmd->add_option("--lag", stats_args->lag_s, "first-order actuator lag of the unicycle (s)")
+  stats_cmd
+      ->add_option("--plant", stats_args->plant,
+                   "unicycle: kinematic, exact; ode: the experiment's ODE robot")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"unicycle", "ode"}));
+  stats_cmd
+      ->add_option("--lag", stats_args->lag_s, "first-order actuator lag of the unicycle plant (s)")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 10.0));
   stats_cmd->callback([stats_args] { stats(*stats_args); });

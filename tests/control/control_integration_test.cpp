@@ -1,5 +1,6 @@
 // The desired trajectories end to end: tracking on all six trajectories at three speeds
-// with a kinematic unicycle, and the `clbench trajectory` commands run as a user would.
+// with a kinematic unicycle and with the ODE robot, and the `clbench trajectory` commands
+// run as a user would.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
@@ -169,12 +170,38 @@ TEST(TrajectoryCli, AcceptsAUserTrajectoryFile) {
   EXPECT_NE(stats.out.find("| mine | 0.5 |"), std::string::npos) << stats.out;
 }
 
+// the check on the ODE robot: all six trajectories at three speeds, true-pose
+// feedback, through `clbench trajectory stats --plant ode` (one Markdown row each)
+TEST(TrajectoryCli, OdeRobotMeetsTheTrackingTargets) {
+  const Result r = run("trajectory stats --plant ode");
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::cout << "ODE TurtleBot2\n" << r.out;
+  std::istringstream in(r.out);
+  std::string line;
+  int rows = 0;
+  while (std::getline(in, line)) {
+    if (line.rfind("| ", 0) != 0 || line.find("trajectory") != std::string::npos) continue;
+    std::vector<std::string> cells;
+    std::istringstream fields(line.substr(1));
+    std::string cell;
+    while (std::getline(fields, cell, '|')) cells.push_back(cell);
+    ASSERT_EQ(cells.size(), 9u) << line;
+    const double speed = std::stod(cells[1]);
+    const double rmse = std::stod(cells[7]);
+    EXPECT_EQ(cells[5], " yes ") << line;
+    EXPECT_LE(rmse, rmseTarget(speed)) << line;
+    ++rows;
+  }
+  EXPECT_EQ(rows, 18);
+}
+
 TEST(TrajectoryCli, BadArgumentsExitTwoWithOneLine) {
   const std::string png = (scratchDir() / "x.png").string();
   for (const std::string& args : std::vector<std::string>{
            "trajectory", "trajectory show s1", "trajectory show s1 --speed -1 --out " + png,
            "trajectory show s1 --out plot.jpg", "trajectory export",
-           "trajectory export s1 --speed fast", "trajectory stats --speeds 0"}) {
+           "trajectory export s1 --speed fast", "trajectory stats --speeds 0",
+           "trajectory stats --plant bicycle"}) {
     const Result r = run(args);
     EXPECT_EQ(r.code, 2) << args << ": " << r.err;
     EXPECT_EQ(lineCount(r.err), 1) << args << ": " << r.err;
