@@ -1,4 +1,5 @@
 // YAML loading, saving and describing of parameter structs (yaml-cpp stays private here).
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdlib>
@@ -35,6 +36,35 @@ fs::path defaultConfigRoot() {
     }
   }
   return fs::path(CLBENCH_SOURCE_CONFIG_DIR);
+}
+
+bool isConfigPath(const std::string& name_or_path) {
+  return name_or_path.find('/') != std::string::npos || name_or_path.ends_with(".yaml") ||
+         name_or_path.ends_with(".yml");
+}
+
+fs::path resolveConfigFile(const std::string& name_or_path, std::string_view kind_dir,
+                           const fs::path& config_root, const fs::path& base_dir) {
+  if (isConfigPath(name_or_path)) {
+    fs::path p(name_or_path);
+    if (p.is_relative() && !base_dir.empty()) p = base_dir / p;
+    if (!fs::is_regular_file(p)) throw ConfigError(name_or_path, 0, "", "no config file '" + p.string() + "'");
+    return p;
+  }
+  const fs::path dir = config_root / kind_dir;
+  const fs::path p = dir / (name_or_path + ".yaml");
+  if (fs::is_regular_file(p)) return p;
+  std::vector<std::string> names;
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(dir, ec)) {
+    if (entry.path().extension() == ".yaml") names.push_back(entry.path().stem().string());
+  }
+  std::sort(names.begin(), names.end());
+  std::string available;
+  for (const auto& n : names) available += (available.empty() ? "" : ", ") + n;
+  throw ConfigError(name_or_path, 0, "",
+                    "no " + std::string(kind_dir) + " config named '" + name_or_path + "' (looked for " +
+                        p.string() + "); available: " + (available.empty() ? "none" : available));
 }
 
 namespace {
@@ -361,28 +391,11 @@ class Loader final : public Visitor {
   }
 
   fs::path resolvePart(const Located& at, std::string_view kind_dir) const {
-    const std::string name = at.node.Scalar();
-    const bool is_path = name.find('/') != std::string::npos || name.ends_with(".yaml") ||
-                         name.ends_with(".yml");
-    if (is_path) {
-      fs::path p(name);
-      if (p.is_relative()) p = at.dir / p;
-      if (!fs::is_regular_file(p)) fail(at, "no config file '" + p.string() + "'");
-      return p;
+    try {
+      return resolveConfigFile(at.node.Scalar(), kind_dir, config_root_, at.dir);
+    } catch (const ConfigError& e) {
+      fail(at, e.problem());
     }
-    const fs::path dir = config_root_ / kind_dir;
-    const fs::path p = dir / (name + ".yaml");
-    if (fs::is_regular_file(p)) return p;
-    std::string available;
-    std::error_code ec;
-    std::vector<std::string> names;
-    for (const auto& entry : fs::directory_iterator(dir, ec)) {
-      if (entry.path().extension() == ".yaml") names.push_back(entry.path().stem().string());
-    }
-    std::sort(names.begin(), names.end());
-    for (const auto& n : names) available += (available.empty() ? "" : ", ") + n;
-    fail(at, "no " + std::string(kind_dir) + " config named '" + name + "' (looked for " +
-                 p.string() + "); available: " + (available.empty() ? "none" : available));
   }
 
   void checkUnknownKeys(const Frame& f) const {

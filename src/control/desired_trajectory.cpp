@@ -54,16 +54,7 @@ template <class T>
 T loadNamed(const std::string& name_or_path, const std::string& kind_dir,
             const fs::path& config_root) {
   const fs::path root = config_root.empty() ? config::defaultConfigRoot() : config_root;
-  const bool is_path =
-      name_or_path.find('/') != std::string::npos || name_or_path.ends_with(".yaml");
-  const fs::path file =
-      is_path ? fs::path(name_or_path) : root / kind_dir / (name_or_path + ".yaml");
-  if (!fs::is_regular_file(file)) {
-    throw ConfigError(name_or_path, 0, "",
-                      is_path ? "no such file"
-                              : "no " + kind_dir + " entry named '" + name_or_path +
-                                    "' (looked for " + file.string() + ")");
-  }
+  const fs::path file = config::resolveConfigFile(name_or_path, kind_dir, root, fs::current_path());
   T params;
   config::loadFile(file, params, {.config_root = root, .overrides = {}});
   return params;

@@ -20,14 +20,7 @@ void Experiment::visit(config::Visitor& v) {
 Experiment loadExperiment(const std::string& source, const std::vector<std::string>& overrides,
                           const fs::path& config_root) {
   const fs::path root = config_root.empty() ? config::defaultConfigRoot() : config_root;
-  fs::path file(source);
-  const bool is_path = source.find('/') != std::string::npos || source.ends_with(".yaml");
-  if (!is_path) file = root / "experiments" / (source + ".yaml");
-  if (!fs::is_regular_file(file)) {
-    throw ConfigError(source, 0, "",
-                      is_path ? "no such experiment file"
-                              : "no experiment named '" + source + "' (looked for " + file.string() + ")");
-  }
+  const fs::path file = config::resolveConfigFile(source, "experiments", root, fs::current_path());
   Experiment e;
   config::loadFile(file, e, {.config_root = root, .overrides = overrides});
   return e;

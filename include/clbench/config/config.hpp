@@ -21,6 +21,16 @@ namespace clb::config {
 /// `configs/`.
 std::filesystem::path defaultConfigRoot();
 
+/// True when `name_or_path` is a path (has a '/' or ends in .yaml/.yml), not a name.
+bool isConfigPath(const std::string& name_or_path);
+/// The file a part name or path refers to: a path is taken relative to `base_dir` (when
+/// relative and `base_dir` is not empty); a name is `<root>/<kind_dir>/<name>.yaml`.
+/// Throws ConfigError (origin `name_or_path`) when the file does not exist, listing the
+/// names available in `<root>/<kind_dir>`.
+std::filesystem::path resolveConfigFile(const std::string& name_or_path, std::string_view kind_dir,
+                                        const std::filesystem::path& config_root,
+                                        const std::filesystem::path& base_dir = {});
+
 struct LoadOptions {
   std::filesystem::path config_root;   ///< empty: defaultConfigRoot()
   std::vector<std::string> overrides;  ///< each "dotted.key=yaml value"
