@@ -14,5 +14,8 @@ class UsageError : public Error {
 };
 
 void addConfigCommands(CLI::App& app);
+void addRenderCommands(CLI::App& app);
+void addWorldCommands(CLI::App& app);
+void addBenchCommands(CLI::App& app);
 
 }  // namespace clb::cli

@@ -18,6 +18,9 @@ int main(int argc, char** argv) {
   app.parse_complete_callback([&] { clb::log::setLevel(clb::log::parseLevel(log_level)); });
 
   clb::cli::addConfigCommands(app);
+  clb::cli::addRenderCommands(app);
+  clb::cli::addWorldCommands(app);
+  clb::cli::addBenchCommands(app);
 
   try {
     app.parse(argc, argv);

@@ -5,3 +5,5 @@ mode: closed
 speed: 1.0          # m/s
 imu: adis16448      # configs/imus/adis16448.yaml
 trajectory: s1      # configs/trajectories/s1.yaml
+world: office       # configs/worlds/office.yaml
+camera: stereo_vi   # configs/cameras/stereo_vi.yaml

@@ -13,6 +13,8 @@ void Experiment::visit(config::Visitor& v) {
   v.field("speed", speed, {.unit = "m/s", .doc = "desired speed", .rule = config::inRange(0.05, 5.0)});
   v.part("imu", imu, "imus", {.doc = "IMU noise model (Kalibr keys)"});
   v.part("trajectory", trajectory, "trajectories", {.doc = "desired path"});
+  v.part("world", world, "worlds", {.doc = "walls, floor, props, lighting (or an OBJ mesh)"});
+  v.part("camera", camera, "cameras", {.doc = "stereo camera: intrinsics, rig, rate, clip, noise"});
 }
 
 Experiment loadExperiment(const std::string& source, const std::vector<std::string>& overrides,

@@ -159,6 +159,16 @@ constexpr bool isFixedEigen() {
     return false;
   }
 }
+/// True for std::vector of a fixed-size Eigen type (evaluated lazily: a nested struct
+/// has no value_type).
+template <class T>
+constexpr bool isVectorOfFixedEigen() {
+  if constexpr (IsStdVector<T>::value) {
+    return isFixedEigen<typename T::value_type>();
+  } else {
+    return false;
+  }
+}
 }  // namespace internal
 
 template <class T>
@@ -186,8 +196,7 @@ void Visitor::field(std::string_view key, T& value, const FieldInfo& info) {
     numbers(key, value, -1, info);
   } else if constexpr (std::is_same_v<T, std::vector<std::string>>) {
     strings(key, value, info);
-  } else if constexpr (internal::IsStdVector<T>::value &&
-                       internal::isFixedEigen<typename T::value_type>()) {
+  } else if constexpr (internal::isVectorOfFixedEigen<T>()) {
     using Row = typename T::value_type;
     std::vector<std::vector<double>> rows;
     for (const Row& r : value) rows.emplace_back(r.data(), r.data() + r.size());

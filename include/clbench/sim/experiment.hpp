@@ -7,7 +7,9 @@
 
 #include "clbench/config/config.hpp"
 #include "clbench/control/trajectory_spec.hpp"
+#include "clbench/render/camera.hpp"
 #include "clbench/sensors/imu_params.hpp"
+#include "clbench/world/world_spec.hpp"
 
 namespace clb::sim {
 
@@ -25,6 +27,8 @@ struct Experiment {
   double speed = 1.0;  ///< m/s, desired speed along the path
   sensors::ImuParams imu;
   control::TrajectorySpec trajectory;
+  world::WorldSpec world;
+  render::CameraParams camera;
 
   void visit(config::Visitor& v);
 };

@@ -1,0 +1,103 @@
+// clbench bench: performance figures as one JSON line each.
+#include <time.h>
+
+#include <chrono>
+#include <iostream>
+#include <memory>
+
+#include <nlohmann/json.hpp>
+
+#include "clbench/render/renderer.hpp"
+#include "clbench/sim/experiment.hpp"
+#include "clbench/world/floor_map.hpp"
+#include "clbench/world/world.hpp"
+#include "commands.hpp"
+
+namespace clb::cli {
+
+namespace {
+double threadCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+double wallSeconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+void addRenderBench(CLI::App& bench) {
+  struct Args {
+    std::string experiment = "default";
+    std::string world;
+    int repeats = 2;
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* cmd = bench.add_subcommand(
+      "render", "Stereo pairs on one thread along the experiment trajectory's waypoint polyline (1 m apart): "
+                "ms per pair with full shading and noise, Mrays/s, bare traversal Mrays/s (thread CPU time)");
+  cmd->add_option("--experiment", a->experiment, "experiment (world, camera, trajectory)")->capture_default_str();
+  cmd->add_option("--world", a->world, "world name or path; default: the experiment's");
+  cmd->add_option("--repeats", a->repeats, "passes over the poses")->check(CLI::Range(1, 100))->capture_default_str();
+  cmd->callback([a] {
+    std::vector<std::string> overrides;
+    if (!a->world.empty()) overrides.push_back("world=" + a->world);
+    const sim::Experiment e = sim::loadExperiment(a->experiment, overrides);
+    const double t_world = wallSeconds();
+    const world::World w = world::buildWorld(e.world);
+    const double t_scene = wallSeconds();
+    const render::Renderer renderer(w, e.camera);
+    const double t_ready = wallSeconds();
+    std::vector<SE3> poses;
+    SE3 T_cl_cr = SE3::Identity();
+    T_cl_cr.translation() = Vec3(e.camera.baseline, 0, 0);
+    for (const Pose2& p : world::samplePolyline(world::waypointPolylineWorld(e.trajectory), 1.0)) {
+      poses.push_back(render::basePoseOnFloor(p.x, p.y, p.theta) * render::defaultLeftCameraMount());
+    }
+    Rng rng = RandomStreams(e.seed).stream("pixel_noise");
+    for (int i = 0; i < 3; ++i) renderer.renderStereo(poses[static_cast<std::size_t>(i) % poses.size()], rng, false);
+
+    const double c0 = threadCpuSeconds(), w0 = wallSeconds();
+    std::uint64_t pairs = 0;
+    for (int r = 0; r < a->repeats; ++r) {
+      for (const SE3& T : poses) {
+        const render::StereoImages img = renderer.renderStereo(T, rng, false);
+        pairs += img.left.pixels.empty() ? 0 : 1;
+      }
+    }
+    const double shade_cpu = threadCpuSeconds() - c0, shade_wall = wallSeconds() - w0;
+
+    const double c1 = threadCpuSeconds();
+    std::uint64_t hits = 0;
+    for (int r = 0; r < a->repeats; ++r) {
+      for (const SE3& T : poses) hits += renderer.traceOnly(T) + renderer.traceOnly(T * T_cl_cr);
+    }
+    const double trace_cpu = threadCpuSeconds() - c1;
+    const double rays = static_cast<double>(pairs) * 2.0 * e.camera.width * e.camera.height;
+    nlohmann::json j;
+    j["bench"] = "render";
+    j["world"] = e.world.name;
+    j["width"] = e.camera.width;
+    j["height"] = e.camera.height;
+    j["stereo_pairs"] = pairs;
+    j["ms_per_stereo_pair"] = 1e3 * shade_cpu / static_cast<double>(pairs);
+    j["wall_ms_per_stereo_pair"] = 1e3 * shade_wall / static_cast<double>(pairs);
+    j["mrays_per_s"] = rays / shade_cpu * 1e-6;
+    j["traversal_mrays_per_s"] = rays / trace_cpu * 1e-6;
+    j["hit_fraction"] = static_cast<double>(hits) / rays;
+    j["triangles"] = w.mesh.triangles.size();
+    j["texture_mb"] = static_cast<double>(w.textureBytes()) / 1e6;
+    j["world_build_ms"] = 1e3 * (t_scene - t_world);
+    j["scene_build_ms"] = 1e3 * (t_ready - t_scene);
+    j["embree_errors"] = renderer.stats().embree_errors;
+    std::cout << j.dump() << "\n";
+  });
+}
+}  // namespace
+
+void addBenchCommands(CLI::App& app) {
+  CLI::App* bench = app.add_subcommand("bench", "Performance benchmarks (one JSON line each)");
+  bench->require_subcommand(1);
+  addRenderBench(*bench);
+}
+
+}  // namespace clb::cli

@@ -1,0 +1,82 @@
+#pragma once
+/// \file The Embree stereo renderer: 8-bit grayscale images and optional depth.
+///
+/// Rays are cast in packets of 16 (rtcIntersect16, coherent context) over 4 x 4 pixel
+/// tiles of a static scene (medium build quality). Shading: texture albedo, trilinear
+/// mip-mapped by the pixel footprint; intensity = albedo * (ambient + sun * max(0, n.l));
+/// background for rays that hit nothing within the clip range; plus Gaussian pixel
+/// noise. Noise is drawn per tile from a generator seeded by (frame seed, tile index),
+/// so the image does not depend on the number of threads.
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "clbench/core/geometry.hpp"
+#include "clbench/core/random.hpp"
+#include "clbench/render/camera.hpp"
+#include "clbench/world/world.hpp"
+
+namespace clb::render {
+
+/// An 8-bit grayscale image, row-major.
+struct Image8 {
+  int width = 0;
+  int height = 0;
+  std::vector<std::uint8_t> pixels;
+};
+
+/// A depth image: optical-axis depth z in metres per pixel, row-major; 0 where the ray
+/// hit nothing within [clip_near, clip_far].
+struct DepthImage {
+  int width = 0;
+  int height = 0;
+  std::vector<float> z;
+};
+
+/// One stereo capture.
+struct StereoImages {
+  Image8 left;
+  Image8 right;
+  DepthImage depth;  ///< of the left camera; empty unless asked for
+};
+
+/// Counters of one renderer's Embree device (errors are also logged as warnings).
+struct RenderStats {
+  std::uint64_t embree_errors = 0;
+};
+
+class Renderer {
+ public:
+  /// Builds the Embree scene of `world` for `camera`. The world's textures are copied.
+  /// Throws InvalidArgument when the camera is unusable.
+  Renderer(const world::World& world, const CameraParams& camera);
+  ~Renderer();
+  Renderer(const Renderer&) = delete;
+  Renderer& operator=(const Renderer&) = delete;
+
+  const CameraParams& camera() const { return camera_; }
+
+  /// Renders the camera whose optical frame is at T_w_c (maps camera to world). The
+  /// noise pattern is a function of `noise_seed` only. `threads` >= 1 worker threads;
+  /// the result does not depend on it. `depth` may be null.
+  void render(const SE3& T_w_c, std::uint64_t noise_seed, Image8& image, DepthImage* depth,
+              int threads = 1) const;
+
+  /// Renders the left camera at T_w_cl and the right camera `baseline` to its +x. Draws
+  /// two seeds from `noise_rng` (left, then right).
+  StereoImages renderStereo(const SE3& T_w_cl, Rng& noise_rng, bool with_depth, int threads = 1) const;
+
+  /// Casts the primary rays of one camera at T_w_c without shading (benchmark of bare
+  /// traversal); returns the number of rays that hit.
+  std::uint64_t traceOnly(const SE3& T_w_c) const;
+
+  RenderStats stats() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  CameraParams camera_;
+};
+
+}  // namespace clb::render

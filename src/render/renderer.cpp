@@ -1,0 +1,386 @@
+#include "clbench/render/renderer.hpp"
+
+#include <embree3/rtcore.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstring>
+#include <thread>
+
+#include "clbench/core/error.hpp"
+#include "clbench/core/log.hpp"
+
+namespace clb::render {
+
+namespace {
+
+constexpr int kTile = 4;  // 4 x 4 pixels = one packet of 16 rays
+
+/// 2^16 quantiles of N(0, 1): table[i] = Phi^-1((i + 0.5) / 2^16). Indexing it with 16
+/// random bits gives a Gaussian sample (tails cut at 4.3 sigma) for the cost of a load.
+const std::vector<float>& gaussianTable() {
+  static const std::vector<float> table = [] {
+    // Acklam's rational approximation of the inverse normal CDF (relative error < 1.2e-9)
+    const double a[] = {-3.969683028665376e+01, 2.209460984245205e+02, -2.759285104469687e+02,
+                        1.383577518672690e+02, -3.066479806614716e+01, 2.506628277459239e+00};
+    const double b[] = {-5.447609879822406e+01, 1.615858368580409e+02, -1.556989798598866e+02,
+                        6.680131188771972e+01, -1.328068155288572e+01};
+    const double c[] = {-7.784894002430293e-03, -3.223964580411365e-01, -2.400758277161838e+00,
+                        -2.549732539343734e+00, 4.374664141464968e+00, 2.938163982698783e+00};
+    const double d[] = {7.784695709041462e-03, 3.224671290700398e-01, 2.445134137142996e+00,
+                        3.754408661907416e+00};
+    const auto inverse = [&](double p) {
+      if (p < 0.02425) {
+        const double q = std::sqrt(-2 * std::log(p));
+        return (((((c[0] * q + c[1]) * q + c[2]) * q + c[3]) * q + c[4]) * q + c[5]) /
+               ((((d[0] * q + d[1]) * q + d[2]) * q + d[3]) * q + 1);
+      }
+      if (p > 1 - 0.02425) {
+        const double q = std::sqrt(-2 * std::log(1 - p));
+        return -(((((c[0] * q + c[1]) * q + c[2]) * q + c[3]) * q + c[4]) * q + c[5]) /
+               ((((d[0] * q + d[1]) * q + d[2]) * q + d[3]) * q + 1);
+      }
+      const double q = p - 0.5, r = q * q;
+      return (((((a[0] * r + a[1]) * r + a[2]) * r + a[3]) * r + a[4]) * r + a[5]) * q /
+             (((((b[0] * r + b[1]) * r + b[2]) * r + b[3]) * r + b[4]) * r + 1);
+    };
+    std::vector<float> t(65536);
+    for (std::size_t i = 0; i < t.size(); ++i) t[i] = static_cast<float>(inverse((static_cast<double>(i) + 0.5) / 65536.0));
+    return t;
+  }();
+  return table;
+}
+
+/// log2 for positive x, accurate to about 0.01 (enough to pick mip levels).
+inline float fastLog2(float x) {
+  std::uint32_t bits;
+  std::memcpy(&bits, &x, sizeof bits);
+  const float e = static_cast<float>(static_cast<int>((bits >> 23) & 255u) - 127);
+  bits = (bits & 0x007fffffu) | 0x3f800000u;
+  float m;
+  std::memcpy(&m, &bits, sizeof m);
+  return e + (-0.34484843f * m + 2.02466578f) * m - 1.67487759f;
+}
+
+struct Level {
+  const std::uint8_t* texels;
+  int width;
+  int height;
+  float fwidth;
+  float fheight;
+};
+
+struct TextureView {
+  std::vector<Level> levels;
+  bool repeat = false;
+};
+
+inline float sampleBilinear(const Level& l, bool repeat, float s, float t) {
+  const float x = s * l.fwidth - 0.5f, y = t * l.fheight - 0.5f;
+  const float xf = std::floor(x), yf = std::floor(y);
+  const float ax = x - xf, ay = y - yf;
+  int x0 = static_cast<int>(xf), y0 = static_cast<int>(yf), x1, y1;
+  if (repeat) {
+    x0 %= l.width;
+    if (x0 < 0) x0 += l.width;
+    y0 %= l.height;
+    if (y0 < 0) y0 += l.height;
+    x1 = x0 + 1 == l.width ? 0 : x0 + 1;
+    y1 = y0 + 1 == l.height ? 0 : y0 + 1;
+  } else {
+    x1 = std::clamp(x0 + 1, 0, l.width - 1);
+    y1 = std::clamp(y0 + 1, 0, l.height - 1);
+    x0 = std::clamp(x0, 0, l.width - 1);
+    y0 = std::clamp(y0, 0, l.height - 1);
+  }
+  const std::uint8_t* r0 = l.texels + static_cast<std::ptrdiff_t>(y0) * l.width;
+  const std::uint8_t* r1 = l.texels + static_cast<std::ptrdiff_t>(y1) * l.width;
+  const float top = r0[x0] + ax * (static_cast<float>(r0[x1]) - r0[x0]);
+  const float bottom = r1[x0] + ax * (static_cast<float>(r1[x1]) - r1[x0]);
+  return (top + ay * (bottom - top)) * (1.0f / 255.0f);
+}
+
+/// What the shader needs of a triangle.
+struct TriangleShade {
+  float s0, t0, ds1, dt1, ds2, dt2;  // texture coordinates at vertex 0, and edges to 1 and 2
+  float nx, ny, nz;                  // unit geometric normal
+  float light_front, light_back;     // ambient + sun term on each side
+  float rho;                         // level-0 texels per metre on this triangle
+  float albedo;                      // when texture < 0
+  int texture;
+};
+
+void embreeError(void* user, RTCError code, const char* message) {
+  auto* counter = static_cast<std::atomic<std::uint64_t>*>(user);
+  counter->fetch_add(1);
+  log::warning("embree error ", static_cast<int>(code), ": ", message ? message : "");
+}
+
+}  // namespace
+
+struct Renderer::Impl {
+  RTCDevice device = nullptr;
+  RTCScene scene = nullptr;
+  std::atomic<std::uint64_t> errors{0};
+  std::vector<world::Texture> textures;  // owned copies
+  std::vector<TextureView> views;
+  std::vector<TriangleShade> shade;
+  std::vector<Eigen::Vector2f> rays;  // per pixel (x/z, y/z) in the optical frame
+  float background = 0.75f;
+  int tiles_x = 0;
+  int tiles_y = 0;
+
+  void renderTiles(const CameraParams& cam, const SE3& T_w_c, std::uint64_t seed, Image8& image,
+                   DepthImage* depth, int first_row, int row_step) const;
+};
+
+Renderer::Renderer(const world::World& world, const CameraParams& camera)
+    : impl_(std::make_unique<Impl>()), camera_(camera) {
+  if (camera.width < 1 || camera.height < 1 || camera.fx() <= 0 || camera.fy() <= 0 ||
+      !(camera.clip_far > camera.clip_near) || camera.clip_near <= 0) {
+    throw InvalidArgument("camera '" + camera.name + "': needs a positive size, focal lengths and clip range");
+  }
+  Impl& m = *impl_;
+  m.device = rtcNewDevice("threads=1");
+  CLB_CHECK(m.device != nullptr, "rtcNewDevice failed: ", static_cast<int>(rtcGetDeviceError(nullptr)));
+  rtcSetDeviceErrorFunction(m.device, embreeError, &m.errors);
+
+  const auto& mesh = world.mesh;
+  CLB_CHECK(mesh.vertices.size() == mesh.uvs.size() && mesh.triangles.size() == mesh.material.size(),
+            "inconsistent world mesh");
+  RTCGeometry geom = rtcNewGeometry(m.device, RTC_GEOMETRY_TYPE_TRIANGLE);
+  auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                                         3 * sizeof(float), mesh.vertices.size()));
+  for (std::size_t i = 0; i < mesh.vertices.size(); ++i) {
+    vb[3 * i] = mesh.vertices[i].x();
+    vb[3 * i + 1] = mesh.vertices[i].y();
+    vb[3 * i + 2] = mesh.vertices[i].z();
+  }
+  auto* ib = static_cast<unsigned*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                                            3 * sizeof(unsigned), mesh.triangles.size()));
+  for (std::size_t i = 0; i < mesh.triangles.size(); ++i) {
+    for (int k = 0; k < 3; ++k) ib[3 * i + static_cast<std::size_t>(k)] = static_cast<unsigned>(mesh.triangles[i][k]);
+  }
+  rtcCommitGeometry(geom);
+  m.scene = rtcNewScene(m.device);
+  rtcSetSceneFlags(m.scene, RTC_SCENE_FLAG_NONE);
+  rtcSetSceneBuildQuality(m.scene, RTC_BUILD_QUALITY_MEDIUM);
+  rtcAttachGeometry(m.scene, geom);
+  rtcReleaseGeometry(geom);
+  rtcCommitScene(m.scene);
+
+  m.textures = world.textures;
+  for (const auto& t : m.textures) {
+    TextureView view;
+    view.repeat = t.repeat;
+    for (const auto& l : t.levels) {
+      view.levels.push_back({l.texels.data(), l.width, l.height, static_cast<float>(l.width), static_cast<float>(l.height)});
+    }
+    m.views.push_back(std::move(view));
+  }
+
+  const auto& L = world.lighting;
+  const Vec3 to_sun = -L.sun_direction.normalized();
+  m.background = static_cast<float>(L.background);
+  m.shade.resize(mesh.triangles.size());
+  for (std::size_t i = 0; i < mesh.triangles.size(); ++i) {
+    const auto& tri = mesh.triangles[i];
+    const Vec3 p0 = mesh.vertices[static_cast<std::size_t>(tri[0])].cast<double>();
+    const Vec3 p1 = mesh.vertices[static_cast<std::size_t>(tri[1])].cast<double>();
+    const Vec3 p2 = mesh.vertices[static_cast<std::size_t>(tri[2])].cast<double>();
+    const Eigen::Vector2f& q0 = mesh.uvs[static_cast<std::size_t>(tri[0])];
+    const Eigen::Vector2f& q1 = mesh.uvs[static_cast<std::size_t>(tri[1])];
+    const Eigen::Vector2f& q2 = mesh.uvs[static_cast<std::size_t>(tri[2])];
+    const Vec3 cross = (p1 - p0).cross(p2 - p0);
+    const Vec3 n = cross.norm() > 0 ? Vec3(cross.normalized()) : Vec3(0, 0, 1);
+    const world::Material& mat = world.materials.at(static_cast<std::size_t>(mesh.material[i]));
+    TriangleShade& s = m.shade[i];
+    s.s0 = q0.x(), s.t0 = q0.y();
+    s.ds1 = q1.x() - q0.x(), s.dt1 = q1.y() - q0.y();
+    s.ds2 = q2.x() - q0.x(), s.dt2 = q2.y() - q0.y();
+    s.nx = static_cast<float>(n.x()), s.ny = static_cast<float>(n.y()), s.nz = static_cast<float>(n.z());
+    s.light_front = static_cast<float>(L.ambient + L.sun_intensity * std::max(0.0, n.dot(to_sun)));
+    s.light_back = static_cast<float>(L.ambient + L.sun_intensity * std::max(0.0, -n.dot(to_sun)));
+    s.texture = mat.texture;
+    s.albedo = mat.albedo;
+    s.rho = 0.0f;
+    if (mat.texture >= 0) {
+      const auto& l0 = world.textures.at(static_cast<std::size_t>(mat.texture)).levels[0];
+      // texel area over world area of the triangle
+      const double uv_area = 0.5 * std::abs(static_cast<double>(s.ds1) * s.dt2 - static_cast<double>(s.dt1) * s.ds2) *
+                             l0.width * l0.height;
+      const double area = 0.5 * cross.norm();
+      s.rho = area > 0 ? static_cast<float>(std::sqrt(uv_area / area)) : 0.0f;
+    }
+  }
+
+  m.rays = pixelRays(camera);
+  m.tiles_x = (camera.width + kTile - 1) / kTile;
+  m.tiles_y = (camera.height + kTile - 1) / kTile;
+  gaussianTable();
+}
+
+Renderer::~Renderer() {
+  if (impl_->scene) rtcReleaseScene(impl_->scene);
+  if (impl_->device) rtcReleaseDevice(impl_->device);
+}
+
+RenderStats Renderer::stats() const { return {impl_->errors.load()}; }
+
+namespace {
+
+/// Fills one packet with the rays of the tile at (tx, ty); returns the valid mask.
+void setupPacket(const CameraParams& cam, const std::vector<Eigen::Vector2f>& rays, const Eigen::Matrix3f& R,
+                 const Eigen::Vector3f& o, int tx, int ty, RTCRayHit16& rh, std::array<int, 16>& valid) {
+  for (int k = 0; k < 16; ++k) {
+    const int u = tx * kTile + (k & 3), v = ty * kTile + (k >> 2);
+    const bool inside = u < cam.width && v < cam.height;
+    valid[static_cast<std::size_t>(k)] = inside ? -1 : 0;
+    const Eigen::Vector2f& xy = rays[inside ? static_cast<std::size_t>(v) * static_cast<std::size_t>(cam.width) +
+                                                  static_cast<std::size_t>(u)
+                                            : 0];
+    const Eigen::Vector3f d = R * Eigen::Vector3f(xy.x(), xy.y(), 1.0f);
+    rh.ray.org_x[k] = o.x();
+    rh.ray.org_y[k] = o.y();
+    rh.ray.org_z[k] = o.z();
+    rh.ray.dir_x[k] = d.x();
+    rh.ray.dir_y[k] = d.y();
+    rh.ray.dir_z[k] = d.z();
+    // the ray direction has unit optical z, so t is the depth z
+    rh.ray.tnear[k] = static_cast<float>(cam.clip_near);
+    rh.ray.tfar[k] = static_cast<float>(cam.clip_far);
+    rh.ray.time[k] = 0.0f;
+    rh.ray.mask[k] = 0xFFFFFFFFu;
+    rh.ray.id[k] = static_cast<unsigned>(k);
+    rh.ray.flags[k] = 0;
+    rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.primID[k] = RTC_INVALID_GEOMETRY_ID;
+  }
+}
+
+}  // namespace
+
+void Renderer::Impl::renderTiles(const CameraParams& cam, const SE3& T_w_c, std::uint64_t seed, Image8& image,
+                                 DepthImage* depth, int first_row, int row_step) const {
+  const Eigen::Matrix3f R = T_w_c.linear().cast<float>();
+  const Eigen::Vector3f o = T_w_c.translation().cast<float>();
+  const float inv_f = static_cast<float>(2.0 / (cam.fx() + cam.fy()));
+  const float noise_scale = static_cast<float>(cam.noise_sigma);
+  const std::vector<float>& gauss = gaussianTable();
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  alignas(64) RTCRayHit16 rh;
+  std::array<int, 16> valid{};
+  for (int ty = first_row; ty < tiles_y; ty += row_step) {
+    for (int tx = 0; tx < tiles_x; ++tx) {
+      setupPacket(cam, rays, R, o, tx, ty, rh, valid);
+      rtcIntersect16(valid.data(), scene, &context, &rh);
+      // noise of this tile: its own generator, 16 bits of it per pixel
+      const std::uint64_t tile_index = static_cast<std::uint64_t>(ty) * static_cast<std::uint64_t>(tiles_x) +
+                                       static_cast<std::uint64_t>(tx);
+      Rng rng(seed ^ ((tile_index + 1) * 0x9E3779B97F4A7C15ull));
+      std::uint64_t bits = 0;
+      for (int k = 0; k < 16; ++k) {
+        if ((k & 3) == 0) bits = rng();
+        const float n = gauss[static_cast<std::size_t>(bits & 0xFFFFu)];
+        bits >>= 16;
+        if (!valid[static_cast<std::size_t>(k)]) continue;
+        const int u = tx * kTile + (k & 3), v = ty * kTile + (k >> 2);
+        float intensity = background;
+        float z = 0.0f;
+        if (rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID) {
+          const TriangleShade& s = shade[rh.hit.primID[k]];
+          z = rh.ray.tfar[k];
+          const float dx = rh.ray.dir_x[k], dy = rh.ray.dir_y[k], dz = rh.ray.dir_z[k];
+          const float ndotd = s.nx * dx + s.ny * dy + s.nz * dz;
+          const float light = ndotd < 0.0f ? s.light_front : s.light_back;
+          float albedo = s.albedo;
+          if (s.texture >= 0) {
+            const TextureView& tex = views[static_cast<std::size_t>(s.texture)];
+            const float b1 = rh.hit.u[k], b2 = rh.hit.v[k];
+            const float ts = s.s0 + b1 * s.ds1 + b2 * s.ds2, tt = s.t0 + b1 * s.dt1 + b2 * s.dt2;
+            // footprint of the pixel on the surface, in level-0 texels: z / f across the
+            // ray, stretched by 1 / sqrt(cos) (between isotropic and worst-axis filtering)
+            const float len2 = dx * dx + dy * dy + dz * dz;
+            const float cos_incidence = std::max(0.02f, ndotd * ndotd / len2);  // cos^2
+            const float footprint = z * inv_f * s.rho / std::sqrt(std::sqrt(cos_incidence));
+            const float lod = footprint > 1.0f ? fastLog2(footprint) : 0.0f;
+            const int last = static_cast<int>(tex.levels.size()) - 1;
+            const int l0 = std::min(static_cast<int>(lod), last);
+            const float frac = l0 < last ? lod - static_cast<float>(l0) : 0.0f;
+            albedo = sampleBilinear(tex.levels[static_cast<std::size_t>(l0)], tex.repeat, ts, tt);
+            if (frac > 0.0f) {
+              const float a1 = sampleBilinear(tex.levels[static_cast<std::size_t>(l0 + 1)], tex.repeat, ts, tt);
+              albedo += frac * (a1 - albedo);
+            }
+          }
+          intensity = albedo * light;
+        }
+        const float value = std::clamp(intensity + noise_scale * n, 0.0f, 1.0f);
+        const std::size_t index = static_cast<std::size_t>(v) * static_cast<std::size_t>(cam.width) +
+                                  static_cast<std::size_t>(u);
+        image.pixels[index] = static_cast<std::uint8_t>(value * 255.0f + 0.5f);
+        if (depth) depth->z[index] = z;
+      }
+    }
+  }
+}
+
+void Renderer::render(const SE3& T_w_c, std::uint64_t noise_seed, Image8& image, DepthImage* depth,
+                      int threads) const {
+  if (threads < 1) throw InvalidArgument("render: threads must be >= 1");
+  const CameraParams& cam = camera_;
+  image.width = cam.width;
+  image.height = cam.height;
+  image.pixels.resize(static_cast<std::size_t>(cam.width) * static_cast<std::size_t>(cam.height));
+  if (depth) {
+    depth->width = cam.width;
+    depth->height = cam.height;
+    depth->z.resize(image.pixels.size());
+  }
+  const int workers = std::min(threads, impl_->tiles_y);
+  if (workers == 1) {
+    impl_->renderTiles(cam, T_w_c, noise_seed, image, depth, 0, 1);
+    return;
+  }
+  // rows of tiles are dealt round-robin; each tile's result depends only on the tile
+  std::vector<std::thread> pool;
+  for (int w = 1; w < workers; ++w) {
+    pool.emplace_back([&, w] { impl_->renderTiles(cam, T_w_c, noise_seed, image, depth, w, workers); });
+  }
+  impl_->renderTiles(cam, T_w_c, noise_seed, image, depth, 0, workers);
+  for (auto& t : pool) t.join();
+}
+
+StereoImages Renderer::renderStereo(const SE3& T_w_cl, Rng& noise_rng, bool with_depth, int threads) const {
+  StereoImages out;
+  const std::uint64_t seed_left = noise_rng(), seed_right = noise_rng();
+  render(T_w_cl, seed_left, out.left, with_depth ? &out.depth : nullptr, threads);
+  SE3 T_cl_cr = SE3::Identity();
+  T_cl_cr.translation() = Vec3(camera_.baseline, 0.0, 0.0);
+  render(T_w_cl * T_cl_cr, seed_right, out.right, nullptr, threads);
+  return out;
+}
+
+std::uint64_t Renderer::traceOnly(const SE3& T_w_c) const {
+  const Eigen::Matrix3f R = T_w_c.linear().cast<float>();
+  const Eigen::Vector3f o = T_w_c.translation().cast<float>();
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  alignas(64) RTCRayHit16 rh;
+  std::array<int, 16> valid{};
+  std::uint64_t hits = 0;
+  for (int ty = 0; ty < impl_->tiles_y; ++ty) {
+    for (int tx = 0; tx < impl_->tiles_x; ++tx) {
+      setupPacket(camera_, impl_->rays, R, o, tx, ty, rh, valid);
+      rtcIntersect16(valid.data(), impl_->scene, &context, &rh);
+      for (int k = 0; k < 16; ++k) hits += (valid[static_cast<std::size_t>(k)] && rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID);
+    }
+  }
+  return hits;
+}
+
+}  // namespace clb::render
