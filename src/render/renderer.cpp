@@ -63,24 +63,57 @@ inline float fastLog2(float x) {
   return e + (-0.34484843f * m + 2.02466578f) * m - 1.67487759f;
 }
 
+/// One mip level stored in 8 x 8 texel blocks of 64 bytes (one cache line each), so a
+/// bilinear footprint and a 4 x 4 pixel tile touch few lines and pages.
 struct Level {
-  const std::uint8_t* texels;
-  int width;
+  std::vector<std::uint8_t> blocks;
+  int width;           // texels
   int height;
+  int blocks_x;        // blocks per block row
   float fwidth;
   float fheight;
+
+  std::uint8_t at(int x, int y) const {
+    return blocks[(static_cast<std::size_t>(y >> 3) * static_cast<std::size_t>(blocks_x) +
+                   static_cast<std::size_t>(x >> 3)) * 64u +
+                  static_cast<std::size_t>(((y & 7) << 3) | (x & 7))];
+  }
 };
+
+Level blockedLevel(const world::Texture::Level& l) {
+  Level out;
+  out.width = l.width;
+  out.height = l.height;
+  out.fwidth = static_cast<float>(l.width);
+  out.fheight = static_cast<float>(l.height);
+  out.blocks_x = (l.width + 7) / 8;
+  const int blocks_y = (l.height + 7) / 8;
+  out.blocks.assign(static_cast<std::size_t>(out.blocks_x) * static_cast<std::size_t>(blocks_y) * 64u, 0);
+  for (int y = 0; y < l.height; ++y) {
+    for (int x = 0; x < l.width; ++x) {
+      out.blocks[(static_cast<std::size_t>(y >> 3) * static_cast<std::size_t>(out.blocks_x) +
+                  static_cast<std::size_t>(x >> 3)) * 64u + static_cast<std::size_t>(((y & 7) << 3) | (x & 7))] =
+          l.texels[static_cast<std::size_t>(y) * static_cast<std::size_t>(l.width) + static_cast<std::size_t>(x)];
+    }
+  }
+  return out;
+}
 
 struct TextureView {
   std::vector<Level> levels;
   bool repeat = false;
 };
 
+/// floor() for |x| < 2^31 without a library call.
+inline int floorToInt(float x) {
+  const int i = static_cast<int>(x);
+  return i - (x < static_cast<float>(i));
+}
+
 inline float sampleBilinear(const Level& l, bool repeat, float s, float t) {
   const float x = s * l.fwidth - 0.5f, y = t * l.fheight - 0.5f;
-  const float xf = std::floor(x), yf = std::floor(y);
-  const float ax = x - xf, ay = y - yf;
-  int x0 = static_cast<int>(xf), y0 = static_cast<int>(yf), x1, y1;
+  int x0 = floorToInt(x), y0 = floorToInt(y), x1, y1;
+  const float ax = x - static_cast<float>(x0), ay = y - static_cast<float>(y0);
   if (repeat) {
     x0 %= l.width;
     if (x0 < 0) x0 += l.width;
@@ -94,10 +127,9 @@ inline float sampleBilinear(const Level& l, bool repeat, float s, float t) {
     x0 = std::clamp(x0, 0, l.width - 1);
     y0 = std::clamp(y0, 0, l.height - 1);
   }
-  const std::uint8_t* r0 = l.texels + static_cast<std::ptrdiff_t>(y0) * l.width;
-  const std::uint8_t* r1 = l.texels + static_cast<std::ptrdiff_t>(y1) * l.width;
-  const float top = r0[x0] + ax * (static_cast<float>(r0[x1]) - r0[x0]);
-  const float bottom = r1[x0] + ax * (static_cast<float>(r1[x1]) - r1[x0]);
+  const float a00 = l.at(x0, y0), a10 = l.at(x1, y0), a01 = l.at(x0, y1), a11 = l.at(x1, y1);
+  const float top = a00 + ax * (a10 - a00);
+  const float bottom = a01 + ax * (a11 - a01);
   return (top + ay * (bottom - top)) * (1.0f / 255.0f);
 }
 
@@ -123,8 +155,7 @@ struct Renderer::Impl {
   RTCDevice device = nullptr;
   RTCScene scene = nullptr;
   std::atomic<std::uint64_t> errors{0};
-  std::vector<world::Texture> textures;  // owned copies
-  std::vector<TextureView> views;
+  std::vector<TextureView> views;  // the world's textures, blocked
   std::vector<TriangleShade> shade;
   std::vector<Eigen::Vector2f> rays;  // per pixel (x/z, y/z) in the optical frame
   float background = 0.75f;
@@ -170,13 +201,10 @@ Renderer::Renderer(const world::World& world, const CameraParams& camera)
   rtcReleaseGeometry(geom);
   rtcCommitScene(m.scene);
 
-  m.textures = world.textures;
-  for (const auto& t : m.textures) {
+  for (const auto& t : world.textures) {
     TextureView view;
     view.repeat = t.repeat;
-    for (const auto& l : t.levels) {
-      view.levels.push_back({l.texels.data(), l.width, l.height, static_cast<float>(l.width), static_cast<float>(l.height)});
-    }
+    for (const auto& l : t.levels) view.levels.push_back(blockedLevel(l));
     m.views.push_back(std::move(view));
   }
 
@@ -302,11 +330,13 @@ void Renderer::Impl::renderTiles(const CameraParams& cam, const SE3& T_w_c, std:
             const float b1 = rh.hit.u[k], b2 = rh.hit.v[k];
             const float ts = s.s0 + b1 * s.ds1 + b2 * s.ds2, tt = s.t0 + b1 * s.dt1 + b2 * s.dt2;
             // footprint of the pixel on the surface, in level-0 texels: z / f across the
-            // ray, stretched by 1 / sqrt(cos) (between isotropic and worst-axis filtering)
+            // ray, stretched by 1 / sqrt(cos) (between isotropic and worst-axis filtering);
+            // lod = log2(footprint) = log2(footprint^4) / 4 without square roots
             const float len2 = dx * dx + dy * dy + dz * dz;
-            const float cos_incidence = std::max(0.02f, ndotd * ndotd / len2);  // cos^2
-            const float footprint = z * inv_f * s.rho / std::sqrt(std::sqrt(cos_incidence));
-            const float lod = footprint > 1.0f ? fastLog2(footprint) : 0.0f;
+            const float cos2 = std::max(4e-4f, ndotd * ndotd / len2);
+            const float across = z * inv_f * s.rho;
+            const float footprint4 = across * across * across * across / cos2;
+            const float lod = footprint4 > 1.0f ? 0.25f * fastLog2(footprint4) : 0.0f;
             const int last = static_cast<int>(tex.levels.size()) - 1;
             const int l0 = std::min(static_cast<int>(lod), last);
             const float frac = l0 < last ? lod - static_cast<float>(l0) : 0.0f;
