@@ -8,7 +8,7 @@ set(CLBENCH_TEST_DATA_DIR ${PROJECT_SOURCE_DIR}/../shared/data)
 
 function(clbench_add_test_binary name label)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE clbench::clbench clbench_warnings GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE clbench::clbench clbench_warnings GTest::gtest_main ${OpenCV_LIBS})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src)
   target_compile_definitions(${name} PRIVATE
     CLBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
