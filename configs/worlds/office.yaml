@@ -8,10 +8,12 @@ description: reference office, 20.5 m x 20.25 m, 50 walls
 wall_thickness: 0.15    # m
 wall_height: 2.5        # m
 wall_bottom: 0.45       # m above the floor
-floor_size: 40.0        # m, square floor centred at the origin
+floor_size: 100.0       # m, square floor centred at the origin (Gazebo's ground plane)
+floor_texture_size: 20.0  # m, the floor texture repeats with this period
 wall_texels_per_m: 128.0
 floor_texels_per_m: 64.0
 floor_tile_size: 0.6    # m
+texture_contrast: 0.35  # albedo contrast of the generated textures about 0.5
 walls:
   - {name: Wall_11, center: [-9.153, 6.003], yaw_deg: 0, length: 2.215, surface: Bricks}
   - {name: Wall_12, center: [-8.103, 6.928], yaw_deg: 90, length: 2.000, surface: Pillar}
@@ -91,5 +93,5 @@ props:   # outside the outer walls, |x|, |y| about 13-16 m
 lighting:
   ambient: 0.4
   sun_direction: [-0.5, 0.1, -0.9]   # direction the light travels
-  sun_intensity: 0.6
-  background: 0.75                   # sky
+  sun_intensity: 0.8
+  background: 0.45                   # sky

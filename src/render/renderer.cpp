@@ -330,13 +330,13 @@ void Renderer::Impl::renderTiles(const CameraParams& cam, const SE3& T_w_c, std:
             const float b1 = rh.hit.u[k], b2 = rh.hit.v[k];
             const float ts = s.s0 + b1 * s.ds1 + b2 * s.ds2, tt = s.t0 + b1 * s.dt1 + b2 * s.dt2;
             // footprint of the pixel on the surface, in level-0 texels: z / f across the
-            // ray, stretched by 1 / sqrt(cos) (between isotropic and worst-axis filtering);
-            // lod = log2(footprint) = log2(footprint^4) / 4 without square roots
+            // ray, stretched by 1 / cos along the slant (the longer axis, as GPU trilinear
+            // filtering does); lod = log2(footprint) = log2(footprint^2) / 2, no roots
             const float len2 = dx * dx + dy * dy + dz * dz;
-            const float cos2 = std::max(4e-4f, ndotd * ndotd / len2);
+            const float cos2 = std::max(1e-4f, ndotd * ndotd / len2);
             const float across = z * inv_f * s.rho;
-            const float footprint4 = across * across * across * across / cos2;
-            const float lod = footprint4 > 1.0f ? 0.25f * fastLog2(footprint4) : 0.0f;
+            const float footprint2 = across * across / cos2;
+            const float lod = footprint2 > 1.0f ? 0.5f * fastLog2(footprint2) : 0.0f;
             const int last = static_cast<int>(tex.levels.size()) - 1;
             const int l0 = std::min(static_cast<int>(lod), last);
             const float frac = l0 < last ? lod - static_cast<float>(l0) : 0.0f;

@@ -46,10 +46,30 @@ Canvas::Canvas(int w, int h, double density, float fill)
   CLB_CHECK(w > 0 && h > 0, "canvas size ", w, " x ", h);
 }
 
-std::vector<std::uint8_t> quantize(const Canvas& canvas) {
+void soften(Canvas& canvas) {
+  const int w = canvas.width, h = canvas.height;
+  std::vector<float> tmp(canvas.value.size());
+  const auto idx = [w](int x, int y) { return static_cast<std::size_t>(y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(x); };
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      const float l = canvas.value[idx(std::max(x - 1, 0), y)], r = canvas.value[idx(std::min(x + 1, w - 1), y)];
+      tmp[idx(x, y)] = 0.25f * l + 0.5f * canvas.value[idx(x, y)] + 0.25f * r;
+    }
+  }
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      const float d = tmp[idx(x, std::max(y - 1, 0))], u = tmp[idx(x, std::min(y + 1, h - 1))];
+      canvas.value[idx(x, y)] = 0.25f * d + 0.5f * tmp[idx(x, y)] + 0.25f * u;
+    }
+  }
+}
+
+std::vector<std::uint8_t> quantize(const Canvas& canvas, double contrast) {
   std::vector<std::uint8_t> out(canvas.value.size());
+  const auto c = static_cast<float>(contrast);
   for (std::size_t i = 0; i < out.size(); ++i) {
-    out[i] = static_cast<std::uint8_t>(std::lround(std::clamp(canvas.value[i], 0.0f, 1.0f) * 255.0f));
+    const float v = 0.5f + c * (canvas.value[i] - 0.5f);
+    out[i] = static_cast<std::uint8_t>(std::clamp(v, 0.0f, 1.0f) * 255.0f + 0.5f);
   }
   return out;
 }
@@ -199,8 +219,8 @@ class Painter {
 void drawBricks(Painter& p) {
   const double W = p.widthM(), H = p.heightM();
   const double course = 0.075, brick = 0.225, mortar = 0.012;
-  const double base = p.uni(0.36, 0.46);
-  p.rect(0, 0, W, H, 0.62);
+  const double base = p.uni(0.38, 0.46);
+  p.rect(0, 0, W, H, 0.54);
   int row = 0;
   for (double y = 0; y < H; y += course, ++row) {
     double x = (row % 2 == 0) ? 0.0 : -brick / 2;
@@ -270,7 +290,7 @@ void drawPillar(Painter& p) {
   for (double x = p.uni(0.1, panel); x < W; x += panel) p.rect(x, 0, x + 0.01, H, 0.42);
   for (double y = p.uni(0.4, 0.9); y < H; y += p.uni(0.9, 1.3)) p.rect(0, y, W, y + 0.008, 0.45);
   for (double x = panel / 2; x < W; x += panel) {
-    for (double y = 0.3; y < H; y += 0.6) p.disk(x + p.uni(-0.03, 0.03), y, 0.015, 0.22);
+    for (double y = 0.3; y < H; y += 0.6) p.disk(x + p.uni(-0.03, 0.03), y, 0.015, 0.45);
   }
   if (p.chance(0.7)) {  // a safety sign or a fire extinguisher cabinet
     const double x = p.uni(0.05, std::max(0.06, W - 0.35)), y = p.uni(0.5, 1.2);
@@ -303,7 +323,7 @@ void drawOffice(Painter& p) {
   p.rect(0, 0, W, H, p.uni(0.7, 0.82));
   p.plainNoise(0.8, 0.025);
   p.rect(0, 0, W, 0.03, 0.4);  // bottom trim
-  placeItems(p, 0.4, 1.6, 0.35, 1.6, [&](double x0, double x1) {
+  placeItems(p, 1.0, 2.5, 0.35, 1.6, [&](double x0, double x1) {
     const double kind = p.uni(0, 1);
     const double w = x1 - x0;
     if (kind < 0.3) {  // whiteboard
@@ -351,8 +371,8 @@ void drawLab(Painter& p) {
   const double W = p.widthM(), H = p.heightM();
   p.rect(0, 0, W, H, p.uni(0.66, 0.78));
   p.plainNoise(0.7, 0.025);
-  placeItems(p, 0.3, 1.4, 0.6, 1.8, [&](double x0, double x1) {
-    if (p.chance(0.65)) {  // shelving with binders and boxes
+  placeItems(p, 0.8, 2.0, 0.6, 1.6, [&](double x0, double x1) {
+    if (p.chance(0.5)) {  // shelving with binders and boxes
       const double top = p.uni(1.4, 2.1);
       p.rect(x0, 0, x0 + 0.03, top, 0.3);
       p.rect(x1 - 0.03, 0, x1, top, 0.3);
@@ -397,7 +417,7 @@ void drawHall(Painter& p) {
   p.noise(0, 0, W, rail, 0.02, 0.4, 0.04);
   for (double x = p.uni(0, 0.6); x < W; x += p.uni(0.55, 0.65)) p.rect(x, 0, x + 0.012, rail, 0.35);
   p.rect(0, rail, W, rail + 0.04, 0.3);  // chair rail
-  placeItems(p, 0.8, 2.2, 0.4, 1.1, [&](double x0, double x1) {
+  placeItems(p, 1.2, 3.0, 0.4, 1.1, [&](double x0, double x1) {
     const double y0 = p.uni(rail + 0.3, rail + 0.6), y1 = std::min(H - 0.1, y0 + (x1 - x0) * p.uni(0.6, 1.3));
     if (p.chance(0.8)) {
       p.rect(x0 - 0.04, y0 - 0.04, x1 + 0.04, y1 + 0.04, p.uni(0.1, 0.35));

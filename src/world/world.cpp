@@ -48,8 +48,8 @@ int addMaterial(World& world, std::string name, int texture, float albedo) {
   return static_cast<int>(world.materials.size()) - 1;
 }
 
-int addTexture(World& world, const Canvas& canvas, bool repeat) {
-  world.textures.push_back(Texture::fromLevel0(canvas.width, canvas.height, quantize(canvas), repeat));
+int addTexture(World& world, const Canvas& canvas, bool repeat, double contrast = 1.0) {
+  world.textures.push_back(Texture::fromLevel0(canvas.width, canvas.height, quantize(canvas, contrast), repeat));
   return static_cast<int>(world.textures.size()) - 1;
 }
 
@@ -67,6 +67,7 @@ void addWall(const WorldSpec& spec, const WallSpec& wall, World& world) {
   for (int face = 0; face < 2; ++face) {
     Canvas c(face_w, face_h, d, 0.6f);
     drawSurface(kind, stableHash(wall.name + (face == 0 ? "/front" : "/back")), c);
+    soften(c);
     const int x0 = face * (face_w + cap_w);
     for (int y = 0; y < face_h; ++y) {
       for (int x = 0; x < face_w; ++x) atlas.at(x0 + x, y) = c.at(x, y);
@@ -80,7 +81,7 @@ void addWall(const WorldSpec& spec, const WallSpec& wall, World& world) {
       if (cap || y >= face_h) atlas.at(x, y) = 0.55f + static_cast<float>(rng.uniform(-0.03, 0.03));
     }
   }
-  const int tex = addTexture(world, atlas, false);
+  const int tex = addTexture(world, atlas, false, spec.texture_contrast);
   const int mat = addMaterial(world, wall.name, tex, 0.6f);
 
   const double yaw = degToRad(wall.yaw_deg);
@@ -114,14 +115,17 @@ void addWall(const WorldSpec& spec, const WallSpec& wall, World& world) {
 }
 
 void addFloor(const WorldSpec& spec, World& world) {
-  const double S = spec.floor_size;
-  const int n = pixels(S, spec.floor_texels_per_m);
-  Canvas canvas(n, n, spec.floor_texels_per_m, 0.5f);
+  // a whole number of tiles per texture period, so the repeat is seamless
+  const double period = std::max(1.0, std::round(spec.floor_texture_size / spec.floor_tile_size)) * spec.floor_tile_size;
+  const int n = pixels(period, spec.floor_texels_per_m);
+  Canvas canvas(n, n, n / period, 0.5f);
   drawFloor(stableHash(spec.name + "/floor"), spec.floor_tile_size, canvas);
-  const int mat = addMaterial(world, "floor", addTexture(world, canvas, false), 0.5f);
-  const double h = S / 2;
+  soften(canvas);
+  const int mat = addMaterial(world, "floor", addTexture(world, canvas, true, spec.texture_contrast), 0.5f);
+  const double h = spec.floor_size / 2;
+  const auto r = static_cast<float>(spec.floor_size / period);  // texture periods across the floor
   addQuad(world.mesh, {Vec3(-h, -h, 0), Vec3(h, -h, 0), Vec3(h, h, 0), Vec3(-h, h, 0)},
-          {Eigen::Vector2f(0, 0), Eigen::Vector2f(1, 0), Eigen::Vector2f(1, 1), Eigen::Vector2f(0, 1)}, mat);
+          {Eigen::Vector2f(0, 0), Eigen::Vector2f(r, 0), Eigen::Vector2f(r, r), Eigen::Vector2f(0, r)}, mat);
 }
 
 /// A vertical box (constant-albedo material) from z0 to z1 with half sizes hx, hy.
@@ -144,7 +148,7 @@ PropMaterials addPropMaterials(World& world) {
   PropMaterials m;
   m.pole = addMaterial(world, "stop_sign_pole", -1, 0.55f);
   m.sign_back = addMaterial(world, "stop_sign_back", -1, 0.6f);
-  m.cone_base = addMaterial(world, "cone_base", -1, 0.15f);
+  m.cone_base = addMaterial(world, "cone_base", -1, 0.35f);
   // stop sign face: red octagon (dark in grayscale), white rim, white block letters
   Canvas face(128, 128, 128 / 0.8, 0.3f);
   {
@@ -176,7 +180,7 @@ PropMaterials addPropMaterials(World& world) {
   Canvas cone(32, 128, 128.0, 0.45f);
   for (int y = 0; y < 128; ++y) {
     const bool band = (y > 50 && y < 66) || (y > 80 && y < 92);
-    for (int x = 0; x < 32; ++x) cone.at(x, y) = band ? 0.9f : 0.45f;
+    for (int x = 0; x < 32; ++x) cone.at(x, y) = band ? 0.62f : 0.45f;
   }
   m.cone = addMaterial(world, "cone", addTexture(world, cone, true), 0.45f);
   return m;

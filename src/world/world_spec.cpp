@@ -77,6 +77,10 @@ void WorldSpec::visit(config::Visitor& v) {
                                                    .rule = config::inRange(4, 1024)});
   v.field("floor_texels_per_m", floor_texels_per_m, {.unit = "1/m", .doc = "floor texture resolution",
                                                      .rule = config::inRange(4, 1024)});
+  v.field("floor_texture_size", floor_texture_size, {.unit = "m", .doc = "period of the floor texture",
+                                                     .rule = config::positive()});
+  v.field("texture_contrast", texture_contrast, {.doc = "scales generated albedos about 0.5",
+                                                 .rule = config::inRange(0, 2)});
   v.field("floor_tile_size", floor_tile_size, {.unit = "m", .doc = "side of a floor tile", .rule = config::positive()});
   v.field("walls", walls, {.doc = "wall boxes"});
   v.field("props", props, {.doc = "props on the floor"});
@@ -87,7 +91,7 @@ void WorldSpec::visit(config::Visitor& v) {
     for (std::size_t j = i + 1; j < walls.size(); ++j) unique = unique && walls[i].name != walls[j].name;
   }
   v.require(unique, "walls", "wall names must be unique");
-  v.require(floor_size * floor_texels_per_m <= 16384, "floor_size",
+  v.require(floor_texture_size * floor_texels_per_m <= 16384, "floor_texture_size",
             "floor texture would exceed 16384 texels a side; lower floor_texels_per_m");
 }
 

@@ -44,7 +44,11 @@ void drawSurface(SurfaceKind kind, std::uint64_t seed, Canvas& canvas);
 /// Draws the floor: tiles of `tile_size_m` with their own shade, grout, speckle and scuffs.
 void drawFloor(std::uint64_t seed, double tile_size_m, Canvas& canvas);
 
-/// Quantizes a canvas to 8 bits (clamped to [0, 1]).
-std::vector<std::uint8_t> quantize(const Canvas& canvas);
+/// Softens a canvas with a 3 x 3 binomial filter (edges of drawn shapes become about
+/// two texels wide, as in a photograph, instead of one-texel steps).
+void soften(Canvas& canvas);
+
+/// Quantizes a canvas to 8 bits: v' = 0.5 + contrast * (v - 0.5), clamped to [0, 1].
+std::vector<std::uint8_t> quantize(const Canvas& canvas, double contrast = 1.0);
 
 }  // namespace clb::world

@@ -52,7 +52,7 @@ struct PropSpec {
 struct LightingSpec {
   double ambient = 0.4;                  ///< ambient term, fraction of full scale
   Vec3 sun_direction{-0.5, 0.1, -0.9};   ///< direction the sunlight travels (world, any norm)
-  double sun_intensity = 0.6;            ///< sun term at normal incidence
+  double sun_intensity = 0.8;            ///< sun term at normal incidence
   double background = 0.75;              ///< intensity of rays that hit nothing (sky), [0, 1]
 
   void visit(config::Visitor& v);
@@ -76,10 +76,12 @@ struct WorldSpec {
   double wall_thickness = 0.15;   ///< m
   double wall_height = 2.5;       ///< m, from bottom to top of every wall box
   double wall_bottom = 0.45;      ///< m, height of the wall boxes' bottom above the floor
-  double floor_size = 40.0;       ///< m, side of the square floor centred at the origin; 0: no floor
+  double floor_size = 100.0;      ///< m, side of the square floor centred at the origin; 0: no floor
+  double floor_texture_size = 20.0;  ///< m, period of the floor texture (it repeats beyond)
   double wall_texels_per_m = 128.0;   ///< texture resolution of walls
   double floor_texels_per_m = 64.0;   ///< texture resolution of the floor
   double floor_tile_size = 0.6;   ///< m, side of a floor tile
+  double texture_contrast = 1.0;  ///< scales every generated albedo about 0.5 (1: as drawn)
   std::vector<WallSpec> walls;
   std::vector<PropSpec> props;
   LightingSpec lighting;
