@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 
 #include "clbench/render/image_io.hpp"
@@ -136,33 +137,53 @@ TEST(Renderer, SameInputsSameBytesWithAnyThreadCount) {
   EXPECT_NE(imageHash(a), imageHash(d));  // another noise seed
 }
 
-TEST(Renderer, TextureIsSampledThroughTheMipChain) {
-  // the wall far away: its mean brightness must stay that of the near view (a mip chain
-  // averages; point sampling at the wrong level would alias but keep the mean)
-  const world::World w = wallAt(1.0, "Bricks");
+/// A 2 m x 2 m quad facing the camera at x = `x`, with a one-texel checkerboard of
+/// 256 x 256 texels (128 texels per metre), lit by ambient light only.
+world::World checkerQuad(double x) {
+  world::World w;
+  std::vector<std::uint8_t> texels(256 * 256);
+  for (int v = 0; v < 256; ++v)
+    for (int u = 0; u < 256; ++u) texels[static_cast<std::size_t>(v * 256 + u)] = ((u + v) % 2) ? 255 : 0;
+  w.textures.push_back(world::Texture::fromLevel0(256, 256, texels, false));
+  w.materials.push_back({"checker", 0, 0.5f});
+  const auto fx = static_cast<float>(x);
+  w.mesh.vertices = {{fx, 1, 0}, {fx, -1, 0}, {fx, -1, 2}, {fx, 1, 2}};
+  w.mesh.uvs = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+  w.mesh.triangles = {{0, 1, 2}, {0, 2, 3}};
+  w.mesh.material = {0, 0};
+  w.lighting.ambient = 1.0;
+  w.lighting.sun_intensity = 0.0;
+  return w;
+}
+
+TEST(Renderer, MipLevelFollowsThePixelFootprint) {
   CameraParams c = smallCamera();
   c.noise_sigma = 0.0;
-  const Renderer r(w, c);
-  Image8 near_img, far_img;
-  r.render(lookingAlongX(1.5), 1, near_img, nullptr);
-  // far: the same wall seen from 8 m covers the centre of the image; its texture is
-  // minified about 8x and must come out smooth (low pixel-to-pixel variation)
-  world::WorldSpec spec;
-  spec.floor_size = 0;
-  spec.walls = {{"front", Vec2(8.075, 0.0), 90.0, 40.0, "Bricks"}};
-  const world::World wf = world::buildWorld(spec);
-  const Renderer rf(wf, c);
-  rf.render(lookingAlongX(1.5), 1, far_img, nullptr);
-  const auto gradient = [](const Image8& im) {
-    double g = 0;
-    for (int v = 30; v < 66; ++v)
-      for (int u = 40; u < 120; ++u)
-        g += std::abs(im.pixels[static_cast<std::size_t>(v * im.width + u)] -
-                      im.pixels[static_cast<std::size_t>(v * im.width + u + 1)]);
-    return g / (36.0 * 80.0);
+  const auto centre_stats = [&](double x) {
+    const world::World w = checkerQuad(x);
+    const Renderer r(w, c);
+    Image8 img;
+    r.render(lookingAlongX(1.0), 1, img, nullptr);
+    double mean = 0, var = 0;
+    int n = 0, lo = 255, hi = 0;
+    for (int v = 38; v < 58; ++v) {
+      for (int u = 70; u < 90; ++u) {
+        const int p = img.pixels[static_cast<std::size_t>(v * img.width + u)];
+        mean += p, var += p * p, ++n, lo = std::min(lo, p), hi = std::max(hi, p);
+      }
+    }
+    mean /= n;
+    return std::array<double, 3>{mean, std::sqrt(var / n - mean * mean), static_cast<double>(hi - lo)};
   };
-  EXPECT_GT(gradient(near_img), 2.0);
-  EXPECT_LT(gradient(far_img), gradient(near_img));
+  // near: 0.5 m * 128 / 120 = 0.53 texel per pixel, level 0, the checkerboard shows
+  const auto near = centre_stats(0.5);
+  EXPECT_GT(near[1], 25.0);
+  EXPECT_GT(near[2], 150.0);
+  // far: 4 texels per pixel, levels 2-3 are the uniform average; point sampling of
+  // level 0 would give 0 or 255
+  const auto far = centre_stats(4.0);
+  EXPECT_NEAR(far[0], 127.5, 1.5);
+  EXPECT_LE(far[2], 2.0);
 }
 
 }  // namespace
