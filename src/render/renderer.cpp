@@ -111,14 +111,16 @@ inline int floorToInt(float x) {
 }
 
 inline float sampleBilinear(const Level& l, bool repeat, float s, float t) {
+  if (repeat) {  // wrap to [0, 1) first: no integer division per texel
+    s -= static_cast<float>(floorToInt(s));
+    t -= static_cast<float>(floorToInt(t));
+  }
   const float x = s * l.fwidth - 0.5f, y = t * l.fheight - 0.5f;
   int x0 = floorToInt(x), y0 = floorToInt(y), x1, y1;
   const float ax = x - static_cast<float>(x0), ay = y - static_cast<float>(y0);
   if (repeat) {
-    x0 %= l.width;
-    if (x0 < 0) x0 += l.width;
-    y0 %= l.height;
-    if (y0 < 0) y0 += l.height;
+    x0 = x0 < 0 ? x0 + l.width : std::min(x0, l.width - 1);
+    y0 = y0 < 0 ? y0 + l.height : std::min(y0, l.height - 1);
     x1 = x0 + 1 == l.width ? 0 : x0 + 1;
     y1 = y0 + 1 == l.height ? 0 : y0 + 1;
   } else {
