@@ -135,6 +135,14 @@ inline float sampleBilinear(const Level& l, bool repeat, float s, float t) {
   return (top + ay * (bottom - top)) * (1.0f / 255.0f);
 }
 
+/// The 16 rays of one 4 x 4 tile in the optical frame, (x/z, y/z), structure of arrays so
+/// that the rotation into the world vectorizes; lanes outside the image are invalid.
+struct alignas(64) TileRays {
+  float x[16];
+  float y[16];
+  int valid[16];
+};
+
 /// What the shader needs of a triangle.
 struct TriangleShade {
   float s0, t0, ds1, dt1, ds2, dt2;  // texture coordinates at vertex 0, and edges to 1 and 2
@@ -159,7 +167,7 @@ struct Renderer::Impl {
   std::atomic<std::uint64_t> errors{0};
   std::vector<TextureView> views;  // the world's textures, blocked
   std::vector<TriangleShade> shade;
-  std::vector<Eigen::Vector2f> rays;  // per pixel (x/z, y/z) in the optical frame
+  std::vector<TileRays> tile_rays;  // per tile, row-major tiles
   float background = 0.75f;
   int tiles_x = 0;
   int tiles_y = 0;
@@ -245,9 +253,25 @@ Renderer::Renderer(const world::World& world, const CameraParams& camera)
     }
   }
 
-  m.rays = pixelRays(camera);
+  const std::vector<Eigen::Vector2f> rays = pixelRays(camera);
   m.tiles_x = (camera.width + kTile - 1) / kTile;
   m.tiles_y = (camera.height + kTile - 1) / kTile;
+  m.tile_rays.resize(static_cast<std::size_t>(m.tiles_x) * static_cast<std::size_t>(m.tiles_y));
+  for (int ty = 0; ty < m.tiles_y; ++ty) {
+    for (int tx = 0; tx < m.tiles_x; ++tx) {
+      TileRays& t = m.tile_rays[static_cast<std::size_t>(ty) * static_cast<std::size_t>(m.tiles_x) + static_cast<std::size_t>(tx)];
+      for (int k = 0; k < 16; ++k) {
+        const int u = tx * kTile + (k & 3), v = ty * kTile + (k >> 2);
+        const bool inside = u < camera.width && v < camera.height;
+        const Eigen::Vector2f xy =
+            inside ? rays[static_cast<std::size_t>(v) * static_cast<std::size_t>(camera.width) + static_cast<std::size_t>(u)]
+                   : rays[0];
+        t.x[k] = xy.x();
+        t.y[k] = xy.y();
+        t.valid[k] = inside ? -1 : 0;
+      }
+    }
+  }
   gaussianTable();
 }
 
@@ -260,26 +284,20 @@ RenderStats Renderer::stats() const { return {impl_->errors.load()}; }
 
 namespace {
 
-/// Fills one packet with the rays of the tile at (tx, ty); returns the valid mask.
-void setupPacket(const CameraParams& cam, const std::vector<Eigen::Vector2f>& rays, const Eigen::Matrix3f& R,
-                 const Eigen::Vector3f& o, int tx, int ty, RTCRayHit16& rh, std::array<int, 16>& valid) {
+/// Fills one packet with the rays of a tile seen from the camera at (R, o) = T_w_c.
+void setupPacket(const CameraParams& cam, const TileRays& t, const Eigen::Matrix3f& R, const Eigen::Vector3f& o,
+                 RTCRayHit16& rh) {
+  const float near = static_cast<float>(cam.clip_near), far = static_cast<float>(cam.clip_far);
   for (int k = 0; k < 16; ++k) {
-    const int u = tx * kTile + (k & 3), v = ty * kTile + (k >> 2);
-    const bool inside = u < cam.width && v < cam.height;
-    valid[static_cast<std::size_t>(k)] = inside ? -1 : 0;
-    const Eigen::Vector2f& xy = rays[inside ? static_cast<std::size_t>(v) * static_cast<std::size_t>(cam.width) +
-                                                  static_cast<std::size_t>(u)
-                                            : 0];
-    const Eigen::Vector3f d = R * Eigen::Vector3f(xy.x(), xy.y(), 1.0f);
     rh.ray.org_x[k] = o.x();
     rh.ray.org_y[k] = o.y();
     rh.ray.org_z[k] = o.z();
-    rh.ray.dir_x[k] = d.x();
-    rh.ray.dir_y[k] = d.y();
-    rh.ray.dir_z[k] = d.z();
     // the ray direction has unit optical z, so t is the depth z
-    rh.ray.tnear[k] = static_cast<float>(cam.clip_near);
-    rh.ray.tfar[k] = static_cast<float>(cam.clip_far);
+    rh.ray.dir_x[k] = R(0, 0) * t.x[k] + R(0, 1) * t.y[k] + R(0, 2);
+    rh.ray.dir_y[k] = R(1, 0) * t.x[k] + R(1, 1) * t.y[k] + R(1, 2);
+    rh.ray.dir_z[k] = R(2, 0) * t.x[k] + R(2, 1) * t.y[k] + R(2, 2);
+    rh.ray.tnear[k] = near;
+    rh.ray.tfar[k] = far;
     rh.ray.time[k] = 0.0f;
     rh.ray.mask[k] = 0xFFFFFFFFu;
     rh.ray.id[k] = static_cast<unsigned>(k);
@@ -302,11 +320,12 @@ void Renderer::Impl::renderTiles(const CameraParams& cam, const SE3& T_w_c, std:
   rtcInitIntersectContext(&context);
   context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
   alignas(64) RTCRayHit16 rh;
-  std::array<int, 16> valid{};
   for (int ty = first_row; ty < tiles_y; ty += row_step) {
     for (int tx = 0; tx < tiles_x; ++tx) {
-      setupPacket(cam, rays, R, o, tx, ty, rh, valid);
-      rtcIntersect16(valid.data(), scene, &context, &rh);
+      const TileRays& tile = tile_rays[static_cast<std::size_t>(ty) * static_cast<std::size_t>(tiles_x) + static_cast<std::size_t>(tx)];
+      const int* valid = tile.valid;
+      setupPacket(cam, tile, R, o, rh);
+      rtcIntersect16(valid, scene, &context, &rh);
       // noise of this tile: its own generator, 16 bits of it per pixel
       const std::uint64_t tile_index = static_cast<std::uint64_t>(ty) * static_cast<std::uint64_t>(tiles_x) +
                                        static_cast<std::uint64_t>(tx);
@@ -316,7 +335,7 @@ void Renderer::Impl::renderTiles(const CameraParams& cam, const SE3& T_w_c, std:
         if ((k & 3) == 0) bits = rng();
         const float n = gauss[static_cast<std::size_t>(bits & 0xFFFFu)];
         bits >>= 16;
-        if (!valid[static_cast<std::size_t>(k)]) continue;
+        if (!valid[k]) continue;
         const int u = tx * kTile + (k & 3), v = ty * kTile + (k >> 2);
         float intensity = background;
         float z = 0.0f;
@@ -403,13 +422,12 @@ std::uint64_t Renderer::traceOnly(const SE3& T_w_c) const {
   rtcInitIntersectContext(&context);
   context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
   alignas(64) RTCRayHit16 rh;
-  std::array<int, 16> valid{};
   std::uint64_t hits = 0;
-  for (int ty = 0; ty < impl_->tiles_y; ++ty) {
-    for (int tx = 0; tx < impl_->tiles_x; ++tx) {
-      setupPacket(camera_, impl_->rays, R, o, tx, ty, rh, valid);
-      rtcIntersect16(valid.data(), impl_->scene, &context, &rh);
-      for (int k = 0; k < 16; ++k) hits += (valid[static_cast<std::size_t>(k)] && rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID);
+  for (const TileRays& tile : impl_->tile_rays) {
+    {
+      setupPacket(camera_, tile, R, o, rh);
+      rtcIntersect16(tile.valid, impl_->scene, &context, &rh);
+      for (int k = 0; k < 16; ++k) hits += (tile.valid[k] && rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID);
     }
   }
   return hits;
