@@ -20,6 +20,8 @@ int main(int argc, char** argv) {
   clb::cli::addConfigCommands(app);
   clb::cli::addBenchCommands(app);
   clb::cli::addTrajectoryCommands(app);
+  clb::cli::addRenderCommands(app);
+  clb::cli::addWorldCommands(app);
 
   try {
     app.parse(argc, argv);

@@ -7,3 +7,5 @@ robot: turtlebot2   # configs/robots/turtlebot2.yaml
 imu: adis16448      # configs/imus/adis16448.yaml
 trajectory: s1      # configs/trajectories/s1.yaml
 controller: near_identity  # configs/controllers/near_identity.yaml
+world: office       # configs/worlds/office.yaml
+camera: stereo_vi   # configs/cameras/stereo_vi.yaml

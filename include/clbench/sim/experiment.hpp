@@ -9,7 +9,9 @@
 #include "clbench/control/controller_params.hpp"
 #include "clbench/control/trajectory_spec.hpp"
 #include "clbench/dynamics/robot_params.hpp"
+#include "clbench/render/camera.hpp"
 #include "clbench/sensors/imu_params.hpp"
+#include "clbench/world/world_spec.hpp"
 
 namespace clb::sim {
 
@@ -29,6 +31,8 @@ struct Experiment {
   sensors::ImuParams imu;
   control::TrajectorySpec trajectory;
   control::ControllerParams controller;
+  world::WorldSpec world;
+  render::CameraParams camera;
 
   void visit(config::Visitor& v);
 };
