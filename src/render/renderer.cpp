@@ -17,8 +17,11 @@ namespace {
 
 constexpr int kTile = 4;  // 4 x 4 pixels = one packet of 16 rays
 
-/// 2^16 quantiles of N(0, 1): table[i] = Phi^-1((i + 0.5) / 2^16). Indexing it with 16
-/// random bits gives a Gaussian sample (tails cut at 4.3 sigma) for the cost of a load.
+constexpr int kGaussBits = 12;
+
+/// 2^12 quantiles of N(0, 1): table[i] = Phi^-1((i + 0.5) / 2^12). Indexing it with 12
+/// random bits gives a Gaussian sample (tails cut at 3.5 sigma) for the cost of a load
+/// from a 16 KB table that stays in the L1 cache.
 const std::vector<float>& gaussianTable() {
   static const std::vector<float> table = [] {
     // Acklam's rational approximation of the inverse normal CDF (relative error < 1.2e-9)
@@ -45,8 +48,9 @@ const std::vector<float>& gaussianTable() {
       return (((((a[0] * r + a[1]) * r + a[2]) * r + a[3]) * r + a[4]) * r + a[5]) * q /
              (((((b[0] * r + b[1]) * r + b[2]) * r + b[3]) * r + b[4]) * r + 1);
     };
-    std::vector<float> t(65536);
-    for (std::size_t i = 0; i < t.size(); ++i) t[i] = static_cast<float>(inverse((static_cast<double>(i) + 0.5) / 65536.0));
+    std::vector<float> t(std::size_t{1} << kGaussBits);
+    const double n = static_cast<double>(t.size());
+    for (std::size_t i = 0; i < t.size(); ++i) t[i] = static_cast<float>(inverse((static_cast<double>(i) + 0.5) / n));
     return t;
   }();
   return table;
@@ -326,14 +330,14 @@ void Renderer::Impl::renderTiles(const CameraParams& cam, const SE3& T_w_c, std:
       const int* valid = tile.valid;
       setupPacket(cam, tile, R, o, rh);
       rtcIntersect16(valid, scene, &context, &rh);
-      // noise of this tile: its own generator, 16 bits of it per pixel
+      // noise of this tile: its own generator, 16 bits of it per pixel (12 used)
       const std::uint64_t tile_index = static_cast<std::uint64_t>(ty) * static_cast<std::uint64_t>(tiles_x) +
                                        static_cast<std::uint64_t>(tx);
       Rng rng(seed ^ ((tile_index + 1) * 0x9E3779B97F4A7C15ull));
       std::uint64_t bits = 0;
       for (int k = 0; k < 16; ++k) {
         if ((k & 3) == 0) bits = rng();
-        const float n = gauss[static_cast<std::size_t>(bits & 0xFFFFu)];
+        const float n = gauss[static_cast<std::size_t>(bits & ((1u << kGaussBits) - 1u))];
         bits >>= 16;
         if (!valid[k]) continue;
         const int u = tx * kTile + (k & 3), v = ty * kTile + (k >> 2);
@@ -424,11 +428,9 @@ std::uint64_t Renderer::traceOnly(const SE3& T_w_c) const {
   alignas(64) RTCRayHit16 rh;
   std::uint64_t hits = 0;
   for (const TileRays& tile : impl_->tile_rays) {
-    {
-      setupPacket(camera_, tile, R, o, rh);
-      rtcIntersect16(tile.valid, impl_->scene, &context, &rh);
-      for (int k = 0; k < 16; ++k) hits += (tile.valid[k] && rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID);
-    }
+    setupPacket(camera_, tile, R, o, rh);
+    rtcIntersect16(tile.valid, impl_->scene, &context, &rh);
+    for (int k = 0; k < 16; ++k) hits += (tile.valid[k] && rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID);
   }
   return hits;
 }
