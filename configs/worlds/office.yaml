@@ -13,7 +13,7 @@ floor_texture_size: 20.0  # m, the floor texture repeats with this period
 wall_texels_per_m: 128.0
 floor_texels_per_m: 64.0
 floor_tile_size: 0.6    # m
-texture_contrast: 0.35  # albedo contrast of the generated textures about 0.5
+texture_contrast: 0.32  # albedo contrast of the generated textures about each surface's mean
 walls:
   - {name: Wall_11, center: [-9.153, 6.003], yaw_deg: 0, length: 2.215, surface: Bricks}
   - {name: Wall_12, center: [-8.103, 6.928], yaw_deg: 90, length: 2.000, surface: Pillar}

@@ -65,10 +65,13 @@ void soften(Canvas& canvas) {
 }
 
 std::vector<std::uint8_t> quantize(const Canvas& canvas, double contrast) {
+  double sum = 0.0;
+  for (float v : canvas.value) sum += v;
+  const auto mean = static_cast<float>(sum / static_cast<double>(canvas.value.size()));
   std::vector<std::uint8_t> out(canvas.value.size());
   const auto c = static_cast<float>(contrast);
   for (std::size_t i = 0; i < out.size(); ++i) {
-    const float v = 0.5f + c * (canvas.value[i] - 0.5f);
+    const float v = mean + c * (canvas.value[i] - mean);
     out[i] = static_cast<std::uint8_t>(std::clamp(v, 0.0f, 1.0f) * 255.0f + 0.5f);
   }
   return out;

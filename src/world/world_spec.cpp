@@ -79,7 +79,7 @@ void WorldSpec::visit(config::Visitor& v) {
                                                      .rule = config::inRange(4, 1024)});
   v.field("floor_texture_size", floor_texture_size, {.unit = "m", .doc = "period of the floor texture",
                                                      .rule = config::positive()});
-  v.field("texture_contrast", texture_contrast, {.doc = "scales generated albedos about 0.5",
+  v.field("texture_contrast", texture_contrast, {.doc = "scales generated albedos about their surface mean",
                                                  .rule = config::inRange(0, 2)});
   v.field("floor_tile_size", floor_tile_size, {.unit = "m", .doc = "side of a floor tile", .rule = config::positive()});
   v.field("walls", walls, {.doc = "wall boxes"});

@@ -48,7 +48,8 @@ void drawFloor(std::uint64_t seed, double tile_size_m, Canvas& canvas);
 /// two texels wide, as in a photograph, instead of one-texel steps).
 void soften(Canvas& canvas);
 
-/// Quantizes a canvas to 8 bits: v' = 0.5 + contrast * (v - 0.5), clamped to [0, 1].
+/// Quantizes a canvas to 8 bits: v' = m + contrast * (v - m) with m the canvas mean (the
+/// surface keeps its overall brightness), clamped to [0, 1].
 std::vector<std::uint8_t> quantize(const Canvas& canvas, double contrast = 1.0);
 
 }  // namespace clb::world

@@ -81,7 +81,7 @@ struct WorldSpec {
   double wall_texels_per_m = 128.0;   ///< texture resolution of walls
   double floor_texels_per_m = 64.0;   ///< texture resolution of the floor
   double floor_tile_size = 0.6;   ///< m, side of a floor tile
-  double texture_contrast = 1.0;  ///< scales every generated albedo about 0.5 (1: as drawn)
+  double texture_contrast = 1.0;  ///< scales every generated albedo about its surface's mean (1: as drawn)
   std::vector<WallSpec> walls;
   std::vector<PropSpec> props;
   LightingSpec lighting;
