@@ -3,7 +3,7 @@
 #include <embree3/rtcore.h>
 
 #include <algorithm>
-#include <array>
+#include <atomic>
 #include <cmath>
 #include <cstring>
 #include <thread>

@@ -9,14 +9,6 @@
 namespace clb::world {
 namespace fs = std::filesystem;
 
-void TriangleMesh::append(const TriangleMesh& other, int material_offset) {
-  const int base = static_cast<int>(vertices.size());
-  vertices.insert(vertices.end(), other.vertices.begin(), other.vertices.end());
-  uvs.insert(uvs.end(), other.uvs.begin(), other.uvs.end());
-  for (const auto& t : other.triangles) triangles.push_back(t + Eigen::Vector3i::Constant(base));
-  for (int m : other.material) material.push_back(m + material_offset);
-}
-
 std::size_t World::textureBytes() const {
   std::size_t bytes = 0;
   for (const auto& t : textures) {

@@ -7,7 +7,6 @@
 /// background for rays that hit nothing within the clip range; plus Gaussian pixel
 /// noise. Noise is drawn per tile from a generator seeded by (frame seed, tile index),
 /// so the image does not depend on the number of threads.
-#include <atomic>
 #include <cstdint>
 #include <memory>
 #include <vector>

@@ -27,9 +27,6 @@ struct TriangleMesh {
   std::vector<Eigen::Vector2f> uvs;       ///< one per vertex
   std::vector<Eigen::Vector3i> triangles; ///< vertex indices
   std::vector<int> material;              ///< one per triangle, index into World::materials
-
-  /// Appends another mesh, shifting its indices and material ids by `material_offset`.
-  void append(const TriangleMesh& other, int material_offset);
 };
 
 /// Everything the renderer needs.
