@@ -56,6 +56,15 @@ const std::vector<float>& gaussianTable() {
   return table;
 }
 
+/// 64 random bits for counter `n` of the frame with seed `seed` (splitmix64 finalizer of
+/// seed + golden-ratio multiple of n): independent of the order in which tiles are drawn.
+inline std::uint64_t noiseBits(std::uint64_t seed, std::uint64_t n) {
+  std::uint64_t z = seed + (n + 1) * 0x9E3779B97F4A7C15ull;
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
 /// log2 for positive x, accurate to about 0.01 (enough to pick mip levels).
 inline float fastLog2(float x) {
   std::uint32_t bits;
@@ -330,13 +339,12 @@ void Renderer::Impl::renderTiles(const CameraParams& cam, const SE3& T_w_c, std:
       const int* valid = tile.valid;
       setupPacket(cam, tile, R, o, rh);
       rtcIntersect16(valid, scene, &context, &rh);
-      // noise of this tile: its own generator, 16 bits of it per pixel (12 used)
+      // noise of this tile: counter-based, 64 bits per 4 pixels (12 of each 16 used)
       const std::uint64_t tile_index = static_cast<std::uint64_t>(ty) * static_cast<std::uint64_t>(tiles_x) +
                                        static_cast<std::uint64_t>(tx);
-      Rng rng(seed ^ ((tile_index + 1) * 0x9E3779B97F4A7C15ull));
       std::uint64_t bits = 0;
       for (int k = 0; k < 16; ++k) {
-        if ((k & 3) == 0) bits = rng();
+        if ((k & 3) == 0) bits = noiseBits(seed, 4 * tile_index + static_cast<std::uint64_t>(k >> 2));
         const float n = gauss[static_cast<std::size_t>(bits & ((1u << kGaussBits) - 1u))];
         bits >>= 16;
         if (!valid[k]) continue;

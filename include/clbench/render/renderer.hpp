@@ -5,8 +5,8 @@
 /// tiles of a static scene (medium build quality). Shading: texture albedo, trilinear
 /// mip-mapped by the pixel footprint; intensity = albedo * (ambient + sun * max(0, n.l));
 /// background for rays that hit nothing within the clip range; plus Gaussian pixel
-/// noise. Noise is drawn per tile from a generator seeded by (frame seed, tile index),
-/// so the image does not depend on the number of threads.
+/// noise. Noise bits are a counter-based hash of (frame seed, tile index), so the image
+/// does not depend on the number of threads or the order of tiles.
 #include <cstdint>
 #include <memory>
 #include <vector>
