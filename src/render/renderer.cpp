@@ -85,12 +85,6 @@ struct Level {
   int blocks_x;        // blocks per block row
   float fwidth;
   float fheight;
-
-  std::uint8_t at(int x, int y) const {
-    return blocks[(static_cast<std::size_t>(y >> 3) * static_cast<std::size_t>(blocks_x) +
-                   static_cast<std::size_t>(x >> 3)) * 64u +
-                  static_cast<std::size_t>(((y & 7) << 3) | (x & 7))];
-  }
 };
 
 Level blockedLevel(const world::Texture::Level& l) {
@@ -112,8 +106,21 @@ Level blockedLevel(const world::Texture::Level& l) {
   return out;
 }
 
+/// The numbers of a level that the sampler needs, packed so that two adjacent levels
+/// load as vectors.
+struct LevelInfo {
+  float fwidth;
+  float fheight;
+  int width;
+  int height;
+  int blocks_x;
+  int unused = 0;
+  const std::uint8_t* blocks;
+};
+
 struct TextureView {
   std::vector<Level> levels;
+  std::vector<LevelInfo> info;  // one per level, pointing into `levels`
   bool repeat = false;
 };
 
@@ -123,29 +130,51 @@ inline int floorToInt(float x) {
   return i - (x < static_cast<float>(i));
 }
 
-inline float sampleBilinear(const Level& l, bool repeat, float s, float t) {
-  if (repeat) {  // wrap to [0, 1) first: no integer division per texel
+using V4f = float __attribute__((vector_size(16)));
+using V4i = int __attribute__((vector_size(16)));
+
+/// Trilinear sample at normalized (s, t): bilinear on levels `a` and `b` (a + 1, or a
+/// again), blended by `frac`. The two levels' x and y run side by side in 4-wide vectors
+/// (SSE2 on x86-64): lanes (x on a, y on a, x on b, y on b). Texel coordinates are fixed
+/// point with 8 fractional bits.
+inline float sampleTrilinear(const LevelInfo& a, const LevelInfo& b, float frac, bool repeat, float s, float t) {
+  if (repeat) {  // wrap to [0, 1) first
     s -= static_cast<float>(floorToInt(s));
     t -= static_cast<float>(floorToInt(t));
-  }
-  const float x = s * l.fwidth - 0.5f, y = t * l.fheight - 0.5f;
-  int x0 = floorToInt(x), y0 = floorToInt(y), x1, y1;
-  const float ax = x - static_cast<float>(x0), ay = y - static_cast<float>(y0);
-  if (repeat) {
-    x0 = x0 < 0 ? x0 + l.width : std::min(x0, l.width - 1);
-    y0 = y0 < 0 ? y0 + l.height : std::min(y0, l.height - 1);
-    x1 = x0 + 1 == l.width ? 0 : x0 + 1;
-    y1 = y0 + 1 == l.height ? 0 : y0 + 1;
   } else {
-    x1 = std::clamp(x0 + 1, 0, l.width - 1);
-    y1 = std::clamp(y0 + 1, 0, l.height - 1);
-    x0 = std::clamp(x0, 0, l.width - 1);
-    y0 = std::clamp(y0, 0, l.height - 1);
+    s = std::clamp(s, 0.0f, 1.0f);
+    t = std::clamp(t, 0.0f, 1.0f);
   }
-  const float a00 = l.at(x0, y0), a10 = l.at(x1, y0), a01 = l.at(x0, y1), a11 = l.at(x1, y1);
-  const float top = a00 + ax * (a10 - a00);
-  const float bottom = a01 + ax * (a11 - a01);
-  return (top + ay * (bottom - top)) * (1.0f / 255.0f);
+  const V4f st = {s, t, s, t};
+  const V4f dim = {a.fwidth, a.fheight, b.fwidth, b.fheight};
+  // + 256 texels keeps the coordinate positive, so truncation is floor
+  const V4i fixed = __builtin_convertvector((st * dim + 255.5f) * 256.0f, V4i);
+  V4i p0 = (fixed >> 8) - 256;
+  const V4f w8 = __builtin_convertvector(fixed & 255, V4f) * (1.0f / 256.0f);
+  const V4i last = V4i{a.width, a.height, b.width, b.height} - 1;
+  V4i p1;
+  if (repeat) {
+    p0 = p0 < 0 ? last : (p0 > last ? last : p0);
+    p1 = p0 == last ? V4i{0, 0, 0, 0} : p0 + 1;
+  } else {
+    p1 = p0 + 1 > last ? last : p0 + 1;
+    p0 = p0 < 0 ? V4i{0, 0, 0, 0} : p0;
+  }
+  // blocked offsets: x part (x >> 3) * 64 + (x & 7), y part (y >> 3) * blocks_x * 64 + (y & 7) * 8
+  const V4i xs = {p0[0], p1[0], p0[2], p1[2]};
+  const V4i ys = {p0[1], p1[1], p0[3], p1[3]};
+  const V4i bx = {a.blocks_x, a.blocks_x, b.blocks_x, b.blocks_x};
+  const V4i xpart = ((xs >> 3) << 6) | (xs & 7);
+  const V4i ypart = (ys >> 3) * (bx << 6) + ((ys & 7) << 3);
+  const V4f left = {static_cast<float>(a.blocks[xpart[0] + ypart[0]]), static_cast<float>(a.blocks[xpart[0] + ypart[1]]),
+                    static_cast<float>(b.blocks[xpart[2] + ypart[2]]), static_cast<float>(b.blocks[xpart[2] + ypart[3]])};
+  const V4f right = {static_cast<float>(a.blocks[xpart[1] + ypart[0]]), static_cast<float>(a.blocks[xpart[1] + ypart[1]]),
+                     static_cast<float>(b.blocks[xpart[3] + ypart[2]]), static_cast<float>(b.blocks[xpart[3] + ypart[3]])};
+  const V4f wx = {w8[0], w8[0], w8[2], w8[2]};
+  const V4f rows = left + wx * (right - left);  // (top a, bottom a, top b, bottom b)
+  const float va = rows[0] + w8[1] * (rows[1] - rows[0]);
+  const float vb = rows[2] + w8[3] * (rows[3] - rows[2]);
+  return (va + frac * (vb - va)) * (1.0f / 255.0f);
 }
 
 /// The 16 rays of one 4 x 4 tile in the optical frame, (x/z, y/z), structure of arrays so
@@ -228,6 +257,9 @@ Renderer::Renderer(const world::World& world, const CameraParams& camera)
     TextureView view;
     view.repeat = t.repeat;
     for (const auto& l : t.levels) view.levels.push_back(blockedLevel(l));
+    for (const Level& l : view.levels) {
+      view.info.push_back({l.fwidth, l.fheight, l.width, l.height, l.blocks_x, 0, l.blocks.data()});
+    }
     m.views.push_back(std::move(view));
   }
 
@@ -365,19 +397,17 @@ void Renderer::Impl::renderTiles(const CameraParams& cam, const SE3& T_w_c, std:
             // footprint of the pixel on the surface, in level-0 texels: z / f across the
             // ray, stretched by 1 / cos along the slant (the longer axis, as GPU trilinear
             // filtering does); lod = log2(footprint) = log2(footprint^2) / 2, no roots
+            // (cos^2 = ndotd^2 / |d|^2, at least 1e-4)
             const float len2 = dx * dx + dy * dy + dz * dz;
-            const float cos2 = std::max(1e-4f, ndotd * ndotd / len2);
             const float across = z * inv_f * s.rho;
-            const float footprint2 = across * across / cos2;
+            const float footprint2 = across * across * len2 / std::max(1e-4f * len2, ndotd * ndotd);
             const float lod = footprint2 > 1.0f ? 0.5f * fastLog2(footprint2) : 0.0f;
-            const int last = static_cast<int>(tex.levels.size()) - 1;
+            const int last = static_cast<int>(tex.info.size()) - 1;
             const int l0 = std::min(static_cast<int>(lod), last);
             const float frac = l0 < last ? lod - static_cast<float>(l0) : 0.0f;
-            albedo = sampleBilinear(tex.levels[static_cast<std::size_t>(l0)], tex.repeat, ts, tt);
-            if (frac > 0.0f) {
-              const float a1 = sampleBilinear(tex.levels[static_cast<std::size_t>(l0 + 1)], tex.repeat, ts, tt);
-              albedo += frac * (a1 - albedo);
-            }
+            albedo = sampleTrilinear(tex.info[static_cast<std::size_t>(l0)],
+                                     tex.info[static_cast<std::size_t>(std::min(l0 + 1, last))], frac, tex.repeat, ts,
+                                     tt);
           }
           intensity = albedo * light;
         }
