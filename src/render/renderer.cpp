@@ -133,11 +133,23 @@ inline int floorToInt(float x) {
 using V4f = float __attribute__((vector_size(16)));
 using V4i = int __attribute__((vector_size(16)));
 
-/// Trilinear sample at normalized (s, t): bilinear on levels `a` and `b` (a + 1, or a
-/// again), blended by `frac`. The two levels' x and y run side by side in 4-wide vectors
-/// (SSE2 on x86-64): lanes (x on a, y on a, x on b, y on b). Texel coordinates are fixed
-/// point with 8 fractional bits.
-inline float sampleTrilinear(const LevelInfo& a, const LevelInfo& b, float frac, bool repeat, float s, float t) {
+/// A trilinear texture lookup split in two, so that the texel loads of all 16 lanes of
+/// a tile are in flight together: `prepareTrilinear` computes the texel offsets and
+/// weights, `finishTrilinear` loads and blends.
+struct TexelFetch {
+  const std::uint8_t* a;  // level floor(lod)
+  const std::uint8_t* b;  // the next level (or the same)
+  V4i left;               // offsets (a top, a bottom, b top, b bottom) of the left texels
+  V4i right;              // and of the right texels
+  V4f weights;            // (x on a, y on a, x on b, y on b), in [0, 1)
+  float frac;             // blend of b over a
+};
+
+/// Bilinear on levels `a` and `b` at normalized (s, t). The two levels' x and y run side
+/// by side in 4-wide vectors (SSE2 on x86-64): lanes (x on a, y on a, x on b, y on b).
+/// Texel coordinates are fixed point with 8 fractional bits.
+inline void prepareTrilinear(const LevelInfo& a, const LevelInfo& b, float frac, bool repeat, float s, float t,
+                             TexelFetch& f) {
   if (repeat) {  // wrap to [0, 1) first
     s -= static_cast<float>(floorToInt(s));
     t -= static_cast<float>(floorToInt(t));
@@ -150,7 +162,6 @@ inline float sampleTrilinear(const LevelInfo& a, const LevelInfo& b, float frac,
   // + 256 texels keeps the coordinate positive, so truncation is floor
   const V4i fixed = __builtin_convertvector((st * dim + 255.5f) * 256.0f, V4i);
   V4i p0 = (fixed >> 8) - 256;
-  const V4f w8 = __builtin_convertvector(fixed & 255, V4f) * (1.0f / 256.0f);
   const V4i last = V4i{a.width, a.height, b.width, b.height} - 1;
   V4i p1;
   if (repeat) {
@@ -166,15 +177,24 @@ inline float sampleTrilinear(const LevelInfo& a, const LevelInfo& b, float frac,
   const V4i bx = {a.blocks_x, a.blocks_x, b.blocks_x, b.blocks_x};
   const V4i xpart = ((xs >> 3) << 6) | (xs & 7);
   const V4i ypart = (ys >> 3) * (bx << 6) + ((ys & 7) << 3);
-  const V4f left = {static_cast<float>(a.blocks[xpart[0] + ypart[0]]), static_cast<float>(a.blocks[xpart[0] + ypart[1]]),
-                    static_cast<float>(b.blocks[xpart[2] + ypart[2]]), static_cast<float>(b.blocks[xpart[2] + ypart[3]])};
-  const V4f right = {static_cast<float>(a.blocks[xpart[1] + ypart[0]]), static_cast<float>(a.blocks[xpart[1] + ypart[1]]),
-                     static_cast<float>(b.blocks[xpart[3] + ypart[2]]), static_cast<float>(b.blocks[xpart[3] + ypart[3]])};
-  const V4f wx = {w8[0], w8[0], w8[2], w8[2]};
+  f.a = a.blocks;
+  f.b = b.blocks;
+  f.left = V4i{xpart[0], xpart[0], xpart[2], xpart[2]} + ypart;
+  f.right = V4i{xpart[1], xpart[1], xpart[3], xpart[3]} + ypart;
+  f.weights = __builtin_convertvector(fixed & 255, V4f) * (1.0f / 256.0f);
+  f.frac = frac;
+}
+
+inline float finishTrilinear(const TexelFetch& f) {
+  const V4f left = {static_cast<float>(f.a[f.left[0]]), static_cast<float>(f.a[f.left[1]]),
+                    static_cast<float>(f.b[f.left[2]]), static_cast<float>(f.b[f.left[3]])};
+  const V4f right = {static_cast<float>(f.a[f.right[0]]), static_cast<float>(f.a[f.right[1]]),
+                     static_cast<float>(f.b[f.right[2]]), static_cast<float>(f.b[f.right[3]])};
+  const V4f wx = {f.weights[0], f.weights[0], f.weights[2], f.weights[2]};
   const V4f rows = left + wx * (right - left);  // (top a, bottom a, top b, bottom b)
-  const float va = rows[0] + w8[1] * (rows[1] - rows[0]);
-  const float vb = rows[2] + w8[3] * (rows[3] - rows[2]);
-  return (va + frac * (vb - va)) * (1.0f / 255.0f);
+  const float va = rows[0] + f.weights[1] * (rows[1] - rows[0]);
+  const float vb = rows[2] + f.weights[3] * (rows[3] - rows[2]);
+  return (va + f.frac * (vb - va)) * (1.0f / 255.0f);
 }
 
 /// The 16 rays of one 4 x 4 tile in the optical frame, (x/z, y/z), structure of arrays so
@@ -375,47 +395,56 @@ void Renderer::Impl::renderTiles(const CameraParams& cam, const SE3& T_w_c, std:
       const std::uint64_t tile_index = static_cast<std::uint64_t>(ty) * static_cast<std::uint64_t>(tiles_x) +
                                        static_cast<std::uint64_t>(tx);
       std::uint64_t bits = 0;
+      alignas(64) TexelFetch fetch[16];
+      float albedo[16], light[16], zdepth[16], noise[16];
+      bool textured[16];
+      // pass 1: everything up to the texel offsets
       for (int k = 0; k < 16; ++k) {
         if ((k & 3) == 0) bits = noiseBits(seed, 4 * tile_index + static_cast<std::uint64_t>(k >> 2));
-        const float n = gauss[static_cast<std::size_t>(bits & ((1u << kGaussBits) - 1u))];
+        noise[k] = noise_scale * gauss[static_cast<std::size_t>(bits & ((1u << kGaussBits) - 1u))];
         bits >>= 16;
+        textured[k] = false;
+        albedo[k] = background;
+        light[k] = 1.0f;
+        zdepth[k] = 0.0f;
+        if (!valid[k] || rh.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID) continue;
+        const TriangleShade& s = shade[rh.hit.primID[k]];
+        const float z = rh.ray.tfar[k];
+        const float dx = rh.ray.dir_x[k], dy = rh.ray.dir_y[k], dz = rh.ray.dir_z[k];
+        const float ndotd = s.nx * dx + s.ny * dy + s.nz * dz;
+        zdepth[k] = z;
+        light[k] = ndotd < 0.0f ? s.light_front : s.light_back;
+        albedo[k] = s.albedo;
+        if (s.texture < 0) continue;
+        const TextureView& tex = views[static_cast<std::size_t>(s.texture)];
+        const float b1 = rh.hit.u[k], b2 = rh.hit.v[k];
+        const float ts = s.s0 + b1 * s.ds1 + b2 * s.ds2, tt = s.t0 + b1 * s.dt1 + b2 * s.dt2;
+        // footprint of the pixel on the surface, in level-0 texels: z / f across the ray,
+        // stretched by 1 / cos along the slant (the longer axis, as GPU trilinear
+        // filtering does); lod = log2(footprint) = log2(footprint^2) / 2, no roots
+        // (cos^2 = ndotd^2 / |d|^2, at least 1e-4)
+        const float len2 = dx * dx + dy * dy + dz * dz;
+        const float across = z * inv_f * s.rho;
+        const float footprint2 = across * across * len2 / std::max(1e-4f * len2, ndotd * ndotd);
+        const float lod = footprint2 > 1.0f ? 0.5f * fastLog2(footprint2) : 0.0f;
+        const int last = static_cast<int>(tex.info.size()) - 1;
+        const int l0 = std::min(static_cast<int>(lod), last);
+        const float frac = l0 < last ? lod - static_cast<float>(l0) : 0.0f;
+        prepareTrilinear(tex.info[static_cast<std::size_t>(l0)],
+                         tex.info[static_cast<std::size_t>(std::min(l0 + 1, last))], frac, tex.repeat, ts, tt,
+                         fetch[k]);
+        textured[k] = true;
+      }
+      // pass 2: texel loads of all lanes, blend, light, noise
+      for (int k = 0; k < 16; ++k) {
         if (!valid[k]) continue;
+        const float a = textured[k] ? finishTrilinear(fetch[k]) : albedo[k];
+        const float value = std::clamp(a * light[k] + noise[k], 0.0f, 1.0f);
         const int u = tx * kTile + (k & 3), v = ty * kTile + (k >> 2);
-        float intensity = background;
-        float z = 0.0f;
-        if (rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID) {
-          const TriangleShade& s = shade[rh.hit.primID[k]];
-          z = rh.ray.tfar[k];
-          const float dx = rh.ray.dir_x[k], dy = rh.ray.dir_y[k], dz = rh.ray.dir_z[k];
-          const float ndotd = s.nx * dx + s.ny * dy + s.nz * dz;
-          const float light = ndotd < 0.0f ? s.light_front : s.light_back;
-          float albedo = s.albedo;
-          if (s.texture >= 0) {
-            const TextureView& tex = views[static_cast<std::size_t>(s.texture)];
-            const float b1 = rh.hit.u[k], b2 = rh.hit.v[k];
-            const float ts = s.s0 + b1 * s.ds1 + b2 * s.ds2, tt = s.t0 + b1 * s.dt1 + b2 * s.dt2;
-            // footprint of the pixel on the surface, in level-0 texels: z / f across the
-            // ray, stretched by 1 / cos along the slant (the longer axis, as GPU trilinear
-            // filtering does); lod = log2(footprint) = log2(footprint^2) / 2, no roots
-            // (cos^2 = ndotd^2 / |d|^2, at least 1e-4)
-            const float len2 = dx * dx + dy * dy + dz * dz;
-            const float across = z * inv_f * s.rho;
-            const float footprint2 = across * across * len2 / std::max(1e-4f * len2, ndotd * ndotd);
-            const float lod = footprint2 > 1.0f ? 0.5f * fastLog2(footprint2) : 0.0f;
-            const int last = static_cast<int>(tex.info.size()) - 1;
-            const int l0 = std::min(static_cast<int>(lod), last);
-            const float frac = l0 < last ? lod - static_cast<float>(l0) : 0.0f;
-            albedo = sampleTrilinear(tex.info[static_cast<std::size_t>(l0)],
-                                     tex.info[static_cast<std::size_t>(std::min(l0 + 1, last))], frac, tex.repeat, ts,
-                                     tt);
-          }
-          intensity = albedo * light;
-        }
-        const float value = std::clamp(intensity + noise_scale * n, 0.0f, 1.0f);
         const std::size_t index = static_cast<std::size_t>(v) * static_cast<std::size_t>(cam.width) +
                                   static_cast<std::size_t>(u);
         image.pixels[index] = static_cast<std::uint8_t>(value * 255.0f + 0.5f);
-        if (depth) depth->z[index] = z;
+        if (depth) depth->z[index] = zdepth[k];
       }
     }
   }
