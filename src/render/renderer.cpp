@@ -430,9 +430,10 @@ void Renderer::Impl::renderTiles(const CameraParams& cam, const SE3& T_w_c, std:
         const int last = static_cast<int>(tex.info.size()) - 1;
         const int l0 = std::min(static_cast<int>(lod), last);
         const float frac = l0 < last ? lod - static_cast<float>(l0) : 0.0f;
-        prepareTrilinear(tex.info[static_cast<std::size_t>(l0)],
-                         tex.info[static_cast<std::size_t>(std::min(l0 + 1, last))], frac, tex.repeat, ts, tt,
-                         fetch[k]);
+        // magnified (frac 0): the "next" level is level l0 again, whose texels are cached
+        const int l1 = frac > 0.0f ? l0 + 1 : l0;
+        prepareTrilinear(tex.info[static_cast<std::size_t>(l0)], tex.info[static_cast<std::size_t>(l1)], frac,
+                         tex.repeat, ts, tt, fetch[k]);
         textured[k] = true;
       }
       // pass 2: texel loads of all lanes, blend, light, noise
