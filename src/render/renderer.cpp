@@ -3,7 +3,7 @@
 #include <embree3/rtcore.h>
 
 #include <algorithm>
-#include <array>
+#include <atomic>
 #include <cmath>
 #include <cstring>
 #include <thread>
@@ -17,8 +17,11 @@ namespace {
 
 constexpr int kTile = 4;  // 4 x 4 pixels = one packet of 16 rays
 
-/// 2^16 quantiles of N(0, 1): table[i] = Phi^-1((i + 0.5) / 2^16). Indexing it with 16
-/// random bits gives a Gaussian sample (tails cut at 4.3 sigma) for the cost of a load.
+constexpr int kGaussBits = 12;
+
+/// 2^12 quantiles of N(0, 1): table[i] = Phi^-1((i + 0.5) / 2^12). Indexing it with 12
+/// random bits gives a Gaussian sample (tails cut at 3.5 sigma) for the cost of a load
+/// from a 16 KB table that stays in the L1 cache.
 const std::vector<float>& gaussianTable() {
   static const std::vector<float> table = [] {
     // Acklam's rational approximation of the inverse normal CDF (relative error < 1.2e-9)
@@ -45,11 +48,21 @@ const std::vector<float>& gaussianTable() {
       return (((((a[0] * r + a[1]) * r + a[2]) * r + a[3]) * r + a[4]) * r + a[5]) * q /
              (((((b[0] * r + b[1]) * r + b[2]) * r + b[3]) * r + b[4]) * r + 1);
     };
-    std::vector<float> t(65536);
-    for (std::size_t i = 0; i < t.size(); ++i) t[i] = static_cast<float>(inverse((static_cast<double>(i) + 0.5) / 65536.0));
+    std::vector<float> t(std::size_t{1} << kGaussBits);
+    const double n = static_cast<double>(t.size());
+    for (std::size_t i = 0; i < t.size(); ++i) t[i] = static_cast<float>(inverse((static_cast<double>(i) + 0.5) / n));
     return t;
   }();
   return table;
+}
+
+/// 64 random bits for counter `n` of the frame with seed `seed` (splitmix64 finalizer of
+/// seed + golden-ratio multiple of n): independent of the order in which tiles are drawn.
+inline std::uint64_t noiseBits(std::uint64_t seed, std::uint64_t n) {
+  std::uint64_t z = seed + (n + 1) * 0x9E3779B97F4A7C15ull;
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
 }
 
 /// log2 for positive x, accurate to about 0.01 (enough to pick mip levels).
@@ -72,12 +85,6 @@ struct Level {
   int blocks_x;        // blocks per block row
   float fwidth;
   float fheight;
-
-  std::uint8_t at(int x, int y) const {
-    return blocks[(static_cast<std::size_t>(y >> 3) * static_cast<std::size_t>(blocks_x) +
-                   static_cast<std::size_t>(x >> 3)) * 64u +
-                  static_cast<std::size_t>(((y & 7) << 3) | (x & 7))];
-  }
 };
 
 Level blockedLevel(const world::Texture::Level& l) {
@@ -99,8 +106,21 @@ Level blockedLevel(const world::Texture::Level& l) {
   return out;
 }
 
+/// The numbers of a level that the sampler needs, packed so that two adjacent levels
+/// load as vectors.
+struct LevelInfo {
+  float fwidth;
+  float fheight;
+  int width;
+  int height;
+  int blocks_x;
+  int unused = 0;
+  const std::uint8_t* blocks;
+};
+
 struct TextureView {
   std::vector<Level> levels;
+  std::vector<LevelInfo> info;  // one per level, pointing into `levels`
   bool repeat = false;
 };
 
@@ -110,29 +130,71 @@ inline int floorToInt(float x) {
   return i - (x < static_cast<float>(i));
 }
 
-inline float sampleBilinear(const Level& l, bool repeat, float s, float t) {
-  if (repeat) {  // wrap to [0, 1) first: no integer division per texel
+using V4f = float __attribute__((vector_size(16)));
+using V4i = int __attribute__((vector_size(16)));
+
+/// A trilinear texture lookup split in two, so that the texel loads of all 16 lanes of
+/// a tile are in flight together: `prepareTrilinear` computes the texel offsets and
+/// weights, `finishTrilinear` loads and blends.
+struct TexelFetch {
+  const std::uint8_t* a;  // level floor(lod)
+  const std::uint8_t* b;  // the next level (or the same)
+  V4i left;               // offsets (a top, a bottom, b top, b bottom) of the left texels
+  V4i right;              // and of the right texels
+  V4f weights;            // (x on a, y on a, x on b, y on b), in [0, 1)
+  float frac;             // blend of b over a
+};
+
+/// Bilinear on levels `a` and `b` at normalized (s, t). The two levels' x and y run side
+/// by side in 4-wide vectors (SSE2 on x86-64): lanes (x on a, y on a, x on b, y on b).
+/// Texel coordinates are fixed point with 8 fractional bits.
+inline void prepareTrilinear(const LevelInfo& a, const LevelInfo& b, float frac, bool repeat, float s, float t,
+                             TexelFetch& f) {
+  if (repeat) {  // wrap to [0, 1) first
     s -= static_cast<float>(floorToInt(s));
     t -= static_cast<float>(floorToInt(t));
-  }
-  const float x = s * l.fwidth - 0.5f, y = t * l.fheight - 0.5f;
-  int x0 = floorToInt(x), y0 = floorToInt(y), x1, y1;
-  const float ax = x - static_cast<float>(x0), ay = y - static_cast<float>(y0);
-  if (repeat) {
-    x0 = x0 < 0 ? x0 + l.width : std::min(x0, l.width - 1);
-    y0 = y0 < 0 ? y0 + l.height : std::min(y0, l.height - 1);
-    x1 = x0 + 1 == l.width ? 0 : x0 + 1;
-    y1 = y0 + 1 == l.height ? 0 : y0 + 1;
   } else {
-    x1 = std::clamp(x0 + 1, 0, l.width - 1);
-    y1 = std::clamp(y0 + 1, 0, l.height - 1);
-    x0 = std::clamp(x0, 0, l.width - 1);
-    y0 = std::clamp(y0, 0, l.height - 1);
+    s = std::clamp(s, 0.0f, 1.0f);
+    t = std::clamp(t, 0.0f, 1.0f);
   }
-  const float a00 = l.at(x0, y0), a10 = l.at(x1, y0), a01 = l.at(x0, y1), a11 = l.at(x1, y1);
-  const float top = a00 + ax * (a10 - a00);
-  const float bottom = a01 + ax * (a11 - a01);
-  return (top + ay * (bottom - top)) * (1.0f / 255.0f);
+  const V4f st = {s, t, s, t};
+  const V4f dim = {a.fwidth, a.fheight, b.fwidth, b.fheight};
+  // + 256 texels keeps the coordinate positive, so truncation is floor
+  const V4i fixed = __builtin_convertvector((st * dim + 255.5f) * 256.0f, V4i);
+  V4i p0 = (fixed >> 8) - 256;
+  const V4i last = V4i{a.width, a.height, b.width, b.height} - 1;
+  V4i p1;
+  if (repeat) {
+    p0 = p0 < 0 ? last : (p0 > last ? last : p0);
+    p1 = p0 == last ? V4i{0, 0, 0, 0} : p0 + 1;
+  } else {
+    p1 = p0 + 1 > last ? last : p0 + 1;
+    p0 = p0 < 0 ? V4i{0, 0, 0, 0} : p0;
+  }
+  // blocked offsets: x part (x >> 3) * 64 + (x & 7), y part (y >> 3) * blocks_x * 64 + (y & 7) * 8
+  const V4i xs = {p0[0], p1[0], p0[2], p1[2]};
+  const V4i ys = {p0[1], p1[1], p0[3], p1[3]};
+  const V4i bx = {a.blocks_x, a.blocks_x, b.blocks_x, b.blocks_x};
+  const V4i xpart = ((xs >> 3) << 6) | (xs & 7);
+  const V4i ypart = (ys >> 3) * (bx << 6) + ((ys & 7) << 3);
+  f.a = a.blocks;
+  f.b = b.blocks;
+  f.left = V4i{xpart[0], xpart[0], xpart[2], xpart[2]} + ypart;
+  f.right = V4i{xpart[1], xpart[1], xpart[3], xpart[3]} + ypart;
+  f.weights = __builtin_convertvector(fixed & 255, V4f) * (1.0f / 256.0f);
+  f.frac = frac;
+}
+
+inline float finishTrilinear(const TexelFetch& f) {
+  const V4f left = {static_cast<float>(f.a[f.left[0]]), static_cast<float>(f.a[f.left[1]]),
+                    static_cast<float>(f.b[f.left[2]]), static_cast<float>(f.b[f.left[3]])};
+  const V4f right = {static_cast<float>(f.a[f.right[0]]), static_cast<float>(f.a[f.right[1]]),
+                     static_cast<float>(f.b[f.right[2]]), static_cast<float>(f.b[f.right[3]])};
+  const V4f wx = {f.weights[0], f.weights[0], f.weights[2], f.weights[2]};
+  const V4f rows = left + wx * (right - left);  // (top a, bottom a, top b, bottom b)
+  const float va = rows[0] + f.weights[1] * (rows[1] - rows[0]);
+  const float vb = rows[2] + f.weights[3] * (rows[3] - rows[2]);
+  return (va + f.frac * (vb - va)) * (1.0f / 255.0f);
 }
 
 /// The 16 rays of one 4 x 4 tile in the optical frame, (x/z, y/z), structure of arrays so
@@ -215,6 +277,9 @@ Renderer::Renderer(const world::World& world, const CameraParams& camera)
     TextureView view;
     view.repeat = t.repeat;
     for (const auto& l : t.levels) view.levels.push_back(blockedLevel(l));
+    for (const Level& l : view.levels) {
+      view.info.push_back({l.fwidth, l.fheight, l.width, l.height, l.blocks_x, 0, l.blocks.data()});
+    }
     m.views.push_back(std::move(view));
   }
 
@@ -326,54 +391,61 @@ void Renderer::Impl::renderTiles(const CameraParams& cam, const SE3& T_w_c, std:
       const int* valid = tile.valid;
       setupPacket(cam, tile, R, o, rh);
       rtcIntersect16(valid, scene, &context, &rh);
-      // noise of this tile: its own generator, 16 bits of it per pixel
+      // noise of this tile: counter-based, 64 bits per 4 pixels (12 of each 16 used)
       const std::uint64_t tile_index = static_cast<std::uint64_t>(ty) * static_cast<std::uint64_t>(tiles_x) +
                                        static_cast<std::uint64_t>(tx);
-      Rng rng(seed ^ ((tile_index + 1) * 0x9E3779B97F4A7C15ull));
       std::uint64_t bits = 0;
+      alignas(64) TexelFetch fetch[16];
+      float albedo[16], light[16], zdepth[16], noise[16];
+      bool textured[16];
+      // pass 1: everything up to the texel offsets
       for (int k = 0; k < 16; ++k) {
-        if ((k & 3) == 0) bits = rng();
-        const float n = gauss[static_cast<std::size_t>(bits & 0xFFFFu)];
+        if ((k & 3) == 0) bits = noiseBits(seed, 4 * tile_index + static_cast<std::uint64_t>(k >> 2));
+        noise[k] = noise_scale * gauss[static_cast<std::size_t>(bits & ((1u << kGaussBits) - 1u))];
         bits >>= 16;
+        textured[k] = false;
+        albedo[k] = background;
+        light[k] = 1.0f;
+        zdepth[k] = 0.0f;
+        if (!valid[k] || rh.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID) continue;
+        const TriangleShade& s = shade[rh.hit.primID[k]];
+        const float z = rh.ray.tfar[k];
+        const float dx = rh.ray.dir_x[k], dy = rh.ray.dir_y[k], dz = rh.ray.dir_z[k];
+        const float ndotd = s.nx * dx + s.ny * dy + s.nz * dz;
+        zdepth[k] = z;
+        light[k] = ndotd < 0.0f ? s.light_front : s.light_back;
+        albedo[k] = s.albedo;
+        if (s.texture < 0) continue;
+        const TextureView& tex = views[static_cast<std::size_t>(s.texture)];
+        const float b1 = rh.hit.u[k], b2 = rh.hit.v[k];
+        const float ts = s.s0 + b1 * s.ds1 + b2 * s.ds2, tt = s.t0 + b1 * s.dt1 + b2 * s.dt2;
+        // footprint of the pixel on the surface, in level-0 texels: z / f across the ray,
+        // stretched by 1 / cos along the slant (the longer axis, as GPU trilinear
+        // filtering does); lod = log2(footprint) = log2(footprint^2) / 2, no roots
+        // (cos^2 = ndotd^2 / |d|^2, at least 1e-4)
+        const float len2 = dx * dx + dy * dy + dz * dz;
+        const float across = z * inv_f * s.rho;
+        const float footprint2 = across * across * len2 / std::max(1e-4f * len2, ndotd * ndotd);
+        const float lod = footprint2 > 1.0f ? 0.5f * fastLog2(footprint2) : 0.0f;
+        const int last = static_cast<int>(tex.info.size()) - 1;
+        const int l0 = std::min(static_cast<int>(lod), last);
+        const float frac = l0 < last ? lod - static_cast<float>(l0) : 0.0f;
+        // magnified (frac 0): the "next" level is level l0 again, whose texels are cached
+        const int l1 = frac > 0.0f ? l0 + 1 : l0;
+        prepareTrilinear(tex.info[static_cast<std::size_t>(l0)], tex.info[static_cast<std::size_t>(l1)], frac,
+                         tex.repeat, ts, tt, fetch[k]);
+        textured[k] = true;
+      }
+      // pass 2: texel loads of all lanes, blend, light, noise
+      for (int k = 0; k < 16; ++k) {
         if (!valid[k]) continue;
+        const float a = textured[k] ? finishTrilinear(fetch[k]) : albedo[k];
+        const float value = std::clamp(a * light[k] + noise[k], 0.0f, 1.0f);
         const int u = tx * kTile + (k & 3), v = ty * kTile + (k >> 2);
-        float intensity = background;
-        float z = 0.0f;
-        if (rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID) {
-          const TriangleShade& s = shade[rh.hit.primID[k]];
-          z = rh.ray.tfar[k];
-          const float dx = rh.ray.dir_x[k], dy = rh.ray.dir_y[k], dz = rh.ray.dir_z[k];
-          const float ndotd = s.nx * dx + s.ny * dy + s.nz * dz;
-          const float light = ndotd < 0.0f ? s.light_front : s.light_back;
-          float albedo = s.albedo;
-          if (s.texture >= 0) {
-            const TextureView& tex = views[static_cast<std::size_t>(s.texture)];
-            const float b1 = rh.hit.u[k], b2 = rh.hit.v[k];
-            const float ts = s.s0 + b1 * s.ds1 + b2 * s.ds2, tt = s.t0 + b1 * s.dt1 + b2 * s.dt2;
-            // footprint of the pixel on the surface, in level-0 texels: z / f across the
-            // ray, stretched by 1 / cos along the slant (the longer axis, as GPU trilinear
-            // filtering does); lod = log2(footprint) = log2(footprint^2) / 2, no roots
-            const float len2 = dx * dx + dy * dy + dz * dz;
-            const float cos2 = std::max(1e-4f, ndotd * ndotd / len2);
-            const float across = z * inv_f * s.rho;
-            const float footprint2 = across * across / cos2;
-            const float lod = footprint2 > 1.0f ? 0.5f * fastLog2(footprint2) : 0.0f;
-            const int last = static_cast<int>(tex.levels.size()) - 1;
-            const int l0 = std::min(static_cast<int>(lod), last);
-            const float frac = l0 < last ? lod - static_cast<float>(l0) : 0.0f;
-            albedo = sampleBilinear(tex.levels[static_cast<std::size_t>(l0)], tex.repeat, ts, tt);
-            if (frac > 0.0f) {
-              const float a1 = sampleBilinear(tex.levels[static_cast<std::size_t>(l0 + 1)], tex.repeat, ts, tt);
-              albedo += frac * (a1 - albedo);
-            }
-          }
-          intensity = albedo * light;
-        }
-        const float value = std::clamp(intensity + noise_scale * n, 0.0f, 1.0f);
         const std::size_t index = static_cast<std::size_t>(v) * static_cast<std::size_t>(cam.width) +
                                   static_cast<std::size_t>(u);
         image.pixels[index] = static_cast<std::uint8_t>(value * 255.0f + 0.5f);
-        if (depth) depth->z[index] = z;
+        if (depth) depth->z[index] = zdepth[k];
       }
     }
   }
@@ -424,11 +496,9 @@ std::uint64_t Renderer::traceOnly(const SE3& T_w_c) const {
   alignas(64) RTCRayHit16 rh;
   std::uint64_t hits = 0;
   for (const TileRays& tile : impl_->tile_rays) {
-    {
-      setupPacket(camera_, tile, R, o, rh);
-      rtcIntersect16(tile.valid, impl_->scene, &context, &rh);
-      for (int k = 0; k < 16; ++k) hits += (tile.valid[k] && rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID);
-    }
+    setupPacket(camera_, tile, R, o, rh);
+    rtcIntersect16(tile.valid, impl_->scene, &context, &rh);
+    for (int k = 0; k < 16; ++k) hits += (tile.valid[k] && rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID);
   }
   return hits;
 }
