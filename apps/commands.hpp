@@ -15,6 +15,7 @@ class UsageError : public Error {
 
 void addConfigCommands(CLI::App& app);
 void addBenchCommands(CLI::App& app);
+void addRunCommands(CLI::App& app);
 void addTrajectoryCommands(CLI::App& app);
 void addRenderCommands(CLI::App& app);
 void addWorldCommands(CLI::App& app);

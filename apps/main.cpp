@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
 
   clb::cli::addConfigCommands(app);
   clb::cli::addBenchCommands(app);
+  clb::cli::addRunCommands(app);
   clb::cli::addTrajectoryCommands(app);
   clb::cli::addRenderCommands(app);
   clb::cli::addWorldCommands(app);

@@ -9,3 +9,5 @@ trajectory: s1      # configs/trajectories/s1.yaml
 controller: near_identity  # configs/controllers/near_identity.yaml
 world: office       # configs/worlds/office.yaml
 camera: stereo_vi   # configs/cameras/stereo_vi.yaml
+estimator: delayed_truth   # configs/estimators/delayed_truth.yaml (the Perfect_30 baseline)
+latency: constant_30ms     # configs/latencies/constant_30ms.yaml

@@ -7,11 +7,8 @@ namespace clb::estimation {
 void FusionParams::visit(config::Visitor& v) {
   using config::atLeast;
   using config::positive;
-  v.field("gravity", gravity, {.unit = "m/s^2", .doc = "gravity magnitude", .rule = positive()});
-  v.field("gyro_noise_density", gyro_noise_density, {.unit = "rad/s/sqrt(Hz)", .rule = atLeast(0)});
-  v.field("accel_noise_density", accel_noise_density, {.unit = "m/s^2/sqrt(Hz)", .rule = atLeast(0)});
-  v.field("gyro_random_walk", gyro_random_walk, {.unit = "rad/s^2/sqrt(Hz)", .rule = atLeast(0)});
-  v.field("accel_random_walk", accel_random_walk, {.unit = "m/s^3/sqrt(Hz)", .rule = atLeast(0)});
+  // gravity and the four IMU noise densities are not configured here: an episode takes them from
+  // the experiment's IMU part (FusedPoseEstimator), so filter and sensor always agree
   v.field("pose_sigma_p", pose_sigma_p, {.unit = "m", .doc = "position noise of a pose measurement", .rule = positive()});
   v.field("pose_sigma_q", pose_sigma_q, {.unit = "rad", .doc = "orientation noise of a pose measurement", .rule = positive()});
   v.field("initial_sigma_p", initial_sigma_p, {.unit = "m", .rule = positive()});
@@ -20,6 +17,8 @@ void FusionParams::visit(config::Visitor& v) {
   v.field("initial_sigma_bg", initial_sigma_bg, {.unit = "rad/s", .rule = positive()});
   v.field("initial_sigma_ba", initial_sigma_ba, {.unit = "m/s^2", .rule = positive()});
   v.field("history_s", history_s, {.unit = "s", .doc = "IMU history kept for delayed measurements", .rule = positive()});
+  v.field("delay_compensation", delay_compensation,
+          {.doc = "apply a late pose at its capture stamp (true) or as if current (false)"});
 }
 
 FusionFilter::FusionFilter(const FusionParams& params) : params_(params) {}
@@ -113,8 +112,9 @@ void FusionFilter::addImu(TimeNs t_ns, const Vec3& gyro, const Vec3& accel) {
   trimHistory();
 }
 
-MeasurementOutcome FusionFilter::addPose(TimeNs t_ns, const SE3& T_w_b) {
+MeasurementOutcome FusionFilter::addPose(TimeNs stamp_ns, const SE3& T_w_b) {
   CLB_CHECK(initialized(), "fusion filter used before initialize()");
+  const TimeNs t_ns = params_.delay_compensation ? stamp_ns : std::max(stamp_ns, history_.back().t_ns);
   if (t_ns < history_.front().t_ns) return MeasurementOutcome::kTooOld;
   if (t_ns > history_.back().t_ns) return MeasurementOutcome::kInTheFuture;
   // insert after every event at or before t_ns, then replay from there

@@ -17,6 +17,24 @@ void Experiment::visit(config::Visitor& v) {
   v.part("controller", controller, "controllers", {.doc = "reference generator and tracking law"});
   v.part("world", world, "worlds", {.doc = "walls, floor, props, lighting (or an OBJ mesh)"});
   v.part("camera", camera, "cameras", {.doc = "stereo camera: intrinsics, rig, rate, clip, noise"});
+  v.part("estimator", estimator, "estimators", {.doc = "the estimator under test and its parameters"});
+  v.part("latency", latency, "latencies", {.doc = "latency model of the visual path and frame policy"});
+  v.field("failure", failure, {.doc = "when an episode counts as failed"});
+  v.field("study", study, {.doc = "optional: repeat over latency delays and seeds"});
+}
+
+void FailureParams::visit(config::Visitor& v) {
+  v.field("track_loss_threshold", track_loss_threshold, {.doc = "lost at or above this track-loss ratio", .rule = config::inRange(0.0, 1.0)});
+  v.field("max_tracking_rmse_m", max_tracking_rmse_m, {.unit = "m", .doc = "navigation failure above this tracking RMSE", .rule = config::positive()});
+  v.field("max_estimate_error_m", max_estimate_error_m, {.unit = "m", .doc = "diverged beyond this estimate error", .rule = config::positive()});
+  v.field("world_radius_m", world_radius_m, {.unit = "m", .doc = "left the world beyond this distance from the origin", .rule = config::positive()});
+}
+
+void StudyParams::visit(config::Visitor& v) {
+  v.field("delays_ms", delays_ms, {.unit = "ms", .doc = "constant latencies to run; empty: a single episode", .rule = config::atLeast(0)});
+  v.field("seeds", seeds, {.doc = "repeats per delay (seeds seed, seed+1, ...)", .rule = config::inRange(1, 100)});
+  v.field("compare_without_compensation", compare_without_compensation,
+          {.doc = "also run each delay with the fusion filter's delay compensation off"});
 }
 
 Experiment loadExperiment(const std::string& source, const std::vector<std::string>& overrides,

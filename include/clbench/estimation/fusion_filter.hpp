@@ -32,6 +32,9 @@ struct FusionParams {
   double initial_sigma_bg = 1e-3;         ///< rad/s
   double initial_sigma_ba = 5e-2;         ///< m/s^2
   double history_s = 2.0;                 ///< s of IMU history kept for delayed measurements
+  /// true: a delayed pose is applied at its capture stamp and replayed to now; false: it
+  /// is applied as if it were current (stamped now), to show the cost of a stale pose
+  bool delay_compensation = true;
 
   void visit(config::Visitor& v);
 };
@@ -68,7 +71,8 @@ class FusionFilter {
   void addImu(TimeNs t_ns, const Vec3& gyro, const Vec3& accel);
 
   /// An absolute pose of the body frame stamped at its capture time `t_ns` (at or before
-  /// the latest IMU sample). Applied on the buffered state, then replayed to now.
+  /// the latest IMU sample). Applied on the buffered state, then replayed to now; with
+  /// `delay_compensation` off, applied at the latest IMU sample instead.
   MeasurementOutcome addPose(TimeNs t_ns, const SE3& T_w_b);
 
   /// The state at the latest IMU sample.

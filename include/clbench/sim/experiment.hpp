@@ -9,8 +9,10 @@
 #include "clbench/control/controller_params.hpp"
 #include "clbench/control/trajectory_spec.hpp"
 #include "clbench/dynamics/robot_params.hpp"
+#include "clbench/estimation/estimator_params.hpp"
 #include "clbench/render/camera.hpp"
 #include "clbench/sensors/imu_params.hpp"
+#include "clbench/sim/latency.hpp"
 #include "clbench/world/world_spec.hpp"
 
 namespace clb::sim {
@@ -22,6 +24,24 @@ enum class LoopMode {
 };
 
 /// One episode's full configuration. Parts are composed by name from `configs/` or by path.
+/// When an episode counts as failed (it still writes its results).
+struct FailureParams {
+  double track_loss_threshold = 0.4;  ///< track-loss ratio at or above which the run is lost
+  double max_tracking_rmse_m = 10.0;  ///< m, navigation failure above this tracking RMSE
+  double max_estimate_error_m = 50.0; ///< m, an estimate this far from the truth has diverged
+  double world_radius_m = 30.0;       ///< m, the robot farther than this from the origin left the world
+  void visit(config::Visitor& v);
+};
+
+/// A small study run by `clbench run`: the experiment repeated over latency delays and
+/// seeds (and with delay compensation off), printed as tables. Empty: a single episode.
+struct StudyParams {
+  std::vector<double> delays_ms;          ///< constant latencies to run; empty: no study
+  int seeds = 1;                          ///< repeats with seeds seed, seed+1, ...
+  bool compare_without_compensation = true;  ///< also run with fusion delay compensation off
+  void visit(config::Visitor& v);
+};
+
 struct Experiment {
   std::string name = "default";
   std::uint64_t seed = 1;  ///< master seed of every random stream of the episode
@@ -33,6 +53,10 @@ struct Experiment {
   control::ControllerParams controller;
   world::WorldSpec world;
   render::CameraParams camera;
+  estimation::EstimatorParams estimator;
+  LatencyParams latency;
+  FailureParams failure;
+  StudyParams study;
 
   void visit(config::Visitor& v);
 };

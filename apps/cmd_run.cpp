@@ -1,0 +1,86 @@
+// clbench run: one closed- or open-loop episode (or the experiment's latency study).
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+
+#include "clbench/sim/episode.hpp"
+#include "clbench/sim/run_directory.hpp"
+#include "clbench/sim/study.hpp"
+#include "commands.hpp"
+
+namespace clb::cli {
+namespace {
+
+std::string cell(const nlohmann::json& j, const char* fmt) {
+  if (!j.is_number()) return "-";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, fmt, j.get<double>());
+  return buf;
+}
+
+/// The summary as a small Markdown table.
+std::string summaryTable(const nlohmann::json& s) {
+  std::string out = "| field | value |\n|---|---|\n";
+  auto row = [&](const std::string& k, const std::string& v) { out += "| " + k + " | " + v + " |\n"; };
+  row("status", s["status"].get<std::string>() + (s["failure"].is_null() ? "" : " (" + s["failure"].get<std::string>() + ")"));
+  row("trajectory / speed", s["trajectory"].get<std::string>() + " / " + cell(s["speed_mps"], "%.2f m/s"));
+  row("estimator / imu / mode", s["estimator"].get<std::string>() + " / " + s["imu"].get<std::string>() + " / " +
+                                    s["mode"].get<std::string>());
+  row("latency model", s["latency_model"].get<std::string>());
+  row("tracking RMSE / max", cell(s["tracking"]["rmse_m"], "%.4f m") + " / " + cell(s["tracking"]["max_m"], "%.4f m"));
+  row("tracking orientation RMSE", cell(s["tracking"]["orientation_rmse_deg"], "%.3f deg"));
+  row("estimation RMSE", cell(s["estimation"]["rmse_m"], "%.4f m"));
+  row("latency mean / p95 / max", cell(s["latency_ms"]["mean"], "%.1f") + " / " + cell(s["latency_ms"]["p95"], "%.1f") +
+                                      " / " + cell(s["latency_ms"]["max"], "%.1f ms"));
+  row("frames captured / processed / dropped", std::to_string(s["frames"]["captured"].get<int>()) + " / " +
+                                                   std::to_string(s["frames"]["processed"].get<int>()) + " / " +
+                                                   std::to_string(s["frames"]["dropped"].get<int>()));
+  row("track loss ratio", cell(s["track_loss_ratio"], "%.3f"));
+  row("simulated / wall / real-time factor", cell(s["timing"]["sim_s"], "%.1f s") + " / " +
+                                                 cell(s["timing"]["wall_s"], "%.2f s") + " / " +
+                                                 cell(s["timing"]["real_time_factor"], "%.1fx"));
+  return out;
+}
+
+}  // namespace
+
+void addRunCommands(CLI::App& app) {
+  struct Args {
+    std::string experiment = "default";
+    std::vector<std::string> overrides;
+    std::optional<std::uint64_t> seed;
+    std::string out;
+    bool json = false;
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* cmd = app.add_subcommand("run", "Run one episode of an experiment (or its latency study) into a run directory");
+  cmd->add_option("experiment", a->experiment, "experiment name (configs/experiments/NAME.yaml) or path")
+      ->capture_default_str();
+  cmd->add_option("--set", a->overrides, "override a field: a.b=value (repeatable)");
+  cmd->add_option("--seed", a->seed, "master seed (same as --set seed=N)");
+  cmd->add_option("--out", a->out, "run directory to write")->required();
+  cmd->add_flag("--json", a->json, "print summary.json instead of the table");
+  cmd->callback([a] {
+    std::vector<std::string> overrides = a->overrides;
+    if (a->seed) overrides.push_back("seed=" + std::to_string(*a->seed));
+    const sim::Experiment e = sim::loadExperiment(a->experiment, overrides);
+    if (!e.study.delays_ms.empty()) {
+      const auto rows = sim::runStudy(e, a->out, true);
+      std::cout << "Latency study '" << e.name << "': " << e.estimator.id << " on " << e.trajectory.name << " at "
+                << e.speed << " m/s, " << e.imu.name << ", " << e.study.seeds << " seeds\n"
+                << sim::formatStudy(rows);
+      return;
+    }
+    const sim::EpisodeRecord record = sim::runEpisode(e);
+    const nlohmann::json summary = sim::summarize(e, record);
+    sim::writeRunDirectory(a->out, e, record, summary);
+    if (a->json) {
+      std::cout << summary.dump(2) << "\n";
+    } else {
+      std::cout << summaryTable(summary) << "\nrun directory: " << a->out << "\n";
+    }
+  });
+}
+
+}  // namespace clb::cli

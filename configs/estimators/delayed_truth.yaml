@@ -1,0 +1,2 @@
+# The delayed_truth baseline estimator (see docs/estimators.md).
+id: delayed_truth

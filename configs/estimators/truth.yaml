@@ -1,0 +1,2 @@
+# The truth baseline estimator (see docs/estimators.md).
+id: truth

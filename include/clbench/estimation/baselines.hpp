@@ -1,0 +1,43 @@
+#pragma once
+/// \file The baseline estimators: `truth`, `delayed_truth` and `synthetic`.
+///
+/// - `truth`: the true state of base_link, no delay (the open-loop reference).
+/// - `delayed_truth`: the true pose at each camera frame, released by the latency model
+///   (constant 0 / 30 ms: the reference's Perfect_0 / Perfect_30), fused with the IMU by
+///   the fusion filter.
+/// - `synthetic`: the true pose plus drift per metre travelled and white noise, released
+///   by the latency model, through the fusion filter (latency-versus-drift studies).
+#include <memory>
+
+#include "clbench/estimation/estimator.hpp"
+
+namespace clb::estimation {
+
+std::unique_ptr<Estimator> makeTruthEstimator(const EstimatorContext& context);
+std::unique_ptr<Estimator> makeDelayedTruthEstimator(const EstimatorContext& context);
+std::unique_ptr<Estimator> makeSyntheticEstimator(const EstimatorContext& context);
+
+/// A loosely coupled estimator: poses from the slow path fused with the IMU. The fusion
+/// filter runs in the IMU frame; poses in and out are of base_link. Subclasses compute
+/// the pose of a frame in `measure`.
+class FusedPoseEstimator : public Estimator {
+ public:
+  explicit FusedPoseEstimator(const EstimatorContext& context);
+  void initialize(const InitialState& s) override;
+  void addImu(const sensors::ImuSample& m) override;
+  VisualResult processFrame(const StereoFrame& f, ReadyMark& mark) override;
+  void deliver(const VisualResult& r) override;
+  std::optional<Estimate> estimate(TimeNs t_ns) const override;
+  EstimatorStatus status() const override { return status_; }
+
+ protected:
+  /// The base_link pose measured from frame `f`, or nullopt when there is none.
+  virtual std::optional<SE3> measure(const StereoFrame& f) = 0;
+
+ private:
+  FusionFilter filter_;
+  SE3 T_b_imu_;
+  EstimatorStatus status_ = EstimatorStatus::kInitializing;
+};
+
+}  // namespace clb::estimation

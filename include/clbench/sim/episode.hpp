@@ -1,0 +1,50 @@
+#pragma once
+/// \file One episode on one simulated clock: the lockstep scheduler.
+///
+/// Events, in integer ns. At one instant they run in this fixed order: the dynamics are
+/// stepped (1 kHz) up to the instant, then IMU sample, camera capture, start of the
+/// visual path, deliveries of visual results, controller tick. Sensor times are
+/// `t0 + k * period` (RateSchedule). Cameras render at the exact true pose of their
+/// capture time. The visual path is one resource (VisualPipeline); its result is handed
+/// to the estimator at f_k and not before.
+///
+/// Phases: a start phase of `estimator.start_duration_s` (at rest, or a circle at
+/// v = w = pi/5 for estimators that ask for it, at most one full turn, then at rest),
+/// then the desired trajectory from its start until the reference ends.
+#include <string>
+#include <vector>
+
+#include "clbench/core/trajectory.hpp"
+#include "clbench/sim/experiment.hpp"
+#include "clbench/sim/visual_pipeline.hpp"
+
+namespace clb::sim {
+
+struct EpisodeOptions {
+  bool progress = true;  ///< show the progress line (on a terminal only)
+};
+
+/// Everything one episode recorded; scored by `summarize` (run_directory.hpp).
+struct EpisodeRecord {
+  Trajectory desired;      ///< reference poses (z = 0) at the reference's rate
+  Trajectory actual;       ///< true base_link pose at each controller tick
+  Trajectory estimate;     ///< the estimator's output at each controller tick (when it had one)
+  std::vector<FrameTiming> frames;  ///< every camera frame: capture, start, delivery, drops
+  std::vector<std::string> events;  ///< events.log lines ("t_s kind text")
+  TimeNs trajectory_start_ns = 0;   ///< end of the start phase
+  TimeNs end_ns = 0;                ///< last simulated instant
+  TimeNs planned_end_ns = 0;        ///< the reference's end
+  TimeNs valid_estimate_ns = 0;     ///< time covered by valid estimates in the trajectory phase
+  std::string failure;              ///< empty, or why the episode stopped early
+  std::string start_motion;         ///< "static" or "circle"
+  std::int64_t ode_messages = 0;
+  std::uint64_t embree_errors = 0;
+  bool rendered = false;            ///< images were rendered
+  double wall_s = 0.0;
+};
+
+/// Runs one episode. Throws ConfigError / InvalidArgument for an experiment that cannot
+/// run (unknown estimator, bad rates); an estimator failing is recorded, not thrown.
+EpisodeRecord runEpisode(const Experiment& experiment, const EpisodeOptions& options = {});
+
+}  // namespace clb::sim

@@ -1,0 +1,274 @@
+#include "clbench/sim/episode.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <memory>
+#include <queue>
+#include <sstream>
+
+#include "clbench/control/desired_trajectory.hpp"
+#include "clbench/control/tracking.hpp"
+#include "clbench/core/error.hpp"
+#include "clbench/core/log.hpp"
+#include "clbench/dynamics/robot_dynamics.hpp"
+#include "clbench/estimation/estimator.hpp"
+#include "clbench/render/renderer.hpp"
+#include "clbench/sensors/imu.hpp"
+#include "clbench/world/world.hpp"
+
+namespace clb::sim {
+namespace {
+
+using estimation::Estimator;
+
+/// Event kinds in their order at one instant (the dynamics are stepped before any).
+enum class Kind { kImu = 0, kCamera = 1, kVisualStart = 2, kDelivery = 3, kControl = 4 };
+
+struct Event {
+  TimeNs t_ns;
+  Kind kind;
+  std::int64_t seq;  // insertion order breaks remaining ties
+  std::int64_t index;
+  bool operator>(const Event& o) const {
+    if (t_ns != o.t_ns) return t_ns > o.t_ns;
+    if (kind != o.kind) return kind > o.kind;
+    return seq > o.seq;
+  }
+};
+
+class DynamicsTruth final : public estimation::TruthSource {
+ public:
+  explicit DynamicsTruth(const dynamics::RobotDynamics& robot) : robot_(robot) {}
+  SE3 poseNow(TimeNs t_ns) const override { return robot_.frameStateAt(SE3::Identity(), t_ns).T_w_f; }
+  Vec3 velocityNow(TimeNs t_ns) const override { return robot_.frameStateAt(SE3::Identity(), t_ns).v_w; }
+
+ private:
+  const dynamics::RobotDynamics& robot_;
+};
+
+class CpuReadyMark final : public estimation::ReadyMark {
+ public:
+  void ready() override {
+    if (!marked_) ready_cpu_ns_ = threadCpuTimeNs();
+    marked_ = true;
+  }
+  bool marked() const { return marked_; }
+  TimeNs readyCpuNs() const { return ready_cpu_ns_; }
+
+ private:
+  bool marked_ = false;
+  TimeNs ready_cpu_ns_ = 0;
+};
+
+std::string stamp(TimeNs t_ns) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6f", toSeconds(t_ns));
+  return buf;
+}
+
+}  // namespace
+
+EpisodeRecord runEpisode(const Experiment& e, const EpisodeOptions& options) {
+  const auto wall_start = std::chrono::steady_clock::now();
+  EpisodeRecord rec;
+  const RandomStreams streams(e.seed);
+  auto log_event = [&](TimeNs t, const std::string& kind, const std::string& text) {
+    rec.events.push_back(stamp(t) + " " + kind + " " + text);
+  };
+
+  // ---- the estimator and its start phase
+  const SE3 T_b_imu = e.robot.imu_mount.T_b_s();
+  const SE3 T_b_cl = e.robot.left_camera_mount.T_b_s();
+  estimation::EstimatorContext context{.params = &e.estimator,
+                                       .imu = &e.imu,
+                                       .camera = &e.camera,
+                                       .T_b_imu = T_b_imu,
+                                       .T_b_cl = T_b_cl,
+                                       .T_b_cr = e.robot.T_b_right_camera(),
+                                       .gravity = e.robot.gravity,
+                                       .streams = streams};
+  std::unique_ptr<Estimator> estimator;
+  try {
+    estimator = estimation::EstimatorRegistry::instance().create(e.estimator.id, context);
+  } catch (const InvalidArgument& err) {
+    throw ConfigError("experiment", 0, "estimator.id", err.what());
+  }
+  estimation::StartMotion motion = estimator->startMotion();
+  if (e.estimator.start_motion == "static") motion = estimation::StartMotion::kStatic;
+  if (e.estimator.start_motion == "circle") motion = estimation::StartMotion::kCircle;
+  rec.start_motion = motion == estimation::StartMotion::kCircle ? "circle" : "static";
+  const TimeNs t_traj = fromSeconds(e.estimator.start_duration_s);
+  constexpr double kCircleRate = kPi / 5.0;  // v = w = pi/5, one full turn in 10 s
+  const TimeNs circle_end = std::min(t_traj, fromSeconds(2.0 * kPi / kCircleRate));
+  rec.trajectory_start_ns = t_traj;
+
+  // ---- the plant, the desired trajectory and the controller
+  const control::DesiredTrajectory desired =
+      control::makeDesiredTrajectory(e.trajectory, e.speed, e.controller, t_traj);
+  const control::ReferenceTrajectory& reference = desired.reference;
+  rec.planned_end_ns = reference.endTime();
+  dynamics::RobotDynamics robot(e.robot, control::startPoseWorld(e.trajectory), 0, e.seed);
+  DynamicsTruth truth(robot);
+  // the desired path lies in the plane base_link drives in (its height at rest)
+  const double base_z = truth.poseNow(0).translation().z();
+  for (const control::ReferenceState& s : reference.samples()) rec.desired.push_back({s.t_ns, s.T_w_b.toSE3(base_z)});
+  const TimeNs step_ns = robot.stepNs();
+  const RateSchedule control_clock(e.controller.tracking.rate_hz, t_traj);
+  if (control_clock.at(1) - control_clock.at(0) != fromSeconds(1.0 / e.controller.tracking.rate_hz) ||
+      (control_clock.at(1) - control_clock.at(0)) % step_ns != 0 || t_traj % step_ns != 0) {
+    throw ConfigError("experiment", 0, "controller.tracking.rate_hz",
+                      "the control period and the start phase must be whole multiples of the physics step");
+  }
+
+  // ---- sensors
+  const RateSchedule imu_clock(e.imu.update_rate, 0);
+  const RateSchedule camera_clock(e.camera.rate_hz, 0);
+  sensors::ImuNoiseModel imu_noise(e.imu, streams, "imu");
+  dynamics::FrameState imu_prev = robot.frameStateAt(T_b_imu, 0);
+  const bool render_images = estimator->usesImages();
+  std::unique_ptr<world::World> world_model;
+  std::unique_ptr<render::Renderer> renderer;
+  Rng pixel_rng = streams.stream("pixels");
+  if (render_images) {
+    world_model = std::make_unique<world::World>(world::buildWorld(e.world));
+    renderer = std::make_unique<render::Renderer>(*world_model, e.camera);
+  }
+  rec.rendered = render_images;
+
+  // ---- the visual path
+  LatencyModel latency(e.latency, streams);
+  VisualPipeline pipeline(e.latency.frame_policy, e.latency.queue_size);
+  std::map<std::int64_t, estimation::StereoFrame> waiting_frames;
+  std::map<std::int64_t, estimation::VisualResult> in_flight;  // by frame, until delivery
+  bool start_scheduled = false;
+
+  estimator->initialize({.t_ns = 0, .T_w_b = truth.poseNow(0), .v_w = Vec3::Zero(), .truth = &truth});
+  log_event(0, "start", "estimator " + e.estimator.id + ", start motion " + rec.start_motion);
+
+  std::priority_queue<Event, std::vector<Event>, std::greater<>> queue;
+  std::int64_t seq = 0;
+  auto push = [&](TimeNs t, Kind kind, std::int64_t index) { queue.push(Event{t, kind, seq++, index}); };
+  push(imu_clock.at(1), Kind::kImu, 1);
+  push(camera_clock.at(0), Kind::kCamera, 0);
+  push(control_clock.at(0), Kind::kControl, 0);
+  auto scheduleStart = [&](TimeNs now) {
+    if (start_scheduled || !pipeline.hasWaiting()) return;
+    push(std::max(now, pipeline.freeAtNs()), Kind::kVisualStart, 0);
+    start_scheduled = true;
+  };
+
+  const TimeNs end_ns = reference.endTime();
+  log::Progress progress("episode " + e.name, toSeconds(end_ns), options.progress && log::interactiveTerminal());
+  control::VelocityCommand command;
+  TimeNs last_valid_tick = -1;
+
+  while (!queue.empty() && queue.top().t_ns <= end_ns && rec.failure.empty()) {
+    const Event ev = queue.top();
+    queue.pop();
+    const TimeNs t = ev.t_ns;
+    // the start phase drives open loop, command by command at the physics rate
+    while (robot.time() < t) {
+      if (robot.time() < t_traj) {
+        const bool circling = motion == estimation::StartMotion::kCircle && robot.time() < circle_end;
+        robot.command(circling ? kCircleRate : 0.0, circling ? kCircleRate : 0.0);
+      }
+      robot.step();
+    }
+    switch (ev.kind) {
+      case Kind::kImu: {
+        const dynamics::FrameState curr = robot.frameStateAt(T_b_imu, t);
+        estimator->addImu(imu_noise.apply(sensors::idealImuSample(imu_prev, curr, e.robot.gravity)));
+        imu_prev = curr;
+        push(imu_clock.at(ev.index + 1), Kind::kImu, ev.index + 1);
+        break;
+      }
+      case Kind::kCamera: {
+        estimation::StereoFrame frame{.index = ev.index, .t_ns = t, .images = nullptr, .truth_T_w_b = truth.poseNow(t)};
+        if (render_images) {
+          frame.images = std::make_shared<render::StereoImages>(
+              renderer->renderStereo(frame.truth_T_w_b * T_b_cl, pixel_rng, false));
+        }
+        pipeline.capture(ev.index, t);
+        waiting_frames[ev.index] = std::move(frame);
+        // frames the policy dropped no longer wait
+        for (auto it = waiting_frames.begin(); it != waiting_frames.end();) {
+          it = pipeline.timings()[static_cast<std::size_t>(it->first)].dropped ? waiting_frames.erase(it) : std::next(it);
+        }
+        scheduleStart(t);
+        push(camera_clock.at(ev.index + 1), Kind::kCamera, ev.index + 1);
+        break;
+      }
+      case Kind::kVisualStart: {
+        start_scheduled = false;
+        const auto k = pipeline.startNext(t);
+        if (!k) {
+          scheduleStart(t);
+          break;
+        }
+        const estimation::StereoFrame frame = std::move(waiting_frames.at(*k));
+        waiting_frames.erase(*k);
+        CpuReadyMark mark;
+        const TimeNs cpu0 = threadCpuTimeNs();
+        estimation::VisualResult result = estimator->processFrame(frame, mark);
+        const TimeNs cpu1 = threadCpuTimeNs();
+        const ComputeSpans spans =
+            latency.spans(frame.t_ns, (mark.marked() ? mark.readyCpuNs() : cpu1) - cpu0, cpu1 - cpu0);
+        const FrameTiming& timing = pipeline.finish(spans, latency.transportNs());
+        in_flight[*k] = std::move(result);
+        push(timing.deliver_ns, Kind::kDelivery, *k);
+        scheduleStart(t);
+        break;
+      }
+      case Kind::kDelivery: {
+        estimation::VisualResult result = std::move(in_flight.at(ev.index));
+        in_flight.erase(ev.index);
+        estimator->deliver(result);
+        break;
+      }
+      case Kind::kControl: {
+        const SE3 T_true = truth.poseNow(t);
+        const std::optional<estimation::Estimate> est = estimator->estimate(t);
+        const bool valid = est && estimator->status() == estimation::EstimatorStatus::kTracking &&
+                           est->T_w_b.matrix().allFinite();
+        rec.actual.push_back({t, T_true});
+        if (valid) {
+          rec.estimate.push_back({est->t_ns, est->T_w_b});
+          if (last_valid_tick >= 0) rec.valid_estimate_ns += t - last_valid_tick;
+          last_valid_tick = t;
+          if ((est->T_w_b.translation() - T_true.translation()).norm() > e.failure.max_estimate_error_m) {
+            rec.failure = "diverged: estimate more than " + std::to_string(e.failure.max_estimate_error_m) + " m from the truth";
+          }
+        } else {
+          last_valid_tick = -1;
+          if (est && !est->T_w_b.matrix().allFinite()) rec.failure = "diverged: non-finite estimate";
+        }
+        if (e.mode == LoopMode::kOpen) {
+          command = control::trackingCommand(Pose2::fromSE3(T_true), t, reference, e.controller.tracking);
+        } else if (valid) {
+          command = control::trackingCommand(Pose2::fromSE3(est->T_w_b), est->t_ns, reference, e.controller.tracking);
+        } else {
+          command = {};  // no estimate: stop
+        }
+        robot.command(command.v, command.w);
+        if (T_true.translation().head<2>().norm() > e.failure.world_radius_m) {
+          rec.failure = "left the world: more than " + std::to_string(e.failure.world_radius_m) + " m from the origin";
+        }
+        progress.update(toSeconds(t));
+        push(control_clock.at(ev.index + 1), Kind::kControl, ev.index + 1);
+        break;
+      }
+    }
+  }
+  progress.finish();
+  rec.end_ns = robot.time();
+  if (!rec.failure.empty()) log_event(rec.end_ns, "failure", rec.failure);
+  log_event(rec.end_ns, "end", "estimator status " + std::string(estimation::statusName(estimator->status())));
+  rec.frames = pipeline.timings();
+  rec.ode_messages = robot.odeMessageCount();
+  rec.embree_errors = renderer ? renderer->stats().embree_errors : 0;
+  rec.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  return rec;
+}
+
+}  // namespace clb::sim

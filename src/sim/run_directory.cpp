@@ -1,0 +1,155 @@
+#include "clbench/sim/run_directory.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "clbench/control/top_view_plot.hpp"
+#include "clbench/core/error.hpp"
+#include "clbench/core/files.hpp"
+#include "clbench/core/version.hpp"
+#include "clbench/io/tum.hpp"
+#include "clbench/metrics/tracking_metrics.hpp"
+
+namespace clb::sim {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const double pos = p * static_cast<double>(v.size() - 1);
+  const auto lo = static_cast<std::size_t>(std::floor(pos));
+  const std::size_t hi = std::min(lo + 1, v.size() - 1);
+  return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
+}
+
+json statsJson(const std::vector<double>& values) {
+  if (values.empty()) return json{{"mean", nullptr}, {"p50", nullptr}, {"p95", nullptr}, {"max", nullptr}};
+  double sum = 0.0;
+  for (double x : values) sum += x;
+  return json{{"mean", sum / static_cast<double>(values.size())},
+              {"p50", percentile(values, 0.5)},
+              {"p95", percentile(values, 0.95)},
+              {"max", *std::max_element(values.begin(), values.end())}};
+}
+
+/// Only the trajectory phase is scored.
+Trajectory fromTime(const Trajectory& t, TimeNs t0) {
+  Trajectory out;
+  for (const StampedPose& p : t) {
+    if (p.t_ns >= t0) out.push_back(p);
+  }
+  return out;
+}
+
+json errorJson(const Trajectory& reference, const Trajectory& estimate) {
+  const auto pairs = metrics::associate(reference, estimate, metrics::kDefaultMaxPairingDtNs);
+  const metrics::ErrorStats pos = metrics::errorStats(metrics::positionErrors(reference, estimate, pairs));
+  const metrics::ErrorStats rot = metrics::errorStats(metrics::orientationErrorsDeg(reference, estimate, pairs));
+  if (pos.count == 0) {
+    return json{{"rmse_m", nullptr}, {"max_m", nullptr}, {"orientation_rmse_deg", nullptr}, {"pairs", 0}};
+  }
+  return json{{"rmse_m", pos.rmse}, {"max_m", pos.max}, {"median_m", pos.median},
+              {"orientation_rmse_deg", rot.rmse}, {"pairs", pos.count}, {"unpaired", pairs.unmatched}};
+}
+
+}  // namespace
+
+json summarize(const Experiment& e, const EpisodeRecord& r) {
+  json s;
+  const Trajectory desired = fromTime(r.desired, r.trajectory_start_ns);
+  const Trajectory actual = fromTime(r.actual, r.trajectory_start_ns);
+  const Trajectory estimate = fromTime(r.estimate, r.trajectory_start_ns);
+
+  s["tracking"] = errorJson(desired, actual);
+  s["estimation"] = errorJson(actual, estimate);
+
+  std::vector<double> latency_ms, wait_ms, compute_ms;
+  std::int64_t processed = 0, dropped = 0;
+  for (const FrameTiming& f : r.frames) {
+    if (f.dropped) ++dropped;
+    if (f.deliver_ns < 0) continue;
+    ++processed;
+    latency_ms.push_back(toSeconds(f.latencyNs()) * 1e3);
+    wait_ms.push_back(toSeconds(f.queueWaitNs()) * 1e3);
+    compute_ms.push_back(toSeconds(f.compute.ready_ns) * 1e3);
+  }
+  s["latency_ms"] = statsJson(latency_ms);
+  s["queue_wait_ms"] = statsJson(wait_ms);
+  s["compute_ms"] = statsJson(compute_ms);
+  s["frames"] = {{"captured", r.frames.size()}, {"processed", processed}, {"dropped", dropped}};
+  const double track_loss = metrics::trackLoss(r.valid_estimate_ns, r.planned_end_ns - r.trajectory_start_ns);
+  s["track_loss_ratio"] = track_loss;
+
+  std::string failure = r.failure;
+  const json& rmse = s["tracking"]["rmse_m"];
+  if (failure.empty() && track_loss >= e.failure.track_loss_threshold) {
+    failure = "track loss " + std::to_string(track_loss) + " >= " + std::to_string(e.failure.track_loss_threshold);
+  }
+  if (failure.empty() && rmse.is_number() && rmse.get<double>() > e.failure.max_tracking_rmse_m) {
+    failure = "navigation failure: tracking RMSE above " + std::to_string(e.failure.max_tracking_rmse_m) + " m";
+  }
+  s["status"] = failure.empty() ? "ok" : "failed";
+  s["failure"] = failure.empty() ? json(nullptr) : json(failure);
+
+  s["experiment"] = e.name;
+  s["trajectory"] = e.trajectory.name;
+  s["speed_mps"] = e.speed;
+  s["estimator"] = e.estimator.id;
+  s["imu"] = e.imu.name;
+  s["mode"] = e.mode == LoopMode::kClosed ? "closed" : "open";
+  const char* models[] = {"measured", "constant", "distribution", "replay"};
+  s["latency_model"] = models[static_cast<int>(e.latency.model)];
+  s["seed"] = e.seed;
+  s["start_motion"] = r.start_motion;
+  s["rendered"] = r.rendered;
+  s["warnings"] = {{"ode_messages", r.ode_messages}, {"embree_errors", r.embree_errors}};
+  const double sim_s = toSeconds(r.end_ns);
+  s["timing"] = {{"sim_s", sim_s}, {"wall_s", r.wall_s}, {"real_time_factor", r.wall_s > 0 ? sim_s / r.wall_s : 0.0}};
+  s["version"] = {{"clbench", std::string(versionString())}, {"git", std::string(gitRevision())}};
+  return s;
+}
+
+json withoutTiming(json summary) {
+  summary.erase("timing");
+  summary.erase("version");
+  return summary;
+}
+
+void writeRunDirectory(const fs::path& dir, const Experiment& e, const EpisodeRecord& r, const json& summary) {
+  const fs::path partial = dir.string() + ".partial";
+  std::error_code ec;
+  fs::remove_all(partial, ec);
+  fs::create_directories(partial, ec);
+  if (ec) throw FileError(partial.string(), "cannot create run directory: " + ec.message());
+
+  writeFileAtomic(partial / "config.yaml", config::toYaml(e));
+  writeFileAtomic(partial / "summary.json", summary.dump(2) + "\n");
+  io::writeTum(partial / "desired.tum", r.desired);
+  io::writeTum(partial / "actual.tum", r.actual);
+  io::writeTum(partial / "estimate.tum", r.estimate);
+  writeFileAtomic(partial / "latency.csv", latencyCsv(r.frames));
+  std::string events;
+  for (const std::string& line : r.events) events += line + "\n";
+  writeFileAtomic(partial / "events.log", events);
+
+  auto series = [](const std::string& label, const Trajectory& t, std::array<std::uint8_t, 3> rgb, int px) {
+    control::PlotSeries s{.label = label, .rgb = rgb, .thickness_px = px};
+    for (const StampedPose& p : t) s.points.emplace_back(p.T_w_b.translation().x(), p.T_w_b.translation().y());
+    return s;
+  };
+  control::TopViewPlot plot{.title = e.name + ": " + e.trajectory.name + " at " + std::to_string(e.speed).substr(0, 4) +
+                                     " m/s, " + e.estimator.id,
+                            .series = {series("desired", r.desired, {30, 30, 30}, 2),
+                                       series("actual", r.actual, {20, 90, 220}, 2)}};
+  if (!r.estimate.empty()) plot.series.push_back(series("estimate", r.estimate, {220, 60, 30}, 1));
+  writeFileAtomic(partial / "trajectory.png", control::renderTopViewPng(plot));
+
+  fs::remove_all(dir, ec);
+  fs::rename(partial, dir, ec);
+  if (ec) throw FileError(dir.string(), "cannot move the finished run into place: " + ec.message());
+}
+
+}  // namespace clb::sim

@@ -1,0 +1,70 @@
+#include "clbench/sim/study.hpp"
+
+#include <cstdio>
+
+#include "clbench/core/error.hpp"
+#include "clbench/sim/episode.hpp"
+#include "clbench/sim/run_directory.hpp"
+
+namespace clb::sim {
+
+std::vector<StudyRow> runStudy(const Experiment& base, const std::filesystem::path& out_dir, bool progress) {
+  CLB_CHECK(!base.study.delays_ms.empty(), "runStudy without delays");
+  std::vector<bool> settings{true};
+  if (base.study.compare_without_compensation) settings.push_back(false);
+  std::vector<StudyRow> rows;
+  for (const bool compensation : settings) {
+    for (const double delay : base.study.delays_ms) {
+      StudyRow row{.delay_compensation = compensation, .delay_ms = delay};
+      for (int i = 0; i < base.study.seeds; ++i) {
+        Experiment e = base;
+        e.study = {};
+        e.seed = base.seed + static_cast<std::uint64_t>(i);
+        e.latency.model = LatencyKind::kConstant;
+        e.latency.constant_ms = delay;
+        e.estimator.fusion.delay_compensation = compensation;
+        char name[64];
+        std::snprintf(name, sizeof name, "delay_%gms_seed%llu", delay, static_cast<unsigned long long>(e.seed));
+        e.name = base.name + "/" + (compensation ? "compensated/" : "uncompensated/") + name;
+        const EpisodeRecord record = runEpisode(e, {.progress = progress});
+        const auto summary = summarize(e, record);
+        writeRunDirectory(out_dir / (compensation ? "compensated" : "uncompensated") / name, e, record, summary);
+        ++row.runs;
+        if (summary["status"] != "ok") ++row.failed;
+        auto num = [](const nlohmann::json& j) { return j.is_number() ? j.get<double>() : 0.0; };
+        row.tracking_rmse_m += num(summary["tracking"]["rmse_m"]);
+        row.estimation_rmse_m += num(summary["estimation"]["rmse_m"]);
+        row.latency_mean_ms += num(summary["latency_ms"]["mean"]);
+      }
+      row.tracking_rmse_m /= row.runs;
+      row.estimation_rmse_m /= row.runs;
+      row.latency_mean_ms /= row.runs;
+      rows.push_back(row);
+    }
+  }
+  return rows;
+}
+
+std::string formatStudy(const std::vector<StudyRow>& rows) {
+  std::string out;
+  char buf[200];
+  for (const bool compensation : {true, false}) {
+    bool header = false;
+    for (const StudyRow& r : rows) {
+      if (r.delay_compensation != compensation) continue;
+      if (!header) {
+        out += compensation ? "\nDelay compensated (pose applied at its capture stamp):\n\n"
+                            : "\nNot compensated (a late pose applied as if current):\n\n";
+        out += "| delay (ms) | runs | failed | tracking RMSE (m) | estimation RMSE (m) | mean latency (ms) |\n";
+        out += "|---|---|---|---|---|---|\n";
+        header = true;
+      }
+      std::snprintf(buf, sizeof buf, "| %g | %d | %d | %.4f | %.4f | %.1f |\n", r.delay_ms, r.runs, r.failed,
+                    r.tracking_rmse_m, r.estimation_rmse_m, r.latency_mean_ms);
+      out += buf;
+    }
+  }
+  return out;
+}
+
+}  // namespace clb::sim
