@@ -36,6 +36,7 @@ void FusionFilter::initialize(TimeNs t_ns, const SE3& T_w_b, const Vec3& v_w) {
   s.P = sigma.array().square().matrix().asDiagonal();
   history_.assign(1, s);
   events_.clear();
+  pending_.clear();
 }
 
 const FusionState& FusionFilter::state() const {
@@ -109,6 +110,10 @@ void FusionFilter::addImu(TimeNs t_ns, const Vec3& gyro, const Vec3& accel) {
   history_.push_back(s);
   last_gyro_ = gyro;
   last_accel_ = accel;
+  while (!pending_.empty() && pending_.front().first <= t_ns) {
+    insertPose(pending_.front().first, pending_.front().second);
+    pending_.pop_front();
+  }
   trimHistory();
 }
 
@@ -116,7 +121,16 @@ MeasurementOutcome FusionFilter::addPose(TimeNs stamp_ns, const SE3& T_w_b) {
   CLB_CHECK(initialized(), "fusion filter used before initialize()");
   const TimeNs t_ns = params_.delay_compensation ? stamp_ns : std::max(stamp_ns, history_.back().t_ns);
   if (t_ns < history_.front().t_ns) return MeasurementOutcome::kTooOld;
-  if (t_ns > history_.back().t_ns) return MeasurementOutcome::kInTheFuture;
+  if (t_ns > history_.back().t_ns) {
+    auto it = pending_.begin();
+    while (it != pending_.end() && it->first <= t_ns) ++it;
+    pending_.insert(it, {t_ns, T_w_b});
+    return MeasurementOutcome::kPending;
+  }
+  return insertPose(t_ns, T_w_b);
+}
+
+MeasurementOutcome FusionFilter::insertPose(TimeNs t_ns, const SE3& T_w_b) {
   // insert after every event at or before t_ns, then replay from there
   std::size_t pos = events_.size();
   while (pos > 0 && events_[pos - 1].t_ns > t_ns) --pos;

@@ -115,13 +115,21 @@ TEST(FusionFilter, RejectsMeasurementsOutsideTheHistory) {
   const RateSchedule imu(100.0);
   for (int k = 1; k <= 200; ++k) f.addImu(imu.at(k), Vec3::Zero(), Vec3(0, 0, kG));
   EXPECT_EQ(f.addPose(fromSeconds(0.1), SE3::Identity()), MeasurementOutcome::kTooOld);
-  EXPECT_EQ(f.addPose(fromSeconds(2.5), SE3::Identity()), MeasurementOutcome::kInTheFuture);
+  EXPECT_EQ(f.addPose(fromSeconds(2.005), SE3::Identity()), MeasurementOutcome::kPending);
   EXPECT_EQ(f.addPose(fromSeconds(1.9), SE3::Identity()), MeasurementOutcome::kApplied);
-  // at rest with ideal readings the state stays put
-  EXPECT_LT(f.state().p_w.norm(), 1e-9);
+  // a pending pose is applied when the IMU passes its stamp: this one pulls the
+  // position toward x = 1, so the state moves once the next sample arrives
+  EXPECT_EQ(f.addPose(fromSeconds(2.015), makeSE3(Mat3::Identity(), Vec3(1, 0, 0))), MeasurementOutcome::kPending);
+  const double x_before = f.state().p_w.x();
+  f.addImu(fromSeconds(2.01), Vec3::Zero(), Vec3(0, 0, kG));
+  EXPECT_DOUBLE_EQ(f.state().p_w.x(), x_before);  // 2.015 not reached yet
+  f.addImu(fromSeconds(2.02), Vec3::Zero(), Vec3(0, 0, kG));
+  EXPECT_GT(f.state().p_w.x(), 0.1);
+  // at rest with ideal readings the state stays put until then
+  EXPECT_LT(std::abs(f.state().p_w.y()), 1e-9);
   const FusionState ahead = f.predict(fromSeconds(2.1));
   EXPECT_EQ(ahead.t_ns, fromSeconds(2.1));
-  EXPECT_LT(ahead.p_w.norm(), 1e-9);
+  EXPECT_NEAR(ahead.p_w.y(), 0.0, 1e-9);
 }
 
 }  // namespace

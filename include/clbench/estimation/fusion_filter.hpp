@@ -55,7 +55,7 @@ struct FusionState {
 enum class MeasurementOutcome {
   kApplied,
   kTooOld,       ///< stamped before the kept history; ignored
-  kInTheFuture,  ///< stamped after the latest IMU sample; ignored
+  kPending,      ///< stamped after the latest IMU sample; applied once the IMU reaches it
 };
 
 class FusionFilter {
@@ -90,11 +90,13 @@ class FusionFilter {
   void propagate(FusionState& s, TimeNs t_ns, const Vec3& gyro, const Vec3& accel) const;
   void update(FusionState& s, const SE3& T_w_b) const;
   void trimHistory();
+  MeasurementOutcome insertPose(TimeNs t_ns, const SE3& T_w_b);
 
   FusionParams params_;
   // history_[i] is the state after events_[i]; history_[0] the initial state (no event)
   std::deque<FusionState> history_;
   std::deque<Event> events_;
+  std::deque<std::pair<TimeNs, SE3>> pending_;  // poses stamped ahead of the IMU, by time
   Vec3 last_gyro_ = Vec3::Zero();
   Vec3 last_accel_ = Vec3::Zero();
 };

@@ -1,0 +1,164 @@
+// Whole episodes: determinism, causality of the visual path, failures, open loop.
+#include "clbench/sim/episode.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "clbench/core/files.hpp"
+#include "clbench/core/random.hpp"
+#include "clbench/estimation/baselines.hpp"
+#include "clbench/io/tum.hpp"
+#include "clbench/sim/run_directory.hpp"
+
+namespace clb::sim {
+namespace {
+namespace fs = std::filesystem;
+
+const fs::path kConfigs = fs::path(CLBENCH_SOURCE_DIR) / "configs";
+
+Experiment experiment(std::vector<std::string> overrides = {}) {
+  // a short path keeps each episode well under a second
+  overrides.insert(overrides.begin(), "trajectory.waypoints=[[0, 0, 0], [4, 0, 0], [6, -2, -90]]");
+  overrides.insert(overrides.begin(), "estimator.start_duration_s=2");
+  return loadExperiment("default", overrides, kConfigs);
+}
+
+std::uint64_t hashOf(const std::string& s) { return stableHash(s); }
+
+TEST(Episode, ModelledLatencyIsBitForBitReproducible) {
+  for (const char* estimator : {"delayed_truth", "synthetic"}) {
+    const Experiment e = experiment({std::string("estimator=") + estimator, "latency=lognormal_30ms", "imu=mpu6000"});
+    const EpisodeRecord a = runEpisode(e, {.progress = false});
+    const EpisodeRecord b = runEpisode(e, {.progress = false});
+    EXPECT_EQ(hashOf(withoutTiming(summarize(e, a)).dump()), hashOf(withoutTiming(summarize(e, b)).dump()));
+    EXPECT_EQ(hashOf(io::toTum(a.actual)), hashOf(io::toTum(b.actual)));
+    EXPECT_EQ(hashOf(io::toTum(a.estimate)), hashOf(io::toTum(b.estimate)));
+    EXPECT_EQ(hashOf(latencyCsv(a.frames)), hashOf(latencyCsv(b.frames)));
+    // a different seed changes the noise, so the bytes differ
+    Experiment other = e;
+    other.seed = e.seed + 1;
+    EXPECT_NE(hashOf(io::toTum(runEpisode(other, {.progress = false}).estimate)), hashOf(io::toTum(a.estimate)));
+  }
+}
+
+/// Records what it is given, to check causality from outside.
+struct Observations {
+  std::vector<std::pair<std::int64_t, TimeNs>> newest_imu_at_process;  // frame, newest IMU stamp seen
+  std::vector<std::pair<TimeNs, int>> delivered_at_estimate;          // estimate time, frames delivered
+};
+
+class RecordingEstimator final : public estimation::Estimator {
+ public:
+  explicit RecordingEstimator(Observations* obs) : obs_(obs) {}
+  bool usesImages() const override { return false; }
+  void initialize(const estimation::InitialState& s) override { pose_ = s.T_w_b; }
+  void addImu(const sensors::ImuSample& m) override { newest_imu_ = m.t_ns; }
+  estimation::VisualResult processFrame(const estimation::StereoFrame& f, estimation::ReadyMark&) override {
+    obs_->newest_imu_at_process.emplace_back(f.index, newest_imu_);
+    return {.frame = f.index, .capture_ns = f.t_ns, .has_pose = true, .T_w_b = f.truth_T_w_b};
+  }
+  void deliver(const estimation::VisualResult& r) override {
+    ++delivered_;
+    pose_ = r.T_w_b;
+  }
+  std::optional<estimation::Estimate> estimate(TimeNs t_ns) const override {
+    obs_->delivered_at_estimate.emplace_back(t_ns, delivered_);
+    return estimation::Estimate{t_ns, pose_, Vec3::Zero()};
+  }
+  estimation::EstimatorStatus status() const override { return estimation::EstimatorStatus::kTracking; }
+
+ private:
+  Observations* obs_;
+  SE3 pose_ = SE3::Identity();
+  TimeNs newest_imu_ = -1;
+  int delivered_ = 0;
+};
+
+TEST(Episode, NothingFromAFrameIsUsedBeforeItsDeliveryAndNoFutureImuIsSeen) {
+  static Observations obs;
+  auto& registry = estimation::EstimatorRegistry::instance();
+  if (!registry.contains("test_recorder")) {
+    registry.add("test_recorder", [](const estimation::EstimatorContext&) {
+      return std::make_unique<RecordingEstimator>(&obs);
+    });
+  }
+  for (const char* policy : {"latest", "queue"}) {
+    obs = {};
+    const Experiment e = experiment({"estimator.id=test_recorder", "latency=constant_60ms",
+                                     std::string("latency.frame_policy=") + policy, "latency.transport_ms=5"});
+    const EpisodeRecord r = runEpisode(e, {.progress = false});
+    ASSERT_FALSE(obs.newest_imu_at_process.empty());
+    // processFrame saw only IMU samples stamped at or before its start
+    for (const auto& [frame, newest] : obs.newest_imu_at_process) {
+      const FrameTiming& t = r.frames[static_cast<std::size_t>(frame)];
+      EXPECT_LE(newest, t.start_ns) << "frame " << frame;
+      EXPECT_GT(newest, t.start_ns - 5 * kNsPerMs) << "frame " << frame;  // and all of them (200 Hz)
+    }
+    // at every controller tick, exactly the frames with f_k <= t have been delivered
+    for (const auto& [t, delivered] : obs.delivered_at_estimate) {
+      int due = 0;
+      for (const FrameTiming& f : r.frames) due += f.deliver_ns >= 0 && f.deliver_ns <= t;
+      EXPECT_EQ(delivered, due) << "at t = " << t;
+    }
+    for (const FrameTiming& f : r.frames) {
+      if (f.deliver_ns >= 0) {
+        EXPECT_EQ(f.deliver_ns, f.start_ns + 65 * kNsPerMs);
+      }
+    }
+  }
+}
+
+TEST(Episode, StaleEstimatesAndFailuresAreRecordedNotThrown) {
+  const Experiment e = experiment({"estimator=synthetic", "estimator.synthetic.drift_percent=400",
+                                   "failure.max_tracking_rmse_m=0.5"});
+  const EpisodeRecord r = runEpisode(e, {.progress = false});
+  const auto s = summarize(e, r);
+  EXPECT_EQ(s["status"], "failed");
+  EXPECT_TRUE(s["failure"].is_string());
+  const fs::path dir = fs::temp_directory_path() / "clbench_failed_run";
+  writeRunDirectory(dir, e, r, s);
+  EXPECT_TRUE(fs::exists(dir / "summary.json"));
+  EXPECT_FALSE(fs::exists(dir.string() + ".partial"));
+  fs::remove_all(dir);
+  EXPECT_THROW(runEpisode(experiment({"estimator.id=nope"}), {.progress = false}), ConfigError);
+}
+
+TEST(Episode, OpenLoopTracksTheTruthAndScoresTheEstimator) {
+  const Experiment closed = experiment({"estimator=synthetic", "estimator.synthetic.drift_percent=5"});
+  const Experiment open = experiment({"estimator=synthetic", "estimator.synthetic.drift_percent=5", "mode=open"});
+  const auto sc = summarize(closed, runEpisode(closed, {.progress = false}));
+  const auto so = summarize(open, runEpisode(open, {.progress = false}));
+  // fed the truth, the robot tracks far better than when it steers by a drifting estimate
+  EXPECT_LT(so["tracking"]["rmse_m"].get<double>(), 0.01);
+  EXPECT_GT(sc["tracking"]["rmse_m"].get<double>(), 3 * so["tracking"]["rmse_m"].get<double>());
+  EXPECT_GT(so["estimation"]["rmse_m"].get<double>(), 0.02);
+  EXPECT_EQ(so["mode"], "open");
+}
+
+TEST(Episode, DelayCompensationMattersForLatePoses) {
+  const Experiment on = experiment({"imu=mpu6000", "latency=constant_100ms"});
+  Experiment off = on;
+  off.estimator.fusion.delay_compensation = false;
+  const double rmse_on = summarize(on, runEpisode(on, {.progress = false}))["tracking"]["rmse_m"];
+  const double rmse_off = summarize(off, runEpisode(off, {.progress = false}))["tracking"]["rmse_m"];
+  EXPECT_GT(rmse_off, 5 * rmse_on);
+}
+
+TEST(Episode, SummaryCarriesTheDocumentedFields) {
+  const Experiment e = experiment();
+  const auto s = summarize(e, runEpisode(e, {.progress = false}));
+  for (const char* key : {"status", "failure", "trajectory", "speed_mps", "estimator", "imu", "mode", "latency_model",
+                          "seed", "track_loss_ratio"}) {
+    EXPECT_TRUE(s.contains(key)) << key;
+  }
+  for (const char* key : {"rmse_m", "max_m", "orientation_rmse_deg"}) EXPECT_TRUE(s["tracking"].contains(key)) << key;
+  for (const char* key : {"mean", "p50", "p95", "max"}) EXPECT_TRUE(s["latency_ms"][key].is_number()) << key;
+  for (const char* key : {"captured", "processed", "dropped"}) EXPECT_TRUE(s["frames"].contains(key)) << key;
+  for (const char* key : {"sim_s", "wall_s", "real_time_factor"}) EXPECT_TRUE(s["timing"].contains(key)) << key;
+  EXPECT_EQ(s["status"], "ok");
+  EXPECT_DOUBLE_EQ(s["latency_ms"]["mean"].get<double>(), 30.0);
+}
+
+}  // namespace
+}  // namespace clb::sim
