@@ -9,7 +9,10 @@
 #include <nlohmann/json.hpp>
 
 #include "clbench/dynamics/robot_dynamics.hpp"
+#include "clbench/estimation/baselines.hpp"
 #include "clbench/render/renderer.hpp"
+#include "clbench/sim/episode.hpp"
+#include "clbench/sim/run_directory.hpp"
 #include "clbench/sim/experiment.hpp"
 #include "clbench/world/floor_map.hpp"
 #include "clbench/world/world.hpp"
@@ -64,6 +67,67 @@ void benchDynamics(const DynamicsBenchArgs& args) {
       {"checksum", checksum},
   };
   std::cout << out.dump() << "\n";
+}
+
+/// A trivial image consumer: the delayed true pose, after reading every pixel of both
+/// images (their mean), so an episode pays for rendering but not for vision.
+class ImageConsumer final : public estimation::FusedPoseEstimator {
+ public:
+  using FusedPoseEstimator::FusedPoseEstimator;
+  bool usesImages() const override { return true; }
+  double checksum() const { return checksum_; }
+
+ protected:
+  std::optional<SE3> measure(const estimation::StereoFrame& f) override {
+    std::uint64_t sum = 0;
+    for (const auto* img : {&f.images->left, &f.images->right}) {
+      for (std::uint8_t p : img->pixels) sum += p;
+    }
+    checksum_ += static_cast<double>(sum);
+    return f.truth_T_w_b;
+  }
+
+ private:
+  double checksum_ = 0.0;
+};
+
+void addEpisodeBench(CLI::App& bench) {
+  struct Args {
+    std::string experiment = "default";
+    std::vector<std::string> overrides;
+    bool images = false;
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* cmd = bench.add_subcommand(
+      "episode", "One episode, timed: real-time factor without rendering, or with rendering and a trivial image consumer");
+  cmd->add_option("--experiment", a->experiment, "experiment")->capture_default_str();
+  cmd->add_option("--set", a->overrides, "override a field: a.b=value (repeatable)");
+  cmd->add_flag("--images", a->images, "render both cameras at 30 Hz and read every pixel (estimator 'bench_image_consumer')");
+  cmd->callback([a] {
+    auto& registry = estimation::EstimatorRegistry::instance();
+    if (!registry.contains("bench_image_consumer")) {
+      registry.add("bench_image_consumer",
+                   [](const estimation::EstimatorContext& c) { return std::make_unique<ImageConsumer>(c); });
+    }
+    std::vector<std::string> overrides = a->overrides;
+    if (a->images) overrides.push_back("estimator.id=bench_image_consumer");
+    const sim::Experiment e = sim::loadExperiment(a->experiment, overrides);
+    const double cpu0 = threadCpuSeconds();
+    const sim::EpisodeRecord r = sim::runEpisode(e, {.progress = false});
+    const double cpu = threadCpuSeconds() - cpu0;
+    const nlohmann::json s = sim::summarize(e, r);
+    nlohmann::json j;
+    j["bench"] = "episode";
+    j["estimator"] = e.estimator.id;
+    j["rendered"] = r.rendered;
+    j["sim_s"] = s["timing"]["sim_s"];
+    j["wall_s"] = r.wall_s;
+    j["cpu_s"] = cpu;
+    j["real_time_factor"] = s["timing"]["real_time_factor"];
+    j["real_time_factor_cpu"] = s["timing"]["sim_s"].get<double>() / cpu;
+    j["status"] = s["status"];
+    std::cout << j.dump() << "\n";
+  });
 }
 
 void addRenderBench(CLI::App& bench) {
@@ -148,6 +212,7 @@ void addBenchCommands(CLI::App& app) {
       ->capture_default_str();
   dyn_cmd->callback([dyn] { benchDynamics(*dyn); });
   addRenderBench(*bench);
+  addEpisodeBench(*bench);
 }
 
 }  // namespace clb::cli

@@ -43,11 +43,11 @@ foreach(dir ${CLBENCH_TEST_MODULES})
   endif()
 endforeach()
 
-# The install consumer test: install into a scratch prefix, build tests/install/consumer
-# against it with find_package(clbench), and run it.
-add_test(NAME install.consumer
+# The install test: install into a scratch prefix, build the example experiment program
+# docs/examples/custom_estimator against it with find_package(clbench), and run it.
+add_test(NAME install.example_program
   COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR}
-          -DSOURCE_DIR=${PROJECT_SOURCE_DIR}/tests/install/consumer
+          -DSOURCE_DIR=${PROJECT_SOURCE_DIR}/docs/examples/custom_estimator
           -DWORK_DIR=${PROJECT_BINARY_DIR}/install-test
-          -P ${PROJECT_SOURCE_DIR}/tests/install/run_consumer_test.cmake)
-set_tests_properties(install.consumer PROPERTIES LABELS integration TIMEOUT 600)
+          -P ${PROJECT_SOURCE_DIR}/tests/install/run_example_test.cmake)
+set_tests_properties(install.example_program PROPERTIES LABELS integration TIMEOUT 600)

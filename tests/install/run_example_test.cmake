@@ -1,5 +1,6 @@
 # Installs the built project into WORK_DIR/prefix, then configures, builds and runs the
-# consumer project in SOURCE_DIR against it. Fails on any step.
+# example experiment program in SOURCE_DIR (docs/examples/custom_estimator) against it.
+# Fails on any step.
 file(REMOVE_RECURSE ${WORK_DIR})
 set(prefix ${WORK_DIR}/prefix)
 function(run)
@@ -13,12 +14,12 @@ run(${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${prefix})
 run(${CMAKE_COMMAND} -S ${SOURCE_DIR} -B ${WORK_DIR}/build -DCMAKE_PREFIX_PATH=${prefix}
     -DCMAKE_BUILD_TYPE=Release)
 run(${CMAKE_COMMAND} --build ${WORK_DIR}/build)
-run(${WORK_DIR}/build/consumer)
+run(${WORK_DIR}/build/custom_estimator)
 if(NOT last_output MATCHES "config root: ${prefix}/share/clbench/configs")
   message(FATAL_ERROR "the installed library did not find its installed configs: ${last_output}")
 endif()
-if(NOT last_output MATCHES "consumer ok")
-  message(FATAL_ERROR "consumer printed: ${last_output}")
+if(NOT last_output MATCHES "example ok")
+  message(FATAL_ERROR "the example printed: ${last_output}")
 endif()
 run(${prefix}/bin/clbench --version)
 message(STATUS "installed CLI: ${last_output}")

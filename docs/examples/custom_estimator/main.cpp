@@ -1,0 +1,54 @@
+// An experiment of one's own: registers an estimator under a new id and runs a closed-loop
+// episode with it through the library API.
+//
+// The estimator, "jittery_truth", is the true pose at each camera frame with 2 cm of
+// white noise, fused with the IMU by clbench's fusion filter; the experiment's latency
+// model decides when each pose arrives.
+#include <cstdio>
+#include <memory>
+
+#include <clbench/config/config.hpp>
+#include <clbench/core/random.hpp>
+#include <clbench/estimation/baselines.hpp>
+#include <clbench/sim/episode.hpp>
+#include <clbench/sim/run_directory.hpp>
+
+namespace {
+
+class JitteryTruth final : public clb::estimation::FusedPoseEstimator {
+ public:
+  explicit JitteryTruth(const clb::estimation::EstimatorContext& context)
+      : FusedPoseEstimator(context), rng_(context.streams.stream("estimator.jittery_truth")) {}
+  bool usesImages() const override { return false; }
+
+ protected:
+  std::optional<clb::SE3> measure(const clb::estimation::StereoFrame& frame) override {
+    clb::SE3 T = frame.truth_T_w_b;
+    T.translation() += 0.02 * clb::Vec3(rng_.gaussian(), rng_.gaussian(), 0.0);
+    return T;
+  }
+
+ private:
+  clb::Rng rng_;
+};
+
+}  // namespace
+
+int main() {
+  clb::estimation::EstimatorRegistry::instance().add(
+      "jittery_truth", [](const clb::estimation::EstimatorContext& c) { return std::make_unique<JitteryTruth>(c); });
+  std::printf("config root: %s\n", clb::config::defaultConfigRoot().c_str());
+
+  // the installed default experiment, with our estimator and a shorter start phase
+  const clb::sim::Experiment e = clb::sim::loadExperiment(
+      "default", {"estimator.id=jittery_truth", "estimator.start_duration_s=2", "latency=constant_60ms"});
+  const clb::sim::EpisodeRecord record = clb::sim::runEpisode(e, {.progress = false});
+  const nlohmann::json summary = clb::sim::summarize(e, record);
+  std::printf("estimator %s on %s: status %s, tracking RMSE %.4f m, estimation RMSE %.4f m, mean latency %.1f ms\n",
+              summary["estimator"].get<std::string>().c_str(), summary["trajectory"].get<std::string>().c_str(),
+              summary["status"].get<std::string>().c_str(), summary["tracking"]["rmse_m"].get<double>(),
+              summary["estimation"]["rmse_m"].get<double>(), summary["latency_ms"]["mean"].get<double>());
+  const bool ok = summary["status"] == "ok" && summary["estimator"] == "jittery_truth";
+  std::printf("%s\n", ok ? "example ok" : "example failed");
+  return ok ? 0 : 1;
+}

@@ -1,7 +1,0 @@
-cmake_minimum_required(VERSION 3.22)
-project(clbench_consumer LANGUAGES CXX)
-set(CMAKE_CXX_STANDARD 20)
-find_package(clbench REQUIRED)
-add_executable(consumer main.cpp)
-target_link_libraries(consumer PRIVATE clbench::clbench)
-set_target_properties(consumer PROPERTIES BUILD_RPATH "${clbench_DIR}/../..")
