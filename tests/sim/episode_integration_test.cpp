@@ -42,6 +42,18 @@ TEST(Episode, ModelledLatencyIsBitForBitReproducible) {
   }
 }
 
+TEST(Episode, AMeasuredRunIsReproducedByReplayingItsTrace) {
+  const Experiment measured = experiment({"latency=measured", "latency.cpu_scale=2000"});
+  const EpisodeRecord a = runEpisode(measured, {.progress = false});
+  const fs::path trace = fs::temp_directory_path() / "clbench_replay_episode.csv";
+  writeFileAtomic(trace, latencyCsv(a.frames));
+  const Experiment replay = experiment({"latency.model=replay", "latency.replay_file=" + trace.string()});
+  const EpisodeRecord b = runEpisode(replay, {.progress = false});
+  EXPECT_EQ(latencyCsv(b.frames), latencyCsv(a.frames));
+  EXPECT_EQ(io::toTum(b.actual), io::toTum(a.actual));
+  fs::remove(trace);
+}
+
 /// Records what it is given, to check causality from outside.
 struct Observations {
   std::vector<std::pair<std::int64_t, TimeNs>> newest_imu_at_process;  // frame, newest IMU stamp seen
