@@ -9,31 +9,19 @@
 #include <nlohmann/json.hpp>
 
 #include "clbench/core/files.hpp"
+#include "common/cli_runner.hpp"
 
 namespace {
 namespace fs = std::filesystem;
-
-struct Result {
-  int code = -1;
-  std::string out;
-};
-
-Result run(const std::string& args) {
-  Result r;
-  FILE* pipe = ::popen((std::string(CLBENCH_CLI) + " " + args + " 2>&1").c_str(), "r");
-  std::array<char, 4096> buf{};
-  while (pipe != nullptr && std::fgets(buf.data(), buf.size(), pipe) != nullptr) r.out += buf.data();
-  const int status = pipe != nullptr ? ::pclose(pipe) : -1;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+using clb::testing::runCli;
+using Result = clb::testing::CommandResult;
 
 const std::string kShort = " --set estimator.start_duration_s=2 --set 'trajectory.waypoints=[[0,0,0],[4,0,0]]'";
 
 TEST(CliRun, WritesACompleteRunDirectory) {
   const fs::path dir = fs::temp_directory_path() / "clbench_cli_run";
   fs::remove_all(dir);
-  const Result r = run("run default --set estimator=delayed_truth --set speed=1.5 --set imu=mpu6000 --seed 4" + kShort +
+  const Result r = runCli("run default --set estimator=delayed_truth --set speed=1.5 --set imu=mpu6000 --seed 4" + kShort +
                        " --out " + dir.string());
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_NE(r.out.find("| tracking RMSE / max |"), std::string::npos) << r.out;
@@ -47,7 +35,7 @@ TEST(CliRun, WritesACompleteRunDirectory) {
   EXPECT_EQ(s["seed"], 4);
   EXPECT_DOUBLE_EQ(s["speed_mps"].get<double>(), 1.5);
   // the saved config runs again as it is
-  const Result again = run("run " + (dir / "config.yaml").string() + " --out " + (dir / "again").string());
+  const Result again = runCli("run " + (dir / "config.yaml").string() + " --out " + (dir / "again").string());
   EXPECT_EQ(again.code, 0) << again.out;
   fs::remove_all(dir);
 }
@@ -55,21 +43,21 @@ TEST(CliRun, WritesACompleteRunDirectory) {
 TEST(CliRun, BadInputWritesNothing) {
   const fs::path dir = fs::temp_directory_path() / "clbench_cli_run_bad";
   fs::remove_all(dir);
-  const Result r = run("run default --set speed=fast --out " + dir.string());
+  const Result r = runCli("run default --set speed=fast --out " + dir.string());
   EXPECT_EQ(r.code, 1);
   EXPECT_EQ(r.out, "clbench: error: --set speed=fast: field 'speed': expected a number, got 'fast'\n");
   EXPECT_FALSE(fs::exists(dir));
-  const Result unknown = run("run default --set estimator.id=nope --out " + dir.string());
+  const Result unknown = runCli("run default --set estimator.id=nope --out " + dir.string());
   EXPECT_EQ(unknown.code, 1);
   EXPECT_NE(unknown.out.find("unknown estimator 'nope'"), std::string::npos) << unknown.out;
   EXPECT_FALSE(fs::exists(dir));
-  EXPECT_EQ(run("run default").code, 2);  // --out is required
+  EXPECT_EQ(runCli("run default").code, 2);  // --out is required
 }
 
 TEST(CliRun, LatencyStudyPrintsBothTables) {
   const fs::path dir = fs::temp_directory_path() / "clbench_cli_study";
   fs::remove_all(dir);
-  const Result r = run("run latency_study --set study.seeds=1 --set 'study.delays_ms=[0, 100]'" + kShort + " --out " +
+  const Result r = runCli("run latency_study --set study.seeds=1 --set 'study.delays_ms=[0, 100]'" + kShort + " --out " +
                        dir.string());
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_NE(r.out.find("Delay compensated"), std::string::npos);

@@ -2,6 +2,8 @@
 // with a kinematic unicycle and with the ODE robot, and the `clbench trajectory` commands
 // run as a user would.
 #include <gtest/gtest.h>
+
+#include "common/cli_runner.hpp"
 #include <sys/wait.h>
 
 #include <array>
@@ -72,27 +74,8 @@ TEST(ControlIntegration, InitialOffsetDecaysAtEverySpeed) {
 }
 
 // ---------------------------------------------------------------- the CLI
-struct Result {
-  int code = -1;
-  std::string out;  // stdout
-  std::string err;  // stderr
-};
-
-Result run(const std::string& args) {
-  const fs::path err_file =
-      fs::temp_directory_path() / ("clbench_control_cli_" + std::to_string(::getpid()) + ".err");
-  const std::string cmd = std::string(CLBENCH_CLI) + " " + args + " 2>" + err_file.string();
-  Result r;
-  FILE* pipe = ::popen(cmd.c_str(), "r");
-  if (pipe == nullptr) return r;
-  std::array<char, 4096> buf{};
-  while (std::fgets(buf.data(), buf.size(), pipe) != nullptr) r.out += buf.data();
-  const int status = ::pclose(pipe);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.err = readFile(err_file);
-  fs::remove(err_file);
-  return r;
-}
+using Result = clb::testing::CommandResult;
+Result run(const std::string& args) { return clb::testing::runCli(args, clb::testing::Stderr::kSeparate); }
 
 int lineCount(const std::string& s) {
   return static_cast<int>(std::count(s.begin(), s.end(), '\n'));

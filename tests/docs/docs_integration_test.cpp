@@ -6,17 +6,9 @@
 #include <filesystem>
 
 #include "clbench/core/files.hpp"
+#include "common/cli_runner.hpp"
 
 namespace {
-
-std::string capture(const std::string& cmd) {
-  std::string out;
-  FILE* pipe = ::popen(cmd.c_str(), "r");
-  std::array<char, 4096> buf{};
-  while (pipe != nullptr && std::fgets(buf.data(), buf.size(), pipe) != nullptr) out += buf.data();
-  if (pipe != nullptr) ::pclose(pipe);
-  return out;
-}
 
 TEST(Docs, ConfigurationReferenceMatchesTheSchema) {
   const std::string doc =
@@ -26,7 +18,7 @@ TEST(Docs, ConfigurationReferenceMatchesTheSchema) {
   ASSERT_NE(a, std::string::npos);
   ASSERT_NE(b, std::string::npos);
   const std::string documented = doc.substr(a + begin.size(), b - a - begin.size());
-  EXPECT_EQ(documented, capture(std::string(CLBENCH_CLI) + " config schema"))
+  EXPECT_EQ(documented, clb::testing::runCli("config schema", clb::testing::Stderr::kSeparate).out)
       << "docs/configuration.md is stale: run scripts/update-docs.sh";
 }
 

@@ -7,23 +7,20 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "common/cli_runner.hpp"
+
 namespace {
 
-std::string runCommand(const std::string& command, int& status) {
-  std::string out;
-  FILE* pipe = popen(command.c_str(), "r");
-  if (pipe == nullptr) return out;
-  std::array<char, 4096> buffer{};
-  while (fgets(buffer.data(), static_cast<int>(buffer.size()), pipe) != nullptr)
-    out += buffer.data();
-  status = pclose(pipe);
-  return out;
+std::string runCommand(const std::string& args, int& status) {
+  const clb::testing::CommandResult r = clb::testing::runCli(args, clb::testing::Stderr::kSeparate);
+  status = r.code;
+  return r.out;
 }
 
 TEST(BenchDynamics, PrintsOneJsonLineWithTheRealTimeFactor) {
   int status = -1;
   const std::string out =
-      runCommand(std::string(CLBENCH_CLI) + " bench dynamics --duration 2", status);
+      runCommand("bench dynamics --duration 2", status);
   ASSERT_EQ(status, 0) << out;
   ASSERT_EQ(out.find('\n'), out.size() - 1) << "one line expected: " << out;
   const nlohmann::json j = nlohmann::json::parse(out);
@@ -37,7 +34,7 @@ TEST(BenchDynamics, PrintsOneJsonLineWithTheRealTimeFactor) {
 
 TEST(BenchDynamics, RejectsANonPositiveDuration) {
   int status = -1;
-  runCommand(std::string(CLBENCH_CLI) + " bench dynamics --duration 0 2>/dev/null", status);
+  runCommand("bench dynamics --duration 0", status);
   EXPECT_EQ(WEXITSTATUS(status), 2);
 }
 

@@ -13,6 +13,7 @@
 #include "clbench/config/config.hpp"
 #include "clbench/control/trajectory_spec.hpp"
 #include "clbench/render/renderer.hpp"
+#include "common/cli_runner.hpp"
 #include "clbench/world/floor_map.hpp"
 #include "clbench/world/world.hpp"
 
@@ -22,13 +23,7 @@ namespace fs = std::filesystem;
 
 const std::string kSource = CLBENCH_SOURCE_DIR;
 
-std::string run(const std::string& command) {
-  std::string out;
-  std::unique_ptr<FILE, int (*)(FILE*)> pipe(popen((command + " 2>&1").c_str(), "r"), pclose);
-  char buffer[4096];
-  while (pipe && fgets(buffer, sizeof buffer, pipe.get())) out += buffer;
-  return out;
-}
+std::string run(const std::string& args) { return clb::testing::runCli(args).out; }
 
 // The texture check. The desired paths are splines built by the trajectory module; here
 // poses are taken every 0.5 m along the straight waypoint polylines, mapped to the world
@@ -80,7 +75,7 @@ TEST(OfficeTexture, OrbFeaturesPerLeftFrameAlongTheSixTrajectories) {
 TEST(RenderCli, WritesLeftRightAndDepth) {
   const fs::path out = fs::path(CLBENCH_BINARY_DIR) / "test_render_out";
   fs::remove_all(out);
-  const std::string log = run(std::string(CLBENCH_CLI) + " render --world office --pose 9,-5,180 --out " + out.string());
+  const std::string log = run("render --world office --pose 9,-5,180 --out " + out.string());
   const cv::Mat left = cv::imread((out / "left.png").string(), cv::IMREAD_UNCHANGED);
   const cv::Mat right = cv::imread((out / "right.png").string(), cv::IMREAD_UNCHANGED);
   const cv::Mat depth = cv::imread((out / "depth.png").string(), cv::IMREAD_UNCHANGED);
@@ -94,7 +89,7 @@ TEST(RenderCli, WritesLeftRightAndDepth) {
   EXPECT_NEAR(depth.at<std::uint16_t>(479, 376), 450, 5);
   EXPECT_NE(cv::norm(left, right, cv::NORM_L1), 0.0);
   // bad pose text is a usage error
-  EXPECT_NE(run(std::string(CLBENCH_CLI) + " render --pose 1,2 --out " + out.string()).find("usage error"),
+  EXPECT_NE(run("render --pose 1,2 --out " + out.string()).find("usage error"),
             std::string::npos);
 }
 
@@ -102,14 +97,14 @@ TEST(WorldCli, DrawsTheFloorPlanWithATrajectory) {
   const fs::path out = fs::path(CLBENCH_BINARY_DIR) / "test_world_map.png";
   fs::remove(out);
   const std::string log =
-      run(std::string(CLBENCH_CLI) + " world map --world office --trajectory m1 --out " + out.string());
+      run("world map --world office --trajectory m1 --out " + out.string());
   const cv::Mat map = cv::imread(out.string(), cv::IMREAD_COLOR);
   ASSERT_FALSE(map.empty()) << log;
   EXPECT_GT(map.cols, 600);  // about 33 m at 20 px/m
 }
 
 TEST(BenchCli, RenderPrintsOneJsonLine) {
-  const std::string log = run(std::string(CLBENCH_CLI) + " bench render --repeats 1");
+  const std::string log = run("bench render --repeats 1");
   for (const char* key : {"\"ms_per_stereo_pair\"", "\"mrays_per_s\"", "\"traversal_mrays_per_s\""}) {
     EXPECT_NE(log.find(key), std::string::npos) << log;
   }
