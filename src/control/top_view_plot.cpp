@@ -2,18 +2,16 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "clbench/core/error.hpp"
+#include "plot/plot_drawing.hpp"
 
 namespace clb::control {
 namespace {
 
-cv::Scalar bgr(const std::array<std::uint8_t, 3>& rgb) {
-  return cv::Scalar(rgb[2], rgb[1], rgb[0]);
-}
+using plot::bgr;
+using plot::formatNumber;
 
 // world (m) to pixel mapping: x right, y up
 struct Frame {
@@ -24,12 +22,6 @@ struct Frame {
                      static_cast<int>(std::lround(top + (y_max - p.y()) * scale)));
   }
 };
-
-std::string formatMetres(double value) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%g", value);
-  return text;
-}
 
 }  // namespace
 
@@ -56,38 +48,35 @@ std::string renderTopViewPng(const TopViewPlot& plot) {
   const int height_px = top + bottom + static_cast<int>(std::lround((y_max - y_min) * scale));
   const Frame frame{x_min, y_max, scale, left, top};
   cv::Mat image(height_px, plot.width_px, CV_8UC3, cv::Scalar(255, 255, 255));
-  const int font = cv::FONT_HERSHEY_SIMPLEX;
+  const int font = plot::kFont;
 
   // grid every metre, labels on the left and bottom every `label_step` metres
   const double label_step = std::max(1.0, std::ceil(40.0 / scale));
   for (double x = x_min; x <= x_max + 1e-9; x += 1.0) {
     const bool labelled = std::fmod(std::abs(x), label_step) < 1e-9;
     cv::line(image, frame.toPixel({x, y_min}), frame.toPixel({x, y_max}),
-             labelled ? cv::Scalar(200, 200, 200) : cv::Scalar(235, 235, 235), 1);
+             labelled ? plot::kMajorGridColor : plot::kMinorGridColor, 1);
     if (labelled) {
-      cv::putText(image, formatMetres(x), frame.toPixel({x, y_min}) + cv::Point(-8, 20), font, 0.45,
-                  cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
+      cv::putText(image, formatNumber(x), frame.toPixel({x, y_min}) + cv::Point(-8, 20), font, 0.45,
+                  plot::kTextColor, 1, cv::LINE_AA);
     }
   }
   for (double y = y_min; y <= y_max + 1e-9; y += 1.0) {
     const bool labelled = std::fmod(std::abs(y), label_step) < 1e-9;
     cv::line(image, frame.toPixel({x_min, y}), frame.toPixel({x_max, y}),
-             labelled ? cv::Scalar(200, 200, 200) : cv::Scalar(235, 235, 235), 1);
+             labelled ? plot::kMajorGridColor : plot::kMinorGridColor, 1);
     if (labelled) {
-      cv::putText(image, formatMetres(y), frame.toPixel({x_min, y}) + cv::Point(-45, 5), font, 0.45,
-                  cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
+      cv::putText(image, formatNumber(y), frame.toPixel({x_min, y}) + cv::Point(-45, 5), font, 0.45,
+                  plot::kTextColor, 1, cv::LINE_AA);
     }
   }
   cv::rectangle(image, frame.toPixel({x_min, y_max}), frame.toPixel({x_max, y_min}),
-                cv::Scalar(120, 120, 120), 1);
+                plot::kFrameColor, 1);
   cv::putText(image, "x [m]", cv::Point(plot.width_px / 2 - 20, height_px - 12), font, 0.5,
-              cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
-  cv::putText(image, "y [m]", cv::Point(left + 5, top - 8), font, 0.5, cv::Scalar(60, 60, 60), 1,
+              plot::kTextColor, 1, cv::LINE_AA);
+  cv::putText(image, "y [m]", cv::Point(left + 5, top - 8), font, 0.5, plot::kTextColor, 1,
               cv::LINE_AA);
-  if (!plot.title.empty()) {
-    cv::putText(image, plot.title, cv::Point(left, 30), font, 0.7, cv::Scalar(0, 0, 0), 1,
-                cv::LINE_AA);
-  }
+  plot::drawTitle(image, plot.title, left);
 
   for (const PlotSeries& s : plot.series) {
     const cv::Scalar color = bgr(s.rgb);
@@ -119,33 +108,16 @@ std::string renderTopViewPng(const TopViewPlot& plot) {
   cv::rectangle(image, bar_left - cv::Point(5, 22), bar_right + cv::Point(5, 6),
                 cv::Scalar(255, 255, 255), cv::FILLED);
   cv::line(image, bar_left, bar_right, cv::Scalar(0, 0, 0), 3);
-  cv::putText(image, formatMetres(bar_m) + " m", bar_left + cv::Point(0, -8), font, 0.5,
+  cv::putText(image, formatNumber(bar_m) + " m", bar_left + cv::Point(0, -8), font, 0.5,
               cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
 
   // legend, top left inside the frame
-  const int row = 22;
-  const cv::Point legend(left + 10, top + 10);
-  const int legend_h = row * static_cast<int>(plot.series.size()) + 8;
-  cv::rectangle(image, legend, legend + cv::Point(260, legend_h), cv::Scalar(255, 255, 255),
-                cv::FILLED);
-  cv::rectangle(image, legend, legend + cv::Point(260, legend_h), cv::Scalar(150, 150, 150), 1);
-  for (std::size_t i = 0; i < plot.series.size(); ++i) {
-    const PlotSeries& s = plot.series[i];
-    const cv::Point y0 = legend + cv::Point(10, row * static_cast<int>(i) + 18);
-    if (s.style == PlotSeries::Style::kLine) {
-      cv::line(image, y0 + cv::Point(0, -5), y0 + cv::Point(30, -5), bgr(s.rgb), s.thickness_px,
-               cv::LINE_AA);
-    } else {
-      cv::circle(image, y0 + cv::Point(15, -5), 3 + s.thickness_px, bgr(s.rgb), s.thickness_px,
-                 cv::LINE_AA);
-    }
-    cv::putText(image, s.label, y0 + cv::Point(40, 0), font, 0.5, cv::Scalar(0, 0, 0), 1,
-                cv::LINE_AA);
-  }
+  std::vector<plot::LegendEntry> legend;
+  for (const PlotSeries& s : plot.series)
+    legend.push_back({s.label, s.rgb, s.style == PlotSeries::Style::kMarkers, s.thickness_px});
+  plot::drawLegend(image, cv::Point(left + 10, top + 10), legend);
 
-  std::vector<unsigned char> png;
-  if (!cv::imencode(".png", image, png))
-    throw FileError("<png>", "could not encode the plot as PNG");
+  const std::vector<unsigned char> png = plot::encodePng(image);
   return std::string(png.begin(), png.end());
 }
 

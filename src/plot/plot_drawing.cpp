@@ -1,0 +1,65 @@
+#include "plot/plot_drawing.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "clbench/core/error.hpp"
+
+namespace clb::plot {
+
+static_assert(kFont == cv::FONT_HERSHEY_SIMPLEX);
+
+cv::Scalar bgr(const std::array<std::uint8_t, 3>& rgb) {
+  return cv::Scalar(rgb[2], rgb[1], rgb[0]);
+}
+
+std::string formatNumber(double value) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%g", value);
+  return text;
+}
+
+void drawTitle(cv::Mat& image, const std::string& title, int left) {
+  if (title.empty()) return;
+  cv::putText(image, title, cv::Point(left, 30), kFont, 0.7, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+}
+
+void drawLegend(cv::Mat& image, cv::Point corner, const std::vector<LegendEntry>& entries,
+                bool anchor_right) {
+  if (entries.empty()) return;
+  const int row = 22;
+  int label_w = 0;
+  for (const LegendEntry& e : entries) {
+    int baseline = 0;
+    label_w = std::max(label_w, cv::getTextSize(e.label, kFont, 0.5, 1, &baseline).width);
+  }
+  const int width = std::max(120, 60 + label_w);
+  const int height = row * static_cast<int>(entries.size()) + 8;
+  const cv::Point top_left = anchor_right ? corner - cv::Point(width, 0) : corner;
+  const cv::Point bottom_right = top_left + cv::Point(width, height);
+  cv::rectangle(image, top_left, bottom_right, cv::Scalar(255, 255, 255), cv::FILLED);
+  cv::rectangle(image, top_left, bottom_right, cv::Scalar(150, 150, 150), 1);
+  for (std::size_t i = 0; i < entries.size(); ++i) {
+    const LegendEntry& e = entries[i];
+    const cv::Point y0 = top_left + cv::Point(10, row * static_cast<int>(i) + 18);
+    if (e.marker) {
+      cv::circle(image, y0 + cv::Point(15, -5), 3 + e.thickness_px, bgr(e.rgb), e.thickness_px,
+                 cv::LINE_AA);
+    } else {
+      cv::line(image, y0 + cv::Point(0, -5), y0 + cv::Point(30, -5), bgr(e.rgb), e.thickness_px,
+               cv::LINE_AA);
+    }
+    cv::putText(image, e.label, y0 + cv::Point(40, 0), kFont, 0.5, cv::Scalar(0, 0, 0), 1,
+                cv::LINE_AA);
+  }
+}
+
+std::vector<unsigned char> encodePng(const cv::Mat& image) {
+  std::vector<unsigned char> png;
+  if (!cv::imencode(".png", image, png)) throw FileError("<png>", "could not encode the plot as PNG");
+  return png;
+}
+
+}  // namespace clb::plot
