@@ -61,7 +61,7 @@ std::vector<unsigned char> renderErrorPlotPng(const std::vector<ErrorSeries>& se
   const Axis x = niceAxis(t_min, t_max, 10);
   const Axis y = niceAxis(v_min, v_max > v_min ? v_max * 1.05 - 0.05 * v_min : v_max, 6);
 
-  const int left = 80, right = 20, top = 50, bottom = 55;
+  const int left = 80, right = 20, top = 60, bottom = 55;
   const int w = options.width_px, h = options.height_px;
   const double sx = (w - left - right) / (x.hi - x.lo);
   const double sy = (h - top - bottom) / (y.hi - y.lo);
@@ -95,9 +95,11 @@ std::vector<unsigned char> renderErrorPlotPng(const std::vector<ErrorSeries>& se
   const int xw = cv::getTextSize(options.x_label, plot::kFont, 0.5, 1, &baseline).width;
   cv::putText(image, options.x_label, cv::Point(left + (w - left - right - xw) / 2, h - 10),
               plot::kFont, 0.5, plot::kTextColor, 1, cv::LINE_AA);
-  cv::putText(image, options.y_label, cv::Point(10, top - 10), plot::kFont, 0.5, plot::kTextColor,
+  cv::putText(image, options.y_label, cv::Point(10, top - 16), plot::kFont, 0.5, plot::kTextColor,
               1, cv::LINE_AA);
-  plot::drawTitle(image, title, left);
+  // the title centred, clear of the y label at the top left
+  const int title_w = cv::getTextSize(title, plot::kFont, 0.7, 1, &baseline).width;
+  plot::drawTitle(image, title, std::max(left + 60, (w - title_w) / 2));
 
   // curves, broken at non-finite values
   for (const ErrorSeries& s : series) {
