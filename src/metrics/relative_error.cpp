@@ -1,5 +1,6 @@
 #include "clbench/metrics/relative_error.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
