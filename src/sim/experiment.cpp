@@ -20,6 +20,7 @@ void Experiment::visit(config::Visitor& v) {
   v.part("estimator", estimator, "estimators", {.doc = "the estimator under test and its parameters"});
   v.part("latency", latency, "latencies", {.doc = "latency model of the visual path and frame policy"});
   v.field("failure", failure, {.doc = "when an episode counts as failed"});
+  v.field("scoring", scoring, {.doc = "alignment and segments of the estimation error"});
   v.field("study", study, {.doc = "optional: repeat over latency delays and seeds"});
 }
 
@@ -28,6 +29,12 @@ void FailureParams::visit(config::Visitor& v) {
   v.field("max_tracking_rmse_m", max_tracking_rmse_m, {.unit = "m", .doc = "navigation failure above this tracking RMSE", .rule = config::positive()});
   v.field("max_estimate_error_m", max_estimate_error_m, {.unit = "m", .doc = "diverged beyond this estimate error", .rule = config::positive()});
   v.field("world_radius_m", world_radius_m, {.unit = "m", .doc = "left the world beyond this distance from the origin", .rule = config::positive()});
+}
+
+void ScoringParams::visit(config::Visitor& v) {
+  v.field("alignment", alignment, {.doc = "alignment of the estimate before its aligned error",
+                                   .rule = config::oneOf({"none", "se3", "posyaw", "sim3"})});
+  v.field("segments_m", segments_m, {.unit = "m", .doc = "segment lengths of the relative error", .rule = config::positive()});
 }
 
 void StudyParams::visit(config::Visitor& v) {

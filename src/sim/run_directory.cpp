@@ -8,6 +8,9 @@
 #include "clbench/core/files.hpp"
 #include "clbench/core/version.hpp"
 #include "clbench/io/tum.hpp"
+#include "clbench/metrics/alignment.hpp"
+#include "clbench/metrics/error_plot.hpp"
+#include "clbench/metrics/relative_error.hpp"
 #include "clbench/metrics/tracking_metrics.hpp"
 
 namespace clb::sim {
@@ -65,6 +68,25 @@ json summarize(const Experiment& e, const EpisodeRecord& r) {
 
   s["tracking"] = errorJson(desired, actual);
   s["estimation"] = errorJson(actual, estimate);
+  // the estimate aligned to the truth (by the named method), and its relative error
+  const auto pairs = metrics::associate(actual, estimate, metrics::kDefaultMaxPairingDtNs);
+  s["estimation"]["alignment"] = e.scoring.alignment;
+  s["estimation"]["aligned_rmse_m"] = nullptr;
+  try {
+    const auto fit = metrics::align(actual, estimate, pairs, metrics::parseAlignment(e.scoring.alignment));
+    const Trajectory aligned = metrics::applyAlignment(estimate, fit);
+    s["estimation"]["aligned_rmse_m"] = errorJson(actual, aligned)["rmse_m"];
+  } catch (const InvalidArgument& err) {
+    s["estimation"]["alignment_error"] = err.what();  // too few or degenerate pairs
+  }
+  json relative = json::array();
+  if (!pairs.pairs.empty()) {
+    for (const auto& r : metrics::relativeErrors(actual, estimate, pairs, e.scoring.segments_m)) {
+      relative.push_back({{"segment_m", r.segment_m}, {"count", r.count}, {"trans_rmse_m", r.trans_rmse_m},
+                          {"trans_mean_percent", r.trans_mean_percent}, {"rot_mean_deg", r.rot_mean_deg}});
+    }
+  }
+  s["estimation"]["relative"] = relative;
 
   std::vector<double> latency_ms, wait_ms, compute_ms;
   std::int64_t processed = 0, dropped = 0;
@@ -146,6 +168,26 @@ void writeRunDirectory(const fs::path& dir, const Experiment& e, const EpisodeRe
                                        series("actual", r.actual, {20, 90, 220}, 2)}};
   if (!r.estimate.empty()) plot.series.push_back(series("estimate", r.estimate, {220, 60, 30}, 1));
   writeFileAtomic(partial / "trajectory.png", control::renderTopViewPng(plot));
+
+  // errors over time: tracking (actual vs desired) and estimation (estimate vs actual)
+  auto errorSeries = [&](const std::string& label, const Trajectory& ref, const Trajectory& est,
+                         std::array<std::uint8_t, 3> rgb) {
+    metrics::ErrorSeries out{.label = label, .rgb = rgb};
+    const auto pairs = metrics::associate(ref, est, metrics::kDefaultMaxPairingDtNs);
+    const auto err = metrics::positionErrors(ref, est, pairs);
+    for (std::size_t i = 0; i < err.size(); ++i) {
+      out.t_s.push_back(toSeconds(est[pairs.pairs[i].second].t_ns));
+      out.value.push_back(err[i]);
+    }
+    return out;
+  };
+  std::vector<metrics::ErrorSeries> errors{errorSeries("tracking (actual - desired)", r.desired, r.actual, {20, 90, 220}),
+                                           errorSeries("estimation (estimate - actual)", r.actual, r.estimate, {220, 60, 30})};
+  std::erase_if(errors, [](const metrics::ErrorSeries& s) { return s.t_s.empty(); });
+  if (!errors.empty()) {
+    const std::vector<unsigned char> png = metrics::renderErrorPlotPng(errors, e.name + ": position errors");
+    writeFileAtomic(partial / "error.png", std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
+  }
 
   fs::remove_all(dir, ec);
   fs::rename(partial, dir, ec);

@@ -26,7 +26,7 @@ TEST(CliRun, WritesACompleteRunDirectory) {
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_NE(r.out.find("| tracking RMSE / max |"), std::string::npos) << r.out;
   for (const char* f : {"config.yaml", "summary.json", "desired.tum", "actual.tum", "estimate.tum", "latency.csv",
-                        "events.log", "trajectory.png"}) {
+                        "events.log", "trajectory.png", "error.png"}) {
     EXPECT_TRUE(fs::exists(dir / f)) << f;
   }
   const auto s = nlohmann::json::parse(clb::readFile(dir / "summary.json"));
@@ -34,6 +34,10 @@ TEST(CliRun, WritesACompleteRunDirectory) {
   EXPECT_EQ(s["imu"], "mpu6000");
   EXPECT_EQ(s["seed"], 4);
   EXPECT_DOUBLE_EQ(s["speed_mps"].get<double>(), 1.5);
+  EXPECT_EQ(s["estimation"]["alignment"], "posyaw");
+  EXPECT_TRUE(s["estimation"]["aligned_rmse_m"].is_number());
+  EXPECT_LE(s["estimation"]["aligned_rmse_m"].get<double>(), s["estimation"]["rmse_m"].get<double>() + 1e-9);
+  EXPECT_EQ(s["estimation"]["relative"].size(), 4u);
   // the saved config runs again as it is
   const Result again = runCli("run " + (dir / "config.yaml").string() + " --out " + (dir / "again").string());
   EXPECT_EQ(again.code, 0) << again.out;

@@ -35,7 +35,7 @@ TEST(BenchDynamics, PrintsOneJsonLineWithTheRealTimeFactor) {
 TEST(BenchDynamics, RejectsANonPositiveDuration) {
   int status = -1;
   runCommand("bench dynamics --duration 0", status);
-  EXPECT_EQ(WEXITSTATUS(status), 2);
+  EXPECT_EQ(status, 2);
 }
 
 }  // namespace

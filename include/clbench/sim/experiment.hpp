@@ -33,6 +33,13 @@ struct FailureParams {
   void visit(config::Visitor& v);
 };
 
+/// How an episode is scored beyond the fixed tracking metrics.
+struct ScoringParams {
+  std::string alignment = "posyaw";  ///< estimation error alignment: none, se3, posyaw, sim3
+  std::vector<double> segments_m{1.0, 2.0, 5.0, 10.0};  ///< relative-error segment lengths
+  void visit(config::Visitor& v);
+};
+
 /// A small study run by `clbench run`: the experiment repeated over latency delays and
 /// seeds (and with delay compensation off), printed as tables. Empty: a single episode.
 struct StudyParams {
@@ -56,6 +63,7 @@ struct Experiment {
   estimation::EstimatorParams estimator;
   LatencyParams latency;
   FailureParams failure;
+  ScoringParams scoring;
   StudyParams study;
 
   void visit(config::Visitor& v);
