@@ -149,29 +149,23 @@ Pose2 Pose2::fromSE3(const SE3& T) {
   return Pose2{T.translation().x(), T.translation().y(), yawFromRotation(T.linear())};
 }
 
+namespace {
+/// The coefficients (sin(w)/w, (1 - cos(w))/w) of the SE(2) left Jacobian [a -b; b a].
+std::pair<double, double> se2Coefficients(double w) {
+  if (std::abs(w) < 1e-9) return {1.0 - w * w / 6.0, 0.5 * w};
+  return {std::sin(w) / w, (1.0 - std::cos(w)) / w};
+}
+}  // namespace
+
 Pose2 expSE2(const Vec3& twist) {
   const double vx = twist.x(), vy = twist.y(), w = twist.z();
-  double a, b;  // sin(w)/w and (1 - cos(w))/w
-  if (std::abs(w) < 1e-9) {
-    a = 1.0 - w * w / 6.0;
-    b = 0.5 * w;
-  } else {
-    a = std::sin(w) / w;
-    b = (1.0 - std::cos(w)) / w;
-  }
+  const auto [a, b] = se2Coefficients(w);
   return Pose2{a * vx - b * vy, b * vx + a * vy, wrapAngle(w)};
 }
 
 Vec3 logSE2(const Pose2& T) {
   const double w = T.theta;
-  double a, b;
-  if (std::abs(w) < 1e-9) {
-    a = 1.0 - w * w / 6.0;
-    b = 0.5 * w;
-  } else {
-    a = std::sin(w) / w;
-    b = (1.0 - std::cos(w)) / w;
-  }
+  const auto [a, b] = se2Coefficients(w);
   // invert [a -b; b a]
   const double det = a * a + b * b;
   return Vec3((a * T.x + b * T.y) / det, (-b * T.x + a * T.y) / det, w);
