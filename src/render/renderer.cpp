@@ -6,6 +6,9 @@
 #include <atomic>
 #include <cmath>
 #include <cstring>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 #include <thread>
 
 #include "clbench/core/error.hpp"
@@ -65,136 +68,76 @@ inline std::uint64_t noiseBits(std::uint64_t seed, std::uint64_t n) {
   return z ^ (z >> 31);
 }
 
-/// log2 for positive x, accurate to about 0.01 (enough to pick mip levels).
-inline float fastLog2(float x) {
-  std::uint32_t bits;
-  std::memcpy(&bits, &x, sizeof bits);
-  const float e = static_cast<float>(static_cast<int>((bits >> 23) & 255u) - 127);
-  bits = (bits & 0x007fffffu) | 0x3f800000u;
-  float m;
-  std::memcpy(&m, &bits, sizeof m);
-  return e + (-0.34484843f * m + 2.02466578f) * m - 1.67487759f;
-}
-
-/// One mip level stored in 8 x 8 texel blocks of 64 bytes (one cache line each), so a
-/// bilinear footprint and a 4 x 4 pixel tile touch few lines and pages.
-struct Level {
-  std::vector<std::uint8_t> blocks;
-  int width;           // texels
-  int height;
-  int blocks_x;        // blocks per block row
-  float fwidth;
-  float fheight;
-};
-
-Level blockedLevel(const world::Texture::Level& l) {
-  Level out;
-  out.width = l.width;
-  out.height = l.height;
-  out.fwidth = static_cast<float>(l.width);
-  out.fheight = static_cast<float>(l.height);
-  out.blocks_x = (l.width + 7) / 8;
-  const int blocks_y = (l.height + 7) / 8;
-  out.blocks.assign(static_cast<std::size_t>(out.blocks_x) * static_cast<std::size_t>(blocks_y) * 64u, 0);
-  for (int y = 0; y < l.height; ++y) {
-    for (int x = 0; x < l.width; ++x) {
-      out.blocks[(static_cast<std::size_t>(y >> 3) * static_cast<std::size_t>(out.blocks_x) +
-                  static_cast<std::size_t>(x >> 3)) * 64u + static_cast<std::size_t>(((y & 7) << 3) | (x & 7))] =
-          l.texels[static_cast<std::size_t>(y) * static_cast<std::size_t>(l.width) + static_cast<std::size_t>(x)];
-    }
-  }
-  return out;
-}
-
-/// The numbers of a level that the sampler needs, packed so that two adjacent levels
-/// load as vectors.
-struct LevelInfo {
-  float fwidth;
-  float fheight;
-  int width;
-  int height;
-  int blocks_x;
-  int unused = 0;
-  const std::uint8_t* blocks;
-};
-
-struct TextureView {
-  std::vector<Level> levels;
-  std::vector<LevelInfo> info;  // one per level, pointing into `levels`
-  bool repeat = false;
-};
-
-/// floor() for |x| < 2^31 without a library call.
-inline int floorToInt(float x) {
-  const int i = static_cast<int>(x);
-  return i - (x < static_cast<float>(i));
-}
-
 using V4f = float __attribute__((vector_size(16)));
 using V4i = int __attribute__((vector_size(16)));
 
-/// A trilinear texture lookup split in two, so that the texel loads of all 16 lanes of
-/// a tile are in flight together: `prepareTrilinear` computes the texel offsets and
-/// weights, `finishTrilinear` loads and blends.
-struct TexelFetch {
-  const std::uint8_t* a;  // level floor(lod)
-  const std::uint8_t* b;  // the next level (or the same)
-  V4i left;               // offsets (a top, a bottom, b top, b bottom) of the left texels
-  V4i right;              // and of the right texels
-  V4f weights;            // (x on a, y on a, x on b, y on b), in [0, 1)
-  float frac;             // blend of b over a
+/// All textures' mip levels in one pool of "quads": entry (i, j) of a level of w x h
+/// texels holds the 2 x 2 texels (i - 1, i) x (j - 1, j) that bilinear filtering reads for
+/// a sample whose top-left texel is i - 1 (8 bits each: top left, top right, bottom left,
+/// bottom right), with the texture's wrap or clamp already applied. So a bilinear lookup
+/// is one 32-bit load and needs no edge handling. A level has (w + 1) x (h + 1) entries,
+/// stored in 4 x 4 entry blocks of 64 bytes (one cache line each).
+struct QuadPool {
+  /// What the sampler needs of one level.
+  struct Level {
+    float width, height;  // texels
+    int blocks_x;         // 4 x 4 entry blocks per block row
+    int offset;           // of the level's first entry in `quads`
+  };
+  std::vector<std::uint32_t> quads;
+  std::vector<Level> levels;  // a texture's levels follow each other
+
+  /// Appends texture `t`; returns the index of its level 0 in `levels`.
+  int add(const world::Texture& t) {
+    const int first = static_cast<int>(levels.size());
+    for (std::size_t l = 0; l < t.levels.size(); ++l) {
+      const world::Texture::Level& lv = t.levels[l];
+      const int ew = lv.width + 1, eh = lv.height + 1;
+      const int bx = (ew + 3) / 4, by = (eh + 3) / 4;
+      // block rows and columns are multiplied as 16-bit numbers (see `bilinear`)
+      CLB_CHECK(bx < 32768 && by < 32768, "texture level of ", lv.width, " x ", lv.height,
+                " texels is too large for the renderer");
+      const std::size_t offset = quads.size();
+      CLB_CHECK(offset + 16u * static_cast<std::size_t>(bx) * static_cast<std::size_t>(by) < (std::size_t{1} << 31),
+                "textures too large for the renderer (2^31 texel quads)");
+      levels.push_back({static_cast<float>(lv.width), static_cast<float>(lv.height), bx, static_cast<int>(offset)});
+      quads.resize(offset + 16u * static_cast<std::size_t>(bx) * static_cast<std::size_t>(by), 0u);
+      const auto texel = [&](int x, int y) -> std::uint32_t {
+        if (t.repeat) {
+          x = (x + lv.width) % lv.width;
+          y = (y + lv.height) % lv.height;
+        } else {
+          x = std::clamp(x, 0, lv.width - 1);
+          y = std::clamp(y, 0, lv.height - 1);
+        }
+        return lv.texels[static_cast<std::size_t>(y) * static_cast<std::size_t>(lv.width) + static_cast<std::size_t>(x)];
+      };
+      for (int j = 0; j < eh; ++j) {
+        for (int i = 0; i < ew; ++i) {
+          const std::size_t e = offset + (static_cast<std::size_t>(j >> 2) * static_cast<std::size_t>(bx) +
+                                          static_cast<std::size_t>(i >> 2)) * 16u +
+                                static_cast<std::size_t>(((j & 3) << 2) | (i & 3));
+          quads[e] = texel(i - 1, j - 1) | texel(i, j - 1) << 8 | texel(i - 1, j) << 16 | texel(i, j) << 24;
+        }
+      }
+    }
+    return first;
+  }
 };
 
-/// Bilinear on levels `a` and `b` at normalized (s, t). The two levels' x and y run side
-/// by side in 4-wide vectors (SSE2 on x86-64): lanes (x on a, y on a, x on b, y on b).
-/// Texel coordinates are fixed point with 8 fractional bits.
-inline void prepareTrilinear(const LevelInfo& a, const LevelInfo& b, float frac, bool repeat, float s, float t,
-                             TexelFetch& f) {
-  if (repeat) {  // wrap to [0, 1) first
-    s -= static_cast<float>(floorToInt(s));
-    t -= static_cast<float>(floorToInt(t));
-  } else {
-    s = std::clamp(s, 0.0f, 1.0f);
-    t = std::clamp(t, 0.0f, 1.0f);
-  }
-  const V4f st = {s, t, s, t};
-  const V4f dim = {a.fwidth, a.fheight, b.fwidth, b.fheight};
-  // + 256 texels keeps the coordinate positive, so truncation is floor
-  const V4i fixed = __builtin_convertvector((st * dim + 255.5f) * 256.0f, V4i);
-  V4i p0 = (fixed >> 8) - 256;
-  const V4i last = V4i{a.width, a.height, b.width, b.height} - 1;
-  V4i p1;
-  if (repeat) {
-    p0 = p0 < 0 ? last : (p0 > last ? last : p0);
-    p1 = p0 == last ? V4i{0, 0, 0, 0} : p0 + 1;
-  } else {
-    p1 = p0 + 1 > last ? last : p0 + 1;
-    p0 = p0 < 0 ? V4i{0, 0, 0, 0} : p0;
-  }
-  // blocked offsets: x part (x >> 3) * 64 + (x & 7), y part (y >> 3) * blocks_x * 64 + (y & 7) * 8
-  const V4i xs = {p0[0], p1[0], p0[2], p1[2]};
-  const V4i ys = {p0[1], p1[1], p0[3], p1[3]};
-  const V4i bx = {a.blocks_x, a.blocks_x, b.blocks_x, b.blocks_x};
-  const V4i xpart = ((xs >> 3) << 6) | (xs & 7);
-  const V4i ypart = (ys >> 3) * (bx << 6) + ((ys & 7) << 3);
-  f.a = a.blocks;
-  f.b = b.blocks;
-  f.left = V4i{xpart[0], xpart[0], xpart[2], xpart[2]} + ypart;
-  f.right = V4i{xpart[1], xpart[1], xpart[3], xpart[3]} + ypart;
-  f.weights = __builtin_convertvector(fixed & 255, V4f) * (1.0f / 256.0f);
-  f.frac = frac;
+/// log2 for positive x, accurate to about 0.01 (enough to pick mip levels).
+inline V4f fastLog2(V4f x) {
+  const V4i bits = (V4i)x;  // the same 128 bits
+  const V4f e = __builtin_convertvector(((bits >> 23) & 255) - 127, V4f);
+  const V4i mbits = (bits & 0x007fffff) | 0x3f800000;
+  const V4f m = (V4f)mbits;
+  return e + (-0.34484843f * m + 2.02466578f) * m - 1.67487759f;
 }
 
-inline float finishTrilinear(const TexelFetch& f) {
-  const V4f left = {static_cast<float>(f.a[f.left[0]]), static_cast<float>(f.a[f.left[1]]),
-                    static_cast<float>(f.b[f.left[2]]), static_cast<float>(f.b[f.left[3]])};
-  const V4f right = {static_cast<float>(f.a[f.right[0]]), static_cast<float>(f.a[f.right[1]]),
-                     static_cast<float>(f.b[f.right[2]]), static_cast<float>(f.b[f.right[3]])};
-  const V4f wx = {f.weights[0], f.weights[0], f.weights[2], f.weights[2]};
-  const V4f rows = left + wx * (right - left);  // (top a, bottom a, top b, bottom b)
-  const float va = rows[0] + f.weights[1] * (rows[1] - rows[0]);
-  const float vb = rows[2] + f.weights[3] * (rows[3] - rows[2]);
-  return (va + f.frac * (vb - va)) * (1.0f / 255.0f);
+/// floor() for |x| < 2^31.
+inline V4f floorV(V4f x) {
+  const V4f f = __builtin_convertvector(__builtin_convertvector(x, V4i), V4f);
+  return x < f ? f - 1.0f : f;
 }
 
 /// The 16 rays of one 4 x 4 tile in the optical frame, (x/z, y/z), structure of arrays so
@@ -205,14 +148,18 @@ struct alignas(64) TileRays {
   int valid[16];
 };
 
-/// What the shader needs of a triangle.
+/// What the shader needs of a triangle, all constant per scene. Rays that hit nothing
+/// use one more entry (the last): background albedo, no light term, no texture.
 struct TriangleShade {
   float s0, t0, ds1, dt1, ds2, dt2;  // texture coordinates at vertex 0, and edges to 1 and 2
   float nx, ny, nz;                  // unit geometric normal
   float light_front, light_back;     // ambient + sun term on each side
   float rho;                         // level-0 texels per metre on this triangle
-  float albedo;                      // when texture < 0
-  int texture;
+  float tex_scale;                   // 1 / 255 for a textured triangle, else 0
+  float albedo;                      // 0 for a textured triangle, else its albedo
+  int level0;                        // index of its texture's level 0 in QuadPool::levels
+  int last_level;
+  int repeat;                        // -1: coordinates wrap, 0: they clamp
 };
 
 void embreeError(void* user, RTCError code, const char* message) {
@@ -227,8 +174,8 @@ struct Renderer::Impl {
   RTCDevice device = nullptr;
   RTCScene scene = nullptr;
   std::atomic<std::uint64_t> errors{0};
-  std::vector<TextureView> views;  // the world's textures, blocked
-  std::vector<TriangleShade> shade;
+  QuadPool pool;                   // the world's textures
+  std::vector<TriangleShade> shade;  // per triangle, then the entry for misses
   std::vector<TileRays> tile_rays;  // per tile, row-major tiles
   float background = 0.75f;
   int tiles_x = 0;
@@ -273,20 +220,15 @@ Renderer::Renderer(const world::World& world, const CameraParams& camera)
   rtcReleaseGeometry(geom);
   rtcCommitScene(m.scene);
 
-  for (const auto& t : world.textures) {
-    TextureView view;
-    view.repeat = t.repeat;
-    for (const auto& l : t.levels) view.levels.push_back(blockedLevel(l));
-    for (const Level& l : view.levels) {
-      view.info.push_back({l.fwidth, l.fheight, l.width, l.height, l.blocks_x, 0, l.blocks.data()});
-    }
-    m.views.push_back(std::move(view));
-  }
+  std::vector<int> texture_level0;
+  for (const auto& t : world.textures) texture_level0.push_back(m.pool.add(t));
+  // untextured triangles and misses read a 1 x 1 texture with weight 0
+  const int blank_level0 = m.pool.add(world::Texture::fromLevel0(1, 1, {0}, false));
 
   const auto& L = world.lighting;
   const Vec3 to_sun = -L.sun_direction.normalized();
   m.background = static_cast<float>(L.background);
-  m.shade.resize(mesh.triangles.size());
+  m.shade.resize(mesh.triangles.size() + 1);
   for (std::size_t i = 0; i < mesh.triangles.size(); ++i) {
     const auto& tri = mesh.triangles[i];
     const Vec3 p0 = mesh.vertices[static_cast<std::size_t>(tri[0])].cast<double>();
@@ -305,18 +247,33 @@ Renderer::Renderer(const world::World& world, const CameraParams& camera)
     s.nx = static_cast<float>(n.x()), s.ny = static_cast<float>(n.y()), s.nz = static_cast<float>(n.z());
     s.light_front = static_cast<float>(L.ambient + L.sun_intensity * std::max(0.0, n.dot(to_sun)));
     s.light_back = static_cast<float>(L.ambient + L.sun_intensity * std::max(0.0, -n.dot(to_sun)));
-    s.texture = mat.texture;
+    s.tex_scale = 0.0f;
     s.albedo = mat.albedo;
     s.rho = 0.0f;
+    s.level0 = blank_level0;
+    s.last_level = 0;
+    s.repeat = 0;
     if (mat.texture >= 0) {
-      const auto& l0 = world.textures.at(static_cast<std::size_t>(mat.texture)).levels[0];
+      const world::Texture& tex = world.textures.at(static_cast<std::size_t>(mat.texture));
+      const auto& l0 = tex.levels[0];
       // texel area over world area of the triangle
       const double uv_area = 0.5 * std::abs(static_cast<double>(s.ds1) * s.dt2 - static_cast<double>(s.dt1) * s.ds2) *
                              l0.width * l0.height;
       const double area = 0.5 * cross.norm();
       s.rho = area > 0 ? static_cast<float>(std::sqrt(uv_area / area)) : 0.0f;
+      s.tex_scale = 1.0f / 255.0f;
+      s.albedo = 0.0f;
+      s.level0 = texture_level0[static_cast<std::size_t>(mat.texture)];
+      s.last_level = static_cast<int>(tex.levels.size()) - 1;
+      s.repeat = tex.repeat ? -1 : 0;
     }
   }
+  TriangleShade& miss = m.shade.back();
+  miss = TriangleShade{};
+  miss.nz = 1.0f;
+  miss.light_front = miss.light_back = 1.0f;
+  miss.albedo = m.background;
+  miss.level0 = blank_level0;
 
   const std::vector<Eigen::Vector2f> rays = pixelRays(camera);
   m.tiles_x = (camera.width + kTile - 1) / kTile;
@@ -374,6 +331,91 @@ void setupPacket(const CameraParams& cam, const TileRays& t, const Eigen::Matrix
 
 }  // namespace
 
+namespace {
+
+/// The triangle constants of 4 lanes (one row of a tile), one vector per field.
+struct Tri4 {
+  V4f s0, t0, ds1, dt1, ds2, dt2, nx, ny, nz, light_front, light_back, rho, tex_scale, albedo;
+  V4i level0, last_level, repeat;
+
+  /// The same triangle in all lanes.
+  static Tri4 splat(const TriangleShade& s) {
+    const auto f = [](float x) { return V4f{x, x, x, x}; };
+    const auto i = [](int x) { return V4i{x, x, x, x}; };
+    return {f(s.s0), f(s.t0), f(s.ds1), f(s.dt1), f(s.ds2), f(s.dt2), f(s.nx), f(s.ny), f(s.nz),
+            f(s.light_front), f(s.light_back), f(s.rho), f(s.tex_scale), f(s.albedo),
+            i(s.level0), i(s.last_level), i(s.repeat)};
+  }
+  /// Lane k from triangle `index[k]`.
+  static Tri4 gather(const TriangleShade* t, const unsigned* index) {
+    const TriangleShade &a = t[index[0]], &b = t[index[1]], &c = t[index[2]], &d = t[index[3]];
+#define CLB_LANES(field) {a.field, b.field, c.field, d.field}
+    return {V4f CLB_LANES(s0), V4f CLB_LANES(t0), V4f CLB_LANES(ds1), V4f CLB_LANES(dt1), V4f CLB_LANES(ds2),
+            V4f CLB_LANES(dt2), V4f CLB_LANES(nx), V4f CLB_LANES(ny), V4f CLB_LANES(nz), V4f CLB_LANES(light_front),
+            V4f CLB_LANES(light_back), V4f CLB_LANES(rho), V4f CLB_LANES(tex_scale), V4f CLB_LANES(albedo),
+            V4i CLB_LANES(level0), V4i CLB_LANES(last_level),
+            V4i CLB_LANES(repeat)};
+#undef CLB_LANES
+  }
+};
+
+inline V4f loadV4f(const float* p) {
+  V4f v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+
+/// The level parameters of 4 lanes.
+struct Level4 {
+  V4f width, height;
+  V4i blocks_x, offset;
+
+  static Level4 splat(const QuadPool::Level& l) {
+    return {V4f{l.width, l.width, l.width, l.width}, V4f{l.height, l.height, l.height, l.height},
+            V4i{l.blocks_x, l.blocks_x, l.blocks_x, l.blocks_x}, V4i{l.offset, l.offset, l.offset, l.offset}};
+  }
+  /// Lane k from level `index[k]`; one splat when all lanes read the same level.
+  static Level4 gather(const QuadPool::Level* levels, V4i index) {
+    if (index[0] == index[1] && index[0] == index[2] && index[0] == index[3]) return splat(levels[index[0]]);
+    const QuadPool::Level &a = levels[index[0]], &b = levels[index[1]], &c = levels[index[2]], &d = levels[index[3]];
+    return {V4f{a.width, b.width, c.width, d.width}, V4f{a.height, b.height, c.height, d.height},
+            V4i{a.blocks_x, b.blocks_x, c.blocks_x, d.blocks_x}, V4i{a.offset, b.offset, c.offset, d.offset}};
+  }
+};
+
+/// a * b for 0 <= a, b < 2^15 (one pmaddwd on SSE2).
+inline V4i mulSmall(V4i a, V4i b) {
+#if defined(__SSE2__)
+  return (V4i)_mm_madd_epi16((__m128i)a, (__m128i)b);
+#else
+  return a * b;
+#endif
+}
+
+/// Bilinear samples (0..255) at normalized (s, t) in [0, 1] of the levels `lv`: texel
+/// coordinates are fixed point with 8 fractional bits; one quad load per lane.
+inline V4f bilinear(const std::uint32_t* quads, const Level4& lv, V4f s, V4f t) {
+  // + 256 texels keeps the coordinate positive, so truncation is floor; the entry index
+  // is the top-left texel + 1, in [0, w] x [0, h]
+  const V4i fx = __builtin_convertvector((s * lv.width + 255.5f) * 256.0f, V4i);
+  const V4i fy = __builtin_convertvector((t * lv.height + 255.5f) * 256.0f, V4i);
+  const V4i ex = (fx >> 8) - 255, ey = (fy >> 8) - 255;
+  const V4i entry = lv.offset + ((mulSmall(ey >> 2, lv.blocks_x) + (ex >> 2)) << 4) + ((ey & 3) << 2) + (ex & 3);
+  const V4i quad = {static_cast<int>(quads[entry[0]]), static_cast<int>(quads[entry[1]]),
+                    static_cast<int>(quads[entry[2]]), static_cast<int>(quads[entry[3]])};
+  const V4f tl = __builtin_convertvector(quad & 255, V4f);
+  const V4f tr = __builtin_convertvector((quad >> 8) & 255, V4f);
+  const V4f bl = __builtin_convertvector((quad >> 16) & 255, V4f);
+  const V4f br = __builtin_convertvector((quad >> 24) & 255, V4f);
+  const V4f wx = __builtin_convertvector(fx & 255, V4f) * (1.0f / 256.0f);
+  const V4f wy = __builtin_convertvector(fy & 255, V4f) * (1.0f / 256.0f);
+  const V4f top = tl + wx * (tr - tl);
+  const V4f bottom = bl + wx * (br - bl);
+  return top + wy * (bottom - top);
+}
+
+}  // namespace
+
 void Renderer::Impl::renderTiles(const CameraParams& cam, const SE3& T_w_c, std::uint64_t seed, Image8& image,
                                  DepthImage* depth, int first_row, int row_step) const {
   const Eigen::Matrix3f R = T_w_c.linear().cast<float>();
@@ -381,6 +423,7 @@ void Renderer::Impl::renderTiles(const CameraParams& cam, const SE3& T_w_c, std:
   const float inv_f = static_cast<float>(2.0 / (cam.fx() + cam.fy()));
   const float noise_scale = static_cast<float>(cam.noise_sigma);
   const std::vector<float>& gauss = gaussianTable();
+  const unsigned miss = static_cast<unsigned>(shade.size() - 1);
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
   context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
@@ -391,61 +434,75 @@ void Renderer::Impl::renderTiles(const CameraParams& cam, const SE3& T_w_c, std:
       const int* valid = tile.valid;
       setupPacket(cam, tile, R, o, rh);
       rtcIntersect16(valid, scene, &context, &rh);
-      // noise of this tile: counter-based, 64 bits per 4 pixels (12 of each 16 used)
+      // lanes outside the image are not traced and keep the invalid id: they read the miss entry
+      unsigned prim[16];
+      bool uniform = true;
+      for (int k = 0; k < 16; ++k) {
+        prim[k] = rh.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID ? miss : rh.hit.primID[k];
+        uniform = uniform && prim[k] == prim[0];
+      }
+      Tri4 tri = Tri4::splat(shade[prim[0]]);
       const std::uint64_t tile_index = static_cast<std::uint64_t>(ty) * static_cast<std::uint64_t>(tiles_x) +
                                        static_cast<std::uint64_t>(tx);
-      std::uint64_t bits = 0;
-      alignas(64) TexelFetch fetch[16];
-      float albedo[16], light[16], zdepth[16], noise[16];
-      bool textured[16];
-      // pass 1: everything up to the texel offsets
-      for (int k = 0; k < 16; ++k) {
-        if ((k & 3) == 0) bits = noiseBits(seed, 4 * tile_index + static_cast<std::uint64_t>(k >> 2));
-        noise[k] = noise_scale * gauss[static_cast<std::size_t>(bits & ((1u << kGaussBits) - 1u))];
-        bits >>= 16;
-        textured[k] = false;
-        albedo[k] = background;
-        light[k] = 1.0f;
-        zdepth[k] = 0.0f;
-        if (!valid[k] || rh.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID) continue;
-        const TriangleShade& s = shade[rh.hit.primID[k]];
-        const float z = rh.ray.tfar[k];
-        const float dx = rh.ray.dir_x[k], dy = rh.ray.dir_y[k], dz = rh.ray.dir_z[k];
-        const float ndotd = s.nx * dx + s.ny * dy + s.nz * dz;
-        zdepth[k] = z;
-        light[k] = ndotd < 0.0f ? s.light_front : s.light_back;
-        albedo[k] = s.albedo;
-        if (s.texture < 0) continue;
-        const TextureView& tex = views[static_cast<std::size_t>(s.texture)];
-        const float b1 = rh.hit.u[k], b2 = rh.hit.v[k];
-        const float ts = s.s0 + b1 * s.ds1 + b2 * s.ds2, tt = s.t0 + b1 * s.dt1 + b2 * s.dt2;
+      for (int row = 0; row < 4; ++row) {  // 4 lanes at a time: one row of the tile
+        const int k0 = 4 * row;
+        if (!uniform) tri = Tri4::gather(shade.data(), prim + k0);
+        const V4f z = loadV4f(rh.ray.tfar + k0);
+        const V4f dx = loadV4f(rh.ray.dir_x + k0), dy = loadV4f(rh.ray.dir_y + k0), dz = loadV4f(rh.ray.dir_z + k0);
+        const V4f ndotd = tri.nx * dx + tri.ny * dy + tri.nz * dz;
+        const V4f light = ndotd < 0.0f ? tri.light_front : tri.light_back;
+        const V4f b1 = loadV4f(rh.hit.u + k0), b2 = loadV4f(rh.hit.v + k0);
+        V4f ts = tri.s0 + b1 * tri.ds1 + b2 * tri.ds2;
+        V4f tt = tri.t0 + b1 * tri.dt1 + b2 * tri.dt2;
+        const V4f ts_wrapped = ts - floorV(ts), tt_wrapped = tt - floorV(tt);
+        ts = ts < 0.0f ? 0.0f : (ts > 1.0f ? 1.0f : ts);
+        tt = tt < 0.0f ? 0.0f : (tt > 1.0f ? 1.0f : tt);
+        ts = tri.repeat ? ts_wrapped : ts;
+        tt = tri.repeat ? tt_wrapped : tt;
         // footprint of the pixel on the surface, in level-0 texels: z / f across the ray,
         // stretched by 1 / cos along the slant (the longer axis, as GPU trilinear
         // filtering does); lod = log2(footprint) = log2(footprint^2) / 2, no roots
         // (cos^2 = ndotd^2 / |d|^2, at least 1e-4)
-        const float len2 = dx * dx + dy * dy + dz * dz;
-        const float across = z * inv_f * s.rho;
-        const float footprint2 = across * across * len2 / std::max(1e-4f * len2, ndotd * ndotd);
-        const float lod = footprint2 > 1.0f ? 0.5f * fastLog2(footprint2) : 0.0f;
-        const int last = static_cast<int>(tex.info.size()) - 1;
-        const int l0 = std::min(static_cast<int>(lod), last);
-        const float frac = l0 < last ? lod - static_cast<float>(l0) : 0.0f;
-        // magnified (frac 0): the "next" level is level l0 again, whose texels are cached
-        const int l1 = frac > 0.0f ? l0 + 1 : l0;
-        prepareTrilinear(tex.info[static_cast<std::size_t>(l0)], tex.info[static_cast<std::size_t>(l1)], frac,
-                         tex.repeat, ts, tt, fetch[k]);
-        textured[k] = true;
-      }
-      // pass 2: texel loads of all lanes, blend, light, noise
-      for (int k = 0; k < 16; ++k) {
-        if (!valid[k]) continue;
-        const float a = textured[k] ? finishTrilinear(fetch[k]) : albedo[k];
-        const float value = std::clamp(a * light[k] + noise[k], 0.0f, 1.0f);
-        const int u = tx * kTile + (k & 3), v = ty * kTile + (k >> 2);
-        const std::size_t index = static_cast<std::size_t>(v) * static_cast<std::size_t>(cam.width) +
-                                  static_cast<std::size_t>(u);
-        image.pixels[index] = static_cast<std::uint8_t>(value * 255.0f + 0.5f);
-        if (depth) depth->z[index] = zdepth[k];
+        const V4f len2 = dx * dx + dy * dy + dz * dz;
+        const V4f across = z * inv_f * tri.rho;
+        const V4f n2 = ndotd * ndotd, n2_min = 1e-4f * len2;
+        const V4f footprint2 = across * across * len2 / (n2 > n2_min ? n2 : n2_min);
+        const V4f lod = footprint2 > 1.0f ? 0.5f * fastLog2(footprint2) : 0.0f;
+        V4i l0 = __builtin_convertvector(lod, V4i);
+        l0 = l0 < tri.last_level ? l0 : tri.last_level;
+        const V4f frac = l0 < tri.last_level ? lod - __builtin_convertvector(l0, V4f) : 0.0f;
+        // the next level (lanes with frac 0 give exactly level l0's value whatever it reads)
+        const V4i l1 = l0 < tri.last_level ? l0 + 1 : l0;
+        const V4f va = bilinear(pool.quads.data(), Level4::gather(pool.levels.data(), tri.level0 + l0), ts, tt);
+        // lanes with frac 0 take va exactly, so a row of magnified pixels reads one level
+        const bool blend = frac[0] > 0.0f || frac[1] > 0.0f || frac[2] > 0.0f || frac[3] > 0.0f;
+        const V4f vb =
+            blend ? bilinear(pool.quads.data(), Level4::gather(pool.levels.data(), tri.level0 + l1), ts, tt) : va;
+        const V4f albedo = (va + frac * (vb - va)) * tri.tex_scale + tri.albedo;
+        // noise: counter-based, 64 bits per 4 pixels (12 of each 16 used)
+        const std::uint64_t bits = noiseBits(seed, 4 * tile_index + static_cast<std::uint64_t>(row));
+        constexpr std::uint64_t kMask = (1u << kGaussBits) - 1u;
+        const V4f noise = V4f{gauss[bits & kMask], gauss[(bits >> 16) & kMask], gauss[(bits >> 32) & kMask],
+                              gauss[(bits >> 48) & kMask]} * noise_scale;
+        V4f value = albedo * light + noise;
+        value = value < 0.0f ? 0.0f : (value > 1.0f ? 1.0f : value);
+        const V4i q = __builtin_convertvector(value * 255.0f + 0.5f, V4i);
+        const int v = ty * kTile + row;
+        if (v >= cam.height) break;
+        const int u0 = tx * kTile;
+        const std::size_t index0 = static_cast<std::size_t>(v) * static_cast<std::size_t>(cam.width) +
+                                   static_cast<std::size_t>(u0);
+        const int lanes = std::min(4, cam.width - u0);
+        if (lanes == 4) {
+          using V4u8 = std::uint8_t __attribute__((vector_size(4)));
+          const V4u8 bytes = __builtin_convertvector(q, V4u8);
+          std::memcpy(&image.pixels[index0], &bytes, 4);
+        } else {
+          for (int i = 0; i < lanes; ++i) image.pixels[index0 + static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(q[i]);
+        }
+        if (depth) {
+          for (int i = 0; i < lanes; ++i) depth->z[index0 + static_cast<std::size_t>(i)] = prim[k0 + i] == miss ? 0.0f : z[i];
+        }
       }
     }
   }
