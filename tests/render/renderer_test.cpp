@@ -137,6 +137,24 @@ TEST(Renderer, SameInputsSameBytesWithAnyThreadCount) {
   EXPECT_NE(imageHash(a), imageHash(d));  // another noise seed
 }
 
+TEST(Renderer, BaselineAndAvx2KernelsGiveTheSameBytes) {
+  // a textured wall and the repeating floor seen at a slant: many mip levels and blends
+  world::WorldSpec spec;
+  spec.floor_size = 40;
+  spec.floor_texture_size = 4;
+  spec.walls = {{"front", Vec2(4.0, 0.0), 70.0, 8.0, "Bricks"}};
+  const world::World w = world::buildWorld(spec);
+  const Renderer best(w, smallCamera(), Isa::kBest), baseline(w, smallCamera(), Isa::kBaseline);
+  const SE3 T = lookingAlongX(0.3) * makeSE3(rotationFromYaw(0.2), Vec3(0, 0, 0));
+  Image8 a, b;
+  DepthImage da, db;
+  best.render(T, 9, a, &da);
+  baseline.render(T, 9, b, &db);
+  EXPECT_EQ(imageHash(a), imageHash(b));
+  EXPECT_EQ(da.z, db.z);
+  if (!__builtin_cpu_supports("avx2")) GTEST_SKIP() << "no AVX2 on this CPU: both ran the baseline kernel";
+}
+
 /// A 2 m x 2 m quad facing the camera at x = `x`, with a one-texel checkerboard of
 /// 256 x 256 texels (128 texels per metre), lit by ambient light only.
 world::World checkerQuad(double x) {

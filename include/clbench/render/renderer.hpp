@@ -45,11 +45,20 @@ struct RenderStats {
   std::uint64_t embree_errors = 0;
 };
 
+/// Which compiled shading kernel a renderer runs. Both give the same bytes (the AVX2
+/// kernel does the same IEEE operations, without FMA); kBaseline exists for the test
+/// that checks this.
+enum class Isa {
+  kBest,      ///< AVX2 when the CPU has it, else baseline x86-64 (SSE2)
+  kBaseline,  ///< always the baseline kernel
+};
+
 class Renderer {
  public:
   /// Builds the Embree scene of `world` for `camera`. The world's textures are copied.
-  /// Throws InvalidArgument when the camera is unusable.
-  Renderer(const world::World& world, const CameraParams& camera);
+  /// Throws InvalidArgument when the camera is unusable or a texture is too large
+  /// (more than 131000 texels a side, or 2^31 texels in all).
+  Renderer(const world::World& world, const CameraParams& camera, Isa isa = Isa::kBest);
   ~Renderer();
   Renderer(const Renderer&) = delete;
   Renderer& operator=(const Renderer&) = delete;
