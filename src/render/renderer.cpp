@@ -7,8 +7,8 @@
 #include <cmath>
 #include <cstring>
 #include <string>
-#if defined(__SSE2__)
-#include <emmintrin.h>
+#if defined(__x86_64__)
+#include <immintrin.h>
 #endif
 #include <thread>
 
@@ -59,9 +59,6 @@ const std::vector<float>& gaussianTable() {
   }();
   return table;
 }
-
-using V4f = float __attribute__((vector_size(16)));
-using V4i = int __attribute__((vector_size(16)));
 
 /// All textures' mip levels in one pool of "quads": entry (i, j) of a level of w x h
 /// texels holds the 2 x 2 texels (i - 1, i) x (j - 1, j) that bilinear filtering reads for
@@ -161,14 +158,21 @@ struct SceneData {
 // x86-64 (SSE2) and, chosen at run time when the CPU has it, AVX2 (without FMA: every
 // floating-point operation is the same IEEE operation in both, so the bytes are too).
 namespace baseline {
+#define CLB_RENDER_LANES 4
 #include "shade_tiles.inc"
+#undef CLB_RENDER_LANES
 }  // namespace baseline
 #if defined(__x86_64__)
 #pragma GCC push_options
 #pragma GCC target("avx2")
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wpsabi"  // 32-byte vectors between inlined helpers
 namespace avx2 {
+#define CLB_RENDER_LANES 8
 #include "shade_tiles.inc"
+#undef CLB_RENDER_LANES
 }  // namespace avx2
+#pragma GCC diagnostic pop
 #pragma GCC pop_options
 #endif
 

@@ -1,5 +1,12 @@
-// The tile kernels of the renderer (renderer.cpp includes this file once per instruction
-// set, each time inside its own namespace). Not a header: no include guard on purpose.
+// The tile kernels of the renderer. renderer.cpp includes this file once per
+// instruction set, each time inside its own namespace and with CLB_RENDER_LANES (4 or 8)
+// lanes per vector: a tile is shaded 4 or 8 pixels (one or two tile rows) at a time.
+// Every pixel goes through the same IEEE operations whatever the width. Not a header:
+// no include guard on purpose.
+
+constexpr int kLanes = CLB_RENDER_LANES;
+using VF = float __attribute__((vector_size(4 * kLanes)));
+using VI = int __attribute__((vector_size(4 * kLanes)));
 
 /// 64 random bits for counter `n` of the frame with seed `seed` (splitmix64 finalizer of
 /// seed + golden-ratio multiple of n): independent of the order in which tiles are drawn.
@@ -11,18 +18,32 @@ inline std::uint64_t noiseBits(std::uint64_t seed, std::uint64_t n) {
 }
 
 /// log2 for positive x, accurate to about 0.01 (enough to pick mip levels).
-inline V4f fastLog2(V4f x) {
-  const V4i bits = (V4i)x;  // the same 128 bits
-  const V4f e = __builtin_convertvector(((bits >> 23) & 255) - 127, V4f);
-  const V4i mbits = (bits & 0x007fffff) | 0x3f800000;
-  const V4f m = (V4f)mbits;
+inline VF fastLog2(VF x) {
+  const VI bits = (VI)x;  // the same bits
+  const VF e = __builtin_convertvector(((bits >> 23) & 255) - 127, VF);
+  const VI mbits = (bits & 0x007fffff) | 0x3f800000;
+  const VF m = (VF)mbits;
   return e + (-0.34484843f * m + 2.02466578f) * m - 1.67487759f;
 }
 
 /// floor() for |x| < 2^31.
-inline V4f floorV(V4f x) {
-  const V4f f = __builtin_convertvector(__builtin_convertvector(x, V4i), V4f);
+inline VF floorV(VF x) {
+  const VF f = __builtin_convertvector(__builtin_convertvector(x, VI), VF);
   return x < f ? f - 1.0f : f;
+}
+
+inline VF loadVF(const float* p) {
+  VF v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+
+/// Lane k = field `m` of `items[index[k]]`.
+template <class V, class T, class M>
+inline V lanes(const T* items, const unsigned* index, M T::*m) {
+  V v;
+  for (int k = 0; k < kLanes; ++k) v[k] = items[index[k]].*m;
+  return v;
 }
 
 /// Fills one packet with the rays of a tile seen from the camera at (R, o) = T_w_c.
@@ -49,60 +70,58 @@ void setupPacket(const CameraParams& cam, const TileRays& t, const Eigen::Matrix
 }
 
 
-/// The triangle constants of 4 lanes (one row of a tile), one vector per field.
-struct Tri4 {
-  V4f s0, t0, ds1, dt1, ds2, dt2, nx, ny, nz, light_front, light_back, rho, tex_scale, albedo;
-  V4i level0, last_level, repeat;
+/// The triangle constants of the lanes, one vector per field.
+struct TriV {
+  VF s0, t0, ds1, dt1, ds2, dt2, nx, ny, nz, light_front, light_back, rho, tex_scale, albedo;
+  VI level0, last_level, repeat;
 
   /// The same triangle in all lanes.
-  static Tri4 splat(const TriangleShade& s) {
-    const auto f = [](float x) { return V4f{x, x, x, x}; };
-    const auto i = [](int x) { return V4i{x, x, x, x}; };
-    return {f(s.s0), f(s.t0), f(s.ds1), f(s.dt1), f(s.ds2), f(s.dt2), f(s.nx), f(s.ny), f(s.nz),
-            f(s.light_front), f(s.light_back), f(s.rho), f(s.tex_scale), f(s.albedo),
-            i(s.level0), i(s.last_level), i(s.repeat)};
+  static TriV splat(const TriangleShade& s) {
+    const VF f{};
+    const VI i{};
+    return {f + s.s0, f + s.t0, f + s.ds1, f + s.dt1, f + s.ds2, f + s.dt2, f + s.nx, f + s.ny, f + s.nz,
+            f + s.light_front, f + s.light_back, f + s.rho, f + s.tex_scale, f + s.albedo,
+            i + s.level0, i + s.last_level, i + s.repeat};
   }
   /// Lane k from triangle `index[k]`.
-  static Tri4 gather(const TriangleShade* t, const unsigned* index) {
-    const TriangleShade &a = t[index[0]], &b = t[index[1]], &c = t[index[2]], &d = t[index[3]];
-#define CLB_LANES(field) {a.field, b.field, c.field, d.field}
-    return {V4f CLB_LANES(s0), V4f CLB_LANES(t0), V4f CLB_LANES(ds1), V4f CLB_LANES(dt1), V4f CLB_LANES(ds2),
-            V4f CLB_LANES(dt2), V4f CLB_LANES(nx), V4f CLB_LANES(ny), V4f CLB_LANES(nz), V4f CLB_LANES(light_front),
-            V4f CLB_LANES(light_back), V4f CLB_LANES(rho), V4f CLB_LANES(tex_scale), V4f CLB_LANES(albedo),
-            V4i CLB_LANES(level0), V4i CLB_LANES(last_level),
-            V4i CLB_LANES(repeat)};
-#undef CLB_LANES
+  static TriV gather(const TriangleShade* t, const unsigned* index) {
+    using S = TriangleShade;
+    return {lanes<VF>(t, index, &S::s0), lanes<VF>(t, index, &S::t0), lanes<VF>(t, index, &S::ds1),
+            lanes<VF>(t, index, &S::dt1), lanes<VF>(t, index, &S::ds2), lanes<VF>(t, index, &S::dt2),
+            lanes<VF>(t, index, &S::nx), lanes<VF>(t, index, &S::ny), lanes<VF>(t, index, &S::nz),
+            lanes<VF>(t, index, &S::light_front), lanes<VF>(t, index, &S::light_back),
+            lanes<VF>(t, index, &S::rho), lanes<VF>(t, index, &S::tex_scale), lanes<VF>(t, index, &S::albedo),
+            lanes<VI>(t, index, &S::level0), lanes<VI>(t, index, &S::last_level), lanes<VI>(t, index, &S::repeat)};
   }
 };
 
-inline V4f loadV4f(const float* p) {
-  V4f v;
-  std::memcpy(&v, p, sizeof v);
-  return v;
-}
+/// The level parameters of the lanes.
+struct LevelV {
+  VF width, height;
+  VI blocks_x, offset;
 
-/// The level parameters of 4 lanes.
-struct Level4 {
-  V4f width, height;
-  V4i blocks_x, offset;
-
-  static Level4 splat(const QuadPool::Level& l) {
-    return {V4f{l.width, l.width, l.width, l.width}, V4f{l.height, l.height, l.height, l.height},
-            V4i{l.blocks_x, l.blocks_x, l.blocks_x, l.blocks_x}, V4i{l.offset, l.offset, l.offset, l.offset}};
-  }
   /// Lane k from level `index[k]`; one splat when all lanes read the same level.
-  static Level4 gather(const QuadPool::Level* levels, V4i index) {
-    if (index[0] == index[1] && index[0] == index[2] && index[0] == index[3]) return splat(levels[index[0]]);
-    const QuadPool::Level &a = levels[index[0]], &b = levels[index[1]], &c = levels[index[2]], &d = levels[index[3]];
-    return {V4f{a.width, b.width, c.width, d.width}, V4f{a.height, b.height, c.height, d.height},
-            V4i{a.blocks_x, b.blocks_x, c.blocks_x, d.blocks_x}, V4i{a.offset, b.offset, c.offset, d.offset}};
+  static LevelV gather(const QuadPool::Level* levels, VI index) {
+    bool same = true;
+    for (int k = 1; k < kLanes; ++k) same = same && index[k] == index[0];
+    if (same) {
+      const QuadPool::Level& l = levels[index[0]];
+      return {VF{} + l.width, VF{} + l.height, VI{} + l.blocks_x, VI{} + l.offset};
+    }
+    unsigned u[kLanes];
+    for (int k = 0; k < kLanes; ++k) u[k] = static_cast<unsigned>(index[k]);
+    using L = QuadPool::Level;
+    return {lanes<VF>(levels, u, &L::width), lanes<VF>(levels, u, &L::height), lanes<VI>(levels, u, &L::blocks_x),
+            lanes<VI>(levels, u, &L::offset)};
   }
 };
 
-/// a * b for 0 <= a, b < 2^15 (one pmaddwd on SSE2).
-inline V4i mulSmall(V4i a, V4i b) {
-#if defined(__SSE2__)
-  return (V4i)_mm_madd_epi16((__m128i)a, (__m128i)b);
+/// a * b for 0 <= a, b < 2^15 (one pmaddwd).
+inline VI mulSmall(VI a, VI b) {
+#if CLB_RENDER_LANES == 8
+  return (VI)_mm256_madd_epi16((__m256i)a, (__m256i)b);
+#elif defined(__SSE2__)
+  return (VI)_mm_madd_epi16((__m128i)a, (__m128i)b);
 #else
   return a * b;
 #endif
@@ -110,33 +129,32 @@ inline V4i mulSmall(V4i a, V4i b) {
 
 /// Bilinear samples (0..255) at normalized (s, t) in [0, 1] of the levels `lv`: texel
 /// coordinates are fixed point with 8 fractional bits; one quad load per lane.
-inline V4f bilinear(const std::uint32_t* quads, const Level4& lv, V4f s, V4f t) {
+inline VF bilinear(const std::uint32_t* quads, const LevelV& lv, VF s, VF t) {
   // + 256 texels keeps the coordinate positive, so truncation is floor; the entry index
   // is the top-left texel + 1, in [0, w] x [0, h]
-  const V4i fx = __builtin_convertvector((s * lv.width + 255.5f) * 256.0f, V4i);
-  const V4i fy = __builtin_convertvector((t * lv.height + 255.5f) * 256.0f, V4i);
-  const V4i ex = (fx >> 8) - 255, ey = (fy >> 8) - 255;
-  const V4i entry = lv.offset + ((mulSmall(ey >> 2, lv.blocks_x) + (ex >> 2)) << 4) + ((ey & 3) << 2) + (ex & 3);
-  const V4i quad = {static_cast<int>(quads[entry[0]]), static_cast<int>(quads[entry[1]]),
-                    static_cast<int>(quads[entry[2]]), static_cast<int>(quads[entry[3]])};
-  const V4f tl = __builtin_convertvector(quad & 255, V4f);
-  const V4f tr = __builtin_convertvector((quad >> 8) & 255, V4f);
-  const V4f bl = __builtin_convertvector((quad >> 16) & 255, V4f);
-  const V4f br = __builtin_convertvector((quad >> 24) & 255, V4f);
-  const V4f wx = __builtin_convertvector(fx & 255, V4f) * (1.0f / 256.0f);
-  const V4f wy = __builtin_convertvector(fy & 255, V4f) * (1.0f / 256.0f);
-  const V4f top = tl + wx * (tr - tl);
-  const V4f bottom = bl + wx * (br - bl);
+  const VI fx = __builtin_convertvector((s * lv.width + 255.5f) * 256.0f, VI);
+  const VI fy = __builtin_convertvector((t * lv.height + 255.5f) * 256.0f, VI);
+  const VI ex = (fx >> 8) - 255, ey = (fy >> 8) - 255;
+  const VI entry = lv.offset + ((mulSmall(ey >> 2, lv.blocks_x) + (ex >> 2)) << 4) + ((ey & 3) << 2) + (ex & 3);
+  VI quad;
+  for (int k = 0; k < kLanes; ++k) quad[k] = static_cast<int>(quads[entry[k]]);
+  const VF tl = __builtin_convertvector(quad & 255, VF);
+  const VF tr = __builtin_convertvector((quad >> 8) & 255, VF);
+  const VF bl = __builtin_convertvector((quad >> 16) & 255, VF);
+  const VF br = __builtin_convertvector((quad >> 24) & 255, VF);
+  const VF wx = __builtin_convertvector(fx & 255, VF) * (1.0f / 256.0f);
+  const VF wy = __builtin_convertvector(fy & 255, VF) * (1.0f / 256.0f);
+  const VF top = tl + wx * (tr - tl);
+  const VF bottom = bl + wx * (br - bl);
   return top + wy * (bottom - top);
 }
 
 /// Renders rows of tiles first_row, first_row + row_step, ... of the camera at T_w_c.
 void renderTiles(const SceneData& d, const CameraParams& cam, const SE3& T_w_c, std::uint64_t seed, Image8& image,
                  DepthImage* depth, int first_row, int row_step) {
-  const RTCScene scene = d.scene;
   const QuadPool& pool = d.pool;
   const std::vector<TriangleShade>& shade = d.shade;
-  const int tiles_x = d.tiles_x, tiles_y = d.tiles_y;
+  const int tiles_x = d.tiles_x;
   const Eigen::Matrix3f R = T_w_c.linear().cast<float>();
   const Eigen::Vector3f o = T_w_c.translation().cast<float>();
   const float inv_f = static_cast<float>(2.0 / (cam.fx() + cam.fy()));
@@ -147,12 +165,11 @@ void renderTiles(const SceneData& d, const CameraParams& cam, const SE3& T_w_c, 
   rtcInitIntersectContext(&context);
   context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
   alignas(64) RTCRayHit16 rh;
-  for (int ty = first_row; ty < tiles_y; ty += row_step) {
+  for (int ty = first_row; ty < d.tiles_y; ty += row_step) {
     for (int tx = 0; tx < tiles_x; ++tx) {
       const TileRays& tile = d.tile_rays[static_cast<std::size_t>(ty) * static_cast<std::size_t>(tiles_x) + static_cast<std::size_t>(tx)];
-      const int* valid = tile.valid;
       setupPacket(cam, tile, R, o, rh);
-      rtcIntersect16(valid, scene, &context, &rh);
+      rtcIntersect16(tile.valid, d.scene, &context, &rh);
       // lanes outside the image are not traced and keep the invalid id: they read the miss entry
       unsigned prim[16];
       bool uniform = true;
@@ -160,20 +177,19 @@ void renderTiles(const SceneData& d, const CameraParams& cam, const SE3& T_w_c, 
         prim[k] = rh.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID ? miss : rh.hit.primID[k];
         uniform = uniform && prim[k] == prim[0];
       }
-      Tri4 tri = Tri4::splat(shade[prim[0]]);
+      TriV tri = TriV::splat(shade[prim[0]]);
       const std::uint64_t tile_index = static_cast<std::uint64_t>(ty) * static_cast<std::uint64_t>(tiles_x) +
                                        static_cast<std::uint64_t>(tx);
-      for (int row = 0; row < 4; ++row) {  // 4 lanes at a time: one row of the tile
-        const int k0 = 4 * row;
-        if (!uniform) tri = Tri4::gather(shade.data(), prim + k0);
-        const V4f z = loadV4f(rh.ray.tfar + k0);
-        const V4f dx = loadV4f(rh.ray.dir_x + k0), dy = loadV4f(rh.ray.dir_y + k0), dz = loadV4f(rh.ray.dir_z + k0);
-        const V4f ndotd = tri.nx * dx + tri.ny * dy + tri.nz * dz;
-        const V4f light = ndotd < 0.0f ? tri.light_front : tri.light_back;
-        const V4f b1 = loadV4f(rh.hit.u + k0), b2 = loadV4f(rh.hit.v + k0);
-        V4f ts = tri.s0 + b1 * tri.ds1 + b2 * tri.ds2;
-        V4f tt = tri.t0 + b1 * tri.dt1 + b2 * tri.dt2;
-        const V4f ts_wrapped = ts - floorV(ts), tt_wrapped = tt - floorV(tt);
+      for (int k0 = 0; k0 < 16; k0 += kLanes) {  // kLanes / 4 rows of the tile at a time
+        if (!uniform) tri = TriV::gather(shade.data(), prim + k0);
+        const VF z = loadVF(rh.ray.tfar + k0);
+        const VF dx = loadVF(rh.ray.dir_x + k0), dy = loadVF(rh.ray.dir_y + k0), dz = loadVF(rh.ray.dir_z + k0);
+        const VF ndotd = tri.nx * dx + tri.ny * dy + tri.nz * dz;
+        const VF light = ndotd < 0.0f ? tri.light_front : tri.light_back;
+        const VF b1 = loadVF(rh.hit.u + k0), b2 = loadVF(rh.hit.v + k0);
+        VF ts = tri.s0 + b1 * tri.ds1 + b2 * tri.ds2;
+        VF tt = tri.t0 + b1 * tri.dt1 + b2 * tri.dt2;
+        const VF ts_wrapped = ts - floorV(ts), tt_wrapped = tt - floorV(tt);
         ts = ts < 0.0f ? 0.0f : (ts > 1.0f ? 1.0f : ts);
         tt = tt < 0.0f ? 0.0f : (tt > 1.0f ? 1.0f : tt);
         ts = tri.repeat ? ts_wrapped : ts;
@@ -182,45 +198,44 @@ void renderTiles(const SceneData& d, const CameraParams& cam, const SE3& T_w_c, 
         // stretched by 1 / cos along the slant (the longer axis, as GPU trilinear
         // filtering does); lod = log2(footprint) = log2(footprint^2) / 2, no roots
         // (cos^2 = ndotd^2 / |d|^2, at least 1e-4)
-        const V4f len2 = dx * dx + dy * dy + dz * dz;
-        const V4f across = z * inv_f * tri.rho;
-        const V4f n2 = ndotd * ndotd, n2_min = 1e-4f * len2;
-        const V4f footprint2 = across * across * len2 / (n2 > n2_min ? n2 : n2_min);
-        const V4f lod = footprint2 > 1.0f ? 0.5f * fastLog2(footprint2) : 0.0f;
-        V4i l0 = __builtin_convertvector(lod, V4i);
+        const VF len2 = dx * dx + dy * dy + dz * dz;
+        const VF across = z * inv_f * tri.rho;
+        const VF n2 = ndotd * ndotd, n2_min = 1e-4f * len2;
+        const VF footprint2 = across * across * len2 / (n2 > n2_min ? n2 : n2_min);
+        const VF lod = footprint2 > 1.0f ? 0.5f * fastLog2(footprint2) : 0.0f;
+        VI l0 = __builtin_convertvector(lod, VI);
         l0 = l0 < tri.last_level ? l0 : tri.last_level;
-        const V4f frac = l0 < tri.last_level ? lod - __builtin_convertvector(l0, V4f) : 0.0f;
+        const VF frac = l0 < tri.last_level ? lod - __builtin_convertvector(l0, VF) : 0.0f;
         // the next level (lanes with frac 0 give exactly level l0's value whatever it reads)
-        const V4i l1 = l0 < tri.last_level ? l0 + 1 : l0;
-        const V4f va = bilinear(pool.quads.data(), Level4::gather(pool.levels.data(), tri.level0 + l0), ts, tt);
-        // lanes with frac 0 take va exactly, so a row of magnified pixels reads one level
-        const bool blend = frac[0] > 0.0f || frac[1] > 0.0f || frac[2] > 0.0f || frac[3] > 0.0f;
-        const V4f vb =
-            blend ? bilinear(pool.quads.data(), Level4::gather(pool.levels.data(), tri.level0 + l1), ts, tt) : va;
-        const V4f albedo = (va + frac * (vb - va)) * tri.tex_scale + tri.albedo;
-        // noise: counter-based, 64 bits per 4 pixels (12 of each 16 used)
-        const std::uint64_t bits = noiseBits(seed, 4 * tile_index + static_cast<std::uint64_t>(row));
-        constexpr std::uint64_t kMask = (1u << kGaussBits) - 1u;
-        const V4f noise = V4f{gauss[bits & kMask], gauss[(bits >> 16) & kMask], gauss[(bits >> 32) & kMask],
-                              gauss[(bits >> 48) & kMask]} * noise_scale;
-        V4f value = albedo * light + noise;
-        value = value < 0.0f ? 0.0f : (value > 1.0f ? 1.0f : value);
-        const V4i q = __builtin_convertvector(value * 255.0f + 0.5f, V4i);
-        const int v = ty * kTile + row;
-        if (v >= cam.height) break;
-        const int u0 = tx * kTile;
-        const std::size_t index0 = static_cast<std::size_t>(v) * static_cast<std::size_t>(cam.width) +
-                                   static_cast<std::size_t>(u0);
-        const int lanes = std::min(4, cam.width - u0);
-        if (lanes == 4) {
-          using V4u8 = std::uint8_t __attribute__((vector_size(4)));
-          const V4u8 bytes = __builtin_convertvector(q, V4u8);
-          std::memcpy(&image.pixels[index0], &bytes, 4);
-        } else {
-          for (int i = 0; i < lanes; ++i) image.pixels[index0 + static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(q[i]);
+        const VI l1 = l0 < tri.last_level ? l0 + 1 : l0;
+        const VF va = bilinear(pool.quads.data(), LevelV::gather(pool.levels.data(), tri.level0 + l0), ts, tt);
+        // lanes with frac 0 take va exactly, so magnified pixels read one level
+        bool blend = false;
+        for (int k = 0; k < kLanes; ++k) blend = blend || frac[k] > 0.0f;
+        const VF vb =
+            blend ? bilinear(pool.quads.data(), LevelV::gather(pool.levels.data(), tri.level0 + l1), ts, tt) : va;
+        const VF albedo = (va + frac * (vb - va)) * tri.tex_scale + tri.albedo;
+        // noise: counter-based, 64 bits per tile row of 4 pixels (12 of each 16 used)
+        VF noise;
+        for (int k = 0; k < kLanes; k += 4) {
+          const std::uint64_t bits = noiseBits(seed, 4 * tile_index + static_cast<std::uint64_t>((k0 + k) / 4));
+          constexpr std::uint64_t kMask = (1u << kGaussBits) - 1u;
+          for (int i = 0; i < 4; ++i) noise[k + i] = gauss[(bits >> (16 * i)) & kMask];
         }
-        if (depth) {
-          for (int i = 0; i < lanes; ++i) depth->z[index0 + static_cast<std::size_t>(i)] = prim[k0 + i] == miss ? 0.0f : z[i];
+        VF value = albedo * light + noise * noise_scale;
+        value = value < 0.0f ? 0.0f : (value > 1.0f ? 1.0f : value);
+        const VI q = __builtin_convertvector(value * 255.0f + 0.5f, VI);
+        const int u0 = tx * kTile;
+        const int n = std::min(4, cam.width - u0);  // pixels of a tile row inside the image
+        for (int k = 0; k < kLanes; k += 4) {
+          const int v = ty * kTile + (k0 + k) / 4;
+          if (v >= cam.height) break;
+          const std::size_t index0 = static_cast<std::size_t>(v) * static_cast<std::size_t>(cam.width) +
+                                     static_cast<std::size_t>(u0);
+          for (int i = 0; i < n; ++i) image.pixels[index0 + static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(q[k + i]);
+          if (depth) {
+            for (int i = 0; i < n; ++i) depth->z[index0 + static_cast<std::size_t>(i)] = prim[k0 + k + i] == miss ? 0.0f : z[k + i];
+          }
         }
       }
     }
