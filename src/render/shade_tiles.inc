@@ -38,6 +38,20 @@ inline VF loadVF(const float* p) {
   return v;
 }
 
+/// Bit k set when lane k of the comparison result `mask` is true (-1).
+inline int laneBits(VI mask) {
+#if CLB_RENDER_LANES == 8
+  return _mm256_movemask_ps((__m256)mask);
+#elif defined(__SSE2__)
+  return _mm_movemask_ps((__m128)mask);
+#else
+  int bits = 0;
+  for (int k = 0; k < kLanes; ++k) bits |= (mask[k] != 0) << k;
+  return bits;
+#endif
+}
+constexpr int kAllLanes = (1 << kLanes) - 1;
+
 /// Lane k = field `m` of `items[index[k]]`.
 template <class V, class T, class M>
 inline V lanes(const T* items, const unsigned* index, M T::*m) {
@@ -102,9 +116,7 @@ struct LevelV {
 
   /// Lane k from level `index[k]`; one splat when all lanes read the same level.
   static LevelV gather(const QuadPool::Level* levels, VI index) {
-    bool same = true;
-    for (int k = 1; k < kLanes; ++k) same = same && index[k] == index[0];
-    if (same) {
+    if (laneBits(index == index[0]) == kAllLanes) {
       const QuadPool::Level& l = levels[index[0]];
       return {VF{} + l.width, VF{} + l.height, VI{} + l.blocks_x, VI{} + l.offset};
     }
@@ -210,8 +222,7 @@ void renderTiles(const SceneData& d, const CameraParams& cam, const SE3& T_w_c, 
         const VI l1 = l0 < tri.last_level ? l0 + 1 : l0;
         const VF va = bilinear(pool.quads.data(), LevelV::gather(pool.levels.data(), tri.level0 + l0), ts, tt);
         // lanes with frac 0 take va exactly, so magnified pixels read one level
-        bool blend = false;
-        for (int k = 0; k < kLanes; ++k) blend = blend || frac[k] > 0.0f;
+        const bool blend = laneBits(frac > 0.0f) != 0;
         const VF vb =
             blend ? bilinear(pool.quads.data(), LevelV::gather(pool.levels.data(), tri.level0 + l1), ts, tt) : va;
         const VF albedo = (va + frac * (vb - va)) * tri.tex_scale + tri.albedo;
@@ -232,7 +243,13 @@ void renderTiles(const SceneData& d, const CameraParams& cam, const SE3& T_w_c, 
           if (v >= cam.height) break;
           const std::size_t index0 = static_cast<std::size_t>(v) * static_cast<std::size_t>(cam.width) +
                                      static_cast<std::size_t>(u0);
-          for (int i = 0; i < n; ++i) image.pixels[index0 + static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(q[k + i]);
+          if (n == 4) {
+            const std::uint8_t row[4] = {static_cast<std::uint8_t>(q[k]), static_cast<std::uint8_t>(q[k + 1]),
+                                         static_cast<std::uint8_t>(q[k + 2]), static_cast<std::uint8_t>(q[k + 3])};
+            std::memcpy(&image.pixels[index0], row, 4);
+          } else {
+            for (int i = 0; i < n; ++i) image.pixels[index0 + static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(q[k + i]);
+          }
           if (depth) {
             for (int i = 0; i < n; ++i) depth->z[index0 + static_cast<std::size_t>(i)] = prim[k0 + k + i] == miss ? 0.0f : z[k + i];
           }
