@@ -92,22 +92,20 @@ struct QuadPool {
       }
       levels.push_back({static_cast<float>(lv.width), static_cast<float>(lv.height), bx, static_cast<int>(offset)});
       quads.resize(offset + 16u * static_cast<std::size_t>(bx) * static_cast<std::size_t>(by), 0u);
-      const auto texel = [&](int x, int y) -> std::uint32_t {
-        if (t.repeat) {
-          x = (x + lv.width) % lv.width;
-          y = (y + lv.height) % lv.height;
-        } else {
-          x = std::clamp(x, 0, lv.width - 1);
-          y = std::clamp(y, 0, lv.height - 1);
-        }
-        return lv.texels[static_cast<std::size_t>(y) * static_cast<std::size_t>(lv.width) + static_cast<std::size_t>(x)];
-      };
+      // texel column (row) of entry column (row) i - 1, after wrap or clamp; i runs to w + 1
+      const auto edge = [&](int i, int n) { return t.repeat ? (i + n) % n : std::clamp(i, 0, n - 1); };
+      std::vector<int> col(static_cast<std::size_t>(ew) + 1);
+      for (int i = 0; i <= ew; ++i) col[static_cast<std::size_t>(i)] = edge(i - 1, lv.width);
       for (int j = 0; j < eh; ++j) {
+        const std::uint8_t* r0 = &lv.texels[static_cast<std::size_t>(edge(j - 1, lv.height)) * static_cast<std::size_t>(lv.width)];
+        const std::uint8_t* r1 = &lv.texels[static_cast<std::size_t>(edge(j, lv.height)) * static_cast<std::size_t>(lv.width)];
+        std::uint32_t* block_row = &quads[offset + static_cast<std::size_t>(j >> 2) * static_cast<std::size_t>(bx) * 16u +
+                                         static_cast<std::size_t>((j & 3) << 2)];
         for (int i = 0; i < ew; ++i) {
-          const std::size_t e = offset + (static_cast<std::size_t>(j >> 2) * static_cast<std::size_t>(bx) +
-                                          static_cast<std::size_t>(i >> 2)) * 16u +
-                                static_cast<std::size_t>(((j & 3) << 2) | (i & 3));
-          quads[e] = texel(i - 1, j - 1) | texel(i, j - 1) << 8 | texel(i - 1, j) << 16 | texel(i, j) << 24;
+          const auto x0 = static_cast<std::size_t>(col[static_cast<std::size_t>(i)]);
+          const auto x1 = static_cast<std::size_t>(col[static_cast<std::size_t>(i) + 1]);
+          block_row[static_cast<std::size_t>(i >> 2) * 16u + static_cast<std::size_t>(i & 3)] =
+              std::uint32_t{r0[x0]} | std::uint32_t{r0[x1]} << 8 | std::uint32_t{r1[x0]} << 16 | std::uint32_t{r1[x1]} << 24;
         }
       }
     }
@@ -228,6 +226,13 @@ Renderer::Renderer(const world::World& world, const CameraParams& camera, Isa is
   rtcReleaseGeometry(geom);
   rtcCommitScene(d.scene);
 
+  std::size_t entries = 16;  // and the blank texture's
+  for (const auto& t : world.textures) {
+    for (const auto& l : t.levels) {
+      entries += 16u * static_cast<std::size_t>((l.width + 4) / 4) * static_cast<std::size_t>((l.height + 4) / 4);
+    }
+  }
+  d.pool.quads.reserve(entries);
   std::vector<int> texture_level0;
   for (const auto& t : world.textures) texture_level0.push_back(d.pool.add(t));
   // untextured triangles and misses read a 1 x 1 texture with weight 0
