@@ -60,29 +60,36 @@ inline V lanes(const T* items, const unsigned* index, M T::*m) {
   return v;
 }
 
-/// Fills one packet with the rays of a tile seen from the camera at (R, o) = T_w_c.
-void setupPacket(const CameraParams& cam, const TileRays& t, const Eigen::Matrix3f& R, const Eigen::Vector3f& o,
-                 RTCRayHit16& rh) {
-  const float near = static_cast<float>(cam.clip_near), far = static_cast<float>(cam.clip_far);
+/// Sets the fields of a packet that are the same for every tile of a frame (Embree
+/// writes only tfar and the hit of a packet).
+void initPacket(const CameraParams& cam, const Eigen::Vector3f& o, RTCRayHit16& rh) {
+  const float near = static_cast<float>(cam.clip_near);
   for (int k = 0; k < 16; ++k) {
     rh.ray.org_x[k] = o.x();
     rh.ray.org_y[k] = o.y();
     rh.ray.org_z[k] = o.z();
-    // the ray direction has unit optical z, so t is the depth z
-    rh.ray.dir_x[k] = R(0, 0) * t.x[k] + R(0, 1) * t.y[k] + R(0, 2);
-    rh.ray.dir_y[k] = R(1, 0) * t.x[k] + R(1, 1) * t.y[k] + R(1, 2);
-    rh.ray.dir_z[k] = R(2, 0) * t.x[k] + R(2, 1) * t.y[k] + R(2, 2);
     rh.ray.tnear[k] = near;
-    rh.ray.tfar[k] = far;
     rh.ray.time[k] = 0.0f;
     rh.ray.mask[k] = 0xFFFFFFFFu;
     rh.ray.id[k] = static_cast<unsigned>(k);
     rh.ray.flags[k] = 0;
+  }
+}
+
+/// Sets the rays of a tile seen from the camera with rotation R (of T_w_c) in a packet
+/// prepared by initPacket.
+void setupPacket(const CameraParams& cam, const TileRays& t, const Eigen::Matrix3f& R, RTCRayHit16& rh) {
+  const float far = static_cast<float>(cam.clip_far);
+  for (int k = 0; k < 16; ++k) {
+    // the ray direction has unit optical z, so t is the depth z
+    rh.ray.dir_x[k] = R(0, 0) * t.x[k] + R(0, 1) * t.y[k] + R(0, 2);
+    rh.ray.dir_y[k] = R(1, 0) * t.x[k] + R(1, 1) * t.y[k] + R(1, 2);
+    rh.ray.dir_z[k] = R(2, 0) * t.x[k] + R(2, 1) * t.y[k] + R(2, 2);
+    rh.ray.tfar[k] = far;
     rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
     rh.hit.primID[k] = RTC_INVALID_GEOMETRY_ID;
   }
 }
-
 
 /// The triangle constants of the lanes, one vector per field.
 struct TriV {
@@ -177,10 +184,11 @@ void renderTiles(const SceneData& d, const CameraParams& cam, const SE3& T_w_c, 
   rtcInitIntersectContext(&context);
   context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
   alignas(64) RTCRayHit16 rh;
+  initPacket(cam, o, rh);
   for (int ty = first_row; ty < d.tiles_y; ty += row_step) {
     for (int tx = 0; tx < tiles_x; ++tx) {
       const TileRays& tile = d.tile_rays[static_cast<std::size_t>(ty) * static_cast<std::size_t>(tiles_x) + static_cast<std::size_t>(tx)];
-      setupPacket(cam, tile, R, o, rh);
+      setupPacket(cam, tile, R, rh);
       rtcIntersect16(tile.valid, d.scene, &context, &rh);
       // lanes outside the image are not traced and keep the invalid id: they read the miss entry
       unsigned prim[16];
@@ -267,9 +275,10 @@ std::uint64_t traceTiles(const SceneData& d, const CameraParams& cam, const SE3&
   rtcInitIntersectContext(&context);
   context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
   alignas(64) RTCRayHit16 rh;
+  initPacket(cam, o, rh);
   std::uint64_t hits = 0;
   for (const TileRays& tile : d.tile_rays) {
-    setupPacket(cam, tile, R, o, rh);
+    setupPacket(cam, tile, R, rh);
     rtcIntersect16(tile.valid, d.scene, &context, &rh);
     for (int k = 0; k < 16; ++k) hits += (tile.valid[k] && rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID);
   }
