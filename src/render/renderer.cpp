@@ -153,8 +153,13 @@ struct SceneData {
 };
 
 // The tile kernels, compiled once per instruction set from the same source: baseline
-// x86-64 (SSE2) and, chosen at run time when the CPU has it, AVX2 (without FMA: every
-// floating-point operation is the same IEEE operation in both, so the bytes are too).
+// x86-64 (SSE2, 4 lanes), AVX2 (8 lanes) and AVX-512 (16 lanes), the widest the CPU has
+// chosen at run time. Every floating-point operation is the same IEEE operation in all
+// of them (no FMA contraction), so the bytes are the same.
+// No contraction of a * b + c into FMA (the C++ default where FMA exists): the kernels
+// must round every operation alike.
+#pragma GCC push_options
+#pragma GCC optimize("fp-contract=off")
 namespace baseline {
 #define CLB_RENDER_LANES 4
 #include "shade_tiles.inc"
@@ -170,9 +175,18 @@ namespace avx2 {
 #include "shade_tiles.inc"
 #undef CLB_RENDER_LANES
 }  // namespace avx2
+#pragma GCC pop_options
+#pragma GCC push_options
+#pragma GCC target("avx512f,avx512dq,avx512bw")
+namespace avx512 {
+#define CLB_RENDER_LANES 16
+#include "shade_tiles.inc"
+#undef CLB_RENDER_LANES
+}  // namespace avx512
 #pragma GCC diagnostic pop
 #pragma GCC pop_options
 #endif
+#pragma GCC pop_options
 
 }  // namespace
 
@@ -192,7 +206,12 @@ Renderer::Renderer(const world::World& world, const CameraParams& camera, Isa is
   }
   Impl& m = *impl_;
 #if defined(__x86_64__)
-  if (isa == Isa::kBest && __builtin_cpu_supports("avx2")) {
+  const bool avx512_ok = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
+                         __builtin_cpu_supports("avx512bw");
+  if ((isa == Isa::kBest || isa == Isa::kAvx512) && avx512_ok) {
+    m.render_tiles = avx512::renderTiles;
+    m.trace_tiles = avx512::traceTiles;
+  } else if (isa != Isa::kBaseline && __builtin_cpu_supports("avx2")) {
     m.render_tiles = avx2::renderTiles;
     m.trace_tiles = avx2::traceTiles;
   }

@@ -40,7 +40,9 @@ inline VF loadVF(const float* p) {
 
 /// Bit k set when lane k of the comparison result `mask` is true (-1).
 inline int laneBits(VI mask) {
-#if CLB_RENDER_LANES == 8
+#if CLB_RENDER_LANES == 16
+  return _mm512_movepi32_mask((__m512i)mask);
+#elif CLB_RENDER_LANES == 8
   return _mm256_movemask_ps((__m256)mask);
 #elif defined(__SSE2__)
   return _mm_movemask_ps((__m128)mask);
@@ -137,7 +139,9 @@ struct LevelV {
 
 /// a * b for 0 <= a, b < 2^15 (one pmaddwd).
 inline VI mulSmall(VI a, VI b) {
-#if CLB_RENDER_LANES == 8
+#if CLB_RENDER_LANES == 16
+  return (VI)_mm512_madd_epi16((__m512i)a, (__m512i)b);
+#elif CLB_RENDER_LANES == 8
   return (VI)_mm256_madd_epi16((__m256i)a, (__m256i)b);
 #elif defined(__SSE2__)
   return (VI)_mm_madd_epi16((__m128i)a, (__m128i)b);

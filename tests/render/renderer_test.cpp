@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cmath>
+#include <cstdio>
 
 #include "clbench/render/image_io.hpp"
 
@@ -137,22 +138,29 @@ TEST(Renderer, SameInputsSameBytesWithAnyThreadCount) {
   EXPECT_NE(imageHash(a), imageHash(d));  // another noise seed
 }
 
-TEST(Renderer, BaselineAndAvx2KernelsGiveTheSameBytes) {
+TEST(Renderer, EveryKernelGivesTheSameBytes) {
   // a textured wall and the repeating floor seen at a slant: many mip levels and blends
   world::WorldSpec spec;
   spec.floor_size = 40;
   spec.floor_texture_size = 4;
   spec.walls = {{"front", Vec2(4.0, 0.0), 70.0, 8.0, "Bricks"}};
   const world::World w = world::buildWorld(spec);
-  const Renderer best(w, smallCamera(), Isa::kBest), baseline(w, smallCamera(), Isa::kBaseline);
   const SE3 T = lookingAlongX(0.3) * makeSE3(rotationFromYaw(0.2), Vec3(0, 0, 0));
-  Image8 a, b;
-  DepthImage da, db;
-  best.render(T, 9, a, &da);
-  baseline.render(T, 9, b, &db);
-  EXPECT_EQ(imageHash(a), imageHash(b));
-  EXPECT_EQ(da.z, db.z);
-  if (!__builtin_cpu_supports("avx2")) GTEST_SKIP() << "no AVX2 on this CPU: both ran the baseline kernel";
+  const auto draw = [&](Isa isa, DepthImage& depth) {
+    Image8 img;
+    Renderer(w, smallCamera(), isa).render(T, 9, img, &depth);
+    return imageHash(img);
+  };
+  DepthImage d0, d1, d2, d3;
+  const std::uint64_t baseline = draw(Isa::kBaseline, d0);
+  EXPECT_EQ(draw(Isa::kAvx2, d1), baseline);
+  EXPECT_EQ(draw(Isa::kAvx512, d2), baseline);
+  EXPECT_EQ(draw(Isa::kBest, d3), baseline);
+  EXPECT_EQ(d1.z, d0.z);
+  EXPECT_EQ(d2.z, d0.z);
+  EXPECT_EQ(d3.z, d0.z);
+  if (!__builtin_cpu_supports("avx512bw")) std::printf("note: no AVX-512 on this CPU, a narrower kernel ran\n");
+  if (!__builtin_cpu_supports("avx2")) std::printf("note: no AVX2 on this CPU, the baseline kernel ran\n");
 }
 
 /// A 2 m x 2 m quad facing the camera at x = `x`, with a one-texel checkerboard of

@@ -45,12 +45,15 @@ struct RenderStats {
   std::uint64_t embree_errors = 0;
 };
 
-/// Which compiled shading kernel a renderer runs. Both give the same bytes (the AVX2
-/// kernel does the same IEEE operations, without FMA); kBaseline exists for the test
-/// that checks this.
+/// Which compiled shading kernel a renderer runs (the same source compiled for baseline
+/// x86-64 and for wider vector units). All give the same bytes: each pixel goes through
+/// the same IEEE operations, without FMA. Choices other than kBest exist for the test
+/// that checks this; a kernel the CPU lacks falls back to the next narrower one.
 enum class Isa {
-  kBest,      ///< AVX2 when the CPU has it, else baseline x86-64 (SSE2)
-  kBaseline,  ///< always the baseline kernel
+  kBest,      ///< the widest the CPU has
+  kBaseline,  ///< baseline x86-64 (SSE2), 4 lanes
+  kAvx2,      ///< AVX2, 8 lanes
+  kAvx512,    ///< AVX-512 F + DQ + BW, 16 lanes
 };
 
 class Renderer {
