@@ -155,9 +155,8 @@ struct SceneData {
 // The tile kernels, compiled once per instruction set from the same source: baseline
 // x86-64 (SSE2, 4 lanes), AVX2 (8 lanes) and AVX-512 (16 lanes), the widest the CPU has
 // chosen at run time. Every floating-point operation is the same IEEE operation in all
-// of them (no FMA contraction), so the bytes are the same.
-// No contraction of a * b + c into FMA (the C++ default where FMA exists): the kernels
-// must round every operation alike.
+// of them, so the bytes are the same: hence fp-contract=off (GCC's C++ default fuses
+// a * b + c into FMA where the target has it, as AVX-512 does).
 #pragma GCC push_options
 #pragma GCC optimize("fp-contract=off")
 namespace baseline {
@@ -215,6 +214,8 @@ Renderer::Renderer(const world::World& world, const CameraParams& camera, Isa is
     m.render_tiles = avx2::renderTiles;
     m.trace_tiles = avx2::traceTiles;
   }
+#else
+  (void)isa;  // only the baseline kernel is built
 #endif
   SceneData& d = m.data;
   m.device = rtcNewDevice("threads=1");
