@@ -6,6 +6,10 @@
 #include <atomic>
 #include <cmath>
 #include <cstring>
+#include <string>
+#if defined(__x86_64__)
+#include <immintrin.h>
+#endif
 #include <thread>
 
 #include "clbench/core/error.hpp"
@@ -56,146 +60,58 @@ const std::vector<float>& gaussianTable() {
   return table;
 }
 
-/// 64 random bits for counter `n` of the frame with seed `seed` (splitmix64 finalizer of
-/// seed + golden-ratio multiple of n): independent of the order in which tiles are drawn.
-inline std::uint64_t noiseBits(std::uint64_t seed, std::uint64_t n) {
-  std::uint64_t z = seed + (n + 1) * 0x9E3779B97F4A7C15ull;
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
-}
+/// All textures' mip levels in one pool of "quads": entry (i, j) of a level of w x h
+/// texels holds the 2 x 2 texels (i - 1, i) x (j - 1, j) that bilinear filtering reads for
+/// a sample whose top-left texel is i - 1 (8 bits each: top left, top right, bottom left,
+/// bottom right), with the texture's wrap or clamp already applied. So a bilinear lookup
+/// is one 32-bit load and needs no edge handling. A level has (w + 1) x (h + 1) entries,
+/// stored in 4 x 4 entry blocks of 64 bytes (one cache line each).
+struct QuadPool {
+  /// What the sampler needs of one level.
+  struct Level {
+    float width, height;  // texels
+    int blocks_x;         // 4 x 4 entry blocks per block row
+    int offset;           // of the level's first entry in `quads`
+  };
+  std::vector<std::uint32_t> quads;
+  std::vector<Level> levels;  // a texture's levels follow each other
 
-/// log2 for positive x, accurate to about 0.01 (enough to pick mip levels).
-inline float fastLog2(float x) {
-  std::uint32_t bits;
-  std::memcpy(&bits, &x, sizeof bits);
-  const float e = static_cast<float>(static_cast<int>((bits >> 23) & 255u) - 127);
-  bits = (bits & 0x007fffffu) | 0x3f800000u;
-  float m;
-  std::memcpy(&m, &bits, sizeof m);
-  return e + (-0.34484843f * m + 2.02466578f) * m - 1.67487759f;
-}
-
-/// One mip level stored in 8 x 8 texel blocks of 64 bytes (one cache line each), so a
-/// bilinear footprint and a 4 x 4 pixel tile touch few lines and pages.
-struct Level {
-  std::vector<std::uint8_t> blocks;
-  int width;           // texels
-  int height;
-  int blocks_x;        // blocks per block row
-  float fwidth;
-  float fheight;
-};
-
-Level blockedLevel(const world::Texture::Level& l) {
-  Level out;
-  out.width = l.width;
-  out.height = l.height;
-  out.fwidth = static_cast<float>(l.width);
-  out.fheight = static_cast<float>(l.height);
-  out.blocks_x = (l.width + 7) / 8;
-  const int blocks_y = (l.height + 7) / 8;
-  out.blocks.assign(static_cast<std::size_t>(out.blocks_x) * static_cast<std::size_t>(blocks_y) * 64u, 0);
-  for (int y = 0; y < l.height; ++y) {
-    for (int x = 0; x < l.width; ++x) {
-      out.blocks[(static_cast<std::size_t>(y >> 3) * static_cast<std::size_t>(out.blocks_x) +
-                  static_cast<std::size_t>(x >> 3)) * 64u + static_cast<std::size_t>(((y & 7) << 3) | (x & 7))] =
-          l.texels[static_cast<std::size_t>(y) * static_cast<std::size_t>(l.width) + static_cast<std::size_t>(x)];
+  /// Appends texture `t`; returns the index of its level 0 in `levels`.
+  int add(const world::Texture& t) {
+    const int first = static_cast<int>(levels.size());
+    for (std::size_t l = 0; l < t.levels.size(); ++l) {
+      const world::Texture::Level& lv = t.levels[l];
+      const int ew = lv.width + 1, eh = lv.height + 1;
+      const int bx = (ew + 3) / 4, by = (eh + 3) / 4;
+      // block rows and columns are multiplied as 16-bit numbers (see `bilinear`)
+      const std::size_t offset = quads.size();
+      if (bx >= 32768 || by >= 32768 ||
+          offset + 16u * static_cast<std::size_t>(bx) * static_cast<std::size_t>(by) >= (std::size_t{1} << 31)) {
+        throw InvalidArgument("renderer: a texture of " + std::to_string(lv.width) + " x " +
+                              std::to_string(lv.height) + " texels is too large (at most 131000 a side, 2^31 in all)");
+      }
+      levels.push_back({static_cast<float>(lv.width), static_cast<float>(lv.height), bx, static_cast<int>(offset)});
+      quads.resize(offset + 16u * static_cast<std::size_t>(bx) * static_cast<std::size_t>(by), 0u);
+      // texel column (row) of entry column (row) i - 1, after wrap or clamp; i runs to w + 1
+      const auto edge = [&](int i, int n) { return t.repeat ? (i + n) % n : std::clamp(i, 0, n - 1); };
+      std::vector<int> col(static_cast<std::size_t>(ew) + 1);
+      for (int i = 0; i <= ew; ++i) col[static_cast<std::size_t>(i)] = edge(i - 1, lv.width);
+      for (int j = 0; j < eh; ++j) {
+        const std::uint8_t* r0 = &lv.texels[static_cast<std::size_t>(edge(j - 1, lv.height)) * static_cast<std::size_t>(lv.width)];
+        const std::uint8_t* r1 = &lv.texels[static_cast<std::size_t>(edge(j, lv.height)) * static_cast<std::size_t>(lv.width)];
+        std::uint32_t* block_row = &quads[offset + static_cast<std::size_t>(j >> 2) * static_cast<std::size_t>(bx) * 16u +
+                                         static_cast<std::size_t>((j & 3) << 2)];
+        for (int i = 0; i < ew; ++i) {
+          const auto x0 = static_cast<std::size_t>(col[static_cast<std::size_t>(i)]);
+          const auto x1 = static_cast<std::size_t>(col[static_cast<std::size_t>(i) + 1]);
+          block_row[static_cast<std::size_t>(i >> 2) * 16u + static_cast<std::size_t>(i & 3)] =
+              std::uint32_t{r0[x0]} | std::uint32_t{r0[x1]} << 8 | std::uint32_t{r1[x0]} << 16 | std::uint32_t{r1[x1]} << 24;
+        }
+      }
     }
+    return first;
   }
-  return out;
-}
-
-/// The numbers of a level that the sampler needs, packed so that two adjacent levels
-/// load as vectors.
-struct LevelInfo {
-  float fwidth;
-  float fheight;
-  int width;
-  int height;
-  int blocks_x;
-  int unused = 0;
-  const std::uint8_t* blocks;
 };
-
-struct TextureView {
-  std::vector<Level> levels;
-  std::vector<LevelInfo> info;  // one per level, pointing into `levels`
-  bool repeat = false;
-};
-
-/// floor() for |x| < 2^31 without a library call.
-inline int floorToInt(float x) {
-  const int i = static_cast<int>(x);
-  return i - (x < static_cast<float>(i));
-}
-
-using V4f = float __attribute__((vector_size(16)));
-using V4i = int __attribute__((vector_size(16)));
-
-/// A trilinear texture lookup split in two, so that the texel loads of all 16 lanes of
-/// a tile are in flight together: `prepareTrilinear` computes the texel offsets and
-/// weights, `finishTrilinear` loads and blends.
-struct TexelFetch {
-  const std::uint8_t* a;  // level floor(lod)
-  const std::uint8_t* b;  // the next level (or the same)
-  V4i left;               // offsets (a top, a bottom, b top, b bottom) of the left texels
-  V4i right;              // and of the right texels
-  V4f weights;            // (x on a, y on a, x on b, y on b), in [0, 1)
-  float frac;             // blend of b over a
-};
-
-/// Bilinear on levels `a` and `b` at normalized (s, t). The two levels' x and y run side
-/// by side in 4-wide vectors (SSE2 on x86-64): lanes (x on a, y on a, x on b, y on b).
-/// Texel coordinates are fixed point with 8 fractional bits.
-inline void prepareTrilinear(const LevelInfo& a, const LevelInfo& b, float frac, bool repeat, float s, float t,
-                             TexelFetch& f) {
-  if (repeat) {  // wrap to [0, 1) first
-    s -= static_cast<float>(floorToInt(s));
-    t -= static_cast<float>(floorToInt(t));
-  } else {
-    s = std::clamp(s, 0.0f, 1.0f);
-    t = std::clamp(t, 0.0f, 1.0f);
-  }
-  const V4f st = {s, t, s, t};
-  const V4f dim = {a.fwidth, a.fheight, b.fwidth, b.fheight};
-  // + 256 texels keeps the coordinate positive, so truncation is floor
-  const V4i fixed = __builtin_convertvector((st * dim + 255.5f) * 256.0f, V4i);
-  V4i p0 = (fixed >> 8) - 256;
-  const V4i last = V4i{a.width, a.height, b.width, b.height} - 1;
-  V4i p1;
-  if (repeat) {
-    p0 = p0 < 0 ? last : (p0 > last ? last : p0);
-    p1 = p0 == last ? V4i{0, 0, 0, 0} : p0 + 1;
-  } else {
-    p1 = p0 + 1 > last ? last : p0 + 1;
-    p0 = p0 < 0 ? V4i{0, 0, 0, 0} : p0;
-  }
-  // blocked offsets: x part (x >> 3) * 64 + (x & 7), y part (y >> 3) * blocks_x * 64 + (y & 7) * 8
-  const V4i xs = {p0[0], p1[0], p0[2], p1[2]};
-  const V4i ys = {p0[1], p1[1], p0[3], p1[3]};
-  const V4i bx = {a.blocks_x, a.blocks_x, b.blocks_x, b.blocks_x};
-  const V4i xpart = ((xs >> 3) << 6) | (xs & 7);
-  const V4i ypart = (ys >> 3) * (bx << 6) + ((ys & 7) << 3);
-  f.a = a.blocks;
-  f.b = b.blocks;
-  f.left = V4i{xpart[0], xpart[0], xpart[2], xpart[2]} + ypart;
-  f.right = V4i{xpart[1], xpart[1], xpart[3], xpart[3]} + ypart;
-  f.weights = __builtin_convertvector(fixed & 255, V4f) * (1.0f / 256.0f);
-  f.frac = frac;
-}
-
-inline float finishTrilinear(const TexelFetch& f) {
-  const V4f left = {static_cast<float>(f.a[f.left[0]]), static_cast<float>(f.a[f.left[1]]),
-                    static_cast<float>(f.b[f.left[2]]), static_cast<float>(f.b[f.left[3]])};
-  const V4f right = {static_cast<float>(f.a[f.right[0]]), static_cast<float>(f.a[f.right[1]]),
-                     static_cast<float>(f.b[f.right[2]]), static_cast<float>(f.b[f.right[3]])};
-  const V4f wx = {f.weights[0], f.weights[0], f.weights[2], f.weights[2]};
-  const V4f rows = left + wx * (right - left);  // (top a, bottom a, top b, bottom b)
-  const float va = rows[0] + f.weights[1] * (rows[1] - rows[0]);
-  const float vb = rows[2] + f.weights[3] * (rows[3] - rows[2]);
-  return (va + f.frac * (vb - va)) * (1.0f / 255.0f);
-}
 
 /// The 16 rays of one 4 x 4 tile in the optical frame, (x/z, y/z), structure of arrays so
 /// that the rotation into the world vectorizes; lanes outside the image are invalid.
@@ -205,14 +121,18 @@ struct alignas(64) TileRays {
   int valid[16];
 };
 
-/// What the shader needs of a triangle.
+/// What the shader needs of a triangle, all constant per scene. Rays that hit nothing
+/// use one more entry (the last): background albedo, no light term, no texture.
 struct TriangleShade {
   float s0, t0, ds1, dt1, ds2, dt2;  // texture coordinates at vertex 0, and edges to 1 and 2
   float nx, ny, nz;                  // unit geometric normal
   float light_front, light_back;     // ambient + sun term on each side
   float rho;                         // level-0 texels per metre on this triangle
-  float albedo;                      // when texture < 0
-  int texture;
+  float tex_scale;                   // 1 / 255 for a textured triangle, else 0
+  float albedo;                      // 0 for a textured triangle, else its albedo
+  int level0;                        // index of its texture's level 0 in QuadPool::levels
+  int last_level;
+  int repeat;                        // -1: coordinates wrap, 0: they clamp
 };
 
 void embreeError(void* user, RTCError code, const char* message) {
@@ -221,30 +141,83 @@ void embreeError(void* user, RTCError code, const char* message) {
   log::warning("embree error ", static_cast<int>(code), ": ", message ? message : "");
 }
 
+
+/// What the tile kernels read: the scene and the per-camera rays.
+struct SceneData {
+  RTCScene scene = nullptr;
+  QuadPool pool;                     // the world's textures
+  std::vector<TriangleShade> shade;  // per triangle, then the entry for misses
+  std::vector<TileRays> tile_rays;   // per tile, row-major tiles
+  int tiles_x = 0;
+  int tiles_y = 0;
+};
+
+// The tile kernels, compiled once per instruction set from the same source: baseline
+// x86-64 (SSE2, 4 lanes), AVX2 (8 lanes) and AVX-512 (16 lanes), the widest the CPU has
+// chosen at run time. Every floating-point operation is the same IEEE operation in all
+// of them, so the bytes are the same: hence fp-contract=off (GCC's C++ default fuses
+// a * b + c into FMA where the target has it, as AVX-512 does).
+#pragma GCC push_options
+#pragma GCC optimize("fp-contract=off")
+namespace baseline {
+#define CLB_RENDER_LANES 4
+#include "shade_tiles.inc"
+#undef CLB_RENDER_LANES
+}  // namespace baseline
+#if defined(__x86_64__)
+#pragma GCC push_options
+#pragma GCC target("avx2")
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wpsabi"  // 32-byte vectors between inlined helpers
+namespace avx2 {
+#define CLB_RENDER_LANES 8
+#include "shade_tiles.inc"
+#undef CLB_RENDER_LANES
+}  // namespace avx2
+#pragma GCC pop_options
+#pragma GCC push_options
+#pragma GCC target("avx512f,avx512dq,avx512bw")
+namespace avx512 {
+#define CLB_RENDER_LANES 16
+#include "shade_tiles.inc"
+#undef CLB_RENDER_LANES
+}  // namespace avx512
+#pragma GCC diagnostic pop
+#pragma GCC pop_options
+#endif
+#pragma GCC pop_options
+
 }  // namespace
 
 struct Renderer::Impl {
   RTCDevice device = nullptr;
-  RTCScene scene = nullptr;
   std::atomic<std::uint64_t> errors{0};
-  std::vector<TextureView> views;  // the world's textures, blocked
-  std::vector<TriangleShade> shade;
-  std::vector<TileRays> tile_rays;  // per tile, row-major tiles
-  float background = 0.75f;
-  int tiles_x = 0;
-  int tiles_y = 0;
-
-  void renderTiles(const CameraParams& cam, const SE3& T_w_c, std::uint64_t seed, Image8& image,
-                   DepthImage* depth, int first_row, int row_step) const;
+  SceneData data;
+  decltype(&baseline::renderTiles) render_tiles = baseline::renderTiles;
+  decltype(&baseline::traceTiles) trace_tiles = baseline::traceTiles;
 };
 
-Renderer::Renderer(const world::World& world, const CameraParams& camera)
+Renderer::Renderer(const world::World& world, const CameraParams& camera, Isa isa)
     : impl_(std::make_unique<Impl>()), camera_(camera) {
   if (camera.width < 1 || camera.height < 1 || camera.fx() <= 0 || camera.fy() <= 0 ||
       !(camera.clip_far > camera.clip_near) || camera.clip_near <= 0) {
     throw InvalidArgument("camera '" + camera.name + "': needs a positive size, focal lengths and clip range");
   }
   Impl& m = *impl_;
+#if defined(__x86_64__)
+  const bool avx512_ok = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
+                         __builtin_cpu_supports("avx512bw");
+  if ((isa == Isa::kBest || isa == Isa::kAvx512) && avx512_ok) {
+    m.render_tiles = avx512::renderTiles;
+    m.trace_tiles = avx512::traceTiles;
+  } else if (isa != Isa::kBaseline && __builtin_cpu_supports("avx2")) {
+    m.render_tiles = avx2::renderTiles;
+    m.trace_tiles = avx2::traceTiles;
+  }
+#else
+  (void)isa;  // only the baseline kernel is built
+#endif
+  SceneData& d = m.data;
   m.device = rtcNewDevice("threads=1");
   CLB_CHECK(m.device != nullptr, "rtcNewDevice failed: ", static_cast<int>(rtcGetDeviceError(nullptr)));
   rtcSetDeviceErrorFunction(m.device, embreeError, &m.errors);
@@ -266,27 +239,29 @@ Renderer::Renderer(const world::World& world, const CameraParams& camera)
     for (int k = 0; k < 3; ++k) ib[3 * i + static_cast<std::size_t>(k)] = static_cast<unsigned>(mesh.triangles[i][k]);
   }
   rtcCommitGeometry(geom);
-  m.scene = rtcNewScene(m.device);
-  rtcSetSceneFlags(m.scene, RTC_SCENE_FLAG_NONE);
-  rtcSetSceneBuildQuality(m.scene, RTC_BUILD_QUALITY_MEDIUM);
-  rtcAttachGeometry(m.scene, geom);
+  d.scene = rtcNewScene(m.device);
+  rtcSetSceneFlags(d.scene, RTC_SCENE_FLAG_NONE);
+  rtcSetSceneBuildQuality(d.scene, RTC_BUILD_QUALITY_MEDIUM);
+  rtcAttachGeometry(d.scene, geom);
   rtcReleaseGeometry(geom);
-  rtcCommitScene(m.scene);
+  rtcCommitScene(d.scene);
 
+  std::size_t entries = 16;  // and the blank texture's
   for (const auto& t : world.textures) {
-    TextureView view;
-    view.repeat = t.repeat;
-    for (const auto& l : t.levels) view.levels.push_back(blockedLevel(l));
-    for (const Level& l : view.levels) {
-      view.info.push_back({l.fwidth, l.fheight, l.width, l.height, l.blocks_x, 0, l.blocks.data()});
+    for (const auto& l : t.levels) {
+      entries += 16u * static_cast<std::size_t>((l.width + 4) / 4) * static_cast<std::size_t>((l.height + 4) / 4);
     }
-    m.views.push_back(std::move(view));
   }
+  d.pool.quads.reserve(entries);
+  std::vector<int> texture_level0;
+  for (const auto& t : world.textures) texture_level0.push_back(d.pool.add(t));
+  // untextured triangles and misses read a 1 x 1 texture with weight 0
+  const int blank_level0 = d.pool.add(world::Texture::fromLevel0(1, 1, {0}, false));
 
   const auto& L = world.lighting;
+  const float background = static_cast<float>(L.background);
   const Vec3 to_sun = -L.sun_direction.normalized();
-  m.background = static_cast<float>(L.background);
-  m.shade.resize(mesh.triangles.size());
+  d.shade.resize(mesh.triangles.size() + 1);
   for (std::size_t i = 0; i < mesh.triangles.size(); ++i) {
     const auto& tri = mesh.triangles[i];
     const Vec3 p0 = mesh.vertices[static_cast<std::size_t>(tri[0])].cast<double>();
@@ -298,33 +273,48 @@ Renderer::Renderer(const world::World& world, const CameraParams& camera)
     const Vec3 cross = (p1 - p0).cross(p2 - p0);
     const Vec3 n = cross.norm() > 0 ? Vec3(cross.normalized()) : Vec3(0, 0, 1);
     const world::Material& mat = world.materials.at(static_cast<std::size_t>(mesh.material[i]));
-    TriangleShade& s = m.shade[i];
+    TriangleShade& s = d.shade[i];
     s.s0 = q0.x(), s.t0 = q0.y();
     s.ds1 = q1.x() - q0.x(), s.dt1 = q1.y() - q0.y();
     s.ds2 = q2.x() - q0.x(), s.dt2 = q2.y() - q0.y();
     s.nx = static_cast<float>(n.x()), s.ny = static_cast<float>(n.y()), s.nz = static_cast<float>(n.z());
     s.light_front = static_cast<float>(L.ambient + L.sun_intensity * std::max(0.0, n.dot(to_sun)));
     s.light_back = static_cast<float>(L.ambient + L.sun_intensity * std::max(0.0, -n.dot(to_sun)));
-    s.texture = mat.texture;
+    s.tex_scale = 0.0f;
     s.albedo = mat.albedo;
     s.rho = 0.0f;
+    s.level0 = blank_level0;
+    s.last_level = 0;
+    s.repeat = 0;
     if (mat.texture >= 0) {
-      const auto& l0 = world.textures.at(static_cast<std::size_t>(mat.texture)).levels[0];
+      const world::Texture& tex = world.textures.at(static_cast<std::size_t>(mat.texture));
+      const auto& l0 = tex.levels[0];
       // texel area over world area of the triangle
       const double uv_area = 0.5 * std::abs(static_cast<double>(s.ds1) * s.dt2 - static_cast<double>(s.dt1) * s.ds2) *
                              l0.width * l0.height;
       const double area = 0.5 * cross.norm();
       s.rho = area > 0 ? static_cast<float>(std::sqrt(uv_area / area)) : 0.0f;
+      s.tex_scale = 1.0f / 255.0f;
+      s.albedo = 0.0f;
+      s.level0 = texture_level0[static_cast<std::size_t>(mat.texture)];
+      s.last_level = static_cast<int>(tex.levels.size()) - 1;
+      s.repeat = tex.repeat ? -1 : 0;
     }
   }
+  TriangleShade& miss = d.shade.back();
+  miss = TriangleShade{};
+  miss.nz = 1.0f;
+  miss.light_front = miss.light_back = 1.0f;
+  miss.albedo = background;
+  miss.level0 = blank_level0;
 
   const std::vector<Eigen::Vector2f> rays = pixelRays(camera);
-  m.tiles_x = (camera.width + kTile - 1) / kTile;
-  m.tiles_y = (camera.height + kTile - 1) / kTile;
-  m.tile_rays.resize(static_cast<std::size_t>(m.tiles_x) * static_cast<std::size_t>(m.tiles_y));
-  for (int ty = 0; ty < m.tiles_y; ++ty) {
-    for (int tx = 0; tx < m.tiles_x; ++tx) {
-      TileRays& t = m.tile_rays[static_cast<std::size_t>(ty) * static_cast<std::size_t>(m.tiles_x) + static_cast<std::size_t>(tx)];
+  d.tiles_x = (camera.width + kTile - 1) / kTile;
+  d.tiles_y = (camera.height + kTile - 1) / kTile;
+  d.tile_rays.resize(static_cast<std::size_t>(d.tiles_x) * static_cast<std::size_t>(d.tiles_y));
+  for (int ty = 0; ty < d.tiles_y; ++ty) {
+    for (int tx = 0; tx < d.tiles_x; ++tx) {
+      TileRays& t = d.tile_rays[static_cast<std::size_t>(ty) * static_cast<std::size_t>(d.tiles_x) + static_cast<std::size_t>(tx)];
       for (int k = 0; k < 16; ++k) {
         const int u = tx * kTile + (k & 3), v = ty * kTile + (k >> 2);
         const bool inside = u < camera.width && v < camera.height;
@@ -341,115 +331,11 @@ Renderer::Renderer(const world::World& world, const CameraParams& camera)
 }
 
 Renderer::~Renderer() {
-  if (impl_->scene) rtcReleaseScene(impl_->scene);
+  if (impl_->data.scene) rtcReleaseScene(impl_->data.scene);
   if (impl_->device) rtcReleaseDevice(impl_->device);
 }
 
 RenderStats Renderer::stats() const { return {impl_->errors.load()}; }
-
-namespace {
-
-/// Fills one packet with the rays of a tile seen from the camera at (R, o) = T_w_c.
-void setupPacket(const CameraParams& cam, const TileRays& t, const Eigen::Matrix3f& R, const Eigen::Vector3f& o,
-                 RTCRayHit16& rh) {
-  const float near = static_cast<float>(cam.clip_near), far = static_cast<float>(cam.clip_far);
-  for (int k = 0; k < 16; ++k) {
-    rh.ray.org_x[k] = o.x();
-    rh.ray.org_y[k] = o.y();
-    rh.ray.org_z[k] = o.z();
-    // the ray direction has unit optical z, so t is the depth z
-    rh.ray.dir_x[k] = R(0, 0) * t.x[k] + R(0, 1) * t.y[k] + R(0, 2);
-    rh.ray.dir_y[k] = R(1, 0) * t.x[k] + R(1, 1) * t.y[k] + R(1, 2);
-    rh.ray.dir_z[k] = R(2, 0) * t.x[k] + R(2, 1) * t.y[k] + R(2, 2);
-    rh.ray.tnear[k] = near;
-    rh.ray.tfar[k] = far;
-    rh.ray.time[k] = 0.0f;
-    rh.ray.mask[k] = 0xFFFFFFFFu;
-    rh.ray.id[k] = static_cast<unsigned>(k);
-    rh.ray.flags[k] = 0;
-    rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
-    rh.hit.primID[k] = RTC_INVALID_GEOMETRY_ID;
-  }
-}
-
-}  // namespace
-
-void Renderer::Impl::renderTiles(const CameraParams& cam, const SE3& T_w_c, std::uint64_t seed, Image8& image,
-                                 DepthImage* depth, int first_row, int row_step) const {
-  const Eigen::Matrix3f R = T_w_c.linear().cast<float>();
-  const Eigen::Vector3f o = T_w_c.translation().cast<float>();
-  const float inv_f = static_cast<float>(2.0 / (cam.fx() + cam.fy()));
-  const float noise_scale = static_cast<float>(cam.noise_sigma);
-  const std::vector<float>& gauss = gaussianTable();
-  RTCIntersectContext context;
-  rtcInitIntersectContext(&context);
-  context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-  alignas(64) RTCRayHit16 rh;
-  for (int ty = first_row; ty < tiles_y; ty += row_step) {
-    for (int tx = 0; tx < tiles_x; ++tx) {
-      const TileRays& tile = tile_rays[static_cast<std::size_t>(ty) * static_cast<std::size_t>(tiles_x) + static_cast<std::size_t>(tx)];
-      const int* valid = tile.valid;
-      setupPacket(cam, tile, R, o, rh);
-      rtcIntersect16(valid, scene, &context, &rh);
-      // noise of this tile: counter-based, 64 bits per 4 pixels (12 of each 16 used)
-      const std::uint64_t tile_index = static_cast<std::uint64_t>(ty) * static_cast<std::uint64_t>(tiles_x) +
-                                       static_cast<std::uint64_t>(tx);
-      std::uint64_t bits = 0;
-      alignas(64) TexelFetch fetch[16];
-      float albedo[16], light[16], zdepth[16], noise[16];
-      bool textured[16];
-      // pass 1: everything up to the texel offsets
-      for (int k = 0; k < 16; ++k) {
-        if ((k & 3) == 0) bits = noiseBits(seed, 4 * tile_index + static_cast<std::uint64_t>(k >> 2));
-        noise[k] = noise_scale * gauss[static_cast<std::size_t>(bits & ((1u << kGaussBits) - 1u))];
-        bits >>= 16;
-        textured[k] = false;
-        albedo[k] = background;
-        light[k] = 1.0f;
-        zdepth[k] = 0.0f;
-        if (!valid[k] || rh.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID) continue;
-        const TriangleShade& s = shade[rh.hit.primID[k]];
-        const float z = rh.ray.tfar[k];
-        const float dx = rh.ray.dir_x[k], dy = rh.ray.dir_y[k], dz = rh.ray.dir_z[k];
-        const float ndotd = s.nx * dx + s.ny * dy + s.nz * dz;
-        zdepth[k] = z;
-        light[k] = ndotd < 0.0f ? s.light_front : s.light_back;
-        albedo[k] = s.albedo;
-        if (s.texture < 0) continue;
-        const TextureView& tex = views[static_cast<std::size_t>(s.texture)];
-        const float b1 = rh.hit.u[k], b2 = rh.hit.v[k];
-        const float ts = s.s0 + b1 * s.ds1 + b2 * s.ds2, tt = s.t0 + b1 * s.dt1 + b2 * s.dt2;
-        // footprint of the pixel on the surface, in level-0 texels: z / f across the ray,
-        // stretched by 1 / cos along the slant (the longer axis, as GPU trilinear
-        // filtering does); lod = log2(footprint) = log2(footprint^2) / 2, no roots
-        // (cos^2 = ndotd^2 / |d|^2, at least 1e-4)
-        const float len2 = dx * dx + dy * dy + dz * dz;
-        const float across = z * inv_f * s.rho;
-        const float footprint2 = across * across * len2 / std::max(1e-4f * len2, ndotd * ndotd);
-        const float lod = footprint2 > 1.0f ? 0.5f * fastLog2(footprint2) : 0.0f;
-        const int last = static_cast<int>(tex.info.size()) - 1;
-        const int l0 = std::min(static_cast<int>(lod), last);
-        const float frac = l0 < last ? lod - static_cast<float>(l0) : 0.0f;
-        // magnified (frac 0): the "next" level is level l0 again, whose texels are cached
-        const int l1 = frac > 0.0f ? l0 + 1 : l0;
-        prepareTrilinear(tex.info[static_cast<std::size_t>(l0)], tex.info[static_cast<std::size_t>(l1)], frac,
-                         tex.repeat, ts, tt, fetch[k]);
-        textured[k] = true;
-      }
-      // pass 2: texel loads of all lanes, blend, light, noise
-      for (int k = 0; k < 16; ++k) {
-        if (!valid[k]) continue;
-        const float a = textured[k] ? finishTrilinear(fetch[k]) : albedo[k];
-        const float value = std::clamp(a * light[k] + noise[k], 0.0f, 1.0f);
-        const int u = tx * kTile + (k & 3), v = ty * kTile + (k >> 2);
-        const std::size_t index = static_cast<std::size_t>(v) * static_cast<std::size_t>(cam.width) +
-                                  static_cast<std::size_t>(u);
-        image.pixels[index] = static_cast<std::uint8_t>(value * 255.0f + 0.5f);
-        if (depth) depth->z[index] = zdepth[k];
-      }
-    }
-  }
-}
 
 void Renderer::render(const SE3& T_w_c, std::uint64_t noise_seed, Image8& image, DepthImage* depth,
                       int threads) const {
@@ -463,17 +349,17 @@ void Renderer::render(const SE3& T_w_c, std::uint64_t noise_seed, Image8& image,
     depth->height = cam.height;
     depth->z.resize(image.pixels.size());
   }
-  const int workers = std::min(threads, impl_->tiles_y);
+  const int workers = std::min(threads, impl_->data.tiles_y);
   if (workers == 1) {
-    impl_->renderTiles(cam, T_w_c, noise_seed, image, depth, 0, 1);
+    impl_->render_tiles(impl_->data, cam, T_w_c, noise_seed, image, depth, 0, 1);
     return;
   }
   // rows of tiles are dealt round-robin; each tile's result depends only on the tile
   std::vector<std::thread> pool;
   for (int w = 1; w < workers; ++w) {
-    pool.emplace_back([&, w] { impl_->renderTiles(cam, T_w_c, noise_seed, image, depth, w, workers); });
+    pool.emplace_back([&, w] { impl_->render_tiles(impl_->data, cam, T_w_c, noise_seed, image, depth, w, workers); });
   }
-  impl_->renderTiles(cam, T_w_c, noise_seed, image, depth, 0, workers);
+  impl_->render_tiles(impl_->data, cam, T_w_c, noise_seed, image, depth, 0, workers);
   for (auto& t : pool) t.join();
 }
 
@@ -488,19 +374,7 @@ StereoImages Renderer::renderStereo(const SE3& T_w_cl, Rng& noise_rng, bool with
 }
 
 std::uint64_t Renderer::traceOnly(const SE3& T_w_c) const {
-  const Eigen::Matrix3f R = T_w_c.linear().cast<float>();
-  const Eigen::Vector3f o = T_w_c.translation().cast<float>();
-  RTCIntersectContext context;
-  rtcInitIntersectContext(&context);
-  context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-  alignas(64) RTCRayHit16 rh;
-  std::uint64_t hits = 0;
-  for (const TileRays& tile : impl_->tile_rays) {
-    setupPacket(camera_, tile, R, o, rh);
-    rtcIntersect16(tile.valid, impl_->scene, &context, &rh);
-    for (int k = 0; k < 16; ++k) hits += (tile.valid[k] && rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID);
-  }
-  return hits;
+  return impl_->trace_tiles(impl_->data, camera_, T_w_c);
 }
 
 }  // namespace clb::render

@@ -45,11 +45,23 @@ struct RenderStats {
   std::uint64_t embree_errors = 0;
 };
 
+/// Which compiled shading kernel a renderer runs (the same source compiled for baseline
+/// x86-64 and for wider vector units). All give the same bytes: each pixel goes through
+/// the same IEEE operations, without FMA. Choices other than kBest exist for the test
+/// that checks this; a kernel the CPU lacks falls back to the next narrower one.
+enum class Isa {
+  kBest,      ///< the widest the CPU has
+  kBaseline,  ///< baseline x86-64 (SSE2), 4 lanes
+  kAvx2,      ///< AVX2, 8 lanes
+  kAvx512,    ///< AVX-512 F + DQ + BW, 16 lanes
+};
+
 class Renderer {
  public:
   /// Builds the Embree scene of `world` for `camera`. The world's textures are copied.
-  /// Throws InvalidArgument when the camera is unusable.
-  Renderer(const world::World& world, const CameraParams& camera);
+  /// Throws InvalidArgument when the camera is unusable or a texture is too large
+  /// (more than 131000 texels a side, or 2^31 texels in all).
+  Renderer(const world::World& world, const CameraParams& camera, Isa isa = Isa::kBest);
   ~Renderer();
   Renderer(const Renderer&) = delete;
   Renderer& operator=(const Renderer&) = delete;
