@@ -90,6 +90,10 @@ void setupPacket(const CameraParams& cam, const TileRays& t, const Eigen::Matrix
     rh.ray.tfar[k] = far;
     rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
     rh.hit.primID[k] = RTC_INVALID_GEOMETRY_ID;
+    // Embree writes u, v only on a hit: misses (shaded through the same code) must not
+    // read what an earlier tile or the stack left there (a NaN became a texel index)
+    rh.hit.u[k] = 0.0f;
+    rh.hit.v[k] = 0.0f;
   }
 }
 
