@@ -19,5 +19,6 @@ void addRunCommands(CLI::App& app);
 void addTrajectoryCommands(CLI::App& app);
 void addRenderCommands(CLI::App& app);
 void addWorldCommands(CLI::App& app);
+void addSweepCommands(CLI::App& app);
 
 }  // namespace clb::cli

@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   clb::cli::addTrajectoryCommands(app);
   clb::cli::addRenderCommands(app);
   clb::cli::addWorldCommands(app);
+  clb::cli::addSweepCommands(app);
 
   try {
     app.parse(argc, argv);

@@ -1,0 +1,166 @@
+// clbench sweep: expand a sweep file into tasks, run them (local pool or one task of a
+// Slurm array), merge results databases, report the paper's tables.
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <optional>
+
+#include "clbench/core/files.hpp"
+#include "clbench/sweep/report.hpp"
+#include "clbench/sweep/results_db.hpp"
+#include "clbench/sweep/runner.hpp"
+#include "clbench/sweep/slurm.hpp"
+#include "clbench/sweep/sweep.hpp"
+#include "commands.hpp"
+
+namespace clb::cli {
+namespace fs = std::filesystem;
+namespace {
+
+void addList(CLI::App& sweep) {
+  auto source = std::make_shared<std::string>();
+  CLI::App* cmd = sweep.add_subcommand("list", "Print the tasks of a sweep: index, id, axis values");
+  cmd->add_option("sweep", *source, "sweep name (configs/sweeps/NAME.yaml) or path")->required();
+  cmd->callback([source] {
+    const sweep::Sweep s = sweep::loadSweep(*source);
+    for (const sweep::Task& t : s.tasks) {
+      std::printf("%5d  %s  %s\n", t.index, t.id.c_str(), t.label().c_str());
+    }
+    std::printf("%zu tasks (sweep '%s', base experiment %s)\n", s.tasks.size(), s.spec.name.c_str(),
+                s.experiment_file.string().c_str());
+  });
+}
+
+void addRun(CLI::App& sweep) {
+  struct Args {
+    std::string source, out, shard, db;
+    int jobs = 1;
+    std::optional<int> task_index;
+    double timeout_s = 0.0;
+    bool no_progress = false;
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* cmd = sweep.add_subcommand("run", "Run a sweep's tasks, one child process each; re-running resumes");
+  cmd->add_option("sweep", a->source, "sweep name (configs/sweeps/NAME.yaml) or path")->required();
+  cmd->add_option("--out", a->out, "sweep directory (tasks/, logs/, results.sqlite)")->required();
+  cmd->add_option("--jobs,-j", a->jobs, "tasks at once")->capture_default_str();
+  auto* index = cmd->add_option("--task-index", a->task_index, "run only this task (e.g. $SLURM_ARRAY_TASK_ID)");
+  cmd->add_option("--shard", a->shard, "run only tasks i with i % N == I, given as I/N")->excludes(index);
+  cmd->add_option("--timeout", a->timeout_s, "per-task wall-time limit in s (0: none); a task over it is killed");
+  cmd->add_option("--db", a->db, "results database (default: OUT/results.sqlite)");
+  cmd->add_flag("--no-progress", a->no_progress, "no progress line");
+  cmd->callback([a] {
+    const sweep::Sweep s = sweep::loadSweep(a->source);
+    sweep::RunOptions o;
+    o.out_dir = a->out;
+    o.db = a->db;
+    o.program = sweep::selfExecutable();
+    o.jobs = a->jobs;
+    o.timeout_s = a->timeout_s;
+    o.progress = !a->no_progress;
+    if (a->task_index) o.selection = {*a->task_index};
+    if (!a->shard.empty()) o.selection = sweep::shardIndices(a->shard, static_cast<int>(s.tasks.size()));
+    if ((a->task_index || !a->shard.empty()) && o.selection.empty()) {
+      std::printf("sweep '%s': the shard %s selects no task\n", s.spec.name.c_str(), a->shard.c_str());
+      return;
+    }
+    const sweep::RunStats st = sweep::runSweep(s, o);
+    std::printf("sweep '%s': %d tasks, %d skipped (complete), %d ok, %d failed, %d errors in %.1f s; results in %s\n",
+                s.spec.name.c_str(), st.selected, st.skipped, st.ok, st.failed, st.errors, st.wall_s,
+                (a->db.empty() ? (fs::path(a->out) / "results.sqlite").string() : a->db).c_str());
+  });
+}
+
+void addMerge(CLI::App& sweep) {
+  struct Args {
+    std::string out;
+    std::vector<std::string> inputs;
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* cmd = sweep.add_subcommand("merge", "Merge results databases (e.g. Slurm shards) into one");
+  cmd->add_option("inputs", a->inputs, "databases to merge")->required();
+  cmd->add_option("--out", a->out, "database to merge into (created when missing)")->required();
+  cmd->callback([a] {
+    const std::vector<fs::path> inputs(a->inputs.begin(), a->inputs.end());
+    const int written = sweep::mergeDatabases(a->out, inputs);
+    std::printf("merged %zu databases into %s: %d rows written\n", inputs.size(), a->out.c_str(), written);
+  });
+}
+
+void addReport(CLI::App& sweep) {
+  struct Args {
+    std::string dir, format = "md", out;
+    double max_rmse_m = 10.0;
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* cmd = sweep.add_subcommand("report", "The paper's tables from a sweep directory's results");
+  cmd->add_option("dir", a->dir, "sweep directory (or a results .sqlite file)")->required();
+  cmd->add_option("--format", a->format, "md, latex or csv")->capture_default_str()->check(CLI::IsMember({"md", "latex", "csv"}));
+  cmd->add_option("--out", a->out, "write the tables to this file (default: standard output)");
+  cmd->add_option("--max-rmse", a->max_rmse_m, "m, mean tracking RMSE above which a cell is a navigation failure")
+      ->capture_default_str();
+  cmd->callback([a] {
+    const fs::path db_file = fs::is_directory(a->dir) ? fs::path(a->dir) / "results.sqlite" : fs::path(a->dir);
+    if (!fs::is_regular_file(db_file)) throw FileError(db_file.string(), "no results database");
+    const sweep::ResultsDb db(db_file);
+    const auto tables = sweep::buildTables(db.rows(), a->max_rmse_m);
+    const std::string text = sweep::formatTables(tables, a->format);
+    if (a->out.empty()) {
+      std::cout << text;
+    } else {
+      writeFileAtomic(a->out, text);
+      std::printf("wrote %s\n", a->out.c_str());
+    }
+  });
+}
+
+void addSlurm(CLI::App& sweep) {
+  struct Args {
+    std::string source, out;
+    int array_limit = 0;
+    double timeout_s = 0.0;
+    std::vector<std::string> sbatch;
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* cmd = sweep.add_subcommand("slurm", "Write an sbatch job-array script that runs the sweep, one task per element");
+  cmd->add_option("sweep", a->source, "sweep name (configs/sweeps/NAME.yaml) or path")->required();
+  cmd->add_option("--out", a->out, "sweep directory, on a file system every node sees")->required();
+  cmd->add_option("--array-limit", a->array_limit, "at most this many elements at once (0: no limit)");
+  cmd->add_option("--timeout", a->timeout_s, "per-task wall-time limit in s passed to sweep run");
+  cmd->add_option("--sbatch", a->sbatch, "extra sbatch option, e.g. --sbatch=--time=02:00:00 (repeatable)");
+  cmd->callback([a] {
+    const sweep::Sweep s = sweep::loadSweep(a->source);
+    sweep::SlurmOptions o;
+    o.program = sweep::selfExecutable();
+    o.sweep_file = s.file;
+    o.out_dir = fs::absolute(a->out).lexically_normal();
+    o.job_name = "clbench-" + s.spec.name;
+    o.task_count = static_cast<int>(s.tasks.size());
+    o.array_limit = a->array_limit;
+    o.timeout_s = a->timeout_s;
+    o.sbatch = a->sbatch;
+    const std::string script = sweep::slurmScript(o);
+    fs::create_directories(o.out_dir / "slurm");
+    fs::create_directories(o.out_dir / "shards");
+    const fs::path file = o.out_dir / "sweep.sbatch";
+    writeFileAtomic(file, script);
+    fs::permissions(file, fs::perms::owner_exec, fs::perm_options::add);
+    std::printf("wrote %s (%d array elements)\nsubmit:    sbatch %s\nafterwards: %s\n", file.c_str(), o.task_count,
+                file.c_str(), sweep::slurmMergeCommand(o).c_str());
+  });
+}
+
+}  // namespace
+
+void addSweepCommands(CLI::App& app) {
+  CLI::App* sweep = app.add_subcommand("sweep", "Benchmark matrices: list, run (local pool or Slurm task), merge, report");
+  sweep->require_subcommand(1);
+  addList(*sweep);
+  addRun(*sweep);
+  addMerge(*sweep);
+  addReport(*sweep);
+  addSlurm(*sweep);
+}
+
+}  // namespace clb::cli

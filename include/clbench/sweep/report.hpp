@@ -1,0 +1,44 @@
+#pragma once
+/// \file The paper's tables from a sweep's results database.
+///
+/// One table per (loop mode, IMU): rows trajectory x speed, columns estimator (in the
+/// order tasks first use them), cells the mean over repeats of the headline metric,
+/// then an average row (mean of the column's non-dash cells) and a latency row (mean of
+/// `latency_ms.mean` over the column's completed tasks, in ms). Closed loop: tracking
+/// RMSE (`tracking.rmse_m`); a cell is a dash when a repeat has no tracking RMSE
+/// (crashed, timed out) or the mean exceeds `max_rmse_m` (the paper's navigation failure
+/// rule, 10 m). Open loop: estimation error after alignment (`estimation.aligned_rmse_m`);
+/// a cell is a dash when a repeat did not end "ok" (the paper omits track loss).
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace clb::sweep {
+
+struct ReportCell {
+  int repeats = 0;     ///< finished tasks of the cell (ok, failed or error)
+  int values = 0;      ///< of them, with a finite metric
+  double mean = 0.0;   ///< mean metric over `values`
+  bool dash = true;    ///< omitted under the rule above
+};
+
+struct ReportTable {
+  std::string mode;       ///< "closed" or "open"
+  std::string imu;
+  std::string metric;     ///< the column of the results database
+  std::string title;
+  std::vector<std::pair<std::string, double>> rows;  ///< (trajectory, speed m/s)
+  std::vector<std::string> estimators;
+  std::vector<std::vector<ReportCell>> cells;        ///< [row][estimator]
+  std::vector<double> latency_ms;                    ///< per estimator; NaN when none
+  std::vector<double> average;                       ///< per estimator; NaN when every cell is a dash
+};
+
+/// Builds the tables from database rows (see results_db.hpp); rows still running are ignored.
+std::vector<ReportTable> buildTables(const std::vector<nlohmann::json>& rows, double max_rmse_m = 10.0);
+
+/// The tables as "md", "latex" or "csv" (long form: one line per cell). Throws InvalidArgument.
+std::string formatTables(const std::vector<ReportTable>& tables, const std::string& format);
+
+}  // namespace clb::sweep

@@ -1,0 +1,55 @@
+#pragma once
+/// \file Running a sweep's tasks on a local pool of child processes.
+///
+/// Each task is one child process, `PROGRAM run EXPERIMENT --set ... --out
+/// DIR/tasks/ID`, its output in `DIR/logs/ID.log`. A child that crashes, aborts, exits
+/// non-zero or outlives the time limit (then killed) is a task with status "error" and
+/// its reason; the sweep goes on. A task whose run directory has a summary.json is
+/// complete and skipped (run directories are written atomically, so killing the sweep
+/// loses nothing finished). The parent is the only writer of its results database.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "clbench/sweep/sweep.hpp"
+
+namespace clb::sweep {
+
+struct RunOptions {
+  std::filesystem::path out_dir;   ///< the sweep directory
+  std::filesystem::path db;        ///< results database; empty: out_dir/results.sqlite
+  std::filesystem::path program;   ///< the clbench executable the children run
+  int jobs = 1;                    ///< children at once, >= 1
+  std::vector<int> selection;      ///< task indices to run; empty: every task
+  double timeout_s = 0.0;          ///< s, wall-time limit per task; 0: none
+  bool progress = true;            ///< progress line (drawn on a terminal only)
+};
+
+struct RunStats {
+  int selected = 0;  ///< tasks in the selection
+  int skipped = 0;   ///< already complete
+  int ok = 0;        ///< ran, episode ok
+  int failed = 0;    ///< ran, episode failed (track loss, divergence, ...: summary status "failed")
+  int errors = 0;    ///< crashed, aborted, timed out or exited non-zero
+  double wall_s = 0.0;
+};
+
+/// The run directory of `task` in the sweep directory `out_dir`: out_dir/tasks/ID.
+std::filesystem::path taskDirectory(const std::filesystem::path& out_dir, const Task& task);
+
+/// The executable of the running process (/proc/self/exe).
+std::filesystem::path selfExecutable();
+
+/// Cores not busy: hardware threads minus the 1-minute load average (may be < 0).
+double freeCores();
+
+/// The fixed and axis columns of a task's database row (see results_db.hpp).
+nlohmann::json taskRow(const Sweep& sweep, const Task& task, const std::filesystem::path& out_dir);
+
+/// Runs the selected tasks of `sweep`. Throws InvalidArgument for a bad selection or
+/// options, FileError when the sweep directory or database cannot be written.
+RunStats runSweep(const Sweep& sweep, const RunOptions& options);
+
+}  // namespace clb::sweep

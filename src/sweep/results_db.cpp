@@ -1,0 +1,197 @@
+#include "clbench/sweep/results_db.hpp"
+
+#include <sqlite3.h>
+
+#include <algorithm>
+#include <set>
+
+#include "clbench/core/error.hpp"
+
+namespace clb::sweep {
+namespace fs = std::filesystem;
+namespace {
+
+constexpr int kBusyTimeoutMs = 120000;
+
+std::string quoted(const std::string& identifier) {
+  std::string out = "\"";
+  for (char c : identifier) out += (c == '"') ? std::string("\"\"") : std::string(1, c);
+  return out + "\"";
+}
+
+void flattenInto(const nlohmann::json& j, const std::string& prefix, nlohmann::json& out) {
+  if (j.is_object()) {
+    for (const auto& [k, v] : j.items()) flattenInto(v, prefix.empty() ? k : prefix + "." + k, out);
+  } else if (j.is_array()) {
+    for (std::size_t i = 0; i < j.size(); ++i) flattenInto(j[i], prefix + "." + std::to_string(i), out);
+  } else {
+    out[prefix] = j;
+  }
+}
+
+/// A prepared statement, finalized on scope exit.
+class Statement {
+ public:
+  Statement(sqlite3* db, const std::string& sql, const fs::path& path) : path_(path) {
+    if (sqlite3_prepare_v2(db, sql.c_str(), -1, &stmt_, nullptr) != SQLITE_OK) {
+      throw FileError(path.string(), std::string("sqlite: ") + sqlite3_errmsg(db) + " in: " + sql);
+    }
+  }
+  ~Statement() { sqlite3_finalize(stmt_); }
+  Statement(const Statement&) = delete;
+  Statement& operator=(const Statement&) = delete;
+  sqlite3_stmt* get() const { return stmt_; }
+  /// Steps once; true when a row is available.
+  bool step() {
+    const int rc = sqlite3_step(stmt_);
+    if (rc == SQLITE_ROW) return true;
+    if (rc == SQLITE_DONE) return false;
+    throw FileError(path_.string(), std::string("sqlite: ") + sqlite3_errmsg(sqlite3_db_handle(stmt_)));
+  }
+  void bind(int i, const nlohmann::json& v) {
+    if (v.is_null()) {
+      sqlite3_bind_null(stmt_, i);
+    } else if (v.is_boolean()) {
+      sqlite3_bind_int64(stmt_, i, v.get<bool>() ? 1 : 0);
+    } else if (v.is_number_integer()) {
+      sqlite3_bind_int64(stmt_, i, v.get<std::int64_t>());
+    } else if (v.is_number()) {
+      sqlite3_bind_double(stmt_, i, v.get<double>());
+    } else {
+      const std::string s = v.is_string() ? v.get<std::string>() : v.dump();
+      sqlite3_bind_text(stmt_, i, s.c_str(), static_cast<int>(s.size()), SQLITE_TRANSIENT);
+    }
+  }
+  nlohmann::json column(int i) const {
+    switch (sqlite3_column_type(stmt_, i)) {
+      case SQLITE_INTEGER: return sqlite3_column_int64(stmt_, i);
+      case SQLITE_FLOAT: return sqlite3_column_double(stmt_, i);
+      case SQLITE_TEXT: return std::string(reinterpret_cast<const char*>(sqlite3_column_text(stmt_, i)));
+      default: return nullptr;
+    }
+  }
+
+ private:
+  sqlite3_stmt* stmt_ = nullptr;
+  fs::path path_;
+};
+
+}  // namespace
+
+nlohmann::json flattenSummary(const nlohmann::json& summary) {
+  nlohmann::json out = nlohmann::json::object();
+  flattenInto(summary, "", out);
+  return out;
+}
+
+ResultsDb::ResultsDb(const fs::path& path) : path_(path) {
+  if (path.has_parent_path()) fs::create_directories(path.parent_path());
+  if (sqlite3_open_v2(path.string().c_str(), &db_, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr) != SQLITE_OK) {
+    const std::string message = db_ ? sqlite3_errmsg(db_) : "out of memory";
+    sqlite3_close(db_);
+    throw FileError(path.string(), "cannot open the results database: " + message);
+  }
+  sqlite3_busy_timeout(db_, kBusyTimeoutMs);
+  exec("PRAGMA journal_mode=WAL");
+  exec("CREATE TABLE IF NOT EXISTS tasks (task_id TEXT PRIMARY KEY, task_index INTEGER, sweep TEXT, task_label TEXT, "
+       "task_status TEXT, task_failure TEXT, task_host TEXT, task_load1 REAL, task_jobs INTEGER, task_started_utc TEXT, "
+       "task_finished_utc TEXT, task_wall_s REAL, task_run_dir TEXT, task_overrides TEXT, task_config TEXT)");
+}
+
+ResultsDb::~ResultsDb() { sqlite3_close(db_); }
+
+void ResultsDb::exec(const std::string& sql) const {
+  char* message = nullptr;
+  if (sqlite3_exec(db_, sql.c_str(), nullptr, nullptr, &message) != SQLITE_OK) {
+    const std::string text = message ? message : "unknown error";
+    sqlite3_free(message);
+    throw FileError(path_.string(), "sqlite: " + text + " in: " + sql);
+  }
+}
+
+std::vector<std::string> ResultsDb::columns() const {
+  Statement st(db_, "PRAGMA table_info(tasks)", path_);
+  std::vector<std::string> out;
+  while (st.step()) out.push_back(reinterpret_cast<const char*>(sqlite3_column_text(st.get(), 1)));
+  return out;
+}
+
+void ResultsDb::write(const nlohmann::json& row, bool only_if_newer, bool* written) {
+  CLB_CHECK(row.is_object() && row.contains("task_id") && row["task_id"].is_string(), "a row needs a task_id");
+  exec("BEGIN IMMEDIATE");
+  try {
+    bool take = true;
+    if (only_if_newer) {
+      Statement st(db_, "SELECT task_status, task_finished_utc FROM tasks WHERE task_id = ?", path_);
+      st.bind(1, row["task_id"]);
+      if (st.step()) {
+        const nlohmann::json stored_status = st.column(0);
+        const nlohmann::json stored_end = st.column(1);
+        const bool row_running = row.value("task_status", std::string()) == "running";
+        const bool stored_running = stored_status == "running";
+        if (row_running) {
+          take = false;  // a running row never replaces a stored one
+        } else if (!stored_running && stored_end.is_string() && row.value("task_finished_utc", nlohmann::json()).is_string()) {
+          take = row["task_finished_utc"].get<std::string>() > stored_end.get<std::string>();
+        }
+      }
+    }
+    if (take) {
+      const std::vector<std::string> have = columns();
+      const std::set<std::string> existing(have.begin(), have.end());
+      for (const auto& [key, value] : row.items()) {
+        if (!existing.count(key)) exec("ALTER TABLE tasks ADD COLUMN " + quoted(key));
+      }
+      std::string names, marks;
+      for (const auto& [key, value] : row.items()) {
+        names += (names.empty() ? "" : ", ") + quoted(key);
+        marks += marks.empty() ? "?" : ", ?";
+      }
+      Statement st(db_, "INSERT OR REPLACE INTO tasks (" + names + ") VALUES (" + marks + ")", path_);
+      int i = 1;
+      for (const auto& [key, value] : row.items()) st.bind(i++, value);
+      st.step();
+    }
+    exec("COMMIT");
+    if (written) *written = take;
+  } catch (...) {
+    sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
+    throw;
+  }
+}
+
+void ResultsDb::put(const nlohmann::json& row) { write(row, false, nullptr); }
+
+bool ResultsDb::merge(const nlohmann::json& row) {
+  bool written = false;
+  write(row, true, &written);
+  return written;
+}
+
+std::vector<nlohmann::json> ResultsDb::rows() const {
+  Statement st(db_, "SELECT * FROM tasks ORDER BY task_index, task_id", path_);
+  std::vector<nlohmann::json> out;
+  const int n = sqlite3_column_count(st.get());
+  while (st.step()) {
+    nlohmann::json row = nlohmann::json::object();
+    for (int i = 0; i < n; ++i) row[sqlite3_column_name(st.get(), i)] = st.column(i);
+    out.push_back(std::move(row));
+  }
+  return out;
+}
+
+int mergeDatabases(const fs::path& output, const std::vector<fs::path>& inputs) {
+  ResultsDb out(output);
+  int written = 0;
+  for (const fs::path& input : inputs) {
+    if (!fs::is_regular_file(input)) throw FileError(input.string(), "no such results database");
+    if (fs::exists(output) && fs::equivalent(input, output)) continue;
+    const ResultsDb in(input);
+    for (const nlohmann::json& row : in.rows()) {
+      if (out.merge(row)) ++written;
+    }
+  }
+  return written;
+}
+
+}  // namespace clb::sweep

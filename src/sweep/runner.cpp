@@ -1,0 +1,321 @@
+#include "clbench/sweep/runner.hpp"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <ctime>
+#include <map>
+#include <thread>
+
+#include "clbench/config/config.hpp"
+#include "clbench/core/files.hpp"
+#include "clbench/core/log.hpp"
+#include "clbench/sweep/results_db.hpp"
+
+namespace clb::sweep {
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+namespace {
+
+std::string utcNow() {
+  const auto now = std::chrono::system_clock::now();
+  const std::time_t t = std::chrono::system_clock::to_time_t(now);
+  const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(now.time_since_epoch()).count() % 1000;
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "%04d-%02d-%02dT%02d:%02d:%02d.%03dZ", tm.tm_year + 1900, tm.tm_mon + 1, tm.tm_mday,
+                tm.tm_hour, tm.tm_min, tm.tm_sec, static_cast<int>(ms));
+  return buf;
+}
+
+std::string hostName() {
+  char buf[256] = {};
+  if (::gethostname(buf, sizeof buf - 1) != 0) return "unknown";
+  return buf;
+}
+
+double loadAverage1() {
+  double load[1] = {0.0};
+  return ::getloadavg(load, 1) == 1 ? load[0] : -1.0;
+}
+
+/// The last non-empty line of a child's log, for the failure reason.
+std::string lastLine(const fs::path& log_file) {
+  std::string text;
+  try {
+    text = readFile(log_file);
+  } catch (const FileError&) {
+    return {};
+  }
+  while (!text.empty() && (text.back() == '\n' || text.back() == '\r' || text.back() == ' ')) text.pop_back();
+  const auto nl = text.rfind('\n');
+  return nl == std::string::npos ? text : text.substr(nl + 1);
+}
+
+std::string formatDuration(double s) {
+  char buf[32];
+  if (s < 90) {
+    std::snprintf(buf, sizeof buf, "%.0f s", s);
+  } else if (s < 5400) {
+    std::snprintf(buf, sizeof buf, "%.0f min", s / 60);
+  } else {
+    std::snprintf(buf, sizeof buf, "%.1f h", s / 3600);
+  }
+  return buf;
+}
+
+/// "sweep smoke  3/8 done  1 failed  2 running  ETA 40 s", redrawn on a terminal only.
+class TaskProgress {
+ public:
+  TaskProgress(std::string name, int total, bool enabled) : name_(std::move(name)), total_(total), enabled_(enabled) {}
+  ~TaskProgress() { clear(); }
+  TaskProgress(const TaskProgress&) = delete;
+  TaskProgress& operator=(const TaskProgress&) = delete;
+  void draw(int done, int failed, int running, double eta_s) {
+    if (!enabled_) return;
+    std::string line = "sweep " + name_ + "  " + std::to_string(done) + "/" + std::to_string(total_) + " done  " +
+                       std::to_string(failed) + " failed  " + std::to_string(running) + " running";
+    if (eta_s >= 0) line += "  ETA " + formatDuration(eta_s);
+    std::fprintf(stderr, "\r\033[K%s", line.c_str());
+    std::fflush(stderr);
+    drawn_ = true;
+  }
+  void clear() {
+    if (!drawn_) return;
+    std::fprintf(stderr, "\r\033[K");
+    std::fflush(stderr);
+    drawn_ = false;
+  }
+
+ private:
+  std::string name_;
+  int total_;
+  bool enabled_;
+  bool drawn_ = false;
+};
+
+struct Child {
+  pid_t pid = -1;
+  const Task* task = nullptr;
+  nlohmann::json row;
+  Clock::time_point start;
+  bool timed_out = false;
+};
+
+/// Forks and execs `program run ...` for `task`, its output into `log_file`.
+pid_t launch(const fs::path& program, const fs::path& experiment_file, const Task& task, const fs::path& run_dir,
+             const fs::path& log_file) {
+  std::vector<std::string> args{program.string(), "run", experiment_file.string()};
+  for (const std::string& o : task.overrides) {
+    args.push_back("--set");
+    args.push_back(o);
+  }
+  args.push_back("--out");
+  args.push_back(run_dir.string());
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  const int fd = ::open(log_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) throw FileError(log_file.string(), std::string("cannot open the task log: ") + std::strerror(errno));
+  const pid_t pid = ::fork();
+  if (pid < 0) {
+    ::close(fd);
+    throw FileError(program.string(), std::string("fork failed: ") + std::strerror(errno));
+  }
+  if (pid == 0) {
+    // child: only async-signal-safe calls until exec
+    ::dup2(fd, STDOUT_FILENO);
+    ::dup2(fd, STDERR_FILENO);
+    ::execv(argv[0], argv.data());
+    static const char kMessage[] = "clbench sweep: exec failed\n";
+    [[maybe_unused]] const ssize_t n = ::write(STDERR_FILENO, kMessage, sizeof kMessage - 1);
+    ::_exit(127);
+  }
+  ::close(fd);
+  return pid;
+}
+
+/// Fills the outcome columns of a finished child's row; returns its task_status.
+std::string finishRow(nlohmann::json& row, int wait_status, bool timed_out, double timeout_s, const fs::path& run_dir,
+                      const fs::path& log_file) {
+  const fs::path summary_file = run_dir / "summary.json";
+  const bool exited_ok = WIFEXITED(wait_status) && WEXITSTATUS(wait_status) == 0;
+  if (exited_ok && !timed_out && fs::is_regular_file(summary_file)) {
+    const nlohmann::json summary = nlohmann::json::parse(readFile(summary_file));
+    row.update(flattenSummary(summary));
+    row["task_status"] = summary.value("status", std::string("ok")) == "ok" ? "ok" : "failed";
+    row["task_failure"] = nullptr;
+    if (const auto f = summary.find("failure"); f != summary.end()) row["task_failure"] = *f;
+  } else {
+    std::string reason;
+    if (timed_out) {
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "timed out after %g s (killed)", timeout_s);
+      reason = buf;
+    } else if (WIFSIGNALED(wait_status)) {
+      reason = "killed by signal " + std::to_string(WTERMSIG(wait_status)) + " (" + strsignal(WTERMSIG(wait_status)) + ")";
+    } else if (WIFEXITED(wait_status) && WEXITSTATUS(wait_status) != 0) {
+      reason = "exit code " + std::to_string(WEXITSTATUS(wait_status));
+    } else {
+      reason = "no summary.json";
+    }
+    const std::string last = lastLine(log_file);
+    if (!last.empty()) reason += ": " + last;
+    row["task_status"] = "error";
+    row["task_failure"] = reason;
+  }
+  row["task_finished_utc"] = utcNow();
+  return row["task_status"].get<std::string>();
+}
+
+}  // namespace
+
+fs::path taskDirectory(const fs::path& out_dir, const Task& task) { return out_dir / "tasks" / task.id; }
+
+fs::path selfExecutable() { return fs::read_symlink("/proc/self/exe"); }
+
+double freeCores() { return static_cast<double>(std::thread::hardware_concurrency()) - std::max(0.0, loadAverage1()); }
+
+nlohmann::json taskRow(const Sweep& sweep, const Task& task, const fs::path& out_dir) {
+  nlohmann::json row = nlohmann::json::object();
+  row["task_id"] = task.id;
+  row["task_index"] = task.index;
+  row["sweep"] = sweep.spec.name;
+  row["task_label"] = task.label();
+  row["task_run_dir"] = fs::relative(taskDirectory(out_dir, task), out_dir).string();
+  row["task_overrides"] = nlohmann::json(task.overrides).dump();
+  row["task_config"] = config::toYaml(task.experiment);
+  for (const auto& [key, value] : task.axis_values) row["axis." + key] = value;
+  // the identifying fields of summary.json, known before the run (so rows of crashed tasks have them)
+  const sim::Experiment& e = task.experiment;
+  row["trajectory"] = e.trajectory.name;
+  row["speed_mps"] = e.speed;
+  row["estimator"] = e.estimator.id;
+  row["imu"] = e.imu.name;
+  row["mode"] = e.mode == sim::LoopMode::kClosed ? "closed" : "open";
+  row["seed"] = e.seed;
+  return row;
+}
+
+RunStats runSweep(const Sweep& sweep, const RunOptions& options) {
+  if (options.jobs < 1) throw InvalidArgument("--jobs must be at least 1");
+  if (options.timeout_s < 0) throw InvalidArgument("--timeout must be >= 0");
+  std::vector<const Task*> selected;
+  if (options.selection.empty()) {
+    for (const Task& t : sweep.tasks) selected.push_back(&t);
+  } else {
+    for (int i : options.selection) {
+      if (i < 0 || i >= static_cast<int>(sweep.tasks.size())) {
+        throw InvalidArgument("task index " + std::to_string(i) + " out of range: the sweep has " +
+                              std::to_string(sweep.tasks.size()) + " tasks");
+      }
+      selected.push_back(&sweep.tasks[static_cast<std::size_t>(i)]);
+    }
+  }
+  const auto t_start = Clock::now();
+  fs::create_directories(options.out_dir / "tasks");
+  fs::create_directories(options.out_dir / "logs");
+  ResultsDb db(options.db.empty() ? options.out_dir / "results.sqlite" : options.db);
+  std::map<std::string, std::string> stored_status;
+  for (const nlohmann::json& row : db.rows()) {
+    if (row["task_status"].is_string()) stored_status[row["task_id"].get<std::string>()] = row["task_status"].get<std::string>();
+  }
+  const std::string host = hostName();
+
+  // resume: complete tasks are skipped; one finished while no parent recorded it is recorded now
+  RunStats stats;
+  stats.selected = static_cast<int>(selected.size());
+  std::vector<const Task*> pending;
+  for (const Task* t : selected) {
+    const fs::path run_dir = taskDirectory(options.out_dir, *t);
+    if (!fs::is_regular_file(run_dir / "summary.json")) {
+      pending.push_back(t);
+      continue;
+    }
+    ++stats.skipped;
+    const auto it = stored_status.find(t->id);
+    if (it == stored_status.end() || (it->second != "ok" && it->second != "failed")) {
+      nlohmann::json row = taskRow(sweep, *t, options.out_dir);
+      row["task_host"] = host;
+      finishRow(row, 0, false, 0.0, run_dir, options.out_dir / "logs" / (t->id + ".log"));
+      db.put(row);
+    }
+  }
+
+  const bool measured = std::any_of(pending.begin(), pending.end(), [](const Task* t) {
+    return t->experiment.latency.model == sim::LatencyKind::kMeasured;
+  });
+  const double free_cores = freeCores();
+  if (measured && options.jobs > free_cores) {
+    log::warning("--jobs ", options.jobs, " exceeds the ", std::max(0.0, std::floor(free_cores)),
+                 " free cores: measured latencies will include the load of the other tasks");
+  }
+
+  TaskProgress progress(sweep.spec.name, stats.selected, options.progress && log::interactiveTerminal());
+  std::vector<Child> running;
+  std::size_t next = 0;
+  double finished_wall_s = 0.0;
+  int finished = 0;
+  while (next < pending.size() || !running.empty()) {
+    while (next < pending.size() && static_cast<int>(running.size()) < options.jobs) {
+      const Task& task = *pending[next++];
+      const fs::path run_dir = taskDirectory(options.out_dir, task);
+      Child c;
+      c.task = &task;
+      c.row = taskRow(sweep, task, options.out_dir);
+      c.row["task_status"] = "running";
+      c.row["task_host"] = host;
+      c.row["task_load1"] = loadAverage1();
+      c.row["task_jobs"] = options.jobs;
+      c.row["task_started_utc"] = utcNow();
+      db.put(c.row);
+      c.start = Clock::now();
+      c.pid = launch(options.program, sweep.experiment_file, task, run_dir, options.out_dir / "logs" / (task.id + ".log"));
+      running.push_back(std::move(c));
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    for (auto it = running.begin(); it != running.end();) {
+      const double elapsed_s = std::chrono::duration<double>(Clock::now() - it->start).count();
+      if (options.timeout_s > 0 && elapsed_s > options.timeout_s && !it->timed_out) {
+        ::kill(it->pid, SIGKILL);
+        it->timed_out = true;
+      }
+      int wait_status = 0;
+      if (::waitpid(it->pid, &wait_status, WNOHANG) != it->pid) {
+        ++it;
+        continue;
+      }
+      const fs::path run_dir = taskDirectory(options.out_dir, *it->task);
+      it->row["task_wall_s"] = elapsed_s;
+      const std::string status = finishRow(it->row, wait_status, it->timed_out, options.timeout_s, run_dir,
+                                           options.out_dir / "logs" / (it->task->id + ".log"));
+      db.put(it->row);
+      if (status == "ok") ++stats.ok;
+      if (status == "failed") ++stats.failed;
+      if (status == "error") {
+        ++stats.errors;
+        log::warning("task ", it->task->index, " (", it->task->label(), "): ", it->row["task_failure"].get<std::string>());
+      }
+      finished_wall_s += elapsed_s;
+      ++finished;
+      it = running.erase(it);
+    }
+    const int remaining = static_cast<int>(pending.size() - next + running.size());
+    const double eta_s = finished > 0 ? finished_wall_s / finished * remaining / std::min(options.jobs, std::max(remaining, 1)) : -1.0;
+    progress.draw(stats.skipped + stats.ok + stats.failed + stats.errors, stats.failed + stats.errors,
+                  static_cast<int>(running.size()), eta_s);
+  }
+  progress.clear();
+  stats.wall_s = std::chrono::duration<double>(Clock::now() - t_start).count();
+  return stats;
+}
+
+}  // namespace clb::sweep

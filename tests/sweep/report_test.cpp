@@ -1,0 +1,79 @@
+#include "clbench/sweep/report.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "clbench/core/error.hpp"
+
+namespace clb::sweep {
+namespace {
+
+nlohmann::json result(const std::string& traj, double speed, const std::string& est, const std::string& status,
+                      nlohmann::json rmse, double latency_ms = 30.0, const std::string& mode = "closed") {
+  return {{"task_status", status}, {"mode", mode},         {"imu", "adis16448"},      {"trajectory", traj},
+          {"speed_mps", speed},    {"estimator", est},     {"tracking.rmse_m", rmse}, {"latency_ms.mean", latency_ms},
+          {"estimation.aligned_rmse_m", rmse}};
+}
+
+std::vector<nlohmann::json> rows() {
+  return {
+      result("s1", 1.0, "truth", "ok", 0.10, 0.0),
+      result("s1", 1.0, "truth", "ok", 0.20, 0.0),
+      result("s1", 1.0, "synthetic", "ok", 0.30, 30.0),
+      result("s1", 1.0, "synthetic", "error", nullptr, 30.0),  // a crash: the cell is a dash
+      result("s2", 1.0, "truth", "ok", 0.40, 0.0),
+      result("s2", 1.0, "synthetic", "failed", 12.0, 20.0),
+      result("s2", 1.0, "synthetic", "failed", 11.0, 20.0),   // mean above 10 m: navigation failure
+      result("s1", 1.5, "truth", "running", nullptr),         // ignored
+  };
+}
+
+TEST(Report, CellsAreMeansOverRepeatsWithFailuresAsDashes) {
+  const auto tables = buildTables(rows());
+  ASSERT_EQ(tables.size(), 1u);
+  const ReportTable& t = tables[0];
+  ASSERT_EQ(t.rows.size(), 2u);
+  EXPECT_EQ(t.rows[0].first, "s1");
+  EXPECT_EQ(t.estimators, (std::vector<std::string>{"truth", "synthetic"}));
+  EXPECT_FALSE(t.cells[0][0].dash);
+  EXPECT_NEAR(t.cells[0][0].mean, 0.15, 1e-12);
+  EXPECT_EQ(t.cells[0][0].repeats, 2);
+  EXPECT_TRUE(t.cells[0][1].dash);
+  EXPECT_EQ(t.cells[0][1].values, 1);
+  EXPECT_TRUE(t.cells[1][1].dash);
+  EXPECT_NEAR(t.cells[1][1].mean, 11.5, 1e-12);
+  EXPECT_NEAR(t.average[0], (0.15 + 0.40) / 2, 1e-12);
+  EXPECT_TRUE(std::isnan(t.average[1]));
+  EXPECT_NEAR(t.latency_ms[1], 25.0, 1e-12);
+  // a larger threshold keeps the 11.5 m cell
+  EXPECT_FALSE(buildTables(rows(), 20.0)[0].cells[1][1].dash);
+}
+
+TEST(Report, OpenLoopOmitsRepeatsThatDidNotEndOk) {
+  const auto tables = buildTables({result("s1", 1.0, "synthetic", "ok", 0.3, 30, "open"),
+                                   result("s1", 1.0, "synthetic", "failed", 0.5, 30, "open"),
+                                   result("s2", 1.0, "synthetic", "ok", 0.5, 30, "open")});
+  ASSERT_EQ(tables.size(), 1u);
+  EXPECT_EQ(tables[0].metric, "estimation.aligned_rmse_m");
+  EXPECT_TRUE(tables[0].cells[0][0].dash);
+  EXPECT_FALSE(tables[0].cells[1][0].dash);
+}
+
+TEST(Report, FormatsMarkdownLatexAndCsv) {
+  const auto tables = buildTables(rows());
+  const std::string md = formatTables(tables, "md");
+  EXPECT_NE(md.find("| trajectory | speed (m/s) | truth | synthetic |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| s1 | 1.0 | 0.150 | - |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| average | | 0.275 | - |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| latency (ms) | | 0.0 | 25.0 |"), std::string::npos) << md;
+  const std::string tex = formatTables(tables, "latex");
+  EXPECT_NE(tex.find("s1 & 1.0 & 0.150 & - \\\\"), std::string::npos) << tex;
+  EXPECT_NE(tex.find("\\begin{tabular}{llrr}"), std::string::npos) << tex;
+  const std::string csv = formatTables(tables, "csv");
+  EXPECT_NE(csv.find("closed,adis16448,tracking.rmse_m,s2,1.0,synthetic,2,2,11.500000,-\n"), std::string::npos) << csv;
+  EXPECT_THROW(formatTables(tables, "html"), InvalidArgument);
+}
+
+}  // namespace
+}  // namespace clb::sweep

@@ -1,0 +1,122 @@
+#include "clbench/sweep/results_db.hpp"
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <filesystem>
+
+#include "clbench/core/error.hpp"
+
+namespace clb::sweep {
+namespace {
+namespace fs = std::filesystem;
+
+fs::path freshDb(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("clbench_db_test_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const fs::path file = dir / (name + ".sqlite");
+  for (const char* suffix : {"", "-wal", "-shm"}) fs::remove(file.string() + suffix);
+  return file;
+}
+
+nlohmann::json row(const std::string& id, int index, const std::string& status, const std::string& finished) {
+  return {{"task_id", id}, {"task_index", index}, {"task_status", status}, {"task_finished_utc", finished}};
+}
+
+TEST(ResultsDb, FlattensNestedSummaries) {
+  const nlohmann::json s = {{"status", "ok"},
+                            {"failure", nullptr},
+                            {"tracking", {{"rmse_m", 0.25}, {"pairs", 10}}},
+                            {"estimation", {{"relative", {{{"count", 3}}, {{"count", 1}}}}}}};
+  const nlohmann::json f = flattenSummary(s);
+  EXPECT_EQ(f["status"], "ok");
+  EXPECT_TRUE(f["failure"].is_null());
+  EXPECT_EQ(f["tracking.rmse_m"], 0.25);
+  EXPECT_EQ(f["tracking.pairs"], 10);
+  EXPECT_EQ(f["estimation.relative.1.count"], 1);
+  EXPECT_EQ(f.size(), 6u);
+}
+
+TEST(ResultsDb, StoresRowsAddingColumnsAsTheyAppear) {
+  const fs::path file = freshDb("columns");
+  {
+    ResultsDb db(file);
+    db.put(row("b", 1, "running", ""));
+    nlohmann::json a = row("a", 0, "ok", "2026-01-01T00:00:00.000Z");
+    a["tracking.rmse_m"] = 0.5;
+    a["axis.trajectory"] = "s1";
+    a["track_loss_ratio"] = nullptr;
+    db.put(a);
+    nlohmann::json b = row("b", 1, "error", "2026-01-01T00:00:01.000Z");
+    b["task_failure"] = "timed out";
+    db.put(b);  // replaces the running row
+  }
+  const ResultsDb db(file);
+  const auto rows = db.rows();
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[0]["task_id"], "a");
+  EXPECT_EQ(rows[0]["tracking.rmse_m"], 0.5);
+  EXPECT_EQ(rows[0]["axis.trajectory"], "s1");
+  EXPECT_EQ(rows[1]["task_status"], "error");
+  EXPECT_EQ(rows[1]["task_failure"], "timed out");
+  EXPECT_TRUE(rows[1]["tracking.rmse_m"].is_null());
+}
+
+TEST(ResultsDb, ConcurrentWritersLoseNoRow) {
+  const fs::path file = freshDb("concurrent");
+  { ResultsDb create(file); }
+  constexpr int kWriters = 4, kRows = 20;
+  std::vector<pid_t> children;
+  for (int w = 0; w < kWriters; ++w) {
+    const pid_t pid = ::fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+      int code = 0;
+      try {
+        ResultsDb db(file);
+        for (int i = 0; i < kRows; ++i) {
+          nlohmann::json r = row("w" + std::to_string(w) + "_" + std::to_string(i), w * kRows + i, "ok", "t");
+          r["metric_of_writer_" + std::to_string(w)] = i;  // each writer adds its own column
+          db.put(r);
+        }
+      } catch (...) {
+        code = 1;
+      }
+      ::_exit(code);
+    }
+    children.push_back(pid);
+  }
+  for (pid_t pid : children) {
+    int status = 0;
+    ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+    EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  }
+  const auto rows = ResultsDb(file).rows();
+  ASSERT_EQ(rows.size(), static_cast<std::size_t>(kWriters * kRows));
+  EXPECT_EQ(rows.back()["metric_of_writer_3"], kRows - 1);
+}
+
+TEST(ResultsDb, MergeKeepsTheRowThatFinishedLast) {
+  const fs::path a = freshDb("shard_a"), b = freshDb("shard_b"), out = freshDb("merged");
+  {
+    ResultsDb da(a);
+    da.put(row("x", 0, "error", "2026-01-01T10:00:00.000Z"));
+    da.put(row("y", 1, "ok", "2026-01-01T10:00:00.000Z"));
+    ResultsDb db(b);
+    db.put(row("x", 0, "ok", "2026-01-01T11:00:00.000Z"));  // the retry
+    db.put(row("y", 1, "running", ""));                       // never replaces a finished row
+    db.put(row("z", 2, "failed", "2026-01-01T09:00:00.000Z"));
+  }
+  EXPECT_EQ(mergeDatabases(out, {a, b}), 4);  // x, y from a; x, z from b
+  EXPECT_EQ(mergeDatabases(out, {a, b}), 0);  // merging again changes nothing
+  const auto rows = ResultsDb(out).rows();
+  ASSERT_EQ(rows.size(), 3u);
+  EXPECT_EQ(rows[0]["task_status"], "ok");
+  EXPECT_EQ(rows[1]["task_status"], "ok");
+  EXPECT_EQ(rows[2]["task_status"], "failed");
+  EXPECT_THROW(mergeDatabases(out, {fs::path("/nonexistent/x.sqlite")}), FileError);
+}
+
+}  // namespace
+}  // namespace clb::sweep

@@ -1,0 +1,154 @@
+// Runs sweeps through the CLI as a user would: the smoke sweep with two jobs, its resume,
+// a sweep with a failing and a hanging task, the report, merge and the Slurm script.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "clbench/core/files.hpp"
+#include "clbench/sweep/results_db.hpp"
+#include "clbench/sweep/sweep.hpp"
+#include "common/cli_runner.hpp"
+
+namespace clb::sweep {
+namespace {
+namespace fs = std::filesystem;
+using clb::testing::runCli;
+
+fs::path scratch(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("clbench_sweep_it_" + std::to_string(::getpid())) / name;
+  fs::remove_all(dir);
+  fs::create_directories(dir.parent_path());
+  return dir;
+}
+
+bool has(const std::string& text, const std::string& needle) { return text.find(needle) != std::string::npos; }
+
+// every file in configs/sweeps is valid: it loads and expands (the paper's 540 tasks take seconds)
+TEST(SweepFiles, EveryShippedSweepFileExpands) {
+  int files = 0;
+  for (const auto& entry : fs::directory_iterator(fs::path(CLBENCH_SOURCE_DIR) / "configs" / "sweeps")) {
+    if (entry.path().extension() != ".yaml") continue;
+    ++files;
+    SCOPED_TRACE(entry.path().string());
+    const Sweep s = loadSweep(entry.path().string());
+    EXPECT_FALSE(s.tasks.empty());
+    if (entry.path().stem() == "paper") {
+      EXPECT_EQ(s.tasks.size(), 2u * 6 * 3 * 3 * 5);
+    }
+    if (entry.path().stem() == "smoke") {
+      EXPECT_EQ(s.tasks.size(), 4u);
+    }
+  }
+  EXPECT_GE(files, 3);
+}
+
+TEST(SweepCli, SmokeSweepRunsOnTwoJobsAndResumesWithoutRerunning) {
+  const fs::path out = scratch("smoke");
+  const auto list = runCli("sweep list smoke");
+  ASSERT_EQ(list.code, 0) << list.out;
+  EXPECT_TRUE(has(list.out, "4 tasks")) << list.out;
+  EXPECT_TRUE(has(list.out, "    3  ")) << list.out;
+
+  const auto first = runCli("sweep run smoke --jobs 2 --out " + out.string());
+  ASSERT_EQ(first.code, 0) << first.out;
+  EXPECT_TRUE(has(first.out, "4 tasks, 0 skipped (complete), 4 ok, 0 failed, 0 errors")) << first.out;
+  const auto rows = ResultsDb(out / "results.sqlite").rows();
+  ASSERT_EQ(rows.size(), 4u);
+  for (const auto& r : rows) {
+    EXPECT_EQ(r["task_status"], "ok");
+    EXPECT_TRUE(r["tracking.rmse_m"].is_number());
+    EXPECT_TRUE(r["task_load1"].is_number());
+    EXPECT_FALSE(r["task_host"].get<std::string>().empty());
+    EXPECT_EQ(r["task_jobs"], 2);
+    EXPECT_TRUE(fs::is_regular_file(out / r["task_run_dir"].get<std::string>() / "summary.json"));
+  }
+  EXPECT_EQ(rows[0]["axis.trajectory"], "s1");
+  EXPECT_EQ(rows[3]["estimator"], "synthetic");
+  const std::string summary_before = readFile(out / rows[0]["task_run_dir"].get<std::string>() / "summary.json");
+
+  const auto again = runCli("sweep run smoke --jobs 2 --out " + out.string());
+  ASSERT_EQ(again.code, 0) << again.out;
+  EXPECT_TRUE(has(again.out, "4 tasks, 4 skipped (complete), 0 ok, 0 failed, 0 errors")) << again.out;
+  EXPECT_EQ(readFile(out / rows[0]["task_run_dir"].get<std::string>() / "summary.json"), summary_before);
+
+  const auto report = runCli("sweep report " + out.string());
+  ASSERT_EQ(report.code, 0) << report.out;
+  EXPECT_TRUE(has(report.out, "| trajectory | speed (m/s) | delayed_truth | synthetic |")) << report.out;
+  EXPECT_TRUE(has(report.out, "| s2 | 1.0 | ")) << report.out;
+  EXPECT_FALSE(has(report.out, "| s1 | 1.0 | - |")) << report.out;
+}
+
+TEST(SweepCli, FailingAndHangingTasksAreRecordedAndTheSweepCompletes) {
+  const fs::path out = scratch("crash");
+  const fs::path file = out.parent_path() / "crash.yaml";
+  std::ofstream(file) << "name: crash\nexperiment: default\n"
+                         "set: [estimator.start_duration_s=2, latency.replay_file=/nonexistent/latency.csv]\n"
+                         "axes:\n  - key: latency.model\n    values: [constant, replay]\n";
+  const auto run = runCli("sweep run " + file.string() + " --jobs 2 --out " + out.string());
+  ASSERT_EQ(run.code, 0) << run.out;
+  EXPECT_TRUE(has(run.out, "2 tasks, 0 skipped (complete), 1 ok, 0 failed, 1 errors")) << run.out;
+  const auto rows = ResultsDb(out / "results.sqlite").rows();
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[0]["task_status"], "ok");
+  EXPECT_EQ(rows[1]["task_status"], "error");
+  EXPECT_TRUE(has(rows[1]["task_failure"].get<std::string>(), "exit code 1: clbench: error: ")) << rows[1];
+  EXPECT_TRUE(has(rows[1]["task_failure"].get<std::string>(), "/nonexistent/latency.csv")) << rows[1];
+  EXPECT_EQ(rows[1]["trajectory"], "s1");  // config fields are there without a summary
+
+  // the failed task is retried on resume (it has no result), the finished one is not
+  const auto again = runCli("sweep run " + file.string() + " --out " + out.string());
+  EXPECT_TRUE(has(again.out, "2 tasks, 1 skipped (complete), 0 ok, 0 failed, 1 errors")) << again.out;
+
+  // a task over its time limit is killed and recorded
+  const fs::path slow_out = scratch("timeout");
+  const fs::path slow = out.parent_path() / "slow.yaml";
+  std::ofstream(slow) << "name: slow\nexperiment: default\nset: [speed=0.3]\n"
+                         "axes:\n  - key: trajectory\n    values: [l2]\n";
+  const auto timed = runCli("sweep run " + slow.string() + " --timeout 1 --out " + slow_out.string());
+  ASSERT_EQ(timed.code, 0) << timed.out;
+  EXPECT_TRUE(has(timed.out, "1 errors")) << timed.out;
+  const auto slow_rows = ResultsDb(slow_out / "results.sqlite").rows();
+  ASSERT_EQ(slow_rows.size(), 1u);
+  EXPECT_TRUE(has(slow_rows[0]["task_failure"].get<std::string>(), "timed out after 1 s")) << slow_rows[0];
+  EXPECT_GT(slow_rows[0]["task_wall_s"].get<double>(), 1.0);
+  EXPECT_LT(slow_rows[0]["task_wall_s"].get<double>(), 5.0);
+}
+
+TEST(SweepCli, ShardsMergeIntoOneDatabase) {
+  const fs::path out = scratch("shards");
+  const fs::path file = out.parent_path() / "tiny.yaml";
+  std::ofstream(file) << "name: tiny\nexperiment: default\nset: [estimator.start_duration_s=1, estimator=truth]\n"
+                         "axes:\n  - key: speed\n    values: [1.0, 1.5]\n";
+  for (const char* shard : {"0/2", "1/2"}) {
+    const auto r = runCli("sweep run " + file.string() + " --shard " + shard + " --out " + out.string() + " --db " +
+                          (out / ("shard" + std::string(1, shard[0]) + ".sqlite")).string());
+    ASSERT_EQ(r.code, 0) << r.out;
+    EXPECT_TRUE(has(r.out, "1 tasks, 0 skipped (complete), 1 ok")) << r.out;
+  }
+  const auto merged = runCli("sweep merge --out " + (out / "results.sqlite").string() + " " +
+                             (out / "shard0.sqlite").string() + " " + (out / "shard1.sqlite").string());
+  ASSERT_EQ(merged.code, 0) << merged.out;
+  EXPECT_TRUE(has(merged.out, "2 rows written")) << merged.out;
+  const auto rows = ResultsDb(out / "results.sqlite").rows();
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[0]["task_index"], 0);
+  EXPECT_EQ(rows[1]["task_index"], 1);
+  EXPECT_EQ(runCli("sweep run " + file.string() + " --task-index 2 --out " + out.string()).code, 1);
+}
+
+TEST(SweepCli, SlurmWritesAJobArrayScript) {
+  const fs::path out = scratch("slurm");
+  const auto r = runCli("sweep slurm smoke --array-limit 2 --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  const std::string script = readFile(out / "sweep.sbatch");
+  EXPECT_TRUE(has(script, "#SBATCH --array=0-3%2\n")) << script;
+  EXPECT_TRUE(has(script, "--task-index \"$SLURM_ARRAY_TASK_ID\"")) << script;
+  EXPECT_TRUE(has(script, fs::path(CLBENCH_CLI).filename().string())) << script;
+  EXPECT_TRUE(fs::is_directory(out / "slurm"));
+  EXPECT_TRUE(has(r.out, "sweep merge --out")) << r.out;
+}
+
+}  // namespace
+}  // namespace clb::sweep
