@@ -93,6 +93,7 @@ ResultsDb::ResultsDb(const fs::path& path) : path_(path) {
   }
   sqlite3_busy_timeout(db_, kBusyTimeoutMs);
   exec("PRAGMA journal_mode=WAL");
+  exec("PRAGMA synchronous=NORMAL");  // in WAL mode: never corrupt, at most the last commits lost on power loss
   exec("CREATE TABLE IF NOT EXISTS tasks (task_id TEXT PRIMARY KEY, task_index INTEGER, sweep TEXT, task_label TEXT, "
        "task_status TEXT, task_failure TEXT, task_host TEXT, task_load1 REAL, task_jobs INTEGER, task_started_utc TEXT, "
        "task_finished_utc TEXT, task_wall_s REAL, task_run_dir TEXT, task_overrides TEXT, task_config TEXT)");

@@ -72,18 +72,15 @@ std::string formatDuration(double s) {
   return buf;
 }
 
-/// "sweep smoke  3/8 done  1 failed  2 running  ETA 40 s", redrawn on a terminal only.
+/// The progress line, redrawn on a terminal only.
 class TaskProgress {
  public:
-  TaskProgress(std::string name, int total, bool enabled) : name_(std::move(name)), total_(total), enabled_(enabled) {}
+  explicit TaskProgress(bool enabled) : enabled_(enabled) {}
   ~TaskProgress() { clear(); }
   TaskProgress(const TaskProgress&) = delete;
   TaskProgress& operator=(const TaskProgress&) = delete;
-  void draw(int done, int failed, int running, double eta_s) {
+  void draw(const std::string& line) {
     if (!enabled_) return;
-    std::string line = "sweep " + name_ + "  " + std::to_string(done) + "/" + std::to_string(total_) + " done  " +
-                       std::to_string(failed) + " failed  " + std::to_string(running) + " running";
-    if (eta_s >= 0) line += "  ETA " + formatDuration(eta_s);
     std::fprintf(stderr, "\r\033[K%s", line.c_str());
     std::fflush(stderr);
     drawn_ = true;
@@ -96,8 +93,6 @@ class TaskProgress {
   }
 
  private:
-  std::string name_;
-  int total_;
   bool enabled_;
   bool drawn_ = false;
 };
@@ -177,6 +172,13 @@ std::string finishRow(nlohmann::json& row, int wait_status, bool timed_out, doub
 }
 
 }  // namespace
+
+std::string progressLine(const std::string& sweep_name, int done, int total, int failed, int running, double eta_s) {
+  std::string line = "sweep " + sweep_name + "  " + std::to_string(done) + "/" + std::to_string(total) + " done  " +
+                     std::to_string(failed) + " failed  " + std::to_string(running) + " running";
+  if (eta_s >= 0) line += "  ETA " + formatDuration(eta_s);
+  return line;
+}
 
 fs::path taskDirectory(const fs::path& out_dir, const Task& task) { return out_dir / "tasks" / task.id; }
 
@@ -259,7 +261,7 @@ RunStats runSweep(const Sweep& sweep, const RunOptions& options) {
                  " free cores: measured latencies will include the load of the other tasks");
   }
 
-  TaskProgress progress(sweep.spec.name, stats.selected, options.progress && log::interactiveTerminal());
+  TaskProgress progress(options.progress && log::interactiveTerminal());
   std::vector<Child> running;
   std::size_t next = 0;
   double finished_wall_s = 0.0;
@@ -310,8 +312,8 @@ RunStats runSweep(const Sweep& sweep, const RunOptions& options) {
     }
     const int remaining = static_cast<int>(pending.size() - next + running.size());
     const double eta_s = finished > 0 ? finished_wall_s / finished * remaining / std::min(options.jobs, std::max(remaining, 1)) : -1.0;
-    progress.draw(stats.skipped + stats.ok + stats.failed + stats.errors, stats.failed + stats.errors,
-                  static_cast<int>(running.size()), eta_s);
+    progress.draw(progressLine(sweep.spec.name, stats.skipped + stats.ok + stats.failed + stats.errors, stats.selected,
+                               stats.failed + stats.errors, static_cast<int>(running.size()), eta_s));
   }
   progress.clear();
   stats.wall_s = std::chrono::duration<double>(Clock::now() - t_start).count();

@@ -138,6 +138,20 @@ TEST(SweepCli, ShardsMergeIntoOneDatabase) {
   EXPECT_EQ(runCli("sweep run " + file.string() + " --task-index 2 --out " + out.string()).code, 1);
 }
 
+TEST(SweepCli, WarnsWhenMeasuredLatenciesShareTheCores) {
+  const fs::path out = scratch("measured");
+  const fs::path file = out.parent_path() / "measured.yaml";
+  std::ofstream(file) << "name: measured\nexperiment: default\n"
+                         "set: [estimator.start_duration_s=1, latency=measured]\n"
+                         "axes:\n  - key: estimator\n    values: [truth]\n";
+  const auto r = runCli("sweep run " + file.string() + " --jobs 64 --out " + out.string(), clb::testing::Stderr::kSeparate);
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  EXPECT_TRUE(has(r.err, "warning: --jobs 64 exceeds the ")) << r.err;
+  const auto resumed = runCli("sweep run " + file.string() + " --jobs 64 --out " + out.string(),
+                               clb::testing::Stderr::kSeparate);
+  EXPECT_FALSE(has(resumed.err, "exceeds")) << resumed.err;  // nothing left to run
+}
+
 TEST(SweepCli, SlurmWritesAJobArrayScript) {
   const fs::path out = scratch("slurm");
   const auto r = runCli("sweep slurm smoke --array-limit 2 --out " + out.string());

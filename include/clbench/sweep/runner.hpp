@@ -45,6 +45,10 @@ std::filesystem::path selfExecutable();
 /// Cores not busy: hardware threads minus the 1-minute load average (may be < 0).
 double freeCores();
 
+/// The progress line: "sweep NAME  3/8 done  1 failed  2 running  ETA 40 s" (no ETA when
+/// `eta_s` < 0). "failed" counts episode failures and errors.
+std::string progressLine(const std::string& sweep_name, int done, int total, int failed, int running, double eta_s);
+
 /// The fixed and axis columns of a task's database row (see results_db.hpp).
 nlohmann::json taskRow(const Sweep& sweep, const Task& task, const std::filesystem::path& out_dir);
 
