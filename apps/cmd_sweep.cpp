@@ -90,7 +90,7 @@ void addMerge(CLI::App& sweep) {
 
 void addReport(CLI::App& sweep) {
   struct Args {
-    std::string dir, format = "md", out;
+    std::string dir, format = "md", out, plots;
     double max_rmse_m = 10.0;
   };
   auto a = std::make_shared<Args>();
@@ -98,14 +98,23 @@ void addReport(CLI::App& sweep) {
   cmd->add_option("dir", a->dir, "sweep directory (or a results .sqlite file)")->required();
   cmd->add_option("--format", a->format, "md, latex or csv")->capture_default_str()->check(CLI::IsMember({"md", "latex", "csv"}));
   cmd->add_option("--out", a->out, "write the tables to this file (default: standard output)");
+  cmd->add_option("--plots", a->plots, "also write one box plot PNG per table into this folder");
   cmd->add_option("--max-rmse", a->max_rmse_m, "m, mean tracking RMSE above which a cell is a navigation failure")
       ->capture_default_str();
   cmd->callback([a] {
     const fs::path db_file = fs::is_directory(a->dir) ? fs::path(a->dir) / "results.sqlite" : fs::path(a->dir);
     if (!fs::is_regular_file(db_file)) throw FileError(db_file.string(), "no results database");
     const sweep::ResultsDb db(db_file);
-    const auto tables = sweep::buildTables(db.rows(), a->max_rmse_m);
+    const auto rows = db.rows();
+    const auto tables = sweep::buildTables(rows, a->max_rmse_m);
     const std::string text = sweep::formatTables(tables, a->format);
+    for (const sweep::ReportTable& t : tables) {
+      if (a->plots.empty()) break;
+      const auto png = sweep::renderBoxPlotPng(rows, t);
+      const fs::path file = fs::path(a->plots) / ("boxplot_" + t.mode + "_" + t.imu + ".png");
+      writeFileAtomic(file, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
+      std::fprintf(stderr, "wrote %s\n", file.c_str());
+    }
     if (a->out.empty()) {
       std::cout << text;
     } else {

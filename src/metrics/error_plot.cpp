@@ -8,36 +8,6 @@
 #include "plot/plot_drawing.hpp"
 
 namespace clb::metrics {
-namespace {
-
-// a round tick step (1, 2 or 5 times a power of ten) giving about `target` intervals
-double niceStep(double range, int target) {
-  const double raw = range / target;
-  const double magnitude = std::pow(10.0, std::floor(std::log10(raw)));
-  const double norm = raw / magnitude;
-  const double factor = norm < 1.5 ? 1.0 : norm < 3.0 ? 2.0 : norm < 7.0 ? 5.0 : 10.0;
-  return factor * magnitude;
-}
-
-struct Axis {
-  double lo, hi, step;
-};
-
-// widens [lo, hi] to whole tick steps; an empty range gets a unit width around it
-Axis niceAxis(double lo, double hi, int target) {
-  if (!(hi > lo) && lo == 0.0) {
-    hi = 1.0;
-  } else if (!(hi > lo)) {
-    const double half = std::max(0.5, 0.5 * std::abs(lo));
-    lo -= half;
-    hi += half;
-  }
-  const double step = niceStep(hi - lo, target);
-  return {std::floor(lo / step + 1e-9) * step, std::ceil(hi / step - 1e-9) * step, step};
-}
-
-}  // namespace
-
 std::vector<unsigned char> renderErrorPlotPng(const std::vector<ErrorSeries>& series,
                                               const std::string& title,
                                               const ErrorPlotOptions& options) {
@@ -58,8 +28,8 @@ std::vector<unsigned char> renderErrorPlotPng(const std::vector<ErrorSeries>& se
     }
   }
   if (t_min > t_max) throw InvalidArgument("error plot: nothing to plot");
-  const Axis x = niceAxis(t_min, t_max, 10);
-  const Axis y = niceAxis(v_min, v_max > v_min ? v_max * 1.05 - 0.05 * v_min : v_max, 6);
+  const plot::TickAxis x = plot::niceAxis(t_min, t_max, 10);
+  const plot::TickAxis y = plot::niceAxis(v_min, v_max > v_min ? v_max * 1.05 - 0.05 * v_min : v_max, 6);
 
   const int left = 80, right = 20, top = 60, bottom = 55;
   const int w = options.width_px, h = options.height_px;

@@ -1,6 +1,7 @@
 #include "plot/plot_drawing.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -13,6 +14,29 @@ static_assert(kFont == cv::FONT_HERSHEY_SIMPLEX);
 
 cv::Scalar bgr(const std::array<std::uint8_t, 3>& rgb) {
   return cv::Scalar(rgb[2], rgb[1], rgb[0]);
+}
+
+namespace {
+// a round tick step (1, 2 or 5 times a power of ten) giving about `target` intervals
+double niceStep(double range, int target) {
+  const double raw = range / target;
+  const double magnitude = std::pow(10.0, std::floor(std::log10(raw)));
+  const double norm = raw / magnitude;
+  const double factor = norm < 1.5 ? 1.0 : norm < 3.0 ? 2.0 : norm < 7.0 ? 5.0 : 10.0;
+  return factor * magnitude;
+}
+}  // namespace
+
+TickAxis niceAxis(double lo, double hi, int target) {
+  if (!(hi > lo) && lo == 0.0) {
+    hi = 1.0;
+  } else if (!(hi > lo)) {
+    const double half = std::max(0.5, 0.5 * std::abs(lo));
+    lo -= half;
+    hi += half;
+  }
+  const double step = niceStep(hi - lo, target);
+  return {std::floor(lo / step + 1e-9) * step, std::ceil(hi / step - 1e-9) * step, step};
 }
 
 std::string formatNumber(double value) {

@@ -18,6 +18,14 @@ inline const cv::Scalar kFrameColor(120, 120, 120);
 /// OpenCV's BGR colour of an RGB triple.
 cv::Scalar bgr(const std::array<std::uint8_t, 3>& rgb);
 
+/// An axis range widened to whole ticks: lo, hi and the tick step.
+struct TickAxis {
+  double lo, hi, step;
+};
+/// [lo, hi] widened to whole round steps (1, 2 or 5 times a power of ten) giving about
+/// `target` intervals; an empty range gets a unit width around it.
+TickAxis niceAxis(double lo, double hi, int target);
+
 /// A tick or axis value, shortest form ("%g").
 std::string formatNumber(double value);
 

@@ -6,7 +6,10 @@
 #include <limits>
 #include <map>
 
+#include <opencv2/imgproc.hpp>
+
 #include "clbench/core/error.hpp"
+#include "plot/plot_drawing.hpp"
 
 namespace clb::sweep {
 namespace {
@@ -40,6 +43,14 @@ std::size_t indexOf(std::vector<T>& list, const T& item) {
   if (it != list.end()) return static_cast<std::size_t>(it - list.begin());
   list.push_back(item);
   return list.size() - 1;
+}
+
+/// The p-quantile (0..1) of sorted `xs`, linear between order statistics.
+double quantile(const std::vector<double>& xs, double p) {
+  const double h = (static_cast<double>(xs.size()) - 1.0) * p;
+  const auto lo = static_cast<std::size_t>(std::floor(h));
+  const auto hi = static_cast<std::size_t>(std::ceil(h));
+  return xs[lo] + (h - std::floor(h)) * (xs[hi] - xs[lo]);
 }
 
 double meanOf(const std::vector<double>& xs) {
@@ -181,6 +192,86 @@ std::string formatTables(const std::vector<ReportTable>& tables, const std::stri
     throw InvalidArgument("report format '" + format + "' must be md, latex or csv");
   }
   return out;
+}
+
+std::array<std::uint8_t, 3> estimatorColor(std::size_t i) {
+  static constexpr std::array<std::array<std::uint8_t, 3>, 8> kPalette{{{31, 119, 180},
+                                                                        {214, 39, 40},
+                                                                        {44, 160, 44},
+                                                                        {255, 127, 14},
+                                                                        {148, 103, 189},
+                                                                        {140, 86, 75},
+                                                                        {227, 119, 194},
+                                                                        {23, 190, 207}}};
+  return kPalette[i % kPalette.size()];
+}
+
+std::vector<unsigned char> renderBoxPlotPng(const std::vector<nlohmann::json>& rows, const ReportTable& table) {
+  // values per (speed, estimator)
+  std::vector<double> speeds;
+  for (const auto& r : table.rows) speeds.push_back(r.second);
+  std::sort(speeds.begin(), speeds.end());
+  speeds.erase(std::unique(speeds.begin(), speeds.end()), speeds.end());
+  std::map<std::pair<std::size_t, std::size_t>, std::vector<double>> groups;
+  double v_max = 0.0;
+  for (const nlohmann::json& row : rows) {
+    const std::string status = text(row, "task_status");
+    if ((status != "ok" && status != "failed") || text(row, "mode") != table.mode || text(row, "imu") != table.imu) continue;
+    const double v = number(row, table.metric);
+    const auto s = std::find(speeds.begin(), speeds.end(), number(row, "speed_mps"));
+    const auto e = std::find(table.estimators.begin(), table.estimators.end(), text(row, "estimator"));
+    if (!std::isfinite(v) || s == speeds.end() || e == table.estimators.end()) continue;
+    groups[{static_cast<std::size_t>(s - speeds.begin()), static_cast<std::size_t>(e - table.estimators.begin())}].push_back(v);
+    v_max = std::max(v_max, v);
+  }
+  if (groups.empty()) throw InvalidArgument("box plot: table '" + table.title + "' has no value");
+
+  const int w = 900, h = 500, left = 80, right = 20, top = 60, bottom = 60;
+  const plot::TickAxis y = plot::niceAxis(0.0, v_max * 1.25, 6);  // headroom for the legend
+  const auto toY = [&](double v) { return static_cast<int>(std::lround(h - bottom - (v - y.lo) * (h - top - bottom) / (y.hi - y.lo))); };
+  cv::Mat image(h, w, CV_8UC3, cv::Scalar(255, 255, 255));
+  for (double v = y.lo; v <= y.hi + 1e-9 * y.step; v += y.step) {
+    const double tick = std::abs(v) < 1e-9 * y.step ? 0.0 : v;
+    cv::line(image, cv::Point(left, toY(tick)), cv::Point(w - right, toY(tick)), plot::kMajorGridColor, 1);
+    const std::string label = plot::formatNumber(tick);
+    int baseline = 0;
+    const int tw = cv::getTextSize(label, plot::kFont, 0.45, 1, &baseline).width;
+    cv::putText(image, label, cv::Point(left - tw - 8, toY(tick) + 5), plot::kFont, 0.45, plot::kTextColor, 1, cv::LINE_AA);
+  }
+  const double group_w = static_cast<double>(w - left - right) / static_cast<double>(speeds.size());
+  const double box_w = std::min(90.0, group_w * 0.8 / static_cast<double>(table.estimators.size()));
+  for (std::size_t s = 0; s < speeds.size(); ++s) {
+    const int group_left = left + static_cast<int>(std::lround(group_w * static_cast<double>(s)));
+    const std::string label = speedText(speeds[s]) + " m/s";
+    int baseline = 0;
+    const int tw = cv::getTextSize(label, plot::kFont, 0.5, 1, &baseline).width;
+    cv::putText(image, label, cv::Point(group_left + static_cast<int>(group_w / 2) - tw / 2, h - bottom + 22), plot::kFont,
+                0.5, plot::kTextColor, 1, cv::LINE_AA);
+    for (std::size_t e = 0; e < table.estimators.size(); ++e) {
+      const auto it = groups.find({s, e});
+      if (it == groups.end()) continue;
+      std::vector<double> xs = it->second;
+      std::sort(xs.begin(), xs.end());
+      const double boxes_left = (group_w - box_w * static_cast<double>(table.estimators.size())) / 2;
+      const int x0 = group_left + static_cast<int>(std::lround(boxes_left + box_w * static_cast<double>(e) + box_w * 0.1));
+      const int x1 = x0 + std::max(2, static_cast<int>(std::lround(box_w * 0.8)));
+      const int xm = (x0 + x1) / 2;
+      const cv::Scalar colour = plot::bgr(estimatorColor(e));
+      cv::line(image, cv::Point(xm, toY(xs.front())), cv::Point(xm, toY(xs.back())), colour, 1, cv::LINE_AA);
+      cv::line(image, cv::Point(x0 + (x1 - x0) / 4, toY(xs.front())), cv::Point(x1 - (x1 - x0) / 4, toY(xs.front())), colour, 1);
+      cv::line(image, cv::Point(x0 + (x1 - x0) / 4, toY(xs.back())), cv::Point(x1 - (x1 - x0) / 4, toY(xs.back())), colour, 1);
+      cv::rectangle(image, cv::Point(x0, toY(quantile(xs, 0.75))), cv::Point(x1, toY(quantile(xs, 0.25))), colour, cv::FILLED);
+      cv::line(image, cv::Point(x0, toY(quantile(xs, 0.5))), cv::Point(x1, toY(quantile(xs, 0.5))), cv::Scalar(0, 0, 0), 2);
+    }
+  }
+  cv::rectangle(image, cv::Point(left, toY(y.hi)), cv::Point(w - right, toY(y.lo)), plot::kFrameColor, 1);
+  cv::putText(image, table.metric + " (m)", cv::Point(10, top - 12), plot::kFont, 0.5, plot::kTextColor, 1, cv::LINE_AA);
+  plot::drawTitle(image, (table.mode == "open" ? "Open loop, IMU " : "Closed loop, IMU ") + table.imu +
+                             ": spread over trajectories and repeats", left);
+  std::vector<plot::LegendEntry> legend;
+  for (std::size_t e = 0; e < table.estimators.size(); ++e) legend.push_back({table.estimators[e], estimatorColor(e), false, 8});
+  plot::drawLegend(image, cv::Point(w - right - 10, top + 10), legend, true);
+  return plot::encodePng(image);
 }
 
 }  // namespace clb::sweep

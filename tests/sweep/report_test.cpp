@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <opencv2/imgcodecs.hpp>
 
 #include "clbench/core/error.hpp"
 
@@ -73,6 +74,32 @@ TEST(Report, FormatsMarkdownLatexAndCsv) {
   const std::string csv = formatTables(tables, "csv");
   EXPECT_NE(csv.find("closed,adis16448,tracking.rmse_m,s2,1.0,synthetic,2,2,11.500000,-\n"), std::string::npos) << csv;
   EXPECT_THROW(formatTables(tables, "html"), InvalidArgument);
+}
+
+TEST(Report, BoxPlotDrawsABoxPerEstimatorWithValues) {
+  const auto all = rows();
+  const auto tables = buildTables(all);
+  const std::vector<unsigned char> png = renderBoxPlotPng(all, tables[0]);
+  const cv::Mat image = cv::imdecode(png, cv::IMREAD_COLOR);
+  ASSERT_EQ(image.cols, 900);
+  ASSERT_EQ(image.rows, 500);
+  auto pixelsOf = [&](std::size_t estimator) {
+    const auto rgb = estimatorColor(estimator);
+    int n = 0;
+    for (int y = 0; y < image.rows; ++y) {
+      for (int x = 0; x < image.cols; ++x) {
+        const cv::Vec3b p = image.at<cv::Vec3b>(y, x);
+        n += p[2] == rgb[0] && p[1] == rgb[1] && p[0] == rgb[2];
+      }
+    }
+    return n;
+  };
+  // synthetic spans 0.3 to 12 m over three repeats: a tall filled box, beyond its legend swatch
+  EXPECT_GT(pixelsOf(1), 5000);
+  EXPECT_GT(pixelsOf(0), 100);
+  ReportTable empty = tables[0];
+  empty.imu = "none";
+  EXPECT_THROW(renderBoxPlotPng(all, empty), InvalidArgument);
 }
 
 }  // namespace

@@ -9,6 +9,8 @@
 /// (crashed, timed out) or the mean exceeds `max_rmse_m` (the paper's navigation failure
 /// rule, 10 m). Open loop: estimation error after alignment (`estimation.aligned_rmse_m`);
 /// a cell is a dash when a repeat did not end "ok" (the paper omits track loss).
+#include <array>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -40,5 +42,13 @@ std::vector<ReportTable> buildTables(const std::vector<nlohmann::json>& rows, do
 
 /// The tables as "md", "latex" or "csv" (long form: one line per cell). Throws InvalidArgument.
 std::string formatTables(const std::vector<ReportTable>& tables, const std::string& format);
+
+/// Colour (RGB) of the i-th estimator of a table in the plots.
+std::array<std::uint8_t, 3> estimatorColor(std::size_t i);
+
+/// A box plot (PNG bytes, 900 x 500 px) of `table`'s metric: one box per estimator in
+/// each speed group, over every trajectory and repeat that has a value (quartiles,
+/// median, whiskers at min and max). Throws InvalidArgument when there is no value.
+std::vector<unsigned char> renderBoxPlotPng(const std::vector<nlohmann::json>& rows, const ReportTable& table);
 
 }  // namespace clb::sweep
