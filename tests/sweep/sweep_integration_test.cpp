@@ -16,8 +16,17 @@ namespace {
 namespace fs = std::filesystem;
 using clb::testing::runCli;
 
+fs::path scratchRoot() { return fs::temp_directory_path() / ("clbench_sweep_it_" + std::to_string(::getpid())); }
+
+/// Removes the scratch folders when the test binary ends.
+class ScratchCleanup : public ::testing::Environment {
+ public:
+  void TearDown() override { fs::remove_all(scratchRoot()); }
+};
+[[maybe_unused]] const auto* const kCleanup = ::testing::AddGlobalTestEnvironment(new ScratchCleanup);
+
 fs::path scratch(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("clbench_sweep_it_" + std::to_string(::getpid())) / name;
+  const fs::path dir = scratchRoot() / name;
   fs::remove_all(dir);
   fs::create_directories(dir.parent_path());
   return dir;
