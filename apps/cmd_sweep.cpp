@@ -1,5 +1,6 @@
 // clbench sweep: expand a sweep file into tasks, run them (local pool or one task of a
 // Slurm array), merge results databases, report the paper's tables.
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -98,7 +99,7 @@ void addReport(CLI::App& sweep) {
   cmd->add_option("dir", a->dir, "sweep directory (or a results .sqlite file)")->required();
   cmd->add_option("--format", a->format, "md, latex or csv")->capture_default_str()->check(CLI::IsMember({"md", "latex", "csv"}));
   cmd->add_option("--out", a->out, "write the tables to this file (default: standard output)");
-  cmd->add_option("--plots", a->plots, "also write one box plot PNG per table into this folder");
+  cmd->add_option("--plots", a->plots, "also write per table a box plot and per row a path overlay (PNG) into this folder");
   cmd->add_option("--max-rmse", a->max_rmse_m, "m, mean tracking RMSE above which a cell is a navigation failure")
       ->capture_default_str();
   cmd->callback([a] {
@@ -111,9 +112,19 @@ void addReport(CLI::App& sweep) {
     for (const sweep::ReportTable& t : tables) {
       if (a->plots.empty()) break;
       const auto png = sweep::renderBoxPlotPng(rows, t);
-      const fs::path file = fs::path(a->plots) / ("boxplot_" + t.mode + "_" + t.imu + ".png");
+      const std::string stem = t.mode + "_" + t.imu;
+      const fs::path file = fs::path(a->plots) / ("boxplot_" + stem + ".png");
       writeFileAtomic(file, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
       std::fprintf(stderr, "wrote %s\n", file.c_str());
+      for (std::size_t r = 0; r < t.rows.size(); ++r) {
+        const auto& cells = t.cells[r];
+        if (std::none_of(cells.begin(), cells.end(), [](const sweep::ReportCell& c) { return c.values > 0; })) continue;
+        char speed[16];
+        std::snprintf(speed, sizeof speed, "%.1f", t.rows[r].second);
+        const fs::path overlay = fs::path(a->plots) / ("paths_" + stem + "_" + t.rows[r].first + "_" + speed + ".png");
+        writeFileAtomic(overlay, sweep::renderPathOverlayPng(rows, t, r, db_file.parent_path()));
+        std::fprintf(stderr, "wrote %s\n", overlay.c_str());
+      }
     }
     if (a->out.empty()) {
       std::cout << text;

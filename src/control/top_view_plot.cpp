@@ -113,8 +113,10 @@ std::string renderTopViewPng(const TopViewPlot& plot) {
 
   // legend, top left inside the frame
   std::vector<plot::LegendEntry> legend;
-  for (const PlotSeries& s : plot.series)
+  for (const PlotSeries& s : plot.series) {
+    if (s.label.empty()) continue;
     legend.push_back({s.label, s.rgb, s.style == PlotSeries::Style::kMarkers, s.thickness_px});
+  }
   plot::drawLegend(image, cv::Point(left + 10, top + 10), legend);
 
   const std::vector<unsigned char> png = plot::encodePng(image);

@@ -8,7 +8,11 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "clbench/config/config.hpp"
+#include "clbench/control/top_view_plot.hpp"
 #include "clbench/core/error.hpp"
+#include "clbench/io/tum.hpp"
+#include "clbench/sim/experiment.hpp"
 #include "plot/plot_drawing.hpp"
 
 namespace clb::sweep {
@@ -272,6 +276,51 @@ std::vector<unsigned char> renderBoxPlotPng(const std::vector<nlohmann::json>& r
   for (std::size_t e = 0; e < table.estimators.size(); ++e) legend.push_back({table.estimators[e], estimatorColor(e), false, 8});
   plot::drawLegend(image, cv::Point(w - right - 10, top + 10), legend, true);
   return plot::encodePng(image);
+}
+
+std::string renderPathOverlayPng(const std::vector<nlohmann::json>& rows, const ReportTable& table, std::size_t row,
+                                 const std::filesystem::path& sweep_dir) {
+  CLB_CHECK(row < table.rows.size(), "row ", row, " of a table with ", table.rows.size(), " rows");
+  const auto& [trajectory, speed] = table.rows[row];
+  auto pathSeries = [](const Trajectory& t, std::string label, std::array<std::uint8_t, 3> rgb, int px) {
+    control::PlotSeries s{.label = std::move(label), .rgb = rgb, .thickness_px = px};
+    for (const StampedPose& p : t) s.points.emplace_back(p.T_w_b.translation().x(), p.T_w_b.translation().y());
+    return s;
+  };
+  control::TopViewPlot plot;
+  plot.title = (table.mode == "open" ? "Open loop, IMU " : "Closed loop, IMU ") + table.imu + ": " + trajectory + " at " +
+               speedText(speed) + " m/s, actual paths of all repeats";
+  std::vector<control::PlotSeries> paths;
+  std::vector<bool> labelled(table.estimators.size(), false);
+  for (const nlohmann::json& r : rows) {
+    const std::string status = text(r, "task_status");
+    if ((status != "ok" && status != "failed") || text(r, "mode") != table.mode || text(r, "imu") != table.imu ||
+        text(r, "trajectory") != trajectory || number(r, "speed_mps") != speed) {
+      continue;
+    }
+    const auto e = std::find(table.estimators.begin(), table.estimators.end(), text(r, "estimator"));
+    const std::filesystem::path run_dir = sweep_dir / text(r, "task_run_dir");
+    if (e == table.estimators.end() || !std::filesystem::is_regular_file(run_dir / "actual.tum")) continue;
+    if (plot.series.empty()) {
+      // the first task gives the walls and the desired path (the same for every task of the row)
+      sim::Experiment experiment;
+      config::loadText(text(r, "task_config"), (run_dir / "task_config").string(), experiment);
+      for (const world::WallSpec& wall : experiment.world.walls) {
+        const double yaw = degToRad(wall.yaw_deg);
+        const Vec2 half = 0.5 * wall.length * Vec2(std::cos(yaw), std::sin(yaw));
+        control::PlotSeries w{.label = plot.series.empty() ? "walls" : "", .rgb = {150, 150, 150}, .thickness_px = 3};
+        w.points = {wall.center - half, wall.center + half};
+        plot.series.push_back(std::move(w));
+      }
+      plot.series.push_back(pathSeries(io::readTum(run_dir / "desired.tum"), "desired", {30, 30, 30}, 2));
+    }
+    const auto ei = static_cast<std::size_t>(e - table.estimators.begin());
+    paths.push_back(pathSeries(io::readTum(run_dir / "actual.tum"), labelled[ei] ? "" : *e, estimatorColor(ei), 2));
+    labelled[ei] = true;
+  }
+  if (paths.empty()) throw InvalidArgument("path overlay: no run directory for " + trajectory + " at " + speedText(speed) + " m/s");
+  plot.series.insert(plot.series.end(), paths.begin(), paths.end());
+  return control::renderTopViewPng(plot);
 }
 
 }  // namespace clb::sweep

@@ -5,7 +5,14 @@
 #include <cmath>
 #include <opencv2/imgcodecs.hpp>
 
+#include <unistd.h>
+
+#include <filesystem>
+
+#include "clbench/config/config.hpp"
 #include "clbench/core/error.hpp"
+#include "clbench/io/tum.hpp"
+#include "clbench/sim/experiment.hpp"
 
 namespace clb::sweep {
 namespace {
@@ -100,6 +107,49 @@ TEST(Report, BoxPlotDrawsABoxPerEstimatorWithValues) {
   ReportTable empty = tables[0];
   empty.imu = "none";
   EXPECT_THROW(renderBoxPlotPng(all, empty), InvalidArgument);
+}
+
+TEST(Report, PathOverlayDrawsEveryRepeatInItsEstimatorsColour) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("clbench_overlay_test_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  const std::string config = config::toYaml(sim::loadExperiment("default"));
+  std::vector<nlohmann::json> all;
+  for (int i = 0; i < 3; ++i) {
+    nlohmann::json r = result("s1", 1.0, i < 2 ? "truth" : "synthetic", "ok", 0.1);
+    r["task_run_dir"] = "tasks/t" + std::to_string(i);
+    r["task_config"] = config;
+    Trajectory path;
+    for (int k = 0; k <= 50; ++k) {
+      SE3 T = SE3::Identity();
+      T.translation() = Eigen::Vector3d(9.0 - 0.2 * k, -5.0 + 0.5 * i, 0.0);
+      path.push_back({k * 100'000'000LL, T});
+    }
+    fs::create_directories(dir / r["task_run_dir"].get<std::string>());
+    io::writeTum(dir / r["task_run_dir"].get<std::string>() / "actual.tum", path);
+    io::writeTum(dir / r["task_run_dir"].get<std::string>() / "desired.tum", path);
+    all.push_back(r);
+  }
+  const auto tables = buildTables(all);
+  const std::string png = renderPathOverlayPng(all, tables[0], 0, dir);
+  const cv::Mat image = cv::imdecode(std::vector<unsigned char>(png.begin(), png.end()), cv::IMREAD_COLOR);
+  ASSERT_FALSE(image.empty());
+  auto pixelsOf = [&](const std::array<std::uint8_t, 3>& rgb) {
+    int n = 0;
+    for (int y = 0; y < image.rows; ++y) {
+      for (int x = 0; x < image.cols; ++x) {
+        const cv::Vec3b p = image.at<cv::Vec3b>(y, x);  // near the colour: lines are antialiased
+        n += std::abs(p[2] - rgb[0]) + std::abs(p[1] - rgb[1]) + std::abs(p[0] - rgb[2]) < 40;
+      }
+    }
+    return n;
+  };
+  // 10 m paths are ~500 px long; a legend swatch alone is far fewer pixels
+  EXPECT_GT(pixelsOf(estimatorColor(0)), 300);  // two truth paths (one under the desired path)
+  EXPECT_GT(pixelsOf(estimatorColor(1)), 300);  // the synthetic path
+  fs::remove_all(dir / "tasks");
+  EXPECT_THROW(renderPathOverlayPng(all, tables[0], 0, dir), InvalidArgument);
+  fs::remove_all(dir);
 }
 
 }  // namespace

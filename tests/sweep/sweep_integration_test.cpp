@@ -87,6 +87,12 @@ TEST(SweepCli, SmokeSweepRunsOnTwoJobsAndResumesWithoutRerunning) {
   EXPECT_TRUE(has(report.out, "| trajectory | speed (m/s) | delayed_truth | synthetic |")) << report.out;
   EXPECT_TRUE(has(report.out, "| s2 | 1.0 | ")) << report.out;
   EXPECT_FALSE(has(report.out, "| s1 | 1.0 | - |")) << report.out;
+  const auto plots = runCli("sweep report " + out.string() + " --format csv --plots " + (out / "plots").string());
+  ASSERT_EQ(plots.code, 0) << plots.out;
+  for (const char* png : {"boxplot_closed_adis16448.png", "paths_closed_adis16448_s1_1.0.png",
+                          "paths_closed_adis16448_s2_1.0.png"}) {
+    EXPECT_GT(fs::file_size(out / "plots" / png), 1000u) << png;
+  }
 }
 
 TEST(SweepCli, FailingAndHangingTasksAreRecordedAndTheSweepCompletes) {

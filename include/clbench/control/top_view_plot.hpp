@@ -12,7 +12,7 @@ namespace clb::control {
 /// One thing to draw, in world coordinates (m).
 struct PlotSeries {
   enum class Style { kLine, kMarkers };
-  std::string label;             ///< legend entry
+  std::string label;             ///< legend entry; empty: not in the legend
   std::vector<Vec2> points;      ///< m, world frame
   std::vector<double> headings;  ///< rad, optional (kMarkers): an arrow per point
   std::array<std::uint8_t, 3> rgb{0, 0, 0};

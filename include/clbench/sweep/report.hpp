@@ -11,6 +11,7 @@
 /// a cell is a dash when a repeat did not end "ok" (the paper omits track loss).
 #include <array>
 #include <cstdint>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -50,5 +51,13 @@ std::array<std::uint8_t, 3> estimatorColor(std::size_t i);
 /// each speed group, over every trajectory and repeat that has a value (quartiles,
 /// median, whiskers at min and max). Throws InvalidArgument when there is no value.
 std::vector<unsigned char> renderBoxPlotPng(const std::vector<nlohmann::json>& rows, const ReportTable& table);
+
+/// A top view (PNG bytes) of one row of `table` (trajectory, speed): the actual paths of
+/// every finished repeat, coloured by estimator as in the box plot, over the desired path
+/// and the world's walls (the paper's Figs. 6-7). Reads `actual.tum` and `desired.tum` of
+/// each task's run directory under `sweep_dir`. Throws InvalidArgument when no task of
+/// the row has a run directory, FileError / ConfigError for unreadable ones.
+std::string renderPathOverlayPng(const std::vector<nlohmann::json>& rows, const ReportTable& table, std::size_t row,
+                                 const std::filesystem::path& sweep_dir);
 
 }  // namespace clb::sweep
