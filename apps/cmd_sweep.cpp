@@ -99,7 +99,7 @@ void addReport(CLI::App& sweep) {
   cmd->add_option("dir", a->dir, "sweep directory (or a results .sqlite file)")->required();
   cmd->add_option("--format", a->format, "md, latex or csv")->capture_default_str()->check(CLI::IsMember({"md", "latex", "csv"}));
   cmd->add_option("--out", a->out, "write the tables to this file (default: standard output)");
-  cmd->add_option("--plots", a->plots, "also write per table a box plot and per row a path overlay (PNG) into this folder");
+  cmd->add_option("--plots", a->plots, "also write per table a box plot (and an RMSE-latency plot when latencies vary) and per row a path overlay (PNG) into this folder");
   cmd->add_option("--max-rmse", a->max_rmse_m, "m, mean tracking RMSE above which a cell is a navigation failure")
       ->capture_default_str();
   cmd->callback([a] {
@@ -116,6 +116,12 @@ void addReport(CLI::App& sweep) {
       const fs::path file = fs::path(a->plots) / ("boxplot_" + stem + ".png");
       writeFileAtomic(file, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
       std::fprintf(stderr, "wrote %s\n", file.c_str());
+      if (const auto latency_png = sweep::renderLatencyPlotPng(rows, t); !latency_png.empty()) {
+        const fs::path latency_file = fs::path(a->plots) / ("latency_" + stem + ".png");
+        writeFileAtomic(latency_file,
+                        std::string_view(reinterpret_cast<const char*>(latency_png.data()), latency_png.size()));
+        std::fprintf(stderr, "wrote %s\n", latency_file.c_str());
+      }
       for (std::size_t r = 0; r < t.rows.size(); ++r) {
         const auto& cells = t.cells[r];
         if (std::none_of(cells.begin(), cells.end(), [](const sweep::ReportCell& c) { return c.values > 0; })) continue;

@@ -12,6 +12,7 @@
 #include "clbench/control/top_view_plot.hpp"
 #include "clbench/core/error.hpp"
 #include "clbench/io/tum.hpp"
+#include "clbench/metrics/error_plot.hpp"
 #include "clbench/sim/experiment.hpp"
 #include "plot/plot_drawing.hpp"
 
@@ -276,6 +277,37 @@ std::vector<unsigned char> renderBoxPlotPng(const std::vector<nlohmann::json>& r
   for (std::size_t e = 0; e < table.estimators.size(); ++e) legend.push_back({table.estimators[e], estimatorColor(e), false, 8});
   plot::drawLegend(image, cv::Point(w - right - 10, top + 10), legend, true);
   return plot::encodePng(image);
+}
+
+std::vector<unsigned char> renderLatencyPlotPng(const std::vector<nlohmann::json>& rows, const ReportTable& table) {
+  // per estimator: latency (0.1 ms steps) -> metric values
+  std::vector<std::map<long, std::vector<double>>> points(table.estimators.size());
+  std::vector<long> latencies;
+  for (const nlohmann::json& row : rows) {
+    const std::string status = text(row, "task_status");
+    if ((status != "ok" && status != "failed") || text(row, "mode") != table.mode || text(row, "imu") != table.imu) continue;
+    const double v = number(row, table.metric), latency_ms = number(row, "latency_ms.mean");
+    const auto e = std::find(table.estimators.begin(), table.estimators.end(), text(row, "estimator"));
+    if (!std::isfinite(v) || !std::isfinite(latency_ms) || e == table.estimators.end()) continue;
+    const long key = std::lround(latency_ms * 10.0);
+    points[static_cast<std::size_t>(e - table.estimators.begin())][key].push_back(v);
+    if (std::find(latencies.begin(), latencies.end(), key) == latencies.end()) latencies.push_back(key);
+  }
+  if (latencies.size() < 2) return {};
+  std::vector<metrics::ErrorSeries> series;
+  for (std::size_t e = 0; e < table.estimators.size(); ++e) {
+    if (points[e].empty()) continue;
+    metrics::ErrorSeries s{.label = table.estimators[e], .rgb = estimatorColor(e)};
+    for (const auto& [key, values] : points[e]) {
+      s.t_s.push_back(static_cast<double>(key) / 10.0);
+      s.value.push_back(meanOf(values));
+    }
+    series.push_back(std::move(s));
+  }
+  return metrics::renderErrorPlotPng(series,
+                                     (table.mode == "open" ? "Open loop, IMU " : "Closed loop, IMU ") + table.imu +
+                                         ": mean over trajectories, speeds and repeats",
+                                     {.x_label = "mean latency [ms]", .y_label = table.metric + " [m]"});
 }
 
 std::string renderPathOverlayPng(const std::vector<nlohmann::json>& rows, const ReportTable& table, std::size_t row,

@@ -24,6 +24,18 @@ nlohmann::json result(const std::string& traj, double speed, const std::string& 
           {"estimation.aligned_rmse_m", rmse}};
 }
 
+/// Pixels within `tolerance` (sum of channel differences) of `rgb`; lines are antialiased.
+int pixelsNear(const cv::Mat& image, const std::array<std::uint8_t, 3>& rgb, int tolerance = 40) {
+  int n = 0;
+  for (int y = 0; y < image.rows; ++y) {
+    for (int x = 0; x < image.cols; ++x) {
+      const cv::Vec3b p = image.at<cv::Vec3b>(y, x);
+      n += std::abs(p[2] - rgb[0]) + std::abs(p[1] - rgb[1]) + std::abs(p[0] - rgb[2]) < tolerance;
+    }
+  }
+  return n;
+}
+
 std::vector<nlohmann::json> rows() {
   return {
       result("s1", 1.0, "truth", "ok", 0.10, 0.0),
@@ -90,23 +102,30 @@ TEST(Report, BoxPlotDrawsABoxPerEstimatorWithValues) {
   const cv::Mat image = cv::imdecode(png, cv::IMREAD_COLOR);
   ASSERT_EQ(image.cols, 900);
   ASSERT_EQ(image.rows, 500);
-  auto pixelsOf = [&](std::size_t estimator) {
-    const auto rgb = estimatorColor(estimator);
-    int n = 0;
-    for (int y = 0; y < image.rows; ++y) {
-      for (int x = 0; x < image.cols; ++x) {
-        const cv::Vec3b p = image.at<cv::Vec3b>(y, x);
-        n += p[2] == rgb[0] && p[1] == rgb[1] && p[0] == rgb[2];
-      }
-    }
-    return n;
-  };
   // synthetic spans 0.3 to 12 m over three repeats: a tall filled box, beyond its legend swatch
-  EXPECT_GT(pixelsOf(1), 5000);
-  EXPECT_GT(pixelsOf(0), 100);
+  EXPECT_GT(pixelsNear(image, estimatorColor(1), 1), 5000);
+  EXPECT_GT(pixelsNear(image, estimatorColor(0), 1), 100);
   ReportTable empty = tables[0];
   empty.imu = "none";
   EXPECT_THROW(renderBoxPlotPng(all, empty), InvalidArgument);
+}
+
+TEST(Report, LatencyPlotOnlyWhenLatenciesVary) {
+  std::vector<nlohmann::json> study;
+  for (double latency : {0.0, 30.0, 60.0, 100.0}) {
+    study.push_back(result("s1", 1.0, "delayed_truth", "ok", 0.001 * latency, latency));
+    study.push_back(result("s1", 1.0, "delayed_truth", "ok", 0.002 * latency, latency));
+  }
+  const auto tables = buildTables(study);
+  const std::vector<unsigned char> png = renderLatencyPlotPng(study, tables[0]);
+  const cv::Mat image = cv::imdecode(png, cv::IMREAD_COLOR);
+  ASSERT_FALSE(image.empty());
+  EXPECT_EQ(image.cols, 1000);
+  EXPECT_GT(pixelsNear(image, estimatorColor(0)), 300);  // the line across the plot, not only its legend
+  // one latency everywhere: nothing to plot against
+  const auto single = rows();
+  std::vector<nlohmann::json> same_latency{single[0], single[1], single[4]};
+  EXPECT_TRUE(renderLatencyPlotPng(same_latency, buildTables(same_latency)[0]).empty());
 }
 
 TEST(Report, PathOverlayDrawsEveryRepeatInItsEstimatorsColour) {
@@ -134,19 +153,9 @@ TEST(Report, PathOverlayDrawsEveryRepeatInItsEstimatorsColour) {
   const std::string png = renderPathOverlayPng(all, tables[0], 0, dir);
   const cv::Mat image = cv::imdecode(std::vector<unsigned char>(png.begin(), png.end()), cv::IMREAD_COLOR);
   ASSERT_FALSE(image.empty());
-  auto pixelsOf = [&](const std::array<std::uint8_t, 3>& rgb) {
-    int n = 0;
-    for (int y = 0; y < image.rows; ++y) {
-      for (int x = 0; x < image.cols; ++x) {
-        const cv::Vec3b p = image.at<cv::Vec3b>(y, x);  // near the colour: lines are antialiased
-        n += std::abs(p[2] - rgb[0]) + std::abs(p[1] - rgb[1]) + std::abs(p[0] - rgb[2]) < 40;
-      }
-    }
-    return n;
-  };
   // 10 m paths are ~500 px long; a legend swatch alone is far fewer pixels
-  EXPECT_GT(pixelsOf(estimatorColor(0)), 300);  // two truth paths (one under the desired path)
-  EXPECT_GT(pixelsOf(estimatorColor(1)), 300);  // the synthetic path
+  EXPECT_GT(pixelsNear(image, estimatorColor(0)), 300);  // two truth paths (one under the desired path)
+  EXPECT_GT(pixelsNear(image, estimatorColor(1)), 300);  // the synthetic path
   fs::remove_all(dir / "tasks");
   EXPECT_THROW(renderPathOverlayPng(all, tables[0], 0, dir), InvalidArgument);
   fs::remove_all(dir);

@@ -52,6 +52,12 @@ std::array<std::uint8_t, 3> estimatorColor(std::size_t i);
 /// median, whiskers at min and max). Throws InvalidArgument when there is no value.
 std::vector<unsigned char> renderBoxPlotPng(const std::vector<nlohmann::json>& rows, const ReportTable& table);
 
+/// `table`'s metric against the mean capture-to-delivery latency (PNG bytes): per
+/// estimator a line through the mean metric at each latency (rounded to 0.1 ms), over
+/// every trajectory, speed and repeat with both values. Empty when the table has fewer
+/// than two distinct latencies (nothing to plot against).
+std::vector<unsigned char> renderLatencyPlotPng(const std::vector<nlohmann::json>& rows, const ReportTable& table);
+
 /// A top view (PNG bytes) of one row of `table` (trajectory, speed): the actual paths of
 /// every finished repeat, coloured by estimator as in the box plot, over the desired path
 /// and the world's walls (the paper's Figs. 6-7). Reads `actual.tum` and `desired.tum` of
