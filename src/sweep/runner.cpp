@@ -79,8 +79,12 @@ class TaskProgress {
   ~TaskProgress() { clear(); }
   TaskProgress(const TaskProgress&) = delete;
   TaskProgress& operator=(const TaskProgress&) = delete;
+  /// Redraws at most every 200 ms.
   void draw(const std::string& line) {
     if (!enabled_) return;
+    const auto now = Clock::now();
+    if (drawn_ && now - last_draw_ < std::chrono::milliseconds(200)) return;
+    last_draw_ = now;
     std::fprintf(stderr, "\r\033[K%s", line.c_str());
     std::fflush(stderr);
     drawn_ = true;
@@ -95,6 +99,7 @@ class TaskProgress {
  private:
   bool enabled_;
   bool drawn_ = false;
+  Clock::time_point last_draw_;
 };
 
 struct Child {
