@@ -252,7 +252,7 @@ RunStats runSweep(const Sweep& sweep, const RunOptions& options) {
     if (it == stored_status.end() || (it->second != "ok" && it->second != "failed")) {
       nlohmann::json row = taskRow(sweep, *t, options.out_dir);
       row["task_host"] = host;
-      finishRow(row, 0, false, 0.0, run_dir, options.out_dir / "logs" / (t->id + ".log"));
+      finishRow(row, /*wait_status=*/0, false, 0.0, run_dir, options.out_dir / "logs" / (t->id + ".log"));  // as exited 0
       db.put(row);
     }
   }
@@ -263,7 +263,7 @@ RunStats runSweep(const Sweep& sweep, const RunOptions& options) {
   const double free_cores = freeCores();
   if (measured && options.jobs > free_cores) {
     log::warning("--jobs ", options.jobs, " exceeds the ", std::max(0.0, std::floor(free_cores)),
-                 " free cores: measured latencies will include the load of the other tasks");
+                 " free cores: measured latencies will include the load of the machine and of the other tasks");
   }
 
   TaskProgress progress(options.progress && log::interactiveTerminal());
