@@ -1,0 +1,358 @@
+#include "clbench/sweep/report.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <map>
+
+#include <opencv2/imgproc.hpp>
+
+#include "clbench/config/config.hpp"
+#include "clbench/control/top_view_plot.hpp"
+#include "clbench/core/error.hpp"
+#include "clbench/io/tum.hpp"
+#include "clbench/metrics/error_plot.hpp"
+#include "clbench/sim/experiment.hpp"
+#include "plot/plot_drawing.hpp"
+
+namespace clb::sweep {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+std::string text(const nlohmann::json& row, const char* key) {
+  const auto it = row.find(key);
+  return it != row.end() && it->is_string() ? it->get<std::string>() : std::string("?");
+}
+
+double number(const nlohmann::json& row, const std::string& key) {
+  const auto it = row.find(key);
+  return it != row.end() && it->is_number() ? it->get<double>() : kNaN;
+}
+
+std::string fixed(double x, const char* fmt) {
+  if (!std::isfinite(x)) return "-";
+  char buf[48];
+  std::snprintf(buf, sizeof buf, fmt, x);
+  return buf;
+}
+
+std::string speedText(double speed) { return fixed(speed, "%.1f"); }
+
+std::string cellText(const ReportCell& c) { return c.dash ? "-" : fixed(c.mean, "%.3f"); }
+
+template <class T>
+std::size_t indexOf(std::vector<T>& list, const T& item) {
+  const auto it = std::find(list.begin(), list.end(), item);
+  if (it != list.end()) return static_cast<std::size_t>(it - list.begin());
+  list.push_back(item);
+  return list.size() - 1;
+}
+
+/// The p-quantile (0..1) of sorted `xs`, linear between order statistics.
+double quantile(const std::vector<double>& xs, double p) {
+  const double h = (static_cast<double>(xs.size()) - 1.0) * p;
+  const auto lo = static_cast<std::size_t>(std::floor(h));
+  const auto hi = static_cast<std::size_t>(std::ceil(h));
+  return xs[lo] + (h - std::floor(h)) * (xs[hi] - xs[lo]);
+}
+
+double meanOf(const std::vector<double>& xs) {
+  double sum = 0.0;
+  int n = 0;
+  for (double x : xs) {
+    if (!std::isfinite(x)) continue;
+    sum += x;
+    ++n;
+  }
+  return n > 0 ? sum / n : kNaN;
+}
+
+std::string csvField(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string out = "\"";
+  for (char c : s) out += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return out + "\"";
+}
+
+std::string latexEscape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    if (c == '_' || c == '%' || c == '&' || c == '#') out += '\\';
+    out += c;
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<ReportTable> buildTables(const std::vector<nlohmann::json>& rows, double max_rmse_m) {
+  struct Sample {
+    double metric;
+    double latency_ms;
+    bool ok;
+  };
+  std::vector<ReportTable> tables;
+  std::vector<std::map<std::pair<std::size_t, std::size_t>, std::vector<Sample>>> samples;  // per table: (row, estimator)
+  for (const nlohmann::json& row : rows) {
+    const std::string status = text(row, "task_status");
+    if (status != "ok" && status != "failed" && status != "error") continue;
+    const std::string mode = text(row, "mode"), imu = text(row, "imu");
+    auto t = std::find_if(tables.begin(), tables.end(), [&](const ReportTable& x) { return x.mode == mode && x.imu == imu; });
+    if (t == tables.end()) {
+      ReportTable fresh;
+      fresh.mode = mode;
+      fresh.imu = imu;
+      fresh.metric = mode == "open" ? "estimation.aligned_rmse_m" : "tracking.rmse_m";
+      fresh.title = mode == "open" ? "Open-loop estimation error (aligned RMSE in m; latency in ms), IMU " + imu
+                                   : "Closed-loop tracking RMSE (m; latency in ms), IMU " + imu;
+      tables.push_back(fresh);
+      samples.emplace_back();
+      t = tables.end() - 1;
+    }
+    const std::size_t r = indexOf(t->rows, std::make_pair(text(row, "trajectory"), number(row, "speed_mps")));
+    const std::size_t e = indexOf(t->estimators, text(row, "estimator"));
+    samples[static_cast<std::size_t>(t - tables.begin())][{r, e}].push_back(
+        {number(row, t->metric), number(row, "latency_ms.mean"), status == "ok"});
+  }
+  for (std::size_t ti = 0; ti < tables.size(); ++ti) {
+    ReportTable& t = tables[ti];
+    t.cells.assign(t.rows.size(), std::vector<ReportCell>(t.estimators.size()));
+    std::vector<std::vector<double>> latencies(t.estimators.size());
+    for (const auto& [where, list] : samples[ti]) {
+      ReportCell& c = t.cells[where.first][where.second];
+      std::vector<double> xs;
+      for (const Sample& x : list) {
+        xs.push_back(x.metric);
+        latencies[where.second].push_back(x.latency_ms);
+      }
+      c.repeats = static_cast<int>(list.size());
+      c.values = static_cast<int>(std::count_if(xs.begin(), xs.end(), [](double x) { return std::isfinite(x); }));
+      c.mean = meanOf(xs);
+      const bool all_ok = std::all_of(list.begin(), list.end(), [](const Sample& x) { return x.ok; });
+      c.dash = c.values < c.repeats || (t.mode == "open" ? !all_ok : !(c.mean <= max_rmse_m));
+    }
+    for (std::size_t e = 0; e < t.estimators.size(); ++e) {
+      std::vector<double> column;
+      for (std::size_t r = 0; r < t.rows.size(); ++r) column.push_back(t.cells[r][e].dash ? kNaN : t.cells[r][e].mean);
+      t.average.push_back(meanOf(column));
+      t.latency_ms.push_back(meanOf(latencies[e]));
+    }
+  }
+  return tables;
+}
+
+std::string formatTables(const std::vector<ReportTable>& tables, const std::string& format) {
+  std::string out;
+  if (format == "md") {
+    for (const ReportTable& t : tables) {
+      out += "### " + t.title + "\n\n| trajectory | speed (m/s) |";
+      for (const auto& e : t.estimators) out += " " + e + " |";
+      out += "\n|---|---|";
+      for (std::size_t e = 0; e < t.estimators.size(); ++e) out += "---|";
+      out += "\n";
+      for (std::size_t r = 0; r < t.rows.size(); ++r) {
+        out += "| " + t.rows[r].first + " | " + speedText(t.rows[r].second) + " |";
+        for (const ReportCell& c : t.cells[r]) out.append(" ").append(cellText(c)).append(" |");
+        out += "\n";
+      }
+      out += "| average | |";
+      for (double a : t.average) out.append(" ").append(fixed(a, "%.3f")).append(" |");
+      out += "\n| latency (ms) | |";
+      for (double l : t.latency_ms) out.append(" ").append(fixed(l, "%.1f")).append(" |");
+      out += "\n\n";
+    }
+  } else if (format == "latex") {
+    for (const ReportTable& t : tables) {
+      out += "\\begin{table}[tb]\n  \\centering\n  \\caption{" + latexEscape(t.title) + "}\n  \\begin{tabular}{ll";
+      for (std::size_t e = 0; e < t.estimators.size(); ++e) out += "r";
+      out += "}\n    \\hline\n    Trajectory & Speed";
+      for (const auto& e : t.estimators) out += " & " + latexEscape(e);
+      out += " \\\\\n    \\hline\n";
+      for (std::size_t r = 0; r < t.rows.size(); ++r) {
+        out += "    " + latexEscape(t.rows[r].first) + " & " + speedText(t.rows[r].second);
+        for (const ReportCell& c : t.cells[r]) out.append(" & ").append(cellText(c));
+        out += " \\\\\n";
+      }
+      out += "    \\hline\n    Average &";
+      for (double a : t.average) out.append(" & ").append(fixed(a, "%.3f"));
+      out += " \\\\\n    Latency (ms) &";
+      for (double l : t.latency_ms) out.append(" & ").append(fixed(l, "%.1f"));
+      out += " \\\\\n    \\hline\n  \\end{tabular}\n\\end{table}\n\n";
+    }
+  } else if (format == "csv") {
+    out = "mode,imu,metric,trajectory,speed_mps,estimator,repeats,values,mean,cell\n";
+    for (const ReportTable& t : tables) {
+      for (std::size_t r = 0; r < t.rows.size(); ++r) {
+        for (std::size_t e = 0; e < t.estimators.size(); ++e) {
+          const ReportCell& c = t.cells[r][e];
+          out += csvField(t.mode) + "," + csvField(t.imu) + "," + t.metric + "," + csvField(t.rows[r].first) + "," +
+                 speedText(t.rows[r].second) + "," + csvField(t.estimators[e]) + "," + std::to_string(c.repeats) + "," +
+                 std::to_string(c.values) + "," + (c.values > 0 ? fixed(c.mean, "%.6f") : "") + "," + cellText(c) + "\n";
+        }
+      }
+    }
+  } else {
+    throw InvalidArgument("report format '" + format + "' must be md, latex or csv");
+  }
+  return out;
+}
+
+std::array<std::uint8_t, 3> estimatorColor(std::size_t i) {
+  static constexpr std::array<std::array<std::uint8_t, 3>, 8> kPalette{{{31, 119, 180},
+                                                                        {214, 39, 40},
+                                                                        {44, 160, 44},
+                                                                        {255, 127, 14},
+                                                                        {148, 103, 189},
+                                                                        {140, 86, 75},
+                                                                        {227, 119, 194},
+                                                                        {23, 190, 207}}};
+  return kPalette[i % kPalette.size()];
+}
+
+std::vector<unsigned char> renderBoxPlotPng(const std::vector<nlohmann::json>& rows, const ReportTable& table) {
+  // values per (speed, estimator)
+  std::vector<double> speeds;
+  for (const auto& r : table.rows) speeds.push_back(r.second);
+  std::sort(speeds.begin(), speeds.end());
+  speeds.erase(std::unique(speeds.begin(), speeds.end()), speeds.end());
+  std::map<std::pair<std::size_t, std::size_t>, std::vector<double>> groups;
+  double v_max = 0.0;
+  for (const nlohmann::json& row : rows) {
+    const std::string status = text(row, "task_status");
+    if ((status != "ok" && status != "failed") || text(row, "mode") != table.mode || text(row, "imu") != table.imu) continue;
+    const double v = number(row, table.metric);
+    const auto s = std::find(speeds.begin(), speeds.end(), number(row, "speed_mps"));
+    const auto e = std::find(table.estimators.begin(), table.estimators.end(), text(row, "estimator"));
+    if (!std::isfinite(v) || s == speeds.end() || e == table.estimators.end()) continue;
+    groups[{static_cast<std::size_t>(s - speeds.begin()), static_cast<std::size_t>(e - table.estimators.begin())}].push_back(v);
+    v_max = std::max(v_max, v);
+  }
+  if (groups.empty()) throw InvalidArgument("box plot: table '" + table.title + "' has no value");
+
+  const int w = 900, h = 500, left = 80, right = 20, top = 60, bottom = 60;
+  const plot::TickAxis y = plot::niceAxis(0.0, v_max * 1.25, 6);  // headroom for the legend
+  const auto toY = [&](double v) { return static_cast<int>(std::lround(h - bottom - (v - y.lo) * (h - top - bottom) / (y.hi - y.lo))); };
+  cv::Mat image(h, w, CV_8UC3, cv::Scalar(255, 255, 255));
+  for (double v = y.lo; v <= y.hi + 1e-9 * y.step; v += y.step) {
+    const double tick = std::abs(v) < 1e-9 * y.step ? 0.0 : v;
+    cv::line(image, cv::Point(left, toY(tick)), cv::Point(w - right, toY(tick)), plot::kMajorGridColor, 1);
+    const std::string label = plot::formatNumber(tick);
+    int baseline = 0;
+    const int tw = cv::getTextSize(label, plot::kFont, 0.45, 1, &baseline).width;
+    cv::putText(image, label, cv::Point(left - tw - 8, toY(tick) + 5), plot::kFont, 0.45, plot::kTextColor, 1, cv::LINE_AA);
+  }
+  const double group_w = static_cast<double>(w - left - right) / static_cast<double>(speeds.size());
+  const double box_w = std::min(90.0, group_w * 0.8 / static_cast<double>(table.estimators.size()));
+  for (std::size_t s = 0; s < speeds.size(); ++s) {
+    const int group_left = left + static_cast<int>(std::lround(group_w * static_cast<double>(s)));
+    const std::string label = speedText(speeds[s]) + " m/s";
+    int baseline = 0;
+    const int tw = cv::getTextSize(label, plot::kFont, 0.5, 1, &baseline).width;
+    cv::putText(image, label, cv::Point(group_left + static_cast<int>(group_w / 2) - tw / 2, h - bottom + 22), plot::kFont,
+                0.5, plot::kTextColor, 1, cv::LINE_AA);
+    for (std::size_t e = 0; e < table.estimators.size(); ++e) {
+      const auto it = groups.find({s, e});
+      if (it == groups.end()) continue;
+      std::vector<double> xs = it->second;
+      std::sort(xs.begin(), xs.end());
+      const double boxes_left = (group_w - box_w * static_cast<double>(table.estimators.size())) / 2;
+      const int x0 = group_left + static_cast<int>(std::lround(boxes_left + box_w * static_cast<double>(e) + box_w * 0.1));
+      const int x1 = x0 + std::max(2, static_cast<int>(std::lround(box_w * 0.8)));
+      const int xm = (x0 + x1) / 2;
+      const cv::Scalar colour = plot::bgr(estimatorColor(e));
+      cv::line(image, cv::Point(xm, toY(xs.front())), cv::Point(xm, toY(xs.back())), colour, 1, cv::LINE_AA);
+      cv::line(image, cv::Point(x0 + (x1 - x0) / 4, toY(xs.front())), cv::Point(x1 - (x1 - x0) / 4, toY(xs.front())), colour, 1);
+      cv::line(image, cv::Point(x0 + (x1 - x0) / 4, toY(xs.back())), cv::Point(x1 - (x1 - x0) / 4, toY(xs.back())), colour, 1);
+      cv::rectangle(image, cv::Point(x0, toY(quantile(xs, 0.75))), cv::Point(x1, toY(quantile(xs, 0.25))), colour, cv::FILLED);
+      cv::line(image, cv::Point(x0, toY(quantile(xs, 0.5))), cv::Point(x1, toY(quantile(xs, 0.5))), cv::Scalar(0, 0, 0), 2);
+    }
+  }
+  cv::rectangle(image, cv::Point(left, toY(y.hi)), cv::Point(w - right, toY(y.lo)), plot::kFrameColor, 1);
+  cv::putText(image, table.metric + " (m)", cv::Point(10, top - 12), plot::kFont, 0.5, plot::kTextColor, 1, cv::LINE_AA);
+  plot::drawTitle(image, (table.mode == "open" ? "Open loop, IMU " : "Closed loop, IMU ") + table.imu +
+                             ": spread over trajectories and repeats", left);
+  std::vector<plot::LegendEntry> legend;
+  for (std::size_t e = 0; e < table.estimators.size(); ++e) legend.push_back({table.estimators[e], estimatorColor(e), false, 8});
+  plot::drawLegend(image, cv::Point(w - right - 10, top + 10), legend, true);
+  return plot::encodePng(image);
+}
+
+std::vector<unsigned char> renderLatencyPlotPng(const std::vector<nlohmann::json>& rows, const ReportTable& table) {
+  // per estimator: latency (0.1 ms steps) -> metric values
+  std::vector<std::map<long, std::vector<double>>> points(table.estimators.size());
+  std::vector<long> latencies;
+  for (const nlohmann::json& row : rows) {
+    const std::string status = text(row, "task_status");
+    if ((status != "ok" && status != "failed") || text(row, "mode") != table.mode || text(row, "imu") != table.imu) continue;
+    const double v = number(row, table.metric), latency_ms = number(row, "latency_ms.mean");
+    const auto e = std::find(table.estimators.begin(), table.estimators.end(), text(row, "estimator"));
+    if (!std::isfinite(v) || !std::isfinite(latency_ms) || e == table.estimators.end()) continue;
+    const long key = std::lround(latency_ms * 10.0);
+    points[static_cast<std::size_t>(e - table.estimators.begin())][key].push_back(v);
+    if (std::find(latencies.begin(), latencies.end(), key) == latencies.end()) latencies.push_back(key);
+  }
+  if (latencies.size() < 2) return {};
+  std::vector<metrics::ErrorSeries> series;
+  for (std::size_t e = 0; e < table.estimators.size(); ++e) {
+    if (points[e].empty()) continue;
+    metrics::ErrorSeries s{.label = table.estimators[e], .rgb = estimatorColor(e)};
+    for (const auto& [key, values] : points[e]) {
+      s.t_s.push_back(static_cast<double>(key) / 10.0);
+      s.value.push_back(meanOf(values));
+    }
+    series.push_back(std::move(s));
+  }
+  return metrics::renderErrorPlotPng(series,
+                                     (table.mode == "open" ? "Open loop, IMU " : "Closed loop, IMU ") + table.imu +
+                                         ": mean over trajectories, speeds and repeats",
+                                     {.x_label = "mean latency [ms]", .y_label = table.metric + " [m]"});
+}
+
+std::string renderPathOverlayPng(const std::vector<nlohmann::json>& rows, const ReportTable& table, std::size_t row,
+                                 const std::filesystem::path& sweep_dir) {
+  CLB_CHECK(row < table.rows.size(), "row ", row, " of a table with ", table.rows.size(), " rows");
+  const auto& [trajectory, speed] = table.rows[row];
+  auto pathSeries = [](const Trajectory& t, std::string label, std::array<std::uint8_t, 3> rgb, int px) {
+    control::PlotSeries s{.label = std::move(label), .rgb = rgb, .thickness_px = px};
+    for (const StampedPose& p : t) s.points.emplace_back(p.T_w_b.translation().x(), p.T_w_b.translation().y());
+    return s;
+  };
+  control::TopViewPlot plot;
+  plot.title = (table.mode == "open" ? "Open loop, IMU " : "Closed loop, IMU ") + table.imu + ": " + trajectory + " at " +
+               speedText(speed) + " m/s, actual paths of all repeats";
+  std::vector<control::PlotSeries> paths;
+  std::vector<bool> labelled(table.estimators.size(), false);
+  for (const nlohmann::json& r : rows) {
+    const std::string status = text(r, "task_status");
+    if ((status != "ok" && status != "failed") || text(r, "mode") != table.mode || text(r, "imu") != table.imu ||
+        text(r, "trajectory") != trajectory || number(r, "speed_mps") != speed) {
+      continue;
+    }
+    const auto e = std::find(table.estimators.begin(), table.estimators.end(), text(r, "estimator"));
+    const std::filesystem::path run_dir = sweep_dir / text(r, "task_run_dir");
+    if (e == table.estimators.end() || !std::filesystem::is_regular_file(run_dir / "actual.tum")) continue;
+    if (plot.series.empty()) {
+      // the first task gives the walls and the desired path (the same for every task of the row)
+      sim::Experiment experiment;
+      config::loadText(text(r, "task_config"), (run_dir / "task_config").string(), experiment);
+      for (const world::WallSpec& wall : experiment.world.walls) {
+        const double yaw = degToRad(wall.yaw_deg);
+        const Vec2 half = 0.5 * wall.length * Vec2(std::cos(yaw), std::sin(yaw));
+        control::PlotSeries w{.label = plot.series.empty() ? "walls" : "", .rgb = {150, 150, 150}, .thickness_px = 3};
+        w.points = {wall.center - half, wall.center + half};
+        plot.series.push_back(std::move(w));
+      }
+      plot.series.push_back(pathSeries(io::readTum(run_dir / "desired.tum"), "desired", {30, 30, 30}, 2));
+    }
+    const auto ei = static_cast<std::size_t>(e - table.estimators.begin());
+    paths.push_back(pathSeries(io::readTum(run_dir / "actual.tum"), labelled[ei] ? "" : *e, estimatorColor(ei), 2));
+    labelled[ei] = true;
+  }
+  if (paths.empty()) throw InvalidArgument("path overlay: no run directory for " + trajectory + " at " + speedText(speed) + " m/s");
+  plot.series.insert(plot.series.end(), paths.begin(), paths.end());
+  return control::renderTopViewPng(plot);
+}
+
+}  // namespace clb::sweep
