@@ -19,5 +19,7 @@ void addRunCommands(CLI::App& app);
 void addTrajectoryCommands(CLI::App& app);
 void addRenderCommands(CLI::App& app);
 void addWorldCommands(CLI::App& app);
+void addEvalCommands(CLI::App& app);
+void addDatasetCommands(CLI::App& app);
 
 }  // namespace clb::cli

@@ -23,6 +23,8 @@ int main(int argc, char** argv) {
   clb::cli::addTrajectoryCommands(app);
   clb::cli::addRenderCommands(app);
   clb::cli::addWorldCommands(app);
+  clb::cli::addEvalCommands(app);
+  clb::cli::addDatasetCommands(app);
 
   try {
     app.parse(argc, argv);

@@ -68,6 +68,7 @@ namespace {
 class TruthEstimator final : public Estimator {
  public:
   bool usesImages() const override { return false; }
+  bool usesTruth() const override { return true; }
   void initialize(const InitialState& s) override {
     CLB_CHECK(s.truth != nullptr, "the truth estimator needs a truth source");
     truth_ = s.truth;
@@ -90,6 +91,7 @@ class DelayedTruthEstimator final : public FusedPoseEstimator {
  public:
   using FusedPoseEstimator::FusedPoseEstimator;
   bool usesImages() const override { return false; }
+  bool usesTruth() const override { return true; }
 
  protected:
   std::optional<SE3> measure(const StereoFrame& f) override { return f.truth_T_w_b; }
@@ -103,6 +105,7 @@ class SyntheticEstimator final : public FusedPoseEstimator {
         rng_(context.streams.stream("estimator.synthetic")),
         drift_heading_(rng_.uniform(-kPi, kPi)) {}
   bool usesImages() const override { return false; }
+  bool usesTruth() const override { return true; }
 
  protected:
   std::optional<SE3> measure(const StereoFrame& f) override {

@@ -1,6 +1,7 @@
 #include "clbench/io/tum.hpp"
 
 #include <charconv>
+#include <cmath>
 #include <cstdio>
 #include <sstream>
 
@@ -45,7 +46,7 @@ bool parseSecondsExact(const std::string& text, TimeNs& t_ns) {
     // not plain decimal: accept exponent forms through double, rounded to the ns
     double x = 0.0;
     auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), x);
-    if (ec != std::errc() || end != text.data() + text.size()) return false;
+    if (ec != std::errc() || end != text.data() + text.size() || !(std::abs(x) < 9.0e9)) return false;
     t_ns = fromSeconds(x);
     return true;
   }
@@ -89,13 +90,17 @@ Trajectory parseTum(const std::string& text, const std::string& origin) {
       throw FileError(origin, "line " + std::to_string(number) +
                                   ": expected 8 numbers 't x y z qx qy qz qw'");
     }
+    for (const double x : v) {
+      if (!std::isfinite(x)) throw FileError(origin, "line " + std::to_string(number) + ": non-finite value");
+    }
     const Quat q(v[6], v[3], v[4], v[5]);
     if (std::abs(q.norm() - 1.0) > 1e-3) {
       throw FileError(origin, "line " + std::to_string(number) + ": quaternion is not unit length");
     }
     p.T_w_b = makeSE3(q.normalized(), Vec3(v[0], v[1], v[2]));
-    if (!out.empty() && p.t_ns < out.back().t_ns) {
-      throw FileError(origin, "line " + std::to_string(number) + ": time stamps go backwards");
+    if (!out.empty() && p.t_ns <= out.back().t_ns) {
+      throw FileError(origin, "line " + std::to_string(number) +
+                                  (p.t_ns == out.back().t_ns ? ": duplicate time stamp" : ": time stamps go backwards"));
     }
     out.push_back(p);
   }

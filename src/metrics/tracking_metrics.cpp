@@ -22,13 +22,18 @@ ErrorStats errorStats(std::vector<double> errors) {
   s.count = errors.size();
   if (errors.empty()) return s;
   double sum = 0.0, sum2 = 0.0;
+  s.min = errors.front();
   for (double e : errors) {
     sum += e;
     sum2 += e * e;
     s.max = std::max(s.max, e);
+    s.min = std::min(s.min, e);
   }
   s.mean = sum / static_cast<double>(errors.size());
   s.rmse = std::sqrt(sum2 / static_cast<double>(errors.size()));
+  double spread = 0.0;
+  for (double e : errors) spread += (e - s.mean) * (e - s.mean);
+  s.std = std::sqrt(spread / static_cast<double>(errors.size()));
   const std::size_t mid = errors.size() / 2;
   std::nth_element(errors.begin(), errors.begin() + static_cast<std::ptrdiff_t>(mid), errors.end());
   s.median = errors[mid];

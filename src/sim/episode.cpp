@@ -16,6 +16,7 @@
 #include "clbench/render/renderer.hpp"
 #include "clbench/sensors/imu.hpp"
 #include "clbench/world/world.hpp"
+#include "sim/visual_path.hpp"
 
 namespace clb::sim {
 namespace {
@@ -45,20 +46,6 @@ class DynamicsTruth final : public estimation::TruthSource {
 
  private:
   const dynamics::RobotDynamics& robot_;
-};
-
-class CpuReadyMark final : public estimation::ReadyMark {
- public:
-  void ready() override {
-    if (!marked_) ready_cpu_ns_ = threadCpuTimeNs();
-    marked_ = true;
-  }
-  bool marked() const { return marked_; }
-  TimeNs readyCpuNs() const { return ready_cpu_ns_; }
-
- private:
-  bool marked_ = false;
-  TimeNs ready_cpu_ns_ = 0;
 };
 
 std::string stamp(TimeNs t_ns) {
@@ -126,7 +113,7 @@ EpisodeRecord runEpisode(const Experiment& e, const EpisodeOptions& options) {
   const RateSchedule camera_clock(e.camera.rate_hz, 0);
   sensors::ImuNoiseModel imu_noise(e.imu, streams, "imu");
   dynamics::FrameState imu_prev = robot.frameStateAt(T_b_imu, 0);
-  const bool render_images = estimator->usesImages();
+  const bool render_images = estimator->usesImages() || options.render_images;
   std::unique_ptr<world::World> world_model;
   std::unique_ptr<render::Renderer> renderer;
   Rng pixel_rng = streams.stream("pixels");
@@ -158,7 +145,7 @@ EpisodeRecord runEpisode(const Experiment& e, const EpisodeOptions& options) {
     start_scheduled = true;
   };
 
-  const TimeNs end_ns = reference.endTime();
+  const TimeNs end_ns = std::min(reference.endTime(), options.stop_ns);
   log::Progress progress("episode " + e.name, toSeconds(end_ns), options.progress && log::interactiveTerminal());
   control::VelocityCommand command;
   TimeNs last_valid_tick = -1;
@@ -178,7 +165,9 @@ EpisodeRecord runEpisode(const Experiment& e, const EpisodeOptions& options) {
     switch (ev.kind) {
       case Kind::kImu: {
         const dynamics::FrameState curr = robot.frameStateAt(T_b_imu, t);
-        estimator->addImu(imu_noise.apply(sensors::idealImuSample(imu_prev, curr, e.robot.gravity)));
+        const sensors::ImuSample sample = imu_noise.apply(sensors::idealImuSample(imu_prev, curr, e.robot.gravity));
+        if (options.on_imu) options.on_imu(sample);
+        estimator->addImu(sample);
         imu_prev = curr;
         push(imu_clock.at(ev.index + 1), Kind::kImu, ev.index + 1);
         break;
@@ -189,6 +178,7 @@ EpisodeRecord runEpisode(const Experiment& e, const EpisodeOptions& options) {
           frame.images = std::make_shared<render::StereoImages>(
               renderer->renderStereo(frame.truth_T_w_b * T_b_cl, pixel_rng, false));
         }
+        if (options.on_frame) options.on_frame(frame);
         pipeline.capture(ev.index, t);
         waiting_frames[ev.index] = std::move(frame);
         // frames the policy dropped no longer wait
@@ -208,15 +198,9 @@ EpisodeRecord runEpisode(const Experiment& e, const EpisodeOptions& options) {
         }
         const estimation::StereoFrame frame = std::move(waiting_frames.at(*k));
         waiting_frames.erase(*k);
-        CpuReadyMark mark;
-        const TimeNs cpu0 = threadCpuTimeNs();
-        estimation::VisualResult result = estimator->processFrame(frame, mark);
-        const TimeNs cpu1 = threadCpuTimeNs();
-        const ComputeSpans spans =
-            latency.spans(frame.t_ns, (mark.marked() ? mark.readyCpuNs() : cpu1) - cpu0, cpu1 - cpu0);
-        const FrameTiming& timing = pipeline.finish(spans, latency.transportNs());
-        in_flight[*k] = std::move(result);
-        push(timing.deliver_ns, Kind::kDelivery, *k);
+        internal::ProcessedFrame processed = internal::processOnVisualPath(*estimator, frame, latency, pipeline);
+        in_flight[*k] = std::move(processed.result);
+        push(processed.deliver_ns, Kind::kDelivery, *k);
         scheduleStart(t);
         break;
       }

@@ -32,6 +32,9 @@ TEST(TrackingMetrics, RmseOfAConstantOffset) {
   EXPECT_DOUBLE_EQ(m.median, 2.5);
   EXPECT_DOUBLE_EQ(m.max, 10);
   EXPECT_NEAR(m.rmse, std::sqrt((1 + 4 + 9 + 100) / 4.0), 1e-12);
+  EXPECT_DOUBLE_EQ(m.min, 1);
+  // mean 4, deviations -3 -2 -1 6
+  EXPECT_NEAR(m.std, std::sqrt((9 + 4 + 1 + 36) / 4.0), 1e-12);
 }
 
 TEST(TrackingMetrics, OrientationErrorInDegrees) {

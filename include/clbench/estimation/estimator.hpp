@@ -92,6 +92,9 @@ class Estimator {
  public:
   virtual ~Estimator() = default;
   virtual bool usesImages() const = 0;
+  /// True for estimators that read InitialState::truth or StereoFrame::truth_T_w_b (the
+  /// baselines); they cannot run on recorded data without ground truth.
+  virtual bool usesTruth() const { return false; }
   virtual StartMotion startMotion() const { return StartMotion::kStatic; }
   virtual void initialize(const InitialState& s) = 0;
   virtual void addImu(const sensors::ImuSample& m) = 0;

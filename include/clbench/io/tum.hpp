@@ -13,7 +13,8 @@ namespace clb::io {
 std::string toTum(const Trajectory& trajectory);
 
 /// Parses TUM text; `origin` names the source in errors. Stamps are read exactly from
-/// their decimal digits. Throws FileError naming the line on malformed input.
+/// their decimal digits and must strictly increase; values must be finite. Throws
+/// FileError naming the line on malformed input.
 Trajectory parseTum(const std::string& text, const std::string& origin);
 
 /// Reads and writes TUM files (writing is atomic).
@@ -23,7 +24,8 @@ void writeTum(const std::filesystem::path& path, const Trajectory& trajectory);
 /// Seconds as a decimal string, exact to the nanosecond ("12.000000500").
 std::string formatSecondsExact(TimeNs t_ns);
 /// Parses a decimal seconds string exactly into ns (at most 9 fraction digits are kept,
-/// further digits round); false when it is not a number.
+/// further digits round); false when it is not a number or
+/// not within +-9e9 s.
 bool parseSecondsExact(const std::string& text, TimeNs& t_ns);
 
 }  // namespace clb::io

@@ -27,6 +27,8 @@ struct ErrorStats {
   double mean = 0.0;
   double median = 0.0;
   double max = 0.0;
+  double min = 0.0;
+  double std = 0.0;  ///< population standard deviation (divides by count)
 };
 ErrorStats errorStats(std::vector<double> errors);
 

@@ -11,10 +11,13 @@
 /// Phases: a start phase of `estimator.start_duration_s` (at rest, or a circle at
 /// v = w = pi/5 for estimators that ask for it, at most one full turn, then at rest),
 /// then the desired trajectory from its start until the reference ends.
+#include <functional>
 #include <string>
 #include <vector>
 
 #include "clbench/core/trajectory.hpp"
+#include "clbench/estimation/estimator.hpp"
+#include "clbench/sensors/imu.hpp"
 #include "clbench/sim/experiment.hpp"
 #include "clbench/sim/visual_pipeline.hpp"
 
@@ -22,6 +25,16 @@ namespace clb::sim {
 
 struct EpisodeOptions {
   bool progress = true;  ///< show the progress line (on a terminal only)
+  /// Render the stereo images even when the estimator does not use them (for on_frame).
+  bool render_images = false;
+  /// ns, stop the episode at this instant if the reference lasts longer (scores then
+  /// count the missing part as track loss).
+  TimeNs stop_ns = kTimeNever;
+  /// Observers of the sensor data, called in event order: every IMU sample as the
+  /// estimator receives it (with noise), and every captured frame (images set when
+  /// rendered, truth_T_w_b the true base_link pose). They must not change the episode.
+  std::function<void(const sensors::ImuSample&)> on_imu;
+  std::function<void(const estimation::StereoFrame&)> on_frame;
 };
 
 /// Everything one episode recorded; scored by `summarize` (run_directory.hpp).

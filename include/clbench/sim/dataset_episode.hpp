@@ -1,0 +1,75 @@
+#pragma once
+/// \file An estimator run open loop on a recorded EuRoC sequence.
+///
+/// The recorded IMU samples and stereo frames are replayed at their own stamps through
+/// the same event order, visual pipeline and latency model as a simulated episode
+/// (episode.hpp): IMU sample, camera capture, start of the visual path, deliveries, then
+/// the output tick. The estimator's high-rate output is sampled at
+/// `controller.tracking.rate_hz` from the first frame on; nothing is controlled.
+///
+/// Frames: the EuRoC body frame B is the estimator's base_link (T_b_imu = imu0's T_BS).
+/// Estimators that use images get the stereo pair rectified (io::StereoRectifier) with
+/// the rectified camera as their CameraParams, T_b_cl the rectified left camera and T_b_cr
+/// that camera moved `baseline` along its +x.
+///
+/// Ground truth, when the sequence has it, is the truth source (interpolated at any time,
+/// held at its first / last pose outside its span; velocity by central difference over
+/// 10 ms) and the reference of the estimation scores. Estimators that need the truth
+/// (Estimator::usesTruth(), the baselines) cannot run on a sequence without it.
+#include <nlohmann/json.hpp>
+
+#include "clbench/io/euroc.hpp"
+#include "clbench/sim/episode.hpp"
+
+namespace clb::sim {
+
+/// Runs `experiment`'s estimator (estimator, latency, seed, controller.tracking.rate_hz,
+/// robot.gravity, failure.max_estimate_error_m) on `sequence`. The record has no desired
+/// trajectory; `actual` is the ground truth at each output tick (empty without ground
+/// truth); `start_motion` is "recorded". Throws ConfigError for an unknown estimator and
+/// FileError when the estimator needs ground truth the sequence lacks, or the sequence
+/// has no frames.
+EpisodeRecord runDatasetEpisode(const io::EurocSequence& sequence, const Experiment& experiment,
+                                const EpisodeOptions& options = {});
+
+/// The experiment as the dataset run used it: `experiment` with the IMU noise read from
+/// the sequence, the camera it saw (rectified or raw cam0), mode open and trajectory
+/// name "recorded" (so config.yaml records what the estimator was given).
+Experiment datasetExperiment(const io::EurocSequence& sequence, const Experiment& experiment);
+
+/// summarize() adapted to a dataset run: mode "dataset", the `dataset` folder, whether it
+/// had ground truth; tracking fields null (nothing was controlled); without ground truth
+/// the estimation fields are null and `estimation.note` is "no ground truth".
+nlohmann::json summarizeDataset(const io::EurocSequence& sequence, const Experiment& experiment,
+                                const EpisodeRecord& record);
+
+/// The true calibration of an experiment's sensors in EuRoC terms (body = base_link):
+/// cam0 / cam1 T_BS the left / right camera mounts, both with the camera's resolution,
+/// intrinsics, radial-tangential distortion and rate; imu0 T_BS the IMU mount, its rate
+/// and its four Kalibr noise terms (turn-on biases, Gauss-Markov times, saturation and
+/// resolution have no EuRoC field and are not carried).
+struct EurocCalibration {
+  io::EurocCamera cam0, cam1;
+  io::EurocImu imu;
+};
+EurocCalibration eurocCalibration(const Experiment& experiment);
+
+/// What exportEpisodeAsEuroc wrote, and the episode it ran.
+struct EurocExport {
+  std::size_t frames = 0;
+  std::size_t imu_samples = 0;
+  std::size_t ground_truth_poses = 0;
+  EpisodeRecord record;
+};
+
+/// Runs `experiment` as `clbench run` does (closed or open loop by its mode), rendering
+/// every frame, until the reference ends or `stop_ns`, and writes the sensor data the
+/// estimator was given to `dir` as a EuRoC sequence (io::EurocWriter): every stereo pair
+/// (PNG), every IMU sample (with its noise), the calibration of eurocCalibration(), and as
+/// ground truth the true base_link pose at every frame and controller tick. Stamps are the
+/// simulated clock (ns from 0). The folder is written as `dir.partial` and renamed when
+/// complete. Throws FileError, ConfigError.
+EurocExport exportEpisodeAsEuroc(const Experiment& experiment, const std::filesystem::path& dir,
+                                 TimeNs stop_ns = kTimeNever, bool progress = true);
+
+}  // namespace clb::sim

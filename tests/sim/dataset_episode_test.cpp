@@ -1,0 +1,128 @@
+#include "clbench/sim/dataset_episode.hpp"
+
+#include <gtest/gtest.h>
+
+#include "clbench/core/error.hpp"
+#include "clbench/estimation/estimator.hpp"
+#include "clbench/sim/run_directory.hpp"
+
+namespace clb::sim {
+namespace {
+namespace fs = std::filesystem;
+
+const fs::path kRealSequence = fs::path(CLBENCH_TEST_DATA_DIR) / "euroc-v1_01-head";
+
+/// A tiny synthetic sequence: 2 s straight at 1 m/s along x, 20 Hz stereo (8x4 px),
+/// 200 Hz IMU consistent with the motion, ground truth at 100 Hz.
+io::EurocSequence syntheticSequence(const fs::path& dir, double gravity) {
+  io::EurocCamera cam0, cam1;
+  cam0.width = cam1.width = 8;
+  cam0.height = cam1.height = 4;
+  cam0.intrinsics = cam1.intrinsics = Eigen::Vector4d(5, 5, 3.5, 1.5);
+  cam1.T_b_c = makeSE3(Mat3::Identity(), Vec3(0.1, 0, 0));
+  io::EurocWriter writer(dir, cam0, cam1, io::EurocImu{});
+  const TimeNs t0 = 1'000'000'000'000LL;
+  render::StereoImages img;
+  img.left = img.right = render::Image8{.width = 8, .height = 4, .pixels = std::vector<std::uint8_t>(32, 100)};
+  for (int i = 0; i <= 40; ++i) writer.addFrame(t0 + i * 50'000'000LL, img);
+  for (int i = 0; i <= 400; ++i) writer.addImu({t0 + i * 5'000'000LL, Vec3::Zero(), Vec3(0, 0, gravity)});
+  Trajectory truth;
+  for (int i = 0; i <= 200; ++i) {
+    const TimeNs t = t0 + i * 10'000'000LL;
+    truth.push_back({t, makeSE3(Mat3::Identity(), Vec3(toSeconds(t - t0), 0.5, 0.0))});
+  }
+  writer.finish(truth);
+  return io::readEuroc(dir);
+}
+
+Experiment experimentWith(const std::string& estimator, const std::string& latency) {
+  return loadExperiment("default", {"latency=" + latency, "estimator.id=" + estimator});
+}
+
+class DatasetEpisode : public ::testing::Test {
+ protected:
+  void SetUp() override { dir_ = fs::temp_directory_path() / ("clbench_dataset_" + std::to_string(::getpid())); }
+  void TearDown() override { fs::remove_all(dir_); }
+  fs::path dir_;
+};
+
+TEST_F(DatasetEpisode, TruthBaselinesAreScoredAgainstGroundTruth) {
+  const Experiment truth_exp = experimentWith("truth", "constant_0ms");
+  const io::EurocSequence seq = syntheticSequence(dir_, truth_exp.robot.gravity);
+  const EpisodeRecord truth_run = runDatasetEpisode(seq, truth_exp, {.progress = false});
+  const nlohmann::json truth_summary = summarizeDataset(seq, truth_exp, truth_run);
+  EXPECT_EQ(truth_summary["mode"], "dataset");
+  EXPECT_EQ(truth_summary["ground_truth"], true);
+  EXPECT_EQ(truth_summary["frames"]["captured"], 41);
+  EXPECT_LT(truth_summary["estimation"]["rmse_m"].get<double>(), 1e-12);
+  EXPECT_GT(truth_summary["estimation"]["pairs"].get<int>(), 50);
+
+  const Experiment delayed = experimentWith("delayed_truth", "constant_30ms");
+  const EpisodeRecord run = runDatasetEpisode(seq, delayed, {.progress = false});
+  const nlohmann::json s = summarizeDataset(seq, delayed, run);
+  EXPECT_EQ(s["status"], "ok") << s.dump();
+  EXPECT_EQ(s["latency_model"], "constant");
+  EXPECT_NEAR(s["latency_ms"]["mean"].get<double>(), 30.0, 1e-9);
+  EXPECT_EQ(s["frames"]["processed"], 41);
+  // the IMU is consistent with the motion, so fusing delayed poses loses little
+  EXPECT_LT(s["estimation"]["rmse_m"].get<double>(), 0.01) << s["estimation"].dump();
+  EXPECT_LT(s["track_loss_ratio"].get<double>(), 0.05);
+  // deterministic with a modelled latency
+  const nlohmann::json again = summarizeDataset(seq, delayed, runDatasetEpisode(seq, delayed, {.progress = false}));
+  EXPECT_EQ(withoutTiming(again).dump(), withoutTiming(s).dump());
+
+  // the run directory is the one `clbench run` writes
+  writeRunDirectory(dir_ / "run", datasetExperiment(seq, delayed), run, s);
+  for (const char* f : {"config.yaml", "summary.json", "actual.tum", "estimate.tum", "latency.csv", "events.log"}) {
+    EXPECT_TRUE(fs::exists(dir_ / "run" / f)) << f;
+  }
+}
+
+/// An estimator that uses neither truth nor images: it stays at the origin.
+class StayPut final : public estimation::Estimator {
+ public:
+  bool usesImages() const override { return false; }
+  void initialize(const estimation::InitialState&) override {}
+  void addImu(const sensors::ImuSample&) override {}
+  estimation::VisualResult processFrame(const estimation::StereoFrame& f, estimation::ReadyMark&) override {
+    return {.frame = f.index, .capture_ns = f.t_ns};
+  }
+  void deliver(const estimation::VisualResult&) override {}
+  std::optional<estimation::Estimate> estimate(TimeNs t_ns) const override {
+    return estimation::Estimate{.t_ns = t_ns};
+  }
+  estimation::EstimatorStatus status() const override { return estimation::EstimatorStatus::kTracking; }
+};
+
+void registerTestEstimators() {
+  auto& registry = estimation::EstimatorRegistry::instance();
+  if (!registry.contains("test_stay_put")) {
+    registry.add("test_stay_put", [](const estimation::EstimatorContext&) { return std::make_unique<StayPut>(); });
+  }
+}
+
+TEST(DatasetEpisodeReal, WithoutGroundTruthRunsAndSaysSo) {
+  if (!fs::exists(kRealSequence / "mav0")) GTEST_SKIP() << "EuRoC sample not found at " << kRealSequence;
+  registerTestEstimators();
+  const io::EurocSequence seq = io::readEuroc(kRealSequence);
+  const Experiment e = experimentWith("test_stay_put", "constant_30ms");
+  const EpisodeRecord rec = runDatasetEpisode(seq, e, {.progress = false});
+  const nlohmann::json s = summarizeDataset(seq, e, rec);
+  EXPECT_EQ(s["ground_truth"], false);
+  EXPECT_EQ(s["estimation"]["note"], "no ground truth");
+  EXPECT_TRUE(s["estimation"]["rmse_m"].is_null());
+  EXPECT_EQ(s["frames"]["captured"], 40);
+  EXPECT_TRUE(rec.actual.empty());
+  EXPECT_FALSE(rec.estimate.empty());
+
+  // a baseline needs the truth
+  try {
+    runDatasetEpisode(seq, experimentWith("delayed_truth", "constant_30ms"), {.progress = false});
+    ADD_FAILURE() << "no error";
+  } catch (const FileError& err) {
+    EXPECT_NE(std::string(err.what()).find("no ground truth"), std::string::npos) << err.what();
+  }
+}
+
+}  // namespace
+}  // namespace clb::sim
