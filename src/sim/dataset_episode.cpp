@@ -38,8 +38,12 @@ class GroundTruth final : public estimation::TruthSource {
     return *interpolatePose(poses_, t);
   }
   Vec3 velocityNow(TimeNs t_ns) const override {
+    // central difference over 10 ms, one-sided at the ends of the span
     constexpr TimeNs kHalf = 5 * kNsPerMs;
-    return (poseNow(t_ns + kHalf).translation() - poseNow(t_ns - kHalf).translation()) / toSeconds(2 * kHalf);
+    const TimeNs a = std::max(t_ns - kHalf, poses_.front().t_ns);
+    const TimeNs b = std::min(t_ns + kHalf, poses_.back().t_ns);
+    if (b <= a) return Vec3::Zero();
+    return (poseNow(b).translation() - poseNow(a).translation()) / toSeconds(b - a);
   }
 
  private:

@@ -40,11 +40,15 @@ TEST(DatasetEpisodeReal, ImageEstimatorsGetRectifiedPairs) {
   ImageSizes::image_sizes.clear();
   const Experiment e = loadExperiment("default", {"latency=constant_60ms", "estimator.id=test_image_sizes"});
   const EpisodeRecord rec = runDatasetEpisode(seq, e, {.progress = false});
-  // 20 Hz frames, 60 ms each, latest-frame policy: about 2 of every 3 are dropped
-  std::size_t processed = 0;
-  for (const FrameTiming& f : rec.frames) processed += f.deliver_ns >= 0 ? 1 : 0;
+  // 20 Hz frames, 60 ms each, latest-frame policy: one frame per 60 ms of the 1.95 s span
+  std::size_t processed = 0, dropped = 0;
+  for (const FrameTiming& f : rec.frames) {
+    processed += f.deliver_ns >= 0 ? 1 : 0;
+    dropped += f.dropped ? 1 : 0;
+  }
   EXPECT_EQ(ImageSizes::image_sizes.size(), processed);
-  EXPECT_LT(processed, 20u);
+  EXPECT_EQ(processed, 33u);
+  EXPECT_EQ(processed + dropped, 39u);  // the last frame still waits when the sequence ends
   ASSERT_FALSE(ImageSizes::image_sizes.empty());
   EXPECT_EQ(ImageSizes::image_sizes[0], std::make_pair(752, 480));
   EXPECT_TRUE(rec.rendered);

@@ -14,8 +14,9 @@
 ///
 /// Ground truth, when the sequence has it, is the truth source (interpolated at any time,
 /// held at its first / last pose outside its span; velocity by central difference over
-/// 10 ms) and the reference of the estimation scores. Estimators that need the truth
-/// (Estimator::usesTruth(), the baselines) cannot run on a sequence without it.
+/// 10 ms, one-sided at the ends) and the reference of the estimation scores. Estimators
+/// that need the truth (Estimator::usesTruth(), the baselines) cannot run on a sequence
+/// without it.
 #include <nlohmann/json.hpp>
 
 #include "clbench/io/euroc.hpp"
