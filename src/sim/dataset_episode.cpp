@@ -8,26 +8,14 @@
 #include "clbench/core/log.hpp"
 #include "clbench/estimation/estimator.hpp"
 #include "clbench/sim/run_directory.hpp"
-#include "sim/visual_path.hpp"
+#include "sim/schedule.hpp"
 
 namespace clb::sim {
 namespace fs = std::filesystem;
 namespace {
 
-/// Event kinds in their order at one instant, as in episode.cpp.
-enum class Kind { kImu = 0, kCamera = 1, kVisualStart = 2, kDelivery = 3, kTick = 4 };
-
-struct Event {
-  TimeNs t_ns;
-  Kind kind;
-  std::int64_t seq;
-  std::int64_t index;
-  bool operator>(const Event& o) const {
-    if (t_ns != o.t_ns) return t_ns > o.t_ns;
-    if (kind != o.kind) return kind > o.kind;
-    return seq > o.seq;
-  }
-};
+using internal::Event;
+using internal::Kind;
 
 /// The ground truth as a truth source: interpolated, held at its ends.
 class GroundTruth final : public estimation::TruthSource {
@@ -49,12 +37,6 @@ class GroundTruth final : public estimation::TruthSource {
  private:
   const Trajectory& poses_;
 };
-
-std::string stamp(TimeNs t_ns) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.6f", toSeconds(t_ns));
-  return buf;
-}
 
 /// The rectified stereo camera and its mounts in the body frame.
 struct CameraSetup {
@@ -93,7 +75,7 @@ EpisodeRecord runDatasetEpisode(const io::EurocSequence& sequence, const Experim
   EpisodeRecord rec;
   rec.start_motion = "recorded";
   auto log_event = [&](TimeNs t, const std::string& kind, const std::string& text) {
-    rec.events.push_back(stamp(t) + " " + kind + " " + text);
+    rec.events.push_back(internal::eventStamp(t) + " " + kind + " " + text);
   };
 
   const estimation::EstimatorContext context{.params = &e.estimator,
@@ -146,7 +128,7 @@ EpisodeRecord runDatasetEpisode(const io::EurocSequence& sequence, const Experim
   auto push = [&](TimeNs t, Kind kind, std::int64_t index) { queue.push(Event{t, kind, seq++, index}); };
   if (!sequence.imu_samples.empty()) push(sequence.imu_samples.front().t_ns, Kind::kImu, 0);
   push(begin_ns, Kind::kCamera, 0);
-  push(tick_clock.at(0), Kind::kTick, 0);
+  push(tick_clock.at(0), Kind::kControl, 0);
   auto scheduleStart = [&](TimeNs now) {
     if (start_scheduled || !pipeline.hasWaiting()) return;
     push(std::max(now, pipeline.freeAtNs()), Kind::kVisualStart, 0);
@@ -210,7 +192,7 @@ EpisodeRecord runDatasetEpisode(const io::EurocSequence& sequence, const Experim
         estimator->deliver(result);
         break;
       }
-      case Kind::kTick: {
+      case Kind::kControl: {
         const std::optional<estimation::Estimate> est = estimator->estimate(now);
         const bool valid = est && estimator->status() == estimation::EstimatorStatus::kTracking &&
                            est->T_w_b.matrix().allFinite();
@@ -229,7 +211,7 @@ EpisodeRecord runDatasetEpisode(const io::EurocSequence& sequence, const Experim
           if (est && !est->T_w_b.matrix().allFinite()) rec.failure = "diverged: non-finite estimate";
         }
         progress.update(toSeconds(now - begin_ns));
-        push(tick_clock.at(ev.index + 1), Kind::kTick, ev.index + 1);
+        push(tick_clock.at(ev.index + 1), Kind::kControl, ev.index + 1);
         break;
       }
     }

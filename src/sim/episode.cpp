@@ -16,27 +16,15 @@
 #include "clbench/render/renderer.hpp"
 #include "clbench/sensors/imu.hpp"
 #include "clbench/world/world.hpp"
-#include "sim/visual_path.hpp"
+#include "sim/schedule.hpp"
 
 namespace clb::sim {
 namespace {
 
 using estimation::Estimator;
 
-/// Event kinds in their order at one instant (the dynamics are stepped before any).
-enum class Kind { kImu = 0, kCamera = 1, kVisualStart = 2, kDelivery = 3, kControl = 4 };
-
-struct Event {
-  TimeNs t_ns;
-  Kind kind;
-  std::int64_t seq;  // insertion order breaks remaining ties
-  std::int64_t index;
-  bool operator>(const Event& o) const {
-    if (t_ns != o.t_ns) return t_ns > o.t_ns;
-    if (kind != o.kind) return kind > o.kind;
-    return seq > o.seq;
-  }
-};
+using internal::Event;
+using internal::Kind;
 
 class DynamicsTruth final : public estimation::TruthSource {
  public:
@@ -48,12 +36,6 @@ class DynamicsTruth final : public estimation::TruthSource {
   const dynamics::RobotDynamics& robot_;
 };
 
-std::string stamp(TimeNs t_ns) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.6f", toSeconds(t_ns));
-  return buf;
-}
-
 }  // namespace
 
 EpisodeRecord runEpisode(const Experiment& e, const EpisodeOptions& options) {
@@ -61,7 +43,7 @@ EpisodeRecord runEpisode(const Experiment& e, const EpisodeOptions& options) {
   EpisodeRecord rec;
   const RandomStreams streams(e.seed);
   auto log_event = [&](TimeNs t, const std::string& kind, const std::string& text) {
-    rec.events.push_back(stamp(t) + " " + kind + " " + text);
+    rec.events.push_back(internal::eventStamp(t) + " " + kind + " " + text);
   };
 
   // ---- the estimator and its start phase

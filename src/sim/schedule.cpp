@@ -1,4 +1,6 @@
-#include "sim/visual_path.hpp"
+#include "sim/schedule.hpp"
+
+#include <cstdio>
 
 namespace clb::sim::internal {
 namespace {
@@ -18,6 +20,12 @@ class CpuReadyMark final : public estimation::ReadyMark {
 };
 
 }  // namespace
+
+std::string eventStamp(TimeNs t_ns) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6f", toSeconds(t_ns));
+  return buf;
+}
 
 ProcessedFrame processOnVisualPath(estimation::Estimator& estimator, const estimation::StereoFrame& frame,
                                    LatencyModel& latency, VisualPipeline& pipeline) {
