@@ -29,11 +29,15 @@ void addRunCommand(CLI::App& dataset) {
     bool json = false;
   };
   auto a = std::make_shared<Args>();
-  CLI::App* cmd = dataset.add_subcommand("run", "Run an estimator open loop on a EuRoC sequence into a run directory");
+  CLI::App* cmd = dataset.add_subcommand(
+      "run", "Run an estimator open loop on a EuRoC sequence into a run directory");
   cmd->add_option("dataset", a->dataset, "EuRoC sequence folder (holding mav0/)")->required();
-  cmd->add_option("--estimator", a->estimator, "estimator id (same as --set estimator.id=ID)")->required();
-  cmd->add_option("--latency", a->latency, "latency part name (configs/latencies/NAME.yaml) or path");
-  cmd->add_option("--experiment", a->experiment, "experiment the other settings come from")->capture_default_str();
+  cmd->add_option("--estimator", a->estimator, "estimator id (same as --set estimator.id=ID)")
+      ->required();
+  cmd->add_option("--latency", a->latency,
+                  "latency part name (configs/latencies/NAME.yaml) or path");
+  cmd->add_option("--experiment", a->experiment, "experiment the other settings come from")
+      ->capture_default_str();
   cmd->add_option("--set", a->overrides, "override a field: a.b=value (repeatable)");
   cmd->add_option("--out", a->out, "run directory to write")->required();
   cmd->add_flag("--json", a->json, "print summary.json instead of the table");
@@ -52,17 +56,21 @@ void addRunCommand(CLI::App& dataset) {
     }
     const nlohmann::json& est = summary["estimation"];
     std::cout << "status:     " << summary["status"].get<std::string>()
-              << (summary["failure"].is_null() ? "" : " (" + summary["failure"].get<std::string>() + ")") << "\n"
+              << (summary["failure"].is_null() ? ""
+                                               : " (" + summary["failure"].get<std::string>() + ")")
+              << "\n"
               << "dataset:    " << summary["dataset"].get<std::string>() << "\n"
               << "estimator:  " << summary["estimator"].get<std::string>() << ", latency "
               << summary["latency_model"].get<std::string>() << "\n"
-              << "frames:     " << summary["frames"]["captured"] << " captured, " << summary["frames"]["processed"]
-              << " processed, " << summary["frames"]["dropped"] << " dropped; latency mean "
-              << value(summary["latency_ms"]["mean"], "%.1f ms") << "\n"
+              << "frames:     " << summary["frames"]["captured"] << " captured, "
+              << summary["frames"]["processed"] << " processed, " << summary["frames"]["dropped"]
+              << " dropped; latency mean " << value(summary["latency_ms"]["mean"], "%.1f ms")
+              << "\n"
               << "estimation: "
               << (summary["ground_truth"].get<bool>()
-                      ? "RMSE " + value(est["rmse_m"], "%.4f m") + ", aligned (" + est["alignment"].get<std::string>() +
-                            ") " + value(est["aligned_rmse_m"], "%.4f m")
+                      ? "RMSE " + value(est["rmse_m"], "%.4f m") + ", aligned (" +
+                            est["alignment"].get<std::string>() + ") " +
+                            value(est["aligned_rmse_m"], "%.4f m")
                       : std::string("no ground truth"))
               << "\nrun directory: " << a->out << "\n";
   });
@@ -76,8 +84,11 @@ void addExportCommand(CLI::App& dataset) {
     std::optional<double> duration_s;
   };
   auto a = std::make_shared<Args>();
-  CLI::App* cmd = dataset.add_subcommand("export", "Write a simulated episode as a EuRoC sequence (images, IMU, truth)");
-  cmd->add_option("experiment", a->experiment, "experiment name (configs/experiments/NAME.yaml) or path")->required();
+  CLI::App* cmd = dataset.add_subcommand(
+      "export", "Write a simulated episode as a EuRoC sequence (images, IMU, truth)");
+  cmd->add_option("experiment", a->experiment,
+                  "experiment name (configs/experiments/NAME.yaml) or path")
+      ->required();
   cmd->add_option("--set", a->overrides, "override a field: a.b=value (repeatable)");
   cmd->add_option("--seed", a->seed, "master seed (same as --set seed=N)");
   cmd->add_option("--duration", a->duration_s, "s, stop the episode after this simulated time")
@@ -87,18 +98,19 @@ void addExportCommand(CLI::App& dataset) {
     std::vector<std::string> overrides = a->overrides;
     if (a->seed) overrides.push_back("seed=" + std::to_string(*a->seed));
     const sim::Experiment e = sim::loadExperiment(a->experiment, overrides);
-    const sim::EurocExport result =
-        sim::exportEpisodeAsEuroc(e, a->out, a->duration_s ? fromSeconds(*a->duration_s) : kTimeNever);
-    std::cout << "EuRoC sequence " << a->out << ": " << result.frames << " stereo pairs, " << result.imu_samples
-              << " IMU samples, " << result.ground_truth_poses << " ground-truth poses, "
-              << toSeconds(result.record.end_ns) << " s simulated\n";
+    const sim::EurocExport result = sim::exportEpisodeAsEuroc(
+        e, a->out, a->duration_s ? fromSeconds(*a->duration_s) : kTimeNever);
+    std::cout << "EuRoC sequence " << a->out << ": " << result.frames << " stereo pairs, "
+              << result.imu_samples << " IMU samples, " << result.ground_truth_poses
+              << " ground-truth poses, " << toSeconds(result.record.end_ns) << " s simulated\n";
   });
 }
 
 }  // namespace
 
 void addDatasetCommands(CLI::App& app) {
-  CLI::App* dataset = app.add_subcommand("dataset", "Recorded sequences (EuRoC): run an estimator on one, export one");
+  CLI::App* dataset = app.add_subcommand(
+      "dataset", "Recorded sequences (EuRoC): run an estimator on one, export one");
   dataset->require_subcommand(1);
   addRunCommand(*dataset);
   addExportCommand(*dataset);

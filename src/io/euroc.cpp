@@ -1,14 +1,14 @@
 #include "clbench/io/euroc.hpp"
 
+#include <yaml-cpp/yaml.h>
+
 #include <charconv>
 #include <cmath>
 #include <cstdio>
-#include <sstream>
-
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-#include <yaml-cpp/yaml.h>
+#include <sstream>
 
 #include "clbench/core/error.hpp"
 #include "clbench/core/files.hpp"
@@ -28,7 +28,8 @@ std::string inQuotes(std::string_view text) {
 }
 
 [[noreturn]] void fail(const std::string& origin, int line, const std::string& what) {
-  throw FileError(origin, (line > 0 ? "line " + std::to_string(line) + ": " : std::string()) + what);
+  throw FileError(origin,
+                  (line > 0 ? "line " + std::to_string(line) + ": " : std::string()) + what);
 }
 
 /// Parses sensor.yaml text; a leading `%YAML:1.0` directive (OpenCV's) is blanked so
@@ -57,11 +58,13 @@ T get(const YAML::Node& node, const char* key, const std::string& origin) {
 }
 
 template <int N>
-Eigen::Matrix<double, N, 1> getVector(const YAML::Node& node, const char* key, const std::string& origin) {
+Eigen::Matrix<double, N, 1> getVector(const YAML::Node& node, const char* key,
+                                      const std::string& origin) {
   const auto v = get<std::vector<double>>(node, key, origin);
   if (v.size() != N) {
     fail(origin, node[key].Mark().line + 1,
-         std::string("field '") + key + "' needs " + std::to_string(N) + " numbers, has " + std::to_string(v.size()));
+         std::string("field '") + key + "' needs " + std::to_string(N) + " numbers, has " +
+             std::to_string(v.size()));
   }
   Eigen::Matrix<double, N, 1> out;
   for (int i = 0; i < N; ++i) out[i] = v[static_cast<std::size_t>(i)];
@@ -72,7 +75,8 @@ SE3 getTransform(const YAML::Node& node, const std::string& origin) {
   const YAML::Node t = node["T_BS"];
   if (!t || !t.IsMap()) fail(origin, 0, "missing field 'T_BS' (rows, cols, data)");
   const int line = t.Mark().line + 1;
-  if (get<int>(t, "rows", origin) != 4 || get<int>(t, "cols", origin) != 4) fail(origin, line, "T_BS must be 4x4");
+  if (get<int>(t, "rows", origin) != 4 || get<int>(t, "cols", origin) != 4)
+    fail(origin, line, "T_BS must be 4x4");
   const Eigen::Matrix<double, 16, 1> d = getVector<16>(t, "data", origin);
   Eigen::Matrix4d m;
   for (int r = 0; r < 4; ++r) {
@@ -80,7 +84,8 @@ SE3 getTransform(const YAML::Node& node, const std::string& origin) {
   }
   const Mat3 R = m.topLeftCorner<3, 3>();
   if (!m.allFinite() || (R.transpose() * R - Mat3::Identity()).cwiseAbs().maxCoeff() > 1e-4 ||
-      R.determinant() < 0 || (m.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).cwiseAbs().maxCoeff() > 1e-9) {
+      R.determinant() < 0 ||
+      (m.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).cwiseAbs().maxCoeff() > 1e-9) {
     fail(origin, line, "T_BS is not a rigid transform");
   }
   return makeSE3(Quat(R).normalized(), Vec3(m.topRightCorner<3, 1>()));
@@ -118,7 +123,9 @@ void forEachCsvRow(const fs::path& file, Row&& row) {
   while (std::getline(in, line)) {
     ++number;
     if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.find_first_not_of(" \t") == std::string::npos || line[line.find_first_not_of(" \t")] == '#') continue;
+    if (line.find_first_not_of(" \t") == std::string::npos ||
+        line[line.find_first_not_of(" \t")] == '#')
+      continue;
     std::vector<std::string> fields;
     std::stringstream ss(line);
     std::string f;
@@ -149,7 +156,8 @@ double numberField(const std::string& f, const std::string& origin, int line) {
 }
 
 void checkIncreasing(TimeNs prev, TimeNs t, bool first, const std::string& origin, int line) {
-  if (!first && t <= prev) fail(origin, line, t == prev ? "duplicate time stamp" : "time stamps go backwards");
+  if (!first && t <= prev)
+    fail(origin, line, t == prev ? "duplicate time stamp" : "time stamps go backwards");
 }
 
 std::vector<EurocImage> readImageList(const fs::path& csv) {
@@ -174,8 +182,10 @@ fs::path mav0Folder(const fs::path& dir) {
 EurocCamera parseEurocCameraYaml(const std::string& text, const std::string& origin) {
   const YAML::Node n = loadSensorYaml(text, origin);
   EurocCamera c;
-  if (n["sensor_type"] && get<std::string>(n, "sensor_type", origin) != "camera") fail(origin, 0, "sensor_type is not 'camera'");
-  if (get<std::string>(n, "camera_model", origin) != "pinhole") fail(origin, 0, "camera_model must be 'pinhole'");
+  if (n["sensor_type"] && get<std::string>(n, "sensor_type", origin) != "camera")
+    fail(origin, 0, "sensor_type is not 'camera'");
+  if (get<std::string>(n, "camera_model", origin) != "pinhole")
+    fail(origin, 0, "camera_model must be 'pinhole'");
   if (get<std::string>(n, "distortion_model", origin) != "radial-tangential") {
     fail(origin, 0, "distortion_model must be 'radial-tangential'");
   }
@@ -190,7 +200,8 @@ EurocCamera parseEurocCameraYaml(const std::string& text, const std::string& ori
   c.intrinsics = getVector<4>(n, "intrinsics", origin);
   c.distortion = getVector<4>(n, "distortion_coefficients", origin);
   if (n["comment"]) c.comment = get<std::string>(n, "comment", origin);
-  if (!(c.rate_hz > 0) || c.width <= 0 || c.height <= 0 || !(c.intrinsics[0] > 0) || !(c.intrinsics[1] > 0)) {
+  if (!(c.rate_hz > 0) || c.width <= 0 || c.height <= 0 || !(c.intrinsics[0] > 0) ||
+      !(c.intrinsics[1] > 0)) {
     fail(origin, 0, "rate_hz, resolution and focal lengths must be positive");
   }
   return c;
@@ -199,7 +210,8 @@ EurocCamera parseEurocCameraYaml(const std::string& text, const std::string& ori
 EurocImu parseEurocImuYaml(const std::string& text, const std::string& origin) {
   const YAML::Node n = loadSensorYaml(text, origin);
   EurocImu imu;
-  if (n["sensor_type"] && get<std::string>(n, "sensor_type", origin) != "imu") fail(origin, 0, "sensor_type is not 'imu'");
+  if (n["sensor_type"] && get<std::string>(n, "sensor_type", origin) != "imu")
+    fail(origin, 0, "sensor_type is not 'imu'");
   imu.T_b_imu = getTransform(n, origin);
   sensors::ImuParams& p = imu.params;
   p.name = "euroc_imu";
@@ -214,12 +226,14 @@ EurocImu parseEurocImuYaml(const std::string& text, const std::string& origin) {
 }
 
 std::string eurocCameraYaml(const EurocCamera& c) {
-  std::string out = "%YAML:1.0\nsensor_type: camera\ncomment: " + (c.comment.empty() ? "clbench camera" : c.comment) +
+  std::string out = "%YAML:1.0\nsensor_type: camera\ncomment: " +
+                    (c.comment.empty() ? "clbench camera" : c.comment) +
                     "\n\n# Sensor extrinsics wrt. the body-frame.\n" + transformYaml(c.T_b_c);
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.17g", c.rate_hz);
   out += std::string("\nrate_hz: ") + buf + "\nresolution: [" + std::to_string(c.width) + ", " +
-         std::to_string(c.height) + "]\ncamera_model: pinhole\nintrinsics: " + numbers(c.intrinsics.data(), 4) +
+         std::to_string(c.height) +
+         "]\ncamera_model: pinhole\nintrinsics: " + numbers(c.intrinsics.data(), 4) +
          " #fu, fv, cu, cv\ndistortion_model: radial-tangential\ndistortion_coefficients: " +
          numbers(c.distortion.data(), 4) + "\n";
   return out;
@@ -234,9 +248,10 @@ std::string eurocImuYaml(const EurocImu& imu) {
                 "gyroscope_random_walk: %.17g       # [ rad / s^2 / sqrt(Hz) ]\n"
                 "accelerometer_noise_density: %.17g  # [ m / s^2 / sqrt(Hz) ]\n"
                 "accelerometer_random_walk: %.17g    # [ m / s^3 / sqrt(Hz) ]\n",
-                p.update_rate, p.gyroscope_noise_density, p.gyroscope_random_walk, p.accelerometer_noise_density,
-                p.accelerometer_random_walk);
-  return "%YAML:1.0\nsensor_type: imu\ncomment: " + (imu.comment.empty() ? "clbench imu" : imu.comment) +
+                p.update_rate, p.gyroscope_noise_density, p.gyroscope_random_walk,
+                p.accelerometer_noise_density, p.accelerometer_random_walk);
+  return "%YAML:1.0\nsensor_type: imu\ncomment: " +
+         (imu.comment.empty() ? "clbench imu" : imu.comment) +
          "\n\n# Sensor extrinsics wrt. the body-frame.\n" + transformYaml(imu.T_b_imu) + buf;
 }
 
@@ -251,8 +266,9 @@ EurocSequence readEuroc(const fs::path& dir) {
   s.cam1_images = readImageList(cam1 / "data.csv");
   // stereo pairs share their stamps
   if (s.cam0_images.size() != s.cam1_images.size()) {
-    throw FileError((cam1 / "data.csv").string(), std::to_string(s.cam1_images.size()) + " images, cam0 has " +
-                                                       std::to_string(s.cam0_images.size()));
+    throw FileError((cam1 / "data.csv").string(), std::to_string(s.cam1_images.size()) +
+                                                      " images, cam0 has " +
+                                                      std::to_string(s.cam0_images.size()));
   }
   for (std::size_t i = 0; i < s.cam0_images.size(); ++i) {
     if (s.cam0_images[i].t_ns != s.cam1_images[i].t_ns) {
@@ -262,11 +278,12 @@ EurocSequence readEuroc(const fs::path& dir) {
   }
   const fs::path imu_csv = imu0 / "data.csv";
   forEachCsvRow(imu_csv, [&](const std::vector<std::string>& f, int line) {
-    if (f.size() != 7) fail(imu_csv.string(), line, "expected 7 columns 'timestamp [ns], w xyz, a xyz'");
+    if (f.size() != 7)
+      fail(imu_csv.string(), line, "expected 7 columns 'timestamp [ns], w xyz, a xyz'");
     sensors::ImuSample m;
     m.t_ns = stampField(f[0], imu_csv.string(), line);
-    checkIncreasing(s.imu_samples.empty() ? 0 : s.imu_samples.back().t_ns, m.t_ns, s.imu_samples.empty(),
-                    imu_csv.string(), line);
+    checkIncreasing(s.imu_samples.empty() ? 0 : s.imu_samples.back().t_ns, m.t_ns,
+                    s.imu_samples.empty(), imu_csv.string(), line);
     for (int k = 0; k < 3; ++k) {
       m.gyro[k] = numberField(f[static_cast<std::size_t>(1 + k)], imu_csv.string(), line);
       m.accel[k] = numberField(f[static_cast<std::size_t>(4 + k)], imu_csv.string(), line);
@@ -277,7 +294,8 @@ EurocSequence readEuroc(const fs::path& dir) {
   if (fs::exists(gt / "data.csv")) {
     Trajectory poses = parseEurocTrajectory(readFile(gt / "data.csv"), (gt / "data.csv").string());
     if (fs::exists(gt / "sensor.yaml")) {
-      const YAML::Node n = loadSensorYaml(readFile(gt / "sensor.yaml"), (gt / "sensor.yaml").string());
+      const YAML::Node n =
+          loadSensorYaml(readFile(gt / "sensor.yaml"), (gt / "sensor.yaml").string());
       const SE3 T_b_s = getTransform(n, (gt / "sensor.yaml").string());
       for (StampedPose& p : poses) p.T_w_b = p.T_w_b * T_b_s.inverse();
     }
@@ -289,29 +307,35 @@ EurocSequence readEuroc(const fs::path& dir) {
 render::Image8 readEurocImage(const EurocSequence& sequence, int camera, std::size_t index) {
   const auto& list = camera == 0 ? sequence.cam0_images : sequence.cam1_images;
   CLB_CHECK(index < list.size(), "image index ", index, " of ", list.size());
-  const fs::path file = sequence.mav0 / (camera == 0 ? "cam0" : "cam1") / "data" / list[index].filename;
+  const fs::path file =
+      sequence.mav0 / (camera == 0 ? "cam0" : "cam1") / "data" / list[index].filename;
   const cv::Mat m = cv::imread(file.string(), cv::IMREAD_GRAYSCALE);
   if (m.empty()) throw FileError(file.string(), "cannot read the image");
   render::Image8 out{.width = m.cols, .height = m.rows, .pixels = {}};
   out.pixels.resize(static_cast<std::size_t>(m.cols) * static_cast<std::size_t>(m.rows));
   for (int r = 0; r < m.rows; ++r) {
-    std::copy(m.ptr<std::uint8_t>(r), m.ptr<std::uint8_t>(r) + m.cols, out.pixels.begin() + static_cast<std::ptrdiff_t>(r) * m.cols);
+    std::copy(m.ptr<std::uint8_t>(r), m.ptr<std::uint8_t>(r) + m.cols,
+              out.pixels.begin() + static_cast<std::ptrdiff_t>(r) * m.cols);
   }
   return out;
 }
 
-EurocWriter::EurocWriter(const fs::path& dir, const EurocCamera& cam0, const EurocCamera& cam1, const EurocImu& imu)
+EurocWriter::EurocWriter(const fs::path& dir, const EurocCamera& cam0, const EurocCamera& cam1,
+                         const EurocImu& imu)
     : mav0_(dir / "mav0"),
       image_list_("#timestamp [ns],filename\n"),
-      imu_csv_("#timestamp [ns],w_RS_S_x [rad s^-1],w_RS_S_y [rad s^-1],w_RS_S_z [rad s^-1],"
-               "a_RS_S_x [m s^-2],a_RS_S_y [m s^-2],a_RS_S_z [m s^-2]\n") {
+      imu_csv_(
+          "#timestamp [ns],w_RS_S_x [rad s^-1],w_RS_S_y [rad s^-1],w_RS_S_z [rad s^-1],"
+          "a_RS_S_x [m s^-2],a_RS_S_y [m s^-2],a_RS_S_z [m s^-2]\n") {
   std::error_code ec;
-  for (const char* sub : {"cam0/data", "cam1/data", "imu0"}) fs::create_directories(mav0_ / sub, ec);
+  for (const char* sub : {"cam0/data", "cam1/data", "imu0"})
+    fs::create_directories(mav0_ / sub, ec);
   if (ec) throw FileError(mav0_.string(), "cannot create the sequence folders: " + ec.message());
   writeFileAtomic(mav0_ / "cam0" / "sensor.yaml", eurocCameraYaml(cam0));
   writeFileAtomic(mav0_ / "cam1" / "sensor.yaml", eurocCameraYaml(cam1));
   writeFileAtomic(mav0_ / "imu0" / "sensor.yaml", eurocImuYaml(imu));
-  writeFileAtomic(mav0_ / "body.yaml", "%YAML:1.0\ncomment: clbench simulated robot (body = base_link)\n");
+  writeFileAtomic(mav0_ / "body.yaml",
+                  "%YAML:1.0\ncomment: clbench simulated robot (body = base_link)\n");
 }
 
 void EurocWriter::addFrame(TimeNs t_ns, const render::StereoImages& images) {
@@ -327,8 +351,9 @@ void EurocWriter::addFrame(TimeNs t_ns, const render::StereoImages& images) {
 void EurocWriter::addImu(const sensors::ImuSample& m) {
   CLB_CHECK(!any_imu_ || m.t_ns > last_imu_ns_, "IMU stamps increase");
   char buf[256];
-  std::snprintf(buf, sizeof buf, "%lld,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", static_cast<long long>(m.t_ns),
-                m.gyro.x(), m.gyro.y(), m.gyro.z(), m.accel.x(), m.accel.y(), m.accel.z());
+  std::snprintf(buf, sizeof buf, "%lld,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n",
+                static_cast<long long>(m.t_ns), m.gyro.x(), m.gyro.y(), m.gyro.z(), m.accel.x(),
+                m.accel.y(), m.accel.z());
   imu_csv_ += buf;
   last_imu_ns_ = m.t_ns;
   any_imu_ = true;
@@ -343,8 +368,10 @@ void EurocWriter::finish(const Trajectory& ground_truth) {
   fs::create_directories(gt, ec);
   if (ec) throw FileError(gt.string(), "cannot create the folder: " + ec.message());
   writeFileAtomic(gt / "data.csv", toEurocTrajectory(ground_truth));
-  writeFileAtomic(gt / "sensor.yaml", "%YAML:1.0\nsensor_type: visual-inertial\ncomment: clbench ground truth of the body frame\n" +
-                                          transformYaml(SE3::Identity()));
+  writeFileAtomic(
+      gt / "sensor.yaml",
+      "%YAML:1.0\nsensor_type: visual-inertial\ncomment: clbench ground truth of the body frame\n" +
+          transformYaml(SE3::Identity()));
 }
 
 // ---- stereo rectification
@@ -353,10 +380,12 @@ struct StereoRectifier::Maps {
   cv::Mat map_x[2], map_y[2];
 };
 
-StereoRectifier::StereoRectifier(const EurocCamera& left, const EurocCamera& right) : maps_(std::make_unique<Maps>()) {
+StereoRectifier::StereoRectifier(const EurocCamera& left, const EurocCamera& right)
+    : maps_(std::make_unique<Maps>()) {
   CLB_CHECK(left.width == right.width && left.height == right.height, "stereo cameras of one size");
   auto K = [](const EurocCamera& c) {
-    return cv::Matx33d(c.intrinsics[0], 0, c.intrinsics[2], 0, c.intrinsics[1], c.intrinsics[3], 0, 0, 1);
+    return cv::Matx33d(c.intrinsics[0], 0, c.intrinsics[2], 0, c.intrinsics[1], c.intrinsics[3], 0,
+                       0, 1);
   };
   auto D = [](const EurocCamera& c) {
     return cv::Vec4d(c.distortion[0], c.distortion[1], c.distortion[2], c.distortion[3]);
@@ -371,15 +400,18 @@ StereoRectifier::StereoRectifier(const EurocCamera& left, const EurocCamera& rig
   }
   const cv::Size size(left.width, left.height);
   cv::Mat R1, R2, P1, P2, Q;
-  cv::stereoRectify(K(left), D(left), K(right), D(right), size, R, T, R1, R2, P1, P2, Q, cv::CALIB_ZERO_DISPARITY, 0.0,
-                    size);
-  cv::initUndistortRectifyMap(K(left), D(left), R1, P1, size, CV_32FC1, maps_->map_x[0], maps_->map_y[0]);
-  cv::initUndistortRectifyMap(K(right), D(right), R2, P2, size, CV_32FC1, maps_->map_x[1], maps_->map_y[1]);
+  cv::stereoRectify(K(left), D(left), K(right), D(right), size, R, T, R1, R2, P1, P2, Q,
+                    cv::CALIB_ZERO_DISPARITY, 0.0, size);
+  cv::initUndistortRectifyMap(K(left), D(left), R1, P1, size, CV_32FC1, maps_->map_x[0],
+                              maps_->map_y[0]);
+  cv::initUndistortRectifyMap(K(right), D(right), R2, P2, size, CV_32FC1, maps_->map_x[1],
+                              maps_->map_y[1]);
 
   camera_.name = "rectified";
   camera_.width = left.width;
   camera_.height = left.height;
-  camera_.intrinsics = {P1.at<double>(0, 0), P1.at<double>(1, 1), P1.at<double>(0, 2), P1.at<double>(1, 2)};
+  camera_.intrinsics = {P1.at<double>(0, 0), P1.at<double>(1, 1), P1.at<double>(0, 2),
+                        P1.at<double>(1, 2)};
   camera_.distortion_coeffs.setZero();
   camera_.baseline = -P2.at<double>(0, 3) / P2.at<double>(0, 0);
   camera_.rate_hz = left.rate_hz;
@@ -397,10 +429,12 @@ StereoRectifier& StereoRectifier::operator=(StereoRectifier&&) noexcept = defaul
 
 render::Image8 StereoRectifier::rectify(const render::Image8& raw, int camera) const {
   CLB_CHECK(camera == 0 || camera == 1, "camera 0 or 1");
-  CLB_CHECK(raw.width == camera_.width && raw.height == camera_.height, "image of the calibrated size");
+  CLB_CHECK(raw.width == camera_.width && raw.height == camera_.height,
+            "image of the calibrated size");
   const cv::Mat in(raw.height, raw.width, CV_8UC1, const_cast<std::uint8_t*>(raw.pixels.data()));
   cv::Mat out;
-  cv::remap(in, out, maps_->map_x[camera], maps_->map_y[camera], cv::INTER_LINEAR, cv::BORDER_CONSTANT, 0);
+  cv::remap(in, out, maps_->map_x[camera], maps_->map_y[camera], cv::INTER_LINEAR,
+            cv::BORDER_CONSTANT, 0);
   render::Image8 img{.width = out.cols, .height = out.rows, .pixels = {}};
   img.pixels.assign(out.datastart, out.dataend);
   return img;

@@ -85,7 +85,8 @@ SE3 poseFromQuaternion(const Quat& q, const Vec3& p, const std::string& origin, 
 
 void appendIncreasing(Trajectory& out, const StampedPose& p, const std::string& origin, int line) {
   if (!out.empty() && p.t_ns <= out.back().t_ns) {
-    fail(origin, line, p.t_ns == out.back().t_ns ? "duplicate time stamp" : "time stamps go backwards");
+    fail(origin, line,
+         p.t_ns == out.back().t_ns ? "duplicate time stamp" : "time stamps go backwards");
   }
   out.push_back(p);
 }
@@ -96,14 +97,18 @@ TrajectoryFormat parseTrajectoryFormat(std::string_view name) {
   if (name == "tum") return TrajectoryFormat::kTum;
   if (name == "euroc") return TrajectoryFormat::kEuroc;
   if (name == "kitti") return TrajectoryFormat::kKitti;
-  throw InvalidArgument("unknown trajectory format '" + std::string(name) + "' (choose tum, euroc or kitti)");
+  throw InvalidArgument("unknown trajectory format '" + std::string(name) +
+                        "' (choose tum, euroc or kitti)");
 }
 
 std::string_view trajectoryFormatName(TrajectoryFormat format) {
   switch (format) {
-    case TrajectoryFormat::kTum: return "tum";
-    case TrajectoryFormat::kEuroc: return "euroc";
-    case TrajectoryFormat::kKitti: return "kitti";
+    case TrajectoryFormat::kTum:
+      return "tum";
+    case TrajectoryFormat::kEuroc:
+      return "euroc";
+    case TrajectoryFormat::kKitti:
+      return "kitti";
   }
   return "tum";
 }
@@ -129,8 +134,10 @@ Trajectory parseEurocTrajectory(const std::string& text, const std::string& orig
   Trajectory out;
   forEachDataLine(text, true, [&](const std::vector<std::string_view>& f, int line) {
     if (f.size() != 8 && f.size() != 17) {
-      fail(origin, line, std::to_string(f.size()) +
-                             " columns: expected 8 (timestamp [ns], p xyz, q wxyz) or 17 (with velocity and biases)");
+      fail(origin, line,
+           std::to_string(f.size()) +
+               " columns: expected 8 (timestamp [ns], p xyz, q wxyz) or 17 (with velocity and "
+               "biases)");
     }
     StampedPose p;
     const auto [end, ec] = std::from_chars(f[0].data(), f[0].data() + f[0].size(), p.t_ns);
@@ -139,7 +146,8 @@ Trajectory parseEurocTrajectory(const std::string& text, const std::string& orig
     }
     double v[16];
     for (std::size_t i = 1; i < f.size(); ++i) v[i - 1] = finiteNumber(f[i], origin, line);
-    p.T_w_b = poseFromQuaternion(Quat(v[3], v[4], v[5], v[6]), Vec3(v[0], v[1], v[2]), origin, line);
+    p.T_w_b =
+        poseFromQuaternion(Quat(v[3], v[4], v[5], v[6]), Vec3(v[0], v[1], v[2]), origin, line);
     appendIncreasing(out, p, origin, line);
   });
   return out;
@@ -147,13 +155,14 @@ Trajectory parseEurocTrajectory(const std::string& text, const std::string& orig
 
 std::string toEurocTrajectory(const Trajectory& trajectory) {
   std::string out =
-      "#timestamp [ns],p_RS_R_x [m],p_RS_R_y [m],p_RS_R_z [m],q_RS_w [],q_RS_x [],q_RS_y [],q_RS_z []\n";
+      "#timestamp [ns],p_RS_R_x [m],p_RS_R_y [m],p_RS_R_z [m],q_RS_w [],q_RS_x [],q_RS_y [],q_RS_z "
+      "[]\n";
   char buf[256];
   for (const StampedPose& p : trajectory) {
     const Vec3 t = p.T_w_b.translation();
     const Quat q(p.T_w_b.linear());
-    std::snprintf(buf, sizeof buf, "%lld,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", static_cast<long long>(p.t_ns),
-                  t.x(), t.y(), t.z(), q.w(), q.x(), q.y(), q.z());
+    std::snprintf(buf, sizeof buf, "%lld,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n",
+                  static_cast<long long>(p.t_ns), t.x(), t.y(), t.z(), q.w(), q.x(), q.y(), q.z());
     out += buf;
   }
   return out;
@@ -162,13 +171,16 @@ std::string toEurocTrajectory(const Trajectory& trajectory) {
 Trajectory parseKittiTrajectory(const std::string& text, const std::string& origin) {
   Trajectory out;
   forEachDataLine(text, false, [&](const std::vector<std::string_view>& f, int line) {
-    if (f.size() != 12) fail(origin, line, std::to_string(f.size()) + " fields: expected 12 (3x4 [R|t] row-major)");
+    if (f.size() != 12)
+      fail(origin, line, std::to_string(f.size()) + " fields: expected 12 (3x4 [R|t] row-major)");
     Eigen::Matrix<double, 3, 4> m;
     for (int r = 0; r < 3; ++r) {
-      for (int c = 0; c < 4; ++c) m(r, c) = finiteNumber(f[static_cast<std::size_t>(4 * r + c)], origin, line);
+      for (int c = 0; c < 4; ++c)
+        m(r, c) = finiteNumber(f[static_cast<std::size_t>(4 * r + c)], origin, line);
     }
     const Mat3 R = m.leftCols<3>();
-    if ((R.transpose() * R - Mat3::Identity()).cwiseAbs().maxCoeff() > 1e-3 || R.determinant() < 0.0) {
+    if ((R.transpose() * R - Mat3::Identity()).cwiseAbs().maxCoeff() > 1e-3 ||
+        R.determinant() < 0.0) {
       fail(origin, line, "the 3x3 part is not a rotation matrix");
     }
     // re-orthonormalise the rounded matrix
@@ -194,25 +206,33 @@ std::string toKittiTrajectory(const Trajectory& trajectory) {
   return out;
 }
 
-Trajectory parseTrajectory(const std::string& text, TrajectoryFormat format, const std::string& origin) {
+Trajectory parseTrajectory(const std::string& text, TrajectoryFormat format,
+                           const std::string& origin) {
   switch (format) {
-    case TrajectoryFormat::kTum: return parseTum(text, origin);
-    case TrajectoryFormat::kEuroc: return parseEurocTrajectory(text, origin);
-    case TrajectoryFormat::kKitti: return parseKittiTrajectory(text, origin);
+    case TrajectoryFormat::kTum:
+      return parseTum(text, origin);
+    case TrajectoryFormat::kEuroc:
+      return parseEurocTrajectory(text, origin);
+    case TrajectoryFormat::kKitti:
+      return parseKittiTrajectory(text, origin);
   }
   return {};
 }
 
 std::string formatTrajectory(const Trajectory& trajectory, TrajectoryFormat format) {
   switch (format) {
-    case TrajectoryFormat::kTum: return toTum(trajectory);
-    case TrajectoryFormat::kEuroc: return toEurocTrajectory(trajectory);
-    case TrajectoryFormat::kKitti: return toKittiTrajectory(trajectory);
+    case TrajectoryFormat::kTum:
+      return toTum(trajectory);
+    case TrajectoryFormat::kEuroc:
+      return toEurocTrajectory(trajectory);
+    case TrajectoryFormat::kKitti:
+      return toKittiTrajectory(trajectory);
   }
   return {};
 }
 
-TrajectoryFile readTrajectory(const std::filesystem::path& path, std::optional<TrajectoryFormat> format) {
+TrajectoryFile readTrajectory(const std::filesystem::path& path,
+                              std::optional<TrajectoryFormat> format) {
   const std::string text = readFile(path);
   TrajectoryFile out;
   out.format = format ? *format : detectTrajectoryFormat(text, path.string());
@@ -220,7 +240,8 @@ TrajectoryFile readTrajectory(const std::filesystem::path& path, std::optional<T
   return out;
 }
 
-void writeTrajectory(const std::filesystem::path& path, const Trajectory& trajectory, TrajectoryFormat format) {
+void writeTrajectory(const std::filesystem::path& path, const Trajectory& trajectory,
+                     TrajectoryFormat format) {
   writeFileAtomic(path, formatTrajectory(trajectory, format));
 }
 

@@ -1,6 +1,8 @@
 #include "clbench/sim/dataset_episode.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <filesystem>
 #include <map>
 #include <queue>
 
@@ -46,7 +48,8 @@ struct CameraSetup {
   explicit CameraSetup(const io::EurocSequence& s)
       : rectifier(s.cam0, s.cam1),
         T_b_cl(rectifier.T_b_rectified_left()),
-        T_b_cr(T_b_cl * makeSE3(Mat3::Identity(), Vec3(rectifier.rectifiedCamera().baseline, 0, 0))) {}
+        T_b_cr(T_b_cl *
+               makeSE3(Mat3::Identity(), Vec3(rectifier.rectifiedCamera().baseline, 0, 0))) {}
 };
 
 Experiment adapted(const io::EurocSequence& sequence, const Experiment& experiment,
@@ -68,7 +71,8 @@ Experiment datasetExperiment(const io::EurocSequence& sequence, const Experiment
 EpisodeRecord runDatasetEpisode(const io::EurocSequence& sequence, const Experiment& experiment,
                                 const EpisodeOptions& options) {
   const auto wall_start = std::chrono::steady_clock::now();
-  if (sequence.cam0_images.empty()) throw FileError(sequence.mav0.string(), "the sequence has no camera frames");
+  if (sequence.cam0_images.empty())
+    throw FileError(sequence.mav0.string(), "the sequence has no camera frames");
   const CameraSetup cameras(sequence);
   const Experiment e = adapted(sequence, experiment, cameras.rectifier.rectifiedCamera());
   const RandomStreams streams(e.seed);
@@ -93,10 +97,12 @@ EpisodeRecord runDatasetEpisode(const io::EurocSequence& sequence, const Experim
     throw ConfigError("experiment", 0, "estimator.id", err.what());
   }
   std::optional<GroundTruth> truth;
-  if (sequence.ground_truth && !sequence.ground_truth->empty()) truth.emplace(*sequence.ground_truth);
+  if (sequence.ground_truth && !sequence.ground_truth->empty())
+    truth.emplace(*sequence.ground_truth);
   if (estimator->usesTruth() && !truth) {
-    throw FileError(sequence.mav0.string(), "no ground truth (state_groundtruth_estimate0), which the estimator '" +
-                                                e.estimator.id + "' needs");
+    throw FileError(sequence.mav0.string(),
+                    "no ground truth (state_groundtruth_estimate0), which the estimator '" +
+                        e.estimator.id + "' needs");
   }
   const bool load_images = estimator->usesImages();
   rec.rendered = load_images;
@@ -120,12 +126,15 @@ EpisodeRecord runDatasetEpisode(const io::EurocSequence& sequence, const Experim
     initial.truth = &*truth;
   }
   estimator->initialize(initial);
-  log_event(begin_ns, "start", "estimator " + e.estimator.id + " on " + sequence.mav0.string() +
-                                   (truth ? " (with ground truth)" : " (no ground truth)"));
+  log_event(begin_ns, "start",
+            "estimator " + e.estimator.id + " on " + sequence.mav0.string() +
+                (truth ? " (with ground truth)" : " (no ground truth)"));
 
   std::priority_queue<Event, std::vector<Event>, std::greater<>> queue;
   std::int64_t seq = 0;
-  auto push = [&](TimeNs t, Kind kind, std::int64_t index) { queue.push(Event{t, kind, seq++, index}); };
+  auto push = [&](TimeNs t, Kind kind, std::int64_t index) {
+    queue.push(Event{t, kind, seq++, index});
+  };
   if (!sequence.imu_samples.empty()) push(sequence.imu_samples.front().t_ns, Kind::kImu, 0);
   push(begin_ns, Kind::kCamera, 0);
   push(tick_clock.at(0), Kind::kControl, 0);
@@ -135,7 +144,8 @@ EpisodeRecord runDatasetEpisode(const io::EurocSequence& sequence, const Experim
     start_scheduled = true;
   };
 
-  log::Progress progress("dataset " + sequence.mav0.parent_path().filename().string(), toSeconds(end_ns - begin_ns),
+  log::Progress progress("dataset " + sequence.mav0.parent_path().filename().string(),
+                         toSeconds(end_ns - begin_ns),
                          options.progress && log::interactiveTerminal());
   TimeNs last_valid_tick = -1;
   TimeNs now = begin_ns;
@@ -149,11 +159,14 @@ EpisodeRecord runDatasetEpisode(const io::EurocSequence& sequence, const Experim
         const sensors::ImuSample& m = sequence.imu_samples[k];
         if (options.on_imu) options.on_imu(m);
         estimator->addImu(m);
-        if (k + 1 < sequence.imu_samples.size()) push(sequence.imu_samples[k + 1].t_ns, Kind::kImu, ev.index + 1);
+        if (k + 1 < sequence.imu_samples.size())
+          push(sequence.imu_samples[k + 1].t_ns, Kind::kImu, ev.index + 1);
         break;
       }
       case Kind::kCamera: {
-        estimation::StereoFrame frame{.index = ev.index, .t_ns = now, .images = nullptr,
+        estimation::StereoFrame frame{.index = ev.index,
+                                      .t_ns = now,
+                                      .images = nullptr,
                                       .truth_T_w_b = truth ? truth->poseNow(now) : SE3::Identity()};
         if (load_images) {
           auto images = std::make_shared<render::StereoImages>();
@@ -165,10 +178,13 @@ EpisodeRecord runDatasetEpisode(const io::EurocSequence& sequence, const Experim
         pipeline.capture(ev.index, now);
         waiting_frames[ev.index] = std::move(frame);
         for (auto it = waiting_frames.begin(); it != waiting_frames.end();) {
-          it = pipeline.timings()[static_cast<std::size_t>(it->first)].dropped ? waiting_frames.erase(it) : std::next(it);
+          it = pipeline.timings()[static_cast<std::size_t>(it->first)].dropped
+                   ? waiting_frames.erase(it)
+                   : std::next(it);
         }
         scheduleStart(now);
-        if (k + 1 < sequence.cam0_images.size()) push(sequence.cam0_images[k + 1].t_ns, Kind::kCamera, ev.index + 1);
+        if (k + 1 < sequence.cam0_images.size())
+          push(sequence.cam0_images[k + 1].t_ns, Kind::kCamera, ev.index + 1);
         break;
       }
       case Kind::kVisualStart: {
@@ -180,7 +196,8 @@ EpisodeRecord runDatasetEpisode(const io::EurocSequence& sequence, const Experim
         }
         const estimation::StereoFrame frame = std::move(waiting_frames.at(*started));
         waiting_frames.erase(*started);
-        internal::ProcessedFrame processed = internal::processOnVisualPath(*estimator, frame, latency, pipeline);
+        internal::ProcessedFrame processed =
+            internal::processOnVisualPath(*estimator, frame, latency, pipeline);
         in_flight[*started] = std::move(processed.result);
         push(processed.deliver_ns, Kind::kDelivery, *started);
         scheduleStart(now);
@@ -203,12 +220,14 @@ EpisodeRecord runDatasetEpisode(const io::EurocSequence& sequence, const Experim
           last_valid_tick = now;
           if (truth && (est->T_w_b.translation() - truth->poseNow(now).translation()).norm() >
                            e.failure.max_estimate_error_m) {
-            rec.failure = "diverged: estimate more than " + std::to_string(e.failure.max_estimate_error_m) +
+            rec.failure = "diverged: estimate more than " +
+                          std::to_string(e.failure.max_estimate_error_m) +
                           " m from the ground truth";
           }
         } else {
           last_valid_tick = -1;
-          if (est && !est->T_w_b.matrix().allFinite()) rec.failure = "diverged: non-finite estimate";
+          if (est && !est->T_w_b.matrix().allFinite())
+            rec.failure = "diverged: non-finite estimate";
         }
         progress.update(toSeconds(now - begin_ns));
         push(tick_clock.at(ev.index + 1), Kind::kControl, ev.index + 1);
@@ -219,7 +238,8 @@ EpisodeRecord runDatasetEpisode(const io::EurocSequence& sequence, const Experim
   progress.finish();
   rec.end_ns = now;
   if (!rec.failure.empty()) log_event(rec.end_ns, "failure", rec.failure);
-  log_event(rec.end_ns, "end", "estimator status " + std::string(estimation::statusName(estimator->status())));
+  log_event(rec.end_ns, "end",
+            "estimator status " + std::string(estimation::statusName(estimator->status())));
   rec.frames = pipeline.timings();
   rec.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   return rec;
@@ -239,9 +259,14 @@ nlohmann::json summarizeDataset(const io::EurocSequence& sequence, const Experim
   s["tracking"]["pairs"] = 0;
   s["tracking"]["note"] = "nothing is controlled in a dataset run";
   if (!has_truth) {
-    s["estimation"] = {{"rmse_m", nullptr}, {"max_m", nullptr}, {"orientation_rmse_deg", nullptr},
-                       {"aligned_rmse_m", nullptr}, {"alignment", e.scoring.alignment}, {"pairs", 0},
-                       {"relative", nlohmann::json::array()}, {"note", "no ground truth"}};
+    s["estimation"] = {{"rmse_m", nullptr},
+                       {"max_m", nullptr},
+                       {"orientation_rmse_deg", nullptr},
+                       {"aligned_rmse_m", nullptr},
+                       {"alignment", e.scoring.alignment},
+                       {"pairs", 0},
+                       {"relative", nlohmann::json::array()},
+                       {"note", "no ground truth"}};
   }
   // the sim clock of a dataset run starts at the sequence's first stamp
   const double sim_s = toSeconds(record.end_ns - record.trajectory_start_ns);
@@ -275,7 +300,8 @@ EurocCalibration eurocCalibration(const Experiment& e) {
   return c;
 }
 
-EurocExport exportEpisodeAsEuroc(const Experiment& experiment, const fs::path& dir, TimeNs stop_ns, bool progress) {
+EurocExport exportEpisodeAsEuroc(const Experiment& experiment, const fs::path& dir, TimeNs stop_ns,
+                                 bool progress) {
   const fs::path partial = dir.string() + ".partial";
   std::error_code ec;
   fs::remove_all(partial, ec);
@@ -301,7 +327,8 @@ EurocExport exportEpisodeAsEuroc(const Experiment& experiment, const fs::path& d
   writer.finish(ground_truth);
   fs::remove_all(dir, ec);
   fs::rename(partial, dir, ec);
-  if (ec) throw FileError(dir.string(), "cannot move the finished sequence into place: " + ec.message());
+  if (ec)
+    throw FileError(dir.string(), "cannot move the finished sequence into place: " + ec.message());
   return out;
 }
 

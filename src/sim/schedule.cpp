@@ -27,13 +27,15 @@ std::string eventStamp(TimeNs t_ns) {
   return buf;
 }
 
-ProcessedFrame processOnVisualPath(estimation::Estimator& estimator, const estimation::StereoFrame& frame,
-                                   LatencyModel& latency, VisualPipeline& pipeline) {
+ProcessedFrame processOnVisualPath(estimation::Estimator& estimator,
+                                   const estimation::StereoFrame& frame, LatencyModel& latency,
+                                   VisualPipeline& pipeline) {
   CpuReadyMark mark;
   const TimeNs cpu0 = threadCpuTimeNs();
   ProcessedFrame out{.result = estimator.processFrame(frame, mark), .deliver_ns = 0};
   const TimeNs cpu1 = threadCpuTimeNs();
-  const ComputeSpans spans = latency.spans(frame.t_ns, (mark.marked() ? mark.readyCpuNs() : cpu1) - cpu0, cpu1 - cpu0);
+  const ComputeSpans spans =
+      latency.spans(frame.t_ns, (mark.marked() ? mark.readyCpuNs() : cpu1) - cpu0, cpu1 - cpu0);
   out.deliver_ns = pipeline.finish(spans, latency.transportNs()).deliver_ns;
   return out;
 }

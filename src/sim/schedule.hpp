@@ -38,7 +38,8 @@ struct ProcessedFrame {
 /// Calls `estimator.processFrame(frame)` (the frame the pipeline just started), measures
 /// its thread CPU time up to the ready mark and in total, turns it into spans with
 /// `latency` and finishes the frame in `pipeline`.
-ProcessedFrame processOnVisualPath(estimation::Estimator& estimator, const estimation::StereoFrame& frame,
-                                   LatencyModel& latency, VisualPipeline& pipeline);
+ProcessedFrame processOnVisualPath(estimation::Estimator& estimator,
+                                   const estimation::StereoFrame& frame, LatencyModel& latency,
+                                   VisualPipeline& pipeline);
 
 }  // namespace clb::sim::internal

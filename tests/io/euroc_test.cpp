@@ -3,7 +3,6 @@
 #include <gtest/gtest.h>
 
 #include <iostream>
-
 #include <opencv2/features2d.hpp>
 
 #include "clbench/core/error.hpp"
@@ -15,9 +14,10 @@ namespace fs = std::filesystem;
 
 const fs::path kRealSequence = fs::path(CLBENCH_TEST_DATA_DIR) / "euroc-v1_01-head";
 
-#define SKIP_WITHOUT_REAL_DATA()                                                                        \
-  if (!fs::exists(kRealSequence / "mav0")) {                                                            \
-    GTEST_SKIP() << "EuRoC sample not found at " << kRealSequence << " (see ../shared/data/README)"; \
+#define SKIP_WITHOUT_REAL_DATA()                                  \
+  if (!fs::exists(kRealSequence / "mav0")) {                      \
+    GTEST_SKIP() << "EuRoC sample not found at " << kRealSequence \
+                 << " (see ../shared/data/README)";               \
   }
 
 TEST(Euroc, ReadsTheRealSequence) {
@@ -64,7 +64,8 @@ std::vector<double> matchedRowOffsets(const render::Image8& left, const render::
   cv::BFMatcher(cv::NORM_HAMMING, true).match(dl, dr, matches);
   std::vector<double> dy;
   for (const cv::DMatch& m : matches) {
-    const cv::Point2f a = kl[static_cast<std::size_t>(m.queryIdx)].pt, b = kr[static_cast<std::size_t>(m.trainIdx)].pt;
+    const cv::Point2f a = kl[static_cast<std::size_t>(m.queryIdx)].pt,
+                      b = kr[static_cast<std::size_t>(m.trainIdx)].pt;
     // plausible stereo matches only: the point appears further left in the right image
     if (m.distance < 40 && a.x - b.x > 0 && a.x - b.x < 150) dy.push_back(b.y - a.y);
   }
@@ -93,12 +94,13 @@ TEST(Euroc, RectifiedRowsOfTheRealPairAgree) {
     rect_dy.insert(rect_dy.end(), b.begin(), b.end());
   }
   ASSERT_GT(rect_dy.size(), 100u);
-  std::cout << "[ measured ] " << rect_dy.size() << " matches, median |dy| rectified " << medianAbs(rect_dy)
-            << " px, raw " << medianAbs(raw_dy) << " px\n";
+  std::cout << "[ measured ] " << rect_dy.size() << " matches, median |dy| rectified "
+            << medianAbs(rect_dy) << " px, raw " << medianAbs(raw_dy) << " px\n";
   EXPECT_LT(medianAbs(rect_dy), 0.5) << "raw median |dy| " << medianAbs(raw_dy);
   EXPECT_GT(medianAbs(raw_dy), 2.0 * medianAbs(rect_dy));
   // the rectified left camera is the raw one rotated (same centre)
-  EXPECT_LT((rectifier.T_b_rectified_left().translation() - s.cam0.T_b_c.translation()).norm(), 1e-12);
+  EXPECT_LT((rectifier.T_b_rectified_left().translation() - s.cam0.T_b_c.translation()).norm(),
+            1e-12);
 }
 
 TEST(Euroc, SensorYamlRoundTripsAndBadFilesNameTheProblem) {
@@ -133,7 +135,8 @@ TEST(Euroc, SensorYamlRoundTripsAndBadFilesNameTheProblem) {
   };
   std::string text = eurocCameraYaml(c);
   std::string cut = text;
-  cut.erase(cut.find("intrinsics"), cut.find('\n', cut.find("intrinsics")) - cut.find("intrinsics"));
+  cut.erase(cut.find("intrinsics"),
+            cut.find('\n', cut.find("intrinsics")) - cut.find("intrinsics"));
   EXPECT_EQ(error(cut), "cam.yaml: missing field 'intrinsics'");
   std::string bad = text;
   bad.replace(bad.find("rate_hz: 30"), 11, "rate_hz: [1");
@@ -172,7 +175,8 @@ TEST(Euroc, CorruptedSensorYamlNeverCrashes) {
 }
 
 TEST(Euroc, WrittenSequenceReadsBack) {
-  const fs::path dir = fs::temp_directory_path() / ("clbench_euroc_write_" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("clbench_euroc_write_" + std::to_string(::getpid()));
   EurocCamera cam0, cam1;
   cam1.T_b_c = makeSE3(Mat3::Identity(), Vec3(0.11, 0, 0));
   cam0.width = cam1.width = 8;
@@ -186,14 +190,16 @@ TEST(Euroc, WrittenSequenceReadsBack) {
     render::StereoImages img;
     for (render::Image8* im : {&img.left, &img.right}) {
       *im = render::Image8{.width = 8, .height = 4, .pixels = std::vector<std::uint8_t>(32)};
-      for (std::size_t p = 0; p < 32; ++p) im->pixels[p] = static_cast<std::uint8_t>(p * 7 + i + (im == &img.right));
+      for (std::size_t p = 0; p < 32; ++p)
+        im->pixels[p] = static_cast<std::uint8_t>(p * 7 + i + (im == &img.right));
     }
     frames.push_back(img);
     writer.addFrame(1000 + i * 50'000'000LL, img);
     truth.push_back({1000 + i * 50'000'000LL, makeSE3(expSO3(Vec3(0, 0, 0.1 * i)), Vec3(i, 0, 0))});
   }
   std::vector<sensors::ImuSample> samples;
-  for (int i = 0; i < 10; ++i) samples.push_back({1000 + i * 10'000'000LL, Vec3(0.1, 0.2, i), Vec3(0, 1e-17, 9.81)});
+  for (int i = 0; i < 10; ++i)
+    samples.push_back({1000 + i * 10'000'000LL, Vec3(0.1, 0.2, i), Vec3(0, 1e-17, 9.81)});
   for (const auto& m : samples) writer.addImu(m);
   writer.finish(truth);
   const EurocSequence s = readEuroc(dir);

@@ -63,7 +63,8 @@ TEST_F(EvalCli, EachAlignmentRecoversItsTransform) {
     SE3 T;  // est = T^-1 applied to ref, so T_ref_est = T
     double scale;
   };
-  for (const Case& c : {Case{"se3", full, 1.0}, Case{"sim3", full, 0.8}, Case{"posyaw", yaw_only, 1.0}}) {
+  for (const Case& c :
+       {Case{"se3", full, 1.0}, Case{"sim3", full, 0.8}, Case{"posyaw", yaw_only, 1.0}}) {
     SCOPED_TRACE(c.align);
     // est in its own world: p_est = (R^T (p_ref - t)) / s
     const SE3 T_inv = c.T.inverse();
@@ -71,7 +72,8 @@ TEST_F(EvalCli, EachAlignmentRecoversItsTransform) {
     for (StampedPose& p : est) p.T_w_b.translation() /= c.scale;
     // estimate stamps 5 ms late: still paired within the default 20 ms
     for (StampedPose& p : est) p.t_ns += 5'000'000;
-    const std::string est_file = file(std::string("est_") + c.align + ".tum", est, TrajectoryFormat::kTum);
+    const std::string est_file =
+        file(std::string("est_") + c.align + ".tum", est, TrajectoryFormat::kTum);
     const json r = evalJson("--ref " + ref_file + " --est " + est_file + " --align " + c.align);
     EXPECT_EQ(r["reference"]["format"], "euroc");
     EXPECT_EQ(r["estimate"]["format"], "tum");
@@ -80,10 +82,13 @@ TEST_F(EvalCli, EachAlignmentRecoversItsTransform) {
     EXPECT_LT(r["ate"]["translation_m"]["max"].get<double>(), 1e-6);  // the files hold 9 digits
     EXPECT_LT(r["ate"]["rotation_deg"]["max"].get<double>(), 1e-5);
     EXPECT_NEAR(r["alignment"]["scale"].get<double>(), c.scale, 1e-7);
-    for (int k = 0; k < 3; ++k) EXPECT_NEAR(r["alignment"]["translation_m"][k].get<double>(), c.T.translation()[k], 1e-6);
+    for (int k = 0; k < 3; ++k)
+      EXPECT_NEAR(r["alignment"]["translation_m"][k].get<double>(), c.T.translation()[k], 1e-6);
     const Quat q(c.T.linear());
-    const Quat fit(r["alignment"]["rotation_wxyz"][0].get<double>(), r["alignment"]["rotation_wxyz"][1].get<double>(),
-                   r["alignment"]["rotation_wxyz"][2].get<double>(), r["alignment"]["rotation_wxyz"][3].get<double>());
+    const Quat fit(r["alignment"]["rotation_wxyz"][0].get<double>(),
+                   r["alignment"]["rotation_wxyz"][1].get<double>(),
+                   r["alignment"]["rotation_wxyz"][2].get<double>(),
+                   r["alignment"]["rotation_wxyz"][3].get<double>());
     EXPECT_LT(q.angularDistance(fit), 1e-7);
   }
 }
@@ -96,8 +101,9 @@ TEST_F(EvalCli, SelfComparisonIsZeroAndNoAlignmentSeesTheOffset) {
   EXPECT_EQ(self["ate"]["rotation_deg"]["max"].get<double>(), 0.0);
   for (const json& s : self["relative"]) EXPECT_EQ(s["trans_rmse_m"].get<double>(), 0.0);
 
-  const std::string shifted = file("b.tum", transformed(ref, makeSE3(Mat3::Identity(), Vec3(0, 0, 0.5)), 1.0),
-                                   TrajectoryFormat::kTum);
+  const std::string shifted =
+      file("b.tum", transformed(ref, makeSE3(Mat3::Identity(), Vec3(0, 0, 0.5)), 1.0),
+           TrajectoryFormat::kTum);
   const json none = evalJson("--ref " + a + " --est " + shifted + " --align none");
   EXPECT_NEAR(none["ate"]["translation_m"]["rmse"].get<double>(), 0.5, 1e-7);
   EXPECT_NEAR(none["ate"]["translation_m"]["std"].get<double>(), 0.0, 1e-7);
@@ -109,9 +115,11 @@ TEST_F(EvalCli, ScaleDriftShowsAsRelativePercentage) {
   // a straight line, the estimate 2 % too long: relative error 2 % of every segment
   Trajectory ref;
   // steps of 1/128 m: segment ends fall exactly on poses (no rounding in the travelled sum)
-  for (int i = 0; i < 500; ++i) ref.push_back({i * 10'000'000LL, makeSE3(Mat3::Identity(), Vec3(i / 128.0, 0, 0))});
+  for (int i = 0; i < 500; ++i)
+    ref.push_back({i * 10'000'000LL, makeSE3(Mat3::Identity(), Vec3(i / 128.0, 0, 0))});
   const std::string a = file("line.tum", ref, TrajectoryFormat::kTum);
-  const std::string b = file("long.tum", transformed(ref, SE3::Identity(), 1.02), TrajectoryFormat::kTum);
+  const std::string b =
+      file("long.tum", transformed(ref, SE3::Identity(), 1.02), TrajectoryFormat::kTum);
   const json r = evalJson("--ref " + a + " --est " + b + " --align none --delta 1 --delta 2");
   ASSERT_EQ(r["relative"].size(), 2u);
   EXPECT_EQ(r["relative"][0]["segment_m"], 1.0);
@@ -134,8 +142,10 @@ TEST_F(EvalCli, KittiFilesArePairedByIndexAndMaxDtLimitsTimePairs) {
   // estimate stamps 5 ms off (poses every 20 ms): paired at --max-dt 0.006, not at 0.004
   const std::string a = file("a.tum", ref, TrajectoryFormat::kTum);
   const std::string late = file("late.tum", curvyPath(100, 5'000'000), TrajectoryFormat::kTum);
-  EXPECT_EQ(evalJson("--ref " + a + " --est " + late + " --max-dt 0.006")["association"]["pairs"], 100);
-  const auto none = testing::runCli("eval --ref " + a + " --est " + late + " --max-dt 0.004", testing::Stderr::kSeparate);
+  EXPECT_EQ(evalJson("--ref " + a + " --est " + late + " --max-dt 0.006")["association"]["pairs"],
+            100);
+  const auto none = testing::runCli("eval --ref " + a + " --est " + late + " --max-dt 0.004",
+                                    testing::Stderr::kSeparate);
   EXPECT_EQ(none.code, 1);
   EXPECT_NE(none.err.find("no pose pairs"), std::string::npos) << none.err;
 }
@@ -152,9 +162,11 @@ TEST_F(EvalCli, TableNamesTheAlignmentAndErrors) {
 TEST_F(EvalCli, BadInputGivesOneLineAndExitCode) {
   const std::string a = file("a.tum", curvyPath(10), TrajectoryFormat::kTum);
   std::ofstream(dir_ / "bad.tum") << "0 0 0 0 0 0 0 1\n1 0 0 0 0 0 0 1\n1 0 0 0 0 0 0 1\n";
-  const auto bad = testing::runCli("eval --ref " + a + " --est " + (dir_ / "bad.tum").string(), testing::Stderr::kSeparate);
+  const auto bad = testing::runCli("eval --ref " + a + " --est " + (dir_ / "bad.tum").string(),
+                                   testing::Stderr::kSeparate);
   EXPECT_EQ(bad.code, 1);
-  EXPECT_EQ(bad.err, "clbench: error: " + (dir_ / "bad.tum").string() + ": line 3: duplicate time stamp\n");
+  EXPECT_EQ(bad.err,
+            "clbench: error: " + (dir_ / "bad.tum").string() + ": line 3: duplicate time stamp\n");
   const auto missing = testing::runCli("eval --ref " + a, testing::Stderr::kSeparate);
   EXPECT_EQ(missing.code, 2);
   EXPECT_EQ(std::count(missing.err.begin(), missing.err.end(), '\n'), 1) << missing.err;

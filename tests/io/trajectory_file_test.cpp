@@ -13,7 +13,8 @@ Trajectory wavyPath(int n) {
   for (int i = 0; i < n; ++i) {
     const double s = 0.1 * i;
     t.push_back({1'403'715'273'262'142'976LL + i * 50'000'000LL,
-                 makeSE3(expSO3(Vec3(0.1 * std::sin(s), 0.05 * s, 0.7 * s)), Vec3(std::cos(s), std::sin(s), 0.2 * s))});
+                 makeSE3(expSO3(Vec3(0.1 * std::sin(s), 0.05 * s, 0.7 * s)),
+                         Vec3(std::cos(s), std::sin(s), 0.2 * s))});
   }
   return t;
 }
@@ -59,8 +60,10 @@ TEST(TrajectoryFile, FormatIsRecognisedFromContent) {
 
 TEST(TrajectoryFile, EurocGroundTruthWithVelocityAndBiasesIsRead) {
   const std::string text =
-      "#timestamp, p_RS_R_x [m], p_RS_R_y [m], p_RS_R_z [m], q_RS_w [], q_RS_x [], q_RS_y [], q_RS_z [], "
-      "v_RS_R_x [m s^-1], v_RS_R_y [m s^-1], v_RS_R_z [m s^-1], b_w_RS_S_x [rad s^-1], b_w_RS_S_y [rad s^-1], "
+      "#timestamp, p_RS_R_x [m], p_RS_R_y [m], p_RS_R_z [m], q_RS_w [], q_RS_x [], q_RS_y [], "
+      "q_RS_z [], "
+      "v_RS_R_x [m s^-1], v_RS_R_y [m s^-1], v_RS_R_z [m s^-1], b_w_RS_S_x [rad s^-1], b_w_RS_S_y "
+      "[rad s^-1], "
       "b_w_RS_S_z [rad s^-1], b_a_RS_S_x [m s^-2], b_a_RS_S_y [m s^-2], b_a_RS_S_z [m s^-2]\n"
       "1403715274302142976,0.878612,2.142470,0.947262,0.060514,-0.828459,-0.058956,-0.553641,"
       "0.009474,-0.014009,-0.002145,-0.002229,0.020700,0.076350,-0.012492,0.547666,0.069073\n";
@@ -76,11 +79,14 @@ TEST(TrajectoryFile, MalformedInputNamesFileAndLine) {
   const std::string header = "#timestamp [ns],x,y,z,qw,qx,qy,qz\n";
   const std::string good = "100,0,0,0,1,0,0,0\n";
   EXPECT_EQ(errorOf(header + good + "200,0,0,1,0,0,0\n", TrajectoryFormat::kEuroc),
-            "file.txt: line 3: 7 columns: expected 8 (timestamp [ns], p xyz, q wxyz) or 17 (with velocity and biases)");
-  EXPECT_EQ(errorOf(header + good + good, TrajectoryFormat::kEuroc), "file.txt: line 3: duplicate time stamp");
+            "file.txt: line 3: 7 columns: expected 8 (timestamp [ns], p xyz, q wxyz) or 17 (with "
+            "velocity and biases)");
+  EXPECT_EQ(errorOf(header + good + good, TrajectoryFormat::kEuroc),
+            "file.txt: line 3: duplicate time stamp");
   EXPECT_EQ(errorOf(header + good + "50,0,0,0,1,0,0,0\n", TrajectoryFormat::kEuroc),
             "file.txt: line 3: time stamps go backwards");
-  EXPECT_EQ(errorOf(header + "100,nan,0,0,1,0,0,0\n", TrajectoryFormat::kEuroc), "file.txt: line 2: non-finite value 'nan'");
+  EXPECT_EQ(errorOf(header + "100,nan,0,0,1,0,0,0\n", TrajectoryFormat::kEuroc),
+            "file.txt: line 2: non-finite value 'nan'");
   EXPECT_EQ(errorOf(header + "1.5,0,0,0,1,0,0,0\n", TrajectoryFormat::kEuroc),
             "file.txt: line 2: '1.5' is not an integer time stamp in ns");
   EXPECT_EQ(errorOf(header + "100,0,0,0,2,0,0,0\n", TrajectoryFormat::kEuroc),
@@ -96,7 +102,8 @@ TEST(TrajectoryFile, MalformedInputNamesFileAndLine) {
 }
 
 TEST(TrajectoryFile, ReadDetectsOrObeysTheForcedFormat) {
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "clbench_trajectory_file_test";
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / "clbench_trajectory_file_test";
   std::filesystem::create_directories(dir);
   const Trajectory traj = wavyPath(5);
   writeTrajectory(dir / "gt.csv", traj, TrajectoryFormat::kEuroc);
@@ -110,7 +117,8 @@ TEST(TrajectoryFile, ReadDetectsOrObeysTheForcedFormat) {
 
 /// Randomized corruption: every mutated input either parses or throws FileError.
 TEST(TrajectoryFile, CorruptedInputNeverCrashes) {
-  const std::string seeds[] = {toEurocTrajectory(wavyPath(6)), toTum(wavyPath(6)), toKittiTrajectory(wavyPath(6))};
+  const std::string seeds[] = {toEurocTrajectory(wavyPath(6)), toTum(wavyPath(6)),
+                               toKittiTrajectory(wavyPath(6))};
   const char alphabet[] = "0123456789.,-+eE \n\t#naif";
   std::uint64_t state = 12345;
   auto next = [&] {
@@ -124,9 +132,15 @@ TEST(TrajectoryFile, CorruptedInputNeverCrashes) {
     for (int k = 0; k < edits && !text.empty(); ++k) {
       const std::size_t at = next() % text.size();
       switch (next() % 3) {
-        case 0: text[at] = alphabet[next() % (sizeof alphabet - 1)]; break;
-        case 1: text.erase(at, 1 + next() % 8); break;
-        default: text.insert(at, 1, alphabet[next() % (sizeof alphabet - 1)]); break;
+        case 0:
+          text[at] = alphabet[next() % (sizeof alphabet - 1)];
+          break;
+        case 1:
+          text.erase(at, 1 + next() % 8);
+          break;
+        default:
+          text.insert(at, 1, alphabet[next() % (sizeof alphabet - 1)]);
+          break;
       }
     }
     try {

@@ -3,8 +3,8 @@
 
 #include "clbench/estimation/estimator.hpp"
 #include "clbench/io/trajectory_file.hpp"
-#include "clbench/render/image_io.hpp"
 #include "clbench/metrics/relative_error.hpp"
+#include "clbench/render/image_io.hpp"
 #include "clbench/sim/dataset_episode.hpp"
 #include "common/cli_runner.hpp"
 
@@ -20,7 +20,8 @@ class ImageSizes final : public estimation::Estimator {
   bool usesImages() const override { return true; }
   void initialize(const estimation::InitialState&) override {}
   void addImu(const sensors::ImuSample&) override {}
-  estimation::VisualResult processFrame(const estimation::StereoFrame& f, estimation::ReadyMark&) override {
+  estimation::VisualResult processFrame(const estimation::StereoFrame& f,
+                                        estimation::ReadyMark&) override {
     if (f.images) image_sizes.emplace_back(f.images->left.width, f.images->right.height);
     return {.frame = f.index, .capture_ns = f.t_ns};
   }
@@ -28,17 +29,22 @@ class ImageSizes final : public estimation::Estimator {
   std::optional<estimation::Estimate> estimate(TimeNs t_ns) const override {
     return estimation::Estimate{.t_ns = t_ns};
   }
-  estimation::EstimatorStatus status() const override { return estimation::EstimatorStatus::kTracking; }
+  estimation::EstimatorStatus status() const override {
+    return estimation::EstimatorStatus::kTracking;
+  }
   static inline std::vector<std::pair<int, int>> image_sizes;
 };
 
 TEST(DatasetEpisodeReal, ImageEstimatorsGetRectifiedPairs) {
-  if (!fs::exists(kRealSequence / "mav0")) GTEST_SKIP() << "EuRoC sample not found at " << kRealSequence;
+  if (!fs::exists(kRealSequence / "mav0"))
+    GTEST_SKIP() << "EuRoC sample not found at " << kRealSequence;
   estimation::EstimatorRegistry::instance().add(
-      "test_image_sizes", [](const estimation::EstimatorContext&) { return std::make_unique<ImageSizes>(); });
+      "test_image_sizes",
+      [](const estimation::EstimatorContext&) { return std::make_unique<ImageSizes>(); });
   const io::EurocSequence seq = io::readEuroc(kRealSequence);
   ImageSizes::image_sizes.clear();
-  const Experiment e = loadExperiment("default", {"latency=constant_60ms", "estimator.id=test_image_sizes"});
+  const Experiment e =
+      loadExperiment("default", {"latency=constant_60ms", "estimator.id=test_image_sizes"});
   const EpisodeRecord rec = runDatasetEpisode(seq, e, {.progress = false});
   // 20 Hz frames, 60 ms each, latest-frame policy: one frame per 60 ms of the 1.95 s span
   std::size_t processed = 0, dropped = 0;
@@ -58,7 +64,8 @@ TEST(DatasetExport, RoundTripGivesBackFramesImuAndCalibration) {
   const fs::path dir = fs::temp_directory_path() / ("clbench_export_" + std::to_string(::getpid()));
   // leave the start phase early so that the robot moves within the exported second
   const Experiment e = loadExperiment(
-      "default", {"latency=constant_30ms", "estimator.id=delayed_truth", "estimator.start_duration_s=0.2"});
+      "default",
+      {"latency=constant_30ms", "estimator.id=delayed_truth", "estimator.start_duration_s=0.2"});
   const TimeNs stop_ns = fromSeconds(1.0);
   const EurocExport written = exportEpisodeAsEuroc(e, dir, stop_ns, false);
   // the same episode again, keeping what the scheduler produced
@@ -66,7 +73,8 @@ TEST(DatasetExport, RoundTripGivesBackFramesImuAndCalibration) {
   std::vector<sensors::ImuSample> imu;
   EpisodeOptions options{.progress = false, .render_images = true, .stop_ns = stop_ns};
   options.on_frame = [&](const estimation::StereoFrame& f) {
-    frames.emplace_back(f.t_ns, render::imageHash(f.images->left) ^ (render::imageHash(f.images->right) << 1));
+    frames.emplace_back(
+        f.t_ns, render::imageHash(f.images->left) ^ (render::imageHash(f.images->right) << 1));
   };
   options.on_imu = [&](const sensors::ImuSample& m) { imu.push_back(m); };
   runEpisode(e, options);
@@ -77,8 +85,8 @@ TEST(DatasetExport, RoundTripGivesBackFramesImuAndCalibration) {
   EXPECT_GE(frames.size(), 30u);  // 30 Hz for 1 s
   for (std::size_t i = 0; i < frames.size(); ++i) {
     EXPECT_EQ(s.cam0_images[i].t_ns, frames[i].first);
-    const std::uint64_t h =
-        render::imageHash(io::readEurocImage(s, 0, i)) ^ (render::imageHash(io::readEurocImage(s, 1, i)) << 1);
+    const std::uint64_t h = render::imageHash(io::readEurocImage(s, 0, i)) ^
+                            (render::imageHash(io::readEurocImage(s, 1, i)) << 1);
     EXPECT_EQ(h, frames[i].second) << "frame " << i;
   }
   ASSERT_EQ(s.imu_samples.size(), imu.size());
@@ -104,10 +112,11 @@ TEST(DatasetExport, RoundTripGivesBackFramesImuAndCalibration) {
   EXPECT_GT(metrics::travelledDistance(*s.ground_truth), 0.05);  // it moved
 
   // the exported sequence runs through `dataset run` and scores against its truth
-  const auto r = testing::runCli("dataset run " + dir.string() +
-                                     " --estimator delayed_truth --latency constant_30ms --json --out " +
-                                     (dir.string() + "_run"),
-                                 testing::Stderr::kSeparate);
+  const auto r =
+      testing::runCli("dataset run " + dir.string() +
+                          " --estimator delayed_truth --latency constant_30ms --json --out " +
+                          (dir.string() + "_run"),
+                      testing::Stderr::kSeparate);
   ASSERT_EQ(r.code, 0) << r.err;
   const nlohmann::json summary = nlohmann::json::parse(r.out);
   EXPECT_EQ(summary["ground_truth"], true);
@@ -118,16 +127,22 @@ TEST(DatasetExport, RoundTripGivesBackFramesImuAndCalibration) {
 }
 
 TEST(DatasetCli, ErrorsAreOneLineWithExitCodes) {
-  const fs::path out = fs::temp_directory_path() / ("clbench_dataset_cli_" + std::to_string(::getpid()));
-  const auto usage = testing::runCli("dataset run /nonexistent --out " + out.string(), testing::Stderr::kSeparate);
+  const fs::path out =
+      fs::temp_directory_path() / ("clbench_dataset_cli_" + std::to_string(::getpid()));
+  const auto usage =
+      testing::runCli("dataset run /nonexistent --out " + out.string(), testing::Stderr::kSeparate);
   EXPECT_EQ(usage.code, 2);  // --estimator missing
   const auto missing =
-      testing::runCli("dataset run /nonexistent --estimator truth --out " + out.string(), testing::Stderr::kSeparate);
+      testing::runCli("dataset run /nonexistent --estimator truth --out " + out.string(),
+                      testing::Stderr::kSeparate);
   EXPECT_EQ(missing.code, 1);
-  EXPECT_EQ(missing.err, "clbench: error: /nonexistent: not a EuRoC sequence (no mav0/cam0 folder)\n");
-  if (!fs::exists(kRealSequence / "mav0")) GTEST_SKIP() << "EuRoC sample not found at " << kRealSequence;
-  const auto no_truth = testing::runCli("dataset run " + kRealSequence.string() + " --estimator truth --out " +
-                                            out.string(), testing::Stderr::kSeparate);
+  EXPECT_EQ(missing.err,
+            "clbench: error: /nonexistent: not a EuRoC sequence (no mav0/cam0 folder)\n");
+  if (!fs::exists(kRealSequence / "mav0"))
+    GTEST_SKIP() << "EuRoC sample not found at " << kRealSequence;
+  const auto no_truth = testing::runCli(
+      "dataset run " + kRealSequence.string() + " --estimator truth --out " + out.string(),
+      testing::Stderr::kSeparate);
   EXPECT_EQ(no_truth.code, 1);
   EXPECT_NE(no_truth.err.find("no ground truth"), std::string::npos) << no_truth.err;
   EXPECT_EQ(std::count(no_truth.err.begin(), no_truth.err.end(), '\n'), 1);

@@ -23,9 +23,11 @@ io::EurocSequence syntheticSequence(const fs::path& dir, double gravity) {
   io::EurocWriter writer(dir, cam0, cam1, io::EurocImu{});
   const TimeNs t0 = 1'000'000'000'000LL;
   render::StereoImages img;
-  img.left = img.right = render::Image8{.width = 8, .height = 4, .pixels = std::vector<std::uint8_t>(32, 100)};
+  img.left = img.right =
+      render::Image8{.width = 8, .height = 4, .pixels = std::vector<std::uint8_t>(32, 100)};
   for (int i = 0; i <= 40; ++i) writer.addFrame(t0 + i * 50'000'000LL, img);
-  for (int i = 0; i <= 400; ++i) writer.addImu({t0 + i * 5'000'000LL, Vec3::Zero(), Vec3(0, 0, gravity)});
+  for (int i = 0; i <= 400; ++i)
+    writer.addImu({t0 + i * 5'000'000LL, Vec3::Zero(), Vec3(0, 0, gravity)});
   Trajectory truth;
   for (int i = 0; i <= 200; ++i) {
     const TimeNs t = t0 + i * 10'000'000LL;
@@ -41,7 +43,9 @@ Experiment experimentWith(const std::string& estimator, const std::string& laten
 
 class DatasetEpisode : public ::testing::Test {
  protected:
-  void SetUp() override { dir_ = fs::temp_directory_path() / ("clbench_dataset_" + std::to_string(::getpid())); }
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("clbench_dataset_" + std::to_string(::getpid()));
+  }
   void TearDown() override { fs::remove_all(dir_); }
   fs::path dir_;
 };
@@ -68,12 +72,14 @@ TEST_F(DatasetEpisode, TruthBaselinesAreScoredAgainstGroundTruth) {
   EXPECT_LT(s["estimation"]["rmse_m"].get<double>(), 0.01) << s["estimation"].dump();
   EXPECT_LT(s["track_loss_ratio"].get<double>(), 0.05);
   // deterministic with a modelled latency
-  const nlohmann::json again = summarizeDataset(seq, delayed, runDatasetEpisode(seq, delayed, {.progress = false}));
+  const nlohmann::json again =
+      summarizeDataset(seq, delayed, runDatasetEpisode(seq, delayed, {.progress = false}));
   EXPECT_EQ(withoutTiming(again).dump(), withoutTiming(s).dump());
 
   // the run directory is the one `clbench run` writes
   writeRunDirectory(dir_ / "run", datasetExperiment(seq, delayed), run, s);
-  for (const char* f : {"config.yaml", "summary.json", "actual.tum", "estimate.tum", "latency.csv", "events.log"}) {
+  for (const char* f :
+       {"config.yaml", "summary.json", "actual.tum", "estimate.tum", "latency.csv", "events.log"}) {
     EXPECT_TRUE(fs::exists(dir_ / "run" / f)) << f;
   }
 }
@@ -84,25 +90,30 @@ class StayPut final : public estimation::Estimator {
   bool usesImages() const override { return false; }
   void initialize(const estimation::InitialState&) override {}
   void addImu(const sensors::ImuSample&) override {}
-  estimation::VisualResult processFrame(const estimation::StereoFrame& f, estimation::ReadyMark&) override {
+  estimation::VisualResult processFrame(const estimation::StereoFrame& f,
+                                        estimation::ReadyMark&) override {
     return {.frame = f.index, .capture_ns = f.t_ns};
   }
   void deliver(const estimation::VisualResult&) override {}
   std::optional<estimation::Estimate> estimate(TimeNs t_ns) const override {
     return estimation::Estimate{.t_ns = t_ns};
   }
-  estimation::EstimatorStatus status() const override { return estimation::EstimatorStatus::kTracking; }
+  estimation::EstimatorStatus status() const override {
+    return estimation::EstimatorStatus::kTracking;
+  }
 };
 
 void registerTestEstimators() {
   auto& registry = estimation::EstimatorRegistry::instance();
   if (!registry.contains("test_stay_put")) {
-    registry.add("test_stay_put", [](const estimation::EstimatorContext&) { return std::make_unique<StayPut>(); });
+    registry.add("test_stay_put",
+                 [](const estimation::EstimatorContext&) { return std::make_unique<StayPut>(); });
   }
 }
 
 TEST(DatasetEpisodeReal, WithoutGroundTruthRunsAndSaysSo) {
-  if (!fs::exists(kRealSequence / "mav0")) GTEST_SKIP() << "EuRoC sample not found at " << kRealSequence;
+  if (!fs::exists(kRealSequence / "mav0"))
+    GTEST_SKIP() << "EuRoC sample not found at " << kRealSequence;
   registerTestEstimators();
   const io::EurocSequence seq = io::readEuroc(kRealSequence);
   const Experiment e = experimentWith("test_stay_put", "constant_30ms");

@@ -13,13 +13,12 @@
 /// each sensor frame S, `T_BS` maps sensor to body (T_b_s). Camera frames are optical
 /// (z forward, x right, y down). Ground-truth poses in the file are of the ground-truth
 /// sensor in the world, T_w_s; the reader returns body poses T_w_b = T_w_s T_BS^-1.
+#include <Eigen/Core>
 #include <filesystem>
 #include <memory>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "clbench/core/trajectory.hpp"
 #include "clbench/render/camera.hpp"
@@ -31,12 +30,12 @@ namespace clb::io {
 
 /// One camera's `sensor.yaml`.
 struct EurocCamera {
-  SE3 T_b_c = SE3::Identity();               ///< camera (optical) to body
-  double rate_hz = 20.0;                     ///< Hz
-  int width = 752;                           ///< px
-  int height = 480;                          ///< px
+  SE3 T_b_c = SE3::Identity();                                     ///< camera (optical) to body
+  double rate_hz = 20.0;                                           ///< Hz
+  int width = 752;                                                 ///< px
+  int height = 480;                                                ///< px
   Eigen::Vector4d intrinsics{458.654, 457.296, 367.215, 248.375};  ///< px: fu, fv, cu, cv
-  Eigen::Vector4d distortion{0, 0, 0, 0};    ///< radial-tangential k1, k2, p1, p2
+  Eigen::Vector4d distortion{0, 0, 0, 0};  ///< radial-tangential k1, k2, p1, p2
   std::string comment;
 };
 

@@ -45,7 +45,8 @@ Trajectory parseKittiTrajectory(const std::string& text, const std::string& orig
 std::string toKittiTrajectory(const Trajectory& trajectory);
 
 /// Parses `text` in `format`.
-Trajectory parseTrajectory(const std::string& text, TrajectoryFormat format, const std::string& origin);
+Trajectory parseTrajectory(const std::string& text, TrajectoryFormat format,
+                           const std::string& origin);
 /// Formats `trajectory` in `format`.
 std::string formatTrajectory(const Trajectory& trajectory, TrajectoryFormat format);
 
@@ -57,8 +58,10 @@ struct TrajectoryFile {
 
 /// Reads `path` in `format`, or in the format detected from its content when nullopt.
 /// Throws FileError (missing file, malformed content, naming the file and line).
-TrajectoryFile readTrajectory(const std::filesystem::path& path, std::optional<TrajectoryFormat> format = {});
+TrajectoryFile readTrajectory(const std::filesystem::path& path,
+                              std::optional<TrajectoryFormat> format = {});
 /// Writes `trajectory` to `path` atomically.
-void writeTrajectory(const std::filesystem::path& path, const Trajectory& trajectory, TrajectoryFormat format);
+void writeTrajectory(const std::filesystem::path& path, const Trajectory& trajectory,
+                     TrajectoryFormat format);
 
 }  // namespace clb::io
