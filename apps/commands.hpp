@@ -20,5 +20,7 @@ void addTrajectoryCommands(CLI::App& app);
 void addRenderCommands(CLI::App& app);
 void addWorldCommands(CLI::App& app);
 void addSweepCommands(CLI::App& app);
+void addEvalCommands(CLI::App& app);
+void addDatasetCommands(CLI::App& app);
 
 }  // namespace clb::cli

@@ -24,6 +24,8 @@ int main(int argc, char** argv) {
   clb::cli::addRenderCommands(app);
   clb::cli::addWorldCommands(app);
   clb::cli::addSweepCommands(app);
+  clb::cli::addEvalCommands(app);
+  clb::cli::addDatasetCommands(app);
 
   try {
     app.parse(argc, argv);
