@@ -186,6 +186,7 @@ void addSweepCommands(CLI::App& app) {
   addRun(*sweep);
   addMerge(*sweep);
   addReport(*sweep);
+  addReport(app);  // also as `clbench report DIR`, the name the paper study uses
   addSlurm(*sweep);
 }
 

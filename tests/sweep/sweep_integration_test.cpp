@@ -43,7 +43,7 @@ TEST(SweepFiles, EveryShippedSweepFileExpands) {
     SCOPED_TRACE(entry.path().string());
     const Sweep s = loadSweep(entry.path().string());
     EXPECT_FALSE(s.tasks.empty());
-    if (entry.path().stem() == "paper") {
+    if (entry.path().stem() == "paper_closed_loop") {
       EXPECT_EQ(s.tasks.size(), 2u * 6 * 3 * 3 * 5);
     }
     if (entry.path().stem() == "smoke") {

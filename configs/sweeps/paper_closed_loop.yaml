@@ -2,7 +2,7 @@
 # 2 IMUs x 6 trajectories x 3 speeds x estimators x 5 repeats. Only the estimators that
 # exist now are listed (the paper's VI-SLAM columns are missing: see docs/modules/sweep.md).
 # 2 x 6 x 3 x 3 x 5 = 540 tasks.
-name: paper
+name: paper_closed_loop
 experiment: default
 axes:
   - key: imu
