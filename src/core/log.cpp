@@ -34,17 +34,6 @@ Sink& currentSink() {
   static Sink sink = defaultSink;
   return sink;
 }
-std::string formatSeconds(double s) {
-  char buf[32];
-  if (s < 100.0) {
-    std::snprintf(buf, sizeof buf, "%.0f s", s);
-  } else if (s < 6000.0) {
-    std::snprintf(buf, sizeof buf, "%.0f min", s / 60.0);
-  } else {
-    std::snprintf(buf, sizeof buf, "%.1f h", s / 3600.0);
-  }
-  return buf;
-}
 }  // namespace
 
 Level parseLevel(std::string_view name) {
@@ -84,6 +73,18 @@ void write(Level level, std::string_view text) {
   currentSink()(level, text);
 }
 
+std::string formatDuration(double s) {
+  char buf[32];
+  if (s < 90.0) {
+    std::snprintf(buf, sizeof buf, "%.0f s", s);
+  } else if (s < 5400.0) {
+    std::snprintf(buf, sizeof buf, "%.0f min", s / 60.0);
+  } else {
+    std::snprintf(buf, sizeof buf, "%.1f h", s / 3600.0);
+  }
+  return buf;
+}
+
 bool interactiveTerminal() {
   const char* ci = std::getenv("CI");
   if (ci != nullptr && *ci != '\0' && std::string_view(ci) != "false") return false;
@@ -111,7 +112,7 @@ std::string Progress::line(double sim_s) const {
   if (wall_s > 0.05 && sim_s > 0.0) {
     const double rtf = sim_s / wall_s;
     std::snprintf(buf, sizeof buf, "  RTF %.2fx  ETA %s", rtf,
-                  formatSeconds(std::max(0.0, total_sim_s_ - sim_s) / rtf).c_str());
+                  formatDuration(std::max(0.0, total_sim_s_ - sim_s) / rtf).c_str());
     out += buf;
   }
   return out;

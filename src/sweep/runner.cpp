@@ -60,17 +60,6 @@ std::string lastLine(const fs::path& log_file) {
   return nl == std::string::npos ? text : text.substr(nl + 1);
 }
 
-std::string formatDuration(double s) {
-  char buf[32];
-  if (s < 90) {
-    std::snprintf(buf, sizeof buf, "%.0f s", s);
-  } else if (s < 5400) {
-    std::snprintf(buf, sizeof buf, "%.0f min", s / 60);
-  } else {
-    std::snprintf(buf, sizeof buf, "%.1f h", s / 3600);
-  }
-  return buf;
-}
 
 /// The progress line, redrawn on a terminal only.
 class TaskProgress {
@@ -181,7 +170,7 @@ std::string finishRow(nlohmann::json& row, int wait_status, bool timed_out, doub
 std::string progressLine(const std::string& sweep_name, int done, int total, int failed, int running, double eta_s) {
   std::string line = "sweep " + sweep_name + "  " + std::to_string(done) + "/" + std::to_string(total) + " done  " +
                      std::to_string(failed) + " failed  " + std::to_string(running) + " running";
-  if (eta_s >= 0) line += "  ETA " + formatDuration(eta_s);
+  if (eta_s >= 0) line += "  ETA " + log::formatDuration(eta_s);
   return line;
 }
 

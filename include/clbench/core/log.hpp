@@ -47,6 +47,9 @@ void error(const Args&... args) {
   if (level() <= Level::kError) write(Level::kError, internal::concat(args...));
 }
 
+/// A duration for people: "42 s", "17 min", "2.5 h" (ETAs of progress lines).
+std::string formatDuration(double seconds);
+
 /// True when stderr is a terminal and the CI variable is not set.
 bool interactiveTerminal();
 
