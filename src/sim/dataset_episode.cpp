@@ -113,11 +113,6 @@ EpisodeRecord runDatasetEpisode(const io::EurocSequence& sequence, const Experim
   rec.planned_end_ns = end_ns;
   const RateSchedule tick_clock(e.controller.tracking.rate_hz, begin_ns);
 
-  LatencyModel latency(e.latency, streams);
-  VisualPipeline pipeline(e.latency.frame_policy, e.latency.queue_size);
-  std::map<std::int64_t, estimation::StereoFrame> waiting_frames;
-  std::map<std::int64_t, estimation::VisualResult> in_flight;
-  bool start_scheduled = false;
 
   estimation::InitialState initial{.t_ns = begin_ns};
   if (truth) {
@@ -138,11 +133,7 @@ EpisodeRecord runDatasetEpisode(const io::EurocSequence& sequence, const Experim
   if (!sequence.imu_samples.empty()) push(sequence.imu_samples.front().t_ns, Kind::kImu, 0);
   push(begin_ns, Kind::kCamera, 0);
   push(tick_clock.at(0), Kind::kControl, 0);
-  auto scheduleStart = [&](TimeNs now) {
-    if (start_scheduled || !pipeline.hasWaiting()) return;
-    push(std::max(now, pipeline.freeAtNs()), Kind::kVisualStart, 0);
-    start_scheduled = true;
-  };
+  internal::VisualPath visual(e.latency, streams, push);
 
   log::Progress progress("dataset " + sequence.mav0.parent_path().filename().string(),
                          toSeconds(end_ns - begin_ns),
@@ -175,40 +166,17 @@ EpisodeRecord runDatasetEpisode(const io::EurocSequence& sequence, const Experim
           frame.images = std::move(images);
         }
         if (options.on_frame) options.on_frame(frame);
-        pipeline.capture(ev.index, now);
-        waiting_frames[ev.index] = std::move(frame);
-        for (auto it = waiting_frames.begin(); it != waiting_frames.end();) {
-          it = pipeline.timings()[static_cast<std::size_t>(it->first)].dropped
-                   ? waiting_frames.erase(it)
-                   : std::next(it);
-        }
-        scheduleStart(now);
+        visual.capture(std::move(frame), now);
         if (k + 1 < sequence.cam0_images.size())
           push(sequence.cam0_images[k + 1].t_ns, Kind::kCamera, ev.index + 1);
         break;
       }
-      case Kind::kVisualStart: {
-        start_scheduled = false;
-        const auto started = pipeline.startNext(now);
-        if (!started) {
-          scheduleStart(now);
-          break;
-        }
-        const estimation::StereoFrame frame = std::move(waiting_frames.at(*started));
-        waiting_frames.erase(*started);
-        internal::ProcessedFrame processed =
-            internal::processOnVisualPath(*estimator, frame, latency, pipeline);
-        in_flight[*started] = std::move(processed.result);
-        push(processed.deliver_ns, Kind::kDelivery, *started);
-        scheduleStart(now);
+      case Kind::kVisualStart:
+        visual.start(*estimator, now);
         break;
-      }
-      case Kind::kDelivery: {
-        estimation::VisualResult result = std::move(in_flight.at(ev.index));
-        in_flight.erase(ev.index);
-        estimator->deliver(result);
+      case Kind::kDelivery:
+        estimator->deliver(visual.takeDelivery(ev.index));
         break;
-      }
       case Kind::kControl: {
         const std::optional<estimation::Estimate> est = estimator->estimate(now);
         const bool valid = est && estimator->status() == estimation::EstimatorStatus::kTracking &&
@@ -240,7 +208,7 @@ EpisodeRecord runDatasetEpisode(const io::EurocSequence& sequence, const Experim
   if (!rec.failure.empty()) log_event(rec.end_ns, "failure", rec.failure);
   log_event(rec.end_ns, "end",
             "estimator status " + std::string(estimation::statusName(estimator->status())));
-  rec.frames = pipeline.timings();
+  rec.frames = visual.timings();
   rec.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   return rec;
 }

@@ -106,11 +106,6 @@ EpisodeRecord runEpisode(const Experiment& e, const EpisodeOptions& options) {
   rec.rendered = render_images;
 
   // ---- the visual path
-  LatencyModel latency(e.latency, streams);
-  VisualPipeline pipeline(e.latency.frame_policy, e.latency.queue_size);
-  std::map<std::int64_t, estimation::StereoFrame> waiting_frames;
-  std::map<std::int64_t, estimation::VisualResult> in_flight;  // by frame, until delivery
-  bool start_scheduled = false;
 
   estimator->initialize({.t_ns = 0, .T_w_b = truth.poseNow(0), .v_w = Vec3::Zero(), .truth = &truth});
   log_event(0, "start", "estimator " + e.estimator.id + ", start motion " + rec.start_motion);
@@ -121,11 +116,7 @@ EpisodeRecord runEpisode(const Experiment& e, const EpisodeOptions& options) {
   push(imu_clock.at(1), Kind::kImu, 1);
   push(camera_clock.at(0), Kind::kCamera, 0);
   push(control_clock.at(0), Kind::kControl, 0);
-  auto scheduleStart = [&](TimeNs now) {
-    if (start_scheduled || !pipeline.hasWaiting()) return;
-    push(std::max(now, pipeline.freeAtNs()), Kind::kVisualStart, 0);
-    start_scheduled = true;
-  };
+  internal::VisualPath visual(e.latency, streams, push);
 
   const TimeNs end_ns = std::min(reference.endTime(), options.stop_ns);
   log::Progress progress("episode " + e.name, toSeconds(end_ns), options.progress && log::interactiveTerminal());
@@ -161,37 +152,16 @@ EpisodeRecord runEpisode(const Experiment& e, const EpisodeOptions& options) {
               renderer->renderStereo(frame.truth_T_w_b * T_b_cl, pixel_rng, false));
         }
         if (options.on_frame) options.on_frame(frame);
-        pipeline.capture(ev.index, t);
-        waiting_frames[ev.index] = std::move(frame);
-        // frames the policy dropped no longer wait
-        for (auto it = waiting_frames.begin(); it != waiting_frames.end();) {
-          it = pipeline.timings()[static_cast<std::size_t>(it->first)].dropped ? waiting_frames.erase(it) : std::next(it);
-        }
-        scheduleStart(t);
+        visual.capture(std::move(frame), t);
         push(camera_clock.at(ev.index + 1), Kind::kCamera, ev.index + 1);
         break;
       }
-      case Kind::kVisualStart: {
-        start_scheduled = false;
-        const auto k = pipeline.startNext(t);
-        if (!k) {
-          scheduleStart(t);
-          break;
-        }
-        const estimation::StereoFrame frame = std::move(waiting_frames.at(*k));
-        waiting_frames.erase(*k);
-        internal::ProcessedFrame processed = internal::processOnVisualPath(*estimator, frame, latency, pipeline);
-        in_flight[*k] = std::move(processed.result);
-        push(processed.deliver_ns, Kind::kDelivery, *k);
-        scheduleStart(t);
+      case Kind::kVisualStart:
+        visual.start(*estimator, t);
         break;
-      }
-      case Kind::kDelivery: {
-        estimation::VisualResult result = std::move(in_flight.at(ev.index));
-        in_flight.erase(ev.index);
-        estimator->deliver(result);
+      case Kind::kDelivery:
+        estimator->deliver(visual.takeDelivery(ev.index));
         break;
-      }
       case Kind::kControl: {
         const SE3 T_true = truth.poseNow(t);
         const std::optional<estimation::Estimate> est = estimator->estimate(t);
@@ -230,7 +200,7 @@ EpisodeRecord runEpisode(const Experiment& e, const EpisodeOptions& options) {
   rec.end_ns = robot.time();
   if (!rec.failure.empty()) log_event(rec.end_ns, "failure", rec.failure);
   log_event(rec.end_ns, "end", "estimator status " + std::string(estimation::statusName(estimator->status())));
-  rec.frames = pipeline.timings();
+  rec.frames = visual.timings();
   rec.ode_messages = robot.odeMessageCount();
   rec.embree_errors = renderer ? renderer->stats().embree_errors : 0;
   rec.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();

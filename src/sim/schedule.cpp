@@ -1,5 +1,6 @@
 #include "sim/schedule.hpp"
 
+#include <algorithm>
 #include <cstdio>
 
 namespace clb::sim::internal {
@@ -27,17 +28,50 @@ std::string eventStamp(TimeNs t_ns) {
   return buf;
 }
 
-ProcessedFrame processOnVisualPath(estimation::Estimator& estimator,
-                                   const estimation::StereoFrame& frame, LatencyModel& latency,
-                                   VisualPipeline& pipeline) {
+VisualPath::VisualPath(const LatencyParams& params, const RandomStreams& streams, Push push)
+    : latency_(params, streams), pipeline_(params.frame_policy, params.queue_size), push_(std::move(push)) {}
+
+void VisualPath::capture(estimation::StereoFrame frame, TimeNs now) {
+  pipeline_.capture(frame.index, now);
+  waiting_[frame.index] = std::move(frame);
+  // frames the policy dropped no longer wait
+  std::erase_if(waiting_, [&](const auto& entry) {
+    return pipeline_.timings()[static_cast<std::size_t>(entry.first)].dropped;
+  });
+  scheduleStart(now);
+}
+
+void VisualPath::start(estimation::Estimator& estimator, TimeNs now) {
+  start_scheduled_ = false;
+  const auto k = pipeline_.startNext(now);
+  if (!k) {
+    scheduleStart(now);
+    return;
+  }
+  const estimation::StereoFrame frame = std::move(waiting_.at(*k));
+  waiting_.erase(*k);
   CpuReadyMark mark;
   const TimeNs cpu0 = threadCpuTimeNs();
-  ProcessedFrame out{.result = estimator.processFrame(frame, mark), .deliver_ns = 0};
+  estimation::VisualResult result = estimator.processFrame(frame, mark);
   const TimeNs cpu1 = threadCpuTimeNs();
   const ComputeSpans spans =
-      latency.spans(frame.t_ns, (mark.marked() ? mark.readyCpuNs() : cpu1) - cpu0, cpu1 - cpu0);
-  out.deliver_ns = pipeline.finish(spans, latency.transportNs()).deliver_ns;
-  return out;
+      latency_.spans(frame.t_ns, (mark.marked() ? mark.readyCpuNs() : cpu1) - cpu0, cpu1 - cpu0);
+  const TimeNs deliver_ns = pipeline_.finish(spans, latency_.transportNs()).deliver_ns;
+  in_flight_[*k] = std::move(result);
+  push_(deliver_ns, Kind::kDelivery, *k);
+  scheduleStart(now);
+}
+
+estimation::VisualResult VisualPath::takeDelivery(std::int64_t frame) {
+  estimation::VisualResult result = std::move(in_flight_.at(frame));
+  in_flight_.erase(frame);
+  return result;
+}
+
+void VisualPath::scheduleStart(TimeNs now) {
+  if (start_scheduled_ || !pipeline_.hasWaiting()) return;
+  push_(std::max(now, pipeline_.freeAtNs()), Kind::kVisualStart, 0);
+  start_scheduled_ = true;
 }
 
 }  // namespace clb::sim::internal

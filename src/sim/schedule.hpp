@@ -1,4 +1,6 @@
 #pragma once
+#include <functional>
+#include <map>
 // Internal to clb::sim: the pieces both schedulers share, the closed-loop episode
 // (episode.cpp) and the open-loop dataset run (dataset_episode.cpp): the event order at
 // one instant, the events.log stamp, and one frame through the estimator's slow path.
@@ -29,17 +31,35 @@ struct Event {
 /// Seconds with 6 decimals, as events.log writes them.
 std::string eventStamp(TimeNs t_ns);
 
-/// The result of a started frame and when it is to be delivered.
-struct ProcessedFrame {
-  estimation::VisualResult result;
-  TimeNs deliver_ns = 0;
-};
+/// The estimator's visual path inside a scheduler: the pipeline's books (VisualPipeline),
+/// the latency model, the captured frames waiting to start and the results waiting for
+/// their delivery time. It schedules its own kVisualStart and kDelivery events through
+/// `push`; the scheduler calls the three handlers from its event loop.
+class VisualPath {
+ public:
+  using Push = std::function<void(TimeNs t_ns, Kind kind, std::int64_t index)>;
+  VisualPath(const LatencyParams& params, const RandomStreams& streams, Push push);
 
-/// Calls `estimator.processFrame(frame)` (the frame the pipeline just started), measures
-/// its thread CPU time up to the ready mark and in total, turns it into spans with
-/// `latency` and finishes the frame in `pipeline`.
-ProcessedFrame processOnVisualPath(estimation::Estimator& estimator,
-                                   const estimation::StereoFrame& frame, LatencyModel& latency,
-                                   VisualPipeline& pipeline);
+  /// A camera event: frame `frame.index` captured at `now`.
+  void capture(estimation::StereoFrame frame, TimeNs now);
+  /// A kVisualStart event: starts the next waiting frame, if the resource is free, and runs
+  /// `estimator.processFrame` on it, timed (thread CPU time to the ready mark and in total)
+  /// and turned into spans by the latency model; its delivery is scheduled at f_k.
+  void start(estimation::Estimator& estimator, TimeNs now);
+  /// A kDelivery event: the result of `frame`, handed over once.
+  estimation::VisualResult takeDelivery(std::int64_t frame);
+
+  const std::vector<FrameTiming>& timings() const { return pipeline_.timings(); }
+
+ private:
+  void scheduleStart(TimeNs now);
+
+  LatencyModel latency_;
+  VisualPipeline pipeline_;
+  Push push_;
+  std::map<std::int64_t, estimation::StereoFrame> waiting_;
+  std::map<std::int64_t, estimation::VisualResult> in_flight_;
+  bool start_scheduled_ = false;
+};
 
 }  // namespace clb::sim::internal
