@@ -15,22 +15,14 @@
 #include "clbench/io/trajectory_file.hpp"
 #include "clbench/render/image_io.hpp"
 
+#include "io/parse_errors.hpp"
+
 namespace clb::io {
 namespace fs = std::filesystem;
 namespace {
 
-/// `text` in single quotes, for messages.
-std::string inQuotes(std::string_view text) {
-  std::string out(1, '\'');
-  out.append(text);
-  out.push_back('\'');
-  return out;
-}
-
-[[noreturn]] void fail(const std::string& origin, int line, const std::string& what) {
-  throw FileError(origin,
-                  (line > 0 ? "line " + std::to_string(line) + ": " : std::string()) + what);
-}
+using internal::fail;
+using internal::inQuotes;
 
 /// Parses sensor.yaml text; a leading `%YAML:1.0` directive (OpenCV's) is blanked so
 /// that yaml-cpp reads the rest and line numbers stay those of the file.

@@ -10,6 +10,8 @@
 #include "clbench/core/files.hpp"
 #include "clbench/io/tum.hpp"
 
+#include "io/parse_errors.hpp"
+
 namespace clb::io {
 namespace {
 
@@ -56,17 +58,8 @@ void forEachDataLine(const std::string& text, bool commas, Row&& row) {
   }
 }
 
-/// `text` in single quotes, for messages.
-std::string inQuotes(std::string_view text) {
-  std::string out(1, '\'');
-  out.append(text);
-  out.push_back('\'');
-  return out;
-}
-
-[[noreturn]] void fail(const std::string& origin, int line, const std::string& what) {
-  throw FileError(origin, "line " + std::to_string(line) + ": " + what);
-}
+using internal::fail;
+using internal::inQuotes;
 
 double finiteNumber(std::string_view field, const std::string& origin, int line) {
   double x = 0.0;

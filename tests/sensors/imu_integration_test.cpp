@@ -1,6 +1,8 @@
 // Dead reckoning: the noise-free IMU on the ODE robot, integrated, reproduces the true pose.
 #include <gtest/gtest.h>
 
+#include "common/imu_fixtures.hpp"
+
 #include <cmath>
 #include <cstdio>
 
@@ -10,15 +12,7 @@
 namespace clb::sensors {
 namespace {
 
-ImuParams noiseFree(double rate_hz) {
-  ImuParams p;
-  p.update_rate = rate_hz;
-  p.accelerometer_noise_density = 0.0;
-  p.accelerometer_random_walk = 0.0;
-  p.gyroscope_noise_density = 0.0;
-  p.gyroscope_random_walk = 0.0;
-  return p;
-}
+ImuParams noiseFree(double rate_hz) { return clb::testing::noiseFreeImu(rate_hz); }
 
 /// The IMU frame's pose and velocity integrated from its samples: rotate by rate * dt and
 /// apply the specific force at the interval's middle rotation (see imu.hpp); trapezoidal

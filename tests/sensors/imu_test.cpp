@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "common/imu_fixtures.hpp"
+
 #include <cmath>
 #include <string>
 #include <vector>
@@ -9,15 +11,7 @@
 namespace clb::sensors {
 namespace {
 
-ImuParams silent(double rate_hz = 200.0) {
-  ImuParams p;
-  p.update_rate = rate_hz;
-  p.accelerometer_noise_density = 0.0;
-  p.accelerometer_random_walk = 0.0;
-  p.gyroscope_noise_density = 0.0;
-  p.gyroscope_random_walk = 0.0;
-  return p;
-}
+ImuParams silent(double rate_hz = 200.0) { return clb::testing::noiseFreeImu(rate_hz); }
 
 struct Stats {
   double mean = 0.0;
