@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cstdio>
 
+#include <opencv2/core/utility.hpp>
+
 namespace clb::sim::internal {
 namespace {
 
@@ -29,7 +31,11 @@ std::string eventStamp(TimeNs t_ns) {
 }
 
 VisualPath::VisualPath(const LatencyParams& params, const RandomStreams& streams, Push push)
-    : latency_(params, streams), pipeline_(params.frame_policy, params.queue_size), push_(std::move(push)) {}
+    : latency_(params, streams), pipeline_(params.frame_policy, params.queue_size), push_(std::move(push)) {
+  // The measured latency is the calling thread's CPU time, so the estimator's OpenCV
+  // calls must not farm work out to a thread pool: run them on this thread.
+  cv::setNumThreads(0);
+}
 
 void VisualPath::capture(estimation::StereoFrame frame, TimeNs now) {
   pipeline_.capture(frame.index, now);
