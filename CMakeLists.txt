@@ -20,6 +20,11 @@ include(CMakePackageConfigHelpers)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs features2d video calib3d)
+# the library links only these: imgcodecs would load GDAL and ~130 more shared libraries
+# at every start of the program (about 0.17 s of CPU); images are read with stb_image
+# and PNGs written by our own encoder on zlib (src/core/image_codec.cpp). Tests may use
+# all of OpenCV_LIBS.
+set(CLBENCH_OPENCV_LIBS opencv_core opencv_imgproc opencv_features2d opencv_video opencv_calib3d)
 find_package(embree 3 REQUIRED)
 find_package(Ceres REQUIRED COMPONENTS SuiteSparse)  # sparse Schur solvers of the estimators
 find_package(CLI11 REQUIRED)
@@ -28,6 +33,8 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(tinyobjloader REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(ODE REQUIRED IMPORTED_TARGET ode)
+pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
+find_package(ZLIB REQUIRED)
 find_package(Threads REQUIRED)
 
 # Shared compile settings for every target of this project.

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <map>
 #include <optional>
 
 #include "clbench/core/files.hpp"
@@ -141,6 +142,39 @@ void addReport(CLI::App& sweep) {
   });
 }
 
+void addStatus(CLI::App& sweep) {
+  struct Args {
+    std::string source, out, db;
+    bool require_complete = false;
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* cmd = sweep.add_subcommand("status", "Where each task of a sweep stands in its results database");
+  cmd->add_option("sweep", a->source, "sweep name (configs/sweeps/NAME.yaml) or path")->required();
+  cmd->add_option("--out", a->out, "sweep directory (reads OUT/results.sqlite)")->required();
+  cmd->add_option("--db", a->db, "results database (default: OUT/results.sqlite)");
+  cmd->add_flag("--require-complete", a->require_complete, "exit 1 unless every task is ok");
+  cmd->callback([a] {
+    const sweep::Sweep s = sweep::loadSweep(a->source);
+    const fs::path db_file = a->db.empty() ? fs::path(a->out) / "results.sqlite" : fs::path(a->db);
+    std::vector<nlohmann::json> rows;
+    if (fs::exists(db_file)) rows = sweep::ResultsDb(db_file).rows();
+    std::map<std::string, int> counts;
+    for (const sweep::TaskState& t : sweep::taskStates(s, rows)) {
+      ++counts[t.status];
+      std::printf("%5d  %s  %-8s %-12s %7.1f s  %s%s%s\n", t.index, t.id.c_str(), t.status.c_str(), t.host.c_str(),
+                  t.wall_s, t.label.c_str(), t.failure.empty() ? "" : "  : ", t.failure.c_str());
+    }
+    const int ok = counts["ok"];
+    const int total = static_cast<int>(s.tasks.size());
+    std::printf("%d tasks: %d ok, %d failed, %d errors, %d running, %d missing (%s)\n", total, ok, counts["failed"],
+                counts["error"], counts["running"], counts["missing"], db_file.c_str());
+    if (a->require_complete && ok != total) {
+      throw Error("sweep '" + s.spec.name + "': " + std::to_string(total - ok) + " of " + std::to_string(total) +
+                  " tasks are not ok in " + db_file.string());
+    }
+  });
+}
+
 void addSlurm(CLI::App& sweep) {
   struct Args {
     std::string source, out;
@@ -183,6 +217,7 @@ void addSweepCommands(CLI::App& app) {
   CLI::App* sweep = app.add_subcommand("sweep", "Benchmark matrices: list, run (local pool or Slurm task), merge, report");
   sweep->require_subcommand(1);
   addList(*sweep);
+  addStatus(*sweep);
   addRun(*sweep);
   addMerge(*sweep);
   addReport(*sweep);

@@ -2,6 +2,8 @@
 # Installs the Debian 12 packages clbench needs. This is the one list of them.
 # Idempotent; silent and quick when everything is present; runs `apt-get update`
 # only when a package is missing. Needs root (or sudo) only when it has to install.
+#   scripts/install-deps.sh           the build, test and run dependencies
+#   scripts/install-deps.sh --slurm   those plus Slurm and munge (scripts/slurm-local.sh)
 set -euo pipefail
 
 PACKAGES=(
@@ -16,8 +18,17 @@ PACKAGES=(
   libcli11-dev
   libsqlite3-dev
   libtinyobjloader-dev
+  libstb-dev zlib1g-dev
   nlohmann-json3-dev
 )
+# a one-node Slurm cluster for the `slurm` test (scripts/slurm-local.sh)
+SLURM_PACKAGES=(slurmctld slurmd slurm-client munge)
+
+case "${1:-}" in
+  "") ;;
+  --slurm) PACKAGES+=("${SLURM_PACKAGES[@]}") ;;
+  *) echo "usage: scripts/install-deps.sh [--slurm]" >&2; exit 2 ;;
+esac
 
 missing=()
 for p in "${PACKAGES[@]}"; do

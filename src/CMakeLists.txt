@@ -17,8 +17,8 @@ target_compile_definitions(clbench PRIVATE
   CLBENCH_SOURCE_ASSET_DIR="${PROJECT_SOURCE_DIR}/assets")
 target_link_libraries(clbench
   PUBLIC Eigen3::Eigen Threads::Threads nlohmann_json::nlohmann_json
-  PRIVATE clbench_warnings yaml-cpp ${OpenCV_LIBS} embree Ceres::ceres PkgConfig::ODE
-          SQLite::SQLite3 tinyobjloader::tinyobjloader)
+  PRIVATE clbench_warnings yaml-cpp ${CLBENCH_OPENCV_LIBS} embree Ceres::ceres PkgConfig::ODE
+          SQLite::SQLite3 tinyobjloader::tinyobjloader ZLIB::ZLIB PkgConfig::STB)
 
 install(TARGETS clbench EXPORT clbenchTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}

@@ -1,6 +1,6 @@
 # One test binary per module folder: tests/<module>/*_test.cpp -> <module>_test (label
 # unit), tests/<module>/*_integration_test.cpp -> <module>_integration_test (label
-# integration). Labels `slow` and `benchmark` are not run by scripts/test.sh.
+# integration). Labels `slow` and `benchmark` are not run by scripts/test.sh; `slurm` is (below).
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
@@ -51,3 +51,10 @@ add_test(NAME install.example_program
           -DWORK_DIR=${PROJECT_BINARY_DIR}/install-test
           -P ${PROJECT_SOURCE_DIR}/tests/install/run_example_test.cmake)
 set_tests_properties(install.example_program PROPERTIES LABELS integration TIMEOUT 600)
+
+# The Slurm test: a real one-node cluster (installed and started by the test, stopped
+# afterwards) runs the smoke sweep as a job array. Label `slurm`; scripts/test.sh runs it.
+add_test(NAME sweep.slurm_cluster
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep/slurm_cluster_test.sh
+          $<TARGET_FILE:clbench_cli> ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/slurm-test)
+set_tests_properties(sweep.slurm_cluster PROPERTIES LABELS slurm TIMEOUT 900)

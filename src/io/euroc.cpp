@@ -6,12 +6,12 @@
 #include <cmath>
 #include <cstdio>
 #include <opencv2/calib3d.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
 #include "clbench/core/error.hpp"
 #include "clbench/core/files.hpp"
+#include "clbench/core/image_codec.hpp"
 #include "clbench/io/trajectory_file.hpp"
 #include "clbench/render/image_io.hpp"
 
@@ -301,15 +301,8 @@ render::Image8 readEurocImage(const EurocSequence& sequence, int camera, std::si
   CLB_CHECK(index < list.size(), "image index ", index, " of ", list.size());
   const fs::path file =
       sequence.mav0 / (camera == 0 ? "cam0" : "cam1") / "data" / list[index].filename;
-  const cv::Mat m = cv::imread(file.string(), cv::IMREAD_GRAYSCALE);
-  if (m.empty()) throw FileError(file.string(), "cannot read the image");
-  render::Image8 out{.width = m.cols, .height = m.rows, .pixels = {}};
-  out.pixels.resize(static_cast<std::size_t>(m.cols) * static_cast<std::size_t>(m.rows));
-  for (int r = 0; r < m.rows; ++r) {
-    std::copy(m.ptr<std::uint8_t>(r), m.ptr<std::uint8_t>(r) + m.cols,
-              out.pixels.begin() + static_cast<std::ptrdiff_t>(r) * m.cols);
-  }
-  return out;
+  Gray8 m = readGray8(file);
+  return render::Image8{.width = m.width, .height = m.height, .pixels = std::move(m.pixels)};
 }
 
 EurocWriter::EurocWriter(const fs::path& dir, const EurocCamera& cam0, const EurocCamera& cam1,

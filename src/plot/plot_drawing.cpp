@@ -3,10 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "clbench/core/error.hpp"
+#include "clbench/core/image_codec.hpp"
 
 namespace clb::plot {
 
@@ -81,9 +81,10 @@ void drawLegend(cv::Mat& image, cv::Point corner, const std::vector<LegendEntry>
 }
 
 std::vector<unsigned char> encodePng(const cv::Mat& image) {
-  std::vector<unsigned char> png;
-  if (!cv::imencode(".png", image, png)) throw FileError("<png>", "could not encode the plot as PNG");
-  return png;
+  CLB_CHECK(image.type() == CV_8UC3, "plots are 8-bit colour images");
+  const std::string png = clb::encodePng(PixelView{.data = image.data, .width = image.cols, .height = image.rows,
+                                                   .channels = 3, .stride_bytes = image.step, .bgr = true});
+  return {png.begin(), png.end()};
 }
 
 }  // namespace clb::plot

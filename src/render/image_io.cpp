@@ -3,36 +3,22 @@
 #include <algorithm>
 #include <cmath>
 
-#include <opencv2/imgcodecs.hpp>
-
 #include "clbench/core/error.hpp"
+#include "clbench/core/image_codec.hpp"
 #include "clbench/core/random.hpp"
 
 namespace clb::render {
 
-namespace {
-std::string encode(const cv::Mat& mat) {
-  std::vector<std::uint8_t> bytes;
-  CLB_CHECK(cv::imencode(".png", mat, bytes), "PNG encoding failed");
-  return {bytes.begin(), bytes.end()};
-}
-}  // namespace
-
 std::string encodePng(const Image8& image) {
-  const cv::Mat mat(image.height, image.width, CV_8UC1, const_cast<std::uint8_t*>(image.pixels.data()));
-  return encode(mat);
+  return clb::encodePng(PixelView{.data = image.pixels.data(), .width = image.width, .height = image.height});
 }
 
 std::string encodeDepthPng16(const DepthImage& depth) {
-  cv::Mat mat(depth.height, depth.width, CV_16UC1);
-  for (int y = 0; y < depth.height; ++y) {
-    auto* row = mat.ptr<std::uint16_t>(y);
-    for (int x = 0; x < depth.width; ++x) {
-      const float z = depth.z[static_cast<std::size_t>(y) * static_cast<std::size_t>(depth.width) + static_cast<std::size_t>(x)];
-      row[x] = static_cast<std::uint16_t>(std::clamp(std::lround(z * 1000.0f), 0L, 65535L));
-    }
+  std::vector<std::uint16_t> mm(depth.z.size());
+  for (std::size_t i = 0; i < mm.size(); ++i) {
+    mm[i] = static_cast<std::uint16_t>(std::clamp(std::lround(depth.z[i] * 1000.0f), 0L, 65535L));
   }
-  return encode(mat);
+  return clb::encodePng(PixelView{.data = mm.data(), .width = depth.width, .height = depth.height, .bit_depth = 16});
 }
 
 std::uint64_t imageHash(const Image8& image) {

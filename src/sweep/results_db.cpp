@@ -3,9 +3,11 @@
 #include <sqlite3.h>
 
 #include <algorithm>
+#include <map>
 #include <set>
 
 #include "clbench/core/error.hpp"
+#include "clbench/sweep/sweep.hpp"
 
 namespace clb::sweep {
 namespace fs = std::filesystem;
@@ -193,6 +195,29 @@ int mergeDatabases(const fs::path& output, const std::vector<fs::path>& inputs) 
     }
   }
   return written;
+}
+
+std::vector<TaskState> taskStates(const Sweep& sweep, const std::vector<nlohmann::json>& rows) {
+  std::map<std::string, const nlohmann::json*> by_id;
+  for (const nlohmann::json& row : rows) {
+    if (row.contains("task_id") && row["task_id"].is_string()) by_id[row["task_id"].get<std::string>()] = &row;
+  }
+  const auto text = [](const nlohmann::json& row, const char* key) {
+    return row.contains(key) && row[key].is_string() ? row[key].get<std::string>() : std::string();
+  };
+  std::vector<TaskState> states;
+  for (const Task& t : sweep.tasks) {
+    TaskState s{.index = t.index, .id = t.id, .label = t.label(), .status = "missing"};
+    if (const auto it = by_id.find(t.id); it != by_id.end()) {
+      const nlohmann::json& row = *it->second;
+      s.status = text(row, "task_status");
+      s.failure = text(row, "task_failure");
+      s.host = text(row, "task_host");
+      if (row.contains("task_wall_s") && row["task_wall_s"].is_number()) s.wall_s = row["task_wall_s"].get<double>();
+    }
+    states.push_back(std::move(s));
+  }
+  return states;
 }
 
 }  // namespace clb::sweep

@@ -3,10 +3,10 @@
 #include <algorithm>
 #include <cmath>
 
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "clbench/core/error.hpp"
+#include "clbench/core/image_codec.hpp"
 
 namespace clb::world {
 
@@ -98,9 +98,8 @@ std::string floorMapPng(const World& world, const std::vector<Vec2>& path_w, dou
              cv::LINE_AA);
   }
   if (!path_w.empty()) cv::circle(img, px(path_w[0].x(), path_w[0].y()), 5, {0, 170, 0}, -1, cv::LINE_AA);
-  std::vector<std::uint8_t> bytes;
-  CLB_CHECK(cv::imencode(".png", img, bytes), "PNG encoding failed");
-  return {bytes.begin(), bytes.end()};
+  return encodePng(PixelView{.data = img.data, .width = img.cols, .height = img.rows, .channels = 3,
+                             .stride_bytes = img.step, .bgr = true});
 }
 
 }  // namespace clb::world

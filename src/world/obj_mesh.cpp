@@ -4,9 +4,9 @@
 #include <cmath>
 #include <map>
 
-#include <opencv2/imgcodecs.hpp>
 
 #include "clbench/core/error.hpp"
+#include "clbench/core/image_codec.hpp"
 #include "clbench/core/log.hpp"
 #include "clbench/world/world.hpp"
 
@@ -18,15 +18,14 @@ namespace {
 int loadImageTexture(const fs::path& file, World& world, std::map<std::string, int>& cache) {
   const std::string key = file.lexically_normal().string();
   if (auto it = cache.find(key); it != cache.end()) return it->second;
-  const cv::Mat image = cv::imread(key, cv::IMREAD_GRAYSCALE);
-  if (image.empty()) throw FileError(key, "cannot read texture image");
-  std::vector<std::uint8_t> texels(static_cast<std::size_t>(image.rows) * static_cast<std::size_t>(image.cols));
+  const Gray8 image = readGray8(key);
+  std::vector<std::uint8_t> texels(image.pixels.size());
   // OBJ texture coordinates have t = 0 at the bottom of the image
-  for (int y = 0; y < image.rows; ++y) {
-    const std::uint8_t* row = image.ptr<std::uint8_t>(image.rows - 1 - y);
-    std::copy(row, row + image.cols, texels.begin() + static_cast<std::ptrdiff_t>(y) * image.cols);
+  for (int y = 0; y < image.height; ++y) {
+    const auto row = image.pixels.begin() + static_cast<std::ptrdiff_t>(image.height - 1 - y) * image.width;
+    std::copy(row, row + image.width, texels.begin() + static_cast<std::ptrdiff_t>(y) * image.width);
   }
-  world.textures.push_back(Texture::fromLevel0(image.cols, image.rows, std::move(texels), true));
+  world.textures.push_back(Texture::fromLevel0(image.width, image.height, std::move(texels), true));
   const int index = static_cast<int>(world.textures.size()) - 1;
   cache.emplace(key, index);
   return index;

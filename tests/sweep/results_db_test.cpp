@@ -7,6 +7,7 @@
 #include <filesystem>
 
 #include "clbench/core/error.hpp"
+#include "clbench/sweep/sweep.hpp"
 
 namespace clb::sweep {
 namespace {
@@ -116,6 +117,30 @@ TEST(ResultsDb, MergeKeepsTheRowThatFinishedLast) {
   EXPECT_EQ(rows[1]["task_status"], "ok");
   EXPECT_EQ(rows[2]["task_status"], "failed");
   EXPECT_THROW(mergeDatabases(out, {fs::path("/nonexistent/x.sqlite")}), FileError);
+}
+
+TEST(ResultsDb, TaskStatesFollowTheSweepAndMarkMissingTasks) {
+  Sweep sweep;
+  for (int i = 0; i < 3; ++i) {
+    Task t;
+    t.index = i;
+    t.id = "task" + std::to_string(i);
+    t.axis_values = {{"trajectory", "s" + std::to_string(i + 1)}};
+    sweep.tasks.push_back(t);
+  }
+  nlohmann::json failed = row("task2", 2, "failed", "2026-01-01T00:00:02Z");
+  failed["task_failure"] = "timeout after 5 s";
+  failed["task_host"] = "node7";
+  const std::vector<nlohmann::json> rows = {row("task0", 0, "ok", "2026-01-01T00:00:00Z"), failed,
+                                            row("other", 9, "ok", "2026-01-01T00:00:00Z")};
+  const std::vector<TaskState> states = taskStates(sweep, rows);
+  ASSERT_EQ(states.size(), 3u);
+  EXPECT_EQ(states[0].status, "ok");
+  EXPECT_EQ(states[1].status, "missing");
+  EXPECT_EQ(states[1].label, sweep.tasks[1].label());
+  EXPECT_EQ(states[2].status, "failed");
+  EXPECT_EQ(states[2].failure, "timeout after 5 s");
+  EXPECT_EQ(states[2].host, "node7");
 }
 
 }  // namespace

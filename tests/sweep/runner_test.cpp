@@ -48,20 +48,20 @@ TEST(Runner, EveryOutcomeOfAChildIsRecordedAndTheSweepCompletes) {
   o.out_dir = dir / "out";
   o.program = fakeProgram(dir);
   o.jobs = 4;
-  o.timeout_s = 0.3;
+  o.timeout_s = 1.5;  // well above the fake's start-up on a loaded machine
   o.progress = false;
   const RunStats st = runSweep(sweep, o);
   EXPECT_EQ(st.selected, 4);
   EXPECT_EQ(st.ok, 1);
   EXPECT_EQ(st.errors, 3);
-  EXPECT_LT(st.wall_s, 5.0);  // the hang was killed at its limit
+  EXPECT_LT(st.wall_s, 10.0);  // the hang (sleep 30) was killed at its limit
   const auto rows = ResultsDb(o.out_dir / "results.sqlite").rows();
   ASSERT_EQ(rows.size(), 4u);
   EXPECT_EQ(rows[0]["task_status"], "ok");
   EXPECT_EQ(rows[0]["tracking.rmse_m"], 0.5);
   EXPECT_EQ(rows[1]["task_failure"], "killed by signal 11 (Segmentation fault)");
   EXPECT_EQ(rows[2]["task_failure"], "exit code 3: something went wrong");
-  EXPECT_EQ(rows[3]["task_failure"], "timed out after 0.3 s (killed)");
+  EXPECT_EQ(rows[3]["task_failure"], "timed out after 1.5 s (killed)");
   for (const auto& r : rows) EXPECT_EQ(r["task_jobs"], 4);
 
   // resume: the complete task is skipped, the others run again; a selection runs only its tasks

@@ -54,4 +54,21 @@ class ResultsDb {
 /// keeping for each task the row that finished last. Returns the number of rows written.
 int mergeDatabases(const std::filesystem::path& output, const std::vector<std::filesystem::path>& inputs);
 
+struct Sweep;
+
+/// Where one task of a sweep stands according to a results database.
+struct TaskState {
+  int index = 0;
+  std::string id;
+  std::string label;
+  std::string status;   ///< "ok", "failed", "error", "running" or "missing" (no row)
+  std::string failure;  ///< the failure reason, when failed or error
+  std::string host;
+  double wall_s = 0.0;
+};
+
+/// One state per task of `sweep`, in task order, from the database rows `rows` (rows of
+/// tasks that are not in the sweep are ignored).
+std::vector<TaskState> taskStates(const Sweep& sweep, const std::vector<nlohmann::json>& rows);
+
 }  // namespace clb::sweep
