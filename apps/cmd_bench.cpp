@@ -1,15 +1,19 @@
 // clbench bench: performance figures as one JSON line each.
 #include <time.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <iostream>
 #include <memory>
+#include <numeric>
 
 #include <nlohmann/json.hpp>
 
+#include "clbench/control/desired_trajectory.hpp"
 #include "clbench/dynamics/robot_dynamics.hpp"
 #include "clbench/estimation/baselines.hpp"
+#include "clbench/estimation/klt/stereo_tracker.hpp"
 #include "clbench/render/renderer.hpp"
 #include "clbench/sim/episode.hpp"
 #include "clbench/sim/run_directory.hpp"
@@ -24,6 +28,11 @@ namespace {
 double threadCpuSeconds() {
   timespec ts{};
   clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+double processCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 double wallSeconds() {
@@ -197,6 +206,71 @@ void addRenderBench(CLI::App& bench) {
     std::cout << j.dump() << "\n";
   });
 }
+
+void addKltBench(CLI::App& bench) {
+  struct Args {
+    std::string experiment = "default";
+    std::vector<std::string> overrides;
+    int frames = 600;
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* cmd = bench.add_subcommand(
+      "klt", "The stereo KLT front end (default parameters) on stereo pairs rendered at the camera rate along the "
+             "experiment's desired trajectory, the true inter-frame rotation standing in for the gyro: CPU ms per "
+             "frame of track() (process CPU time: OpenCV may use its thread pool), features, tracks, stereo matches");
+  cmd->add_option("--experiment", a->experiment, "experiment (world, camera, trajectory, speed)")->capture_default_str();
+  cmd->add_option("--set", a->overrides, "override a field: a.b=value (repeatable)");
+  cmd->add_option("--frames", a->frames, "frames from the start of the trajectory")->check(CLI::Range(2, 100000))->capture_default_str();
+  cmd->callback([a] {
+    const sim::Experiment e = sim::loadExperiment(a->experiment, a->overrides);
+    const world::World w = world::buildWorld(e.world);
+    const render::Renderer renderer(w, e.camera);
+    const control::DesiredTrajectory desired = control::makeDesiredTrajectory(e.trajectory, e.speed, e.controller);
+    const RateSchedule frames(e.camera.rate_hz, desired.reference.startTime());
+    const RandomStreams streams(e.seed);
+    Rng noise = streams.stream("pixel_noise");
+    estimation::klt::StereoKltTracker tracker(estimation::klt::KltParams{}, e.camera, streams.stream("klt"));
+    std::vector<double> ms;
+    double features = 0, tracked = 0, stereo = 0, length = 0, rejected = 0, wall = 0;
+    SE3 T_w_prev = SE3::Identity();
+    for (int k = 0; k < a->frames; ++k) {
+      const Pose2 b = desired.reference.desired(frames.at(k)).T_w_b;
+      const SE3 T_w_cl = render::basePoseOnFloor(b.x, b.y, b.theta) * render::defaultLeftCameraMount();
+      const render::StereoImages img = renderer.renderStereo(T_w_cl, noise, false);
+      const Mat3 R_cprev_ccur = T_w_prev.linear().transpose() * T_w_cl.linear();
+      const double c0 = processCpuSeconds(), w0 = wallSeconds();
+      const estimation::klt::TrackedFrame f = tracker.track(img.left, img.right, k == 0 ? nullptr : &R_cprev_ccur);
+      ms.push_back(1e3 * (processCpuSeconds() - c0));
+      wall += wallSeconds() - w0;
+      T_w_prev = T_w_cl;
+      features += static_cast<double>(f.features.size());
+      tracked += f.stats.tracked;
+      stereo += f.stats.stereo_matched;
+      rejected += f.stats.rejected_ransac;
+      for (const auto& o : f.features) length += o.track_length;
+    }
+    const double n = static_cast<double>(ms.size());
+    std::vector<double> sorted = ms;
+    std::sort(sorted.begin(), sorted.end());
+    const auto quantile = [&](double q) { return sorted[static_cast<std::size_t>(q * (n - 1))]; };
+    nlohmann::json j;
+    j["bench"] = "klt";
+    j["trajectory"] = e.trajectory.name;
+    j["speed"] = e.speed;
+    j["frames"] = ms.size();
+    j["cpu_ms_mean"] = std::accumulate(ms.begin(), ms.end(), 0.0) / n;
+    j["cpu_ms_p50"] = quantile(0.5);
+    j["cpu_ms_p95"] = quantile(0.95);
+    j["cpu_ms_max"] = sorted.back();
+    j["wall_ms_mean"] = 1e3 * wall / n;
+    j["features_mean"] = features / n;
+    j["tracked_mean"] = tracked / n;
+    j["stereo_matched_mean"] = stereo / n;
+    j["rejected_ransac_mean"] = rejected / n;
+    j["track_length_mean"] = features > 0 ? length / features : 0.0;
+    std::cout << j.dump() << "\n";
+  });
+}
 }  // namespace
 
 void addBenchCommands(CLI::App& app) {
@@ -212,6 +286,7 @@ void addBenchCommands(CLI::App& app) {
       ->capture_default_str();
   dyn_cmd->callback([dyn] { benchDynamics(*dyn); });
   addRenderBench(*bench);
+  addKltBench(*bench);
   addEpisodeBench(*bench);
 }
 
