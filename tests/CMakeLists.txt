@@ -3,6 +3,9 @@
 # integration). Labels `slow` and `benchmark` are not run by scripts/test.sh.
 find_package(GTest REQUIRED)
 include(GoogleTest)
+# Google Benchmark (libbenchmark-dev): tests/<module>/*_benchmark.cpp -> <module>_benchmark,
+# an executable run by hand (not a ctest).
+find_package(benchmark QUIET)
 
 set(CLBENCH_TEST_DATA_DIR ${PROJECT_SOURCE_DIR}/../shared/data)
 
@@ -40,6 +43,11 @@ foreach(dir ${CLBENCH_TEST_MODULES})
   endif()
   if(slow_tests)
     clbench_add_test_binary(${module}_slow_test slow ${slow_tests})
+  endif()
+  file(GLOB benchmarks CONFIGURE_DEPENDS ${dir}/*_benchmark.cpp)
+  if(benchmarks AND benchmark_FOUND)
+    add_executable(${module}_benchmark ${benchmarks})
+    target_link_libraries(${module}_benchmark PRIVATE clbench::clbench clbench_warnings benchmark::benchmark_main)
   endif()
 endforeach()
 

@@ -77,6 +77,34 @@ TEST(GoodFeatures, IncrementalLogDetMatchesDirectEvaluation) {
   EXPECT_EQ(std::unique(sorted.begin(), sorted.end()), sorted.end());
 }
 
+TEST(GoodFeatures, LazyGreedyPicksWhatPlainGreedyPicks) {
+  // plain greedy by direct log-determinants: every remaining candidate at every step
+  Rng rng(7);
+  const render::CameraParams camera;
+  for (int trial = 0; trial < 5; ++trial) {
+    const std::vector<FeatureJacobian> c = randomCandidates(80, rng, camera);
+    std::vector<std::size_t> plain;
+    std::vector<char> used(c.size(), 0);
+    for (int step = 0; step < 20; ++step) {
+      std::size_t best = c.size();
+      double best_value = -1e300;
+      for (std::size_t i = 0; i < c.size(); ++i) {
+        if (used[i]) continue;
+        std::vector<std::size_t> with = plain;
+        with.push_back(i);
+        const double v = logDetInformation(c, with, Mat6::Identity());
+        if (v > best_value) {
+          best_value = v;
+          best = i;
+        }
+      }
+      used[best] = 1;
+      plain.push_back(best);
+    }
+    EXPECT_EQ(selectGoodFeatures(c, greedy(20), nullptr).selected, plain) << "trial " << trial;
+  }
+}
+
 TEST(GoodFeatures, GreedyFirstPickIsTheSingleBest) {
   Rng rng(2);
   const render::CameraParams camera;

@@ -1,5 +1,6 @@
 #include "clbench/estimation/gf/good_features.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numeric>
@@ -77,58 +78,118 @@ double logDetInformation(const std::vector<FeatureJacobian>& candidates, const s
   return logDetOf(factor(summedInformation(candidates, subset, prior)));
 }
 
+namespace {
+
+/// The information H and its Cholesky factor as features are added.
+class Information {
+ public:
+  explicit Information(const Mat6& prior) : H_(prior), llt_(factor(prior)) {}
+  double gainOf(const FeatureJacobian& f) const {
+    const double g = gain(llt_, f);
+    return std::isfinite(g) ? g : -std::numeric_limits<double>::infinity();
+  }
+  void add(const FeatureJacobian& f) {
+    H_ += f.information();
+    llt_ = factor(H_);
+  }
+  double logdet() const { return logDetOf(llt_); }
+
+ private:
+  Mat6 H_;
+  Eigen::LLT<Mat6> llt_;
+};
+
+/// Greedy with lazy evaluation (Minoux 1978): a candidate's gain only shrinks as features
+/// are added (submodularity), so a gain computed at an earlier step bounds the current
+/// one; the candidate on top of the bounds is re-evaluated, and taken once its gain is
+/// current. Same picks as evaluating every candidate at every step, ties to the lowest
+/// index (up to rounding of the gains).
+std::vector<std::size_t> lazyGreedy(const std::vector<FeatureJacobian>& candidates, std::size_t k, Information& info) {
+  struct Bound {
+    double gain;
+    std::size_t index;
+    std::size_t step;  // the step the gain was computed at
+  };
+  // top of the heap: the largest gain, then the lowest index
+  const auto below = [](const Bound& a, const Bound& b) {
+    return a.gain < b.gain || (a.gain == b.gain && a.index > b.index);
+  };
+  std::vector<Bound> heap;
+  heap.reserve(candidates.size());
+  for (std::size_t i = 0; i < candidates.size(); ++i) heap.push_back({info.gainOf(candidates[i]), i, 0});
+  std::make_heap(heap.begin(), heap.end(), below);
+  std::vector<std::size_t> selected;
+  while (selected.size() < k && !heap.empty()) {
+    std::pop_heap(heap.begin(), heap.end(), below);
+    Bound top = heap.back();
+    heap.pop_back();
+    const std::size_t step = selected.size();
+    if (top.step == step) {
+      if (!std::isfinite(top.gain)) break;  // only non-finite gains left
+      selected.push_back(top.index);
+      info.add(candidates[top.index]);
+      continue;
+    }
+    top.gain = info.gainOf(candidates[top.index]);
+    top.step = step;
+    heap.push_back(top);
+    std::push_heap(heap.begin(), heap.end(), below);
+  }
+  return selected;
+}
+
+/// Stochastic greedy (Mirzasoleiman et al. 2015): each step evaluates a uniform sample
+/// of `sample_size` remaining candidates (partial Fisher-Yates) and takes the best.
+std::vector<std::size_t> stochasticGreedy(const std::vector<FeatureJacobian>& candidates, std::size_t k,
+                                          std::size_t sample_size, Information& info, Rng& rng) {
+  std::vector<std::size_t> remaining(candidates.size());
+  std::iota(remaining.begin(), remaining.end(), std::size_t{0});
+  std::vector<std::size_t> selected;
+  while (selected.size() < k && !remaining.empty()) {
+    const std::size_t m = std::min(sample_size, remaining.size());
+    for (std::size_t j = 0; j < m; ++j) std::swap(remaining[j], remaining[j + rng.uniformIndex(remaining.size() - j)]);
+    std::size_t best = 0;
+    double best_gain = info.gainOf(candidates[remaining[0]]);
+    for (std::size_t j = 1; j < m; ++j) {
+      const double g = info.gainOf(candidates[remaining[j]]);
+      // ties to the lowest candidate index, whatever the sample order
+      if (g > best_gain || (g == best_gain && remaining[j] < remaining[best])) {
+        best_gain = g;
+        best = j;
+      }
+    }
+    if (!std::isfinite(best_gain)) break;  // only non-finite gains in the sample
+    selected.push_back(remaining[best]);
+    info.add(candidates[remaining[best]]);
+    remaining[best] = remaining.back();
+    remaining.pop_back();
+  }
+  return selected;
+}
+
+}  // namespace
+
 SelectionResult selectGoodFeatures(const std::vector<FeatureJacobian>& candidates, const Mat6& prior,
                                    const GoodFeatureParams& params, Rng* rng) {
   const std::size_t n = candidates.size();
   const std::size_t k = static_cast<std::size_t>(std::max(params.budget, 0));
   SelectionResult out;
-  std::vector<std::size_t> remaining(n);
-  std::iota(remaining.begin(), remaining.end(), std::size_t{0});
   if (k >= n) {
-    out.selected = remaining;
+    out.selected.resize(n);
+    std::iota(out.selected.begin(), out.selected.end(), std::size_t{0});
     out.logdet = logDetInformation(candidates, out.selected, prior);
     return out;
   }
-  const bool stochastic = params.selection == Selection::kStochasticGreedy;
-  CLB_CHECK(!stochastic || rng != nullptr, "stochastic greedy selection needs a generator");
-  // Mirzasoleiman et al.: a sample of (n / k) ln(1 / epsilon) per step
-  const std::size_t sample_size = stochastic ? static_cast<std::size_t>(std::ceil(
-                                                   static_cast<double>(n) / static_cast<double>(k) *
-                                                   std::log(1.0 / params.stochastic_epsilon)))
-                                             : n;
-  Mat6 H = prior;
-  Eigen::LLT<Mat6> llt = factor(H);
-  out.selected.reserve(k);
-  while (out.selected.size() < k && !remaining.empty()) {
-    const std::size_t m = std::min(std::max<std::size_t>(sample_size, 1), remaining.size());
-    if (m < remaining.size()) {
-      // partial Fisher-Yates: the first m entries become a uniform sample without replacement
-      for (std::size_t j = 0; j < m; ++j) std::swap(remaining[j], remaining[j + rng->uniformIndex(remaining.size() - j)]);
-    }
-    std::size_t best_slot = remaining.size();
-    double best_gain = -std::numeric_limits<double>::infinity();
-    for (std::size_t j = 0; j < m; ++j) {
-      const double g = gain(llt, candidates[remaining[j]]);
-      // ties to the lowest candidate index, whatever the sample order
-      if (g > best_gain || (g == best_gain && best_slot < remaining.size() && remaining[j] < remaining[best_slot])) {
-        best_gain = g;
-        best_slot = j;
-      }
-    }
-    if (best_slot == remaining.size()) break;  // only non-finite gains left
-    const std::size_t chosen = remaining[best_slot];
-    out.selected.push_back(chosen);
-    // greedy keeps the rest in index order; the stochastic sample order does not matter
-    if (stochastic) {
-      remaining[best_slot] = remaining.back();
-      remaining.pop_back();
-    } else {
-      remaining.erase(remaining.begin() + static_cast<std::ptrdiff_t>(best_slot));
-    }
-    H += candidates[chosen].information();
-    llt = factor(H);
+  Information info(prior);
+  if (params.selection == Selection::kGreedy) {
+    out.selected = lazyGreedy(candidates, k, info);
+  } else {
+    CLB_CHECK(rng != nullptr, "stochastic greedy selection needs a generator");
+    const double per_step = static_cast<double>(n) / static_cast<double>(k) * std::log(1.0 / params.stochastic_epsilon);
+    out.selected = stochasticGreedy(candidates, k, std::max<std::size_t>(1, static_cast<std::size_t>(std::ceil(per_step))),
+                                    info, *rng);
   }
-  out.logdet = logDetOf(llt);
+  out.logdet = info.logdet();
   return out;
 }
 

@@ -29,7 +29,7 @@
 namespace clb::estimation::gf {
 
 enum class Selection {
-  kGreedy,            ///< evaluate every remaining candidate at each step
+  kGreedy,            ///< the best remaining candidate at each step (lazy evaluation)
   kStochasticGreedy,  ///< evaluate a random sample of the remaining candidates at each step
 };
 
@@ -73,9 +73,11 @@ double logDetInformation(const std::vector<FeatureJacobian>& candidates, const s
                          const Mat6& prior);
 
 /// Selects min(budget, n) candidates maximising logDetInformation, greedily (every step
-/// adds the candidate of largest gain, ties to the lowest index) or stochastic-greedily
-/// (sample from `rng`; deterministic for its state). Gains use the matrix determinant
-/// lemma on the Cholesky factor L of the current information H:
+/// adds the candidate of largest gain, ties to the lowest index; evaluated lazily: a gain
+/// from an earlier step bounds the current one, so only candidates that reach the top of
+/// the bounds are re-evaluated) or stochastic-greedily (sample from `rng`; deterministic
+/// for its state). Gains use the matrix determinant lemma on the Cholesky factor L of the
+/// current information H:
 /// logdet(H + J^T J) - logdet(H) = logdet(I + (L^-1 J^T)^T (L^-1 J^T)).
 /// With budget >= n all candidates are returned in index order. `rng` may be null for
 /// kGreedy. `prior`: symmetric positive definite.
