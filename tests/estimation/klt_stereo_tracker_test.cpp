@@ -18,22 +18,21 @@ namespace {
 /// A smooth random texture: grey 128 plus Gaussian blobs, evaluated at any real point.
 class BlobTexture {
  public:
-  explicit BlobTexture(std::uint64_t seed) {
+  explicit BlobTexture(std::uint64_t seed) : cells_(static_cast<std::size_t>(kCols * kRows)) {
     Rng rng(seed);
     for (int k = 0; k < 1400; ++k) {
       const Blob b{rng.uniform(-80, 400), rng.uniform(-80, 320), rng.uniform(2.0, 5.0),
                    (rng.uniform() < 0.5 ? -1.0 : 1.0) * rng.uniform(40, 90)};
-      buckets_[key(b.x, b.y)].push_back(b);
+      cells_[cellIndex(cell(b.x), cell(b.y))].push_back(b);
     }
   }
   double value(double x, double y) const {
     double v = 128.0;
-    const auto [cx, cy] = key(x, y);
+    const int cx = cell(x), cy = cell(y);
     for (int dy = -1; dy <= 1; ++dy) {
       for (int dx = -1; dx <= 1; ++dx) {
-        const auto it = buckets_.find({cx + dx, cy + dy});
-        if (it == buckets_.end()) continue;
-        for (const Blob& b : it->second) {
+        if (cx + dx < 0 || cy + dy < 0 || cx + dx >= kCols || cy + dy >= kRows) continue;
+        for (const Blob& b : cells_[cellIndex(cx + dx, cy + dy)]) {
           const double r2 = (x - b.x) * (x - b.x) + (y - b.y) * (y - b.y);
           v += b.amplitude * std::exp(-0.5 * r2 / (b.sigma * b.sigma));
         }
@@ -46,11 +45,12 @@ class BlobTexture {
   struct Blob {
     double x, y, sigma, amplitude;
   };
-  static constexpr double kCell = 16.0;  // >= 3 sigma: farther blobs are negligible
-  static std::pair<int, int> key(double x, double y) {
-    return {static_cast<int>(std::floor(x / kCell)), static_cast<int>(std::floor(y / kCell))};
-  }
-  std::map<std::pair<int, int>, std::vector<Blob>> buckets_;
+  // cells of 16 px (>= 3 sigma: farther blobs are negligible) over [-128, 512) x [-128, 448)
+  static constexpr double kCell = 16.0;
+  static constexpr int kCols = 40, kRows = 36, kOffset = 8;
+  static int cell(double t) { return static_cast<int>(std::floor(t / kCell)) + kOffset; }
+  static std::size_t cellIndex(int cx, int cy) { return static_cast<std::size_t>(cy * kCols + cx); }
+  std::vector<std::vector<Blob>> cells_;
 };
 
 render::CameraParams smallCamera() {
