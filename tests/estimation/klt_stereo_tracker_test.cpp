@@ -329,6 +329,68 @@ TEST(KltTracker, DeterministicForTheSameInputAndSeed) {
   EXPECT_EQ(hashFrames(a), hashFrames(b));
 }
 
+TEST(KltTracker, StereoMatchFollowsAChangingDisparity) {
+  // a matched feature starts its next match at the previous disparity moved with the left
+  // point, which needs fewer pyramid levels: the match must still follow a disparity change
+  const BlobTexture tex(8);
+  StereoKltTracker tracker(noiseFreeParams(), smallCamera());
+  const double d0 = 17.4, d1 = 21.1;  // px
+  const Vec2 shift(1.7, 0.6);
+  const TrackedFrame f0 = tracker.track(shifted(tex, Vec2::Zero()), shifted(tex, Vec2(-d0, 0.0)), nullptr);
+  const TrackedFrame f1 = tracker.track(shifted(tex, shift), shifted(tex, shift - Vec2(d1, 0.0)), &kIdentity);
+  const auto first = byId(f0);
+  std::vector<double> errors;
+  int rematched = 0, matched_before = 0;
+  for (const FeatureObservation& o : f1.features) {
+    if (o.track_length < 2 || !first.at(o.id).has_right) continue;
+    ++matched_before;
+    if (!o.has_right) continue;
+    ++rematched;
+    errors.push_back((o.right_px - o.left_px + Vec2(d1, 0.0)).norm());
+  }
+  ASSERT_GE(matched_before, 100);
+  EXPECT_GE(rematched, static_cast<int>(0.95 * matched_before));
+  std::sort(errors.begin(), errors.end());
+  EXPECT_LT(errors[errors.size() / 2], 0.05);
+  EXPECT_LT(errors.back(), 0.25);
+}
+
+TEST(KltTracker, AfterResetTheOutputEqualsAFreshTrackers) {
+  // the tracker reuses its pyramid and detector buffers from frame to frame: nothing of an
+  // earlier sequence may leak into a new one (only the ids keep increasing)
+  const BlobTexture tex(9), other(10);
+  const render::Image8 a = shifted(tex, Vec2::Zero()), b = shifted(tex, Vec2(1.2, -0.7));
+  const render::Image8 a_right = shifted(tex, Vec2(-9.0, 0.0)), b_right = shifted(tex, Vec2(-7.8, -0.7));
+  const auto run = [&](StereoKltTracker& tracker) {
+    std::vector<TrackedFrame> frames;
+    frames.push_back(tracker.track(a, a_right, nullptr));
+    frames.push_back(tracker.track(b, b_right, &kIdentity));
+    return frames;
+  };
+  StereoKltTracker fresh(noiseFreeParams(), smallCamera(), Rng(3));
+  const std::vector<TrackedFrame> expected = run(fresh);
+  StereoKltTracker used(noiseFreeParams(), smallCamera(), Rng(3));
+  const render::Image8 c = shifted(other, Vec2::Zero());
+  const std::uint64_t first_id = used.track(c, c, nullptr).features.size();  // no RANSAC ran
+  used.reset();
+  const std::vector<TrackedFrame> got = run(used);
+  ASSERT_EQ(got.size(), expected.size());
+  for (std::size_t k = 0; k < got.size(); ++k) {
+    ASSERT_EQ(got[k].features.size(), expected[k].features.size()) << "frame " << k;
+    EXPECT_EQ(got[k].stats.added, expected[k].stats.added);
+    EXPECT_EQ(got[k].stats.stereo_matched, expected[k].stats.stereo_matched);
+    EXPECT_EQ(got[k].stats.rejected_ransac, expected[k].stats.rejected_ransac);
+    for (std::size_t i = 0; i < got[k].features.size(); ++i) {
+      const FeatureObservation &g = got[k].features[i], &e = expected[k].features[i];
+      EXPECT_EQ(g.id, e.id + first_id);
+      EXPECT_EQ(g.left_px, e.left_px);
+      EXPECT_EQ(g.right_px, e.right_px);
+      EXPECT_EQ(g.has_right, e.has_right);
+      EXPECT_EQ(g.track_length, e.track_length);
+    }
+  }
+}
+
 TEST(KltParams, ConfigRulesAreChecked) {
   KltParams params, bad;
   EXPECT_THROW(config::loadText("window_px: 20\n", "test", bad), ConfigError);

@@ -45,10 +45,15 @@ void KltParams::visit(config::Visitor& v) {
   v.require(min_disparity_px < max_disparity_px, "max_disparity_px", "must be above min_disparity_px");
 }
 
+/// The Lucas-Kanade pyramids (with derivatives) of the current and the previous frame and
+/// the detector's buffers, kept from frame to frame so that their memory is reused.
 struct StereoKltTracker::Frame {
-  cv::Mat left;                   // view of the left image, during track() only
-  std::vector<cv::Mat> left_pyr;  // Lucas-Kanade pyramids with derivatives
-  std::vector<cv::Mat> right_pyr;
+  cv::Mat left;                        // view of the left image, during track() only
+  std::vector<cv::Mat> left_pyr;       // this frame's
+  std::vector<cv::Mat> right_pyr;      // this frame's
+  std::vector<cv::Mat> prev_left_pyr;  // the previous frame's; valid if has_prev
+  bool has_prev = false;
+  cv::Mat response, dilated;           // Shi-Tomasi response of one detection rectangle
 };
 
 namespace {
@@ -98,23 +103,25 @@ double median(std::vector<double> values) {
   return *mid;
 }
 
-/// Pyramidal Lucas-Kanade from `from` to `to` of the points `p`, starting at `q` (updated).
+/// Pyramidal Lucas-Kanade from `from` to `to` of the points `p`, starting at `q` (updated),
+/// on `levels` pyramid levels above the full image (at most the pyramids' own).
 /// With fb_px > 0, also back from the result to `from`: a point whose round trip misses
 /// its start by more than fb_px fails. Returns per point: converged and error within bounds.
 std::vector<char> lucasKanade(const std::vector<cv::Mat>& from, const std::vector<cv::Mat>& to,
-                              const std::vector<cv::Point2f>& p, std::vector<cv::Point2f>& q, const KltParams& params) {
+                              const std::vector<cv::Point2f>& p, std::vector<cv::Point2f>& q, const KltParams& params,
+                              int levels) {
   const cv::Size win(params.window_px, params.window_px);
   const cv::TermCriteria criteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, params.max_iterations, params.epsilon);
   std::vector<unsigned char> status;
   std::vector<float> err;
-  cv::calcOpticalFlowPyrLK(from, to, p, q, status, err, win, params.pyramid_levels, criteria, cv::OPTFLOW_USE_INITIAL_FLOW);
+  cv::calcOpticalFlowPyrLK(from, to, p, q, status, err, win, levels, criteria, cv::OPTFLOW_USE_INITIAL_FLOW);
   std::vector<char> ok(p.size());
   for (std::size_t i = 0; i < p.size(); ++i) ok[i] = status[i] != 0 && err[i] <= params.max_track_error;
   if (params.forward_backward_px > 0.0) {
     std::vector<cv::Point2f> back = p;
     std::vector<unsigned char> back_status;
     std::vector<float> back_err;
-    cv::calcOpticalFlowPyrLK(to, from, q, back, back_status, back_err, win, params.pyramid_levels, criteria,
+    cv::calcOpticalFlowPyrLK(to, from, q, back, back_status, back_err, win, levels, criteria,
                              cv::OPTFLOW_USE_INITIAL_FLOW);
     for (std::size_t i = 0; i < p.size(); ++i) {
       ok[i] = ok[i] && back_status[i] != 0 && std::hypot(back[i].x - p[i].x, back[i].y - p[i].y) <= params.forward_backward_px;
@@ -138,7 +145,7 @@ StereoKltTracker& StereoKltTracker::operator=(StereoKltTracker&&) noexcept = def
 
 void StereoKltTracker::reset() {
   tracks_.clear();
-  prev_.reset();
+  if (frames_ != nullptr) frames_->has_prev = false;
 }
 
 bool StereoKltTracker::windowInside(const Vec2& px) const {
@@ -155,28 +162,29 @@ TrackedFrame StereoKltTracker::track(const render::Image8& left, const render::I
                 right.height == camera_.height && left.pixels.size() == static_cast<std::size_t>(left.width * left.height) &&
                 right.pixels.size() == left.pixels.size(),
             "KLT tracker: images must be ", camera_.width, " x ", camera_.height);
-  auto frame = std::make_unique<Frame>();
-  frame->left = wrap(left);
+  if (frames_ == nullptr) frames_ = std::make_unique<Frame>();
+  Frame& frame = *frames_;
+  std::swap(frame.prev_left_pyr, frame.left_pyr);  // last frame's pyramid; its old buffers are reused
+  frame.left = wrap(left);
   const cv::Size win(params_.window_px, params_.window_px);
   // copies with borders, never views of the caller's pixels (the left one is kept)
-  cv::buildOpticalFlowPyramid(frame->left, frame->left_pyr, win, params_.pyramid_levels, true, cv::BORDER_REFLECT_101,
+  cv::buildOpticalFlowPyramid(frame.left, frame.left_pyr, win, params_.pyramid_levels, true, cv::BORDER_REFLECT_101,
                               cv::BORDER_CONSTANT, false);
-  cv::buildOpticalFlowPyramid(wrap(right), frame->right_pyr, win, params_.pyramid_levels, true, cv::BORDER_REFLECT_101,
+  cv::buildOpticalFlowPyramid(wrap(right), frame.right_pyr, win, params_.pyramid_levels, true, cv::BORDER_REFLECT_101,
                               cv::BORDER_CONSTANT, false);
 
   TrackedFrame out;
-  if (prev_ != nullptr && !tracks_.empty()) {
-    trackFromPrevious(*frame, R_cprev_ccur, out.stats);
+  if (frame.has_prev && !tracks_.empty()) {
+    trackFromPrevious(frame, R_cprev_ccur, out.stats);
     mergeClose(out.stats);
   } else {
     tracks_.clear();
   }
   out.stats.tracked = static_cast<int>(tracks_.size());
-  detect(*frame, out.stats);
-  matchStereo(*frame);
-  frame->left.release();  // a view of the caller's pixels
-  frame->right_pyr.clear();
-  prev_ = std::move(frame);
+  detect(frame, out.stats);
+  matchStereo(frame);
+  frame.left.release();  // a view of the caller's pixels
+  frame.has_prev = true;
 
   out.features.reserve(tracks_.size());
   for (const Track& t : tracks_) {
@@ -207,7 +215,7 @@ void StereoKltTracker::trackFromPrevious(const Frame& frame, const Mat3* R_cprev
     const Vec3 q = H * tracks_[i].left.homogeneous();
     cur[i] = q.z() > 1e-9 ? toCv(q.hnormalized()) : prev[i];
   }
-  const std::vector<char> ok = lucasKanade(prev_->left_pyr, frame.left_pyr, prev, cur, params_);
+  const std::vector<char> ok = lucasKanade(frame.prev_left_pyr, frame.left_pyr, prev, cur, params_, params_.pyramid_levels);
   std::vector<std::size_t> alive;
   std::vector<Vec2> prev_alive, cur_alive;
   for (std::size_t i = 0; i < n; ++i) {
@@ -339,7 +347,7 @@ void StereoKltTracker::mergeClose(TrackStats& stats) {
   tracks_ = std::move(kept);
 }
 
-void StereoKltTracker::detect(const Frame& frame, TrackStats& stats) {
+void StereoKltTracker::detect(Frame& frame, TrackStats& stats) {
   const int max_features = params_.max_features;
   if (static_cast<int>(tracks_.size()) >= max_features) return;
   const cv::Mat& image = frame.left;
@@ -358,22 +366,44 @@ void StereoKltTracker::detect(const Frame& frame, TrackStats& stats) {
   }
 
   // Shi-Tomasi corners: local maxima (3 x 3) of the smaller eigenvalue of the structure
-  // tensor above the threshold, away from the border by half a window
-  cv::Mat response, dilated;
-  cv::cornerMinEigenVal(image, response, 3, 3);
-  double max_response = 0.0;
-  cv::minMaxLoc(response, nullptr, &max_response);
-  const double threshold = std::max(params_.quality_level * max_response, params_.min_eigenvalue);
-  cv::dilate(response, dilated, cv::Mat());
+  // tensor above the threshold, away from the border by half a window; searched only in
+  // the cells that lack features (each run of such cells along a grid row is one
+  // rectangle: cornerMinEigenVal reads the image around it, so the response inside equals
+  // the whole image's)
   const int margin = params_.window_px / 2 + 1;  // windowInside with a pixel to spare
+  const auto edge = [](int k, int size, int n) { return (k * size + n - 1) / n; };  // first pixel of cell k
   std::vector<std::tuple<float, int, int>> candidates;  // (response, y, x)
-  for (int y = margin; y < image.rows - margin; ++y) {
-    const float* r = response.ptr<float>(y);
-    const float* d = dilated.ptr<float>(y);
-    for (int x = margin; x < image.cols - margin; ++x) {
-      if (r[x] >= threshold && r[x] >= d[x]) candidates.emplace_back(r[x], y, x);
+  double max_response = 0.0;
+  for (int cy = 0; cy < rows; ++cy) {
+    for (int cx = 0; cx < cols;) {
+      if (in_cell[static_cast<std::size_t>(cy * cols + cx)] >= per_cell) {
+        ++cx;
+        continue;
+      }
+      int cx_end = cx + 1;
+      while (cx_end < cols && in_cell[static_cast<std::size_t>(cy * cols + cx_end)] < per_cell) ++cx_end;
+      const int x0 = std::max(edge(cx, image.cols, cols), margin), x1 = std::min(edge(cx_end, image.cols, cols), image.cols - margin);
+      const int y0 = std::max(edge(cy, image.rows, rows), margin), y1 = std::min(edge(cy + 1, image.rows, rows), image.rows - margin);
+      cx = cx_end;
+      if (x0 >= x1 || y0 >= y1) continue;
+      // the response on the rectangle plus 2 px: the outer ring is computed with a border
+      // of its own, the inner extra pixel feeds the 3 x 3 maximum
+      const cv::Rect outer = cv::Rect(x0 - 2, y0 - 2, x1 - x0 + 4, y1 - y0 + 4) & cv::Rect(0, 0, image.cols, image.rows);
+      cv::cornerMinEigenVal(image(outer), frame.response, 3, 3);
+      cv::dilate(frame.response, frame.dilated, cv::Mat());
+      for (int y = y0; y < y1; ++y) {
+        const float* r = frame.response.ptr<float>(y - outer.y) - outer.x;
+        const float* d = frame.dilated.ptr<float>(y - outer.y) - outer.x;
+        for (int x = x0; x < x1; ++x) {
+          max_response = std::max(max_response, static_cast<double>(r[x]));
+          if (r[x] >= params_.min_eigenvalue && r[x] >= d[x]) candidates.emplace_back(r[x], y, x);
+        }
+      }
     }
   }
+  // the relative threshold: of the strongest response in the searched cells
+  const double threshold = std::max(params_.quality_level * max_response, params_.min_eigenvalue);
+  std::erase_if(candidates, [&](const auto& c) { return std::get<0>(c) < threshold; });
   // strongest first; ties in raster order, so the choice is deterministic
   std::sort(candidates.begin(), candidates.end(), [](const auto& p, const auto& q) {
     if (std::get<0>(p) != std::get<0>(q)) return std::get<0>(p) > std::get<0>(q);
@@ -394,13 +424,32 @@ void StereoKltTracker::detect(const Frame& frame, TrackStats& stats) {
 void StereoKltTracker::matchStereo(const Frame& frame) {
   const std::size_t n = tracks_.size();
   if (n == 0) return;
-  std::vector<cv::Point2f> left(n), right(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    left[i] = toCv(tracks_[i].left);
-    // a track matched in the previous frame starts at its previous disparity
-    right[i] = toCv(tracks_[i].has_right ? tracks_[i].right : tracks_[i].left);
+  // a track matched in the previous frame starts at its previous disparity (moved with the
+  // left point), within a few pixels of the match: one pyramid level above the full image
+  // suffices; a new one starts at zero disparity and needs the whole pyramid
+  std::vector<cv::Point2f> right(n);
+  std::vector<char> ok(n);
+  std::vector<std::size_t> index;
+  std::vector<cv::Point2f> from, to;
+  for (const bool matched_before : {true, false}) {
+    index.clear();
+    for (std::size_t i = 0; i < n; ++i) {
+      if (tracks_[i].has_right == matched_before) index.push_back(i);
+    }
+    if (index.empty()) continue;
+    from.resize(index.size());
+    to.resize(index.size());
+    for (std::size_t k = 0; k < index.size(); ++k) {
+      from[k] = toCv(tracks_[index[k]].left);
+      to[k] = toCv(matched_before ? tracks_[index[k]].right : tracks_[index[k]].left);
+    }
+    const int levels = matched_before ? std::min(1, params_.pyramid_levels) : params_.pyramid_levels;
+    const std::vector<char> group_ok = lucasKanade(frame.left_pyr, frame.right_pyr, from, to, params_, levels);
+    for (std::size_t k = 0; k < index.size(); ++k) {
+      ok[index[k]] = group_ok[k];
+      right[index[k]] = to[k];
+    }
   }
-  const std::vector<char> ok = lucasKanade(frame.left_pyr, frame.right_pyr, left, right, params_);
   for (std::size_t i = 0; i < n; ++i) {
     const Vec2 l = tracks_[i].left, r = toVec(right[i]);
     const double disparity = l.x() - r.x();

@@ -117,13 +117,13 @@ class StereoKltTracker {
     bool has_right;
     int length;
   };
-  struct Frame;  // the images' pyramids (OpenCV types stay out of this header)
+  struct Frame;  // the images' pyramids and buffers (OpenCV types stay out of this header)
 
   void trackFromPrevious(const Frame& frame, const Mat3* R_cprev_ccur, TrackStats& stats);
   std::vector<char> ransacInliers(const std::vector<Vec2>& prev, const std::vector<Vec2>& cur, const Mat3* R_cprev_ccur,
                                   bool& rotation_only);
   void mergeClose(TrackStats& stats);
-  void detect(const Frame& frame, TrackStats& stats);
+  void detect(Frame& frame, TrackStats& stats);
   void matchStereo(const Frame& frame);
   /// The Lucas-Kanade window about px lies inside the image (else border pixels, which
   /// differ between images, bias the result).
@@ -133,7 +133,7 @@ class StereoKltTracker {
   render::CameraParams camera_;
   Rng rng_;
   std::vector<Track> tracks_;     // the current frame's features, increasing id
-  std::unique_ptr<Frame> prev_;   // the previous frame; null before the first
+  std::unique_ptr<Frame> frames_;  // this and the previous frame; null before the first
   std::uint64_t next_id_ = 0;
 };
 
