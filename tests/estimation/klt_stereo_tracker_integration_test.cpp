@@ -93,8 +93,8 @@ TEST(KltStereoRendered, TracksAlongS1AgreeWithTheRenderedGeometry) {
               quantile(disparity_error, 0.5), quantile(disparity_error, 0.9));
   std::printf("track error vs true motion: %zu tracks, median %.3f px, 90%% %.3f px, 99%% %.3f px\n", track_error.size(),
               quantile(track_error, 0.5), quantile(track_error, 0.9), quantile(track_error, 0.99));
-  // measured (default parameters): features min 103, stereo median 94, track length 22;
-  // disparity error median 0.16 px, 90 % 1.2 px; track error median 0.28 px, 90 % 0.95 px.
+  // measured (default parameters): features min 103, stereo median 99, track length 22;
+  // disparity error median 0.16 px, 90 % 1.4 px; track error median 0.28 px, 90 % 0.95 px.
   // The errors come from the 2 % pixel noise on low-contrast surfaces: without noise the
   // medians are 0.06 and 0.05 px
   EXPECT_GE(quantile(features, 0.0), 80.0);
