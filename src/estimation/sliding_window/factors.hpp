@@ -11,6 +11,7 @@
 #include "clbench/core/geometry.hpp"
 #include "clbench/estimation/sliding_window/marginalization.hpp"
 #include "clbench/estimation/sliding_window/preintegration.hpp"
+#include "clbench/estimation/sliding_window/reprojection.hpp"
 
 namespace clb::estimation::sliding_window::internal {
 
@@ -37,16 +38,18 @@ struct ImuResidual {
   Mat15 sqrt_info;
 };
 
-/// Reprojection of a landmark anchored in camera a of frame i (normalized observation
-/// `obs_a`, inverse depth rho) into camera b of frame j, against `obs_b`; blocks pose_i,
-/// pose_j, rho. Two residuals, in pixels / sigma.
-struct ReprojectionResidual {
-  template <typename T>
-  bool operator()(const T* pose_i, const T* pose_j, const T* rho, T* out) const;
+/// The reprojection residual (see reprojection.hpp) as a Ceres cost: blocks pose_i,
+/// pose_j, rho.
+class ReprojectionCost final : public ceres::SizedCostFunction<2, 7, 7, 1> {
+ public:
+  explicit ReprojectionCost(const Reprojection& r) : r_(r) {}
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
+    r_.evaluate(parameters[0], parameters[1], parameters[2], residuals, jacobians);
+    return true;
+  }
 
-  Vec2 obs_a, obs_b;
-  SE3 T_i_ca, T_i_cb;
-  double sqrt_info;
+ private:
+  Reprojection r_;
 };
 
 /// The right-camera observation of the anchor frame itself: depends on rho only.
@@ -119,22 +122,6 @@ bool ImuResidual::operator()(const T* pose_i, const T* sb_i, const T* pose_j, co
   r.template segment<3>(kBa) = Baj - Bai;
   r.template segment<3>(kBg) = Bgj - Bgi;
   Eigen::Map<Eigen::Matrix<T, 15, 1>>{out} = sqrt_info.cast<T>() * r;
-  return true;
-}
-
-template <typename T>
-bool ReprojectionResidual::operator()(const T* pose_i, const T* pose_j, const T* rho, T* out) const {
-  using V3 = Eigen::Matrix<T, 3, 1>;
-  using Q = Eigen::Quaternion<T>;
-  const Eigen::Map<const V3> Pi(pose_i), Pj(pose_j);
-  const Eigen::Map<const Q> Qi(pose_i + 3), Qj(pose_j + 3);
-  const V3 p_ca = V3(T(obs_a.x()), T(obs_a.y()), T(1)) / rho[0];
-  const V3 p_i = T_i_ca.linear().cast<T>() * p_ca + T_i_ca.translation().cast<T>();
-  const V3 p_w = Qi * p_i + Pi;
-  const V3 p_j = Qj.conjugate() * (p_w - Pj);
-  const V3 p_cb = T_i_cb.linear().transpose().cast<T>() * (p_j - T_i_cb.translation().cast<T>());
-  out[0] = T(sqrt_info) * (p_cb.x() / p_cb.z() - T(obs_b.x()));
-  out[1] = T(sqrt_info) * (p_cb.y() / p_cb.z() - T(obs_b.y()));
   return true;
 }
 

@@ -15,7 +15,7 @@ namespace clb::estimation::sliding_window {
 using internal::ImuResidual;
 using internal::MarginalFactor;
 using internal::PriorCost;
-using internal::ReprojectionResidual;
+using internal::ReprojectionCost;
 using internal::StereoResidual;
 
 void WindowParams::visit(config::Visitor& v) {
@@ -206,12 +206,10 @@ struct SlidingWindow::Impl {
     for (std::size_t k = 1; k < t.obs.size(); ++k) {
       const Observation& o = t.obs[k];
       Frame* fb = frameById(o.frame);
-      auto* left = new ceres::AutoDiffCostFunction<ReprojectionResidual, 2, 7, 7, 1>(
-          new ReprojectionResidual{a.left, o.left, T_i_cl, T_i_cl, s});
+      auto* left = new ReprojectionCost(Reprojection{a.left, o.left, T_i_cl, T_i_cl, s});
       set.add(left, new ceres::HuberLoss(params.huber_sigmas), {fa->pose, fb->pose, &t.rho}, {true, true, false});
       if (o.has_right) {
-        auto* right = new ceres::AutoDiffCostFunction<ReprojectionResidual, 2, 7, 7, 1>(
-            new ReprojectionResidual{a.left, o.right, T_i_cl, T_i_cr, s});
+        auto* right = new ReprojectionCost(Reprojection{a.left, o.right, T_i_cl, T_i_cr, s});
         set.add(right, new ceres::HuberLoss(params.huber_sigmas), {fa->pose, fb->pose, &t.rho}, {true, true, false});
       }
     }
