@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "clbench/core/error.hpp"
+#include "clbench/estimation/sliding_window/sliding_window.hpp"
 
 namespace clb::estimation {
 
@@ -149,6 +150,7 @@ EstimatorRegistry::EstimatorRegistry() {
   add("truth", makeTruthEstimator);
   add("delayed_truth", makeDelayedTruthEstimator);
   add("synthetic", makeSyntheticEstimator);
+  add("sliding_window", sliding_window::makeSlidingWindowEstimator);
 }
 
 EstimatorRegistry& EstimatorRegistry::instance() {

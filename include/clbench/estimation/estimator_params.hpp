@@ -4,6 +4,7 @@
 
 #include "clbench/config/visitor.hpp"
 #include "clbench/estimation/fusion_filter.hpp"
+#include "clbench/estimation/sliding_window/sliding_window.hpp"
 
 namespace clb::estimation {
 
@@ -23,6 +24,7 @@ struct EstimatorParams {
   double start_duration_s = 10.0;  ///< s, length of the start phase
   FusionParams fusion;              ///< for loosely coupled estimators
   SyntheticParams synthetic;        ///< for `synthetic`
+  sliding_window::SlidingWindowParams sliding_window;  ///< for `sliding_window`
   void visit(config::Visitor& v);
 };
 
