@@ -26,3 +26,4 @@ sliding_window:
     initial_sigma_bg: 0.0005  # rad/s
   klt:
     max_features: 150
+    min_eigenvalue: 1.0e-4    # the corner floor the measured results used
