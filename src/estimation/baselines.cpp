@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "clbench/core/error.hpp"
+#include "clbench/estimation/orb/orb_estimator.hpp"
 
 namespace clb::estimation {
 
@@ -41,18 +42,25 @@ void FusedPoseEstimator::addImu(const sensors::ImuSample& m) {
   if (m.t_ns > filter_.state().t_ns) filter_.addImu(m.t_ns, m.gyro, m.accel);
 }
 
-VisualResult FusedPoseEstimator::processFrame(const StereoFrame& f, ReadyMark&) {
+VisualResult FusedPoseEstimator::processFrame(const StereoFrame& f, ReadyMark& mark) {
   VisualResult r;
   r.frame = f.index;
   r.capture_ns = f.t_ns;
-  if (const auto T = measure(f)) {
+  measured_status_ = EstimatorStatus::kTracking;
+  if (const auto T = measure(f, mark)) {
     r.has_pose = true;
     r.T_w_b = *T;
   }
+  r.status = measured_status_;
   return r;
 }
 
+SE3 FusedPoseEstimator::predictedPose(TimeNs t_ns) const {
+  return filter_.stateAt(t_ns).T_w_b() * T_b_imu_.inverse();
+}
+
 void FusedPoseEstimator::deliver(const VisualResult& r) {
+  if (status_ != EstimatorStatus::kDiverged) status_ = r.status;
   if (r.has_pose) filter_.addPose(r.capture_ns, r.T_w_b * T_b_imu_);
   const FusionState& s = filter_.state();
   if (!s.p_w.allFinite() || !s.q_w_b.coeffs().allFinite()) status_ = EstimatorStatus::kDiverged;
@@ -94,7 +102,7 @@ class DelayedTruthEstimator final : public FusedPoseEstimator {
   bool usesTruth() const override { return true; }
 
  protected:
-  std::optional<SE3> measure(const StereoFrame& f) override { return f.truth_T_w_b; }
+  std::optional<SE3> measure(const StereoFrame& f, ReadyMark&) override { return f.truth_T_w_b; }
 };
 
 class SyntheticEstimator final : public FusedPoseEstimator {
@@ -108,7 +116,7 @@ class SyntheticEstimator final : public FusedPoseEstimator {
   bool usesTruth() const override { return true; }
 
  protected:
-  std::optional<SE3> measure(const StereoFrame& f) override {
+  std::optional<SE3> measure(const StereoFrame& f, ReadyMark&) override {
     const Vec3 p = f.truth_T_w_b.translation();
     if (last_p_) {
       // drift grows with the distance travelled, in a slowly wandering horizontal direction
@@ -149,6 +157,7 @@ EstimatorRegistry::EstimatorRegistry() {
   add("truth", makeTruthEstimator);
   add("delayed_truth", makeDelayedTruthEstimator);
   add("synthetic", makeSyntheticEstimator);
+  add("orb", orb::makeOrbEstimator);
 }
 
 EstimatorRegistry& EstimatorRegistry::instance() {

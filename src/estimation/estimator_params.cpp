@@ -11,7 +11,7 @@ void SyntheticParams::visit(config::Visitor& v) {
 }
 
 void EstimatorParams::visit(config::Visitor& v) {
-  v.field("id", id, {.doc = "registry id: truth, delayed_truth, synthetic, or one a program registers",
+  v.field("id", id, {.doc = "registry id: truth, delayed_truth, synthetic, orb, gf, or one a program registers",
                      .required = true});
   v.field("start_motion", start_motion,
           {.doc = "motion before the trajectory: auto (the estimator's choice), static, circle",
@@ -20,6 +20,8 @@ void EstimatorParams::visit(config::Visitor& v) {
           {.unit = "s", .doc = "length of the start phase", .rule = config::inRange(0.0, 60.0)});
   v.field("fusion", fusion, {.doc = "MSF-style fusion filter of loosely coupled estimators"});
   v.field("synthetic", synthetic, {.doc = "drift and noise of the synthetic estimator"});
+  v.field("orb", orb, {.doc = "the orb estimator (ORB-SLAM2 stereo design, docs/estimators/orb.md)"});
+  v.field("gf", gf, {.doc = "the gf estimator (orb with good-feature matching and lazy stereo, docs/estimators/orb.md)"});
 }
 
 }  // namespace clb::estimation

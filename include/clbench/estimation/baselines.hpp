@@ -31,13 +31,21 @@ class FusedPoseEstimator : public Estimator {
   EstimatorStatus status() const override { return status_; }
 
  protected:
-  /// The base_link pose measured from frame `f`, or nullopt when there is none.
-  virtual std::optional<SE3> measure(const StereoFrame& f) = 0;
+  /// The base_link pose measured from frame `f`, or nullopt when there is none. An
+  /// estimator that does work after its pose is final calls `mark.ready()` once it is.
+  virtual std::optional<SE3> measure(const StereoFrame& f, ReadyMark& mark) = 0;
+  /// The filter's base_link pose at `t_ns` from the IMU and the poses delivered so far
+  /// (during `measure`: the IMU up to the call's start), a motion prediction for frame k.
+  SE3 predictedPose(TimeNs t_ns) const;
+  /// Sets the status this frame's result carries (tracking unless called during `measure`);
+  /// the estimator's status() takes it on delivery.
+  void reportStatus(EstimatorStatus s) { measured_status_ = s; }
 
  private:
   FusionFilter filter_;
   SE3 T_b_imu_;
   EstimatorStatus status_ = EstimatorStatus::kInitializing;
+  EstimatorStatus measured_status_ = EstimatorStatus::kTracking;
 };
 
 }  // namespace clb::estimation

@@ -79,6 +79,10 @@ class FusionFilter {
   const FusionState& state() const;
   /// The pose at `t_ns` >= latest sample, extrapolated with the latest IMU reading.
   FusionState predict(TimeNs t_ns) const;
+  /// The state at a past or present `t_ns` (within the kept history): the buffered state
+  /// before it propagated with the IMU sample that spans it; at or after the latest sample
+  /// this is predict(t_ns). Throws InvalidArgument before the kept history.
+  FusionState stateAt(TimeNs t_ns) const;
 
  private:
   struct Event {

@@ -82,14 +82,28 @@ double zssd(const cv::Mat& a, const cv::Mat& b, int ax, int ay, int bx, int by, 
 }  // namespace
 
 StereoFeatures OrbStereoExtractor::extract(const render::Image8& left, const render::Image8& right) const {
+  StereoFeatures out = detectLeft(left);
+  matchStereo(out, left, right);
+  return out;
+}
+
+StereoFeatures OrbStereoExtractor::detectLeft(const render::Image8& left) const {
   const cv::Mat L(left.height, left.width, CV_8UC1, const_cast<std::uint8_t*>(left.pixels.data()));
-  const cv::Mat R(right.height, right.width, CV_8UC1, const_cast<std::uint8_t*>(right.pixels.data()));
   StereoFeatures out;
   out.keypoints = detect(L, out.descriptors);
+  out.right_x.assign(out.keypoints.size(), -1.0f);
+  out.depth.assign(out.keypoints.size(), -1.0f);
+  return out;
+}
+
+void OrbStereoExtractor::matchStereo(StereoFeatures& out, const render::Image8& left, const render::Image8& right) const {
+  const cv::Mat L(left.height, left.width, CV_8UC1, const_cast<std::uint8_t*>(left.pixels.data()));
+  const cv::Mat R(right.height, right.width, CV_8UC1, const_cast<std::uint8_t*>(right.pixels.data()));
   cv::Mat right_desc;
   const std::vector<cv::KeyPoint> right_kps = detect(R, right_desc);
   out.right_x.assign(out.keypoints.size(), -1.0f);
   out.depth.assign(out.keypoints.size(), -1.0f);
+  out.matched = 0;
 
   // right keypoints by row band, for the search along rectified rows
   std::vector<std::vector<std::size_t>> rows(static_cast<std::size_t>(right.height));
@@ -147,7 +161,6 @@ StereoFeatures OrbStereoExtractor::extract(const render::Image8& left, const ren
     out.depth[i] = static_cast<float>(bf / disparity);
     ++out.matched;
   }
-  return out;
 }
 
 }  // namespace clb::estimation::orb

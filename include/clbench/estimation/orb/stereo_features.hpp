@@ -51,7 +51,13 @@ struct StereoFeatures {
 class OrbStereoExtractor {
  public:
   OrbStereoExtractor(const OrbStereoParams& params, const render::CameraParams& camera);
+  /// Both steps below: left features, then their stereo matches.
   StereoFeatures extract(const render::Image8& left, const render::Image8& right) const;
+  /// Left features only: keypoints and descriptors; right_x and depth all -1 (no match).
+  StereoFeatures detectLeft(const render::Image8& left) const;
+  /// Matches the left features of `f` along the rows of `right`, filling right_x, depth and
+  /// matched. `left` must be the image `f` was detected on.
+  void matchStereo(StereoFeatures& f, const render::Image8& left, const render::Image8& right) const;
 
  private:
   std::vector<cv::KeyPoint> detect(const cv::Mat& image, cv::Mat& descriptors) const;

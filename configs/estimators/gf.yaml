@@ -1,0 +1,11 @@
+# The gf estimator: orb plus good-feature matching under a budget and lazy stereo, our own
+# implementation after Zhao & Vela's design (docs/estimators/orb.md).
+id: gf
+gf:
+  stereo:
+    features: 1000
+    fast_threshold: 7
+  min_inliers: 20
+  match_budget: 100
+  selection: stochastic_greedy
+  lazy_stereo: true

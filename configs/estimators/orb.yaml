@@ -1,0 +1,8 @@
+# The orb estimator: our own implementation of the ORB-SLAM2 stereo design, loosely
+# coupled with the IMU through the fusion filter (docs/estimators/orb.md).
+id: orb
+orb:
+  stereo:
+    features: 1000
+    fast_threshold: 7     # the office's walls are low-contrast: a low threshold finds corners on them
+  min_inliers: 20

@@ -1,0 +1,78 @@
+#pragma once
+/// \file The two least-squares problems of the `orb` and `gf` designs (our own
+/// implementation after the published ORB-SLAM2 stereo design), solved with Ceres:
+/// - pose-only optimization: one camera pose from fixed map points and their image
+///   observations, robust (Huber) loss, rounds of outlier classification;
+/// - local bundle adjustment: keyframe poses and map points together over a window of
+///   covisible keyframes, the others that see its points held fixed (sparse Schur).
+///
+/// Poses are T_c_w (world to the left camera's optical frame: z forward, x right, y down).
+/// A stereo observation has a right-image x coordinate as a third residual (rectified rig,
+/// right camera `baseline` m along +x); a monocular one has none. Residuals are in pixels,
+/// whitened by `info` = 1 / sigma^2 (sigma: the keypoint's pyramid scale, px).
+#include <vector>
+
+#include "clbench/core/geometry.hpp"
+#include "clbench/render/camera.hpp"
+
+namespace clb::estimation::orb {
+
+/// chi-square thresholds at 95 % (2 and 3 degrees of freedom) of a whitened residual.
+inline constexpr double kChi2Mono = 5.991;
+inline constexpr double kChi2Stereo = 7.815;
+
+/// An image observation: left pixel (u, v), right x (< 0: monocular), information.
+struct ImageObservation {
+  Vec2 uv = Vec2::Zero();  ///< px
+  double u_right = -1.0;   ///< px; < 0: no stereo match
+  double info = 1.0;       ///< 1/px^2
+  bool stereo() const { return u_right >= 0.0; }
+};
+
+/// The whitened squared reprojection error (chi-square) of `p_w` seen at `obs` from T_c_w;
+/// +infinity behind the camera.
+double reprojectionChi2(const render::CameraParams& camera, const SE3& T_c_w, const Vec3& p_w,
+                        const ImageObservation& obs);
+
+struct PoseOnlyOptions {
+  int rounds = 4;       ///< optimize, classify outliers, repeat
+  int iterations = 10;  ///< Levenberg-Marquardt iterations per round
+};
+
+struct PoseOnlyResult {
+  SE3 T_c_w = SE3::Identity();
+  std::vector<bool> inlier;  ///< per observation, after the last round
+  int inliers = 0;
+};
+
+/// Optimizes T_c_w from `T_c_w0` against fixed world points `p_w[i]` seen at `obs[i]`.
+/// Observations whose chi-square exceeds kChi2Mono / kChi2Stereo after a round are left out
+/// of the next (and may come back); the robust loss is dropped in the last rounds as in the
+/// published design. Precondition: p_w.size() == obs.size().
+PoseOnlyResult optimizePose(const render::CameraParams& camera, const SE3& T_c_w0, const std::vector<Vec3>& p_w,
+                            const std::vector<ImageObservation>& obs, const PoseOnlyOptions& options = {});
+
+/// A bundle adjustment problem: poses (some fixed), points, observations between them.
+struct BundleProblem {
+  struct Edge {
+    int pose = 0;   ///< index into T_c_w
+    int point = 0;  ///< index into p_w
+    ImageObservation obs;
+  };
+  std::vector<SE3> T_c_w;
+  std::vector<bool> fixed;  ///< per pose
+  std::vector<Vec3> p_w;
+  std::vector<Edge> edges;
+};
+
+struct BundleOptions {
+  int iterations = 10;  ///< Levenberg-Marquardt iterations
+};
+
+/// Optimizes the free poses and all points in place (Huber loss, sparse Schur with
+/// SuiteSparse). Returns per edge whether it is an outlier afterwards (chi-square above
+/// the threshold, or the point behind the camera). Precondition: at least one fixed pose.
+std::vector<bool> bundleAdjust(const render::CameraParams& camera, BundleProblem& problem,
+                               const BundleOptions& options = {});
+
+}  // namespace clb::estimation::orb

@@ -1,0 +1,17 @@
+#pragma once
+/// \file The `orb` and `gf` estimators: the visual SLAM core (orb_slam.hpp) loosely
+/// coupled with the IMU through the fusion filter (FusedPoseEstimator). Each frame is
+/// tracked from the filter's IMU-propagated pose at its capture time; the tracked left
+/// camera pose is turned into a base_link pose (T_w_b = T_w_cl T_b_cl^-1) and fused at
+/// the capture stamp. The pose is marked ready before the map upkeep (keyframes, local
+/// bundle adjustment: the published design's mapping thread); `gf` also defers the
+/// right image and stereo matching (lazy stereo) and matches a budget of good features.
+#include <memory>
+
+#include "clbench/estimation/estimator.hpp"
+
+namespace clb::estimation::orb {
+
+std::unique_ptr<Estimator> makeOrbEstimator(const EstimatorContext& context);
+
+}  // namespace clb::estimation::orb

@@ -1,0 +1,145 @@
+#pragma once
+/// \file The visual SLAM core of `orb` and `gf` (our own implementation after the ORB-SLAM2
+/// stereo design and Zhao & Vela's good-feature variant, not those programs): a map of
+/// keyframes and map points built from stereo ORB features, tracking of each frame against
+/// the local map from a motion prediction, keyframe insertion, point culling, covisibility,
+/// local bundle adjustment, map reuse near the predicted pose and relocalization.
+///
+/// Frames: world z up; T_w_c maps the left camera's optical frame (z forward, x right,
+/// y down) to the world. The caller supplies a predicted T_w_c for each frame (from the
+/// fusion filter's IMU propagation) and gets the tracked T_w_c back.
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "clbench/core/geometry.hpp"
+#include "clbench/core/random.hpp"
+#include "clbench/estimation/orb/optimization.hpp"
+#include "clbench/estimation/orb/orb_params.hpp"
+#include "clbench/estimation/orb/stereo_features.hpp"
+#include "clbench/render/renderer.hpp"
+
+namespace clb::estimation::orb {
+
+/// A 256-bit ORB descriptor.
+using Descriptor = std::array<std::uint64_t, 4>;
+int hamming(const Descriptor& a, const Descriptor& b);
+
+struct MapPoint {
+  Vec3 p_w = Vec3::Zero();       ///< m, world
+  Descriptor descriptor{};       ///< the observation descriptor nearest all others
+  Vec3 normal = Vec3::UnitZ();   ///< mean unit viewing direction (camera to point), world
+  double max_distance = 0.0;     ///< m, scale-invariance range of the descriptor
+  double min_distance = 0.0;     ///< m
+  std::vector<std::pair<int, int>> observations;  ///< (keyframe, keypoint)
+  int first_keyframe = 0;
+  int visible = 1;  ///< frames whose view it fell in
+  int found = 1;    ///< frames it was matched in
+  bool bad = false;
+  std::int64_t local_stamp = -1;    ///< last local-map search it joined
+  std::int64_t visible_stamp = -1;  ///< last frame it was counted visible
+};
+
+struct KeyFrame {
+  std::int64_t frame = 0;
+  SE3 T_c_w = SE3::Identity();
+  std::vector<cv::KeyPoint> keypoints;
+  std::vector<Descriptor> descriptors;
+  std::vector<float> right_x;  ///< px, < 0: no stereo match
+  std::vector<float> depth;    ///< m, < 0: no stereo match
+  std::vector<int> points;     ///< map point of each keypoint, -1: none
+  Vec3 center() const { return T_c_w.inverse().translation(); }
+  Vec3 axis() const { return T_c_w.linear().row(2).transpose(); }  ///< optical axis in the world
+};
+
+/// What became of one frame.
+enum class TrackState {
+  kInitializing,  ///< no map yet (too few stereo points)
+  kTracked,       ///< the pose passed the quality test
+  kRelocalized,   ///< tracked after relocalization against the keyframes
+  kFailed,        ///< no pose this frame
+};
+
+struct TrackOutcome {
+  TrackState state = TrackState::kInitializing;
+  SE3 T_w_c = SE3::Identity();  ///< when tracked or relocalized
+  int inliers = 0;              ///< pose-only inliers
+  bool keyframe = false;        ///< a keyframe was inserted
+};
+
+/// Thread CPU time per stage, summed over the frames (for timing logs).
+struct StageTimes {
+  double detect_ms = 0.0;   ///< left ORB
+  double stereo_ms = 0.0;   ///< right ORB and stereo matching
+  double track_ms = 0.0;    ///< local map, selection, projection search, pose-only optimization
+  double mapping_ms = 0.0;  ///< keyframe, culling, local bundle adjustment
+  double reloc_ms = 0.0;    ///< relocalization
+  std::int64_t frames = 0;
+  std::int64_t keyframes = 0;
+};
+
+/// Selects the order in which projected map-point candidates are matched: indices into
+/// `candidates`, most informative first, at most `budget`. The good-feature design passes
+/// one; without it all candidates are matched.
+struct Candidate {
+  int point = 0;
+  Vec3 p_c = Vec3::Zero();  ///< m, in the predicted camera frame
+  Vec2 uv = Vec2::Zero();   ///< px, predicted
+  int level = 0;            ///< predicted pyramid level
+};
+using CandidateSelector = std::function<std::vector<int>(const std::vector<Candidate>& candidates, int budget)>;
+
+class OrbSlam {
+ public:
+  /// `budget` > 0 with a `selector`: good-feature matching (gf); `lazy_stereo`: the right
+  /// image is matched only when the pose is ready and mapping needs it.
+  OrbSlam(const OrbParams& params, const render::CameraParams& camera, Rng rng, int budget = 0,
+          CandidateSelector selector = {}, bool lazy_stereo = false);
+
+  /// Tracks one frame from the predicted T_w_c; calls `ready()` exactly once, as soon as
+  /// the outcome's pose is final (the map upkeep follows).
+  TrackOutcome process(const render::StereoImages& images, std::int64_t frame, const SE3& T_w_c_predicted,
+                       const std::function<void()>& ready);
+
+  const std::vector<KeyFrame>& keyframes() const { return keyframes_; }
+  const std::vector<MapPoint>& points() const { return points_; }
+  const StageTimes& times() const { return times_; }
+
+ private:
+  struct Frame;
+  Frame makeFrame(const StereoFeatures& f) const;
+  void addStereo(Frame& frame, const render::StereoImages& images);
+  bool trackLocalMap(Frame& frame, const SE3& T_c_w_predicted, double radius_px, std::int64_t stamp);
+  bool relocalize(Frame& frame, const SE3& T_c_w_predicted, std::int64_t stamp);
+  std::vector<int> localKeyframes(const SE3& T_w_c_predicted) const;
+  std::vector<std::pair<int, int>> covisible(int keyframe) const;  ///< (keyframe, shared points), most first
+  bool needKeyframe(const Frame& frame) const;
+  void insertKeyframe(const Frame& frame, std::int64_t index);
+  void updatePointDescriptor(MapPoint& p) const;
+  void cullRecentPoints();
+  void localBundleAdjustment(int keyframe);
+  void markBad(int point);
+  int createPoint(const KeyFrame& kf, int kf_id, int keypoint);
+
+  OrbParams params_;
+  render::CameraParams camera_;
+  OrbStereoExtractor extractor_;
+  Rng rng_;
+  int budget_;
+  CandidateSelector selector_;
+  bool lazy_stereo_;
+  std::vector<KeyFrame> keyframes_;
+  std::vector<MapPoint> points_;
+  std::vector<int> recent_points_;
+  std::vector<int> last_points_;  ///< map points tracked in the last tracked frame
+  std::int64_t local_calls_ = 0;  ///< local-map searches so far
+  int frames_since_keyframe_ = 0;
+  int reference_points_ = 0;  ///< map points of the newest keyframe
+  StageTimes times_;
+};
+
+}  // namespace clb::estimation::orb

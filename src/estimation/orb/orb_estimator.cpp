@@ -1,0 +1,75 @@
+#include "clbench/estimation/orb/orb_estimator.hpp"
+
+#include "clbench/core/log.hpp"
+#include "clbench/estimation/baselines.hpp"
+#include "clbench/estimation/orb/orb_slam.hpp"
+
+namespace clb::estimation::orb {
+
+namespace {
+
+class OrbEstimator final : public FusedPoseEstimator {
+ public:
+  OrbEstimator(const EstimatorContext& context, const char* name, const OrbParams& params, int budget,
+               CandidateSelector selector, bool lazy_stereo)
+      : FusedPoseEstimator(context),
+        name_(name),
+        slam_(params, *context.camera, context.streams.stream(std::string("estimator.") + name), budget,
+              std::move(selector), lazy_stereo),
+        T_b_cl_(context.T_b_cl),
+        lost_after_(params.lost_after_failures) {}
+
+  ~OrbEstimator() override {
+    const StageTimes& t = slam_.times();
+    if (t.frames == 0) return;
+    const double n = static_cast<double>(t.frames);
+    log::info(name_, ": mean CPU ms per frame: detect ", t.detect_ms / n, ", stereo ", t.stereo_ms / n, ", track ",
+              t.track_ms / n, ", mapping ", t.mapping_ms / n, ", relocalization ", t.reloc_ms / n, "; ", t.frames,
+              " frames, ", t.keyframes, " keyframes, ", failed_frames_, " failed");
+  }
+  OrbEstimator(const OrbEstimator&) = delete;
+  OrbEstimator& operator=(const OrbEstimator&) = delete;
+
+  bool usesImages() const override { return true; }
+
+ protected:
+  std::optional<SE3> measure(const StereoFrame& f, ReadyMark& mark) override {
+    if (!f.images) {
+      mark.ready();
+      reportStatus(EstimatorStatus::kLost);
+      return std::nullopt;
+    }
+    const SE3 T_w_c_predicted = predictedPose(f.t_ns) * T_b_cl_;
+    const TrackOutcome out = slam_.process(*f.images, f.index, T_w_c_predicted, [&mark] { mark.ready(); });
+    switch (out.state) {
+      case TrackState::kInitializing:
+        reportStatus(EstimatorStatus::kInitializing);
+        return std::nullopt;
+      case TrackState::kFailed:
+        ++failed_frames_;
+        if (++failures_ >= lost_after_) reportStatus(EstimatorStatus::kLost);
+        return std::nullopt;
+      case TrackState::kTracked:
+      case TrackState::kRelocalized:
+        failures_ = 0;
+        return out.T_w_c * T_b_cl_.inverse();
+    }
+    return std::nullopt;
+  }
+
+ private:
+  const char* name_;
+  OrbSlam slam_;
+  SE3 T_b_cl_;
+  int lost_after_;
+  int failures_ = 0;
+  std::int64_t failed_frames_ = 0;
+};
+
+}  // namespace
+
+std::unique_ptr<Estimator> makeOrbEstimator(const EstimatorContext& context) {
+  return std::make_unique<OrbEstimator>(context, "orb", context.params->orb, 0, CandidateSelector{}, false);
+}
+
+}  // namespace clb::estimation::orb

@@ -1,0 +1,47 @@
+#include "clbench/estimation/orb/orb_params.hpp"
+
+namespace clb::estimation::orb {
+
+void OrbParams::visit(config::Visitor& v) {
+  using config::atLeast;
+  using config::inRange;
+  using config::positive;
+  v.field("stereo", stereo, {.doc = "ORB stereo front end"});
+  v.field("search_radius_px", search_radius_px, {.unit = "px", .doc = "projection search radius at level 0", .rule = positive()});
+  v.field("wide_search_radius_px", wide_search_radius_px, {.unit = "px", .doc = "search radius of the retry after a failed search", .rule = positive()});
+  v.field("max_descriptor_distance", max_descriptor_distance, {.doc = "largest Hamming distance of a map-point match", .rule = inRange(1, 256)});
+  v.field("match_ratio", match_ratio, {.doc = "best match at most this times the runner-up on the same level", .rule = inRange(0.1, 1.0)});
+  v.field("min_view_cos", min_view_cos, {.doc = "cosine of the largest angle to a point's mean view direction", .rule = inRange(-1.0, 1.0)});
+  v.field("min_inliers", min_inliers, {.doc = "quality test: fewer pose-only inliers fail the frame", .rule = inRange(6, 1000)});
+  v.field("lost_after_failures", lost_after_failures, {.doc = "consecutive failed frames before the status is lost", .rule = inRange(1, 1000)});
+  v.field("local_keyframes", local_keyframes, {.doc = "covisible keyframes whose points are searched", .rule = inRange(1, 100)});
+  v.field("reuse_radius_m", reuse_radius_m, {.unit = "m", .doc = "keyframes this close to the predicted pose are searched too (map reuse)", .rule = atLeast(0)});
+  v.field("reuse_max_angle_deg", reuse_max_angle_deg, {.unit = "deg", .doc = "largest optical-axis angle of a reused keyframe", .rule = inRange(0.0, 180.0)});
+  v.field("reuse_keyframes", reuse_keyframes, {.doc = "most reused keyframes, nearest first", .rule = inRange(0, 100)});
+  v.field("keyframe_max_frames", keyframe_max_frames, {.doc = "a keyframe at least every this many tracked frames", .rule = inRange(1, 1000)});
+  v.field("keyframe_min_frames", keyframe_min_frames, {.doc = "keyframes at most every this many tracked frames", .rule = inRange(0, 1000)});
+  v.field("keyframe_track_ratio", keyframe_track_ratio, {.doc = "a keyframe when the inliers fall below this times the newest keyframe's points", .rule = inRange(0.0, 1.0)});
+  v.field("keyframe_min_inliers", keyframe_min_inliers, {.doc = "a keyframe when the inliers fall below this", .rule = atLeast(0)});
+  v.field("max_point_depth_m", max_point_depth_m, {.unit = "m", .doc = "stereo points farther than this are not mapped", .rule = positive()});
+  v.field("cull_after_keyframes", cull_after_keyframes, {.doc = "a point still seen by one keyframe this many keyframes later is culled", .rule = inRange(1, 100)});
+  v.field("min_found_ratio", min_found_ratio, {.doc = "a recent point found in fewer than this fraction of the frames that should see it is culled", .rule = inRange(0.0, 1.0)});
+  v.field("ba_window", ba_window, {.doc = "keyframes optimized by local bundle adjustment", .rule = inRange(1, 100)});
+  v.field("ba_max_fixed", ba_max_fixed, {.doc = "fixed keyframes that see the window's points", .rule = inRange(0, 100)});
+  v.field("ba_iterations", ba_iterations, {.doc = "iterations of local bundle adjustment", .rule = inRange(1, 100)});
+  v.field("reloc_keyframes", reloc_keyframes, {.doc = "keyframes tried by relocalization, nearest the predicted pose first", .rule = inRange(1, 1000)});
+  v.field("reloc_iterations", reloc_iterations, {.doc = "RANSAC iterations of relocalization", .rule = inRange(1, 10000)});
+  v.field("reloc_min_inliers", reloc_min_inliers, {.doc = "inliers for relocalization to succeed", .rule = inRange(6, 1000)});
+  v.require(keyframe_min_frames <= keyframe_max_frames, "keyframe_min_frames", "must not exceed keyframe_max_frames");
+  v.require(search_radius_px <= wide_search_radius_px, "wide_search_radius_px", "must be at least search_radius_px");
+}
+
+void GfParams::visit(config::Visitor& v) {
+  OrbParams::visit(v);
+  v.field("match_budget", match_budget, {.doc = "map points matched per frame, chosen by pose information", .rule = config::inRange(10, 2000)});
+  v.field("selection", selection, {.doc = "log-det selection of the points to match first: greedy, stochastic_greedy",
+                                   .rule = config::oneOf({"greedy", "stochastic_greedy"})});
+  v.field("stochastic_epsilon", stochastic_epsilon, {.doc = "stochastic greedy: samples per step n / budget ln(1 / epsilon)", .rule = config::inRange(1e-6, 1.0)});
+  v.field("lazy_stereo", lazy_stereo, {.doc = "right image and stereo matching after the pose is ready, only when mapping needs them"});
+}
+
+}  // namespace clb::estimation::orb

@@ -1,0 +1,612 @@
+#include "clbench/estimation/orb/orb_slam.hpp"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <map>
+
+#include <time.h>
+
+#include <Eigen/Geometry>
+
+#include "clbench/core/error.hpp"
+
+namespace clb::estimation::orb {
+
+int hamming(const Descriptor& a, const Descriptor& b) {
+  return std::popcount(a[0] ^ b[0]) + std::popcount(a[1] ^ b[1]) + std::popcount(a[2] ^ b[2]) +
+         std::popcount(a[3] ^ b[3]);
+}
+
+namespace {
+
+constexpr int kCellPx = 16;  // keypoint grid of the projection search
+
+/// Thread CPU time in ms (timing logs only; never affects results).
+double cpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
+}
+
+class StageTimer {
+ public:
+  explicit StageTimer(double& sink) : sink_(sink), start_(cpuMs()) {}
+  ~StageTimer() { sink_ += cpuMs() - start_; }
+  StageTimer(const StageTimer&) = delete;
+  StageTimer& operator=(const StageTimer&) = delete;
+
+ private:
+  double& sink_;
+  double start_;
+};
+
+Descriptor toDescriptor(const cv::Mat& m, int row) {
+  Descriptor d{};
+  std::memcpy(d.data(), m.ptr<std::uint8_t>(row), sizeof(Descriptor));
+  return d;
+}
+
+}  // namespace
+
+/// The frame being tracked: its features, a keypoint grid, and its matches.
+struct OrbSlam::Frame {
+  std::vector<cv::KeyPoint> keypoints;
+  std::vector<Descriptor> descriptors;
+  std::vector<float> right_x, depth;
+  bool has_stereo = false;
+  int grid_cols = 0, grid_rows = 0;
+  std::vector<std::vector<int>> grid;
+  std::vector<int> match;  ///< map point per keypoint, -1: none
+  SE3 T_c_w = SE3::Identity();
+  int inliers = 0;
+};
+
+OrbSlam::OrbSlam(const OrbParams& params, const render::CameraParams& camera, Rng rng, int budget,
+                 CandidateSelector selector, bool lazy_stereo)
+    : params_(params),
+      camera_(camera),
+      extractor_(params.stereo, camera),
+      rng_(rng),
+      budget_(budget),
+      selector_(std::move(selector)),
+      lazy_stereo_(lazy_stereo) {
+  CLB_CHECK(budget_ <= 0 || selector_, "a matching budget needs a selector");
+}
+
+OrbSlam::Frame OrbSlam::makeFrame(const StereoFeatures& f) const {
+  Frame fr;
+  fr.keypoints = f.keypoints;
+  fr.descriptors.reserve(f.keypoints.size());
+  for (int i = 0; i < static_cast<int>(f.keypoints.size()); ++i) fr.descriptors.push_back(toDescriptor(f.descriptors, i));
+  fr.right_x = f.right_x;
+  fr.depth = f.depth;
+  fr.grid_cols = (camera_.width + kCellPx - 1) / kCellPx;
+  fr.grid_rows = (camera_.height + kCellPx - 1) / kCellPx;
+  fr.grid.assign(static_cast<std::size_t>(fr.grid_cols * fr.grid_rows), {});
+  for (int i = 0; i < static_cast<int>(fr.keypoints.size()); ++i) {
+    const int cx = std::clamp(static_cast<int>(fr.keypoints[static_cast<std::size_t>(i)].pt.x) / kCellPx, 0, fr.grid_cols - 1);
+    const int cy = std::clamp(static_cast<int>(fr.keypoints[static_cast<std::size_t>(i)].pt.y) / kCellPx, 0, fr.grid_rows - 1);
+    fr.grid[static_cast<std::size_t>(cy * fr.grid_cols + cx)].push_back(i);
+  }
+  fr.match.assign(fr.keypoints.size(), -1);
+  return fr;
+}
+
+void OrbSlam::addStereo(Frame& frame, const render::StereoImages& images) {
+  if (frame.has_stereo) return;
+  StageTimer timer(times_.stereo_ms);
+  StereoFeatures f;
+  f.keypoints = frame.keypoints;
+  f.descriptors = cv::Mat(static_cast<int>(frame.descriptors.size()), 32, CV_8UC1);
+  for (std::size_t i = 0; i < frame.descriptors.size(); ++i) {
+    std::memcpy(f.descriptors.ptr<std::uint8_t>(static_cast<int>(i)), frame.descriptors[i].data(), 32);
+  }
+  extractor_.matchStereo(f, images.left, images.right);
+  frame.right_x = f.right_x;
+  frame.depth = f.depth;
+  frame.has_stereo = true;
+}
+
+TrackOutcome OrbSlam::process(const render::StereoImages& images, std::int64_t index, const SE3& T_w_c_predicted,
+                              const std::function<void()>& ready) {
+  ++times_.frames;
+  Frame frame;
+  {
+    StageTimer timer(times_.detect_ms);
+    frame = makeFrame(extractor_.detectLeft(images.left));
+  }
+  if (!lazy_stereo_ || keyframes_.empty()) addStereo(frame, images);
+  TrackOutcome out;
+  if (keyframes_.empty()) {
+    // the map starts from the first frame with enough stereo points, at the known pose
+    const int mappable = static_cast<int>(std::count_if(frame.depth.begin(), frame.depth.end(), [&](float d) {
+      return d > 0.0f && d < params_.max_point_depth_m;
+    }));
+    if (mappable < params_.min_inliers * 2) {
+      ready();
+      return out;
+    }
+    frame.T_c_w = T_w_c_predicted.inverse();
+    out.state = TrackState::kTracked;
+    out.T_w_c = T_w_c_predicted;
+    ready();
+    StageTimer timer(times_.mapping_ms);
+    insertKeyframe(frame, index);
+    out.keyframe = true;
+    return out;
+  }
+
+  const SE3 T_c_w_predicted = T_w_c_predicted.inverse();
+  bool ok = false;
+  {
+    StageTimer timer(times_.track_ms);
+    ok = trackLocalMap(frame, T_c_w_predicted, params_.search_radius_px, index) ||
+         trackLocalMap(frame, T_c_w_predicted, params_.wide_search_radius_px, index);
+  }
+  if (!ok) {
+    addStereo(frame, images);
+    StageTimer timer(times_.reloc_ms);
+    ok = relocalize(frame, T_c_w_predicted, index);
+    if (ok) out.state = TrackState::kRelocalized;
+  } else {
+    out.state = TrackState::kTracked;
+  }
+  if (!ok) {
+    out.state = TrackState::kFailed;
+    ready();
+    return out;
+  }
+  out.T_w_c = frame.T_c_w.inverse();
+  out.inliers = frame.inliers;
+  ready();
+
+  // map upkeep: not on the pose's path
+  ++frames_since_keyframe_;
+  last_points_.clear();
+  for (int p : frame.match) {
+    if (p >= 0) last_points_.push_back(p);
+  }
+  if (needKeyframe(frame)) {
+    addStereo(frame, images);
+    StageTimer timer(times_.mapping_ms);
+    insertKeyframe(frame, index);
+    out.keyframe = true;
+  }
+  return out;
+}
+
+std::vector<std::pair<int, int>> OrbSlam::covisible(int keyframe) const {
+  std::map<int, int> shared;
+  for (int p : keyframes_[static_cast<std::size_t>(keyframe)].points) {
+    if (p < 0 || points_[static_cast<std::size_t>(p)].bad) continue;
+    for (const auto& [kf, kp] : points_[static_cast<std::size_t>(p)].observations) {
+      if (kf != keyframe) ++shared[kf];
+    }
+  }
+  std::vector<std::pair<int, int>> out(shared.begin(), shared.end());
+  std::stable_sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.second > b.second; });
+  return out;
+}
+
+std::vector<int> OrbSlam::localKeyframes(const SE3& T_w_c_predicted) const {
+  // keyframes that see the last frame's points, most shared first
+  std::map<int, int> shared;
+  for (int p : last_points_) {
+    if (points_[static_cast<std::size_t>(p)].bad) continue;
+    for (const auto& [kf, kp] : points_[static_cast<std::size_t>(p)].observations) ++shared[kf];
+  }
+  std::vector<std::pair<int, int>> ranked(shared.begin(), shared.end());
+  std::stable_sort(ranked.begin(), ranked.end(), [](const auto& a, const auto& b) { return a.second > b.second; });
+  std::vector<int> out;
+  auto add = [&](int kf) {
+    if (std::find(out.begin(), out.end(), kf) == out.end()) out.push_back(kf);
+  };
+  add(static_cast<int>(keyframes_.size()) - 1);
+  for (const auto& [kf, n] : ranked) {
+    if (static_cast<int>(out.size()) >= params_.local_keyframes) break;
+    add(kf);
+  }
+  // map reuse: keyframes near the predicted pose looking the same way, wherever they are in time
+  const Vec3 c = T_w_c_predicted.translation();
+  const Vec3 axis = T_w_c_predicted.linear().col(2);
+  const double min_cos = std::cos(degToRad(params_.reuse_max_angle_deg));
+  std::vector<std::pair<double, int>> near;
+  for (int k = 0; k < static_cast<int>(keyframes_.size()); ++k) {
+    const KeyFrame& kf = keyframes_[static_cast<std::size_t>(k)];
+    const double d = (kf.center() - c).norm();
+    if (d < params_.reuse_radius_m && kf.axis().dot(axis) > min_cos) near.emplace_back(d, k);
+  }
+  std::sort(near.begin(), near.end());
+  int reused = 0;
+  for (const auto& [d, k] : near) {
+    if (reused >= params_.reuse_keyframes) break;
+    if (std::find(out.begin(), out.end(), k) == out.end()) {
+      out.push_back(k);
+      ++reused;
+    }
+  }
+  return out;
+}
+
+bool OrbSlam::trackLocalMap(Frame& frame, const SE3& T_c_w_predicted, double radius_px, std::int64_t stamp) {
+  const double log_scale = std::log(params_.stereo.scale_factor);
+  const int levels = params_.stereo.levels;
+  const SE3 T_w_c = T_c_w_predicted.inverse();
+  const Vec3 center = T_w_c.translation();
+  // candidates: local map points that project into the image at a plausible scale and angle
+  std::vector<Candidate> candidates;
+  const std::int64_t call = ++local_calls_;
+  for (int k : localKeyframes(T_w_c)) {
+    for (int p : keyframes_[static_cast<std::size_t>(k)].points) {
+      if (p < 0) continue;
+      MapPoint& mp = points_[static_cast<std::size_t>(p)];
+      if (mp.bad || mp.local_stamp == call) continue;
+      mp.local_stamp = call;
+      const Vec3 p_c = T_c_w_predicted * mp.p_w;
+      if (p_c.z() < 0.05) continue;
+      const Vec2 uv(camera_.fx() * p_c.x() / p_c.z() + camera_.cx(), camera_.fy() * p_c.y() / p_c.z() + camera_.cy());
+      if (uv.x() < 0 || uv.y() < 0 || uv.x() > camera_.width - 1 || uv.y() > camera_.height - 1) continue;
+      const Vec3 ray = mp.p_w - center;
+      const double dist = ray.norm();
+      if (dist < 0.8 * mp.min_distance || dist > 1.2 * mp.max_distance) continue;
+      if (ray.dot(mp.normal) < params_.min_view_cos * dist) continue;
+      const int level = std::clamp(static_cast<int>(std::ceil(std::log(mp.max_distance / dist) / log_scale)), 0, levels - 1);
+      if (mp.visible_stamp != stamp) {
+        mp.visible_stamp = stamp;
+        ++mp.visible;
+      }
+      candidates.push_back(Candidate{p, p_c, uv, level});
+    }
+  }
+  // matching order: all candidates, or the most informative ones under the budget
+  std::vector<int> order;
+  if (budget_ > 0) {
+    order = selector_(candidates, std::min(budget_, static_cast<int>(candidates.size())));
+    // after the selected ones, the rest in their order: used only while the budget is not met
+    std::vector<bool> chosen(candidates.size(), false);
+    for (int i : order) chosen[static_cast<std::size_t>(i)] = true;
+    for (int i = 0; i < static_cast<int>(candidates.size()); ++i) {
+      if (!chosen[static_cast<std::size_t>(i)]) order.push_back(i);
+    }
+  } else {
+    order.resize(candidates.size());
+    for (int i = 0; i < static_cast<int>(order.size()); ++i) order[static_cast<std::size_t>(i)] = i;
+  }
+  std::fill(frame.match.begin(), frame.match.end(), -1);
+  std::vector<int> match_dist(frame.keypoints.size(), std::numeric_limits<int>::max());
+  int matched = 0;
+  for (int ci : order) {
+    if (budget_ > 0 && matched >= budget_) break;
+    const Candidate& c = candidates[static_cast<std::size_t>(ci)];
+    const MapPoint& mp = points_[static_cast<std::size_t>(c.point)];
+    const double r = radius_px * std::pow(params_.stereo.scale_factor, c.level);
+    const int x0 = std::max(0, static_cast<int>((c.uv.x() - r) / kCellPx)), x1 = std::min(frame.grid_cols - 1, static_cast<int>((c.uv.x() + r) / kCellPx));
+    const int y0 = std::max(0, static_cast<int>((c.uv.y() - r) / kCellPx)), y1 = std::min(frame.grid_rows - 1, static_cast<int>((c.uv.y() + r) / kCellPx));
+    int best = 256, second = 256, best_i = -1, best_level = -1, second_level = -1;
+    for (int gy = y0; gy <= y1; ++gy) {
+      for (int gx = x0; gx <= x1; ++gx) {
+        for (int i : frame.grid[static_cast<std::size_t>(gy * frame.grid_cols + gx)]) {
+          const cv::KeyPoint& kp = frame.keypoints[static_cast<std::size_t>(i)];
+          if (kp.octave < c.level - 1 || kp.octave > c.level + 1) continue;
+          const double dx = kp.pt.x - c.uv.x(), dy = kp.pt.y - c.uv.y();
+          if (dx * dx + dy * dy > r * r) continue;
+          const int d = hamming(mp.descriptor, frame.descriptors[static_cast<std::size_t>(i)]);
+          if (d < best) {
+            second = best;
+            second_level = best_level;
+            best = d;
+            best_i = i;
+            best_level = kp.octave;
+          } else if (d < second) {
+            second = d;
+            second_level = kp.octave;
+          }
+        }
+      }
+    }
+    if (best_i < 0 || best > params_.max_descriptor_distance) continue;
+    if (best_level == second_level && best > params_.match_ratio * second) continue;
+    const std::size_t bi = static_cast<std::size_t>(best_i);
+    if (match_dist[bi] <= best) continue;  // the keypoint went to a closer point
+    if (frame.match[bi] < 0) ++matched;
+    frame.match[bi] = c.point;
+    match_dist[bi] = best;
+  }
+  // pose-only optimization on the matches
+  std::vector<Vec3> p_w;
+  std::vector<ImageObservation> obs;
+  std::vector<std::size_t> kp_of;
+  for (std::size_t i = 0; i < frame.match.size(); ++i) {
+    if (frame.match[i] < 0) continue;
+    const cv::KeyPoint& kp = frame.keypoints[i];
+    p_w.push_back(points_[static_cast<std::size_t>(frame.match[i])].p_w);
+    const double sigma = std::pow(params_.stereo.scale_factor, kp.octave);
+    obs.push_back(ImageObservation{Vec2(kp.pt.x, kp.pt.y), frame.has_stereo ? static_cast<double>(frame.right_x[i]) : -1.0,
+                                   1.0 / (sigma * sigma)});
+    kp_of.push_back(i);
+  }
+  if (static_cast<int>(obs.size()) < params_.min_inliers) return false;
+  const PoseOnlyResult res = optimizePose(camera_, T_c_w_predicted, p_w, obs);
+  if (res.inliers < params_.min_inliers) return false;
+  frame.T_c_w = res.T_c_w;
+  frame.inliers = res.inliers;
+  for (std::size_t j = 0; j < kp_of.size(); ++j) {
+    if (res.inlier[j]) {
+      ++points_[static_cast<std::size_t>(frame.match[kp_of[j]])].found;
+    } else {
+      frame.match[kp_of[j]] = -1;
+    }
+  }
+  return true;
+}
+
+bool OrbSlam::relocalize(Frame& frame, const SE3& T_c_w_predicted, std::int64_t stamp) {
+  // candidate keyframes: nearest the predicted pose first
+  const Vec3 c = T_c_w_predicted.inverse().translation();
+  std::vector<std::pair<double, int>> ranked;
+  for (int k = 0; k < static_cast<int>(keyframes_.size()); ++k) {
+    ranked.emplace_back((keyframes_[static_cast<std::size_t>(k)].center() - c).norm(), k);
+  }
+  std::sort(ranked.begin(), ranked.end());
+  if (static_cast<int>(ranked.size()) > params_.reloc_keyframes) ranked.resize(static_cast<std::size_t>(params_.reloc_keyframes));
+  for (const auto& [d, k] : ranked) {
+    // descriptor matches of the keyframe's map points to stereo keypoints of the frame
+    std::vector<int> pts, kps;
+    for (int p : keyframes_[static_cast<std::size_t>(k)].points) {
+      if (p < 0 || points_[static_cast<std::size_t>(p)].bad) continue;
+      const Descriptor& desc = points_[static_cast<std::size_t>(p)].descriptor;
+      int best = 256, second = 256, best_i = -1;
+      for (int i = 0; i < static_cast<int>(frame.keypoints.size()); ++i) {
+        if (frame.depth[static_cast<std::size_t>(i)] <= 0.0f) continue;
+        const int dist = hamming(desc, frame.descriptors[static_cast<std::size_t>(i)]);
+        if (dist < best) {
+          second = best;
+          best = dist;
+          best_i = i;
+        } else if (dist < second) {
+          second = dist;
+        }
+      }
+      if (best_i >= 0 && best <= params_.max_descriptor_distance && best <= 0.8 * second) {
+        pts.push_back(p);
+        kps.push_back(best_i);
+      }
+    }
+    const int n = static_cast<int>(pts.size());
+    if (n < params_.reloc_min_inliers / 2) continue;
+    std::vector<Vec3> q_c(static_cast<std::size_t>(n)), p_w(static_cast<std::size_t>(n));
+    std::vector<ImageObservation> obs(static_cast<std::size_t>(n));
+    for (std::size_t j = 0; j < static_cast<std::size_t>(n); ++j) {
+      const std::size_t i = static_cast<std::size_t>(kps[j]);
+      const cv::KeyPoint& kp = frame.keypoints[i];
+      const double z = frame.depth[i];
+      q_c[j] = Vec3((kp.pt.x - camera_.cx()) * z / camera_.fx(), (kp.pt.y - camera_.cy()) * z / camera_.fy(), z);
+      p_w[j] = points_[static_cast<std::size_t>(pts[j])].p_w;
+      const double sigma = std::pow(params_.stereo.scale_factor, kp.octave);
+      obs[j] = ImageObservation{Vec2(kp.pt.x, kp.pt.y), frame.right_x[i], 1.0 / (sigma * sigma)};
+    }
+    // RANSAC over 3-point rigid alignments (the frame's stereo points to the map's)
+    SE3 best_T = T_c_w_predicted;
+    int best_inliers = 0;
+    for (int it = 0; it < params_.reloc_iterations; ++it) {
+      int s[3];
+      for (int& si : s) si = static_cast<int>(rng_.uniform() * n) % n;
+      if (s[0] == s[1] || s[1] == s[2] || s[0] == s[2]) continue;
+      Eigen::Matrix3d src, dst;
+      for (int m = 0; m < 3; ++m) {
+        src.col(m) = p_w[static_cast<std::size_t>(s[m])];
+        dst.col(m) = q_c[static_cast<std::size_t>(s[m])];
+      }
+      SE3 T;
+      T.matrix() = Eigen::umeyama(src, dst, false);
+      if (!T.matrix().allFinite()) continue;
+      int inl = 0;
+      for (int j = 0; j < n; ++j) {
+        if (reprojectionChi2(camera_, T, p_w[static_cast<std::size_t>(j)], obs[static_cast<std::size_t>(j)]) < kChi2Stereo) ++inl;
+      }
+      if (inl > best_inliers) {
+        best_inliers = inl;
+        best_T = T;
+      }
+    }
+    if (best_inliers < params_.reloc_min_inliers / 2) continue;
+    const PoseOnlyResult res = optimizePose(camera_, best_T, p_w, obs);
+    if (res.inliers < params_.reloc_min_inliers / 2) continue;
+    // confirm against the local map from the recovered pose
+    if (trackLocalMap(frame, res.T_c_w, params_.search_radius_px, stamp) && frame.inliers >= params_.reloc_min_inliers) {
+      return true;
+    }
+  }
+  return false;
+}
+
+bool OrbSlam::needKeyframe(const Frame& frame) const {
+  if (frames_since_keyframe_ >= params_.keyframe_max_frames) return true;
+  if (frames_since_keyframe_ < params_.keyframe_min_frames) return false;
+  return frame.inliers < params_.keyframe_min_inliers ||
+         frame.inliers < params_.keyframe_track_ratio * reference_points_;
+}
+
+int OrbSlam::createPoint(const KeyFrame& kf, int kf_id, int keypoint) {
+  const std::size_t i = static_cast<std::size_t>(keypoint);
+  const cv::KeyPoint& kp = kf.keypoints[i];
+  const double z = kf.depth[i];
+  const Vec3 p_c((kp.pt.x - camera_.cx()) * z / camera_.fx(), (kp.pt.y - camera_.cy()) * z / camera_.fy(), z);
+  MapPoint mp;
+  const SE3 T_w_c = kf.T_c_w.inverse();
+  mp.p_w = T_w_c * p_c;
+  mp.descriptor = kf.descriptors[i];
+  const Vec3 ray = mp.p_w - T_w_c.translation();
+  const double dist = ray.norm();
+  mp.normal = ray / dist;
+  mp.max_distance = dist * std::pow(params_.stereo.scale_factor, kp.octave);
+  mp.min_distance = mp.max_distance / std::pow(params_.stereo.scale_factor, params_.stereo.levels - 1);
+  mp.observations.emplace_back(kf_id, keypoint);
+  mp.first_keyframe = kf_id;
+  points_.push_back(mp);
+  return static_cast<int>(points_.size()) - 1;
+}
+
+void OrbSlam::updatePointDescriptor(MapPoint& p) const {
+  // the observation descriptor with the least median distance to the others
+  std::vector<Descriptor> ds;
+  for (const auto& [kf, kp] : p.observations) ds.push_back(keyframes_[static_cast<std::size_t>(kf)].descriptors[static_cast<std::size_t>(kp)]);
+  if (ds.size() < 3) return;
+  int best = std::numeric_limits<int>::max();
+  for (std::size_t i = 0; i < ds.size(); ++i) {
+    std::vector<int> d;
+    for (std::size_t j = 0; j < ds.size(); ++j) d.push_back(hamming(ds[i], ds[j]));
+    std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2), d.end());
+    if (d[d.size() / 2] < best) {
+      best = d[d.size() / 2];
+      p.descriptor = ds[i];
+    }
+  }
+}
+
+void OrbSlam::insertKeyframe(const Frame& frame, std::int64_t index) {
+  ++times_.keyframes;
+  const int id = static_cast<int>(keyframes_.size());
+  KeyFrame kf;
+  kf.frame = index;
+  kf.T_c_w = frame.T_c_w;
+  kf.keypoints = frame.keypoints;
+  kf.descriptors = frame.descriptors;
+  kf.right_x = frame.right_x;
+  kf.depth = frame.depth;
+  kf.points = frame.match;
+  keyframes_.push_back(std::move(kf));
+  const KeyFrame& k = keyframes_.back();
+  for (std::size_t i = 0; i < k.points.size(); ++i) {
+    const int p = k.points[i];
+    if (p < 0) continue;
+    MapPoint& mp = points_[static_cast<std::size_t>(p)];
+    mp.observations.emplace_back(id, static_cast<int>(i));
+    updatePointDescriptor(mp);
+    Vec3 n = Vec3::Zero();
+    for (const auto& [kfi, kpi] : mp.observations) n += (mp.p_w - keyframes_[static_cast<std::size_t>(kfi)].center()).normalized();
+    mp.normal = n.normalized();
+  }
+  // new points from the stereo matches not yet in the map
+  for (int i = 0; i < static_cast<int>(k.points.size()); ++i) {
+    const std::size_t si = static_cast<std::size_t>(i);
+    if (k.points[si] >= 0 || k.depth[si] <= 0.0f || k.depth[si] > params_.max_point_depth_m) continue;
+    const int p = createPoint(k, id, i);
+    keyframes_.back().points[si] = p;
+    recent_points_.push_back(p);
+  }
+  frames_since_keyframe_ = 0;
+  reference_points_ = static_cast<int>(std::count_if(keyframes_.back().points.begin(), keyframes_.back().points.end(),
+                                                     [](int p) { return p >= 0; }));
+  last_points_.clear();
+  for (int p : keyframes_.back().points) {
+    if (p >= 0) last_points_.push_back(p);
+  }
+  cullRecentPoints();
+  if (id > 0) localBundleAdjustment(id);
+}
+
+void OrbSlam::markBad(int point) {
+  MapPoint& mp = points_[static_cast<std::size_t>(point)];
+  mp.bad = true;
+  for (const auto& [kf, kp] : mp.observations) keyframes_[static_cast<std::size_t>(kf)].points[static_cast<std::size_t>(kp)] = -1;
+  mp.observations.clear();
+}
+
+void OrbSlam::cullRecentPoints() {
+  const int current = static_cast<int>(keyframes_.size()) - 1;
+  std::vector<int> keep;
+  for (int p : recent_points_) {
+    MapPoint& mp = points_[static_cast<std::size_t>(p)];
+    if (mp.bad) continue;
+    const int age = current - mp.first_keyframe;
+    if (static_cast<double>(mp.found) < params_.min_found_ratio * mp.visible ||
+        (age >= params_.cull_after_keyframes && mp.observations.size() < 2)) {
+      markBad(p);
+    } else if (age < params_.cull_after_keyframes) {
+      keep.push_back(p);
+    }
+  }
+  recent_points_ = std::move(keep);
+}
+
+void OrbSlam::localBundleAdjustment(int keyframe) {
+  std::vector<int> window{keyframe};
+  for (const auto& [kf, n] : covisible(keyframe)) {
+    if (static_cast<int>(window.size()) >= params_.ba_window) break;
+    window.push_back(kf);
+  }
+  std::vector<int> point_ids;
+  std::vector<bool> in_points(points_.size(), false);
+  for (int k : window) {
+    for (int p : keyframes_[static_cast<std::size_t>(k)].points) {
+      if (p < 0 || in_points[static_cast<std::size_t>(p)]) continue;
+      in_points[static_cast<std::size_t>(p)] = true;
+      point_ids.push_back(p);
+    }
+  }
+  // fixed keyframes: the others that see these points, most shared first
+  std::map<int, int> shared;
+  for (int p : point_ids) {
+    for (const auto& [kf, kp] : points_[static_cast<std::size_t>(p)].observations) {
+      if (std::find(window.begin(), window.end(), kf) == window.end()) ++shared[kf];
+    }
+  }
+  std::vector<std::pair<int, int>> ranked(shared.begin(), shared.end());
+  std::stable_sort(ranked.begin(), ranked.end(), [](const auto& a, const auto& b) { return a.second > b.second; });
+  std::vector<int> poses = window;
+  std::vector<bool> fixed(window.size(), false);
+  for (std::size_t i = 0; i < window.size(); ++i) fixed[i] = window[i] == 0;  // the first keyframe holds the gauge
+  for (const auto& [kf, n] : ranked) {
+    if (static_cast<int>(poses.size() - window.size()) >= params_.ba_max_fixed) break;
+    poses.push_back(kf);
+    fixed.push_back(true);
+  }
+  if (std::find(fixed.begin(), fixed.end(), true) == fixed.end()) {
+    // no keyframe outside the window: hold the oldest one
+    const auto oldest = std::min_element(window.begin(), window.end()) - window.begin();
+    fixed[static_cast<std::size_t>(oldest)] = true;
+  }
+  std::map<int, int> pose_index;
+  BundleProblem bp;
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    pose_index[poses[i]] = static_cast<int>(i);
+    bp.T_c_w.push_back(keyframes_[static_cast<std::size_t>(poses[i])].T_c_w);
+  }
+  bp.fixed = fixed;
+  std::vector<std::pair<int, int>> edge_obs;  // (keyframe, keypoint) of each edge
+  for (std::size_t j = 0; j < point_ids.size(); ++j) {
+    const MapPoint& mp = points_[static_cast<std::size_t>(point_ids[j])];
+    bp.p_w.push_back(mp.p_w);
+    for (const auto& [kf, kp] : mp.observations) {
+      const auto it = pose_index.find(kf);
+      if (it == pose_index.end()) continue;
+      const KeyFrame& k = keyframes_[static_cast<std::size_t>(kf)];
+      const cv::KeyPoint& key = k.keypoints[static_cast<std::size_t>(kp)];
+      const double sigma = std::pow(params_.stereo.scale_factor, key.octave);
+      bp.edges.push_back({it->second, static_cast<int>(j),
+                          ImageObservation{Vec2(key.pt.x, key.pt.y), k.right_x[static_cast<std::size_t>(kp)], 1.0 / (sigma * sigma)}});
+      edge_obs.emplace_back(kf, kp);
+    }
+  }
+  const std::vector<bool> outlier = bundleAdjust(camera_, bp, BundleOptions{params_.ba_iterations});
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    if (!fixed[i]) keyframes_[static_cast<std::size_t>(poses[i])].T_c_w = bp.T_c_w[i];
+  }
+  for (std::size_t j = 0; j < point_ids.size(); ++j) points_[static_cast<std::size_t>(point_ids[j])].p_w = bp.p_w[j];
+  // outlier observations leave the map; a point with none left is bad
+  for (std::size_t e = 0; e < bp.edges.size(); ++e) {
+    if (!outlier[e]) continue;
+    const int p = point_ids[static_cast<std::size_t>(bp.edges[e].point)];
+    MapPoint& mp = points_[static_cast<std::size_t>(p)];
+    const auto [kf, kp] = edge_obs[e];
+    keyframes_[static_cast<std::size_t>(kf)].points[static_cast<std::size_t>(kp)] = -1;
+    mp.observations.erase(std::remove(mp.observations.begin(), mp.observations.end(), std::make_pair(kf, kp)), mp.observations.end());
+    if (mp.observations.empty()) mp.bad = true;
+  }
+}
+
+}  // namespace clb::estimation::orb

@@ -1,0 +1,120 @@
+// Stereo triangulation, pose-only optimization and local bundle adjustment of the orb
+// design on synthetic data with known answers.
+#include "clbench/estimation/orb/optimization.hpp"
+
+#include <gtest/gtest.h>
+
+#include "clbench/core/random.hpp"
+#include "clbench/estimation/orb/stereo_features.hpp"
+
+namespace clb::estimation::orb {
+namespace {
+
+const render::CameraParams kCamera;  // 752 x 480, fx 360.0653, baseline 0.11
+
+Vec2 project(const SE3& T_c_w, const Vec3& p_w) {
+  const Vec3 p = T_c_w * p_w;
+  return Vec2(kCamera.fx() * p.x() / p.z() + kCamera.cx(), kCamera.fy() * p.y() / p.z() + kCamera.cy());
+}
+
+/// The exact observation of p_w from T_c_w; stereo when asked.
+ImageObservation observe(const SE3& T_c_w, const Vec3& p_w, bool stereo) {
+  const Vec3 p = T_c_w * p_w;
+  const Vec2 uv = project(T_c_w, p_w);
+  return ImageObservation{uv, stereo ? uv.x() - kCamera.fx() * kCamera.baseline / p.z() : -1.0, 1.0};
+}
+
+/// Points 1.5-8 m in front of a camera at T_c_w, spread over its image.
+std::vector<Vec3> pointsInView(const SE3& T_c_w, int n, Rng& rng) {
+  std::vector<Vec3> out;
+  const SE3 T_w_c = T_c_w.inverse();
+  while (static_cast<int>(out.size()) < n) {
+    const double z = rng.uniform(1.5, 8.0);
+    const double u = rng.uniform(20.0, kCamera.width - 20.0), v = rng.uniform(20.0, kCamera.height - 20.0);
+    out.push_back(T_w_c * Vec3((u - kCamera.cx()) * z / kCamera.fx(), (v - kCamera.cy()) * z / kCamera.fy(), z));
+  }
+  return out;
+}
+
+SE3 perturb(const SE3& T, double dp_m, double dq_rad, Rng& rng) {
+  const Vec3 dq(rng.gaussian(), rng.gaussian(), rng.gaussian());
+  const Vec3 dp(rng.gaussian(), rng.gaussian(), rng.gaussian());
+  return makeSE3(T.linear() * expSO3(dq_rad * dq.normalized()), T.translation() + dp_m * dp.normalized());
+}
+
+double poseError(const SE3& a, const SE3& b) {
+  return std::max((a.translation() - b.translation()).norm(), logSO3(a.linear().transpose() * b.linear()).norm());
+}
+
+TEST(OrbStereoTriangulation, ADisparityGivesTheKnownPoint) {
+  const Vec3 p_c(0.7, -0.4, 3.2);
+  const double u = kCamera.fx() * p_c.x() / p_c.z() + kCamera.cx(), v = kCamera.fy() * p_c.y() / p_c.z() + kCamera.cy();
+  const double u_right = u - kCamera.fx() * kCamera.baseline / p_c.z();
+  StereoFeatures f;
+  f.keypoints.emplace_back(static_cast<float>(u), static_cast<float>(v), 31.0f);
+  f.right_x.push_back(static_cast<float>(u_right));
+  f.depth.push_back(static_cast<float>(kCamera.fx() * kCamera.baseline / (u - u_right)));
+  EXPECT_LT((f.point(0, kCamera) - p_c).norm(), 1e-5);  // float pixels
+  // and the stereo residual of the exact point is zero
+  EXPECT_NEAR(reprojectionChi2(kCamera, SE3::Identity(), p_c, ImageObservation{Vec2(u, v), u_right, 1.0}), 0.0, 1e-18);
+  // behind the camera: infinite
+  EXPECT_TRUE(std::isinf(reprojectionChi2(kCamera, SE3::Identity(), -p_c, ImageObservation{Vec2(u, v), u_right, 1.0})));
+}
+
+TEST(OrbPoseOnly, ExactCorrespondencesRecoverThePose) {
+  Rng rng(11);
+  const SE3 T_c_w = makeSE3(rotationFromRollPitchYaw(0.1, -0.3, 2.0), Vec3(1.0, -2.0, 0.5));
+  const std::vector<Vec3> p_w = pointsInView(T_c_w, 80, rng);
+  std::vector<ImageObservation> obs;
+  for (std::size_t i = 0; i < p_w.size(); ++i) obs.push_back(observe(T_c_w, p_w[i], i % 2 == 0));
+  const SE3 start = perturb(T_c_w, 0.08, degToRad(3.0), rng);
+  const PoseOnlyResult r = optimizePose(kCamera, start, p_w, obs);
+  EXPECT_LT(poseError(r.T_c_w, T_c_w), 1e-6);
+  EXPECT_EQ(r.inliers, 80);
+}
+
+TEST(OrbPoseOnly, GrossOutliersAreRejected) {
+  Rng rng(12);
+  const SE3 T_c_w = makeSE3(rotationFromRollPitchYaw(0.0, 0.2, -1.0), Vec3(-3.0, 1.0, 0.3));
+  const std::vector<Vec3> p_w = pointsInView(T_c_w, 100, rng);
+  std::vector<ImageObservation> obs;
+  for (std::size_t i = 0; i < p_w.size(); ++i) {
+    obs.push_back(observe(T_c_w, p_w[i], i % 3 != 0));
+    if (i % 5 == 0) obs.back().uv += Vec2(rng.uniform(15.0, 40.0), rng.uniform(-40.0, -15.0));  // a wrong match
+  }
+  const PoseOnlyResult r = optimizePose(kCamera, perturb(T_c_w, 0.03, degToRad(1.0), rng), p_w, obs);
+  EXPECT_LT(poseError(r.T_c_w, T_c_w), 1e-6);
+  for (std::size_t i = 0; i < p_w.size(); ++i) EXPECT_EQ(r.inlier[i], i % 5 != 0) << i;
+}
+
+TEST(OrbBundleAdjustment, ASmallMapConvergesToTheTruth) {
+  Rng rng(13);
+  // four keyframes moving along a corridor, 120 points seen by all of them
+  std::vector<SE3> truth;
+  for (int k = 0; k < 4; ++k) truth.push_back(makeSE3(rotationFromRollPitchYaw(0.0, 0.05 * k, 0.0), Vec3(-0.3 * k, 0.0, 0.1 * k)));
+  const std::vector<Vec3> points = pointsInView(truth[0], 120, rng);
+  BundleProblem bp;
+  for (int k = 0; k < 4; ++k) {
+    bp.T_c_w.push_back(k == 0 ? truth[0] : perturb(truth[static_cast<std::size_t>(k)], 0.05, degToRad(1.5), rng));
+    bp.fixed.push_back(k == 0);
+  }
+  for (std::size_t j = 0; j < points.size(); ++j) {
+    bp.p_w.push_back(points[j] + 0.05 * Vec3(rng.gaussian(), rng.gaussian(), rng.gaussian()));
+    for (int k = 0; k < 4; ++k) {
+      const SE3& T = truth[static_cast<std::size_t>(k)];
+      const Vec2 uv = project(T, points[j]);
+      if (uv.x() < 0 || uv.y() < 0 || uv.x() > kCamera.width || uv.y() > kCamera.height) continue;
+      bp.edges.push_back({k, static_cast<int>(j), observe(T, points[j], (j + static_cast<std::size_t>(k)) % 2 == 0)});
+    }
+  }
+  const std::vector<bool> outlier = bundleAdjust(kCamera, bp, BundleOptions{30});
+  EXPECT_EQ(std::count(outlier.begin(), outlier.end(), true), 0);
+  EXPECT_LT(poseError(bp.T_c_w[0], truth[0]), 1e-12);  // fixed
+  for (std::size_t k = 1; k < 4; ++k) EXPECT_LT(poseError(bp.T_c_w[k], truth[k]), 1e-6) << k;
+  double worst = 0.0;
+  for (std::size_t j = 0; j < points.size(); ++j) worst = std::max(worst, (bp.p_w[j] - points[j]).norm());
+  EXPECT_LT(worst, 1e-5);
+}
+
+}  // namespace
+}  // namespace clb::estimation::orb
