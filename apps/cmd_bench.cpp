@@ -78,7 +78,7 @@ class ImageConsumer final : public estimation::FusedPoseEstimator {
   double checksum() const { return checksum_; }
 
  protected:
-  std::optional<SE3> measure(const estimation::StereoFrame& f) override {
+  std::optional<SE3> measure(const estimation::StereoFrame& f, estimation::ReadyMark&) override {
     std::uint64_t sum = 0;
     for (const auto* img : {&f.images->left, &f.images->right}) {
       for (std::uint8_t p : img->pixels) sum += p;

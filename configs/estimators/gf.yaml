@@ -5,6 +5,8 @@ gf:
   stereo:
     features: 1000
     fast_threshold: 7
+    max_hamming: 80
+    uniqueness_ratio: 0.9
   min_inliers: 20
   match_budget: 100
   selection: stochastic_greedy

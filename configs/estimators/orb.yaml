@@ -5,4 +5,6 @@ orb:
   stereo:
     features: 1000
     fast_threshold: 7     # the office's walls are low-contrast: a low threshold finds corners on them
+    max_hamming: 80       # the pixel noise (sigma 5 grey levels) spreads descriptor distances
+    uniqueness_ratio: 0.9
   min_inliers: 20

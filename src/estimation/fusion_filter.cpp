@@ -165,7 +165,7 @@ FusionState FusionFilter::predict(TimeNs t_ns) const {
 
 FusionState FusionFilter::stateAt(TimeNs t_ns) const {
   if (t_ns >= state().t_ns) return predict(t_ns);
-  if (t_ns < history_.front().t_ns) throw InvalidArgument("fusion filter: state asked before the kept history");
+  if (t_ns <= history_.front().t_ns) return history_.front();
   // history_[i] follows events_[i - 1]; find the last state at or before t_ns
   std::size_t i = history_.size() - 1;
   while (i > 0 && history_[i].t_ns > t_ns) --i;

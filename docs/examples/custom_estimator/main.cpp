@@ -22,7 +22,7 @@ class JitteryTruth final : public clb::estimation::FusedPoseEstimator {
   bool usesImages() const override { return false; }
 
  protected:
-  std::optional<clb::SE3> measure(const clb::estimation::StereoFrame& frame) override {
+  std::optional<clb::SE3> measure(const clb::estimation::StereoFrame& frame, clb::estimation::ReadyMark&) override {
     clb::SE3 T = frame.truth_T_w_b;
     T.translation() += 0.02 * clb::Vec3(rng_.gaussian(), rng_.gaussian(), 0.0);
     return T;

@@ -81,7 +81,7 @@ class FusionFilter {
   FusionState predict(TimeNs t_ns) const;
   /// The state at a past or present `t_ns` (within the kept history): the buffered state
   /// before it propagated with the IMU sample that spans it; at or after the latest sample
-  /// this is predict(t_ns). Throws InvalidArgument before the kept history.
+  /// this is predict(t_ns); before the kept history, the oldest kept state.
   FusionState stateAt(TimeNs t_ns) const;
 
  private:

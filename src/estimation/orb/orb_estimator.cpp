@@ -1,5 +1,8 @@
 #include "clbench/estimation/orb/orb_estimator.hpp"
 
+#include <cstdio>
+#include <cstdlib>
+
 #include "clbench/core/log.hpp"
 #include "clbench/estimation/baselines.hpp"
 #include "clbench/estimation/orb/orb_slam.hpp"
@@ -41,6 +44,12 @@ class OrbEstimator final : public FusedPoseEstimator {
     }
     const SE3 T_w_c_predicted = predictedPose(f.t_ns) * T_b_cl_;
     const TrackOutcome out = slam_.process(*f.images, f.index, T_w_c_predicted, [&mark] { mark.ready(); });
+    if (std::getenv("ORB_DEBUG")) {
+      const SE3 T_true = f.truth_T_w_b * T_b_cl_;
+      std::fprintf(stderr, "truth %ld pred_err %.3f m %.2f deg, track_err %.3f m %.2f deg state %d kf %d\n", (long)f.index,
+                   (T_w_c_predicted.translation() - T_true.translation()).norm(), radToDeg(logSO3(T_w_c_predicted.linear().transpose() * T_true.linear()).norm()),
+                   (out.T_w_c.translation() - T_true.translation()).norm(), radToDeg(logSO3(out.T_w_c.linear().transpose() * T_true.linear()).norm()), (int)out.state, (int)out.keyframe);
+    }
     switch (out.state) {
       case TrackState::kInitializing:
         reportStatus(EstimatorStatus::kInitializing);

@@ -7,6 +7,7 @@ void OrbParams::visit(config::Visitor& v) {
   using config::inRange;
   using config::positive;
   v.field("stereo", stereo, {.doc = "ORB stereo front end"});
+  v.field("pixel_sigma_px", pixel_sigma_px, {.unit = "px", .doc = "std dev of a level-0 keypoint position (times the level's scale)", .rule = positive()});
   v.field("search_radius_px", search_radius_px, {.unit = "px", .doc = "projection search radius at level 0", .rule = positive()});
   v.field("wide_search_radius_px", wide_search_radius_px, {.unit = "px", .doc = "search radius of the retry after a failed search", .rule = positive()});
   v.field("max_descriptor_distance", max_descriptor_distance, {.doc = "largest Hamming distance of a map-point match", .rule = inRange(1, 256)});
@@ -20,9 +21,10 @@ void OrbParams::visit(config::Visitor& v) {
   v.field("reuse_keyframes", reuse_keyframes, {.doc = "most reused keyframes, nearest first", .rule = inRange(0, 100)});
   v.field("keyframe_max_frames", keyframe_max_frames, {.doc = "a keyframe at least every this many tracked frames", .rule = inRange(1, 1000)});
   v.field("keyframe_min_frames", keyframe_min_frames, {.doc = "keyframes at most every this many tracked frames", .rule = inRange(0, 1000)});
-  v.field("keyframe_track_ratio", keyframe_track_ratio, {.doc = "a keyframe when the inliers fall below this times the newest keyframe's points", .rule = inRange(0.0, 1.0)});
+  v.field("keyframe_track_ratio", keyframe_track_ratio, {.doc = "a keyframe when the inliers fall below this times the newest keyframe's points seen by 2+ keyframes", .rule = inRange(0.0, 1.0)});
   v.field("keyframe_min_inliers", keyframe_min_inliers, {.doc = "a keyframe when the inliers fall below this", .rule = atLeast(0)});
   v.field("max_point_depth_m", max_point_depth_m, {.unit = "m", .doc = "stereo points farther than this are not mapped", .rule = positive()});
+  v.field("min_point_gap_px", min_point_gap_px, {.unit = "px", .doc = "a new point needs no mapped keypoint nearer than this in its keyframe", .rule = atLeast(0)});
   v.field("cull_after_keyframes", cull_after_keyframes, {.doc = "a point still seen by one keyframe this many keyframes later is culled", .rule = inRange(1, 100)});
   v.field("min_found_ratio", min_found_ratio, {.doc = "a recent point found in fewer than this fraction of the frames that should see it is culled", .rule = inRange(0.0, 1.0)});
   v.field("ba_window", ba_window, {.doc = "keyframes optimized by local bundle adjustment", .rule = inRange(1, 100)});
@@ -31,6 +33,8 @@ void OrbParams::visit(config::Visitor& v) {
   v.field("reloc_keyframes", reloc_keyframes, {.doc = "keyframes tried by relocalization, nearest the predicted pose first", .rule = inRange(1, 1000)});
   v.field("reloc_iterations", reloc_iterations, {.doc = "RANSAC iterations of relocalization", .rule = inRange(1, 10000)});
   v.field("reloc_min_inliers", reloc_min_inliers, {.doc = "inliers for relocalization to succeed", .rule = inRange(6, 1000)});
+  v.field("reloc_max_descriptor_distance", reloc_max_descriptor_distance, {.doc = "Hamming distance of a relocalization match", .rule = inRange(1, 256)});
+  v.field("reloc_max_jump_m", reloc_max_jump_m, {.unit = "m", .doc = "largest distance of a relocalized pose from the IMU prediction", .rule = positive()});
   v.require(keyframe_min_frames <= keyframe_max_frames, "keyframe_min_frames", "must not exceed keyframe_max_frames");
   v.require(search_radius_px <= wide_search_radius_px, "wide_search_radius_px", "must be at least search_radius_px");
 }

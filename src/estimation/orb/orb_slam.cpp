@@ -4,6 +4,8 @@
 #include <bit>
 #include <cmath>
 #include <cstring>
+#include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <map>
 
@@ -60,6 +62,7 @@ struct OrbSlam::Frame {
   int grid_cols = 0, grid_rows = 0;
   std::vector<std::vector<int>> grid;
   std::vector<int> match;  ///< map point per keypoint, -1: none
+  std::vector<std::pair<int, int>> duplicates;  ///< (keypoint, map point) that lost the keypoint to another point
   SE3 T_c_w = SE3::Identity();
   int inliers = 0;
 };
@@ -164,6 +167,10 @@ TrackOutcome OrbSlam::process(const render::StereoImages& images, std::int64_t i
   ready();
 
   // map upkeep: not on the pose's path
+  {
+    StageTimer timer(times_.mapping_ms);
+    fuseDuplicates(frame);
+  }
   ++frames_since_keyframe_;
   last_points_.clear();
   for (int p : frame.match) {
@@ -254,10 +261,6 @@ bool OrbSlam::trackLocalMap(Frame& frame, const SE3& T_c_w_predicted, double rad
       if (dist < 0.8 * mp.min_distance || dist > 1.2 * mp.max_distance) continue;
       if (ray.dot(mp.normal) < params_.min_view_cos * dist) continue;
       const int level = std::clamp(static_cast<int>(std::ceil(std::log(mp.max_distance / dist) / log_scale)), 0, levels - 1);
-      if (mp.visible_stamp != stamp) {
-        mp.visible_stamp = stamp;
-        ++mp.visible;
-      }
       candidates.push_back(Candidate{p, p_c, uv, level});
     }
   }
@@ -276,12 +279,18 @@ bool OrbSlam::trackLocalMap(Frame& frame, const SE3& T_c_w_predicted, double rad
     for (int i = 0; i < static_cast<int>(order.size()); ++i) order[static_cast<std::size_t>(i)] = i;
   }
   std::fill(frame.match.begin(), frame.match.end(), -1);
+  frame.duplicates.clear();
   std::vector<int> match_dist(frame.keypoints.size(), std::numeric_limits<int>::max());
   int matched = 0;
+  int dbg_any = 0, dbg_th = 0, dbg_ratio = 0;
   for (int ci : order) {
     if (budget_ > 0 && matched >= budget_) break;
     const Candidate& c = candidates[static_cast<std::size_t>(ci)];
-    const MapPoint& mp = points_[static_cast<std::size_t>(c.point)];
+    MapPoint& mp = points_[static_cast<std::size_t>(c.point)];
+    if (mp.visible_stamp != stamp) {  // searched in this frame: counts for the found ratio
+      mp.visible_stamp = stamp;
+      ++mp.visible;
+    }
     const double r = radius_px * std::pow(params_.stereo.scale_factor, c.level);
     const int x0 = std::max(0, static_cast<int>((c.uv.x() - r) / kCellPx)), x1 = std::min(frame.grid_cols - 1, static_cast<int>((c.uv.x() + r) / kCellPx));
     const int y0 = std::max(0, static_cast<int>((c.uv.y() - r) / kCellPx)), y1 = std::min(frame.grid_rows - 1, static_cast<int>((c.uv.y() + r) / kCellPx));
@@ -307,11 +316,21 @@ bool OrbSlam::trackLocalMap(Frame& frame, const SE3& T_c_w_predicted, double rad
         }
       }
     }
+    if (best_i >= 0) ++dbg_any;
+    if (best_i >= 0 && best <= params_.max_descriptor_distance) ++dbg_th;
     if (best_i < 0 || best > params_.max_descriptor_distance) continue;
     if (best_level == second_level && best > params_.match_ratio * second) continue;
+    ++dbg_ratio;
     const std::size_t bi = static_cast<std::size_t>(best_i);
-    if (match_dist[bi] <= best) continue;  // the keypoint went to a closer point
-    if (frame.match[bi] < 0) ++matched;
+    if (match_dist[bi] <= best) {  // the keypoint went to a closer point: maybe the same one twice
+      frame.duplicates.emplace_back(best_i, c.point);
+      continue;
+    }
+    if (frame.match[bi] < 0) {
+      ++matched;
+    } else {
+      frame.duplicates.emplace_back(best_i, frame.match[bi]);
+    }
     frame.match[bi] = c.point;
     match_dist[bi] = best;
   }
@@ -323,13 +342,14 @@ bool OrbSlam::trackLocalMap(Frame& frame, const SE3& T_c_w_predicted, double rad
     if (frame.match[i] < 0) continue;
     const cv::KeyPoint& kp = frame.keypoints[i];
     p_w.push_back(points_[static_cast<std::size_t>(frame.match[i])].p_w);
-    const double sigma = std::pow(params_.stereo.scale_factor, kp.octave);
+    const double sigma = params_.pixel_sigma_px * std::pow(params_.stereo.scale_factor, kp.octave);
     obs.push_back(ImageObservation{Vec2(kp.pt.x, kp.pt.y), frame.has_stereo ? static_cast<double>(frame.right_x[i]) : -1.0,
                                    1.0 / (sigma * sigma)});
     kp_of.push_back(i);
   }
-  if (static_cast<int>(obs.size()) < params_.min_inliers) return false;
   const PoseOnlyResult res = optimizePose(camera_, T_c_w_predicted, p_w, obs);
+  if (std::getenv("ORB_DEBUG")) std::fprintf(stderr, "frame %ld kfs %zu cand %zu any %d th %d ratio %d matched %zu inl %d kps %zu stereo %ld r %.0f\n", (long)stamp, keyframes_.size(), candidates.size(), dbg_any, dbg_th, dbg_ratio, obs.size(), res.inliers, frame.keypoints.size(), std::count_if(frame.depth.begin(), frame.depth.end(), [](float d){return d>0;}), radius_px);
+  if (static_cast<int>(obs.size()) < params_.min_inliers) return false;
   if (res.inliers < params_.min_inliers) return false;
   frame.T_c_w = res.T_c_w;
   frame.inliers = res.inliers;
@@ -370,7 +390,7 @@ bool OrbSlam::relocalize(Frame& frame, const SE3& T_c_w_predicted, std::int64_t 
           second = dist;
         }
       }
-      if (best_i >= 0 && best <= params_.max_descriptor_distance && best <= 0.8 * second) {
+      if (best_i >= 0 && best <= params_.reloc_max_descriptor_distance && best <= 0.75 * second) {
         pts.push_back(p);
         kps.push_back(best_i);
       }
@@ -385,7 +405,7 @@ bool OrbSlam::relocalize(Frame& frame, const SE3& T_c_w_predicted, std::int64_t 
       const double z = frame.depth[i];
       q_c[j] = Vec3((kp.pt.x - camera_.cx()) * z / camera_.fx(), (kp.pt.y - camera_.cy()) * z / camera_.fy(), z);
       p_w[j] = points_[static_cast<std::size_t>(pts[j])].p_w;
-      const double sigma = std::pow(params_.stereo.scale_factor, kp.octave);
+      const double sigma = params_.pixel_sigma_px * std::pow(params_.stereo.scale_factor, kp.octave);
       obs[j] = ImageObservation{Vec2(kp.pt.x, kp.pt.y), frame.right_x[i], 1.0 / (sigma * sigma)};
     }
     // RANSAC over 3-point rigid alignments (the frame's stereo points to the map's)
@@ -415,19 +435,69 @@ bool OrbSlam::relocalize(Frame& frame, const SE3& T_c_w_predicted, std::int64_t 
     if (best_inliers < params_.reloc_min_inliers / 2) continue;
     const PoseOnlyResult res = optimizePose(camera_, best_T, p_w, obs);
     if (res.inliers < params_.reloc_min_inliers / 2) continue;
+    // the IMU-propagated prediction bounds where the camera can be
+    if ((res.T_c_w.inverse().translation() - c).norm() > params_.reloc_max_jump_m) continue;
     // confirm against the local map from the recovered pose
-    if (trackLocalMap(frame, res.T_c_w, params_.search_radius_px, stamp) && frame.inliers >= params_.reloc_min_inliers) {
+    if (trackLocalMap(frame, res.T_c_w, params_.search_radius_px, stamp) && frame.inliers >= params_.reloc_min_inliers &&
+        (frame.T_c_w.inverse().translation() - c).norm() <= params_.reloc_max_jump_m) {
       return true;
     }
   }
   return false;
 }
 
+void OrbSlam::fuseDuplicates(Frame& frame) {
+  // a point that matched the same keypoint as an inlier and agrees with it is the same
+  // landmark mapped twice: the one with fewer observations joins the other
+  for (const auto& [kp, other] : frame.duplicates) {
+    const int winner = frame.match[static_cast<std::size_t>(kp)];
+    if (winner < 0 || winner == other || points_[static_cast<std::size_t>(other)].bad ||
+        points_[static_cast<std::size_t>(winner)].bad) {
+      continue;
+    }
+    const cv::KeyPoint& key = frame.keypoints[static_cast<std::size_t>(kp)];
+    const double sigma = params_.pixel_sigma_px * std::pow(params_.stereo.scale_factor, key.octave);
+    const ImageObservation obs{Vec2(key.pt.x, key.pt.y), -1.0, 1.0 / (sigma * sigma)};
+    if (reprojectionChi2(camera_, frame.T_c_w, points_[static_cast<std::size_t>(other)].p_w, obs) > kChi2Mono) continue;
+    const bool keep_winner = points_[static_cast<std::size_t>(winner)].observations.size() >=
+                             points_[static_cast<std::size_t>(other)].observations.size();
+    const int keep = keep_winner ? winner : other, drop = keep_winner ? other : winner;
+    replacePoint(drop, keep);
+    frame.match[static_cast<std::size_t>(kp)] = keep;
+  }
+  frame.duplicates.clear();
+}
+
+void OrbSlam::replacePoint(int drop, int keep) {
+  MapPoint& d = points_[static_cast<std::size_t>(drop)];
+  MapPoint& k = points_[static_cast<std::size_t>(keep)];
+  for (const auto& [kf, kp] : d.observations) {
+    KeyFrame& key = keyframes_[static_cast<std::size_t>(kf)];
+    const bool seen = std::any_of(k.observations.begin(), k.observations.end(), [&](const auto& o) { return o.first == kf; });
+    if (seen) {
+      key.points[static_cast<std::size_t>(kp)] = -1;
+    } else {
+      key.points[static_cast<std::size_t>(kp)] = keep;
+      k.observations.emplace_back(kf, kp);
+    }
+  }
+  std::sort(k.observations.begin(), k.observations.end());
+  k.visible += d.visible;
+  k.found += d.found;
+  d.observations.clear();
+  d.bad = true;
+  updatePointDescriptor(k);
+}
+
 bool OrbSlam::needKeyframe(const Frame& frame) const {
   if (frames_since_keyframe_ >= params_.keyframe_max_frames) return true;
   if (frames_since_keyframe_ < params_.keyframe_min_frames) return false;
-  return frame.inliers < params_.keyframe_min_inliers ||
-         frame.inliers < params_.keyframe_track_ratio * reference_points_;
+  // the newest keyframe's points that other keyframes confirm
+  int reference = 0;
+  for (int p : keyframes_.back().points) {
+    if (p >= 0 && points_[static_cast<std::size_t>(p)].observations.size() >= 2) ++reference;
+  }
+  return frame.inliers < params_.keyframe_min_inliers || frame.inliers < params_.keyframe_track_ratio * reference;
 }
 
 int OrbSlam::createPoint(const KeyFrame& kf, int kf_id, int keypoint) {
@@ -490,17 +560,29 @@ void OrbSlam::insertKeyframe(const Frame& frame, std::int64_t index) {
     for (const auto& [kfi, kpi] : mp.observations) n += (mp.p_w - keyframes_[static_cast<std::size_t>(kfi)].center()).normalized();
     mp.normal = n.normalized();
   }
-  // new points from the stereo matches not yet in the map
+  // new points from the stereo matches not yet in the map; one per image location (ORB
+  // finds a corner again on neighbouring pyramid levels)
+  std::vector<std::size_t> taken;
+  for (std::size_t i = 0; i < k.points.size(); ++i) {
+    if (k.points[i] >= 0) taken.push_back(i);
+  }
+  const double min_gap2 = params_.min_point_gap_px * params_.min_point_gap_px;
+  auto near_taken = [&](std::size_t i) {
+    const cv::Point2f& a = k.keypoints[i].pt;
+    return std::any_of(taken.begin(), taken.end(), [&](std::size_t j) {
+      const cv::Point2f& b = k.keypoints[j].pt;
+      return (a.x - b.x) * (a.x - b.x) + (a.y - b.y) * (a.y - b.y) < min_gap2;
+    });
+  };
   for (int i = 0; i < static_cast<int>(k.points.size()); ++i) {
     const std::size_t si = static_cast<std::size_t>(i);
-    if (k.points[si] >= 0 || k.depth[si] <= 0.0f || k.depth[si] > params_.max_point_depth_m) continue;
+    if (k.points[si] >= 0 || k.depth[si] <= 0.0f || k.depth[si] > params_.max_point_depth_m || near_taken(si)) continue;
     const int p = createPoint(k, id, i);
     keyframes_.back().points[si] = p;
     recent_points_.push_back(p);
+    taken.push_back(si);
   }
   frames_since_keyframe_ = 0;
-  reference_points_ = static_cast<int>(std::count_if(keyframes_.back().points.begin(), keyframes_.back().points.end(),
-                                                     [](int p) { return p >= 0; }));
   last_points_.clear();
   for (int p : keyframes_.back().points) {
     if (p >= 0) last_points_.push_back(p);
@@ -586,7 +668,7 @@ void OrbSlam::localBundleAdjustment(int keyframe) {
       if (it == pose_index.end()) continue;
       const KeyFrame& k = keyframes_[static_cast<std::size_t>(kf)];
       const cv::KeyPoint& key = k.keypoints[static_cast<std::size_t>(kp)];
-      const double sigma = std::pow(params_.stereo.scale_factor, key.octave);
+      const double sigma = params_.pixel_sigma_px * std::pow(params_.stereo.scale_factor, key.octave);
       bp.edges.push_back({it->second, static_cast<int>(j),
                           ImageObservation{Vec2(key.pt.x, key.pt.y), k.right_x[static_cast<std::size_t>(kp)], 1.0 / (sigma * sigma)}});
       edge_obs.emplace_back(kf, kp);

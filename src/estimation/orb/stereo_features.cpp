@@ -24,6 +24,7 @@ void OrbStereoParams::visit(config::Visitor& v) {
   v.field("uniqueness_ratio", uniqueness_ratio, {.doc = "best match distance at most this times the runner-up's",
                                                  .rule = inRange(0.1, 1.0)});
   v.field("patch_radius", patch_radius, {.unit = "px", .doc = "patch half-size of the sub-pixel refinement", .rule = inRange(1, 15)});
+  v.field("min_ncc", min_ncc, {.doc = "least zero-mean NCC of the refined stereo match (0: no test)", .rule = inRange(0.0, 1.0)});
   v.field("refine_radius", refine_radius, {.unit = "px", .doc = "sub-pixel search +- px", .rule = inRange(0, 20)});
   v.require(min_disparity_px < max_disparity_px, "max_disparity_px", "must be above min_disparity_px");
 }
@@ -65,14 +66,15 @@ namespace {
 /// Sum of squared differences of two patches, each taken about its own mean (robust to
 /// the small exposure differences between the cameras); a quadratic cost, so a parabola
 /// through its minimum locates the sub-pixel match without the bias of SAD.
-double zssd(const cv::Mat& a, const cv::Mat& b, int ax, int ay, int bx, int by, int r) {
+/// With `energy`, the zero-mean energy of patch a alone (b unused).
+double zssd(const cv::Mat& a, const cv::Mat& b, int ax, int ay, int bx, int by, int r, bool energy = false) {
   double sa = 0.0, sab = 0.0;
   const double n = static_cast<double>((2 * r + 1) * (2 * r + 1));
   for (int dy = -r; dy <= r; ++dy) {
     const std::uint8_t* ra = a.ptr<std::uint8_t>(ay + dy);
     const std::uint8_t* rb = b.ptr<std::uint8_t>(by + dy);
     for (int dx = -r; dx <= r; ++dx) {
-      const double d = static_cast<double>(ra[ax + dx]) - static_cast<double>(rb[bx + dx]);
+      const double d = static_cast<double>(ra[ax + dx]) - (energy ? 0.0 : static_cast<double>(rb[bx + dx]));
       sa += d;
       sab += d * d;
     }
@@ -152,6 +154,12 @@ void OrbStereoExtractor::matchStereo(StereoFeatures& out, const render::Image8& 
     const int k = static_cast<int>(min_it - cost.begin()) - w;
     if (k == -w || k == w) continue;  // minimum on the border: not a clear match
     const double c_m = cost[static_cast<std::size_t>(k + w - 1)], c_0 = *min_it, c_p = cost[static_cast<std::size_t>(k + w + 1)];
+    if (params_.min_ncc > 0.0) {
+      // zero-mean NCC from the SSD and the two patch energies: a patch straddling a depth
+      // edge (the two surfaces shift by different disparities) correlates poorly
+      const double e_l = zssd(L, L, xl, y, xl, y, r, true), e_r = zssd(R, R, xr0 + k, y, xr0 + k, y, r, true);
+      if (e_l <= 0.0 || e_r <= 0.0 || (e_l + e_r - c_0) / (2.0 * std::sqrt(e_l * e_r)) < params_.min_ncc) continue;
+    }
     const double denom = c_m - 2.0 * c_0 + c_p;
     const double delta = denom > 0.0 ? 0.5 * (c_m - c_p) / denom : 0.0;
     const double xr = static_cast<double>(xr0 + k) + std::clamp(delta, -1.0, 1.0) + (kl.pt.x - xl);

@@ -5,17 +5,37 @@
 #include <string>
 
 #include "clbench/config/visitor.hpp"
-#include "clbench/estimation/orb/stereo_features.hpp"
 
 namespace clb::estimation::orb {
+
+/// The stereo ORB front end (stereo_features.hpp).
+struct OrbStereoParams {
+  int features = 1000;          ///< ORB features asked per image
+  int levels = 8;               ///< pyramid levels
+  double scale_factor = 1.2;    ///< pyramid scale between levels
+  int fast_threshold = 12;      ///< FAST threshold (lower = more corners in low texture)
+  int grid_cols = 16;           ///< grid for spreading features over the image
+  int grid_rows = 10;
+  int max_hamming = 64;         ///< largest descriptor distance of a stereo match
+  double uniqueness_ratio = 0.8;  ///< best distance at most this times the runner-up (elsewhere on the row)
+  double max_row_offset_px = 2.0;  ///< at level 0, scaled by the level's factor
+  double min_disparity_px = 0.3;   ///< farther points are not triangulated (~130 m at 39.6 px m)
+  double max_disparity_px = 120.0; ///< nearer than bf / 120 = 0.33 m is rejected
+  int patch_radius = 7;         ///< patch half-size of the sub-pixel refinement (px)
+  int refine_radius = 4;        ///< +- px searched around the descriptor match
+  double min_ncc = 0.0;         ///< least zero-mean NCC of the refined match; 0: no test
+
+  void visit(config::Visitor& v);
+};
 
 struct OrbParams {
   OrbStereoParams stereo;  ///< the ORB stereo front end
 
   // tracking
+  double pixel_sigma_px = 1.0;          ///< px, std dev of a level-0 keypoint position (times the level's scale)
   double search_radius_px = 10.0;       ///< px at level 0 (times the level's scale): projection search
   double wide_search_radius_px = 30.0;  ///< px, the retry after a failed frame
-  int max_descriptor_distance = 90;     ///< largest Hamming distance of a map-point match
+  int max_descriptor_distance = 100;     ///< largest Hamming distance of a map-point match
   double match_ratio = 0.85;            ///< best at most this times the runner-up (same level)
   double min_view_cos = 0.5;            ///< cosine of the largest angle to a point's mean view direction
   int min_inliers = 20;                 ///< quality test: fewer pose-only inliers fail the frame
@@ -27,10 +47,11 @@ struct OrbParams {
 
   // keyframes and mapping
   int keyframe_max_frames = 20;      ///< a keyframe at least every this many tracked frames
-  int keyframe_min_frames = 2;       ///< and not more often than this
-  double keyframe_track_ratio = 0.7; ///< a keyframe when fewer inliers than this times the reference keyframe's points
-  int keyframe_min_inliers = 80;     ///< or when fewer inliers than this
+  int keyframe_min_frames = 5;       ///< and not more often than this
+  double keyframe_track_ratio = 0.7; ///< a keyframe when fewer inliers than this times the newest keyframe's confirmed points (seen by 2+ keyframes)
+  int keyframe_min_inliers = 25;     ///< or when fewer inliers than this
   double max_point_depth_m = 12.0;   ///< stereo points farther than this are not mapped
+  double min_point_gap_px = 3.0;     ///< a new point needs no mapped keypoint nearer than this in its keyframe
   int cull_after_keyframes = 3;      ///< a point seen by one keyframe only this many keyframes later is culled
   double min_found_ratio = 0.25;     ///< a point found in fewer than this fraction of the frames that should see it is culled
   int ba_window = 6;                 ///< keyframes optimized by local bundle adjustment (new one + covisible)
@@ -41,6 +62,8 @@ struct OrbParams {
   int reloc_keyframes = 6;     ///< keyframes tried, nearest the predicted pose first
   int reloc_iterations = 100;  ///< RANSAC iterations (3-point rigid alignment)
   int reloc_min_inliers = 30;  ///< inliers after pose-only optimization to accept
+  int reloc_max_descriptor_distance = 50;  ///< Hamming distance of a relocalization match
+  double reloc_max_jump_m = 1.5;  ///< largest distance of the recovered pose from the prediction
 
   void visit(config::Visitor& v);
 };

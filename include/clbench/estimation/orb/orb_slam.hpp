@@ -123,6 +123,8 @@ class OrbSlam {
   void cullRecentPoints();
   void localBundleAdjustment(int keyframe);
   void markBad(int point);
+  void fuseDuplicates(Frame& frame);
+  void replacePoint(int drop, int keep);
   int createPoint(const KeyFrame& kf, int kf_id, int keypoint);
 
   OrbParams params_;
@@ -138,7 +140,6 @@ class OrbSlam {
   std::vector<int> last_points_;  ///< map points tracked in the last tracked frame
   std::int64_t local_calls_ = 0;  ///< local-map searches so far
   int frames_since_keyframe_ = 0;
-  int reference_points_ = 0;  ///< map points of the newest keyframe
   StageTimes times_;
 };
 

@@ -10,30 +10,12 @@
 
 #include <opencv2/core.hpp>
 
-#include "clbench/config/visitor.hpp"
 #include "clbench/core/geometry.hpp"
+#include "clbench/estimation/orb/orb_params.hpp"
 #include "clbench/render/camera.hpp"
 #include "clbench/render/renderer.hpp"
 
 namespace clb::estimation::orb {
-
-struct OrbStereoParams {
-  int features = 1000;          ///< ORB features asked per image
-  int levels = 8;               ///< pyramid levels
-  double scale_factor = 1.2;    ///< pyramid scale between levels
-  int fast_threshold = 12;      ///< FAST threshold (lower = more corners in low texture)
-  int grid_cols = 16;           ///< grid for spreading features over the image
-  int grid_rows = 10;
-  int max_hamming = 64;         ///< largest descriptor distance of a stereo match
-  double uniqueness_ratio = 0.8;  ///< best distance at most this times the runner-up (elsewhere on the row)
-  double max_row_offset_px = 2.0;  ///< at level 0, scaled by the level's factor
-  double min_disparity_px = 0.3;   ///< farther points are not triangulated (~130 m at 39.6 px m)
-  double max_disparity_px = 120.0; ///< nearer than bf / 120 = 0.33 m is rejected
-  int patch_radius = 7;         ///< patch half-size of the sub-pixel refinement (px)
-  int refine_radius = 4;        ///< +- px searched around the descriptor match
-
-  void visit(config::Visitor& v);
-};
 
 /// Features of one stereo frame, in the left image.
 struct StereoFeatures {
