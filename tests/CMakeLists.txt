@@ -1,8 +1,11 @@
 # One test binary per module folder: tests/<module>/*_test.cpp -> <module>_test (label
 # unit), tests/<module>/*_integration_test.cpp -> <module>_integration_test (label
-# integration). Labels `slow` and `benchmark` are not run by scripts/test.sh.
+# integration). Labels `slow` and `benchmark` are not run by scripts/test.sh; `slurm` is (below).
 find_package(GTest REQUIRED)
 include(GoogleTest)
+# Google Benchmark (libbenchmark-dev): tests/<module>/*_benchmark.cpp -> <module>_benchmark,
+# an executable run by hand (not a ctest).
+find_package(benchmark QUIET)
 
 set(CLBENCH_TEST_DATA_DIR ${PROJECT_SOURCE_DIR}/../shared/data)
 
@@ -41,6 +44,11 @@ foreach(dir ${CLBENCH_TEST_MODULES})
   if(slow_tests)
     clbench_add_test_binary(${module}_slow_test slow ${slow_tests})
   endif()
+  file(GLOB benchmarks CONFIGURE_DEPENDS ${dir}/*_benchmark.cpp)
+  if(benchmarks AND benchmark_FOUND)
+    add_executable(${module}_benchmark ${benchmarks})
+    target_link_libraries(${module}_benchmark PRIVATE clbench::clbench clbench_warnings benchmark::benchmark_main)
+  endif()
 endforeach()
 
 # The install test: install into a scratch prefix, build the example experiment program
@@ -51,3 +59,10 @@ add_test(NAME install.example_program
           -DWORK_DIR=${PROJECT_BINARY_DIR}/install-test
           -P ${PROJECT_SOURCE_DIR}/tests/install/run_example_test.cmake)
 set_tests_properties(install.example_program PROPERTIES LABELS integration TIMEOUT 600)
+
+# The Slurm test: a real one-node cluster (installed and started by the test, stopped
+# afterwards) runs the smoke sweep as a job array. Label `slurm`; scripts/test.sh runs it.
+add_test(NAME sweep.slurm_cluster
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep/slurm_cluster_test.sh
+          $<TARGET_FILE:clbench_cli> ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/slurm-test)
+set_tests_properties(sweep.slurm_cluster PROPERTIES LABELS slurm TIMEOUT 900)
