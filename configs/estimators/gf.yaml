@@ -8,6 +8,7 @@ gf:
     max_hamming: 80
     uniqueness_ratio: 0.9
   min_inliers: 20
-  match_budget: 100
-  selection: stochastic_greedy
+  good_features:
+    budget: 100
+    selection: stochastic_greedy
   lazy_stereo: true

@@ -158,6 +158,7 @@ EstimatorRegistry::EstimatorRegistry() {
   add("delayed_truth", makeDelayedTruthEstimator);
   add("synthetic", makeSyntheticEstimator);
   add("orb", orb::makeOrbEstimator);
+  add("gf", orb::makeGfEstimator);
 }
 
 EstimatorRegistry& EstimatorRegistry::instance() {

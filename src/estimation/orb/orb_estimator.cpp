@@ -1,7 +1,7 @@
 #include "clbench/estimation/orb/orb_estimator.hpp"
 
-#include <cstdio>
-#include <cstdlib>
+#include <cmath>
+#include <memory>
 
 #include "clbench/core/log.hpp"
 #include "clbench/estimation/baselines.hpp"
@@ -44,12 +44,6 @@ class OrbEstimator final : public FusedPoseEstimator {
     }
     const SE3 T_w_c_predicted = predictedPose(f.t_ns) * T_b_cl_;
     const TrackOutcome out = slam_.process(*f.images, f.index, T_w_c_predicted, [&mark] { mark.ready(); });
-    if (std::getenv("ORB_DEBUG")) {
-      const SE3 T_true = f.truth_T_w_b * T_b_cl_;
-      std::fprintf(stderr, "truth %ld pred_err %.3f m %.2f deg, track_err %.3f m %.2f deg state %d kf %d\n", (long)f.index,
-                   (T_w_c_predicted.translation() - T_true.translation()).norm(), radToDeg(logSO3(T_w_c_predicted.linear().transpose() * T_true.linear()).norm()),
-                   (out.T_w_c.translation() - T_true.translation()).norm(), radToDeg(logSO3(out.T_w_c.linear().transpose() * T_true.linear()).norm()), (int)out.state, (int)out.keyframe);
-    }
     switch (out.state) {
       case TrackState::kInitializing:
         reportStatus(EstimatorStatus::kInitializing);
@@ -79,6 +73,28 @@ class OrbEstimator final : public FusedPoseEstimator {
 
 std::unique_ptr<Estimator> makeOrbEstimator(const EstimatorContext& context) {
   return std::make_unique<OrbEstimator>(context, "orb", context.params->orb, 0, CandidateSelector{}, false);
+}
+
+std::unique_ptr<Estimator> makeGfEstimator(const EstimatorContext& context) {
+  const GfParams& p = context.params->gf;
+  // the candidates' whitened pose Jacobians (monocular: lazy stereo has no right match
+  // yet), then the log-det selection under the budget
+  auto rng = std::make_shared<Rng>(context.streams.stream("estimator.gf.selection"));
+  const render::CameraParams camera = *context.camera;
+  const gf::GoodFeatureParams selection = p.good_features;
+  const double scale = p.stereo.scale_factor;
+  CandidateSelector selector = [rng, camera, selection, scale](const std::vector<Candidate>& candidates, int budget) {
+    std::vector<gf::FeatureJacobian> jacobians;
+    jacobians.reserve(candidates.size());
+    for (const Candidate& c : candidates) {
+      jacobians.push_back(gf::projectionJacobian(c.p_c, camera, selection.pixel_sigma_px * std::pow(scale, c.level), false));
+    }
+    gf::GoodFeatureParams params = selection;
+    params.budget = budget;
+    const gf::SelectionResult chosen = gf::selectGoodFeatures(jacobians, params, rng.get());
+    return std::vector<int>(chosen.selected.begin(), chosen.selected.end());
+  };
+  return std::make_unique<OrbEstimator>(context, "gf", p, p.good_features.budget, std::move(selector), p.lazy_stereo);
 }
 
 }  // namespace clb::estimation::orb

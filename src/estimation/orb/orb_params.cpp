@@ -41,10 +41,7 @@ void OrbParams::visit(config::Visitor& v) {
 
 void GfParams::visit(config::Visitor& v) {
   OrbParams::visit(v);
-  v.field("match_budget", match_budget, {.doc = "map points matched per frame, chosen by pose information", .rule = config::inRange(10, 2000)});
-  v.field("selection", selection, {.doc = "log-det selection of the points to match first: greedy, stochastic_greedy",
-                                   .rule = config::oneOf({"greedy", "stochastic_greedy"})});
-  v.field("stochastic_epsilon", stochastic_epsilon, {.doc = "stochastic greedy: samples per step n / budget ln(1 / epsilon)", .rule = config::inRange(1e-6, 1.0)});
+  v.field("good_features", good_features, {.doc = "matching budget and log-det selection of the points matched first"});
   v.field("lazy_stereo", lazy_stereo, {.doc = "right image and stereo matching after the pose is ready, only when mapping needs them"});
 }
 

@@ -4,8 +4,6 @@
 #include <bit>
 #include <cmath>
 #include <cstring>
-#include <cstdio>
-#include <cstdlib>
 #include <limits>
 #include <map>
 
@@ -282,7 +280,6 @@ bool OrbSlam::trackLocalMap(Frame& frame, const SE3& T_c_w_predicted, double rad
   frame.duplicates.clear();
   std::vector<int> match_dist(frame.keypoints.size(), std::numeric_limits<int>::max());
   int matched = 0;
-  int dbg_any = 0, dbg_th = 0, dbg_ratio = 0;
   for (int ci : order) {
     if (budget_ > 0 && matched >= budget_) break;
     const Candidate& c = candidates[static_cast<std::size_t>(ci)];
@@ -316,11 +313,8 @@ bool OrbSlam::trackLocalMap(Frame& frame, const SE3& T_c_w_predicted, double rad
         }
       }
     }
-    if (best_i >= 0) ++dbg_any;
-    if (best_i >= 0 && best <= params_.max_descriptor_distance) ++dbg_th;
     if (best_i < 0 || best > params_.max_descriptor_distance) continue;
     if (best_level == second_level && best > params_.match_ratio * second) continue;
-    ++dbg_ratio;
     const std::size_t bi = static_cast<std::size_t>(best_i);
     if (match_dist[bi] <= best) {  // the keypoint went to a closer point: maybe the same one twice
       frame.duplicates.emplace_back(best_i, c.point);
@@ -347,9 +341,8 @@ bool OrbSlam::trackLocalMap(Frame& frame, const SE3& T_c_w_predicted, double rad
                                    1.0 / (sigma * sigma)});
     kp_of.push_back(i);
   }
-  const PoseOnlyResult res = optimizePose(camera_, T_c_w_predicted, p_w, obs);
-  if (std::getenv("ORB_DEBUG")) std::fprintf(stderr, "frame %ld kfs %zu cand %zu any %d th %d ratio %d matched %zu inl %d kps %zu stereo %ld r %.0f\n", (long)stamp, keyframes_.size(), candidates.size(), dbg_any, dbg_th, dbg_ratio, obs.size(), res.inliers, frame.keypoints.size(), std::count_if(frame.depth.begin(), frame.depth.end(), [](float d){return d>0;}), radius_px);
   if (static_cast<int>(obs.size()) < params_.min_inliers) return false;
+  const PoseOnlyResult res = optimizePose(camera_, T_c_w_predicted, p_w, obs);
   if (res.inliers < params_.min_inliers) return false;
   frame.T_c_w = res.T_c_w;
   frame.inliers = res.inliers;

@@ -13,5 +13,6 @@
 namespace clb::estimation::orb {
 
 std::unique_ptr<Estimator> makeOrbEstimator(const EstimatorContext& context);
+std::unique_ptr<Estimator> makeGfEstimator(const EstimatorContext& context);
 
 }  // namespace clb::estimation::orb

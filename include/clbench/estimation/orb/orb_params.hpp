@@ -5,6 +5,7 @@
 #include <string>
 
 #include "clbench/config/visitor.hpp"
+#include "clbench/estimation/gf/good_features.hpp"
 
 namespace clb::estimation::orb {
 
@@ -32,7 +33,7 @@ struct OrbParams {
   OrbStereoParams stereo;  ///< the ORB stereo front end
 
   // tracking
-  double pixel_sigma_px = 1.0;          ///< px, std dev of a level-0 keypoint position (times the level's scale)
+  double pixel_sigma_px = 2.0;          ///< px, std dev of a level-0 keypoint position (times the level's scale); the rendered noise moves FAST corners by ~1-2 px
   double search_radius_px = 10.0;       ///< px at level 0 (times the level's scale): projection search
   double wide_search_radius_px = 30.0;  ///< px, the retry after a failed frame
   int max_descriptor_distance = 100;     ///< largest Hamming distance of a map-point match
@@ -70,11 +71,9 @@ struct OrbParams {
 
 /// `gf`: `orb` plus good-feature matching under a budget and lazy stereo.
 struct GfParams : OrbParams {
-  int match_budget = 100;  ///< map points matched per frame, chosen by pose information
-  /// greedy or stochastic_greedy log-det selection of the points to match first
-  std::string selection = "stochastic_greedy";
-  double stochastic_epsilon = 0.1;  ///< stochastic greedy: samples per step = n / budget * ln(1 / epsilon)
-  bool lazy_stereo = true;          ///< right image and stereo matching after the pose is ready, only when mapping needs them
+  /// the matching budget and the log-det selection (estimation/gf/good_features.hpp)
+  gf::GoodFeatureParams good_features;
+  bool lazy_stereo = true;  ///< right image and stereo matching after the pose is ready, only when mapping needs them
 
   void visit(config::Visitor& v);
 };
