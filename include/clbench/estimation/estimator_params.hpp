@@ -4,6 +4,7 @@
 
 #include "clbench/config/visitor.hpp"
 #include "clbench/estimation/fusion_filter.hpp"
+#include "clbench/estimation/orb/orb_params.hpp"
 #include "clbench/estimation/sliding_window/sliding_window.hpp"
 
 namespace clb::estimation {
@@ -25,6 +26,8 @@ struct EstimatorParams {
   FusionParams fusion;              ///< for loosely coupled estimators
   SyntheticParams synthetic;        ///< for `synthetic`
   sliding_window::SlidingWindowParams sliding_window;  ///< for `sliding_window`
+  orb::OrbParams orb;               ///< for `orb`
+  orb::GfParams gf;                 ///< for `gf`
   void visit(config::Visitor& v);
 };
 
