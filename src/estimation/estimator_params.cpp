@@ -20,6 +20,7 @@ void EstimatorParams::visit(config::Visitor& v) {
           {.unit = "s", .doc = "length of the start phase", .rule = config::inRange(0.0, 60.0)});
   v.field("fusion", fusion, {.doc = "MSF-style fusion filter of loosely coupled estimators"});
   v.field("synthetic", synthetic, {.doc = "drift and noise of the synthetic estimator"});
+  v.field("msckf", msckf, {.doc = "filter of the msckf estimator (docs/estimators/msckf.md)"});
 }
 
 }  // namespace clb::estimation

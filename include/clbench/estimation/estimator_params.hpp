@@ -4,6 +4,7 @@
 
 #include "clbench/config/visitor.hpp"
 #include "clbench/estimation/fusion_filter.hpp"
+#include "clbench/estimation/msckf/msckf_params.hpp"
 
 namespace clb::estimation {
 
@@ -23,6 +24,7 @@ struct EstimatorParams {
   double start_duration_s = 10.0;  ///< s, length of the start phase
   FusionParams fusion;              ///< for loosely coupled estimators
   SyntheticParams synthetic;        ///< for `synthetic`
+  msckf::MsckfParams msckf;         ///< for `msckf`
   void visit(config::Visitor& v);
 };
 

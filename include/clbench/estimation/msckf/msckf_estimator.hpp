@@ -1,0 +1,68 @@
+#pragma once
+/// \file The `msckf` estimator: our implementation of the MSCKF design (Mourikis &
+/// Roumeliotis 2007; stereo as in Sun et al. 2018), tightly coupled, on the Estimator
+/// interface directly.
+///
+/// Slow path (processFrame, timed): the filter is propagated with the IMU samples up to the
+/// frame's capture (the last reading extrapolated over the rest of the interval), the front
+/// end tracks the features (told the gyro's rotation since the previous frame), and the
+/// filter clones and updates. The result carries the updated IMU state at capture.
+/// Fast path: `deliver` adopts that state and propagates it through the IMU samples received
+/// since the capture; `addImu` propagates it by each new sample, and `estimate` extrapolates it
+/// to the asked time with the latest reading. So a visual update reaches the output only when
+/// it is delivered: the latency of the update is the latency of the estimate's correction.
+/// Poses in and out are of base_link; the filter runs in the IMU frame.
+#include <deque>
+#include <functional>
+#include <memory>
+#include <vector>
+
+#include "clbench/estimation/estimator.hpp"
+#include "clbench/estimation/msckf/filter.hpp"
+
+namespace clb::estimation::msckf {
+
+/// Tracks features in one frame: normalized coordinates with stable ids. `R_cprev_ccur` is
+/// the predicted rotation of the left camera since the previous frame (from the gyro).
+using FrontEnd = std::function<std::vector<FeatureMeasurement>(const StereoFrame& frame, const Mat3& R_cprev_ccur)>;
+
+class MsckfEstimator final : public Estimator {
+ public:
+  /// `uses_images`: whether `front_end` reads the frames' images.
+  MsckfEstimator(const EstimatorContext& context, FrontEnd front_end, bool uses_images);
+
+  bool usesImages() const override { return uses_images_; }
+  void initialize(const InitialState& s) override;
+  void addImu(const sensors::ImuSample& m) override;
+  VisualResult processFrame(const StereoFrame& f, ReadyMark& mark) override;
+  void deliver(const VisualResult& r) override;
+  std::optional<Estimate> estimate(TimeNs t_ns) const override;
+  EstimatorStatus status() const override { return status_; }
+
+  /// The slow path's filter (tests).
+  const MsckfFilter& filter() const { return filter_; }
+  /// The last frame's update (tests, logs).
+  const UpdateStats& lastUpdate() const { return last_update_; }
+
+ private:
+  void trimImu();
+
+  FrontEnd front_end_;
+  bool uses_images_;
+  double gravity_;
+  SE3 T_b_imu_;
+  Mat3 R_i_cl_;
+  MsckfFilter filter_;
+  // slow path
+  sensors::ImuSample slow_reading_;  // the last sample the filter was propagated with
+  std::optional<Mat3> last_frame_R_w_i_;
+  UpdateStats last_update_;
+  // fast path
+  std::deque<sensors::ImuSample> imu_;  // samples after min(delivered capture, filter time)
+  ImuState delivered_;                  // the last delivered state, at its capture
+  ImuState fast_;                       // delivered_ propagated to the latest sample
+  sensors::ImuSample last_reading_;
+  EstimatorStatus status_ = EstimatorStatus::kInitializing;
+};
+
+}  // namespace clb::estimation::msckf

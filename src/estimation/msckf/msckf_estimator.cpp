@@ -1,0 +1,121 @@
+#include "clbench/estimation/msckf/msckf_estimator.hpp"
+
+#include <algorithm>
+
+#include "clbench/core/error.hpp"
+
+namespace clb::estimation::msckf {
+namespace {
+
+ImuNoise imuNoise(const EstimatorContext& context) {
+  ImuNoise n;
+  n.gravity = context.gravity;
+  if (context.imu != nullptr) {
+    n.gyro_noise_density = context.imu->gyroscope_noise_density;
+    n.accel_noise_density = context.imu->accelerometer_noise_density;
+    n.gyro_random_walk = context.imu->gyroscope_random_walk;
+    n.accel_random_walk = context.imu->accelerometer_random_walk;
+  }
+  return n;
+}
+
+StereoRig rigOf(const EstimatorContext& context) {
+  const SE3 T_imu_b = context.T_b_imu.inverse();
+  return StereoRig{T_imu_b * context.T_b_cl, T_imu_b * context.T_b_cr};
+}
+
+const MsckfParams& paramsOf(const EstimatorContext& context) {
+  CLB_CHECK(context.params != nullptr && context.camera != nullptr, "msckf needs estimator and camera params");
+  return context.params->msckf;
+}
+
+}  // namespace
+
+MsckfEstimator::MsckfEstimator(const EstimatorContext& context, FrontEnd front_end, bool uses_images)
+    : front_end_(std::move(front_end)),
+      uses_images_(uses_images),
+      gravity_(context.gravity),
+      T_b_imu_(context.T_b_imu),
+      R_i_cl_(rigOf(context).T_i_cl.linear()),
+      filter_(paramsOf(context), imuNoise(context), rigOf(context), context.camera->fx()) {}
+
+void MsckfEstimator::initialize(const InitialState& s) {
+  ImuState x;
+  x.t_ns = s.t_ns;
+  const SE3 T_w_i = s.T_w_b * T_b_imu_;
+  x.R_w_i = T_w_i.linear();
+  x.p_w = T_w_i.translation();
+  x.v_w = s.v_w;
+  filter_.initialize(x);
+  delivered_ = x;
+  fast_ = x;
+  slow_reading_ = last_reading_ = sensors::ImuSample{s.t_ns, Vec3::Zero(), Vec3(0.0, 0.0, gravity_)};
+  imu_.clear();
+  last_frame_R_w_i_.reset();
+  status_ = EstimatorStatus::kTracking;
+}
+
+void MsckfEstimator::addImu(const sensors::ImuSample& m) {
+  if (status_ == EstimatorStatus::kInitializing || m.t_ns <= last_reading_.t_ns) return;
+  imu_.push_back(m);
+  propagateMean(fast_, m.t_ns, m.gyro, m.accel, gravity_);
+  last_reading_ = m;
+}
+
+VisualResult MsckfEstimator::processFrame(const StereoFrame& f, ReadyMark& mark) {
+  VisualResult result{.frame = f.index, .capture_ns = f.t_ns, .status = status_};
+  if (status_ != EstimatorStatus::kTracking || f.t_ns < filter_.state().t_ns) return result;
+  // the IMU up to the capture: whole samples, then the last reading over the remainder
+  for (const sensors::ImuSample& m : imu_) {
+    if (m.t_ns <= filter_.state().t_ns) continue;
+    if (m.t_ns > f.t_ns) break;
+    filter_.propagate(m.t_ns, m.gyro, m.accel);
+    slow_reading_ = m;
+  }
+  filter_.propagate(f.t_ns, slow_reading_.gyro, slow_reading_.accel);
+
+  const Mat3 R_w_i = filter_.state().R_w_i;
+  const Mat3 R_iprev_icur = last_frame_R_w_i_ ? Mat3(last_frame_R_w_i_->transpose() * R_w_i) : Mat3::Identity();
+  last_frame_R_w_i_ = R_w_i;
+  const std::vector<FeatureMeasurement> features = front_end_(f, R_i_cl_.transpose() * R_iprev_icur * R_i_cl_);
+  last_update_ = filter_.addFrame(features);
+  mark.ready();
+  if (!filter_.healthy()) {
+    status_ = result.status = EstimatorStatus::kDiverged;
+    return result;
+  }
+  const ImuState& x = filter_.state();
+  result.has_pose = true;
+  result.T_w_b = x.T_w_i() * T_b_imu_.inverse();
+  result.extra = x;
+  return result;
+}
+
+void MsckfEstimator::deliver(const VisualResult& r) {
+  if (r.status == EstimatorStatus::kDiverged) status_ = EstimatorStatus::kDiverged;
+  const ImuState* x = std::any_cast<ImuState>(&r.extra);
+  if (x == nullptr || !r.has_pose || !x->allFinite() || x->t_ns < delivered_.t_ns) return;
+  delivered_ = *x;
+  fast_ = delivered_;
+  for (const sensors::ImuSample& m : imu_) propagateMean(fast_, m.t_ns, m.gyro, m.accel, gravity_);
+  trimImu();
+}
+
+void MsckfEstimator::trimImu() {
+  const TimeNs keep_after = std::min(delivered_.t_ns, filter_.state().t_ns);
+  while (!imu_.empty() && imu_.front().t_ns <= keep_after) imu_.pop_front();
+}
+
+std::optional<Estimate> MsckfEstimator::estimate(TimeNs t_ns) const {
+  if (status_ != EstimatorStatus::kTracking) return std::nullopt;
+  ImuState x = fast_;
+  propagateMean(x, t_ns, last_reading_.gyro, last_reading_.accel, gravity_);
+  if (!x.allFinite()) return std::nullopt;
+  // base_link's velocity: the IMU's plus the lever arm's
+  const Vec3 omega_w = x.R_w_i * (last_reading_.gyro - x.b_g);
+  const SE3 T_w_b = x.T_w_i() * T_b_imu_.inverse();
+  const Vec3 v_b = x.v_w + omega_w.cross(T_w_b.translation() - x.p_w);
+  return Estimate{t_ns, T_w_b, v_b};
+}
+
+}  // namespace clb::estimation::msckf
