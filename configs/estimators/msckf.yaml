@@ -17,3 +17,7 @@ msckf:
   initial_sigma_yaw: 1.0e-3  # rad
   initial_sigma_bg: 1.0e-3   # rad/s
   initial_sigma_ba: 2.0e-2   # m/s^2
+  klt:                       # the shared stereo KLT front end (docs/estimators/klt.md)
+    max_features: 150        # the feature budget
+    window_px: 15            # px, Lucas-Kanade window (the tracker's default 21 costs ~3 ms more)
+    pyramid_levels: 2

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "clbench/core/error.hpp"
+#include "clbench/estimation/msckf/msckf_estimator.hpp"
 
 namespace clb::estimation {
 
@@ -149,6 +150,7 @@ EstimatorRegistry::EstimatorRegistry() {
   add("truth", makeTruthEstimator);
   add("delayed_truth", makeDelayedTruthEstimator);
   add("synthetic", makeSyntheticEstimator);
+  add("msckf", msckf::makeMsckfEstimator);
 }
 
 EstimatorRegistry& EstimatorRegistry::instance() {

@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "clbench/core/error.hpp"
+#include "clbench/estimation/klt/stereo_tracker.hpp"
 
 namespace clb::estimation::msckf {
 namespace {
@@ -116,6 +117,24 @@ std::optional<Estimate> MsckfEstimator::estimate(TimeNs t_ns) const {
   const SE3 T_w_b = x.T_w_i() * T_b_imu_.inverse();
   const Vec3 v_b = x.v_w + omega_w.cross(T_w_b.translation() - x.p_w);
   return Estimate{t_ns, T_w_b, v_b};
+}
+
+std::unique_ptr<Estimator> makeMsckfEstimator(const EstimatorContext& context) {
+  const MsckfParams& params = paramsOf(context);
+  auto tracker = std::make_shared<klt::StereoKltTracker>(params.klt, *context.camera,
+                                                         context.streams.stream("estimator.msckf.klt"));
+  FrontEnd front_end = [tracker](const StereoFrame& f, const Mat3& R_cprev_ccur) {
+    std::vector<FeatureMeasurement> out;
+    if (!f.images) return out;
+    const klt::TrackedFrame tracked = tracker->track(f.images->left, f.images->right, &R_cprev_ccur);
+    out.reserve(tracked.features.size());
+    for (const klt::FeatureObservation& o : tracked.features) {
+      out.push_back({static_cast<std::int64_t>(o.id), tracker->normalized(o.left_px),
+                     o.has_right ? tracker->normalized(o.right_px) : Vec2::Zero(), o.has_right});
+    }
+    return out;
+  };
+  return std::make_unique<MsckfEstimator>(context, std::move(front_end), true);
 }
 
 }  // namespace clb::estimation::msckf

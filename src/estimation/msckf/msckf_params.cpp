@@ -24,6 +24,7 @@ void MsckfParams::visit(config::Visitor& v) {
   v.field("initial_sigma_yaw", initial_sigma_yaw, {.unit = "rad", .doc = "start yaw", .rule = positive()});
   v.field("initial_sigma_bg", initial_sigma_bg, {.unit = "rad/s", .doc = "start gyro bias (mean zero)", .rule = positive()});
   v.field("initial_sigma_ba", initial_sigma_ba, {.unit = "m/s^2", .doc = "start accelerometer bias (mean zero)", .rule = positive()});
+  v.field("klt", klt, {.doc = "stereo KLT front end; max_features is the feature budget"});
   v.require(min_depth < max_depth, "max_depth", "must exceed min_depth");
   v.require(min_track_length <= max_clones, "min_track_length", "must not exceed max_clones");
 }

@@ -65,4 +65,8 @@ class MsckfEstimator final : public Estimator {
   EstimatorStatus status_ = EstimatorStatus::kInitializing;
 };
 
+/// The registry's `msckf`: the filter behind the shared stereo KLT front end (estimation/klt),
+/// its RANSAC drawing from the episode's stream "estimator.msckf.klt".
+std::unique_ptr<Estimator> makeMsckfEstimator(const EstimatorContext& context);
+
 }  // namespace clb::estimation::msckf

@@ -1,6 +1,7 @@
 #pragma once
 /// \file Parameters of the `msckf` estimator (configs/estimators/msckf.yaml).
 #include "clbench/config/visitor.hpp"
+#include "clbench/estimation/klt/stereo_tracker.hpp"
 
 namespace clb::estimation::msckf {
 
@@ -22,6 +23,7 @@ struct MsckfParams {
   double initial_sigma_yaw = 1e-3;  ///< rad, start yaw
   double initial_sigma_bg = 1e-3;   ///< rad/s, start gyro bias (mean zero)
   double initial_sigma_ba = 2e-2;   ///< m/s^2, start accelerometer bias (mean zero)
+  klt::KltParams klt;               ///< the stereo KLT front end (max_features: the feature budget)
 
   void visit(config::Visitor& v);
 };
