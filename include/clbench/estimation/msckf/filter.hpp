@@ -84,7 +84,8 @@ class MsckfFilter {
 
   /// One frame at the current time: clones the IMU pose, appends the observations to their
   /// tracks, updates with the tracks that ended (not in `features`) and, when the window
-  /// is over max_clones, with the tracks of the oldest clone, which is then removed.
+  /// is over max_clones, with the tracks reaching back to the oldest clone (the longest
+  /// max_tracks_per_update of all these), then removes the oldest clone.
   UpdateStats addFrame(const std::vector<FeatureMeasurement>& features);
 
   const ImuState& state() const { return x_; }
