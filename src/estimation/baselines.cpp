@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "clbench/core/error.hpp"
+#include "clbench/estimation/msckf/msckf_estimator.hpp"
 #include "clbench/estimation/orb/orb_estimator.hpp"
 #include "clbench/estimation/sliding_window/sliding_window.hpp"
 
@@ -161,6 +162,7 @@ EstimatorRegistry::EstimatorRegistry() {
   add("sliding_window", sliding_window::makeSlidingWindowEstimator);
   add("orb", orb::makeOrbEstimator);
   add("gf", orb::makeGfEstimator);
+  add("msckf", msckf::makeMsckfEstimator);
 }
 
 EstimatorRegistry& EstimatorRegistry::instance() {

@@ -23,6 +23,7 @@ void EstimatorParams::visit(config::Visitor& v) {
   v.field("sliding_window", sliding_window, {.doc = "the sliding_window estimator (VINS-style optimization)"});
   v.field("orb", orb, {.doc = "the orb estimator (ORB-SLAM2 stereo design, docs/estimators/orb.md)"});
   v.field("gf", gf, {.doc = "the gf estimator (orb with good-feature matching and lazy stereo, docs/estimators/orb.md)"});
+  v.field("msckf", msckf, {.doc = "filter of the msckf estimator (docs/estimators/msckf.md)"});
 }
 
 }  // namespace clb::estimation

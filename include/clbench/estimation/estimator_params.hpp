@@ -4,6 +4,7 @@
 
 #include "clbench/config/visitor.hpp"
 #include "clbench/estimation/fusion_filter.hpp"
+#include "clbench/estimation/msckf/msckf_params.hpp"
 #include "clbench/estimation/orb/orb_params.hpp"
 #include "clbench/estimation/sliding_window/sliding_window.hpp"
 
@@ -28,6 +29,7 @@ struct EstimatorParams {
   sliding_window::SlidingWindowParams sliding_window;  ///< for `sliding_window`
   orb::OrbParams orb;               ///< for `orb`
   orb::GfParams gf;                 ///< for `gf`
+  msckf::MsckfParams msckf;         ///< for `msckf`
   void visit(config::Visitor& v);
 };
 
