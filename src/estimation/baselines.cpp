@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "clbench/core/error.hpp"
+#include "clbench/estimation/direct/direct_estimator.hpp"
 
 namespace clb::estimation {
 
@@ -41,19 +42,28 @@ void FusedPoseEstimator::addImu(const sensors::ImuSample& m) {
   if (m.t_ns > filter_.state().t_ns) filter_.addImu(m.t_ns, m.gyro, m.accel);
 }
 
-VisualResult FusedPoseEstimator::processFrame(const StereoFrame& f, ReadyMark&) {
+VisualResult FusedPoseEstimator::processFrame(const StereoFrame& f, ReadyMark& mark) {
   VisualResult r;
   r.frame = f.index;
   r.capture_ns = f.t_ns;
+  reported_status_ = EstimatorStatus::kTracking;
   if (const auto T = measure(f)) {
     r.has_pose = true;
     r.T_w_b = *T;
   }
+  r.status = reported_status_;
+  mark.ready();
+  afterReady(f);
   return r;
+}
+
+SE3 FusedPoseEstimator::predictedPose(TimeNs t_ns) const {
+  return filter_.stateAt(t_ns).T_w_b() * T_b_imu_.inverse();
 }
 
 void FusedPoseEstimator::deliver(const VisualResult& r) {
   if (r.has_pose) filter_.addPose(r.capture_ns, r.T_w_b * T_b_imu_);
+  if (status_ != EstimatorStatus::kDiverged) status_ = r.status;
   const FusionState& s = filter_.state();
   if (!s.p_w.allFinite() || !s.q_w_b.coeffs().allFinite()) status_ = EstimatorStatus::kDiverged;
 }
@@ -149,6 +159,7 @@ EstimatorRegistry::EstimatorRegistry() {
   add("truth", makeTruthEstimator);
   add("delayed_truth", makeDelayedTruthEstimator);
   add("synthetic", makeSyntheticEstimator);
+  add("direct", direct::makeDirectEstimator);
 }
 
 EstimatorRegistry& EstimatorRegistry::instance() {

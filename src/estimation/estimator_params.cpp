@@ -11,7 +11,7 @@ void SyntheticParams::visit(config::Visitor& v) {
 }
 
 void EstimatorParams::visit(config::Visitor& v) {
-  v.field("id", id, {.doc = "registry id: truth, delayed_truth, synthetic, or one a program registers",
+  v.field("id", id, {.doc = "registry id: truth, delayed_truth, synthetic, direct, or one a program registers",
                      .required = true});
   v.field("start_motion", start_motion,
           {.doc = "motion before the trajectory: auto (the estimator's choice), static, circle",
@@ -20,6 +20,7 @@ void EstimatorParams::visit(config::Visitor& v) {
           {.unit = "s", .doc = "length of the start phase", .rule = config::inRange(0.0, 60.0)});
   v.field("fusion", fusion, {.doc = "MSF-style fusion filter of loosely coupled estimators"});
   v.field("synthetic", synthetic, {.doc = "drift and noise of the synthetic estimator"});
+  v.field("direct", direct, {.doc = "the semi-direct stereo odometry (docs/estimators/direct.md)"});
 }
 
 }  // namespace clb::estimation

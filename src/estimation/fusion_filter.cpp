@@ -163,6 +163,19 @@ FusionState FusionFilter::predict(TimeNs t_ns) const {
   return s;
 }
 
+FusionState FusionFilter::stateAt(TimeNs t_ns) const {
+  if (t_ns >= state().t_ns) return predict(t_ns);
+  if (t_ns <= history_.front().t_ns) return history_.front();
+  // history_[i + 1] is the state after events_[i]: the last state at or before t_ns
+  std::size_t i = history_.size() - 1;
+  while (i > 0 && history_[i].t_ns > t_ns) --i;
+  FusionState s = history_[i];
+  std::size_t j = i;  // events_[j] is the event after history_[i]
+  while (j < events_.size() && events_[j].is_pose) ++j;
+  if (j < events_.size()) propagate(s, t_ns, events_[j].gyro, events_[j].accel);
+  return s;
+}
+
 void FusionFilter::trimHistory() {
   const TimeNs keep_from = history_.back().t_ns - fromSeconds(params_.history_s);
   while (events_.size() > 1 && history_[1].t_ns < keep_from) {

@@ -41,6 +41,22 @@ TEST(FusionFilter, DeadReckoningFollowsAnExactCircle) {
   EXPECT_LT(angleBetween(f.state().q_w_b, Quat(expected.linear())), 1e-9);
 }
 
+TEST(FusionFilter, StateAtAPastTimeFollowsTheCircle) {
+  const Circle c;
+  FusionFilter f(params());
+  f.initialize(0, c.pose(0), c.velocity(0));
+  const RateSchedule imu(200.0);
+  for (int k = 1; k <= 200; ++k) f.addImu(imu.at(k), c.gyro(), c.accel());
+  // between two samples and on one: close to the exact circle; at the latest: the state
+  for (const double t : {0.5012, 0.75}) {
+    const FusionState s = f.stateAt(fromSeconds(t));
+    EXPECT_EQ(s.t_ns, fromSeconds(t));
+    EXPECT_LT((s.p_w - c.pose(t).translation()).norm(), 1e-3) << t;
+    EXPECT_LT(angleBetween(s.q_w_b, Quat(c.pose(t).linear())), 1e-9) << t;
+  }
+  EXPECT_EQ(f.stateAt(imu.at(200)).p_w, f.state().p_w);
+}
+
 TEST(FusionFilter, PoseUpdatesRemoveBiasesAndDrift) {
   const Circle c;
   FusionFilter f(params());

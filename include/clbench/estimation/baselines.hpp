@@ -33,11 +33,21 @@ class FusedPoseEstimator : public Estimator {
  protected:
   /// The base_link pose measured from frame `f`, or nullopt when there is none.
   virtual std::optional<SE3> measure(const StereoFrame& f) = 0;
+  /// For `measure`: the filter's base_link pose at `t_ns` (IMU-predicted from the samples
+  /// added so far, i.e. up to processFrame's start), a motion prior.
+  SE3 predictedPose(TimeNs t_ns) const;
+  /// Work after the pose, called once the pose of `f` is marked ready (ReadyMark): it
+  /// keeps the resource busy but does not delay the pose's delivery.
+  virtual void afterReady(const StereoFrame& f) { (void)f; }
+  /// For `measure`: the status this frame's result carries; `deliver` makes it the
+  /// estimator's status (kTracking unless reported otherwise).
+  void reportStatus(EstimatorStatus s) { reported_status_ = s; }
 
  private:
   FusionFilter filter_;
   SE3 T_b_imu_;
   EstimatorStatus status_ = EstimatorStatus::kInitializing;
+  EstimatorStatus reported_status_ = EstimatorStatus::kTracking;
 };
 
 }  // namespace clb::estimation

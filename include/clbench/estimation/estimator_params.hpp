@@ -3,6 +3,7 @@
 #include <string>
 
 #include "clbench/config/visitor.hpp"
+#include "clbench/estimation/direct/direct_params.hpp"
 #include "clbench/estimation/fusion_filter.hpp"
 
 namespace clb::estimation {
@@ -23,6 +24,7 @@ struct EstimatorParams {
   double start_duration_s = 10.0;  ///< s, length of the start phase
   FusionParams fusion;              ///< for loosely coupled estimators
   SyntheticParams synthetic;        ///< for `synthetic`
+  direct::DirectParams direct;      ///< for `direct`
   void visit(config::Visitor& v);
 };
 

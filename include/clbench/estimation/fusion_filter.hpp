@@ -79,6 +79,10 @@ class FusionFilter {
   const FusionState& state() const;
   /// The pose at `t_ns` >= latest sample, extrapolated with the latest IMU reading.
   FusionState predict(TimeNs t_ns) const;
+  /// The state at `t_ns` from the buffered history (propagated with the IMU sample that
+  /// spans it), or predict(t_ns) beyond the latest sample; the oldest kept state before
+  /// the history.
+  FusionState stateAt(TimeNs t_ns) const;
 
  private:
   struct Event {

@@ -1,0 +1,15 @@
+#pragma once
+/// \file The `direct` estimator: the semi-direct stereo odometry (odometry.hpp) loosely
+/// coupled with the fusion filter. Each frame's motion prior is the last visual pose moved
+/// by the filter's IMU-predicted motion since that frame; the measured left-camera pose
+/// goes to the filter as a base_link pose (T_w_b = T_w_cl T_b_cl^-1) stamped at capture.
+/// Status kLost while the odometry is lost (relocalizing or restarting its map).
+#include <memory>
+
+#include "clbench/estimation/estimator.hpp"
+
+namespace clb::estimation::direct {
+
+std::unique_ptr<Estimator> makeDirectEstimator(const EstimatorContext& context);
+
+}  // namespace clb::estimation::direct

@@ -1,0 +1,48 @@
+#include "clbench/estimation/direct/direct_estimator.hpp"
+
+#include "clbench/core/error.hpp"
+#include "clbench/estimation/baselines.hpp"
+#include "clbench/estimation/direct/odometry.hpp"
+
+namespace clb::estimation::direct {
+
+namespace {
+
+class DirectEstimator final : public FusedPoseEstimator {
+ public:
+  explicit DirectEstimator(const EstimatorContext& context)
+      : FusedPoseEstimator(context), odometry_(context.params->direct, *context.camera), T_b_cl_(context.T_b_cl) {}
+  bool usesImages() const override { return true; }
+
+ protected:
+  std::optional<SE3> measure(const StereoFrame& f) override {
+    CLB_CHECK(f.images != nullptr, "the direct estimator needs the stereo images");
+    // the prior: the last visual pose moved by the filter's motion since its capture
+    SE3 T_w_b_prior = predictedPose(f.t_ns);
+    if (last_) T_w_b_prior = last_->second * predictedPose(last_->first).inverse() * T_w_b_prior;
+    const TrackResult r = odometry_.track(*f.images, T_w_b_prior * T_b_cl_);
+    if (!r.tracking) {
+      last_.reset();
+      reportStatus(EstimatorStatus::kLost);
+      return std::nullopt;
+    }
+    const SE3 T_w_b = r.T_w_c * T_b_cl_.inverse();
+    last_ = {f.t_ns, T_w_b};
+    return T_w_b;
+  }
+  void afterReady(const StereoFrame& f) override { odometry_.finishFrame(*f.images); }
+
+ private:
+  DirectOdometry odometry_;
+  SE3 T_b_cl_;
+  std::optional<std::pair<TimeNs, SE3>> last_;  // capture time and pose of the last tracked frame
+};
+
+}  // namespace
+
+std::unique_ptr<Estimator> makeDirectEstimator(const EstimatorContext& context) {
+  CLB_CHECK(context.camera != nullptr, "the direct estimator needs the camera parameters");
+  return std::make_unique<DirectEstimator>(context);
+}
+
+}  // namespace clb::estimation::direct
