@@ -5,8 +5,6 @@
 #include <numeric>
 
 #include <Eigen/Eigenvalues>
-#include <cstdio>
-#include <cstdlib>
 
 #include "clbench/core/error.hpp"
 
