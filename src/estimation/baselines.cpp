@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "clbench/core/error.hpp"
+#include "clbench/estimation/direct/direct_estimator.hpp"
 #include "clbench/estimation/msckf/msckf_estimator.hpp"
 #include "clbench/estimation/orb/orb_estimator.hpp"
 #include "clbench/estimation/sliding_window/sliding_window.hpp"
@@ -64,6 +65,7 @@ SE3 FusedPoseEstimator::predictedPose(TimeNs t_ns) const {
 void FusedPoseEstimator::deliver(const VisualResult& r) {
   if (status_ != EstimatorStatus::kDiverged) status_ = r.status;
   if (r.has_pose) filter_.addPose(r.capture_ns, r.T_w_b * T_b_imu_);
+  if (status_ != EstimatorStatus::kDiverged) status_ = r.status;
   const FusionState& s = filter_.state();
   if (!s.p_w.allFinite() || !s.q_w_b.coeffs().allFinite()) status_ = EstimatorStatus::kDiverged;
 }
@@ -163,6 +165,7 @@ EstimatorRegistry::EstimatorRegistry() {
   add("orb", orb::makeOrbEstimator);
   add("gf", orb::makeGfEstimator);
   add("msckf", msckf::makeMsckfEstimator);
+  add("direct", direct::makeDirectEstimator);
 }
 
 EstimatorRegistry& EstimatorRegistry::instance() {

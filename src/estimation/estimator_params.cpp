@@ -11,7 +11,7 @@ void SyntheticParams::visit(config::Visitor& v) {
 }
 
 void EstimatorParams::visit(config::Visitor& v) {
-  v.field("id", id, {.doc = "registry id: truth, delayed_truth, synthetic, orb, gf, or one a program registers",
+  v.field("id", id, {.doc = "registry id: truth, delayed_truth, synthetic, msckf, sliding_window, direct, orb, gf, or one a program registers",
                      .required = true});
   v.field("start_motion", start_motion,
           {.doc = "motion before the trajectory: auto (the estimator's choice), static, circle",
@@ -24,6 +24,7 @@ void EstimatorParams::visit(config::Visitor& v) {
   v.field("orb", orb, {.doc = "the orb estimator (ORB-SLAM2 stereo design, docs/estimators/orb.md)"});
   v.field("gf", gf, {.doc = "the gf estimator (orb with good-feature matching and lazy stereo, docs/estimators/orb.md)"});
   v.field("msckf", msckf, {.doc = "filter of the msckf estimator (docs/estimators/msckf.md)"});
+  v.field("direct", direct, {.doc = "the semi-direct stereo odometry (docs/estimators/direct.md)"});
 }
 
 }  // namespace clb::estimation

@@ -3,6 +3,7 @@
 #include <string>
 
 #include "clbench/config/visitor.hpp"
+#include "clbench/estimation/direct/direct_params.hpp"
 #include "clbench/estimation/fusion_filter.hpp"
 #include "clbench/estimation/msckf/msckf_params.hpp"
 #include "clbench/estimation/orb/orb_params.hpp"
@@ -30,6 +31,7 @@ struct EstimatorParams {
   orb::OrbParams orb;               ///< for `orb`
   orb::GfParams gf;                 ///< for `gf`
   msckf::MsckfParams msckf;         ///< for `msckf`
+  direct::DirectParams direct;      ///< for `direct`
   void visit(config::Visitor& v);
 };
 
