@@ -1,9 +1,12 @@
 # The paper's closed-loop study (Tables "Closed-loop Outcomes", high- and low-end IMU):
-# 2 IMUs x 6 trajectories x 3 speeds x estimators x 5 repeats. Only the estimators that
-# exist now are listed (the paper's VI-SLAM columns are missing: see docs/modules/sweep.md).
-# 2 x 6 x 3 x 3 x 5 = 540 tasks.
+# 2 IMUs x 6 trajectories x 3 speeds x the five VI-SLAM designs x 5 repeats = 900 tasks,
+# about 42 h of simulated time. Latency is measured (each processFrame's thread CPU time):
+# run at most one task per free core (`--jobs`), or on a cluster (`clbench sweep slurm`).
+# The baselines (truth, delayed_truth, synthetic) are in baselines_closed_loop.yaml.
 name: paper_closed_loop
 experiment: default
+set:
+  - latency=measured
 axes:
   - key: imu
     values: [adis16448, mpu6000]
@@ -12,5 +15,5 @@ axes:
   - key: speed
     values: [0.5, 1.0, 1.5]
   - key: estimator
-    values: [truth, delayed_truth, synthetic]
+    values: [msckf, sliding_window, direct, gf, orb]
 repeats: 5

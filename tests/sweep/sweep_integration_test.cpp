@@ -34,7 +34,7 @@ fs::path scratch(const std::string& name) {
 
 bool has(const std::string& text, const std::string& needle) { return text.find(needle) != std::string::npos; }
 
-// every file in configs/sweeps is valid: it loads and expands (the paper's 540 tasks take seconds)
+// every file in configs/sweeps is valid: it loads and expands (the paper's 900 tasks take seconds)
 TEST(SweepFiles, EveryShippedSweepFileExpands) {
   int files = 0;
   for (const auto& entry : fs::directory_iterator(fs::path(CLBENCH_SOURCE_DIR) / "configs" / "sweeps")) {
@@ -44,7 +44,10 @@ TEST(SweepFiles, EveryShippedSweepFileExpands) {
     const Sweep s = loadSweep(entry.path().string());
     EXPECT_FALSE(s.tasks.empty());
     if (entry.path().stem() == "paper_closed_loop") {
-      EXPECT_EQ(s.tasks.size(), 2u * 6 * 3 * 3 * 5);
+      EXPECT_EQ(s.tasks.size(), 2u * 6 * 3 * 5 * 5);  // the paper's 900 episodes
+    }
+    if (entry.path().stem() == "paper_open_loop") {
+      EXPECT_EQ(s.tasks.size(), 6u * 5 * 5);
     }
     if (entry.path().stem() == "smoke") {
       EXPECT_EQ(s.tasks.size(), 4u);
