@@ -22,16 +22,27 @@ std::string_view statusName(EstimatorStatus s) {
 
 namespace {
 FusionParams withImuNoise(FusionParams p, const EstimatorContext& context) {
-  p.gravity = context.gravity;
-  if (context.imu != nullptr) {
-    p.gyro_noise_density = context.imu->gyroscope_noise_density;
-    p.accel_noise_density = context.imu->accelerometer_noise_density;
-    p.gyro_random_walk = context.imu->gyroscope_random_walk;
-    p.accel_random_walk = context.imu->accelerometer_random_walk;
-  }
+  const ImuNoise n = imuNoiseOf(context);
+  p.gravity = n.gravity;
+  p.gyro_noise_density = n.gyro_noise_density;
+  p.accel_noise_density = n.accel_noise_density;
+  p.gyro_random_walk = n.gyro_random_walk;
+  p.accel_random_walk = n.accel_random_walk;
   return p;
 }
 }  // namespace
+
+ImuNoise imuNoiseOf(const EstimatorContext& context) {
+  ImuNoise n;
+  n.gravity = context.gravity;
+  if (context.imu != nullptr) {
+    n.gyro_noise_density = context.imu->gyroscope_noise_density;
+    n.accel_noise_density = context.imu->accelerometer_noise_density;
+    n.gyro_random_walk = context.imu->gyroscope_random_walk;
+    n.accel_random_walk = context.imu->accelerometer_random_walk;
+  }
+  return n;
+}
 
 FusedPoseEstimator::FusedPoseEstimator(const EstimatorContext& context)
     : filter_(withImuNoise(context.params->fusion, context)), T_b_imu_(context.T_b_imu) {}

@@ -20,6 +20,7 @@
 #include "clbench/core/random.hpp"
 #include "clbench/core/time.hpp"
 #include "clbench/estimation/estimator_params.hpp"
+#include "clbench/estimation/imu_noise.hpp"
 #include "clbench/render/camera.hpp"
 #include "clbench/render/renderer.hpp"
 #include "clbench/sensors/imu.hpp"
@@ -116,6 +117,10 @@ struct EstimatorContext {
   double gravity = 9.8;           ///< m/s^2
   RandomStreams streams{0};       ///< the episode's streams (draw under "estimator.*")
 };
+
+/// The noise densities of the context's IMU part and its gravity (the defaults of
+/// ImuNoise for the densities when the context has no IMU part).
+ImuNoise imuNoiseOf(const EstimatorContext& context);
 
 using EstimatorFactory = std::function<std::unique_ptr<Estimator>(const EstimatorContext&)>;
 

@@ -8,18 +8,6 @@
 namespace clb::estimation::msckf {
 namespace {
 
-ImuNoise imuNoise(const EstimatorContext& context) {
-  ImuNoise n;
-  n.gravity = context.gravity;
-  if (context.imu != nullptr) {
-    n.gyro_noise_density = context.imu->gyroscope_noise_density;
-    n.accel_noise_density = context.imu->accelerometer_noise_density;
-    n.gyro_random_walk = context.imu->gyroscope_random_walk;
-    n.accel_random_walk = context.imu->accelerometer_random_walk;
-  }
-  return n;
-}
-
 StereoRig rigOf(const EstimatorContext& context) {
   const SE3 T_imu_b = context.T_b_imu.inverse();
   return StereoRig{T_imu_b * context.T_b_cl, T_imu_b * context.T_b_cr};
@@ -38,7 +26,7 @@ MsckfEstimator::MsckfEstimator(const EstimatorContext& context, FrontEnd front_e
       gravity_(context.gravity),
       T_b_imu_(context.T_b_imu),
       R_i_cl_(rigOf(context).T_i_cl.linear()),
-      filter_(paramsOf(context), imuNoise(context), rigOf(context), context.camera->fx()) {}
+      filter_(paramsOf(context), imuNoiseOf(context), rigOf(context), context.camera->fx()) {}
 
 void MsckfEstimator::initialize(const InitialState& s) {
   ImuState x;

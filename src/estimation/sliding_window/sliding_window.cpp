@@ -18,17 +18,6 @@ void SlidingWindowParams::visit(config::Visitor& v) {
 
 namespace {
 
-ImuNoise noiseOf(const EstimatorContext& c) {
-  ImuNoise n;
-  if (c.imu != nullptr) {
-    n.gyro_noise_density = c.imu->gyroscope_noise_density;
-    n.accel_noise_density = c.imu->accelerometer_noise_density;
-    n.gyro_random_walk = c.imu->gyroscope_random_walk;
-    n.accel_random_walk = c.imu->accelerometer_random_walk;
-  }
-  return n;
-}
-
 bool finite(const NavState& s) {
   return s.p_w.allFinite() && s.v_w.allFinite() && s.q_w_i.coeffs().allFinite() && s.b_a.allFinite() &&
          s.b_g.allFinite();
@@ -41,7 +30,7 @@ class SlidingWindowEstimator final : public Estimator {
         gravity_(c.gravity),
         T_b_i_(c.T_b_imu),
         T_i_cl_(c.T_b_imu.inverse() * c.T_b_cl),
-        window_(params_.window, noiseOf(c), c.gravity, c.camera->fx(), T_i_cl_, c.T_b_imu.inverse() * c.T_b_cr),
+        window_(params_.window, imuNoiseOf(c), c.gravity, c.camera->fx(), T_i_cl_, c.T_b_imu.inverse() * c.T_b_cr),
         tracker_(params_.klt, *c.camera, c.streams.stream("estimator.sliding_window.klt")) {}
 
   bool usesImages() const override { return true; }

@@ -21,19 +21,11 @@
 
 #include "clbench/core/geometry.hpp"
 #include "clbench/core/time.hpp"
+#include "clbench/estimation/imu_noise.hpp"
 #include "clbench/estimation/msckf/measurement.hpp"
 #include "clbench/estimation/msckf/msckf_params.hpp"
 
 namespace clb::estimation::msckf {
-
-/// Continuous-time IMU noise (Kalibr densities) and gravity.
-struct ImuNoise {
-  double gyro_noise_density = 4e-4;        ///< rad/s/sqrt(Hz)
-  double accel_noise_density = 2.2563e-3;  ///< m/s^2/sqrt(Hz)
-  double gyro_random_walk = 3e-6;          ///< rad/s^2/sqrt(Hz)
-  double accel_random_walk = 8e-5;         ///< m/s^3/sqrt(Hz)
-  double gravity = 9.8;                    ///< m/s^2, along world -z
-};
 
 /// The IMU part of the nominal state at one time.
 struct ImuState {

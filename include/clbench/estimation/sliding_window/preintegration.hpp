@@ -15,20 +15,15 @@
 
 #include "clbench/core/geometry.hpp"
 #include "clbench/core/time.hpp"
+#include "clbench/estimation/imu_noise.hpp"
 
 namespace clb::estimation::sliding_window {
 
 using Mat15 = Eigen::Matrix<double, 15, 15>;
 using Vec15 = Eigen::Matrix<double, 15, 1>;
 
-/// Continuous-time IMU noise (Kalibr densities).
-struct ImuNoise {
-  double gyro_noise_density = 4e-4;        ///< rad/s/sqrt(Hz)
-  double accel_noise_density = 2.2563e-3;  ///< m/s^2/sqrt(Hz)
-  double gyro_random_walk = 3e-6;          ///< rad/s^2/sqrt(Hz)
-  double accel_random_walk = 8e-5;         ///< m/s^3/sqrt(Hz)
-};
-
+/// Preintegration uses the noise densities of `ImuNoise` (imu_noise.hpp); gravity enters
+/// the residuals, not the preintegrated terms.
 /// Offsets of the error-state blocks.
 inline constexpr int kAlpha = 0, kTheta = 3, kBeta = 6, kBa = 9, kBg = 12;
 
