@@ -33,14 +33,17 @@ int paeth(int a, int b, int c) {
   return pb <= pc ? b : c;
 }
 
+constexpr std::array<std::uint8_t, 4> kFilterTypes = {0, 1, 2, 4};  // None, Sub, Up, Paeth
+using FilterBuffers = std::array<std::vector<std::uint8_t>, kFilterTypes.size()>;
+
 /// One filtered scanline: the filter type (of None, Sub, Up, Paeth) whose output has the
 /// smallest sum of absolute signed bytes (the usual heuristic), then the filtered bytes.
-void filterRow(const std::uint8_t* row, const std::uint8_t* prev, std::size_t n, std::size_t bpp, std::string& out) {
-  static constexpr std::array<std::uint8_t, 4> kTypes = {0, 1, 2, 4};
-  std::array<std::vector<std::uint8_t>, 4> candidates;
+/// `candidates` are scratch rows, reused from row to row.
+void filterRow(const std::uint8_t* row, const std::uint8_t* prev, std::size_t n, std::size_t bpp,
+               FilterBuffers& candidates, std::string& out) {
   std::size_t best = 0;
   long best_cost = -1;
-  for (std::size_t f = 0; f < kTypes.size(); ++f) {
+  for (std::size_t f = 0; f < kFilterTypes.size(); ++f) {
     std::vector<std::uint8_t>& c = candidates[f];
     c.resize(n);
     long cost = 0;
@@ -49,7 +52,7 @@ void filterRow(const std::uint8_t* row, const std::uint8_t* prev, std::size_t n,
       const int up = prev != nullptr ? prev[i] : 0;
       const int up_left = (prev != nullptr && i >= bpp) ? prev[i - bpp] : 0;
       int predicted = 0;
-      switch (kTypes[f]) {
+      switch (kFilterTypes[f]) {
         case 1: predicted = left; break;
         case 2: predicted = up; break;
         case 4: predicted = paeth(left, up, up_left); break;
@@ -63,7 +66,7 @@ void filterRow(const std::uint8_t* row, const std::uint8_t* prev, std::size_t n,
       best = f;
     }
   }
-  out.push_back(static_cast<char>(kTypes[best]));
+  out.push_back(static_cast<char>(kFilterTypes[best]));
   out.append(reinterpret_cast<const char*>(candidates[best].data()), n);
 }
 
@@ -83,6 +86,7 @@ std::string encodePng(const PixelView& image) {
   std::string scanlines;
   scanlines.reserve((row_bytes + 1) * static_cast<std::size_t>(image.height));
   std::vector<std::uint8_t> row(row_bytes), prev(row_bytes);
+  FilterBuffers candidates;
   const auto* base = static_cast<const std::uint8_t*>(image.data);
   for (int y = 0; y < image.height; ++y) {
     const std::uint8_t* src = base + stride * static_cast<std::size_t>(y);
@@ -101,7 +105,7 @@ std::string encodePng(const PixelView& image) {
         }
       }
     }
-    filterRow(row.data(), y > 0 ? prev.data() : nullptr, row_bytes, bpp, scanlines);
+    filterRow(row.data(), y > 0 ? prev.data() : nullptr, row_bytes, bpp, candidates, scanlines);
     std::swap(row, prev);
   }
 

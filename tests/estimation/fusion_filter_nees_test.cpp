@@ -8,6 +8,7 @@
 #include "clbench/core/random.hpp"
 #include "clbench/estimation/fusion_filter.hpp"
 #include "clbench/sensors/imu.hpp"
+#include "common/motion_fixtures.hpp"
 
 namespace clb::estimation {
 namespace {
@@ -15,20 +16,7 @@ namespace {
 constexpr double kG = 9.81;
 using Vec15 = Eigen::Matrix<double, 15, 1>;
 
-/// A planar figure eight, heading along the velocity: p = (A sin wt, B sin 2wt, 0).
-struct FigureEight {
-  double a = 2.0, b = 1.0, w = 0.4;
-  dynamics::FrameState at(TimeNs t_ns) const {
-    const double t = toSeconds(t_ns);
-    const Vec3 p(a * std::sin(w * t), b * std::sin(2 * w * t), 0.0);
-    const Vec3 v(a * w * std::cos(w * t), 2 * b * w * std::cos(2 * w * t), 0.0);
-    dynamics::FrameState s;
-    s.t_ns = t_ns;
-    s.T_w_f = makeSE3(rotationFromYaw(std::atan2(v.y(), v.x())), p);
-    s.v_w = v;
-    return s;
-  }
-};
+using clb::testing::FigureEight;
 
 Vec3 gaussian3(Rng& rng) {
   const double x = rng.gaussian(), y = rng.gaussian(), z = rng.gaussian();

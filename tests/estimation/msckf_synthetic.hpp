@@ -8,6 +8,7 @@
 #include "clbench/core/random.hpp"
 #include "clbench/dynamics/robot_dynamics.hpp"
 #include "clbench/estimation/msckf/filter.hpp"
+#include "common/motion_fixtures.hpp"
 
 namespace clb::estimation::msckf::testing {
 
@@ -27,20 +28,7 @@ inline StereoRig testRig() {
   return StereoRig{T_i_cl, T_i_cl * makeSE3(Mat3::Identity(), Vec3(kBaseline, 0.0, 0.0))};
 }
 
-/// A planar figure eight, heading along the velocity: p = (A sin wt, B sin 2wt, 0).
-struct FigureEight {
-  double a = 2.0, b = 1.0, w = 0.4;
-  dynamics::FrameState at(TimeNs t_ns) const {
-    const double t = toSeconds(t_ns);
-    const Vec3 p(a * std::sin(w * t), b * std::sin(2 * w * t), 0.0);
-    const Vec3 v(a * w * std::cos(w * t), 2 * b * w * std::cos(2 * w * t), 0.0);
-    dynamics::FrameState s;
-    s.t_ns = t_ns;
-    s.T_w_f = makeSE3(rotationFromYaw(std::atan2(v.y(), v.x())), p);
-    s.v_w = v;
-    return s;
-  }
-};
+using clb::testing::FigureEight;
 
 /// Landmarks on a ring of radius 6 m around the path, heights -1 to 2 m.
 inline std::vector<Vec3> ringLandmarks(int count, std::uint64_t seed) {
