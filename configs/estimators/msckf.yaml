@@ -11,6 +11,7 @@ msckf:
   min_depth: 0.2             # m
   max_depth: 40.0            # m
   max_reprojection_px: 4.0   # px, RMS of a triangulated track
+  lost_after_s: 1.0          # s without an accepted update: status lost (the controller stops)
   initial_sigma_p: 1.0e-3    # m
   initial_sigma_v: 1.0e-2    # m/s
   initial_sigma_tilt: 1.0e-3 # rad

@@ -91,19 +91,29 @@ class RecordingMark final : public ReadyMark {
   bool marked = false;
 };
 
-TEST(MsckfEstimator, AVisualResultReachesTheOutputOnlyWhenDelivered) {
-  const testing::FigureEight path;
-  const std::vector<Vec3> landmarks = testing::ringLandmarks(300, 7);
+/// What an estimator context points to: default parameters, the test rig with T_b_imu = identity.
+struct ContextParts {
   EstimatorParams params;
   sensors::ImuParams imu_params;
   render::CameraParams camera;
-  EstimatorContext context;
-  context.params = &params;
-  context.imu = &imu_params;
-  context.camera = &camera;
-  context.gravity = kG;
-  context.T_b_cl = testing::testRig().T_i_cl;
-  context.T_b_cr = testing::testRig().T_i_cr;
+
+  EstimatorContext context() const {
+    EstimatorContext c;
+    c.params = &params;
+    c.imu = &imu_params;
+    c.camera = &camera;
+    c.gravity = kG;
+    c.T_b_cl = testing::testRig().T_i_cl;
+    c.T_b_cr = testing::testRig().T_i_cr;
+    return c;
+  }
+};
+
+TEST(MsckfEstimator, AVisualResultReachesTheOutputOnlyWhenDelivered) {
+  const testing::FigureEight path;
+  const std::vector<Vec3> landmarks = testing::ringLandmarks(300, 7);
+  const ContextParts parts;
+  const EstimatorContext context = parts.context();
   Rng pixels = RandomStreams(3).stream("pixels");
   const StereoRig rig = testing::testRig();
   const FrontEnd front_end = [&](const StereoFrame& f, const Mat3&) {
@@ -162,6 +172,54 @@ TEST(MsckfEstimator, AVisualResultReachesTheOutputOnlyWhenDelivered) {
   EXPECT_NE(before.T_w_b.matrix(), delivered.T_w_b.matrix());
   // and it tracks the truth
   EXPECT_LT((delivered.T_w_b.translation() - path.at(now).T_w_f.translation()).norm(), 0.05);
+}
+
+TEST(MsckfEstimator, IsLostWhileNoUpdateIsAcceptedAndRecovers) {
+  const testing::FigureEight path;
+  const std::vector<Vec3> landmarks = testing::ringLandmarks(300, 7);
+  const ContextParts parts;
+  const double lost_after_s = parts.params.msckf.lost_after_s;
+  Rng pixels = RandomStreams(4).stream("pixels");
+  bool blind = false;
+  const FrontEnd front_end = [&](const StereoFrame& f, const Mat3&) {
+    return blind ? std::vector<FeatureMeasurement>{} : testing::observe(landmarks, f.truth_T_w_b, testing::testRig(), 1.0, &pixels);
+  };
+  MsckfEstimator est(parts.context(), front_end, false);
+  dynamics::FrameState prev = path.at(0);
+  est.initialize({.t_ns = 0, .T_w_b = prev.T_w_f, .v_w = prev.v_w});
+  const RateSchedule imu(200.0), camera_clock(30.0);
+  std::int64_t frame = 0;
+  // the status after each delivered frame, from `from_s` to `to_s`
+  const auto run = [&](double from_s, double to_s) {
+    std::vector<std::pair<double, EstimatorStatus>> statuses;
+    for (std::int64_t k = imu.indexAtOrAfter(fromSeconds(from_s)); imu.at(k) <= fromSeconds(to_s); ++k) {
+      const dynamics::FrameState s = path.at(imu.at(k));
+      est.addImu(sensors::idealImuSample(prev, s, kG));
+      prev = s;
+      for (; camera_clock.at(frame) <= s.t_ns; ++frame) {
+        RecordingMark mark;
+        const TimeNs t_c = camera_clock.at(frame);
+        est.deliver(est.processFrame({.index = frame, .t_ns = t_c, .truth_T_w_b = path.at(t_c).T_w_f}, mark));
+        statuses.emplace_back(toSeconds(t_c), est.status());
+        EXPECT_TRUE(est.estimate(t_c).has_value()) << "the output goes on while lost, at " << toSeconds(t_c) << " s";
+      }
+    }
+    return statuses;
+  };
+  for (const auto& [t, status] : run(0.005, 2.0)) EXPECT_EQ(status, EstimatorStatus::kTracking) << t;
+  blind = true;
+  // the last accepted update was at most one frame before 2 s
+  for (const auto& [t, status] : run(2.005, 4.0)) {
+    if (t < 2.0 + lost_after_s - 0.05) {
+      EXPECT_EQ(status, EstimatorStatus::kTracking) << t;
+    } else if (t > 2.0 + lost_after_s + 0.05) {
+      EXPECT_EQ(status, EstimatorStatus::kLost) << t;
+    }
+  }
+  blind = false;
+  const auto statuses = run(4.005, 5.0);
+  EXPECT_EQ(statuses.back().second, EstimatorStatus::kTracking);
+  EXPECT_LT((est.estimate(fromSeconds(5.0))->T_w_b.translation() - path.at(fromSeconds(5.0)).T_w_f.translation()).norm(), 0.2);
 }
 
 }  // namespace

@@ -166,7 +166,9 @@ UpdateStats MsckfFilter::addFrame(const std::vector<FeatureMeasurement>& feature
     // a used track of the oldest clone restarts from the next frame
     if (k >= ended_count) tracks_.erase(pruned_ids[k - ended_count]);
   }
-  const UpdateStats stats = update(used);
+  UpdateStats stats = update(used);
+  stats.features = static_cast<int>(seen.size());
+  for (const FeatureMeasurement& f : features) stats.stereo += f.has_right ? 1 : 0;
   if (prune) {
     // the remaining tracks lose their observation of the oldest clone
     const std::int64_t oldest = clones_.front().id;

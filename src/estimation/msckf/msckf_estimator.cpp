@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "clbench/core/error.hpp"
+#include "clbench/core/log.hpp"
 #include "clbench/estimation/klt/stereo_tracker.hpp"
 
 namespace clb::estimation::msckf {
@@ -26,7 +27,8 @@ MsckfEstimator::MsckfEstimator(const EstimatorContext& context, FrontEnd front_e
       gravity_(context.gravity),
       T_b_imu_(context.T_b_imu),
       R_i_cl_(rigOf(context).T_i_cl.linear()),
-      filter_(paramsOf(context), imuNoiseOf(context), rigOf(context), context.camera->fx()) {}
+      filter_(paramsOf(context), imuNoiseOf(context), rigOf(context), context.camera->fx()),
+      lost_after_ns_(fromSeconds(paramsOf(context).lost_after_s)) {}
 
 void MsckfEstimator::initialize(const InitialState& s) {
   ImuState x;
@@ -41,6 +43,7 @@ void MsckfEstimator::initialize(const InitialState& s) {
   slow_reading_ = last_reading_ = sensors::ImuSample{s.t_ns, Vec3::Zero(), Vec3(0.0, 0.0, gravity_)};
   imu_.clear();
   last_frame_R_w_i_.reset();
+  last_accepted_ns_ = s.t_ns;
   status_ = EstimatorStatus::kTracking;
 }
 
@@ -53,7 +56,8 @@ void MsckfEstimator::addImu(const sensors::ImuSample& m) {
 
 VisualResult MsckfEstimator::processFrame(const StereoFrame& f, ReadyMark& mark) {
   VisualResult result{.frame = f.index, .capture_ns = f.t_ns, .status = status_};
-  if (status_ != EstimatorStatus::kTracking || f.t_ns < filter_.state().t_ns) return result;
+  const bool running = status_ == EstimatorStatus::kTracking || status_ == EstimatorStatus::kLost;
+  if (!running || f.t_ns < filter_.state().t_ns) return result;
   // the IMU up to the capture: whole samples, then the last reading over the remainder
   for (const sensors::ImuSample& m : imu_) {
     if (m.t_ns <= filter_.state().t_ns) continue;
@@ -73,6 +77,13 @@ VisualResult MsckfEstimator::processFrame(const StereoFrame& f, ReadyMark& mark)
     status_ = result.status = EstimatorStatus::kDiverged;
     return result;
   }
+  // lost while no visual update has been accepted for lost_after_s: the output is IMU dead reckoning
+  if (last_update_.tracks_used > 0) last_accepted_ns_ = f.t_ns;
+  result.status = f.t_ns - last_accepted_ns_ > lost_after_ns_ ? EstimatorStatus::kLost : EstimatorStatus::kTracking;
+  log::debug("msckf: frame ", f.index, " t ", toSeconds(f.t_ns), " s: ", last_update_.features, " features (",
+             last_update_.stereo, " stereo), ", last_update_.tracks_used, " tracks used, ",
+             last_update_.rejected_triangulation, " not triangulated, ", last_update_.rejected_gating, " gated, status ",
+             statusName(result.status));
   const ImuState& x = filter_.state();
   result.has_pose = true;
   result.T_w_b = x.T_w_i() * T_b_imu_.inverse();
@@ -84,6 +95,7 @@ void MsckfEstimator::deliver(const VisualResult& r) {
   if (r.status == EstimatorStatus::kDiverged) status_ = EstimatorStatus::kDiverged;
   const ImuState* x = std::any_cast<ImuState>(&r.extra);
   if (x == nullptr || !r.has_pose || !x->allFinite() || x->t_ns < delivered_.t_ns) return;
+  if (status_ != EstimatorStatus::kDiverged) status_ = r.status;
   delivered_ = *x;
   fast_ = delivered_;
   for (const sensors::ImuSample& m : imu_) propagateMean(fast_, m.t_ns, m.gyro, m.accel, gravity_);
@@ -96,7 +108,7 @@ void MsckfEstimator::trimImu() {
 }
 
 std::optional<Estimate> MsckfEstimator::estimate(TimeNs t_ns) const {
-  if (status_ != EstimatorStatus::kTracking) return std::nullopt;
+  if (status_ != EstimatorStatus::kTracking && status_ != EstimatorStatus::kLost) return std::nullopt;
   ImuState x = fast_;
   propagateMean(x, t_ns, last_reading_.gyro, last_reading_.accel, gravity_);
   if (!x.allFinite()) return std::nullopt;

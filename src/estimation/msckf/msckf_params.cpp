@@ -18,6 +18,9 @@ void MsckfParams::visit(config::Visitor& v) {
   v.field("max_depth", max_depth, {.unit = "m", .doc = "farthest accepted feature depth, anchor camera", .rule = positive()});
   v.field("max_reprojection_px", max_reprojection_px,
           {.unit = "px", .doc = "largest RMS reprojection error of a triangulated track", .rule = positive()});
+  v.field("lost_after_s", lost_after_s,
+          {.unit = "s", .doc = "time without an accepted visual update after which the status is lost (the controller "
+                               "stops); tracking resumes with the next accepted update", .rule = positive()});
   v.field("initial_sigma_p", initial_sigma_p, {.unit = "m", .doc = "start position", .rule = positive()});
   v.field("initial_sigma_v", initial_sigma_v, {.unit = "m/s", .doc = "start velocity", .rule = positive()});
   v.field("initial_sigma_tilt", initial_sigma_tilt, {.unit = "rad", .doc = "start roll and pitch", .rule = positive()});

@@ -12,6 +12,10 @@
 /// to the asked time with the latest reading. So a visual update reaches the output only when
 /// it is delivered: the latency of the update is the latency of the estimate's correction.
 /// Poses in and out are of base_link; the filter runs in the IMU frame.
+///
+/// Status: tracking; lost while no frame's update has used a feature track for `lost_after_s`
+/// (the output goes on as IMU dead reckoning, and tracking resumes with the next accepted
+/// update); diverged, for good, when the filter's state or covariance is no longer finite.
 #include <deque>
 #include <functional>
 #include <memory>
@@ -56,6 +60,8 @@ class MsckfEstimator final : public Estimator {
   // slow path
   sensors::ImuSample slow_reading_;  // the last sample the filter was propagated with
   std::optional<Mat3> last_frame_R_w_i_;
+  TimeNs lost_after_ns_;
+  TimeNs last_accepted_ns_ = 0;  // capture of the last frame whose update used a track
   UpdateStats last_update_;
   // fast path
   std::deque<sensors::ImuSample> imu_;  // samples after min(delivered capture, filter time)

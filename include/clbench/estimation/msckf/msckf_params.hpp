@@ -17,6 +17,7 @@ struct MsckfParams {
   double min_depth = 0.2;           ///< m, nearest accepted feature depth (each camera)
   double max_depth = 40.0;          ///< m, farthest accepted feature depth (anchor camera)
   double max_reprojection_px = 4.0; ///< px, largest RMS reprojection error of a triangulated track
+  double lost_after_s = 1.0;        ///< s without an accepted visual update after which the status is lost
   double initial_sigma_p = 1e-3;    ///< m, start position
   double initial_sigma_v = 1e-2;    ///< m/s, start velocity
   double initial_sigma_tilt = 1e-3; ///< rad, start roll and pitch
