@@ -1,5 +1,7 @@
 #include "clbench/core/time.hpp"
 
+#include <time.h>
+
 #include <cmath>
 #include <numeric>
 
@@ -59,6 +61,12 @@ std::int64_t RateSchedule::indexAtOrAfter(TimeNs t_ns) const {
 TimeNs RateSchedule::nextAfter(TimeNs t_ns) const {
   if (t_ns < t0_) return t0_;
   return at(indexAtOrBefore(t_ns) + 1);
+}
+
+TimeNs threadCpuTimeNs() {
+  timespec ts{};
+  ::clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<TimeNs>(ts.tv_sec) * kNsPerSecond + ts.tv_nsec;
 }
 
 }  // namespace clb

@@ -1,7 +1,5 @@
 #include "clbench/sim/latency.hpp"
 
-#include <time.h>
-
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -115,12 +113,6 @@ ComputeSpans LatencyModel::spans(TimeNs capture_ns, TimeNs measured_ready_ns, Ti
     }
   }
   CLB_CHECK(false, "unknown latency model");
-}
-
-TimeNs threadCpuTimeNs() {
-  timespec ts{};
-  ::clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<TimeNs>(ts.tv_sec) * kNsPerSecond + ts.tv_nsec;
 }
 
 }  // namespace clb::sim

@@ -22,6 +22,10 @@ TimeNs fromSeconds(double t_s);
 /// Milliseconds to nanoseconds, rounded to the nearest nanosecond.
 TimeNs fromMilliseconds(double t_ms);
 
+/// CPU time consumed by the calling thread (CLOCK_THREAD_CPUTIME_ID), in ns: the measured
+/// latency model's clock, and the per-stage timing logs of estimators. Not simulated time.
+TimeNs threadCpuTimeNs();
+
 /// Sample times `t_k = t0 + k * period` of a fixed-rate sensor, computed exactly with
 /// integer arithmetic so that they never drift, even when the period is not a whole
 /// number of nanoseconds (30 Hz: t_k = t0 + floor(k * 1e9 / 30)).

@@ -70,7 +70,4 @@ class LatencyModel {
   std::map<TimeNs, ComputeSpans> replay_;  // by capture time
 };
 
-/// CPU time consumed by the calling thread (CLOCK_THREAD_CPUTIME_ID), in ns.
-TimeNs threadCpuTimeNs();
-
 }  // namespace clb::sim

@@ -47,6 +47,13 @@ void MsckfEstimator::initialize(const InitialState& s) {
   status_ = EstimatorStatus::kTracking;
 }
 
+MsckfEstimator::~MsckfEstimator() {
+  if (times_.frames == 0) return;
+  const double n = static_cast<double>(times_.frames) * 1e6;
+  log::info("msckf: mean CPU ms per frame: front end ", static_cast<double>(times_.front_end_ns) / n, ", filter ",
+            static_cast<double>(times_.filter_ns) / n, "; ", times_.frames, " frames");
+}
+
 void MsckfEstimator::addImu(const sensors::ImuSample& m) {
   if (status_ == EstimatorStatus::kInitializing || m.t_ns <= last_reading_.t_ns) return;
   imu_.push_back(m);
@@ -70,9 +77,14 @@ VisualResult MsckfEstimator::processFrame(const StereoFrame& f, ReadyMark& mark)
   const Mat3 R_w_i = filter_.state().R_w_i;
   const Mat3 R_iprev_icur = last_frame_R_w_i_ ? Mat3(last_frame_R_w_i_->transpose() * R_w_i) : Mat3::Identity();
   last_frame_R_w_i_ = R_w_i;
+  const TimeNs cpu0 = threadCpuTimeNs();
   const std::vector<FeatureMeasurement> features = front_end_(f, R_i_cl_.transpose() * R_iprev_icur * R_i_cl_);
+  const TimeNs cpu1 = threadCpuTimeNs();
   last_update_ = filter_.addFrame(features);
   mark.ready();
+  times_.front_end_ns += cpu1 - cpu0;
+  times_.filter_ns += threadCpuTimeNs() - cpu1;
+  ++times_.frames;
   if (!filter_.healthy()) {
     status_ = result.status = EstimatorStatus::kDiverged;
     return result;

@@ -34,6 +34,10 @@ class MsckfEstimator final : public Estimator {
  public:
   /// `uses_images`: whether `front_end` reads the frames' images.
   MsckfEstimator(const EstimatorContext& context, FrontEnd front_end, bool uses_images);
+  /// Logs the mean thread CPU time per frame of the front end and of the filter update.
+  ~MsckfEstimator() override;
+  MsckfEstimator(const MsckfEstimator&) = delete;
+  MsckfEstimator& operator=(const MsckfEstimator&) = delete;
 
   bool usesImages() const override { return uses_images_; }
   void initialize(const InitialState& s) override;
@@ -63,6 +67,10 @@ class MsckfEstimator final : public Estimator {
   TimeNs lost_after_ns_;
   TimeNs last_accepted_ns_ = 0;  // capture of the last frame whose update used a track
   UpdateStats last_update_;
+  struct StageTimes {
+    TimeNs front_end_ns = 0, filter_ns = 0;  // thread CPU time (logs only)
+    std::int64_t frames = 0;
+  } times_;
   // fast path
   std::deque<sensors::ImuSample> imu_;  // samples after min(delivered capture, filter time)
   ImuState delivered_;                  // the last delivered state, at its capture
