@@ -22,3 +22,5 @@ msckf:
     max_features: 150        # the feature budget
     window_px: 15            # px, Lucas-Kanade window (the tracker's default 21 costs ~3 ms more)
     pyramid_levels: 2
+    epsilon: 0.03            # px, Lucas-Kanade convergence step (0.01 costs ~10 % more CPU for no accuracy gain here)
+    max_iterations: 15
