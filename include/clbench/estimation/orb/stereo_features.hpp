@@ -42,7 +42,8 @@ class OrbStereoExtractor {
   void matchStereo(StereoFeatures& f, const render::Image8& left, const render::Image8& right) const;
 
  private:
-  std::vector<cv::KeyPoint> detect(const cv::Mat& image, cv::Mat& descriptors) const;
+  /// `cell_factor` times the left image's keypoints per grid cell.
+  std::vector<cv::KeyPoint> detect(const cv::Mat& image, cv::Mat& descriptors, int cell_factor) const;
   OrbStereoParams params_;
   render::CameraParams camera_;
 };
