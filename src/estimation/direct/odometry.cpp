@@ -32,6 +32,15 @@ double median(std::vector<double>& v) {
   return *mid;
 }
 
+/// `T` with its rotation projected back onto SO(3). SE3 is Eigen's Isometry3d, whose
+/// inverse() transposes the linear part: a rotation that rounding has scaled by s is
+/// inverted as s R^T instead of R^T / s, so the scale error compounds through every
+/// inverse-and-compose. The tracker chains its poses (prior, sparse alignment, pose
+/// refinement, the next frame's reference) with several inverses per frame, which made
+/// the error about three times larger each frame until the pose ran away along the optical
+/// axis; every pose it produces or takes in goes through here.
+SE3 orthonormalized(const SE3& T) { return makeSE3(Quat(T.linear()), T.translation()); }
+
 /// Tukey's biweight for a residual of norm `r` with threshold `c`.
 double tukey(double r, double c) {
   if (r >= c) return 0.0;
@@ -71,8 +80,9 @@ const DirectOdometry::Keyframe* DirectOdometry::findKeyframe(std::int64_t id) co
   return it != keyframes_.end() && it->id == id ? &*it : nullptr;
 }
 
-TrackResult DirectOdometry::track(const render::StereoImages& images, const SE3& T_w_c_prior) {
+TrackResult DirectOdometry::track(const render::StereoImages& images, const SE3& T_w_c_prior_in) {
   CLB_CHECK(!pending_, "DirectOdometry::finishFrame was not called after the last tracked frame");
+  const SE3 T_w_c_prior = orthonormalized(T_w_c_prior_in);
   ++frame_;
   buildPyramid(images.left, params_.pyramid_levels, cur_);
   if (!initialized_) {
@@ -102,7 +112,7 @@ TrackResult DirectOdometry::track(const render::StereoImages& images, const SE3&
                                                   .prior_sigma_p = params_.prior_sigma_p,
                                                   .prior_sigma_q = degToRad(params_.prior_sigma_q_deg)},
                                                  T_cur_ref);
-  SE3 T_w_c = T_w_ref * T_cur_ref.inverse();
+  SE3 T_w_c = orthonormalized(T_w_ref * T_cur_ref.inverse());
   if (!aligned.converged || !T_w_c.matrix().allFinite()) return lostFrame();
   // ---- feature alignment, pose and structure refinement
   alignFeatures(T_w_c);
@@ -263,7 +273,7 @@ void DirectOdometry::refinePose(const SE3& T_w_c_prior, SE3& T_w_c) {
     b += prior_info.cwiseProduct(r_prior);
     const Vec6 xi = H.ldlt().solve(b);
     if (!xi.allFinite()) break;
-    T_c_w = expSE3(xi) * T_c_w;
+    T_c_w = orthonormalized(expSE3(xi) * T_c_w);
     if (xi.norm() < 1e-8) break;
   }
   T_w_c = T_c_w.inverse();
