@@ -8,6 +8,7 @@ gf:
     max_hamming: 80
     uniqueness_ratio: 0.9
   min_inliers: 20
+  reloc_max_jump_m: 50  # open loop: dead reckoning while lost runs far from the truth
   good_features:
     budget: 100
     selection: stochastic_greedy

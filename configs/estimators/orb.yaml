@@ -8,3 +8,4 @@ orb:
     max_hamming: 80       # the pixel noise (sigma 5 grey levels) spreads descriptor distances
     uniqueness_ratio: 0.9
   min_inliers: 20
+  reloc_max_jump_m: 50  # open loop: dead reckoning while lost runs far from the truth

@@ -1,13 +1,9 @@
 #include "clbench/estimation/orb/orb_estimator.hpp"
 
-#include <algorithm>
 #include <cmath>
 #include <memory>
 
-#include <Eigen/Geometry>
-
 #include "clbench/core/log.hpp"
-#include "clbench/core/time.hpp"
 #include "clbench/estimation/baselines.hpp"
 #include "clbench/estimation/orb/orb_slam.hpp"
 
@@ -24,10 +20,6 @@ class OrbEstimator final : public FusedPoseEstimator {
         slam_(params, *context.camera, context.streams.stream(std::string("estimator.") + name), budget,
               std::move(selector), lazy_stereo),
         T_b_cl_(context.T_b_cl),
-        T_b_imu_(context.T_b_imu),
-        gravity_(context.gravity),
-        level_window_ns_(fromSeconds(params.start_level_window_s)),
-        level_tolerance_rad_(degToRad(params.start_gravity_tolerance_deg)),
         lost_after_(params.lost_after_failures) {}
 
   ~OrbEstimator() override {
@@ -43,25 +35,6 @@ class OrbEstimator final : public FusedPoseEstimator {
 
   bool usesImages() const override { return true; }
 
-  void initialize(const InitialState& s) override {
-    FusedPoseEstimator::initialize(s);
-    start_ = s;
-    levelled_ = s.v_w.norm() > 0.0 || level_window_ns_ <= 0;  // only a start at rest is levelled
-    accel_sum_ = Vec3::Zero();
-    gyro_sum_ = Vec3::Zero();
-    samples_ = 0;
-    first_imu_ns_ = -1;
-  }
-
-  void addImu(const sensors::ImuSample& m) override {
-    FusedPoseEstimator::addImu(m);
-    if (levelled_) return;
-    if (first_imu_ns_ < 0) first_imu_ns_ = m.t_ns;
-    accel_sum_ += m.accel;
-    gyro_sum_ += m.gyro;
-    ++samples_;
-  }
-
  protected:
   std::optional<SE3> measure(const StereoFrame& f, ReadyMark& mark) override {
     if (!f.images) {
@@ -69,17 +42,8 @@ class OrbEstimator final : public FusedPoseEstimator {
       reportStatus(EstimatorStatus::kLost);
       return std::nullopt;
     }
-    if (!levelled_) {
-      // the map waits for the IMU at rest: a start attitude it contradicts is re-levelled
-      if (samples_ == 0 || f.t_ns - first_imu_ns_ < level_window_ns_) {
-        mark.ready();
-        reportStatus(EstimatorStatus::kInitializing);
-        return std::nullopt;
-      }
-      levelStart(f.t_ns);
-    }
     const SE3 T_w_c_predicted = predictedPose(f.t_ns) * T_b_cl_;
-    const TrackOutcome out = slam_.process(*f.images, f.index, f.t_ns, T_w_c_predicted, [&mark] { mark.ready(); });
+    const TrackOutcome out = slam_.process(*f.images, f.index, T_w_c_predicted, [&mark] { mark.ready(); });
     switch (out.state) {
       case TrackState::kInitializing:
         reportStatus(EstimatorStatus::kInitializing);
@@ -97,39 +61,9 @@ class OrbEstimator final : public FusedPoseEstimator {
   }
 
  private:
-  /// At rest the mean specific force points up: when it is more than the tolerance off the
-  /// start attitude's +z, the attitude is rotated (least rotation, heading kept) to agree,
-  /// and the filter restarts from it at `t_ns` (still at rest).
-  void levelStart(TimeNs t_ns) {
-    levelled_ = true;
-    const double n = static_cast<double>(samples_);
-    const Vec3 f_imu = accel_sum_ / n;
-    // not at rest (turning, or the specific force far from gravity): keep the given start
-    if (gyro_sum_.norm() / n > 0.05 || std::abs(f_imu.norm() - gravity_) > 0.1 * gravity_) return;
-    const SE3 T_w_imu = start_.T_w_b * T_b_imu_;
-    const Vec3 up = (T_w_imu.linear() * f_imu).normalized();
-    const double tilt = std::acos(std::clamp(up.z(), -1.0, 1.0));
-    if (tilt <= level_tolerance_rad_) return;
-    const Mat3 R_fix = Eigen::Quaterniond::FromTwoVectors(up, Vec3::UnitZ()).toRotationMatrix();
-    log::info(name_, ": the start attitude is ", radToDeg(tilt), " deg off the resting accelerometer: re-levelled");
-    InitialState s = start_;
-    s.t_ns = t_ns;
-    s.T_w_b = makeSE3(R_fix * start_.T_w_b.linear(), start_.T_w_b.translation());
-    FusedPoseEstimator::initialize(s);
-  }
-
   const char* name_;
   OrbSlam slam_;
   SE3 T_b_cl_;
-  SE3 T_b_imu_;
-  double gravity_;
-  TimeNs level_window_ns_;
-  double level_tolerance_rad_;
-  InitialState start_;
-  bool levelled_ = true;
-  Vec3 accel_sum_ = Vec3::Zero(), gyro_sum_ = Vec3::Zero();
-  std::int64_t samples_ = 0;
-  TimeNs first_imu_ns_ = -1;
   int lost_after_;
   int failures_ = 0;
   std::int64_t failed_frames_ = 0;

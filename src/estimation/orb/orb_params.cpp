@@ -7,8 +7,6 @@ void OrbParams::visit(config::Visitor& v) {
   using config::inRange;
   using config::positive;
   v.field("stereo", stereo, {.doc = "ORB stereo front end"});
-  v.field("start_level_window_s", start_level_window_s, {.unit = "s", .doc = "IMU averaged at rest before the map starts (0: none)", .rule = atLeast(0)});
-  v.field("start_gravity_tolerance_deg", start_gravity_tolerance_deg, {.unit = "deg", .doc = "a start attitude the resting accelerometer contradicts by more than this is re-levelled (a recorded sequence without ground truth starts at identity)", .rule = inRange(0.0, 180.0)});
   v.field("pixel_sigma_px", pixel_sigma_px, {.unit = "px", .doc = "std dev of a level-0 keypoint position (times the level's scale)", .rule = positive()});
   v.field("search_radius_px", search_radius_px, {.unit = "px", .doc = "projection search radius at level 0", .rule = positive()});
   v.field("wide_search_radius_px", wide_search_radius_px, {.unit = "px", .doc = "search radius of the retry after a failed search", .rule = positive()});
@@ -25,9 +23,6 @@ void OrbParams::visit(config::Visitor& v) {
   v.field("keyframe_min_frames", keyframe_min_frames, {.doc = "keyframes at most every this many tracked frames", .rule = inRange(0, 1000)});
   v.field("keyframe_track_ratio", keyframe_track_ratio, {.doc = "a keyframe when the inliers fall below this times the newest keyframe's points seen by 2+ keyframes", .rule = inRange(0.0, 1.0)});
   v.field("keyframe_min_inliers", keyframe_min_inliers, {.doc = "a keyframe when the inliers fall below this", .rule = atLeast(0)});
-  v.field("keyframe_close_tracked", keyframe_close_tracked, {.doc = "a keyframe when fewer tracked close points than this (0: no test) while more than keyframe_close_new unmapped close stereo points are in view", .rule = atLeast(0)});
-  v.field("keyframe_close_new", keyframe_close_new, {.doc = "unmapped close stereo points in view for the close-point keyframe test", .rule = atLeast(0)});
-  v.field("close_depth_m", close_depth_m, {.unit = "m", .doc = "a close stereo point is nearer than this", .rule = positive()});
   v.field("max_point_depth_m", max_point_depth_m, {.unit = "m", .doc = "stereo points farther than this are not mapped", .rule = positive()});
   v.field("min_point_gap_px", min_point_gap_px, {.unit = "px", .doc = "a new point needs no mapped keypoint nearer than this in its keyframe", .rule = atLeast(0)});
   v.field("cull_after_keyframes", cull_after_keyframes, {.doc = "a point still seen by one keyframe this many keyframes later is culled", .rule = inRange(1, 100)});
@@ -36,12 +31,10 @@ void OrbParams::visit(config::Visitor& v) {
   v.field("ba_max_fixed", ba_max_fixed, {.doc = "fixed keyframes that see the window's points", .rule = inRange(0, 100)});
   v.field("ba_iterations", ba_iterations, {.doc = "iterations of local bundle adjustment", .rule = inRange(1, 100)});
   v.field("reloc_keyframes", reloc_keyframes, {.doc = "keyframes tried by relocalization, nearest the predicted pose first", .rule = inRange(1, 1000)});
-  v.field("reloc_recent_keyframes", reloc_recent_keyframes, {.doc = "the newest keyframes, tried by relocalization besides those nearest the prediction", .rule = inRange(0, 100)});
   v.field("reloc_iterations", reloc_iterations, {.doc = "RANSAC iterations of relocalization", .rule = inRange(1, 10000)});
   v.field("reloc_min_inliers", reloc_min_inliers, {.doc = "inliers for relocalization to succeed", .rule = inRange(6, 1000)});
   v.field("reloc_max_descriptor_distance", reloc_max_descriptor_distance, {.doc = "Hamming distance of a relocalization match", .rule = inRange(1, 256)});
   v.field("reloc_max_jump_m", reloc_max_jump_m, {.unit = "m", .doc = "largest distance of a relocalized pose from the IMU prediction", .rule = positive()});
-  v.field("reloc_jump_growth_mps", reloc_jump_growth_mps, {.unit = "m/s", .doc = "the largest jump grows by this per second since the last tracked frame", .rule = atLeast(0)});
   v.require(keyframe_min_frames <= keyframe_max_frames, "keyframe_min_frames", "must not exceed keyframe_max_frames");
   v.require(search_radius_px <= wide_search_radius_px, "wide_search_radius_px", "must be at least search_radius_px");
 }

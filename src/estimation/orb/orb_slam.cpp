@@ -12,7 +12,6 @@
 #include <Eigen/Geometry>
 
 #include "clbench/core/error.hpp"
-#include "clbench/core/log.hpp"
 
 namespace clb::estimation::orb {
 
@@ -64,8 +63,6 @@ struct OrbSlam::Frame {
   std::vector<std::pair<int, int>> duplicates;  ///< (keypoint, map point) that lost the keypoint to another point
   SE3 T_c_w = SE3::Identity();
   int inliers = 0;
-  int candidates = 0;  ///< local-map points projected in the last search (debug log)
-  int matched = 0;     ///< of them matched to a keypoint (debug log)
 };
 
 OrbSlam::OrbSlam(const OrbParams& params, const render::CameraParams& camera, Rng rng, int budget,
@@ -114,8 +111,8 @@ void OrbSlam::addStereo(Frame& frame, const render::StereoImages& images) {
   frame.has_stereo = true;
 }
 
-TrackOutcome OrbSlam::process(const render::StereoImages& images, std::int64_t index, TimeNs t_ns,
-                              const SE3& T_w_c_predicted, const std::function<void()>& ready) {
+TrackOutcome OrbSlam::process(const render::StereoImages& images, std::int64_t index, const SE3& T_w_c_predicted,
+                              const std::function<void()>& ready) {
   ++times_.frames;
   Frame frame;
   {
@@ -136,7 +133,6 @@ TrackOutcome OrbSlam::process(const render::StereoImages& images, std::int64_t i
     frame.T_c_w = T_w_c_predicted.inverse();
     out.state = TrackState::kTracked;
     out.T_w_c = T_w_c_predicted;
-    last_tracked_ns_ = t_ns;
     ready();
     StageTimer timer(times_.mapping_ms);
     insertKeyframe(frame, index);
@@ -154,30 +150,19 @@ TrackOutcome OrbSlam::process(const render::StereoImages& images, std::int64_t i
   if (!ok) {
     addStereo(frame, images);
     StageTimer timer(times_.reloc_ms);
-    // the dead reckoning since the last tracked frame drifts: the allowed jump grows with it
-    const double max_jump_m = params_.reloc_max_jump_m + params_.reloc_jump_growth_mps * toSeconds(t_ns - last_tracked_ns_);
-    ok = relocalize(frame, T_c_w_predicted, max_jump_m, index);
+    ok = relocalize(frame, T_c_w_predicted, index);
     if (ok) out.state = TrackState::kRelocalized;
   } else {
     out.state = TrackState::kTracked;
   }
-  const auto stereoCount = [&] { return std::count_if(frame.depth.begin(), frame.depth.end(), [](float d) { return d > 0.0f; }); };
   if (!ok) {
     out.state = TrackState::kFailed;
     ready();
-    log::debug("orb frame ", index, ": failed; keypoints ", frame.keypoints.size(), ", stereo ", stereoCount(),
-               ", candidates ", frame.candidates, ", matched ", frame.matched, ", keyframes ", keyframes_.size());
     return out;
   }
   out.T_w_c = frame.T_c_w.inverse();
   out.inliers = frame.inliers;
-  last_tracked_ns_ = t_ns;
   ready();
-  log::debug("orb frame ", index, ": ", out.state == TrackState::kRelocalized ? "relocalized" : "tracked", "; keypoints ",
-             frame.keypoints.size(), ", stereo ", stereoCount(), ", candidates ", frame.candidates, ", matched ",
-             frame.matched, ", inliers ", frame.inliers, ", keyframes ", keyframes_.size(), ", correction ",
-             (out.T_w_c.translation() - T_w_c_predicted.translation()).norm(), " m ",
-             radToDeg(logSO3(T_w_c_predicted.linear().transpose() * out.T_w_c.linear()).norm()), " deg");
 
   // map upkeep: not on the pose's path
   {
@@ -343,8 +328,6 @@ bool OrbSlam::trackLocalMap(Frame& frame, const SE3& T_c_w_predicted, double rad
     frame.match[bi] = c.point;
     match_dist[bi] = best;
   }
-  frame.candidates = static_cast<int>(candidates.size());
-  frame.matched = matched;
   // pose-only optimization on the matches
   std::vector<Vec3> p_w;
   std::vector<ImageObservation> obs;
@@ -373,9 +356,8 @@ bool OrbSlam::trackLocalMap(Frame& frame, const SE3& T_c_w_predicted, double rad
   return true;
 }
 
-bool OrbSlam::relocalize(Frame& frame, const SE3& T_c_w_predicted, double max_jump_m, std::int64_t stamp) {
-  // candidate keyframes: nearest the predicted pose first, then the newest ones (the view
-  // that was lost, wherever the dead-reckoned prediction went)
+bool OrbSlam::relocalize(Frame& frame, const SE3& T_c_w_predicted, std::int64_t stamp) {
+  // candidate keyframes: nearest the predicted pose first
   const Vec3 c = T_c_w_predicted.inverse().translation();
   std::vector<std::pair<double, int>> ranked;
   for (int k = 0; k < static_cast<int>(keyframes_.size()); ++k) {
@@ -383,13 +365,7 @@ bool OrbSlam::relocalize(Frame& frame, const SE3& T_c_w_predicted, double max_ju
   }
   std::sort(ranked.begin(), ranked.end());
   if (static_cast<int>(ranked.size()) > params_.reloc_keyframes) ranked.resize(static_cast<std::size_t>(params_.reloc_keyframes));
-  std::vector<int> tried;
-  for (const auto& [d, k] : ranked) tried.push_back(k);
-  const int newest = static_cast<int>(keyframes_.size()) - 1;
-  for (int k = newest; k >= 0 && k > newest - params_.reloc_recent_keyframes; --k) {
-    if (std::find(tried.begin(), tried.end(), k) == tried.end()) tried.push_back(k);
-  }
-  for (int k : tried) {
+  for (const auto& [d, k] : ranked) {
     // descriptor matches of the keyframe's map points to stereo keypoints of the frame
     std::vector<int> pts, kps;
     for (int p : keyframes_[static_cast<std::size_t>(k)].points) {
@@ -453,10 +429,10 @@ bool OrbSlam::relocalize(Frame& frame, const SE3& T_c_w_predicted, double max_ju
     const PoseOnlyResult res = optimizePose(camera_, best_T, p_w, obs);
     if (res.inliers < params_.reloc_min_inliers / 2) continue;
     // the IMU-propagated prediction bounds where the camera can be
-    if ((res.T_c_w.inverse().translation() - c).norm() > max_jump_m) continue;
+    if ((res.T_c_w.inverse().translation() - c).norm() > params_.reloc_max_jump_m) continue;
     // confirm against the local map from the recovered pose
     if (trackLocalMap(frame, res.T_c_w, params_.search_radius_px, stamp) && frame.inliers >= params_.reloc_min_inliers &&
-        (frame.T_c_w.inverse().translation() - c).norm() <= max_jump_m) {
+        (frame.T_c_w.inverse().translation() - c).norm() <= params_.reloc_max_jump_m) {
       return true;
     }
   }
@@ -514,19 +490,7 @@ bool OrbSlam::needKeyframe(const Frame& frame) const {
   for (int p : keyframes_.back().points) {
     if (p >= 0 && points_[static_cast<std::size_t>(p)].observations.size() >= 2) ++reference;
   }
-  if (frame.inliers < params_.keyframe_min_inliers || frame.inliers < params_.keyframe_track_ratio * reference) return true;
-  if (params_.keyframe_close_tracked <= 0 || !frame.has_stereo) return false;
-  // a new view (a turn): few close points tracked, many close ones not yet mapped
-  int tracked = 0, untracked = 0;
-  for (std::size_t i = 0; i < frame.depth.size(); ++i) {
-    if (frame.depth[i] <= 0.0f || frame.depth[i] > params_.close_depth_m) continue;
-    if (frame.match[i] >= 0) {
-      ++tracked;
-    } else {
-      ++untracked;
-    }
-  }
-  return tracked < params_.keyframe_close_tracked && untracked > params_.keyframe_close_new;
+  return frame.inliers < params_.keyframe_min_inliers || frame.inliers < params_.keyframe_track_ratio * reference;
 }
 
 int OrbSlam::createPoint(const KeyFrame& kf, int kf_id, int keypoint) {

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 
 #include <opencv2/features2d.hpp>
 
@@ -26,8 +25,6 @@ void OrbStereoParams::visit(config::Visitor& v) {
                                                  .rule = inRange(0.1, 1.0)});
   v.field("patch_radius", patch_radius, {.unit = "px", .doc = "patch half-size of the sub-pixel refinement", .rule = inRange(1, 15)});
   v.field("min_ncc", min_ncc, {.doc = "least zero-mean NCC of the refined stereo match (0: no test)", .rule = inRange(0.0, 1.0)});
-  v.field("right_cell_factor", right_cell_factor, {.doc = "right-image keypoints kept per grid cell, times the left image's", .rule = inRange(1, 10)});
-  v.field("max_half_patch_offset_px", max_half_patch_offset_px, {.unit = "px", .doc = "depth-edge test: each half of the patch must find its best offset within this of the whole patch's (-1: no test)", .rule = inRange(-1, 20)});
   v.field("refine_radius", refine_radius, {.unit = "px", .doc = "sub-pixel search +- px", .rule = inRange(0, 20)});
   v.require(min_disparity_px < max_disparity_px, "max_disparity_px", "must be above min_disparity_px");
 }
@@ -42,14 +39,14 @@ Vec3 StereoFeatures::point(std::size_t i, const render::CameraParams& camera) co
 OrbStereoExtractor::OrbStereoExtractor(const OrbStereoParams& params, const render::CameraParams& camera)
     : params_(params), camera_(camera) {}
 
-std::vector<cv::KeyPoint> OrbStereoExtractor::detect(const cv::Mat& image, cv::Mat& descriptors, int cell_factor) const {
+std::vector<cv::KeyPoint> OrbStereoExtractor::detect(const cv::Mat& image, cv::Mat& descriptors) const {
   // detect a generous pool, keep the strongest per grid cell so features cover the image
-  cv::Ptr<cv::ORB> orb = cv::ORB::create(params_.features * 3 * cell_factor, static_cast<float>(params_.scale_factor),
+  cv::Ptr<cv::ORB> orb = cv::ORB::create(params_.features * 3, static_cast<float>(params_.scale_factor),
                                          params_.levels, 19, 0, 2, cv::ORB::HARRIS_SCORE, 31, params_.fast_threshold);
   std::vector<cv::KeyPoint> pool;
   orb->detect(image, pool);
   const int cells = params_.grid_cols * params_.grid_rows;
-  const std::size_t per_cell = static_cast<std::size_t>(std::max(1, params_.features / cells) * cell_factor);
+  const std::size_t per_cell = static_cast<std::size_t>(std::max(1, params_.features / cells));
   std::vector<std::vector<cv::KeyPoint>> grid(static_cast<std::size_t>(cells));
   for (const cv::KeyPoint& kp : pool) {
     const int cx = std::clamp(static_cast<int>(kp.pt.x * params_.grid_cols / image.cols), 0, params_.grid_cols - 1);
@@ -66,46 +63,23 @@ std::vector<cv::KeyPoint> OrbStereoExtractor::detect(const cv::Mat& image, cv::M
 }
 
 namespace {
-/// A patch window relative to its centre: columns dx0..dx1, rows dy0..dy1.
-struct Window {
-  int dx0, dx1, dy0, dy1;
-};
-
 /// Sum of squared differences of two patches, each taken about its own mean (robust to
 /// the small exposure differences between the cameras); a quadratic cost, so a parabola
 /// through its minimum locates the sub-pixel match without the bias of SAD.
 /// With `energy`, the zero-mean energy of patch a alone (b unused).
-double zssd(const cv::Mat& a, const cv::Mat& b, int ax, int ay, int bx, int by, const Window& win, bool energy = false) {
+double zssd(const cv::Mat& a, const cv::Mat& b, int ax, int ay, int bx, int by, int r, bool energy = false) {
   double sa = 0.0, sab = 0.0;
-  const double n = static_cast<double>((win.dx1 - win.dx0 + 1) * (win.dy1 - win.dy0 + 1));
-  for (int dy = win.dy0; dy <= win.dy1; ++dy) {
+  const double n = static_cast<double>((2 * r + 1) * (2 * r + 1));
+  for (int dy = -r; dy <= r; ++dy) {
     const std::uint8_t* ra = a.ptr<std::uint8_t>(ay + dy);
     const std::uint8_t* rb = b.ptr<std::uint8_t>(by + dy);
-    for (int dx = win.dx0; dx <= win.dx1; ++dx) {
+    for (int dx = -r; dx <= r; ++dx) {
       const double d = static_cast<double>(ra[ax + dx]) - (energy ? 0.0 : static_cast<double>(rb[bx + dx]));
       sa += d;
       sab += d * d;
     }
   }
   return sab - sa * sa / n;
-}
-
-/// The four half-patches as fractions of the radius: left, right, top, bottom (each
-/// includes the centre row or column).
-constexpr Window kHalves[] = {{-1, 0, -1, 1}, {0, 1, -1, 1}, {-1, 1, -1, 0}, {-1, 1, 0, 1}};
-
-/// The offset in -w..w of the least zssd of window `win` (left patch at xl, right at xr0 + k).
-int bestOffset(const cv::Mat& L, const cv::Mat& R, int xl, int xr0, int y, int w, const Window& win) {
-  int best_k = -w;
-  double best = std::numeric_limits<double>::max();
-  for (int k = -w; k <= w; ++k) {
-    const double c = zssd(L, R, xl, y, xr0 + k, y, win);
-    if (c < best) {
-      best = c;
-      best_k = k;
-    }
-  }
-  return best_k;
 }
 }  // namespace
 
@@ -118,7 +92,7 @@ StereoFeatures OrbStereoExtractor::extract(const render::Image8& left, const ren
 StereoFeatures OrbStereoExtractor::detectLeft(const render::Image8& left) const {
   const cv::Mat L(left.height, left.width, CV_8UC1, const_cast<std::uint8_t*>(left.pixels.data()));
   StereoFeatures out;
-  out.keypoints = detect(L, out.descriptors, 1);
+  out.keypoints = detect(L, out.descriptors);
   out.right_x.assign(out.keypoints.size(), -1.0f);
   out.depth.assign(out.keypoints.size(), -1.0f);
   return out;
@@ -128,9 +102,7 @@ void OrbStereoExtractor::matchStereo(StereoFeatures& out, const render::Image8& 
   const cv::Mat L(left.height, left.width, CV_8UC1, const_cast<std::uint8_t*>(left.pixels.data()));
   const cv::Mat R(right.height, right.width, CV_8UC1, const_cast<std::uint8_t*>(right.pixels.data()));
   cv::Mat right_desc;
-  // more right keypoints per cell than left: a left corner's partner must be among them,
-  // and the grid cells of the two images do not hold the same corners
-  const std::vector<cv::KeyPoint> right_kps = detect(R, right_desc, params_.right_cell_factor);
+  const std::vector<cv::KeyPoint> right_kps = detect(R, right_desc);
   out.right_x.assign(out.keypoints.size(), -1.0f);
   out.depth.assign(out.keypoints.size(), -1.0f);
   out.matched = 0;
@@ -176,26 +148,16 @@ void OrbStereoExtractor::matchStereo(StereoFeatures& out, const render::Image8& 
         xr0 >= right.width - margin) {
       continue;
     }
-    const Window full{-r, r, -r, r};
     std::vector<double> cost(static_cast<std::size_t>(2 * w + 1));
-    for (int k = -w; k <= w; ++k) cost[static_cast<std::size_t>(k + w)] = zssd(L, R, xl, y, xr0 + k, y, full);
+    for (int k = -w; k <= w; ++k) cost[static_cast<std::size_t>(k + w)] = zssd(L, R, xl, y, xr0 + k, y, r);
     const auto min_it = std::min_element(cost.begin(), cost.end());
     const int k = static_cast<int>(min_it - cost.begin()) - w;
     if (k == -w || k == w) continue;  // minimum on the border: not a clear match
     const double c_m = cost[static_cast<std::size_t>(k + w - 1)], c_0 = *min_it, c_p = cost[static_cast<std::size_t>(k + w + 1)];
-    if (params_.max_half_patch_offset_px >= 0) {
-      // a patch across a depth edge: its halves (left/right, top/bottom) lie on surfaces with
-      // different disparities, so each half's own best offset departs from the whole's
-      const bool consistent = std::all_of(std::begin(kHalves), std::end(kHalves), [&](const Window& h) {
-        const Window half{h.dx0 * r, h.dx1 * r, h.dy0 * r, h.dy1 * r};
-        return std::abs(bestOffset(L, R, xl, xr0, y, w, half) - k) <= params_.max_half_patch_offset_px;
-      });
-      if (!consistent) continue;
-    }
     if (params_.min_ncc > 0.0) {
       // zero-mean NCC from the SSD and the two patch energies: a patch straddling a depth
       // edge (the two surfaces shift by different disparities) correlates poorly
-      const double e_l = zssd(L, L, xl, y, xl, y, full, true), e_r = zssd(R, R, xr0 + k, y, xr0 + k, y, full, true);
+      const double e_l = zssd(L, L, xl, y, xl, y, r, true), e_r = zssd(R, R, xr0 + k, y, xr0 + k, y, r, true);
       if (e_l <= 0.0 || e_r <= 0.0 || (e_l + e_r - c_0) / (2.0 * std::sqrt(e_l * e_r)) < params_.min_ncc) continue;
     }
     const double denom = c_m - 2.0 * c_0 + c_p;

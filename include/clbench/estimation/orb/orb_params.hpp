@@ -25,18 +25,12 @@ struct OrbStereoParams {
   int patch_radius = 7;         ///< patch half-size of the sub-pixel refinement (px)
   int refine_radius = 4;        ///< +- px searched around the descriptor match
   double min_ncc = 0.0;         ///< least zero-mean NCC of the refined match; 0: no test
-  int right_cell_factor = 1;    ///< right-image keypoints per grid cell, times the left's
-  int max_half_patch_offset_px = -1;  ///< depth-edge test: each half-patch's best offset within this of the whole's; -1: no test
 
   void visit(config::Visitor& v);
 };
 
 struct OrbParams {
   OrbStereoParams stereo;  ///< the ORB stereo front end
-
-  // start
-  double start_level_window_s = 0.1;        ///< s, IMU averaged at rest before the map starts
-  double start_gravity_tolerance_deg = 10.0; ///< deg, a given start attitude the resting accelerometer contradicts by more is re-levelled
 
   // tracking
   double pixel_sigma_px = 2.0;          ///< px, std dev of a level-0 keypoint position (times the level's scale); the rendered noise moves FAST corners by ~1-2 px
@@ -57,9 +51,6 @@ struct OrbParams {
   int keyframe_min_frames = 5;       ///< and not more often than this
   double keyframe_track_ratio = 0.7; ///< a keyframe when fewer inliers than this times the newest keyframe's confirmed points (seen by 2+ keyframes)
   int keyframe_min_inliers = 25;     ///< or when fewer inliers than this
-  int keyframe_close_tracked = 0;    ///< or when fewer tracked points nearer than close_depth_m than this (0: no test) ...
-  int keyframe_close_new = 70;       ///< ... while more unmapped stereo points nearer than that are in view (new view, e.g. a turn)
-  double close_depth_m = 4.4;        ///< m, a "close" stereo point (40 baselines)
   double max_point_depth_m = 12.0;   ///< stereo points farther than this are not mapped
   double min_point_gap_px = 3.0;     ///< a new point needs no mapped keypoint nearer than this in its keyframe
   int cull_after_keyframes = 3;      ///< a point seen by one keyframe only this many keyframes later is culled
@@ -70,12 +61,10 @@ struct OrbParams {
 
   // relocalization
   int reloc_keyframes = 6;     ///< keyframes tried, nearest the predicted pose first
-  int reloc_recent_keyframes = 4;  ///< ... and the newest ones (the view lost last), wherever the prediction went
   int reloc_iterations = 100;  ///< RANSAC iterations (3-point rigid alignment)
   int reloc_min_inliers = 30;  ///< inliers after pose-only optimization to accept
   int reloc_max_descriptor_distance = 50;  ///< Hamming distance of a relocalization match
-  double reloc_max_jump_m = 1.5;  ///< m, largest distance of the recovered pose from the prediction
-  double reloc_jump_growth_mps = 1.0;  ///< m/s, the jump allowed grows by this per second lost (dead-reckoning drift)
+  double reloc_max_jump_m = 1.5;  ///< largest distance of the recovered pose from the prediction
 
   void visit(config::Visitor& v);
 };

@@ -18,7 +18,6 @@
 
 #include "clbench/core/geometry.hpp"
 #include "clbench/core/random.hpp"
-#include "clbench/core/time.hpp"
 #include "clbench/estimation/orb/optimization.hpp"
 #include "clbench/estimation/orb/orb_params.hpp"
 #include "clbench/estimation/orb/stereo_features.hpp"
@@ -101,9 +100,9 @@ class OrbSlam {
   OrbSlam(const OrbParams& params, const render::CameraParams& camera, Rng rng, int budget = 0,
           CandidateSelector selector = {}, bool lazy_stereo = false);
 
-  /// Tracks one frame (index `frame`, captured at `t_ns`) from the predicted T_w_c; calls
-  /// `ready()` exactly once, as soon as the outcome's pose is final (the map upkeep follows).
-  TrackOutcome process(const render::StereoImages& images, std::int64_t frame, TimeNs t_ns, const SE3& T_w_c_predicted,
+  /// Tracks one frame from the predicted T_w_c; calls `ready()` exactly once, as soon as
+  /// the outcome's pose is final (the map upkeep follows).
+  TrackOutcome process(const render::StereoImages& images, std::int64_t frame, const SE3& T_w_c_predicted,
                        const std::function<void()>& ready);
 
   const std::vector<KeyFrame>& keyframes() const { return keyframes_; }
@@ -115,8 +114,7 @@ class OrbSlam {
   Frame makeFrame(const StereoFeatures& f) const;
   void addStereo(Frame& frame, const render::StereoImages& images);
   bool trackLocalMap(Frame& frame, const SE3& T_c_w_predicted, double radius_px, std::int64_t stamp);
-  /// `max_jump_m`: the largest distance of the recovered camera from the prediction.
-  bool relocalize(Frame& frame, const SE3& T_c_w_predicted, double max_jump_m, std::int64_t stamp);
+  bool relocalize(Frame& frame, const SE3& T_c_w_predicted, std::int64_t stamp);
   std::vector<int> localKeyframes(const SE3& T_w_c_predicted) const;
   std::vector<std::pair<int, int>> covisible(int keyframe) const;  ///< (keyframe, shared points), most first
   bool needKeyframe(const Frame& frame) const;
@@ -142,7 +140,6 @@ class OrbSlam {
   std::vector<int> last_points_;  ///< map points tracked in the last tracked frame
   std::int64_t local_calls_ = 0;  ///< local-map searches so far
   int frames_since_keyframe_ = 0;
-  TimeNs last_tracked_ns_ = 0;  ///< capture time of the last tracked frame
   StageTimes times_;
 };
 

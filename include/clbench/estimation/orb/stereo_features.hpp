@@ -42,8 +42,7 @@ class OrbStereoExtractor {
   void matchStereo(StereoFeatures& f, const render::Image8& left, const render::Image8& right) const;
 
  private:
-  /// `cell_factor` times the left image's keypoints per grid cell.
-  std::vector<cv::KeyPoint> detect(const cv::Mat& image, cv::Mat& descriptors, int cell_factor) const;
+  std::vector<cv::KeyPoint> detect(const cv::Mat& image, cv::Mat& descriptors) const;
   OrbStereoParams params_;
   render::CameraParams camera_;
 };
