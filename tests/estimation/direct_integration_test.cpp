@@ -107,19 +107,20 @@ TEST(DirectRendered, SparseAlignmentWithTheCamerasPixelNoise) {
   EXPECT_LT(deg, 0.05);
 }
 
-TEST(DirectEpisode, ShortClosedLoopRunIsFiniteAndReportsItsStatus) {
-  // a short path (4 m and a turn) keeps the episode to seconds
+TEST(DirectEpisode, ClosedLoopOnS1TracksTheTrajectory) {
+  // 22 s of s1 (about a third of the loop, two turns) steered by the estimate
   const sim::Experiment e = sim::loadExperiment(
-      "default",
-      {"estimator=direct", "latency=constant_30ms", "estimator.start_duration_s=2",
-       "trajectory.waypoints=[[0, 0, 0], [4, 0, 0], [6, -2, -90]]"},
+      "default", {"estimator=direct", "latency=constant_30ms", "trajectory=s1", "estimator.start_duration_s=2"},
       kConfigs);
-  const sim::EpisodeRecord rec = sim::runEpisode(e, {.progress = false});
+  const sim::EpisodeRecord rec = sim::runEpisode(e, {.progress = false, .stop_ns = fromSeconds(24.0)});
   const nlohmann::json s = sim::summarize(e, rec);
-  std::printf("%s\n", s.dump().c_str());
-  for (const auto& p : rec.estimate) EXPECT_TRUE(p.T_w_b.matrix().allFinite());
-  EXPECT_EQ(rec.failure.find("non-finite"), std::string::npos) << rec.failure;
-  EXPECT_GT(s["frames"]["processed"].get<int>(), 100);
+  std::printf("tracking %s\nestimation %s\n", s["tracking"].dump().c_str(), s["estimation"].dump().c_str());
+  EXPECT_TRUE(rec.failure.empty()) << rec.failure;
+  for (const auto& p : rec.estimate) ASSERT_TRUE(p.T_w_b.matrix().allFinite());
+  // valid estimates at the control rate over the 22 s (the track-loss ratio counts the whole planned s1)
+  EXPECT_GT(rec.estimate.size(), 2000u);
+  EXPECT_LT(s["tracking"]["rmse_m"].get<double>(), 0.25);
+  EXPECT_LT(s["estimation"]["rmse_m"].get<double>(), 0.25);
 }
 
 }  // namespace
