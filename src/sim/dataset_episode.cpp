@@ -64,6 +64,24 @@ Experiment adapted(const io::EurocSequence& sequence, const Experiment& experime
 
 }  // namespace
 
+std::optional<Mat3> levelledStartAttitude(const std::vector<sensors::ImuSample>& samples, const SE3& T_b_imu,
+                                         TimeNs begin_ns, TimeNs window_ns, double gravity) {
+  Vec3 f = Vec3::Zero(), w = Vec3::Zero();
+  int n = 0;
+  for (const sensors::ImuSample& m : samples) {
+    if (m.t_ns < begin_ns || m.t_ns > begin_ns + window_ns) continue;
+    f += m.accel;
+    w += m.gyro;
+    ++n;
+  }
+  if (n < 10) return std::nullopt;
+  f /= n;
+  w /= n;
+  if (w.norm() > 0.05 || std::abs(f.norm() - gravity) > 0.5) return std::nullopt;
+  const Vec3 f_b = T_b_imu.linear() * f;  // at rest the specific force points up
+  return Quat::FromTwoVectors(f_b, Vec3::UnitZ()).toRotationMatrix();
+}
+
 Experiment datasetExperiment(const io::EurocSequence& sequence, const Experiment& experiment) {
   return adapted(sequence, experiment, CameraSetup(sequence).rectifier.rectifiedCamera());
 }
@@ -119,6 +137,12 @@ EpisodeRecord runDatasetEpisode(const io::EurocSequence& sequence, const Experim
     initial.T_w_b = truth->poseNow(begin_ns);
     initial.v_w = truth->velocityNow(begin_ns);
     initial.truth = &*truth;
+  } else if (const std::optional<Mat3> R = levelledStartAttitude(sequence.imu_samples, sequence.imu.T_b_imu, begin_ns,
+                                                                500'000'000, e.robot.gravity)) {
+    initial.T_w_b.linear() = *R;
+  } else {
+    log::warning("dataset ", sequence.mav0.string(),
+                 ": the IMU is not at rest in the first 0.5 s, so the start attitude is not levelled (identity)");
   }
   estimator->initialize(initial);
   log_event(begin_ns, "start",

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "clbench/core/error.hpp"
+#include "clbench/core/random.hpp"
 #include "clbench/estimation/estimator.hpp"
 #include "clbench/sim/run_directory.hpp"
 
@@ -109,6 +110,34 @@ void registerTestEstimators() {
     registry.add("test_stay_put",
                  [](const estimation::EstimatorContext&) { return std::make_unique<StayPut>(); });
   }
+}
+
+TEST(LevelledStartAttitude, TurnsTheRestingSpecificForceToWorldUp) {
+  // the body is pitched 30 deg and rolled -20 deg; the IMU sits rotated 90 deg about x in it
+  const Mat3 R_w_b = (Eigen::AngleAxisd(degToRad(30), Vec3::UnitY()) * Eigen::AngleAxisd(degToRad(-20), Vec3::UnitX())).toRotationMatrix();
+  const SE3 T_b_imu = makeSE3(Eigen::AngleAxisd(degToRad(90), Vec3::UnitX()).toRotationMatrix(), Vec3(0.1, 0, 0));
+  const Vec3 f_imu = (R_w_b * T_b_imu.linear()).transpose() * Vec3(0, 0, 9.81);
+  std::vector<sensors::ImuSample> samples;
+  Rng rng(5);
+  for (int i = 0; i < 200; ++i) {
+    samples.push_back({i * 5'000'000LL, Vec3(rng.gaussian(), rng.gaussian(), rng.gaussian()) * 1e-3,
+                       f_imu + Vec3(rng.gaussian(), rng.gaussian(), rng.gaussian()) * 0.02});
+  }
+  const std::optional<Mat3> R = levelledStartAttitude(samples, T_b_imu, 0, 500'000'000, 9.81);
+  ASSERT_TRUE(R);
+  // gravity is right: the levelled body's up is the true body's up
+  EXPECT_LT(radToDeg(std::acos(std::clamp((*R * R_w_b.transpose() * Vec3::UnitZ()).dot(Vec3::UnitZ()), -1.0, 1.0))), 0.05);
+  EXPECT_NEAR((*R * T_b_imu.linear() * f_imu).normalized().z(), 1.0, 1e-6);
+  EXPECT_NEAR(R->determinant(), 1.0, 1e-12);
+
+  // not at rest: turning, or accelerating
+  std::vector<sensors::ImuSample> turning = samples, pushed = samples;
+  for (auto& m : turning) m.gyro = Vec3(0, 0, 0.3);
+  for (auto& m : pushed) m.accel += Vec3(2.0, 0, 0);
+  EXPECT_FALSE(levelledStartAttitude(turning, T_b_imu, 0, 500'000'000, 9.81));
+  EXPECT_FALSE(levelledStartAttitude(pushed, T_b_imu, 0, 500'000'000, 9.81));
+  // too few samples in the window
+  EXPECT_FALSE(levelledStartAttitude(samples, T_b_imu, 990'000'000, 500'000'000, 9.81));
 }
 
 TEST(DatasetEpisodeReal, WithoutGroundTruthRunsAndSaysSo) {

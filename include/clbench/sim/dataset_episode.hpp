@@ -12,17 +12,34 @@
 /// the rectified camera as their CameraParams, T_b_cl the rectified left camera and T_b_cr
 /// that camera moved `baseline` along its +x.
 ///
+/// The start state is the ground truth's at the first frame; without ground truth the
+/// position is the origin, the velocity zero and the attitude levelled from the resting
+/// IMU (levelledStartAttitude over the first 0.5 s; identity, with a warning, when the rig
+/// moves there).
+///
 /// Ground truth, when the sequence has it, is the truth source (interpolated at any time,
 /// held at its first / last pose outside its span; velocity by central difference over
 /// 10 ms, one-sided at the ends) and the reference of the estimation scores. Estimators
 /// that need the truth (Estimator::usesTruth(), the baselines) cannot run on a sequence
 /// without it.
+#include <optional>
+#include <vector>
+
 #include <nlohmann/json.hpp>
 
 #include "clbench/io/euroc.hpp"
 #include "clbench/sim/episode.hpp"
 
 namespace clb::sim {
+
+/// The start attitude of a sequence without ground truth, levelled from the IMU at rest:
+/// the mean specific force of the samples in [begin_ns, begin_ns + window_ns], turned
+/// into the body frame by T_b_imu, is taken as world +z, by the least rotation (no yaw
+/// information: the body's heading is kept as far as levelling allows). Empty when the
+/// window has fewer than 10 samples or the rig is not at rest there (mean gyro above
+/// 0.05 rad/s or specific force off `gravity` by more than 0.5 m/s^2).
+std::optional<Mat3> levelledStartAttitude(const std::vector<sensors::ImuSample>& samples, const SE3& T_b_imu,
+                                         TimeNs begin_ns, TimeNs window_ns, double gravity);
 
 /// Runs `experiment`'s estimator (estimator, latency, seed, controller.tracking.rate_hz,
 /// robot.gravity, failure.max_estimate_error_m) on `sequence`. The record has no desired

@@ -11,6 +11,16 @@ namespace clb::estimation::orb {
 
 namespace {
 
+const char* stateName(TrackState s) {
+  switch (s) {
+    case TrackState::kInitializing: return "initializing";
+    case TrackState::kTracked: return "tracked";
+    case TrackState::kRelocalized: return "relocalized";
+    case TrackState::kFailed: return "failed";
+  }
+  return "?";
+}
+
 class OrbEstimator final : public FusedPoseEstimator {
  public:
   OrbEstimator(const EstimatorContext& context, const char* name, const OrbParams& params, int budget,
@@ -44,6 +54,13 @@ class OrbEstimator final : public FusedPoseEstimator {
     }
     const SE3 T_w_c_predicted = predictedPose(f.t_ns) * T_b_cl_;
     const TrackOutcome out = slam_.process(*f.images, f.index, T_w_c_predicted, [&mark] { mark.ready(); });
+    if (log::level() <= log::Level::kDebug) {
+      const bool posed = out.state == TrackState::kTracked || out.state == TrackState::kRelocalized;
+      const double jump_m = posed ? (out.T_w_c.translation() - T_w_c_predicted.translation()).norm() : 0.0;
+      log::debug(name_, ": frame ", f.index, " t ", toSeconds(f.t_ns), " s: ", stateName(out.state), ", ", out.keypoints,
+                 " keypoints, ", out.stereo, " stereo, ", out.candidates, " candidates, ", out.matched, " matched, ",
+                 out.inliers, " inliers, prediction off by ", jump_m, " m", out.keyframe ? ", keyframe" : "");
+    }
     switch (out.state) {
       case TrackState::kInitializing:
         reportStatus(EstimatorStatus::kInitializing);

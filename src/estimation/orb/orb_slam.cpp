@@ -62,7 +62,8 @@ struct OrbSlam::Frame {
   std::vector<int> match;  ///< map point per keypoint, -1: none
   std::vector<std::pair<int, int>> duplicates;  ///< (keypoint, map point) that lost the keypoint to another point
   SE3 T_c_w = SE3::Identity();
-  int inliers = 0;
+  int inliers = 0;      ///< pose-only inliers
+  int map_inliers = 0;  ///< of them map points (not temporary)
 };
 
 OrbSlam::OrbSlam(const OrbParams& params, const render::CameraParams& camera, Rng rng, int budget,
@@ -119,8 +120,16 @@ TrackOutcome OrbSlam::process(const render::StereoImages& images, std::int64_t i
     StageTimer timer(times_.detect_ms);
     frame = makeFrame(extractor_.detectLeft(images.left));
   }
-  if (!lazy_stereo_ || keyframes_.empty()) addStereo(frame, images);
+  if (!lazy_stereo_ || keyframes_.empty()) addStereo(frame, images);  // else after the pose is ready
   TrackOutcome out;
+  last_candidates_ = last_matched_ = 0;
+  // the per-frame counts, filled in on every way out
+  auto counts = [&](TrackOutcome& o) {
+    o.keypoints = static_cast<int>(frame.keypoints.size());
+    o.stereo = frame.has_stereo ? static_cast<int>(std::count_if(frame.depth.begin(), frame.depth.end(), [](float d) { return d > 0.0f; })) : 0;
+    o.candidates = last_candidates_;
+    o.matched = last_matched_;
+  };
   if (keyframes_.empty()) {
     // the map starts from the first frame with enough stereo points, at the known pose
     const int mappable = static_cast<int>(std::count_if(frame.depth.begin(), frame.depth.end(), [&](float d) {
@@ -128,6 +137,7 @@ TrackOutcome OrbSlam::process(const render::StereoImages& images, std::int64_t i
     }));
     if (mappable < params_.min_inliers * 2) {
       ready();
+      counts(out);
       return out;
     }
     frame.T_c_w = T_w_c_predicted.inverse();
@@ -136,7 +146,9 @@ TrackOutcome OrbSlam::process(const render::StereoImages& images, std::int64_t i
     ready();
     StageTimer timer(times_.mapping_ms);
     insertKeyframe(frame, index);
+    rememberLastFrame(frame, true);
     out.keyframe = true;
+    counts(out);
     return out;
   }
 
@@ -144,6 +156,7 @@ TrackOutcome OrbSlam::process(const render::StereoImages& images, std::int64_t i
   bool ok = false;
   {
     StageTimer timer(times_.track_ms);
+    addTemporaryPoints();
     ok = trackLocalMap(frame, T_c_w_predicted, params_.search_radius_px, index) ||
          trackLocalMap(frame, T_c_w_predicted, params_.wide_search_radius_px, index);
   }
@@ -155,9 +168,11 @@ TrackOutcome OrbSlam::process(const render::StereoImages& images, std::int64_t i
   } else {
     out.state = TrackState::kTracked;
   }
+  dropTemporaryPoints(frame);
   if (!ok) {
     out.state = TrackState::kFailed;
     ready();
+    counts(out);
     return out;
   }
   out.T_w_c = frame.T_c_w.inverse();
@@ -174,13 +189,59 @@ TrackOutcome OrbSlam::process(const render::StereoImages& images, std::int64_t i
   for (int p : frame.match) {
     if (p >= 0) last_points_.push_back(p);
   }
+  // the next frame tracks this one's stereo points too, so stereo is needed on every
+  // tracked frame; lazily, it runs here, after the pose is ready
+  addStereo(frame, images);
   if (needKeyframe(frame)) {
-    addStereo(frame, images);
     StageTimer timer(times_.mapping_ms);
     insertKeyframe(frame, index);
     out.keyframe = true;
   }
+  {
+    StageTimer timer(times_.mapping_ms);
+    rememberLastFrame(frame, out.keyframe);
+  }
+  counts(out);
   return out;
+}
+
+void OrbSlam::addTemporaryPoints() {
+  temp_begin_ = points_.size();
+  for (const LastStereoPoint& l : last_stereo_) {
+    MapPoint mp;
+    mp.p_w = l.p_w;
+    mp.descriptor = l.descriptor;
+    mp.normal = l.normal;
+    mp.max_distance = l.distance * std::pow(params_.stereo.scale_factor, l.octave);
+    mp.min_distance = mp.max_distance / std::pow(params_.stereo.scale_factor, params_.stereo.levels - 1);
+    mp.temporary = true;
+    points_.push_back(mp);
+  }
+}
+
+void OrbSlam::dropTemporaryPoints(Frame& frame) {
+  const int first = static_cast<int>(temp_begin_);
+  for (int& m : frame.match) {
+    if (m >= first) m = -1;
+  }
+  std::erase_if(frame.duplicates, [&](const std::pair<int, int>& d) { return d.second >= first; });
+  points_.resize(temp_begin_);
+}
+
+void OrbSlam::rememberLastFrame(const Frame& frame, bool keyframe) {
+  // the stereo keypoints that are not map points (after a keyframe: those it did not map)
+  last_stereo_.clear();
+  const std::vector<int>& points = keyframe ? keyframes_.back().points : frame.match;
+  const SE3 T_w_c = frame.T_c_w.inverse();
+  for (std::size_t i = 0; i < frame.keypoints.size(); ++i) {
+    if (points[i] >= 0 || frame.depth[i] <= 0.0f || frame.depth[i] > params_.max_point_depth_m) continue;
+    const cv::KeyPoint& kp = frame.keypoints[i];
+    const double z = frame.depth[i];
+    const Vec3 p_c((kp.pt.x - camera_.cx()) * z / camera_.fx(), (kp.pt.y - camera_.cy()) * z / camera_.fy(), z);
+    const Vec3 p_w = T_w_c * p_c;
+    const double dist = p_c.norm();
+    last_stereo_.push_back(LastStereoPoint{p_w, frame.descriptors[i], dist, kp.octave, (p_w - T_w_c.translation()) / dist});
+  }
 }
 
 std::vector<std::pair<int, int>> OrbSlam::covisible(int keyframe) const {
@@ -244,9 +305,15 @@ bool OrbSlam::trackLocalMap(Frame& frame, const SE3& T_c_w_predicted, double rad
   // candidates: local map points that project into the image at a plausible scale and angle
   std::vector<Candidate> candidates;
   const std::int64_t call = ++local_calls_;
+  std::vector<int> searched;  // the local keyframes' points, then the temporary ones
   for (int k : localKeyframes(T_w_c)) {
     for (int p : keyframes_[static_cast<std::size_t>(k)].points) {
-      if (p < 0) continue;
+      if (p >= 0) searched.push_back(p);
+    }
+  }
+  for (std::size_t p = temp_begin_; p < points_.size(); ++p) searched.push_back(static_cast<int>(p));
+  {
+    for (int p : searched) {
       MapPoint& mp = points_[static_cast<std::size_t>(p)];
       if (mp.bad || mp.local_stamp == call) continue;
       mp.local_stamp = call;
@@ -316,18 +383,24 @@ bool OrbSlam::trackLocalMap(Frame& frame, const SE3& T_c_w_predicted, double rad
     if (best_i < 0 || best > params_.max_descriptor_distance) continue;
     if (best_level == second_level && best > params_.match_ratio * second) continue;
     const std::size_t bi = static_cast<std::size_t>(best_i);
-    if (match_dist[bi] <= best) {  // the keypoint went to a closer point: maybe the same one twice
+    // a keypoint goes to a map point before a temporary one, then to the closer descriptor
+    const int held = frame.match[bi];
+    const bool temp = mp.temporary, held_temp = held >= 0 && points_[static_cast<std::size_t>(held)].temporary;
+    if (held >= 0 && (temp && !held_temp)) continue;
+    if (held >= 0 && temp == held_temp && match_dist[bi] <= best) {  // maybe the same landmark twice
       frame.duplicates.emplace_back(best_i, c.point);
       continue;
     }
-    if (frame.match[bi] < 0) {
+    if (held < 0) {
       ++matched;
     } else {
-      frame.duplicates.emplace_back(best_i, frame.match[bi]);
+      frame.duplicates.emplace_back(best_i, held);
     }
     frame.match[bi] = c.point;
     match_dist[bi] = best;
   }
+  last_candidates_ = static_cast<int>(candidates.size());
+  last_matched_ = matched;
   // pose-only optimization on the matches
   std::vector<Vec3> p_w;
   std::vector<ImageObservation> obs;
@@ -346,9 +419,12 @@ bool OrbSlam::trackLocalMap(Frame& frame, const SE3& T_c_w_predicted, double rad
   if (res.inliers < params_.min_inliers) return false;
   frame.T_c_w = res.T_c_w;
   frame.inliers = res.inliers;
+  frame.map_inliers = 0;
   for (std::size_t j = 0; j < kp_of.size(); ++j) {
     if (res.inlier[j]) {
-      ++points_[static_cast<std::size_t>(frame.match[kp_of[j]])].found;
+      MapPoint& mp = points_[static_cast<std::size_t>(frame.match[kp_of[j]])];
+      ++mp.found;
+      if (!mp.temporary) ++frame.map_inliers;
     } else {
       frame.match[kp_of[j]] = -1;
     }
@@ -490,7 +566,7 @@ bool OrbSlam::needKeyframe(const Frame& frame) const {
   for (int p : keyframes_.back().points) {
     if (p >= 0 && points_[static_cast<std::size_t>(p)].observations.size() >= 2) ++reference;
   }
-  return frame.inliers < params_.keyframe_min_inliers || frame.inliers < params_.keyframe_track_ratio * reference;
+  return frame.map_inliers < params_.keyframe_min_inliers || frame.map_inliers < params_.keyframe_track_ratio * reference;
 }
 
 int OrbSlam::createPoint(const KeyFrame& kf, int kf_id, int keypoint) {

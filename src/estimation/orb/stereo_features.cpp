@@ -2,8 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <optional>
 
 #include <opencv2/features2d.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "clbench/core/error.hpp"
 
@@ -11,9 +14,15 @@ namespace clb::estimation::orb {
 
 void OrbStereoParams::visit(config::Visitor& v) {
   using config::inRange;
+  v.choice("matching", matching, {{"descriptor", StereoMatching::kDescriptor}, {"row_search", StereoMatching::kRowSearch}},
+           {.doc = "descriptor: ORB on the right image, nearest descriptor along the row; row_search: the left patch "
+                   "searched along the right row (no right ORB)"});
   v.field("features", features, {.doc = "ORB features asked per image", .rule = inRange(50, 20000)});
   v.field("levels", levels, {.doc = "pyramid levels", .rule = inRange(1, 16)});
   v.field("scale_factor", scale_factor, {.doc = "pyramid scale between levels", .rule = inRange(1.05, 2.0)});
+  v.field("blur_sigma_px", blur_sigma_px,
+          {.unit = "px", .doc = "Gaussian blur of both images before detection, descriptors and stereo (0: none); pixel noise otherwise makes most FAST corners",
+           .rule = inRange(0.0, 5.0)});
   v.field("fast_threshold", fast_threshold, {.doc = "FAST corner threshold", .rule = inRange(1, 100)});
   v.field("grid_cols", grid_cols, {.doc = "grid columns for spreading features", .rule = inRange(1, 100)});
   v.field("grid_rows", grid_rows, {.doc = "grid rows for spreading features", .rule = inRange(1, 100)});
@@ -21,10 +30,16 @@ void OrbStereoParams::visit(config::Visitor& v) {
   v.field("max_row_offset_px", max_row_offset_px, {.unit = "px", .doc = "row tolerance at level 0", .rule = config::positive()});
   v.field("min_disparity_px", min_disparity_px, {.unit = "px", .rule = config::atLeast(0)});
   v.field("max_disparity_px", max_disparity_px, {.unit = "px", .rule = config::positive()});
-  v.field("uniqueness_ratio", uniqueness_ratio, {.doc = "best match distance at most this times the runner-up's",
+  v.field("uniqueness_ratio", uniqueness_ratio, {.doc = "best descriptor distance (descriptor) or patch cost (row_search) at most this times the runner-up's elsewhere on the row",
                                                  .rule = inRange(0.1, 1.0)});
   v.field("patch_radius", patch_radius, {.unit = "px", .doc = "patch half-size of the sub-pixel refinement", .rule = inRange(1, 15)});
   v.field("min_ncc", min_ncc, {.doc = "least zero-mean NCC of the refined stereo match (0: no test)", .rule = inRange(0.0, 1.0)});
+  v.field("max_half_disparity_px", max_half_disparity_px,
+          {.unit = "px", .doc = "depth-edge test: largest disparity difference of a half patch (left, right, top, bottom) from the whole patch (0: no test)",
+           .rule = config::atLeast(0)});
+  v.field("row_search_step", row_search_step,
+          {.unit = "px", .doc = "row_search: the scan compares every this-many-th pixel of the patch in x and y (1: all); the refinement uses all",
+           .rule = inRange(1, 4)});
   v.field("refine_radius", refine_radius, {.unit = "px", .doc = "sub-pixel search +- px", .rule = inRange(0, 20)});
   v.require(min_disparity_px < max_disparity_px, "max_disparity_px", "must be above min_disparity_px");
 }
@@ -38,6 +53,14 @@ Vec3 StereoFeatures::point(std::size_t i, const render::CameraParams& camera) co
 
 OrbStereoExtractor::OrbStereoExtractor(const OrbStereoParams& params, const render::CameraParams& camera)
     : params_(params), camera_(camera) {}
+
+cv::Mat OrbStereoExtractor::prepared(const render::Image8& image) const {
+  const cv::Mat raw(image.height, image.width, CV_8UC1, const_cast<std::uint8_t*>(image.pixels.data()));
+  if (params_.blur_sigma_px <= 0.0) return raw;
+  cv::Mat out;
+  cv::GaussianBlur(raw, out, cv::Size(0, 0), params_.blur_sigma_px, params_.blur_sigma_px, cv::BORDER_REPLICATE);
+  return out;
+}
 
 std::vector<cv::KeyPoint> OrbStereoExtractor::detect(const cv::Mat& image, cv::Mat& descriptors) const {
   // detect a generous pool, keep the strongest per grid cell so features cover the image
@@ -63,17 +86,22 @@ std::vector<cv::KeyPoint> OrbStereoExtractor::detect(const cv::Mat& image, cv::M
 }
 
 namespace {
+/// The part of a (2r+1)^2 patch a cost sums over: offsets [x0, x1] x [y0, y1] from its centre.
+struct Window {
+  int x0, x1, y0, y1;
+};
+
 /// Sum of squared differences of two patches, each taken about its own mean (robust to
 /// the small exposure differences between the cameras); a quadratic cost, so a parabola
 /// through its minimum locates the sub-pixel match without the bias of SAD.
 /// With `energy`, the zero-mean energy of patch a alone (b unused).
-double zssd(const cv::Mat& a, const cv::Mat& b, int ax, int ay, int bx, int by, int r, bool energy = false) {
+double zssd(const cv::Mat& a, const cv::Mat& b, int ax, int ay, int bx, int by, const Window& win, bool energy = false) {
   double sa = 0.0, sab = 0.0;
-  const double n = static_cast<double>((2 * r + 1) * (2 * r + 1));
-  for (int dy = -r; dy <= r; ++dy) {
+  const double n = static_cast<double>((win.x1 - win.x0 + 1) * (win.y1 - win.y0 + 1));
+  for (int dy = win.y0; dy <= win.y1; ++dy) {
     const std::uint8_t* ra = a.ptr<std::uint8_t>(ay + dy);
     const std::uint8_t* rb = b.ptr<std::uint8_t>(by + dy);
-    for (int dx = -r; dx <= r; ++dx) {
+    for (int dx = win.x0; dx <= win.x1; ++dx) {
       const double d = static_cast<double>(ra[ax + dx]) - (energy ? 0.0 : static_cast<double>(rb[bx + dx]));
       sa += d;
       sab += d * d;
@@ -81,7 +109,116 @@ double zssd(const cv::Mat& a, const cv::Mat& b, int ax, int ay, int bx, int by, 
   }
   return sab - sa * sa / n;
 }
+
+/// The sub-pixel offset of the least cost along the row, within +-w px of xr0: the cost
+/// curve's minimum and a parabola through it. Empty when the minimum is on the border.
+std::optional<double> subPixelMinimum(const cv::Mat& L, const cv::Mat& R, int xl, int y, int xr0, int w, const Window& win,
+                                      double* least = nullptr) {
+  std::vector<double> cost(static_cast<std::size_t>(2 * w + 1));
+  for (int k = -w; k <= w; ++k) cost[static_cast<std::size_t>(k + w)] = zssd(L, R, xl, y, xr0 + k, y, win);
+  const auto min_it = std::min_element(cost.begin(), cost.end());
+  const int k = static_cast<int>(min_it - cost.begin()) - w;
+  if (k == -w || k == w) return std::nullopt;
+  const double c_m = cost[static_cast<std::size_t>(k + w - 1)], c_0 = *min_it, c_p = cost[static_cast<std::size_t>(k + w + 1)];
+  if (least) *least = c_0;
+  const double denom = c_m - 2.0 * c_0 + c_p;
+  const double delta = denom > 0.0 ? 0.5 * (c_m - c_p) / denom : 0.0;
+  return static_cast<double>(k) + std::clamp(delta, -1.0, 1.0);
+}
+/// The depth-edge test: the halves of the patch (left, right, top, bottom) each find their
+/// own disparity near the whole patch's match (xr0 + offset); on one surface they agree,
+/// across a depth edge (a corner made by a nearer surface's outline over a farther one)
+/// they do not, and the corner's depth belongs to neither surface. `max_px` 0: no test.
+bool atDepthEdge(const cv::Mat& L, const cv::Mat& R, int xl, int y, int xr0, int w, int r, double offset, double max_px) {
+  if (max_px <= 0.0) return false;
+  for (const Window& half : {Window{-r, 0, -r, r}, Window{0, r, -r, r}, Window{-r, r, -r, 0}, Window{-r, r, 0, r}}) {
+    const std::optional<double> h = subPixelMinimum(L, R, xl, y, xr0, w, half);
+    if (!h || std::abs(*h - offset) > max_px) return true;
+  }
+  return false;
+}
+
 }  // namespace
+
+void OrbStereoExtractor::matchAlongRows(StereoFeatures& out, const render::Image8& left, const render::Image8& right) const {
+  const cv::Mat L = prepared(left), R = prepared(right);
+  out.right_x.assign(out.keypoints.size(), -1.0f);
+  out.depth.assign(out.keypoints.size(), -1.0f);
+  out.matched = 0;
+  const double bf = camera_.fx() * camera_.baseline;
+  const int r = params_.patch_radius;
+  const int step = params_.row_search_step;
+  const int margin = r + 3;  // the refinement and the half-patch test look up to 3 px beyond the scan's best
+  // the scan's samples: every `step`-th pixel of the patch in both directions
+  std::vector<int> offsets;  // dy * stride + dx in the right image
+  std::vector<int> a;
+  std::vector<double> cost;
+  const int stride = static_cast<int>(R.step[0]);
+  for (std::size_t i = 0; i < out.keypoints.size(); ++i) {
+    const cv::KeyPoint& kl = out.keypoints[i];
+    const int xl = static_cast<int>(std::lround(kl.pt.x)), y = static_cast<int>(std::lround(kl.pt.y));
+    if (xl < margin || xl >= left.width - margin || y < r || y >= left.height - r) continue;
+    // the left patch's samples, once
+    a.clear();
+    offsets.clear();
+    long sum_a = 0;
+    for (int dy = -r; dy <= r; dy += step) {
+      const std::uint8_t* row = L.ptr<std::uint8_t>(y + dy);
+      for (int dx = -r; dx <= r; dx += step) {
+        a.push_back(row[xl + dx]);
+        sum_a += row[xl + dx];
+        offsets.push_back(dy * stride + dx);
+      }
+    }
+    const double n = static_cast<double>(a.size());
+    // the scan: zero-mean SSD of the samples at every integer disparity,
+    // sum (a - b)^2 - (sum a - sum b)^2 / n
+    const int d_lo = std::max(0, static_cast<int>(std::floor(params_.min_disparity_px)));
+    const int d_hi = std::min(static_cast<int>(std::ceil(params_.max_disparity_px)), xl - margin);
+    if (d_hi - d_lo < 3) continue;
+    cost.assign(static_cast<std::size_t>(d_hi - d_lo + 1), 0.0);
+    const std::uint8_t* centre = R.ptr<std::uint8_t>(y) + xl;
+    for (int d = d_lo; d <= d_hi; ++d) {
+      const std::uint8_t* c = centre - d;
+      long ssd = 0, sum_b = 0;
+      for (std::size_t m = 0; m < a.size(); ++m) {
+        const int b = c[offsets[m]];
+        const int e = a[m] - b;
+        ssd += e * e;
+        sum_b += b;
+      }
+      const double mean_diff = static_cast<double>(sum_a - sum_b);
+      cost[static_cast<std::size_t>(d - d_lo)] = static_cast<double>(ssd) - mean_diff * mean_diff / n;
+    }
+    const auto best_it = std::min_element(cost.begin(), cost.end());
+    const int best = static_cast<int>(best_it - cost.begin());
+    if (best == 0 || best == static_cast<int>(cost.size()) - 1) continue;  // on the border of the range
+    // uniqueness: the least cost more than 2 px from the best (repetitive texture, flat walls)
+    double second = std::numeric_limits<double>::infinity();
+    for (int k = 0; k < static_cast<int>(cost.size()); ++k) {
+      if (std::abs(k - best) > 2) second = std::min(second, cost[static_cast<std::size_t>(k)]);
+    }
+    if (*best_it > params_.uniqueness_ratio * second) continue;
+    // refinement with the whole patch within +-2 px of the scan's best, sub-pixel by a parabola
+    const int xr0 = xl - (d_lo + best);
+    const Window full{-r, r, -r, r};
+    double c_0 = 0.0;
+    const std::optional<double> offset = subPixelMinimum(L, R, xl, y, xr0, 2, full, &c_0);
+    if (!offset) continue;
+    if (params_.min_ncc > 0.0) {
+      const int xr = xr0 + static_cast<int>(std::lround(*offset));
+      const double e_l = zssd(L, L, xl, y, xl, y, full, true), e_r = zssd(R, R, xr, y, xr, y, full, true);
+      if (e_l <= 0.0 || e_r <= 0.0 || (e_l + e_r - c_0) / (2.0 * std::sqrt(e_l * e_r)) < params_.min_ncc) continue;
+    }
+    if (atDepthEdge(L, R, xl, y, xr0, 3, r, *offset, params_.max_half_disparity_px)) continue;
+    // the patch is centred on the rounded keypoint; the surface's disparity is the same at the keypoint
+    const double disparity = static_cast<double>(xl - xr0) - *offset;
+    if (disparity < params_.min_disparity_px || disparity > params_.max_disparity_px) continue;
+    out.right_x[i] = static_cast<float>(kl.pt.x - disparity);
+    out.depth[i] = static_cast<float>(bf / disparity);
+    ++out.matched;
+  }
+}
 
 StereoFeatures OrbStereoExtractor::extract(const render::Image8& left, const render::Image8& right) const {
   StereoFeatures out = detectLeft(left);
@@ -90,7 +227,7 @@ StereoFeatures OrbStereoExtractor::extract(const render::Image8& left, const ren
 }
 
 StereoFeatures OrbStereoExtractor::detectLeft(const render::Image8& left) const {
-  const cv::Mat L(left.height, left.width, CV_8UC1, const_cast<std::uint8_t*>(left.pixels.data()));
+  const cv::Mat L = prepared(left);
   StereoFeatures out;
   out.keypoints = detect(L, out.descriptors);
   out.right_x.assign(out.keypoints.size(), -1.0f);
@@ -99,8 +236,11 @@ StereoFeatures OrbStereoExtractor::detectLeft(const render::Image8& left) const 
 }
 
 void OrbStereoExtractor::matchStereo(StereoFeatures& out, const render::Image8& left, const render::Image8& right) const {
-  const cv::Mat L(left.height, left.width, CV_8UC1, const_cast<std::uint8_t*>(left.pixels.data()));
-  const cv::Mat R(right.height, right.width, CV_8UC1, const_cast<std::uint8_t*>(right.pixels.data()));
+  if (params_.matching == StereoMatching::kRowSearch) {
+    matchAlongRows(out, left, right);
+    return;
+  }
+  const cv::Mat L = prepared(left), R = prepared(right);
   cv::Mat right_desc;
   const std::vector<cv::KeyPoint> right_kps = detect(R, right_desc);
   out.right_x.assign(out.keypoints.size(), -1.0f);
@@ -148,21 +288,19 @@ void OrbStereoExtractor::matchStereo(StereoFeatures& out, const render::Image8& 
         xr0 >= right.width - margin) {
       continue;
     }
-    std::vector<double> cost(static_cast<std::size_t>(2 * w + 1));
-    for (int k = -w; k <= w; ++k) cost[static_cast<std::size_t>(k + w)] = zssd(L, R, xl, y, xr0 + k, y, r);
-    const auto min_it = std::min_element(cost.begin(), cost.end());
-    const int k = static_cast<int>(min_it - cost.begin()) - w;
-    if (k == -w || k == w) continue;  // minimum on the border: not a clear match
-    const double c_m = cost[static_cast<std::size_t>(k + w - 1)], c_0 = *min_it, c_p = cost[static_cast<std::size_t>(k + w + 1)];
+    const Window full{-r, r, -r, r};
+    double c_0 = 0.0;
+    const std::optional<double> offset = subPixelMinimum(L, R, xl, y, xr0, w, full, &c_0);
+    if (!offset) continue;  // minimum on the border: not a clear match
+    const int k = static_cast<int>(std::lround(*offset));
     if (params_.min_ncc > 0.0) {
       // zero-mean NCC from the SSD and the two patch energies: a patch straddling a depth
       // edge (the two surfaces shift by different disparities) correlates poorly
-      const double e_l = zssd(L, L, xl, y, xl, y, r, true), e_r = zssd(R, R, xr0 + k, y, xr0 + k, y, r, true);
+      const double e_l = zssd(L, L, xl, y, xl, y, full, true), e_r = zssd(R, R, xr0 + k, y, xr0 + k, y, full, true);
       if (e_l <= 0.0 || e_r <= 0.0 || (e_l + e_r - c_0) / (2.0 * std::sqrt(e_l * e_r)) < params_.min_ncc) continue;
     }
-    const double denom = c_m - 2.0 * c_0 + c_p;
-    const double delta = denom > 0.0 ? 0.5 * (c_m - c_p) / denom : 0.0;
-    const double xr = static_cast<double>(xr0 + k) + std::clamp(delta, -1.0, 1.0) + (kl.pt.x - xl);
+    if (atDepthEdge(L, R, xl, y, xr0, w, r, *offset, params_.max_half_disparity_px)) continue;
+    const double xr = static_cast<double>(xr0) + *offset + (kl.pt.x - xl);
     const double disparity = kl.pt.x - xr;
     if (disparity < params_.min_disparity_px || disparity > params_.max_disparity_px) continue;
     out.right_x[i] = static_cast<float>(xr);

@@ -9,22 +9,32 @@
 
 namespace clb::estimation::orb {
 
+/// How a left feature finds its right-image match.
+enum class StereoMatching {
+  kDescriptor,  ///< ORB on the right image too; the nearest descriptor along the row, then patch refinement
+  kRowSearch,   ///< the left feature's patch searched along the right image's row over the disparity range
+};
+
 /// The stereo ORB front end (stereo_features.hpp).
 struct OrbStereoParams {
+  StereoMatching matching = StereoMatching::kDescriptor;
   int features = 1000;          ///< ORB features asked per image
   int levels = 8;               ///< pyramid levels
   double scale_factor = 1.2;    ///< pyramid scale between levels
+  double blur_sigma_px = 0.0;   ///< px, Gaussian blur before everything (0: none)
   int fast_threshold = 12;      ///< FAST threshold (lower = more corners in low texture)
   int grid_cols = 16;           ///< grid for spreading features over the image
   int grid_rows = 10;
   int max_hamming = 64;         ///< largest descriptor distance of a stereo match
-  double uniqueness_ratio = 0.8;  ///< best distance at most this times the runner-up (elsewhere on the row)
+  double uniqueness_ratio = 0.8;  ///< best distance (descriptor) or patch cost (row search) at most this times the runner-up elsewhere on the row
   double max_row_offset_px = 2.0;  ///< at level 0, scaled by the level's factor
   double min_disparity_px = 0.3;   ///< farther points are not triangulated (~130 m at 39.6 px m)
   double max_disparity_px = 120.0; ///< nearer than bf / 120 = 0.33 m is rejected
   int patch_radius = 7;         ///< patch half-size of the sub-pixel refinement (px)
+  int row_search_step = 2;      ///< row_search: the scan samples every this-many-th patch pixel in x and y
   int refine_radius = 4;        ///< +- px searched around the descriptor match
   double min_ncc = 0.0;         ///< least zero-mean NCC of the refined match; 0: no test
+  double max_half_disparity_px = 0.0;  ///< depth-edge test: half patches' disparity off the whole patch's by more rejects the match; 0: no test
 
   void visit(config::Visitor& v);
 };

@@ -40,6 +40,7 @@ struct MapPoint {
   int visible = 1;  ///< frames whose view it fell in
   int found = 1;    ///< frames it was matched in
   bool bad = false;
+  bool temporary = false;  ///< a last-frame stereo point, for one frame's tracking only
   std::int64_t local_stamp = -1;    ///< last local-map search it joined
   std::int64_t visible_stamp = -1;  ///< last frame it was counted visible
 };
@@ -69,6 +70,10 @@ struct TrackOutcome {
   SE3 T_w_c = SE3::Identity();  ///< when tracked or relocalized
   int inliers = 0;              ///< pose-only inliers
   bool keyframe = false;        ///< a keyframe was inserted
+  int keypoints = 0;            ///< left keypoints
+  int stereo = 0;               ///< keypoints with a stereo match (0 while lazy stereo skipped it)
+  int candidates = 0;           ///< local map points projected into the image (last search)
+  int matched = 0;              ///< of them matched to a keypoint (last search)
 };
 
 /// Thread CPU time per stage, summed over the frames (for timing logs).
@@ -113,7 +118,11 @@ class OrbSlam {
   struct Frame;
   Frame makeFrame(const StereoFeatures& f) const;
   void addStereo(Frame& frame, const render::StereoImages& images);
+  void addTemporaryPoints();
+  void dropTemporaryPoints(Frame& frame);
+  void rememberLastFrame(const Frame& frame, bool keyframe);
   bool trackLocalMap(Frame& frame, const SE3& T_c_w_predicted, double radius_px, std::int64_t stamp);
+  int last_candidates_ = 0, last_matched_ = 0;  ///< of the last trackLocalMap call (diagnostics)
   bool relocalize(Frame& frame, const SE3& T_c_w_predicted, std::int64_t stamp);
   std::vector<int> localKeyframes(const SE3& T_w_c_predicted) const;
   std::vector<std::pair<int, int>> covisible(int keyframe) const;  ///< (keyframe, shared points), most first
@@ -138,6 +147,17 @@ class OrbSlam {
   std::vector<MapPoint> points_;
   std::vector<int> recent_points_;
   std::vector<int> last_points_;  ///< map points tracked in the last tracked frame
+  /// The last tracked frame's stereo keypoints that are not map points: world point and
+  /// descriptor (the published stereo design's visual-odometry points).
+  struct LastStereoPoint {
+    Vec3 p_w;
+    Descriptor descriptor;
+    double distance;  ///< m, from that frame's camera
+    int octave;
+    Vec3 normal;
+  };
+  std::vector<LastStereoPoint> last_stereo_;
+  std::size_t temp_begin_ = 0;  ///< points_ from here on are temporary (this frame's tracking)
   std::int64_t local_calls_ = 0;  ///< local-map searches so far
   int frames_since_keyframe_ = 0;
   StageTimes times_;

@@ -43,6 +43,8 @@ class OrbStereoExtractor {
 
  private:
   std::vector<cv::KeyPoint> detect(const cv::Mat& image, cv::Mat& descriptors) const;
+  cv::Mat prepared(const render::Image8& image) const;  ///< the image as the front end sees it (blurred)
+  void matchAlongRows(StereoFeatures& f, const render::Image8& left, const render::Image8& right) const;
   OrbStereoParams params_;
   render::CameraParams camera_;
 };
