@@ -2,11 +2,6 @@
 # implementation after Zhao & Vela's design (docs/estimators/orb.md).
 id: gf
 gf:
-  stereo:
-    features: 1000
-    fast_threshold: 7
-    max_hamming: 80
-    uniqueness_ratio: 0.9
   min_inliers: 20
   reloc_max_jump_m: 50  # open loop: dead reckoning while lost runs far from the truth
   good_features:

@@ -38,7 +38,7 @@ class OrbEstimator final : public FusedPoseEstimator {
     const double n = static_cast<double>(t.frames);
     log::info(name_, ": mean CPU ms per frame: detect ", t.detect_ms / n, ", stereo ", t.stereo_ms / n, ", track ",
               t.track_ms / n, ", mapping ", t.mapping_ms / n, ", relocalization ", t.reloc_ms / n, "; ", t.frames,
-              " frames, ", t.keyframes, " keyframes, ", failed_frames_, " failed");
+              " frames, ", t.keyframes, " keyframes, ", failed_frames_, " failed, ", t.restarts, " new starts");
   }
   OrbEstimator(const OrbEstimator&) = delete;
   OrbEstimator& operator=(const OrbEstimator&) = delete;

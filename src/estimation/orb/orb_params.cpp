@@ -14,6 +14,10 @@ void OrbParams::visit(config::Visitor& v) {
   v.field("match_ratio", match_ratio, {.doc = "best match at most this times the runner-up on the same level", .rule = inRange(0.1, 1.0)});
   v.field("min_view_cos", min_view_cos, {.doc = "cosine of the largest angle to a point's mean view direction", .rule = inRange(-1.0, 1.0)});
   v.field("min_inliers", min_inliers, {.doc = "quality test: fewer pose-only inliers fail the frame", .rule = inRange(6, 1000)});
+  v.field("max_prediction_offset_m", max_prediction_offset_m,
+          {.unit = "m", .doc = "quality test: a tracked camera farther than this from the IMU-propagated prediction fails the frame", .rule = config::positive()});
+  v.field("reinit_after_failures", reinit_after_failures,
+          {.doc = "failed frames in a row before a new start: the frame's stereo points become a keyframe at the IMU-predicted pose", .rule = inRange(1, 100000)});
   v.field("lost_after_failures", lost_after_failures, {.doc = "consecutive failed frames before the status is lost", .rule = inRange(1, 1000)});
   v.field("local_keyframes", local_keyframes, {.doc = "covisible keyframes whose points are searched", .rule = inRange(1, 100)});
   v.field("reuse_radius_m", reuse_radius_m, {.unit = "m", .doc = "keyframes this close to the predicted pose are searched too (map reuse)", .rule = atLeast(0)});

@@ -157,8 +157,13 @@ TrackOutcome OrbSlam::process(const render::StereoImages& images, std::int64_t i
   {
     StageTimer timer(times_.track_ms);
     addTemporaryPoints();
-    ok = trackLocalMap(frame, T_c_w_predicted, params_.search_radius_px, index) ||
-         trackLocalMap(frame, T_c_w_predicted, params_.wide_search_radius_px, index);
+    // the quality test: enough inliers, and near the IMU-propagated prediction (a pose
+    // far from it fits a wrong set of matches)
+    auto near_prediction = [&] {
+      return (frame.T_c_w.inverse().translation() - T_w_c_predicted.translation()).norm() <= params_.max_prediction_offset_m;
+    };
+    ok = (trackLocalMap(frame, T_c_w_predicted, params_.search_radius_px, index) && near_prediction()) ||
+         (trackLocalMap(frame, T_c_w_predicted, params_.wide_search_radius_px, index) && near_prediction());
   }
   if (!ok) {
     addStereo(frame, images);
@@ -172,9 +177,30 @@ TrackOutcome OrbSlam::process(const render::StereoImages& images, std::int64_t i
   if (!ok) {
     out.state = TrackState::kFailed;
     ready();
+    // a new start: after `reinit_after_failures` failed frames in a row the frame's stereo
+    // points become a keyframe at the predicted pose, so tracking resumes from there (the
+    // old map stays, for map reuse and relocalization); the frame itself has no pose
+    if (++failures_ >= params_.reinit_after_failures) {
+      addStereo(frame, images);
+      const int mappable = static_cast<int>(std::count_if(frame.depth.begin(), frame.depth.end(), [&](float d) {
+        return d > 0.0f && d < params_.max_point_depth_m;
+      }));
+      if (mappable >= params_.min_inliers * 2) {
+        StageTimer timer(times_.mapping_ms);
+        std::fill(frame.match.begin(), frame.match.end(), -1);
+        frame.T_c_w = T_c_w_predicted;
+        ++map_;  // the old map and the new start disagree by the drift: never mix them
+        insertKeyframe(frame, index, /*adjust=*/false);
+        rememberLastFrame(frame, true);
+        out.keyframe = true;
+        failures_ = 0;
+        ++times_.restarts;
+      }
+    }
     counts(out);
     return out;
   }
+  failures_ = 0;
   out.T_w_c = frame.T_c_w.inverse();
   out.inliers = frame.inliers;
   ready();
@@ -283,7 +309,7 @@ std::vector<int> OrbSlam::localKeyframes(const SE3& T_w_c_predicted) const {
   for (int k = 0; k < static_cast<int>(keyframes_.size()); ++k) {
     const KeyFrame& kf = keyframes_[static_cast<std::size_t>(k)];
     const double d = (kf.center() - c).norm();
-    if (d < params_.reuse_radius_m && kf.axis().dot(axis) > min_cos) near.emplace_back(d, k);
+    if (kf.map == map_ && d < params_.reuse_radius_m && kf.axis().dot(axis) > min_cos) near.emplace_back(d, k);
   }
   std::sort(near.begin(), near.end());
   int reused = 0;
@@ -437,7 +463,7 @@ bool OrbSlam::relocalize(Frame& frame, const SE3& T_c_w_predicted, std::int64_t 
   const Vec3 c = T_c_w_predicted.inverse().translation();
   std::vector<std::pair<double, int>> ranked;
   for (int k = 0; k < static_cast<int>(keyframes_.size()); ++k) {
-    ranked.emplace_back((keyframes_[static_cast<std::size_t>(k)].center() - c).norm(), k);
+    if (keyframes_[static_cast<std::size_t>(k)].map == map_) ranked.emplace_back((keyframes_[static_cast<std::size_t>(k)].center() - c).norm(), k);
   }
   std::sort(ranked.begin(), ranked.end());
   if (static_cast<int>(ranked.size()) > params_.reloc_keyframes) ranked.resize(static_cast<std::size_t>(params_.reloc_keyframes));
@@ -606,11 +632,12 @@ void OrbSlam::updatePointDescriptor(MapPoint& p) const {
   }
 }
 
-void OrbSlam::insertKeyframe(const Frame& frame, std::int64_t index) {
+void OrbSlam::insertKeyframe(const Frame& frame, std::int64_t index, bool adjust) {
   ++times_.keyframes;
   const int id = static_cast<int>(keyframes_.size());
   KeyFrame kf;
   kf.frame = index;
+  kf.map = map_;
   kf.T_c_w = frame.T_c_w;
   kf.keypoints = frame.keypoints;
   kf.descriptors = frame.descriptors;
@@ -657,7 +684,7 @@ void OrbSlam::insertKeyframe(const Frame& frame, std::int64_t index) {
     if (p >= 0) last_points_.push_back(p);
   }
   cullRecentPoints();
-  if (id > 0) localBundleAdjustment(id);
+  if (id > 0 && adjust) localBundleAdjustment(id);
 }
 
 void OrbSlam::markBad(int point) {

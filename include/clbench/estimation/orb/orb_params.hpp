@@ -17,16 +17,16 @@ enum class StereoMatching {
 
 /// The stereo ORB front end (stereo_features.hpp).
 struct OrbStereoParams {
-  StereoMatching matching = StereoMatching::kDescriptor;
+  StereoMatching matching = StereoMatching::kRowSearch;
   int features = 1000;          ///< ORB features asked per image
   int levels = 8;               ///< pyramid levels
   double scale_factor = 1.2;    ///< pyramid scale between levels
-  double blur_sigma_px = 0.0;   ///< px, Gaussian blur before everything (0: none)
-  int fast_threshold = 12;      ///< FAST threshold (lower = more corners in low texture)
+  double blur_sigma_px = 1.5;   ///< px, Gaussian blur before everything (0: none); without it most FAST corners are pixel noise
+  int fast_threshold = 4;      ///< FAST threshold (lower = more corners in low texture)
   int grid_cols = 16;           ///< grid for spreading features over the image
   int grid_rows = 10;
   int max_hamming = 64;         ///< largest descriptor distance of a stereo match
-  double uniqueness_ratio = 0.8;  ///< best distance (descriptor) or patch cost (row search) at most this times the runner-up elsewhere on the row
+  double uniqueness_ratio = 0.7;  ///< best distance (descriptor) or patch cost (row search) at most this times the runner-up elsewhere on the row
   double max_row_offset_px = 2.0;  ///< at level 0, scaled by the level's factor
   double min_disparity_px = 0.3;   ///< farther points are not triangulated (~130 m at 39.6 px m)
   double max_disparity_px = 120.0; ///< nearer than bf / 120 = 0.33 m is rejected
@@ -34,7 +34,7 @@ struct OrbStereoParams {
   int row_search_step = 2;      ///< row_search: the scan samples every this-many-th patch pixel in x and y
   int refine_radius = 4;        ///< +- px searched around the descriptor match
   double min_ncc = 0.0;         ///< least zero-mean NCC of the refined match; 0: no test
-  double max_half_disparity_px = 0.0;  ///< depth-edge test: half patches' disparity off the whole patch's by more rejects the match; 0: no test
+  double max_half_disparity_px = 1.0;  ///< depth-edge test: half patches' disparity off the whole patch's by more rejects the match; 0: no test
 
   void visit(config::Visitor& v);
 };
@@ -50,6 +50,8 @@ struct OrbParams {
   double match_ratio = 0.85;            ///< best at most this times the runner-up (same level)
   double min_view_cos = 0.5;            ///< cosine of the largest angle to a point's mean view direction
   int min_inliers = 20;                 ///< quality test: fewer pose-only inliers fail the frame
+  double max_prediction_offset_m = 0.08;  ///< quality test: a tracked camera farther than this from the IMU-propagated prediction fails the frame
+  int reinit_after_failures = 15;       ///< failed frames in a row before a new start from the frame's stereo points at the predicted pose
   int lost_after_failures = 3;          ///< consecutive failed frames before the status is lost
   int local_keyframes = 10;             ///< covisible keyframes whose points are searched
   double reuse_radius_m = 2.5;          ///< keyframes this close to the predicted pose are searched too (map reuse)
@@ -58,9 +60,9 @@ struct OrbParams {
 
   // keyframes and mapping
   int keyframe_max_frames = 20;      ///< a keyframe at least every this many tracked frames
-  int keyframe_min_frames = 5;       ///< and not more often than this
+  int keyframe_min_frames = 3;       ///< and not more often than this
   double keyframe_track_ratio = 0.7; ///< a keyframe when fewer inliers than this times the newest keyframe's confirmed points (seen by 2+ keyframes)
-  int keyframe_min_inliers = 25;     ///< or when fewer inliers than this
+  int keyframe_min_inliers = 100;     ///< or when fewer inliers than this
   double max_point_depth_m = 12.0;   ///< stereo points farther than this are not mapped
   double min_point_gap_px = 3.0;     ///< a new point needs no mapped keypoint nearer than this in its keyframe
   int cull_after_keyframes = 3;      ///< a point seen by one keyframe only this many keyframes later is culled

@@ -47,6 +47,7 @@ struct MapPoint {
 
 struct KeyFrame {
   std::int64_t frame = 0;
+  int map = 0;  ///< the map it belongs to: a new start begins a new one (the old ones are not searched)
   SE3 T_c_w = SE3::Identity();
   std::vector<cv::KeyPoint> keypoints;
   std::vector<Descriptor> descriptors;
@@ -85,6 +86,7 @@ struct StageTimes {
   double reloc_ms = 0.0;    ///< relocalization
   std::int64_t frames = 0;
   std::int64_t keyframes = 0;
+  std::int64_t restarts = 0;  ///< new starts after reinit_after_failures failed frames
 };
 
 /// Selects the order in which projected map-point candidates are matched: indices into
@@ -127,7 +129,7 @@ class OrbSlam {
   std::vector<int> localKeyframes(const SE3& T_w_c_predicted) const;
   std::vector<std::pair<int, int>> covisible(int keyframe) const;  ///< (keyframe, shared points), most first
   bool needKeyframe(const Frame& frame) const;
-  void insertKeyframe(const Frame& frame, std::int64_t index);
+  void insertKeyframe(const Frame& frame, std::int64_t index, bool adjust = true);
   void updatePointDescriptor(MapPoint& p) const;
   void cullRecentPoints();
   void localBundleAdjustment(int keyframe);
@@ -160,6 +162,8 @@ class OrbSlam {
   std::size_t temp_begin_ = 0;  ///< points_ from here on are temporary (this frame's tracking)
   std::int64_t local_calls_ = 0;  ///< local-map searches so far
   int frames_since_keyframe_ = 0;
+  int failures_ = 0;  ///< failed frames in a row
+  int map_ = 0;       ///< the current map (KeyFrame::map)
   StageTimes times_;
 };
 
