@@ -66,18 +66,21 @@ Experiment adapted(const io::EurocSequence& sequence, const Experiment& experime
 
 std::optional<Mat3> levelledStartAttitude(const std::vector<sensors::ImuSample>& samples, const SE3& T_b_imu,
                                          TimeNs begin_ns, TimeNs window_ns, double gravity) {
-  Vec3 f = Vec3::Zero(), w = Vec3::Zero();
-  int n = 0;
+  std::vector<const sensors::ImuSample*> window;
   for (const sensors::ImuSample& m : samples) {
-    if (m.t_ns < begin_ns || m.t_ns > begin_ns + window_ns) continue;
-    f += m.accel;
-    w += m.gyro;
-    ++n;
+    if (m.t_ns >= begin_ns && m.t_ns <= begin_ns + window_ns) window.push_back(&m);
   }
-  if (n < 10) return std::nullopt;
-  f /= n;
-  w /= n;
-  if (w.norm() > 0.05 || std::abs(f.norm() - gravity) > 0.5) return std::nullopt;
+  if (window.size() < 10) return std::nullopt;
+  Vec3 f = Vec3::Zero(), w = Vec3::Zero();
+  for (const sensors::ImuSample* m : window) {
+    f += m->accel;
+    w += m->gyro;
+  }
+  f /= static_cast<double>(window.size());
+  w /= static_cast<double>(window.size());
+  // a MEMS gyro's bias can reach 0.1 rad/s, so the rate test is loose; vibration (a
+  // MAV's rotors: 1.3 m/s^2 rms on the EuRoC head) averages out of the mean
+  if (w.norm() > 0.2 || std::abs(f.norm() - gravity) > 0.5) return std::nullopt;
   const Vec3 f_b = T_b_imu.linear() * f;  // at rest the specific force points up
   return Quat::FromTwoVectors(f_b, Vec3::UnitZ()).toRotationMatrix();
 }

@@ -133,7 +133,13 @@ TEST(LevelledStartAttitude, TurnsTheRestingSpecificForceToWorldUp) {
   // not at rest: turning, or accelerating
   std::vector<sensors::ImuSample> turning = samples, pushed = samples;
   for (auto& m : turning) m.gyro = Vec3(0, 0, 0.3);
-  for (auto& m : pushed) m.accel += Vec3(2.0, 0, 0);
+  for (auto& m : pushed) m.accel *= 1.1;  // accelerating upwards at 1 m/s^2
+  std::vector<sensors::ImuSample> biased = samples;  // a gyro bias of 0.08 rad/s is not motion
+  for (auto& m : biased) m.gyro += Vec3(0, 0.02, 0.08);
+  EXPECT_TRUE(levelledStartAttitude(biased, T_b_imu, 0, 500'000'000, 9.81));
+  std::vector<sensors::ImuSample> shaken = samples;  // vibration averages out
+  for (std::size_t i = 0; i < shaken.size(); ++i) shaken[i].accel += Vec3(i % 2 ? 1.5 : -1.5, 0, 0);
+  EXPECT_TRUE(levelledStartAttitude(shaken, T_b_imu, 0, 500'000'000, 9.81));
   EXPECT_FALSE(levelledStartAttitude(turning, T_b_imu, 0, 500'000'000, 9.81));
   EXPECT_FALSE(levelledStartAttitude(pushed, T_b_imu, 0, 500'000'000, 9.81));
   // too few samples in the window

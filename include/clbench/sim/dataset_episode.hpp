@@ -36,8 +36,10 @@ namespace clb::sim {
 /// the mean specific force of the samples in [begin_ns, begin_ns + window_ns], turned
 /// into the body frame by T_b_imu, is taken as world +z, by the least rotation (no yaw
 /// information: the body's heading is kept as far as levelling allows). Empty when the
-/// window has fewer than 10 samples or the rig is not at rest there (mean gyro above
-/// 0.05 rad/s or specific force off `gravity` by more than 0.5 m/s^2).
+/// window has fewer than 10 samples or the rig is visibly not at rest there: mean rate
+/// above 0.2 rad/s (a MEMS gyro's bias alone can reach 0.1) or mean specific force off
+/// `gravity` by more than 0.5 m/s^2. A steady horizontal acceleration is not detected
+/// (it tilts the levelled attitude); vibration averages out.
 std::optional<Mat3> levelledStartAttitude(const std::vector<sensors::ImuSample>& samples, const SE3& T_b_imu,
                                          TimeNs begin_ns, TimeNs window_ns, double gravity);
 

@@ -1,6 +1,8 @@
 #include "clbench/estimation/orb/orb_estimator.hpp"
 
 #include <cmath>
+#include <cstdio>
+#include <string>
 #include <memory>
 
 #include "clbench/core/log.hpp"
@@ -10,6 +12,12 @@
 namespace clb::estimation::orb {
 
 namespace {
+
+std::string vectorText(const Vec3& v) {
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "(%.4f, %.4f, %.4f)", v.x(), v.y(), v.z());
+  return buf;
+}
 
 const char* stateName(TrackState s) {
   switch (s) {
@@ -59,7 +67,8 @@ class OrbEstimator final : public FusedPoseEstimator {
       const double jump_m = posed ? (out.T_w_c.translation() - T_w_c_predicted.translation()).norm() : 0.0;
       log::debug(name_, ": frame ", f.index, " t ", toSeconds(f.t_ns), " s: ", stateName(out.state), ", ", out.keypoints,
                  " keypoints, ", out.stereo, " stereo, ", out.candidates, " candidates, ", out.matched, " matched, ",
-                 out.inliers, " inliers, prediction off by ", jump_m, " m", out.keyframe ? ", keyframe" : "");
+                 out.inliers, " inliers, prediction off by ", jump_m, " m", out.keyframe ? ", keyframe" : "",
+                 posed ? ", camera at " : "", posed ? vectorText(out.T_w_c.translation()) : std::string());
     }
     switch (out.state) {
       case TrackState::kInitializing:
