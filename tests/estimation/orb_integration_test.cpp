@@ -60,8 +60,10 @@ TEST(OrbDataset, RealEurocFramesRunWithoutFailing) {
       ASSERT_TRUE(p.T_w_b.matrix().allFinite());
       moved = std::max(moved, (p.T_w_b.translation() - r.estimate.front().T_w_b.translation()).norm());
     }
-    // the issue asks < 2 cm on this nearly static stretch; measured 0.7 m (not met, docs/estimators/orb.md)
+    // the issue asks < 2 cm on this nearly static stretch; measured 4.7 cm with the start
+    // levelled from the resting IMU (0.7 m before), not met (docs/estimators/orb.md)
     std::printf("%s on the EuRoC head: %zu estimates, largest motion %.4f m\n", estimator, r.estimate.size(), moved);
+    EXPECT_LT(moved, 0.1) << estimator;
   }
 }
 
