@@ -64,6 +64,27 @@ Experiment adapted(const io::EurocSequence& sequence, const Experiment& experime
 
 }  // namespace
 
+std::optional<Mat3> levelledStartAttitude(const std::vector<sensors::ImuSample>& samples, const SE3& T_b_imu,
+                                         TimeNs begin_ns, TimeNs window_ns, double gravity) {
+  std::vector<const sensors::ImuSample*> window;
+  for (const sensors::ImuSample& m : samples) {
+    if (m.t_ns >= begin_ns && m.t_ns <= begin_ns + window_ns) window.push_back(&m);
+  }
+  if (window.size() < 10) return std::nullopt;
+  Vec3 f = Vec3::Zero(), w = Vec3::Zero();
+  for (const sensors::ImuSample* m : window) {
+    f += m->accel;
+    w += m->gyro;
+  }
+  f /= static_cast<double>(window.size());
+  w /= static_cast<double>(window.size());
+  // a MEMS gyro's bias can reach 0.1 rad/s, so the rate test is loose; vibration (a
+  // MAV's rotors: 1.3 m/s^2 rms on the EuRoC head) averages out of the mean
+  if (w.norm() > 0.2 || std::abs(f.norm() - gravity) > 0.5) return std::nullopt;
+  const Vec3 f_b = T_b_imu.linear() * f;  // at rest the specific force points up
+  return Quat::FromTwoVectors(f_b, Vec3::UnitZ()).toRotationMatrix();
+}
+
 Experiment datasetExperiment(const io::EurocSequence& sequence, const Experiment& experiment) {
   return adapted(sequence, experiment, CameraSetup(sequence).rectifier.rectifiedCamera());
 }
@@ -119,6 +140,12 @@ EpisodeRecord runDatasetEpisode(const io::EurocSequence& sequence, const Experim
     initial.T_w_b = truth->poseNow(begin_ns);
     initial.v_w = truth->velocityNow(begin_ns);
     initial.truth = &*truth;
+  } else if (const std::optional<Mat3> R = levelledStartAttitude(sequence.imu_samples, sequence.imu.T_b_imu, begin_ns,
+                                                                500'000'000, e.robot.gravity)) {
+    initial.T_w_b.linear() = *R;
+  } else {
+    log::warning("dataset ", sequence.mav0.string(),
+                 ": the IMU is not at rest in the first 0.5 s, so the start attitude is not levelled (identity)");
   }
   estimator->initialize(initial);
   log_event(begin_ns, "start",

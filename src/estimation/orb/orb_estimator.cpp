@@ -1,6 +1,8 @@
 #include "clbench/estimation/orb/orb_estimator.hpp"
 
 #include <cmath>
+#include <cstdio>
+#include <string>
 #include <memory>
 
 #include "clbench/core/log.hpp"
@@ -10,6 +12,22 @@
 namespace clb::estimation::orb {
 
 namespace {
+
+std::string vectorText(const Vec3& v) {
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "(%.4f, %.4f, %.4f)", v.x(), v.y(), v.z());
+  return buf;
+}
+
+const char* stateName(TrackState s) {
+  switch (s) {
+    case TrackState::kInitializing: return "initializing";
+    case TrackState::kTracked: return "tracked";
+    case TrackState::kRelocalized: return "relocalized";
+    case TrackState::kFailed: return "failed";
+  }
+  return "?";
+}
 
 class OrbEstimator final : public FusedPoseEstimator {
  public:
@@ -28,7 +46,7 @@ class OrbEstimator final : public FusedPoseEstimator {
     const double n = static_cast<double>(t.frames);
     log::info(name_, ": mean CPU ms per frame: detect ", t.detect_ms / n, ", stereo ", t.stereo_ms / n, ", track ",
               t.track_ms / n, ", mapping ", t.mapping_ms / n, ", relocalization ", t.reloc_ms / n, "; ", t.frames,
-              " frames, ", t.keyframes, " keyframes, ", failed_frames_, " failed");
+              " frames, ", t.keyframes, " keyframes, ", failed_frames_, " failed, ", t.restarts, " new starts");
   }
   OrbEstimator(const OrbEstimator&) = delete;
   OrbEstimator& operator=(const OrbEstimator&) = delete;
@@ -44,6 +62,14 @@ class OrbEstimator final : public FusedPoseEstimator {
     }
     const SE3 T_w_c_predicted = predictedPose(f.t_ns) * T_b_cl_;
     const TrackOutcome out = slam_.process(*f.images, f.index, T_w_c_predicted, [&mark] { mark.ready(); });
+    if (log::level() <= log::Level::kDebug) {
+      const bool posed = out.state == TrackState::kTracked || out.state == TrackState::kRelocalized;
+      const double jump_m = posed ? (out.T_w_c.translation() - T_w_c_predicted.translation()).norm() : 0.0;
+      log::debug(name_, ": frame ", f.index, " t ", toSeconds(f.t_ns), " s: ", stateName(out.state), ", ", out.keypoints,
+                 " keypoints, ", out.stereo, " stereo, ", out.candidates, " candidates, ", out.matched, " matched, ",
+                 out.inliers, " inliers, prediction off by ", jump_m, " m", out.keyframe ? ", keyframe" : "",
+                 posed ? ", camera at " : "", posed ? vectorText(out.T_w_c.translation()) : std::string());
+    }
     switch (out.state) {
       case TrackState::kInitializing:
         reportStatus(EstimatorStatus::kInitializing);
