@@ -31,9 +31,9 @@ TEST(OrbEpisode, ClosedLoopOnTheStartOfS1StaysNearThePath) {
   std::printf("orb: tracking RMSE %.3f m, estimation RMSE %.3f m, track loss %.3f\n", s["tracking"]["rmse_m"].get<double>(),
               s["estimation"]["rmse_m"].get<double>(), s["track_loss_ratio"].get<double>());
   EXPECT_EQ(s["status"], "ok") << s["failure"];
-  // a regression bound at the measured performance (0.33 m tracking RMSE, 3-4 % drift):
-  // the 0.15 m is not met yet (docs/estimators/orb.md)
-  EXPECT_LT(s["tracking"]["rmse_m"].get<double>(), 0.5);
+  // a regression bound above the measured 0.116 m tracking RMSE (0.33 m with the earlier
+  // front end); the targets are for whole episodes (docs/estimators/orb.md)
+  EXPECT_LT(s["tracking"]["rmse_m"].get<double>(), 0.25);
   EXPECT_LT(s["track_loss_ratio"].get<double>(), 0.05);
 }
 

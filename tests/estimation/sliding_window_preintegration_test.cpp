@@ -5,6 +5,7 @@
 #include "clbench/core/random.hpp"
 #include "clbench/estimation/sliding_window/preintegration.hpp"
 #include "clbench/sensors/imu.hpp"
+#include "common/nav_state.hpp"
 
 namespace clb::estimation::sliding_window {
 namespace {
@@ -39,15 +40,7 @@ Preintegration integrateAll(const std::vector<sensors::ImuSample>& m, const Vec3
   return p;
 }
 
-NavState stateAt(TimeNs t) {
-  const dynamics::FrameState f = motion(t);
-  NavState s;
-  s.t_ns = t;
-  s.q_w_i = Quat(f.R_w_f());
-  s.p_w = f.T_w_f.translation();
-  s.v_w = f.v_w;
-  return s;
-}
+NavState stateAt(TimeNs t) { return testing::navStateOf(motion(t)); }
 
 TEST(SlidingWindowPreintegration, MatchesTheKnownMotion) {
   const TimeNs t0 = 1'000'000'000, t1 = 2'500'000'000;  // 1.5 s

@@ -5,6 +5,7 @@
 #include "clbench/core/random.hpp"
 #include "clbench/estimation/sliding_window/window.hpp"
 #include "clbench/sensors/imu.hpp"
+#include "common/nav_state.hpp"
 
 namespace clb::estimation::sliding_window {
 namespace {
@@ -61,15 +62,7 @@ struct Scene {
   }
 };
 
-NavState truthAt(TimeNs t) {
-  const dynamics::FrameState f = motion(t);
-  NavState s;
-  s.t_ns = t;
-  s.q_w_i = Quat(f.R_w_f());
-  s.p_w = f.T_w_f.translation();
-  s.v_w = f.v_w;
-  return s;
-}
+NavState truthAt(TimeNs t) { return testing::navStateOf(motion(t)); }
 
 TEST(SlidingWindowOptimizer, TracksASyntheticMotion) {
   Rng rng(3);

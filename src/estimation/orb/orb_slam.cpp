@@ -7,11 +7,10 @@
 #include <limits>
 #include <map>
 
-#include <time.h>
-
 #include <Eigen/Geometry>
 
 #include "clbench/core/error.hpp"
+#include "clbench/core/time.hpp"
 
 namespace clb::estimation::orb {
 
@@ -25,11 +24,7 @@ namespace {
 constexpr int kCellPx = 16;  // keypoint grid of the projection search
 
 /// Thread CPU time in ms (timing logs only; never affects results).
-double cpuMs() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
-}
+double cpuMs() { return static_cast<double>(threadCpuTimeNs()) * 1e-6; }
 
 class StageTimer {
  public:
