@@ -48,7 +48,7 @@ FusedPoseEstimator::FusedPoseEstimator(const EstimatorContext& context)
     : filter_(withImuNoise(context.params->fusion, context)), T_b_imu_(context.T_b_imu) {}
 
 void FusedPoseEstimator::initialize(const InitialState& s) {
-  filter_.initialize(s.t_ns, s.T_w_b * T_b_imu_, s.v_w);
+  filter_.initialize(s.t_ns, s.T_w_b * T_b_imu_, s.v_w, s.gyro_bias);
   status_ = EstimatorStatus::kTracking;
 }
 

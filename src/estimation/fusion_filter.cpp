@@ -23,9 +23,10 @@ void FusionParams::visit(config::Visitor& v) {
 
 FusionFilter::FusionFilter(const FusionParams& params) : params_(params) {}
 
-void FusionFilter::initialize(TimeNs t_ns, const SE3& T_w_b, const Vec3& v_w) {
+void FusionFilter::initialize(TimeNs t_ns, const SE3& T_w_b, const Vec3& v_w, const Vec3& b_g) {
   FusionState s;
   s.t_ns = t_ns;
+  s.b_g = b_g;
   s.p_w = T_w_b.translation();
   s.q_w_b = Quat(T_w_b.linear()).normalized();
   s.v_w = v_w;

@@ -64,7 +64,7 @@ Experiment adapted(const io::EurocSequence& sequence, const Experiment& experime
 
 }  // namespace
 
-std::optional<Mat3> levelledStartAttitude(const std::vector<sensors::ImuSample>& samples, const SE3& T_b_imu,
+std::optional<RestingStart> restingStart(const std::vector<sensors::ImuSample>& samples, const SE3& T_b_imu,
                                          TimeNs begin_ns, TimeNs window_ns, double gravity) {
   std::vector<const sensors::ImuSample*> window;
   for (const sensors::ImuSample& m : samples) {
@@ -82,7 +82,10 @@ std::optional<Mat3> levelledStartAttitude(const std::vector<sensors::ImuSample>&
   // MAV's rotors: 1.3 m/s^2 rms on the EuRoC head) averages out of the mean
   if (w.norm() > 0.2 || std::abs(f.norm() - gravity) > 0.5) return std::nullopt;
   const Vec3 f_b = T_b_imu.linear() * f;  // at rest the specific force points up
-  return Quat::FromTwoVectors(f_b, Vec3::UnitZ()).toRotationMatrix();
+  // at rest the gyro reads its bias (the earth's rate, 7e-5 rad/s, is below a MEMS
+  // gyro's bias stability); the EuRoC head's is 0.08 rad/s about z, which a filter
+  // started at zero bias turns into centimetres of drift per second
+  return RestingStart{.R_w_b = Quat::FromTwoVectors(f_b, Vec3::UnitZ()).toRotationMatrix(), .gyro_bias = w};
 }
 
 Experiment datasetExperiment(const io::EurocSequence& sequence, const Experiment& experiment) {
@@ -140,9 +143,10 @@ EpisodeRecord runDatasetEpisode(const io::EurocSequence& sequence, const Experim
     initial.T_w_b = truth->poseNow(begin_ns);
     initial.v_w = truth->velocityNow(begin_ns);
     initial.truth = &*truth;
-  } else if (const std::optional<Mat3> R = levelledStartAttitude(sequence.imu_samples, sequence.imu.T_b_imu, begin_ns,
-                                                                500'000'000, e.robot.gravity)) {
-    initial.T_w_b.linear() = *R;
+  } else if (const std::optional<RestingStart> rest = restingStart(sequence.imu_samples, sequence.imu.T_b_imu, begin_ns,
+                                                                  500'000'000, e.robot.gravity)) {
+    initial.T_w_b.linear() = rest->R_w_b;
+    initial.gyro_bias = rest->gyro_bias;
   } else {
     log::warning("dataset ", sequence.mav0.string(),
                  ": the IMU is not at rest in the first 0.5 s, so the start attitude is not levelled (identity)");

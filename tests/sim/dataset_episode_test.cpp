@@ -112,7 +112,7 @@ void registerTestEstimators() {
   }
 }
 
-TEST(LevelledStartAttitude, TurnsTheRestingSpecificForceToWorldUp) {
+TEST(RestingStart, TurnsTheRestingSpecificForceToWorldUpAndTakesTheMeanRateAsGyroBias) {
   // the body is pitched 30 deg and rolled -20 deg; the IMU sits rotated 90 deg about x in it
   const Mat3 R_w_b = (Eigen::AngleAxisd(degToRad(30), Vec3::UnitY()) * Eigen::AngleAxisd(degToRad(-20), Vec3::UnitX())).toRotationMatrix();
   const SE3 T_b_imu = makeSE3(Eigen::AngleAxisd(degToRad(90), Vec3::UnitX()).toRotationMatrix(), Vec3(0.1, 0, 0));
@@ -123,8 +123,9 @@ TEST(LevelledStartAttitude, TurnsTheRestingSpecificForceToWorldUp) {
     samples.push_back({i * 5'000'000LL, Vec3(rng.gaussian(), rng.gaussian(), rng.gaussian()) * 1e-3,
                        f_imu + Vec3(rng.gaussian(), rng.gaussian(), rng.gaussian()) * 0.02});
   }
-  const std::optional<Mat3> R = levelledStartAttitude(samples, T_b_imu, 0, 500'000'000, 9.81);
-  ASSERT_TRUE(R);
+  const std::optional<RestingStart> rest = restingStart(samples, T_b_imu, 0, 500'000'000, 9.81);
+  ASSERT_TRUE(rest);
+  const Mat3* R = &rest->R_w_b;
   // gravity is right: the levelled body's up is the true body's up
   EXPECT_LT(radToDeg(std::acos(std::clamp((*R * R_w_b.transpose() * Vec3::UnitZ()).dot(Vec3::UnitZ()), -1.0, 1.0))), 0.05);
   EXPECT_NEAR((*R * T_b_imu.linear() * f_imu).normalized().z(), 1.0, 1e-6);
@@ -136,14 +137,18 @@ TEST(LevelledStartAttitude, TurnsTheRestingSpecificForceToWorldUp) {
   for (auto& m : pushed) m.accel *= 1.1;  // accelerating upwards at 1 m/s^2
   std::vector<sensors::ImuSample> biased = samples;  // a gyro bias of 0.08 rad/s is not motion
   for (auto& m : biased) m.gyro += Vec3(0, 0.02, 0.08);
-  EXPECT_TRUE(levelledStartAttitude(biased, T_b_imu, 0, 500'000'000, 9.81));
+  const std::optional<RestingStart> biased_rest = restingStart(biased, T_b_imu, 0, 500'000'000, 9.81);
+  ASSERT_TRUE(biased_rest);
+  // the bias is the mean rate, in the IMU frame (200 samples of 1e-3 rad/s noise: 7e-5)
+  EXPECT_LT((biased_rest->gyro_bias - Vec3(0, 0.02, 0.08)).norm(), 3e-4);
+  EXPECT_LT(rest->gyro_bias.norm(), 3e-4);
   std::vector<sensors::ImuSample> shaken = samples;  // vibration averages out
   for (std::size_t i = 0; i < shaken.size(); ++i) shaken[i].accel += Vec3(i % 2 ? 1.5 : -1.5, 0, 0);
-  EXPECT_TRUE(levelledStartAttitude(shaken, T_b_imu, 0, 500'000'000, 9.81));
-  EXPECT_FALSE(levelledStartAttitude(turning, T_b_imu, 0, 500'000'000, 9.81));
-  EXPECT_FALSE(levelledStartAttitude(pushed, T_b_imu, 0, 500'000'000, 9.81));
+  EXPECT_TRUE(restingStart(shaken, T_b_imu, 0, 500'000'000, 9.81));
+  EXPECT_FALSE(restingStart(turning, T_b_imu, 0, 500'000'000, 9.81));
+  EXPECT_FALSE(restingStart(pushed, T_b_imu, 0, 500'000'000, 9.81));
   // too few samples in the window
-  EXPECT_FALSE(levelledStartAttitude(samples, T_b_imu, 990'000'000, 500'000'000, 9.81));
+  EXPECT_FALSE(restingStart(samples, T_b_imu, 990'000'000, 500'000'000, 9.81));
 }
 
 TEST(DatasetEpisodeReal, WithoutGroundTruthRunsAndSaysSo) {

@@ -52,6 +52,9 @@ struct InitialState {
   TimeNs t_ns = 0;
   SE3 T_w_b = SE3::Identity();  ///< base_link in the world at t_ns
   Vec3 v_w = Vec3::Zero();
+  /// rad/s, IMU frame: the gyro bias when the start measured it (a dataset's resting
+  /// start: the mean rate at rest), else zero
+  Vec3 gyro_bias = Vec3::Zero();
   const TruthSource* truth = nullptr;  ///< baselines only
 };
 

@@ -62,8 +62,9 @@ class FusionFilter {
  public:
   explicit FusionFilter(const FusionParams& params);
 
-  /// Starts the filter at `t_ns` with a known pose and velocity and zero biases.
-  void initialize(TimeNs t_ns, const SE3& T_w_b, const Vec3& v_w);
+  /// Starts the filter at `t_ns` with a known pose and velocity, the gyro bias `b_g`
+  /// (rad/s) and a zero accelerometer bias; the initial_sigma_* give their uncertainty.
+  void initialize(TimeNs t_ns, const SE3& T_w_b, const Vec3& v_w, const Vec3& b_g = Vec3::Zero());
   bool initialized() const { return !history_.empty(); }
 
   /// One IMU sample: the mean angular rate (rad/s) and specific force (m/s^2) in the body

@@ -14,8 +14,8 @@
 ///
 /// The start state is the ground truth's at the first frame; without ground truth the
 /// position is the origin, the velocity zero and the attitude levelled from the resting
-/// IMU (levelledStartAttitude over the first 0.5 s; identity, with a warning, when the rig
-/// moves there).
+/// IMU and the gyro bias its mean rate there (restingStart over the first 0.5 s; identity
+/// and zero bias, with a warning, when the rig moves there).
 ///
 /// Ground truth, when the sequence has it, is the truth source (interpolated at any time,
 /// held at its first / last pose outside its span; velocity by central difference over
@@ -32,15 +32,21 @@
 
 namespace clb::sim {
 
-/// The start attitude of a sequence without ground truth, levelled from the IMU at rest:
-/// the mean specific force of the samples in [begin_ns, begin_ns + window_ns], turned
+/// The start of a sequence without ground truth, from the IMU at rest. The attitude is
+/// levelled: the mean specific force of the samples in [begin_ns, begin_ns + window_ns], turned
 /// into the body frame by T_b_imu, is taken as world +z, by the least rotation (no yaw
 /// information: the body's heading is kept as far as levelling allows). Empty when the
 /// window has fewer than 10 samples or the rig is visibly not at rest there: mean rate
 /// above 0.2 rad/s (a MEMS gyro's bias alone can reach 0.1) or mean specific force off
 /// `gravity` by more than 0.5 m/s^2. A steady horizontal acceleration is not detected
-/// (it tilts the levelled attitude); vibration averages out.
-std::optional<Mat3> levelledStartAttitude(const std::vector<sensors::ImuSample>& samples, const SE3& T_b_imu,
+/// (it tilts the levelled attitude); vibration averages out. The gyro bias is the mean
+/// rate (the fusion filter of orb, gf and direct starts from it, and msckf; sliding_window
+/// estimates its own at its static start).
+struct RestingStart {
+  Mat3 R_w_b = Mat3::Identity();  ///< the levelled attitude of base_link
+  Vec3 gyro_bias = Vec3::Zero();  ///< rad/s, IMU frame: the mean rate at rest
+};
+std::optional<RestingStart> restingStart(const std::vector<sensors::ImuSample>& samples, const SE3& T_b_imu,
                                          TimeNs begin_ns, TimeNs window_ns, double gravity);
 
 /// Runs `experiment`'s estimator (estimator, latency, seed, controller.tracking.rate_hz,

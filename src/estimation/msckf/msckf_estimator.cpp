@@ -37,6 +37,7 @@ void MsckfEstimator::initialize(const InitialState& s) {
   x.R_w_i = T_w_i.linear();
   x.p_w = T_w_i.translation();
   x.v_w = s.v_w;
+  x.b_g = s.gyro_bias;
   filter_.initialize(x);
   delivered_ = x;
   fast_ = x;

@@ -25,8 +25,8 @@ void OrbParams::visit(config::Visitor& v) {
   v.field("reuse_keyframes", reuse_keyframes, {.doc = "most reused keyframes, nearest first", .rule = inRange(0, 100)});
   v.field("keyframe_max_frames", keyframe_max_frames, {.doc = "a keyframe at least every this many tracked frames", .rule = inRange(1, 1000)});
   v.field("keyframe_min_frames", keyframe_min_frames, {.doc = "keyframes at most every this many tracked frames", .rule = inRange(0, 1000)});
-  v.field("keyframe_track_ratio", keyframe_track_ratio, {.doc = "a keyframe when the inliers fall below this times the newest keyframe's points seen by 2+ keyframes", .rule = inRange(0.0, 1.0)});
-  v.field("keyframe_min_inliers", keyframe_min_inliers, {.doc = "a keyframe when the inliers fall below this", .rule = atLeast(0)});
+  v.field("keyframe_track_ratio", keyframe_track_ratio, {.doc = "a keyframe when the inliers fall below this times the newest keyframe's points seen by 2+ keyframes (under gf's matching budget: at most the budget of them)", .rule = inRange(0.0, 1.0)});
+  v.field("keyframe_min_inliers", keyframe_min_inliers, {.doc = "a keyframe when the inliers fall below this (under gf's matching budget: at most half the budget)", .rule = atLeast(0)});
   v.field("max_point_depth_m", max_point_depth_m, {.unit = "m", .doc = "stereo points farther than this are not mapped", .rule = positive()});
   v.field("min_point_gap_px", min_point_gap_px, {.unit = "px", .doc = "a new point needs no mapped keypoint nearer than this in its keyframe", .rule = atLeast(0)});
   v.field("cull_after_keyframes", cull_after_keyframes, {.doc = "a point still seen by one keyframe this many keyframes later is culled", .rule = inRange(1, 100)});

@@ -587,7 +587,16 @@ bool OrbSlam::needKeyframe(const Frame& frame) const {
   for (int p : keyframes_.back().points) {
     if (p >= 0 && points_[static_cast<std::size_t>(p)].observations.size() >= 2) ++reference;
   }
-  return frame.map_inliers < params_.keyframe_min_inliers || frame.map_inliers < params_.keyframe_track_ratio * reference;
+  // under a matching budget no frame matches more than the budget, so both thresholds
+  // are taken of what the budget can reach: without this cap gf's frames all fall short
+  // and every third frame becomes a keyframe, whose fresh stereo points then carry the
+  // pose's jitter into the map
+  int min_inliers = params_.keyframe_min_inliers;
+  if (budget_ > 0) {
+    reference = std::min(reference, budget_);
+    min_inliers = std::min(min_inliers, budget_ / 2);
+  }
+  return frame.map_inliers < min_inliers || frame.map_inliers < params_.keyframe_track_ratio * reference;
 }
 
 int OrbSlam::createPoint(const KeyFrame& kf, int kf_id, int keypoint) {
