@@ -39,9 +39,13 @@ TEST(OrbEpisode, ClosedLoopOnTheStartOfS1StaysNearThePath) {
 
 TEST(OrbEpisode, ModelledLatencyIsReproducible) {
   for (const char* estimator : {"orb", "gf"}) {
+    // the 2 m path and 5 s after the 1 s start: the reference then settles back onto the
+    // path's end for 17 s, which only stands still
     const Experiment e = shortS1(estimator, "[[0, 0, 0], [2, 0, 0]]");
-    const EpisodeRecord a = runEpisode(e, {.progress = false});
-    const EpisodeRecord b = runEpisode(e, {.progress = false});
+    const EpisodeOptions options{.progress = false, .stop_ns = fromSeconds(6.0)};
+    const EpisodeRecord a = runEpisode(e, options);
+    const EpisodeRecord b = runEpisode(e, options);
+    ASSERT_GT(a.estimate.size(), 400u) << estimator;
     EXPECT_EQ(stableHash(io::toTum(a.estimate)), stableHash(io::toTum(b.estimate))) << estimator;
   }
 }
@@ -60,10 +64,10 @@ TEST(OrbDataset, RealEurocFramesRunWithoutFailing) {
       ASSERT_TRUE(p.T_w_b.matrix().allFinite());
       moved = std::max(moved, (p.T_w_b.translation() - r.estimate.front().T_w_b.translation()).norm());
     }
-    // the issue asks < 2 cm on this nearly static stretch; measured 4.7 cm with the start
-    // levelled from the resting IMU (0.7 m before), not met (docs/estimators/orb.md)
+    // the issue's target on this nearly static stretch: under 2 cm (measured 6 mm since the
+    // start takes the gyro bias from the resting IMU; 4.7 cm before, 0.7 m before levelling)
     std::printf("%s on the EuRoC head: %zu estimates, largest motion %.4f m\n", estimator, r.estimate.size(), moved);
-    EXPECT_LT(moved, 0.1) << estimator;
+    EXPECT_LT(moved, 0.02) << estimator;
   }
 }
 
