@@ -65,7 +65,7 @@ Experiment adapted(const io::EurocSequence& sequence, const Experiment& experime
 }  // namespace
 
 std::optional<RestingStart> restingStart(const std::vector<sensors::ImuSample>& samples, const SE3& T_b_imu,
-                                         TimeNs begin_ns, TimeNs window_ns, double gravity) {
+                                        TimeNs begin_ns, TimeNs window_ns, double gravity) {
   std::vector<const sensors::ImuSample*> window;
   for (const sensors::ImuSample& m : samples) {
     if (m.t_ns >= begin_ns && m.t_ns <= begin_ns + window_ns) window.push_back(&m);
@@ -143,13 +143,13 @@ EpisodeRecord runDatasetEpisode(const io::EurocSequence& sequence, const Experim
     initial.T_w_b = truth->poseNow(begin_ns);
     initial.v_w = truth->velocityNow(begin_ns);
     initial.truth = &*truth;
-  } else if (const std::optional<RestingStart> rest = restingStart(sequence.imu_samples, sequence.imu.T_b_imu, begin_ns,
-                                                                  500'000'000, e.robot.gravity)) {
+  } else if (const std::optional<RestingStart> rest =
+                 restingStart(sequence.imu_samples, sequence.imu.T_b_imu, begin_ns, 500'000'000, e.robot.gravity)) {
     initial.T_w_b.linear() = rest->R_w_b;
     initial.gyro_bias = rest->gyro_bias;
   } else {
     log::warning("dataset ", sequence.mav0.string(),
-                 ": the IMU is not at rest in the first 0.5 s, so the start attitude is not levelled (identity)");
+                 ": the IMU is not at rest in the first 0.5 s, so the start attitude is not levelled (identity) and the gyro bias starts at zero");
   }
   estimator->initialize(initial);
   log_event(begin_ns, "start",

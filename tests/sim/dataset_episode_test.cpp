@@ -125,11 +125,11 @@ TEST(RestingStart, TurnsTheRestingSpecificForceToWorldUpAndTakesTheMeanRateAsGyr
   }
   const std::optional<RestingStart> rest = restingStart(samples, T_b_imu, 0, 500'000'000, 9.81);
   ASSERT_TRUE(rest);
-  const Mat3* R = &rest->R_w_b;
+  const Mat3& R = rest->R_w_b;
   // gravity is right: the levelled body's up is the true body's up
-  EXPECT_LT(radToDeg(std::acos(std::clamp((*R * R_w_b.transpose() * Vec3::UnitZ()).dot(Vec3::UnitZ()), -1.0, 1.0))), 0.05);
-  EXPECT_NEAR((*R * T_b_imu.linear() * f_imu).normalized().z(), 1.0, 1e-6);
-  EXPECT_NEAR(R->determinant(), 1.0, 1e-12);
+  EXPECT_LT(radToDeg(std::acos(std::clamp((R * R_w_b.transpose() * Vec3::UnitZ()).dot(Vec3::UnitZ()), -1.0, 1.0))), 0.05);
+  EXPECT_NEAR((R * T_b_imu.linear() * f_imu).normalized().z(), 1.0, 1e-6);
+  EXPECT_NEAR(R.determinant(), 1.0, 1e-12);
 
   // not at rest: turning, or accelerating
   std::vector<sensors::ImuSample> turning = samples, pushed = samples;

@@ -33,8 +33,8 @@
 namespace clb::sim {
 
 /// The start of a sequence without ground truth, from the IMU at rest. The attitude is
-/// levelled: the mean specific force of the samples in [begin_ns, begin_ns + window_ns], turned
-/// into the body frame by T_b_imu, is taken as world +z, by the least rotation (no yaw
+/// levelled: the mean specific force of the samples in [begin_ns, begin_ns + window_ns],
+/// turned into the body frame by T_b_imu, is taken as world +z, by the least rotation (no yaw
 /// information: the body's heading is kept as far as levelling allows). Empty when the
 /// window has fewer than 10 samples or the rig is visibly not at rest there: mean rate
 /// above 0.2 rad/s (a MEMS gyro's bias alone can reach 0.1) or mean specific force off
@@ -47,7 +47,7 @@ struct RestingStart {
   Vec3 gyro_bias = Vec3::Zero();  ///< rad/s, IMU frame: the mean rate at rest
 };
 std::optional<RestingStart> restingStart(const std::vector<sensors::ImuSample>& samples, const SE3& T_b_imu,
-                                         TimeNs begin_ns, TimeNs window_ns, double gravity);
+                                        TimeNs begin_ns, TimeNs window_ns, double gravity);
 
 /// Runs `experiment`'s estimator (estimator, latency, seed, controller.tracking.rate_hz,
 /// robot.gravity, failure.max_estimate_error_m) on `sequence`. The record has no desired

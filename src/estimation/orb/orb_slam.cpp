@@ -588,9 +588,8 @@ bool OrbSlam::needKeyframe(const Frame& frame) const {
     if (p >= 0 && points_[static_cast<std::size_t>(p)].observations.size() >= 2) ++reference;
   }
   // under a matching budget no frame matches more than the budget, so both thresholds
-  // are taken of what the budget can reach: without this cap gf's frames all fall short
-  // and every third frame becomes a keyframe, whose fresh stereo points then carry the
-  // pose's jitter into the map
+  // are taken of what the budget can reach (without the cap every gf frame falls short
+  // and every keyframe_min_frames-th frame becomes a keyframe)
   int min_inliers = params_.keyframe_min_inliers;
   if (budget_ > 0) {
     reference = std::min(reference, budget_);
