@@ -73,5 +73,64 @@ TEST(OrbStereo, FeaturesSpreadOverTheGridAndAreDeterministic) {
   EXPECT_LE(a.matched, static_cast<int>(a.keypoints.size() / 100));
 }
 
+// A point keeps its place when the view zooms: a keypoint on level L of the image, mapped by
+// the zoom, lands on its match on level L + 1 of the zoomed image. OpenCV's nominal level
+// scale puts every level's keypoints off by a level-dependent shift (up to 0.8 px here
+// without levelZeroPosition), which tilts a map whose points change level as the camera
+// approaches them.
+TEST(OrbStereo, KeypointsOfNeighbouringLevelsAgreeUnderAZoom) {
+  render::CameraParams camera;
+  const cv::Mat image = texture(camera.width, camera.height);
+  const double zoom = 1.2, cx = (camera.width - 1) / 2.0, cy = (camera.height - 1) / 2.0;
+  const cv::Mat forward = (cv::Mat_<double>(2, 3) << zoom, 0, cx - zoom * cx, 0, zoom, cy - zoom * cy);
+  cv::Mat zoomed;
+  cv::warpAffine(image, zoomed, forward, image.size(), cv::INTER_CUBIC, cv::BORDER_REFLECT);
+  OrbStereoParams p;
+  p.scale_factor = zoom;
+  const OrbStereoExtractor extractor(p, camera);
+  const StereoFeatures a = extractor.detectLeft(toImage(image)), b = extractor.detectLeft(toImage(zoomed));
+  std::vector<double> sum_x(8, 0.0), sum_y(8, 0.0);
+  std::vector<int> n(8, 0);
+  for (std::size_t i = 0; i < a.keypoints.size(); ++i) {
+    const cv::KeyPoint& k = a.keypoints[i];
+    if (k.octave < 1 || k.octave > 5) continue;
+    const double px = cx + zoom * (k.pt.x - cx), py = cy + zoom * (k.pt.y - cy);
+    int best = 41;
+    int best_j = -1;
+    for (std::size_t j = 0; j < b.keypoints.size(); ++j) {
+      const cv::KeyPoint& m = b.keypoints[j];
+      if (m.octave != k.octave + 1 || std::hypot(m.pt.x - px, m.pt.y - py) > 3.0) continue;
+      const int d = static_cast<int>(cv::norm(a.descriptors.row(static_cast<int>(i)), b.descriptors.row(static_cast<int>(j)), cv::NORM_HAMMING));
+      if (d < best) {
+        best = d;
+        best_j = static_cast<int>(j);
+      }
+    }
+    if (best_j < 0) continue;
+    const cv::KeyPoint& m = b.keypoints[static_cast<std::size_t>(best_j)];
+    sum_x[static_cast<std::size_t>(k.octave)] += m.pt.x - px;
+    sum_y[static_cast<std::size_t>(k.octave)] += m.pt.y - py;
+    ++n[static_cast<std::size_t>(k.octave)];
+  }
+  for (int level = 1; level <= 5; ++level) {
+    const std::size_t l = static_cast<std::size_t>(level);
+    if (n[l] < 20) continue;  // too few for a mean
+    SCOPED_TRACE("level " + std::to_string(level) + ", " + std::to_string(n[l]) + " matches");
+    EXPECT_LT(std::abs(sum_x[l] / n[l]), 0.25);
+    EXPECT_LT(std::abs(sum_y[l] / n[l]), 0.25);
+  }
+  EXPECT_GE(std::count_if(n.begin(), n.end(), [](int c) { return c >= 20; }), 3);
+}
+
+TEST(OrbStereo, LevelZeroPositionUndoesTheRoundedLevelSize) {
+  // level 2 of 752 x 480 at 1.2: 522 x 333 pixels (480 / 1.44 = 333.3 rounds down)
+  cv::KeyPoint kp(cv::Point2f(100.0f * 1.44f, 200.0f * 1.44f), 31.0f, -1.0f, 0.0f, 2);
+  const cv::Point2f p = levelZeroPosition(kp, cv::Size(752, 480), 1.2);
+  EXPECT_NEAR(p.x, 100.5 * 752.0 / 522.0 - 0.5, 1e-3);
+  EXPECT_NEAR(p.y, 200.5 * 480.0 / 333.0 - 0.5, 1e-3);
+  kp.octave = 0;
+  EXPECT_EQ(levelZeroPosition(kp, cv::Size(752, 480), 1.2), kp.pt);
+}
+
 }  // namespace
 }  // namespace clb::estimation::orb

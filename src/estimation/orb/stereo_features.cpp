@@ -62,6 +62,18 @@ cv::Mat OrbStereoExtractor::prepared(const render::Image8& image) const {
   return out;
 }
 
+cv::Point2f levelZeroPosition(const cv::KeyPoint& kp, const cv::Size& image, double scale_factor) {
+  if (kp.octave <= 0) return kp.pt;
+  // OpenCV's ORB reports a level's pixel (x, y) as (x, y) * scale_factor^level, but the
+  // level was resized to round(size / scale_factor^level) pixels, and a resize maps pixel
+  // centres, x0 = (x + 0.5) * W0 / W - 0.5: the nominal scale is off by up to 0.3 % (0.75 px
+  // at the image centre on level 4, a different shift on every level)
+  const float scale = static_cast<float>(std::pow(scale_factor, kp.octave));  // as OpenCV computes it
+  const double w = std::nearbyint(image.width / scale), h = std::nearbyint(image.height / scale);  // cvRound
+  const double x = kp.pt.x / scale, y = kp.pt.y / scale;
+  return {static_cast<float>((x + 0.5) * image.width / w - 0.5), static_cast<float>((y + 0.5) * image.height / h - 0.5)};
+}
+
 std::vector<cv::KeyPoint> OrbStereoExtractor::detect(const cv::Mat& image, cv::Mat& descriptors) const {
   // detect a generous pool, keep the strongest per grid cell so features cover the image
   cv::Ptr<cv::ORB> orb = cv::ORB::create(params_.features * 3, static_cast<float>(params_.scale_factor),
@@ -82,6 +94,7 @@ std::vector<cv::KeyPoint> OrbStereoExtractor::detect(const cv::Mat& image, cv::M
     for (std::size_t i = 0; i < std::min(per_cell, cell.size()); ++i) kept.push_back(cell[i]);
   }
   orb->compute(image, kept, descriptors);
+  for (cv::KeyPoint& kp : kept) kp.pt = levelZeroPosition(kp, image.size(), params_.scale_factor);
   return kept;
 }
 

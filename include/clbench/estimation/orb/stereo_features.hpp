@@ -29,6 +29,11 @@ struct StereoFeatures {
   Vec3 point(std::size_t i, const render::CameraParams& camera) const;
 };
 
+/// The level-0 pixel position of a keypoint OpenCV's ORB found on pyramid level
+/// `kp.octave` of an `image`-sized picture: its reported position corrected for the
+/// rounding of the level's size (see the definition). Level 0 is returned as it is.
+cv::Point2f levelZeroPosition(const cv::KeyPoint& kp, const cv::Size& image, double scale_factor);
+
 /// Detects and matches; deterministic for the same images and parameters.
 class OrbStereoExtractor {
  public:
