@@ -63,12 +63,15 @@ class OrbEstimator final : public FusedPoseEstimator {
     const SE3 T_w_c_predicted = predictedPose(f.t_ns) * T_b_cl_;
     const TrackOutcome out = slam_.process(*f.images, f.index, T_w_c_predicted, [&mark] { mark.ready(); });
     if (log::level() <= log::Level::kDebug) {
+      // a failed frame shows its last search: the pose the quality test refused (too few
+      // inliers, or too far from the prediction), or no pose at all
       const bool posed = out.state == TrackState::kTracked || out.state == TrackState::kRelocalized;
-      const double jump_m = posed ? (out.T_w_c.translation() - T_w_c_predicted.translation()).norm() : 0.0;
       log::debug(name_, ": frame ", f.index, " t ", toSeconds(f.t_ns), " s: ", stateName(out.state), ", ", out.keypoints,
                  " keypoints, ", out.stereo, " stereo, ", out.candidates, " candidates, ", out.matched, " matched, ",
-                 out.inliers, " inliers, prediction off by ", jump_m, " m", out.keyframe ? ", keyframe" : "",
-                 posed ? ", camera at " : "", posed ? vectorText(out.T_w_c.translation()) : std::string());
+                 out.inliers, " inliers, ",
+                 out.offset_m >= 0.0 ? "prediction off by " + std::to_string(out.offset_m) + " m" : std::string("no pose"),
+                 out.keyframe ? ", keyframe" : "", posed ? ", camera at " : "",
+                 posed ? vectorText(out.T_w_c.translation()) : std::string());
     }
     switch (out.state) {
       case TrackState::kInitializing:

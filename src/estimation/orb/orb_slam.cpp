@@ -117,13 +117,14 @@ TrackOutcome OrbSlam::process(const render::StereoImages& images, std::int64_t i
   }
   if (!lazy_stereo_ || keyframes_.empty()) addStereo(frame, images);  // else after the pose is ready
   TrackOutcome out;
-  last_candidates_ = last_matched_ = 0;
+  last_candidates_ = last_matched_ = last_inliers_ = 0;
   // the per-frame counts, filled in on every way out
   auto counts = [&](TrackOutcome& o) {
     o.keypoints = static_cast<int>(frame.keypoints.size());
     o.stereo = frame.has_stereo ? static_cast<int>(std::count_if(frame.depth.begin(), frame.depth.end(), [](float d) { return d > 0.0f; })) : 0;
     o.candidates = last_candidates_;
     o.matched = last_matched_;
+    if (o.state == TrackState::kFailed) o.inliers = last_inliers_;
   };
   if (keyframes_.empty()) {
     // the map starts from the first frame with enough stereo points, at the known pose
@@ -138,6 +139,7 @@ TrackOutcome OrbSlam::process(const render::StereoImages& images, std::int64_t i
     frame.T_c_w = T_w_c_predicted.inverse();
     out.state = TrackState::kTracked;
     out.T_w_c = T_w_c_predicted;
+    out.offset_m = 0.0;
     ready();
     StageTimer timer(times_.mapping_ms);
     insertKeyframe(frame, index);
@@ -154,11 +156,13 @@ TrackOutcome OrbSlam::process(const render::StereoImages& images, std::int64_t i
     addTemporaryPoints();
     // the quality test: enough inliers, and near the IMU-propagated prediction (a pose
     // far from it fits a wrong set of matches)
-    auto near_prediction = [&] {
-      return (frame.T_c_w.inverse().translation() - T_w_c_predicted.translation()).norm() <= params_.max_prediction_offset_m;
+    auto attempt = [&](double radius_px) {
+      out.offset_m = -1.0;
+      if (!trackLocalMap(frame, T_c_w_predicted, radius_px, index)) return false;
+      out.offset_m = (frame.T_c_w.inverse().translation() - T_w_c_predicted.translation()).norm();
+      return out.offset_m <= params_.max_prediction_offset_m;
     };
-    ok = (trackLocalMap(frame, T_c_w_predicted, params_.search_radius_px, index) && near_prediction()) ||
-         (trackLocalMap(frame, T_c_w_predicted, params_.wide_search_radius_px, index) && near_prediction());
+    ok = attempt(params_.search_radius_px) || attempt(params_.wide_search_radius_px);
   }
   if (!ok) {
     addStereo(frame, images);
@@ -198,6 +202,7 @@ TrackOutcome OrbSlam::process(const render::StereoImages& images, std::int64_t i
   failures_ = 0;
   out.T_w_c = frame.T_c_w.inverse();
   out.inliers = frame.inliers;
+  out.offset_m = (out.T_w_c.translation() - T_w_c_predicted.translation()).norm();
   ready();
 
   // map upkeep: not on the pose's path
@@ -437,6 +442,7 @@ bool OrbSlam::trackLocalMap(Frame& frame, const SE3& T_c_w_predicted, double rad
   }
   if (static_cast<int>(obs.size()) < params_.min_inliers) return false;
   const PoseOnlyResult res = optimizePose(camera_, T_c_w_predicted, p_w, obs);
+  last_inliers_ = res.inliers;
   if (res.inliers < params_.min_inliers) return false;
   frame.T_c_w = res.T_c_w;
   frame.inliers = res.inliers;

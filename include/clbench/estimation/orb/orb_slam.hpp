@@ -69,7 +69,8 @@ enum class TrackState {
 struct TrackOutcome {
   TrackState state = TrackState::kInitializing;
   SE3 T_w_c = SE3::Identity();  ///< when tracked or relocalized
-  int inliers = 0;              ///< pose-only inliers
+  int inliers = 0;              ///< pose-only inliers (failed: of the last search's pose, which the quality test refused)
+  double offset_m = -1.0;       ///< m, the last search's pose from the prediction; < 0: no pose (too few matches or inliers)
   bool keyframe = false;        ///< a keyframe was inserted
   int keypoints = 0;            ///< left keypoints
   int stereo = 0;               ///< keypoints with a stereo match (0 while lazy stereo skipped it)
@@ -124,7 +125,7 @@ class OrbSlam {
   void dropTemporaryPoints(Frame& frame);
   void rememberLastFrame(const Frame& frame, bool keyframe);
   bool trackLocalMap(Frame& frame, const SE3& T_c_w_predicted, double radius_px, std::int64_t stamp);
-  int last_candidates_ = 0, last_matched_ = 0;  ///< of the last trackLocalMap call (diagnostics)
+  int last_candidates_ = 0, last_matched_ = 0, last_inliers_ = 0;  ///< of the last trackLocalMap call (diagnostics)
   bool relocalize(Frame& frame, const SE3& T_c_w_predicted, std::int64_t stamp);
   std::vector<int> localKeyframes(const SE3& T_w_c_predicted) const;
   std::vector<std::pair<int, int>> covisible(int keyframe) const;  ///< (keyframe, shared points), most first
