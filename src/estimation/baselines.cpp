@@ -61,11 +61,13 @@ VisualResult FusedPoseEstimator::processFrame(const StereoFrame& f, ReadyMark& m
   r.frame = f.index;
   r.capture_ns = f.t_ns;
   measured_status_ = EstimatorStatus::kTracking;
+  measured_at_rest_ = false;
   if (const auto T = measure(f, mark)) {
     r.has_pose = true;
     r.T_w_b = *T;
   }
   r.status = measured_status_;
+  r.at_rest = measured_at_rest_;
   return r;
 }
 
@@ -76,6 +78,7 @@ SE3 FusedPoseEstimator::predictedPose(TimeNs t_ns) const {
 void FusedPoseEstimator::deliver(const VisualResult& r) {
   if (status_ != EstimatorStatus::kDiverged) status_ = r.status;
   if (r.has_pose) filter_.addPose(r.capture_ns, r.T_w_b * T_b_imu_);
+  if (r.at_rest) filter_.addZeroVelocity(r.capture_ns);
   if (status_ != EstimatorStatus::kDiverged) status_ = r.status;
   const FusionState& s = filter_.state();
   if (!s.p_w.allFinite() || !s.q_w_b.coeffs().allFinite()) status_ = EstimatorStatus::kDiverged;

@@ -11,6 +11,8 @@ void FusionParams::visit(config::Visitor& v) {
   // the experiment's IMU part (FusedPoseEstimator), so filter and sensor always agree
   v.field("pose_sigma_p", pose_sigma_p, {.unit = "m", .doc = "position noise of a pose measurement", .rule = positive()});
   v.field("pose_sigma_q", pose_sigma_q, {.unit = "rad", .doc = "orientation noise of a pose measurement", .rule = positive()});
+  v.field("zero_velocity_sigma", zero_velocity_sigma,
+          {.unit = "m/s", .doc = "velocity noise of a zero-velocity measurement (orb/gf while lost with still images)", .rule = positive()});
   v.field("initial_sigma_p", initial_sigma_p, {.unit = "m", .rule = positive()});
   v.field("initial_sigma_v", initial_sigma_v, {.unit = "m/s", .rule = positive()});
   v.field("initial_sigma_q", initial_sigma_q, {.unit = "rad", .rule = positive()});
@@ -88,8 +90,22 @@ void FusionFilter::update(FusionState& s, const SE3& T_w_b) const {
   Eigen::Matrix<double, 6, 6> Rm = Eigen::Matrix<double, 6, 6>::Zero();
   Rm.diagonal() << Vec3::Constant(params_.pose_sigma_p * params_.pose_sigma_p),
       Vec3::Constant(params_.pose_sigma_q * params_.pose_sigma_q);
-  const Eigen::Matrix<double, 6, 6> S = H * s.P * H.transpose() + Rm;
-  const Eigen::Matrix<double, 15, 6> K = s.P * H.transpose() * S.ldlt().solve(Eigen::Matrix<double, 6, 6>::Identity());
+  applyUpdate<6>(s, r, H, Rm);
+}
+
+void FusionFilter::updateZeroVelocity(FusionState& s) const {
+  const Vec3 r = -s.v_w;
+  Eigen::Matrix<double, 3, 15> H = Eigen::Matrix<double, 3, 15>::Zero();
+  H.block<3, 3>(0, 3).setIdentity();
+  const Mat3 Rm = Mat3::Identity() * (params_.zero_velocity_sigma * params_.zero_velocity_sigma);
+  applyUpdate<3>(s, r, H, Rm);
+}
+
+template <int N>
+void FusionFilter::applyUpdate(FusionState& s, const Eigen::Matrix<double, N, 1>& r, const Eigen::Matrix<double, N, 15>& H,
+                               const Eigen::Matrix<double, N, N>& Rm) const {
+  const Eigen::Matrix<double, N, N> S = H * s.P * H.transpose() + Rm;
+  const Eigen::Matrix<double, 15, N> K = s.P * H.transpose() * S.ldlt().solve(Eigen::Matrix<double, N, N>::Identity());
   const Eigen::Matrix<double, 15, 1> dx = K * r;
   s.p_w += dx.segment<3>(0);
   s.v_w += dx.segment<3>(3);
@@ -107,49 +123,62 @@ void FusionFilter::addImu(TimeNs t_ns, const Vec3& gyro, const Vec3& accel) {
   CLB_CHECK(t_ns > history_.back().t_ns, "IMU samples must move forward in time");
   FusionState s = history_.back();
   propagate(s, t_ns, gyro, accel);
-  events_.push_back(Event{t_ns, false, gyro, accel, SE3::Identity()});
+  events_.push_back(Event{t_ns, Kind::kImu, gyro, accel, SE3::Identity()});
   history_.push_back(s);
   last_gyro_ = gyro;
   last_accel_ = accel;
-  while (!pending_.empty() && pending_.front().first <= t_ns) {
-    insertPose(pending_.front().first, pending_.front().second);
+  while (!pending_.empty() && pending_.front().t_ns <= t_ns) {
+    insertMeasurement(pending_.front());
     pending_.pop_front();
   }
   trimHistory();
 }
 
 MeasurementOutcome FusionFilter::addPose(TimeNs stamp_ns, const SE3& T_w_b) {
-  CLB_CHECK(initialized(), "fusion filter used before initialize()");
-  const TimeNs t_ns = params_.delay_compensation ? stamp_ns : std::max(stamp_ns, history_.back().t_ns);
-  if (t_ns < history_.front().t_ns) return MeasurementOutcome::kTooOld;
-  if (t_ns > history_.back().t_ns) {
-    auto it = pending_.begin();
-    while (it != pending_.end() && it->first <= t_ns) ++it;
-    pending_.insert(it, {t_ns, T_w_b});
-    return MeasurementOutcome::kPending;
-  }
-  return insertPose(t_ns, T_w_b);
+  return addMeasurement(Event{stamp_ns, Kind::kPose, Vec3::Zero(), Vec3::Zero(), T_w_b});
 }
 
-MeasurementOutcome FusionFilter::insertPose(TimeNs t_ns, const SE3& T_w_b) {
-  // insert after every event at or before t_ns, then replay from there
+MeasurementOutcome FusionFilter::addZeroVelocity(TimeNs stamp_ns) {
+  return addMeasurement(Event{stamp_ns, Kind::kZeroVelocity, Vec3::Zero(), Vec3::Zero(), SE3::Identity()});
+}
+
+MeasurementOutcome FusionFilter::addMeasurement(const Event& m) {
+  CLB_CHECK(initialized(), "fusion filter used before initialize()");
+  Event e = m;
+  if (!params_.delay_compensation) e.t_ns = std::max(m.t_ns, history_.back().t_ns);
+  if (e.t_ns < history_.front().t_ns) return MeasurementOutcome::kTooOld;
+  if (e.t_ns > history_.back().t_ns) {
+    auto it = pending_.begin();
+    while (it != pending_.end() && it->t_ns <= e.t_ns) ++it;
+    pending_.insert(it, e);
+    return MeasurementOutcome::kPending;
+  }
+  return insertMeasurement(e);
+}
+
+MeasurementOutcome FusionFilter::insertMeasurement(const Event& m) {
+  // insert after every event at or before its stamp, then replay from there
+  const TimeNs t_ns = m.t_ns;
   std::size_t pos = events_.size();
   while (pos > 0 && events_[pos - 1].t_ns > t_ns) --pos;
-  events_.insert(events_.begin() + static_cast<std::ptrdiff_t>(pos),
-                 Event{t_ns, true, Vec3::Zero(), Vec3::Zero(), T_w_b});
+  events_.insert(events_.begin() + static_cast<std::ptrdiff_t>(pos), m);
   history_.insert(history_.begin() + static_cast<std::ptrdiff_t>(pos + 1), FusionState{});
   for (std::size_t i = pos; i < events_.size(); ++i) {
     FusionState s = history_[i];
     const Event& e = events_[i];
-    if (e.is_pose) {
+    if (e.kind != Kind::kImu) {
       if (s.t_ns < e.t_ns) {
         // mid-interval: propagate with the reading of the IMU sample that spans the stamp
         std::size_t j = i + 1;
-        while (j < events_.size() && events_[j].is_pose) ++j;
-        CLB_CHECK(j < events_.size(), "no IMU sample spans the pose stamp");
+        while (j < events_.size() && events_[j].kind != Kind::kImu) ++j;
+        CLB_CHECK(j < events_.size(), "no IMU sample spans the measurement stamp");
         propagate(s, e.t_ns, events_[j].gyro, events_[j].accel);
       }
-      update(s, e.T_w_b);
+      if (e.kind == Kind::kPose) {
+        update(s, e.T_w_b);
+      } else {
+        updateZeroVelocity(s);
+      }
     } else {
       propagate(s, e.t_ns, e.gyro, e.accel);
     }
@@ -172,7 +201,7 @@ FusionState FusionFilter::stateAt(TimeNs t_ns) const {
   while (i > 0 && history_[i].t_ns > t_ns) --i;
   FusionState s = history_[i];
   std::size_t j = i;  // events_[j] is the event after history_[i]
-  while (j < events_.size() && events_[j].is_pose) ++j;
+  while (j < events_.size() && events_[j].kind != Kind::kImu) ++j;
   if (j < events_.size()) propagate(s, t_ns, events_[j].gyro, events_[j].accel);
   return s;
 }

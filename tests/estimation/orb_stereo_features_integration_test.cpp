@@ -1,9 +1,12 @@
 // The stereo ORB front end on rendered office images: disparity of the matched features
 // against the renderer's own depth, where that depth is unambiguous (no depth edge nearby).
+#include <cstring>
+
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
 #include "clbench/config/config.hpp"
+#include "clbench/estimation/orb/orb_slam.hpp"
 #include "clbench/estimation/orb/stereo_features.hpp"
 #include "clbench/world/world.hpp"
 #include "clbench/render/camera.hpp"
@@ -174,6 +177,36 @@ TEST(OrbStereoRendered, DepthMatchesTheRenderedDepth) {
   std::sort(pooled.begin(), pooled.end());
   EXPECT_LT(pooled[pooled.size() / 2], 0.25);
   EXPECT_LT(pooled[pooled.size() * 3 / 4], 0.6);
+}
+
+// The rest test of a failed frame: at one pose, two renders (fresh pixel noise) have
+// keypoints that stand still; 5 cm forward or 1 deg of turn, they move.
+TEST(OrbStereoRendered, KeypointMotionTellsAStillCameraFromAMovingOne) {
+  const Scene scene;
+  const OrbStereoExtractor extractor(OrbStereoParams{}, scene.camera);
+  Rng rng(11);
+  auto features = [&](const Vec3& pose, std::vector<cv::KeyPoint>& kps, std::vector<Descriptor>& ds) {
+    const render::StereoImages img = scene.renderer->renderStereo(cameraAt(pose), rng, false);
+    const StereoFeatures f = extractor.detectLeft(img.left);
+    kps = f.keypoints;
+    ds.resize(kps.size());
+    for (std::size_t i = 0; i < kps.size(); ++i) std::memcpy(ds[i].data(), f.descriptors.ptr(static_cast<int>(i)), sizeof(Descriptor));
+  };
+  for (const Vec3& pose : {kViews[0], kViews[1], kViews[3]}) {
+    std::vector<cv::KeyPoint> a, b, c, d;
+    std::vector<Descriptor> da, db, dc, dd;
+    features(pose, a, da);
+    features(pose, b, db);
+    features(pose + Vec3(0.05 * std::cos(degToRad(pose.z())), 0.05 * std::sin(degToRad(pose.z())), 0.0), c, dc);
+    features(pose + Vec3(0.0, 0.0, 1.0), d, dd);
+    const double still = medianKeypointMotion(a, da, b, db, 3.0);
+    const double forward = medianKeypointMotion(a, da, c, dc, 3.0), turned = medianKeypointMotion(a, da, d, dd, 3.0);
+    std::printf("view (%.1f, %.1f, %.0f): median keypoint motion still %.3f px, 5 cm forward %.3f px, 1 deg turn %.3f px\n",
+                pose.x(), pose.y(), pose.z(), still, forward, turned);
+    EXPECT_LT(still, 0.5);
+    EXPECT_GT(forward, 0.5);
+    EXPECT_GT(turned, 0.5);
+  }
 }
 
 }  // namespace

@@ -40,12 +40,16 @@ class FusedPoseEstimator : public Estimator {
   /// Sets the status this frame's result carries (tracking unless called during `measure`);
   /// the estimator's status() takes it on delivery.
   void reportStatus(EstimatorStatus s) { measured_status_ = s; }
+  /// Marks this frame as showing the body at rest: on delivery the filter gets a
+  /// zero-velocity measurement at the capture stamp (with or without a pose).
+  void reportAtRest() { measured_at_rest_ = true; }
 
  private:
   FusionFilter filter_;
   SE3 T_b_imu_;
   EstimatorStatus status_ = EstimatorStatus::kInitializing;
   EstimatorStatus measured_status_ = EstimatorStatus::kTracking;
+  bool measured_at_rest_ = false;
 };
 
 }  // namespace clb::estimation

@@ -72,6 +72,7 @@ struct VisualResult {
   TimeNs capture_ns = 0;
   bool has_pose = false;
   SE3 T_w_b = SE3::Identity();  ///< base_link pose at capture, when has_pose
+  bool at_rest = false;         ///< the frame shows the camera at rest (a zero-velocity measurement)
   EstimatorStatus status = EstimatorStatus::kTracking;
   std::any extra;  ///< estimator-private payload (e.g. an optimized state)
 };

@@ -26,6 +26,7 @@ struct FusionParams {
   double accel_random_walk = 8e-5;        ///< m/s^3/sqrt(Hz)
   double pose_sigma_p = 0.005;            ///< m, position noise of a pose measurement
   double pose_sigma_q = 0.005;            ///< rad, orientation noise of a pose measurement
+  double zero_velocity_sigma = 0.01;      ///< m/s, noise of a zero-velocity measurement (the body at rest)
   double initial_sigma_p = 1e-3;          ///< m
   double initial_sigma_v = 1e-2;          ///< m/s
   double initial_sigma_q = 1e-3;          ///< rad
@@ -75,6 +76,9 @@ class FusionFilter {
   /// the latest IMU sample). Applied on the buffered state, then replayed to now; with
   /// `delay_compensation` off, applied at the latest IMU sample instead.
   MeasurementOutcome addPose(TimeNs t_ns, const SE3& T_w_b);
+  /// The body at rest at `t_ns` (a zero-velocity update: v_w = 0 with
+  /// `zero_velocity_sigma`), stamped and replayed like a pose.
+  MeasurementOutcome addZeroVelocity(TimeNs t_ns);
 
   /// The state at the latest IMU sample.
   const FusionState& state() const;
@@ -86,22 +90,29 @@ class FusionFilter {
   FusionState stateAt(TimeNs t_ns) const;
 
  private:
+  enum class Kind { kImu, kPose, kZeroVelocity };
   struct Event {
     TimeNs t_ns;
-    bool is_pose;
+    Kind kind;
     Vec3 gyro, accel;  // IMU reading
     SE3 T_w_b;         // pose measurement
   };
   void propagate(FusionState& s, TimeNs t_ns, const Vec3& gyro, const Vec3& accel) const;
   void update(FusionState& s, const SE3& T_w_b) const;
+  void updateZeroVelocity(FusionState& s) const;
+  /// The EKF update of a measurement (a pose or a zero velocity) on state s.
+  template <int N>
+  void applyUpdate(FusionState& s, const Eigen::Matrix<double, N, 1>& r, const Eigen::Matrix<double, N, 15>& H,
+                   const Eigen::Matrix<double, N, N>& Rm) const;
   void trimHistory();
-  MeasurementOutcome insertPose(TimeNs t_ns, const SE3& T_w_b);
+  MeasurementOutcome addMeasurement(const Event& e);
+  MeasurementOutcome insertMeasurement(const Event& e);
 
   FusionParams params_;
   // history_[i] is the state after events_[i]; history_[0] the initial state (no event)
   std::deque<FusionState> history_;
   std::deque<Event> events_;
-  std::deque<std::pair<TimeNs, SE3>> pending_;  // poses stamped ahead of the IMU, by time
+  std::deque<Event> pending_;  // measurements stamped ahead of the IMU, by time
   Vec3 last_gyro_ = Vec3::Zero();
   Vec3 last_accel_ = Vec3::Zero();
 };

@@ -46,7 +46,7 @@ class OrbEstimator final : public FusedPoseEstimator {
     const double n = static_cast<double>(t.frames);
     log::info(name_, ": mean CPU ms per frame: detect ", t.detect_ms / n, ", stereo ", t.stereo_ms / n, ", track ",
               t.track_ms / n, ", mapping ", t.mapping_ms / n, ", relocalization ", t.reloc_ms / n, "; ", t.frames,
-              " frames, ", t.keyframes, " keyframes, ", failed_frames_, " failed, ", t.restarts, " new starts");
+              " frames, ", t.keyframes, " keyframes, ", failed_frames_, " failed (", rest_frames_, " at rest), ", t.restarts, " new starts");
   }
   OrbEstimator(const OrbEstimator&) = delete;
   OrbEstimator& operator=(const OrbEstimator&) = delete;
@@ -70,7 +70,7 @@ class OrbEstimator final : public FusedPoseEstimator {
                  " keypoints, ", out.stereo, " stereo, ", out.candidates, " candidates, ", out.matched, " matched, ",
                  out.inliers, " inliers, ",
                  out.offset_m >= 0.0 ? "prediction off by " + std::to_string(out.offset_m) + " m" : std::string("no pose"),
-                 out.keyframe ? ", keyframe" : "", posed ? ", camera at " : "",
+                 out.keyframe ? ", keyframe" : "", out.at_rest ? ", at rest" : "", posed ? ", camera at " : "",
                  posed ? vectorText(out.T_w_c.translation()) : std::string());
     }
     switch (out.state) {
@@ -79,6 +79,10 @@ class OrbEstimator final : public FusedPoseEstimator {
         return std::nullopt;
       case TrackState::kFailed:
         ++failed_frames_;
+        if (out.at_rest) {
+          reportAtRest();
+          ++rest_frames_;
+        }
         if (++failures_ >= lost_after_) reportStatus(EstimatorStatus::kLost);
         return std::nullopt;
       case TrackState::kTracked:
@@ -96,6 +100,7 @@ class OrbEstimator final : public FusedPoseEstimator {
   int lost_after_;
   int failures_ = 0;
   std::int64_t failed_frames_ = 0;
+  std::int64_t rest_frames_ = 0;  ///< failed frames that showed the camera at rest
 };
 
 }  // namespace

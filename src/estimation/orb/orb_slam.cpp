@@ -19,6 +19,30 @@ int hamming(const Descriptor& a, const Descriptor& b) {
          std::popcount(a[3] ^ b[3]);
 }
 
+double medianKeypointMotion(const std::vector<cv::KeyPoint>& a, const std::vector<Descriptor>& da,
+                            const std::vector<cv::KeyPoint>& b, const std::vector<Descriptor>& db, double radius_px) {
+  std::vector<double> moved;
+  const double r2 = radius_px * radius_px;
+  for (std::size_t j = 0; j < b.size(); ++j) {
+    int best = 51;
+    double best_d2 = 0.0;
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      if (a[i].octave != b[j].octave) continue;
+      const double dx = a[i].pt.x - b[j].pt.x, dy = a[i].pt.y - b[j].pt.y, d2 = dx * dx + dy * dy;
+      if (d2 > r2) continue;
+      const int h = hamming(da[i], db[j]);
+      if (h < best) {
+        best = h;
+        best_d2 = d2;
+      }
+    }
+    if (best <= 50) moved.push_back(std::sqrt(best_d2));
+  }
+  if (moved.size() < 10 || 2 * moved.size() < b.size()) return std::numeric_limits<double>::infinity();
+  std::nth_element(moved.begin(), moved.begin() + static_cast<std::ptrdiff_t>(moved.size() / 2), moved.end());
+  return moved[moved.size() / 2];
+}
+
 namespace {
 
 constexpr int kCellPx = 16;  // keypoint grid of the projection search
@@ -124,7 +148,16 @@ TrackOutcome OrbSlam::process(const render::StereoImages& images, std::int64_t i
     o.stereo = frame.has_stereo ? static_cast<int>(std::count_if(frame.depth.begin(), frame.depth.end(), [](float d) { return d > 0.0f; })) : 0;
     o.candidates = last_candidates_;
     o.matched = last_matched_;
-    if (o.state == TrackState::kFailed) o.inliers = last_inliers_;
+    if (o.state == TrackState::kFailed) {
+      o.inliers = last_inliers_;
+      // the rest test: a failed frame whose image stood still (a stopped robot) tells the
+      // filter so, which keeps its dead reckoning from running away while the camera waits
+      o.at_rest = params_.rest_max_motion_px > 0.0 &&
+                  medianKeypointMotion(previous_keypoints_, previous_descriptors_, frame.keypoints, frame.descriptors,
+                                       3.0) <= params_.rest_max_motion_px;
+    }
+    previous_keypoints_ = frame.keypoints;
+    previous_descriptors_ = frame.descriptors;
   };
   if (keyframes_.empty()) {
     // the map starts from the first frame with enough stereo points, at the known pose

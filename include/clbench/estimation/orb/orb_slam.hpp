@@ -29,6 +29,13 @@ namespace clb::estimation::orb {
 using Descriptor = std::array<std::uint64_t, 4>;
 int hamming(const Descriptor& a, const Descriptor& b);
 
+/// How far the image moved between two frames: the median distance (px) from each
+/// keypoint of `b` to the keypoint of `a` on the same pyramid level within `radius_px`
+/// with the nearest descriptor (Hamming distance at most 50). Infinite when fewer than
+/// half of b's keypoints (or fewer than 10) find one: too much changed to tell.
+double medianKeypointMotion(const std::vector<cv::KeyPoint>& a, const std::vector<Descriptor>& da,
+                            const std::vector<cv::KeyPoint>& b, const std::vector<Descriptor>& db, double radius_px);
+
 struct MapPoint {
   Vec3 p_w = Vec3::Zero();       ///< m, world
   Descriptor descriptor{};       ///< the observation descriptor nearest all others
@@ -72,6 +79,7 @@ struct TrackOutcome {
   int inliers = 0;              ///< pose-only inliers (failed: of the last search's pose, which the quality test refused)
   double offset_m = -1.0;       ///< m, the last search's pose from the prediction; < 0: no pose (too few matches or inliers)
   bool keyframe = false;        ///< a keyframe was inserted
+  bool at_rest = false;         ///< failed, but the image stood still against the last frame (rest_max_motion_px)
   int keypoints = 0;            ///< left keypoints
   int stereo = 0;               ///< keypoints with a stereo match (0 while lazy stereo skipped it)
   int candidates = 0;           ///< local map points projected into the image (last search)
@@ -163,6 +171,8 @@ class OrbSlam {
   std::size_t temp_begin_ = 0;  ///< points_ from here on are temporary (this frame's tracking)
   std::int64_t local_calls_ = 0;  ///< local-map searches so far
   int frames_since_keyframe_ = 0;
+  std::vector<cv::KeyPoint> previous_keypoints_;  ///< the last frame's, for the rest test
+  std::vector<Descriptor> previous_descriptors_;
   int failures_ = 0;  ///< failed frames in a row
   int map_ = 0;       ///< the current map (KeyFrame::map)
   StageTimes times_;
