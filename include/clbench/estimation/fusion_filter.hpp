@@ -5,7 +5,8 @@
 /// bias b_g and accelerometer bias b_a. The IMU propagates the state at its rate; an
 /// absolute pose measurement stamped at its capture time t_m is applied on the state
 /// buffered at t_m, and the IMU samples (and later measurements) after t_m are replayed
-/// up to now. Error state (15): dp, dv, dtheta (right perturbation, q = q_hat Exp(dtheta)),
+/// up to now; a zero-velocity measurement (the body at rest) goes the same way. Error
+/// state (15): dp, dv, dtheta (right perturbation, q = q_hat Exp(dtheta)),
 /// db_g, db_a. World z is up; gravity is (0, 0, -g).
 #include <deque>
 #include <vector>
