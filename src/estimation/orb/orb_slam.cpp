@@ -6,6 +6,7 @@
 #include <cstring>
 #include <limits>
 #include <map>
+#include <utility>
 
 #include <Eigen/Geometry>
 
@@ -142,8 +143,9 @@ TrackOutcome OrbSlam::process(const render::StereoImages& images, std::int64_t i
   if (!lazy_stereo_ || keyframes_.empty()) addStereo(frame, images);  // else after the pose is ready
   TrackOutcome out;
   last_candidates_ = last_matched_ = last_inliers_ = 0;
-  // the per-frame counts, filled in on every way out
-  auto counts = [&](TrackOutcome& o) {
+  // on every way out: the per-frame counts and the rest test; the frame's keypoints then
+  // move to previous_* for the next frame's rest test (the frame is not used after this)
+  auto finish = [&](TrackOutcome& o) {
     o.keypoints = static_cast<int>(frame.keypoints.size());
     o.stereo = frame.has_stereo ? static_cast<int>(std::count_if(frame.depth.begin(), frame.depth.end(), [](float d) { return d > 0.0f; })) : 0;
     o.candidates = last_candidates_;
@@ -156,8 +158,8 @@ TrackOutcome OrbSlam::process(const render::StereoImages& images, std::int64_t i
                   medianKeypointMotion(previous_keypoints_, previous_descriptors_, frame.keypoints, frame.descriptors,
                                        3.0) <= params_.rest_max_motion_px;
     }
-    previous_keypoints_ = frame.keypoints;
-    previous_descriptors_ = frame.descriptors;
+    previous_keypoints_ = std::move(frame.keypoints);
+    previous_descriptors_ = std::move(frame.descriptors);
   };
   if (keyframes_.empty()) {
     // the map starts from the first frame with enough stereo points, at the known pose
@@ -166,7 +168,7 @@ TrackOutcome OrbSlam::process(const render::StereoImages& images, std::int64_t i
     }));
     if (mappable < params_.min_inliers * 2) {
       ready();
-      counts(out);
+      finish(out);
       return out;
     }
     frame.T_c_w = T_w_c_predicted.inverse();
@@ -178,7 +180,7 @@ TrackOutcome OrbSlam::process(const render::StereoImages& images, std::int64_t i
     insertKeyframe(frame, index);
     rememberLastFrame(frame, true);
     out.keyframe = true;
-    counts(out);
+    finish(out);
     return out;
   }
 
@@ -229,7 +231,7 @@ TrackOutcome OrbSlam::process(const render::StereoImages& images, std::int64_t i
         ++times_.restarts;
       }
     }
-    counts(out);
+    finish(out);
     return out;
   }
   failures_ = 0;
@@ -260,7 +262,7 @@ TrackOutcome OrbSlam::process(const render::StereoImages& images, std::int64_t i
     StageTimer timer(times_.mapping_ms);
     rememberLastFrame(frame, out.keyframe);
   }
-  counts(out);
+  finish(out);
   return out;
 }
 
