@@ -116,5 +116,83 @@ TEST(OrbBundleAdjustment, ASmallMapConvergesToTheTruth) {
   EXPECT_LT(worst, 1e-5);
 }
 
+/// Degrees between two unit vectors.
+double angleDeg(const Vec3& a, const Vec3& b) { return radToDeg(std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0))); }
+
+/// T_c_w of the robot's left camera (looking level) with the robot at (x, y, yaw).
+SE3 cameraLooking(double x, double y, double yaw_deg) {
+  return (Pose2{x, y, degToRad(yaw_deg)}.toSE3() * render::defaultLeftCameraMount()).inverse();
+}
+
+/// The world's up axis seen from T_c_w, and the camera's heading (optical axis, from above).
+Vec3 upOf(const SE3& T_c_w) { return T_c_w.linear().col(2); }
+double headingDeg(const SE3& T_c_w) {
+  const Vec3 axis = T_c_w.linear().row(2).transpose();
+  return radToDeg(std::atan2(axis.y(), axis.x()));
+}
+
+TEST(OrbPoseOnly, ATiltPriorAgreeingWithThePointsChangesNothing) {
+  Rng rng(14);
+  const SE3 T_c_w = cameraLooking(2.0, 1.0, 40.0);
+  const std::vector<Vec3> p_w = pointsInView(T_c_w, 40, rng);
+  std::vector<ImageObservation> obs;
+  for (const Vec3& p : p_w) obs.push_back(observe(T_c_w, p, false));
+  PoseOnlyOptions options;
+  options.tilt = tiltPrior(T_c_w, degToRad(0.1));
+  ASSERT_TRUE(options.tilt.active());
+  const PoseOnlyResult r = optimizePose(kCamera, perturb(T_c_w, 0.05, degToRad(2.0), rng), p_w, obs, options);
+  EXPECT_LT(poseError(r.T_c_w, T_c_w), 1e-6);
+}
+
+TEST(OrbPoseOnly, ATiltPriorHoldsRollAndPitchButNotTheHeading) {
+  Rng rng(15);
+  const SE3 T_c_w = cameraLooking(0.5, -1.0, -25.0);
+  const std::vector<Vec3> p_w = pointsInView(T_c_w, 40, rng);
+  std::vector<ImageObservation> obs;
+  for (const Vec3& p : p_w) obs.push_back(observe(T_c_w, p, false));
+  // the prior says the camera is tilted 1 deg off what the points say, and it says so
+  // far more firmly (1e-5 rad) than 40 one-pixel observations can argue
+  const SE3 tilted = makeSE3(T_c_w.linear() * expSO3(Vec3(degToRad(1.0), 0.0, 0.0)), T_c_w.translation());
+  PoseOnlyOptions options;
+  options.tilt = tiltPrior(tilted, 1e-5);
+  const PoseOnlyResult r = optimizePose(kCamera, T_c_w, p_w, obs, options);
+  EXPECT_LT(angleDeg(upOf(r.T_c_w), upOf(tilted)), 0.01);
+  EXPECT_NEAR(angleDeg(upOf(r.T_c_w), upOf(T_c_w)), 1.0, 0.01);
+  // without the prior the points win
+  EXPECT_LT(poseError(optimizePose(kCamera, tilted, p_w, obs).T_c_w, T_c_w), 1e-6);
+  // and the heading is not the prior's to say: a prior from a camera turned 5 deg about
+  // the world's vertical is the true camera's prior
+  const SE3 turned = makeSE3(T_c_w.linear() * rotationFromYaw(degToRad(5.0)), T_c_w.translation());
+  EXPECT_NEAR(headingDeg(turned), headingDeg(T_c_w) - 5.0, 1e-9);
+  options.tilt = tiltPrior(turned, 1e-5);
+  EXPECT_LT(poseError(optimizePose(kCamera, tilted, p_w, obs, options).T_c_w, T_c_w), 1e-6);
+}
+
+TEST(OrbBundleAdjustment, TiltPriorsLevelTheFreeKeyframes) {
+  Rng rng(16);
+  std::vector<SE3> truth;
+  for (int k = 0; k < 3; ++k) truth.push_back(cameraLooking(0.4 * k, 0.0, 1.0 * k));
+  const std::vector<Vec3> points = pointsInView(truth[0], 80, rng);
+  BundleProblem bp;
+  bp.T_c_w = truth;
+  bp.fixed = {true, false, false};
+  for (std::size_t j = 0; j < points.size(); ++j) {
+    bp.p_w.push_back(points[j]);
+    for (int k = 0; k < 3; ++k) {
+      const Vec2 uv = project(truth[static_cast<std::size_t>(k)], points[j]);
+      if (uv.x() < 0 || uv.y() < 0 || uv.x() > kCamera.width || uv.y() > kCamera.height) continue;
+      bp.edges.push_back({k, static_cast<int>(j), observe(truth[static_cast<std::size_t>(k)], points[j], true)});
+    }
+  }
+  // firm priors 0.5 deg off the truth on every pose; the fixed one must ignore its own
+  for (const SE3& T : truth) bp.tilt.push_back(tiltPrior(makeSE3(T.linear() * expSO3(Vec3(0.0, degToRad(0.5), 0.0)), T.translation()), 1e-6));
+  bundleAdjust(kCamera, bp, BundleOptions{30});
+  EXPECT_LT(poseError(bp.T_c_w[0], truth[0]), 1e-12);
+  for (std::size_t k = 1; k < 3; ++k) {
+    EXPECT_LT(angleDeg(upOf(bp.T_c_w[k]), bp.tilt[k].up_c), 0.01) << k;
+    EXPECT_GT(angleDeg(upOf(bp.T_c_w[k]), upOf(truth[k])), 0.45) << k;
+  }
+}
+
 }  // namespace
 }  // namespace clb::estimation::orb

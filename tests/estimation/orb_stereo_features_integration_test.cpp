@@ -209,5 +209,36 @@ TEST(OrbStereoRendered, KeypointMotionTellsAStillCameraFromAMovingOne) {
   }
 }
 
+// Why the rest test looks rest_window_frames (15) back: driving at 1 m/s towards the dark
+// wall where l1 loses tracking, one frame (3.3 cm) moves the few far keypoints by less
+// than the 0.5 px threshold, and open-loop episodes that drive on through it stopped
+// their estimate (m1 and l1 3-6 m off). Half a second of driving (0.5 m) moves them.
+TEST(OrbStereoRendered, HalfASecondOfDrivingIsNotRestWhereOneFrameCanBe) {
+  const Scene scene;
+  const OrbStereoExtractor extractor(OrbStereoParams{}, scene.camera);
+  const OrbParams params;
+  Rng rng(12);
+  auto features = [&](const Vec3& pose, double forward_m, std::vector<cv::KeyPoint>& kps, std::vector<Descriptor>& ds) {
+    const Vec3 p = pose + Vec3(forward_m * std::cos(degToRad(pose.z())), forward_m * std::sin(degToRad(pose.z())), 0.0);
+    const render::StereoImages img = scene.renderer->renderStereo(cameraAt(p), rng, false);
+    const StereoFeatures f = extractor.detectLeft(img.left);
+    kps = f.keypoints;
+    ds.resize(kps.size());
+    for (std::size_t i = 0; i < kps.size(); ++i) std::memcpy(ds[i].data(), f.descriptors.ptr(static_cast<int>(i)), sizeof(Descriptor));
+  };
+  const Vec3 dark_wall(-4.291, -7.991, -32.6);  // l1 at 27.6 s
+  std::vector<cv::KeyPoint> a, b, c;
+  std::vector<Descriptor> da, db, dc;
+  features(dark_wall, 0.0, a, da);
+  features(dark_wall, 1.0 / 30.0, b, db);
+  const double frames = params.rest_window_frames;
+  features(dark_wall, frames / 30.0, c, dc);
+  const double one = medianKeypointMotion(a, da, b, db, 3.0), window = medianKeypointMotion(a, da, c, dc, 3.0);
+  std::printf("l1's dark wall: %zu keypoints; median motion over one frame at 1 m/s %.3f px, over %.0f frames %.3f px\n",
+              a.size(), one, frames, window);
+  EXPECT_LT(one, params.rest_max_motion_px);    // what a one-frame test mistook for rest
+  EXPECT_GT(window, params.rest_max_motion_px);  // what the windowed test sees
+}
+
 }  // namespace
 }  // namespace clb::estimation::orb

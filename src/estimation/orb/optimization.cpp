@@ -71,6 +71,24 @@ struct BundleCost {
   }
 };
 
+/// The tilt prior of one pose: the world's up axis in the camera frame against the prior's.
+struct TiltCost {
+  Vec3 up;
+  double inv_sigma;
+  template <typename T>
+  bool operator()(const T* pose, T* r) const {
+    const T z[3] = {T(0.0), T(0.0), T(1.0)};
+    T u[3];
+    ceres::AngleAxisRotatePoint(pose, z, u);
+    for (int i = 0; i < 3; ++i) r[i] = T(inv_sigma) * (u[i] - T(up[i]));
+    return true;
+  }
+};
+
+ceres::CostFunction* tiltCost(const TiltPrior& t) {
+  return new ceres::AutoDiffCostFunction<TiltCost, 3, 6>(new TiltCost{t.up_c.normalized(), 1.0 / t.sigma_rad});
+}
+
 ceres::CostFunction* poseCost(const Intrinsics& k, const ImageObservation& o, const Vec3& p) {
   if (o.stereo()) return new ceres::AutoDiffCostFunction<PoseCost, 3, 6>(new PoseCost{k, o, p});
   return new ceres::AutoDiffCostFunction<PoseCost, 2, 6>(new PoseCost{k, o, p});
@@ -94,6 +112,8 @@ void quietOptions(ceres::Solver::Options& s, int iterations) {
 }
 
 }  // namespace
+
+TiltPrior tiltPrior(const SE3& T_c_w, double sigma_rad) { return {T_c_w.linear().col(2), sigma_rad}; }
 
 double reprojectionChi2(const render::CameraParams& camera, const SE3& T_c_w, const Vec3& p_w,
                         const ImageObservation& obs) {
@@ -131,6 +151,7 @@ PoseOnlyResult optimizePose(const render::CameraParams& camera, const SE3& T_c_w
       ++used;
     }
     if (used < 3) break;
+    if (options.tilt.active()) problem.AddResidualBlock(tiltCost(options.tilt), nullptr, pose.data());
     ceres::Solver::Options so;
     quietOptions(so, options.iterations);
     so.linear_solver_type = ceres::DENSE_QR;
@@ -148,6 +169,7 @@ PoseOnlyResult optimizePose(const render::CameraParams& camera, const SE3& T_c_w
 std::vector<bool> bundleAdjust(const render::CameraParams& camera, BundleProblem& bp, const BundleOptions& options) {
   CLB_CHECK(bp.fixed.size() == bp.T_c_w.size(), "bundleAdjust: one fixed flag per pose");
   CLB_CHECK(std::find(bp.fixed.begin(), bp.fixed.end(), true) != bp.fixed.end(), "bundleAdjust: no fixed pose");
+  CLB_CHECK(bp.tilt.empty() || bp.tilt.size() == bp.T_c_w.size(), "bundleAdjust: one tilt prior per pose, or none");
   const Intrinsics k(camera);
   std::vector<PoseBlock> poses;
   poses.reserve(bp.T_c_w.size());
@@ -173,6 +195,9 @@ std::vector<bool> bundleAdjust(const render::CameraParams& camera, BundleProblem
       point_used[qi] = true;
       ordering->AddElementToGroup(points[qi].data(), 0);
     }
+  }
+  for (std::size_t i = 0; i < bp.tilt.size(); ++i) {
+    if (pose_used[i] && !bp.fixed[i] && bp.tilt[i].active()) problem.AddResidualBlock(tiltCost(bp.tilt[i]), nullptr, poses[i].data());
   }
   if (problem.NumResidualBlocks() > 0) {
     ceres::Solver::Options so;

@@ -1,5 +1,6 @@
 #include "clbench/estimation/orb/orb_estimator.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -16,6 +17,15 @@ namespace {
 std::string vectorText(const Vec3& v) {
   char buf[96];
   std::snprintf(buf, sizeof buf, "(%.4f, %.4f, %.4f)", v.x(), v.y(), v.z());
+  return buf;
+}
+
+/// The body's pitch and roll (R = Rz Ry Rx) in degrees: what a tilted map shows.
+std::string tiltText(const Mat3& R_w_b) {
+  char buf[96];
+  const double pitch = std::asin(std::clamp(-R_w_b(2, 0), -1.0, 1.0));
+  const double roll = std::atan2(R_w_b(2, 1), R_w_b(2, 2));
+  std::snprintf(buf, sizeof buf, ", body pitch %.3f roll %.3f deg", pitch * 180.0 / M_PI, roll * 180.0 / M_PI);
   return buf;
 }
 
@@ -71,7 +81,8 @@ class OrbEstimator final : public FusedPoseEstimator {
                  out.inliers, " inliers, ",
                  out.offset_m >= 0.0 ? "prediction off by " + std::to_string(out.offset_m) + " m" : std::string("no pose"),
                  out.keyframe ? ", keyframe" : "", out.at_rest ? ", at rest" : "", posed ? ", camera at " : "",
-                 posed ? vectorText(out.T_w_c.translation()) : std::string());
+                 posed ? vectorText(out.T_w_c.translation()) : std::string(),
+                 posed ? tiltText((out.T_w_c * T_b_cl_.inverse()).linear()) : std::string());
     }
     switch (out.state) {
       case TrackState::kInitializing:

@@ -19,9 +19,14 @@ void OrbParams::visit(config::Visitor& v) {
   v.field("reinit_after_failures", reinit_after_failures,
           {.doc = "failed frames in a row before a new start: the frame's stereo points become a keyframe at the IMU-predicted pose", .rule = inRange(1, 100000)});
   v.field("lost_after_failures", lost_after_failures, {.doc = "consecutive failed frames before the status is lost", .rule = inRange(1, 1000)});
-  v.field("rest_max_motion_px", rest_max_motion_px,
-          {.unit = "px", .doc = "a failed frame whose keypoints moved less than this (median) since the last frame shows the camera at rest: the fusion filter gets a zero-velocity update (0: never)",
+  v.field("tilt_prior_sigma_deg", tilt_prior_sigma_deg,
+          {.unit = "deg", .doc = "std dev of the IMU-propagated roll and pitch, a prior on each frame's and keyframe's tilt in pose-only optimization and local bundle adjustment (0: none)",
            .rule = config::atLeast(0)});
+  v.field("rest_max_motion_px", rest_max_motion_px,
+          {.unit = "px", .doc = "a failed frame whose keypoints moved less than this (median) since the frame rest_window_frames back shows the camera at rest: the fusion filter gets a zero-velocity update (0: never)",
+           .rule = config::atLeast(0)});
+  v.field("rest_window_frames", rest_window_frames,
+          {.doc = "how many frames back the rest test compares (between neighbouring frames a view of far walls moves too little to tell driving from standing)", .rule = inRange(1, 1000)});
   v.field("local_keyframes", local_keyframes, {.doc = "covisible keyframes whose points are searched", .rule = inRange(1, 100)});
   v.field("reuse_radius_m", reuse_radius_m, {.unit = "m", .doc = "keyframes this close to the predicted pose are searched too (map reuse)", .rule = atLeast(0)});
   v.field("reuse_max_angle_deg", reuse_max_angle_deg, {.unit = "deg", .doc = "largest optical-axis angle of a reused keyframe", .rule = inRange(0.0, 180.0)});

@@ -82,6 +82,7 @@ struct OrbSlam::Frame {
   std::vector<int> match;  ///< map point per keypoint, -1: none
   std::vector<std::pair<int, int>> duplicates;  ///< (keypoint, map point) that lost the keypoint to another point
   SE3 T_c_w = SE3::Identity();
+  TiltPrior tilt;       ///< from the predicted pose
   int inliers = 0;      ///< pose-only inliers
   int map_inliers = 0;  ///< of them map points (not temporary)
 };
@@ -140,11 +141,12 @@ TrackOutcome OrbSlam::process(const render::StereoImages& images, std::int64_t i
     StageTimer timer(times_.detect_ms);
     frame = makeFrame(extractor_.detectLeft(images.left));
   }
+  frame.tilt = tiltPrior(T_w_c_predicted.inverse(), params_.tilt_prior_sigma_deg * M_PI / 180.0);
   if (!lazy_stereo_ || keyframes_.empty()) addStereo(frame, images);  // else after the pose is ready
   TrackOutcome out;
   last_candidates_ = last_matched_ = last_inliers_ = 0;
   // on every way out: the per-frame counts and the rest test; the frame's keypoints then
-  // move to previous_* for the next frame's rest test (the frame is not used after this)
+  // join the recent frames of later rest tests (the frame is not used after this)
   auto finish = [&](TrackOutcome& o) {
     o.keypoints = static_cast<int>(frame.keypoints.size());
     o.stereo = frame.has_stereo ? static_cast<int>(std::count_if(frame.depth.begin(), frame.depth.end(), [](float d) { return d > 0.0f; })) : 0;
@@ -154,12 +156,16 @@ TrackOutcome OrbSlam::process(const render::StereoImages& images, std::int64_t i
       o.inliers = last_inliers_;
       // the rest test: a failed frame whose image stood still (a stopped robot) tells the
       // filter so, which keeps its dead reckoning from running away while the camera waits
-      o.at_rest = params_.rest_max_motion_px > 0.0 &&
-                  medianKeypointMotion(previous_keypoints_, previous_descriptors_, frame.keypoints, frame.descriptors,
-                                       3.0) <= params_.rest_max_motion_px;
+      // against the frame rest_window_frames back, not the last one: between two frames
+      // (3 cm at 1 m/s) a view of far walls moves less than the threshold
+      o.at_rest = params_.rest_max_motion_px > 0.0 && static_cast<int>(recent_.size()) == params_.rest_window_frames &&
+                  medianKeypointMotion(recent_.front().keypoints, recent_.front().descriptors, frame.keypoints,
+                                       frame.descriptors, 3.0) <= params_.rest_max_motion_px;
     }
-    previous_keypoints_ = std::move(frame.keypoints);
-    previous_descriptors_ = std::move(frame.descriptors);
+    if (params_.rest_max_motion_px > 0.0) {
+      if (static_cast<int>(recent_.size()) == params_.rest_window_frames) recent_.pop_front();
+      recent_.push_back({std::move(frame.keypoints), std::move(frame.descriptors)});
+    }
   };
   if (keyframes_.empty()) {
     // the map starts from the first frame with enough stereo points, at the known pose
@@ -476,7 +482,9 @@ bool OrbSlam::trackLocalMap(Frame& frame, const SE3& T_c_w_predicted, double rad
     kp_of.push_back(i);
   }
   if (static_cast<int>(obs.size()) < params_.min_inliers) return false;
-  const PoseOnlyResult res = optimizePose(camera_, T_c_w_predicted, p_w, obs);
+  PoseOnlyOptions options;
+  options.tilt = frame.tilt;
+  const PoseOnlyResult res = optimizePose(camera_, T_c_w_predicted, p_w, obs, options);
   last_inliers_ = res.inliers;
   if (res.inliers < params_.min_inliers) return false;
   frame.T_c_w = res.T_c_w;
@@ -564,7 +572,9 @@ bool OrbSlam::relocalize(Frame& frame, const SE3& T_c_w_predicted, std::int64_t 
       }
     }
     if (best_inliers < params_.reloc_min_inliers / 2) continue;
-    const PoseOnlyResult res = optimizePose(camera_, best_T, p_w, obs);
+    PoseOnlyOptions options;
+    options.tilt = frame.tilt;
+    const PoseOnlyResult res = optimizePose(camera_, best_T, p_w, obs, options);
     if (res.inliers < params_.reloc_min_inliers / 2) continue;
     // the IMU-propagated prediction bounds where the camera can be
     if ((res.T_c_w.inverse().translation() - c).norm() > params_.reloc_max_jump_m) continue;
@@ -683,6 +693,7 @@ void OrbSlam::insertKeyframe(const Frame& frame, std::int64_t index, bool adjust
   kf.frame = index;
   kf.map = map_;
   kf.T_c_w = frame.T_c_w;
+  kf.tilt = frame.tilt;
   kf.keypoints = frame.keypoints;
   kf.descriptors = frame.descriptors;
   kf.right_x = frame.right_x;
@@ -797,6 +808,7 @@ void OrbSlam::localBundleAdjustment(int keyframe) {
   for (std::size_t i = 0; i < poses.size(); ++i) {
     pose_index[poses[i]] = static_cast<int>(i);
     bp.T_c_w.push_back(keyframes_[static_cast<std::size_t>(poses[i])].T_c_w);
+    bp.tilt.push_back(keyframes_[static_cast<std::size_t>(poses[i])].tilt);
   }
   bp.fixed = fixed;
   std::vector<std::pair<int, int>> edge_obs;  // (keyframe, keypoint) of each edge

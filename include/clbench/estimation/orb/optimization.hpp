@@ -34,9 +34,24 @@ struct ImageObservation {
 double reprojectionChi2(const render::CameraParams& camera, const SE3& T_c_w, const Vec3& p_w,
                         const ImageObservation& obs);
 
+/// A prior on a camera's tilt (roll and pitch; yaw is free): the world's up axis as seen in
+/// the camera frame, from the IMU-propagated attitude. Its residual is
+/// (R_c_w e_z - up_c) / sigma, whose component along up_c vanishes to first order, so it
+/// weighs two degrees of freedom. Gravity makes the tilt observable to the IMU, while the
+/// camera alone lets it drift, and a drifting tilt turns level driving into a climb.
+struct TiltPrior {
+  Vec3 up_c = Vec3::Zero();  ///< unit; zero: no prior
+  double sigma_rad = 0.0;    ///< rad; <= 0: no prior
+  bool active() const { return sigma_rad > 0.0 && up_c.squaredNorm() > 0.0; }
+};
+
+/// The tilt prior of a camera whose predicted pose is T_c_w: up_c = R_c_w e_z.
+TiltPrior tiltPrior(const SE3& T_c_w, double sigma_rad);
+
 struct PoseOnlyOptions {
   int rounds = 4;       ///< optimize, classify outliers, repeat
   int iterations = 10;  ///< Levenberg-Marquardt iterations per round
+  TiltPrior tilt;       ///< inactive by default
 };
 
 struct PoseOnlyResult {
@@ -48,7 +63,8 @@ struct PoseOnlyResult {
 /// Optimizes T_c_w from `T_c_w0` against fixed world points `p_w[i]` seen at `obs[i]`.
 /// Observations whose chi-square exceeds kChi2Mono / kChi2Stereo after a round are left out
 /// of the next (and may come back); the robust loss is dropped in the last rounds as in the
-/// published design. Precondition: p_w.size() == obs.size().
+/// published design. An active `options.tilt` adds its residual to every round.
+/// Precondition: p_w.size() == obs.size().
 PoseOnlyResult optimizePose(const render::CameraParams& camera, const SE3& T_c_w0, const std::vector<Vec3>& p_w,
                             const std::vector<ImageObservation>& obs, const PoseOnlyOptions& options = {});
 
@@ -63,13 +79,15 @@ struct BundleProblem {
   std::vector<bool> fixed;  ///< per pose
   std::vector<Vec3> p_w;
   std::vector<Edge> edges;
+  std::vector<TiltPrior> tilt;  ///< per pose (used on free poses), or empty: none
 };
 
 struct BundleOptions {
   int iterations = 10;  ///< Levenberg-Marquardt iterations
 };
 
-/// Optimizes the free poses and all points in place (Huber loss, sparse Schur with
+/// Optimizes the free poses and all points in place (Huber loss on the reprojections; the
+/// tilt priors of the free poses, if any, without one; sparse Schur with
 /// SuiteSparse). Returns per edge whether it is an outlier afterwards (chi-square above
 /// the threshold, or the point behind the camera). Precondition: at least one fixed pose.
 std::vector<bool> bundleAdjust(const render::CameraParams& camera, BundleProblem& problem,

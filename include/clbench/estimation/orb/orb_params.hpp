@@ -53,7 +53,9 @@ struct OrbParams {
   double max_prediction_offset_m = 0.08;  ///< quality test: a tracked camera farther than this from the IMU-propagated prediction fails the frame
   int reinit_after_failures = 15;       ///< failed frames in a row before a new start from the frame's stereo points at the predicted pose
   int lost_after_failures = 3;          ///< consecutive failed frames before the status is lost
-  double rest_max_motion_px = 0.5;      ///< a failed frame whose keypoints moved less than this (median) from the last frame's shows the camera at rest: a zero-velocity update (0: never)
+  double tilt_prior_sigma_deg = 0.1;    ///< deg, std dev of the IMU-propagated roll and pitch as a prior in pose-only optimization and local bundle adjustment (0: none)
+  double rest_max_motion_px = 0.5;      ///< a failed frame whose keypoints moved less than this (median) from those rest_window_frames frames back shows the camera at rest: a zero-velocity update (0: never)
+  int rest_window_frames = 15;          ///< how many frames back the rest test looks (0.5 s at 30 Hz: 0.5 m at 1 m/s)
   int local_keyframes = 10;             ///< covisible keyframes whose points are searched
   double reuse_radius_m = 2.5;          ///< keyframes this close to the predicted pose are searched too (map reuse)
   double reuse_max_angle_deg = 50.0;    ///< ... when their optical axes differ by less than this

@@ -10,6 +10,7 @@
 /// fusion filter's IMU propagation) and gets the tracked T_w_c back.
 #include <array>
 #include <cstdint>
+#include <deque>
 #include <functional>
 #include <optional>
 #include <vector>
@@ -56,6 +57,7 @@ struct KeyFrame {
   std::int64_t frame = 0;
   int map = 0;  ///< the map it belongs to: a new start begins a new one (the old ones are not searched)
   SE3 T_c_w = SE3::Identity();
+  TiltPrior tilt;  ///< the IMU-propagated tilt at capture (local bundle adjustment keeps the map level with it)
   std::vector<cv::KeyPoint> keypoints;
   std::vector<Descriptor> descriptors;
   std::vector<float> right_x;  ///< px, < 0: no stereo match
@@ -79,7 +81,7 @@ struct TrackOutcome {
   int inliers = 0;              ///< pose-only inliers (failed: of the last search's pose, which the quality test refused)
   double offset_m = -1.0;       ///< m, the last search's pose from the prediction; < 0: no pose (too few matches or inliers)
   bool keyframe = false;        ///< a keyframe was inserted
-  bool at_rest = false;         ///< failed, but the image stood still against the last frame (rest_max_motion_px)
+  bool at_rest = false;         ///< failed, but the image stood still over the last rest_window_frames frames (rest_max_motion_px)
   int keypoints = 0;            ///< left keypoints
   int stereo = 0;               ///< keypoints with a stereo match (0 while lazy stereo skipped it)
   int candidates = 0;           ///< local map points projected into the image (last search)
@@ -171,8 +173,11 @@ class OrbSlam {
   std::size_t temp_begin_ = 0;  ///< points_ from here on are temporary (this frame's tracking)
   std::int64_t local_calls_ = 0;  ///< local-map searches so far
   int frames_since_keyframe_ = 0;
-  std::vector<cv::KeyPoint> previous_keypoints_;  ///< the last frame's, for the rest test
-  std::vector<Descriptor> previous_descriptors_;
+  struct RecentFrame {
+    std::vector<cv::KeyPoint> keypoints;
+    std::vector<Descriptor> descriptors;
+  };
+  std::deque<RecentFrame> recent_;  ///< the last rest_window_frames frames' keypoints, oldest first (the rest test)
   int failures_ = 0;  ///< failed frames in a row
   int map_ = 0;       ///< the current map (KeyFrame::map)
   StageTimes times_;
