@@ -20,22 +20,12 @@
 #include "clbench/render/renderer.hpp"
 #include "clbench/world/world.hpp"
 
+#include "rendered_office.hpp"
+
 namespace clb::estimation::orb {
 namespace {
 
-struct Scene {
-  render::CameraParams camera;
-  world::World world;
-  std::unique_ptr<render::Renderer> renderer;
-  Scene() {
-    const std::string configs = std::string(CLBENCH_SOURCE_DIR) + "/configs";
-    world::WorldSpec spec;
-    config::loadFile(configs + "/worlds/office.yaml", spec);
-    config::loadFile(configs + "/cameras/stereo_vi.yaml", camera);
-    world = world::buildWorld(spec);
-    renderer = std::make_unique<render::Renderer>(world, camera);
-  }
-};
+using Scene = clb::testing::RenderedOffice;
 
 Descriptor descriptorOf(const StereoFeatures& f, std::size_t i) {
   Descriptor d;

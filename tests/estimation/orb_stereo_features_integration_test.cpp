@@ -11,6 +11,8 @@
 #include "clbench/world/world.hpp"
 #include "clbench/render/camera.hpp"
 
+#include "rendered_office.hpp"
+
 namespace clb::estimation::orb {
 namespace {
 
@@ -29,19 +31,7 @@ bool smoothDepth(const render::DepthImage& d, int x, int y, int r) {
 }
 
 /// The rendered office and its stereo camera.
-struct Scene {
-  render::CameraParams camera;
-  world::World world;
-  std::unique_ptr<render::Renderer> renderer;
-  Scene() {
-    const std::string configs = std::string(CLBENCH_SOURCE_DIR) + "/configs";
-    world::WorldSpec spec;
-    config::loadFile(configs + "/worlds/office.yaml", spec);
-    config::loadFile(configs + "/cameras/stereo_vi.yaml", camera);
-    world = world::buildWorld(spec);
-    renderer = std::make_unique<render::Renderer>(world, camera);
-  }
-};
+using Scene = clb::testing::RenderedOffice;
 
 /// Five views along s1 (corridors, a turn, the office's open part).
 const std::vector<Vec3> kViews = {Vec3(9, -5, 180), Vec3(2, -3, 90), Vec3(5, 3, 0), Vec3(4, -5.5, 0), Vec3(3.5, -6, -90)};
