@@ -25,7 +25,7 @@ std::string tiltText(const Mat3& R_w_b) {
   char buf[96];
   const double pitch = std::asin(std::clamp(-R_w_b(2, 0), -1.0, 1.0));
   const double roll = std::atan2(R_w_b(2, 1), R_w_b(2, 2));
-  std::snprintf(buf, sizeof buf, ", body pitch %.3f roll %.3f deg", pitch * 180.0 / M_PI, roll * 180.0 / M_PI);
+  std::snprintf(buf, sizeof buf, ", body pitch %.3f roll %.3f deg", radToDeg(pitch), radToDeg(roll));
   return buf;
 }
 
