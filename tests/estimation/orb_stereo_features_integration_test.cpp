@@ -169,6 +169,21 @@ TEST(OrbStereoRendered, DepthMatchesTheRenderedDepth) {
   EXPECT_LT(pooled[pooled.size() * 3 / 4], 0.6);
 }
 
+/// The robot pose (x, y, yaw deg) moved `forward_m` along its heading.
+Vec3 ahead(const Vec3& pose, double forward_m) {
+  return pose + Vec3(forward_m * std::cos(degToRad(pose.z())), forward_m * std::sin(degToRad(pose.z())), 0.0);
+}
+
+/// The left keypoints and descriptors of a render from the robot pose (fresh pixel noise).
+void leftFeatures(const Scene& scene, const OrbStereoExtractor& extractor, const Vec3& pose, Rng& rng,
+                  std::vector<cv::KeyPoint>& kps, std::vector<Descriptor>& ds) {
+  const render::StereoImages img = scene.renderer->renderStereo(cameraAt(pose), rng, false);
+  const StereoFeatures f = extractor.detectLeft(img.left);
+  kps = f.keypoints;
+  ds.resize(kps.size());
+  for (std::size_t i = 0; i < kps.size(); ++i) std::memcpy(ds[i].data(), f.descriptors.ptr(static_cast<int>(i)), sizeof(Descriptor));
+}
+
 // The rest test of a failed frame: at one pose, two renders (fresh pixel noise) have
 // keypoints that stand still; 5 cm forward or 1 deg of turn, they move.
 TEST(OrbStereoRendered, KeypointMotionTellsAStillCameraFromAMovingOne) {
@@ -176,18 +191,14 @@ TEST(OrbStereoRendered, KeypointMotionTellsAStillCameraFromAMovingOne) {
   const OrbStereoExtractor extractor(OrbStereoParams{}, scene.camera);
   Rng rng(11);
   auto features = [&](const Vec3& pose, std::vector<cv::KeyPoint>& kps, std::vector<Descriptor>& ds) {
-    const render::StereoImages img = scene.renderer->renderStereo(cameraAt(pose), rng, false);
-    const StereoFeatures f = extractor.detectLeft(img.left);
-    kps = f.keypoints;
-    ds.resize(kps.size());
-    for (std::size_t i = 0; i < kps.size(); ++i) std::memcpy(ds[i].data(), f.descriptors.ptr(static_cast<int>(i)), sizeof(Descriptor));
+    leftFeatures(scene, extractor, pose, rng, kps, ds);
   };
   for (const Vec3& pose : {kViews[0], kViews[1], kViews[3]}) {
     std::vector<cv::KeyPoint> a, b, c, d;
     std::vector<Descriptor> da, db, dc, dd;
     features(pose, a, da);
     features(pose, b, db);
-    features(pose + Vec3(0.05 * std::cos(degToRad(pose.z())), 0.05 * std::sin(degToRad(pose.z())), 0.0), c, dc);
+    features(ahead(pose, 0.05), c, dc);
     features(pose + Vec3(0.0, 0.0, 1.0), d, dd);
     const double still = medianKeypointMotion(a, da, b, db, 3.0);
     const double forward = medianKeypointMotion(a, da, c, dc, 3.0), turned = medianKeypointMotion(a, da, d, dd, 3.0);
@@ -209,12 +220,7 @@ TEST(OrbStereoRendered, HalfASecondOfDrivingIsNotRestWhereOneFrameCanBe) {
   const OrbParams params;
   Rng rng(12);
   auto features = [&](const Vec3& pose, double forward_m, std::vector<cv::KeyPoint>& kps, std::vector<Descriptor>& ds) {
-    const Vec3 p = pose + Vec3(forward_m * std::cos(degToRad(pose.z())), forward_m * std::sin(degToRad(pose.z())), 0.0);
-    const render::StereoImages img = scene.renderer->renderStereo(cameraAt(p), rng, false);
-    const StereoFeatures f = extractor.detectLeft(img.left);
-    kps = f.keypoints;
-    ds.resize(kps.size());
-    for (std::size_t i = 0; i < kps.size(); ++i) std::memcpy(ds[i].data(), f.descriptors.ptr(static_cast<int>(i)), sizeof(Descriptor));
+    leftFeatures(scene, extractor, ahead(pose, forward_m), rng, kps, ds);
   };
   const Vec3 dark_wall(-4.291, -7.991, -32.6);  // l1 at 27.6 s
   std::vector<cv::KeyPoint> a, b, c;

@@ -141,7 +141,7 @@ TrackOutcome OrbSlam::process(const render::StereoImages& images, std::int64_t i
     StageTimer timer(times_.detect_ms);
     frame = makeFrame(extractor_.detectLeft(images.left));
   }
-  frame.tilt = tiltPrior(T_w_c_predicted.inverse(), params_.tilt_prior_sigma_deg * M_PI / 180.0);
+  frame.tilt = tiltPrior(T_w_c_predicted.inverse(), degToRad(params_.tilt_prior_sigma_deg));
   if (!lazy_stereo_ || keyframes_.empty()) addStereo(frame, images);  // else after the pose is ready
   TrackOutcome out;
   last_candidates_ = last_matched_ = last_inliers_ = 0;
