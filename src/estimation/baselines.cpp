@@ -62,23 +62,34 @@ VisualResult FusedPoseEstimator::processFrame(const StereoFrame& f, ReadyMark& m
   r.capture_ns = f.t_ns;
   measured_status_ = EstimatorStatus::kTracking;
   measured_at_rest_ = false;
+  measured_correction_.reset();
   if (const auto T = measure(f, mark)) {
     r.has_pose = true;
     r.T_w_b = *T;
   }
   r.status = measured_status_;
   r.at_rest = measured_at_rest_;
+  r.world_correction = measured_correction_;
+  if (measured_correction_) undelivered_corrections_.push_back(*measured_correction_);
   return r;
 }
 
 SE3 FusedPoseEstimator::predictedPose(TimeNs t_ns) const {
-  return filter_.stateAt(t_ns).T_w_b() * T_b_imu_.inverse();
+  // the filter's state is in the world frame of the results delivered so far
+  SE3 T_w_b = filter_.stateAt(t_ns).T_w_b() * T_b_imu_.inverse();
+  for (const SE3& T : undelivered_corrections_) T_w_b = T * T_w_b;
+  return T_w_b;
 }
 
 void FusedPoseEstimator::deliver(const VisualResult& r) {
   if (status_ != EstimatorStatus::kDiverged) status_ = r.status;
   if (r.has_pose) filter_.addPose(r.capture_ns, r.T_w_b * T_b_imu_);
   if (r.at_rest) filter_.addZeroVelocity(r.capture_ns);
+  if (r.world_correction) {
+    filter_.applyWorldCorrection(*r.world_correction);
+    CLB_CHECK(!undelivered_corrections_.empty(), "a world correction delivered that was never reported");
+    undelivered_corrections_.pop_front();
+  }
   if (status_ != EstimatorStatus::kDiverged) status_ = r.status;
   const FusionState& s = filter_.state();
   if (!s.p_w.allFinite() || !s.q_w_b.coeffs().allFinite()) status_ = EstimatorStatus::kDiverged;

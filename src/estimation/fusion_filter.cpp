@@ -142,6 +142,24 @@ MeasurementOutcome FusionFilter::addZeroVelocity(TimeNs stamp_ns) {
   return addMeasurement(Event{stamp_ns, Kind::kZeroVelocity, Vec3::Zero(), Vec3::Zero(), SE3::Identity()});
 }
 
+void FusionFilter::applyWorldCorrection(const SE3& T_new_old) {
+  const Mat3 R = T_new_old.linear();
+  Mat15 G = Mat15::Identity();
+  G.block<3, 3>(0, 0) = R;
+  G.block<3, 3>(3, 3) = R;  // the attitude error is a body-frame (right) perturbation: unchanged
+  for (FusionState& s : history_) {
+    s.p_w = T_new_old * s.p_w;
+    s.v_w = R * s.v_w;
+    s.q_w_b = Quat(R * s.q_w_b.toRotationMatrix()).normalized();
+    s.P = G * s.P * G.transpose();
+  }
+  for (std::deque<Event>* events : {&events_, &pending_}) {
+    for (Event& e : *events) {
+      if (e.kind == Kind::kPose) e.T_w_b = T_new_old * e.T_w_b;
+    }
+  }
+}
+
 MeasurementOutcome FusionFilter::addMeasurement(const Event& m) {
   CLB_CHECK(initialized(), "fusion filter used before initialize()");
   Event e = m;

@@ -150,6 +150,46 @@ TEST(FusionFilter, ZeroVelocityUpdatesHoldABodyAtRest) {
   EXPECT_LT(held.v_w.norm(), 0.01);
 }
 
+// A loop closure moves the estimate's world frame: the filter corrected halfway gives the
+// state of a filter that saw the corrected world from the start (poses 50 ms late, so some
+// are in the history when the correction comes).
+TEST(FusionFilter, AWorldCorrectionEqualsRunningInTheCorrectedWorld) {
+  const Circle c;
+  const SE3 T_new_old = makeSE3(rotationFromYaw(0.2), Vec3(0.5, -0.3, 0.02));
+  const Vec3 b_g(0.01, 0.0, -0.02);
+  FusionFilter corrected(params()), reference(params());
+  corrected.initialize(0, c.pose(0), c.velocity(0));
+  reference.initialize(0, T_new_old * c.pose(0), T_new_old.linear() * c.velocity(0));
+  const RateSchedule imu(200.0), camera(30.0);
+  int frame = 1;
+  bool moved = false;
+  for (int k = 1; k <= 200 * 6; ++k) {
+    const TimeNs t = imu.at(k);
+    corrected.addImu(t, c.gyro() + b_g, c.accel());
+    reference.addImu(t, c.gyro() + b_g, c.accel());
+    if (!moved && t >= fromSeconds(3.0)) {
+      corrected.applyWorldCorrection(T_new_old);
+      moved = true;
+      EXPECT_LT((corrected.state().p_w - reference.state().p_w).norm(), 1e-9);
+    }
+    while (camera.at(frame) + fromSeconds(0.05) <= t) {
+      const SE3 z = c.pose(toSeconds(camera.at(frame)));
+      corrected.addPose(camera.at(frame), moved ? T_new_old * z : z);
+      reference.addPose(camera.at(frame), T_new_old * z);
+      ++frame;
+    }
+  }
+  ASSERT_TRUE(moved);
+  const FusionState a = corrected.state(), b = reference.state();
+  EXPECT_LT((a.p_w - b.p_w).norm(), 1e-9);
+  EXPECT_LT((a.v_w - b.v_w).norm(), 1e-9);
+  EXPECT_LT(angleBetween(a.q_w_b, b.q_w_b), 1e-9);
+  EXPECT_LT((a.b_g - b.b_g).norm(), 1e-9);
+  EXPECT_LT((a.P - b.P).norm(), 1e-9 * b.P.norm());
+  // and the correction moved the state: the uncorrected filter is where the old world has it
+  EXPECT_GT((a.p_w - c.pose(6.0).translation()).norm(), 0.3);
+}
+
 TEST(FusionFilter, RejectsMeasurementsOutsideTheHistory) {
   FusionParams p = params();
   p.history_s = 0.5;

@@ -168,6 +168,27 @@ TEST(OrbPoseOnly, ATiltPriorHoldsRollAndPitchButNotTheHeading) {
   EXPECT_LT(poseError(optimizePose(kCamera, tilted, p_w, obs, options).T_c_w, T_c_w), 1e-6);
 }
 
+TEST(OrbPoseOnly, AHeadingPriorHoldsTheHeading) {
+  Rng rng(17);
+  const SE3 T_c_w = cameraLooking(0.5, -1.0, -25.0);
+  const std::vector<Vec3> p_w = pointsInView(T_c_w, 40, rng);
+  std::vector<ImageObservation> obs;
+  for (const Vec3& p : p_w) obs.push_back(observe(T_c_w, p, false));
+  // a prior from the camera turned 2 deg about the vertical, firm: the heading is the
+  // prior's; without the heading part (tilt only) the points keep theirs
+  const SE3 turned = makeSE3(T_c_w.linear() * rotationFromYaw(degToRad(2.0)), T_c_w.translation());
+  PoseOnlyOptions options;
+  options.tilt = tiltPrior(turned, 1e-5, 1e-5);
+  const PoseOnlyResult r = optimizePose(kCamera, T_c_w, p_w, obs, options);
+  EXPECT_NEAR(headingDeg(r.T_c_w), headingDeg(turned), 0.01);
+  EXPECT_LT(angleDeg(upOf(r.T_c_w), upOf(T_c_w)), 0.01);
+  options.tilt = tiltPrior(turned, 1e-5);
+  EXPECT_NEAR(headingDeg(optimizePose(kCamera, T_c_w, p_w, obs, options).T_c_w), headingDeg(T_c_w), 1e-6);
+  // a prior that agrees with the points changes nothing
+  options.tilt = tiltPrior(T_c_w, degToRad(0.1), degToRad(0.3));
+  EXPECT_LT(poseError(optimizePose(kCamera, turned, p_w, obs, options).T_c_w, T_c_w), 1e-6);
+}
+
 TEST(OrbBundleAdjustment, TiltPriorsLevelTheFreeKeyframes) {
   Rng rng(16);
   std::vector<SE3> truth;

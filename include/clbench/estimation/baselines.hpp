@@ -7,7 +7,9 @@
 ///   the fusion filter.
 /// - `synthetic`: the true pose plus drift per metre travelled and white noise, released
 ///   by the latency model, through the fusion filter (latency-versus-drift studies).
+#include <deque>
 #include <memory>
+#include <optional>
 
 #include "clbench/estimation/estimator.hpp"
 
@@ -43,6 +45,10 @@ class FusedPoseEstimator : public Estimator {
   /// Marks this frame as showing the body at rest: on delivery the filter gets a
   /// zero-velocity measurement at the capture stamp (with or without a pose).
   void reportAtRest() { measured_at_rest_ = true; }
+  /// Says that this frame's processing moved the estimate's world frame, new =
+  /// T_new_old * old (a loop closure corrected the map): on delivery the filter's state
+  /// moves with it, and until then predictedPose() applies it already.
+  void reportWorldCorrection(const SE3& T_new_old) { measured_correction_ = T_new_old; }
 
  private:
   FusionFilter filter_;
@@ -50,6 +56,8 @@ class FusedPoseEstimator : public Estimator {
   EstimatorStatus status_ = EstimatorStatus::kInitializing;
   EstimatorStatus measured_status_ = EstimatorStatus::kTracking;
   bool measured_at_rest_ = false;
+  std::optional<SE3> measured_correction_;
+  std::deque<SE3> undelivered_corrections_;  ///< reported, not yet delivered, oldest first
 };
 
 }  // namespace clb::estimation

@@ -81,6 +81,12 @@ class FusionFilter {
   /// `zero_velocity_sigma`), stamped and replayed like a pose.
   MeasurementOutcome addZeroVelocity(TimeNs t_ns);
 
+  /// The estimate's world frame moved (a loop closure): every buffered state and
+  /// measurement becomes T_new_old times itself (position, velocity and attitude turned
+  /// and shifted, the position and velocity covariance turned with them; the body-frame
+  /// quantities, biases and the IMU samples, stay as they are).
+  void applyWorldCorrection(const SE3& T_new_old);
+
   /// The state at the latest IMU sample.
   const FusionState& state() const;
   /// The pose at `t_ns` >= latest sample, extrapolated with the latest IMU reading.

@@ -72,21 +72,33 @@ struct BundleCost {
 };
 
 /// The tilt prior of one pose: the world's up axis in the camera frame against the prior's.
+/// (also the heading prior: the world's x axis)
 struct TiltCost {
-  Vec3 up;
+  Vec3 axis_w;  ///< the world axis
+  Vec3 axis_c;  ///< where the prior sees it in the camera frame
   double inv_sigma;
   template <typename T>
   bool operator()(const T* pose, T* r) const {
-    const T z[3] = {T(0.0), T(0.0), T(1.0)};
+    const T a[3] = {T(axis_w[0]), T(axis_w[1]), T(axis_w[2])};
     T u[3];
-    ceres::AngleAxisRotatePoint(pose, z, u);
-    for (int i = 0; i < 3; ++i) r[i] = T(inv_sigma) * (u[i] - T(up[i]));
+    ceres::AngleAxisRotatePoint(pose, a, u);
+    for (int i = 0; i < 3; ++i) r[i] = T(inv_sigma) * (u[i] - T(axis_c[i]));
     return true;
   }
 };
 
-ceres::CostFunction* tiltCost(const TiltPrior& t) {
-  return new ceres::AutoDiffCostFunction<TiltCost, 3, 6>(new TiltCost{t.up_c.normalized(), 1.0 / t.sigma_rad});
+/// The tilt prior's residual blocks on one pose: the up axis, and the heading if active.
+void addTiltPrior(ceres::Problem& problem, const TiltPrior& t, double* pose) {
+  if (t.active()) {
+    problem.AddResidualBlock(
+        new ceres::AutoDiffCostFunction<TiltCost, 3, 6>(new TiltCost{Vec3::UnitZ(), t.up_c.normalized(), 1.0 / t.sigma_rad}),
+        nullptr, pose);
+  }
+  if (t.headingActive()) {
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<TiltCost, 3, 6>(
+                                 new TiltCost{Vec3::UnitX(), t.x_c.normalized(), 1.0 / t.heading_sigma_rad}),
+                             nullptr, pose);
+  }
 }
 
 ceres::CostFunction* poseCost(const Intrinsics& k, const ImageObservation& o, const Vec3& p) {
@@ -113,7 +125,9 @@ void quietOptions(ceres::Solver::Options& s, int iterations) {
 
 }  // namespace
 
-TiltPrior tiltPrior(const SE3& T_c_w, double sigma_rad) { return {T_c_w.linear().col(2), sigma_rad}; }
+TiltPrior tiltPrior(const SE3& T_c_w, double sigma_rad, double heading_sigma_rad) {
+  return {T_c_w.linear().col(2), sigma_rad, T_c_w.linear().col(0), heading_sigma_rad};
+}
 
 double reprojectionChi2(const render::CameraParams& camera, const SE3& T_c_w, const Vec3& p_w,
                         const ImageObservation& obs) {
@@ -151,7 +165,7 @@ PoseOnlyResult optimizePose(const render::CameraParams& camera, const SE3& T_c_w
       ++used;
     }
     if (used < 3) break;
-    if (options.tilt.active()) problem.AddResidualBlock(tiltCost(options.tilt), nullptr, pose.data());
+    addTiltPrior(problem, options.tilt, pose.data());
     ceres::Solver::Options so;
     quietOptions(so, options.iterations);
     so.linear_solver_type = ceres::DENSE_QR;
@@ -197,7 +211,7 @@ std::vector<bool> bundleAdjust(const render::CameraParams& camera, BundleProblem
     }
   }
   for (std::size_t i = 0; i < bp.tilt.size(); ++i) {
-    if (pose_used[i] && !bp.fixed[i] && bp.tilt[i].active()) problem.AddResidualBlock(tiltCost(bp.tilt[i]), nullptr, poses[i].data());
+    if (pose_used[i] && !bp.fixed[i]) addTiltPrior(problem, bp.tilt[i], poses[i].data());
   }
   if (problem.NumResidualBlocks() > 0) {
     ceres::Solver::Options so;

@@ -29,6 +29,17 @@ std::string tiltText(const Mat3& R_w_b) {
   return buf;
 }
 
+/// A closed loop's correction of the estimate's world frame, or nothing.
+std::string loopText(const TrackOutcome& out) {
+  if (!out.world_correction) return {};
+  const SE3 T_w_c_new = *out.world_correction * out.T_w_c;
+  char buf[128];
+  std::snprintf(buf, sizeof buf, ", loop closed: camera moved %.3f m, turned %.2f deg",
+                (T_w_c_new.translation() - out.T_w_c.translation()).norm(),
+                radToDeg(Eigen::AngleAxisd(out.world_correction->linear()).angle()));
+  return buf;
+}
+
 const char* stateName(TrackState s) {
   switch (s) {
     case TrackState::kInitializing: return "initializing";
@@ -56,7 +67,7 @@ class OrbEstimator final : public FusedPoseEstimator {
     const double n = static_cast<double>(t.frames);
     log::info(name_, ": mean CPU ms per frame: detect ", t.detect_ms / n, ", stereo ", t.stereo_ms / n, ", track ",
               t.track_ms / n, ", mapping ", t.mapping_ms / n, ", relocalization ", t.reloc_ms / n, "; ", t.frames,
-              " frames, ", t.keyframes, " keyframes, ", failed_frames_, " failed (", rest_frames_, " at rest), ", t.restarts, " new starts");
+              " frames, ", t.keyframes, " keyframes, ", failed_frames_, " failed (", rest_frames_, " at rest), ", t.restarts, " new starts, ", t.loops, " loops closed");
   }
   OrbEstimator(const OrbEstimator&) = delete;
   OrbEstimator& operator=(const OrbEstimator&) = delete;
@@ -80,10 +91,11 @@ class OrbEstimator final : public FusedPoseEstimator {
                  " keypoints, ", out.stereo, " stereo, ", out.candidates, " candidates, ", out.matched, " matched, ",
                  out.inliers, " inliers, ",
                  out.offset_m >= 0.0 ? "prediction off by " + std::to_string(out.offset_m) + " m" : std::string("no pose"),
-                 out.keyframe ? ", keyframe" : "", out.at_rest ? ", at rest" : "", posed ? ", camera at " : "",
+                 out.keyframe ? ", keyframe" : "", out.at_rest ? ", at rest" : "", loopText(out), posed ? ", camera at " : "",
                  posed ? vectorText(out.T_w_c.translation()) : std::string(),
                  posed ? tiltText((out.T_w_c * T_b_cl_.inverse()).linear()) : std::string());
     }
+    if (out.world_correction) reportWorldCorrection(*out.world_correction);
     switch (out.state) {
       case TrackState::kInitializing:
         reportStatus(EstimatorStatus::kInitializing);

@@ -22,6 +22,8 @@ void OrbParams::visit(config::Visitor& v) {
   v.field("tilt_prior_sigma_deg", tilt_prior_sigma_deg,
           {.unit = "deg", .doc = "std dev of the IMU-propagated roll and pitch, a prior on each frame's and keyframe's tilt in pose-only optimization and local bundle adjustment (0: none)",
            .rule = config::atLeast(0)});
+  v.field("heading_prior_sigma_deg", heading_prior_sigma_deg,
+          {.unit = "deg", .doc = "std dev of the IMU-propagated heading, a prior beside the tilt prior (0: none)", .rule = config::atLeast(0)});
   v.field("rest_max_motion_px", rest_max_motion_px,
           {.unit = "px", .doc = "a failed frame whose keypoints moved less than this (median) since the frame rest_window_frames back shows the camera at rest: the fusion filter gets a zero-velocity update (0: never)",
            .rule = config::atLeast(0)});
@@ -47,6 +49,17 @@ void OrbParams::visit(config::Visitor& v) {
   v.field("reloc_min_inliers", reloc_min_inliers, {.doc = "inliers for relocalization to succeed", .rule = inRange(6, 1000)});
   v.field("reloc_max_descriptor_distance", reloc_max_descriptor_distance, {.doc = "Hamming distance of a relocalization match", .rule = inRange(1, 256)});
   v.field("reloc_max_jump_m", reloc_max_jump_m, {.unit = "m", .doc = "largest distance of a relocalized pose from the IMU prediction", .rule = positive()});
+  v.field("loop_closure", loop_closure, {.doc = "after a keyframe, look for an old place it sees again (not covisible, loop_min_age_s older) and correct the map and the estimate by a pose graph"});
+  v.field("loop_min_age_frames", loop_min_age_frames, {.doc = "a loop candidate keyframe is at least this many frames older than the new keyframe", .rule = inRange(1, 100000000)});
+  v.field("loop_radius_m", loop_radius_m, {.unit = "m", .doc = "loop candidates within this distance of the new keyframe", .rule = positive()});
+  v.field("loop_max_angle_deg", loop_max_angle_deg, {.unit = "deg", .doc = "largest optical-axis angle between a loop candidate and the new keyframe", .rule = inRange(0.0, 180.0)});
+  v.field("loop_candidates", loop_candidates, {.doc = "loop candidates tried per keyframe, nearest first", .rule = inRange(1, 100)});
+  v.field("loop_search_radius_px", loop_search_radius_px, {.unit = "px", .doc = "a loop candidate's points are matched to keypoints within this distance of their projection from the new keyframe's drifted pose", .rule = positive()});
+  v.field("loop_min_inliers", loop_min_inliers, {.doc = "RANSAC and pose-only inliers of an accepted loop", .rule = inRange(6, 10000)});
+  v.field("loop_max_correction_m", loop_max_correction_m, {.unit = "m", .doc = "largest position correction of an accepted loop", .rule = positive()});
+  v.field("loop_max_correction_deg", loop_max_correction_deg, {.unit = "deg", .doc = "largest rotation correction of an accepted loop", .rule = inRange(0.0, 180.0)});
+  v.field("loop_cooldown_keyframes", loop_cooldown_keyframes, {.doc = "keyframes after a loop closure before the next search", .rule = inRange(0, 100000)});
+  v.field("loop_graph_neighbours", loop_graph_neighbours, {.doc = "covisibility edges per keyframe in the loop's pose graph, besides the sequential one", .rule = inRange(0, 100)});
   v.require(keyframe_min_frames <= keyframe_max_frames, "keyframe_min_frames", "must not exceed keyframe_max_frames");
   v.require(search_radius_px <= wide_search_radius_px, "wide_search_radius_px", "must be at least search_radius_px");
 }

@@ -11,7 +11,9 @@
 #include <Eigen/Geometry>
 
 #include "clbench/core/error.hpp"
+#include "clbench/core/log.hpp"
 #include "clbench/core/time.hpp"
+#include "clbench/estimation/orb/pose_graph.hpp"
 
 namespace clb::estimation::orb {
 
@@ -141,7 +143,7 @@ TrackOutcome OrbSlam::process(const render::StereoImages& images, std::int64_t i
     StageTimer timer(times_.detect_ms);
     frame = makeFrame(extractor_.detectLeft(images.left));
   }
-  frame.tilt = tiltPrior(T_w_c_predicted.inverse(), degToRad(params_.tilt_prior_sigma_deg));
+  frame.tilt = tiltPrior(T_w_c_predicted.inverse(), degToRad(params_.tilt_prior_sigma_deg), degToRad(params_.heading_prior_sigma_deg));
   if (!lazy_stereo_ || keyframes_.empty()) addStereo(frame, images);  // else after the pose is ready
   TrackOutcome out;
   last_candidates_ = last_matched_ = last_inliers_ = 0;
@@ -263,6 +265,10 @@ TrackOutcome OrbSlam::process(const render::StereoImages& images, std::int64_t i
     StageTimer timer(times_.mapping_ms);
     insertKeyframe(frame, index);
     out.keyframe = true;
+    if (const std::optional<SE3> correction = closeLoop(static_cast<int>(keyframes_.size()) - 1)) {
+      out.world_correction = correction;
+      frame.T_c_w = keyframes_.back().T_c_w;  // the last-frame points follow the corrected map
+    }
   }
   {
     StageTimer timer(times_.mapping_ms);
@@ -512,79 +518,253 @@ bool OrbSlam::relocalize(Frame& frame, const SE3& T_c_w_predicted, std::int64_t 
   std::sort(ranked.begin(), ranked.end());
   if (static_cast<int>(ranked.size()) > params_.reloc_keyframes) ranked.resize(static_cast<std::size_t>(params_.reloc_keyframes));
   for (const auto& [d, k] : ranked) {
-    // descriptor matches of the keyframe's map points to stereo keypoints of the frame
-    std::vector<int> pts, kps;
-    for (int p : keyframes_[static_cast<std::size_t>(k)].points) {
-      if (p < 0 || points_[static_cast<std::size_t>(p)].bad) continue;
-      const Descriptor& desc = points_[static_cast<std::size_t>(p)].descriptor;
-      int best = 256, second = 256, best_i = -1;
-      for (int i = 0; i < static_cast<int>(frame.keypoints.size()); ++i) {
-        if (frame.depth[static_cast<std::size_t>(i)] <= 0.0f) continue;
-        const int dist = hamming(desc, frame.descriptors[static_cast<std::size_t>(i)]);
-        if (dist < best) {
-          second = best;
-          best = dist;
-          best_i = i;
-        } else if (dist < second) {
-          second = dist;
-        }
-      }
-      if (best_i >= 0 && best <= params_.reloc_max_descriptor_distance && best <= 0.75 * second) {
-        pts.push_back(p);
-        kps.push_back(best_i);
-      }
-    }
-    const int n = static_cast<int>(pts.size());
-    if (n < params_.reloc_min_inliers / 2) continue;
-    std::vector<Vec3> q_c(static_cast<std::size_t>(n)), p_w(static_cast<std::size_t>(n));
-    std::vector<ImageObservation> obs(static_cast<std::size_t>(n));
-    for (std::size_t j = 0; j < static_cast<std::size_t>(n); ++j) {
-      const std::size_t i = static_cast<std::size_t>(kps[j]);
-      const cv::KeyPoint& kp = frame.keypoints[i];
-      const double z = frame.depth[i];
-      q_c[j] = Vec3((kp.pt.x - camera_.cx()) * z / camera_.fx(), (kp.pt.y - camera_.cy()) * z / camera_.fy(), z);
-      p_w[j] = points_[static_cast<std::size_t>(pts[j])].p_w;
-      const double sigma = params_.pixel_sigma_px * std::pow(params_.stereo.scale_factor, kp.octave);
-      obs[j] = ImageObservation{Vec2(kp.pt.x, kp.pt.y), frame.right_x[i], 1.0 / (sigma * sigma)};
-    }
-    // RANSAC over 3-point rigid alignments (the frame's stereo points to the map's)
-    SE3 best_T = T_c_w_predicted;
-    int best_inliers = 0;
-    for (int it = 0; it < params_.reloc_iterations; ++it) {
-      int s[3];
-      for (int& si : s) si = static_cast<int>(rng_.uniform() * n) % n;
-      if (s[0] == s[1] || s[1] == s[2] || s[0] == s[2]) continue;
-      Eigen::Matrix3d src, dst;
-      for (int m = 0; m < 3; ++m) {
-        src.col(m) = p_w[static_cast<std::size_t>(s[m])];
-        dst.col(m) = q_c[static_cast<std::size_t>(s[m])];
-      }
-      SE3 T;
-      T.matrix() = Eigen::umeyama(src, dst, false);
-      if (!T.matrix().allFinite()) continue;
-      int inl = 0;
-      for (int j = 0; j < n; ++j) {
-        if (reprojectionChi2(camera_, T, p_w[static_cast<std::size_t>(j)], obs[static_cast<std::size_t>(j)]) < kChi2Stereo) ++inl;
-      }
-      if (inl > best_inliers) {
-        best_inliers = inl;
-        best_T = T;
-      }
-    }
-    if (best_inliers < params_.reloc_min_inliers / 2) continue;
-    PoseOnlyOptions options;
-    options.tilt = frame.tilt;
-    const PoseOnlyResult res = optimizePose(camera_, best_T, p_w, obs, options);
-    if (res.inliers < params_.reloc_min_inliers / 2) continue;
+    const PointAlignment a =
+        alignToPoints(frame.keypoints, frame.descriptors, frame.depth, frame.right_x,
+                      keyframes_[static_cast<std::size_t>(k)].points, frame.tilt, T_c_w_predicted, params_.reloc_min_inliers / 2, 0.0);
+    if (!a.ok) continue;
     // the IMU-propagated prediction bounds where the camera can be
-    if ((res.T_c_w.inverse().translation() - c).norm() > params_.reloc_max_jump_m) continue;
+    if ((a.T_c_w.inverse().translation() - c).norm() > params_.reloc_max_jump_m) continue;
     // confirm against the local map from the recovered pose
-    if (trackLocalMap(frame, res.T_c_w, params_.search_radius_px, stamp) && frame.inliers >= params_.reloc_min_inliers &&
+    if (trackLocalMap(frame, a.T_c_w, params_.search_radius_px, stamp) && frame.inliers >= params_.reloc_min_inliers &&
         (frame.T_c_w.inverse().translation() - c).norm() <= params_.reloc_max_jump_m) {
       return true;
     }
   }
   return false;
+}
+
+OrbSlam::PointAlignment OrbSlam::alignToPoints(const std::vector<cv::KeyPoint>& keypoints,
+                                                               const std::vector<Descriptor>& descriptors,
+                                                               const std::vector<float>& depth,
+                                                               const std::vector<float>& right_x,
+                                                               const std::vector<int>& points, const TiltPrior& tilt,
+                                                               const SE3& T_c_w0, int min_inliers, double radius_px) {
+  // descriptor matches of the map points to stereo keypoints (within radius_px of where
+  // T_c_w0 projects them, if radius_px > 0)
+  PointAlignment a;
+  const int max_distance = radius_px > 0.0 ? params_.max_descriptor_distance : params_.reloc_max_descriptor_distance;
+  const double ratio = radius_px > 0.0 ? params_.match_ratio : 0.75;
+  for (int p : points) {
+    if (p < 0 || points_[static_cast<std::size_t>(p)].bad) continue;
+    const Descriptor& desc = points_[static_cast<std::size_t>(p)].descriptor;
+    Vec2 uv = Vec2::Zero();
+    if (radius_px > 0.0) {
+      const Vec3 p_c = T_c_w0 * points_[static_cast<std::size_t>(p)].p_w;
+      if (p_c.z() < 0.1) continue;
+      uv = Vec2(camera_.fx() * p_c.x() / p_c.z() + camera_.cx(), camera_.fy() * p_c.y() / p_c.z() + camera_.cy());
+    }
+    int best = 256, second = 256, best_i = -1;
+    for (int i = 0; i < static_cast<int>(keypoints.size()); ++i) {
+      if (depth[static_cast<std::size_t>(i)] <= 0.0f) continue;
+      if (radius_px > 0.0) {
+        const double dx = keypoints[static_cast<std::size_t>(i)].pt.x - uv.x(), dy = keypoints[static_cast<std::size_t>(i)].pt.y - uv.y();
+        if (dx * dx + dy * dy > radius_px * radius_px) continue;
+      }
+      int dist = hamming(desc, descriptors[static_cast<std::size_t>(i)]);
+      if (radius_px > 0.0) {  // a place seen again from elsewhere: the nearest of the point's views
+        for (const auto& [kf, kp] : points_[static_cast<std::size_t>(p)].observations) {
+          dist = std::min(dist, hamming(keyframes_[static_cast<std::size_t>(kf)].descriptors[static_cast<std::size_t>(kp)],
+                                        descriptors[static_cast<std::size_t>(i)]));
+        }
+      }
+      if (dist < best) {
+        second = best;
+        best = dist;
+        best_i = i;
+      } else if (dist < second) {
+        second = dist;
+      }
+    }
+    if (best_i >= 0 && best <= max_distance && best <= ratio * second) {
+      a.point.push_back(p);
+      a.keypoint.push_back(best_i);
+    }
+  }
+  const int n = static_cast<int>(a.point.size());
+  if (n < min_inliers) return a;
+  std::vector<Vec3> q_c(static_cast<std::size_t>(n)), p_w(static_cast<std::size_t>(n));
+  std::vector<ImageObservation> obs(static_cast<std::size_t>(n));
+  for (std::size_t j = 0; j < static_cast<std::size_t>(n); ++j) {
+    const std::size_t i = static_cast<std::size_t>(a.keypoint[j]);
+    const cv::KeyPoint& kp = keypoints[i];
+    const double z = depth[i];
+    q_c[j] = Vec3((kp.pt.x - camera_.cx()) * z / camera_.fx(), (kp.pt.y - camera_.cy()) * z / camera_.fy(), z);
+    p_w[j] = points_[static_cast<std::size_t>(a.point[j])].p_w;
+    const double sigma = params_.pixel_sigma_px * std::pow(params_.stereo.scale_factor, kp.octave);
+    obs[j] = ImageObservation{Vec2(kp.pt.x, kp.pt.y), right_x[i], 1.0 / (sigma * sigma)};
+  }
+  // RANSAC over 3-point rigid alignments (the stereo points to the map's)
+  SE3 best_T = T_c_w0;
+  int best_inliers = 0;
+  for (int it = 0; it < params_.reloc_iterations; ++it) {
+    int s[3];
+    for (int& si : s) si = static_cast<int>(rng_.uniform() * n) % n;
+    if (s[0] == s[1] || s[1] == s[2] || s[0] == s[2]) continue;
+    Eigen::Matrix3d src, dst;
+    for (int m = 0; m < 3; ++m) {
+      src.col(m) = p_w[static_cast<std::size_t>(s[m])];
+      dst.col(m) = q_c[static_cast<std::size_t>(s[m])];
+    }
+    SE3 T;
+    T.matrix() = Eigen::umeyama(src, dst, false);
+    if (!T.matrix().allFinite()) continue;
+    int inl = 0;
+    for (int j = 0; j < n; ++j) {
+      if (reprojectionChi2(camera_, T, p_w[static_cast<std::size_t>(j)], obs[static_cast<std::size_t>(j)]) < kChi2Stereo) ++inl;
+    }
+    if (inl > best_inliers) {
+      best_inliers = inl;
+      best_T = T;
+    }
+  }
+  a.ransac_inliers = best_inliers;
+  if (best_inliers < min_inliers) return a;
+  PoseOnlyOptions options;
+  options.tilt = tilt;
+  const PoseOnlyResult res = optimizePose(camera_, best_T, p_w, obs, options);
+  a.T_c_w = res.T_c_w;
+  a.inlier = res.inlier;
+  a.inliers = res.inliers;
+  a.ok = res.inliers >= min_inliers;
+  return a;
+}
+
+std::optional<SE3> OrbSlam::closeLoop(int keyframe) {
+  if (!params_.loop_closure || keyframe - last_loop_keyframe_ < params_.loop_cooldown_keyframes) return std::nullopt;
+  const KeyFrame& cur = keyframes_[static_cast<std::size_t>(keyframe)];
+  // candidates: old keyframes of this map near the new one, looking the same way, that
+  // share no point with it (a place the map does not know it has seen again)
+  std::vector<bool> linked(keyframes_.size(), false);
+  linked[static_cast<std::size_t>(keyframe)] = true;
+  for (const auto& [k, n] : covisible(keyframe)) linked[static_cast<std::size_t>(k)] = true;
+  const double min_cos = std::cos(degToRad(params_.loop_max_angle_deg));
+  std::vector<std::pair<double, int>> near;
+  for (int k = 0; k < keyframe; ++k) {
+    const KeyFrame& kf = keyframes_[static_cast<std::size_t>(k)];
+    if (kf.map != cur.map || linked[static_cast<std::size_t>(k)] || cur.frame - kf.frame < params_.loop_min_age_frames) continue;
+    const double d = (kf.center() - cur.center()).norm();
+    if (d < params_.loop_radius_m && kf.axis().dot(cur.axis()) > min_cos) near.emplace_back(d, k);
+  }
+  std::sort(near.begin(), near.end());
+  if (static_cast<int>(near.size()) > params_.loop_candidates) near.resize(static_cast<std::size_t>(params_.loop_candidates));
+  for (const auto& [d, k] : near) {
+    // the candidate's place: its points and those of its most covisible old keyframes
+    std::vector<int> place{k};
+    for (const auto& [kk, n] : covisible(k)) {
+      if (place.size() >= 10) break;
+      if (!linked[static_cast<std::size_t>(kk)] && keyframes_[static_cast<std::size_t>(kk)].map == cur.map) place.push_back(kk);
+    }
+    std::vector<int> pts;
+    std::vector<bool> taken(points_.size(), false);
+    for (int kk : place) {
+      for (int p : keyframes_[static_cast<std::size_t>(kk)].points) {
+        if (p < 0 || taken[static_cast<std::size_t>(p)]) continue;
+        taken[static_cast<std::size_t>(p)] = true;
+        pts.push_back(p);
+      }
+    }
+    const PointAlignment a = alignToPoints(cur.keypoints, cur.descriptors, cur.depth, cur.right_x, pts, cur.tilt, cur.T_c_w,
+                                           params_.loop_min_inliers, params_.loop_search_radius_px);
+    log::debug("loop: keyframe ", keyframe, " candidate ", k, " at ", d, " m: ", pts.size(), " points, ", a.point.size(),
+               " matched, ", a.ransac_inliers, " RANSAC inliers, ", a.inliers, " pose inliers");
+    if (!a.ok) continue;
+    // the correction of the new keyframe: new T_w_c = T_new_old * old T_w_c
+    const SE3 T_new_old = a.T_c_w.inverse() * cur.T_c_w;
+    const double moved_m = (a.T_c_w.inverse().translation() - cur.center()).norm();
+    const double turned = Eigen::AngleAxisd(T_new_old.linear()).angle();
+    if (moved_m > params_.loop_max_correction_m || turned > degToRad(params_.loop_max_correction_deg)) continue;
+    correctLoop(keyframe, k, a);
+    last_loop_keyframe_ = keyframe;
+    ++times_.loops;
+    return T_new_old;
+  }
+  return std::nullopt;
+}
+
+void OrbSlam::correctLoop(int keyframe, int candidate, const PointAlignment& matches) {
+  // pose graph: the keyframes of this map from the candidate on are free, the candidate
+  // and any older keyframe they are linked to fixed; edges are the current relative poses
+  // (sequential, and to the most covisible keyframes) plus the loop's
+  const int map = keyframes_[static_cast<std::size_t>(keyframe)].map;
+  std::vector<int> node(keyframes_.size(), -1);
+  PoseGraph graph;
+  std::vector<int> ids;
+  auto addNode = [&](int k, bool fixed) {
+    if (node[static_cast<std::size_t>(k)] >= 0) return node[static_cast<std::size_t>(k)];
+    node[static_cast<std::size_t>(k)] = static_cast<int>(ids.size());
+    ids.push_back(k);
+    graph.T_w_c.push_back(keyframes_[static_cast<std::size_t>(k)].T_c_w.inverse());
+    graph.fixed.push_back(fixed);
+    return node[static_cast<std::size_t>(k)];
+  };
+  auto addEdge = [&](int i, int j) {
+    PoseGraphEdge e;
+    e.i = i;
+    e.j = j;
+    e.T_i_j = graph.T_w_c[static_cast<std::size_t>(i)].inverse() * graph.T_w_c[static_cast<std::size_t>(j)];
+    graph.edges.push_back(e);
+  };
+  for (int k = candidate; k <= keyframe; ++k) {
+    if (keyframes_[static_cast<std::size_t>(k)].map == map) addNode(k, k == candidate);
+  }
+  int previous = -1;
+  for (int k = candidate; k <= keyframe; ++k) {
+    if (keyframes_[static_cast<std::size_t>(k)].map != map) continue;
+    if (previous >= 0) addEdge(node[static_cast<std::size_t>(previous)], node[static_cast<std::size_t>(k)]);
+    previous = k;
+    if (k == candidate) continue;
+    int added = 0;
+    for (const auto& [n, shared] : covisible(k)) {
+      if (added >= params_.loop_graph_neighbours) break;
+      if (keyframes_[static_cast<std::size_t>(n)].map != map || n >= k || n == previous) continue;  // each pair once
+      addEdge(addNode(n, n <= candidate), node[static_cast<std::size_t>(k)]);
+      ++added;
+    }
+  }
+  // the loop: where the candidate's points put the new keyframe
+  PoseGraphEdge loop;
+  loop.i = node[static_cast<std::size_t>(candidate)];
+  loop.j = node[static_cast<std::size_t>(keyframe)];
+  loop.T_i_j = graph.T_w_c[static_cast<std::size_t>(loop.i)].inverse() * matches.T_c_w.inverse();
+  graph.edges.push_back(loop);
+  const std::vector<SE3> before = graph.T_w_c;
+  optimizePoseGraph(graph);
+  // keyframes take their new poses, points move with the keyframe that made them
+  std::vector<bool> moved(keyframes_.size(), false);
+  for (std::size_t n = 0; n < ids.size(); ++n) {
+    if (graph.fixed[n]) continue;
+    keyframes_[static_cast<std::size_t>(ids[n])].T_c_w = graph.T_w_c[n].inverse();
+    moved[static_cast<std::size_t>(ids[n])] = true;
+  }
+  for (MapPoint& mp : points_) {
+    if (mp.bad || mp.temporary || !moved[static_cast<std::size_t>(mp.first_keyframe)]) continue;
+    const std::size_t n = static_cast<std::size_t>(node[static_cast<std::size_t>(mp.first_keyframe)]);
+    mp.p_w = graph.T_w_c[n] * (before[n].inverse() * mp.p_w);
+  }
+  // the loop's matches are one landmark each: the new keyframe's points join the old ones
+  KeyFrame& cur = keyframes_[static_cast<std::size_t>(keyframe)];
+  for (std::size_t m = 0; m < matches.point.size(); ++m) {
+    if (!matches.inlier[m]) continue;
+    const int old_point = matches.point[m], kp = matches.keypoint[m];
+    if (points_[static_cast<std::size_t>(old_point)].bad) continue;
+    const int mine = cur.points[static_cast<std::size_t>(kp)];
+    if (mine == old_point) continue;
+    const auto& obs = points_[static_cast<std::size_t>(old_point)].observations;
+    if (std::any_of(obs.begin(), obs.end(), [&](const auto& o) { return o.first == keyframe; })) continue;
+    if (mine >= 0) {
+      replacePoint(mine, old_point);
+    } else {
+      cur.points[static_cast<std::size_t>(kp)] = old_point;
+      points_[static_cast<std::size_t>(old_point)].observations.emplace_back(keyframe, kp);
+      std::sort(points_[static_cast<std::size_t>(old_point)].observations.begin(),
+                points_[static_cast<std::size_t>(old_point)].observations.end());
+    }
+  }
+  localBundleAdjustment(keyframe);
+  last_points_.clear();
+  for (int p : cur.points) {
+    if (p >= 0 && !points_[static_cast<std::size_t>(p)].bad) last_points_.push_back(p);
+  }
 }
 
 void OrbSlam::fuseDuplicates(Frame& frame) {

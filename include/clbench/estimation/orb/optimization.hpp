@@ -39,14 +39,23 @@ double reprojectionChi2(const render::CameraParams& camera, const SE3& T_c_w, co
 /// (R_c_w e_z - up_c) / sigma, whose component along up_c vanishes to first order, so it
 /// weighs two degrees of freedom. Gravity makes the tilt observable to the IMU, while the
 /// camera alone lets it drift, and a drifting tilt turns level driving into a climb.
+///
+/// Optionally also a heading prior: the world's x axis as seen in the camera frame,
+/// residual (R_c_w e_x - x_c) / heading_sigma, which weighs the heading (and one tilt
+/// axis): the IMU-propagated heading, whose gyro integrates a turn far more exactly than a
+/// thin view of points measures it.
 struct TiltPrior {
   Vec3 up_c = Vec3::Zero();  ///< unit; zero: no prior
   double sigma_rad = 0.0;    ///< rad; <= 0: no prior
+  Vec3 x_c = Vec3::Zero();   ///< unit, the world's x axis in the camera frame
+  double heading_sigma_rad = 0.0;  ///< rad; <= 0: no heading prior
   bool active() const { return sigma_rad > 0.0 && up_c.squaredNorm() > 0.0; }
+  bool headingActive() const { return heading_sigma_rad > 0.0 && x_c.squaredNorm() > 0.0; }
 };
 
-/// The tilt prior of a camera whose predicted pose is T_c_w: up_c = R_c_w e_z.
-TiltPrior tiltPrior(const SE3& T_c_w, double sigma_rad);
+/// The tilt prior of a camera whose predicted pose is T_c_w: up_c = R_c_w e_z, and with
+/// heading_sigma_rad > 0 the heading prior x_c = R_c_w e_x.
+TiltPrior tiltPrior(const SE3& T_c_w, double sigma_rad, double heading_sigma_rad = 0.0);
 
 struct PoseOnlyOptions {
   int rounds = 4;       ///< optimize, classify outliers, repeat

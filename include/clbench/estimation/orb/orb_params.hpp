@@ -54,6 +54,7 @@ struct OrbParams {
   int reinit_after_failures = 15;       ///< failed frames in a row before a new start from the frame's stereo points at the predicted pose
   int lost_after_failures = 3;          ///< consecutive failed frames before the status is lost
   double tilt_prior_sigma_deg = 0.1;    ///< deg, std dev of the IMU-propagated roll and pitch as a prior in pose-only optimization and local bundle adjustment (0: none)
+  double heading_prior_sigma_deg = 0.0;  ///< deg, std dev of the IMU-propagated heading as a prior there too (0: none)
   double rest_max_motion_px = 0.5;      ///< a failed frame whose keypoints moved less than this (median) from those rest_window_frames frames back shows the camera at rest: a zero-velocity update (0: never)
   int rest_window_frames = 15;          ///< how many frames back the rest test looks (0.5 s at 30 Hz: 0.5 m at 1 m/s)
   int local_keyframes = 10;             ///< covisible keyframes whose points are searched
@@ -80,6 +81,19 @@ struct OrbParams {
   int reloc_min_inliers = 30;  ///< inliers after pose-only optimization to accept
   int reloc_max_descriptor_distance = 50;  ///< Hamming distance of a relocalization match
   double reloc_max_jump_m = 1.5;  ///< largest distance of the recovered pose from the prediction
+
+  // loop closure
+  bool loop_closure = true;          ///< after a keyframe, look for an old place it sees again and correct the map by a pose graph
+  int loop_min_age_frames = 450;     ///< a loop candidate keyframe is at least this many frames older than the new one (15 s at 30 Hz)
+  double loop_radius_m = 4.0;        ///< candidates within this distance of the new keyframe (the drift since the visit)
+  double loop_max_angle_deg = 45.0;  ///< ... whose optical axes differ by less than this
+  int loop_candidates = 3;           ///< at most this many candidates tried per keyframe, nearest first
+  double loop_search_radius_px = 120.0;  ///< px, loop matches within this of the point's projection from the drifted pose
+  int loop_min_inliers = 40;         ///< 3D-3D RANSAC and pose-only inliers of an accepted loop
+  double loop_max_correction_m = 3.0;    ///< largest position correction of an accepted loop
+  double loop_max_correction_deg = 15.0; ///< largest rotation correction of an accepted loop
+  int loop_cooldown_keyframes = 5;   ///< keyframes after a loop closure before the next search
+  int loop_graph_neighbours = 3;     ///< covisibility edges per keyframe in the pose graph, besides the sequential one
 
   void visit(config::Visitor& v);
 };

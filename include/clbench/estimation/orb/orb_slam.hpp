@@ -86,6 +86,9 @@ struct TrackOutcome {
   int stereo = 0;               ///< keypoints with a stereo match (0 while lazy stereo skipped it)
   int candidates = 0;           ///< local map points projected into the image (last search)
   int matched = 0;              ///< of them matched to a keypoint (last search)
+  /// a loop closure corrected the map after the pose was ready: the estimate's world
+  /// frame moves, new T_w_c = world_correction * old (the outcome's T_w_c is in the old one)
+  std::optional<SE3> world_correction;
 };
 
 /// Thread CPU time per stage, summed over the frames (for timing logs).
@@ -98,6 +101,7 @@ struct StageTimes {
   std::int64_t frames = 0;
   std::int64_t keyframes = 0;
   std::int64_t restarts = 0;  ///< new starts after reinit_after_failures failed frames
+  std::int64_t loops = 0;     ///< loop closures
 };
 
 /// Selects the order in which projected map-point candidates are matched: indices into
@@ -148,6 +152,29 @@ class OrbSlam {
   void fuseDuplicates(Frame& frame);
   void replacePoint(int drop, int keep);
   int createPoint(const KeyFrame& kf, int kf_id, int keypoint);
+  /// Stereo keypoints matched by descriptor to map points `points` (radius_px > 0: only
+  /// keypoints within radius_px of the point's projection from T_c_w0, with the projection
+  /// search's distance and ratio; else all, with relocalization's), aligned by RANSAC over
+  /// 3-point rigid alignments and refined by pose-only optimization (with `tilt`); nullopt
+  /// with fewer than `min_inliers` at any step (the counts so far stay, for diagnostics).
+  struct PointAlignment {
+    bool ok = false;  ///< min_inliers met at every step
+    SE3 T_c_w = SE3::Identity();
+    std::vector<int> keypoint, point;  ///< the matches
+    int ransac_inliers = 0;            ///< of the best 3-point alignment
+    std::vector<bool> inlier;          ///< per match, after pose-only optimization
+    int inliers = 0;
+  };
+  PointAlignment alignToPoints(const std::vector<cv::KeyPoint>& keypoints,
+                                              const std::vector<Descriptor>& descriptors, const std::vector<float>& depth,
+                                              const std::vector<float>& right_x, const std::vector<int>& points,
+                                              const TiltPrior& tilt, const SE3& T_c_w0, int min_inliers, double radius_px);
+  /// Loop closure after keyframe `keyframe` was inserted: the correction new = T * old of
+  /// the world frame, or nullopt when no loop was closed.
+  std::optional<SE3> closeLoop(int keyframe);
+  /// Pose graph from `candidate` on, the loop edge from `matches`, then the matches merged.
+  void correctLoop(int keyframe, int candidate, const PointAlignment& matches);
+  int last_loop_keyframe_ = -1000000;
 
   OrbParams params_;
   render::CameraParams camera_;
