@@ -92,6 +92,21 @@ PoseGraph graphOf(const std::vector<SE3>& initial, std::vector<PoseGraphEdge> ed
   return g;
 }
 
+/// Sequential odometry edges along `truth` that each turn `yaw_deg` too far left and are
+/// `scale` times too long, and the chain they dead-reckon from truth[0].
+std::pair<std::vector<PoseGraphEdge>, std::vector<SE3>> driftingOdometry(const std::vector<SE3>& truth, double yaw_deg,
+                                                                          double scale) {
+  std::vector<PoseGraphEdge> edges;
+  std::vector<SE3> chain{truth[0]};
+  for (int k = 0; k + 1 < static_cast<int>(truth.size()); ++k) {
+    PoseGraphEdge e = edgeBetween(truth, k, k + 1);
+    e.T_i_j = makeSE3(e.T_i_j.linear() * rotationFromYaw(degToRad(yaw_deg)), scale * e.T_i_j.translation());
+    edges.push_back(e);
+    chain.push_back(chain.back() * e.T_i_j);
+  }
+  return {edges, chain};
+}
+
 TEST(OrbPoseGraph, ConsistentEdgesMoveNothing) {
   const std::vector<SE3> truth = squarePath(20, 6.0, true);
   PoseGraph g = graphOf(truth, ringEdges(truth));
@@ -142,14 +157,7 @@ TEST(OrbPoseGraph, ALoopEdgeCorrectsADriftingChain) {
   for (SE3& T : truth) T = T_w_s * T;
   const int n = static_cast<int>(truth.size());
   // odometry: every step turns 0.3 deg too far left and is 1 % too long
-  std::vector<PoseGraphEdge> edges;
-  std::vector<SE3> chain{truth[0]};
-  for (int k = 0; k + 1 < n; ++k) {
-    PoseGraphEdge e = edgeBetween(truth, k, k + 1);
-    e.T_i_j = makeSE3(e.T_i_j.linear() * rotationFromYaw(degToRad(0.3)), 1.01 * e.T_i_j.translation());
-    edges.push_back(e);
-    chain.push_back(chain.back() * e.T_i_j);
-  }
+  auto [edges, chain] = driftingOdometry(truth, 0.3, 1.01);
   edges.push_back(edgeBetween(truth, n - 1, 0, 0.001, 0.0001));  // the loop closure, 10x tighter
   PoseGraph g = graphOf(chain, edges);
   const double before = translationError(chain.back(), truth.back());
@@ -189,14 +197,7 @@ TEST(OrbPoseGraph, DISABLED_TimeA3000PoseGraph) {
   const std::vector<SE3> lap = squarePath(per_lap, 20.0, true);
   std::vector<SE3> truth;
   for (int k = 0; k < n; ++k) truth.push_back(lap[static_cast<std::size_t>(k % per_lap)]);
-  std::vector<PoseGraphEdge> edges;
-  std::vector<SE3> chain{truth[0]};
-  for (int k = 0; k + 1 < n; ++k) {
-    PoseGraphEdge e = edgeBetween(truth, k, k + 1);
-    e.T_i_j = makeSE3(e.T_i_j.linear() * rotationFromYaw(degToRad(0.05)), 1.005 * e.T_i_j.translation());
-    edges.push_back(e);
-    chain.push_back(chain.back() * e.T_i_j);
-  }
+  auto [edges, chain] = driftingOdometry(truth, 0.05, 1.005);
   edges.push_back(edgeBetween(truth, n - 1, 0));
   for (int k = per_lap; k < n; ++k) edges.push_back(edgeBetween(truth, k - per_lap, k));  // the place seen a lap ago
   for (int k = 0; k + 3 < n && edges.size() < 6000; k += 17) edges.push_back(edgeBetween(truth, k, k + 3));

@@ -10,6 +10,7 @@
 #include <ceres/rotation.h>
 
 #include "clbench/core/error.hpp"
+#include "solver_options.hpp"
 
 namespace clb::estimation::orb {
 
@@ -112,16 +113,6 @@ ceres::CostFunction* bundleCost(const Intrinsics& k, const ImageObservation& o) 
 }
 
 double threshold(const ImageObservation& o) { return o.stereo() ? kChi2Stereo : kChi2Mono; }
-
-void quietOptions(ceres::Solver::Options& s, int iterations) {
-  s.max_num_iterations = iterations;
-  s.num_threads = 1;
-  s.logging_type = ceres::SILENT;
-  s.minimizer_progress_to_stdout = false;
-  s.function_tolerance = 1e-12;
-  s.gradient_tolerance = 1e-14;
-  s.parameter_tolerance = 1e-12;
-}
 
 }  // namespace
 

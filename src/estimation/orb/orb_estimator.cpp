@@ -9,6 +9,7 @@
 #include "clbench/core/log.hpp"
 #include "clbench/estimation/baselines.hpp"
 #include "clbench/estimation/orb/orb_slam.hpp"
+#include "clbench/sensors/imu_params.hpp"
 
 namespace clb::estimation::orb {
 
@@ -40,6 +41,20 @@ std::string loopText(const TrackOutcome& out) {
   return buf;
 }
 
+/// The heading prior's sigma is given for a gyro like the ADIS16448 (noise density 4e-4
+/// rad/s/sqrt(Hz), bias random walk 3e-6 rad/s^2/sqrt(Hz)) and scales with the episode's
+/// gyro by the larger ratio of the two: a gyro whose turn is noisier, or whose bias wanders
+/// faster, is a weaker prior (the MPU6000's random walk, 3e-4, gives 100 times the sigma,
+/// 30 deg: in effect none).
+OrbParams withGyroScaledHeadingPrior(OrbParams params, const EstimatorContext& context) {
+  constexpr double kReferenceNoise = 4e-4, kReferenceRandomWalk = 3e-6;
+  if (context.imu != nullptr) {
+    params.heading_prior_sigma_deg *= std::max({1.0, context.imu->gyroscope_noise_density / kReferenceNoise,
+                                                context.imu->gyroscope_random_walk / kReferenceRandomWalk});
+  }
+  return params;
+}
+
 const char* stateName(TrackState s) {
   switch (s) {
     case TrackState::kInitializing: return "initializing";
@@ -56,7 +71,8 @@ class OrbEstimator final : public FusedPoseEstimator {
                CandidateSelector selector, bool lazy_stereo)
       : FusedPoseEstimator(context),
         name_(name),
-        slam_(params, *context.camera, context.streams.stream(std::string("estimator.") + name), budget,
+        slam_(withGyroScaledHeadingPrior(params, context), *context.camera,
+              context.streams.stream(std::string("estimator.") + name), budget,
               std::move(selector), lazy_stereo),
         T_b_cl_(context.T_b_cl),
         lost_after_(params.lost_after_failures) {}

@@ -8,6 +8,7 @@
 #include <ceres/ceres.h>
 
 #include "clbench/core/error.hpp"
+#include "solver_options.hpp"
 
 namespace clb::estimation::orb {
 
@@ -55,16 +56,6 @@ ceres::CostFunction* edgeCost(const PoseGraphEdge& e) {
   const Quat q_i_j = Quat(e.T_i_j.linear()).normalized();
   return new ceres::AutoDiffCostFunction<EdgeCost, 6, 4, 3, 4, 3>(
       new EdgeCost{q_i_j.conjugate(), e.T_i_j.translation(), 1.0 / e.sigma_t_m, 1.0 / e.sigma_r_rad});
-}
-
-void quietOptions(ceres::Solver::Options& s, int iterations) {
-  s.max_num_iterations = iterations;
-  s.num_threads = 1;
-  s.logging_type = ceres::SILENT;
-  s.minimizer_progress_to_stdout = false;
-  s.function_tolerance = 1e-12;
-  s.gradient_tolerance = 1e-14;
-  s.parameter_tolerance = 1e-12;
 }
 
 }  // namespace

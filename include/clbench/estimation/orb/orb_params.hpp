@@ -54,7 +54,7 @@ struct OrbParams {
   int reinit_after_failures = 15;       ///< failed frames in a row before a new start from the frame's stereo points at the predicted pose
   int lost_after_failures = 3;          ///< consecutive failed frames before the status is lost
   double tilt_prior_sigma_deg = 0.1;    ///< deg, std dev of the IMU-propagated roll and pitch as a prior in pose-only optimization and local bundle adjustment (0: none)
-  double heading_prior_sigma_deg = 0.0;  ///< deg, std dev of the IMU-propagated heading as a prior there too (0: none)
+  double heading_prior_sigma_deg = 0.3;  ///< deg, std dev of the IMU-propagated heading as a prior there too, for a gyro like the ADIS16448 (noise density 4e-4 rad/s/sqrt(Hz), random walk 3e-6 rad/s^2/sqrt(Hz)), scaled by the larger ratio of the episode gyro's to those (0: none)
   double rest_max_motion_px = 0.5;      ///< a failed frame whose keypoints moved less than this (median) from those rest_window_frames frames back shows the camera at rest: a zero-velocity update (0: never)
   int rest_window_frames = 15;          ///< how many frames back the rest test looks (0.5 s at 30 Hz: 0.5 m at 1 m/s)
   int local_keyframes = 10;             ///< covisible keyframes whose points are searched
@@ -89,7 +89,7 @@ struct OrbParams {
   double loop_max_angle_deg = 45.0;  ///< ... whose optical axes differ by less than this
   int loop_candidates = 3;           ///< at most this many candidates tried per keyframe, nearest first
   double loop_search_radius_px = 120.0;  ///< px, loop matches within this of the point's projection from the drifted pose
-  int loop_min_inliers = 40;         ///< 3D-3D RANSAC and pose-only inliers of an accepted loop
+  int loop_min_inliers = 12;         ///< 3D-3D RANSAC and pose-only inliers of an accepted loop (the guided matches are 20-40, a third of them right)
   double loop_max_correction_m = 3.0;    ///< largest position correction of an accepted loop
   double loop_max_correction_deg = 15.0; ///< largest rotation correction of an accepted loop
   int loop_cooldown_keyframes = 5;   ///< keyframes after a loop closure before the next search

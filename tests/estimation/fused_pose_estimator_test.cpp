@@ -1,0 +1,69 @@
+// FusedPoseEstimator's world correction (a loop closure moving the estimate's world frame):
+// predicted at once, applied to the filter on delivery.
+#include <gtest/gtest.h>
+
+#include "clbench/estimation/baselines.hpp"
+#include "clbench/estimation/estimator_params.hpp"
+
+namespace clb::estimation {
+namespace {
+
+struct NoMark final : ReadyMark {
+  void ready() override {}
+};
+
+/// Measures the pose it is told to; reports a world correction on the frames it is told to.
+class ScriptedEstimator final : public FusedPoseEstimator {
+ public:
+  using FusedPoseEstimator::FusedPoseEstimator;
+  bool usesImages() const override { return false; }
+  SE3 pose = SE3::Identity();
+  std::optional<SE3> correction;
+  SE3 prediction() const { return predictedPose(last_t_); }
+
+ protected:
+  std::optional<SE3> measure(const StereoFrame& f, ReadyMark& mark) override {
+    mark.ready();
+    last_t_ = f.t_ns;
+    if (correction) reportWorldCorrection(*correction);
+    return pose;
+  }
+
+ private:
+  TimeNs last_t_ = 0;
+};
+
+TEST(FusedPoseEstimator, AWorldCorrectionIsPredictedAtOnceAndAppliedOnDelivery) {
+  const EstimatorParams params;
+  EstimatorContext context;
+  context.params = &params;
+  ScriptedEstimator e(context);
+  e.initialize(InitialState{});
+  const double g = params.fusion.gravity;
+  for (int k = 1; k <= 40; ++k) e.addImu(sensors::ImuSample{fromSeconds(0.005 * k), Vec3::Zero(), Vec3(0, 0, g)});
+  NoMark mark;
+  // frame 1 measures the body where it is (the origin), in the old world frame, and moves
+  // the world: the corrected world has the body at C * old
+  const SE3 C = makeSE3(rotationFromYaw(0.5), Vec3(1.0, -2.0, 0.0));
+  e.correction = C;
+  const VisualResult r1 = e.processFrame(StereoFrame{.index = 1, .t_ns = fromSeconds(0.1)}, mark);
+  ASSERT_TRUE(r1.world_correction.has_value());
+  // not delivered yet: the filter is still in the old frame, the prediction already in the new
+  EXPECT_LT(e.estimate(fromSeconds(0.2))->T_w_b.translation().norm(), 1e-6);
+  e.correction.reset();
+  e.pose = C;  // frame 2, in the corrected world
+  const VisualResult r2 = e.processFrame(StereoFrame{.index = 2, .t_ns = fromSeconds(0.15)}, mark);
+  EXPECT_LT((e.prediction().translation() - C.translation()).norm(), 1e-6);
+  EXPECT_FALSE(r2.world_correction.has_value());
+  e.deliver(r1);
+  const Estimate after = *e.estimate(fromSeconds(0.2));
+  EXPECT_LT((after.T_w_b.translation() - C.translation()).norm(), 1e-6);
+  EXPECT_LT(angleBetween(Quat(after.T_w_b.linear()), Quat(C.linear())), 1e-6);
+  // delivered: the prediction no longer adds the correction a second time
+  EXPECT_LT((e.prediction().translation() - C.translation()).norm(), 1e-6);
+  e.deliver(r2);
+  EXPECT_LT((e.estimate(fromSeconds(0.2))->T_w_b.translation() - C.translation()).norm(), 1e-6);
+}
+
+}  // namespace
+}  // namespace clb::estimation
