@@ -317,6 +317,19 @@ void OrbSlam::rememberLastFrame(const Frame& frame, bool keyframe) {
   }
 }
 
+std::vector<int> OrbSlam::pointsOf(const std::vector<int>& keyframes) const {
+  std::vector<int> out;
+  std::vector<bool> taken(points_.size(), false);
+  for (int k : keyframes) {
+    for (int p : keyframes_[static_cast<std::size_t>(k)].points) {
+      if (p < 0 || taken[static_cast<std::size_t>(p)]) continue;
+      taken[static_cast<std::size_t>(p)] = true;
+      out.push_back(p);
+    }
+  }
+  return out;
+}
+
 std::vector<std::pair<int, int>> OrbSlam::covisible(int keyframe) const {
   std::map<int, int> shared;
   for (int p : keyframes_[static_cast<std::size_t>(keyframe)].points) {
@@ -654,15 +667,7 @@ std::optional<SE3> OrbSlam::closeLoop(int keyframe) {
       if (place.size() >= 10) break;
       if (!linked[static_cast<std::size_t>(kk)] && keyframes_[static_cast<std::size_t>(kk)].map == cur.map) place.push_back(kk);
     }
-    std::vector<int> pts;
-    std::vector<bool> taken(points_.size(), false);
-    for (int kk : place) {
-      for (int p : keyframes_[static_cast<std::size_t>(kk)].points) {
-        if (p < 0 || taken[static_cast<std::size_t>(p)]) continue;
-        taken[static_cast<std::size_t>(p)] = true;
-        pts.push_back(p);
-      }
-    }
+    const std::vector<int> pts = pointsOf(place);
     const PointAlignment a = alignToPoints(cur.keypoints, cur.descriptors, cur.depth, cur.right_x, pts, cur.tilt, cur.T_c_w,
                                            params_.loop_min_inliers, params_.loop_search_radius_px);
     log::debug("loop: keyframe ", keyframe, " candidate ", k, " at ", d, " m: ", pts.size(), " points, ", a.point.size(),
@@ -952,15 +957,7 @@ void OrbSlam::localBundleAdjustment(int keyframe) {
     if (static_cast<int>(window.size()) >= params_.ba_window) break;
     window.push_back(kf);
   }
-  std::vector<int> point_ids;
-  std::vector<bool> in_points(points_.size(), false);
-  for (int k : window) {
-    for (int p : keyframes_[static_cast<std::size_t>(k)].points) {
-      if (p < 0 || in_points[static_cast<std::size_t>(p)]) continue;
-      in_points[static_cast<std::size_t>(p)] = true;
-      point_ids.push_back(p);
-    }
-  }
+  const std::vector<int> point_ids = pointsOf(window);
   // fixed keyframes: the others that see these points, most shared first
   std::map<int, int> shared;
   for (int p : point_ids) {
