@@ -189,6 +189,21 @@ TEST(OrbPoseOnly, AHeadingPriorHoldsTheHeading) {
   EXPECT_LT(poseError(optimizePose(kCamera, turned, p_w, obs, options).T_c_w, T_c_w), 1e-6);
 }
 
+TEST(OrbPoseOnly, APriorMovesWithTheWorldFrame) {
+  // a loop's correction new = R * old of the world turns the camera's predicted R_c_w
+  // into R_c_w R^T: the moved prior is the prior of the moved pose, about any axis
+  const SE3 T_c_w = makeSE3(expSO3(Vec3(0.3, -1.2, 0.4)), Vec3(1.0, 2.0, 3.0));
+  const Mat3 R = expSO3(Vec3(0.02, -0.01, 0.3));
+  const TiltPrior moved = tiltPrior(T_c_w, 0.1, 0.2).inMovedWorld(R);
+  const TiltPrior expected = tiltPrior(makeSE3(T_c_w.linear() * R.transpose(), T_c_w.translation()), 0.1, 0.2);
+  EXPECT_LT((moved.up_c - expected.up_c).norm(), 1e-12);
+  EXPECT_LT((moved.x_c - expected.x_c).norm(), 1e-12);
+  EXPECT_EQ(moved.sigma_rad, 0.1);
+  EXPECT_EQ(moved.heading_sigma_rad, 0.2);
+  // an unset prior stays unset
+  EXPECT_FALSE(TiltPrior{}.inMovedWorld(R).active());
+}
+
 TEST(OrbBundleAdjustment, TiltPriorsLevelTheFreeKeyframes) {
   Rng rng(16);
   std::vector<SE3> truth;

@@ -116,6 +116,19 @@ double threshold(const ImageObservation& o) { return o.stereo() ? kChi2Stereo : 
 
 }  // namespace
 
+TiltPrior TiltPrior::inMovedWorld(const Mat3& R_new_old) const {
+  if (x_c.squaredNorm() == 0.0 || up_c.squaredNorm() == 0.0) return *this;
+  Mat3 R_c_w;
+  R_c_w.col(0) = x_c;
+  R_c_w.col(2) = up_c;
+  R_c_w.col(1) = up_c.cross(x_c);
+  const Mat3 moved = R_c_w * R_new_old.transpose();
+  TiltPrior out = *this;
+  out.x_c = moved.col(0);
+  out.up_c = moved.col(2);
+  return out;
+}
+
 TiltPrior tiltPrior(const SE3& T_c_w, double sigma_rad, double heading_sigma_rad) {
   return {T_c_w.linear().col(2), sigma_rad, T_c_w.linear().col(0), heading_sigma_rad};
 }

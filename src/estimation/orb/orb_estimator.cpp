@@ -83,7 +83,7 @@ class OrbEstimator final : public FusedPoseEstimator {
     const double n = static_cast<double>(t.frames);
     log::info(name_, ": mean CPU ms per frame: detect ", t.detect_ms / n, ", stereo ", t.stereo_ms / n, ", track ",
               t.track_ms / n, ", mapping ", t.mapping_ms / n, ", relocalization ", t.reloc_ms / n, "; ", t.frames,
-              " frames, ", t.keyframes, " keyframes, ", failed_frames_, " failed (", rest_frames_, " at rest), ", t.restarts, " new starts, ", t.loops, " loops closed");
+              " frames, ", t.keyframes, " keyframes, ", failed_frames_, " failed (", rest_frames_, " at rest), ", t.restarts, " new starts, ", t.loops, " loops closed, ", t.merges, " maps merged");
   }
   OrbEstimator(const OrbEstimator&) = delete;
   OrbEstimator& operator=(const OrbEstimator&) = delete;

@@ -59,6 +59,9 @@ void OrbParams::visit(config::Visitor& v) {
   v.field("loop_max_correction_m", loop_max_correction_m, {.unit = "m", .doc = "largest position correction of an accepted loop", .rule = positive()});
   v.field("loop_max_correction_deg", loop_max_correction_deg, {.unit = "deg", .doc = "largest rotation correction of an accepted loop", .rule = inRange(0.0, 180.0)});
   v.field("loop_cooldown_keyframes", loop_cooldown_keyframes, {.doc = "keyframes after a loop closure before the next search", .rule = inRange(0, 100000)});
+  v.field("map_merge", map_merge,
+          {.doc = "loop candidates include the keyframes of older maps (a new start begins a map); a match moves the "
+                  "whole current map onto the old one, rigidly, and the two become one (needs loop_closure)"});
   v.field("loop_graph_neighbours", loop_graph_neighbours, {.doc = "covisibility edges per keyframe in the loop's pose graph, besides the sequential one", .rule = inRange(0, 100)});
   v.require(keyframe_min_frames <= keyframe_max_frames, "keyframe_min_frames", "must not exceed keyframe_max_frames");
   v.require(search_radius_px <= wide_search_radius_px, "wide_search_radius_px", "must be at least search_radius_px");

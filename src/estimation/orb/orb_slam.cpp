@@ -650,11 +650,16 @@ std::optional<SE3> OrbSlam::closeLoop(int keyframe) {
   std::vector<bool> linked(keyframes_.size(), false);
   linked[static_cast<std::size_t>(keyframe)] = true;
   for (const auto& [k, n] : covisible(keyframe)) linked[static_cast<std::size_t>(k)] = true;
+  // with map_merge, also the keyframes of older maps (any age: they never share a point)
   const double min_cos = std::cos(degToRad(params_.loop_max_angle_deg));
   std::vector<std::pair<double, int>> near;
   for (int k = 0; k < keyframe; ++k) {
     const KeyFrame& kf = keyframes_[static_cast<std::size_t>(k)];
-    if (kf.map != cur.map || linked[static_cast<std::size_t>(k)] || cur.frame - kf.frame < params_.loop_min_age_frames) continue;
+    if (kf.map == cur.map) {
+      if (linked[static_cast<std::size_t>(k)] || cur.frame - kf.frame < params_.loop_min_age_frames) continue;
+    } else if (!params_.map_merge) {
+      continue;
+    }
     const double d = (kf.center() - cur.center()).norm();
     if (d < params_.loop_radius_m && kf.axis().dot(cur.axis()) > min_cos) near.emplace_back(d, k);
   }
@@ -665,10 +670,13 @@ std::optional<SE3> OrbSlam::closeLoop(int keyframe) {
     std::vector<int> place{k};
     for (const auto& [kk, n] : covisible(k)) {
       if (place.size() >= 10) break;
-      if (!linked[static_cast<std::size_t>(kk)] && keyframes_[static_cast<std::size_t>(kk)].map == cur.map) place.push_back(kk);
+      if (!linked[static_cast<std::size_t>(kk)] && keyframes_[static_cast<std::size_t>(kk)].map == keyframes_[static_cast<std::size_t>(k)].map) place.push_back(kk);
     }
     const std::vector<int> pts = pointsOf(place);
-    const PointAlignment a = alignToPoints(cur.keypoints, cur.descriptors, cur.depth, cur.right_x, pts, cur.tilt, cur.T_c_w,
+    // the heading prior is the drifted world's: the loop is what measures that drift
+    TiltPrior tilt = cur.tilt;
+    tilt.heading_sigma_rad = 0.0;
+    const PointAlignment a = alignToPoints(cur.keypoints, cur.descriptors, cur.depth, cur.right_x, pts, tilt, cur.T_c_w,
                                            params_.loop_min_inliers, params_.loop_search_radius_px);
     log::debug("loop: keyframe ", keyframe, " candidate ", k, " at ", d, " m: ", pts.size(), " points, ", a.point.size(),
                " matched, ", a.ransac_inliers, " RANSAC inliers, ", a.inliers, " pose inliers");
@@ -678,9 +686,14 @@ std::optional<SE3> OrbSlam::closeLoop(int keyframe) {
     const double moved_m = (a.T_c_w.inverse().translation() - cur.center()).norm();
     const double turned = Eigen::AngleAxisd(T_new_old.linear()).angle();
     if (moved_m > params_.loop_max_correction_m || turned > degToRad(params_.loop_max_correction_deg)) continue;
-    correctLoop(keyframe, k, a);
+    if (keyframes_[static_cast<std::size_t>(k)].map == cur.map) {
+      correctLoop(keyframe, k, a);
+      ++times_.loops;
+    } else {
+      mergeMaps(keyframe, k, T_new_old, a);
+      ++times_.merges;
+    }
     last_loop_keyframe_ = keyframe;
-    ++times_.loops;
     return T_new_old;
   }
   return std::nullopt;
@@ -738,7 +751,9 @@ void OrbSlam::correctLoop(int keyframe, int candidate, const PointAlignment& mat
   std::vector<bool> moved(keyframes_.size(), false);
   for (std::size_t n = 0; n < ids.size(); ++n) {
     if (graph.fixed[n]) continue;
-    keyframes_[static_cast<std::size_t>(ids[n])].T_c_w = graph.T_w_c[n].inverse();
+    KeyFrame& kf = keyframes_[static_cast<std::size_t>(ids[n])];
+    kf.T_c_w = graph.T_w_c[n].inverse();
+    kf.tilt = kf.tilt.inMovedWorld(graph.T_w_c[n].linear() * before[n].linear().transpose());
     moved[static_cast<std::size_t>(ids[n])] = true;
   }
   for (MapPoint& mp : points_) {
@@ -746,6 +761,30 @@ void OrbSlam::correctLoop(int keyframe, int candidate, const PointAlignment& mat
     const std::size_t n = static_cast<std::size_t>(node[static_cast<std::size_t>(mp.first_keyframe)]);
     mp.p_w = graph.T_w_c[n] * (before[n].inverse() * mp.p_w);
   }
+  joinLoopMatches(keyframe, matches);
+}
+
+void OrbSlam::mergeMaps(int keyframe, int candidate, const SE3& T_new_old, const PointAlignment& matches) {
+  // the current map is one rigid body off the old one by the drift since the new start:
+  // its keyframes and points move together, and it takes the old map's label
+  const int from = keyframes_[static_cast<std::size_t>(keyframe)].map, to = keyframes_[static_cast<std::size_t>(candidate)].map;
+  const SE3 T_old_new = T_new_old.inverse();
+  for (MapPoint& mp : points_) {
+    if (mp.bad || mp.temporary || keyframes_[static_cast<std::size_t>(mp.first_keyframe)].map != from) continue;
+    mp.p_w = T_new_old * mp.p_w;
+    mp.normal = T_new_old.linear() * mp.normal;
+  }
+  for (KeyFrame& kf : keyframes_) {
+    if (kf.map != from) continue;
+    kf.T_c_w = kf.T_c_w * T_old_new;
+    kf.tilt = kf.tilt.inMovedWorld(T_new_old.linear());
+    kf.map = to;
+  }
+  map_ = to;
+  joinLoopMatches(keyframe, matches);
+}
+
+void OrbSlam::joinLoopMatches(int keyframe, const PointAlignment& matches) {
   // the loop's matches are one landmark each: the new keyframe's points join the old ones
   KeyFrame& cur = keyframes_[static_cast<std::size_t>(keyframe)];
   for (std::size_t m = 0; m < matches.point.size(); ++m) {

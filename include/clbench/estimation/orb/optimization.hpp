@@ -51,6 +51,10 @@ struct TiltPrior {
   double heading_sigma_rad = 0.0;  ///< rad; <= 0: no heading prior
   bool active() const { return sigma_rad > 0.0 && up_c.squaredNorm() > 0.0; }
   bool headingActive() const { return heading_sigma_rad > 0.0 && x_c.squaredNorm() > 0.0; }
+  /// The prior after the world frame moved by new = R_new_old * old (a loop's correction):
+  /// the camera's predicted R_c_w becomes R_c_w R_new_old^T. Both axes are needed for a
+  /// turn about any axis; with x_c unset, up_c is kept.
+  TiltPrior inMovedWorld(const Mat3& R_new_old) const;
 };
 
 /// The tilt prior of a camera whose predicted pose is T_c_w: up_c = R_c_w e_z, and with

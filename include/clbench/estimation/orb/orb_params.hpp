@@ -94,6 +94,7 @@ struct OrbParams {
   double loop_max_correction_deg = 15.0; ///< largest rotation correction of an accepted loop
   int loop_cooldown_keyframes = 5;   ///< keyframes after a loop closure before the next search
   int loop_graph_neighbours = 3;     ///< covisibility edges per keyframe in the pose graph, besides the sequential one
+  bool map_merge = true;             ///< loop candidates include older maps (before a new start); a match moves the current map onto the old one
 
   void visit(config::Visitor& v);
 };

@@ -55,7 +55,7 @@ struct MapPoint {
 
 struct KeyFrame {
   std::int64_t frame = 0;
-  int map = 0;  ///< the map it belongs to: a new start begins a new one (the old ones are not searched)
+  int map = 0;  ///< the map it belongs to: a new start begins a new one (the old ones are not tracked against until a loop candidate merges them)
   SE3 T_c_w = SE3::Identity();
   TiltPrior tilt;  ///< the IMU-propagated tilt at capture (local bundle adjustment keeps the map level with it)
   std::vector<cv::KeyPoint> keypoints;
@@ -102,6 +102,7 @@ struct StageTimes {
   std::int64_t keyframes = 0;
   std::int64_t restarts = 0;  ///< new starts after reinit_after_failures failed frames
   std::int64_t loops = 0;     ///< loop closures
+  std::int64_t merges = 0;    ///< maps merged into an older one
 };
 
 /// Selects the order in which projected map-point candidates are matched: indices into
@@ -175,6 +176,12 @@ class OrbSlam {
   std::optional<SE3> closeLoop(int keyframe);
   /// Pose graph from `candidate` on, the loop edge from `matches`, then the matches merged.
   void correctLoop(int keyframe, int candidate, const PointAlignment& matches);
+  /// The current map moved rigidly by `T_new_old` (world correction) onto the older map of
+  /// `candidate` and relabelled as it, then the matches merged.
+  void mergeMaps(int keyframe, int candidate, const SE3& T_new_old, const PointAlignment& matches);
+  /// A loop's inlier matches become one landmark each (the new keyframe's point joins the
+  /// old one), then local bundle adjustment around `keyframe`.
+  void joinLoopMatches(int keyframe, const PointAlignment& matches);
   int last_loop_keyframe_ = -1000000;
 
   OrbParams params_;

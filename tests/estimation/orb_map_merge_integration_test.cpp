@@ -1,0 +1,132 @@
+// Map merging of the orb design on rendered office frames: tracking is lost (black frames),
+// a new start puts a second map where the drifted prediction says the camera is, and when
+// that map sees the first one's place again it is moved onto it and the two become one.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <optional>
+
+#include "clbench/core/random.hpp"
+#include "clbench/estimation/orb/orb_slam.hpp"
+#include "clbench/render/camera.hpp"
+#include "rendered_office.hpp"
+
+namespace clb::estimation::orb {
+namespace {
+
+SE3 cameraAt(double x, double y, double yaw_deg) {
+  return Pose2{x, y, degToRad(yaw_deg)}.toSE3() * render::defaultLeftCameraMount();
+}
+
+double angleDeg(const SE3& T) { return radToDeg(Eigen::AngleAxisd(T.linear()).angle()); }
+
+/// The drive: 60 frames along -x from s1's start at 3 cm per frame (1 m/s at 30 Hz) with
+/// the exact prediction; 20 black frames while the robot turns in place to face the wall
+/// on its right, and the prediction (dead reckoning) drifts by kDrift; then lit again,
+/// predicted in the drifted world (which each world correction moves, as the fusion
+/// filter would), 30 frames turning back and 60 driving on along -x.
+const SE3 kDrift = makeSE3(expSO3(Vec3(0.0, 0.0, degToRad(0.5))), Vec3(0.3, -0.2, 0.0));
+
+struct Drive {
+  int new_start_at = -1;               ///< lit frame of the new start
+  int merged_at = -1;                  ///< lit frame whose outcome carried the correction
+  int corrections = 0;
+  SE3 correction = SE3::Identity();
+  double max_error_before_m = 0.0;     ///< tracked position error before the loss
+  double max_error_after_m = 0.0;      ///< tracked position error from 10 lit frames after the merge
+  int failed_after = 0;                ///< failed frames from then on
+  double end_error_m = 0.0;            ///< mean tracked position error over the last 20 frames
+  StageTimes times;
+  bool one_map = true;
+};
+
+Drive drive(bool map_merge) {
+  const testing::RenderedOffice scene;
+  OrbParams p;
+  p.reloc_min_inliers = 1000000;  // no relocalization: the loss must end in a new start
+  p.map_merge = map_merge;
+  OrbSlam slam(p, scene.camera, Rng(7));
+  Rng noise(3);
+  int frame = 0;
+  auto step = [&](const render::StereoImages& images, const SE3& T_w_c_predicted) {
+    int ready = 0;
+    TrackOutcome out = slam.process(images, frame++, T_w_c_predicted, [&ready] { ++ready; });
+    EXPECT_EQ(ready, 1);
+    return out;
+  };
+  Drive d;
+  double x = 9.0;
+  for (int i = 0; i < 60; ++i, x -= 0.03) {
+    const SE3 T = cameraAt(x, -5.0, 180.0);
+    const TrackOutcome out = step(scene.renderer->renderStereo(T, noise, false), T);
+    EXPECT_NE(out.state, TrackState::kFailed) << "frame " << i;
+    if (out.state != TrackState::kFailed) d.max_error_before_m = std::max(d.max_error_before_m, (out.T_w_c.translation() - T.translation()).norm());
+  }
+  render::StereoImages dark = scene.renderer->renderStereo(cameraAt(x, -5.0, 180.0), noise, false);
+  std::fill(dark.left.pixels.begin(), dark.left.pixels.end(), 0);
+  std::fill(dark.right.pixels.begin(), dark.right.pixels.end(), 0);
+  for (int i = 1; i <= 20; ++i) {
+    EXPECT_EQ(step(dark, kDrift * cameraAt(x, -5.0, 180.0 - 4.5 * i)).state, TrackState::kFailed);
+  }
+  SE3 world = kDrift;  // the estimate's world against the true one
+  for (int i = 0; i < 90; ++i) {
+    const SE3 T = i < 30 ? cameraAt(x, -5.0, 90.0 + 3.0 * i) : cameraAt(x -= 0.03, -5.0, 180.0);
+    const TrackOutcome out = step(scene.renderer->renderStereo(T, noise, false), world * T);
+    if (d.new_start_at < 0 && out.keyframe && out.state == TrackState::kFailed) d.new_start_at = i;
+    if (out.world_correction) {
+      ++d.corrections;
+      d.correction = *out.world_correction;
+      d.merged_at = i;
+      world = *out.world_correction * world;
+    }
+    if (i >= 70 && out.state != TrackState::kFailed) d.end_error_m += (out.T_w_c.translation() - T.translation()).norm() / 20.0;
+    if (d.merged_at >= 0 && i > d.merged_at + 10) {
+      if (out.state == TrackState::kFailed) {
+        ++d.failed_after;
+      } else {
+        d.max_error_after_m = std::max(d.max_error_after_m, (out.T_w_c.translation() - T.translation()).norm());
+      }
+    }
+  }
+  d.times = slam.times();
+  for (const KeyFrame& kf : slam.keyframes()) d.one_map = d.one_map && kf.map == slam.keyframes().front().map;
+  return d;
+}
+
+TEST(OrbMapMerge, ANewStartMergesOntoTheOldMapWhereItSeesItsPlaceAgain) {
+  const Drive d = drive(true);
+  ASSERT_GE(d.new_start_at, 0) << "no new start";
+  ASSERT_EQ(d.corrections, 1) << "the maps were not merged once: " << d.times.merges << " merges, " << d.times.loops
+                               << " loops, " << d.times.restarts << " new starts";
+  const SE3 left = d.correction * kDrift;  // identity when the correction undoes the drift
+  std::printf("new start at lit frame %d, merged at %d: correction off by %.4f m, %.3f deg; tracked within %.4f m before, %.4f m after\n",
+              d.new_start_at, d.merged_at, left.translation().norm(), angleDeg(left), d.max_error_before_m, d.max_error_after_m);
+  EXPECT_GT(d.merged_at, d.new_start_at);
+  EXPECT_LT(left.translation().norm(), 0.05);
+  EXPECT_LT(angleDeg(left), 0.5);
+  EXPECT_EQ(d.times.merges, 1);
+  EXPECT_EQ(d.times.loops, 0);
+  EXPECT_EQ(d.times.restarts, 1);
+  EXPECT_TRUE(d.one_map);
+  // after the merge the camera is tracked in the old map's world, which is the true one
+  EXPECT_EQ(d.failed_after, 0);
+  // (measured: 0.049 m before the loss, 0.097 m after the merge, up to 2 m on into new ground)
+  EXPECT_LT(d.max_error_after_m, 0.15);
+  EXPECT_LT(d.end_error_m, 0.15);
+}
+
+TEST(OrbMapMerge, WithoutMapMergeTheNewMapStaysInTheDriftedWorld) {
+  const Drive d = drive(false);
+  ASSERT_GE(d.new_start_at, 0) << "no new start";
+  EXPECT_EQ(d.corrections, 0);
+  EXPECT_EQ(d.times.merges, 0);
+  EXPECT_EQ(d.times.restarts, 1);
+  EXPECT_FALSE(d.one_map);
+  // the drift stays (0.36 m)
+  std::printf("without map merge: %.4f m tracked position error at the end\n", d.end_error_m);
+  EXPECT_GT(d.end_error_m, 0.25);
+}
+
+}  // namespace
+}  // namespace clb::estimation::orb
