@@ -4,7 +4,8 @@ id: gf
 gf:
   min_inliers: 12  # closed loop at 1.0 m/s: 12 of 12 episodes ok, against 10 of 12 with 20 (l1 lost at its dark wall); docs/estimators/orb.md
   keyframe_track_ratio: 0.5  # of at most the budget's 100 matches (orb_slam.cpp needKeyframe)
-  reloc_max_jump_m: 50  # open loop: dead reckoning while lost runs far from the truth
+  reloc_max_jump_m: 1.0  # right after a loss; then 0.5 m more per second lost (dead reckoning drifts; a far jump soon after a loss is a wrong place)
+  reloc_jump_growth_mps: 0.5
   good_features:
     budget: 100
     selection: stochastic_greedy

@@ -5,4 +5,5 @@
 id: orb
 orb:
   min_inliers: 20
-  reloc_max_jump_m: 50  # open loop: dead reckoning while lost runs far from the truth
+  reloc_max_jump_m: 1.0  # right after a loss; then 0.5 m more per second lost (dead reckoning drifts; a far jump soon after a loss is a wrong place)
+  reloc_jump_growth_mps: 0.5

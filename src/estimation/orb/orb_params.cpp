@@ -48,7 +48,9 @@ void OrbParams::visit(config::Visitor& v) {
   v.field("reloc_iterations", reloc_iterations, {.doc = "RANSAC iterations of relocalization", .rule = inRange(1, 10000)});
   v.field("reloc_min_inliers", reloc_min_inliers, {.doc = "inliers for relocalization to succeed", .rule = inRange(6, 1000)});
   v.field("reloc_max_descriptor_distance", reloc_max_descriptor_distance, {.doc = "Hamming distance of a relocalization match", .rule = inRange(1, 256)});
-  v.field("reloc_max_jump_m", reloc_max_jump_m, {.unit = "m", .doc = "largest distance of a relocalized pose from the IMU prediction", .rule = positive()});
+  v.field("reloc_max_jump_m", reloc_max_jump_m, {.unit = "m", .doc = "largest distance of a relocalized pose from the IMU prediction, right after the last tracked frame", .rule = positive()});
+  v.field("reloc_jump_growth_mps", reloc_jump_growth_mps,
+          {.unit = "m/s", .doc = "the relocalization bound grows by this per second since the last tracked frame: dead reckoning drifts the longer tracking is lost, and a far jump soon after a loss is a wrong place", .rule = atLeast(0.0)});
   v.field("loop_closure", loop_closure, {.doc = "after a keyframe, look for an old place it sees again (not covisible, loop_min_age_s older) and correct the map and the estimate by a pose graph"});
   v.field("loop_min_age_frames", loop_min_age_frames, {.doc = "a loop candidate keyframe is at least this many frames older than the new keyframe", .rule = inRange(1, 100000000)});
   v.field("loop_radius_m", loop_radius_m, {.unit = "m", .doc = "loop candidates within this distance of the new keyframe", .rule = positive()});

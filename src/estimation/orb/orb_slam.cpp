@@ -183,6 +183,7 @@ TrackOutcome OrbSlam::process(const render::StereoImages& images, std::int64_t i
     out.state = TrackState::kTracked;
     out.T_w_c = T_w_c_predicted;
     out.offset_m = 0.0;
+    last_tracked_frame_ = index;
     ready();
     StageTimer timer(times_.mapping_ms);
     insertKeyframe(frame, index);
@@ -236,6 +237,7 @@ TrackOutcome OrbSlam::process(const render::StereoImages& images, std::int64_t i
         rememberLastFrame(frame, true);
         out.keyframe = true;
         failures_ = 0;
+        last_tracked_frame_ = index;  // the new map starts where the prediction is
         ++times_.restarts;
       }
     }
@@ -243,6 +245,7 @@ TrackOutcome OrbSlam::process(const render::StereoImages& images, std::int64_t i
     return out;
   }
   failures_ = 0;
+  last_tracked_frame_ = index;
   out.T_w_c = frame.T_c_w.inverse();
   out.inliers = frame.inliers;
   out.offset_m = (out.T_w_c.translation() - T_w_c_predicted.translation()).norm();
@@ -530,16 +533,19 @@ bool OrbSlam::relocalize(Frame& frame, const SE3& T_c_w_predicted, std::int64_t 
   }
   std::sort(ranked.begin(), ranked.end());
   if (static_cast<int>(ranked.size()) > params_.reloc_keyframes) ranked.resize(static_cast<std::size_t>(params_.reloc_keyframes));
+  const double lost_s = last_tracked_frame_ < 0 ? 0.0 : static_cast<double>(stamp - last_tracked_frame_) / camera_.rate_hz;
+  const double max_jump_m = params_.reloc_max_jump_m + params_.reloc_jump_growth_mps * lost_s;
   for (const auto& [d, k] : ranked) {
     const PointAlignment a =
         alignToPoints(frame.keypoints, frame.descriptors, frame.depth, frame.right_x,
                       keyframes_[static_cast<std::size_t>(k)].points, frame.tilt, T_c_w_predicted, params_.reloc_min_inliers / 2, 0.0);
     if (!a.ok) continue;
-    // the IMU-propagated prediction bounds where the camera can be
-    if ((a.T_c_w.inverse().translation() - c).norm() > params_.reloc_max_jump_m) continue;
+    // the IMU-propagated prediction bounds where the camera can be, the more loosely the
+    // longer it has dead-reckoned
+    if ((a.T_c_w.inverse().translation() - c).norm() > max_jump_m) continue;
     // confirm against the local map from the recovered pose
     if (trackLocalMap(frame, a.T_c_w, params_.search_radius_px, stamp) && frame.inliers >= params_.reloc_min_inliers &&
-        (frame.T_c_w.inverse().translation() - c).norm() <= params_.reloc_max_jump_m) {
+        (frame.T_c_w.inverse().translation() - c).norm() <= max_jump_m) {
       return true;
     }
   }

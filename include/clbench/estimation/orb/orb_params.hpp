@@ -80,7 +80,8 @@ struct OrbParams {
   int reloc_iterations = 100;  ///< RANSAC iterations (3-point rigid alignment)
   int reloc_min_inliers = 30;  ///< inliers after pose-only optimization to accept
   int reloc_max_descriptor_distance = 50;  ///< Hamming distance of a relocalization match
-  double reloc_max_jump_m = 1.5;  ///< largest distance of the recovered pose from the prediction
+  double reloc_max_jump_m = 1.5;  ///< largest distance of the recovered pose from the prediction, right after the last tracked frame
+  double reloc_jump_growth_mps = 0.0;  ///< m/s: the bound grows by this per second since the last tracked frame (dead reckoning drifts)
 
   // loop closure
   bool loop_closure = true;          ///< after a keyframe, look for an old place it sees again and correct the map by a pose graph

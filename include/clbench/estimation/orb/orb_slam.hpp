@@ -214,6 +214,7 @@ class OrbSlam {
   };
   std::deque<RecentFrame> recent_;  ///< the last rest_window_frames frames' keypoints, oldest first (the rest test)
   int failures_ = 0;  ///< failed frames in a row
+  std::int64_t last_tracked_frame_ = -1;  ///< index of the last tracked or relocalized frame (the relocalization bound)
   int map_ = 0;       ///< the current map (KeyFrame::map)
   StageTimes times_;
 };
