@@ -37,15 +37,26 @@ struct Drive {
   double max_error_after_m = 0.0;      ///< tracked position error from 10 lit frames after the merge
   int failed_after = 0;                ///< failed frames from then on
   double end_error_m = 0.0;            ///< mean tracked position error over the last 20 frames
+  double error_10_m = 0.0;             ///< tracked position error of lit frame 10 (-1: failed)
+  TrackState first_lit_state = TrackState::kInitializing;
   StageTimes times;
   bool one_map = true;
 };
 
-Drive drive(bool map_merge) {
+struct Setup {
+  bool map_merge = true;
+  bool turn_in_the_dark = true;  ///< false: straight on in the dark and after
+  bool relocalization = false;   ///< off: the loss must end in a new start
+  bool reloc_from_tracking = true;
+};
+
+Drive drive(const Setup& setup) {
   const testing::RenderedOffice scene;
   OrbParams p;
-  p.reloc_min_inliers = 1000000;  // no relocalization: the loss must end in a new start
-  p.map_merge = map_merge;
+  if (!setup.relocalization) p.reloc_min_inliers = 1000000;
+  p.map_merge = setup.map_merge;
+  p.reloc_from_tracking = setup.reloc_from_tracking;
+  const double turn = setup.turn_in_the_dark ? 90.0 : 0.0;
   OrbSlam slam(p, scene.camera, Rng(7));
   Rng noise(3);
   int frame = 0;
@@ -67,12 +78,14 @@ Drive drive(bool map_merge) {
   std::fill(dark.left.pixels.begin(), dark.left.pixels.end(), 0);
   std::fill(dark.right.pixels.begin(), dark.right.pixels.end(), 0);
   for (int i = 1; i <= 20; ++i) {
-    EXPECT_EQ(step(dark, kDrift * cameraAt(x, -5.0, 180.0 - 4.5 * i)).state, TrackState::kFailed);
+    EXPECT_EQ(step(dark, kDrift * cameraAt(setup.turn_in_the_dark ? x : x -= 0.03, -5.0, 180.0 - turn / 20.0 * i)).state,
+              TrackState::kFailed);
   }
   SE3 world = kDrift;  // the estimate's world against the true one
   for (int i = 0; i < 90; ++i) {
-    const SE3 T = i < 30 ? cameraAt(x, -5.0, 90.0 + 3.0 * i) : cameraAt(x -= 0.03, -5.0, 180.0);
+    const SE3 T = i < 30 && setup.turn_in_the_dark ? cameraAt(x, -5.0, 90.0 + 3.0 * i) : cameraAt(x -= 0.03, -5.0, 180.0);
     const TrackOutcome out = step(scene.renderer->renderStereo(T, noise, false), world * T);
+    if (i == 0) d.first_lit_state = out.state;
     if (d.new_start_at < 0 && out.keyframe && out.state == TrackState::kFailed) d.new_start_at = i;
     if (out.world_correction) {
       ++d.corrections;
@@ -80,6 +93,7 @@ Drive drive(bool map_merge) {
       d.merged_at = i;
       world = *out.world_correction * world;
     }
+    if (i == 10) d.error_10_m = out.state == TrackState::kFailed ? -1.0 : (out.T_w_c.translation() - T.translation()).norm();
     if (i >= 70 && out.state != TrackState::kFailed) d.end_error_m += (out.T_w_c.translation() - T.translation()).norm() / 20.0;
     if (d.merged_at >= 0 && i > d.merged_at + 10) {
       if (out.state == TrackState::kFailed) {
@@ -95,7 +109,7 @@ Drive drive(bool map_merge) {
 }
 
 TEST(OrbMapMerge, ANewStartMergesOntoTheOldMapWhereItSeesItsPlaceAgain) {
-  const Drive d = drive(true);
+  const Drive d = drive({});
   ASSERT_GE(d.new_start_at, 0) << "no new start";
   ASSERT_EQ(d.corrections, 1) << "the maps were not merged once: " << d.times.merges << " merges, " << d.times.loops
                                << " loops, " << d.times.restarts << " new starts";
@@ -117,7 +131,7 @@ TEST(OrbMapMerge, ANewStartMergesOntoTheOldMapWhereItSeesItsPlaceAgain) {
 }
 
 TEST(OrbMapMerge, WithoutMapMergeTheNewMapStaysInTheDriftedWorld) {
-  const Drive d = drive(false);
+  const Drive d = drive({.map_merge = false});
   ASSERT_GE(d.new_start_at, 0) << "no new start";
   EXPECT_EQ(d.corrections, 0);
   EXPECT_EQ(d.times.merges, 0);
@@ -128,5 +142,23 @@ TEST(OrbMapMerge, WithoutMapMergeTheNewMapStaysInTheDriftedWorld) {
   EXPECT_GT(d.end_error_m, 0.25);
 }
 
+TEST(OrbRelocalization, ATrackedPoseFarFromTheDriftedPredictionRelocalizes) {
+  // straight on in the dark: lit again, tracking finds the true pose 0.36 m from the
+  // drifted prediction, which the quality test refuses (max_prediction_offset_m 0.08 m);
+  // with enough inliers and within the relocalization bound it is taken as a
+  // relocalization, where the descriptor matching over the whole image finds too little
+  const Drive taken = drive({.map_merge = false, .turn_in_the_dark = false, .relocalization = true});
+  const Drive refused = drive({.map_merge = false, .turn_in_the_dark = false, .relocalization = true, .reloc_from_tracking = false});
+  std::printf("lit frame 10 tracked position error: %.3f m relocalized from tracking, %.3f m without\n", taken.error_10_m,
+              refused.error_10_m);
+  EXPECT_EQ(taken.first_lit_state, TrackState::kRelocalized);
+  EXPECT_EQ(taken.times.restarts, 0);
+  EXPECT_GE(taken.error_10_m, 0.0);
+  EXPECT_LT(taken.error_10_m, 0.1);
+  EXPECT_EQ(refused.times.restarts, 1);  // the new start is in the drifted world
+  EXPECT_GT(refused.error_10_m, 0.25);
+}
+
 }  // namespace
 }  // namespace clb::estimation::orb
+

@@ -14,6 +14,8 @@ void OrbParams::visit(config::Visitor& v) {
   v.field("match_ratio", match_ratio, {.doc = "best match at most this times the runner-up on the same level", .rule = inRange(0.1, 1.0)});
   v.field("min_view_cos", min_view_cos, {.doc = "cosine of the largest angle to a point's mean view direction", .rule = inRange(-1.0, 1.0)});
   v.field("min_inliers", min_inliers, {.doc = "quality test: fewer pose-only inliers fail the frame", .rule = inRange(6, 1000)});
+  v.field("second_search_min_move_m", second_search_min_move_m,
+          {.unit = "m", .doc = "a tracked pose farther than this from the IMU prediction runs the projection search and pose-only optimization again from itself: a first search from a drifted prediction finds only points near their drifted projections, and its pose stays near the prediction (0: never)", .rule = atLeast(0.0)});
   v.field("max_prediction_offset_m", max_prediction_offset_m,
           {.unit = "m", .doc = "quality test: a tracked camera farther than this from the IMU-propagated prediction fails the frame", .rule = config::positive()});
   v.field("reinit_after_failures", reinit_after_failures,
@@ -49,6 +51,8 @@ void OrbParams::visit(config::Visitor& v) {
   v.field("reloc_min_inliers", reloc_min_inliers, {.doc = "inliers for relocalization to succeed", .rule = inRange(6, 1000)});
   v.field("reloc_max_descriptor_distance", reloc_max_descriptor_distance, {.doc = "Hamming distance of a relocalization match", .rule = inRange(1, 256)});
   v.field("reloc_max_jump_m", reloc_max_jump_m, {.unit = "m", .doc = "largest distance of a relocalized pose from the IMU prediction, right after the last tracked frame", .rule = positive()});
+  v.field("reloc_from_tracking", reloc_from_tracking,
+          {.doc = "a tracked pose that failed only the max_prediction_offset_m test, with reloc_min_inliers inliers and within the relocalization bound, is taken as a relocalization (after a loss the dead-reckoned prediction is what is off)"});
   v.field("reloc_jump_growth_mps", reloc_jump_growth_mps,
           {.unit = "m/s", .doc = "the relocalization bound grows by this per second since the last tracked frame: dead reckoning drifts the longer tracking is lost, and a far jump soon after a loss is a wrong place", .rule = atLeast(0.0)});
   v.field("loop_closure", loop_closure, {.doc = "after a keyframe, look for an old place it sees again (not covisible, loop_min_age_s older) and correct the map and the estimate by a pose graph"});

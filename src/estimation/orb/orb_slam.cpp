@@ -203,6 +203,14 @@ TrackOutcome OrbSlam::process(const render::StereoImages& images, std::int64_t i
     auto attempt = [&](double radius_px) {
       out.offset_m = -1.0;
       if (!trackLocalMap(frame, T_c_w_predicted, radius_px, index)) return false;
+      // a pose that moved far from the prediction searches again from where it is: the
+      // first search found only what lies near the prediction's projections, and a pose
+      // fitted to those stays near the prediction (a drifted one, after a loss)
+      if (params_.second_search_min_move_m > 0.0 &&
+          (frame.T_c_w.inverse().translation() - T_w_c_predicted.translation()).norm() > params_.second_search_min_move_m) {
+        const SE3 first = frame.T_c_w;
+        if (!trackLocalMap(frame, first, params_.search_radius_px, index)) return false;
+      }
       out.offset_m = (frame.T_c_w.inverse().translation() - T_w_c_predicted.translation()).norm();
       return out.offset_m <= params_.max_prediction_offset_m;
     };
@@ -211,7 +219,13 @@ TrackOutcome OrbSlam::process(const render::StereoImages& images, std::int64_t i
   if (!ok) {
     addStereo(frame, images);
     StageTimer timer(times_.reloc_ms);
-    ok = relocalize(frame, T_c_w_predicted, index);
+    // a tracked pose refused only for its distance from the prediction, with the inliers
+    // relocalization asks for and within its bound, is taken as one: after a loss it is
+    // the dead-reckoned prediction that is off (and descriptor matching over the whole
+    // image, below, rarely finds enough on these renders)
+    ok = (params_.reloc_from_tracking && out.offset_m >= 0.0 && frame.inliers >= params_.reloc_min_inliers &&
+          out.offset_m <= relocalizationBoundM(index)) ||
+         relocalize(frame, T_c_w_predicted, index);
     if (ok) out.state = TrackState::kRelocalized;
   } else {
     out.state = TrackState::kTracked;
@@ -524,6 +538,11 @@ bool OrbSlam::trackLocalMap(Frame& frame, const SE3& T_c_w_predicted, double rad
   return true;
 }
 
+double OrbSlam::relocalizationBoundM(std::int64_t stamp) const {
+  const double lost_s = last_tracked_frame_ < 0 ? 0.0 : static_cast<double>(stamp - last_tracked_frame_) / camera_.rate_hz;
+  return params_.reloc_max_jump_m + params_.reloc_jump_growth_mps * lost_s;
+}
+
 bool OrbSlam::relocalize(Frame& frame, const SE3& T_c_w_predicted, std::int64_t stamp) {
   // candidate keyframes: nearest the predicted pose first
   const Vec3 c = T_c_w_predicted.inverse().translation();
@@ -533,8 +552,7 @@ bool OrbSlam::relocalize(Frame& frame, const SE3& T_c_w_predicted, std::int64_t 
   }
   std::sort(ranked.begin(), ranked.end());
   if (static_cast<int>(ranked.size()) > params_.reloc_keyframes) ranked.resize(static_cast<std::size_t>(params_.reloc_keyframes));
-  const double lost_s = last_tracked_frame_ < 0 ? 0.0 : static_cast<double>(stamp - last_tracked_frame_) / camera_.rate_hz;
-  const double max_jump_m = params_.reloc_max_jump_m + params_.reloc_jump_growth_mps * lost_s;
+  const double max_jump_m = relocalizationBoundM(stamp);
   for (const auto& [d, k] : ranked) {
     const PointAlignment a =
         alignToPoints(frame.keypoints, frame.descriptors, frame.depth, frame.right_x,
@@ -679,14 +697,21 @@ std::optional<SE3> OrbSlam::closeLoop(int keyframe) {
       if (!linked[static_cast<std::size_t>(kk)] && keyframes_[static_cast<std::size_t>(kk)].map == keyframes_[static_cast<std::size_t>(k)].map) place.push_back(kk);
     }
     const std::vector<int> pts = pointsOf(place);
-    // the heading prior is the drifted world's: the loop is what measures that drift
-    TiltPrior tilt = cur.tilt;
-    tilt.heading_sigma_rad = 0.0;
-    const PointAlignment a = alignToPoints(cur.keypoints, cur.descriptors, cur.depth, cur.right_x, pts, tilt, cur.T_c_w,
-                                           params_.loop_min_inliers, params_.loop_search_radius_px);
+    // with the keyframe's tilt and heading priors: the place's matches are few and weak
+    // (a third right), and without the heading prior a wrong loop turned l2's map by
+    // degrees; the gyro's heading drifts far less than such a match set can err
+    const TiltPrior& tilt = cur.tilt;
+    PointAlignment a = alignToPoints(cur.keypoints, cur.descriptors, cur.depth, cur.right_x, pts, tilt, cur.T_c_w,
+                                     params_.loop_min_inliers, params_.loop_search_radius_px);
     log::debug("loop: keyframe ", keyframe, " candidate ", k, " at ", d, " m: ", pts.size(), " points, ", a.point.size(),
                " matched, ", a.ransac_inliers, " RANSAC inliers, ", a.inliers, " pose inliers");
     if (!a.ok) continue;
+    // matched again near the projections from the aligned pose: the wide search's few
+    // right matches become many, and the alignment that of all of them
+    const PointAlignment refined = alignToPoints(cur.keypoints, cur.descriptors, cur.depth, cur.right_x, pts, tilt, a.T_c_w,
+                                                 params_.loop_min_inliers, params_.wide_search_radius_px);
+    log::debug("loop: refined: ", refined.point.size(), " matched, ", refined.inliers, " pose inliers");
+    if (refined.ok && refined.inliers > a.inliers) a = refined;
     // the correction of the new keyframe: new T_w_c = T_new_old * old T_w_c
     const SE3 T_new_old = a.T_c_w.inverse() * cur.T_c_w;
     const double moved_m = (a.T_c_w.inverse().translation() - cur.center()).norm();

@@ -50,6 +50,7 @@ struct OrbParams {
   double match_ratio = 0.85;            ///< best at most this times the runner-up (same level)
   double min_view_cos = 0.5;            ///< cosine of the largest angle to a point's mean view direction
   int min_inliers = 20;                 ///< quality test: fewer pose-only inliers fail the frame
+  double second_search_min_move_m = 0.02;  ///< a tracked pose farther than this from the prediction searches the local map again from itself (0: never)
   double max_prediction_offset_m = 0.08;  ///< quality test: a tracked camera farther than this from the IMU-propagated prediction fails the frame
   int reinit_after_failures = 15;       ///< failed frames in a row before a new start from the frame's stereo points at the predicted pose
   int lost_after_failures = 3;          ///< consecutive failed frames before the status is lost
@@ -81,6 +82,7 @@ struct OrbParams {
   int reloc_min_inliers = 30;  ///< inliers after pose-only optimization to accept
   int reloc_max_descriptor_distance = 50;  ///< Hamming distance of a relocalization match
   double reloc_max_jump_m = 1.5;  ///< largest distance of the recovered pose from the prediction, right after the last tracked frame
+  bool reloc_from_tracking = true;  ///< a tracked pose refused only by max_prediction_offset_m, with reloc_min_inliers inliers within the bound, relocalizes
   double reloc_jump_growth_mps = 0.0;  ///< m/s: the bound grows by this per second since the last tracked frame (dead reckoning drifts)
 
   // loop closure

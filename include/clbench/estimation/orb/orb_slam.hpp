@@ -142,6 +142,8 @@ class OrbSlam {
   bool trackLocalMap(Frame& frame, const SE3& T_c_w_predicted, double radius_px, std::int64_t stamp);
   int last_candidates_ = 0, last_matched_ = 0, last_inliers_ = 0;  ///< of the last trackLocalMap call (diagnostics)
   bool relocalize(Frame& frame, const SE3& T_c_w_predicted, std::int64_t stamp);
+  /// m: how far from the prediction a relocalized pose may be at frame `stamp`
+  double relocalizationBoundM(std::int64_t stamp) const;
   std::vector<int> localKeyframes(const SE3& T_w_c_predicted) const;
   std::vector<int> pointsOf(const std::vector<int>& keyframes) const;  ///< their map points, each once, in order
   std::vector<std::pair<int, int>> covisible(int keyframe) const;  ///< (keyframe, shared points), most first
