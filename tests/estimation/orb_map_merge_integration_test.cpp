@@ -48,6 +48,8 @@ struct Setup {
   bool turn_in_the_dark = true;  ///< false: straight on in the dark and after
   bool relocalization = false;   ///< off: the loss must end in a new start
   bool reloc_from_tracking = true;
+  double reloc_max_jump_m = OrbParams{}.reloc_max_jump_m;
+  double reloc_jump_growth_mps = OrbParams{}.reloc_jump_growth_mps;
 };
 
 Drive drive(const Setup& setup) {
@@ -56,6 +58,8 @@ Drive drive(const Setup& setup) {
   if (!setup.relocalization) p.reloc_min_inliers = 1000000;
   p.map_merge = setup.map_merge;
   p.reloc_from_tracking = setup.reloc_from_tracking;
+  p.reloc_max_jump_m = setup.reloc_max_jump_m;
+  p.reloc_jump_growth_mps = setup.reloc_jump_growth_mps;
   const double turn = setup.turn_in_the_dark ? 90.0 : 0.0;
   OrbSlam slam(p, scene.camera, Rng(7));
   Rng noise(3);
@@ -157,6 +161,19 @@ TEST(OrbRelocalization, ATrackedPoseFarFromTheDriftedPredictionRelocalizes) {
   EXPECT_LT(taken.error_10_m, 0.1);
   EXPECT_EQ(refused.times.restarts, 1);  // the new start is in the drifted world
   EXPECT_GT(refused.error_10_m, 0.25);
+}
+
+TEST(OrbRelocalization, TheBoundGrowsWithTheTimeLost) {
+  // the 0.36 m drift after 20 dark frames (0.67 s): beyond a fixed 0.2 m bound, within
+  // 0.2 m + 0.5 m/s x 0.67 s
+  const Drive fixed = drive({.map_merge = false, .turn_in_the_dark = false, .relocalization = true,
+                             .reloc_max_jump_m = 0.2, .reloc_jump_growth_mps = 0.0});
+  const Drive growing = drive({.map_merge = false, .turn_in_the_dark = false, .relocalization = true,
+                               .reloc_max_jump_m = 0.2, .reloc_jump_growth_mps = 0.5});
+  EXPECT_NE(fixed.first_lit_state, TrackState::kRelocalized);
+  EXPECT_EQ(fixed.times.restarts, 1);
+  EXPECT_EQ(growing.first_lit_state, TrackState::kRelocalized);
+  EXPECT_EQ(growing.times.restarts, 0);
 }
 
 }  // namespace

@@ -14,8 +14,6 @@ void OrbParams::visit(config::Visitor& v) {
   v.field("match_ratio", match_ratio, {.doc = "best match at most this times the runner-up on the same level", .rule = inRange(0.1, 1.0)});
   v.field("min_view_cos", min_view_cos, {.doc = "cosine of the largest angle to a point's mean view direction", .rule = inRange(-1.0, 1.0)});
   v.field("min_inliers", min_inliers, {.doc = "quality test: fewer pose-only inliers fail the frame", .rule = inRange(6, 1000)});
-  v.field("second_search_min_move_m", second_search_min_move_m,
-          {.unit = "m", .doc = "a tracked pose farther than this from the IMU prediction runs the projection search and pose-only optimization again from itself: a first search from a drifted prediction finds only points near their drifted projections, and its pose stays near the prediction (0: never)", .rule = atLeast(0.0)});
   v.field("max_prediction_offset_m", max_prediction_offset_m,
           {.unit = "m", .doc = "quality test: a tracked camera farther than this from the IMU-propagated prediction fails the frame", .rule = config::positive()});
   v.field("reinit_after_failures", reinit_after_failures,

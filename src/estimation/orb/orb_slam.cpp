@@ -203,14 +203,6 @@ TrackOutcome OrbSlam::process(const render::StereoImages& images, std::int64_t i
     auto attempt = [&](double radius_px) {
       out.offset_m = -1.0;
       if (!trackLocalMap(frame, T_c_w_predicted, radius_px, index)) return false;
-      // a pose that moved far from the prediction searches again from where it is: the
-      // first search found only what lies near the prediction's projections, and a pose
-      // fitted to those stays near the prediction (a drifted one, after a loss)
-      if (params_.second_search_min_move_m > 0.0 &&
-          (frame.T_c_w.inverse().translation() - T_w_c_predicted.translation()).norm() > params_.second_search_min_move_m) {
-        const SE3 first = frame.T_c_w;
-        if (!trackLocalMap(frame, first, params_.search_radius_px, index)) return false;
-      }
       out.offset_m = (frame.T_c_w.inverse().translation() - T_w_c_predicted.translation()).norm();
       return out.offset_m <= params_.max_prediction_offset_m;
     };

@@ -50,7 +50,6 @@ struct OrbParams {
   double match_ratio = 0.85;            ///< best at most this times the runner-up (same level)
   double min_view_cos = 0.5;            ///< cosine of the largest angle to a point's mean view direction
   int min_inliers = 20;                 ///< quality test: fewer pose-only inliers fail the frame
-  double second_search_min_move_m = 0.02;  ///< a tracked pose farther than this from the prediction searches the local map again from itself (0: never)
   double max_prediction_offset_m = 0.08;  ///< quality test: a tracked camera farther than this from the IMU-propagated prediction fails the frame
   int reinit_after_failures = 15;       ///< failed frames in a row before a new start from the frame's stereo points at the predicted pose
   int lost_after_failures = 3;          ///< consecutive failed frames before the status is lost
