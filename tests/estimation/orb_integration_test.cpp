@@ -42,8 +42,8 @@ TEST(OrbEpisode, ClosedLoopOnTheStartOfS1StaysNearThePath) {
 // Two laps of a 4 m x 2 m loop, open loop, map reuse off so that only loop closure links
 // the second lap to the first: the loops it closes (3 measured) move the map and, through
 // the world correction, the fusion filter's state; tracking goes on through them.
-// (Against the same run without loop closure the second lap's error is unchanged here,
-// 0.241 against 0.242 m; the sweeps in docs/estimators/orb.md show where loops help.)
+// (Second lap 0.096 m since the loop's alignment is refined by a second guided match;
+// 0.241 m before, against 0.242 m without loop closure.)
 TEST(OrbEpisode, LoopClosureOnADoubleLapKeepsTracking) {
   const std::string lap = "[0, 0, 0], [4, 0, 0], [5, -1, -90], [4, -2, 180], [1, -2, 180], [0, -1, 90]";
   const Experiment e = loadExperiment(
@@ -70,7 +70,7 @@ TEST(OrbEpisode, LoopClosureOnADoubleLapKeepsTracking) {
   ASSERT_GT(n, 200u);
   const double rmse = std::sqrt(sum / static_cast<double>(n));
   std::printf("gf with loop closure, second lap position RMSE %.4f m\n", rmse);
-  EXPECT_LT(rmse, 0.35);  // measured 0.241 m
+  EXPECT_LT(rmse, 0.2);  // measured 0.096 m
 }
 
 TEST(OrbEpisode, ModelledLatencyIsReproducible) {
