@@ -692,15 +692,14 @@ std::optional<SE3> OrbSlam::closeLoop(int keyframe) {
     // with the keyframe's tilt and heading priors: the place's matches are few and weak
     // (a third right), and without the heading prior a wrong loop turned l2's map by
     // degrees; the gyro's heading drifts far less than such a match set can err
-    const TiltPrior& tilt = cur.tilt;
-    PointAlignment a = alignToPoints(cur.keypoints, cur.descriptors, cur.depth, cur.right_x, pts, tilt, cur.T_c_w,
+    PointAlignment a = alignToPoints(cur.keypoints, cur.descriptors, cur.depth, cur.right_x, pts, cur.tilt, cur.T_c_w,
                                      params_.loop_min_inliers, params_.loop_search_radius_px);
     log::debug("loop: keyframe ", keyframe, " candidate ", k, " at ", d, " m: ", pts.size(), " points, ", a.point.size(),
                " matched, ", a.ransac_inliers, " RANSAC inliers, ", a.inliers, " pose inliers");
     if (!a.ok) continue;
     // matched again near the projections from the aligned pose: the wide search's few
     // right matches become many, and the alignment that of all of them
-    const PointAlignment refined = alignToPoints(cur.keypoints, cur.descriptors, cur.depth, cur.right_x, pts, tilt, a.T_c_w,
+    const PointAlignment refined = alignToPoints(cur.keypoints, cur.descriptors, cur.depth, cur.right_x, pts, cur.tilt, a.T_c_w,
                                                  params_.loop_min_inliers, params_.wide_search_radius_px);
     log::debug("loop: refined: ", refined.point.size(), " matched, ", refined.inliers, " pose inliers");
     if (refined.ok && refined.inliers > a.inliers) a = refined;
