@@ -66,7 +66,7 @@ Drive drive(const Setup& setup) {
   int frame = 0;
   auto step = [&](const render::StereoImages& images, const SE3& T_w_c_predicted) {
     int ready = 0;
-    TrackOutcome out = slam.process(images, frame++, T_w_c_predicted, [&ready] { ++ready; });
+    TrackOutcome out = slam.process(images, frame++, T_w_c_predicted, std::nullopt, [&ready] { ++ready; });
     EXPECT_EQ(ready, 1);
     return out;
   };

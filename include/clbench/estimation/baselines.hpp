@@ -12,6 +12,7 @@
 #include <optional>
 
 #include "clbench/estimation/estimator.hpp"
+#include "clbench/estimation/gyro_attitude.hpp"
 
 namespace clb::estimation {
 
@@ -49,9 +50,18 @@ class FusedPoseEstimator : public Estimator {
   /// T_new_old * old (a loop closure corrected the map): on delivery the filter's state
   /// moves with it, and until then predictedPose() applies it already.
   void reportWorldCorrection(const SE3& T_new_old) { measured_correction_ = T_new_old; }
+  /// base_link's orientation at `t_ns` from the gyro alone since the start, and its std dev
+  /// (rad): a heading that does not drift with the map or move with world corrections.
+  struct GyroReference {
+    Mat3 R_w_b = Mat3::Identity();
+    double sigma_rad = 0.0;
+  };
+  GyroReference gyroReference(TimeNs t_ns) const;
 
  private:
   FusionFilter filter_;
+  GyroAttitude gyro_;
+  ImuNoise imu_noise_;
   SE3 T_b_imu_;
   EstimatorStatus status_ = EstimatorStatus::kInitializing;
   EstimatorStatus measured_status_ = EstimatorStatus::kTracking;

@@ -48,7 +48,7 @@ std::string loopText(const TrackOutcome& out) {
 /// 30 deg: in effect none).
 OrbParams withGyroScaledHeadingPrior(OrbParams params, const EstimatorContext& context) {
   constexpr double kReferenceNoise = 4e-4, kReferenceRandomWalk = 3e-6;
-  if (context.imu != nullptr) {
+  if (context.imu != nullptr && params.heading_prior_source == HeadingSource::kPrediction) {
     params.heading_prior_sigma_deg *= std::max({1.0, context.imu->gyroscope_noise_density / kReferenceNoise,
                                                 context.imu->gyroscope_random_walk / kReferenceRandomWalk});
   }
@@ -75,6 +75,7 @@ class OrbEstimator final : public FusedPoseEstimator {
               context.streams.stream(std::string("estimator.") + name), budget,
               std::move(selector), lazy_stereo),
         T_b_cl_(context.T_b_cl),
+        gyro_heading_(params.heading_prior_source == HeadingSource::kGyro),
         lost_after_(params.lost_after_failures) {}
 
   ~OrbEstimator() override {
@@ -98,7 +99,12 @@ class OrbEstimator final : public FusedPoseEstimator {
       return std::nullopt;
     }
     const SE3 T_w_c_predicted = predictedPose(f.t_ns) * T_b_cl_;
-    const TrackOutcome out = slam_.process(*f.images, f.index, T_w_c_predicted, [&mark] { mark.ready(); });
+    std::optional<HeadingReference> heading;
+    if (gyro_heading_) {
+      const GyroReference g = gyroReference(f.t_ns);
+      heading = HeadingReference{g.R_w_b * T_b_cl_.linear(), g.sigma_rad};
+    }
+    const TrackOutcome out = slam_.process(*f.images, f.index, T_w_c_predicted, heading, [&mark] { mark.ready(); });
     if (log::level() <= log::Level::kDebug) {
       // a failed frame shows its last search: the pose the quality test refused (too few
       // inliers, or too far from the prediction), or no pose at all
@@ -136,6 +142,7 @@ class OrbEstimator final : public FusedPoseEstimator {
   const char* name_;
   OrbSlam slam_;
   SE3 T_b_cl_;
+  bool gyro_heading_;  ///< the heading prior from the gyro alone (else from the prediction)
   int lost_after_;
   int failures_ = 0;
   std::int64_t failed_frames_ = 0;

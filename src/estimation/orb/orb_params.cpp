@@ -22,8 +22,10 @@ void OrbParams::visit(config::Visitor& v) {
   v.field("tilt_prior_sigma_deg", tilt_prior_sigma_deg,
           {.unit = "deg", .doc = "std dev of the IMU-propagated roll and pitch, a prior on each frame's and keyframe's tilt in pose-only optimization and local bundle adjustment (0: none)",
            .rule = config::atLeast(0)});
+  v.choice("heading_prior_source", heading_prior_source, {{"gyro", HeadingSource::kGyro}, {"prediction", HeadingSource::kPrediction}},
+           {.doc = "the heading prior's reference beside the tilt prior: gyro, the gyro's orientation integrated from the start, whose std dev grows with the gyro's noise density and bias random walk; prediction, the IMU-propagated (fused) pose, which drifts with the map"});
   v.field("heading_prior_sigma_deg", heading_prior_sigma_deg,
-          {.unit = "deg", .doc = "std dev of the IMU-propagated heading, a prior beside the tilt prior, for a gyro like the ADIS16448 (noise density 4e-4 rad/s/sqrt(Hz), bias random walk 3e-6 rad/s^2/sqrt(Hz)); another gyro scales it by the larger ratio of its figures to those (0: none)", .rule = config::atLeast(0)});
+          {.unit = "deg", .doc = "gyro: std dev added to the integrated gyro's; prediction: std dev of the IMU-propagated heading for a gyro like the ADIS16448 (noise density 4e-4 rad/s/sqrt(Hz), bias random walk 3e-6 rad/s^2/sqrt(Hz)), another gyro scaling it by the larger ratio of its figures to those (0: no heading prior)", .rule = config::atLeast(0)});
   v.field("rest_max_motion_px", rest_max_motion_px,
           {.unit = "px", .doc = "a failed frame whose keypoints moved less than this (median) since the frame rest_window_frames back shows the camera at rest: the fusion filter gets a zero-velocity update (0: never)",
            .rule = config::atLeast(0)});

@@ -136,7 +136,7 @@ void OrbSlam::addStereo(Frame& frame, const render::StereoImages& images) {
 }
 
 TrackOutcome OrbSlam::process(const render::StereoImages& images, std::int64_t index, const SE3& T_w_c_predicted,
-                              const std::function<void()>& ready) {
+                              const std::optional<HeadingReference>& heading, const std::function<void()>& ready) {
   ++times_.frames;
   Frame frame;
   {
@@ -144,6 +144,10 @@ TrackOutcome OrbSlam::process(const render::StereoImages& images, std::int64_t i
     frame = makeFrame(extractor_.detectLeft(images.left));
   }
   frame.tilt = tiltPrior(T_w_c_predicted.inverse(), degToRad(params_.tilt_prior_sigma_deg), degToRad(params_.heading_prior_sigma_deg));
+  if (heading && params_.heading_prior_sigma_deg > 0.0) {
+    frame.tilt.x_c = heading->R_w_c.row(0).transpose();  // the world's x axis in the camera frame
+    frame.tilt.heading_sigma_rad = std::hypot(degToRad(params_.heading_prior_sigma_deg), heading->sigma_rad);
+  }
   if (!lazy_stereo_ || keyframes_.empty()) addStereo(frame, images);  // else after the pose is ready
   TrackOutcome out;
   last_candidates_ = last_matched_ = last_inliers_ = 0;

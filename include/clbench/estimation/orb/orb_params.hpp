@@ -39,6 +39,12 @@ struct OrbStereoParams {
   void visit(config::Visitor& v);
 };
 
+/// The heading prior's reference (OrbParams::heading_prior_source).
+enum class HeadingSource {
+  kGyro,        ///< the gyro's orientation integrated from the start: drifts with the gyro only
+  kPrediction,  ///< the fused, IMU-propagated pose: drifts with the map it is fused from
+};
+
 struct OrbParams {
   OrbStereoParams stereo;  ///< the ORB stereo front end
 
@@ -54,7 +60,12 @@ struct OrbParams {
   int reinit_after_failures = 15;       ///< failed frames in a row before a new start from the frame's stereo points at the predicted pose
   int lost_after_failures = 3;          ///< consecutive failed frames before the status is lost
   double tilt_prior_sigma_deg = 0.1;    ///< deg, std dev of the IMU-propagated roll and pitch as a prior in pose-only optimization and local bundle adjustment (0: none)
-  double heading_prior_sigma_deg = 0.3;  ///< deg, std dev of the IMU-propagated heading as a prior there too, for a gyro like the ADIS16448 (noise density 4e-4 rad/s/sqrt(Hz), random walk 3e-6 rad/s^2/sqrt(Hz)), scaled by the larger ratio of the episode gyro's to those (0: none)
+  /// where the heading prior comes from: kGyro, the gyro's orientation integrated from the
+  /// start (its std dev grows with the gyro's noise, GyroAttitude), heading_prior_sigma_deg
+  /// added to it; kPrediction, the IMU-propagated (fused) pose, heading_prior_sigma_deg
+  /// scaled by the episode's gyro
+  HeadingSource heading_prior_source = HeadingSource::kGyro;
+  double heading_prior_sigma_deg = 0.3;  ///< deg, std dev of the prior's heading beyond the gyro's (gyro), or of the IMU-propagated heading for a gyro like the ADIS16448 (prediction; noise density 4e-4 rad/s/sqrt(Hz), random walk 3e-6 rad/s^2/sqrt(Hz)), scaled by the larger ratio of the episode gyro's to those) (0: none)
   double rest_max_motion_px = 0.5;      ///< a failed frame whose keypoints moved less than this (median) from those rest_window_frames frames back shows the camera at rest: a zero-velocity update (0: never)
   int rest_window_frames = 15;          ///< how many frames back the rest test looks (0.5 s at 30 Hz: 0.5 m at 1 m/s)
   int local_keyframes = 10;             ///< covisible keyframes whose points are searched

@@ -116,6 +116,13 @@ struct Candidate {
 };
 using CandidateSelector = std::function<std::vector<int>(const std::vector<Candidate>& candidates, int budget)>;
 
+/// A heading that does not drift with the map: the camera's orientation from the gyro
+/// alone (FusedPoseEstimator::gyroReference) and its std dev.
+struct HeadingReference {
+  Mat3 R_w_c = Mat3::Identity();
+  double sigma_rad = 0.0;
+};
+
 class OrbSlam {
  public:
   /// `budget` > 0 with a `selector`: good-feature matching (gf); `lazy_stereo`: the right
@@ -125,8 +132,10 @@ class OrbSlam {
 
   /// Tracks one frame from the predicted T_w_c; calls `ready()` exactly once, as soon as
   /// the outcome's pose is final (the map upkeep follows).
+  /// With `heading` (params' heading_prior_source gyro), the frame's heading prior is its
+  /// camera orientation, with its std dev added to heading_prior_sigma_deg.
   TrackOutcome process(const render::StereoImages& images, std::int64_t frame, const SE3& T_w_c_predicted,
-                       const std::function<void()>& ready);
+                       const std::optional<HeadingReference>& heading, const std::function<void()>& ready);
 
   const std::vector<KeyFrame>& keyframes() const { return keyframes_; }
   const std::vector<MapPoint>& points() const { return points_; }
