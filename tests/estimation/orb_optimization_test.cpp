@@ -204,6 +204,20 @@ TEST(OrbPoseOnly, APriorMovesWithTheWorldFrame) {
   EXPECT_FALSE(TiltPrior{}.inMovedWorld(R).active());
 }
 
+TEST(OrbPoseOnly, AGyroHeadingStaysWhenTheWorldFrameMoves) {
+  // the gyro's heading is not the map's: a correction of the map turns the up axis the
+  // prediction gave, and leaves the world-fixed heading as it was
+  const SE3 T_c_w = makeSE3(expSO3(Vec3(0.3, -1.2, 0.4)), Vec3(1.0, 2.0, 3.0));
+  const Mat3 R = expSO3(Vec3(0.02, -0.01, 0.3));
+  TiltPrior fixed = tiltPrior(T_c_w, 0.1, 0.2);
+  fixed.heading_fixed = true;
+  const TiltPrior moved = fixed.inMovedWorld(R);
+  const TiltPrior expected = tiltPrior(makeSE3(T_c_w.linear() * R.transpose(), T_c_w.translation()), 0.1, 0.2);
+  EXPECT_LT((moved.up_c - expected.up_c).norm(), 1e-12);
+  EXPECT_LT((moved.x_c - fixed.x_c).norm(), 1e-15);
+  EXPECT_GT((moved.x_c - expected.x_c).norm(), 0.1);
+}
+
 TEST(OrbBundleAdjustment, TiltPriorsLevelTheFreeKeyframes) {
   Rng rng(16);
   std::vector<SE3> truth;

@@ -124,7 +124,7 @@ TiltPrior TiltPrior::inMovedWorld(const Mat3& R_new_old) const {
   R_c_w.col(1) = up_c.cross(x_c);
   const Mat3 moved = R_c_w * R_new_old.transpose();
   TiltPrior out = *this;
-  out.x_c = moved.col(0);
+  if (!heading_fixed) out.x_c = moved.col(0);
   out.up_c = moved.col(2);
   return out;
 }

@@ -31,6 +31,8 @@ void OrbParams::visit(config::Visitor& v) {
            .rule = config::atLeast(0)});
   v.field("rest_window_frames", rest_window_frames,
           {.doc = "how many frames back the rest test compares (between neighbouring frames a view of far walls moves too little to tell driving from standing)", .rule = inRange(1, 1000)});
+  v.choice("temporary_points", temporary_points, {{"always", TemporaryPoints::kAlways}, {"fallback", TemporaryPoints::kFallback}, {"off", TemporaryPoints::kOff}},
+           {.doc = "the last frame's stereo points that are not map points (frame-to-frame odometry) in the projection search: always, as candidates like the map points; fallback, matched after all map points (under a matching budget only where the map cannot fill it); off, never"});
   v.field("local_keyframes", local_keyframes, {.doc = "covisible keyframes whose points are searched", .rule = inRange(1, 100)});
   v.field("reuse_radius_m", reuse_radius_m, {.unit = "m", .doc = "keyframes this close to the predicted pose are searched too (map reuse)", .rule = atLeast(0)});
   v.field("reuse_max_angle_deg", reuse_max_angle_deg, {.unit = "deg", .doc = "largest optical-axis angle of a reused keyframe", .rule = inRange(0.0, 180.0)});

@@ -147,6 +147,7 @@ TrackOutcome OrbSlam::process(const render::StereoImages& images, std::int64_t i
   if (heading && params_.heading_prior_sigma_deg > 0.0) {
     frame.tilt.x_c = heading->R_w_c.row(0).transpose();  // the world's x axis in the camera frame
     frame.tilt.heading_sigma_rad = std::hypot(degToRad(params_.heading_prior_sigma_deg), heading->sigma_rad);
+    frame.tilt.heading_fixed = true;
   }
   if (!lazy_stereo_ || keyframes_.empty()) addStereo(frame, images);  // else after the pose is ready
   TrackOutcome out;
@@ -293,6 +294,7 @@ TrackOutcome OrbSlam::process(const render::StereoImages& images, std::int64_t i
 
 void OrbSlam::addTemporaryPoints() {
   temp_begin_ = points_.size();
+  if (params_.temporary_points == TemporaryPoints::kOff) return;
   for (const LastStereoPoint& l : last_stereo_) {
     MapPoint mp;
     mp.p_w = l.p_w;
@@ -441,6 +443,11 @@ bool OrbSlam::trackLocalMap(Frame& frame, const SE3& T_c_w_predicted, double rad
   } else {
     order.resize(candidates.size());
     for (int i = 0; i < static_cast<int>(order.size()); ++i) order[static_cast<std::size_t>(i)] = i;
+  }
+  if (params_.temporary_points == TemporaryPoints::kFallback) {
+    std::stable_partition(order.begin(), order.end(), [&](int i) {
+      return !points_[static_cast<std::size_t>(candidates[static_cast<std::size_t>(i)].point)].temporary;
+    });
   }
   std::fill(frame.match.begin(), frame.match.end(), -1);
   frame.duplicates.clear();

@@ -49,11 +49,14 @@ struct TiltPrior {
   double sigma_rad = 0.0;    ///< rad; <= 0: no prior
   Vec3 x_c = Vec3::Zero();   ///< unit, the world's x axis in the camera frame
   double heading_sigma_rad = 0.0;  ///< rad; <= 0: no heading prior
+  /// x_c is of a world-fixed reference (the gyro alone, HeadingSource::kGyro): a loop's or
+  /// merge's correction of the map leaves it, as it corrects the map, not the reference
+  bool heading_fixed = false;
   bool active() const { return sigma_rad > 0.0 && up_c.squaredNorm() > 0.0; }
   bool headingActive() const { return heading_sigma_rad > 0.0 && x_c.squaredNorm() > 0.0; }
   /// The prior after the world frame moved by new = R_new_old * old (a loop's correction):
   /// the camera's predicted R_c_w becomes R_c_w R_new_old^T. Both axes are needed for a
-  /// turn about any axis; with x_c unset, up_c is kept.
+  /// turn about any axis; with x_c unset, up_c is kept. A fixed heading keeps its x_c.
   TiltPrior inMovedWorld(const Mat3& R_new_old) const;
 };
 

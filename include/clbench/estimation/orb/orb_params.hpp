@@ -39,6 +39,14 @@ struct OrbStereoParams {
   void visit(config::Visitor& v);
 };
 
+/// How the last frame's stereo points that are not map points (temporary points, frame-to-
+/// frame odometry) join the projection search (OrbParams::temporary_points).
+enum class TemporaryPoints {
+  kAlways,    ///< candidates like the map points
+  kFallback,  ///< matched after all map points: under a matching budget, only where the map cannot fill it
+  kOff,       ///< never
+};
+
 /// The heading prior's reference (OrbParams::heading_prior_source).
 enum class HeadingSource {
   kGyro,        ///< the gyro's orientation integrated from the start: drifts with the gyro only
@@ -68,6 +76,7 @@ struct OrbParams {
   double heading_prior_sigma_deg = 0.3;  ///< deg, std dev of the prior's heading beyond the gyro's (gyro), or of the IMU-propagated heading for a gyro like the ADIS16448 (prediction; noise density 4e-4 rad/s/sqrt(Hz), random walk 3e-6 rad/s^2/sqrt(Hz)), scaled by the larger ratio of the episode gyro's to those) (0: none)
   double rest_max_motion_px = 0.5;      ///< a failed frame whose keypoints moved less than this (median) from those rest_window_frames frames back shows the camera at rest: a zero-velocity update (0: never)
   int rest_window_frames = 15;          ///< how many frames back the rest test looks (0.5 s at 30 Hz: 0.5 m at 1 m/s)
+  TemporaryPoints temporary_points = TemporaryPoints::kAlways;  ///< the last frame's unmapped stereo points in the projection search
   int local_keyframes = 10;             ///< covisible keyframes whose points are searched
   double reuse_radius_m = 2.5;          ///< keyframes this close to the predicted pose are searched too (map reuse)
   double reuse_max_angle_deg = 50.0;    ///< ... when their optical axes differ by less than this
