@@ -3,11 +3,6 @@
 id: gf
 gf:
   min_inliers: 12  # closed loop at 1.0 m/s: 12 of 12 episodes ok, against 10 of 12 with 20 (l1 lost at its dark wall); docs/estimators/orb.md
-  # the last frame's unmapped stereo points only where the map cannot fill the budget: as
-  # candidates like the map points they took part of it, chaining frame to frame (drift)
-  # and setting a keyframe every 3 frames; closed loop, ADIS16448, 0.5 m/s, five of six
-  # trajectories 0.228 -> 0.164 m (docs/estimators/orb.md)
-  temporary_points: fallback
   keyframe_track_ratio: 0.5  # of at most the budget's 100 matches (orb_slam.cpp needKeyframe)
   reloc_max_jump_m: 1.0  # right after a loss; then 0.5 m more per second lost (dead reckoning drifts; a far jump soon after a loss is a wrong place)
   reloc_jump_growth_mps: 0.5
