@@ -44,22 +44,25 @@ ImuNoise imuNoiseOf(const EstimatorContext& context) {
   return n;
 }
 
-FusedPoseEstimator::FusedPoseEstimator(const EstimatorContext& context)
-    : filter_(withImuNoise(context.params->fusion, context)), imu_noise_(imuNoiseOf(context)), T_b_imu_(context.T_b_imu) {}
+FusedPoseEstimator::FusedPoseEstimator(const EstimatorContext& context, bool gyro_reference)
+    : filter_(withImuNoise(context.params->fusion, context)), imu_noise_(imuNoiseOf(context)), T_b_imu_(context.T_b_imu) {
+  if (gyro_reference) gyro_.emplace();
+}
 
 void FusedPoseEstimator::initialize(const InitialState& s) {
   filter_.initialize(s.t_ns, s.T_w_b * T_b_imu_, s.v_w, s.gyro_bias);
-  gyro_.initialize(s.t_ns, (s.T_w_b * T_b_imu_).linear(), s.gyro_bias);
+  if (gyro_) gyro_->initialize(s.t_ns, (s.T_w_b * T_b_imu_).linear(), s.gyro_bias);
   status_ = EstimatorStatus::kTracking;
 }
 
 void FusedPoseEstimator::addImu(const sensors::ImuSample& m) {
   if (m.t_ns > filter_.state().t_ns) filter_.addImu(m.t_ns, m.gyro, m.accel);
-  gyro_.addGyro(m.t_ns, m.gyro);
+  if (gyro_) gyro_->addGyro(m.t_ns, m.gyro);
 }
 
-FusedPoseEstimator::GyroReference FusedPoseEstimator::gyroReference(TimeNs t_ns) const {
-  return {gyro_.at(t_ns) * T_b_imu_.linear().transpose(), gyro_.sigmaRad(t_ns, imu_noise_)};
+std::optional<FusedPoseEstimator::GyroReference> FusedPoseEstimator::gyroReference(TimeNs t_ns) const {
+  if (!gyro_) return std::nullopt;
+  return GyroReference{gyro_->at(t_ns) * T_b_imu_.linear().transpose(), gyro_->sigmaRad(t_ns, imu_noise_)};
 }
 
 VisualResult FusedPoseEstimator::processFrame(const StereoFrame& f, ReadyMark& mark) {

@@ -25,7 +25,9 @@ std::unique_ptr<Estimator> makeSyntheticEstimator(const EstimatorContext& contex
 /// the pose of a frame in `measure`.
 class FusedPoseEstimator : public Estimator {
  public:
-  explicit FusedPoseEstimator(const EstimatorContext& context);
+  /// `gyro_reference`: also integrate the gyro alone for gyroReference() (else it gives
+  /// nothing and costs nothing per IMU sample).
+  explicit FusedPoseEstimator(const EstimatorContext& context, bool gyro_reference = false);
   void initialize(const InitialState& s) override;
   void addImu(const sensors::ImuSample& m) override;
   VisualResult processFrame(const StereoFrame& f, ReadyMark& mark) override;
@@ -52,15 +54,16 @@ class FusedPoseEstimator : public Estimator {
   void reportWorldCorrection(const SE3& T_new_old) { measured_correction_ = T_new_old; }
   /// base_link's orientation at `t_ns` from the gyro alone since the start, and its std dev
   /// (rad): a heading that does not drift with the map or move with world corrections.
+  /// Nothing unless constructed with `gyro_reference`.
   struct GyroReference {
     Mat3 R_w_b = Mat3::Identity();
     double sigma_rad = 0.0;
   };
-  GyroReference gyroReference(TimeNs t_ns) const;
+  std::optional<GyroReference> gyroReference(TimeNs t_ns) const;
 
  private:
   FusionFilter filter_;
-  GyroAttitude gyro_;
+  std::optional<GyroAttitude> gyro_;  ///< with gyro_reference only
   ImuNoise imu_noise_;
   SE3 T_b_imu_;
   EstimatorStatus status_ = EstimatorStatus::kInitializing;

@@ -69,13 +69,12 @@ class OrbEstimator final : public FusedPoseEstimator {
  public:
   OrbEstimator(const EstimatorContext& context, const char* name, const OrbParams& params, int budget,
                CandidateSelector selector, bool lazy_stereo)
-      : FusedPoseEstimator(context),
+      : FusedPoseEstimator(context, params.heading_prior_source == HeadingSource::kGyro),
         name_(name),
         slam_(withGyroScaledHeadingPrior(params, context), *context.camera,
               context.streams.stream(std::string("estimator.") + name), budget,
               std::move(selector), lazy_stereo),
         T_b_cl_(context.T_b_cl),
-        gyro_heading_(params.heading_prior_source == HeadingSource::kGyro),
         lost_after_(params.lost_after_failures) {}
 
   ~OrbEstimator() override {
@@ -100,10 +99,7 @@ class OrbEstimator final : public FusedPoseEstimator {
     }
     const SE3 T_w_c_predicted = predictedPose(f.t_ns) * T_b_cl_;
     std::optional<HeadingReference> heading;
-    if (gyro_heading_) {
-      const GyroReference g = gyroReference(f.t_ns);
-      heading = HeadingReference{g.R_w_b * T_b_cl_.linear(), g.sigma_rad};
-    }
+    if (const auto g = gyroReference(f.t_ns)) heading = HeadingReference{g->R_w_b * T_b_cl_.linear(), g->sigma_rad};
     const TrackOutcome out = slam_.process(*f.images, f.index, T_w_c_predicted, heading, [&mark] { mark.ready(); });
     if (log::level() <= log::Level::kDebug) {
       // a failed frame shows its last search: the pose the quality test refused (too few
@@ -142,7 +138,6 @@ class OrbEstimator final : public FusedPoseEstimator {
   const char* name_;
   OrbSlam slam_;
   SE3 T_b_cl_;
-  bool gyro_heading_;  ///< the heading prior from the gyro alone (else from the prediction)
   int lost_after_;
   int failures_ = 0;
   std::int64_t failed_frames_ = 0;
