@@ -4,8 +4,12 @@
 // recovered camera position per axis over the views, with the map's depth from stereo and
 // from the renderer. What it measured (docs/estimators/orb.md, "Height drift"): the
 // camera comes out 8 mm too high per 0.5 m with either depth, 3 mm without the blur and
-// the pixel noise: the bias is in the keypoint positions, not in the stereo depth. The
-// bounds hold the measured figures, so a change that makes it worse shows here.
+// the pixel noise: the bias is in the keypoint positions, not in the stereo depth. And
+// 3.4 mm short forward with the stereo depth (0.7 %, the scale the estimators drive
+// with), 0.05 mm with the rendered one, 0.15 mm with the stereo depth of only the points
+// whose stereo and rendered depths agree within 5 %: the forward bias comes from the
+// points whose stereo depth is off, most of them next to a depth edge ("Scale").
+// The bounds hold the measured figures, so a change that makes it worse shows here.
 #include <cstdio>
 #include <cstring>
 
@@ -33,7 +37,9 @@ Descriptor descriptorOf(const StereoFeatures& f, std::size_t i) {
   return d;
 }
 
-enum class DepthSource { kStereo, kRendered };
+/// kAgreeing: the stereo depth of the points whose stereo and rendered depths agree within
+/// 5 % (the rendered depth's points)
+enum class DepthSource { kStereo, kRendered, kAgreeing };
 
 TEST(OrbMotionBias, ForwardMotionAlongS1) {
   const Scene scene;
@@ -48,7 +54,7 @@ TEST(OrbMotionBias, ForwardMotionAlongS1) {
   };
   const double step = 0.5, every = 0.2;
   Rng rng(5);
-  for (DepthSource source : {DepthSource::kStereo, DepthSource::kRendered}) {
+  for (DepthSource source : {DepthSource::kStereo, DepthSource::kRendered, DepthSource::kAgreeing}) {
     Vec3 sum = Vec3::Zero(), sum2 = Vec3::Zero(), rot_sum = Vec3::Zero();
     int n = 0;
     double qu[4] = {0, 0, 0, 0}, qv[4] = {0, 0, 0, 0};
@@ -68,10 +74,11 @@ TEST(OrbMotionBias, ForwardMotionAlongS1) {
         if (fa.depth[i] <= 0) continue;
         const cv::KeyPoint& k = fa.keypoints[i];
         double z = fa.depth[i];
-        if (source == DepthSource::kRendered) {
+        if (source != DepthSource::kStereo) {
           const int x = static_cast<int>(std::lround(k.pt.x)), y = static_cast<int>(std::lround(k.pt.y));
-          z = a.depth.z[static_cast<std::size_t>(y * a.depth.width + x)];
-          if (z <= 0 || std::abs(z - fa.depth[i]) > 0.05 * z) continue;
+          const double z_rendered = a.depth.z[static_cast<std::size_t>(y * a.depth.width + x)];
+          if (z_rendered <= 0 || std::abs(z_rendered - fa.depth[i]) > 0.05 * z_rendered) continue;
+          if (source == DepthSource::kRendered) z = z_rendered;
         }
         if (z > params.max_point_depth_m) continue;
         const Vec3 p_a((k.pt.x - scene.camera.cx()) * z / scene.camera.fx(), (k.pt.y - scene.camera.cy()) * z / scene.camera.fy(), z);
@@ -126,11 +133,11 @@ TEST(OrbMotionBias, ForwardMotionAlongS1) {
     const Vec3 mean = sum / n;
     const Vec3 sd = (sum2 / n - mean.cwiseProduct(mean)).cwiseSqrt();
     std::printf("%s depth: %d views, step %.2f m, mean error forward %.2f left %.2f up %.2f mm (sd %.2f %.2f %.2f)\n",
-                source == DepthSource::kStereo ? "stereo" : "rendered", n, step, 1e3 * mean.x(), 1e3 * mean.y(),
+                source == DepthSource::kStereo ? "stereo" : source == DepthSource::kRendered ? "rendered" : "agreeing stereo", n, step, 1e3 * mean.x(), 1e3 * mean.y(),
                 1e3 * mean.z(), 1e3 * sd.x(), 1e3 * sd.y(), 1e3 * sd.z());
     ASSERT_GT(n, 40);
     EXPECT_LT(std::abs(mean.z()), 0.012);  // measured 8 mm (either depth); the forward and sideways errors are smaller
-    EXPECT_LT(std::abs(mean.x()), 0.008);
+    EXPECT_LT(std::abs(mean.x()), source == DepthSource::kStereo ? 0.006 : 0.004);  // forward: measured 3.4 / 0.05 / 0.15 mm short
     EXPECT_LT(std::abs(mean.y()), 0.008);
     std::printf("  mean rotation error (camera axes x right, y down, z forward) %.4f %.4f %.4f deg\n", radToDeg(rot_sum.x() / n), radToDeg(rot_sum.y() / n), radToDeg(rot_sum.z() / n));
   }

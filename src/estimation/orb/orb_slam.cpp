@@ -151,7 +151,7 @@ TrackOutcome OrbSlam::process(const render::StereoImages& images, std::int64_t i
   }
   if (!lazy_stereo_ || keyframes_.empty()) addStereo(frame, images);  // else after the pose is ready
   TrackOutcome out;
-  last_candidates_ = last_matched_ = last_inliers_ = 0;
+  last_candidates_ = last_matched_ = last_temporary_matched_ = last_inliers_ = 0;
   // on every way out: the per-frame counts and the rest test; the frame's keypoints then
   // join the recent frames of later rest tests (the frame is not used after this)
   auto finish = [&](TrackOutcome& o) {
@@ -159,6 +159,7 @@ TrackOutcome OrbSlam::process(const render::StereoImages& images, std::int64_t i
     o.stereo = frame.has_stereo ? static_cast<int>(std::count_if(frame.depth.begin(), frame.depth.end(), [](float d) { return d > 0.0f; })) : 0;
     o.candidates = last_candidates_;
     o.matched = last_matched_;
+    o.temporary_matched = last_temporary_matched_;
     if (o.state == TrackState::kFailed) {
       o.inliers = last_inliers_;
       // the rest test: a failed frame whose image stood still (a stopped robot) tells the
@@ -507,6 +508,9 @@ bool OrbSlam::trackLocalMap(Frame& frame, const SE3& T_c_w_predicted, double rad
   }
   last_candidates_ = static_cast<int>(candidates.size());
   last_matched_ = matched;
+  last_temporary_matched_ = static_cast<int>(std::count_if(frame.match.begin(), frame.match.end(), [&](int m) {
+    return m >= 0 && points_[static_cast<std::size_t>(m)].temporary;
+  }));
   // pose-only optimization on the matches
   std::vector<Vec3> p_w;
   std::vector<ImageObservation> obs;

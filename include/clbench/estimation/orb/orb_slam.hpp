@@ -86,6 +86,7 @@ struct TrackOutcome {
   int stereo = 0;               ///< keypoints with a stereo match (0 while lazy stereo skipped it)
   int candidates = 0;           ///< local map points projected into the image (last search)
   int matched = 0;              ///< of them matched to a keypoint (last search)
+  int temporary_matched = 0;    ///< of the matched, the last frame's temporary points (last search)
   /// a loop closure corrected the map after the pose was ready: the estimate's world
   /// frame moves, new T_w_c = world_correction * old (the outcome's T_w_c is in the old one)
   std::optional<SE3> world_correction;
@@ -149,7 +150,7 @@ class OrbSlam {
   void dropTemporaryPoints(Frame& frame);
   void rememberLastFrame(const Frame& frame, bool keyframe);
   bool trackLocalMap(Frame& frame, const SE3& T_c_w_predicted, double radius_px, std::int64_t stamp);
-  int last_candidates_ = 0, last_matched_ = 0, last_inliers_ = 0;  ///< of the last trackLocalMap call (diagnostics)
+  int last_candidates_ = 0, last_matched_ = 0, last_temporary_matched_ = 0, last_inliers_ = 0;  ///< of the last trackLocalMap call (diagnostics)
   bool relocalize(Frame& frame, const SE3& T_c_w_predicted, std::int64_t stamp);
   /// m: how far from the prediction a relocalized pose may be at frame `stamp`
   double relocalizationBoundM(std::int64_t stamp) const;
