@@ -6,7 +6,6 @@ gf:
   keyframe_track_ratio: 0.5  # of at most the budget's 100 matches (orb_slam.cpp needKeyframe)
   reloc_max_jump_m: 1.0  # right after a loss; then 0.5 m more per second lost (dead reckoning drifts; a far jump soon after a loss is a wrong place)
   reloc_jump_growth_mps: 0.5
-  lost_after_failures: 30  # 1 s of failed frames on the IMU's dead reckoning before the status is lost and the controller stops (msckf: lost_after_s 1); l1 closed loop 0.336 / 0.116 m at 0.5 / 1.0 m/s against 0.703 / 0.284 with 3
   temporary_points: fallback  # the last frame's unmapped points only where the map cannot fill the budget: open loop 0.119 m against 0.167 with always (constant 30 ms latency), 0.142 against 0.174 measured; closed loop within the run-to-run spread (docs/estimators/orb.md)
   good_features:
     budget: 100

@@ -7,4 +7,3 @@ orb:
   min_inliers: 20
   reloc_max_jump_m: 1.0  # right after a loss; then 0.5 m more per second lost (dead reckoning drifts; a far jump soon after a loss is a wrong place)
   reloc_jump_growth_mps: 0.5
-  lost_after_failures: 30  # 1 s of failed frames on the IMU's dead reckoning before the status is lost and the controller stops (as gf); closed loop l1 / l2 at 1.5 m/s: 0.103 / 0.135 m against failed (11.4 m) / 4.73 m with 3, the robot standing still after losses

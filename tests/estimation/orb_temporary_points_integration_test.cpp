@@ -18,7 +18,6 @@ namespace {
 constexpr int kBudget = 60;
 
 struct FrameCounts {
-  int candidates = 0;  ///< map and temporary points projected into the image
   int matched = 0;
   int temporary = 0;   ///< of the matched
   bool tracked = false;
@@ -46,7 +45,7 @@ std::vector<FrameCounts> drive(TemporaryPoints policy) {
   for (int i = 0; i < 45; ++i, x -= 0.03) {
     const SE3 T = Pose2{x, -5.0, degToRad(180.0)}.toSE3() * render::defaultLeftCameraMount();
     const TrackOutcome o = slam.process(scene.renderer->renderStereo(T, noise, false), i, T, std::nullopt, [] {});
-    out.push_back({o.candidates, o.matched, o.temporary_matched, o.state == TrackState::kTracked});
+    out.push_back({o.matched, o.temporary_matched, o.state == TrackState::kTracked});
   }
   return out;
 }
@@ -62,7 +61,7 @@ TEST(OrbTemporaryPoints, UnderABudgetTheyAreMatchedAlwaysAfterTheMapOrNever) {
   for (const auto* run : {&always, &fallback, &off}) {
     for (std::size_t i = 1; i < run->size(); ++i) EXPECT_TRUE((*run)[i].tracked) << "frame " << i;
   }
-  // always: temporary points take budget places although map candidates are left over
+  // always: temporary points ranked first take places in a full budget
   int crowded = 0;
   for (const FrameCounts& f : always) crowded += f.matched == kBudget && f.temporary > 0;
   EXPECT_GT(crowded, 5);

@@ -66,7 +66,10 @@ struct OrbParams {
   int min_inliers = 20;                 ///< quality test: fewer pose-only inliers fail the frame
   double max_prediction_offset_m = 0.08;  ///< quality test: a tracked camera farther than this from the IMU-propagated prediction fails the frame
   int reinit_after_failures = 15;       ///< failed frames in a row before a new start from the frame's stereo points at the predicted pose
-  int lost_after_failures = 3;          ///< consecutive failed frames before the status is lost
+  /// consecutive failed frames before the status is lost and the controller stops: 1 s at 30 Hz
+  /// on the IMU's dead reckoning, as msckf's lost_after_s (3 let the robot stand still after
+  /// short losses while the path ran on; docs/estimators/orb.md "Lost after 1 s")
+  int lost_after_failures = 30;
   double tilt_prior_sigma_deg = 0.1;    ///< deg, std dev of the IMU-propagated roll and pitch as a prior in pose-only optimization and local bundle adjustment (0: none)
   /// where the heading prior comes from: kGyro, the gyro's orientation integrated from the
   /// start (its std dev grows with the gyro's noise, GyroAttitude), heading_prior_sigma_deg
