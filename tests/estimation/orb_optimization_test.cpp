@@ -17,11 +17,12 @@ Vec2 project(const SE3& T_c_w, const Vec3& p_w) {
   return Vec2(kCamera.fx() * p.x() / p.z() + kCamera.cx(), kCamera.fy() * p.y() / p.z() + kCamera.cy());
 }
 
-/// The exact observation of p_w from T_c_w; stereo when asked.
-ImageObservation observe(const SE3& T_c_w, const Vec3& p_w, bool stereo) {
+/// The exact observation of p_w from T_c_w; stereo when asked (disparity_info 0: the right x
+/// as a pixel).
+ImageObservation observe(const SE3& T_c_w, const Vec3& p_w, bool stereo, double disparity_info = 0.0) {
   const Vec3 p = T_c_w * p_w;
   const Vec2 uv = project(T_c_w, p_w);
-  return ImageObservation{uv, stereo ? uv.x() - kCamera.fx() * kCamera.baseline / p.z() : -1.0, 1.0};
+  return ImageObservation{uv, stereo ? uv.x() - kCamera.fx() * kCamera.baseline / p.z() : -1.0, 1.0, disparity_info};
 }
 
 /// Points 1.5-8 m in front of a camera at T_c_w, spread over its image.
@@ -61,12 +62,29 @@ TEST(OrbStereoTriangulation, ADisparityGivesTheKnownPoint) {
   EXPECT_TRUE(std::isinf(reprojectionChi2(kCamera, SE3::Identity(), -p_c, ImageObservation{Vec2(u, v), u_right, 1.0})));
 }
 
+TEST(OrbStereoTriangulation, TheDisparityResidualIgnoresAShiftTheRightXShares) {
+  const Vec3 p_c(0.7, -0.4, 3.2);
+  const double u = kCamera.fx() * p_c.x() / p_c.z() + kCamera.cx(), v = kCamera.fy() * p_c.y() / p_c.z() + kCamera.cy();
+  const double d = kCamera.fx() * kCamera.baseline / p_c.z();
+  // the keypoint 1 px off in x, its right match (the same patch) with it: only the u residual
+  const ImageObservation shifted{Vec2(u + 1.0, v), u + 1.0 - d, 0.25, 4.0};
+  EXPECT_NEAR(reprojectionChi2(kCamera, SE3::Identity(), p_c, shifted), 0.25, 1e-9);
+  // the right x as a pixel (disparity_info 0) counts the shift twice
+  ImageObservation as_pixel = shifted;
+  as_pixel.disparity_info = 0.0;
+  EXPECT_NEAR(reprojectionChi2(kCamera, SE3::Identity(), p_c, as_pixel), 0.5, 1e-9);
+  // a disparity 0.5 px off: its own information, 4 x 0.25
+  const ImageObservation off{Vec2(u, v), u - d - 0.5, 0.25, 4.0};
+  EXPECT_NEAR(reprojectionChi2(kCamera, SE3::Identity(), p_c, off), 1.0, 1e-9);
+}
+
 TEST(OrbPoseOnly, ExactCorrespondencesRecoverThePose) {
   Rng rng(11);
   const SE3 T_c_w = makeSE3(rotationFromRollPitchYaw(0.1, -0.3, 2.0), Vec3(1.0, -2.0, 0.5));
   const std::vector<Vec3> p_w = pointsInView(T_c_w, 80, rng);
   std::vector<ImageObservation> obs;
-  for (std::size_t i = 0; i < p_w.size(); ++i) obs.push_back(observe(T_c_w, p_w[i], i % 2 == 0));
+  // monocular, stereo with the right x as a pixel, stereo with the disparity
+  for (std::size_t i = 0; i < p_w.size(); ++i) obs.push_back(observe(T_c_w, p_w[i], i % 2 == 0, i % 4 == 0 ? 25.0 : 0.0));
   const SE3 start = perturb(T_c_w, 0.08, degToRad(3.0), rng);
   const PoseOnlyResult r = optimizePose(kCamera, start, p_w, obs);
   EXPECT_LT(poseError(r.T_c_w, T_c_w), 1e-6);
@@ -104,7 +122,7 @@ TEST(OrbBundleAdjustment, ASmallMapConvergesToTheTruth) {
       const SE3& T = truth[static_cast<std::size_t>(k)];
       const Vec2 uv = project(T, points[j]);
       if (uv.x() < 0 || uv.y() < 0 || uv.x() > kCamera.width || uv.y() > kCamera.height) continue;
-      bp.edges.push_back({k, static_cast<int>(j), observe(T, points[j], (j + static_cast<std::size_t>(k)) % 2 == 0)});
+      bp.edges.push_back({k, static_cast<int>(j), observe(T, points[j], (j + static_cast<std::size_t>(k)) % 2 == 0, j % 3 == 0 ? 25.0 : 0.0)});
     }
   }
   const std::vector<bool> outlier = bundleAdjust(kCamera, bp, BundleOptions{30});

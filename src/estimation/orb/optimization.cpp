@@ -35,7 +35,7 @@ struct Intrinsics {
       : fx(c.fx()), fy(c.fy()), cx(c.cx()), cy(c.cy()), bf(c.fx() * c.baseline) {}
 };
 
-/// Whitened reprojection residuals (2: left u, v; 3: and right u) of a world point.
+/// Whitened reprojection residuals (2: left u, v; 3: and the disparity or right u) of a world point.
 template <typename T>
 bool residuals(const Intrinsics& k, const ImageObservation& o, double sqrt_info, const T* pose, const T* p_w, T* r) {
   T p_c[3];
@@ -46,7 +46,13 @@ bool residuals(const Intrinsics& k, const ImageObservation& o, double sqrt_info,
   const T u = T(k.fx) * p_c[0] * inv_z + T(k.cx);
   r[0] = T(sqrt_info) * (u - T(o.uv.x()));
   r[1] = T(sqrt_info) * (T(k.fy) * p_c[1] * inv_z + T(k.cy) - T(o.uv.y()));
-  if (o.stereo()) r[2] = T(sqrt_info) * (u - T(k.bf) * inv_z - T(o.u_right));
+  if (o.stereo()) {
+    if (o.disparity_info > 0.0) {
+      r[2] = T(std::sqrt(o.disparity_info)) * (T(k.bf) * inv_z - T(o.uv.x() - o.u_right));
+    } else {
+      r[2] = T(sqrt_info) * (u - T(k.bf) * inv_z - T(o.u_right));
+    }
+  }
   return true;
 }
 
@@ -141,11 +147,17 @@ double reprojectionChi2(const render::CameraParams& camera, const SE3& T_c_w, co
   const double u = k.fx * p_c.x() / p_c.z() + k.cx;
   const double v = k.fy * p_c.y() / p_c.z() + k.cy;
   double e2 = (u - obs.uv.x()) * (u - obs.uv.x()) + (v - obs.uv.y()) * (v - obs.uv.y());
+  double chi2 = obs.info * e2;
   if (obs.stereo()) {
-    const double ur = u - k.bf / p_c.z() - obs.u_right;
-    e2 += ur * ur;
+    if (obs.disparity_info > 0.0) {
+      const double ed = k.bf / p_c.z() - (obs.uv.x() - obs.u_right);
+      chi2 += obs.disparity_info * ed * ed;
+    } else {
+      const double ur = u - k.bf / p_c.z() - obs.u_right;
+      chi2 += obs.info * ur * ur;
+    }
   }
-  return obs.info * e2;
+  return chi2;
 }
 
 PoseOnlyResult optimizePose(const render::CameraParams& camera, const SE3& T_c_w0, const std::vector<Vec3>& p_w,

@@ -8,6 +8,8 @@ void OrbParams::visit(config::Visitor& v) {
   using config::positive;
   v.field("stereo", stereo, {.doc = "ORB stereo front end"});
   v.field("pixel_sigma_px", pixel_sigma_px, {.unit = "px", .doc = "std dev of a level-0 keypoint position (times the level's scale)", .rule = positive()});
+  v.field("disparity_sigma_px", disparity_sigma_px,
+          {.unit = "px", .doc = "std dev of a level-0 stereo disparity (times the level's scale); 0: the right x as a pixel with pixel_sigma_px", .rule = atLeast(0.0)});
   v.field("search_radius_px", search_radius_px, {.unit = "px", .doc = "projection search radius at level 0", .rule = positive()});
   v.field("wide_search_radius_px", wide_search_radius_px, {.unit = "px", .doc = "search radius of the retry after a failed search", .rule = positive()});
   v.field("max_descriptor_distance", max_descriptor_distance, {.doc = "largest Hamming distance of a map-point match", .rule = inRange(1, 256)});

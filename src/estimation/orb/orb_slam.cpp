@@ -519,9 +519,7 @@ bool OrbSlam::trackLocalMap(Frame& frame, const SE3& T_c_w_predicted, double rad
     if (frame.match[i] < 0) continue;
     const cv::KeyPoint& kp = frame.keypoints[i];
     p_w.push_back(points_[static_cast<std::size_t>(frame.match[i])].p_w);
-    const double sigma = params_.pixel_sigma_px * std::pow(params_.stereo.scale_factor, kp.octave);
-    obs.push_back(ImageObservation{Vec2(kp.pt.x, kp.pt.y), frame.has_stereo ? static_cast<double>(frame.right_x[i]) : -1.0,
-                                   1.0 / (sigma * sigma)});
+    obs.push_back(observation(kp, frame.has_stereo ? static_cast<double>(frame.right_x[i]) : -1.0));
     kp_of.push_back(i);
   }
   if (static_cast<int>(obs.size()) < params_.min_inliers) return false;
@@ -634,8 +632,7 @@ OrbSlam::PointAlignment OrbSlam::alignToPoints(const std::vector<cv::KeyPoint>& 
     const double z = depth[i];
     q_c[j] = Vec3((kp.pt.x - camera_.cx()) * z / camera_.fx(), (kp.pt.y - camera_.cy()) * z / camera_.fy(), z);
     p_w[j] = points_[static_cast<std::size_t>(a.point[j])].p_w;
-    const double sigma = params_.pixel_sigma_px * std::pow(params_.stereo.scale_factor, kp.octave);
-    obs[j] = ImageObservation{Vec2(kp.pt.x, kp.pt.y), right_x[i], 1.0 / (sigma * sigma)};
+    obs[j] = observation(kp, right_x[i]);
   }
   // RANSAC over 3-point rigid alignments (the stereo points to the map's)
   SE3 best_T = T_c_w0;
@@ -858,8 +855,7 @@ void OrbSlam::fuseDuplicates(Frame& frame) {
       continue;
     }
     const cv::KeyPoint& key = frame.keypoints[static_cast<std::size_t>(kp)];
-    const double sigma = params_.pixel_sigma_px * std::pow(params_.stereo.scale_factor, key.octave);
-    const ImageObservation obs{Vec2(key.pt.x, key.pt.y), -1.0, 1.0 / (sigma * sigma)};
+    const ImageObservation obs = observation(key, -1.0);
     if (reprojectionChi2(camera_, frame.T_c_w, points_[static_cast<std::size_t>(other)].p_w, obs) > kChi2Mono) continue;
     const bool keep_winner = points_[static_cast<std::size_t>(winner)].observations.size() >=
                              points_[static_cast<std::size_t>(other)].observations.size();
@@ -1003,6 +999,12 @@ void OrbSlam::insertKeyframe(const Frame& frame, std::int64_t index, bool adjust
   if (id > 0 && adjust) localBundleAdjustment(id);
 }
 
+ImageObservation OrbSlam::observation(const cv::KeyPoint& kp, double right_x) const {
+  const double scale = std::pow(params_.stereo.scale_factor, kp.octave);
+  const double sigma = params_.pixel_sigma_px * scale, sigma_d = params_.disparity_sigma_px * scale;
+  return {Vec2(kp.pt.x, kp.pt.y), right_x, 1.0 / (sigma * sigma), sigma_d > 0.0 ? 1.0 / (sigma_d * sigma_d) : 0.0};
+}
+
 void OrbSlam::markBad(int point) {
   MapPoint& mp = points_[static_cast<std::size_t>(point)];
   mp.bad = true;
@@ -1073,9 +1075,7 @@ void OrbSlam::localBundleAdjustment(int keyframe) {
       if (it == pose_index.end()) continue;
       const KeyFrame& k = keyframes_[static_cast<std::size_t>(kf)];
       const cv::KeyPoint& key = k.keypoints[static_cast<std::size_t>(kp)];
-      const double sigma = params_.pixel_sigma_px * std::pow(params_.stereo.scale_factor, key.octave);
-      bp.edges.push_back({it->second, static_cast<int>(j),
-                          ImageObservation{Vec2(key.pt.x, key.pt.y), k.right_x[static_cast<std::size_t>(kp)], 1.0 / (sigma * sigma)}});
+      bp.edges.push_back({it->second, static_cast<int>(j), observation(key, k.right_x[static_cast<std::size_t>(kp)])});
       edge_obs.emplace_back(kf, kp);
     }
   }

@@ -7,9 +7,11 @@
 ///   covisible keyframes, the others that see its points held fixed (sparse Schur).
 ///
 /// Poses are T_c_w (world to the left camera's optical frame: z forward, x right, y down).
-/// A stereo observation has a right-image x coordinate as a third residual (rectified rig,
-/// right camera `baseline` m along +x); a monocular one has none. Residuals are in pixels,
-/// whitened by `info` = 1 / sigma^2 (sigma: the keypoint's pyramid scale, px).
+/// A stereo observation has a third residual (rectified rig, right camera `baseline` m along
+/// +x): its disparity u - u_right against bf / z, whitened by `disparity_info`; or, with
+/// disparity_info 0, the right-image x as a pixel like u and v. A monocular one has none.
+/// Residuals are in pixels, u and v whitened by `info` = 1 / sigma^2 (sigma: the keypoint's
+/// pyramid scale, px).
 #include <vector>
 
 #include "clbench/core/geometry.hpp"
@@ -22,10 +24,14 @@ inline constexpr double kChi2Mono = 5.991;
 inline constexpr double kChi2Stereo = 7.815;
 
 /// An image observation: left pixel (u, v), right x (< 0: monocular), information.
+/// The right x is found by matching the left keypoint's patch along the row, so it shares
+/// the keypoint's position error; their difference, the disparity, is far more exact and
+/// has its own information.
 struct ImageObservation {
   Vec2 uv = Vec2::Zero();  ///< px
   double u_right = -1.0;   ///< px; < 0: no stereo match
-  double info = 1.0;       ///< 1/px^2
+  double info = 1.0;       ///< 1/px^2, of u and v
+  double disparity_info = 0.0;  ///< 1/px^2, of the disparity u - u_right; 0: u_right is a pixel with `info`
   bool stereo() const { return u_right >= 0.0; }
 };
 

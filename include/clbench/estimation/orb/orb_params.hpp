@@ -58,6 +58,10 @@ struct OrbParams {
 
   // tracking
   double pixel_sigma_px = 2.0;          ///< px, std dev of a level-0 keypoint position (times the level's scale); the rendered noise moves FAST corners by ~1-2 px
+  /// px, std dev of a level-0 stereo match's disparity (times the level's scale); the right x
+  /// is the left patch found along the row, so it shares the keypoint's error and the
+  /// disparity is far more exact (0: the right x as a pixel with pixel_sigma_px, as ORB-SLAM2)
+  double disparity_sigma_px = 0.0;
   double search_radius_px = 10.0;       ///< px at level 0 (times the level's scale): projection search
   double wide_search_radius_px = 30.0;  ///< px, the retry after a failed frame
   int max_descriptor_distance = 100;     ///< largest Hamming distance of a map-point match

@@ -166,6 +166,8 @@ class OrbSlam {
   void fuseDuplicates(Frame& frame);
   void replacePoint(int drop, int keep);
   int createPoint(const KeyFrame& kf, int kf_id, int keypoint);
+  /// The keypoint as an observation, whitened by its pyramid level (right_x < 0: monocular).
+  ImageObservation observation(const cv::KeyPoint& kp, double right_x) const;
   /// Stereo keypoints matched by descriptor to map points `points` (radius_px > 0: only
   /// keypoints within radius_px of the point's projection from T_c_w0, with the projection
   /// search's distance and ratio; else all, with relocalization's), aligned by RANSAC over
