@@ -4,8 +4,7 @@ id: gf
 gf:
   min_inliers: 12  # closed loop at 1.0 m/s: 12 of 12 episodes ok, against 10 of 12 with 20 (l1 lost at its dark wall); docs/estimators/orb.md
   keyframe_track_ratio: 0.5  # of at most the budget's 100 matches (orb_slam.cpp needKeyframe)
-  disparity_sigma_px: 0.3  # the stereo residual as a disparity with its own sigma: closed loop, ADIS16448, 17 episodes without l1 at 0.5 m/s 0.143 m against 0.217; open loop 0.105 against 0.119 (constant 30 ms; docs/estimators/orb.md "Disparity")
-  reloc_from_tracking: false  # at l1's dark wall chains of frames 0.1-0.16 m off the IMU prediction relocalized from tracking, right after accepted frames, and pulled the map off (l1 at 0.5 m/s closed loop 0.27 m against 0.79, constant 7 ms)
+  disparity_sigma_px: 0.3  # the stereo residual as a disparity with its own sigma: closed loop, ADIS16448, 17 episodes without l1 at 0.5 m/s 0.143 m against 0.216; open loop 0.105 against 0.119 (constant 30 ms; docs/estimators/orb.md "Disparity")
   reloc_max_jump_m: 1.0  # right after a loss; then 0.5 m more per second lost (dead reckoning drifts; a far jump soon after a loss is a wrong place)
   reloc_jump_growth_mps: 0.5
   temporary_points: fallback  # the last frame's unmapped points only where the map cannot fill the budget: open loop 0.119 m against 0.167 with always (constant 30 ms latency), 0.142 against 0.174 measured; closed loop within the run-to-run spread (docs/estimators/orb.md)
