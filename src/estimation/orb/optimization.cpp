@@ -35,6 +35,17 @@ struct Intrinsics {
       : fx(c.fx()), fy(c.fy()), cx(c.cx()), cy(c.cy()), bf(c.fx() * c.baseline) {}
 };
 
+/// The stereo residual of a point whose left u is `u` and bf / z is `bf_z`, unwhitened (px):
+/// the disparity u - u_right against bf / z, or, with disparity_info 0, the right u as a pixel.
+template <typename T>
+T stereoResidual(const ImageObservation& o, const T& u, const T& bf_z) {
+  if (o.disparity_info > 0.0) return bf_z - T(o.uv.x() - o.u_right);
+  return u - bf_z - T(o.u_right);
+}
+
+/// The information (1/px^2) of stereoResidual.
+double stereoInfo(const ImageObservation& o) { return o.disparity_info > 0.0 ? o.disparity_info : o.info; }
+
 /// Whitened reprojection residuals (2: left u, v; 3: and the disparity or right u) of a world point.
 template <typename T>
 bool residuals(const Intrinsics& k, const ImageObservation& o, double sqrt_info, const T* pose, const T* p_w, T* r) {
@@ -46,13 +57,7 @@ bool residuals(const Intrinsics& k, const ImageObservation& o, double sqrt_info,
   const T u = T(k.fx) * p_c[0] * inv_z + T(k.cx);
   r[0] = T(sqrt_info) * (u - T(o.uv.x()));
   r[1] = T(sqrt_info) * (T(k.fy) * p_c[1] * inv_z + T(k.cy) - T(o.uv.y()));
-  if (o.stereo()) {
-    if (o.disparity_info > 0.0) {
-      r[2] = T(std::sqrt(o.disparity_info)) * (T(k.bf) * inv_z - T(o.uv.x() - o.u_right));
-    } else {
-      r[2] = T(sqrt_info) * (u - T(k.bf) * inv_z - T(o.u_right));
-    }
-  }
+  if (o.stereo()) r[2] = T(std::sqrt(stereoInfo(o))) * stereoResidual(o, u, T(k.bf) * inv_z);
   return true;
 }
 
@@ -149,13 +154,8 @@ double reprojectionChi2(const render::CameraParams& camera, const SE3& T_c_w, co
   double e2 = (u - obs.uv.x()) * (u - obs.uv.x()) + (v - obs.uv.y()) * (v - obs.uv.y());
   double chi2 = obs.info * e2;
   if (obs.stereo()) {
-    if (obs.disparity_info > 0.0) {
-      const double ed = k.bf / p_c.z() - (obs.uv.x() - obs.u_right);
-      chi2 += obs.disparity_info * ed * ed;
-    } else {
-      const double ur = u - k.bf / p_c.z() - obs.u_right;
-      chi2 += obs.info * ur * ur;
-    }
+    const double e = stereoResidual(obs, u, k.bf / p_c.z());
+    chi2 += stereoInfo(obs) * e * e;
   }
   return chi2;
 }
