@@ -72,9 +72,11 @@ VisualResult FusedPoseEstimator::processFrame(const StereoFrame& f, ReadyMark& m
   measured_status_ = EstimatorStatus::kTracking;
   measured_at_rest_ = false;
   measured_correction_.reset();
+  measured_covariance_.reset();
   if (const auto T = measure(f, mark)) {
     r.has_pose = true;
     r.T_w_b = *T;
+    r.pose_covariance = measured_covariance_;
   }
   r.status = measured_status_;
   r.at_rest = measured_at_rest_;
@@ -92,7 +94,10 @@ SE3 FusedPoseEstimator::predictedPose(TimeNs t_ns) const {
 
 void FusedPoseEstimator::deliver(const VisualResult& r) {
   if (status_ != EstimatorStatus::kDiverged) status_ = r.status;
-  if (r.has_pose) filter_.addPose(r.capture_ns, r.T_w_b * T_b_imu_);
+  if (r.has_pose) {
+    const Mat6 C = r.pose_covariance ? poseCovarianceAfterOffset(*r.pose_covariance, r.T_w_b.linear(), T_b_imu_) : Mat6::Zero();
+    filter_.addPose(r.capture_ns, r.T_w_b * T_b_imu_, C);
+  }
   if (r.at_rest) filter_.addZeroVelocity(r.capture_ns);
   if (r.world_correction) {
     filter_.applyWorldCorrection(*r.world_correction);

@@ -11,6 +11,10 @@ void FusionParams::visit(config::Visitor& v) {
   // the experiment's IMU part (FusedPoseEstimator), so filter and sensor always agree
   v.field("pose_sigma_p", pose_sigma_p, {.unit = "m", .doc = "position noise of a pose measurement", .rule = positive()});
   v.field("pose_sigma_q", pose_sigma_q, {.unit = "rad", .doc = "orientation noise of a pose measurement", .rule = positive()});
+  v.field("pose_covariance_scale", pose_covariance_scale,
+          {.doc = "a pose with its estimator's covariance C (orb/gf: the pose-only optimization's) gets noise "
+                  "diag(pose_sigma_p^2, pose_sigma_q^2) + scale^2 C; 0: the fixed sigmas alone",
+           .rule = atLeast(0.0)});
   v.field("zero_velocity_sigma", zero_velocity_sigma,
           {.unit = "m/s", .doc = "velocity noise of a zero-velocity measurement (orb/gf while lost with still images)", .rule = positive()});
   v.field("initial_sigma_p", initial_sigma_p, {.unit = "m", .rule = positive()});
@@ -21,6 +25,15 @@ void FusionParams::visit(config::Visitor& v) {
   v.field("history_s", history_s, {.unit = "s", .doc = "IMU history kept for delayed measurements", .rule = positive()});
   v.field("delay_compensation", delay_compensation,
           {.doc = "apply a late pose at its capture stamp (true) or as if current (false)"});
+}
+
+Mat6 poseCovarianceAfterOffset(const Mat6& C_w_x, const Mat3& R_w_x, const SE3& T_x_y) {
+  // p_y = p_x + R_w_x t_x_y, so dp_y = dp_x - R_w_x [t_x_y]x dtheta_x; R_w_y = R_w_x Exp(dtheta_x)
+  // R_x_y = R_w_y Exp(R_x_y^T dtheta_x)
+  Mat6 J = Mat6::Identity();
+  J.block<3, 3>(0, 3) = -R_w_x * hat(T_x_y.translation());
+  J.block<3, 3>(3, 3) = T_x_y.linear().transpose();
+  return J * C_w_x * J.transpose();
 }
 
 FusionFilter::FusionFilter(const FusionParams& params) : params_(params) {}
@@ -80,7 +93,7 @@ void FusionFilter::propagate(FusionState& s, TimeNs t_ns, const Vec3& gyro, cons
   s.P.diagonal() += q;
 }
 
-void FusionFilter::update(FusionState& s, const SE3& T_w_b) const {
+void FusionFilter::update(FusionState& s, const SE3& T_w_b, const Mat6& covariance) const {
   Eigen::Matrix<double, 6, 1> r;
   r.head<3>() = T_w_b.translation() - s.p_w;
   r.tail<3>() = logSO3(s.q_w_b.toRotationMatrix().transpose() * T_w_b.linear());
@@ -90,6 +103,7 @@ void FusionFilter::update(FusionState& s, const SE3& T_w_b) const {
   Eigen::Matrix<double, 6, 6> Rm = Eigen::Matrix<double, 6, 6>::Zero();
   Rm.diagonal() << Vec3::Constant(params_.pose_sigma_p * params_.pose_sigma_p),
       Vec3::Constant(params_.pose_sigma_q * params_.pose_sigma_q);
+  if (params_.pose_covariance_scale > 0.0) Rm += params_.pose_covariance_scale * params_.pose_covariance_scale * covariance;
   applyUpdate<6>(s, r, H, Rm);
 }
 
@@ -134,8 +148,8 @@ void FusionFilter::addImu(TimeNs t_ns, const Vec3& gyro, const Vec3& accel) {
   trimHistory();
 }
 
-MeasurementOutcome FusionFilter::addPose(TimeNs stamp_ns, const SE3& T_w_b) {
-  return addMeasurement(Event{stamp_ns, Kind::kPose, Vec3::Zero(), Vec3::Zero(), T_w_b});
+MeasurementOutcome FusionFilter::addPose(TimeNs stamp_ns, const SE3& T_w_b, const Mat6& covariance) {
+  return addMeasurement(Event{stamp_ns, Kind::kPose, Vec3::Zero(), Vec3::Zero(), T_w_b, covariance});
 }
 
 MeasurementOutcome FusionFilter::addZeroVelocity(TimeNs stamp_ns) {
@@ -153,9 +167,13 @@ void FusionFilter::applyWorldCorrection(const SE3& T_new_old) {
     s.q_w_b = Quat(R * s.q_w_b.toRotationMatrix()).normalized();
     s.P = G * s.P * G.transpose();
   }
+  Mat6 G_pose = Mat6::Identity();  // a pose's (position, attitude): only the position turns
+  G_pose.block<3, 3>(0, 0) = R;
   for (std::deque<Event>* events : {&events_, &pending_}) {
     for (Event& e : *events) {
-      if (e.kind == Kind::kPose) e.T_w_b = T_new_old * e.T_w_b;
+      if (e.kind != Kind::kPose) continue;
+      e.T_w_b = T_new_old * e.T_w_b;
+      e.covariance = G_pose * e.covariance * G_pose.transpose();
     }
   }
 }
@@ -193,7 +211,7 @@ MeasurementOutcome FusionFilter::insertMeasurement(const Event& m) {
         propagate(s, e.t_ns, events_[j].gyro, events_[j].accel);
       }
       if (e.kind == Kind::kPose) {
-        update(s, e.T_w_b);
+        update(s, e.T_w_b, e.covariance);
       } else {
         updateZeroVelocity(s);
       }

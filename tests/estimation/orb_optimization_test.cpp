@@ -91,6 +91,74 @@ TEST(OrbPoseOnly, ExactCorrespondencesRecoverThePose) {
   EXPECT_EQ(r.inliers, 80);
 }
 
+/// The pose error (position in the world, right perturbation of R_w_c) of `est` from `truth`.
+Eigen::Matrix<double, 6, 1> worldPoseError(const SE3& est_c_w, const SE3& truth_c_w) {
+  const SE3 e = est_c_w.inverse(), t = truth_c_w.inverse();
+  Eigen::Matrix<double, 6, 1> d;
+  d << e.translation() - t.translation(), logSO3(t.linear().transpose() * e.linear());
+  return d;
+}
+
+TEST(OrbPoseOnly, TheCovarianceIsTheSpreadOfThePoseUnderPixelNoise) {
+  // pixel noise of the observations' sigmas: the spread of the optimized pose over many
+  // draws against the covariance each optimization reports
+  Rng rng(21);
+  const SE3 T_c_w = makeSE3(rotationFromRollPitchYaw(0.05, -0.2, 0.7), Vec3(0.5, 1.0, -0.3));
+  const std::vector<Vec3> p_w = pointsInView(T_c_w, 40, rng);
+  const double sigma_px = 1.0, disparity_sigma_px = 0.3;
+  // one plain least-squares round: the covariance is that estimator's (the default four
+  // rounds, which drop the observations past the chi-square bound in between, spread
+  // about 25 % wider with these stereo points, 1.2-1.3 in variance)
+  PoseOnlyOptions least_squares;
+  least_squares.rounds = 1;
+  least_squares.iterations = 50;
+  constexpr int kDraws = 400;
+  Mat6 spread = Mat6::Zero();
+  Mat6 reported = Mat6::Zero();
+  for (int k = 0; k < kDraws; ++k) {
+    std::vector<ImageObservation> obs;
+    for (std::size_t i = 0; i < p_w.size(); ++i) {
+      ImageObservation o = observe(T_c_w, p_w[i], i % 4 != 0, 1.0 / (disparity_sigma_px * disparity_sigma_px));
+      o.info = 1.0 / (sigma_px * sigma_px);
+      const Vec2 n(sigma_px * rng.gaussian(), sigma_px * rng.gaussian());
+      if (o.stereo()) o.u_right += n.x() + disparity_sigma_px * rng.gaussian();  // the match shares the keypoint's u noise
+      o.uv += n;
+      obs.push_back(o);
+    }
+    const PoseOnlyResult r = optimizePose(kCamera, T_c_w, p_w, obs, least_squares);
+
+    ASSERT_TRUE(r.covariance_w_c.has_value());
+    const Eigen::Matrix<double, 6, 1> d = worldPoseError(r.T_c_w, T_c_w);
+    spread += d * d.transpose() / kDraws;
+    reported += *r.covariance_w_c / kDraws;
+  }
+  // each direction's variance within 20 % (400 draws: about 7 % sampling error; the
+  // covariance counts only the inliers after the round, about 95 % of the observations),
+  // and the cross terms where the spread has them
+  for (int i = 0; i < 6; ++i) {
+    EXPECT_NEAR(spread(i, i) / reported(i, i), 1.0, 0.2) << "direction " << i;
+  }
+  const Eigen::Matrix<double, 6, 1> s = reported.diagonal().cwiseSqrt();
+  const Mat6 correlation_spread = s.cwiseInverse().asDiagonal() * spread * s.cwiseInverse().asDiagonal();
+  const Mat6 correlation_reported = s.cwiseInverse().asDiagonal() * reported * s.cwiseInverse().asDiagonal();
+  EXPECT_LT((correlation_spread - correlation_reported).cwiseAbs().maxCoeff(), 0.2);
+  // a far wall: points 6-8 m away in a narrow patch leave the pose looser along the optical
+  // axis than the spread-out view does
+  std::vector<Vec3> wall;
+  for (int i = 0; i < 40; ++i) {
+    const double z = rng.uniform(6.0, 8.0), u = rng.uniform(330.0, 420.0), v = rng.uniform(200.0, 280.0);
+    wall.push_back(T_c_w.inverse() * Vec3((u - kCamera.cx()) * z / kCamera.fx(), (v - kCamera.cy()) * z / kCamera.fy(), z));
+  }
+  std::vector<ImageObservation> wall_obs;
+  for (const Vec3& p : wall) wall_obs.push_back(observe(T_c_w, p, true, 1.0 / (disparity_sigma_px * disparity_sigma_px)));
+  const PoseOnlyResult far = optimizePose(kCamera, T_c_w, wall, wall_obs, least_squares);
+  ASSERT_TRUE(far.covariance_w_c.has_value());
+  const Vec3 axis_w = T_c_w.inverse().linear().col(2);  // the optical axis in the world
+  const double along_far = axis_w.dot(far.covariance_w_c->topLeftCorner<3, 3>() * axis_w);
+  const double along_near = axis_w.dot(reported.topLeftCorner<3, 3>() * axis_w);
+  EXPECT_GT(along_far, 10.0 * along_near);
+}
+
 TEST(OrbPoseOnly, GrossOutliersAreRejected) {
   Rng rng(12);
   const SE3 T_c_w = makeSE3(rotationFromRollPitchYaw(0.0, 0.2, -1.0), Vec3(-3.0, 1.0, 0.3));

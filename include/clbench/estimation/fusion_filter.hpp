@@ -27,6 +27,9 @@ struct FusionParams {
   double accel_random_walk = 8e-5;        ///< m/s^3/sqrt(Hz)
   double pose_sigma_p = 0.005;            ///< m, position noise of a pose measurement
   double pose_sigma_q = 0.005;            ///< rad, orientation noise of a pose measurement
+  /// A pose that comes with its estimator's covariance C gets the noise diag(pose_sigma_p^2,
+  /// pose_sigma_q^2) + pose_covariance_scale^2 C; 0: the fixed sigmas alone (C ignored).
+  double pose_covariance_scale = 0.0;
   double zero_velocity_sigma = 0.01;      ///< m/s, noise of a zero-velocity measurement (the body at rest)
   double initial_sigma_p = 1e-3;          ///< m
   double initial_sigma_v = 1e-2;          ///< m/s
@@ -60,6 +63,10 @@ enum class MeasurementOutcome {
   kPending,      ///< stamped after the latest IMU sample; applied once the IMU reaches it
 };
 
+/// The covariance of the pose T_w_y = T_w_x T_x_y from C_w_x, that of T_w_x, for a fixed
+/// offset T_x_y; both over (position in the world, right perturbation of the attitude).
+Mat6 poseCovarianceAfterOffset(const Mat6& C_w_x, const Mat3& R_w_x, const SE3& T_x_y);
+
 class FusionFilter {
  public:
   explicit FusionFilter(const FusionParams& params);
@@ -76,7 +83,9 @@ class FusionFilter {
   /// An absolute pose of the body frame stamped at its capture time `t_ns` (at or before
   /// the latest IMU sample). Applied on the buffered state, then replayed to now; with
   /// `delay_compensation` off, applied at the latest IMU sample instead.
-  MeasurementOutcome addPose(TimeNs t_ns, const SE3& T_w_b);
+  /// `covariance`: the estimator's own of the pose, over (position in the world, right
+  /// perturbation of the attitude), scaled and added to the fixed noise (FusionParams).
+  MeasurementOutcome addPose(TimeNs t_ns, const SE3& T_w_b, const Mat6& covariance = Mat6::Zero());
   /// The body at rest at `t_ns` (a zero-velocity update: v_w = 0 with
   /// `zero_velocity_sigma`), stamped and replayed like a pose.
   MeasurementOutcome addZeroVelocity(TimeNs t_ns);
@@ -103,9 +112,10 @@ class FusionFilter {
     Kind kind;
     Vec3 gyro, accel;  // IMU reading
     SE3 T_w_b;         // pose measurement
+    Mat6 covariance = Mat6::Zero();  // its estimator's covariance
   };
   void propagate(FusionState& s, TimeNs t_ns, const Vec3& gyro, const Vec3& accel) const;
-  void update(FusionState& s, const SE3& T_w_b) const;
+  void update(FusionState& s, const SE3& T_w_b, const Mat6& covariance) const;
   void updateZeroVelocity(FusionState& s) const;
   /// The EKF update of a measurement (a pose or a zero velocity) on state s.
   template <int N>

@@ -125,6 +125,42 @@ ceres::CostFunction* bundleCost(const Intrinsics& k, const ImageObservation& o) 
 
 double threshold(const ImageObservation& o) { return o.stereo() ? kChi2Stereo : kChi2Mono; }
 
+/// PoseOnlyResult::covariance_w_c of the pose T_c_w and its inlier observations.
+std::optional<Mat6> poseCovariance(const Intrinsics& k, const SE3& T_c_w, const std::vector<Vec3>& p_w,
+                                   const std::vector<ImageObservation>& obs, const std::vector<bool>& inlier) {
+  PoseBlock pose = toBlock(T_c_w);
+  const double* const parameters[] = {pose.data()};
+  Mat6 info = Mat6::Zero();  // in the block's parameters (angle-axis of R_c_w, t_c_w)
+  for (std::size_t i = 0; i < obs.size(); ++i) {
+    if (!inlier[i]) continue;
+    const std::unique_ptr<ceres::CostFunction> cost(poseCost(k, obs[i], p_w[i]));
+    Eigen::Matrix<double, 3, 6, Eigen::RowMajor> J;
+    double r[3];
+    double* jacobians[] = {J.data()};
+    if (!cost->Evaluate(parameters, r, jacobians)) continue;
+    const int m = cost->num_residuals();
+    info += J.topRows(m).transpose() * J.topRows(m);
+  }
+  // the block's parameters to T_w_c's (position, right perturbation), by central differences
+  const double h = 1e-6;
+  const SE3 T_w_c = T_c_w.inverse();
+  Mat6 D;
+  for (int j = 0; j < 6; ++j) {
+    PoseBlock plus = pose, minus = pose;
+    plus[static_cast<std::size_t>(j)] += h;
+    minus[static_cast<std::size_t>(j)] -= h;
+    const SE3 a = fromBlock(plus).inverse(), b = fromBlock(minus).inverse();
+    D.block<3, 1>(0, j) = (a.translation() - b.translation()) / (2.0 * h);
+    D.block<3, 1>(3, j) =
+        (logSO3(T_w_c.linear().transpose() * a.linear()) - logSO3(T_w_c.linear().transpose() * b.linear())) / (2.0 * h);
+  }
+  const Eigen::LDLT<Mat6> ldlt(info);
+  if (ldlt.info() != Eigen::Success || !ldlt.isPositive() || (ldlt.vectorD().array() <= 0.0).any()) return std::nullopt;
+  const Mat6 covariance = D * ldlt.solve(Mat6::Identity()) * D.transpose();
+  if (!covariance.allFinite()) return std::nullopt;
+  return 0.5 * (covariance + covariance.transpose());
+}
+
 }  // namespace
 
 TiltPrior TiltPrior::inMovedWorld(const Mat3& R_new_old) const {
@@ -193,6 +229,7 @@ PoseOnlyResult optimizePose(const render::CameraParams& camera, const SE3& T_c_w
     }
   }
   out.inliers = static_cast<int>(std::count(out.inlier.begin(), out.inlier.end(), true));
+  out.covariance_w_c = poseCovariance(k, out.T_c_w, p_w, obs, out.inlier);
   return out;
 }
 

@@ -6,6 +6,8 @@
 #include <string>
 #include <memory>
 
+#include <Eigen/Eigenvalues>
+
 #include "clbench/core/log.hpp"
 #include "clbench/estimation/baselines.hpp"
 #include "clbench/estimation/orb/orb_slam.hpp"
@@ -111,7 +113,8 @@ class OrbEstimator final : public FusedPoseEstimator {
                  out.offset_m >= 0.0 ? "prediction off by " + std::to_string(out.offset_m) + " m" : std::string("no pose"),
                  out.keyframe ? ", keyframe" : "", out.at_rest ? ", at rest" : "", loopText(out), posed ? ", camera at " : "",
                  posed ? vectorText(out.T_w_c.translation()) : std::string(),
-                 posed ? tiltText((out.T_w_c * T_b_cl_.inverse()).linear()) : std::string());
+                 posed ? tiltText((out.T_w_c * T_b_cl_.inverse()).linear()) : std::string(),
+                 posed && out.covariance_w_c ? ", position sigma " + std::to_string(1e3 * std::sqrt(out.covariance_w_c->topLeftCorner<3, 3>().selfadjointView<Eigen::Lower>().eigenvalues().maxCoeff())) + " mm" : std::string());
     }
     if (out.world_correction) reportWorldCorrection(*out.world_correction);
     switch (out.state) {
@@ -129,6 +132,7 @@ class OrbEstimator final : public FusedPoseEstimator {
       case TrackState::kTracked:
       case TrackState::kRelocalized:
         failures_ = 0;
+        if (out.covariance_w_c) reportPoseCovariance(poseCovarianceAfterOffset(*out.covariance_w_c, out.T_w_c.linear(), T_b_cl_.inverse()));
         return out.T_w_c * T_b_cl_.inverse();
     }
     return std::nullopt;

@@ -87,6 +87,7 @@ struct OrbSlam::Frame {
   TiltPrior tilt;       ///< from the predicted pose
   int inliers = 0;      ///< pose-only inliers
   int map_inliers = 0;  ///< of them map points (not temporary)
+  std::optional<Mat6> covariance_w_c;  ///< of the pose-only optimization that gave T_c_w
 };
 
 OrbSlam::OrbSlam(const OrbParams& params, const render::CameraParams& camera, Rng rng, int budget,
@@ -259,6 +260,7 @@ TrackOutcome OrbSlam::process(const render::StereoImages& images, std::int64_t i
   failures_ = 0;
   last_tracked_frame_ = index;
   out.T_w_c = frame.T_c_w.inverse();
+  out.covariance_w_c = frame.covariance_w_c;
   out.inliers = frame.inliers;
   out.offset_m = (out.T_w_c.translation() - T_w_c_predicted.translation()).norm();
   ready();
@@ -530,6 +532,7 @@ bool OrbSlam::trackLocalMap(Frame& frame, const SE3& T_c_w_predicted, double rad
   if (res.inliers < params_.min_inliers) return false;
   frame.T_c_w = res.T_c_w;
   frame.inliers = res.inliers;
+  frame.covariance_w_c = res.covariance_w_c;
   frame.map_inliers = 0;
   for (std::size_t j = 0; j < kp_of.size(); ++j) {
     if (res.inlier[j]) {

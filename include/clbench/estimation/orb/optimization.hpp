@@ -12,6 +12,7 @@
 /// disparity_info 0, the right-image x as a pixel like u and v. A monocular one has none.
 /// Residuals are in pixels, u and v whitened by `info` = 1 / sigma^2 (sigma: the keypoint's
 /// pyramid scale, px).
+#include <optional>
 #include <vector>
 
 #include "clbench/core/geometry.hpp"
@@ -80,6 +81,11 @@ struct PoseOnlyResult {
   SE3 T_c_w = SE3::Identity();
   std::vector<bool> inlier;  ///< per observation, after the last round
   int inliers = 0;
+  /// The covariance of the camera pose T_w_c (position in the world, then the right
+  /// perturbation of R_w_c: R_w_c Exp(dtheta)) that the inliers' reprojection residuals
+  /// alone give at the optimum, the inverse of their Gauss-Newton information (the tilt
+  /// prior left out: it is the IMU's, not the image's); nullopt when that is singular.
+  std::optional<Mat6> covariance_w_c;
 };
 
 /// Optimizes T_c_w from `T_c_w0` against fixed world points `p_w[i]` seen at `obs[i]`.

@@ -78,6 +78,9 @@ enum class TrackState {
 struct TrackOutcome {
   TrackState state = TrackState::kInitializing;
   SE3 T_w_c = SE3::Identity();  ///< when tracked or relocalized
+  /// T_w_c's covariance from its pose-only optimization (PoseOnlyResult::covariance_w_c);
+  /// none at the map's start (the known pose) or a new start
+  std::optional<Mat6> covariance_w_c;
   int inliers = 0;              ///< pose-only inliers (failed: of the last search's pose, which the quality test refused)
   double offset_m = -1.0;       ///< m, the last search's pose from the prediction; < 0: no pose (too few matches or inliers)
   bool keyframe = false;        ///< a keyframe was inserted
