@@ -59,6 +59,8 @@ void OrbParams::visit(config::Visitor& v) {
           {.doc = "a tracked pose that failed only the max_prediction_offset_m test, with reloc_min_inliers inliers and within the relocalization bound, is taken as a relocalization (after a loss the dead-reckoned prediction is what is off)"});
   v.field("reloc_jump_growth_mps", reloc_jump_growth_mps,
           {.unit = "m/s", .doc = "the relocalization bound grows by this per second since the last tracked frame: dead reckoning drifts the longer tracking is lost, and a far jump soon after a loss is a wrong place", .rule = atLeast(0.0)});
+  v.field("reloc_keyframes_allowed", reloc_keyframes_allowed,
+          {.doc = "a relocalized frame may become a keyframe; false: only tracked frames add to the map"});
   v.field("loop_closure", loop_closure, {.doc = "after a keyframe, look for an old place it sees again (not covisible, loop_min_age_s older) and correct the map and the estimate by a pose graph"});
   v.field("loop_min_age_frames", loop_min_age_frames, {.doc = "a loop candidate keyframe is at least this many frames older than the new keyframe", .rule = inRange(1, 100000000)});
   v.field("loop_radius_m", loop_radius_m, {.unit = "m", .doc = "loop candidates within this distance of the new keyframe", .rule = positive()});

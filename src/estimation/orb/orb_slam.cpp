@@ -278,7 +278,7 @@ TrackOutcome OrbSlam::process(const render::StereoImages& images, std::int64_t i
   // the next frame tracks this one's stereo points too, so stereo is needed on every
   // tracked frame; lazily, it runs here, after the pose is ready
   addStereo(frame, images);
-  if (needKeyframe(frame)) {
+  if ((out.state == TrackState::kTracked || params_.reloc_keyframes_allowed) && needKeyframe(frame)) {
     StageTimer timer(times_.mapping_ms);
     insertKeyframe(frame, index);
     out.keyframe = true;

@@ -110,6 +110,7 @@ struct OrbParams {
   double reloc_max_jump_m = 1.5;  ///< largest distance of the recovered pose from the prediction, right after the last tracked frame
   bool reloc_from_tracking = true;  ///< a tracked pose refused only by max_prediction_offset_m, with reloc_min_inliers inliers within the bound, relocalizes
   double reloc_jump_growth_mps = 0.0;  ///< m/s: the bound grows by this per second since the last tracked frame (dead reckoning drifts)
+  bool reloc_keyframes_allowed = true;  ///< a relocalized frame may become a keyframe (false: only tracked ones)
 
   // loop closure
   bool loop_closure = true;          ///< after a keyframe, look for an old place it sees again and correct the map by a pose graph
