@@ -112,6 +112,7 @@ TEST(OrbPoseOnly, TheCovarianceIsTheSpreadOfThePoseUnderPixelNoise) {
   PoseOnlyOptions least_squares;
   least_squares.rounds = 1;
   least_squares.iterations = 50;
+  least_squares.covariance = true;
   constexpr int kDraws = 400;
   Mat6 spread = Mat6::Zero();
   Mat6 reported = Mat6::Zero();

@@ -229,7 +229,7 @@ PoseOnlyResult optimizePose(const render::CameraParams& camera, const SE3& T_c_w
     }
   }
   out.inliers = static_cast<int>(std::count(out.inlier.begin(), out.inlier.end(), true));
-  out.covariance_w_c = poseCovariance(k, out.T_c_w, p_w, obs, out.inlier);
+  if (options.covariance) out.covariance_w_c = poseCovariance(k, out.T_c_w, p_w, obs, out.inlier);
   return out;
 }
 

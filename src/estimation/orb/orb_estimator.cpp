@@ -77,7 +77,10 @@ class OrbEstimator final : public FusedPoseEstimator {
               context.streams.stream(std::string("estimator.") + name), budget,
               std::move(selector), lazy_stereo),
         T_b_cl_(context.T_b_cl),
-        lost_after_(params.lost_after_failures) {}
+        lost_after_(params.lost_after_failures) {
+    // the pose's covariance, for the filter when it weighs it, and for the debug log
+    slam_.setPoseCovariance(context.params->fusion.pose_covariance_scale > 0.0 || log::level() <= log::Level::kDebug);
+  }
 
   ~OrbEstimator() override {
     const StageTimes& t = slam_.times();

@@ -527,6 +527,7 @@ bool OrbSlam::trackLocalMap(Frame& frame, const SE3& T_c_w_predicted, double rad
   if (static_cast<int>(obs.size()) < params_.min_inliers) return false;
   PoseOnlyOptions options;
   options.tilt = frame.tilt;
+  options.covariance = pose_covariance_;
   const PoseOnlyResult res = optimizePose(camera_, T_c_w_predicted, p_w, obs, options);
   last_inliers_ = res.inliers;
   if (res.inliers < params_.min_inliers) return false;

@@ -75,6 +75,7 @@ struct PoseOnlyOptions {
   int rounds = 4;       ///< optimize, classify outliers, repeat
   int iterations = 10;  ///< Levenberg-Marquardt iterations per round
   TiltPrior tilt;       ///< inactive by default
+  bool covariance = false;  ///< also compute PoseOnlyResult::covariance_w_c
 };
 
 struct PoseOnlyResult {
@@ -84,7 +85,8 @@ struct PoseOnlyResult {
   /// The covariance of the camera pose T_w_c (position in the world, then the right
   /// perturbation of R_w_c: R_w_c Exp(dtheta)) that the inliers' reprojection residuals
   /// alone give at the optimum, the inverse of their Gauss-Newton information (the tilt
-  /// prior left out: it is the IMU's, not the image's); nullopt when that is singular.
+  /// prior left out: it is the IMU's, not the image's); nullopt when not asked for
+  /// (PoseOnlyOptions::covariance) or singular.
   std::optional<Mat6> covariance_w_c;
 };
 
