@@ -255,6 +255,42 @@ TEST(OrbPoseOnly, ATiltPriorHoldsRollAndPitchButNotTheHeading) {
   EXPECT_LT(poseError(optimizePose(kCamera, tilted, p_w, obs, options).T_c_w, T_c_w), 1e-6);
 }
 
+TEST(OrbPoseOnly, APositionPriorWeighsAViewByWhatItKnows) {
+  Rng rng(16);
+  const SE3 T_c_w = cameraLooking(1.0, 2.0, 60.0);
+  const Vec3 centre = T_c_w.inverse().translation();
+  const auto centreOf = [](const SE3& T) { return Vec3(T.inverse().translation()); };
+  // a prior 5 cm beside the truth, at 2 cm
+  const Vec3 offset(0.03, -0.04, 0.0);
+  PoseOnlyOptions options;
+  options.position = {centre + offset, 0.02};
+  ASSERT_TRUE(options.position.active());
+  // a view of 80 stereo points, spread out at 1.5-8 m: the points win
+  const std::vector<Vec3> p_w = pointsInView(T_c_w, 80, rng);
+  std::vector<ImageObservation> obs;
+  for (const Vec3& p : p_w) obs.push_back(observe(T_c_w, p, true));
+  const double strong = (centreOf(optimizePose(kCamera, T_c_w, p_w, obs, options).T_c_w) - centre).norm();
+  // a dark wall's view: 15 points 6-8 m away in a narrow patch, moved part of the way
+  std::vector<Vec3> wall;
+  for (int i = 0; i < 15; ++i) {
+    const double z = rng.uniform(6.0, 8.0), u = rng.uniform(330.0, 420.0), v = rng.uniform(200.0, 280.0);
+    wall.push_back(T_c_w.inverse() * Vec3((u - kCamera.cx()) * z / kCamera.fx(), (v - kCamera.cy()) * z / kCamera.fy(), z));
+  }
+  std::vector<ImageObservation> wall_obs;
+  for (const Vec3& p : wall) wall_obs.push_back(observe(T_c_w, p, true));
+  const Vec3 weak = centreOf(optimizePose(kCamera, T_c_w, wall, wall_obs, options).T_c_w) - centre;
+  EXPECT_LT(strong, 0.002);  // 0.2 mm
+  EXPECT_GT(weak.dot(offset.normalized()), 0.02);  // 4.6 cm of the 5
+  EXPECT_LT(weak.norm(), offset.norm());
+  // without the prior, or with one at the truth, the exact points give the pose
+  EXPECT_LT(poseError(optimizePose(kCamera, T_c_w, wall, wall_obs).T_c_w, T_c_w), 1e-6);
+  options.position.centre_w = centre;
+  EXPECT_LT(poseError(optimizePose(kCamera, perturb(T_c_w, 0.05, degToRad(2.0), rng), p_w, obs, options).T_c_w, T_c_w), 1e-6);
+  // a prior far firmer than the points: the centre is the prior's
+  options.position = {centre + offset, 1e-6};
+  EXPECT_LT((centreOf(optimizePose(kCamera, T_c_w, wall, wall_obs, options).T_c_w) - (centre + offset)).norm(), 1e-4);
+}
+
 TEST(OrbPoseOnly, AHeadingPriorHoldsTheHeading) {
   Rng rng(17);
   const SE3 T_c_w = cameraLooking(0.5, -1.0, -25.0);

@@ -113,6 +113,20 @@ void addTiltPrior(ceres::Problem& problem, const TiltPrior& t, double* pose) {
   }
 }
 
+/// The position prior of one pose: the camera centre -R_c_w^T t_c_w against the prior's.
+struct CentreCost {
+  Vec3 centre_w;
+  double inv_sigma;
+  template <typename T>
+  bool operator()(const T* pose, T* r) const {
+    const T back[3] = {-pose[0], -pose[1], -pose[2]};  // R_w_c
+    T c[3];
+    ceres::AngleAxisRotatePoint(back, pose + 3, c);  // R_w_c t_c_w = -c_w
+    for (int i = 0; i < 3; ++i) r[i] = T(inv_sigma) * (-c[i] - T(centre_w[i]));
+    return true;
+  }
+};
+
 ceres::CostFunction* poseCost(const Intrinsics& k, const ImageObservation& o, const Vec3& p) {
   if (o.stereo()) return new ceres::AutoDiffCostFunction<PoseCost, 3, 6>(new PoseCost{k, o, p});
   return new ceres::AutoDiffCostFunction<PoseCost, 2, 6>(new PoseCost{k, o, p});
@@ -218,6 +232,11 @@ PoseOnlyResult optimizePose(const render::CameraParams& camera, const SE3& T_c_w
     }
     if (used < 3) break;
     addTiltPrior(problem, options.tilt, pose.data());
+    if (options.position.active()) {
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<CentreCost, 3, 6>(
+                                   new CentreCost{options.position.centre_w, 1.0 / options.position.sigma_m}),
+                               nullptr, pose.data());
+    }
     ceres::Solver::Options so;
     quietOptions(so, options.iterations);
     so.linear_solver_type = ceres::DENSE_QR;

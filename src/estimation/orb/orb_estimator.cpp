@@ -47,12 +47,18 @@ std::string loopText(const TrackOutcome& out) {
 /// rad/s/sqrt(Hz), bias random walk 3e-6 rad/s^2/sqrt(Hz)) and scales with the episode's
 /// gyro by the larger ratio of the two: a gyro whose turn is noisier, or whose bias wanders
 /// faster, is a weaker prior (the MPU6000's random walk, 3e-4, gives 100 times the sigma,
-/// 30 deg: in effect none).
-OrbParams withGyroScaledHeadingPrior(OrbParams params, const EstimatorContext& context) {
+/// 30 deg: in effect none). The position prior's sigma likewise with the accelerometer
+/// (the MPU6000's: 100 times again).
+OrbParams withImuScaledPriors(OrbParams params, const EstimatorContext& context) {
   constexpr double kReferenceNoise = 4e-4, kReferenceRandomWalk = 3e-6;
   if (context.imu != nullptr && params.heading_prior_source == HeadingSource::kPrediction) {
     params.heading_prior_sigma_deg *= std::max({1.0, context.imu->gyroscope_noise_density / kReferenceNoise,
                                                 context.imu->gyroscope_random_walk / kReferenceRandomWalk});
+  }
+  constexpr double kReferenceAccelNoise = 2.2563e-3, kReferenceAccelRandomWalk = 8e-5;
+  if (context.imu != nullptr) {
+    params.position_prior_sigma_m *= std::max({1.0, context.imu->accelerometer_noise_density / kReferenceAccelNoise,
+                                               context.imu->accelerometer_random_walk / kReferenceAccelRandomWalk});
   }
   return params;
 }
@@ -73,7 +79,7 @@ class OrbEstimator final : public FusedPoseEstimator {
                CandidateSelector selector, bool lazy_stereo)
       : FusedPoseEstimator(context, params.heading_prior_source == HeadingSource::kGyro),
         name_(name),
-        slam_(withGyroScaledHeadingPrior(params, context), *context.camera,
+        slam_(withImuScaledPriors(params, context), *context.camera,
               context.streams.stream(std::string("estimator.") + name), budget,
               std::move(selector), lazy_stereo),
         T_b_cl_(context.T_b_cl),

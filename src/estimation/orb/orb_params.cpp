@@ -28,6 +28,9 @@ void OrbParams::visit(config::Visitor& v) {
            {.doc = "the heading prior's reference beside the tilt prior: gyro, the gyro's orientation integrated from the start, whose std dev grows with the gyro's noise density and bias random walk; prediction, the IMU-propagated (fused) pose, which drifts with the map"});
   v.field("heading_prior_sigma_deg", heading_prior_sigma_deg,
           {.unit = "deg", .doc = "gyro: std dev added to the integrated gyro's; prediction: std dev of the IMU-propagated heading for a gyro like the ADIS16448 (noise density 4e-4 rad/s/sqrt(Hz), bias random walk 3e-6 rad/s^2/sqrt(Hz)), another gyro scaling it by the larger ratio of its figures to those (0: no heading prior)", .rule = config::atLeast(0)});
+  v.field("position_prior_sigma_m", position_prior_sigma_m,
+          {.unit = "m", .doc = "std dev of the IMU-propagated camera centre, a prior in tracking's pose-only optimization (a view of few points moves the pose only part of the way from the prediction), for an accelerometer like the ADIS16448 (noise density 2.2563e-3 m/s^2/sqrt(Hz), random walk 8e-5 m/s^3/sqrt(Hz)), another scaling it by the larger ratio of its figures to those; not right after a failed frame, not in relocalization (0: none)",
+           .rule = config::atLeast(0)});
   v.field("rest_max_motion_px", rest_max_motion_px,
           {.unit = "px", .doc = "a failed frame whose keypoints moved less than this (median) since the frame rest_window_frames back shows the camera at rest: the fusion filter gets a zero-velocity update (0: never)",
            .rule = config::atLeast(0)});

@@ -85,6 +85,7 @@ struct OrbSlam::Frame {
   std::vector<std::pair<int, int>> duplicates;  ///< (keypoint, map point) that lost the keypoint to another point
   SE3 T_c_w = SE3::Identity();
   TiltPrior tilt;       ///< from the predicted pose
+  PositionPrior position;  ///< from the predicted pose, while tracking goes on (not after a failed frame)
   int inliers = 0;      ///< pose-only inliers
   int map_inliers = 0;  ///< of them map points (not temporary)
   std::optional<Mat6> covariance_w_c;  ///< of the pose-only optimization that gave T_c_w
@@ -149,6 +150,11 @@ TrackOutcome OrbSlam::process(const render::StereoImages& images, std::int64_t i
     frame.tilt.x_c = heading->R_w_c.row(0).transpose();  // the world's x axis in the camera frame
     frame.tilt.heading_sigma_rad = std::hypot(degToRad(params_.heading_prior_sigma_deg), heading->sigma_rad);
     frame.tilt.heading_fixed = true;
+  }
+  // the predicted centre, only right after a frame with a pose: after a failed one the
+  // prediction is dead reckoning, which is what a recovered pose corrects
+  if (params_.position_prior_sigma_m > 0.0 && failures_ == 0) {
+    frame.position = {T_w_c_predicted.translation(), params_.position_prior_sigma_m};
   }
   if (!lazy_stereo_ || keyframes_.empty()) addStereo(frame, images);  // else after the pose is ready
   TrackOutcome out;
@@ -527,6 +533,7 @@ bool OrbSlam::trackLocalMap(Frame& frame, const SE3& T_c_w_predicted, double rad
   if (static_cast<int>(obs.size()) < params_.min_inliers) return false;
   PoseOnlyOptions options;
   options.tilt = frame.tilt;
+  options.position = frame.position;
   options.covariance = pose_covariance_;
   const PoseOnlyResult res = optimizePose(camera_, T_c_w_predicted, p_w, obs, options);
   last_inliers_ = res.inliers;
@@ -553,6 +560,7 @@ double OrbSlam::relocalizationBoundM(std::int64_t stamp) const {
 }
 
 bool OrbSlam::relocalize(Frame& frame, const SE3& T_c_w_predicted, std::int64_t stamp) {
+  frame.position = {};  // a relocalized pose is the one that may be far from the prediction
   // candidate keyframes: nearest the predicted pose first
   const Vec3 c = T_c_w_predicted.inverse().translation();
   std::vector<std::pair<double, int>> ranked;

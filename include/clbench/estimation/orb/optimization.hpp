@@ -71,10 +71,21 @@ struct TiltPrior {
 /// heading_sigma_rad > 0 the heading prior x_c = R_c_w e_x.
 TiltPrior tiltPrior(const SE3& T_c_w, double sigma_rad, double heading_sigma_rad = 0.0);
 
+/// A prior on a camera's position: the IMU-propagated prediction of its centre in the
+/// world, residual (c_w - centre_w) / sigma. It weighs a view by what it knows: a view of
+/// 100 points moves the pose where they say, one of 15 points on a dark wall only part of
+/// the way from the prediction.
+struct PositionPrior {
+  Vec3 centre_w = Vec3::Zero();  ///< m, the camera centre in the world
+  double sigma_m = 0.0;          ///< m; <= 0: no prior
+  bool active() const { return sigma_m > 0.0; }
+};
+
 struct PoseOnlyOptions {
   int rounds = 4;       ///< optimize, classify outliers, repeat
   int iterations = 10;  ///< Levenberg-Marquardt iterations per round
   TiltPrior tilt;       ///< inactive by default
+  PositionPrior position;  ///< inactive by default
   bool covariance = false;  ///< also compute PoseOnlyResult::covariance_w_c
 };
 
@@ -93,7 +104,8 @@ struct PoseOnlyResult {
 /// Optimizes T_c_w from `T_c_w0` against fixed world points `p_w[i]` seen at `obs[i]`.
 /// Observations whose chi-square exceeds kChi2Mono / kChi2Stereo after a round are left out
 /// of the next (and may come back); the robust loss is dropped in the last rounds as in the
-/// published design. An active `options.tilt` adds its residual to every round.
+/// published design. An active `options.tilt` or `options.position` adds its residual to
+/// every round.
 /// Precondition: p_w.size() == obs.size().
 PoseOnlyResult optimizePose(const render::CameraParams& camera, const SE3& T_c_w0, const std::vector<Vec3>& p_w,
                             const std::vector<ImageObservation>& obs, const PoseOnlyOptions& options = {});

@@ -81,6 +81,11 @@ struct OrbParams {
   /// scaled by the episode's gyro
   HeadingSource heading_prior_source = HeadingSource::kGyro;
   double heading_prior_sigma_deg = 0.3;  ///< deg, std dev of the prior's heading beyond the gyro's (gyro), or of the IMU-propagated heading for a gyro like the ADIS16448 (prediction; noise density 4e-4 rad/s/sqrt(Hz), random walk 3e-6 rad/s^2/sqrt(Hz)), scaled by the larger ratio of the episode gyro's to those) (0: none)
+  /// m, std dev of the IMU-propagated camera centre as a prior in tracking's pose-only
+  /// optimization, for an accelerometer like the ADIS16448 (noise density 2.2563e-3
+  /// m/s^2/sqrt(Hz), random walk 8e-5 m/s^3/sqrt(Hz)), scaled by the larger ratio of the
+  /// episode accelerometer's to those; not after a failed frame, not in relocalization (0: none)
+  double position_prior_sigma_m = 0.0;
   double rest_max_motion_px = 0.5;      ///< a failed frame whose keypoints moved less than this (median) from those rest_window_frames frames back shows the camera at rest: a zero-velocity update (0: never)
   int rest_window_frames = 15;          ///< how many frames back the rest test looks (0.5 s at 30 Hz: 0.5 m at 1 m/s)
   TemporaryPoints temporary_points = TemporaryPoints::kAlways;  ///< the last frame's unmapped stereo points in the projection search
