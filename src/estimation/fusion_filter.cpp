@@ -11,6 +11,9 @@ void FusionParams::visit(config::Visitor& v) {
   // the experiment's IMU part (FusedPoseEstimator), so filter and sensor always agree
   v.field("pose_sigma_p", pose_sigma_p, {.unit = "m", .doc = "position noise of a pose measurement", .rule = positive()});
   v.field("pose_sigma_q", pose_sigma_q, {.unit = "rad", .doc = "orientation noise of a pose measurement", .rule = positive()});
+  v.field("pose_sigma_tilt", pose_sigma_tilt,
+          {.unit = "rad", .doc = "noise of a pose measurement's tilt (roll and pitch about the world's horizontal axes; the heading keeps pose_sigma_q): loose, the tilt is the IMU's, which sees gravity; 0: pose_sigma_q for all three",
+           .rule = atLeast(0.0)});
   v.field("pose_covariance_scale", pose_covariance_scale,
           {.doc = "a pose with its estimator's covariance C (orb/gf: the pose-only optimization's) gets noise "
                   "diag(pose_sigma_p^2, pose_sigma_q^2) + scale^2 C; 0: the fixed sigmas alone",
@@ -103,6 +106,14 @@ void FusionFilter::update(FusionState& s, const SE3& T_w_b, const Mat6& covarian
   Eigen::Matrix<double, 6, 6> Rm = Eigen::Matrix<double, 6, 6>::Zero();
   Rm.diagonal() << Vec3::Constant(params_.pose_sigma_p * params_.pose_sigma_p),
       Vec3::Constant(params_.pose_sigma_q * params_.pose_sigma_q);
+  if (params_.pose_sigma_tilt > 0.0) {
+    // the attitude residual is a body-frame perturbation: the world-frame noise
+    // diag(tilt^2, tilt^2, q^2) seen in the body frame
+    const Mat3 R_w_b = s.q_w_b.toRotationMatrix();
+    const Vec3 world(params_.pose_sigma_tilt * params_.pose_sigma_tilt, params_.pose_sigma_tilt * params_.pose_sigma_tilt,
+                     params_.pose_sigma_q * params_.pose_sigma_q);
+    Rm.bottomRightCorner<3, 3>() = R_w_b.transpose() * world.asDiagonal() * R_w_b;
+  }
   if (params_.pose_covariance_scale > 0.0) Rm += params_.pose_covariance_scale * params_.pose_covariance_scale * covariance;
   applyUpdate<6>(s, r, H, Rm);
 }

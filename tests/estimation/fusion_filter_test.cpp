@@ -224,6 +224,32 @@ TEST(FusionFilter, APoseCovarianceWeighsEachDirection) {
   }
 }
 
+TEST(FusionFilter, ALooseTiltLeavesRollAndPitchToTheImu) {
+  // a body at rest, turned 60 deg, then a pose turned 1 deg about the world's x axis and 1
+  // deg about the vertical: with pose_sigma_tilt the filter takes the turn about the
+  // vertical and leaves most of the tilt; without, it takes both alike (0.8 of each: the
+  // attitude's prior 0.01 rad against the pose's 0.005)
+  const Mat3 R0 = rotationFromYaw(degToRad(60.0));
+  const Mat3 R_seen = rotationFromYaw(degToRad(1.0)) * rotationFromRollPitchYaw(degToRad(1.0), 0.0, 0.0) * R0;
+  for (const double tilt : {0.05, 0.0}) {
+    FusionParams p = params();
+    p.pose_sigma_tilt = tilt;
+    p.initial_sigma_q = 0.01;
+    FusionFilter f(p);
+    f.initialize(0, makeSE3(R0, Vec3::Zero()), Vec3::Zero());
+    const RateSchedule imu(200.0);
+    for (int k = 1; k <= 20; ++k) f.addImu(imu.at(k), Vec3::Zero(), Vec3(0, 0, kG));
+    ASSERT_EQ(f.addPose(imu.at(20), makeSE3(R_seen, Vec3::Zero())), MeasurementOutcome::kApplied);
+    const Vec3 turned = radToDeg(1.0) * logSO3(f.state().q_w_b.toRotationMatrix() * R0.transpose());  // world frame, deg
+    EXPECT_NEAR(turned.z(), 0.8, 0.02) << tilt;
+    if (tilt > 0.0) {
+      EXPECT_LT(std::abs(turned.x()), 0.05);  // 0.04 = 0.01^2 / (0.01^2 + 0.05^2)
+    } else {
+      EXPECT_NEAR(turned.x(), turned.z(), 0.02);
+    }
+  }
+}
+
 TEST(FusionFilter, ACovarianceFollowsAFixedOffset) {
   // the first-order error of T_w_y = T_w_x T_x_y for a small error of T_w_x: a rank-one
   // covariance d d^T must come out as e e^T

@@ -27,6 +27,10 @@ struct FusionParams {
   double accel_random_walk = 8e-5;        ///< m/s^3/sqrt(Hz)
   double pose_sigma_p = 0.005;            ///< m, position noise of a pose measurement
   double pose_sigma_q = 0.005;            ///< rad, orientation noise of a pose measurement
+  /// rad, noise of a pose measurement's tilt (roll and pitch about the world's horizontal
+  /// axes), the heading keeping pose_sigma_q; 0: pose_sigma_q for all three. A loose tilt
+  /// leaves it to the IMU, which sees gravity, where a thin view's tilt goes with its map.
+  double pose_sigma_tilt = 0.0;
   /// A pose that comes with its estimator's covariance C gets the noise diag(pose_sigma_p^2,
   /// pose_sigma_q^2) + pose_covariance_scale^2 C; 0: the fixed sigmas alone (C ignored).
   double pose_covariance_scale = 0.0;
