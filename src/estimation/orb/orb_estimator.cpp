@@ -50,16 +50,17 @@ std::string loopText(const TrackOutcome& out) {
 /// 30 deg: in effect none). The position prior's sigma likewise with the accelerometer
 /// (the MPU6000's: 100 times again).
 OrbParams withImuScaledPriors(OrbParams params, const EstimatorContext& context) {
-  constexpr double kReferenceNoise = 4e-4, kReferenceRandomWalk = 3e-6;
-  if (context.imu != nullptr && params.heading_prior_source == HeadingSource::kPrediction) {
-    params.heading_prior_sigma_deg *= std::max({1.0, context.imu->gyroscope_noise_density / kReferenceNoise,
-                                                context.imu->gyroscope_random_walk / kReferenceRandomWalk});
+  if (context.imu == nullptr) return params;
+  // how much weaker a sensor is than the reference: the larger ratio of its figures, at least 1
+  const auto weaker = [](double noise_density, double random_walk, double reference_noise, double reference_walk) {
+    return std::max({1.0, noise_density / reference_noise, random_walk / reference_walk});
+  };
+  if (params.heading_prior_source == HeadingSource::kPrediction) {
+    params.heading_prior_sigma_deg *=
+        weaker(context.imu->gyroscope_noise_density, context.imu->gyroscope_random_walk, 4e-4, 3e-6);
   }
-  constexpr double kReferenceAccelNoise = 2.2563e-3, kReferenceAccelRandomWalk = 8e-5;
-  if (context.imu != nullptr) {
-    params.position_prior_sigma_m *= std::max({1.0, context.imu->accelerometer_noise_density / kReferenceAccelNoise,
-                                               context.imu->accelerometer_random_walk / kReferenceAccelRandomWalk});
-  }
+  params.position_prior_sigma_m *=
+      weaker(context.imu->accelerometer_noise_density, context.imu->accelerometer_random_walk, 2.2563e-3, 8e-5);
   return params;
 }
 
