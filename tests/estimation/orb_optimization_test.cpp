@@ -160,6 +160,46 @@ TEST(OrbPoseOnly, TheCovarianceIsTheSpreadOfThePoseUnderPixelNoise) {
   EXPECT_GT(along_far, 10.0 * along_near);
 }
 
+TEST(OrbPoseOnly, TheCovarianceCountsThePriorsThatHoldTheAttitude) {
+  // a far wall, 30 points 6-8 m away in a narrow patch: the image alone barely tells a
+  // small turn from a slide sideways, so its position is loose across the view; the tilt
+  // and heading priors of the optimization hold the attitude, and with it the slide
+  Rng rng(22);
+  const SE3 T_c_w = makeSE3(rotationFromRollPitchYaw(-kPi / 2.0 + 0.02, 0.01, 0.4), Vec3(0.3, -0.5, 0.2));
+  std::vector<Vec3> wall;
+  std::vector<ImageObservation> obs;
+  for (int i = 0; i < 30; ++i) {
+    const double z = rng.uniform(6.0, 8.0), u = rng.uniform(330.0, 420.0), v = rng.uniform(200.0, 280.0);
+    wall.push_back(T_c_w.inverse() * Vec3((u - kCamera.cx()) * z / kCamera.fx(), (v - kCamera.cy()) * z / kCamera.fy(), z));
+    obs.push_back(observe(T_c_w, wall.back(), true, 1.0 / (0.3 * 0.3)));
+  }
+  PoseOnlyOptions options;
+  options.covariance = true;
+  const PoseOnlyResult image = optimizePose(kCamera, T_c_w, wall, obs, options);
+  const double tilt = degToRad(0.1), heading = degToRad(0.3);
+  options.tilt = tiltPrior(T_c_w, tilt, heading);
+  const PoseOnlyResult held = optimizePose(kCamera, T_c_w, wall, obs, options);
+  ASSERT_TRUE(image.covariance_w_c.has_value());
+  ASSERT_TRUE(held.covariance_w_c.has_value());
+  EXPECT_LT(poseError(held.T_c_w, T_c_w), 1e-6);  // a prior at the truth moves nothing
+  // the attitude in the world frame: no looser than the priors
+  const Mat3 R_w_c = T_c_w.inverse().linear();
+  const Mat3 attitude = R_w_c * held.covariance_w_c->bottomRightCorner<3, 3>() * R_w_c.transpose();
+  EXPECT_LE(attitude(0, 0), tilt * tilt);
+  EXPECT_LE(attitude(1, 1), tilt * tilt);
+  EXPECT_LE(attitude(2, 2), heading * heading);
+  // across the view the priors tighten the position: up and down (the camera's y axis) by
+  // the tilt's 0.1 deg, over fivefold in variance (0.1 deg at 7 m is 12 mm); sideways (its
+  // x axis) by the heading's 0.3 deg, about twofold (37 mm at 7 m, the image's own sigma
+  // there 35 mm); along the optical axis, which the disparity fixes, hardly at all
+  const Vec3 sideways = R_w_c.col(0), down = R_w_c.col(1), along = R_w_c.col(2);
+  const auto variance = [](const PoseOnlyResult& r, const Vec3& a) { return a.dot(r.covariance_w_c->topLeftCorner<3, 3>() * a); };
+  EXPECT_LT(variance(held, down), 0.25 * variance(image, down));
+  EXPECT_LT(variance(held, sideways), 0.6 * variance(image, sideways));
+  EXPECT_LE(variance(held, along), variance(image, along));
+  EXPECT_GT(variance(held, along), 0.9 * variance(image, along));
+}
+
 TEST(OrbPoseOnly, GrossOutliersAreRejected) {
   Rng rng(12);
   const SE3 T_c_w = makeSE3(rotationFromRollPitchYaw(0.0, 0.2, -1.0), Vec3(-3.0, 1.0, 0.3));

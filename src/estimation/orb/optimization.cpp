@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <vector>
 
 #include <ceres/ceres.h>
 #include <ceres/rotation.h>
@@ -100,17 +101,21 @@ struct TiltCost {
 };
 
 /// The tilt prior's residual blocks on one pose: the up axis, and the heading if active.
-void addTiltPrior(ceres::Problem& problem, const TiltPrior& t, double* pose) {
+std::vector<ceres::CostFunction*> tiltCosts(const TiltPrior& t) {
+  std::vector<ceres::CostFunction*> out;
   if (t.active()) {
-    problem.AddResidualBlock(
-        new ceres::AutoDiffCostFunction<TiltCost, 3, 6>(new TiltCost{Vec3::UnitZ(), t.up_c.normalized(), 1.0 / t.sigma_rad}),
-        nullptr, pose);
+    out.push_back(
+        new ceres::AutoDiffCostFunction<TiltCost, 3, 6>(new TiltCost{Vec3::UnitZ(), t.up_c.normalized(), 1.0 / t.sigma_rad}));
   }
   if (t.headingActive()) {
-    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<TiltCost, 3, 6>(
-                                 new TiltCost{Vec3::UnitX(), t.x_c.normalized(), 1.0 / t.heading_sigma_rad}),
-                             nullptr, pose);
+    out.push_back(new ceres::AutoDiffCostFunction<TiltCost, 3, 6>(
+        new TiltCost{Vec3::UnitX(), t.x_c.normalized(), 1.0 / t.heading_sigma_rad}));
   }
+  return out;
+}
+
+void addTiltPrior(ceres::Problem& problem, const TiltPrior& t, double* pose) {
+  for (ceres::CostFunction* cost : tiltCosts(t)) problem.AddResidualBlock(cost, nullptr, pose);
 }
 
 /// The position prior of one pose: the camera centre -R_c_w^T t_c_w against the prior's.
@@ -127,6 +132,16 @@ struct CentreCost {
   }
 };
 
+/// The priors' residual blocks of a pose-only optimization: tilt, heading and position.
+std::vector<ceres::CostFunction*> priorCosts(const PoseOnlyOptions& options) {
+  std::vector<ceres::CostFunction*> out = tiltCosts(options.tilt);
+  if (options.position.active()) {
+    out.push_back(new ceres::AutoDiffCostFunction<CentreCost, 3, 6>(
+        new CentreCost{options.position.centre_w, 1.0 / options.position.sigma_m}));
+  }
+  return out;
+}
+
 ceres::CostFunction* poseCost(const Intrinsics& k, const ImageObservation& o, const Vec3& p) {
   if (o.stereo()) return new ceres::AutoDiffCostFunction<PoseCost, 3, 6>(new PoseCost{k, o, p});
   return new ceres::AutoDiffCostFunction<PoseCost, 2, 6>(new PoseCost{k, o, p});
@@ -139,22 +154,25 @@ ceres::CostFunction* bundleCost(const Intrinsics& k, const ImageObservation& o) 
 
 double threshold(const ImageObservation& o) { return o.stereo() ? kChi2Stereo : kChi2Mono; }
 
-/// PoseOnlyResult::covariance_w_c of the pose T_c_w and its inlier observations.
+/// PoseOnlyResult::covariance_w_c of the pose T_c_w, its inlier observations and the priors.
 std::optional<Mat6> poseCovariance(const Intrinsics& k, const SE3& T_c_w, const std::vector<Vec3>& p_w,
-                                   const std::vector<ImageObservation>& obs, const std::vector<bool>& inlier) {
+                                   const std::vector<ImageObservation>& obs, const std::vector<bool>& inlier,
+                                   const PoseOnlyOptions& options) {
   PoseBlock pose = toBlock(T_c_w);
   const double* const parameters[] = {pose.data()};
   Mat6 info = Mat6::Zero();  // in the block's parameters (angle-axis of R_c_w, t_c_w)
-  for (std::size_t i = 0; i < obs.size(); ++i) {
-    if (!inlier[i]) continue;
-    const std::unique_ptr<ceres::CostFunction> cost(poseCost(k, obs[i], p_w[i]));
+  const auto add = [&](const ceres::CostFunction& cost) {
     Eigen::Matrix<double, 3, 6, Eigen::RowMajor> J;
     double r[3];
     double* jacobians[] = {J.data()};
-    if (!cost->Evaluate(parameters, r, jacobians)) continue;
-    const int m = cost->num_residuals();
+    if (!cost.Evaluate(parameters, r, jacobians)) return;
+    const int m = cost.num_residuals();
     info += J.topRows(m).transpose() * J.topRows(m);
+  };
+  for (std::size_t i = 0; i < obs.size(); ++i) {
+    if (inlier[i]) add(*std::unique_ptr<ceres::CostFunction>(poseCost(k, obs[i], p_w[i])));
   }
+  for (ceres::CostFunction* prior : priorCosts(options)) add(*std::unique_ptr<ceres::CostFunction>(prior));
   // the block's parameters to T_w_c's (position, right perturbation), by central differences
   const double h = 1e-6;
   const SE3 T_w_c = T_c_w.inverse();
@@ -231,12 +249,7 @@ PoseOnlyResult optimizePose(const render::CameraParams& camera, const SE3& T_c_w
       ++used;
     }
     if (used < 3) break;
-    addTiltPrior(problem, options.tilt, pose.data());
-    if (options.position.active()) {
-      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<CentreCost, 3, 6>(
-                                   new CentreCost{options.position.centre_w, 1.0 / options.position.sigma_m}),
-                               nullptr, pose.data());
-    }
+    for (ceres::CostFunction* prior : priorCosts(options)) problem.AddResidualBlock(prior, nullptr, pose.data());
     ceres::Solver::Options so;
     quietOptions(so, options.iterations);
     so.linear_solver_type = ceres::DENSE_QR;
@@ -248,7 +261,7 @@ PoseOnlyResult optimizePose(const render::CameraParams& camera, const SE3& T_c_w
     }
   }
   out.inliers = static_cast<int>(std::count(out.inlier.begin(), out.inlier.end(), true));
-  if (options.covariance) out.covariance_w_c = poseCovariance(k, out.T_c_w, p_w, obs, out.inlier);
+  if (options.covariance) out.covariance_w_c = poseCovariance(k, out.T_c_w, p_w, obs, out.inlier, options);
   return out;
 }
 

@@ -94,9 +94,11 @@ struct PoseOnlyResult {
   std::vector<bool> inlier;  ///< per observation, after the last round
   int inliers = 0;
   /// The covariance of the camera pose T_w_c (position in the world, then the right
-  /// perturbation of R_w_c: R_w_c Exp(dtheta)) that the inliers' reprojection residuals
-  /// alone give at the optimum, the inverse of their Gauss-Newton information (the tilt
-  /// prior left out: it is the IMU's, not the image's); nullopt when not asked for
+  /// perturbation of R_w_c: R_w_c Exp(dtheta)) at the optimum: the inverse of the Gauss-
+  /// Newton information of the inliers' reprojection residuals and the active priors. The
+  /// priors belong in it: at a far wall the image alone cannot tell a turn from a slide, so
+  /// its position is loose along the slide; the tilt and heading priors, which held the
+  /// attitude in the optimization, fix the position there too. nullopt when not asked for
   /// (PoseOnlyOptions::covariance) or singular.
   std::optional<Mat6> covariance_w_c;
 };
