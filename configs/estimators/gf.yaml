@@ -8,6 +8,9 @@ gf:
   reloc_max_jump_m: 1.0  # right after a loss; then 0.5 m more per second lost (dead reckoning drifts; a far jump soon after a loss is a wrong place)
   reloc_jump_growth_mps: 0.5
   temporary_points: fallback  # the last frame's unmapped points only where the map cannot fill the budget: open loop 0.119 m against 0.167 with always (constant 30 ms latency), 0.142 against 0.174 measured; closed loop within the run-to-run spread (docs/estimators/orb.md)
+  stereo:
+    contrast_clip: 2.0  # CLAHE before detection: l1's dark wall gave 100-130 keypoints and 20-40 inliers, now 480-630 and 41-76 (docs/estimators/orb.md "The dark wall's contrast")
+    fast_threshold: 8  # with the equalized contrast: 4 detected 3000 mostly noise corners at 11 ms CPU per frame, 8 costs 1 ms more than without equalization
   good_features:
     budget: 100
     selection: stochastic_greedy

@@ -89,6 +89,44 @@ TEST(OrbStereoRendered, RowSearchWithTheDepthEdgeTestMatchesMoreAndBetter) {
   EXPECT_GT(wrong_desc, 0.10 * n_desc);  // why the row search and the test are the defaults
 }
 
+/// Corners of `views` with an unambiguous rendered depth, and how many of them are found
+/// again after 10 cm and 1 deg of motion: within 2 px (times the level's scale) on a
+/// neighbouring level. `rows`: only corners in these image rows count.
+struct Repeatability {
+  int seen = 0, again = 0;
+  double ratio() const { return static_cast<double>(again) / std::max(seen, 1); }
+};
+Repeatability repeatableCorners(const Scene& scene, const OrbStereoParams& p, const std::vector<Vec3>& views,
+                                double row_min = 0.0, double row_max = 1e9) {
+  const OrbStereoExtractor extractor(p, scene.camera);
+  Rng rng(3);
+  Repeatability out;
+  for (const Vec3& pose : views) {
+    const SE3 T_w_a = cameraAt(pose);
+    const SE3 T_w_b = Pose2{pose.x(), pose.y(), degToRad(pose.z())}.toSE3() * Pose2{0.1, 0.0, degToRad(1.0)}.toSE3() *
+                      render::defaultLeftCameraMount();
+    const render::StereoImages a = scene.renderer->renderStereo(T_w_a, rng, true);
+    const render::StereoImages b = scene.renderer->renderStereo(T_w_b, rng, false);
+    const StereoFeatures fa = extractor.detectLeft(a.left), fb = extractor.detectLeft(b.left);
+    const SE3 T_b_a = T_w_b.inverse() * T_w_a;
+    for (const cv::KeyPoint& k : fa.keypoints) {
+      if (k.pt.y < row_min || k.pt.y > row_max) continue;
+      const int x = static_cast<int>(std::lround(k.pt.x)), y = static_cast<int>(std::lround(k.pt.y));
+      if (!smoothDepth(a.depth, x, y, 2)) continue;
+      const double z = a.depth.z[static_cast<std::size_t>(y * a.depth.width + x)];
+      const Vec3 p_b = T_b_a * Vec3((k.pt.x - scene.camera.cx()) * z / scene.camera.fx(), (k.pt.y - scene.camera.cy()) * z / scene.camera.fy(), z);
+      const double u = scene.camera.fx() * p_b.x() / p_b.z() + scene.camera.cx(), v = scene.camera.fy() * p_b.y() / p_b.z() + scene.camera.cy();
+      if (u < 20 || v < 20 || u > scene.camera.width - 20 || v > scene.camera.height - 20) continue;
+      ++out.seen;
+      const double r = 2.0 * std::pow(p.scale_factor, k.octave);
+      out.again += std::any_of(fb.keypoints.begin(), fb.keypoints.end(), [&](const cv::KeyPoint& kb) {
+        return std::abs(kb.octave - k.octave) <= 1 && std::hypot(kb.pt.x - u, kb.pt.y - v) <= r;
+      });
+    }
+  }
+  return out;
+}
+
 TEST(OrbStereoRendered, BlurMakesTheCornersRepeatable) {
   // a corner with an unambiguous rendered depth, seen again after 10 cm and 1 deg of
   // motion: found again within 2 px (times its level's scale) on a neighbouring level?
@@ -96,38 +134,37 @@ TEST(OrbStereoRendered, BlurMakesTheCornersRepeatable) {
   auto repeatability = [&](double blur_sigma_px) {
     OrbStereoParams p;
     p.blur_sigma_px = blur_sigma_px;
-    const OrbStereoExtractor extractor(p, scene.camera);
-    Rng rng(3);
-    int seen = 0, again = 0;
-    for (const Vec3& pose : kViews) {
-      const SE3 T_w_a = cameraAt(pose);
-      const SE3 T_w_b = Pose2{pose.x(), pose.y(), degToRad(pose.z())}.toSE3() * Pose2{0.1, 0.0, degToRad(1.0)}.toSE3() *
-                        render::defaultLeftCameraMount();
-      const render::StereoImages a = scene.renderer->renderStereo(T_w_a, rng, true);
-      const render::StereoImages b = scene.renderer->renderStereo(T_w_b, rng, false);
-      const StereoFeatures fa = extractor.detectLeft(a.left), fb = extractor.detectLeft(b.left);
-      const SE3 T_b_a = T_w_b.inverse() * T_w_a;
-      for (const cv::KeyPoint& k : fa.keypoints) {
-        const int x = static_cast<int>(std::lround(k.pt.x)), y = static_cast<int>(std::lround(k.pt.y));
-        if (!smoothDepth(a.depth, x, y, 2)) continue;
-        const double z = a.depth.z[static_cast<std::size_t>(y * a.depth.width + x)];
-        const Vec3 p_b = T_b_a * Vec3((k.pt.x - scene.camera.cx()) * z / scene.camera.fx(), (k.pt.y - scene.camera.cy()) * z / scene.camera.fy(), z);
-        const double u = scene.camera.fx() * p_b.x() / p_b.z() + scene.camera.cx(), v = scene.camera.fy() * p_b.y() / p_b.z() + scene.camera.cy();
-        if (u < 20 || v < 20 || u > scene.camera.width - 20 || v > scene.camera.height - 20) continue;
-        ++seen;
-        const double r = 2.0 * std::pow(p.scale_factor, k.octave);
-        again += std::any_of(fb.keypoints.begin(), fb.keypoints.end(), [&](const cv::KeyPoint& kb) {
-          return std::abs(kb.octave - k.octave) <= 1 && std::hypot(kb.pt.x - u, kb.pt.y - v) <= r;
-        });
-      }
-    }
-    return static_cast<double>(again) / std::max(seen, 1);
+    return repeatableCorners(scene, p, kViews).ratio();
   };
-
   const double raw = repeatability(0.0), blurred = repeatability(OrbStereoParams{}.blur_sigma_px);
   std::printf("corners found again: %.0f %% without blur, %.0f %% with the default blur\n", 100 * raw, 100 * blurred);
   EXPECT_LT(raw, 0.35);      // most raw corners come from the pixel noise
   EXPECT_GT(blurred, 0.55);
+}
+
+TEST(OrbStereoRendered, EqualizationFindsTheDarkWallsCorners) {
+  // l1's dark wall, where gf's tracking thinned out to 20-40 inliers: its texture is a few
+  // grey levels deep, and FAST finds almost nothing on it unless the contrast is equalized
+  // first. The wall fills the image above row 215 in these views; corners above row 200
+  // count, found again after 10 cm and 1 deg of motion.
+  const Scene scene;
+  const std::vector<Vec3> wall = {Vec3(-4.0, -7.3, -46), Vec3(-4.8, -6.5, -60)};
+  OrbStereoParams plain;
+  plain.contrast_clip = 0.0;
+  OrbStereoParams equalized = plain;
+  equalized.contrast_clip = 2.0;
+  equalized.fast_threshold = 8;  // as gf.yaml: the equalized image is noisier
+  const Repeatability a = repeatableCorners(scene, plain, wall, 0.0, 200.0);
+  const Repeatability b = repeatableCorners(scene, equalized, wall, 0.0, 200.0);
+  std::printf("dark wall corners found again: %d of %d plain, %d of %d equalized\n", a.again, a.seen, b.again, b.seen);
+  const Repeatability c = repeatableCorners(scene, plain, kViews), d = repeatableCorners(scene, equalized, kViews);
+  std::printf("s1's views: %d of %d plain, %d of %d equalized\n", c.again, c.seen, d.again, d.seen);
+  // measured 66 of 424 against 3 of 13: many more corners to track on the wall, though
+  // most of the new ones are pixel noise the equalization brought out with the texture
+  EXPECT_GT(b.again, 5 * std::max(a.again, 4));
+  // and on s1's ordinary views more repeatable corners too (measured 438 of 1262 against
+  // 354 of 555), though a smaller share of all
+  EXPECT_GT(d.again, c.again);
 }
 
 TEST(OrbStereoRendered, DepthMatchesTheRenderedDepth) {

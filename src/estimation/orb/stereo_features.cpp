@@ -24,6 +24,10 @@ void OrbStereoParams::visit(config::Visitor& v) {
           {.unit = "px", .doc = "Gaussian blur of both images before detection, descriptors and stereo (0: none); pixel noise otherwise makes most FAST corners",
            .rule = inRange(0.0, 5.0)});
   v.field("fast_threshold", fast_threshold, {.doc = "FAST corner threshold", .rule = inRange(1, 100)});
+  v.field("contrast_clip", contrast_clip,
+          {.doc = "clip limit of a local contrast equalization (CLAHE) of the blurred image before detection and descriptors (0: none); stereo matching keeps the blurred image",
+           .rule = inRange(0.0, 40.0)});
+  v.field("contrast_tiles", contrast_tiles, {.doc = "CLAHE tiles across the image's width and across its height", .rule = inRange(1, 64)});
   v.field("grid_cols", grid_cols, {.doc = "grid columns for spreading features", .rule = inRange(1, 100)});
   v.field("grid_rows", grid_rows, {.doc = "grid rows for spreading features", .rule = inRange(1, 100)});
   v.field("max_hamming", max_hamming, {.doc = "largest descriptor distance of a stereo match", .rule = inRange(1, 256)});
@@ -59,6 +63,14 @@ cv::Mat OrbStereoExtractor::prepared(const render::Image8& image) const {
   if (params_.blur_sigma_px <= 0.0) return raw;
   cv::Mat out;
   cv::GaussianBlur(raw, out, cv::Size(0, 0), params_.blur_sigma_px, params_.blur_sigma_px, cv::BORDER_REPLICATE);
+  return out;
+}
+
+cv::Mat OrbStereoExtractor::detectionImage(const render::Image8& image) const {
+  cv::Mat blurred = prepared(image);
+  if (params_.contrast_clip <= 0.0) return blurred;
+  cv::Mat out;
+  cv::createCLAHE(params_.contrast_clip, cv::Size(params_.contrast_tiles, params_.contrast_tiles))->apply(blurred, out);
   return out;
 }
 
@@ -240,9 +252,8 @@ StereoFeatures OrbStereoExtractor::extract(const render::Image8& left, const ren
 }
 
 StereoFeatures OrbStereoExtractor::detectLeft(const render::Image8& left) const {
-  const cv::Mat L = prepared(left);
   StereoFeatures out;
-  out.keypoints = detect(L, out.descriptors);
+  out.keypoints = detect(detectionImage(left), out.descriptors);
   out.right_x.assign(out.keypoints.size(), -1.0f);
   out.depth.assign(out.keypoints.size(), -1.0f);
   return out;
@@ -255,7 +266,7 @@ void OrbStereoExtractor::matchStereo(StereoFeatures& out, const render::Image8& 
   }
   const cv::Mat L = prepared(left), R = prepared(right);
   cv::Mat right_desc;
-  const std::vector<cv::KeyPoint> right_kps = detect(R, right_desc);
+  const std::vector<cv::KeyPoint> right_kps = detect(detectionImage(right), right_desc);
   out.right_x.assign(out.keypoints.size(), -1.0f);
   out.depth.assign(out.keypoints.size(), -1.0f);
   out.matched = 0;

@@ -23,6 +23,11 @@ struct OrbStereoParams {
   double scale_factor = 1.2;    ///< pyramid scale between levels
   double blur_sigma_px = 1.5;   ///< px, Gaussian blur before everything (0: none); without it most FAST corners are pixel noise
   int fast_threshold = 4;      ///< FAST threshold (lower = more corners in low texture)
+  /// clip limit of a local contrast equalization (CLAHE) of the image that corners and
+  /// descriptors are taken from (0: none); stereo matching keeps the blurred image. A dark
+  /// wall's texture is a few grey levels deep and gives FAST almost nothing without it
+  double contrast_clip = 0.0;
+  int contrast_tiles = 8;       ///< CLAHE tiles across the image's width (and its height)
   int grid_cols = 16;           ///< grid for spreading features over the image
   int grid_rows = 10;
   int max_hamming = 64;         ///< largest descriptor distance of a stereo match

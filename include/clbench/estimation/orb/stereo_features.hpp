@@ -48,7 +48,8 @@ class OrbStereoExtractor {
 
  private:
   std::vector<cv::KeyPoint> detect(const cv::Mat& image, cv::Mat& descriptors) const;
-  cv::Mat prepared(const render::Image8& image) const;  ///< the image as the front end sees it (blurred)
+  cv::Mat prepared(const render::Image8& image) const;  ///< the image as stereo matching sees it (blurred)
+  cv::Mat detectionImage(const render::Image8& image) const;  ///< as corners and descriptors see it (blurred, equalized)
   void matchAlongRows(StereoFeatures& f, const render::Image8& left, const render::Image8& right) const;
   OrbStereoParams params_;
   render::CameraParams camera_;
