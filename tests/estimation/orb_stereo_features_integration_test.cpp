@@ -91,11 +91,12 @@ TEST(OrbStereoRendered, RowSearchWithTheDepthEdgeTestMatchesMoreAndBetter) {
 
 /// Corners of `views` with an unambiguous rendered depth, and how many of them are found
 /// again after 10 cm and 1 deg of motion: within 2 px (times the level's scale) on a
-/// neighbouring level. `rows`: only corners in these image rows count.
+/// neighbouring level. Only corners in image rows [row_min, row_max] count.
 struct Repeatability {
   int seen = 0, again = 0;
   double ratio() const { return static_cast<double>(again) / std::max(seen, 1); }
 };
+
 Repeatability repeatableCorners(const Scene& scene, const OrbStereoParams& p, const std::vector<Vec3>& views,
                                 double row_min = 0.0, double row_max = 1e9) {
   const OrbStereoExtractor extractor(p, scene.camera);
