@@ -82,7 +82,8 @@ void addMerge(CLI::App& sweep) {
   auto a = std::make_shared<Args>();
   CLI::App* cmd = sweep.add_subcommand("merge", "Merge results databases (e.g. Slurm shards) into one");
   cmd->add_option("inputs", a->inputs, "databases to merge")->required();
-  cmd->add_option("--out", a->out, "database to merge into (created when missing)")->required();
+  cmd->add_option("--out", a->out, "database to merge into (created when missing; unchanged when the merge fails)")
+      ->required();
   cmd->callback([a] {
     const std::vector<fs::path> inputs(a->inputs.begin(), a->inputs.end());
     const int written = sweep::mergeDatabases(a->out, inputs);
@@ -106,7 +107,7 @@ void addReport(CLI::App& sweep) {
   cmd->callback([a] {
     const fs::path db_file = fs::is_directory(a->dir) ? fs::path(a->dir) / "results.sqlite" : fs::path(a->dir);
     if (!fs::is_regular_file(db_file)) throw FileError(db_file.string(), "no results database");
-    const sweep::ResultsDb db(db_file);
+    const sweep::ResultsDb db(db_file, sweep::ResultsDb::Access::kRead);
     const auto rows = db.rows();
     const auto tables = sweep::buildTables(rows, a->max_rmse_m);
     const std::string text = sweep::formatTables(tables, a->format);
@@ -157,17 +158,18 @@ void addStatus(CLI::App& sweep) {
     const sweep::Sweep s = sweep::loadSweep(a->source);
     const fs::path db_file = a->db.empty() ? fs::path(a->out) / "results.sqlite" : fs::path(a->db);
     std::vector<nlohmann::json> rows;
-    if (fs::exists(db_file)) rows = sweep::ResultsDb(db_file).rows();
+    if (fs::exists(db_file)) rows = sweep::ResultsDb(db_file, sweep::ResultsDb::Access::kRead).rows();
     std::map<std::string, int> counts;
-    for (const sweep::TaskState& t : sweep::taskStates(s, rows)) {
+    for (const sweep::TaskState& t : sweep::taskStates(s, rows, a->out, sweep::databaseInUse(db_file))) {
       ++counts[t.status];
-      std::printf("%5d  %s  %-8s %-12s %7.1f s  %s%s%s\n", t.index, t.id.c_str(), t.status.c_str(), t.host.c_str(),
+      std::printf("%5d  %s  %-11s %-12s %7.1f s  %s%s%s\n", t.index, t.id.c_str(), t.status.c_str(), t.host.c_str(),
                   t.wall_s, t.label.c_str(), t.failure.empty() ? "" : "  : ", t.failure.c_str());
     }
     const int ok = counts["ok"];
     const int total = static_cast<int>(s.tasks.size());
-    std::printf("%d tasks: %d ok, %d failed, %d errors, %d running, %d missing (%s)\n", total, ok, counts["failed"],
-                counts["error"], counts["running"], counts["missing"], db_file.c_str());
+    std::printf("%d tasks: %d ok, %d failed, %d errors, %d running, %d interrupted, %d incomplete, %d missing (%s)\n",
+                total, ok, counts["failed"], counts["error"], counts["running"], counts["interrupted"],
+                counts["incomplete"], counts["missing"], db_file.c_str());
     if (a->require_complete && ok != total) {
       throw Error("sweep '" + s.spec.name + "': " + std::to_string(total - ok) + " of " + std::to_string(total) +
                   " tasks are not ok in " + db_file.string());

@@ -1,12 +1,17 @@
 #include "clbench/sweep/results_db.hpp"
 
+#include <fcntl.h>
 #include <sqlite3.h>
+#include <sys/file.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <map>
 #include <set>
 
 #include "clbench/core/error.hpp"
+#include "clbench/sweep/runner.hpp"
 #include "clbench/sweep/sweep.hpp"
 
 namespace clb::sweep {
@@ -86,19 +91,44 @@ nlohmann::json flattenSummary(const nlohmann::json& summary) {
   return out;
 }
 
-ResultsDb::ResultsDb(const fs::path& path) : path_(path) {
-  if (path.has_parent_path()) fs::create_directories(path.parent_path());
-  if (sqlite3_open_v2(path.string().c_str(), &db_, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr) != SQLITE_OK) {
+ResultsDb::ResultsDb(const fs::path& path, Access access) : path_(path) {
+  const bool write = access == Access::kWrite;
+  if (!write && !fs::is_regular_file(path)) throw FileError(path.string(), "no such results database");
+  if (write && path.has_parent_path()) fs::create_directories(path.parent_path());
+  // kRead opens read-write without creating (so that SQLite removes its -wal and -shm files
+  // on close) and refuses every write (query_only)
+  const int flags = SQLITE_OPEN_READWRITE | (write ? SQLITE_OPEN_CREATE : 0);
+  if (sqlite3_open_v2(path.string().c_str(), &db_, flags, nullptr) != SQLITE_OK) {
     const std::string message = db_ ? sqlite3_errmsg(db_) : "out of memory";
     sqlite3_close(db_);
+    db_ = nullptr;
     throw FileError(path.string(), "cannot open the results database: " + message);
   }
   sqlite3_busy_timeout(db_, kBusyTimeoutMs);
-  exec("PRAGMA journal_mode=WAL");
-  exec("PRAGMA synchronous=NORMAL");  // in WAL mode: never corrupt, at most the last commits lost on power loss
-  exec("CREATE TABLE IF NOT EXISTS tasks (task_id TEXT PRIMARY KEY, task_index INTEGER, sweep TEXT, task_label TEXT, "
-       "task_status TEXT, task_failure TEXT, task_host TEXT, task_load1 REAL, task_jobs INTEGER, task_started_utc TEXT, "
-       "task_finished_utc TEXT, task_wall_s REAL, task_run_dir TEXT, task_overrides TEXT, task_config TEXT)");
+  try {
+    if (!write) {
+      exec("PRAGMA query_only=1");
+      bool has_table = false;
+      try {
+        Statement st(db_, "SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = 'tasks'", path_);
+        has_table = st.step();
+      } catch (const FileError&) {
+        throw FileError(path.string(), std::string("is not a clbench results database (") +
+                                           sqlite3_errmsg(db_) + ")");
+      }
+      if (!has_table) throw FileError(path.string(), "is not a clbench results database (it has no table 'tasks')");
+      return;
+    }
+    exec("PRAGMA journal_mode=WAL");
+    exec("PRAGMA synchronous=NORMAL");  // in WAL mode: never corrupt, at most the last commits lost on power loss
+    exec("CREATE TABLE IF NOT EXISTS tasks (task_id TEXT PRIMARY KEY, task_index INTEGER, sweep TEXT, task_label TEXT, "
+         "task_status TEXT, task_failure TEXT, task_host TEXT, task_load1 REAL, task_jobs INTEGER, task_started_utc TEXT, "
+         "task_finished_utc TEXT, task_wall_s REAL, task_run_dir TEXT, task_overrides TEXT, task_config TEXT)");
+  } catch (...) {
+    sqlite3_close(db_);
+    db_ = nullptr;
+    throw;
+  }
 }
 
 ResultsDb::~ResultsDb() { sqlite3_close(db_); }
@@ -119,55 +149,67 @@ std::vector<std::string> ResultsDb::columns() const {
   return out;
 }
 
-void ResultsDb::write(const nlohmann::json& row, bool only_if_newer, bool* written) {
-  CLB_CHECK(row.is_object() && row.contains("task_id") && row["task_id"].is_string(), "a row needs a task_id");
+template <class F>
+void ResultsDb::inTransaction(F&& body) {
   exec("BEGIN IMMEDIATE");
   try {
-    bool take = true;
-    if (only_if_newer) {
-      Statement st(db_, "SELECT task_status, task_finished_utc FROM tasks WHERE task_id = ?", path_);
-      st.bind(1, row["task_id"]);
-      if (st.step()) {
-        const nlohmann::json stored_status = st.column(0);
-        const nlohmann::json stored_end = st.column(1);
-        const bool row_running = row.value("task_status", std::string()) == "running";
-        const bool stored_running = stored_status == "running";
-        if (row_running) {
-          take = false;  // a running row never replaces a stored one
-        } else if (!stored_running && stored_end.is_string() && row.value("task_finished_utc", nlohmann::json()).is_string()) {
-          take = row["task_finished_utc"].get<std::string>() > stored_end.get<std::string>();
-        }
-      }
-    }
-    if (take) {
-      const std::vector<std::string> have = columns();
-      const std::set<std::string> existing(have.begin(), have.end());
-      for (const auto& [key, value] : row.items()) {
-        if (!existing.count(key)) exec("ALTER TABLE tasks ADD COLUMN " + quoted(key));
-      }
-      std::string names, marks;
-      for (const auto& [key, value] : row.items()) {
-        names += (names.empty() ? "" : ", ") + quoted(key);
-        marks += marks.empty() ? "?" : ", ?";
-      }
-      Statement st(db_, "INSERT OR REPLACE INTO tasks (" + names + ") VALUES (" + marks + ")", path_);
-      int i = 1;
-      for (const auto& [key, value] : row.items()) st.bind(i++, value);
-      st.step();
-    }
+    body();
     exec("COMMIT");
-    if (written) *written = take;
   } catch (...) {
     sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
     throw;
   }
 }
 
-void ResultsDb::put(const nlohmann::json& row) { write(row, false, nullptr); }
+bool ResultsDb::writeRow(const nlohmann::json& row, bool only_if_newer) {
+  CLB_CHECK(row.is_object() && row.contains("task_id") && row["task_id"].is_string(), "a row needs a task_id");
+  if (only_if_newer) {
+    Statement st(db_, "SELECT task_status, task_finished_utc FROM tasks WHERE task_id = ?", path_);
+    st.bind(1, row["task_id"]);
+    if (st.step()) {
+      const nlohmann::json stored_status = st.column(0);
+      const nlohmann::json stored_end = st.column(1);
+      const bool row_running = row.value("task_status", std::string()) == "running";
+      const bool stored_running = stored_status == "running";
+      if (row_running) return false;  // a running row never replaces a stored one
+      if (!stored_running && stored_end.is_string() && row.value("task_finished_utc", nlohmann::json()).is_string() &&
+          !(row["task_finished_utc"].get<std::string>() > stored_end.get<std::string>())) {
+        return false;
+      }
+    }
+  }
+  const std::vector<std::string> have = columns();
+  const std::set<std::string> existing(have.begin(), have.end());
+  for (const auto& [key, value] : row.items()) {
+    if (!existing.count(key)) exec("ALTER TABLE tasks ADD COLUMN " + quoted(key));
+  }
+  std::string names, marks;
+  for (const auto& [key, value] : row.items()) {
+    names += (names.empty() ? "" : ", ") + quoted(key);
+    marks += marks.empty() ? "?" : ", ?";
+  }
+  Statement st(db_, "INSERT OR REPLACE INTO tasks (" + names + ") VALUES (" + marks + ")", path_);
+  int i = 1;
+  for (const auto& [key, value] : row.items()) st.bind(i++, value);
+  st.step();
+  return true;
+}
+
+void ResultsDb::put(const nlohmann::json& row) {
+  inTransaction([&] { writeRow(row, false); });
+}
 
 bool ResultsDb::merge(const nlohmann::json& row) {
   bool written = false;
-  write(row, true, &written);
+  inTransaction([&] { written = writeRow(row, true); });
+  return written;
+}
+
+int ResultsDb::mergeAll(const std::vector<nlohmann::json>& rows) {
+  int written = 0;
+  inTransaction([&] {
+    for (const nlohmann::json& row : rows) written += writeRow(row, true) ? 1 : 0;
+  });
   return written;
 }
 
@@ -183,21 +225,92 @@ std::vector<nlohmann::json> ResultsDb::rows() const {
   return out;
 }
 
-int mergeDatabases(const fs::path& output, const std::vector<fs::path>& inputs) {
-  ResultsDb out(output);
-  int written = 0;
-  for (const fs::path& input : inputs) {
-    if (!fs::is_regular_file(input)) throw FileError(input.string(), "no such results database");
-    if (fs::exists(output) && fs::equivalent(input, output)) continue;
-    const ResultsDb in(input);
-    for (const nlohmann::json& row : in.rows()) {
-      if (out.merge(row)) ++written;
-    }
-  }
-  return written;
+fs::path databaseLockFile(const fs::path& db) { return normalizedOutputPath(db).string() + ".lock"; }
+
+FileLock lockDatabase(const fs::path& db) { return FileLock(databaseLockFile(db), normalizedOutputPath(db).string()); }
+
+bool databaseInUse(const fs::path& db) {
+  const fs::path lock = databaseLockFile(db);
+  const int fd = ::open(lock.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return false;  // a writer that ended removed it
+  // a shared lock is refused while a writer holds its exclusive one (also over NFS, where
+  // Linux maps flock to byte-range locks); taken, it is released at once by close
+  const bool held = ::flock(fd, LOCK_SH | LOCK_NB) != 0 && errno == EWOULDBLOCK;
+  ::close(fd);
+  return held;
 }
 
-std::vector<TaskState> taskStates(const Sweep& sweep, const std::vector<nlohmann::json>& rows) {
+namespace {
+
+/// Removes a database file and SQLite's files beside it.
+void removeDatabaseFiles(const fs::path& file) {
+  std::error_code ec;
+  for (const char* suffix : {"", "-wal", "-shm", "-journal"}) fs::remove(file.string() + suffix, ec);
+}
+
+}  // namespace
+
+int mergeDatabases(const fs::path& output, const std::vector<fs::path>& inputs) {
+  const fs::path out = normalizedOutputPath(output);
+  // every input read and checked before anything is written
+  std::vector<nlohmann::json> rows;
+  for (const fs::path& input : inputs) {
+    if (!fs::is_regular_file(input)) throw FileError(input.string(), "no such results database");
+    if (fs::exists(out) && fs::equivalent(input, out)) continue;
+    const ResultsDb in(input, ResultsDb::Access::kRead);
+    for (nlohmann::json& row : in.rows()) {
+      if (!row.contains("task_id") || !row["task_id"].is_string()) {
+        throw FileError(input.string(), "is not a clbench results database (a row without a task_id)");
+      }
+      rows.push_back(std::move(row));
+    }
+  }
+  // missing parent folders are created, and removed again when the merge fails
+  fs::path created;
+  for (fs::path p = out.parent_path(); !p.empty() && !fs::exists(p); p = p.parent_path()) {
+    created = p;
+    if (!p.has_relative_path()) break;
+  }
+  std::error_code ec;
+  if (!created.empty() && !fs::create_directories(out.parent_path(), ec) && ec) {
+    throw FileError(out.parent_path().string(), "cannot create folder: " + ec.message());
+  }
+  struct RemoveOnFailure {
+    fs::path dir;
+    ~RemoveOnFailure() {
+      std::error_code ignored;
+      if (!dir.empty()) fs::remove_all(dir, ignored);
+    }
+  } cleanup{created};
+  const FileLock lock = lockDatabase(out);
+  if (fs::exists(out)) {
+    ResultsDb db(out);
+    return db.mergeAll(rows);  // one transaction: all rows or none
+  }
+  // a new database: built beside it and renamed into place when complete
+  const fs::path tmp = out.string() + ".merging." + std::to_string(::getpid());
+  removeDatabaseFiles(tmp);
+  try {
+    int written = 0;
+    {
+      ResultsDb db(tmp);
+      written = db.mergeAll(rows);
+    }  // closed: SQLite checkpoints the WAL into the file and removes it
+    fs::rename(tmp, out);
+    removeDatabaseFiles(tmp);
+    cleanup.dir.clear();
+    return written;
+  } catch (const fs::filesystem_error& e) {
+    removeDatabaseFiles(tmp);
+    throw FileError(out.string(), std::string("cannot move the merged database into place: ") + e.code().message());
+  } catch (...) {
+    removeDatabaseFiles(tmp);
+    throw;
+  }
+}
+
+std::vector<TaskState> taskStates(const Sweep& sweep, const std::vector<nlohmann::json>& rows, const fs::path& out_dir,
+                                  bool writer_alive) {
   std::map<std::string, const nlohmann::json*> by_id;
   for (const nlohmann::json& row : rows) {
     if (row.contains("task_id") && row["task_id"].is_string()) by_id[row["task_id"].get<std::string>()] = &row;
@@ -214,6 +327,18 @@ std::vector<TaskState> taskStates(const Sweep& sweep, const std::vector<nlohmann
       s.failure = text(row, "task_failure");
       s.host = text(row, "task_host");
       if (row.contains("task_wall_s") && row["task_wall_s"].is_number()) s.wall_s = row["task_wall_s"].get<double>();
+      if (!out_dir.empty() && (s.status == "ok" || s.status == "failed")) {
+        const std::string run_dir = text(row, "task_run_dir");
+        const fs::path dir = run_dir.empty() ? taskDirectory(out_dir, t) : out_dir / run_dir;
+        if (const std::string problem = runDirectoryProblem(dir); !problem.empty()) {
+          s.status = "incomplete";
+          s.failure = problem;
+        }
+      }
+      if (!writer_alive && s.status == "running") {
+        s.status = "interrupted";
+        s.failure = "recorded as running, but no sweep run holds the database: it ended before the task did";
+      }
     }
     states.push_back(std::move(s));
   }

@@ -17,6 +17,7 @@
 #include "clbench/config/config.hpp"
 #include "clbench/core/files.hpp"
 #include "clbench/core/log.hpp"
+#include "clbench/sim/run_directory.hpp"
 #include "clbench/sweep/results_db.hpp"
 
 namespace clb::sweep {
@@ -132,13 +133,45 @@ pid_t launch(const fs::path& program, const fs::path& experiment_file, const Tas
   return pid;
 }
 
+/// Empty when `run_dir` is a complete run directory, with its summary in `summary`;
+/// else what is wrong (see runDirectoryProblem).
+std::string checkRunDirectory(const fs::path& run_dir, nlohmann::json& summary) {
+  std::error_code ec;
+  if (!fs::is_directory(run_dir, ec)) return "no run directory " + run_dir.string();
+  const std::vector<std::string> missing = sim::missingRunFiles(run_dir);
+  if (!missing.empty()) {
+    std::string names;
+    for (const std::string& m : missing) names += (names.empty() ? "" : ", ") + m;
+    return "missing " + names + " in " + run_dir.string();
+  }
+  const fs::path summary_file = run_dir / "summary.json";
+  std::string text;
+  try {
+    text = readFile(summary_file);
+  } catch (const FileError& e) {
+    return e.what();
+  }
+  if (text.find_first_not_of(" \t\r\n") == std::string::npos) return summary_file.string() + " is empty";
+  try {
+    summary = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception& e) {
+    return summary_file.string() + " is not valid JSON (" + e.what() + ")";
+  }
+  if (!summary.is_object()) return summary_file.string() + " is not a JSON object";
+  return {};
+}
+
+/// The launch columns of a row: kept when a row is recovered after a crash (the load
+/// audit of measured latencies reads them).
+constexpr const char* kLaunchColumns[] = {"task_host", "task_load1", "task_jobs", "task_started_utc"};
+
 /// Fills the outcome columns of a finished child's row; returns its task_status.
 std::string finishRow(nlohmann::json& row, int wait_status, bool timed_out, double timeout_s, const fs::path& run_dir,
                       const fs::path& log_file) {
-  const fs::path summary_file = run_dir / "summary.json";
   const bool exited_ok = WIFEXITED(wait_status) && WEXITSTATUS(wait_status) == 0;
-  if (exited_ok && !timed_out && fs::is_regular_file(summary_file)) {
-    const nlohmann::json summary = nlohmann::json::parse(readFile(summary_file));
+  nlohmann::json summary;
+  const std::string problem = exited_ok && !timed_out ? checkRunDirectory(run_dir, summary) : std::string();
+  if (exited_ok && !timed_out && problem.empty()) {
     row.update(flattenSummary(summary));
     row["task_status"] = summary.value("status", std::string("ok")) == "ok" ? "ok" : "failed";
     row["task_failure"] = nullptr;
@@ -154,7 +187,7 @@ std::string finishRow(nlohmann::json& row, int wait_status, bool timed_out, doub
     } else if (WIFEXITED(wait_status) && WEXITSTATUS(wait_status) != 0) {
       reason = "exit code " + std::to_string(WEXITSTATUS(wait_status));
     } else {
-      reason = "no summary.json";
+      reason = "exit code 0, but " + problem;
     }
     const std::string last = lastLine(log_file);
     if (!last.empty()) reason += ": " + last;
@@ -175,6 +208,11 @@ std::string progressLine(const std::string& sweep_name, int done, int total, int
 }
 
 fs::path taskDirectory(const fs::path& out_dir, const Task& task) { return out_dir / "tasks" / task.id; }
+
+std::string runDirectoryProblem(const fs::path& run_dir) {
+  nlohmann::json summary;
+  return checkRunDirectory(run_dir, summary);
+}
 
 fs::path selfExecutable() { return fs::read_symlink("/proc/self/exe"); }
 
@@ -217,12 +255,18 @@ RunStats runSweep(const Sweep& sweep, const RunOptions& options) {
     }
   }
   const auto t_start = Clock::now();
+  const fs::path db_file = options.db.empty() ? options.out_dir / "results.sqlite" : options.db;
+  fs::create_directories(options.out_dir);
+  if (db_file.has_parent_path()) fs::create_directories(db_file.parent_path());
+  const FileLock lock = lockDatabase(db_file);  // one sweep run per database; fails at once
   fs::create_directories(options.out_dir / "tasks");
   fs::create_directories(options.out_dir / "logs");
-  ResultsDb db(options.db.empty() ? options.out_dir / "results.sqlite" : options.db);
-  std::map<std::string, std::string> stored_status;
-  for (const nlohmann::json& row : db.rows()) {
-    if (row["task_status"].is_string()) stored_status[row["task_id"].get<std::string>()] = row["task_status"].get<std::string>();
+  ResultsDb db(db_file);
+  std::map<std::string, nlohmann::json> stored;
+  for (nlohmann::json& row : db.rows()) {
+    if (!row["task_id"].is_string()) continue;
+    const std::string id = row["task_id"].get<std::string>();  // (json's operator= takes its argument by value)
+    stored[id] = std::move(row);
   }
   const std::string host = hostName();
 
@@ -232,15 +276,28 @@ RunStats runSweep(const Sweep& sweep, const RunOptions& options) {
   std::vector<const Task*> pending;
   for (const Task* t : selected) {
     const fs::path run_dir = taskDirectory(options.out_dir, *t);
-    if (!fs::is_regular_file(run_dir / "summary.json")) {
+    if (const std::string problem = runDirectoryProblem(run_dir); !problem.empty()) {
+      std::error_code ec;
+      if (fs::exists(run_dir, ec)) {
+        log::warning("task ", t->index, " (", t->label(), ") is incomplete: ", problem, "; it runs again");
+      }
       pending.push_back(t);
       continue;
     }
     ++stats.skipped;
-    const auto it = stored_status.find(t->id);
-    if (it == stored_status.end() || (it->second != "ok" && it->second != "failed")) {
+    const auto it = stored.find(t->id);
+    const std::string stored_status =
+        it != stored.end() && it->second["task_status"].is_string() ? it->second["task_status"].get<std::string>() : "";
+    if (stored_status != "ok" && stored_status != "failed") {
+      // finished while no parent recorded it (the parent died): recorded now, with the
+      // launch data of the row its parent wrote
       nlohmann::json row = taskRow(sweep, *t, options.out_dir);
       row["task_host"] = host;
+      if (it != stored.end()) {
+        for (const char* column : kLaunchColumns) {
+          if (it->second.contains(column) && !it->second[column].is_null()) row[column] = it->second[column];
+        }
+      }
       finishRow(row, /*wait_status=*/0, false, 0.0, run_dir, options.out_dir / "logs" / (t->id + ".log"));  // as exited 0
       db.put(row);
     }

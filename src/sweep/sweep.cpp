@@ -4,6 +4,8 @@
 #include <cstdio>
 #include <map>
 
+#include <yaml-cpp/yaml.h>
+
 #include "clbench/config/config.hpp"
 #include "clbench/core/random.hpp"
 
@@ -49,6 +51,70 @@ bool excluded(const SweepSpec& spec, const std::vector<std::pair<std::string, st
              values.end();
     });
   });
+}
+
+/// The axis whose value `e` is about: the axis given as the override `e` names
+/// ("--set KEY=VALUE"), else the one whose key is the erring field or a part of it
+/// (`trajectory` for `trajectory.waypoints`), the longest key first. -1 when none is.
+int blamedAxis(const SweepSpec& spec, const Error& e) {
+  std::string field;
+  if (const auto* c = dynamic_cast<const ConfigError*>(&e)) {
+    field = c->field();
+    const std::string& origin = c->file();
+    if (origin.starts_with("--set ")) {
+      const std::string assignment = origin.substr(6);
+      field = assignment.substr(0, assignment.find('='));
+    }
+  }
+  int best = -1;
+  for (std::size_t a = 0; a < spec.axes.size(); ++a) {
+    const std::string& key = spec.axes[a].key;
+    const bool covers = field == key || field.starts_with(key + ".");
+    if (covers && (best < 0 || key.size() > spec.axes[static_cast<std::size_t>(best)].key.size())) best = static_cast<int>(a);
+  }
+  return best;
+}
+
+/// The 1-based line of value `j` of axis `a` in the sweep file; 0 when not found.
+int valueLine(const fs::path& file, std::size_t a, std::size_t j) {
+  try {
+    const YAML::Node value = YAML::LoadFile(file.string())["axes"][a]["values"][j];
+    return value.IsDefined() && value.Mark().line >= 0 ? value.Mark().line + 1 : 0;
+  } catch (const YAML::Exception&) {
+    return 0;
+  }
+}
+
+/// The error of a task whose experiment does not load: it names the sweep file, the axis
+/// and its value when one is to blame, the task, and the loader's message.
+ConfigError taskError(const Sweep& sweep, const Task& task, const Error& e, const fs::path& root) {
+  const std::string where = "task " + std::to_string(task.index) + " (" + task.label() + ")";
+  int a = blamedAxis(sweep.spec, e);
+  // the error names no axis (a rule across fields): the axis whose value alone, with the
+  // set overrides, already fails (the base with the set overrides loads)
+  for (std::size_t i = 0; a < 0 && i < sweep.spec.axes.size(); ++i) {
+    const std::string& key = sweep.spec.axes[i].key;
+    const auto value = std::find_if(task.axis_values.begin(), task.axis_values.end(),
+                                    [&](const auto& kv) { return kv.first == key; });
+    std::vector<std::string> alone{key + "=" + value->second};
+    alone.insert(alone.end(), sweep.spec.set.begin(), sweep.spec.set.end());
+    try {
+      sim::loadExperiment(sweep.experiment_file.string(), alone, root);
+    } catch (const Error&) {
+      a = static_cast<int>(i);
+    }
+  }
+  if (a < 0) {
+    return ConfigError(sweep.file.string(), 0, "axes",
+                       where + ": this combination of axis values does not load: " + e.what());
+  }
+  const Axis& axis = sweep.spec.axes[static_cast<std::size_t>(a)];
+  const auto value = std::find_if(task.axis_values.begin(), task.axis_values.end(),
+                                  [&](const auto& kv) { return kv.first == axis.key; });
+  const auto j = std::find(axis.values.begin(), axis.values.end(), value->second) - axis.values.begin();
+  return ConfigError(sweep.file.string(), valueLine(sweep.file, static_cast<std::size_t>(a), static_cast<std::size_t>(j)),
+                     "axes[" + std::to_string(a) + "].values[" + std::to_string(j) + "]",
+                     "axis '" + axis.key + "' value '" + value->second + "' is bad (" + where + "): " + e.what());
 }
 
 }  // namespace
@@ -99,7 +165,14 @@ Sweep loadSweep(const std::string& source, const fs::path& config_root) {
   const SweepSpec& spec = sweep.spec;
   sweep.experiment_file =
       fs::absolute(config::resolveConfigFile(spec.experiment, "experiments", root, sweep.file.parent_path()));
-  const std::uint64_t base_seed = sim::loadExperiment(sweep.experiment_file.string(), spec.set, root).seed;
+  std::uint64_t base_seed = 0;
+  try {
+    base_seed = sim::loadExperiment(sweep.experiment_file.string(), spec.set, root).seed;
+  } catch (const Error& e) {
+    throw ConfigError(sweep.file.string(), 0, spec.set.empty() ? "experiment" : "set",
+                      "the base experiment " + sweep.experiment_file.string() +
+                          (spec.set.empty() ? "" : " with the set overrides") + " does not load: " + e.what());
+  }
 
   // odometer over the axes (first slowest), then the repeat
   std::vector<std::size_t> digit(spec.axes.size(), 0);
@@ -120,8 +193,8 @@ Sweep loadSweep(const std::string& source, const fs::path& config_root) {
       task.index = static_cast<int>(sweep.tasks.size());
       try {
         task.experiment = sim::loadExperiment(sweep.experiment_file.string(), task.overrides, root);
-      } catch (const ConfigError& e) {
-        throw ConfigError(sweep.file.string(), 0, "", "task " + std::to_string(task.index) + " (" + task.label() + "): " + e.what());
+      } catch (const Error& e) {
+        throw taskError(sweep, task, e, root);
       }
       if (!task.experiment.study.delays_ms.empty()) {
         throw ConfigError(sweep.file.string(), 0, "experiment",

@@ -4,9 +4,11 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 
 #include "clbench/core/error.hpp"
+#include "clbench/core/files.hpp"
 #include "clbench/sweep/sweep.hpp"
 
 namespace clb::sweep {
@@ -117,6 +119,97 @@ TEST(ResultsDb, MergeKeepsTheRowThatFinishedLast) {
   EXPECT_EQ(rows[1]["task_status"], "ok");
   EXPECT_EQ(rows[2]["task_status"], "failed");
   EXPECT_THROW(mergeDatabases(out, {fs::path("/nonexistent/x.sqlite")}), FileError);
+}
+
+/// The rows of `db`, or "absent" when there is no such file.
+std::string contentOf(const fs::path& db) {
+  if (!fs::exists(db)) return "absent";
+  std::string out;
+  for (const auto& r : ResultsDb(db, ResultsDb::Access::kRead).rows()) out += r.dump() + "\n";
+  return out;
+}
+
+/// Files in the folder of `file` whose names start with its name (the database, its
+/// -wal/-shm, a lock, a temporary merge file).
+std::vector<std::string> filesBeside(const fs::path& file) {
+  std::vector<std::string> out;
+  for (const auto& e : fs::directory_iterator(file.parent_path())) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind(file.filename().string(), 0) == 0) out.push_back(name);
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+TEST(ResultsDb, AFailedMergeLeavesTheTargetAsItWas) {
+  const fs::path good = freshDb("good"), other = freshDb("other"), out = freshDb("target");
+  const fs::path junk = freshDb("junk"), empty = freshDb("empty");
+  {
+    ResultsDb g(good);
+    g.put(row("x", 0, "ok", "2026-01-01T10:00:00.000Z"));
+    ResultsDb o(other);
+    o.put(row("y", 1, "ok", "2026-01-01T10:00:00.000Z"));
+  }
+  writeFileAtomic(junk, "these are not the rows you are looking for\n");
+  writeFileAtomic(empty, "");
+  auto expectFailureNaming = [&](const std::vector<fs::path>& inputs, const fs::path& culprit) {
+    try {
+      mergeDatabases(out, inputs);
+      ADD_FAILURE() << "merged " << culprit;
+    } catch (const FileError& e) {
+      EXPECT_NE(std::string(e.what()).find(culprit.string() + ": is not a clbench results database"), std::string::npos)
+          << e.what();
+    }
+  };
+  // a new target: a good input, then a junk one; an empty file alone
+  expectFailureNaming({good, junk}, junk);
+  EXPECT_EQ(contentOf(out), "absent");
+  EXPECT_TRUE(filesBeside(out).empty()) << filesBeside(out).front();  // no temporary, no lock, no -wal
+  expectFailureNaming({empty}, empty);
+  EXPECT_EQ(contentOf(out), "absent");
+  EXPECT_EQ(fs::file_size(empty), 0u);  // the input is not written either
+  EXPECT_EQ(readFile(junk), "these are not the rows you are looking for\n");
+
+  // an existing target: unchanged by a merge that fails halfway through its inputs
+  ASSERT_EQ(mergeDatabases(out, {good}), 1);
+  const std::string before = contentOf(out);
+  expectFailureNaming({other, junk}, junk);
+  EXPECT_EQ(contentOf(out), before);
+  EXPECT_EQ(mergeDatabases(out, {other}), 1);  // and it still merges
+  EXPECT_EQ(ResultsDb(out).rows().size(), 2u);
+  EXPECT_FALSE(fs::exists(databaseLockFile(out)));
+}
+
+TEST(ResultsDb, AMergeFailsAtOnceWhileAnotherWriterHoldsTheTarget) {
+  const fs::path in = freshDb("in"), out = freshDb("held");
+  ResultsDb(in).put(row("x", 0, "ok", "2026-01-01T10:00:00.000Z"));
+  const FileLock held = lockDatabase(out);
+  EXPECT_THROW(mergeDatabases(out, {in}), FileError);
+  EXPECT_FALSE(fs::exists(out));
+}
+
+TEST(ResultsDb, ARunningRowIsInterruptedWhenNoWriterHoldsTheDatabase) {
+  const fs::path db = freshDb("liveness");
+  EXPECT_FALSE(databaseInUse(db));  // no lock file
+  {
+    const FileLock lock = lockDatabase(db);
+    EXPECT_TRUE(databaseInUse(db));
+  }
+  EXPECT_FALSE(databaseInUse(db));
+  writeFileAtomic(databaseLockFile(db), "999999\n");  // left by a writer that was killed
+  EXPECT_FALSE(databaseInUse(db));
+  fs::remove(databaseLockFile(db));
+
+  Sweep sweep;
+  Task t;
+  t.id = "task0";
+  t.axis_values = {{"trajectory", "s1"}};
+  sweep.tasks.push_back(t);
+  const std::vector<nlohmann::json> rows = {row("task0", 0, "running", "")};
+  EXPECT_EQ(taskStates(sweep, rows, {}, /*writer_alive=*/true)[0].status, "running");
+  const TaskState dead = taskStates(sweep, rows, {}, /*writer_alive=*/false)[0];
+  EXPECT_EQ(dead.status, "interrupted");
+  EXPECT_FALSE(dead.failure.empty());
 }
 
 TEST(ResultsDb, TaskStatesFollowTheSweepAndMarkMissingTasks) {

@@ -8,6 +8,8 @@
 #include <filesystem>
 #include <fstream>
 
+#include "clbench/core/files.hpp"
+#include "clbench/sim/run_directory.hpp"
 #include "clbench/sweep/results_db.hpp"
 
 namespace clb::sweep {
@@ -29,7 +31,9 @@ args="$*"
 out=""
 while [ $# -gt 0 ]; do [ "$1" = --out ] && out="$2"; shift; done
 case "$args" in
-  *speed=0.5*) mkdir -p "$out" && echo '{"status":"ok","failure":null,"tracking":{"rmse_m":0.5}}' > "$out/summary.json" ;;
+  *speed=0.5*) mkdir -p "$out" && echo '{"status":"ok","failure":null,"tracking":{"rmse_m":0.5}}' > "$out/summary.json"
+               for f in config.yaml desired.tum actual.tum estimate.tum latency.csv events.log trajectory.png; do
+                 echo x > "$out/$f"; done ;;
   *speed=1.0*) kill -SEGV $$ ;;
   *speed=1.5*) echo "something went wrong" >&2; exit 3 ;;
   *speed=2.0*) exec sleep 30 ;;
@@ -76,6 +80,140 @@ TEST(Runner, EveryOutcomeOfAChildIsRecordedAndTheSweepCompletes) {
   o.jobs = 0;
   EXPECT_THROW(runSweep(sweep, o), InvalidArgument);
   fs::remove_all(dir);
+}
+
+/// A fake `clbench` that writes a whole run directory for every task and appends its
+/// --out to runs.log beside itself.
+fs::path completeProgram(const fs::path& dir) {
+  const fs::path file = dir / "complete_clbench";
+  std::ofstream(file) << R"(#!/bin/sh
+out=""
+while [ $# -gt 0 ]; do [ "$1" = --out ] && out="$2"; shift; done
+mkdir -p "$out"
+echo '{"status":"ok","failure":null,"tracking":{"rmse_m":0.25}}' > "$out/summary.json"
+for f in config.yaml desired.tum actual.tum estimate.tum latency.csv events.log trajectory.png; do echo x > "$out/$f"; done
+echo "$out" >> ")" + (dir / "runs.log").string() + R"("
+)";
+  fs::permissions(file, fs::perms::owner_all);
+  return file;
+}
+
+/// How often the fake ran `task` (lines of runs.log naming its run directory).
+int runsOf(const fs::path& dir, const fs::path& run_dir) {
+  std::ifstream in(dir / "runs.log");
+  int n = 0;
+  for (std::string line; std::getline(in, line);) n += line == run_dir.string() ? 1 : 0;
+  return n;
+}
+
+struct TwoTasks {
+  fs::path dir = scratch();
+  Sweep sweep;
+  RunOptions o;
+  TwoTasks() {
+    const fs::path file = dir / "two.yaml";
+    std::ofstream(file) << "name: two\naxes:\n  - key: speed\n    values: [0.5, 0.7]\n";
+    sweep = loadSweep(file.string());
+    o.out_dir = dir / "out";
+    o.program = completeProgram(dir);
+    o.progress = false;
+  }
+  ~TwoTasks() { fs::remove_all(dir); }
+  fs::path runDir(int i) const { return taskDirectory(o.out_dir, sweep.tasks[static_cast<std::size_t>(i)]); }
+};
+
+TEST(Runner, ATaskWithAMissingFileIsIncompleteForStatusAndResume) {
+  TwoTasks t;
+  ASSERT_EQ(runSweep(t.sweep, t.o).ok, 2);
+  EXPECT_EQ(runDirectoryProblem(t.runDir(0)), "");
+  fs::remove(t.runDir(0) / "latency.csv");  // e.g. a second writer's half-moved directory
+  EXPECT_EQ(runDirectoryProblem(t.runDir(0)), "missing latency.csv in " + t.runDir(0).string());
+
+  const auto states = taskStates(t.sweep, ResultsDb(t.o.out_dir / "results.sqlite").rows(), t.o.out_dir);
+  EXPECT_EQ(states[0].status, "incomplete");
+  EXPECT_NE(states[0].failure.find("latency.csv"), std::string::npos) << states[0].failure;
+  EXPECT_EQ(states[1].status, "ok");
+
+  const RunStats again = runSweep(t.sweep, t.o);
+  EXPECT_EQ(again.skipped, 1);
+  EXPECT_EQ(again.ok, 1);
+  EXPECT_EQ(runsOf(t.dir, t.runDir(0)), 2);  // ran again
+  EXPECT_EQ(runsOf(t.dir, t.runDir(1)), 1);
+  EXPECT_TRUE(sim::missingRunFiles(t.runDir(0)).empty());
+}
+
+TEST(Runner, ACorruptOrEmptySummaryIsWarnedAboutByPathAndRunAgain) {
+  TwoTasks t;
+  ASSERT_EQ(runSweep(t.sweep, t.o).ok, 2);
+  for (const fs::path& db : {t.o.out_dir / "results.sqlite", t.dir / "fresh.sqlite"}) {
+    SCOPED_TRACE(db.string());  // with the rows of the first run, and with none (the row is then recovered)
+    t.o.db = db;
+    writeFileAtomic(t.runDir(0) / "summary.json", "");
+    writeFileAtomic(t.runDir(1) / "summary.json", "{\"status\": \"ok\", \"tracking\": {");
+    ::testing::internal::CaptureStderr();
+    const RunStats again = runSweep(t.sweep, t.o);
+    const std::string err = ::testing::internal::GetCapturedStderr();
+    EXPECT_EQ(again.skipped, 0);
+    EXPECT_EQ(again.ok, 2);
+    EXPECT_NE(err.find((t.runDir(0) / "summary.json").string() + " is empty"), std::string::npos) << err;
+    EXPECT_NE(err.find((t.runDir(1) / "summary.json").string() + " is not valid JSON"), std::string::npos) << err;
+    const auto rows = ResultsDb(db).rows();
+    ASSERT_EQ(rows.size(), 2u);
+    for (const auto& r : rows) EXPECT_EQ(r["tracking.rmse_m"], 0.25);
+  }
+}
+
+TEST(Runner, ARecoveredRowKeepsItsLaunchColumns) {
+  TwoTasks t;
+  ASSERT_EQ(runSweep(t.sweep, t.o).ok, 2);
+  // the parent died after launching task 0 on node-a: its row says running, its child
+  // finished the run directory
+  {
+    ResultsDb db(t.o.out_dir / "results.sqlite");
+    nlohmann::json row = taskRow(t.sweep, t.sweep.tasks[0], t.o.out_dir);
+    row["task_status"] = "running";
+    row["task_host"] = "node-a";
+    row["task_load1"] = 1.25;
+    row["task_jobs"] = 7;
+    row["task_started_utc"] = "2026-01-01T00:00:00.000Z";
+    db.put(row);
+  }
+  const RunStats again = runSweep(t.sweep, t.o);
+  EXPECT_EQ(again.skipped, 2);
+  EXPECT_EQ(runsOf(t.dir, t.runDir(0)), 1);  // not run again
+  const auto rows = ResultsDb(t.o.out_dir / "results.sqlite").rows();
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[0]["task_status"], "ok");
+  EXPECT_EQ(rows[0]["tracking.rmse_m"], 0.25);
+  EXPECT_EQ(rows[0]["task_host"], "node-a");
+  EXPECT_EQ(rows[0]["task_load1"], 1.25);
+  EXPECT_EQ(rows[0]["task_jobs"], 7);
+  EXPECT_EQ(rows[0]["task_started_utc"], "2026-01-01T00:00:00.000Z");
+  EXPECT_TRUE(rows[0]["task_finished_utc"].is_string());
+}
+
+TEST(Runner, ASecondRunOnALockedDatabaseFailsAtOnce) {
+  TwoTasks t;
+  const fs::path db = t.o.out_dir / "results.sqlite";
+  fs::create_directories(t.o.out_dir);
+  {
+    const FileLock held = lockDatabase(db);  // as a sweep run that is alive
+    EXPECT_TRUE(databaseInUse(db));
+    try {
+      runSweep(t.sweep, t.o);
+      ADD_FAILURE() << "a second writer ran";
+    } catch (const FileError& e) {
+      EXPECT_NE(std::string(e.what()).find("is being written by another clbench process (pid " +
+                                           std::to_string(::getpid()) + ")"),
+                std::string::npos)
+          << e.what();
+    }
+    EXPECT_FALSE(fs::exists(t.dir / "runs.log"));  // no task ran
+    EXPECT_FALSE(fs::exists(db));
+  }
+  EXPECT_FALSE(databaseInUse(db));
+  EXPECT_EQ(runSweep(t.sweep, t.o).ok, 2);  // free again
+  EXPECT_FALSE(fs::exists(databaseLockFile(db)));  // released on return
 }
 
 TEST(Runner, ProgressLineCountsTasks) {

@@ -92,6 +92,35 @@ TEST(Sweep, RejectsBadFilesNamingTheProblem) {
   expectError("bogus: 1\n", "bogus");
 }
 
+// a value that loads as a YAML scalar but names no estimator: refused when the sweep is
+// expanded (sweep list, sweep run), naming the sweep file, the value's line, the axis and the value
+TEST(Sweep, ABadAxisValueFailsAtExpansionNamingTheAxisAndValue) {
+  const fs::path file = writeSweep("bad_axis", "name: bad_axis\nset: [estimator.start_duration_s=1]\naxes:\n"
+                                                "  - key: trajectory\n    values: [s1]\n"
+                                                "  - key: estimator.id\n    values:\n      - synthetic\n      - bogus\n");
+  try {
+    loadSweep(file.string());
+    ADD_FAILURE() << "no error for the estimator id 'bogus'";
+  } catch (const ConfigError& e) {
+    const std::string what = e.what();
+    EXPECT_EQ(what.rfind(file.string() + ":9: field 'axes[1].values[1]': axis 'estimator.id' value 'bogus' is bad (task 1 ",
+                         0),
+              0u)
+        << what;
+    EXPECT_NE(what.find("unknown estimator 'bogus'"), std::string::npos) << what;
+  }
+  // a value a part file makes bad is blamed on its axis too (the field is inside the part)
+  const fs::path far = writeSweep("far", "axes:\n  - key: failure.world_radius_m\n    values: [100, 1.0]\n");
+  try {
+    loadSweep(far.string());
+    ADD_FAILURE() << "no error for a world radius inside the path";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find(":3: field 'axes[0].values[1]': axis 'failure.world_radius_m' value '1.0'"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(Sweep, ShardsPartitionTheTasks) {
   EXPECT_EQ(shardIndices("0/3", 7), (std::vector<int>{0, 3, 6}));
   EXPECT_EQ(shardIndices("2/3", 7), (std::vector<int>{2, 5}));

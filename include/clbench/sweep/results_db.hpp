@@ -9,13 +9,17 @@
 /// `imu`, `mode`, `seed` (known before the run, also for crashed tasks); and every field of the task's summary.json flattened with dots
 /// (`tracking.rmse_m`, `estimation.relative.0.trans_rmse_m`, ...), added as they appear.
 /// Writers use WAL and a busy timeout, each write in one immediate transaction, so
-/// several processes on one host may write the same file. Shards on other hosts write
-/// their own files, combined with `mergeDatabases`.
+/// several processes on one host may write the same file. A `sweep run` or `sweep merge`
+/// holds the database's lock (`DB.lock`, see `lockDatabase`) while it writes, so one
+/// command writes a database at a time. Shards on other hosts write their own files,
+/// combined with `mergeDatabases`.
 #include <filesystem>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
+
+#include "clbench/core/files.hpp"
 
 struct sqlite3;
 
@@ -27,8 +31,13 @@ nlohmann::json flattenSummary(const nlohmann::json& summary);
 
 class ResultsDb {
  public:
-  /// Opens (creating when missing) the database at `path`. Throws FileError.
-  explicit ResultsDb(const std::filesystem::path& path);
+  enum class Access {
+    kWrite,  ///< created when missing, table `tasks` created when missing
+    kRead,   ///< must exist and hold table `tasks`; never changed
+  };
+  /// Opens the database at `path`. Throws FileError (for kRead also when `path` is not a
+  /// results database, naming it).
+  explicit ResultsDb(const std::filesystem::path& path, Access access = Access::kWrite);
   ~ResultsDb();
   ResultsDb(const ResultsDb&) = delete;
   ResultsDb& operator=(const ResultsDb&) = delete;
@@ -39,19 +48,41 @@ class ResultsDb {
   /// Like `put`, unless the stored row of that task finished later (`task_finished_utc`)
   /// or is finished while `row` is still running. True when the row was written.
   bool merge(const nlohmann::json& row);
+  /// `merge` of every row of `rows`, all in one transaction: either every row is
+  /// considered or (on an error) nothing changes. Returns the number of rows written.
+  int mergeAll(const std::vector<nlohmann::json>& rows);
   /// Every row, ordered by task_index then task_id.
   std::vector<nlohmann::json> rows() const;
 
  private:
   void exec(const std::string& sql) const;
   std::vector<std::string> columns() const;
-  void write(const nlohmann::json& row, bool only_if_newer, bool* written);
+  /// Writes one row inside the caller's transaction; true when written.
+  bool writeRow(const nlohmann::json& row, bool only_if_newer);
+  template <class F>
+  void inTransaction(F&& body);
   sqlite3* db_ = nullptr;
   std::filesystem::path path_;
 };
 
+/// The lock file of the database `db`: `DB.lock` beside it (of the normalized path).
+std::filesystem::path databaseLockFile(const std::filesystem::path& db);
+
+/// Takes the writer's lock of the database `db` (`databaseLockFile`). Throws FileError
+/// naming `db` at once when another process holds it.
+FileLock lockDatabase(const std::filesystem::path& db);
+
+/// Whether a process holds the writer's lock of `db` now (a `sweep run` or `sweep merge`
+/// that is alive). False when the lock file is missing or left by a process that died.
+bool databaseInUse(const std::filesystem::path& db);
+
 /// Merges the rows of every database in `inputs` into `output` (created when missing),
-/// keeping for each task the row that finished last. Returns the number of rows written.
+/// keeping for each task the row that finished last. All or nothing: every input is
+/// read and checked first (a missing file or one that is not a results database throws
+/// FileError naming it), then all rows are written in one transaction (an existing
+/// `output`) or into a temporary file renamed into place (a new one); on any error
+/// `output` is left as it was (or absent). Holds `output`'s lock. Returns the number of
+/// rows written.
 int mergeDatabases(const std::filesystem::path& output, const std::vector<std::filesystem::path>& inputs);
 
 struct Sweep;
@@ -61,14 +92,21 @@ struct TaskState {
   int index = 0;
   std::string id;
   std::string label;
-  std::string status;   ///< "ok", "failed", "error", "running" or "missing" (no row)
-  std::string failure;  ///< the failure reason, when failed or error
+  /// "ok", "failed", "error", "running", "missing" (no row), "incomplete" (a finished row
+  /// whose run directory lacks files or has an unreadable summary.json) or "interrupted"
+  /// (a "running" row while no process holds the database's lock: its sweep run died)
+  std::string status;
+  std::string failure;  ///< the failure reason, when failed, error, incomplete or interrupted
   std::string host;
   double wall_s = 0.0;
 };
 
 /// One state per task of `sweep`, in task order, from the database rows `rows` (rows of
-/// tasks that are not in the sweep are ignored).
-std::vector<TaskState> taskStates(const Sweep& sweep, const std::vector<nlohmann::json>& rows);
+/// tasks that are not in the sweep are ignored). With a sweep directory `out_dir`, an ok
+/// or failed row counts only when the task's run directory is complete
+/// (`runDirectoryProblem`), else it is "incomplete". Unless `writer_alive` (see
+/// `databaseInUse`), a "running" row is "interrupted".
+std::vector<TaskState> taskStates(const Sweep& sweep, const std::vector<nlohmann::json>& rows,
+                                  const std::filesystem::path& out_dir = {}, bool writer_alive = true);
 
 }  // namespace clb::sweep

@@ -4,9 +4,12 @@
 /// Each task is one child process, `PROGRAM run EXPERIMENT --set ... --out
 /// DIR/tasks/ID`, its output in `DIR/logs/ID.log`. A child that crashes, aborts, exits
 /// non-zero or outlives the time limit (then killed) is a task with status "error" and
-/// its reason; the sweep goes on. A task whose run directory has a summary.json is
-/// complete and skipped (run directories are written atomically, so killing the sweep
-/// loses nothing finished). The parent is the only writer of its results database.
+/// its reason; the sweep goes on. A task whose run directory is complete (every file of
+/// a run directory, and a summary.json that parses: `runDirectoryProblem`) is skipped
+/// (run directories are written atomically, so killing the sweep loses nothing
+/// finished). The parent is the only writer of its results database: it holds the
+/// database's lock (`lockDatabase`) for the whole run, so a second `sweep run` on the
+/// same database fails at once.
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -39,6 +42,12 @@ struct RunStats {
 /// The run directory of `task` in the sweep directory `out_dir`: out_dir/tasks/ID.
 std::filesystem::path taskDirectory(const std::filesystem::path& out_dir, const Task& task);
 
+/// Empty when `run_dir` is a complete run directory: it holds every file of
+/// sim::runDirectoryFiles() and its summary.json is a JSON object. Otherwise what is
+/// wrong, e.g. "no run directory", "missing latency.csv, trajectory.png",
+/// "PATH/summary.json is not valid JSON (...)".
+std::string runDirectoryProblem(const std::filesystem::path& run_dir);
+
 /// The executable of the running process (/proc/self/exe).
 std::filesystem::path selfExecutable();
 
@@ -53,7 +62,8 @@ std::string progressLine(const std::string& sweep_name, int done, int total, int
 nlohmann::json taskRow(const Sweep& sweep, const Task& task, const std::filesystem::path& out_dir);
 
 /// Runs the selected tasks of `sweep`. Throws InvalidArgument for a bad selection or
-/// options, FileError when the sweep directory or database cannot be written.
+/// options, FileError when the sweep directory or database cannot be written or another
+/// process holds the database's lock (before any task runs).
 RunStats runSweep(const Sweep& sweep, const RunOptions& options);
 
 }  // namespace clb::sweep
