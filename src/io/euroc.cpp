@@ -106,10 +106,23 @@ std::string numbers(const double* v, int n) {
   return out;
 }
 
+/// The text of a sequence file. Throws FileError naming it when it is missing, a directory
+/// or otherwise not a regular file, or unreadable.
+std::string readSequenceFile(const fs::path& file) {
+  std::error_code ec;
+  const fs::file_status st = fs::status(file, ec);
+  if (ec && ec != std::errc::no_such_file_or_directory)
+    throw FileError(file.string(), "cannot read the file: " + ec.message());
+  if (!fs::exists(st)) throw FileError(file.string(), "missing file");
+  if (fs::is_directory(st)) throw FileError(file.string(), "is a directory, not a file");
+  if (!fs::is_regular_file(st)) throw FileError(file.string(), "is not a regular file");
+  return readFile(file);
+}
+
 /// The data rows of a EuRoC csv: comma-separated fields after the `#` header.
 template <class Row>
 void forEachCsvRow(const fs::path& file, Row&& row) {
-  std::istringstream in(readFile(file));
+  std::istringstream in(readSequenceFile(file));
   std::string line;
   int number = 0;
   while (std::getline(in, line)) {
@@ -152,15 +165,73 @@ void checkIncreasing(TimeNs prev, TimeNs t, bool first, const std::string& origi
     fail(origin, line, t == prev ? "duplicate time stamp" : "time stamps go backwards");
 }
 
-std::vector<EurocImage> readImageList(const fs::path& csv) {
+/// A camera's data.csv; every listed image must be a file in the camera's `data/` folder.
+std::vector<EurocImage> readImageList(const fs::path& camera_dir) {
+  const fs::path csv = camera_dir / "data.csv";
   std::vector<EurocImage> out;
   forEachCsvRow(csv, [&](const std::vector<std::string>& f, int line) {
     if (f.size() != 2) fail(csv.string(), line, "expected 2 columns 'timestamp [ns],filename'");
     const TimeNs t = stampField(f[0], csv.string(), line);
     checkIncreasing(out.empty() ? 0 : out.back().t_ns, t, out.empty(), csv.string(), line);
+    const fs::path image = camera_dir / "data" / f[1];
+    std::error_code ec;
+    if (f[1].empty() || !fs::is_regular_file(image, ec)) {
+      throw FileError(image.string(), "no such image file (listed on line " +
+                                          std::to_string(line) + " of " + csv.string() + ")");
+    }
     out.push_back({t, f[1]});
   });
+  if (out.empty()) fail(csv.string(), 0, "no images listed");
   return out;
+}
+
+/// b - a, saturated to the TimeNs range (stamps are any 64-bit integers).
+TimeNs difference(TimeNs b, TimeNs a) {
+  TimeNs d = 0;
+  if (__builtin_sub_overflow(b, a, &d)) return b > a ? kTimeNever : -kTimeNever;
+  return d;
+}
+
+std::string seconds(TimeNs dt_ns) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3f s", toSeconds(dt_ns));
+  return buf;
+}
+
+/// The IMU samples must cover the camera span, first to last frame, with no gap above
+/// eurocImuMaxGapNs (the span's ends count as the neighbours of the first / last sample).
+/// `lines` are the samples' line numbers in `csv`.
+void checkImuCoversFrames(const EurocSequence& s, const std::vector<int>& lines,
+                          const fs::path& csv) {
+  const std::string origin = csv.string();
+  const std::vector<sensors::ImuSample>& imu = s.imu_samples;
+  if (imu.empty()) fail(origin, 0, "no IMU samples (the file has no data lines)");
+  const TimeNs bound = eurocImuMaxGapNs(s.imu);
+  char rate[32];
+  std::snprintf(rate, sizeof rate, "%g", s.imu.params.update_rate);
+  const std::string rule = "; the bound is " + seconds(bound) + " (" +
+                           std::to_string(static_cast<int>(kEurocImuMaxGapPeriods)) +
+                           " periods of rate_hz " + rate + " in imu0/sensor.yaml)";
+  const TimeNs first_frame = s.cam0_images.front().t_ns, last_frame = s.cam0_images.back().t_ns;
+  if (const TimeNs late = difference(imu.front().t_ns, first_frame); late > bound) {
+    fail(origin, lines.front(),
+         "the IMU data start " + seconds(late) +
+             " after the first camera frame" + rule);
+  }
+  if (const TimeNs early = difference(last_frame, imu.back().t_ns); early > bound) {
+    fail(origin, lines.back(),
+         "the IMU data end " + seconds(early) +
+             " before the last camera frame" + rule);
+  }
+  for (std::size_t i = 0; i + 1 < imu.size(); ++i) {
+    const TimeNs a = imu[i].t_ns, b = imu[i + 1].t_ns;
+    const TimeNs gap = difference(b, a);
+    if (gap > bound && b > first_frame && a < last_frame) {
+      fail(origin, 0,
+           "gap of " + seconds(gap) + " between lines " + std::to_string(lines[i]) + " and " +
+               std::to_string(lines[i + 1]) + rule);
+    }
+  }
 }
 
 fs::path mav0Folder(const fs::path& dir) {
@@ -170,6 +241,11 @@ fs::path mav0Folder(const fs::path& dir) {
 }
 
 }  // namespace
+
+TimeNs eurocImuMaxGapNs(const EurocImu& imu) {
+  const double bound_ns = kEurocImuMaxGapPeriods * 1e9 / imu.params.update_rate;
+  return bound_ns < 9e18 ? static_cast<TimeNs>(std::llround(bound_ns)) : kTimeNever;
+}
 
 EurocCamera parseEurocCameraYaml(const std::string& text, const std::string& origin) {
   const YAML::Node n = loadSensorYaml(text, origin);
@@ -251,11 +327,20 @@ EurocSequence readEuroc(const fs::path& dir) {
   EurocSequence s;
   s.mav0 = mav0Folder(dir);
   const fs::path cam0 = s.mav0 / "cam0", cam1 = s.mav0 / "cam1", imu0 = s.mav0 / "imu0";
-  s.cam0 = parseEurocCameraYaml(readFile(cam0 / "sensor.yaml"), (cam0 / "sensor.yaml").string());
-  s.cam1 = parseEurocCameraYaml(readFile(cam1 / "sensor.yaml"), (cam1 / "sensor.yaml").string());
-  s.imu = parseEurocImuYaml(readFile(imu0 / "sensor.yaml"), (imu0 / "sensor.yaml").string());
-  s.cam0_images = readImageList(cam0 / "data.csv");
-  s.cam1_images = readImageList(cam1 / "data.csv");
+  s.cam0 = parseEurocCameraYaml(readSequenceFile(cam0 / "sensor.yaml"),
+                                (cam0 / "sensor.yaml").string());
+  s.cam1 = parseEurocCameraYaml(readSequenceFile(cam1 / "sensor.yaml"),
+                                (cam1 / "sensor.yaml").string());
+  if (s.cam1.width != s.cam0.width || s.cam1.height != s.cam0.height) {
+    throw FileError((cam1 / "sensor.yaml").string(),
+                    "resolution " + std::to_string(s.cam1.width) + "x" +
+                        std::to_string(s.cam1.height) + " differs from cam0's " +
+                        std::to_string(s.cam0.width) + "x" + std::to_string(s.cam0.height));
+  }
+  s.imu = parseEurocImuYaml(readSequenceFile(imu0 / "sensor.yaml"),
+                            (imu0 / "sensor.yaml").string());
+  s.cam0_images = readImageList(cam0);
+  s.cam1_images = readImageList(cam1);
   // stereo pairs share their stamps
   if (s.cam0_images.size() != s.cam1_images.size()) {
     throw FileError((cam1 / "data.csv").string(), std::to_string(s.cam1_images.size()) +
@@ -269,6 +354,7 @@ EurocSequence readEuroc(const fs::path& dir) {
     }
   }
   const fs::path imu_csv = imu0 / "data.csv";
+  std::vector<int> imu_lines;
   forEachCsvRow(imu_csv, [&](const std::vector<std::string>& f, int line) {
     if (f.size() != 7)
       fail(imu_csv.string(), line, "expected 7 columns 'timestamp [ns], w xyz, a xyz'");
@@ -281,13 +367,16 @@ EurocSequence readEuroc(const fs::path& dir) {
       m.accel[k] = numberField(f[static_cast<std::size_t>(4 + k)], imu_csv.string(), line);
     }
     s.imu_samples.push_back(m);
+    imu_lines.push_back(line);
   });
+  checkImuCoversFrames(s, imu_lines, imu_csv);
   const fs::path gt = s.mav0 / "state_groundtruth_estimate0";
   if (fs::exists(gt / "data.csv")) {
-    Trajectory poses = parseEurocTrajectory(readFile(gt / "data.csv"), (gt / "data.csv").string());
+    Trajectory poses =
+        parseEurocTrajectory(readSequenceFile(gt / "data.csv"), (gt / "data.csv").string());
     if (fs::exists(gt / "sensor.yaml")) {
       const YAML::Node n =
-          loadSensorYaml(readFile(gt / "sensor.yaml"), (gt / "sensor.yaml").string());
+          loadSensorYaml(readSequenceFile(gt / "sensor.yaml"), (gt / "sensor.yaml").string());
       const SE3 T_b_s = getTransform(n, (gt / "sensor.yaml").string());
       for (StampedPose& p : poses) p.T_w_b = p.T_w_b * T_b_s.inverse();
     }
@@ -302,6 +391,16 @@ render::Image8 readEurocImage(const EurocSequence& sequence, int camera, std::si
   const fs::path file =
       sequence.mav0 / (camera == 0 ? "cam0" : "cam1") / "data" / list[index].filename;
   Gray8 m = readGray8(file);
+  const EurocCamera& calibration = camera == 0 ? sequence.cam0 : sequence.cam1;
+  if (m.width != calibration.width || m.height != calibration.height) {
+    throw FileError(file.string(), "the image is " + std::to_string(m.width) + "x" +
+                                       std::to_string(m.height) + " px, but the resolution in " +
+                                       (sequence.mav0 / (camera == 0 ? "cam0" : "cam1") /
+                                        "sensor.yaml")
+                                           .string() +
+                                       " is " + std::to_string(calibration.width) + "x" +
+                                       std::to_string(calibration.height));
+  }
   return render::Image8{.width = m.width, .height = m.height, .pixels = std::move(m.pixels)};
 }
 

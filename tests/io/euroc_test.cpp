@@ -3,10 +3,12 @@
 #include <gtest/gtest.h>
 
 #include <iostream>
+#include <sstream>
 #include <opencv2/features2d.hpp>
 
 #include "clbench/core/error.hpp"
 #include "clbench/core/files.hpp"
+#include "clbench/render/image_io.hpp"
 
 namespace clb::io {
 namespace {
@@ -215,6 +217,146 @@ TEST(Euroc, WrittenSequenceReadsBack) {
   ASSERT_TRUE(s.ground_truth.has_value());
   EXPECT_TRUE(s.ground_truth->at(2).T_w_b.isApprox(truth[2].T_w_b, 1e-8));
   fs::remove_all(dir);
+}
+
+/// A small valid sequence: 2 s of 20 Hz stereo (8x4 px, stamps kT0 + 50 ms k) and 200 Hz
+/// IMU (kT0 + 5 ms k, k = 0..400: sample k on line k + 2 of imu0/data.csv), no ground truth.
+constexpr TimeNs kT0 = 1'000'000'000'000LL;
+
+class DamagedEuroc : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("clbench_euroc_damaged_" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    EurocCamera cam0, cam1;
+    cam0.width = cam1.width = 8;
+    cam0.height = cam1.height = 4;
+    cam1.T_b_c = makeSE3(Mat3::Identity(), Vec3(0.11, 0, 0));
+    EurocImu imu;
+    imu.params.update_rate = 200;
+    EurocWriter writer(dir_, cam0, cam1, imu);
+    render::StereoImages img;
+    img.left = img.right =
+        render::Image8{.width = 8, .height = 4, .pixels = std::vector<std::uint8_t>(32, 100)};
+    for (int i = 0; i <= 40; ++i) writer.addFrame(kT0 + i * 50'000'000LL, img);
+    for (int i = 0; i <= 400; ++i)
+      writer.addImu({kT0 + i * 5'000'000LL, Vec3::Zero(), Vec3(0, 0, 9.81)});
+    writer.finish({});
+    imu_csv_ = dir_ / "mav0" / "imu0" / "data.csv";
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  /// Rewrites imu0/data.csv with the header and the samples k for which keep(k).
+  template <class Keep>
+  void keepImuSamples(Keep keep) {
+    std::istringstream in(readFile(imu_csv_));
+    std::string line, out;
+    std::getline(in, line);
+    out = line + "\n";
+    for (int k = 0; std::getline(in, line); ++k) {
+      if (keep(k)) out += line + "\n";
+    }
+    writeFileAtomic(imu_csv_, out);
+  }
+  /// readEuroc's error, or "no error".
+  std::string readError() const {
+    try {
+      readEuroc(dir_);
+    } catch (const FileError& e) {
+      return e.what();
+    }
+    return "no error";
+  }
+  fs::path dir_, imu_csv_;
+};
+
+TEST_F(DamagedEuroc, TheUndamagedSequenceReads) {
+  EXPECT_EQ(readError(), "no error");
+}
+
+TEST_F(DamagedEuroc, EmptyOrHeaderOnlyImuFileIsRefused) {
+  writeFileAtomic(imu_csv_, "");
+  EXPECT_EQ(readError(), imu_csv_.string() + ": no IMU samples (the file has no data lines)");
+  writeFileAtomic(imu_csv_, "#timestamp [ns],w_RS_S_x [rad s^-1],w_RS_S_y [rad s^-1]\n");
+  EXPECT_EQ(readError(), imu_csv_.string() + ": no IMU samples (the file has no data lines)");
+}
+
+TEST_F(DamagedEuroc, DirectoryInPlaceOfADataFileIsRefused) {
+  fs::remove(imu_csv_);
+  fs::create_directory(imu_csv_);
+  EXPECT_EQ(readError(), imu_csv_.string() + ": is a directory, not a file");
+  const fs::path cam1_csv = dir_ / "mav0" / "cam1" / "data.csv";
+  fs::remove(cam1_csv);
+  fs::create_directory(cam1_csv);
+  EXPECT_EQ(readError(), cam1_csv.string() + ": is a directory, not a file");
+}
+
+TEST_F(DamagedEuroc, ImuStartingLateIsRefused) {
+  keepImuSamples([](int k) { return k >= 168; });  // from 0.84 s on
+  EXPECT_EQ(readError(),
+            imu_csv_.string() +
+                ": line 2: the IMU data start 0.840 s after the first camera frame; "
+                "the bound is 0.050 s (10 periods of rate_hz 200 in imu0/sensor.yaml)");
+}
+
+TEST_F(DamagedEuroc, ImuEndingEarlyIsRefused) {
+  keepImuSamples([](int k) { return k <= 232; });  // until 1.16 s of the frames' 2 s
+  EXPECT_EQ(readError(),
+            imu_csv_.string() +
+                ": line 234: the IMU data end 0.840 s before the last camera frame; "
+                "the bound is 0.050 s (10 periods of rate_hz 200 in imu0/sensor.yaml)");
+}
+
+TEST_F(DamagedEuroc, ImuGapAboveTheBoundIsRefusedAndOneAtTheBoundIsNot) {
+  keepImuSamples([](int k) { return k <= 100 || k >= 400; });  // 0.5 s .. 2.0 s missing
+  EXPECT_EQ(readError(), imu_csv_.string() +
+                             ": gap of 1.500 s between lines 102 and 103; the bound is 0.050 s "
+                             "(10 periods of rate_hz 200 in imu0/sensor.yaml)");
+  SetUp();
+  keepImuSamples([](int k) { return k <= 100 || k >= 110; });  // 9 samples lost: 50 ms
+  EXPECT_EQ(readError(), "no error");
+  SetUp();
+  keepImuSamples([](int k) { return k <= 100 || k >= 111; });  // 10 samples lost: 55 ms
+  EXPECT_EQ(readError(), imu_csv_.string() +
+                             ": gap of 0.055 s between lines 102 and 103; the bound is 0.050 s "
+                             "(10 periods of rate_hz 200 in imu0/sensor.yaml)");
+}
+
+TEST_F(DamagedEuroc, CameraListsAndImagesAreChecked) {
+  const fs::path cam0_csv = dir_ / "mav0" / "cam0" / "data.csv";
+  const std::string list = readFile(cam0_csv);
+  writeFileAtomic(cam0_csv, "#timestamp [ns],filename\n");
+  EXPECT_EQ(readError(), cam0_csv.string() + ": no images listed");
+  writeFileAtomic(cam0_csv, list);
+  // a listed image that is not there
+  const fs::path image =
+      dir_ / "mav0" / "cam1" / "data" / (std::to_string(kT0 + 250'000'000) + ".png");
+  fs::remove(image);
+  EXPECT_EQ(readError(), image.string() + ": no such image file (listed on line 7 of " +
+                             (dir_ / "mav0" / "cam1" / "data.csv").string() + ")");
+  SetUp();
+  // cameras of two sizes cannot be a rectified stereo pair
+  const fs::path cam1_yaml = dir_ / "mav0" / "cam1" / "sensor.yaml";
+  std::string yaml = readFile(cam1_yaml);
+  yaml.replace(yaml.find("resolution: [8, 4]"), 18, "resolution: [8, 6]");
+  writeFileAtomic(cam1_yaml, yaml);
+  EXPECT_EQ(readError(), cam1_yaml.string() + ": resolution 8x6 differs from cam0's 8x4");
+}
+
+TEST_F(DamagedEuroc, ImageOfTheWrongSizeThrowsNamingTheFile) {
+  const EurocSequence s = readEuroc(dir_);
+  const fs::path image = dir_ / "mav0" / "cam0" / "data" / s.cam0_images[3].filename;
+  writeFileAtomic(image, render::encodePng(render::Image8{
+                             .width = 6, .height = 4, .pixels = std::vector<std::uint8_t>(24, 7)}));
+  EXPECT_EQ(readEurocImage(s, 1, 3).width, 8);  // the other camera's is fine
+  try {
+    readEurocImage(s, 0, 3);
+    ADD_FAILURE() << "no error";
+  } catch (const FileError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              image.string() + ": the image is 6x4 px, but the resolution in " +
+                  (dir_ / "mav0" / "cam0" / "sensor.yaml").string() + " is 8x4");
+  }
 }
 
 }  // namespace

@@ -1,6 +1,9 @@
 // The dataset runner on real and synthetic EuRoC data; export and read-back round trip; the CLI.
 #include <gtest/gtest.h>
 
+#include <sstream>
+
+#include "clbench/core/files.hpp"
 #include "clbench/estimation/estimator.hpp"
 #include "clbench/io/trajectory_file.hpp"
 #include "clbench/metrics/relative_error.hpp"
@@ -147,6 +150,63 @@ TEST(DatasetCli, ErrorsAreOneLineWithExitCodes) {
   EXPECT_NE(no_truth.err.find("no ground truth"), std::string::npos) << no_truth.err;
   EXPECT_EQ(std::count(no_truth.err.begin(), no_truth.err.end(), '\n'), 1);
   EXPECT_FALSE(fs::exists(out));
+}
+
+/// A copy of the real head in `dir` that a test may damage: the csv and yaml files copied,
+/// the images linked.
+void copyRealSequence(const fs::path& dir) {
+  fs::remove_all(dir);
+  for (const char* sensor : {"cam0", "cam1", "imu0"}) {
+    const fs::path from = kRealSequence / "mav0" / sensor, to = dir / "mav0" / sensor;
+    fs::create_directories(to);
+    for (const char* f : {"sensor.yaml", "data.csv"}) writeFileAtomic(to / f, readFile(from / f));
+    if (!fs::exists(from / "data")) continue;
+    fs::create_directories(to / "data");
+    for (const fs::directory_entry& e : fs::directory_iterator(from / "data"))
+      fs::create_symlink(e.path(), to / "data" / e.path().filename());
+  }
+}
+
+TEST(DatasetCli, DamagedRecordingsAreFileErrorsBeforeTheEstimatorSeesThem) {
+  if (!fs::exists(kRealSequence / "mav0"))
+    GTEST_SKIP() << "EuRoC sample not found at " << kRealSequence;
+  const fs::path dir =
+      fs::temp_directory_path() / ("clbench_dataset_damaged_" + std::to_string(::getpid()));
+  const fs::path out = dir.string() + "_run";
+  const std::string run = "dataset run " + dir.string() +
+                          " --estimator msckf --latency constant_30ms --out " + out.string();
+  // an image of the wrong size (msckf aborted on an internal check: exit 134)
+  copyRealSequence(dir);
+  const io::EurocSequence real = io::readEuroc(kRealSequence);
+  const fs::path image = dir / "mav0" / "cam0" / "data" / real.cam0_images[0].filename;
+  fs::remove(image);
+  writeFileAtomic(image, render::encodePng(render::Image8{
+                             .width = 640,
+                             .height = 480,
+                             .pixels = std::vector<std::uint8_t>(640 * 480, 90)}));
+  const auto wrong_size = testing::runCli(run, testing::Stderr::kSeparate);
+  EXPECT_EQ(wrong_size.code, 1) << wrong_size.err;
+  EXPECT_EQ(wrong_size.err, "clbench: error: " + image.string() +
+                                ": the image is 640x480 px, but the resolution in " +
+                                (dir / "mav0" / "cam0" / "sensor.yaml").string() + " is 752x480\n");
+  EXPECT_FALSE(fs::exists(out));
+  // 1.5 s of IMU data missing (the run reported status ok, the estimate fell)
+  copyRealSequence(dir);
+  const fs::path imu_csv = dir / "mav0" / "imu0" / "data.csv";
+  std::istringstream in(readFile(imu_csv));
+  std::string line, kept;
+  for (int number = 1; std::getline(in, line); ++number) {
+    if (number <= 102 || number >= 402) kept += line + "\n";
+  }
+  writeFileAtomic(imu_csv, kept);
+  const auto gap = testing::runCli(run, testing::Stderr::kSeparate);
+  EXPECT_EQ(gap.code, 1) << gap.err;
+  EXPECT_EQ(gap.err, "clbench: error: " + imu_csv.string() +
+                         ": gap of 1.500 s between lines 102 and 103; the bound is 0.050 s (10 "
+                         "periods of rate_hz 200 in imu0/sensor.yaml)\n");
+  EXPECT_FALSE(fs::exists(out));
+  fs::remove_all(dir);
+  fs::remove_all(out);
 }
 
 }  // namespace

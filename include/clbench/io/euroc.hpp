@@ -62,9 +62,22 @@ struct EurocSequence {
   std::optional<Trajectory> ground_truth;  ///< body poses T_w_b, when the folder exists
 };
 
+/// The largest gap readEuroc accepts between IMU samples, and between the camera span's
+/// ends and the first / last IMU sample, in nominal periods of imu0's `rate_hz`
+/// (50 ms at EuRoC's 200 Hz: one 20 Hz frame interval).
+inline constexpr double kEurocImuMaxGapPeriods = 10.0;
+/// kEurocImuMaxGapPeriods periods of `imu`'s update_rate, in ns.
+TimeNs eurocImuMaxGapNs(const EurocImu& imu);
+
 /// Reads a sequence from `dir` (the sequence folder or its `mav0`). Throws FileError
-/// naming the file (and line) for a missing or malformed part; stamps must strictly
-/// increase. Every cam0 stamp must have the same stamp in cam1 (stereo pairs).
+/// naming the file (and line) for a missing or malformed part, a directory or other
+/// non-file in place of a file; stamps must strictly increase. cam0 must list at least one
+/// image, every listed image must exist, and every cam0 stamp must have the same stamp in
+/// cam1 (stereo pairs); both cameras must have one resolution. imu0 must have samples
+/// covering the camera span (first to last cam0 frame) with no gap above
+/// eurocImuMaxGapNs: the first sample at most that after the first frame, the last at most
+/// that before the last frame, and no two consecutive samples further apart where the gap
+/// overlaps the span.
 EurocSequence readEuroc(const std::filesystem::path& dir);
 
 /// Parses a camera or IMU `sensor.yaml` text (`%YAML:1.0` allowed); `origin` names it in
@@ -75,7 +88,8 @@ EurocImu parseEurocImuYaml(const std::string& text, const std::string& origin);
 std::string eurocCameraYaml(const EurocCamera& camera);
 std::string eurocImuYaml(const EurocImu& imu);
 
-/// The 8-bit grayscale image `index` of camera 0 or 1. Throws FileError when unreadable.
+/// The 8-bit grayscale image `index` of camera 0 or 1. Throws FileError naming the image
+/// file when it is unreadable or its size is not the camera's sensor.yaml `resolution`.
 render::Image8 readEurocImage(const EurocSequence& sequence, int camera, std::size_t index);
 
 /// Writes a sequence as `dir/mav0/...` while its data arrive, so that long sequences
