@@ -27,6 +27,7 @@ void addRunCommand(CLI::App& dataset) {
     std::string dataset, estimator, latency, experiment = "default", out;
     std::vector<std::string> overrides;
     bool json = false;
+    bool force = false;
   };
   auto a = std::make_shared<Args>();
   CLI::App* cmd = dataset.add_subcommand(
@@ -39,7 +40,10 @@ void addRunCommand(CLI::App& dataset) {
   cmd->add_option("--experiment", a->experiment, "experiment the other settings come from")
       ->capture_default_str();
   cmd->add_option("--set", a->overrides, "override a field: a.b=value (repeatable)");
-  cmd->add_option("--out", a->out, "run directory to write")->required();
+  cmd->add_option("--out", a->out,
+                  "run directory to write: a new or empty folder, or an earlier run directory (replaced whole)")
+      ->required();
+  cmd->add_flag("--force", a->force, "replace a non-empty --out folder that is not a run directory, as a whole");
   cmd->add_flag("--json", a->json, "print summary.json instead of the table");
   cmd->callback([a] {
     std::vector<std::string> overrides = a->overrides;
@@ -47,9 +51,11 @@ void addRunCommand(CLI::App& dataset) {
     if (!a->latency.empty()) overrides.insert(overrides.begin(), "latency=" + a->latency);
     const sim::Experiment experiment = sim::loadExperiment(a->experiment, overrides);
     const io::EurocSequence sequence = io::readEuroc(a->dataset);
+    OutputDirectory out = sim::openRunDirectory(a->out, a->force);  // checked before the episode
     const sim::EpisodeRecord record = sim::runDatasetEpisode(sequence, experiment);
     const nlohmann::json summary = sim::summarizeDataset(sequence, experiment, record);
-    sim::writeRunDirectory(a->out, sim::datasetExperiment(sequence, experiment), record, summary);
+    sim::writeRunFiles(out.staging(), sim::datasetExperiment(sequence, experiment), record, summary);
+    out.commit();
     if (a->json) {
       std::cout << summary.dump(2) << "\n";
       return;
@@ -82,6 +88,7 @@ void addExportCommand(CLI::App& dataset) {
     std::vector<std::string> overrides;
     std::optional<std::uint64_t> seed;
     std::optional<double> duration_s;
+    bool force = false;
   };
   auto a = std::make_shared<Args>();
   CLI::App* cmd = dataset.add_subcommand(
@@ -90,16 +97,17 @@ void addExportCommand(CLI::App& dataset) {
                   "experiment name (configs/experiments/NAME.yaml) or path")
       ->required();
   cmd->add_option("--set", a->overrides, "override a field: a.b=value (repeatable)");
-  cmd->add_option("--seed", a->seed, "master seed (same as --set seed=N)");
+  cmd->add_option("--seed", a->seed, "master seed (same as --set seed=N)")->check(CLI::NonNegativeNumber);
   cmd->add_option("--duration", a->duration_s, "s, stop the episode after this simulated time")
       ->check(CLI::PositiveNumber);
-  cmd->add_option("--out", a->out, "sequence folder to write (mav0/ inside)")->required();
+  cmd->add_option("--out", a->out, "sequence folder to write (mav0/ inside): a new or empty folder")->required();
+  cmd->add_flag("--force", a->force, "replace a non-empty --out folder as a whole");
   cmd->callback([a] {
     std::vector<std::string> overrides = a->overrides;
     if (a->seed) overrides.push_back("seed=" + std::to_string(*a->seed));
     const sim::Experiment e = sim::loadExperiment(a->experiment, overrides);
     const sim::EurocExport result = sim::exportEpisodeAsEuroc(
-        e, a->out, a->duration_s ? fromSeconds(*a->duration_s) : kTimeNever);
+        e, a->out, a->duration_s ? fromSeconds(*a->duration_s) : kTimeNever, true, a->force);
     std::cout << "EuRoC sequence " << a->out << ": " << result.frames << " stereo pairs, "
               << result.imu_samples << " IMU samples, " << result.ground_truth_poses
               << " ground-truth poses, " << toSeconds(result.record.end_ns) << " s simulated\n";

@@ -52,29 +52,35 @@ void addRunCommands(CLI::App& app) {
     std::optional<std::uint64_t> seed;
     std::string out;
     bool json = false;
+    bool force = false;
   };
   auto a = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand("run", "Run one episode of an experiment (or its latency study) into a run directory");
   cmd->add_option("experiment", a->experiment, "experiment name (configs/experiments/NAME.yaml) or path")
       ->capture_default_str();
   cmd->add_option("--set", a->overrides, "override a field: a.b=value (repeatable)");
-  cmd->add_option("--seed", a->seed, "master seed (same as --set seed=N)");
-  cmd->add_option("--out", a->out, "run directory to write")->required();
+  cmd->add_option("--seed", a->seed, "master seed (same as --set seed=N)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--out", a->out,
+                  "run directory to write: a new or empty folder, or an earlier run directory (replaced whole)")
+      ->required();
+  cmd->add_flag("--force", a->force, "replace a non-empty --out folder that is not a run directory, as a whole");
   cmd->add_flag("--json", a->json, "print summary.json instead of the table");
   cmd->callback([a] {
     std::vector<std::string> overrides = a->overrides;
     if (a->seed) overrides.push_back("seed=" + std::to_string(*a->seed));
     const sim::Experiment e = sim::loadExperiment(a->experiment, overrides);
     if (!e.study.delays_ms.empty()) {
-      const auto rows = sim::runStudy(e, a->out, true);
+      const auto rows = sim::runStudy(e, a->out, true, a->force);
       std::cout << "Latency study '" << e.name << "': " << e.estimator.id << " on " << e.trajectory.name << " at "
                 << e.speed << " m/s, " << e.imu.name << ", " << e.study.seeds << " seeds\n"
                 << sim::formatStudy(rows);
       return;
     }
+    OutputDirectory out = sim::openRunDirectory(a->out, a->force);  // checked before the episode
     const sim::EpisodeRecord record = sim::runEpisode(e);
     const nlohmann::json summary = sim::summarize(e, record);
-    sim::writeRunDirectory(a->out, e, record, summary);
+    sim::writeRunFiles(out.staging(), e, record, summary);
+    out.commit();
     if (a->json) {
       std::cout << summary.dump(2) << "\n";
     } else {

@@ -7,6 +7,7 @@
 #include <queue>
 
 #include "clbench/core/error.hpp"
+#include "clbench/core/files.hpp"
 #include "clbench/core/log.hpp"
 #include "clbench/estimation/estimator.hpp"
 #include "clbench/sim/run_directory.hpp"
@@ -300,12 +301,10 @@ EurocCalibration eurocCalibration(const Experiment& e) {
 }
 
 EurocExport exportEpisodeAsEuroc(const Experiment& experiment, const fs::path& dir, TimeNs stop_ns,
-                                 bool progress) {
-  const fs::path partial = dir.string() + ".partial";
-  std::error_code ec;
-  fs::remove_all(partial, ec);
+                                 bool progress, bool force) {
+  OutputDirectory output(dir, "sequence folder", nullptr, force);
   const EurocCalibration calibration = eurocCalibration(experiment);
-  io::EurocWriter writer(partial, calibration.cam0, calibration.cam1, calibration.imu);
+  io::EurocWriter writer(output.staging(), calibration.cam0, calibration.cam1, calibration.imu);
   EurocExport out;
   std::map<TimeNs, SE3> truth;
   EpisodeOptions options{.progress = progress, .render_images = true, .stop_ns = stop_ns};
@@ -324,10 +323,7 @@ EurocExport exportEpisodeAsEuroc(const Experiment& experiment, const fs::path& d
   for (const auto& [t, T] : truth) ground_truth.push_back({t, T});
   out.ground_truth_poses = ground_truth.size();
   writer.finish(ground_truth);
-  fs::remove_all(dir, ec);
-  fs::rename(partial, dir, ec);
-  if (ec)
-    throw FileError(dir.string(), "cannot move the finished sequence into place: " + ec.message());
+  output.commit();
   return out;
 }
 

@@ -140,13 +140,45 @@ json withoutTiming(json summary) {
   return summary;
 }
 
-void writeRunDirectory(const fs::path& dir, const Experiment& e, const EpisodeRecord& r, const json& summary) {
-  const fs::path partial = dir.string() + ".partial";
-  std::error_code ec;
-  fs::remove_all(partial, ec);
-  fs::create_directories(partial, ec);
-  if (ec) throw FileError(partial.string(), "cannot create run directory: " + ec.message());
+const std::vector<std::string>& runDirectoryFiles() {
+  static const std::vector<std::string> files{"config.yaml", "summary.json", "desired.tum", "actual.tum",
+                                              "estimate.tum", "latency.csv", "events.log", "trajectory.png"};
+  return files;
+}
 
+std::vector<std::string> missingRunFiles(const fs::path& dir) {
+  std::vector<std::string> missing;
+  std::error_code ec;
+  for (const std::string& f : runDirectoryFiles()) {
+    if (!fs::is_regular_file(dir / f, ec)) missing.push_back(f);
+  }
+  return missing;
+}
+
+bool isRunDirectory(const fs::path& dir) {
+  std::error_code ec;
+  const auto& known = runDirectoryFiles();
+  bool any = false;
+  for (const auto& entry : fs::directory_iterator(dir, ec)) {
+    const std::string name = entry.path().filename().string();
+    if (!entry.is_regular_file(ec)) return false;
+    if (name != "error.png" && std::find(known.begin(), known.end(), name) == known.end()) return false;
+    any = true;
+  }
+  return any && !ec;
+}
+
+OutputDirectory openRunDirectory(const fs::path& dir, bool force) {
+  return OutputDirectory(dir, "run directory", isRunDirectory, force);
+}
+
+void writeRunDirectory(const fs::path& dir, const Experiment& e, const EpisodeRecord& r, const json& summary) {
+  OutputDirectory out = openRunDirectory(dir);
+  writeRunFiles(out.staging(), e, r, summary);
+  out.commit();
+}
+
+void writeRunFiles(const fs::path& partial, const Experiment& e, const EpisodeRecord& r, const json& summary) {
   writeFileAtomic(partial / "config.yaml", config::toYaml(e));
   writeFileAtomic(partial / "summary.json", summary.dump(2) + "\n");
   io::writeTum(partial / "desired.tum", r.desired);
@@ -188,10 +220,6 @@ void writeRunDirectory(const fs::path& dir, const Experiment& e, const EpisodeRe
     const std::vector<unsigned char> png = metrics::renderErrorPlotPng(errors, e.name + ": position errors");
     writeFileAtomic(partial / "error.png", std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
   }
-
-  fs::remove_all(dir, ec);
-  fs::rename(partial, dir, ec);
-  if (ec) throw FileError(dir.string(), "cannot move the finished run into place: " + ec.message());
 }
 
 }  // namespace clb::sim

@@ -8,8 +8,25 @@
 
 namespace clb::sim {
 
-std::vector<StudyRow> runStudy(const Experiment& base, const std::filesystem::path& out_dir, bool progress) {
+bool isStudyDirectory(const std::filesystem::path& dir) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  bool any = false;
+  for (const auto& setting : fs::directory_iterator(dir, ec)) {
+    const std::string name = setting.path().filename().string();
+    if ((name != "compensated" && name != "uncompensated") || !setting.is_directory(ec)) return false;
+    for (const auto& run : fs::directory_iterator(setting.path(), ec)) {
+      if (!run.is_directory(ec) || !isRunDirectory(run.path())) return false;
+    }
+    any = true;
+  }
+  return any && !ec;
+}
+
+std::vector<StudyRow> runStudy(const Experiment& base, const std::filesystem::path& out_dir, bool progress,
+                               bool force) {
   CLB_CHECK(!base.study.delays_ms.empty(), "runStudy without delays");
+  OutputDirectory out(out_dir, "study folder", isStudyDirectory, force);
   std::vector<bool> settings{true};
   if (base.study.compare_without_compensation) settings.push_back(false);
   std::vector<StudyRow> rows;
@@ -28,7 +45,7 @@ std::vector<StudyRow> runStudy(const Experiment& base, const std::filesystem::pa
         e.name = base.name + "/" + (compensation ? "compensated/" : "uncompensated/") + name;
         const EpisodeRecord record = runEpisode(e, {.progress = progress});
         const auto summary = summarize(e, record);
-        writeRunDirectory(out_dir / (compensation ? "compensated" : "uncompensated") / name, e, record, summary);
+        writeRunFiles(out.staging() / (compensation ? "compensated" : "uncompensated") / name, e, record, summary);
         ++row.runs;
         if (summary["status"] != "ok") ++row.failed;
         auto num = [](const nlohmann::json& j) { return j.is_number() ? j.get<double>() : 0.0; };
@@ -42,6 +59,7 @@ std::vector<StudyRow> runStudy(const Experiment& base, const std::filesystem::pa
       rows.push_back(row);
     }
   }
+  out.commit();
   return rows;
 }
 

@@ -1,14 +1,18 @@
 // `clbench run` as a user runs it: the run directory, the summary, bad input.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <filesystem>
 #include <sys/wait.h>
+#include <unistd.h>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "clbench/core/files.hpp"
+#include "clbench/sim/run_directory.hpp"
 #include "common/cli_runner.hpp"
 
 namespace {
@@ -68,6 +72,162 @@ TEST(CliRun, LatencyStudyPrintsBothTables) {
   EXPECT_NE(r.out.find("Not compensated"), std::string::npos);
   EXPECT_TRUE(fs::exists(dir / "uncompensated" / "delay_100ms_seed1" / "summary.json"));
   fs::remove_all(dir);
+}
+
+// ---------------------------------------------------------------------------------------
+// --out never destroys: what `clbench run` does to the path it is given.
+
+const std::string kCheap = " --set estimator=synthetic" + kShort;
+
+/// A scratch folder of its own for each test, removed afterwards.
+class CliOut : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    root_ = fs::temp_directory_path() /
+            ("clbench_cli_out_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    fs::remove_all(root_);
+    fs::create_directories(root_);
+  }
+  void TearDown() override { fs::remove_all(root_); }
+  /// The names in `root_`, sorted: what a command left beside its output.
+  std::vector<std::string> entries() const {
+    std::vector<std::string> names;
+    for (const auto& e : fs::directory_iterator(root_)) names.push_back(e.path().filename().string());
+    std::sort(names.begin(), names.end());
+    return names;
+  }
+  fs::path root_;
+};
+
+TEST_F(CliOut, AFolderOfTheUsersIsRefusedBeforeTheEpisodeAndKept) {
+  const fs::path v = root_ / "v";
+  fs::create_directories(v / "sub");
+  clb::writeFileAtomic(v / "sub" / "notes.txt", "keep\n");
+  const Result r = runCli("run default" + kCheap + " --out " + v.string());
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find(v.string() + ": is a non-empty directory that is not a run directory"), std::string::npos)
+      << r.out;
+  EXPECT_EQ(r.out.find("tracking RMSE"), std::string::npos) << "refused only after the episode:\n" << r.out;
+  EXPECT_EQ(clb::readFile(v / "sub" / "notes.txt"), "keep\n");
+  EXPECT_EQ(entries(), std::vector<std::string>{"v"});  // no lock, no staging folder left
+  // --force replaces it, as a whole
+  const Result forced = runCli("run default" + kCheap + " --force --out " + v.string());
+  ASSERT_EQ(forced.code, 0) << forced.out;
+  EXPECT_FALSE(fs::exists(v / "sub"));
+  EXPECT_TRUE(fs::is_regular_file(v / "summary.json"));
+  EXPECT_EQ(entries(), std::vector<std::string>{"v"});
+}
+
+TEST_F(CliOut, AnEarlierRunDirectoryIsReplacedWhole) {
+  const fs::path run = root_ / "run";
+  ASSERT_EQ(runCli("run default" + kCheap + " --seed 3 --out " + run.string()).code, 0);
+  const Result again = runCli("run default" + kCheap + " --seed 5 --out " + run.string());
+  ASSERT_EQ(again.code, 0) << again.out;
+  EXPECT_EQ(nlohmann::json::parse(clb::readFile(run / "summary.json"))["seed"], 5);
+  EXPECT_EQ(entries(), std::vector<std::string>{"run"});
+}
+
+TEST_F(CliOut, NeverANonDirectoryTheWorkingDirectoryOrItsParents) {
+  const fs::path file = root_ / "results.txt";
+  clb::writeFileAtomic(file, "mine\n");
+  for (const std::string& target : {file.string(), std::string("/dev/null")}) {
+    for (const std::string& force : {"", " --force"}) {
+      const Result r = runCli("run default" + kCheap + force + " --out " + target);
+      EXPECT_EQ(r.code, 1) << target << force << ": " << r.out;
+      EXPECT_NE(r.out.find(target + ": exists and is not a directory"), std::string::npos) << r.out;
+    }
+  }
+  EXPECT_EQ(clb::readFile(file), "mine\n");
+  EXPECT_TRUE(fs::exists("/dev/null"));
+  // `.` and `..` seen from a working directory that holds a file of the user's
+  const fs::path work = root_ / "work";
+  clb::writeFileAtomic(work / "keep.txt", "keep\n");
+  for (const std::string& target : std::vector<std::string>{".", "./", "..", work.string()}) {
+    const std::string cmd = "cd " + work.string() + " && " + std::string(CLBENCH_CLI) + " run default" + kCheap +
+                            " --force --out " + target + " 2>&1";
+    FILE* pipe = ::popen(cmd.c_str(), "r");
+    ASSERT_NE(pipe, nullptr);
+    std::string out;
+    std::array<char, 4096> buf{};
+    while (std::fgets(buf.data(), static_cast<int>(buf.size()), pipe) != nullptr) out += buf.data();
+    const int status = ::pclose(pipe);
+    EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 1) << target << ": " << out;
+    EXPECT_NE(out.find("is the working directory or one of its parents"), std::string::npos) << target << ": " << out;
+  }
+  EXPECT_EQ(clb::readFile(work / "keep.txt"), "keep\n");
+  EXPECT_EQ(entries(), (std::vector<std::string>{"results.txt", "work"}));
+}
+
+TEST_F(CliOut, ATrailingSlashNamesTheFolderItself) {
+  const Result r = runCli("run default" + kCheap + " --out " + (root_ / "new").string() + "/");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_TRUE(fs::is_regular_file(root_ / "new" / "summary.json"));
+  EXPECT_EQ(entries(), std::vector<std::string>{"new"});
+  // and an earlier run named with a slash is replaced, not nested into
+  const Result again = runCli("run default" + kCheap + " --seed 9 --out " + (root_ / "new").string() + "//");
+  ASSERT_EQ(again.code, 0) << again.out;
+  EXPECT_EQ(nlohmann::json::parse(clb::readFile(root_ / "new" / "summary.json"))["seed"], 9);
+  EXPECT_TRUE(clb::sim::isRunDirectory(root_ / "new"));
+  EXPECT_EQ(entries(), std::vector<std::string>{"new"});
+}
+
+TEST_F(CliOut, WhatCannotBeWrittenIsRefusedBeforeTheEpisode) {
+  // a name that is too long once the staging suffix is added (NAME_MAX is 255)
+  const std::string long_name(250, 'x');
+  const Result too_long = runCli("run default" + kCheap + " --out " + (root_ / "a" / "b" / long_name).string());
+  EXPECT_EQ(too_long.code, 1) << too_long.out;
+  EXPECT_EQ(too_long.out.find("tracking RMSE"), std::string::npos) << too_long.out;
+  EXPECT_TRUE(entries().empty()) << "the missing parents it created stay behind";
+  // a folder nobody may write, not even root
+  const Result proc = runCli("run default" + kCheap + " --out /proc/clbench_cannot_write_here");
+  EXPECT_EQ(proc.code, 1) << proc.out;
+  EXPECT_NE(proc.out.find("/proc/clbench_cannot_write_here"), std::string::npos) << proc.out;
+  EXPECT_EQ(proc.out.find("tracking RMSE"), std::string::npos) << proc.out;
+  // missing parents are made when the run succeeds
+  ASSERT_EQ(runCli("run default" + kCheap + " --out " + (root_ / "p" / "q" / "run").string()).code, 0);
+  EXPECT_TRUE(clb::sim::isRunDirectory(root_ / "p" / "q" / "run"));
+}
+
+TEST_F(CliOut, ASecondWriterFailsAtOnce) {
+  const fs::path run = root_ / "run";
+  {
+    clb::OutputDirectory held = clb::sim::openRunDirectory(run);  // a first writer, mid-episode
+    const Result r = runCli("run default" + kCheap + " --out " + run.string());
+    EXPECT_EQ(r.code, 1) << r.out;
+    EXPECT_NE(r.out.find(run.string() + ": is being written by another clbench process (pid " +
+                         std::to_string(::getpid()) + ")"),
+              std::string::npos)
+        << r.out;
+    clb::writeFileAtomic(held.staging() / "config.yaml", "first writer\n");
+    held.commit();
+  }
+  EXPECT_EQ(clb::readFile(run / "config.yaml"), "first writer\n");
+  EXPECT_EQ(entries(), std::vector<std::string>{"run"});
+}
+
+TEST_F(CliOut, OtherCommandsRefuseTheSameWay) {
+  const fs::path v = root_ / "v";
+  clb::writeFileAtomic(v / "notes.txt", "keep\n");
+  const Result study = runCli("run latency_study --set study.seeds=1 --set 'study.delays_ms=[0]'" + kShort +
+                              " --out " + v.string());
+  EXPECT_EQ(study.code, 1) << study.out;
+  EXPECT_NE(study.out.find("not a study folder"), std::string::npos) << study.out;
+  const Result exported = runCli("dataset export default" + kCheap + " --duration 0.5 --out " + v.string());
+  EXPECT_EQ(exported.code, 1) << exported.out;
+  EXPECT_NE(exported.out.find("not a sequence folder"), std::string::npos) << exported.out;
+  EXPECT_EQ(clb::readFile(v / "notes.txt"), "keep\n");
+  // config show --out names a file: a trailing slash creates nothing
+  const Result show = runCli("config show default --out " + (root_ / "new").string() + "/");
+  EXPECT_EQ(show.code, 1) << show.out;
+  EXPECT_EQ(entries(), std::vector<std::string>{"v"});
+}
+
+TEST(CliRun, ANegativeSeedIsAUsageError) {
+  const Result r = runCli("run default --seed -1 --out " + (fs::temp_directory_path() / "clbench_neg_seed").string());
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("--seed"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("18446744073709551615"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(fs::temp_directory_path() / "clbench_neg_seed"));
 }
 
 }  // namespace

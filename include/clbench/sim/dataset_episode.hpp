@@ -93,9 +93,11 @@ struct EurocExport {
 /// estimator was given to `dir` as a EuRoC sequence (io::EurocWriter): every stereo pair
 /// (PNG), every IMU sample (with its noise), the calibration of eurocCalibration(), and as
 /// ground truth the true base_link pose at every frame and controller tick. Stamps are the
-/// simulated clock (ns from 0). The folder is written as `dir.partial` and renamed when
-/// complete. Throws FileError, ConfigError.
+/// simulated clock (ns from 0). `dir` is checked and locked before the episode and moved
+/// into place whole when complete (clb::OutputDirectory): it must be new or empty, since a
+/// sequence folder cannot be told from a user's own recording, unless `force` (then it is
+/// replaced as a whole). Throws FileError, ConfigError.
 EurocExport exportEpisodeAsEuroc(const Experiment& experiment, const std::filesystem::path& dir,
-                                 TimeNs stop_ns = kTimeNever, bool progress = true);
+                                 TimeNs stop_ns = kTimeNever, bool progress = true, bool force = false);
 
 }  // namespace clb::sim

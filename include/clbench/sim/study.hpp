@@ -20,9 +20,17 @@ struct StudyRow {
   double latency_mean_ms = 0.0;    ///< mean over the runs
 };
 
+/// Whether `dir` is a study folder that clbench wrote: only `compensated/` and
+/// `uncompensated/`, each holding only run directories.
+bool isStudyDirectory(const std::filesystem::path& dir);
+
 /// Runs every episode of the study, writing each run directory under `out_dir`
-/// (`<compensation>/delay_<ms>ms_seed<seed>`). Precondition: `!e.study.delays_ms.empty()`.
-std::vector<StudyRow> runStudy(const Experiment& e, const std::filesystem::path& out_dir, bool progress);
+/// (`<compensation>/delay_<ms>ms_seed<seed>`). The folder is checked and locked before the
+/// first episode and moved into place whole after the last (clb::OutputDirectory; an
+/// existing folder is replaced only when isStudyDirectory, or with `force`).
+/// Precondition: `!e.study.delays_ms.empty()`. Throws FileError.
+std::vector<StudyRow> runStudy(const Experiment& e, const std::filesystem::path& out_dir, bool progress,
+                               bool force = false);
 
 /// The rows as Markdown tables, one per compensation setting.
 std::string formatStudy(const std::vector<StudyRow>& rows);
