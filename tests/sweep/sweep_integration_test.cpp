@@ -1,13 +1,18 @@
 // Runs sweeps through the CLI as a user would: the smoke sweep with two jobs, its resume,
 // a sweep with a failing and a hanging task, the report, merge and the Slurm script.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <thread>
 
 #include "clbench/core/files.hpp"
+#include "clbench/sim/run_directory.hpp"
 #include "clbench/sweep/results_db.hpp"
+#include "clbench/sweep/runner.hpp"
 #include "clbench/sweep/sweep.hpp"
 #include "common/cli_runner.hpp"
 
@@ -168,6 +173,114 @@ TEST(SweepCli, WarnsWhenMeasuredLatenciesShareTheCores) {
   const auto resumed = runCli("sweep run " + file.string() + " --jobs 64 --out " + out.string(),
                                clb::testing::Stderr::kSeparate);
   EXPECT_FALSE(has(resumed.err, "exceeds")) << resumed.err;  // nothing left to run
+}
+
+/// Starts `clbench ARGS > LOG 2>&1` in the background; returns its pid.
+pid_t startCli(const std::string& args, const fs::path& log) {
+  const std::string command = std::string(CLBENCH_CLI) + " " + args + " > " + log.string() + " 2>&1";
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::execl("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  return pid;
+}
+
+// the second sweep run on one directory (one results database) fails at once and runs
+// nothing; the first completes every task whole
+TEST(SweepCli, ASecondSweepRunOnOneDirectoryFailsAtOnce) {
+  const fs::path out = scratch("concurrent");
+  const fs::path file = out.parent_path() / "concurrent.yaml";
+  std::ofstream(file) << "name: concurrent\nexperiment: default\nset: [estimator=synthetic, estimator.start_duration_s=1]\n"
+                         "axes:\n  - key: speed\n    values: [0.6, 0.7, 0.8, 0.9]\n";
+  const pid_t first = startCli("sweep run " + file.string() + " --no-progress --out " + out.string(),
+                               out.parent_path() / "first.log");
+  ASSERT_GT(first, 0);
+  // the database is opened once its lock is held
+  for (int i = 0; i < 3000 && !fs::exists(out / "results.sqlite"); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  ASSERT_TRUE(fs::exists(out / "results.sqlite"));
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto second = runCli("sweep run " + file.string() + " --no-progress --out " + out.string());
+  const double second_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  int status = 0;
+  const bool first_still_running = ::waitpid(first, &status, WNOHANG) == 0;
+  EXPECT_EQ(second.code, 1) << second.out;
+  EXPECT_TRUE(has(second.out, "clbench: error: " + (out / "results.sqlite").string() +
+                                  ": is being written by another clbench process (pid "))
+      << second.out;
+  EXPECT_LT(second_s, 5.0);
+  if (first_still_running) {
+    ASSERT_EQ(::waitpid(first, &status, 0), first);
+  }
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0) << readFile(out.parent_path() / "first.log");
+  EXPECT_TRUE(has(readFile(out.parent_path() / "first.log"), "4 tasks, 0 skipped (complete), 4 ok"))
+      << readFile(out.parent_path() / "first.log");
+  EXPECT_TRUE(first_still_running);  // else the test proved nothing: make the tasks longer
+  const Sweep s = loadSweep(file.string());
+  for (const Task& t : s.tasks) EXPECT_TRUE(sim::missingRunFiles(taskDirectory(out, t)).empty()) << t.id;
+  EXPECT_EQ(runCli("sweep status " + file.string() + " --require-complete --out " + out.string()).code, 0);
+  EXPECT_FALSE(fs::exists(out / "results.sqlite.lock"));
+}
+
+// sweep status reads the run directories and the lock, not only the rows: a row left
+// running by a dead sweep run is interrupted, an ok row with a missing file incomplete
+TEST(SweepCli, StatusShowsDeadTasksAsInterruptedAndIncompleteRunsAsIncomplete) {
+  const fs::path out = scratch("status");
+  const Sweep s = loadSweep("smoke");
+  const fs::path db_file = out / "results.sqlite";
+  {
+    ResultsDb db(db_file);
+    nlohmann::json running = taskRow(s, s.tasks[0], out);
+    running["task_status"] = "running";
+    db.put(running);
+    nlohmann::json ok = taskRow(s, s.tasks[1], out);
+    ok["task_status"] = "ok";
+    db.put(ok);
+    for (const std::string& f : sim::runDirectoryFiles()) {
+      if (f != "actual.tum") writeFileAtomic(taskDirectory(out, s.tasks[1]) / f, f == "summary.json" ? "{}" : "x");
+    }
+  }
+  const auto dead = runCli("sweep status smoke --out " + out.string());
+  EXPECT_EQ(dead.code, 0) << dead.out;
+  EXPECT_TRUE(has(dead.out, "    0  " + s.tasks[0].id + "  interrupted ")) << dead.out;
+  EXPECT_TRUE(has(dead.out, "    1  " + s.tasks[1].id + "  incomplete ")) << dead.out;
+  EXPECT_TRUE(has(dead.out, "missing actual.tum in ")) << dead.out;
+  EXPECT_TRUE(has(dead.out, "4 tasks: 0 ok, 0 failed, 0 errors, 0 running, 1 interrupted, 1 incomplete, 2 missing")) << dead.out;
+  EXPECT_EQ(runCli("sweep status smoke --require-complete --out " + out.string()).code, 1);
+  {
+    const FileLock alive = lockDatabase(db_file);  // as a sweep run that is alive
+    const auto live = runCli("sweep status smoke --out " + out.string());
+    EXPECT_TRUE(has(live.out, "    0  " + s.tasks[0].id + "  running ")) << live.out;
+  }
+}
+
+TEST(SweepCli, AMergeOfAJunkFileFailsNamingItAndCreatesNothing) {
+  const fs::path dir = scratch("junk_merge");
+  fs::create_directories(dir);
+  writeFileAtomic(dir / "junk.sqlite", "no database here\n");
+  const auto r = runCli("sweep merge --out " + (dir / "merged.sqlite").string() + " " + (dir / "junk.sqlite").string());
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_TRUE(has(r.out, (dir / "junk.sqlite").string() + ": is not a clbench results database")) << r.out;
+  std::vector<std::string> left;
+  for (const auto& e : fs::directory_iterator(dir)) left.push_back(e.path().filename().string());
+  EXPECT_EQ(left, std::vector<std::string>{"junk.sqlite"});
+}
+
+// "a bad axis value fails at once": sweep list and sweep run refuse it before any task
+TEST(SweepCli, ABadAxisValueFailsListAndRunBeforeAnyTask) {
+  const fs::path out = scratch("bad_axis");
+  const fs::path file = out.parent_path() / "bad_axis.yaml";
+  std::ofstream(file) << "name: bad_axis\nexperiment: default\nset: [estimator.start_duration_s=1]\n"
+                         "axes:\n  - key: estimator.id\n    values: [synthetic, bogus]\n";
+  for (const std::string& command : {"sweep list " + file.string(), "sweep run " + file.string() + " --out " + out.string()}) {
+    const auto r = runCli(command);
+    EXPECT_EQ(r.code, 1) << command << "\n" << r.out;
+    EXPECT_TRUE(has(r.out, "clbench: error: " + file.string() +
+                               ":6: field 'axes[0].values[1]': axis 'estimator.id' value 'bogus' is bad (task 1 "))
+        << r.out;
+  }
+  EXPECT_FALSE(fs::exists(out));  // nothing ran, nothing written
 }
 
 TEST(SweepCli, SlurmWritesAJobArrayScript) {
