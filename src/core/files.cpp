@@ -84,6 +84,8 @@ void writeFileAtomic(const fs::path& path, std::string_view content) {
 }
 
 std::string readFile(const fs::path& path) {
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) throw FileError(path.string(), "is a directory, not a file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw FileError(path.string(), "cannot read file");
   std::ostringstream os;

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <array>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -186,6 +187,28 @@ TEST_F(CliOut, WhatCannotBeWrittenIsRefusedBeforeTheEpisode) {
   // missing parents are made when the run succeeds
   ASSERT_EQ(runCli("run default" + kCheap + " --out " + (root_ / "p" / "q" / "run").string()).code, 0);
   EXPECT_TRUE(clb::sim::isRunDirectory(root_ / "p" / "q" / "run"));
+}
+
+TEST_F(CliOut, AFullDiskLeavesNothingBehind) {
+  // a 64 KiB file system of its own, in a mount namespace of its own (needs root)
+  const fs::path disk = root_ / "disk";
+  fs::create_directories(disk);
+  if (std::system(("unshare -m sh -c 'mount -t tmpfs -o size=64k tmpfs " + disk.string() + "' 2>/dev/null").c_str()) != 0) {
+    GTEST_SKIP() << "cannot mount a small tmpfs here (unshare -m and mount need root)";
+  }
+  const std::string script = "mount -t tmpfs -o size=64k tmpfs " + disk.string() + " && " + std::string(CLBENCH_CLI) +
+                             " run default" + kCheap + " --out " + (disk / "run").string() +
+                             "; echo exit=\\$?; ls -A " + disk.string();
+  FILE* pipe = ::popen(("unshare -m sh -c \"" + script + "\" 2>&1").c_str(), "r");
+  ASSERT_NE(pipe, nullptr);
+  std::string out;
+  std::array<char, 4096> buf{};
+  while (std::fgets(buf.data(), static_cast<int>(buf.size()), pipe) != nullptr) out += buf.data();
+  ::pclose(pipe);
+  EXPECT_NE(out.find("No space left on device"), std::string::npos) << out;
+  // the listing of the disk after the failed run is empty: the exit line is the last one
+  ASSERT_NE(out.find("exit=1\n"), std::string::npos) << out;
+  EXPECT_EQ(out.substr(out.find("exit=1\n")), "exit=1\n") << "left on the disk:\n" << out;
 }
 
 TEST_F(CliOut, ASecondWriterFailsAtOnce) {

@@ -156,5 +156,14 @@ TEST_F(OutputFiles, AFileWriteNamesAFileAndLeavesNoFolderWhenItFails) {
   EXPECT_EQ(entries(root_), std::vector<std::string>{"dir"});
 }
 
+TEST_F(OutputFiles, ReadingAFolderIsAnError) {
+  try {
+    (void)readFile(root_);
+    FAIL() << "a folder read as an empty file";
+  } catch (const FileError& e) {
+    EXPECT_EQ(std::string(e.what()), root_.string() + ": is a directory, not a file");
+  }
+}
+
 }  // namespace
 }  // namespace clb
