@@ -61,7 +61,9 @@ struct Sweep {
 };
 
 /// Loads and expands a sweep file: `source` is a name in `<config root>/sweeps/` or a
-/// path. Every task's experiment is loaded (so a bad value fails here, naming the task).
+/// path. Every task's experiment is loaded, so a bad axis value fails here: the error
+/// names the sweep file, the value's line, the axis, the value and the task (a base
+/// experiment that does not load with the `set` overrides is blamed on `set`).
 /// Throws ConfigError (also when two tasks resolve to the same experiment, or a task's
 /// experiment has a latency study, which a sweep cannot run as one episode).
 Sweep loadSweep(const std::string& source, const std::filesystem::path& config_root = {});
