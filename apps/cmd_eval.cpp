@@ -1,4 +1,5 @@
 // clbench eval: a trajectory estimate against a reference (TUM, EuRoC or KITTI files).
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -21,7 +22,8 @@ json statsJson(const metrics::ErrorStats& s) {
 }
 
 /// Pairs (reference, estimate): by index when either file has no stamps (KITTI), else
-/// by nearest stamp within `max_dt_ns`.
+/// as evo pairs them (`metrics::associate`: each pose of the shorter file with the
+/// nearest stamp of the other within `max_dt_ns`).
 metrics::Association pairPoses(const io::TrajectoryFile& ref, const io::TrajectoryFile& est,
                                TimeNs max_dt_ns, bool& by_index) {
   by_index =
@@ -32,6 +34,13 @@ metrics::Association pairPoses(const io::TrajectoryFile& ref, const io::Trajecto
   for (std::size_t i = 0; i < n; ++i) a.pairs.emplace_back(i, i);
   a.unmatched = est.trajectory.size() - n;
   return a;
+}
+
+/// Poses whose stamp equals the previous pose's (the readers warn about them).
+std::size_t repeatedStamps(const Trajectory& t) {
+  std::size_t n = 0;
+  for (std::size_t i = 1; i < t.size(); ++i) n += t[i].t_ns == t[i - 1].t_ns ? 1 : 0;
+  return n;
 }
 
 json evaluate(const std::string& ref_path, const std::string& est_path,
@@ -52,10 +61,12 @@ json evaluate(const std::string& ref_path, const std::string& est_path,
   json out;
   out["reference"] = {{"file", ref_path},
                       {"format", io::trajectoryFormatName(ref.format)},
-                      {"poses", ref.trajectory.size()}};
+                      {"poses", ref.trajectory.size()},
+                     {"repeated_stamps", repeatedStamps(ref.trajectory)}};
   out["estimate"] = {{"file", est_path},
                      {"format", io::trajectoryFormatName(est.format)},
-                     {"poses", est.trajectory.size()}};
+                     {"poses", est.trajectory.size()},
+                     {"repeated_stamps", repeatedStamps(est.trajectory)}};
   out["association"] = {{"by", by_index ? "index" : "time"},
                         {"max_dt_s", by_index ? json(nullptr) : json(max_dt_s)},
                         {"pairs", pairs.pairs.size()},
@@ -87,6 +98,26 @@ json evaluate(const std::string& ref_path, const std::string& est_path,
   out["relative"] = relative;
   out["reference_length_m"] = metrics::travelledDistance(ref.trajectory);
   return out;
+}
+
+/// A finite number, > 0 (`positive`) or >= 0, at most `max`: CLI11's PositiveNumber and
+/// NonNegativeNumber let "nan" and "inf" through.
+CLI::Validator finiteNumber(bool positive, double max) {
+  return CLI::Validator(
+      [positive, max](std::string& text) -> std::string {
+        double x = 0.0;
+        if (!CLI::detail::lexical_cast(text, x)) return "'" + text + "' is not a number";
+        if (!std::isfinite(x)) return "'" + text + "' is not a finite number";
+        if (positive ? !(x > 0.0) : !(x >= 0.0))
+          return "'" + text + "' must be " + (positive ? "> 0" : ">= 0");
+        if (x > max) {
+          char limit[32];
+          std::snprintf(limit, sizeof limit, "%g", max);
+          return "'" + text + "' is above " + limit;
+        }
+        return {};
+      },
+      positive ? "POSITIVE" : "NON-NEGATIVE");
 }
 
 std::string number(const json& j, const char* fmt) {
@@ -149,7 +180,7 @@ void addEvalCommands(CLI::App& app) {
   struct Args {
     std::string ref, est, format, align = "posyaw";
     std::vector<double> deltas_m = sim::ScoringParams{}.segments_m;
-    double max_dt_s = toSeconds(metrics::kDefaultMaxPairingDtNs);
+    double max_dt_s = toSeconds(metrics::kEvoMaxPairingDtNs);
     bool json = false;
   };
   auto a = std::make_shared<Args>();
@@ -164,10 +195,11 @@ void addEvalCommands(CLI::App& app) {
       ->check(CLI::IsMember({"none", "se3", "posyaw", "sim3"}))
       ->capture_default_str();
   cmd->add_option("--delta", a->deltas_m, "relative-error segment lengths in m (repeatable)")
-      ->check(CLI::PositiveNumber)
+      ->check(finiteNumber(true, 1e9))
       ->capture_default_str();
-  cmd->add_option("--max-dt", a->max_dt_s, "s, largest stamp difference of a time pair")
-      ->check(CLI::NonNegativeNumber)
+  cmd->add_option("--max-dt", a->max_dt_s,
+                  "s, largest stamp difference of a time pair (evo's max_diff)")
+      ->check(finiteNumber(false, 1e6))
       ->capture_default_str();
   cmd->add_flag("--json", a->json, "print one JSON object instead of the tables");
   cmd->callback([a] {

@@ -11,6 +11,7 @@
 #include "clbench/io/tum.hpp"
 
 #include "io/parse_errors.hpp"
+#include "io/stamp_order.hpp"
 
 namespace clb::io {
 namespace {
@@ -49,7 +50,7 @@ bool isDataLine(std::string_view line) {
 /// Reads the data lines of `text`, calling `row(fields, line_number)` for each.
 template <class Row>
 void forEachDataLine(const std::string& text, bool commas, Row&& row) {
-  std::istringstream in(text);
+  std::istringstream in{std::string(internal::withoutUtf8Bom(text))};
   std::string line;
   int number = 0;
   while (std::getline(in, line)) {
@@ -76,14 +77,6 @@ SE3 poseFromQuaternion(const Quat& q, const Vec3& p, const std::string& origin, 
   return makeSE3(q.normalized(), p);
 }
 
-void appendIncreasing(Trajectory& out, const StampedPose& p, const std::string& origin, int line) {
-  if (!out.empty() && p.t_ns <= out.back().t_ns) {
-    fail(origin, line,
-         p.t_ns == out.back().t_ns ? "duplicate time stamp" : "time stamps go backwards");
-  }
-  out.push_back(p);
-}
-
 }  // namespace
 
 TrajectoryFormat parseTrajectoryFormat(std::string_view name) {
@@ -107,7 +100,7 @@ std::string_view trajectoryFormatName(TrajectoryFormat format) {
 }
 
 TrajectoryFormat detectTrajectoryFormat(const std::string& text, const std::string& origin) {
-  std::istringstream in(text);
+  std::istringstream in{std::string(internal::withoutUtf8Bom(text))};
   std::string line;
   int number = 0;
   while (std::getline(in, line)) {
@@ -125,6 +118,7 @@ TrajectoryFormat detectTrajectoryFormat(const std::string& text, const std::stri
 
 Trajectory parseEurocTrajectory(const std::string& text, const std::string& origin) {
   Trajectory out;
+  internal::NonDecreasingStamps order(origin);
   forEachDataLine(text, true, [&](const std::vector<std::string_view>& f, int line) {
     if (f.size() != 8 && f.size() != 17) {
       fail(origin, line,
@@ -141,8 +135,9 @@ Trajectory parseEurocTrajectory(const std::string& text, const std::string& orig
     for (std::size_t i = 1; i < f.size(); ++i) v[i - 1] = finiteNumber(f[i], origin, line);
     p.T_w_b =
         poseFromQuaternion(Quat(v[3], v[4], v[5], v[6]), Vec3(v[0], v[1], v[2]), origin, line);
-    appendIncreasing(out, p, origin, line);
+    order.append(out, p, line);
   });
+  order.warnRepeats();
   return out;
 }
 

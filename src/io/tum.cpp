@@ -8,6 +8,8 @@
 #include "clbench/core/error.hpp"
 #include "clbench/core/files.hpp"
 
+#include "io/stamp_order.hpp"
+
 namespace clb::io {
 
 std::string formatSecondsExact(TimeNs t_ns) {
@@ -72,13 +74,15 @@ std::string toTum(const Trajectory& trajectory) {
 
 Trajectory parseTum(const std::string& text, const std::string& origin) {
   Trajectory out;
-  std::istringstream in(text);
+  internal::NonDecreasingStamps order(origin);
+  std::istringstream in{std::string(internal::withoutUtf8Bom(text))};
   std::string line;
   int number = 0;
   while (std::getline(in, line)) {
     ++number;
     const auto first = line.find_first_not_of(" \t\r");
     if (first == std::string::npos || line[first] == '#') continue;
+    // fields are separated by any run of spaces or tabs (evo needs single spaces)
     std::istringstream fields(line);
     std::string stamp;
     double v[7];
@@ -87,23 +91,19 @@ Trajectory parseTum(const std::string& text, const std::string& origin) {
     std::string rest;
     StampedPose p;
     if (!fields || (fields >> rest) || !parseSecondsExact(stamp, p.t_ns)) {
-      throw FileError(origin, "line " + std::to_string(number) +
-                                  ": expected 8 numbers 't x y z qx qy qz qw'");
+      internal::fail(origin, number, "expected 8 numbers 't x y z qx qy qz qw'");
     }
     for (const double x : v) {
-      if (!std::isfinite(x)) throw FileError(origin, "line " + std::to_string(number) + ": non-finite value");
+      if (!std::isfinite(x)) internal::fail(origin, number, "non-finite value");
     }
     const Quat q(v[6], v[3], v[4], v[5]);
     if (std::abs(q.norm() - 1.0) > 1e-3) {
-      throw FileError(origin, "line " + std::to_string(number) + ": quaternion is not unit length");
+      internal::fail(origin, number, "quaternion is not unit length");
     }
     p.T_w_b = makeSE3(q.normalized(), Vec3(v[0], v[1], v[2]));
-    if (!out.empty() && p.t_ns <= out.back().t_ns) {
-      throw FileError(origin, "line " + std::to_string(number) +
-                                  (p.t_ns == out.back().t_ns ? ": duplicate time stamp" : ": time stamps go backwards"));
-    }
-    out.push_back(p);
+    order.append(out, p, number);
   }
+  order.warnRepeats();
   return out;
 }
 

@@ -2,18 +2,61 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <optional>
 
 namespace clb::metrics {
 
-Association associate(const Trajectory& reference, const Trajectory& estimate, TimeNs max_dt_ns) {
-  Association a;
-  for (std::size_t i = 0; i < estimate.size(); ++i) {
-    if (const auto j = nearestSample(reference, estimate[i].t_ns, max_dt_ns)) {
-      a.pairs.emplace_back(*j, i);
-    } else {
-      ++a.unmatched;
+namespace {
+
+/// |a - b|, exact for any two stamps.
+std::uint64_t stampDistance(TimeNs a, TimeNs b) {
+  return a > b ? static_cast<std::uint64_t>(a) - static_cast<std::uint64_t>(b)
+               : static_cast<std::uint64_t>(b) - static_cast<std::uint64_t>(a);
+}
+
+/// The index numpy's argmin of |stamps - t_ns| gives over `other` (non-decreasing stamps:
+/// the nearest stamp, the earlier on a tie, the first pose of a repeated stamp), when it
+/// is within `max_dt_ns`.
+std::optional<std::size_t> nearestFirst(const Trajectory& other, TimeNs t_ns, TimeNs max_dt_ns) {
+  if (other.empty() || max_dt_ns < 0) return std::nullopt;
+  const auto before = [](const StampedPose& p, TimeNs t) { return p.t_ns < t; };
+  // the first pose at or after t_ns, and the first pose of the latest stamp before it
+  const auto later = std::lower_bound(other.begin(), other.end(), t_ns, before);
+  auto best = later;
+  if (later != other.begin()) {
+    const auto earlier = std::lower_bound(other.begin(), later, (later - 1)->t_ns, before);
+    if (later == other.end() ||
+        stampDistance(earlier->t_ns, t_ns) <= stampDistance(later->t_ns, t_ns)) {
+      best = earlier;
     }
   }
+  if (stampDistance(best->t_ns, t_ns) > static_cast<std::uint64_t>(max_dt_ns)) return std::nullopt;
+  return static_cast<std::size_t>(best - other.begin());
+}
+
+}  // namespace
+
+Association associate(const Trajectory& reference, const Trajectory& estimate, TimeNs max_dt_ns) {
+  Association a;
+  std::vector<bool> paired(estimate.size(), false);
+  // evo matches the poses of the shorter trajectory against the longer one
+  if (estimate.size() > reference.size()) {
+    for (std::size_t r = 0; r < reference.size(); ++r) {
+      if (const auto e = nearestFirst(estimate, reference[r].t_ns, max_dt_ns)) {
+        a.pairs.emplace_back(r, *e);
+        paired[*e] = true;
+      }
+    }
+  } else {
+    for (std::size_t e = 0; e < estimate.size(); ++e) {
+      if (const auto r = nearestFirst(reference, estimate[e].t_ns, max_dt_ns)) {
+        a.pairs.emplace_back(*r, e);
+        paired[e] = true;
+      }
+    }
+  }
+  a.unmatched = static_cast<std::size_t>(std::count(paired.begin(), paired.end(), false));
   return a;
 }
 

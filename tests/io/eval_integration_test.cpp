@@ -70,7 +70,7 @@ TEST_F(EvalCli, EachAlignmentRecoversItsTransform) {
     const SE3 T_inv = c.T.inverse();
     Trajectory est = transformed(ref, T_inv, 1.0);
     for (StampedPose& p : est) p.T_w_b.translation() /= c.scale;
-    // estimate stamps 5 ms late: still paired within the default 20 ms
+    // estimate stamps 5 ms late: still paired within the default 10 ms (evo's)
     for (StampedPose& p : est) p.t_ns += 5'000'000;
     const std::string est_file =
         file(std::string("est_") + c.align + ".tum", est, TrajectoryFormat::kTum);
@@ -161,18 +161,136 @@ TEST_F(EvalCli, TableNamesTheAlignmentAndErrors) {
 
 TEST_F(EvalCli, BadInputGivesOneLineAndExitCode) {
   const std::string a = file("a.tum", curvyPath(10), TrajectoryFormat::kTum);
-  std::ofstream(dir_ / "bad.tum") << "0 0 0 0 0 0 0 1\n1 0 0 0 0 0 0 1\n1 0 0 0 0 0 0 1\n";
+  std::ofstream(dir_ / "bad.tum") << "0 0 0 0 0 0 0 1\n1 0 0 0 0 0 0 1\n0.5 0 0 0 0 0 0 1\n";
   const auto bad = testing::runCli("eval --ref " + a + " --est " + (dir_ / "bad.tum").string(),
                                    testing::Stderr::kSeparate);
   EXPECT_EQ(bad.code, 1);
-  EXPECT_EQ(bad.err,
-            "clbench: error: " + (dir_ / "bad.tum").string() + ": line 3: duplicate time stamp\n");
+  EXPECT_EQ(bad.err, "clbench: error: " + (dir_ / "bad.tum").string() +
+                         ": line 3: time stamps go backwards: 0.500000000 s after 1.000000000 s "
+                         "(line 2)\n");
   const auto missing = testing::runCli("eval --ref " + a, testing::Stderr::kSeparate);
   EXPECT_EQ(missing.code, 2);
   EXPECT_EQ(std::count(missing.err.begin(), missing.err.end(), '\n'), 1) << missing.err;
   EXPECT_EQ(testing::runCli("eval --ref " + a + " --est " + a + " --align affine").code, 2);
   EXPECT_EQ(testing::runCli("eval --ref " + a + " --est " + a + " --format csv").code, 2);
   EXPECT_EQ(testing::runCli("eval --ref " + a + " --est " + (dir_ / "nope.tum").string()).code, 1);
+}
+
+TEST_F(EvalCli, NumericOptionsMustBeFiniteAndInRange) {
+  const std::string a = file("a.tum", curvyPath(10), TrajectoryFormat::kTum);
+  for (const char* option : {"--max-dt", "--delta"}) {
+    for (const char* value : {"nan", "inf", "-inf", "-1", "1e300", "abc"}) {
+      SCOPED_TRACE(std::string(option) + "=" + value);
+      const auto r = testing::runCli("eval --ref " + a + " --est " + a + " " + option + "=" + value,
+                                     testing::Stderr::kSeparate);
+      EXPECT_EQ(r.code, 2);
+      EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+      EXPECT_NE(r.err.find(option), std::string::npos) << r.err;
+      EXPECT_NE(r.err.find(value), std::string::npos) << r.err;
+    }
+  }
+  EXPECT_EQ(testing::runCli("eval --ref " + a + " --est " + a + " --delta=0").code, 2);
+  EXPECT_EQ(testing::runCli("eval --ref " + a + " --est " + a + " --max-dt=0 --json").code, 0);
+}
+
+/// Files laid out as real ones are (made-up values): a EuRoC ground truth (17 columns, the
+/// `#timestamp [ns]` header) and a SLAM system's TUM estimate (6-decimal stamps), each with a
+/// repeated stamp; scored with evo's association, expected figures derived by hand.
+TEST_F(EvalCli, RealShapedFilesWithRepeatedStampsGiveEvosFigure) {
+  const std::string tail =
+      ",0.100000,-0.020000,0.003000,-0.001000,0.020000,0.070000,-0.010000,0.500000,0.060000\n";
+  const fs::path gt = dir_ / "data.csv";
+  std::ofstream(gt)
+      << "#timestamp [ns],p_RS_R_x [m],p_RS_R_y [m],p_RS_R_z [m],q_RS_w [],q_RS_x [],q_RS_y [],"
+         "q_RS_z [],v_RS_R_x [m s^-1],v_RS_R_y [m s^-1],v_RS_R_z [m s^-1],b_w_RS_S_x [rad s^-1],"
+         "b_w_RS_S_y [rad s^-1],b_w_RS_S_z [rad s^-1],b_a_RS_S_x [m s^-2],b_a_RS_S_y [m s^-2],"
+         "b_a_RS_S_z [m s^-2]\n"
+      << "1500000000000000000,0.000000,0.000000,0.000000,0.600000,0.000000,0.000000,0.800000" << tail
+      << "1500000000010000000,1.000000,0.000000,0.000000,0.600000,0.000000,0.000000,0.800000" << tail
+      << "1500000000010000000,5.000000,0.000000,0.000000,0.600000,0.000000,0.000000,0.800000" << tail
+      << "1500000000020000000,2.000000,0.000000,0.000000,0.600000,0.000000,0.000000,0.800000" << tail
+      << "1500000000030000000,3.000000,0.000000,0.000000,0.600000,0.000000,0.000000,0.800000" << tail
+      << "1500000000040000000,4.000000,0.000000,0.000000,0.600000,0.000000,0.000000,0.800000"
+      << tail;
+  const fs::path est = dir_ / "CameraTrajectory.txt";
+  std::ofstream(est)
+      << "# timestamp tx ty tz qx qy qz qw\n"
+      << "1500000000.000000 0.0000000 0.1000000 0.0000000 0.0000000 0.0000000 0.8000000 0.6000000\n"
+      << "1500000000.004000 0.3000000 0.0000000 0.0000000 0.0000000 0.0000000 0.8000000 0.6000000\n"
+      << "1500000000.010000 1.0000000 0.0000000 0.2000000 0.0000000 0.0000000 0.8000000 0.6000000\n"
+      << "1500000000.010000 1.0000000 0.0000000 -0.2000000 0.0000000 0.0000000 0.8000000 0.6000000\n"
+      << "1500000000.027000 3.0000000 0.0000000 0.4000000 0.0000000 0.0000000 0.8000000 0.6000000\n"
+      << "1500000000.055500 9.0000000 9.0000000 9.0000000 0.0000000 0.0000000 0.8000000 0.6000000\n";
+
+  // Six poses each, so (as evo does with equally long files) each estimate pose takes the
+  // nearest reference stamp within evo's default 0.01 s:
+  //   e0 .000 -> r0 (0,0,0): 0.1      e1 .004 -> r0 again (4 ms against 6 ms to r1): 0.3
+  //   e2 .010 -> r1, the first of the two poses at .010 (argmin): 0.2   e3 .010 -> r1: 0.2
+  //   e4 .027 -> r4 (3 ms): 0.4       e5 .0555 -> none (15.5 ms from r5)
+  // A one-to-one rule (each reference pose used once) would give e1 r1 (0.7) instead.
+  const auto r = testing::runCli(
+      "eval --ref " + gt.string() + " --est " + est.string() + " --align none --json",
+      testing::Stderr::kSeparate);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json j = json::parse(r.out);
+  EXPECT_EQ(j["reference"]["format"], "euroc");
+  EXPECT_EQ(j["estimate"]["format"], "tum");
+  EXPECT_EQ(j["reference"]["poses"], 6);
+  EXPECT_EQ(j["reference"]["repeated_stamps"], 1);
+  EXPECT_EQ(j["estimate"]["repeated_stamps"], 1);
+  EXPECT_EQ(j["association"]["max_dt_s"], 0.01);
+  EXPECT_EQ(j["association"]["pairs"], 5);
+  EXPECT_EQ(j["association"]["unpaired_estimate_poses"], 1);
+  const json& ate = j["ate"]["translation_m"];
+  EXPECT_NEAR(ate["rmse"].get<double>(), std::sqrt((0.01 + 0.09 + 0.04 + 0.04 + 0.16) / 5), 1e-9);
+  EXPECT_NEAR(ate["mean"].get<double>(), 1.2 / 5, 1e-9);
+  EXPECT_NEAR(ate["max"].get<double>(), 0.4, 1e-9);
+  EXPECT_NEAR(j["ate"]["rotation_deg"]["max"].get<double>(), 0.0, 1e-6);
+  // one warning per file, naming it, the count and the first repeated line
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 2) << r.err;
+  EXPECT_NE(r.err.find("warning: " + gt.string() +
+                       ": 1 pose repeats the time stamp of the pose before (first at line 4,"),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("warning: " + est.string() +
+                       ": 1 pose repeats the time stamp of the pose before (first at line 5,"),
+            std::string::npos)
+      << r.err;
+
+  // a TUM ground truth with fewer poses than the estimate: evo matches each reference pose
+  //   g0 .000 -> e0: 0.1   g1 .010 -> e2 (first of the two at .010): 0.2   g2 .030 -> e4: 0.4
+  // and leaves e1, e3, e5 unpaired
+  const fs::path tum_gt = dir_ / "groundtruth.txt";
+  std::ofstream(tum_gt) << "# ground truth trajectory\n# timestamp tx ty tz qx qy qz qw\n"
+                        << "1500000000.0000 0.0000 0.0000 0.0000 0.0000 0.0000 0.8000 0.6000\n"
+                        << "1500000000.0100 1.0000 0.0000 0.0000 0.0000 0.0000 0.8000 0.6000\n"
+                        << "1500000000.0300 3.0000 0.0000 0.0000 0.0000 0.0000 0.8000 0.6000\n";
+  const json g = evalJson("--ref " + tum_gt.string() + " --est " + est.string() + " --align none");
+  EXPECT_EQ(g["association"]["pairs"], 3);
+  EXPECT_EQ(g["association"]["unpaired_estimate_poses"], 3);
+  EXPECT_NEAR(g["ate"]["translation_m"]["rmse"].get<double>(),
+              std::sqrt((0.01 + 0.04 + 0.16) / 3), 1e-9);
+
+  // KITTI poses (%e, no stamps) pair by index over the shorter file
+  const fs::path k_ref = dir_ / "00.txt";
+  const fs::path k_est = dir_ / "00_est.txt";
+  std::ofstream(k_ref)
+      << "1.000000e+00 0.000000e+00 0.000000e+00 0.000000e+00 0.000000e+00 1.000000e+00 "
+         "0.000000e+00 0.000000e+00 0.000000e+00 0.000000e+00 1.000000e+00 0.000000e+00\n"
+      << "1.000000e+00 0.000000e+00 0.000000e+00 1.000000e+00 0.000000e+00 1.000000e+00 "
+         "0.000000e+00 0.000000e+00 0.000000e+00 0.000000e+00 1.000000e+00 0.000000e+00\n"
+      << "1.000000e+00 0.000000e+00 0.000000e+00 2.000000e+00 0.000000e+00 1.000000e+00 "
+         "0.000000e+00 0.000000e+00 0.000000e+00 0.000000e+00 1.000000e+00 0.000000e+00\n";
+  std::ofstream(k_est)
+      << "1.000000e+00 0.000000e+00 0.000000e+00 0.000000e+00 0.000000e+00 1.000000e+00 "
+         "0.000000e+00 0.000000e+00 0.000000e+00 0.000000e+00 1.000000e+00 3.000000e-01\n"
+      << "1.000000e+00 0.000000e+00 0.000000e+00 1.000000e+00 0.000000e+00 1.000000e+00 "
+         "0.000000e+00 4.000000e-01 0.000000e+00 0.000000e+00 1.000000e+00 0.000000e+00\n";
+  const json k = evalJson("--ref " + k_ref.string() + " --est " + k_est.string() + " --align none");
+  EXPECT_EQ(k["association"]["by"], "index");
+  EXPECT_EQ(k["association"]["pairs"], 2);
+  EXPECT_NEAR(k["ate"]["translation_m"]["rmse"].get<double>(), std::sqrt((0.09 + 0.16) / 2),
+              1e-9);
 }
 
 }  // namespace

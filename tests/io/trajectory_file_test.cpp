@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "clbench/core/error.hpp"
+#include "clbench/core/log.hpp"
 #include "clbench/io/tum.hpp"
 
 namespace clb::io {
@@ -81,10 +82,9 @@ TEST(TrajectoryFile, MalformedInputNamesFileAndLine) {
   EXPECT_EQ(errorOf(header + good + "200,0,0,1,0,0,0\n", TrajectoryFormat::kEuroc),
             "file.txt: line 3: 7 columns: expected 8 (timestamp [ns], p xyz, q wxyz) or 17 (with "
             "velocity and biases)");
-  EXPECT_EQ(errorOf(header + good + good, TrajectoryFormat::kEuroc),
-            "file.txt: line 3: duplicate time stamp");
-  EXPECT_EQ(errorOf(header + good + "50,0,0,0,1,0,0,0\n", TrajectoryFormat::kEuroc),
-            "file.txt: line 3: time stamps go backwards");
+  EXPECT_EQ(errorOf(header + good + good + "50,0,0,0,1,0,0,0\n", TrajectoryFormat::kEuroc),
+            "file.txt: line 4: time stamps go backwards: 0.000000050 s after 0.000000100 s (line "
+            "3)");
   EXPECT_EQ(errorOf(header + "100,nan,0,0,1,0,0,0\n", TrajectoryFormat::kEuroc),
             "file.txt: line 2: non-finite value 'nan'");
   EXPECT_EQ(errorOf(header + "1.5,0,0,0,1,0,0,0\n", TrajectoryFormat::kEuroc),
@@ -95,10 +95,105 @@ TEST(TrajectoryFile, MalformedInputNamesFileAndLine) {
             "file.txt: line 2: 11 fields: expected 12 (3x4 [R|t] row-major)");
   EXPECT_EQ(errorOf("2 0 0 0 0 1 0 0 0 0 1 0\n", TrajectoryFormat::kKitti),
             "file.txt: line 1: the 3x3 part is not a rotation matrix");
-  EXPECT_EQ(errorOf("1 0 0 0 0 0 0 1\n1 0 0 0 0 0 0 1\n", TrajectoryFormat::kTum),
-            "file.txt: line 2: duplicate time stamp");
+  EXPECT_EQ(errorOf("2 0 0 0 0 0 0 1\n# c\n1 0 0 0 0 0 0 1\n", TrajectoryFormat::kTum),
+            "file.txt: line 3: time stamps go backwards: 1.000000000 s after 2.000000000 s (line "
+            "1)");
   EXPECT_EQ(errorOf("1 nan 0 0 0 0 0 1\n", TrajectoryFormat::kTum),
             "file.txt: line 1: expected 8 numbers 't x y z qx qy qz qw'");
+}
+
+/// Collects the log messages of one scope.
+class CapturedLog {
+ public:
+  CapturedLog()
+      : previous_(log::setSink([this](log::Level, std::string_view text) {
+          lines_.emplace_back(text);
+        })) {}
+  ~CapturedLog() { log::setSink(previous_); }
+  const std::vector<std::string>& lines() const { return lines_; }
+
+ private:
+  std::vector<std::string> lines_;
+  log::Sink previous_;
+};
+
+// A EuRoC ground truth laid out as the dataset ships it (the header of
+// state_groundtruth_estimate0, 17 columns; made-up values), with two poses that repeat the
+// stamp before them (lines 4 and 5).
+TEST(TrajectoryFile, EurocGroundTruthWithRepeatedStampsIsReadWithOneWarning) {
+  const std::string tail =
+      ",0.100000,-0.020000,0.003000,-0.001000,0.020000,0.070000,-0.010000,0.500000,0.060000\n";
+  const std::string text =
+      "#timestamp, p_RS_R_x [m], p_RS_R_y [m], p_RS_R_z [m], q_RS_w [], q_RS_x [], q_RS_y [], "
+      "q_RS_z [], v_RS_R_x [m s^-1], v_RS_R_y [m s^-1], v_RS_R_z [m s^-1], b_w_RS_S_x [rad "
+      "s^-1], b_w_RS_S_y [rad s^-1], b_w_RS_S_z [rad s^-1], b_a_RS_S_x [m s^-2], b_a_RS_S_y [m "
+      "s^-2], b_a_RS_S_z [m s^-2]\n"
+      "1500000000000000000,1.250000,-0.500000,0.800000,0.600000,0.000000,0.000000,0.800000" +
+      tail +
+      "1500000000005000000,1.250500,-0.500200,0.800100,0.600000,0.000000,0.000000,0.800000" +
+      tail +
+      "1500000000005000000,1.251000,-0.500400,0.800200,0.600000,0.000000,0.000000,0.800000" +
+      tail +
+      "1500000000005000000,1.251500,-0.500600,0.800300,0.600000,0.000000,0.000000,0.800000" +
+      tail +
+      "1500000000010000000,1.252000,-0.500800,0.800400,0.600000,0.000000,0.000000,0.800000" +
+      tail;
+  CapturedLog log;
+  const Trajectory t = parseEurocTrajectory(text, "gt.csv");
+  ASSERT_EQ(t.size(), 5u);  // every pose is kept, in file order
+  EXPECT_EQ(t[2].t_ns, t[1].t_ns);
+  EXPECT_NEAR(t[3].T_w_b.translation().x(), 1.251500, 1e-12);
+  ASSERT_EQ(log.lines().size(), 1u);
+  EXPECT_EQ(log.lines()[0],
+            "gt.csv: 2 poses repeat the time stamp of the pose before (first at line 4, t = "
+            "1500000000.005000000 s); kept, as evo keeps them");
+  // a stamp before the previous one is still an error naming the line
+  EXPECT_EQ(errorOf(text + "1500000000009999999,0,0,0,1,0,0,0" + tail, TrajectoryFormat::kEuroc),
+            "file.txt: line 7: time stamps go backwards: 1500000000.009999999 s after "
+            "1500000000.010000000 s (line 6)");
+}
+
+// How evo reads files, and what clbench reads beyond it: evo splits TUM lines at single
+// spaces and skips lines that start with '#' and a UTF-8 byte-order mark; clbench also
+// takes tabs, runs of spaces, indented comments and CRLF line ends. Made-up values in the
+// layouts of a TUM RGB-D ground truth and a KITTI odometry pose file.
+TEST(TrajectoryFile, TextLayoutsOfRealFilesAreRead) {
+  const std::string bom = "\xEF\xBB\xBF";
+  const std::string tum =
+      bom + "# ground truth trajectory\n# timestamp tx ty tz qx qy qz qw\n"
+      "1500000000.1000 0.5000 -1.2500 0.9000 0.0000 0.0000 0.6000 0.8000\r\n"
+      "1500000000.1000\t0.5010\t-1.2490\t0.9000\t0.0000\t0.0000\t0.6000\t0.8000\r\n"
+      "  # an indented comment\n"
+      "1500000000.1100   0.5020  -1.2480 0.9010 0.0000 0.0000 0.6000 0.8000  \n";
+  CapturedLog log;
+  EXPECT_EQ(detectTrajectoryFormat(tum, "gt.txt"), TrajectoryFormat::kTum);
+  const Trajectory t = parseTrajectory(tum, TrajectoryFormat::kTum, "gt.txt");
+  ASSERT_EQ(t.size(), 3u);
+  EXPECT_EQ(t[0].t_ns, 1500000000100000000);
+  EXPECT_EQ(t[1].t_ns, t[0].t_ns);
+  EXPECT_EQ(t[2].t_ns, 1500000000110000000);
+  EXPECT_NEAR(t[2].T_w_b.translation().z(), 0.9010, 1e-12);
+  ASSERT_EQ(log.lines().size(), 1u);
+  EXPECT_NE(log.lines()[0].find("gt.txt: 1 pose repeats the time stamp of the pose before "
+                                "(first at line 4,"),
+            std::string::npos)
+      << log.lines()[0];
+  // a EuRoC file behind a byte-order mark, header and all
+  const std::string euroc = bom + "#timestamp [ns],p_RS_R_x [m],p_RS_R_y [m],p_RS_R_z [m],"
+                                  "q_RS_w [],q_RS_x [],q_RS_y [],q_RS_z []\n100,1,2,3,1,0,0,0\n";
+  EXPECT_EQ(detectTrajectoryFormat(euroc, "e.csv"), TrajectoryFormat::kEuroc);
+  EXPECT_EQ(parseEurocTrajectory(euroc, "e.csv").size(), 1u);
+  // KITTI poses written with %e, 12 per line, no stamps
+  const std::string kitti =
+      "1.000000e+00 0.000000e+00 0.000000e+00 0.000000e+00 0.000000e+00 1.000000e+00 "
+      "0.000000e+00 0.000000e+00 0.000000e+00 0.000000e+00 1.000000e+00 0.000000e+00\n"
+      "9.999500e-01 -9.999833e-03 0.000000e+00 1.250000e-01 9.999833e-03 9.999500e-01 "
+      "0.000000e+00 -3.000000e-02 0.000000e+00 0.000000e+00 1.000000e+00 8.000000e-01\n";
+  const Trajectory k = parseTrajectory(kitti, detectTrajectoryFormat(kitti, "k.txt"), "k.txt");
+  ASSERT_EQ(k.size(), 2u);
+  EXPECT_EQ(k[1].t_ns, kNsPerSecond);
+  EXPECT_NEAR(k[1].T_w_b.translation().z(), 0.8, 1e-12);
+  EXPECT_EQ(log.lines().size(), 1u);  // no more warnings
 }
 
 TEST(TrajectoryFile, ReadDetectsOrObeysTheForcedFormat) {

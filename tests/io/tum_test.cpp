@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "clbench/core/error.hpp"
+#include "clbench/core/log.hpp"
 
 namespace clb::io {
 namespace {
@@ -44,6 +45,30 @@ TEST(Tum, MalformedLinesAreNamed) {
   }
   EXPECT_THROW(parseTum("0 0 0 0 0 0 0 2\n", "q"), FileError);
   EXPECT_THROW(parseTum("1 0 0 0 0 0 0 1\n0 0 0 0 0 0 0 1\n", "order"), FileError);
+}
+
+// An estimate shaped like a SLAM system's TUM output (6-decimal stamps, 7-decimal values;
+// made-up numbers) with two groups of repeated stamps: all poses kept, one warning.
+TEST(Tum, RepeatedStampsAreKeptWithOneWarningPerFile) {
+  const std::string text =
+      "1500000000.000000 0.0000000 0.0000000 0.0000000 0.0000000 0.0000000 0.0000000 1.0000000\n"
+      "1500000000.050000 0.0100000 0.0000000 0.0000000 0.0000000 0.0000000 0.0000000 1.0000000\n"
+      "1500000000.050000 0.0110000 0.0000000 0.0000000 0.0000000 0.0000000 0.0000000 1.0000000\n"
+      "1500000000.100000 0.0200000 0.0000000 0.0000000 0.0000000 0.0000000 0.0000000 1.0000000\n"
+      "1500000000.100000 0.0210000 0.0000000 0.0000000 0.0000000 0.0000000 0.0000000 1.0000000\n";
+  std::vector<std::string> warnings;
+  const log::Sink previous = log::setSink([&](log::Level level, std::string_view line) {
+    if (level == log::Level::kWarning) warnings.emplace_back(line);
+  });
+  const Trajectory t = parseTum(text, "CameraTrajectory.txt");
+  log::setSink(previous);
+  ASSERT_EQ(t.size(), 5u);
+  EXPECT_EQ(t[2].t_ns, 1'500'000'000'050'000'000);
+  EXPECT_NEAR(t[2].T_w_b.translation().x(), 0.011, 1e-12);
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_EQ(warnings[0],
+            "CameraTrajectory.txt: 2 poses repeat the time stamp of the pose before (first at "
+            "line 3, t = 1500000000.050000000 s); kept, as evo keeps them");
 }
 
 }  // namespace

@@ -2,7 +2,7 @@
 /// \file Trajectory files in the three formats evaluation tools share, and recognising
 /// them from their content.
 ///
-/// - TUM (`tum.hpp`): `t x y z qx qy qz qw`, seconds, quaternion w last, spaces.
+/// - TUM (`tum.hpp`): `t x y z qx qy qz qw`, seconds, quaternion w last, spaces or tabs.
 /// - EuRoC ground truth (`state_groundtruth_estimate0/data.csv`): comma-separated,
 ///   `#timestamp [ns], p_RS_R_x [m], p_RS_R_y, p_RS_R_z, q_RS_w [], q_RS_x, q_RS_y, q_RS_z`
 ///   (quaternion w first), optionally followed by velocity and biases (17 columns in all),
@@ -10,10 +10,13 @@
 /// - KITTI odometry: the 3x4 matrix [R | t] row-major, 12 numbers per line, no stamps.
 ///   A KITTI trajectory read here gets the stamps t_i = i seconds (its row index), so
 ///   that index pairing and time pairing agree; writing drops the stamps.
-/// Every pose is T_w_b (body to world). Parsers reject wrong column counts, non-finite
-/// numbers, non-unit quaternions (|q| off by more than 1e-3), rotation matrices that are
-/// not orthonormal (KITTI, 1e-3), and stamps that do not strictly increase, with a
-/// FileError naming the file and the line.
+/// Every pose is T_w_b (body to world). Parsers skip `#` comment lines, blank lines and a
+/// leading UTF-8 byte-order mark, and reject wrong column counts, non-finite numbers,
+/// non-unit quaternions (|q| off by more than 1e-3), rotation matrices that are not
+/// orthonormal (KITTI, 1e-3), and a stamp before the previous one, with a FileError naming
+/// the file and the line. Stamps may repeat (real SLAM outputs and ground truth have two
+/// poses with one stamp, and evo reads them): the poses are kept in file order and one
+/// warning per text gives the count and the first line (`clb::log`).
 #include <filesystem>
 #include <optional>
 #include <string>

@@ -1,6 +1,6 @@
 #pragma once
 /// \file TUM trajectory files: one pose per line, `t x y z qx qy qz qw` (seconds,
-/// metres, Hamilton quaternion with w last); `#` starts a comment.
+/// metres, Hamilton quaternion with w last); a line starting with `#` is a comment.
 #include <filesystem>
 #include <string>
 
@@ -12,9 +12,12 @@ namespace clb::io {
 /// other values with 9 significant decimals.
 std::string toTum(const Trajectory& trajectory);
 
-/// Parses TUM text; `origin` names the source in errors. Stamps are read exactly from
-/// their decimal digits and must strictly increase; values must be finite. Throws
-/// FileError naming the line on malformed input.
+/// Parses TUM text; `origin` names the source in errors. Fields are separated by spaces
+/// or tabs (any number); `#` lines, blank lines and a leading UTF-8 byte-order mark are
+/// skipped. Stamps are read exactly from their decimal digits and must not decrease: a
+/// repeated stamp (two poses with one stamp) is kept, and the repeats of a text are logged
+/// as one warning (count and first line). Values must be finite. Throws FileError naming
+/// the line on malformed input or a stamp before the previous one.
 Trajectory parseTum(const std::string& text, const std::string& origin);
 
 /// Reads and writes TUM files (writing is atomic).
