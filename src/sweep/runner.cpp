@@ -158,6 +158,9 @@ std::string checkRunDirectory(const fs::path& run_dir, nlohmann::json& summary) 
     return summary_file.string() + " is not valid JSON (" + e.what() + ")";
   }
   if (!summary.is_object()) return summary_file.string() + " is not a JSON object";
+  if (!summary.contains("status") || !summary["status"].is_string()) {
+    return summary_file.string() + " has no \"status\" string";
+  }
   return {};
 }
 
@@ -173,7 +176,7 @@ std::string finishRow(nlohmann::json& row, int wait_status, bool timed_out, doub
   const std::string problem = exited_ok && !timed_out ? checkRunDirectory(run_dir, summary) : std::string();
   if (exited_ok && !timed_out && problem.empty()) {
     row.update(flattenSummary(summary));
-    row["task_status"] = summary.value("status", std::string("ok")) == "ok" ? "ok" : "failed";
+    row["task_status"] = summary["status"].get<std::string>() == "ok" ? "ok" : "failed";
     row["task_failure"] = nullptr;
     if (const auto f = summary.find("failure"); f != summary.end()) row["task_failure"] = *f;
   } else {

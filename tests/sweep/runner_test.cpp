@@ -150,6 +150,7 @@ TEST(Runner, ACorruptOrEmptySummaryIsWarnedAboutByPathAndRunAgain) {
     t.o.db = db;
     writeFileAtomic(t.runDir(0) / "summary.json", "");
     writeFileAtomic(t.runDir(1) / "summary.json", "{\"status\": \"ok\", \"tracking\": {");
+    EXPECT_EQ(runDirectoryProblem(t.runDir(0)), (t.runDir(0) / "summary.json").string() + " is empty");
     ::testing::internal::CaptureStderr();
     const RunStats again = runSweep(t.sweep, t.o);
     const std::string err = ::testing::internal::GetCapturedStderr();
@@ -161,6 +162,16 @@ TEST(Runner, ACorruptOrEmptySummaryIsWarnedAboutByPathAndRunAgain) {
     ASSERT_EQ(rows.size(), 2u);
     for (const auto& r : rows) EXPECT_EQ(r["tracking.rmse_m"], 0.25);
   }
+}
+
+TEST(Runner, ASummaryWithoutAStatusStringIsIncomplete) {
+  TwoTasks t;
+  ASSERT_EQ(runSweep(t.sweep, t.o).ok, 2);
+  for (const char* text : {"[1, 2]", "{\"status\": 3}", "{\"tracking\": {}}"}) {
+    writeFileAtomic(t.runDir(0) / "summary.json", text);
+    EXPECT_NE(runDirectoryProblem(t.runDir(0)), "") << text;
+  }
+  EXPECT_EQ(runSweep(t.sweep, t.o).ok, 1);  // run again instead of a raw JSON type error
 }
 
 TEST(Runner, ARecoveredRowKeepsItsLaunchColumns) {

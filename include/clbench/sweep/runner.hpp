@@ -43,7 +43,8 @@ struct RunStats {
 std::filesystem::path taskDirectory(const std::filesystem::path& out_dir, const Task& task);
 
 /// Empty when `run_dir` is a complete run directory: it holds every file of
-/// sim::runDirectoryFiles() and its summary.json is a JSON object. Otherwise what is
+/// sim::runDirectoryFiles() and its summary.json is a JSON object with a "status"
+/// string. Otherwise what is
 /// wrong, e.g. "no run directory", "missing latency.csv, trajectory.png",
 /// "PATH/summary.json is not valid JSON (...)".
 std::string runDirectoryProblem(const std::filesystem::path& run_dir);
