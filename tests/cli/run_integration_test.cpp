@@ -15,6 +15,7 @@
 #include "clbench/core/files.hpp"
 #include "clbench/sim/run_directory.hpp"
 #include "common/cli_runner.hpp"
+#include "common/scratch_dir.hpp"
 
 namespace {
 namespace fs = std::filesystem;
@@ -80,25 +81,7 @@ TEST(CliRun, LatencyStudyPrintsBothTables) {
 
 const std::string kCheap = " --set estimator=synthetic" + kShort;
 
-/// A scratch folder of its own for each test, removed afterwards.
-class CliOut : public ::testing::Test {
- protected:
-  void SetUp() override {
-    root_ = fs::temp_directory_path() /
-            ("clbench_cli_out_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    fs::remove_all(root_);
-    fs::create_directories(root_);
-  }
-  void TearDown() override { fs::remove_all(root_); }
-  /// The names in `root_`, sorted: what a command left beside its output.
-  std::vector<std::string> entries() const {
-    std::vector<std::string> names;
-    for (const auto& e : fs::directory_iterator(root_)) names.push_back(e.path().filename().string());
-    std::sort(names.begin(), names.end());
-    return names;
-  }
-  fs::path root_;
-};
+using CliOut = clb::testing::ScratchDirTest;
 
 TEST_F(CliOut, AFolderOfTheUsersIsRefusedBeforeTheEpisodeAndKept) {
   const fs::path v = root_ / "v";

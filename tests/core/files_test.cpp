@@ -11,32 +11,24 @@
 #include <vector>
 
 #include "clbench/core/error.hpp"
+#include "common/scratch_dir.hpp"
 
 namespace clb {
 namespace {
 namespace fs = std::filesystem;
 
-class OutputFiles : public ::testing::Test {
+class OutputFiles : public testing::ScratchDirTest {
  protected:
   void SetUp() override {
-    root_ = fs::temp_directory_path() /
-            ("clbench_files_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    fs::remove_all(root_);
-    fs::create_directories(root_);
+    ScratchDirTest::SetUp();
     cwd_ = fs::current_path();
   }
   void TearDown() override {
     fs::current_path(cwd_);
-    fs::remove_all(root_);
-  }
-  std::vector<std::string> entries(const fs::path& dir) const {
-    std::vector<std::string> names;
-    for (const auto& e : fs::directory_iterator(dir)) names.push_back(e.path().filename().string());
-    std::sort(names.begin(), names.end());
-    return names;
+    ScratchDirTest::TearDown();
   }
   static bool onlyRunFiles(const fs::path& dir) { return fs::exists(dir / "summary.json"); }
-  fs::path root_, cwd_;
+  fs::path cwd_;
 };
 
 TEST_F(OutputFiles, OutputPathsAreNormalizedWithoutATrailingSeparator) {
