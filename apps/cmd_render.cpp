@@ -23,7 +23,20 @@ Vec3 parsePose(const std::string& text) {
   if (!(ss >> p.x() >> c1 >> p.y() >> c2 >> p.z()) || c1 != ',' || c2 != ',' || !ss.eof()) {
     throw UsageError("--pose must be X,Y,YAW_DEG (metres, metres, degrees), got '" + text + "'");
   }
+  if (!p.allFinite()) throw UsageError("--pose " + text + ": every value must be a finite number");
   return p;
+}
+
+/// Refuses a pose outside the world: farther from the origin than the experiment's
+/// `failure.world_radius_m` (the bound every waypoint obeys too).
+void checkPoseInWorld(const std::string& text, const Vec3& pose, double world_radius_m) {
+  const double r = pose.head<2>().norm();
+  if (!(r <= world_radius_m)) {
+    std::ostringstream os;
+    os << "--pose " << text << ": the position is " << r << " m from the world origin, beyond "
+       << "the world radius (failure.world_radius_m = " << world_radius_m << " m)";
+    throw UsageError(os.str());
+  }
 }
 }  // namespace
 
@@ -43,7 +56,7 @@ void addRenderCommands(CLI::App& app) {
   cmd->add_option("--world", a->world, "world name (configs/worlds/NAME.yaml) or path; default: the experiment's");
   cmd->add_option("--camera", a->camera, "camera name (configs/cameras/NAME.yaml) or path; default: the experiment's");
   cmd->add_option("--experiment", a->experiment, "experiment that supplies the defaults")->capture_default_str();
-  cmd->add_option("--pose", a->pose, "robot base pose in the world: X,Y,YAW_DEG (m, m, deg)")->capture_default_str();
+  cmd->add_option("--pose", a->pose, "robot base pose in the world: X,Y,YAW_DEG (m, m, deg), within the experiment's failure.world_radius_m of the origin")->capture_default_str();
   cmd->add_option("--out", a->out, "output folder")->required();
   cmd->add_option("--seed", a->seed, "seed of the pixel noise")->capture_default_str();
   cmd->add_option("--threads", a->threads, "render threads (the images do not depend on it)")
@@ -55,6 +68,7 @@ void addRenderCommands(CLI::App& app) {
     if (!a->world.empty()) overrides.push_back("world=" + a->world);
     if (!a->camera.empty()) overrides.push_back("camera=" + a->camera);
     const sim::Experiment e = sim::loadExperiment(a->experiment, overrides);
+    checkPoseInWorld(a->pose, pose, e.failure.world_radius_m);
     const world::World w = world::buildWorld(e.world);
     const render::Renderer renderer(w, e.camera);
     const SE3 T_w_cl = render::basePoseOnFloor(pose.x(), pose.y(), degToRad(pose.z())) *

@@ -98,14 +98,27 @@ std::string formatDouble(double x) {
   return std::string(buf, end);
 }
 
+/// Parses a YAML number. The YAML forms of infinity and NaN (`.inf`, `-.Inf`, `.nan`,
+/// ...) and from_chars' `inf` / `nan` parse as what they are, so the reader can refuse
+/// them as non-finite by name.
 bool parseDouble(const std::string& s, double& out) {
-  if (s == ".inf" || s == ".Inf" || s == "+.inf" || s == "inf") {
-    out = std::numeric_limits<double>::infinity();
-    return true;
+  for (const char* inf : {".inf", ".Inf", ".INF", "+.inf", "+.Inf", "+.INF"}) {
+    if (s == inf) {
+      out = std::numeric_limits<double>::infinity();
+      return true;
+    }
   }
-  if (s == "-.inf" || s == "-.Inf" || s == "-inf") {
-    out = -std::numeric_limits<double>::infinity();
-    return true;
+  for (const char* inf : {"-.inf", "-.Inf", "-.INF"}) {
+    if (s == inf) {
+      out = -std::numeric_limits<double>::infinity();
+      return true;
+    }
+  }
+  for (const char* nan : {".nan", ".NaN", ".NAN"}) {
+    if (s == nan) {
+      out = std::numeric_limits<double>::quiet_NaN();
+      return true;
+    }
   }
   const char* begin = s.data();
   if (!s.empty() && s[0] == '+') ++begin;
@@ -120,13 +133,63 @@ YAML::Node orEmptyMap(const YAML::Node& node) {
   return node;
 }
 
-YAML::Node parseYaml(const std::string& text, const std::string& origin) {
+/// Throws when a map anywhere under `node` gives one key twice (yaml-cpp keeps both and
+/// finds the first, so the second would be ignored in silence).
+void checkDuplicateKeys(const YAML::Node& node, const std::string& path, const std::string& origin,
+                        bool from_command_line) {
+  if (node.IsMap()) {
+    std::map<std::string, int> first_line;
+    for (auto it = node.begin(); it != node.end(); ++it) {
+      if (!it->first.IsScalar()) continue;
+      const std::string key = it->first.Scalar();
+      const int line = lineOf(it->first);
+      if (auto [seen, inserted] = first_line.emplace(key, line); !inserted) {
+        throw ConfigError(origin, from_command_line ? 0 : line, joinPath(path, key),
+                          from_command_line ? std::string("duplicate key")
+                                            : "duplicate key (first given on line " +
+                                                  std::to_string(seen->second) + ")");
+      }
+      checkDuplicateKeys(it->second, joinPath(path, key), origin, from_command_line);
+    }
+  } else if (node.IsSequence()) {
+    for (std::size_t i = 0; i < node.size(); ++i) {
+      checkDuplicateKeys(node[i], path + "[" + std::to_string(i) + "]", origin, from_command_line);
+    }
+  }
+}
+
+/// The 1-based line of the `---` that starts the document at 0-based line `doc_line`
+/// (the document's own line when no marker precedes it).
+int documentStartLine(const std::string& text, int doc_line) {
+  std::vector<std::string> lines;
+  std::istringstream in(text);
+  for (std::string l; std::getline(in, l);) lines.push_back(l);
+  for (int i = std::min(doc_line, static_cast<int>(lines.size()) - 1); i >= 0; --i) {
+    if (lines[static_cast<std::size_t>(i)].starts_with("---")) return i + 1;
+  }
+  return doc_line + 1;
+}
+
+/// Parses one YAML document. `origin` names it in messages (a file, or "--set k=v" for
+/// an override, whose lines are not shown); `path` is the dotted field path of its root.
+/// Rejects syntax errors, a second document and duplicate keys.
+YAML::Node parseYaml(const std::string& text, const std::string& origin, const std::string& path = "") {
+  const bool from_command_line = origin.starts_with("--set ");
+  std::vector<YAML::Node> docs;
   try {
-    return YAML::Load(text);
+    docs = YAML::LoadAll(text);
   } catch (const YAML::Exception& e) {
-    throw ConfigError(origin, e.mark.line >= 0 ? e.mark.line + 1 : 0, "",
+    throw ConfigError(origin, !from_command_line && e.mark.line >= 0 ? e.mark.line + 1 : 0, "",
                       "YAML syntax error: " + e.msg);
   }
+  if (docs.size() > 1) {
+    const int line = docs[1].Mark().line >= 0 ? documentStartLine(text, docs[1].Mark().line) : 0;
+    throw ConfigError(origin, from_command_line ? 0 : line, "",
+                      "a second YAML document ('---') starts here; a config holds exactly one");
+  }
+  if (docs.empty()) return YAML::Node();
+  checkDuplicateKeys(docs.front(), path, origin, from_command_line);
+  return docs.front();
 }
 
 std::string readFile(const fs::path& file, const std::string& origin_for_errors, int line,
@@ -166,9 +229,10 @@ class Loader final : public Visitor {
   void require(bool ok, std::string_view key, std::string_view message) override {
     if (ok) return;
     const Frame& f = frames_.back();
-    const YAML::Node& map = f.node;
-    throw ConfigError(f.file, lineOf(map[std::string(key)].IsDefined() ? map[std::string(key)] : map),
-                      joinPath(f.path, key), std::string(message));
+    const std::string path = joinPath(f.path, key);
+    // blame where the value came from: its file and line, or the --set that gave it
+    if (auto it = seen_.find(path); it != seen_.end() && it->second.present) fail(it->second, std::string(message));
+    throw ConfigError(f.file, lineOf(f.node), path, std::string(message));
   }
 
   void scalar(std::string_view key, bool& v, const FieldInfo& info) override {
@@ -204,6 +268,7 @@ class Loader final : public Visitor {
     if (!at.node.IsScalar() || !parseDouble(at.node.Scalar(), parsed)) {
       fail(at, "expected a number, got " + kindOfNode(at.node));
     }
+    checkRule(at, checkFinite(parsed), at.node.Scalar());
     checkRule(at, info.rule.checkNumber(parsed), at.node.Scalar());
     v = parsed;
   }
@@ -233,6 +298,7 @@ class Loader final : public Visitor {
       if (!item.IsScalar() || !parseDouble(item.Scalar(), x)) {
         fail(at, "item " + std::to_string(i) + ": expected a number, got " + kindOfNode(item));
       }
+      checkRule(at, checkFinite(x), "item " + std::to_string(i) + " = " + item.Scalar());
       checkRule(at, info.rule.checkNumber(x), "item " + std::to_string(i) + " = " + item.Scalar());
       parsed.push_back(x);
     }
@@ -266,16 +332,21 @@ class Loader final : public Visitor {
       const YAML::Node row = at.node[i];
       const std::string where = "row " + std::to_string(i);
       if (!row.IsSequence() || row.size() != static_cast<std::size_t>(row_size)) {
-        throw ConfigError(at.file, lineOf(row), at.path,
-                          where + ": expected " + std::to_string(row_size) + " numbers, got " +
-                              (row.IsSequence() ? std::to_string(row.size()) : kindOfNode(row)));
+        failAt(at, lineOf(row),
+               where + ": expected " + std::to_string(row_size) + " numbers, got " +
+                   (row.IsSequence() ? std::to_string(row.size()) : kindOfNode(row)));
       }
       std::vector<double> values;
       for (std::size_t j = 0; j < row.size(); ++j) {
         double x = 0.0;
         if (!row[j].IsScalar() || !parseDouble(row[j].Scalar(), x)) {
-          throw ConfigError(at.file, lineOf(row), at.path,
-                            where + ": expected a number, got " + kindOfNode(row[j]));
+          failAt(at, lineOf(row), where + ": expected a number, got " + kindOfNode(row[j]));
+        }
+        for (const std::string& problem : {checkFinite(x), info.rule.checkNumber(x)}) {
+          if (!problem.empty()) {
+            failAt(at, lineOf(row),
+                   where + ": item " + std::to_string(j) + " = " + row[j].Scalar() + " " + problem);
+          }
         }
         values.push_back(x);
       }
@@ -334,7 +405,7 @@ class Loader final : public Visitor {
     const fs::path file = resolvePart(at, kind_dir);
     const std::string text = readFile(file, at.file, at.line(), at.path);
     const std::string origin = file.lexically_normal().string();
-    const YAML::Node root = orEmptyMap(parseYaml(text, origin));
+    const YAML::Node root = orEmptyMap(parseYaml(text, origin, at.path));
     if (!root.IsMap()) {
       throw ConfigError(origin, lineOf(root), at.path,
                         "expected a map of settings, got " + kindOfNode(root));
@@ -369,9 +440,9 @@ class Loader final : public Visitor {
     if (overrides_ != nullptr) {
       if (auto it = overrides_->find(path); it != overrides_->end()) {
         const std::string origin = "--set " + path + "=" + it->second;
-        const YAML::Node value = parseYaml(it->second, origin);
+        const YAML::Node value = parseYaml(it->second, origin, path);
         overrides_->erase(it);
-        return Located{value, path, origin, fs::current_path(), value.IsDefined()};
+        return remember(Located{value, path, origin, fs::current_path(), value.IsDefined()});
       }
     }
     const YAML::Node& map = f.node;
@@ -379,11 +450,21 @@ class Loader final : public Visitor {
     if (!value.IsDefined() && info.required) {
       throw ConfigError(f.file, lineOf(f.node), path, "missing required field");
     }
-    return Located{value, path, f.file, f.dir, value.IsDefined()};
+    return remember(Located{value, path, f.file, f.dir, value.IsDefined()});
+  }
+
+  const Located& remember(Located at) { return seen_.insert_or_assign(at.path, std::move(at)).first->second; }
+
+  static std::string checkFinite(double x) {
+    return std::isfinite(x) ? std::string() : std::string("must be a finite number");
   }
 
   [[noreturn]] void fail(const Located& at, const std::string& problem) const {
-    throw ConfigError(at.file, at.file.starts_with("--set ") ? 0 : at.line(), at.path, problem);
+    failAt(at, at.line(), problem);
+  }
+  /// Throws at `line` of the value's file; a value given by --set has no line.
+  [[noreturn]] static void failAt(const Located& at, int line, const std::string& problem) {
+    throw ConfigError(at.file, at.file.starts_with("--set ") ? 0 : line, at.path, problem);
   }
 
   void checkRule(const Located& at, const std::string& problem, const std::string& value) const {
@@ -418,6 +499,7 @@ class Loader final : public Visitor {
   std::map<std::string, std::string>* overrides_;
   std::vector<Frame> frames_;
   std::vector<Located> lists_;
+  std::map<std::string, Located> seen_;  // every field looked up, by dotted path (for require)
 };
 
 std::map<std::string, std::string> parseOverrides(const std::vector<std::string>& overrides) {

@@ -1,9 +1,61 @@
 #include "clbench/sim/experiment.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "clbench/control/desired_trajectory.hpp"
+#include "clbench/estimation/estimator.hpp"
 
 namespace clb::sim {
 namespace fs = std::filesystem;
+
+namespace {
+/// Upper bound of `failure.world_radius_m`: far beyond any world, and small enough that
+/// positions keep millimetre precision in the physics and the ray caster.
+constexpr double kMaxWorldRadius_m = 10000.0;
+
+/// The trajectory part and the rule its path needs: no two consecutive waypoints at one
+/// position (the spline through them is undefined). Checked when the part loads, so
+/// `config check` of a trajectory file finds it too.
+struct CheckedTrajectory {
+  control::TrajectorySpec& spec;
+  void visit(config::Visitor& v) {
+    spec.visit(v);
+    if (v.mode() != config::VisitMode::kLoad) return;
+    // the same test as the path's (HermitePath), on the same world positions
+    const std::vector<control::Waypoint> w = control::worldWaypoints(spec);
+    for (std::size_t i = 1; i < w.size(); ++i) {
+      if (!((w[i].p - w[i - 1].p).norm() > 1e-9)) {
+        v.require(false, "waypoints",
+                  "rows " + std::to_string(i - 1) + " and " + std::to_string(i) +
+                      " are at the same position; consecutive waypoints must differ in x or y");
+      }
+    }
+  }
+};
+
+/// The estimator part and the rule that its id names a registered estimator.
+struct CheckedEstimator {
+  estimation::EstimatorParams& params;
+  void visit(config::Visitor& v) {
+    params.visit(v);
+    if (v.mode() != config::VisitMode::kLoad) return;
+    const auto& registry = estimation::EstimatorRegistry::instance();
+    if (!registry.contains(params.id)) {
+      std::string known;
+      for (const auto& id : registry.ids()) known += (known.empty() ? "" : ", ") + id;
+      v.require(false, "id", "unknown estimator '" + params.id + "'; known: " + known);
+    }
+  }
+};
+
+std::string metres(double x) {
+  std::ostringstream os;
+  os << x;
+  return os.str();
+}
+}  // namespace
 
 void Experiment::visit(config::Visitor& v) {
   v.field("name", name, {.doc = "experiment label"});
@@ -13,22 +65,43 @@ void Experiment::visit(config::Visitor& v) {
   v.field("speed", speed, {.unit = "m/s", .doc = "desired speed", .rule = config::inRange(0.05, 5.0)});
   v.part("robot", robot, "robots", {.doc = "robot body, drive and sensor mounts"});
   v.part("imu", imu, "imus", {.doc = "IMU noise model (Kalibr keys)"});
-  v.part("trajectory", trajectory, "trajectories", {.doc = "desired path"});
+  CheckedTrajectory checked_trajectory{trajectory};
+  v.part("trajectory", checked_trajectory, "trajectories", {.doc = "desired path"});
   v.part("controller", controller, "controllers", {.doc = "reference generator and tracking law"});
   v.part("world", world, "worlds", {.doc = "walls, floor, props, lighting (or an OBJ mesh)"});
   v.part("camera", camera, "cameras", {.doc = "stereo camera: intrinsics, rig, rate, clip, noise"});
-  v.part("estimator", estimator, "estimators", {.doc = "the estimator under test and its parameters"});
+  CheckedEstimator checked_estimator{estimator};
+  v.part("estimator", checked_estimator, "estimators", {.doc = "the estimator under test and its parameters"});
   v.part("latency", latency, "latencies", {.doc = "latency model of the visual path and frame policy"});
   v.field("failure", failure, {.doc = "when an episode counts as failed"});
   v.field("scoring", scoring, {.doc = "alignment and segments of the estimation error"});
   v.field("study", study, {.doc = "optional: repeat over latency delays and seeds"});
+  if (v.mode() != config::VisitMode::kLoad) return;
+  // the path must stay in the world: every waypoint, placed in the world by the start
+  // pose, within failure.world_radius_m of the origin
+  const std::vector<control::Waypoint> w = control::worldWaypoints(trajectory);
+  for (std::size_t i = 0; i < w.size(); ++i) {
+    const double r = std::hypot(w[i].p.x(), w[i].p.y());  // no overflow for huge rows
+    if (!(r <= failure.world_radius_m)) {
+      v.require(false, "trajectory.waypoints",
+                "row " + std::to_string(i) + " lies at (" + metres(w[i].p.x()) + ", " +
+                    metres(w[i].p.y()) + ") m in the world, " + metres(r) +
+                    " m from the origin, beyond failure.world_radius_m = " +
+                    metres(failure.world_radius_m) + " m");
+    }
+  }
 }
 
 void FailureParams::visit(config::Visitor& v) {
   v.field("track_loss_threshold", track_loss_threshold, {.doc = "lost at or above this track-loss ratio", .rule = config::inRange(0.0, 1.0)});
   v.field("max_tracking_rmse_m", max_tracking_rmse_m, {.unit = "m", .doc = "navigation failure above this tracking RMSE", .rule = config::positive()});
   v.field("max_estimate_error_m", max_estimate_error_m, {.unit = "m", .doc = "diverged beyond this estimate error", .rule = config::positive()});
-  v.field("world_radius_m", world_radius_m, {.unit = "m", .doc = "left the world beyond this distance from the origin", .rule = config::positive()});
+  config::Rule radius = config::positive();
+  radius.max = kMaxWorldRadius_m;
+  v.field("world_radius_m", world_radius_m,
+          {.unit = "m",
+           .doc = "left the world beyond this distance from the origin; every waypoint must lie within it",
+           .rule = radius});
 }
 
 void ScoringParams::visit(config::Visitor& v) {

@@ -265,5 +265,109 @@ TEST_F(ConfigTest, PartFilesLoadOnTheirOwn) {
   EXPECT_EQ(partKinds(rootOf(p)), std::vector<std::string>{"sensors"});
 }
 
+// Issue 28: numbers must be finite in every floating field (scalars, lists, rows), from
+// a file and from --set alike.
+TEST_F(ConfigTest, NonFiniteNumbersAreRejectedInEveryFloatingField) {
+  EXPECT_EQ(errorOf("gain: .inf\n"), "test.yaml:1: field 'gain': value .inf must be a finite number");
+  EXPECT_EQ(errorOf("gain: -.inf\n"), "test.yaml:1: field 'gain': value -.inf must be a finite number");
+  EXPECT_EQ(errorOf("gain: .nan\n"), "test.yaml:1: field 'gain': value .nan must be a finite number");
+  EXPECT_EQ(errorOf("nested:\n  rate_hz: inf\n"),
+            "test.yaml:2: field 'nested.rate_hz': value inf must be a finite number");
+  EXPECT_EQ(errorOf("gain: 1e999\n"), "test.yaml:1: field 'gain': expected a number, got '1e999'");
+  EXPECT_EQ(errorOf("offset: [0, -inf, 1]\n"),
+            "test.yaml:1: field 'offset': value item 1 = -inf must be a finite number");
+  EXPECT_EQ(errorOf("weights: [1, .inf]\n"),
+            "test.yaml:1: field 'weights': value item 1 = .inf must be a finite number");
+  EXPECT_EQ(errorOf("waypoints:\n  - [0, 0, 0]\n  - [.inf, 0, 0]\n"),
+            "test.yaml:3: field 'waypoints': row 1: item 0 = .inf must be a finite number");
+  EXPECT_EQ(errorOf("walls:\n  - {length: .inf}\n"),
+            "test.yaml:2: field 'walls[0].length': value .inf must be a finite number");
+  EXPECT_EQ(errorOf("", {"gain=-inf"}), "--set gain=-inf: field 'gain': value -inf must be a finite number");
+  EXPECT_EQ(errorOf("", {"waypoints=[[1e300, 0, 0], [nan, 0, 0]]"}),
+            "--set waypoints=[[1e300, 0, 0], [nan, 0, 0]]: field 'waypoints': row 1: item 0 = nan "
+            "must be a finite number");
+  EXPECT_EQ(errorOf("gain: 1e300\n"), "");  // huge but finite: the field's own rule decides
+}
+
+TEST_F(ConfigTest, RowsObeyTheFieldsRule) {
+  struct Rows {
+    std::vector<Vec3> points;
+    void visit(Visitor& v) { v.field("points", points, {.rule = inRange(-10, 10)}); }
+  };
+  Rows r;
+  try {
+    loadText("points:\n  - [0, 0, 0]\n  - [0, 11, 0]\n", "rows.yaml", r, options());
+    FAIL() << "expected an error";
+  } catch (const ConfigError& e) {
+    EXPECT_STREQ(e.what(), "rows.yaml:3: field 'points': row 1: item 1 = 11 must be [-10, 10]");
+  }
+}
+
+TEST_F(ConfigTest, DuplicateKeysAreRejectedWithTheirLine) {
+  EXPECT_EQ(errorOf("gain: 1\nlabel: a\ngain: 2\n"),
+            "test.yaml:3: field 'gain': duplicate key (first given on line 1)");
+  EXPECT_EQ(errorOf("nested:\n  name: a\n  rate_hz: 2\n  name: b\n"),
+            "test.yaml:4: field 'nested.name': duplicate key (first given on line 2)");
+  EXPECT_EQ(errorOf("walls:\n  - {length: 1, length: 2}\n"),
+            "test.yaml:2: field 'walls[0].length': duplicate key (first given on line 2)");
+  write("sensors/twice.yaml", "name: t\nrate_hz: 1\n\nrate_hz: 2\n");
+  const std::string part = errorOf("part: twice\n");
+  EXPECT_NE(part.find("sensors/twice.yaml:4: field 'part.rate_hz': duplicate key (first given on line 2)"),
+            std::string::npos) << part;
+  EXPECT_EQ(errorOf("", {"nested={name: a, name: b}"}),
+            "--set nested={name: a, name: b}: field 'nested.name': duplicate key");
+}
+
+TEST_F(ConfigTest, ASecondYamlDocumentIsRejectedWithItsLine) {
+  EXPECT_EQ(errorOf("gain: 1\n---\ngain: 2\n"),
+            "test.yaml:2: a second YAML document ('---') starts here; a config holds exactly one");
+  EXPECT_EQ(errorOf("gain: 1\n--- \n# nothing more\n"),
+            "test.yaml:2: a second YAML document ('---') starts here; a config holds exactly one");
+  EXPECT_EQ(errorOf("---\ngain: 1\n"), "");  // one document with its start marker is fine
+  EXPECT_EQ(errorOf("gain: 1\n...\n"), "");
+  write("sensors/two.yaml", "name: t\n---\nname: u\n");
+  const std::string part = errorOf("part: two\n");
+  EXPECT_NE(part.find("sensors/two.yaml:2: a second YAML document"), std::string::npos) << part;
+}
+
+// Issue 28: a cross-field rule broken by a --set value blames the command line, not the
+// line of the file whose value the override replaced.
+TEST_F(ConfigTest, CrossFieldRulesBlameTheOverride) {
+  EXPECT_EQ(errorOf("count: 1\nweights: [1]\n", {"count=0", "weights=[1, 2, 3]", "count=1"}),
+            "--set count=1: field 'count': must be 0 or at least the number of weights");
+  EXPECT_EQ(errorOf("count: 1\nweights: [1, 2]\n"),
+            "test.yaml:1: field 'count': must be 0 or at least the number of weights");
+  EXPECT_EQ(errorOf("\ncount: 2\n", {"weights=[1, 2, 3]"}),
+            "test.yaml:2: field 'count': must be 0 or at least the number of weights");
+}
+
+TEST_F(ConfigTest, RequireMayNameAFieldOfANestedStruct) {
+  struct Outer {
+    Sensor inner;
+    double limit_hz = 100.0;
+    void visit(Visitor& v) {
+      v.part("inner", inner, "sensors");
+      v.field("limit_hz", limit_hz);
+      v.require(inner.rate_hz <= limit_hz, "inner.rate_hz", "must not exceed limit_hz");
+    }
+  };
+  write("sensors/quick.yaml", "name: q\n\nrate_hz: 500\n");
+  auto error = [&](const std::string& text, std::vector<std::string> overrides) -> std::string {
+    Outer o;
+    try {
+      loadText(text, "outer.yaml", o, options(std::move(overrides)));
+    } catch (const ConfigError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  const std::string from_file = error("inner: quick\n", {});
+  EXPECT_NE(from_file.find("sensors/quick.yaml:3: field 'inner.rate_hz': must not exceed limit_hz"),
+            std::string::npos) << from_file;
+  EXPECT_EQ(error("inner: quick\n", {"inner.rate_hz=200"}),
+            "--set inner.rate_hz=200: field 'inner.rate_hz': must not exceed limit_hz");
+  EXPECT_EQ(error("inner: quick\n", {"inner.rate_hz=20"}), "");
+}
+
 }  // namespace
 }  // namespace clb::config

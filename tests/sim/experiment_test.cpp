@@ -79,5 +79,98 @@ TEST(Experiment, KalibrImuYamlDropsIn) {
   fs::remove_all(dir);
 }
 
+/// The message of the ConfigError that loading `default` with `overrides` throws, or "".
+std::string loadError(const std::vector<std::string>& overrides) {
+  try {
+    loadExperiment("default", overrides, kConfigs);
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// Issue 28: .inf and -.inf used to pass every "> 0" / ">= 0" rule and abort inside ODE.
+TEST(Experiment, NonFiniteValuesAreRefusedNamingTheField) {
+  for (const std::string field : {"robot.gravity", "robot.chassis_mass", "robot.contact_kp",
+                                  "latency.transport_ms", "speed", "imu.update_rate"}) {
+    for (const std::string value : {"inf", "-inf", ".inf", "nan"}) {
+      const std::string set = field + "=" + value;
+      EXPECT_EQ(loadError({set}), "--set " + set + ": field '" + field + "': value " + value +
+                                      " must be a finite number");
+    }
+  }
+}
+
+TEST(Experiment, WaypointsMustLieInTheWorld) {
+  const std::string inf = loadError({"trajectory.waypoints=[[0, 0, 0], [inf, 0, 0]]"});
+  EXPECT_NE(inf.find("field 'trajectory.waypoints': row 1: item 0 = inf must be a finite number"),
+            std::string::npos) << inf;
+  // s1 starts at (9, -5) facing -x: a row at x = 1e300 in its start frame is far outside
+  for (const std::string row : {"[1e300, 0, 0]", "[0, -1e300, 0]", "[40, 0, 0]"}) {
+    const std::string set = "trajectory.waypoints=[[0, 0, 0], " + row + "]";
+    const std::string e = loadError({set});
+    EXPECT_EQ(e.rfind("--set " + set + ": field 'trajectory.waypoints': row 1 lies at (", 0), 0u) << e;
+    EXPECT_NE(e.find("beyond failure.world_radius_m = 30 m"), std::string::npos) << e;
+  }
+  // the same waypoints from a file are blamed on the file's line
+  const std::string file_rows = loadError({"trajectory.start_pose_world=[29, 0, 0]"});
+  EXPECT_NE(file_rows.find("s1.yaml:7: field 'trajectory.waypoints': row 1 lies at (34, 0) m"),
+            std::string::npos) << file_rows;
+  EXPECT_EQ(loadError({"trajectory.waypoints=[[0, 0, 0], [40, 0, 0]]", "failure.world_radius_m=100"}), "");
+  EXPECT_EQ(loadError({"failure.world_radius_m=1e300"}),
+            "--set failure.world_radius_m=1e300: field 'failure.world_radius_m': value 1e300 must be (0, 10000]");
+}
+
+TEST(Experiment, ConsecutiveWaypointsMustDiffer) {
+  const std::string set = "trajectory.waypoints=[[0, 0, 0], [1, 0, 0], [1, 0, 90], [2, 0, 0]]";
+  EXPECT_EQ(loadError({set}), "--set " + set + ": field 'trajectory.waypoints': rows 1 and 2 are at the "
+                              "same position; consecutive waypoints must differ in x or y");
+  EXPECT_EQ(loadError({"trajectory.waypoints=[[0, 0, 0], [1, 0, 0], [0, 0, 0]]"}), "");  // a loop is fine
+}
+
+TEST(Experiment, UnknownEstimatorIdFailsAtLoad) {
+  const std::string e = loadError({"estimator.id=nope"});
+  EXPECT_EQ(e.rfind("--set estimator.id=nope: field 'estimator.id': unknown estimator 'nope'; known: ", 0), 0u)
+      << e;
+  EXPECT_NE(e.find("synthetic"), std::string::npos) << e;
+}
+
+// Issue 28: a cross-field rule broken by --set was blamed on the file (s1.yaml:7).
+TEST(Experiment, OverrideErrorsBlameTheCommandLine) {
+  EXPECT_EQ(loadError({"trajectory.waypoints=[[0, 0, 0]]"}),
+            "--set trajectory.waypoints=[[0, 0, 0]]: field 'trajectory.waypoints': needs at least 2 waypoints");
+  EXPECT_EQ(loadError({"trajectory.speed=abc"}),
+            "--set trajectory.speed=abc: field 'trajectory.speed': no such field in this config");
+  EXPECT_EQ(loadError({"speed=abc"}), "--set speed=abc: field 'speed': expected a number, got 'abc'");
+}
+
+TEST(Experiment, CheckingAPartFileAppliesItsLoadRules) {
+  const fs::path dir = fs::temp_directory_path() / "clbench_experiment_part_rules";
+  fs::remove_all(dir);
+  fs::create_directories(dir / "trajectories");
+  fs::create_directories(dir / "estimators");
+  const fs::path trajectory = dir / "trajectories" / "twice.yaml";
+  std::ofstream(trajectory) << "name: twice\nwaypoints:\n  - [0, 0, 0]\n  - [3, 0, 0]\n  - [3, 0, 45]\n";
+  const fs::path estimator = dir / "estimators" / "typo.yaml";
+  std::ofstream(estimator) << "# an estimator that does not exist\nid: synthetik\n";
+  try {
+    checkConfigFile(trajectory, {}, kConfigs);
+    ADD_FAILURE() << "coincident waypoints passed";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.file(), trajectory.string());
+    EXPECT_EQ(e.line(), 3);
+    EXPECT_EQ(e.field(), "waypoints");
+  }
+  try {
+    checkConfigFile(estimator, {}, kConfigs);
+    ADD_FAILURE() << "an unknown estimator id passed";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.line(), 2);
+    EXPECT_EQ(e.field(), "id");
+    EXPECT_NE(e.problem().find("unknown estimator 'synthetik'"), std::string::npos) << e.what();
+  }
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace clb::sim
