@@ -25,7 +25,9 @@ void FusionParams::visit(config::Visitor& v) {
   v.field("initial_sigma_q", initial_sigma_q, {.unit = "rad", .rule = positive()});
   v.field("initial_sigma_bg", initial_sigma_bg, {.unit = "rad/s", .rule = positive()});
   v.field("initial_sigma_ba", initial_sigma_ba, {.unit = "m/s^2", .rule = positive()});
-  v.field("history_s", history_s, {.unit = "s", .doc = "IMU history kept for delayed measurements", .rule = positive()});
+  config::Rule upToAnHour = positive();  // within the clock's range, far beyond any delay
+  upToAnHour.max = 3600.0;
+  v.field("history_s", history_s, {.unit = "s", .doc = "IMU history kept for delayed measurements", .rule = upToAnHour});
   v.field("delay_compensation", delay_compensation,
           {.doc = "apply a late pose at its capture stamp (true) or as if current (false)"});
 }

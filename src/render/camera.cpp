@@ -13,7 +13,9 @@ void CameraParams::visit(config::Visitor& v) {
   v.field("intrinsics", intrinsics, {.unit = "px", .doc = "fu, fv, pu, pv (Kalibr)"});
   v.field("distortion_model", distortion_model, {.doc = "lens distortion model", .rule = config::oneOf({"radtan"})});
   v.field("distortion_coeffs", distortion_coeffs, {.doc = "radtan k1, k2, p1, p2; zero: pinhole"});
-  v.field("baseline", baseline, {.unit = "m", .doc = "left to right camera along +x", .rule = config::positive()});
+  config::Rule on_a_robot = config::positive();  // a huge baseline puts rays outside Embree's range
+  on_a_robot.max = 2.0;
+  v.field("baseline", baseline, {.unit = "m", .doc = "left to right camera along +x", .rule = on_a_robot});
   v.field("rate_hz", rate_hz, {.unit = "Hz", .doc = "frame rate", .rule = config::inRange(0.1, 1000)});
   v.field("clip_near", clip_near, {.unit = "m", .doc = "nearest visible depth", .rule = config::positive()});
   v.field("clip_far", clip_far, {.unit = "m", .doc = "farthest visible depth", .rule = config::positive()});

@@ -111,7 +111,8 @@ void ScoringParams::visit(config::Visitor& v) {
 }
 
 void StudyParams::visit(config::Visitor& v) {
-  v.field("delays_ms", delays_ms, {.unit = "ms", .doc = "constant latencies to run; empty: a single episode", .rule = config::atLeast(0)});
+  v.field("delays_ms", delays_ms,
+          {.unit = "ms", .doc = "constant latencies to run; empty: a single episode", .rule = config::inRange(0, 1e6)});
   v.field("seeds", seeds, {.doc = "repeats per delay (seeds seed, seed+1, ...)", .rule = config::inRange(1, 100)});
   v.field("compare_without_compensation", compare_without_compensation,
           {.doc = "also run each delay with the fusion filter's delay compensation off"});

@@ -19,8 +19,9 @@ void LatencyParams::visit(config::Visitor& v) {
   v.field("cpu_scale", cpu_scale,
           {.doc = "measured: factor on the thread CPU time (2 = a computer half as fast)",
            .rule = config::positive()});
-  v.field("transport_ms", transport_ms, {.unit = "ms", .doc = "fixed delay added to every delivery", .rule = atLeast(0)});
-  v.field("constant_ms", constant_ms, {.unit = "ms", .doc = "constant: compute time per frame", .rule = atLeast(0)});
+  // delays up to 1000 s: beyond any episode, and within the clock's range
+  v.field("transport_ms", transport_ms, {.unit = "ms", .doc = "fixed delay added to every delivery", .rule = config::inRange(0, 1e6)});
+  v.field("constant_ms", constant_ms, {.unit = "ms", .doc = "constant: compute time per frame", .rule = config::inRange(0, 1e6)});
   v.field("mean_ms", mean_ms, {.unit = "ms", .doc = "distribution: mean compute time (log-normal)", .rule = config::positive()});
   v.field("stddev_ms", stddev_ms, {.unit = "ms", .doc = "distribution: standard deviation", .rule = atLeast(0)});
   v.field("replay_file", replay_file, {.doc = "replay: latency.csv of an earlier run"});

@@ -101,6 +101,27 @@ TEST(Experiment, NonFiniteValuesAreRefusedNamingTheField) {
   }
 }
 
+// Issue 28: huge but finite values passed the "> 0" rules and aborted the process
+// inside ODE or Embree (gravity, wheel size, caster, c_lambda, camera baseline) or failed
+// naming no field ("time 1e+297 s is not representable in ns").
+TEST(Experiment, HugeValuesAreRefusedByTheirFieldsRule) {
+  for (const std::string set :
+       {"robot.gravity=1e300", "robot.chassis_mass=1e300", "robot.wheel_radius=1e300",
+        "robot.wheel_separation=1e300", "robot.wheel_mass=1e300", "robot.caster_radius=1e300",
+        "robot.front_caster_x=1e300", "robot.back_caster_x=-1e300", "robot.chassis_inertia=[1, 1, 1e300]",
+        "robot.chassis_com=[0, 0, 1e300]", "robot.command_timeout=1e300", "camera.baseline=1e300",
+        "latency.transport_ms=1e300", "latency.constant_ms=1e300", "estimator.fusion.history_s=1e300",
+        "controller.reference.settle_time_limit=1e300", "study.delays_ms=[1e300]"}) {
+    const std::string field = set.substr(0, set.find('='));
+    const std::string e = loadError({set});
+    EXPECT_EQ(e.rfind("--set " + set + ": field '" + field + "': value ", 0), 0u) << e;
+  }
+  EXPECT_EQ(loadError({"controller.reference.c_lambda=1e5"}),
+            "--set controller.reference.c_lambda=1e5: field 'controller.reference.c_lambda': must not exceed "
+            "output_rate_hz x substeps (one RK4 step must resolve the decay of lambda)");
+  EXPECT_EQ(loadError({"robot.gravity=100", "robot.chassis_mass=1000", "controller.reference.c_lambda=1000"}), "");
+}
+
 TEST(Experiment, WaypointsMustLieInTheWorld) {
   const std::string inf = loadError({"trajectory.waypoints=[[0, 0, 0], [inf, 0, 0]]"});
   EXPECT_NE(inf.find("field 'trajectory.waypoints': row 1: item 0 = inf must be a finite number"),

@@ -74,8 +74,12 @@ struct NearIdentityParams {
     v.field("settle_time_limit", settle_time_limit,
             {.unit = "s",
              .doc = "longest time after the carrot stops before the reference ends",
-             .rule = config::atLeast(0.0)});
+             .rule = config::inRange(0.0, 3600.0)});
     v.require(lambda0 > epsilon, "lambda0", "must be greater than epsilon");
+    // explicit RK4 on lambda' = -c_lambda (lambda - epsilon) stays monotone for
+    // c_lambda * step <= 1; beyond ~2.8 it diverges and the reference becomes NaN
+    v.require(c_lambda <= output_rate_hz * static_cast<double>(substeps), "c_lambda",
+              "must not exceed output_rate_hz x substeps (one RK4 step must resolve the decay of lambda)");
   }
 };
 

@@ -25,7 +25,8 @@ struct MountParams {
   SE3 T_b_s() const;
 
   void visit(config::Visitor& v) {
-    v.field("position", position, {.unit = "m", .doc = "sensor origin in base_link"});
+    v.field("position", position,
+            {.unit = "m", .doc = "sensor origin in base_link", .rule = config::inRange(-2, 2)});
     v.field("orientation_wxyz", orientation_wxyz,
             {.doc = "unit quaternion (w, x, y, z) rotating sensor axes into base_link"});
     v.require(std::abs(orientation_wxyz.norm() - 1.0) < 1e-3, "orientation_wxyz",
@@ -81,13 +82,22 @@ struct RobotParams {
   void visit(config::Visitor& v) {
     using config::atLeast;
     using config::positive;
+    // upper bounds keep the physics sane: far beyond a TurtleBot-class base, well short
+    // of values that overflow ODE's contact solver (which aborts the process)
+    const auto upTo = [](double max) {
+      config::Rule r = positive();
+      r.max = max;
+      return r;
+    };
     v.field("name", name, {.doc = "label used in reports"});
     v.field("chassis_mass", chassis_mass,
-            {.unit = "kg", .doc = "mass of the base", .rule = positive()});
+            {.unit = "kg", .doc = "mass of the base", .rule = upTo(1000)});
     v.field("chassis_inertia", chassis_inertia,
-            {.unit = "kg m^2", .doc = "principal inertia of the base about its CoM (x, y, z)"});
+            {.unit = "kg m^2",
+             .doc = "principal inertia of the base about its CoM (x, y, z)",
+             .rule = upTo(100)});
     v.field("chassis_com", chassis_com,
-            {.unit = "m", .doc = "centre of mass of the base in base_link"});
+            {.unit = "m", .doc = "centre of mass of the base in base_link", .rule = config::inRange(-1, 1)});
     v.field("chassis_radius", chassis_radius,
             {.unit = "m", .doc = "base cylinder radius", .rule = positive()});
     v.field("chassis_height", chassis_height,
@@ -96,24 +106,26 @@ struct RobotParams {
         "base_link_height", base_link_height,
         {.unit = "m", .doc = "height of base_link above the floor at rest", .rule = atLeast(0)});
     v.field("wheel_radius", wheel_radius,
-            {.unit = "m", .doc = "drive wheel radius", .rule = positive()});
+            {.unit = "m", .doc = "drive wheel radius", .rule = upTo(1)});
     v.field("wheel_separation", wheel_separation,
-            {.unit = "m", .doc = "distance between the drive wheels", .rule = positive()});
+            {.unit = "m", .doc = "distance between the drive wheels", .rule = upTo(5)});
     v.field("wheel_width", wheel_width,
-            {.unit = "m", .doc = "drive wheel width (inertia)", .rule = positive()});
+            {.unit = "m", .doc = "drive wheel width (inertia)", .rule = upTo(1)});
     v.field("wheel_mass", wheel_mass,
-            {.unit = "kg", .doc = "mass of each drive wheel", .rule = positive()});
+            {.unit = "kg", .doc = "mass of each drive wheel", .rule = upTo(100)});
     v.field(
         "wheel_max_torque", wheel_max_torque,
         {.unit = "N m", .doc = "torque limit of each wheel's velocity servo", .rule = positive()});
     v.field("wheel_mu", wheel_mu, {.doc = "wheel-floor friction coefficient", .rule = atLeast(0)});
     v.field(
         "command_timeout", command_timeout,
-        {.unit = "s", .doc = "wheels stop when no command came for this long", .rule = positive()});
+        {.unit = "s", .doc = "wheels stop when no command came for this long", .rule = upTo(3600)});
     v.field("caster_radius", caster_radius,
-            {.unit = "m", .doc = "caster sphere radius", .rule = positive()});
-    v.field("front_caster_x", front_caster_x, {.unit = "m", .doc = "front caster x in base_link"});
-    v.field("back_caster_x", back_caster_x, {.unit = "m", .doc = "back caster x in base_link"});
+            {.unit = "m", .doc = "caster sphere radius", .rule = upTo(1)});
+    v.field("front_caster_x", front_caster_x,
+            {.unit = "m", .doc = "front caster x in base_link", .rule = config::inRange(-2, 2)});
+    v.field("back_caster_x", back_caster_x,
+            {.unit = "m", .doc = "back caster x in base_link", .rule = config::inRange(-2, 2)});
     v.field("caster_mu", caster_mu,
             {.doc = "caster-floor friction coefficient", .rule = atLeast(0)});
     v.field("contact_kp", contact_kp,
@@ -121,7 +133,7 @@ struct RobotParams {
     v.field("contact_kd", contact_kd,
             {.unit = "N s/m", .doc = "contact damping", .rule = atLeast(0)});
     v.field("gravity", gravity,
-            {.unit = "m/s^2", .doc = "gravity magnitude (world -z)", .rule = atLeast(0)});
+            {.unit = "m/s^2", .doc = "gravity magnitude (world -z)", .rule = config::inRange(0, 100)});
     v.field("physics_step_ns", physics_step_ns,
             {.unit = "ns", .doc = "fixed physics step", .rule = config::inRange(1e4, 1e8)});
     v.field("imu_mount", imu_mount, {.doc = "IMU frame in base_link"});
@@ -130,7 +142,7 @@ struct RobotParams {
     v.field("stereo_baseline", stereo_baseline,
             {.unit = "m",
              .doc = "right camera offset along the left camera's x axis",
-             .rule = positive()});
+             .rule = upTo(2)});
     v.require(chassis_inertia.minCoeff() > 0.0, "chassis_inertia", "every entry must be > 0");
     v.require(wheel_radius > base_link_height, "wheel_radius",
               "must exceed base_link_height (the axle sits above base_link)");
