@@ -1,4 +1,5 @@
 // clbench render: one stereo capture of a world at a robot pose.
+#include <cmath>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -30,7 +31,7 @@ Vec3 parsePose(const std::string& text) {
 /// Refuses a pose outside the world: farther from the origin than the experiment's
 /// `failure.world_radius_m` (the bound every waypoint obeys too).
 void checkPoseInWorld(const std::string& text, const Vec3& pose, double world_radius_m) {
-  const double r = pose.head<2>().norm();
+  const double r = std::hypot(pose.x(), pose.y());  // no overflow for huge values
   if (!(r <= world_radius_m)) {
     std::ostringstream os;
     os << "--pose " << text << ": the position is " << r << " m from the world origin, beyond "

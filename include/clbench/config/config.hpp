@@ -1,8 +1,10 @@
 #pragma once
 /// \file Loading, composing, saving and documenting parameter structs as YAML.
 ///
-/// Loading is strict: an unknown key, a wrong type, a missing required field or a value
-/// that breaks its rule throws `ConfigError` naming the file, the line and the field.
+/// Loading is strict: an unknown key, a wrong type, a missing required field, a number
+/// that is not finite (`.inf`, `.nan`), a key given twice in one map, a second YAML
+/// document in a file, or a value that breaks its rule throws `ConfigError` naming the
+/// file, the line and the field (for a value given by an override, the `--set` instead).
 /// Parts (see `Visitor::part`) are looked up by name under a config root
 /// (`<root>/<kind_dir>/<name>.yaml`) or by path. Overrides `a.b=value` replace any field,
 /// list or part after composition and are type-checked like the file's own values.

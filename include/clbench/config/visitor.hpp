@@ -14,9 +14,9 @@
 ///   };
 /// \endcode
 ///
-/// The same `visit` loads (strictly: unknown keys, wrong types, missing required fields
-/// and broken rules are errors with file and line), saves, prints and documents the
-/// struct. Cross-field rules go through `Visitor::require`, checked on load only.
+/// The same `visit` loads (strictly: unknown keys, wrong types, missing required fields,
+/// non-finite numbers, duplicate keys, a second YAML document and broken rules are errors
+/// with file and line), saves, prints and documents the struct. Cross-field rules go through `Visitor::require`, checked on load only.
 #include <algorithm>
 #include <cmath>
 #include <concepts>
@@ -113,8 +113,11 @@ class Visitor {
   template <Visitable T>
   void part(std::string_view key, T& value, std::string_view kind_dir, const FieldInfo& info = {});
 
-  /// Cross-field rule: when loading and `ok` is false, fails naming `key` (a field of the
-  /// current struct) and `message`. A no-op in other modes.
+  /// Cross-field rule: when loading and `ok` is false, fails naming `key` and `message`.
+  /// `key` is a field of the current struct, or a dotted path to a field of a nested
+  /// struct or part visited before (e.g. "trajectory.waypoints"). The error points where
+  /// that value came from: its file and line, or the `--set` that gave it. A no-op in
+  /// other modes.
   virtual void require(bool ok, std::string_view key, std::string_view message) = 0;
 
   // ---- primitive operations, implemented by each visitor ----
