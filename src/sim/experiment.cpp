@@ -23,13 +23,15 @@ struct CheckedTrajectory {
   void visit(config::Visitor& v) {
     spec.visit(v);
     if (v.mode() != config::VisitMode::kLoad) return;
-    // the same test as the path's (HermitePath), on the same world positions
-    const std::vector<control::Waypoint> w = control::worldWaypoints(spec);
+    // in the start frame, where the rows are given; 1 um is far above the rounding of
+    // placing them in a world of at most kMaxWorldRadius_m, so the path's own test
+    // (HermitePath: 1e-9 m apart) cannot fail after this one passed
+    const std::vector<Vec3>& w = spec.waypoints;
     for (std::size_t i = 1; i < w.size(); ++i) {
-      if (!((w[i].p - w[i - 1].p).norm() > 1e-9)) {
+      if (!(std::hypot(w[i].x() - w[i - 1].x(), w[i].y() - w[i - 1].y()) >= 1e-6)) {
         v.require(false, "waypoints",
                   "rows " + std::to_string(i - 1) + " and " + std::to_string(i) +
-                      " are at the same position; consecutive waypoints must differ in x or y");
+                      " are at the same position; consecutive waypoints must be at least 1e-6 m apart in x, y");
       }
     }
   }
@@ -77,8 +79,14 @@ void Experiment::visit(config::Visitor& v) {
   v.field("scoring", scoring, {.doc = "alignment and segments of the estimation error"});
   v.field("study", study, {.doc = "optional: repeat over latency delays and seeds"});
   if (v.mode() != config::VisitMode::kLoad) return;
-  // the path must stay in the world: every waypoint, placed in the world by the start
-  // pose, within failure.world_radius_m of the origin
+  // the robot starts in the world and its path stays there: the start pose and every
+  // waypoint, placed in the world by the start pose, within failure.world_radius_m
+  const double start_r = std::hypot(trajectory.start_pose_world.x(), trajectory.start_pose_world.y());
+  if (!(start_r <= failure.world_radius_m)) {
+    v.require(false, "trajectory.start_pose_world",
+              "lies " + metres(start_r) + " m from the world origin, beyond failure.world_radius_m = " +
+                  metres(failure.world_radius_m) + " m");
+  }
   const std::vector<control::Waypoint> w = control::worldWaypoints(trajectory);
   for (std::size_t i = 0; i < w.size(); ++i) {
     const double r = std::hypot(w[i].p.x(), w[i].p.y());  // no overflow for huge rows

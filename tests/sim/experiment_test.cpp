@@ -137,6 +137,9 @@ TEST(Experiment, WaypointsMustLieInTheWorld) {
   const std::string file_rows = loadError({"trajectory.start_pose_world=[29, 0, 0]"});
   EXPECT_NE(file_rows.find("s1.yaml:7: field 'trajectory.waypoints': row 1 lies at (34, 0) m"),
             std::string::npos) << file_rows;
+  EXPECT_EQ(loadError({"trajectory.start_pose_world=[1e300, 0, 0]"}),
+            "--set trajectory.start_pose_world=[1e300, 0, 0]: field 'trajectory.start_pose_world': lies 1e+300 m "
+            "from the world origin, beyond failure.world_radius_m = 30 m");
   EXPECT_EQ(loadError({"trajectory.waypoints=[[0, 0, 0], [40, 0, 0]]", "failure.world_radius_m=100"}), "");
   EXPECT_EQ(loadError({"failure.world_radius_m=1e300"}),
             "--set failure.world_radius_m=1e300: field 'failure.world_radius_m': value 1e300 must be (0, 10000]");
@@ -145,7 +148,7 @@ TEST(Experiment, WaypointsMustLieInTheWorld) {
 TEST(Experiment, ConsecutiveWaypointsMustDiffer) {
   const std::string set = "trajectory.waypoints=[[0, 0, 0], [1, 0, 0], [1, 0, 90], [2, 0, 0]]";
   EXPECT_EQ(loadError({set}), "--set " + set + ": field 'trajectory.waypoints': rows 1 and 2 are at the "
-                              "same position; consecutive waypoints must differ in x or y");
+                              "same position; consecutive waypoints must be at least 1e-6 m apart in x, y");
   EXPECT_EQ(loadError({"trajectory.waypoints=[[0, 0, 0], [1, 0, 0], [0, 0, 0]]"}), "");  // a loop is fine
 }
 
