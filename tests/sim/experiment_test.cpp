@@ -111,11 +111,15 @@ TEST(Experiment, HugeValuesAreRefusedByTheirFieldsRule) {
         "robot.front_caster_x=1e300", "robot.back_caster_x=-1e300", "robot.chassis_inertia=[1, 1, 1e300]",
         "robot.chassis_com=[0, 0, 1e300]", "robot.command_timeout=1e300", "camera.baseline=1e300",
         "latency.transport_ms=1e300", "latency.constant_ms=1e300", "estimator.fusion.history_s=1e300",
-        "controller.reference.settle_time_limit=1e300", "study.delays_ms=[1e300]"}) {
+        "controller.reference.settle_time_limit=1e300", "study.delays_ms=[1e300]",
+        // tiny masses and sizes fail ODE's mass check or overflow its solver the same way
+        "robot.chassis_mass=1e-300", "robot.chassis_inertia=[1e-300, 1e-300, 1e-300]"}) {
     const std::string field = set.substr(0, set.find('='));
     const std::string e = loadError({set});
     EXPECT_EQ(e.rfind("--set " + set + ": field '" + field + "': value ", 0), 0u) << e;
   }
+  EXPECT_EQ(loadError({"robot.base_link_height=0", "robot.wheel_radius=1e-300"}),
+            "--set robot.wheel_radius=1e-300: field 'robot.wheel_radius': value 1e-300 must be [0.001, 1]");
   EXPECT_EQ(loadError({"controller.reference.c_lambda=1e5"}),
             "--set controller.reference.c_lambda=1e5: field 'controller.reference.c_lambda': must not exceed "
             "output_rate_hz x substeps (one RK4 step must resolve the decay of lambda)");

@@ -82,8 +82,8 @@ struct RobotParams {
   void visit(config::Visitor& v) {
     using config::atLeast;
     using config::positive;
-    // upper bounds keep the physics sane: far beyond a TurtleBot-class base, well short
-    // of values that overflow ODE's contact solver (which aborts the process)
+    // bounds keep the physics sane: far beyond a TurtleBot-class base either way, well
+    // short of values that overflow ODE's solver or fail its mass check (which abort)
     const auto upTo = [](double max) {
       config::Rule r = positive();
       r.max = max;
@@ -91,11 +91,11 @@ struct RobotParams {
     };
     v.field("name", name, {.doc = "label used in reports"});
     v.field("chassis_mass", chassis_mass,
-            {.unit = "kg", .doc = "mass of the base", .rule = upTo(1000)});
+            {.unit = "kg", .doc = "mass of the base", .rule = config::inRange(1e-3, 1000)});
     v.field("chassis_inertia", chassis_inertia,
             {.unit = "kg m^2",
              .doc = "principal inertia of the base about its CoM (x, y, z)",
-             .rule = upTo(100)});
+             .rule = config::inRange(1e-9, 100)});
     v.field("chassis_com", chassis_com,
             {.unit = "m", .doc = "centre of mass of the base in base_link", .rule = config::inRange(-1, 1)});
     v.field("chassis_radius", chassis_radius,
@@ -106,13 +106,13 @@ struct RobotParams {
         "base_link_height", base_link_height,
         {.unit = "m", .doc = "height of base_link above the floor at rest", .rule = atLeast(0)});
     v.field("wheel_radius", wheel_radius,
-            {.unit = "m", .doc = "drive wheel radius", .rule = upTo(1)});
+            {.unit = "m", .doc = "drive wheel radius", .rule = config::inRange(1e-3, 1)});
     v.field("wheel_separation", wheel_separation,
             {.unit = "m", .doc = "distance between the drive wheels", .rule = upTo(5)});
     v.field("wheel_width", wheel_width,
             {.unit = "m", .doc = "drive wheel width (inertia)", .rule = upTo(1)});
     v.field("wheel_mass", wheel_mass,
-            {.unit = "kg", .doc = "mass of each drive wheel", .rule = upTo(100)});
+            {.unit = "kg", .doc = "mass of each drive wheel", .rule = config::inRange(1e-3, 100)});
     v.field(
         "wheel_max_torque", wheel_max_torque,
         {.unit = "N m", .doc = "torque limit of each wheel's velocity servo", .rule = positive()});
