@@ -79,6 +79,12 @@ void Experiment::visit(config::Visitor& v) {
   v.field("scoring", scoring, {.doc = "alignment and segments of the estimation error"});
   v.field("study", study, {.doc = "optional: repeat over latency delays and seeds"});
   if (v.mode() != config::VisitMode::kLoad) return;
+  // one stereo rig: the robot's right camera mount and the camera's (renderer, estimators)
+  if (robot.stereo_baseline != camera.baseline) {
+    v.require(false, "camera.baseline",
+              "is " + metres(camera.baseline) + " m but robot.stereo_baseline is " +
+                  metres(robot.stereo_baseline) + " m; the two must be equal");
+  }
   // the robot starts in the world and its path stays there: the start pose and every
   // waypoint, placed in the world by the start pose, within failure.world_radius_m
   const double start_r = std::hypot(trajectory.start_pose_world.x(), trajectory.start_pose_world.y());

@@ -163,6 +163,14 @@ TEST(Experiment, UnknownEstimatorIdFailsAtLoad) {
   EXPECT_NE(e.find("synthetic"), std::string::npos) << e;
 }
 
+// Issue 29: the robot's right camera mount and the camera part's baseline are one rig.
+TEST(Experiment, StereoBaselinesMustAgree) {
+  EXPECT_EQ(loadError({"camera.baseline=0.12"}),
+            "--set camera.baseline=0.12: field 'camera.baseline': is 0.12 m but robot.stereo_baseline is "
+            "0.11 m; the two must be equal");
+  EXPECT_EQ(loadError({"camera.baseline=0.12", "robot.stereo_baseline=0.12"}), "");
+}
+
 // Issue 28: a cross-field rule broken by --set was blamed on the file (s1.yaml:7).
 TEST(Experiment, OverrideErrorsBlameTheCommandLine) {
   EXPECT_EQ(loadError({"trajectory.waypoints=[[0, 0, 0]]"}),
