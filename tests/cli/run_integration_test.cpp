@@ -115,7 +115,7 @@ TEST_F(CliOut, NeverANonDirectoryTheWorkingDirectoryOrItsParents) {
   const fs::path file = root_ / "results.txt";
   clb::writeFileAtomic(file, "mine\n");
   for (const std::string& target : {file.string(), std::string("/dev/null")}) {
-    for (const std::string& force : {"", " --force"}) {
+    for (const char* force : {"", " --force"}) {
       const Result r = runCli("run default" + kCheap + force + " --out " + target);
       EXPECT_EQ(r.code, 1) << target << force << ": " << r.out;
       EXPECT_NE(r.out.find(target + ": exists and is not a directory"), std::string::npos) << r.out;
