@@ -124,17 +124,18 @@ void addEpisodeBench(CLI::App& bench) {
     const double cpu0 = threadCpuSeconds();
     const sim::EpisodeRecord r = sim::runEpisode(e, {.progress = false});
     const double cpu = threadCpuSeconds() - cpu0;
-    const nlohmann::json s = sim::summarize(e, r);
+    const sim::Summary s = sim::summarize(e, r);
+    const sim::Timing& timing = s.timing.value();  // summarize() sets it
     nlohmann::json j;
     j["bench"] = "episode";
     j["estimator"] = e.estimator.id;
     j["rendered"] = r.rendered;
-    j["sim_s"] = s["timing"]["sim_s"];
+    j["sim_s"] = timing.sim_s;
     j["wall_s"] = r.wall_s;
     j["cpu_s"] = cpu;
-    j["real_time_factor"] = s["timing"]["real_time_factor"];
-    j["real_time_factor_cpu"] = s["timing"]["sim_s"].get<double>() / cpu;
-    j["status"] = s["status"];
+    j["real_time_factor"] = timing.real_time_factor;
+    j["real_time_factor_cpu"] = timing.sim_s / cpu;
+    j["status"] = s.status;
     std::cout << j.dump() << "\n";
   });
 }

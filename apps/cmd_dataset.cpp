@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <optional>
 
 #include "clbench/core/log.hpp"
 #include "clbench/io/euroc.hpp"
@@ -15,10 +16,10 @@
 namespace clb::cli {
 namespace {
 
-std::string value(const nlohmann::json& j, const char* fmt) {
-  if (!j.is_number()) return "-";
+std::string value(std::optional<double> x, const char* fmt) {
+  if (!x) return "-";
   char buf[64];
-  std::snprintf(buf, sizeof buf, fmt, j.get<double>());
+  std::snprintf(buf, sizeof buf, fmt, *x);
   return buf;
 }
 
@@ -53,30 +54,25 @@ void addRunCommand(CLI::App& dataset) {
     const io::EurocSequence sequence = io::readEuroc(a->dataset);
     OutputDirectory out = sim::openRunDirectory(a->out, a->force);  // checked before the episode
     const sim::EpisodeRecord record = sim::runDatasetEpisode(sequence, experiment);
-    const nlohmann::json summary = sim::summarizeDataset(sequence, experiment, record);
+    const sim::Summary summary = sim::summarizeDataset(sequence, experiment, record);
     sim::writeRunFiles(out.staging(), sim::datasetExperiment(sequence, experiment), record, summary);
     out.commit();
     if (a->json) {
-      std::cout << summary.dump(2) << "\n";
+      std::cout << summary.toText();
       return;
     }
-    const nlohmann::json& est = summary["estimation"];
-    std::cout << "status:     " << summary["status"].get<std::string>()
-              << (summary["failure"].is_null() ? ""
-                                               : " (" + summary["failure"].get<std::string>() + ")")
+    const sim::EstimationSummary& est = summary.estimation;
+    std::cout << "status:     " << summary.status << (summary.failure ? " (" + *summary.failure + ")" : "")
               << "\n"
-              << "dataset:    " << summary["dataset"].get<std::string>() << "\n"
-              << "estimator:  " << summary["estimator"].get<std::string>() << ", latency "
-              << summary["latency_model"].get<std::string>() << "\n"
-              << "frames:     " << summary["frames"]["captured"] << " captured, "
-              << summary["frames"]["processed"] << " processed, " << summary["frames"]["dropped"]
-              << " dropped; latency mean " << value(summary["latency_ms"]["mean"], "%.1f ms")
-              << "\n"
+              << "dataset:    " << summary.dataset.value_or("") << "\n"
+              << "estimator:  " << summary.estimator << ", latency " << summary.latency_model << "\n"
+              << "frames:     " << summary.frames.captured << " captured, " << summary.frames.processed
+              << " processed, " << summary.frames.dropped << " dropped; latency mean "
+              << value(summary.latency_ms.mean_ms, "%.1f ms") << "\n"
               << "estimation: "
-              << (summary["ground_truth"].get<bool>()
-                      ? "RMSE " + value(est["rmse_m"], "%.4f m") + ", aligned (" +
-                            est["alignment"].get<std::string>() + ") " +
-                            value(est["aligned_rmse_m"], "%.4f m")
+              << (summary.ground_truth.value_or(false)
+                      ? "RMSE " + value(est.rmse_m, "%.4f m") + ", aligned (" + est.alignment.value_or("") +
+                            ") " + value(est.aligned_rmse_m, "%.4f m")
                       : std::string("no ground truth"))
               << "\nrun directory: " << a->out << "\n";
   });

@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <optional>
 
 #include "clbench/sim/episode.hpp"
 #include "clbench/sim/run_directory.hpp"
@@ -12,34 +13,34 @@
 namespace clb::cli {
 namespace {
 
-std::string cell(const nlohmann::json& j, const char* fmt) {
-  if (!j.is_number()) return "-";
+std::string cell(std::optional<double> x, const char* fmt) {
+  if (!x) return "-";
   char buf[64];
-  std::snprintf(buf, sizeof buf, fmt, j.get<double>());
+  std::snprintf(buf, sizeof buf, fmt, *x);
   return buf;
 }
 
 /// The summary as a small Markdown table.
-std::string summaryTable(const nlohmann::json& s) {
+std::string summaryTable(const sim::Summary& s) {
   std::string out = "| field | value |\n|---|---|\n";
   auto row = [&](const std::string& k, const std::string& v) { out += "| " + k + " | " + v + " |\n"; };
-  row("status", s["status"].get<std::string>() + (s["failure"].is_null() ? "" : " (" + s["failure"].get<std::string>() + ")"));
-  row("trajectory / speed", s["trajectory"].get<std::string>() + " / " + cell(s["speed_mps"], "%.2f m/s"));
-  row("estimator / imu / mode", s["estimator"].get<std::string>() + " / " + s["imu"].get<std::string>() + " / " +
-                                    s["mode"].get<std::string>());
-  row("latency model", s["latency_model"].get<std::string>());
-  row("tracking RMSE / max", cell(s["tracking"]["rmse_m"], "%.4f m") + " / " + cell(s["tracking"]["max_m"], "%.4f m"));
-  row("tracking orientation RMSE", cell(s["tracking"]["orientation_rmse_deg"], "%.3f deg"));
-  row("estimation RMSE", cell(s["estimation"]["rmse_m"], "%.4f m"));
-  row("latency mean / p95 / max", cell(s["latency_ms"]["mean"], "%.1f") + " / " + cell(s["latency_ms"]["p95"], "%.1f") +
-                                      " / " + cell(s["latency_ms"]["max"], "%.1f ms"));
-  row("frames captured / processed / dropped", std::to_string(s["frames"]["captured"].get<int>()) + " / " +
-                                                   std::to_string(s["frames"]["processed"].get<int>()) + " / " +
-                                                   std::to_string(s["frames"]["dropped"].get<int>()));
-  row("track loss ratio", cell(s["track_loss_ratio"], "%.3f"));
-  row("simulated / wall / real-time factor", cell(s["timing"]["sim_s"], "%.1f s") + " / " +
-                                                 cell(s["timing"]["wall_s"], "%.2f s") + " / " +
-                                                 cell(s["timing"]["real_time_factor"], "%.1fx"));
+  row("status", s.status + (s.failure ? " (" + *s.failure + ")" : ""));
+  row("trajectory / speed", s.trajectory + " / " + cell(s.speed_mps, "%.2f m/s"));
+  row("estimator / imu / mode", s.estimator + " / " + s.imu + " / " + s.mode);
+  row("latency model", s.latency_model);
+  row("tracking RMSE / max", cell(s.tracking.rmse_m, "%.4f m") + " / " + cell(s.tracking.max_m, "%.4f m"));
+  row("tracking orientation RMSE", cell(s.tracking.orientation_rmse_deg, "%.3f deg"));
+  row("estimation RMSE", cell(s.estimation.rmse_m, "%.4f m"));
+  row("latency mean / p95 / max", cell(s.latency_ms.mean_ms, "%.1f") + " / " + cell(s.latency_ms.p95_ms, "%.1f") +
+                                      " / " + cell(s.latency_ms.max_ms, "%.1f ms"));
+  row("frames captured / processed / dropped", std::to_string(s.frames.captured) + " / " +
+                                                   std::to_string(s.frames.processed) + " / " +
+                                                   std::to_string(s.frames.dropped));
+  row("track loss ratio", cell(s.track_loss_ratio, "%.3f"));
+  const std::optional<sim::Timing>& t = s.timing;
+  row("simulated / wall / real-time factor", cell(t ? t->sim_s : std::optional<double>(), "%.1f s") + " / " +
+                                                 cell(t ? t->wall_s : std::optional<double>(), "%.2f s") + " / " +
+                                                 cell(t ? t->real_time_factor : std::optional<double>(), "%.1fx"));
   return out;
 }
 
@@ -78,11 +79,11 @@ void addRunCommands(CLI::App& app) {
     }
     OutputDirectory out = sim::openRunDirectory(a->out, a->force);  // checked before the episode
     const sim::EpisodeRecord record = sim::runEpisode(e);
-    const nlohmann::json summary = sim::summarize(e, record);
+    const sim::Summary summary = sim::summarize(e, record);
     sim::writeRunFiles(out.staging(), e, record, summary);
     out.commit();
     if (a->json) {
-      std::cout << summary.dump(2) << "\n";
+      std::cout << summary.toText();
     } else {
       std::cout << summaryTable(summary) << "\nrun directory: " << a->out << "\n";
     }

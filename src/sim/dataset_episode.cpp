@@ -245,33 +245,30 @@ EpisodeRecord runDatasetEpisode(const io::EurocSequence& sequence, const Experim
   return rec;
 }
 
-nlohmann::json summarizeDataset(const io::EurocSequence& sequence, const Experiment& experiment,
-                                const EpisodeRecord& record) {
+Summary summarizeDataset(const io::EurocSequence& sequence, const Experiment& experiment,
+                         const EpisodeRecord& record) {
   const Experiment e = datasetExperiment(sequence, experiment);
-  nlohmann::json s = summarize(e, record);
+  Summary s = summarize(e, record);
   const bool has_truth = !record.actual.empty();
-  s["mode"] = "dataset";
-  s["dataset"] = sequence.mav0.string();
-  s["ground_truth"] = has_truth;
-  s["speed_mps"] = nullptr;
-  s["imu"] = sequence.imu.comment.empty() ? e.imu.name : sequence.imu.comment;
-  for (const char* key : {"rmse_m", "max_m", "orientation_rmse_deg"}) s["tracking"][key] = nullptr;
-  s["tracking"]["pairs"] = 0;
-  s["tracking"]["note"] = "nothing is controlled in a dataset run";
+  s.mode = "dataset";
+  s.dataset = sequence.mav0.string();
+  s.ground_truth = has_truth;
+  s.speed_mps.reset();
+  s.imu = sequence.imu.comment.empty() ? e.imu.name : sequence.imu.comment;
+  s.tracking.rmse_m.reset();
+  s.tracking.max_m.reset();
+  s.tracking.orientation_rmse_deg.reset();
+  s.tracking.pairs = 0;
+  s.tracking.note = "nothing is controlled in a dataset run";
   if (!has_truth) {
-    s["estimation"] = {{"rmse_m", nullptr},
-                       {"max_m", nullptr},
-                       {"orientation_rmse_deg", nullptr},
-                       {"aligned_rmse_m", nullptr},
-                       {"alignment", e.scoring.alignment},
-                       {"pairs", 0},
-                       {"relative", nlohmann::json::array()},
-                       {"note", "no ground truth"}};
+    s.estimation = {};
+    s.estimation.alignment = e.scoring.alignment;
+    s.estimation.note = "no ground truth";
   }
   // the sim clock of a dataset run starts at the sequence's first stamp
   const double sim_s = toSeconds(record.end_ns - record.trajectory_start_ns);
-  s["timing"]["sim_s"] = sim_s;
-  s["timing"]["real_time_factor"] = record.wall_s > 0 ? sim_s / record.wall_s : 0.0;
+  s.timing->sim_s = sim_s;
+  s.timing->real_time_factor = record.wall_s > 0 ? sim_s / record.wall_s : 0.0;
   return s;
 }
 

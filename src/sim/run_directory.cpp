@@ -28,14 +28,14 @@ double percentile(std::vector<double> v, double p) {
   return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
 }
 
-json statsJson(const std::vector<double>& values) {
-  if (values.empty()) return json{{"mean", nullptr}, {"p50", nullptr}, {"p95", nullptr}, {"max", nullptr}};
+DurationStats durationStats(const std::vector<double>& values) {
+  if (values.empty()) return {};
   double sum = 0.0;
   for (double x : values) sum += x;
-  return json{{"mean", sum / static_cast<double>(values.size())},
-              {"p50", percentile(values, 0.5)},
-              {"p95", percentile(values, 0.95)},
-              {"max", *std::max_element(values.begin(), values.end())}};
+  return {.mean_ms = sum / static_cast<double>(values.size()),
+          .p50_ms = percentile(values, 0.5),
+          .p95_ms = percentile(values, 0.95),
+          .max_ms = *std::max_element(values.begin(), values.end())};
 }
 
 /// Only the trajectory phase is scored.
@@ -47,46 +47,48 @@ Trajectory fromTime(const Trajectory& t, TimeNs t0) {
   return out;
 }
 
-json errorJson(const Trajectory& reference, const Trajectory& estimate) {
+ErrorSummary errorSummary(const Trajectory& reference, const Trajectory& estimate) {
   const auto pairs = metrics::associate(reference, estimate, metrics::kDefaultMaxPairingDtNs);
   const metrics::ErrorStats pos = metrics::errorStats(metrics::positionErrors(reference, estimate, pairs));
   const metrics::ErrorStats rot = metrics::errorStats(metrics::orientationErrorsDeg(reference, estimate, pairs));
-  if (pos.count == 0) {
-    return json{{"rmse_m", nullptr}, {"max_m", nullptr}, {"orientation_rmse_deg", nullptr}, {"pairs", 0}};
-  }
-  return json{{"rmse_m", pos.rmse}, {"max_m", pos.max}, {"median_m", pos.median},
-              {"orientation_rmse_deg", rot.rmse}, {"pairs", pos.count}, {"unpaired", pairs.unmatched}};
+  if (pos.count == 0) return {};
+  return {.rmse_m = pos.rmse,
+          .max_m = pos.max,
+          .median_m = pos.median,
+          .orientation_rmse_deg = rot.rmse,
+          .pairs = static_cast<std::int64_t>(pos.count),
+          .unpaired = static_cast<std::int64_t>(pairs.unmatched)};
 }
 
 }  // namespace
 
-json summarize(const Experiment& e, const EpisodeRecord& r) {
-  json s;
+Summary summarize(const Experiment& e, const EpisodeRecord& r) {
+  Summary s;
   const Trajectory desired = fromTime(r.desired, r.trajectory_start_ns);
   const Trajectory actual = fromTime(r.actual, r.trajectory_start_ns);
   const Trajectory estimate = fromTime(r.estimate, r.trajectory_start_ns);
 
-  s["tracking"] = errorJson(desired, actual);
-  s["estimation"] = errorJson(actual, estimate);
+  s.tracking = errorSummary(desired, actual);
+  static_cast<ErrorSummary&>(s.estimation) = errorSummary(actual, estimate);
   // the estimate aligned to the truth (by the named method), and its relative error
   const auto pairs = metrics::associate(actual, estimate, metrics::kDefaultMaxPairingDtNs);
-  s["estimation"]["alignment"] = e.scoring.alignment;
-  s["estimation"]["aligned_rmse_m"] = nullptr;
+  s.estimation.alignment = e.scoring.alignment;
   try {
     const auto fit = metrics::align(actual, estimate, pairs, metrics::parseAlignment(e.scoring.alignment));
     const Trajectory aligned = metrics::applyAlignment(estimate, fit);
-    s["estimation"]["aligned_rmse_m"] = errorJson(actual, aligned)["rmse_m"];
+    s.estimation.aligned_rmse_m = errorSummary(actual, aligned).rmse_m;
   } catch (const InvalidArgument& err) {
-    s["estimation"]["alignment_error"] = err.what();  // too few or degenerate pairs
+    s.estimation.alignment_error = err.what();  // too few or degenerate pairs
   }
-  json relative = json::array();
   if (!pairs.pairs.empty()) {
     for (const auto& r : metrics::relativeErrors(actual, estimate, pairs, e.scoring.segments_m)) {
-      relative.push_back({{"segment_m", r.segment_m}, {"count", r.count}, {"trans_rmse_m", r.trans_rmse_m},
-                          {"trans_mean_percent", r.trans_mean_percent}, {"rot_mean_deg", r.rot_mean_deg}});
+      s.estimation.relative.push_back({.segment_m = r.segment_m,
+                                       .count = static_cast<std::int64_t>(r.count),
+                                       .trans_rmse_m = r.trans_rmse_m,
+                                       .trans_mean_percent = r.trans_mean_percent,
+                                       .rot_mean_deg = r.rot_mean_deg});
     }
   }
-  s["estimation"]["relative"] = relative;
 
   std::vector<double> latency_ms, wait_ms, compute_ms;
   std::int64_t processed = 0, dropped = 0;
@@ -98,39 +100,38 @@ json summarize(const Experiment& e, const EpisodeRecord& r) {
     wait_ms.push_back(toSeconds(f.queueWaitNs()) * 1e3);
     compute_ms.push_back(toSeconds(f.compute.ready_ns) * 1e3);
   }
-  s["latency_ms"] = statsJson(latency_ms);
-  s["queue_wait_ms"] = statsJson(wait_ms);
-  s["compute_ms"] = statsJson(compute_ms);
-  s["frames"] = {{"captured", r.frames.size()}, {"processed", processed}, {"dropped", dropped}};
+  s.latency_ms = durationStats(latency_ms);
+  s.queue_wait_ms = durationStats(wait_ms);
+  s.compute_ms = durationStats(compute_ms);
+  s.frames = {.captured = static_cast<std::int64_t>(r.frames.size()), .processed = processed, .dropped = dropped};
   const double track_loss = metrics::trackLoss(r.valid_estimate_ns, r.planned_end_ns - r.trajectory_start_ns);
-  s["track_loss_ratio"] = track_loss;
+  s.track_loss_ratio = track_loss;
 
   std::string failure = r.failure;
-  const json& rmse = s["tracking"]["rmse_m"];
   if (failure.empty() && track_loss >= e.failure.track_loss_threshold) {
     failure = "track loss " + std::to_string(track_loss) + " >= " + std::to_string(e.failure.track_loss_threshold);
   }
-  if (failure.empty() && rmse.is_number() && rmse.get<double>() > e.failure.max_tracking_rmse_m) {
+  if (failure.empty() && s.tracking.rmse_m && *s.tracking.rmse_m > e.failure.max_tracking_rmse_m) {
     failure = "navigation failure: tracking RMSE above " + std::to_string(e.failure.max_tracking_rmse_m) + " m";
   }
-  s["status"] = failure.empty() ? "ok" : "failed";
-  s["failure"] = failure.empty() ? json(nullptr) : json(failure);
+  s.status = failure.empty() ? "ok" : "failed";
+  if (!failure.empty()) s.failure = failure;
 
-  s["experiment"] = e.name;
-  s["trajectory"] = e.trajectory.name;
-  s["speed_mps"] = e.speed;
-  s["estimator"] = e.estimator.id;
-  s["imu"] = e.imu.name;
-  s["mode"] = e.mode == LoopMode::kClosed ? "closed" : "open";
+  s.experiment = e.name;
+  s.trajectory = e.trajectory.name;
+  s.speed_mps = e.speed;
+  s.estimator = e.estimator.id;
+  s.imu = e.imu.name;
+  s.mode = e.mode == LoopMode::kClosed ? "closed" : "open";
   const char* models[] = {"measured", "constant", "distribution", "replay"};
-  s["latency_model"] = models[static_cast<int>(e.latency.model)];
-  s["seed"] = e.seed;
-  s["start_motion"] = r.start_motion;
-  s["rendered"] = r.rendered;
-  s["warnings"] = {{"ode_messages", r.ode_messages}, {"embree_errors", r.embree_errors}};
+  s.latency_model = models[static_cast<int>(e.latency.model)];
+  s.seed = e.seed;
+  s.start_motion = r.start_motion;
+  s.rendered = r.rendered;
+  s.warnings = {.ode_messages = r.ode_messages, .embree_errors = r.embree_errors};
   const double sim_s = toSeconds(r.end_ns);
-  s["timing"] = {{"sim_s", sim_s}, {"wall_s", r.wall_s}, {"real_time_factor", r.wall_s > 0 ? sim_s / r.wall_s : 0.0}};
-  s["version"] = {{"clbench", std::string(versionString())}, {"git", std::string(gitRevision())}};
+  s.timing = Timing{.sim_s = sim_s, .wall_s = r.wall_s, .real_time_factor = r.wall_s > 0 ? sim_s / r.wall_s : 0.0};
+  s.version = BuildVersion{.clbench = std::string(versionString()), .git = std::string(gitRevision())};
   return s;
 }
 
@@ -172,15 +173,15 @@ OutputDirectory openRunDirectory(const fs::path& dir, bool force) {
   return OutputDirectory(dir, "run directory", isRunDirectory, force);
 }
 
-void writeRunDirectory(const fs::path& dir, const Experiment& e, const EpisodeRecord& r, const json& summary) {
+void writeRunDirectory(const fs::path& dir, const Experiment& e, const EpisodeRecord& r, const Summary& summary) {
   OutputDirectory out = openRunDirectory(dir);
   writeRunFiles(out.staging(), e, r, summary);
   out.commit();
 }
 
-void writeRunFiles(const fs::path& partial, const Experiment& e, const EpisodeRecord& r, const json& summary) {
+void writeRunFiles(const fs::path& partial, const Experiment& e, const EpisodeRecord& r, const Summary& summary) {
   writeFileAtomic(partial / "config.yaml", config::toYaml(e));
-  writeFileAtomic(partial / "summary.json", summary.dump(2) + "\n");
+  writeFileAtomic(partial / "summary.json", summary.toText());
   io::writeTum(partial / "desired.tum", r.desired);
   io::writeTum(partial / "actual.tum", r.actual);
   io::writeTum(partial / "estimate.tum", r.estimate);

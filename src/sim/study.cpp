@@ -44,14 +44,13 @@ std::vector<StudyRow> runStudy(const Experiment& base, const std::filesystem::pa
         std::snprintf(name, sizeof name, "delay_%gms_seed%llu", delay, static_cast<unsigned long long>(e.seed));
         e.name = base.name + "/" + (compensation ? "compensated/" : "uncompensated/") + name;
         const EpisodeRecord record = runEpisode(e, {.progress = progress});
-        const auto summary = summarize(e, record);
+        const Summary summary = summarize(e, record);
         writeRunFiles(out.staging() / (compensation ? "compensated" : "uncompensated") / name, e, record, summary);
         ++row.runs;
-        if (summary["status"] != "ok") ++row.failed;
-        auto num = [](const nlohmann::json& j) { return j.is_number() ? j.get<double>() : 0.0; };
-        row.tracking_rmse_m += num(summary["tracking"]["rmse_m"]);
-        row.estimation_rmse_m += num(summary["estimation"]["rmse_m"]);
-        row.latency_mean_ms += num(summary["latency_ms"]["mean"]);
+        if (!summary.ok()) ++row.failed;
+        row.tracking_rmse_m += summary.tracking.rmse_m.value_or(0.0);
+        row.estimation_rmse_m += summary.estimation.rmse_m.value_or(0.0);
+        row.latency_mean_ms += summary.latency_ms.mean_ms.value_or(0.0);
       }
       row.tracking_rmse_m /= row.runs;
       row.estimation_rmse_m /= row.runs;

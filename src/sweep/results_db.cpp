@@ -85,9 +85,9 @@ class Statement {
 
 }  // namespace
 
-nlohmann::json flattenSummary(const nlohmann::json& summary) {
+nlohmann::json flattenSummary(const sim::Summary& summary) {
   nlohmann::json out = nlohmann::json::object();
-  flattenInto(summary, "", out);
+  flattenInto(summary.toJson(), "", out);
   return out;
 }
 

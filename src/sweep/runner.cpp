@@ -135,7 +135,7 @@ pid_t launch(const fs::path& program, const fs::path& experiment_file, const Tas
 
 /// Empty when `run_dir` is a complete run directory, with its summary in `summary`;
 /// else what is wrong (see runDirectoryProblem).
-std::string checkRunDirectory(const fs::path& run_dir, nlohmann::json& summary) {
+std::string checkRunDirectory(const fs::path& run_dir, sim::Summary& summary) {
   std::error_code ec;
   if (!fs::is_directory(run_dir, ec)) return "no run directory " + run_dir.string();
   const std::vector<std::string> missing = sim::missingRunFiles(run_dir);
@@ -144,22 +144,12 @@ std::string checkRunDirectory(const fs::path& run_dir, nlohmann::json& summary) 
     for (const std::string& m : missing) names += (names.empty() ? "" : ", ") + m;
     return "missing " + names + " in " + run_dir.string();
   }
-  const fs::path summary_file = run_dir / "summary.json";
-  std::string text;
   try {
-    text = readFile(summary_file);
+    summary = sim::readSummary(run_dir / "summary.json");
   } catch (const FileError& e) {
     return e.what();
-  }
-  if (text.find_first_not_of(" \t\r\n") == std::string::npos) return summary_file.string() + " is empty";
-  try {
-    summary = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::exception& e) {
-    return summary_file.string() + " is not valid JSON (" + e.what() + ")";
-  }
-  if (!summary.is_object()) return summary_file.string() + " is not a JSON object";
-  if (!summary.contains("status") || !summary["status"].is_string()) {
-    return summary_file.string() + " has no \"status\" string";
+  } catch (const sim::SummaryError& e) {
+    return e.what();
   }
   return {};
 }
@@ -172,13 +162,12 @@ constexpr const char* kLaunchColumns[] = {"task_host", "task_load1", "task_jobs"
 std::string finishRow(nlohmann::json& row, int wait_status, bool timed_out, double timeout_s, const fs::path& run_dir,
                       const fs::path& log_file) {
   const bool exited_ok = WIFEXITED(wait_status) && WEXITSTATUS(wait_status) == 0;
-  nlohmann::json summary;
+  sim::Summary summary;
   const std::string problem = exited_ok && !timed_out ? checkRunDirectory(run_dir, summary) : std::string();
   if (exited_ok && !timed_out && problem.empty()) {
     row.update(flattenSummary(summary));
-    row["task_status"] = summary["status"].get<std::string>() == "ok" ? "ok" : "failed";
-    row["task_failure"] = nullptr;
-    if (const auto f = summary.find("failure"); f != summary.end()) row["task_failure"] = *f;
+    row["task_status"] = summary.ok() ? "ok" : "failed";
+    row["task_failure"] = summary.failure ? nlohmann::json(*summary.failure) : nlohmann::json(nullptr);
   } else {
     std::string reason;
     if (timed_out) {
@@ -213,7 +202,7 @@ std::string progressLine(const std::string& sweep_name, int done, int total, int
 fs::path taskDirectory(const fs::path& out_dir, const Task& task) { return out_dir / "tasks" / task.id; }
 
 std::string runDirectoryProblem(const fs::path& run_dir) {
-  nlohmann::json summary;
+  sim::Summary summary;
   return checkRunDirectory(run_dir, summary);
 }
 

@@ -24,7 +24,7 @@ Experiment experiment() {
 TEST(SlidingWindowEpisode, ClosedLoopOnS1TracksTheTrajectory) {
   const Experiment e = experiment();
   const EpisodeRecord r = runEpisode(e, {.progress = false, .stop_ns = fromSeconds(24.0)});
-  const auto s = summarize(e, r);
+  const nlohmann::json s = summarize(e, r);
   std::printf("tracking %s\nestimation %s\n", s["tracking"].dump().c_str(), s["estimation"].dump().c_str());
   EXPECT_TRUE(r.failure.empty()) << r.failure;
   for (const auto& p : r.estimate) ASSERT_TRUE(p.T_w_b.matrix().allFinite());

@@ -125,7 +125,7 @@ TEST(Episode, StaleEstimatesAndFailuresAreRecordedNotThrown) {
   const Experiment e = experiment({"estimator=synthetic", "estimator.synthetic.drift_percent=400",
                                    "failure.max_tracking_rmse_m=0.5"});
   const EpisodeRecord r = runEpisode(e, {.progress = false});
-  const auto s = summarize(e, r);
+  const nlohmann::json s = summarize(e, r);
   EXPECT_EQ(s["status"], "failed");
   EXPECT_TRUE(s["failure"].is_string());
   const fs::path dir = fs::temp_directory_path() / "clbench_failed_run";
@@ -139,8 +139,8 @@ TEST(Episode, StaleEstimatesAndFailuresAreRecordedNotThrown) {
 TEST(Episode, OpenLoopTracksTheTruthAndScoresTheEstimator) {
   const Experiment closed = experiment({"estimator=synthetic", "estimator.synthetic.drift_percent=5"});
   const Experiment open = experiment({"estimator=synthetic", "estimator.synthetic.drift_percent=5", "mode=open"});
-  const auto sc = summarize(closed, runEpisode(closed, {.progress = false}));
-  const auto so = summarize(open, runEpisode(open, {.progress = false}));
+  const nlohmann::json sc = summarize(closed, runEpisode(closed, {.progress = false}));
+  const nlohmann::json so = summarize(open, runEpisode(open, {.progress = false}));
   // fed the truth, the robot tracks far better than when it steers by a drifting estimate
   EXPECT_LT(so["tracking"]["rmse_m"].get<double>(), 0.01);
   EXPECT_GT(sc["tracking"]["rmse_m"].get<double>(), 3 * so["tracking"]["rmse_m"].get<double>());
@@ -152,14 +152,14 @@ TEST(Episode, DelayCompensationMattersForLatePoses) {
   const Experiment on = experiment({"imu=mpu6000", "latency=constant_100ms"});
   Experiment off = on;
   off.estimator.fusion.delay_compensation = false;
-  const double rmse_on = summarize(on, runEpisode(on, {.progress = false}))["tracking"]["rmse_m"];
-  const double rmse_off = summarize(off, runEpisode(off, {.progress = false}))["tracking"]["rmse_m"];
+  const double rmse_on = summarize(on, runEpisode(on, {.progress = false})).tracking.rmse_m.value();
+  const double rmse_off = summarize(off, runEpisode(off, {.progress = false})).tracking.rmse_m.value();
   EXPECT_GT(rmse_off, 5 * rmse_on);
 }
 
 TEST(Episode, SummaryCarriesTheDocumentedFields) {
   const Experiment e = experiment();
-  const auto s = summarize(e, runEpisode(e, {.progress = false}));
+  const nlohmann::json s = summarize(e, runEpisode(e, {.progress = false}));
   for (const char* key : {"status", "failure", "trajectory", "speed_mps", "estimator", "imu", "mode", "latency_model",
                           "seed", "track_loss_ratio"}) {
     EXPECT_TRUE(s.contains(key)) << key;

@@ -28,17 +28,22 @@ nlohmann::json row(const std::string& id, int index, const std::string& status, 
 }
 
 TEST(ResultsDb, FlattensNestedSummaries) {
-  const nlohmann::json s = {{"status", "ok"},
-                            {"failure", nullptr},
-                            {"tracking", {{"rmse_m", 0.25}, {"pairs", 10}}},
-                            {"estimation", {{"relative", {{{"count", 3}}, {{"count", 1}}}}}}};
+  sim::Summary s;
+  s.status = "ok";
+  s.tracking = {.rmse_m = 0.25, .pairs = 10};
+  s.estimation.alignment = "se3";
+  s.estimation.relative = {{.segment_m = 1.0, .count = 3}, {.segment_m = 2.0, .count = 1}};
   const nlohmann::json f = flattenSummary(s);
   EXPECT_EQ(f["status"], "ok");
   EXPECT_TRUE(f["failure"].is_null());
   EXPECT_EQ(f["tracking.rmse_m"], 0.25);
   EXPECT_EQ(f["tracking.pairs"], 10);
+  EXPECT_TRUE(f["tracking.max_m"].is_null());
+  EXPECT_FALSE(f.contains("tracking.median_m"));  // absent, as in summary.json
   EXPECT_EQ(f["estimation.relative.1.count"], 1);
-  EXPECT_EQ(f.size(), 6u);
+  EXPECT_EQ(f["estimation.relative.1.segment_m"], 2.0);
+  EXPECT_FALSE(f.contains("timing.wall_s"));  // not set
+  for (const auto& [key, value] : f.items()) EXPECT_FALSE(value.is_object() || value.is_array()) << key;
 }
 
 TEST(ResultsDb, StoresRowsAddingColumnsAsTheyAppear) {

@@ -16,6 +16,15 @@ namespace clb::sweep {
 namespace {
 namespace fs = std::filesystem;
 
+/// A complete summary.json (one line) with tracking RMSE `rmse_m`, as a fake child writes it.
+std::string fakeSummary(double rmse_m) {
+  sim::Summary s;
+  s.status = "ok";
+  s.tracking.rmse_m = rmse_m;
+  s.estimation.alignment = "posyaw";
+  return s.toJson().dump();
+}
+
 fs::path scratch() {
   const fs::path dir = fs::temp_directory_path() / ("clbench_runner_test_" + std::to_string(::getpid()));
   fs::remove_all(dir);
@@ -31,7 +40,7 @@ args="$*"
 out=""
 while [ $# -gt 0 ]; do [ "$1" = --out ] && out="$2"; shift; done
 case "$args" in
-  *speed=0.5*) mkdir -p "$out" && echo '{"status":"ok","failure":null,"tracking":{"rmse_m":0.5}}' > "$out/summary.json"
+  *speed=0.5*) mkdir -p "$out" && echo ')" + fakeSummary(0.5) + R"(' > "$out/summary.json"
                for f in config.yaml desired.tum actual.tum estimate.tum latency.csv events.log trajectory.png; do
                  echo x > "$out/$f"; done ;;
   *speed=1.0*) kill -SEGV $$ ;;
@@ -90,7 +99,7 @@ fs::path completeProgram(const fs::path& dir) {
 out=""
 while [ $# -gt 0 ]; do [ "$1" = --out ] && out="$2"; shift; done
 mkdir -p "$out"
-echo '{"status":"ok","failure":null,"tracking":{"rmse_m":0.25}}' > "$out/summary.json"
+echo ')" + fakeSummary(0.25) + R"(' > "$out/summary.json"
 for f in config.yaml desired.tum actual.tum estimate.tum latency.csv events.log trajectory.png; do echo x > "$out/$f"; done
 echo "$out" >> ")" + (dir / "runs.log").string() + R"("
 )";
@@ -171,6 +180,13 @@ TEST(Runner, ASummaryWithoutAStatusStringIsIncomplete) {
     writeFileAtomic(t.runDir(0) / "summary.json", text);
     EXPECT_NE(runDirectoryProblem(t.runDir(0)), "") << text;
   }
+  // a complete summary but for one field: the problem names the file and the field
+  nlohmann::json broken = nlohmann::json::parse(fakeSummary(0.25));
+  broken["tracking"]["rmse_m"] = "small";
+  writeFileAtomic(t.runDir(0) / "summary.json", broken.dump());
+  EXPECT_EQ(runDirectoryProblem(t.runDir(0)),
+            (t.runDir(0) / "summary.json").string() +
+                " is not a clbench summary (tracking.rmse_m: expected a number or null, got string)");
   EXPECT_EQ(runSweep(t.sweep, t.o).ok, 1);  // run again instead of a raw JSON type error
 }
 

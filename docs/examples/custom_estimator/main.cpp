@@ -43,12 +43,12 @@ int main() {
   const clb::sim::Experiment e = clb::sim::loadExperiment(
       "default", {"estimator.id=jittery_truth", "estimator.start_duration_s=2", "latency=constant_60ms"});
   const clb::sim::EpisodeRecord record = clb::sim::runEpisode(e, {.progress = false});
-  const nlohmann::json summary = clb::sim::summarize(e, record);
+  const clb::sim::Summary summary = clb::sim::summarize(e, record);  // what summary.json holds
   std::printf("estimator %s on %s: status %s, tracking RMSE %.4f m, estimation RMSE %.4f m, mean latency %.1f ms\n",
-              summary["estimator"].get<std::string>().c_str(), summary["trajectory"].get<std::string>().c_str(),
-              summary["status"].get<std::string>().c_str(), summary["tracking"]["rmse_m"].get<double>(),
-              summary["estimation"]["rmse_m"].get<double>(), summary["latency_ms"]["mean"].get<double>());
-  const bool ok = summary["status"] == "ok" && summary["estimator"] == "jittery_truth";
+              summary.estimator.c_str(), summary.trajectory.c_str(), summary.status.c_str(),
+              summary.tracking.rmse_m.value_or(-1.0), summary.estimation.rmse_m.value_or(-1.0),
+              summary.latency_ms.mean_ms.value_or(-1.0));
+  const bool ok = summary.ok() && summary.estimator == "jittery_truth" && summary.tracking.rmse_m.has_value();
   std::printf("%s\n", ok ? "example ok" : "example failed");
   return ok ? 0 : 1;
 }

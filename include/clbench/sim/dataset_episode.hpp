@@ -29,6 +29,7 @@
 
 #include "clbench/io/euroc.hpp"
 #include "clbench/sim/episode.hpp"
+#include "clbench/sim/summary.hpp"
 
 namespace clb::sim {
 
@@ -66,8 +67,8 @@ Experiment datasetExperiment(const io::EurocSequence& sequence, const Experiment
 /// summarize() adapted to a dataset run: mode "dataset", the `dataset` folder, whether it
 /// had ground truth; tracking fields null (nothing was controlled); without ground truth
 /// the estimation fields are null and `estimation.note` is "no ground truth".
-nlohmann::json summarizeDataset(const io::EurocSequence& sequence, const Experiment& experiment,
-                                const EpisodeRecord& record);
+Summary summarizeDataset(const io::EurocSequence& sequence, const Experiment& experiment,
+                         const EpisodeRecord& record);
 
 /// The true calibration of an experiment's sensors in EuRoC terms (body = base_link):
 /// cam0 / cam1 T_BS the left / right camera mounts, both with the camera's resolution,

@@ -14,12 +14,13 @@
 
 #include "clbench/core/files.hpp"
 #include "clbench/sim/episode.hpp"
+#include "clbench/sim/summary.hpp"
 
 namespace clb::sim {
 
-/// The summary of an episode: identifying fields, status and failure, tracking,
-/// estimation and latency statistics, frame counts, track loss and timing.
-nlohmann::json summarize(const Experiment& experiment, const EpisodeRecord& record);
+/// The summary of an episode (sim::Summary, summary.json): identifying fields, status and
+/// failure, tracking, estimation and latency statistics, frame counts, track loss, timing.
+Summary summarize(const Experiment& experiment, const EpisodeRecord& record);
 
 /// The files every complete run directory holds (`error.png` is written only when there
 /// are errors to plot, and is not among them).
@@ -39,13 +40,15 @@ OutputDirectory openRunDirectory(const std::filesystem::path& dir, bool force = 
 
 /// Writes the run's files into `folder` (the staging folder of an OutputDirectory).
 void writeRunFiles(const std::filesystem::path& folder, const Experiment& experiment, const EpisodeRecord& record,
-                   const nlohmann::json& summary);
+                   const Summary& summary);
 
 /// openRunDirectory(dir), writeRunFiles into it, commit: a library caller's one step.
 void writeRunDirectory(const std::filesystem::path& dir, const Experiment& experiment,
-                       const EpisodeRecord& record, const nlohmann::json& summary);
+                       const EpisodeRecord& record, const Summary& summary);
 
-/// `summary` without the fields that depend on the machine (timing), for comparisons.
+/// `summary` (a summary.json object) without the fields that depend on the machine and
+/// the build (`timing`, `version`), for comparisons. On a Summary: reset its `timing` and
+/// `version`.
 nlohmann::json withoutTiming(nlohmann::json summary);
 
 }  // namespace clb::sim

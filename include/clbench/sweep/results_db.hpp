@@ -20,14 +20,16 @@
 #include <nlohmann/json.hpp>
 
 #include "clbench/core/files.hpp"
+#include "clbench/sim/summary.hpp"
 
 struct sqlite3;
 
 namespace clb::sweep {
 
-/// `summary` flattened to one level: nested keys joined with '.', list items by index.
-/// Leaves are numbers, strings, booleans or null.
-nlohmann::json flattenSummary(const nlohmann::json& summary);
+/// `summary.toJson()` (summary.json) flattened to one level: nested keys joined with '.',
+/// list items by index ("tracking.rmse_m", "estimation.relative.0.count"). Leaves are
+/// numbers, strings, booleans or null. These are the database's summary columns.
+nlohmann::json flattenSummary(const sim::Summary& summary);
 
 class ResultsDb {
  public:

@@ -43,10 +43,10 @@ struct RunStats {
 std::filesystem::path taskDirectory(const std::filesystem::path& out_dir, const Task& task);
 
 /// Empty when `run_dir` is a complete run directory: it holds every file of
-/// sim::runDirectoryFiles() and its summary.json is a JSON object with a "status"
-/// string. Otherwise what is
-/// wrong, e.g. "no run directory", "missing latency.csv, trajectory.png",
-/// "PATH/summary.json is not valid JSON (...)".
+/// sim::runDirectoryFiles() and its summary.json reads back (sim::readSummary). Otherwise
+/// what is wrong, e.g. "no run directory", "missing latency.csv, trajectory.png in DIR",
+/// "PATH/summary.json is not valid JSON (...)", "PATH/summary.json is not a clbench
+/// summary (status: missing)".
 std::string runDirectoryProblem(const std::filesystem::path& run_dir);
 
 /// The executable of the running process (/proc/self/exe).
