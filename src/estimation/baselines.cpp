@@ -22,26 +22,13 @@ std::string_view statusName(EstimatorStatus s) {
 
 namespace {
 FusionParams withImuNoise(FusionParams p, const EstimatorContext& context) {
-  const ImuNoise n = imuNoiseOf(context);
-  p.gravity = n.gravity;
-  p.gyro_noise_density = n.gyro_noise_density;
-  p.accel_noise_density = n.accel_noise_density;
-  p.gyro_random_walk = n.gyro_random_walk;
-  p.accel_random_walk = n.accel_random_walk;
+  p.imu = imuNoiseOf(context);
   return p;
 }
 }  // namespace
 
 ImuNoise imuNoiseOf(const EstimatorContext& context) {
-  ImuNoise n;
-  n.gravity = context.gravity;
-  if (context.imu != nullptr) {
-    n.gyro_noise_density = context.imu->gyroscope_noise_density;
-    n.accel_noise_density = context.imu->accelerometer_noise_density;
-    n.gyro_random_walk = context.imu->gyroscope_random_walk;
-    n.accel_random_walk = context.imu->accelerometer_random_walk;
-  }
-  return n;
+  return ImuNoise::of(context.imu != nullptr ? *context.imu : sensors::ImuParams{}, context.gravity);
 }
 
 FusedPoseEstimator::FusedPoseEstimator(const EstimatorContext& context, bool gyro_reference)
@@ -72,11 +59,9 @@ VisualResult FusedPoseEstimator::processFrame(const StereoFrame& f, ReadyMark& m
   measured_status_ = EstimatorStatus::kTracking;
   measured_at_rest_ = false;
   measured_correction_.reset();
-  measured_covariance_.reset();
   if (const auto T = measure(f, mark)) {
     r.has_pose = true;
     r.T_w_b = *T;
-    r.pose_covariance = measured_covariance_;
   }
   r.status = measured_status_;
   r.at_rest = measured_at_rest_;
@@ -94,10 +79,7 @@ SE3 FusedPoseEstimator::predictedPose(TimeNs t_ns) const {
 
 void FusedPoseEstimator::deliver(const VisualResult& r) {
   if (status_ != EstimatorStatus::kDiverged) status_ = r.status;
-  if (r.has_pose) {
-    const Mat6 C = r.pose_covariance ? poseCovarianceAfterOffset(*r.pose_covariance, r.T_w_b.linear(), T_b_imu_) : Mat6::Zero();
-    filter_.addPose(r.capture_ns, r.T_w_b * T_b_imu_, C);
-  }
+  if (r.has_pose) filter_.addPose(r.capture_ns, r.T_w_b * T_b_imu_);
   if (r.at_rest) filter_.addZeroVelocity(r.capture_ns);
   if (r.world_correction) {
     filter_.applyWorldCorrection(*r.world_correction);

@@ -5,40 +5,21 @@
 namespace clb::estimation {
 
 void FusionParams::visit(config::Visitor& v) {
-  using config::atLeast;
   using config::positive;
-  // gravity and the four IMU noise densities are not configured here: an episode takes them from
-  // the experiment's IMU part (FusedPoseEstimator), so filter and sensor always agree
   v.field("pose_sigma_p", pose_sigma_p, {.unit = "m", .doc = "position noise of a pose measurement", .rule = positive()});
   v.field("pose_sigma_q", pose_sigma_q, {.unit = "rad", .doc = "orientation noise of a pose measurement", .rule = positive()});
-  v.field("pose_sigma_tilt", pose_sigma_tilt,
-          {.unit = "rad", .doc = "noise of a pose measurement's tilt (roll and pitch about the world's horizontal axes; the heading keeps pose_sigma_q): loose, the tilt is the IMU's, which sees gravity; 0: pose_sigma_q for all three",
-           .rule = atLeast(0.0)});
-  v.field("pose_covariance_scale", pose_covariance_scale,
-          {.doc = "a pose with its estimator's covariance C (orb/gf: the pose-only optimization's) gets noise "
-                  "diag(pose_sigma_p^2, pose_sigma_q^2) + scale^2 C; 0: the fixed sigmas alone",
-           .rule = atLeast(0.0)});
   v.field("zero_velocity_sigma", zero_velocity_sigma,
           {.unit = "m/s", .doc = "velocity noise of a zero-velocity measurement (orb/gf while lost with still images)", .rule = positive()});
-  v.field("initial_sigma_p", initial_sigma_p, {.unit = "m", .rule = positive()});
-  v.field("initial_sigma_v", initial_sigma_v, {.unit = "m/s", .rule = positive()});
-  v.field("initial_sigma_q", initial_sigma_q, {.unit = "rad", .rule = positive()});
-  v.field("initial_sigma_bg", initial_sigma_bg, {.unit = "rad/s", .rule = positive()});
-  v.field("initial_sigma_ba", initial_sigma_ba, {.unit = "m/s^2", .rule = positive()});
+  v.field("initial_sigma_p", initial_sigma_p, {.unit = "m", .doc = "start position", .rule = positive()});
+  v.field("initial_sigma_v", initial_sigma_v, {.unit = "m/s", .doc = "start velocity", .rule = positive()});
+  v.field("initial_sigma_q", initial_sigma_q, {.unit = "rad", .doc = "start orientation", .rule = positive()});
+  v.field("initial_sigma_bg", initial_sigma_bg, {.unit = "rad/s", .doc = "start gyro bias", .rule = positive()});
+  v.field("initial_sigma_ba", initial_sigma_ba, {.unit = "m/s^2", .doc = "start accelerometer bias (mean zero)", .rule = positive()});
   config::Rule upToAnHour = positive();  // within the clock's range, far beyond any delay
   upToAnHour.max = 3600.0;
   v.field("history_s", history_s, {.unit = "s", .doc = "IMU history kept for delayed measurements", .rule = upToAnHour});
   v.field("delay_compensation", delay_compensation,
-          {.doc = "apply a late pose at its capture stamp (true) or as if current (false)"});
-}
-
-Mat6 poseCovarianceAfterOffset(const Mat6& C_w_x, const Mat3& R_w_x, const SE3& T_x_y) {
-  // p_y = p_x + R_w_x t_x_y, so dp_y = dp_x - R_w_x [t_x_y]x dtheta_x; R_w_y = R_w_x Exp(dtheta_x)
-  // R_x_y = R_w_y Exp(R_x_y^T dtheta_x)
-  Mat6 J = Mat6::Identity();
-  J.block<3, 3>(0, 3) = -R_w_x * hat(T_x_y.translation());
-  J.block<3, 3>(3, 3) = T_x_y.linear().transpose();
-  return J * C_w_x * J.transpose();
+          {.doc = "apply a late pose at its capture stamp and replay the IMU to now (true), or as if current (false: the cost of a stale pose)"});
 }
 
 FusionFilter::FusionFilter(const FusionParams& params) : params_(params) {}
@@ -74,7 +55,7 @@ void FusionFilter::propagate(FusionState& s, TimeNs t_ns, const Vec3& gyro, cons
   const Mat3 dR = expSO3(omega * dt);
   // the specific force rotated at the interval's midpoint orientation
   const Mat3 R_mid = R * expSO3(0.5 * omega * dt);
-  const Vec3 a_w = R_mid * a_b + Vec3(0.0, 0.0, -params_.gravity);
+  const Vec3 a_w = R_mid * a_b + Vec3(0.0, 0.0, -params_.imu.gravity);
   s.p_w += s.v_w * dt + 0.5 * a_w * dt * dt;
   s.v_w += a_w * dt;
   s.q_w_b = (s.q_w_b * Quat(dR)).normalized();
@@ -90,15 +71,15 @@ void FusionFilter::propagate(FusionState& s, TimeNs t_ns, const Vec3& gyro, cons
   Phi.block<3, 3>(6, 6) = dR.transpose();
   Phi.block<3, 3>(6, 9) = -rightJacobianSO3(omega * dt) * dt;
   Eigen::Matrix<double, 15, 1> q;
-  const double na = params_.accel_noise_density, ng = params_.gyro_noise_density;
-  const double wg = params_.gyro_random_walk, wa = params_.accel_random_walk;
+  const double na = params_.imu.accel_noise_density, ng = params_.imu.gyro_noise_density;
+  const double wg = params_.imu.gyro_random_walk, wa = params_.imu.accel_random_walk;
   q << Vec3::Zero(), Vec3::Constant(na * na * dt), Vec3::Constant(ng * ng * dt),
       Vec3::Constant(wg * wg * dt), Vec3::Constant(wa * wa * dt);
   s.P = Phi * s.P * Phi.transpose();
   s.P.diagonal() += q;
 }
 
-void FusionFilter::update(FusionState& s, const SE3& T_w_b, const Mat6& covariance) const {
+void FusionFilter::update(FusionState& s, const SE3& T_w_b) const {
   Eigen::Matrix<double, 6, 1> r;
   r.head<3>() = T_w_b.translation() - s.p_w;
   r.tail<3>() = logSO3(s.q_w_b.toRotationMatrix().transpose() * T_w_b.linear());
@@ -108,15 +89,6 @@ void FusionFilter::update(FusionState& s, const SE3& T_w_b, const Mat6& covarian
   Eigen::Matrix<double, 6, 6> Rm = Eigen::Matrix<double, 6, 6>::Zero();
   Rm.diagonal() << Vec3::Constant(params_.pose_sigma_p * params_.pose_sigma_p),
       Vec3::Constant(params_.pose_sigma_q * params_.pose_sigma_q);
-  if (params_.pose_sigma_tilt > 0.0) {
-    // the attitude residual is a body-frame perturbation: the world-frame noise
-    // diag(tilt^2, tilt^2, q^2) seen in the body frame
-    const Mat3 R_w_b = s.q_w_b.toRotationMatrix();
-    const Vec3 world(params_.pose_sigma_tilt * params_.pose_sigma_tilt, params_.pose_sigma_tilt * params_.pose_sigma_tilt,
-                     params_.pose_sigma_q * params_.pose_sigma_q);
-    Rm.bottomRightCorner<3, 3>() = R_w_b.transpose() * world.asDiagonal() * R_w_b;
-  }
-  if (params_.pose_covariance_scale > 0.0) Rm += params_.pose_covariance_scale * params_.pose_covariance_scale * covariance;
   applyUpdate<6>(s, r, H, Rm);
 }
 
@@ -161,8 +133,8 @@ void FusionFilter::addImu(TimeNs t_ns, const Vec3& gyro, const Vec3& accel) {
   trimHistory();
 }
 
-MeasurementOutcome FusionFilter::addPose(TimeNs stamp_ns, const SE3& T_w_b, const Mat6& covariance) {
-  return addMeasurement(Event{stamp_ns, Kind::kPose, Vec3::Zero(), Vec3::Zero(), T_w_b, covariance});
+MeasurementOutcome FusionFilter::addPose(TimeNs stamp_ns, const SE3& T_w_b) {
+  return addMeasurement(Event{stamp_ns, Kind::kPose, Vec3::Zero(), Vec3::Zero(), T_w_b});
 }
 
 MeasurementOutcome FusionFilter::addZeroVelocity(TimeNs stamp_ns) {
@@ -180,13 +152,9 @@ void FusionFilter::applyWorldCorrection(const SE3& T_new_old) {
     s.q_w_b = Quat(R * s.q_w_b.toRotationMatrix()).normalized();
     s.P = G * s.P * G.transpose();
   }
-  Mat6 G_pose = Mat6::Identity();  // a pose's (position, attitude): only the position turns
-  G_pose.block<3, 3>(0, 0) = R;
   for (std::deque<Event>* events : {&events_, &pending_}) {
     for (Event& e : *events) {
-      if (e.kind != Kind::kPose) continue;
-      e.T_w_b = T_new_old * e.T_w_b;
-      e.covariance = G_pose * e.covariance * G_pose.transpose();
+      if (e.kind == Kind::kPose) e.T_w_b = T_new_old * e.T_w_b;
     }
   }
 }
@@ -224,7 +192,7 @@ MeasurementOutcome FusionFilter::insertMeasurement(const Event& m) {
         propagate(s, e.t_ns, events_[j].gyro, events_[j].accel);
       }
       if (e.kind == Kind::kPose) {
-        update(s, e.T_w_b, e.covariance);
+        update(s, e.T_w_b);
       } else {
         updateZeroVelocity(s);
       }

@@ -39,7 +39,7 @@ TEST(FusedPoseEstimator, AWorldCorrectionIsPredictedAtOnceAndAppliedOnDelivery) 
   context.params = &params;
   ScriptedEstimator e(context);
   e.initialize(InitialState{});
-  const double g = params.fusion.gravity;
+  const double g = context.gravity;
   for (int k = 1; k <= 40; ++k) e.addImu(sensors::ImuSample{fromSeconds(0.005 * k), Vec3::Zero(), Vec3(0, 0, g)});
   NoMark mark;
   // frame 1 measures the body where it is (the origin), in the old world frame, and moves

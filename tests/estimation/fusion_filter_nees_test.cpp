@@ -59,10 +59,10 @@ RunNees monteCarloRun(std::uint64_t seed, const FusionParams& fp) {
   const RandomStreams streams(seed);
   sensors::ImuParams ip;
   ip.update_rate = kImuRateHz;
-  ip.gyroscope_noise_density = fp.gyro_noise_density;
-  ip.accelerometer_noise_density = fp.accel_noise_density;
-  ip.gyroscope_random_walk = fp.gyro_random_walk;
-  ip.accelerometer_random_walk = fp.accel_random_walk;
+  ip.gyroscope_noise_density = fp.imu.gyro_noise_density;
+  ip.accelerometer_noise_density = fp.imu.accel_noise_density;
+  ip.gyroscope_random_walk = fp.imu.gyro_random_walk;
+  ip.accelerometer_random_walk = fp.imu.accel_random_walk;
   ip.gyroscope_turn_on_bias_sigma = fp.initial_sigma_bg;
   ip.accelerometer_turn_on_bias_sigma = fp.initial_sigma_ba;
   sensors::Imu imu(ip, kG, streams);
@@ -105,7 +105,7 @@ RunNees monteCarloRun(std::uint64_t seed, const FusionParams& fp) {
 
 FusionParams filterParams() {
   FusionParams p;
-  p.gravity = kG;
+  p.imu.gravity = kG;
   return p;
 }
 

@@ -26,7 +26,7 @@ struct Circle {
 
 FusionParams params() {
   FusionParams p;
-  p.gravity = kG;
+  p.imu.gravity = kG;
   return p;
 }
 
@@ -157,14 +157,7 @@ TEST(FusionFilter, AWorldCorrectionEqualsRunningInTheCorrectedWorld) {
   const Circle c;
   const SE3 T_new_old = makeSE3(rotationFromYaw(0.2), Vec3(0.5, -0.3, 0.02));
   const Vec3 b_g(0.01, 0.0, -0.02);
-  // the poses come with an anisotropic covariance, which turns with the world
-  FusionParams p = params();
-  p.pose_covariance_scale = 1.0;
-  Mat6 C = Mat6::Zero();
-  C.diagonal() << 0.04, 1e-4, 1e-4, 1e-4, 1e-4, 1e-2;
-  Mat6 G = Mat6::Identity();
-  G.block<3, 3>(0, 0) = T_new_old.linear();
-  const Mat6 C_new = G * C * G.transpose();
+  const FusionParams p = params();
   FusionFilter corrected(p), reference(p);
   corrected.initialize(0, c.pose(0), c.velocity(0));
   reference.initialize(0, T_new_old * c.pose(0), T_new_old.linear() * c.velocity(0));
@@ -182,8 +175,8 @@ TEST(FusionFilter, AWorldCorrectionEqualsRunningInTheCorrectedWorld) {
     }
     while (camera.at(frame) + fromSeconds(0.05) <= t) {
       const SE3 z = c.pose(toSeconds(camera.at(frame)));
-      corrected.addPose(camera.at(frame), moved ? T_new_old * z : z, moved ? C_new : C);
-      reference.addPose(camera.at(frame), T_new_old * z, C_new);
+      corrected.addPose(camera.at(frame), moved ? T_new_old * z : z);
+      reference.addPose(camera.at(frame), T_new_old * z);
       ++frame;
     }
   }
@@ -196,73 +189,6 @@ TEST(FusionFilter, AWorldCorrectionEqualsRunningInTheCorrectedWorld) {
   EXPECT_LT((a.P - b.P).norm(), 1e-9 * b.P.norm());
   // and the correction moved the state: the uncorrected filter is where the old world has it
   EXPECT_GT((a.p_w - c.pose(6.0).translation()).norm(), 0.3);
-}
-
-TEST(FusionFilter, APoseCovarianceWeighsEachDirection) {
-  // a body at rest at the origin, then a pose 5 cm off in x and y whose covariance says it
-  // knows y but not x: with pose_covariance_scale the filter takes y and leaves x; without,
-  // the fixed sigmas take both alike
-  Mat6 C = Mat6::Zero();
-  C(0, 0) = 1.0;  // 1 m along x
-  const SE3 z = makeSE3(Mat3::Identity(), Vec3(0.05, 0.05, 0.0));
-  for (const double scale : {1.0, 0.0}) {
-    FusionParams p = params();
-    p.pose_covariance_scale = scale;
-    p.initial_sigma_p = 0.1;
-    FusionFilter f(p);
-    f.initialize(0, SE3::Identity(), Vec3::Zero());
-    const RateSchedule imu(200.0);
-    for (int k = 1; k <= 20; ++k) f.addImu(imu.at(k), Vec3::Zero(), Vec3(0, 0, kG));
-    ASSERT_EQ(f.addPose(imu.at(20), z, C), MeasurementOutcome::kApplied);
-    const Vec3 p_w = f.state().p_w;
-    EXPECT_GT(p_w.y(), 0.045) << scale;
-    if (scale > 0.0) {
-      EXPECT_LT(p_w.x(), 0.1 * 0.05);
-    } else {
-      EXPECT_NEAR(p_w.x(), p_w.y(), 1e-12);
-    }
-  }
-}
-
-TEST(FusionFilter, ALooseTiltLeavesRollAndPitchToTheImu) {
-  // a body at rest, turned 60 deg, then a pose turned 1 deg about the world's x axis and 1
-  // deg about the vertical: with pose_sigma_tilt the filter takes the turn about the
-  // vertical and leaves most of the tilt; without, it takes both alike (0.8 of each: the
-  // attitude's prior 0.01 rad against the pose's 0.005)
-  const Mat3 R0 = rotationFromYaw(degToRad(60.0));
-  const Mat3 R_seen = rotationFromYaw(degToRad(1.0)) * rotationFromRollPitchYaw(degToRad(1.0), 0.0, 0.0) * R0;
-  for (const double tilt : {0.05, 0.0}) {
-    FusionParams p = params();
-    p.pose_sigma_tilt = tilt;
-    p.initial_sigma_q = 0.01;
-    FusionFilter f(p);
-    f.initialize(0, makeSE3(R0, Vec3::Zero()), Vec3::Zero());
-    const RateSchedule imu(200.0);
-    for (int k = 1; k <= 20; ++k) f.addImu(imu.at(k), Vec3::Zero(), Vec3(0, 0, kG));
-    ASSERT_EQ(f.addPose(imu.at(20), makeSE3(R_seen, Vec3::Zero())), MeasurementOutcome::kApplied);
-    const Vec3 turned = radToDeg(1.0) * logSO3(f.state().q_w_b.toRotationMatrix() * R0.transpose());  // world frame, deg
-    EXPECT_NEAR(turned.z(), 0.8, 0.02) << tilt;
-    if (tilt > 0.0) {
-      EXPECT_LT(std::abs(turned.x()), 0.05);  // 0.04 = 0.01^2 / (0.01^2 + 0.05^2)
-    } else {
-      EXPECT_NEAR(turned.x(), turned.z(), 0.02);
-    }
-  }
-}
-
-TEST(FusionFilter, ACovarianceFollowsAFixedOffset) {
-  // the first-order error of T_w_y = T_w_x T_x_y for a small error of T_w_x: a rank-one
-  // covariance d d^T must come out as e e^T
-  const SE3 T_w_x = makeSE3(rotationFromRollPitchYaw(0.2, -0.1, 1.3), Vec3(1.0, 2.0, 0.3));
-  const SE3 T_x_y = makeSE3(rotationFromRollPitchYaw(-1.5, 0.05, 0.4), Vec3(0.1, -0.05, 0.4));
-  Eigen::Matrix<double, 6, 1> d;
-  d << 1e-6, -2e-6, 0.5e-6, 2e-6, 1e-6, -1.5e-6;
-  const SE3 moved = makeSE3(T_w_x.linear() * expSO3(d.tail<3>()), T_w_x.translation() + d.head<3>());
-  const SE3 T_w_y = T_w_x * T_x_y, moved_y = moved * T_x_y;
-  Eigen::Matrix<double, 6, 1> e;
-  e << moved_y.translation() - T_w_y.translation(), logSO3(T_w_y.linear().transpose() * moved_y.linear());
-  const Mat6 C = poseCovarianceAfterOffset(d * d.transpose(), T_w_x.linear(), T_x_y);
-  EXPECT_LT((C - e * e.transpose()).norm(), 1e-5 * (e * e.transpose()).norm());
 }
 
 TEST(FusionFilter, RejectsMeasurementsOutsideTheHistory) {

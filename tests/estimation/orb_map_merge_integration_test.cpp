@@ -49,7 +49,6 @@ struct Setup {
   bool turn_in_the_dark = true;  ///< false: straight on in the dark and after
   bool relocalization = false;   ///< off: the loss must end in a new start
   bool reloc_from_tracking = true;
-  bool reloc_keyframes_allowed = true;
   double reloc_max_jump_m = OrbParams{}.reloc_max_jump_m;
   double reloc_jump_growth_mps = OrbParams{}.reloc_jump_growth_mps;
 };
@@ -60,7 +59,6 @@ Drive drive(const Setup& setup) {
   if (!setup.relocalization) p.reloc_min_inliers = 1000000;
   p.map_merge = setup.map_merge;
   p.reloc_from_tracking = setup.reloc_from_tracking;
-  p.reloc_keyframes_allowed = setup.reloc_keyframes_allowed;
   p.reloc_max_jump_m = setup.reloc_max_jump_m;
   p.reloc_jump_growth_mps = setup.reloc_jump_growth_mps;
   const double turn = setup.turn_in_the_dark ? 90.0 : 0.0;
@@ -165,23 +163,6 @@ TEST(OrbRelocalization, ATrackedPoseFarFromTheDriftedPredictionRelocalizes) {
   EXPECT_LT(taken.error_10_m, 0.1);
   EXPECT_EQ(refused.times.restarts, 1);  // the new start is in the drifted world
   EXPECT_GT(refused.error_10_m, 0.25);
-}
-
-TEST(OrbRelocalization, ARelocalizedFrameBecomesAKeyframeOnlyWhenAllowed) {
-  // the same drive: lit again, every frame relocalizes from tracking (the test's prediction
-  // stays 0.36 m off, as no filter takes the poses up) and 30 of them become keyframes; with
-  // reloc_keyframes_allowed false none adds to the map and the poses go on from the old
-  // map's points, looser as the camera leaves them (lit frame 10: 0.125 m against 0.069 m)
-  const Drive allowed = drive({.map_merge = false, .turn_in_the_dark = false, .relocalization = true});
-  const Drive not_allowed = drive({.map_merge = false, .turn_in_the_dark = false, .relocalization = true,
-                                   .reloc_keyframes_allowed = false});
-  std::printf("relocalized keyframes: %d allowed, %d not; lit frame 10 error %.3f / %.3f m\n", allowed.relocalized_keyframes,
-              not_allowed.relocalized_keyframes, allowed.error_10_m, not_allowed.error_10_m);
-  EXPECT_GE(allowed.relocalized_keyframes, 1);
-  EXPECT_EQ(not_allowed.relocalized_keyframes, 0);
-  EXPECT_EQ(not_allowed.first_lit_state, TrackState::kRelocalized);
-  EXPECT_GE(not_allowed.error_10_m, 0.0);
-  EXPECT_LT(not_allowed.error_10_m, 0.2);
 }
 
 TEST(OrbRelocalization, TheBoundGrowsWithTheTimeLost) {

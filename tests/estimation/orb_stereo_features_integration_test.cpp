@@ -69,24 +69,20 @@ std::pair<int, int> stereoMatchesAndWrong(const Scene& scene, const OrbStereoPar
   return {matched, wrong};
 }
 
-TEST(OrbStereoRendered, RowSearchWithTheDepthEdgeTestMatchesMoreAndBetter) {
+TEST(OrbStereoRendered, TheDepthEdgeTestKeepsWrongDisparitiesFew) {
   const Scene scene;
   OrbStereoParams shipped;  // the defaults: blur, row search, depth-edge test
-  OrbStereoParams descriptor = shipped;
-  descriptor.matching = StereoMatching::kDescriptor;
-  descriptor.max_half_disparity_px = 0.0;
-  descriptor.uniqueness_ratio = 0.9;
-  descriptor.max_hamming = 80;
+  OrbStereoParams no_edge_test = shipped;
+  no_edge_test.max_half_disparity_px = 0.0;
   const auto [n_row, wrong_row] = stereoMatchesAndWrong(scene, shipped);
-  const auto [n_desc, wrong_desc] = stereoMatchesAndWrong(scene, descriptor);
-  std::printf("row search + depth-edge test: %d matches, %d wrong; descriptor matching: %d matches, %d wrong\n", n_row,
-              wrong_row, n_desc, wrong_desc);
-  EXPECT_GT(n_row, n_desc);
-  // measured 7.0-7.5 % against 20 % (OpenCV's CPU dispatch moves a few corners between
-  // machines): at most 10 %, and less than half the descriptor matching's fraction
+  const auto [n_all, wrong_all] = stereoMatchesAndWrong(scene, no_edge_test);
+  std::printf("row search + depth-edge test: %d matches, %d wrong; without the test: %d matches, %d wrong\n", n_row,
+              wrong_row, n_all, wrong_all);
+  // the row search alone (the descriptor matching it replaced had 20 % wrong): the
+  // depth-edge test drops matches, and more of the wrong ones than of the right
+  EXPECT_LT(n_row, n_all);
   EXPECT_LT(wrong_row, 0.10 * n_row);
-  EXPECT_LT(static_cast<double>(wrong_row) / n_row, 0.5 * wrong_desc / n_desc);
-  EXPECT_GT(wrong_desc, 0.10 * n_desc);  // why the row search and the test are the defaults
+  EXPECT_LT(static_cast<double>(wrong_row) / n_row, static_cast<double>(wrong_all) / n_all);
 }
 
 /// Corners of `views` with an unambiguous rendered depth, and how many of them are found

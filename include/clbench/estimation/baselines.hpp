@@ -52,8 +52,6 @@ class FusedPoseEstimator : public Estimator {
   /// T_new_old * old (a loop closure corrected the map): on delivery the filter's state
   /// moves with it, and until then predictedPose() applies it already.
   void reportWorldCorrection(const SE3& T_new_old) { measured_correction_ = T_new_old; }
-  /// Gives this frame's pose its covariance (VisualResult::pose_covariance).
-  void reportPoseCovariance(const Mat6& C) { measured_covariance_ = C; }
   /// base_link's orientation at `t_ns` from the gyro alone since the start, and its std dev
   /// (rad): a heading that does not drift with the map or move with world corrections.
   /// Nothing unless constructed with `gyro_reference`.
@@ -72,7 +70,6 @@ class FusedPoseEstimator : public Estimator {
   EstimatorStatus measured_status_ = EstimatorStatus::kTracking;
   bool measured_at_rest_ = false;
   std::optional<SE3> measured_correction_;
-  std::optional<Mat6> measured_covariance_;
   std::deque<SE3> undelivered_corrections_;  ///< reported, not yet delivered, oldest first
 };
 

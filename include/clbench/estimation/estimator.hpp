@@ -72,9 +72,6 @@ struct VisualResult {
   TimeNs capture_ns = 0;
   bool has_pose = false;
   SE3 T_w_b = SE3::Identity();  ///< base_link pose at capture, when has_pose
-  /// the estimator's covariance of T_w_b (position in the world, right perturbation of the
-  /// attitude), when it gives one; the fusion filter weighs it by pose_covariance_scale
-  std::optional<Mat6> pose_covariance;
   bool at_rest = false;         ///< the frame shows the camera at rest (a zero-velocity measurement)
   /// the estimator's world frame moved while it processed the frame (a loop closure):
   /// new = world_correction * old, applied on delivery after the frame's pose (which is in
@@ -129,8 +126,8 @@ struct EstimatorContext {
   RandomStreams streams{0};       ///< the episode's streams (draw under "estimator.*")
 };
 
-/// The noise densities of the context's IMU part and its gravity (the defaults of
-/// ImuNoise for the densities when the context has no IMU part).
+/// The noise densities of the context's IMU part and its gravity (the IMU part's defaults,
+/// sensors::ImuParams, when the context has none).
 ImuNoise imuNoiseOf(const EstimatorContext& context);
 
 using EstimatorFactory = std::function<std::unique_ptr<Estimator>(const EstimatorContext&)>;

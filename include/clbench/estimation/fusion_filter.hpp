@@ -14,35 +14,26 @@
 #include "clbench/config/visitor.hpp"
 #include "clbench/core/geometry.hpp"
 #include "clbench/core/time.hpp"
+#include "clbench/estimation/imu_noise.hpp"
 
 namespace clb::estimation {
 
 using Mat15 = Eigen::Matrix<double, 15, 15>;
 
+/// The filter's parameters; every field but `imu` is configured (visit() documents them).
 struct FusionParams {
-  double gravity = 9.8;                   ///< m/s^2
-  double gyro_noise_density = 4e-4;       ///< rad/s/sqrt(Hz)
-  double accel_noise_density = 2.2563e-3; ///< m/s^2/sqrt(Hz)
-  double gyro_random_walk = 3e-6;         ///< rad/s^2/sqrt(Hz)
-  double accel_random_walk = 8e-5;        ///< m/s^3/sqrt(Hz)
-  double pose_sigma_p = 0.005;            ///< m, position noise of a pose measurement
-  double pose_sigma_q = 0.005;            ///< rad, orientation noise of a pose measurement
-  /// rad, noise of a pose measurement's tilt (roll and pitch about the world's horizontal
-  /// axes), the heading keeping pose_sigma_q; 0: pose_sigma_q for all three. A loose tilt
-  /// leaves it to the IMU, which sees gravity, where a thin view's tilt goes with its map.
-  double pose_sigma_tilt = 0.0;
-  /// A pose that comes with its estimator's covariance C gets the noise diag(pose_sigma_p^2,
-  /// pose_sigma_q^2) + pose_covariance_scale^2 C; 0: the fixed sigmas alone (C ignored).
-  double pose_covariance_scale = 0.0;
-  double zero_velocity_sigma = 0.01;      ///< m/s, noise of a zero-velocity measurement (the body at rest)
-  double initial_sigma_p = 1e-3;          ///< m
-  double initial_sigma_v = 1e-2;          ///< m/s
-  double initial_sigma_q = 1e-3;          ///< rad
-  double initial_sigma_bg = 1e-3;         ///< rad/s
-  double initial_sigma_ba = 5e-2;         ///< m/s^2
-  double history_s = 2.0;                 ///< s of IMU history kept for delayed measurements
-  /// true: a delayed pose is applied at its capture stamp and replayed to now; false: it
-  /// is applied as if it were current (stamped now), to show the cost of a stale pose
+  /// not configured here: an episode sets the experiment's IMU part and gravity
+  /// (FusedPoseEstimator, imuNoiseOf), so filter and sensor always agree
+  ImuNoise imu;
+  double pose_sigma_p = 0.005;
+  double pose_sigma_q = 0.005;
+  double zero_velocity_sigma = 0.01;
+  double initial_sigma_p = 1e-3;
+  double initial_sigma_v = 1e-2;
+  double initial_sigma_q = 1e-3;
+  double initial_sigma_bg = 1e-3;
+  double initial_sigma_ba = 5e-2;
+  double history_s = 2.0;
   bool delay_compensation = true;
 
   void visit(config::Visitor& v);
@@ -67,10 +58,6 @@ enum class MeasurementOutcome {
   kPending,      ///< stamped after the latest IMU sample; applied once the IMU reaches it
 };
 
-/// The covariance of the pose T_w_y = T_w_x T_x_y from C_w_x, that of T_w_x, for a fixed
-/// offset T_x_y; both over (position in the world, right perturbation of the attitude).
-Mat6 poseCovarianceAfterOffset(const Mat6& C_w_x, const Mat3& R_w_x, const SE3& T_x_y);
-
 class FusionFilter {
  public:
   explicit FusionFilter(const FusionParams& params);
@@ -86,10 +73,9 @@ class FusionFilter {
 
   /// An absolute pose of the body frame stamped at its capture time `t_ns` (at or before
   /// the latest IMU sample). Applied on the buffered state, then replayed to now; with
-  /// `delay_compensation` off, applied at the latest IMU sample instead.
-  /// `covariance`: the estimator's own of the pose, over (position in the world, right
-  /// perturbation of the attitude), scaled and added to the fixed noise (FusionParams).
-  MeasurementOutcome addPose(TimeNs t_ns, const SE3& T_w_b, const Mat6& covariance = Mat6::Zero());
+  /// `delay_compensation` off, applied at the latest IMU sample instead. Its noise is
+  /// diag(pose_sigma_p^2, pose_sigma_q^2).
+  MeasurementOutcome addPose(TimeNs t_ns, const SE3& T_w_b);
   /// The body at rest at `t_ns` (a zero-velocity update: v_w = 0 with
   /// `zero_velocity_sigma`), stamped and replayed like a pose.
   MeasurementOutcome addZeroVelocity(TimeNs t_ns);
@@ -116,10 +102,9 @@ class FusionFilter {
     Kind kind;
     Vec3 gyro, accel;  // IMU reading
     SE3 T_w_b;         // pose measurement
-    Mat6 covariance = Mat6::Zero();  // its estimator's covariance
   };
   void propagate(FusionState& s, TimeNs t_ns, const Vec3& gyro, const Vec3& accel) const;
-  void update(FusionState& s, const SE3& T_w_b, const Mat6& covariance) const;
+  void update(FusionState& s, const SE3& T_w_b) const;
   void updateZeroVelocity(FusionState& s) const;
   /// The EKF update of a measurement (a pose or a zero velocity) on state s.
   template <int N>

@@ -118,30 +118,6 @@ void addTiltPrior(ceres::Problem& problem, const TiltPrior& t, double* pose) {
   for (ceres::CostFunction* cost : tiltCosts(t)) problem.AddResidualBlock(cost, nullptr, pose);
 }
 
-/// The position prior of one pose: the camera centre -R_c_w^T t_c_w against the prior's.
-struct CentreCost {
-  Vec3 centre_w;
-  double inv_sigma;
-  template <typename T>
-  bool operator()(const T* pose, T* r) const {
-    const T back[3] = {-pose[0], -pose[1], -pose[2]};  // R_w_c
-    T c[3];
-    ceres::AngleAxisRotatePoint(back, pose + 3, c);  // R_w_c t_c_w = -c_w
-    for (int i = 0; i < 3; ++i) r[i] = T(inv_sigma) * (-c[i] - T(centre_w[i]));
-    return true;
-  }
-};
-
-/// The priors' residual blocks of a pose-only optimization: tilt, heading and position.
-std::vector<ceres::CostFunction*> priorCosts(const PoseOnlyOptions& options) {
-  std::vector<ceres::CostFunction*> out = tiltCosts(options.tilt);
-  if (options.position.active()) {
-    out.push_back(new ceres::AutoDiffCostFunction<CentreCost, 3, 6>(
-        new CentreCost{options.position.centre_w, 1.0 / options.position.sigma_m}));
-  }
-  return out;
-}
-
 ceres::CostFunction* poseCost(const Intrinsics& k, const ImageObservation& o, const Vec3& p) {
   if (o.stereo()) return new ceres::AutoDiffCostFunction<PoseCost, 3, 6>(new PoseCost{k, o, p});
   return new ceres::AutoDiffCostFunction<PoseCost, 2, 6>(new PoseCost{k, o, p});
@@ -153,45 +129,6 @@ ceres::CostFunction* bundleCost(const Intrinsics& k, const ImageObservation& o) 
 }
 
 double threshold(const ImageObservation& o) { return o.stereo() ? kChi2Stereo : kChi2Mono; }
-
-/// PoseOnlyResult::covariance_w_c of the pose T_c_w, its inlier observations and the priors.
-std::optional<Mat6> poseCovariance(const Intrinsics& k, const SE3& T_c_w, const std::vector<Vec3>& p_w,
-                                   const std::vector<ImageObservation>& obs, const std::vector<bool>& inlier,
-                                   const PoseOnlyOptions& options) {
-  PoseBlock pose = toBlock(T_c_w);
-  const double* const parameters[] = {pose.data()};
-  Mat6 info = Mat6::Zero();  // in the block's parameters (angle-axis of R_c_w, t_c_w)
-  const auto add = [&](const ceres::CostFunction& cost) {
-    Eigen::Matrix<double, 3, 6, Eigen::RowMajor> J;
-    double r[3];
-    double* jacobians[] = {J.data()};
-    if (!cost.Evaluate(parameters, r, jacobians)) return;
-    const int m = cost.num_residuals();
-    info += J.topRows(m).transpose() * J.topRows(m);
-  };
-  for (std::size_t i = 0; i < obs.size(); ++i) {
-    if (inlier[i]) add(*std::unique_ptr<ceres::CostFunction>(poseCost(k, obs[i], p_w[i])));
-  }
-  for (ceres::CostFunction* prior : priorCosts(options)) add(*std::unique_ptr<ceres::CostFunction>(prior));
-  // the block's parameters to T_w_c's (position, right perturbation), by central differences
-  const double h = 1e-6;
-  const SE3 T_w_c = T_c_w.inverse();
-  Mat6 D;
-  for (int j = 0; j < 6; ++j) {
-    PoseBlock plus = pose, minus = pose;
-    plus[static_cast<std::size_t>(j)] += h;
-    minus[static_cast<std::size_t>(j)] -= h;
-    const SE3 a = fromBlock(plus).inverse(), b = fromBlock(minus).inverse();
-    D.block<3, 1>(0, j) = (a.translation() - b.translation()) / (2.0 * h);
-    D.block<3, 1>(3, j) =
-        (logSO3(T_w_c.linear().transpose() * a.linear()) - logSO3(T_w_c.linear().transpose() * b.linear())) / (2.0 * h);
-  }
-  const Eigen::LDLT<Mat6> ldlt(info);
-  if (ldlt.info() != Eigen::Success || !ldlt.isPositive() || (ldlt.vectorD().array() <= 0.0).any()) return std::nullopt;
-  const Mat6 covariance = D * ldlt.solve(Mat6::Identity()) * D.transpose();
-  if (!covariance.allFinite()) return std::nullopt;
-  return 0.5 * (covariance + covariance.transpose());
-}
 
 }  // namespace
 
@@ -249,7 +186,7 @@ PoseOnlyResult optimizePose(const render::CameraParams& camera, const SE3& T_c_w
       ++used;
     }
     if (used < 3) break;
-    for (ceres::CostFunction* prior : priorCosts(options)) problem.AddResidualBlock(prior, nullptr, pose.data());
+    addTiltPrior(problem, options.tilt, pose.data());
     ceres::Solver::Options so;
     quietOptions(so, options.iterations);
     so.linear_solver_type = ceres::DENSE_QR;
@@ -261,7 +198,6 @@ PoseOnlyResult optimizePose(const render::CameraParams& camera, const SE3& T_c_w
     }
   }
   out.inliers = static_cast<int>(std::count(out.inlier.begin(), out.inlier.end(), true));
-  if (options.covariance) out.covariance_w_c = poseCovariance(k, out.T_c_w, p_w, obs, out.inlier, options);
   return out;
 }
 

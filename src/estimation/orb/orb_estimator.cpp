@@ -6,12 +6,9 @@
 #include <string>
 #include <memory>
 
-#include <Eigen/Eigenvalues>
-
 #include "clbench/core/log.hpp"
 #include "clbench/estimation/baselines.hpp"
 #include "clbench/estimation/orb/orb_slam.hpp"
-#include "clbench/sensors/imu_params.hpp"
 
 namespace clb::estimation::orb {
 
@@ -43,27 +40,6 @@ std::string loopText(const TrackOutcome& out) {
   return buf;
 }
 
-/// The heading prior's sigma is given for a gyro like the ADIS16448 (noise density 4e-4
-/// rad/s/sqrt(Hz), bias random walk 3e-6 rad/s^2/sqrt(Hz)) and scales with the episode's
-/// gyro by the larger ratio of the two: a gyro whose turn is noisier, or whose bias wanders
-/// faster, is a weaker prior (the MPU6000's random walk, 3e-4, gives 100 times the sigma,
-/// 30 deg: in effect none). The position prior's sigma likewise with the accelerometer
-/// (the MPU6000's: 100 times again).
-OrbParams withImuScaledPriors(OrbParams params, const EstimatorContext& context) {
-  if (context.imu == nullptr) return params;
-  // how much weaker a sensor is than the reference: the larger ratio of its figures, at least 1
-  const auto weaker = [](double noise_density, double random_walk, double reference_noise, double reference_walk) {
-    return std::max({1.0, noise_density / reference_noise, random_walk / reference_walk});
-  };
-  if (params.heading_prior_source == HeadingSource::kPrediction) {
-    params.heading_prior_sigma_deg *=
-        weaker(context.imu->gyroscope_noise_density, context.imu->gyroscope_random_walk, 4e-4, 3e-6);
-  }
-  params.position_prior_sigma_m *=
-      weaker(context.imu->accelerometer_noise_density, context.imu->accelerometer_random_walk, 2.2563e-3, 8e-5);
-  return params;
-}
-
 const char* stateName(TrackState s) {
   switch (s) {
     case TrackState::kInitializing: return "initializing";
@@ -78,16 +54,13 @@ class OrbEstimator final : public FusedPoseEstimator {
  public:
   OrbEstimator(const EstimatorContext& context, const char* name, const OrbParams& params, int budget,
                CandidateSelector selector, bool lazy_stereo)
-      : FusedPoseEstimator(context, params.heading_prior_source == HeadingSource::kGyro),
+      : FusedPoseEstimator(context, true),
         name_(name),
-        slam_(withImuScaledPriors(params, context), *context.camera,
+        slam_(params, *context.camera,
               context.streams.stream(std::string("estimator.") + name), budget,
               std::move(selector), lazy_stereo),
         T_b_cl_(context.T_b_cl),
-        lost_after_(params.lost_after_failures) {
-    // the pose's covariance, for the filter when it weighs it, and for the debug log
-    slam_.setPoseCovariance(context.params->fusion.pose_covariance_scale > 0.0 || log::level() <= log::Level::kDebug);
-  }
+        lost_after_(params.lost_after_failures) {}
 
   ~OrbEstimator() override {
     const StageTimes& t = slam_.times();
@@ -123,8 +96,7 @@ class OrbEstimator final : public FusedPoseEstimator {
                  out.offset_m >= 0.0 ? "prediction off by " + std::to_string(out.offset_m) + " m" : std::string("no pose"),
                  out.keyframe ? ", keyframe" : "", out.at_rest ? ", at rest" : "", loopText(out), posed ? ", camera at " : "",
                  posed ? vectorText(out.T_w_c.translation()) : std::string(),
-                 posed ? tiltText((out.T_w_c * T_b_cl_.inverse()).linear()) : std::string(),
-                 posed && out.covariance_w_c ? ", position sigma " + std::to_string(1e3 * std::sqrt(out.covariance_w_c->topLeftCorner<3, 3>().selfadjointView<Eigen::Lower>().eigenvalues().maxCoeff())) + " mm" : std::string());
+                 posed ? tiltText((out.T_w_c * T_b_cl_.inverse()).linear()) : std::string());
     }
     if (out.world_correction) reportWorldCorrection(*out.world_correction);
     switch (out.state) {
@@ -142,7 +114,6 @@ class OrbEstimator final : public FusedPoseEstimator {
       case TrackState::kTracked:
       case TrackState::kRelocalized:
         failures_ = 0;
-        if (out.covariance_w_c) reportPoseCovariance(poseCovarianceAfterOffset(*out.covariance_w_c, out.T_w_c.linear(), T_b_cl_.inverse()));
         return out.T_w_c * T_b_cl_.inverse();
     }
     return std::nullopt;

@@ -24,13 +24,8 @@ void OrbParams::visit(config::Visitor& v) {
   v.field("tilt_prior_sigma_deg", tilt_prior_sigma_deg,
           {.unit = "deg", .doc = "std dev of the IMU-propagated roll and pitch, a prior on each frame's and keyframe's tilt in pose-only optimization and local bundle adjustment (0: none)",
            .rule = config::atLeast(0)});
-  v.choice("heading_prior_source", heading_prior_source, {{"gyro", HeadingSource::kGyro}, {"prediction", HeadingSource::kPrediction}},
-           {.doc = "the heading prior's reference beside the tilt prior: gyro, the gyro's orientation integrated from the start, whose std dev grows with the gyro's noise density and bias random walk; prediction, the IMU-propagated (fused) pose, which drifts with the map"});
   v.field("heading_prior_sigma_deg", heading_prior_sigma_deg,
-          {.unit = "deg", .doc = "gyro: std dev added to the integrated gyro's; prediction: std dev of the IMU-propagated heading for a gyro like the ADIS16448 (noise density 4e-4 rad/s/sqrt(Hz), bias random walk 3e-6 rad/s^2/sqrt(Hz)), another gyro scaling it by the larger ratio of its figures to those (0: no heading prior)", .rule = config::atLeast(0)});
-  v.field("position_prior_sigma_m", position_prior_sigma_m,
-          {.unit = "m", .doc = "std dev of the IMU-propagated camera centre, a prior in tracking's pose-only optimization (a view of few points moves the pose only part of the way from the prediction), for an accelerometer like the ADIS16448 (noise density 2.2563e-3 m/s^2/sqrt(Hz), random walk 8e-5 m/s^3/sqrt(Hz)), another scaling it by the larger ratio of its figures to those; not right after a failed frame, not in relocalization (0: none)",
-           .rule = config::atLeast(0)});
+          {.unit = "deg", .doc = "std dev of a frame's and keyframe's heading prior beyond the gyro's own: the reference is the gyro's orientation integrated from the start, whose std dev grows with its noise density and bias random walk (0: no heading prior)", .rule = config::atLeast(0)});
   v.field("rest_max_motion_px", rest_max_motion_px,
           {.unit = "px", .doc = "a failed frame whose keypoints moved less than this (median) since the frame rest_window_frames back shows the camera at rest: the fusion filter gets a zero-velocity update (0: never)",
            .rule = config::atLeast(0)});
@@ -62,8 +57,6 @@ void OrbParams::visit(config::Visitor& v) {
           {.doc = "a tracked pose that failed only the max_prediction_offset_m test, with reloc_min_inliers inliers and within the relocalization bound, is taken as a relocalization (after a loss the dead-reckoned prediction is what is off)"});
   v.field("reloc_jump_growth_mps", reloc_jump_growth_mps,
           {.unit = "m/s", .doc = "the relocalization bound grows by this per second since the last tracked frame: dead reckoning drifts the longer tracking is lost, and a far jump soon after a loss is a wrong place", .rule = atLeast(0.0)});
-  v.field("reloc_keyframes_allowed", reloc_keyframes_allowed,
-          {.doc = "a relocalized frame may become a keyframe; false: only tracked frames add to the map"});
   v.field("loop_closure", loop_closure, {.doc = "after a keyframe, look for an old place it sees again (not covisible, loop_min_age_s older) and correct the map and the estimate by a pose graph"});
   v.field("loop_min_age_frames", loop_min_age_frames, {.doc = "a loop candidate keyframe is at least this many frames older than the new keyframe", .rule = inRange(1, 100000000)});
   v.field("loop_radius_m", loop_radius_m, {.unit = "m", .doc = "loop candidates within this distance of the new keyframe", .rule = positive()});

@@ -85,10 +85,8 @@ struct OrbSlam::Frame {
   std::vector<std::pair<int, int>> duplicates;  ///< (keypoint, map point) that lost the keypoint to another point
   SE3 T_c_w = SE3::Identity();
   TiltPrior tilt;       ///< from the predicted pose
-  PositionPrior position;  ///< from the predicted pose, while tracking goes on (not after a failed frame)
   int inliers = 0;      ///< pose-only inliers
   int map_inliers = 0;  ///< of them map points (not temporary)
-  std::optional<Mat6> covariance_w_c;  ///< of the pose-only optimization that gave T_c_w
 };
 
 OrbSlam::OrbSlam(const OrbParams& params, const render::CameraParams& camera, Rng rng, int budget,
@@ -145,16 +143,11 @@ TrackOutcome OrbSlam::process(const render::StereoImages& images, std::int64_t i
     StageTimer timer(times_.detect_ms);
     frame = makeFrame(extractor_.detectLeft(images.left));
   }
-  frame.tilt = tiltPrior(T_w_c_predicted.inverse(), degToRad(params_.tilt_prior_sigma_deg), degToRad(params_.heading_prior_sigma_deg));
+  frame.tilt = tiltPrior(T_w_c_predicted.inverse(), degToRad(params_.tilt_prior_sigma_deg));
   if (heading && params_.heading_prior_sigma_deg > 0.0) {
     frame.tilt.x_c = heading->R_w_c.row(0).transpose();  // the world's x axis in the camera frame
     frame.tilt.heading_sigma_rad = std::hypot(degToRad(params_.heading_prior_sigma_deg), heading->sigma_rad);
     frame.tilt.heading_fixed = true;
-  }
-  // the predicted centre, only right after a frame with a pose: after a failed one the
-  // prediction is dead reckoning, which is what a recovered pose corrects
-  if (params_.position_prior_sigma_m > 0.0 && failures_ == 0) {
-    frame.position = {T_w_c_predicted.translation(), params_.position_prior_sigma_m};
   }
   if (!lazy_stereo_ || keyframes_.empty()) addStereo(frame, images);  // else after the pose is ready
   TrackOutcome out;
@@ -266,7 +259,6 @@ TrackOutcome OrbSlam::process(const render::StereoImages& images, std::int64_t i
   failures_ = 0;
   last_tracked_frame_ = index;
   out.T_w_c = frame.T_c_w.inverse();
-  out.covariance_w_c = frame.covariance_w_c;
   out.inliers = frame.inliers;
   out.offset_m = (out.T_w_c.translation() - T_w_c_predicted.translation()).norm();
   ready();
@@ -284,7 +276,7 @@ TrackOutcome OrbSlam::process(const render::StereoImages& images, std::int64_t i
   // the next frame tracks this one's stereo points too, so stereo is needed on every
   // tracked frame; lazily, it runs here, after the pose is ready
   addStereo(frame, images);
-  if ((out.state == TrackState::kTracked || params_.reloc_keyframes_allowed) && needKeyframe(frame)) {
+  if (needKeyframe(frame)) {
     StageTimer timer(times_.mapping_ms);
     insertKeyframe(frame, index);
     out.keyframe = true;
@@ -533,14 +525,11 @@ bool OrbSlam::trackLocalMap(Frame& frame, const SE3& T_c_w_predicted, double rad
   if (static_cast<int>(obs.size()) < params_.min_inliers) return false;
   PoseOnlyOptions options;
   options.tilt = frame.tilt;
-  options.position = frame.position;
-  options.covariance = pose_covariance_;
   const PoseOnlyResult res = optimizePose(camera_, T_c_w_predicted, p_w, obs, options);
   last_inliers_ = res.inliers;
   if (res.inliers < params_.min_inliers) return false;
   frame.T_c_w = res.T_c_w;
   frame.inliers = res.inliers;
-  frame.covariance_w_c = res.covariance_w_c;
   frame.map_inliers = 0;
   for (std::size_t j = 0; j < kp_of.size(); ++j) {
     if (res.inlier[j]) {
@@ -560,7 +549,6 @@ double OrbSlam::relocalizationBoundM(std::int64_t stamp) const {
 }
 
 bool OrbSlam::relocalize(Frame& frame, const SE3& T_c_w_predicted, std::int64_t stamp) {
-  frame.position = {};  // a relocalized pose is the one that may be far from the prediction
   // candidate keyframes: nearest the predicted pose first
   const Vec3 c = T_c_w_predicted.inverse().translation();
   std::vector<std::pair<double, int>> ranked;

@@ -14,9 +14,6 @@ namespace clb::estimation::orb {
 
 void OrbStereoParams::visit(config::Visitor& v) {
   using config::inRange;
-  v.choice("matching", matching, {{"descriptor", StereoMatching::kDescriptor}, {"row_search", StereoMatching::kRowSearch}},
-           {.doc = "descriptor: ORB on the right image, nearest descriptor along the row; row_search: the left patch "
-                   "searched along the right row (no right ORB)"});
   v.field("features", features, {.doc = "ORB features asked per image", .rule = inRange(50, 20000)});
   v.field("levels", levels, {.doc = "pyramid levels", .rule = inRange(1, 16)});
   v.field("scale_factor", scale_factor, {.doc = "pyramid scale between levels", .rule = inRange(1.05, 2.0)});
@@ -30,21 +27,17 @@ void OrbStereoParams::visit(config::Visitor& v) {
   v.field("contrast_tiles", contrast_tiles, {.doc = "CLAHE tiles across the image's width and across its height", .rule = inRange(1, 64)});
   v.field("grid_cols", grid_cols, {.doc = "grid columns for spreading features", .rule = inRange(1, 100)});
   v.field("grid_rows", grid_rows, {.doc = "grid rows for spreading features", .rule = inRange(1, 100)});
-  v.field("max_hamming", max_hamming, {.doc = "largest descriptor distance of a stereo match", .rule = inRange(1, 256)});
-  v.field("max_row_offset_px", max_row_offset_px, {.unit = "px", .doc = "row tolerance at level 0", .rule = config::positive()});
   v.field("min_disparity_px", min_disparity_px, {.unit = "px", .rule = config::atLeast(0)});
   v.field("max_disparity_px", max_disparity_px, {.unit = "px", .rule = config::positive()});
-  v.field("uniqueness_ratio", uniqueness_ratio, {.doc = "best descriptor distance (descriptor) or patch cost (row_search) at most this times the runner-up's elsewhere on the row",
+  v.field("uniqueness_ratio", uniqueness_ratio, {.doc = "best patch cost at most this times the runner-up's more than 2 px away on the row",
                                                  .rule = inRange(0.1, 1.0)});
   v.field("patch_radius", patch_radius, {.unit = "px", .doc = "patch half-size of the sub-pixel refinement", .rule = inRange(1, 15)});
-  v.field("min_ncc", min_ncc, {.doc = "least zero-mean NCC of the refined stereo match (0: no test)", .rule = inRange(0.0, 1.0)});
   v.field("max_half_disparity_px", max_half_disparity_px,
           {.unit = "px", .doc = "depth-edge test: largest disparity difference of a half patch (left, right, top, bottom) from the whole patch (0: no test)",
            .rule = config::atLeast(0)});
   v.field("row_search_step", row_search_step,
-          {.unit = "px", .doc = "row_search: the scan compares every this-many-th pixel of the patch in x and y (1: all); the refinement uses all",
+          {.unit = "px", .doc = "the row scan compares every this-many-th pixel of the patch in x and y (1: all); the refinement uses all",
            .rule = inRange(1, 4)});
-  v.field("refine_radius", refine_radius, {.unit = "px", .doc = "sub-pixel search +- px", .rule = inRange(0, 20)});
   v.require(min_disparity_px < max_disparity_px, "max_disparity_px", "must be above min_disparity_px");
 }
 
@@ -119,15 +112,14 @@ struct Window {
 /// Sum of squared differences of two patches, each taken about its own mean (robust to
 /// the small exposure differences between the cameras); a quadratic cost, so a parabola
 /// through its minimum locates the sub-pixel match without the bias of SAD.
-/// With `energy`, the zero-mean energy of patch a alone (b unused).
-double zssd(const cv::Mat& a, const cv::Mat& b, int ax, int ay, int bx, int by, const Window& win, bool energy = false) {
+double zssd(const cv::Mat& a, const cv::Mat& b, int ax, int ay, int bx, int by, const Window& win) {
   double sa = 0.0, sab = 0.0;
   const double n = static_cast<double>((win.x1 - win.x0 + 1) * (win.y1 - win.y0 + 1));
   for (int dy = win.y0; dy <= win.y1; ++dy) {
     const std::uint8_t* ra = a.ptr<std::uint8_t>(ay + dy);
     const std::uint8_t* rb = b.ptr<std::uint8_t>(by + dy);
     for (int dx = win.x0; dx <= win.x1; ++dx) {
-      const double d = static_cast<double>(ra[ax + dx]) - (energy ? 0.0 : static_cast<double>(rb[bx + dx]));
+      const double d = static_cast<double>(ra[ax + dx]) - static_cast<double>(rb[bx + dx]);
       sa += d;
       sab += d * d;
     }
@@ -137,15 +129,13 @@ double zssd(const cv::Mat& a, const cv::Mat& b, int ax, int ay, int bx, int by, 
 
 /// The sub-pixel offset of the least cost along the row, within +-w px of xr0: the cost
 /// curve's minimum and a parabola through it. Empty when the minimum is on the border.
-std::optional<double> subPixelMinimum(const cv::Mat& L, const cv::Mat& R, int xl, int y, int xr0, int w, const Window& win,
-                                      double* least = nullptr) {
+std::optional<double> subPixelMinimum(const cv::Mat& L, const cv::Mat& R, int xl, int y, int xr0, int w, const Window& win) {
   std::vector<double> cost(static_cast<std::size_t>(2 * w + 1));
   for (int k = -w; k <= w; ++k) cost[static_cast<std::size_t>(k + w)] = zssd(L, R, xl, y, xr0 + k, y, win);
   const auto min_it = std::min_element(cost.begin(), cost.end());
   const int k = static_cast<int>(min_it - cost.begin()) - w;
   if (k == -w || k == w) return std::nullopt;
   const double c_m = cost[static_cast<std::size_t>(k + w - 1)], c_0 = *min_it, c_p = cost[static_cast<std::size_t>(k + w + 1)];
-  if (least) *least = c_0;
   const double denom = c_m - 2.0 * c_0 + c_p;
   const double delta = denom > 0.0 ? 0.5 * (c_m - c_p) / denom : 0.0;
   return static_cast<double>(k) + std::clamp(delta, -1.0, 1.0);
@@ -165,7 +155,7 @@ bool atDepthEdge(const cv::Mat& L, const cv::Mat& R, int xl, int y, int xr0, int
 
 }  // namespace
 
-void OrbStereoExtractor::matchAlongRows(StereoFeatures& out, const render::Image8& left, const render::Image8& right) const {
+void OrbStereoExtractor::matchStereo(StereoFeatures& out, const render::Image8& left, const render::Image8& right) const {
   const cv::Mat L = prepared(left), R = prepared(right);
   out.right_x.assign(out.keypoints.size(), -1.0f);
   out.depth.assign(out.keypoints.size(), -1.0f);
@@ -227,14 +217,8 @@ void OrbStereoExtractor::matchAlongRows(StereoFeatures& out, const render::Image
     // refinement with the whole patch within +-2 px of the scan's best, sub-pixel by a parabola
     const int xr0 = xl - (d_lo + best);
     const Window full{-r, r, -r, r};
-    double c_0 = 0.0;
-    const std::optional<double> offset = subPixelMinimum(L, R, xl, y, xr0, 2, full, &c_0);
+    const std::optional<double> offset = subPixelMinimum(L, R, xl, y, xr0, 2, full);
     if (!offset) continue;
-    if (params_.min_ncc > 0.0) {
-      const int xr = xr0 + static_cast<int>(std::lround(*offset));
-      const double e_l = zssd(L, L, xl, y, xl, y, full, true), e_r = zssd(R, R, xr, y, xr, y, full, true);
-      if (e_l <= 0.0 || e_r <= 0.0 || (e_l + e_r - c_0) / (2.0 * std::sqrt(e_l * e_r)) < params_.min_ncc) continue;
-    }
     if (atDepthEdge(L, R, xl, y, xr0, 3, r, *offset, params_.max_half_disparity_px)) continue;
     // the patch is centred on the rounded keypoint; the surface's disparity is the same at the keypoint
     const double disparity = static_cast<double>(xl - xr0) - *offset;
@@ -257,80 +241,6 @@ StereoFeatures OrbStereoExtractor::detectLeft(const render::Image8& left) const 
   out.right_x.assign(out.keypoints.size(), -1.0f);
   out.depth.assign(out.keypoints.size(), -1.0f);
   return out;
-}
-
-void OrbStereoExtractor::matchStereo(StereoFeatures& out, const render::Image8& left, const render::Image8& right) const {
-  if (params_.matching == StereoMatching::kRowSearch) {
-    matchAlongRows(out, left, right);
-    return;
-  }
-  const cv::Mat L = prepared(left), R = prepared(right);
-  cv::Mat right_desc;
-  const std::vector<cv::KeyPoint> right_kps = detect(detectionImage(right), right_desc);
-  out.right_x.assign(out.keypoints.size(), -1.0f);
-  out.depth.assign(out.keypoints.size(), -1.0f);
-  out.matched = 0;
-
-  // right keypoints by row band, for the search along rectified rows
-  std::vector<std::vector<std::size_t>> rows(static_cast<std::size_t>(right.height));
-  for (std::size_t j = 0; j < right_kps.size(); ++j) {
-    const double tol = params_.max_row_offset_px * std::pow(params_.scale_factor, right_kps[j].octave);
-    const int lo = std::max(0, static_cast<int>(std::floor(right_kps[j].pt.y - tol)));
-    const int hi = std::min(right.height - 1, static_cast<int>(std::ceil(right_kps[j].pt.y + tol)));
-    for (int y = lo; y <= hi; ++y) rows[static_cast<std::size_t>(y)].push_back(j);
-  }
-  const double bf = camera_.fx() * camera_.baseline;
-  const int r = params_.patch_radius, w = params_.refine_radius;
-  for (std::size_t i = 0; i < out.keypoints.size(); ++i) {
-    const cv::KeyPoint& kl = out.keypoints[i];
-    const int y = static_cast<int>(std::lround(kl.pt.y));
-    if (y < 0 || y >= right.height) continue;
-    int best = params_.max_hamming + 1, second = 256;
-    std::size_t best_j = 0;
-    for (std::size_t j : rows[static_cast<std::size_t>(y)]) {
-      const cv::KeyPoint& kr = right_kps[j];
-      const double disparity = kl.pt.x - kr.pt.x;
-      if (disparity < params_.min_disparity_px || disparity > params_.max_disparity_px) continue;
-      if (std::abs(kr.octave - kl.octave) > 1) continue;
-      const int d = cv::norm(out.descriptors.row(static_cast<int>(i)), right_desc.row(static_cast<int>(j)), cv::NORM_HAMMING);
-      if (d < best) {
-        // the previous best becomes the runner-up unless it is the same place
-        if (std::abs(right_kps[best_j].pt.x - kr.pt.x) > 2.0f) second = best;
-        best = d;
-        best_j = j;
-      } else if (d < second && std::abs(right_kps[best_j].pt.x - kr.pt.x) > 2.0f) {
-        second = d;
-      }
-    }
-    // unique matches only: repetitive texture along the row gives wrong disparities
-    if (best > params_.max_hamming || best > params_.uniqueness_ratio * second) continue;
-    // sub-pixel: zero-mean SSD along the row around the match, then a parabola through the minimum
-    const int xl = static_cast<int>(std::lround(kl.pt.x));
-    const int xr0 = static_cast<int>(std::lround(right_kps[best_j].pt.x));
-    const int margin = r + w + 1;
-    if (xl < margin || xl >= left.width - margin || y < r || y >= left.height - r || xr0 < margin ||
-        xr0 >= right.width - margin) {
-      continue;
-    }
-    const Window full{-r, r, -r, r};
-    double c_0 = 0.0;
-    const std::optional<double> offset = subPixelMinimum(L, R, xl, y, xr0, w, full, &c_0);
-    if (!offset) continue;  // minimum on the border: not a clear match
-    const int k = static_cast<int>(std::lround(*offset));
-    if (params_.min_ncc > 0.0) {
-      // zero-mean NCC from the SSD and the two patch energies: a patch straddling a depth
-      // edge (the two surfaces shift by different disparities) correlates poorly
-      const double e_l = zssd(L, L, xl, y, xl, y, full, true), e_r = zssd(R, R, xr0 + k, y, xr0 + k, y, full, true);
-      if (e_l <= 0.0 || e_r <= 0.0 || (e_l + e_r - c_0) / (2.0 * std::sqrt(e_l * e_r)) < params_.min_ncc) continue;
-    }
-    if (atDepthEdge(L, R, xl, y, xr0, w, r, *offset, params_.max_half_disparity_px)) continue;
-    const double xr = static_cast<double>(xr0) + *offset + (kl.pt.x - xl);
-    const double disparity = kl.pt.x - xr;
-    if (disparity < params_.min_disparity_px || disparity > params_.max_disparity_px) continue;
-    out.right_x[i] = static_cast<float>(xr);
-    out.depth[i] = static_cast<float>(bf / disparity);
-    ++out.matched;
-  }
 }
 
 }  // namespace clb::estimation::orb

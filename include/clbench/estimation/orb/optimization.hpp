@@ -12,7 +12,6 @@
 /// disparity_info 0, the right-image x as a pixel like u and v. A monocular one has none.
 /// Residuals are in pixels, u and v whitened by `info` = 1 / sigma^2 (sigma: the keypoint's
 /// pyramid scale, px).
-#include <optional>
 #include <vector>
 
 #include "clbench/core/geometry.hpp"
@@ -56,7 +55,7 @@ struct TiltPrior {
   double sigma_rad = 0.0;    ///< rad; <= 0: no prior
   Vec3 x_c = Vec3::Zero();   ///< unit, the world's x axis in the camera frame
   double heading_sigma_rad = 0.0;  ///< rad; <= 0: no heading prior
-  /// x_c is of a world-fixed reference (the gyro alone, HeadingSource::kGyro): a loop's or
+  /// x_c is of a world-fixed reference (the gyro alone, HeadingReference): a loop's or
   /// merge's correction of the map leaves it, as it corrects the map, not the reference
   bool heading_fixed = false;
   bool active() const { return sigma_rad > 0.0 && up_c.squaredNorm() > 0.0; }
@@ -71,43 +70,22 @@ struct TiltPrior {
 /// heading_sigma_rad > 0 the heading prior x_c = R_c_w e_x.
 TiltPrior tiltPrior(const SE3& T_c_w, double sigma_rad, double heading_sigma_rad = 0.0);
 
-/// A prior on a camera's position: the IMU-propagated prediction of its centre in the
-/// world, residual (c_w - centre_w) / sigma. It weighs a view by what it knows: a view of
-/// 100 points moves the pose where they say, one of 15 points on a dark wall only part of
-/// the way from the prediction.
-struct PositionPrior {
-  Vec3 centre_w = Vec3::Zero();  ///< m, the camera centre in the world
-  double sigma_m = 0.0;          ///< m; <= 0: no prior
-  bool active() const { return sigma_m > 0.0; }
-};
-
 struct PoseOnlyOptions {
   int rounds = 4;       ///< optimize, classify outliers, repeat
   int iterations = 10;  ///< Levenberg-Marquardt iterations per round
   TiltPrior tilt;       ///< inactive by default
-  PositionPrior position;  ///< inactive by default
-  bool covariance = false;  ///< also compute PoseOnlyResult::covariance_w_c
 };
 
 struct PoseOnlyResult {
   SE3 T_c_w = SE3::Identity();
   std::vector<bool> inlier;  ///< per observation, after the last round
   int inliers = 0;
-  /// The covariance of the camera pose T_w_c (position in the world, then the right
-  /// perturbation of R_w_c: R_w_c Exp(dtheta)) at the optimum: the inverse of the Gauss-
-  /// Newton information of the inliers' reprojection residuals and the active priors. The
-  /// priors belong in it: at a far wall the image alone cannot tell a turn from a slide, so
-  /// its position is loose along the slide; the tilt and heading priors, which held the
-  /// attitude in the optimization, fix the position there too. nullopt when not asked for
-  /// (PoseOnlyOptions::covariance) or singular.
-  std::optional<Mat6> covariance_w_c;
 };
 
 /// Optimizes T_c_w from `T_c_w0` against fixed world points `p_w[i]` seen at `obs[i]`.
 /// Observations whose chi-square exceeds kChi2Mono / kChi2Stereo after a round are left out
 /// of the next (and may come back); the robust loss is dropped in the last rounds as in the
-/// published design. An active `options.tilt` or `options.position` adds its residual to
-/// every round.
+/// published design. An active `options.tilt` adds its residuals to every round.
 /// Precondition: p_w.size() == obs.size().
 PoseOnlyResult optimizePose(const render::CameraParams& camera, const SE3& T_c_w0, const std::vector<Vec3>& p_w,
                             const std::vector<ImageObservation>& obs, const PoseOnlyOptions& options = {});

@@ -9,15 +9,8 @@
 
 namespace clb::estimation::orb {
 
-/// How a left feature finds its right-image match.
-enum class StereoMatching {
-  kDescriptor,  ///< ORB on the right image too; the nearest descriptor along the row, then patch refinement
-  kRowSearch,   ///< the left feature's patch searched along the right image's row over the disparity range
-};
-
 /// The stereo ORB front end (stereo_features.hpp).
 struct OrbStereoParams {
-  StereoMatching matching = StereoMatching::kRowSearch;
   int features = 1000;          ///< ORB features asked per image
   int levels = 8;               ///< pyramid levels
   double scale_factor = 1.2;    ///< pyramid scale between levels
@@ -30,15 +23,11 @@ struct OrbStereoParams {
   int contrast_tiles = 8;       ///< CLAHE tiles across the image's width (and its height)
   int grid_cols = 16;           ///< grid for spreading features over the image
   int grid_rows = 10;
-  int max_hamming = 64;         ///< largest descriptor distance of a stereo match
-  double uniqueness_ratio = 0.7;  ///< best distance (descriptor) or patch cost (row search) at most this times the runner-up elsewhere on the row
-  double max_row_offset_px = 2.0;  ///< at level 0, scaled by the level's factor
+  double uniqueness_ratio = 0.7;
   double min_disparity_px = 0.3;   ///< farther points are not triangulated (~130 m at 39.6 px m)
   double max_disparity_px = 120.0; ///< nearer than bf / 120 = 0.33 m is rejected
   int patch_radius = 7;         ///< patch half-size of the sub-pixel refinement (px)
   int row_search_step = 2;      ///< row_search: the scan samples every this-many-th patch pixel in x and y
-  int refine_radius = 4;        ///< +- px searched around the descriptor match
-  double min_ncc = 0.0;         ///< least zero-mean NCC of the refined match; 0: no test
   double max_half_disparity_px = 1.0;  ///< depth-edge test: half patches' disparity off the whole patch's by more rejects the match; 0: no test
 
   void visit(config::Visitor& v);
@@ -50,12 +39,6 @@ enum class TemporaryPoints {
   kAlways,    ///< candidates like the map points
   kFallback,  ///< matched after all map points: under a matching budget, only where the map cannot fill it
   kOff,       ///< never
-};
-
-/// The heading prior's reference (OrbParams::heading_prior_source).
-enum class HeadingSource {
-  kGyro,        ///< the gyro's orientation integrated from the start: drifts with the gyro only
-  kPrediction,  ///< the fused, IMU-propagated pose: drifts with the map it is fused from
 };
 
 struct OrbParams {
@@ -80,17 +63,9 @@ struct OrbParams {
   /// short losses while the path ran on; docs/estimators/orb.md "Lost after 1 s")
   int lost_after_failures = 30;
   double tilt_prior_sigma_deg = 0.1;    ///< deg, std dev of the IMU-propagated roll and pitch as a prior in pose-only optimization and local bundle adjustment (0: none)
-  /// where the heading prior comes from: kGyro, the gyro's orientation integrated from the
-  /// start (its std dev grows with the gyro's noise, GyroAttitude), heading_prior_sigma_deg
-  /// added to it; kPrediction, the IMU-propagated (fused) pose, heading_prior_sigma_deg
-  /// scaled by the episode's gyro
-  HeadingSource heading_prior_source = HeadingSource::kGyro;
-  double heading_prior_sigma_deg = 0.3;  ///< deg, std dev of the prior's heading beyond the gyro's (gyro), or of the IMU-propagated heading for a gyro like the ADIS16448 (prediction; noise density 4e-4 rad/s/sqrt(Hz), random walk 3e-6 rad/s^2/sqrt(Hz)), scaled by the larger ratio of the episode gyro's to those) (0: none)
-  /// m, std dev of the IMU-propagated camera centre as a prior in tracking's pose-only
-  /// optimization, for an accelerometer like the ADIS16448 (noise density 2.2563e-3
-  /// m/s^2/sqrt(Hz), random walk 8e-5 m/s^3/sqrt(Hz)), scaled by the larger ratio of the
-  /// episode accelerometer's to those; not after a failed frame, not in relocalization (0: none)
-  double position_prior_sigma_m = 0.0;
+  /// the heading prior's reference is the gyro's orientation integrated from the start
+  /// (GyroAttitude), whose own std dev grows with the gyro's noise
+  double heading_prior_sigma_deg = 0.3;
   double rest_max_motion_px = 0.5;      ///< a failed frame whose keypoints moved less than this (median) from those rest_window_frames frames back shows the camera at rest: a zero-velocity update (0: never)
   int rest_window_frames = 15;          ///< how many frames back the rest test looks (0.5 s at 30 Hz: 0.5 m at 1 m/s)
   TemporaryPoints temporary_points = TemporaryPoints::kAlways;  ///< the last frame's unmapped stereo points in the projection search
@@ -120,7 +95,6 @@ struct OrbParams {
   double reloc_max_jump_m = 1.5;  ///< largest distance of the recovered pose from the prediction, right after the last tracked frame
   bool reloc_from_tracking = true;  ///< a tracked pose refused only by max_prediction_offset_m, with reloc_min_inliers inliers within the bound, relocalizes
   double reloc_jump_growth_mps = 0.0;  ///< m/s: the bound grows by this per second since the last tracked frame (dead reckoning drifts)
-  bool reloc_keyframes_allowed = true;  ///< a relocalized frame may become a keyframe (false: only tracked ones)
 
   // loop closure
   bool loop_closure = true;          ///< after a keyframe, look for an old place it sees again and correct the map by a pose graph

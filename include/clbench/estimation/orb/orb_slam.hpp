@@ -78,9 +78,6 @@ enum class TrackState {
 struct TrackOutcome {
   TrackState state = TrackState::kInitializing;
   SE3 T_w_c = SE3::Identity();  ///< when tracked or relocalized
-  /// T_w_c's covariance from its pose-only optimization (PoseOnlyResult::covariance_w_c);
-  /// none at the map's start (the known pose) or a new start, or without setPoseCovariance
-  std::optional<Mat6> covariance_w_c;
   int inliers = 0;              ///< pose-only inliers (failed: of the last search's pose, which the quality test refused)
   double offset_m = -1.0;       ///< m, the last search's pose from the prediction; < 0: no pose (too few matches or inliers)
   bool keyframe = false;        ///< a keyframe was inserted
@@ -136,14 +133,10 @@ class OrbSlam {
 
   /// Tracks one frame from the predicted T_w_c; calls `ready()` exactly once, as soon as
   /// the outcome's pose is final (the map upkeep follows).
-  /// With `heading` (params' heading_prior_source gyro), the frame's heading prior is its
-  /// camera orientation, with its std dev added to heading_prior_sigma_deg.
+  /// With `heading` (the gyro's), the frame's heading prior is its camera orientation, with
+  /// its std dev added to heading_prior_sigma_deg; without, the frame has no heading prior.
   TrackOutcome process(const render::StereoImages& images, std::int64_t frame, const SE3& T_w_c_predicted,
                        const std::optional<HeadingReference>& heading, const std::function<void()>& ready);
-
-  /// Whether tracked and relocalized outcomes carry TrackOutcome::covariance_w_c (off: the
-  /// pose-only optimization skips computing it).
-  void setPoseCovariance(bool on) { pose_covariance_ = on; }
 
   const std::vector<KeyFrame>& keyframes() const { return keyframes_; }
   const std::vector<MapPoint>& points() const { return points_; }
@@ -212,7 +205,6 @@ class OrbSlam {
   int budget_;
   CandidateSelector selector_;
   bool lazy_stereo_;
-  bool pose_covariance_ = false;
   std::vector<KeyFrame> keyframes_;
   std::vector<MapPoint> points_;
   std::vector<int> recent_points_;

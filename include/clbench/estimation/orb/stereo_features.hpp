@@ -1,8 +1,9 @@
 #pragma once
 /// \file The stereo ORB front end of the `orb` and `gf` designs (our own implementation
 /// after the published ORB-SLAM2 stereo design, not that program): ORB features over an
-/// image pyramid on both images, spread over a grid, matched along rectified rows with
-/// sub-pixel refinement, giving each matched left feature its depth.
+/// image pyramid on the left image, spread over a grid; each left feature's patch searched
+/// along the right image's rectified row, with sub-pixel refinement and a depth-edge test,
+/// gives it its depth (the right image has no ORB features).
 ///
 /// Frames: the left camera's optical frame (z forward, x right, y down); the right
 /// camera is `baseline` along +x. Images must be rectified (the simulated rig is).
@@ -42,15 +43,15 @@ class OrbStereoExtractor {
   StereoFeatures extract(const render::Image8& left, const render::Image8& right) const;
   /// Left features only: keypoints and descriptors; right_x and depth all -1 (no match).
   StereoFeatures detectLeft(const render::Image8& left) const;
-  /// Matches the left features of `f` along the rows of `right`, filling right_x, depth and
-  /// matched. `left` must be the image `f` was detected on.
+  /// Matches the left features of `f` along the rows of `right` (each left patch searched
+  /// over the disparity range), filling right_x, depth and matched. `left` must be the
+  /// image `f` was detected on.
   void matchStereo(StereoFeatures& f, const render::Image8& left, const render::Image8& right) const;
 
  private:
   std::vector<cv::KeyPoint> detect(const cv::Mat& image, cv::Mat& descriptors) const;
   cv::Mat prepared(const render::Image8& image) const;  ///< the image as stereo matching sees it (blurred)
   cv::Mat detectionImage(const render::Image8& image) const;  ///< as corners and descriptors see it (blurred, equalized)
-  void matchAlongRows(StereoFeatures& f, const render::Image8& left, const render::Image8& right) const;
   OrbStereoParams params_;
   render::CameraParams camera_;
 };
