@@ -5,11 +5,11 @@ msckf:
   max_clones: 12             # sliding window (camera clones)
   min_track_length: 3        # clones a track needs to be used
   max_tracks_per_update: 40  # longest tracks used per frame
-  pixel_sigma: 1.0           # px
+  pixel_sigma_px: 1.0           # px
   chi2_gating: true          # 95 % test of each feature's projected residual
   triangulation_iterations: 10
-  min_depth: 0.2             # m
-  max_depth: 40.0            # m
+  min_depth_m: 0.2             # m
+  max_depth_m: 40.0            # m
   max_reprojection_px: 4.0   # px, RMS of a triangulated track
   lost_after_s: 1.0          # s without an accepted update: status lost (the controller stops)
   initial_sigma_p: 1.0e-3    # m
@@ -22,5 +22,5 @@ msckf:
     max_features: 150        # the feature budget
     window_px: 15            # px, Lucas-Kanade window (the tracker's default 21 costs ~3 ms more)
     pyramid_levels: 2
-    epsilon: 0.03            # px, Lucas-Kanade convergence step (0.01 costs ~10 % more CPU for no accuracy gain here)
+    epsilon_px: 0.03            # px, Lucas-Kanade convergence step (0.01 costs ~10 % more CPU for no accuracy gain here)
     max_iterations: 15

@@ -9,7 +9,7 @@ sliding_window:
     window_size: 10           # keyframes besides the newest frame
     max_iterations: 6         # Ceres iterations per frame
     linear_solver: dense_schur
-    pixel_sigma: 1.0          # px
+    pixel_sigma_px: 1.0          # px
     huber_sigmas: 1.5
     min_parallax_px: 10.0     # px, keyframe criterion
     min_tracked: 30

@@ -60,7 +60,7 @@ RunNees monteCarloRun(std::uint64_t seed, const std::vector<Vec3>& landmarks) {
   context.T_b_cr = rig.T_i_cr;
   Rng pixels = streams.stream("pixels");
   MsckfEstimator est(context, [&](const StereoFrame& f, const Mat3&) {
-    return testing::observe(landmarks, f.truth_T_w_b, rig, mp.pixel_sigma, &pixels);
+    return testing::observe(landmarks, f.truth_T_w_b, rig, mp.pixel_sigma_px, &pixels);
   }, false);
 
   sensors::Imu imu(ip, kG, streams);

@@ -26,7 +26,7 @@ void KltParams::visit(config::Visitor& v) {
   v.field("pyramid_levels", pyramid_levels, {.doc = "pyramid levels above the full image", .rule = inRange(0, 8)});
   v.field("window_px", window_px, {.unit = "px", .doc = "Lucas-Kanade window side (odd)", .rule = inRange(5, 101)});
   v.field("max_iterations", max_iterations, {.doc = "Lucas-Kanade iterations per level", .rule = inRange(1, 1000)});
-  v.field("epsilon", epsilon, {.unit = "px", .doc = "Lucas-Kanade convergence step", .rule = positive()});
+  v.field("epsilon_px", epsilon_px, {.unit = "px", .doc = "Lucas-Kanade convergence step", .rule = positive()});
   v.field("max_track_error", max_track_error,
           {.doc = "largest mean absolute patch difference (grey levels) of a Lucas-Kanade result", .rule = positive()});
   v.field("forward_backward_px", forward_backward_px,
@@ -111,7 +111,7 @@ std::vector<char> lucasKanade(const std::vector<cv::Mat>& from, const std::vecto
                               const std::vector<cv::Point2f>& p, std::vector<cv::Point2f>& q, const KltParams& params,
                               int levels) {
   const cv::Size win(params.window_px, params.window_px);
-  const cv::TermCriteria criteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, params.max_iterations, params.epsilon);
+  const cv::TermCriteria criteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, params.max_iterations, params.epsilon_px);
   std::vector<unsigned char> status;
   std::vector<float> err;
   cv::calcOpticalFlowPyrLK(from, to, p, q, status, err, win, levels, criteria, cv::OPTFLOW_USE_INITIAL_FLOW);

@@ -36,7 +36,7 @@ void propagateMean(ImuState& s, TimeNs t_ns, const Vec3& gyro, const Vec3& accel
 
 MsckfFilter::MsckfFilter(const MsckfParams& params, const ImuNoise& noise, const StereoRig& rig,
                          double focal_px)
-    : params_(params), noise_(noise), rig_(rig), sigma_normalized_(params.pixel_sigma / focal_px) {
+    : params_(params), noise_(noise), rig_(rig), sigma_normalized_(params.pixel_sigma_px / focal_px) {
   CLB_CHECK(focal_px > 0.0, "the focal length must be positive");
 }
 
@@ -193,8 +193,8 @@ bool MsckfFilter::trackConstraint(const Track& track, MatX& H, VecX& r, UpdateSt
     index.push_back(k);
     m += o.rows();
   }
-  const TriangulationLimits limits{params_.triangulation_iterations, params_.min_depth, params_.max_depth,
-                                   params_.max_reprojection_px * sigma_normalized_ / params_.pixel_sigma};
+  const TriangulationLimits limits{params_.triangulation_iterations, params_.min_depth_m, params_.max_depth_m,
+                                   params_.max_reprojection_px * sigma_normalized_ / params_.pixel_sigma_px};
   const std::optional<Vec3> p_f = triangulate(poses, track, rig_, limits);
   if (!p_f || m <= 3) {
     ++stats.rejected_triangulation;

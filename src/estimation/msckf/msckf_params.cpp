@@ -10,12 +10,12 @@ void MsckfParams::visit(config::Visitor& v) {
           {.doc = "clones a feature track needs to be used in an update", .rule = config::inRange(2, 100)});
   v.field("max_tracks_per_update", max_tracks_per_update,
           {.doc = "longest feature tracks used per frame (bounds the update's cost)", .rule = config::inRange(1, 10000)});
-  v.field("pixel_sigma", pixel_sigma, {.unit = "px", .doc = "noise of a feature position, each axis", .rule = positive()});
+  v.field("pixel_sigma_px", pixel_sigma_px, {.unit = "px", .doc = "noise of a feature position, each axis", .rule = positive()});
   v.field("chi2_gating", chi2_gating, {.doc = "reject a feature whose projected residual fails the 95 % chi-square test"});
   v.field("triangulation_iterations", triangulation_iterations,
           {.doc = "Gauss-Newton iterations of a feature position", .rule = config::inRange(1, 100)});
-  v.field("min_depth", min_depth, {.unit = "m", .doc = "nearest accepted feature depth, each camera", .rule = positive()});
-  v.field("max_depth", max_depth, {.unit = "m", .doc = "farthest accepted feature depth, anchor camera", .rule = positive()});
+  v.field("min_depth_m", min_depth_m, {.unit = "m", .doc = "nearest accepted feature depth, each camera", .rule = positive()});
+  v.field("max_depth_m", max_depth_m, {.unit = "m", .doc = "farthest accepted feature depth, anchor camera", .rule = positive()});
   v.field("max_reprojection_px", max_reprojection_px,
           {.unit = "px", .doc = "largest RMS reprojection error of a triangulated track", .rule = positive()});
   v.field("lost_after_s", lost_after_s,
@@ -28,7 +28,7 @@ void MsckfParams::visit(config::Visitor& v) {
   v.field("initial_sigma_bg", initial_sigma_bg, {.unit = "rad/s", .doc = "start gyro bias (mean zero)", .rule = positive()});
   v.field("initial_sigma_ba", initial_sigma_ba, {.unit = "m/s^2", .doc = "start accelerometer bias (mean zero)", .rule = positive()});
   v.field("klt", klt, {.doc = "stereo KLT front end; max_features is the feature budget"});
-  v.require(min_depth < max_depth, "max_depth", "must exceed min_depth");
+  v.require(min_depth_m < max_depth_m, "max_depth_m", "must exceed min_depth_m");
   v.require(min_track_length <= max_clones, "min_track_length", "must not exceed max_clones");
 }
 

@@ -31,11 +31,11 @@ void OrbStereoParams::visit(config::Visitor& v) {
   v.field("max_disparity_px", max_disparity_px, {.unit = "px", .rule = config::positive()});
   v.field("uniqueness_ratio", uniqueness_ratio, {.doc = "best patch cost at most this times the runner-up's more than 2 px away on the row",
                                                  .rule = inRange(0.1, 1.0)});
-  v.field("patch_radius", patch_radius, {.unit = "px", .doc = "patch half-size of the sub-pixel refinement", .rule = inRange(1, 15)});
+  v.field("patch_radius_px", patch_radius_px, {.unit = "px", .doc = "patch half-size of the sub-pixel refinement", .rule = inRange(1, 15)});
   v.field("max_half_disparity_px", max_half_disparity_px,
           {.unit = "px", .doc = "depth-edge test: largest disparity difference of a half patch (left, right, top, bottom) from the whole patch (0: no test)",
            .rule = config::atLeast(0)});
-  v.field("row_search_step", row_search_step,
+  v.field("row_search_step_px", row_search_step_px,
           {.unit = "px", .doc = "the row scan compares every this-many-th pixel of the patch in x and y (1: all); the refinement uses all",
            .rule = inRange(1, 4)});
   v.require(min_disparity_px < max_disparity_px, "max_disparity_px", "must be above min_disparity_px");
@@ -161,8 +161,8 @@ void OrbStereoExtractor::matchStereo(StereoFeatures& out, const render::Image8& 
   out.depth.assign(out.keypoints.size(), -1.0f);
   out.matched = 0;
   const double bf = camera_.fx() * camera_.baseline;
-  const int r = params_.patch_radius;
-  const int step = params_.row_search_step;
+  const int r = params_.patch_radius_px;
+  const int step = params_.row_search_step_px;
   const int margin = r + 3;  // the refinement and the half-patch test look up to 3 px beyond the scan's best
   // the scan's samples: every `step`-th pixel of the patch in both directions
   std::vector<int> offsets;  // dy * stride + dx in the right image

@@ -25,7 +25,7 @@ void WindowParams::visit(config::Visitor& v) {
   v.field("max_iterations", max_iterations, {.doc = "Ceres iterations per frame (caps the latency)", .rule = config::inRange(1, 100)});
   v.field("linear_solver", linear_solver, {.doc = "Ceres linear solver: dense_schur or sparse_schur",
                                            .rule = config::oneOf({"dense_schur", "sparse_schur"})});
-  v.field("pixel_sigma", pixel_sigma, {.unit = "px", .doc = "reprojection noise", .rule = positive()});
+  v.field("pixel_sigma_px", pixel_sigma_px, {.unit = "px", .doc = "reprojection noise", .rule = positive()});
   v.field("huber_sigmas", huber_sigmas, {.doc = "Huber kernel width in reprojection sigmas", .rule = positive()});
   v.field("min_parallax_px", min_parallax_px, {.unit = "px", .doc = "mean parallax that makes the second-newest frame a keyframe", .rule = atLeast(0)});
   v.field("min_tracked", min_tracked, {.doc = "fewer tracks common to the last two frames also make a keyframe", .rule = atLeast(0)});
@@ -148,7 +148,7 @@ struct SlidingWindow::Impl {
   Impl(const WindowParams& p, const ImuNoise& n, double g, double f, const SE3& cl, const SE3& cr)
       : params(p), noise(n), gravity(g), focal_px(f), T_i_cl(cl), T_i_cr(cr), T_cr_cl(cr.inverse() * cl) {}
 
-  double sqrtInfo() const { return focal_px / params.pixel_sigma; }
+  double sqrtInfo() const { return focal_px / params.pixel_sigma_px; }
 
   Frame* frameById(std::int64_t id) const {
     for (const auto& f : frames) {
@@ -223,7 +223,7 @@ struct SlidingWindow::Impl {
     for (const MarginalFactor& f : set.factors) {
       double r[2];
       f.cost->Evaluate(f.blocks.data(), r, nullptr);
-      worst = std::max(worst, std::hypot(r[0], r[1]) * params.pixel_sigma);
+      worst = std::max(worst, std::hypot(r[0], r[1]) * params.pixel_sigma_px);
     }
     return worst;
   }

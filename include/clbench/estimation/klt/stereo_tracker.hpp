@@ -37,7 +37,7 @@ struct KltParams {
   int pyramid_levels = 3;          ///< pyramid levels above the full image (0 = none)
   int window_px = 21;              ///< px, side of the Lucas-Kanade window (odd)
   int max_iterations = 30;         ///< Lucas-Kanade iterations per level
-  double epsilon = 0.01;           ///< px, Lucas-Kanade convergence step
+  double epsilon_px = 0.01;           ///< px, Lucas-Kanade convergence step
   double max_track_error = 30.0;   ///< mean absolute patch difference (grey levels) above
                                    ///< which a Lucas-Kanade result is rejected
   double forward_backward_px = 1.0;  ///< px, largest forward-backward disagreement of a

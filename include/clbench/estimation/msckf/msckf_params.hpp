@@ -11,11 +11,11 @@ struct MsckfParams {
   int max_clones = 12;              ///< sliding window length (camera clones)
   int min_track_length = 3;         ///< clones a track needs to be used in an update
   int max_tracks_per_update = 40;   ///< longest tracks used per frame; the others wait or are dropped
-  double pixel_sigma = 1.0;         ///< px, noise of a feature position (each axis)
+  double pixel_sigma_px = 1.0;         ///< px, noise of a feature position (each axis)
   bool chi2_gating = true;          ///< Mahalanobis test of each feature's projected residual
   int triangulation_iterations = 10;  ///< Gauss-Newton iterations of a feature's position
-  double min_depth = 0.2;           ///< m, nearest accepted feature depth (each camera)
-  double max_depth = 40.0;          ///< m, farthest accepted feature depth (anchor camera)
+  double min_depth_m = 0.2;           ///< m, nearest accepted feature depth (each camera)
+  double max_depth_m = 40.0;          ///< m, farthest accepted feature depth (anchor camera)
   double max_reprojection_px = 4.0; ///< px, largest RMS reprojection error of a triangulated track
   double lost_after_s = 1.0;        ///< s without an accepted visual update after which the status is lost
   double initial_sigma_p = 1e-3;    ///< m, start position

@@ -26,8 +26,8 @@ struct OrbStereoParams {
   double uniqueness_ratio = 0.7;
   double min_disparity_px = 0.3;   ///< farther points are not triangulated (~130 m at 39.6 px m)
   double max_disparity_px = 120.0; ///< nearer than bf / 120 = 0.33 m is rejected
-  int patch_radius = 7;         ///< patch half-size of the sub-pixel refinement (px)
-  int row_search_step = 2;      ///< row_search: the scan samples every this-many-th patch pixel in x and y
+  int patch_radius_px = 7;         ///< patch half-size of the sub-pixel refinement (px)
+  int row_search_step_px = 2;      ///< row_search: the scan samples every this-many-th patch pixel in x and y
   double max_half_disparity_px = 1.0;  ///< depth-edge test: half patches' disparity off the whole patch's by more rejects the match; 0: no test
 
   void visit(config::Visitor& v);

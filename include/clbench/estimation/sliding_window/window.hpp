@@ -28,7 +28,7 @@ struct WindowParams {
   int window_size = 10;           ///< keyframes kept besides the newest frame
   int max_iterations = 6;         ///< Ceres iterations per frame (caps the latency)
   std::string linear_solver = "dense_schur";  ///< dense_schur or sparse_schur
-  double pixel_sigma = 1.0;       ///< px, reprojection noise
+  double pixel_sigma_px = 1.0;       ///< px, reprojection noise
   double huber_sigmas = 1.5;      ///< Huber kernel width, in reprojection sigmas
   double min_parallax_px = 10.0;  ///< mean parallax that makes the second-newest frame a keyframe
   int min_tracked = 30;           ///< fewer common tracks also make it a keyframe
