@@ -31,6 +31,53 @@ double number(const nlohmann::json& row, const std::string& key) {
   return it != row.end() && it->is_number() ? it->get<double>() : kNaN;
 }
 
+/// A database row as the report reads it: the task's outcome and the summary.json fields
+/// (sim::Summary members, in the columns flattenSummary names) that the tables use. "?"
+/// and NaN where the row has none: a task that crashed has only the fields known before
+/// the run (mode, imu, trajectory, speed, estimator).
+struct ResultRow {
+  std::string status;      ///< task_status
+  std::string run_dir;     ///< task_run_dir
+  std::string config;      ///< task_config
+  std::string mode;        ///< Summary::mode
+  std::string imu;         ///< Summary::imu
+  std::string trajectory;  ///< Summary::trajectory
+  std::string estimator;   ///< Summary::estimator
+  double speed_mps;        ///< m/s, Summary::speed_mps
+  double latency_mean_ms;  ///< ms, Summary::latency_ms.mean_ms
+  double tracking_rmse_m;  ///< m, Summary::tracking.rmse_m
+  double aligned_rmse_m;   ///< m, Summary::estimation.aligned_rmse_m
+
+  /// The task ran to its end (ok or failed), not crashed or still running.
+  bool finished() const { return status == "ok" || status == "failed"; }
+  /// The headline metric of a table of `table_mode`: the aligned estimation error open
+  /// loop, the tracking error closed loop.
+  double metric(const std::string& table_mode) const { return table_mode == "open" ? aligned_rmse_m : tracking_rmse_m; }
+};
+
+/// The column of the results database that ResultRow::metric reads.
+const char* metricColumn(const std::string& table_mode) {
+  return table_mode == "open" ? "estimation.aligned_rmse_m" : "tracking.rmse_m";
+}
+
+std::vector<ResultRow> resultRows(const std::vector<nlohmann::json>& rows) {
+  std::vector<ResultRow> out;
+  for (const nlohmann::json& row : rows) {
+    out.push_back({.status = text(row, "task_status"),
+                   .run_dir = text(row, "task_run_dir"),
+                   .config = text(row, "task_config"),
+                   .mode = text(row, "mode"),
+                   .imu = text(row, "imu"),
+                   .trajectory = text(row, "trajectory"),
+                   .estimator = text(row, "estimator"),
+                   .speed_mps = number(row, "speed_mps"),
+                   .latency_mean_ms = number(row, "latency_ms.mean"),
+                   .tracking_rmse_m = number(row, metricColumn("closed")),
+                   .aligned_rmse_m = number(row, metricColumn("open"))});
+  }
+  return out;
+}
+
 std::string fixed(double x, const char* fmt) {
   if (!std::isfinite(x)) return "-";
   char buf[48];
@@ -95,26 +142,26 @@ std::vector<ReportTable> buildTables(const std::vector<nlohmann::json>& rows, do
   };
   std::vector<ReportTable> tables;
   std::vector<std::map<std::pair<std::size_t, std::size_t>, std::vector<Sample>>> samples;  // per table: (row, estimator)
-  for (const nlohmann::json& row : rows) {
-    const std::string status = text(row, "task_status");
-    if (status != "ok" && status != "failed" && status != "error") continue;
-    const std::string mode = text(row, "mode"), imu = text(row, "imu");
+  for (const ResultRow& row : resultRows(rows)) {
+    if (!row.finished() && row.status != "error") continue;
+    const std::string& mode = row.mode;
+    const std::string& imu = row.imu;
     auto t = std::find_if(tables.begin(), tables.end(), [&](const ReportTable& x) { return x.mode == mode && x.imu == imu; });
     if (t == tables.end()) {
       ReportTable fresh;
       fresh.mode = mode;
       fresh.imu = imu;
-      fresh.metric = mode == "open" ? "estimation.aligned_rmse_m" : "tracking.rmse_m";
+      fresh.metric = metricColumn(mode);
       fresh.title = mode == "open" ? "Open-loop estimation error (aligned RMSE in m; latency in ms), IMU " + imu
                                    : "Closed-loop tracking RMSE (m; latency in ms), IMU " + imu;
       tables.push_back(fresh);
       samples.emplace_back();
       t = tables.end() - 1;
     }
-    const std::size_t r = indexOf(t->rows, std::make_pair(text(row, "trajectory"), number(row, "speed_mps")));
-    const std::size_t e = indexOf(t->estimators, text(row, "estimator"));
+    const std::size_t r = indexOf(t->rows, std::make_pair(row.trajectory, row.speed_mps));
+    const std::size_t e = indexOf(t->estimators, row.estimator);
     samples[static_cast<std::size_t>(t - tables.begin())][{r, e}].push_back(
-        {number(row, t->metric), number(row, "latency_ms.mean"), status == "ok"});
+        {row.metric(mode), row.latency_mean_ms, row.status == "ok"});
   }
   for (std::size_t ti = 0; ti < tables.size(); ++ti) {
     ReportTable& t = tables[ti];
@@ -219,12 +266,11 @@ std::vector<unsigned char> renderBoxPlotPng(const std::vector<nlohmann::json>& r
   speeds.erase(std::unique(speeds.begin(), speeds.end()), speeds.end());
   std::map<std::pair<std::size_t, std::size_t>, std::vector<double>> groups;
   double v_max = 0.0;
-  for (const nlohmann::json& row : rows) {
-    const std::string status = text(row, "task_status");
-    if ((status != "ok" && status != "failed") || text(row, "mode") != table.mode || text(row, "imu") != table.imu) continue;
-    const double v = number(row, table.metric);
-    const auto s = std::find(speeds.begin(), speeds.end(), number(row, "speed_mps"));
-    const auto e = std::find(table.estimators.begin(), table.estimators.end(), text(row, "estimator"));
+  for (const ResultRow& row : resultRows(rows)) {
+    if (!row.finished() || row.mode != table.mode || row.imu != table.imu) continue;
+    const double v = row.metric(table.mode);
+    const auto s = std::find(speeds.begin(), speeds.end(), row.speed_mps);
+    const auto e = std::find(table.estimators.begin(), table.estimators.end(), row.estimator);
     if (!std::isfinite(v) || s == speeds.end() || e == table.estimators.end()) continue;
     groups[{static_cast<std::size_t>(s - speeds.begin()), static_cast<std::size_t>(e - table.estimators.begin())}].push_back(v);
     v_max = std::max(v_max, v);
@@ -283,11 +329,10 @@ std::vector<unsigned char> renderLatencyPlotPng(const std::vector<nlohmann::json
   // per estimator: latency (0.1 ms steps) -> metric values
   std::vector<std::map<long, std::vector<double>>> points(table.estimators.size());
   std::vector<long> latencies;
-  for (const nlohmann::json& row : rows) {
-    const std::string status = text(row, "task_status");
-    if ((status != "ok" && status != "failed") || text(row, "mode") != table.mode || text(row, "imu") != table.imu) continue;
-    const double v = number(row, table.metric), latency_ms = number(row, "latency_ms.mean");
-    const auto e = std::find(table.estimators.begin(), table.estimators.end(), text(row, "estimator"));
+  for (const ResultRow& row : resultRows(rows)) {
+    if (!row.finished() || row.mode != table.mode || row.imu != table.imu) continue;
+    const double v = row.metric(table.mode), latency_ms = row.latency_mean_ms;
+    const auto e = std::find(table.estimators.begin(), table.estimators.end(), row.estimator);
     if (!std::isfinite(v) || !std::isfinite(latency_ms) || e == table.estimators.end()) continue;
     const long key = std::lround(latency_ms * 10.0);
     points[static_cast<std::size_t>(e - table.estimators.begin())][key].push_back(v);
@@ -324,19 +369,18 @@ std::string renderPathOverlayPng(const std::vector<nlohmann::json>& rows, const 
                speedText(speed) + " m/s, actual paths of all repeats";
   std::vector<control::PlotSeries> paths;
   std::vector<bool> labelled(table.estimators.size(), false);
-  for (const nlohmann::json& r : rows) {
-    const std::string status = text(r, "task_status");
-    if ((status != "ok" && status != "failed") || text(r, "mode") != table.mode || text(r, "imu") != table.imu ||
-        text(r, "trajectory") != trajectory || number(r, "speed_mps") != speed) {
+  for (const ResultRow& r : resultRows(rows)) {
+    if (!r.finished() || r.mode != table.mode || r.imu != table.imu || r.trajectory != trajectory ||
+        r.speed_mps != speed) {
       continue;
     }
-    const auto e = std::find(table.estimators.begin(), table.estimators.end(), text(r, "estimator"));
-    const std::filesystem::path run_dir = sweep_dir / text(r, "task_run_dir");
+    const auto e = std::find(table.estimators.begin(), table.estimators.end(), r.estimator);
+    const std::filesystem::path run_dir = sweep_dir / r.run_dir;
     if (e == table.estimators.end() || !std::filesystem::is_regular_file(run_dir / "actual.tum")) continue;
     if (plot.series.empty()) {
       // the first task gives the walls and the desired path (the same for every task of the row)
       sim::Experiment experiment;
-      config::loadText(text(r, "task_config"), (run_dir / "task_config").string(), experiment);
+      config::loadText(r.config, (run_dir / "task_config").string(), experiment);
       for (const world::WallSpec& wall : experiment.world.walls) {
         const double yaw = degToRad(wall.yaw_deg);
         const Vec2 half = 0.5 * wall.length * Vec2(std::cos(yaw), std::sin(yaw));

@@ -10,8 +10,6 @@
 #include <unistd.h>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
 #include "clbench/core/files.hpp"
 #include "clbench/sim/run_directory.hpp"
 #include "common/cli_runner.hpp"
@@ -35,15 +33,17 @@ TEST(CliRun, WritesACompleteRunDirectory) {
                         "events.log", "trajectory.png", "error.png"}) {
     EXPECT_TRUE(fs::exists(dir / f)) << f;
   }
-  const auto s = nlohmann::json::parse(clb::readFile(dir / "summary.json"));
-  EXPECT_EQ(s["status"], "ok");
-  EXPECT_EQ(s["imu"], "mpu6000");
-  EXPECT_EQ(s["seed"], 4);
-  EXPECT_DOUBLE_EQ(s["speed_mps"].get<double>(), 1.5);
-  EXPECT_EQ(s["estimation"]["alignment"], "posyaw");
-  EXPECT_TRUE(s["estimation"]["aligned_rmse_m"].is_number());
-  EXPECT_LE(s["estimation"]["aligned_rmse_m"].get<double>(), s["estimation"]["rmse_m"].get<double>() + 1e-9);
-  EXPECT_EQ(s["estimation"]["relative"].size(), 4u);
+  const std::string text = clb::readFile(dir / "summary.json");
+  const clb::sim::Summary s = clb::sim::readSummary(dir / "summary.json");
+  EXPECT_EQ(s.toText(), text);  // read back, written again: the same bytes
+  EXPECT_EQ(s.status, "ok");
+  EXPECT_EQ(s.imu, "mpu6000");
+  EXPECT_EQ(s.seed, 4u);
+  EXPECT_DOUBLE_EQ(s.speed_mps.value(), 1.5);
+  EXPECT_EQ(s.estimation.alignment, "posyaw");
+  ASSERT_TRUE(s.estimation.aligned_rmse_m.has_value());
+  EXPECT_LE(*s.estimation.aligned_rmse_m, s.estimation.rmse_m.value() + 1e-9);
+  EXPECT_EQ(s.estimation.relative.size(), 4u);
   // the saved config runs again as it is
   const Result again = runCli("run " + (dir / "config.yaml").string() + " --out " + (dir / "again").string());
   EXPECT_EQ(again.code, 0) << again.out;
@@ -107,7 +107,7 @@ TEST_F(CliOut, AnEarlierRunDirectoryIsReplacedWhole) {
   ASSERT_EQ(runCli("run default" + kCheap + " --seed 3 --out " + run.string()).code, 0);
   const Result again = runCli("run default" + kCheap + " --seed 5 --out " + run.string());
   ASSERT_EQ(again.code, 0) << again.out;
-  EXPECT_EQ(nlohmann::json::parse(clb::readFile(run / "summary.json"))["seed"], 5);
+  EXPECT_EQ(clb::sim::readSummary(run / "summary.json").seed, 5u);
   EXPECT_EQ(entries(), std::vector<std::string>{"run"});
 }
 
@@ -150,7 +150,7 @@ TEST_F(CliOut, ATrailingSlashNamesTheFolderItself) {
   // and an earlier run named with a slash is replaced, not nested into
   const Result again = runCli("run default" + kCheap + " --seed 9 --out " + (root_ / "new").string() + "//");
   ASSERT_EQ(again.code, 0) << again.out;
-  EXPECT_EQ(nlohmann::json::parse(clb::readFile(root_ / "new" / "summary.json"))["seed"], 9);
+  EXPECT_EQ(clb::sim::readSummary(root_ / "new" / "summary.json").seed, 9u);
   EXPECT_TRUE(clb::sim::isRunDirectory(root_ / "new"));
   EXPECT_EQ(entries(), std::vector<std::string>{"new"});
 }
