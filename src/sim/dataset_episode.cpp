@@ -4,21 +4,17 @@
 #include <chrono>
 #include <filesystem>
 #include <map>
-#include <queue>
 
 #include "clbench/core/error.hpp"
 #include "clbench/core/files.hpp"
 #include "clbench/core/log.hpp"
 #include "clbench/estimation/estimator.hpp"
 #include "clbench/sim/run_directory.hpp"
-#include "sim/schedule.hpp"
+#include "sim/scheduler.hpp"
 
 namespace clb::sim {
 namespace fs = std::filesystem;
 namespace {
-
-using internal::Event;
-using internal::Kind;
 
 /// The ground truth as a truth source: interpolated, held at its ends.
 class GroundTruth final : public estimation::TruthSource {
@@ -63,6 +59,56 @@ Experiment adapted(const io::EurocSequence& sequence, const Experiment& experime
   return e;
 }
 
+/// A recording as the Scheduler's source: the recorded IMU samples and frames at their
+/// stamps (the stereo pair read and rectified when the estimator uses images), the ground
+/// truth when the sequence has it, and an output tick at which nothing is controlled.
+class Recording final : public internal::EventSource {
+ public:
+  Recording(const io::EurocSequence& sequence, const CameraSetup& cameras, const GroundTruth* truth,
+            bool load_images, const RateSchedule& tick_clock)
+      : sequence_(sequence), cameras_(cameras), truth_(truth), load_images_(load_images), tick_clock_(tick_clock) {}
+
+  std::optional<TimeNs> imuTime(std::int64_t k) const override {
+    if (static_cast<std::size_t>(k) >= sequence_.imu_samples.size()) return std::nullopt;
+    return sequence_.imu_samples[static_cast<std::size_t>(k)].t_ns;
+  }
+  std::optional<TimeNs> frameTime(std::int64_t k) const override {
+    if (static_cast<std::size_t>(k) >= sequence_.cam0_images.size()) return std::nullopt;
+    return sequence_.cam0_images[static_cast<std::size_t>(k)].t_ns;
+  }
+  std::optional<TimeNs> tickTime(std::int64_t k) const override { return tick_clock_.at(k); }
+
+  sensors::ImuSample imu(std::int64_t k, TimeNs) override {
+    return sequence_.imu_samples[static_cast<std::size_t>(k)];
+  }
+  estimation::StereoFrame frame(std::int64_t k, TimeNs t) override {
+    estimation::StereoFrame frame{.index = k,
+                                  .t_ns = t,
+                                  .images = nullptr,
+                                  .truth_T_w_b = truth_ ? truth_->poseNow(t) : SE3::Identity()};
+    if (load_images_) {
+      const auto i = static_cast<std::size_t>(k);
+      auto images = std::make_shared<render::StereoImages>();
+      images->left = cameras_.rectifier.rectify(io::readEurocImage(sequence_, 0, i), 0);
+      images->right = cameras_.rectifier.rectify(io::readEurocImage(sequence_, 1, i), 1);
+      frame.images = std::move(images);
+    }
+    return frame;
+  }
+  std::optional<SE3> truth(TimeNs t) const override {
+    if (!truth_) return std::nullopt;
+    return truth_->poseNow(t);
+  }
+  std::string tick(TimeNs, const estimation::Estimate*, const std::optional<SE3>&) override { return {}; }
+
+ private:
+  const io::EurocSequence& sequence_;
+  const CameraSetup& cameras_;
+  const GroundTruth* truth_;
+  bool load_images_;
+  RateSchedule tick_clock_;
+};
+
 }  // namespace
 
 std::optional<RestingStart> restingStart(const std::vector<sensors::ImuSample>& samples, const SE3& T_b_imu,
@@ -103,9 +149,6 @@ EpisodeRecord runDatasetEpisode(const io::EurocSequence& sequence, const Experim
   const RandomStreams streams(e.seed);
   EpisodeRecord rec;
   rec.start_motion = "recorded";
-  auto log_event = [&](TimeNs t, const std::string& kind, const std::string& text) {
-    rec.events.push_back(internal::eventStamp(t) + " " + kind + " " + text);
-  };
 
   const estimation::EstimatorContext context{.params = &e.estimator,
                                              .imu = &e.imu,
@@ -152,95 +195,20 @@ EpisodeRecord runDatasetEpisode(const io::EurocSequence& sequence, const Experim
     log::warning("dataset ", sequence.mav0.string(),
                  ": the IMU is not at rest in the first 0.5 s, so the start attitude is not levelled (identity) and the gyro bias starts at zero");
   }
-  estimator->initialize(initial);
-  log_event(begin_ns, "start",
-            "estimator " + e.estimator.id + " on " + sequence.mav0.string() +
-                (truth ? " (with ground truth)" : " (no ground truth)"));
-
-  std::priority_queue<Event, std::vector<Event>, std::greater<>> queue;
-  std::int64_t seq = 0;
-  auto push = [&](TimeNs t, Kind kind, std::int64_t index) {
-    queue.push(Event{t, kind, seq++, index});
-  };
-  if (!sequence.imu_samples.empty()) push(sequence.imu_samples.front().t_ns, Kind::kImu, 0);
-  push(begin_ns, Kind::kCamera, 0);
-  push(tick_clock.at(0), Kind::kControl, 0);
-  internal::VisualPath visual(e.latency, streams, push);
-
-  log::Progress progress("dataset " + sequence.mav0.parent_path().filename().string(),
-                         toSeconds(end_ns - begin_ns),
-                         options.progress && log::interactiveTerminal());
-  TimeNs last_valid_tick = -1;
-  TimeNs now = begin_ns;
-  while (!queue.empty() && queue.top().t_ns <= end_ns && rec.failure.empty()) {
-    const Event ev = queue.top();
-    queue.pop();
-    now = ev.t_ns;
-    const auto k = static_cast<std::size_t>(ev.index);
-    switch (ev.kind) {
-      case Kind::kImu: {
-        const sensors::ImuSample& m = sequence.imu_samples[k];
-        if (options.on_imu) options.on_imu(m);
-        estimator->addImu(m);
-        if (k + 1 < sequence.imu_samples.size())
-          push(sequence.imu_samples[k + 1].t_ns, Kind::kImu, ev.index + 1);
-        break;
-      }
-      case Kind::kCamera: {
-        estimation::StereoFrame frame{.index = ev.index,
-                                      .t_ns = now,
-                                      .images = nullptr,
-                                      .truth_T_w_b = truth ? truth->poseNow(now) : SE3::Identity()};
-        if (load_images) {
-          auto images = std::make_shared<render::StereoImages>();
-          images->left = cameras.rectifier.rectify(io::readEurocImage(sequence, 0, k), 0);
-          images->right = cameras.rectifier.rectify(io::readEurocImage(sequence, 1, k), 1);
-          frame.images = std::move(images);
-        }
-        if (options.on_frame) options.on_frame(frame);
-        visual.capture(std::move(frame), now);
-        if (k + 1 < sequence.cam0_images.size())
-          push(sequence.cam0_images[k + 1].t_ns, Kind::kCamera, ev.index + 1);
-        break;
-      }
-      case Kind::kVisualStart:
-        visual.start(*estimator, now);
-        break;
-      case Kind::kDelivery:
-        estimator->deliver(visual.takeDelivery(ev.index));
-        break;
-      case Kind::kControl: {
-        const std::optional<estimation::Estimate> est = estimator->estimate(now);
-        const bool valid = est && estimator->status() == estimation::EstimatorStatus::kTracking &&
-                           est->T_w_b.matrix().allFinite();
-        if (truth) rec.actual.push_back({now, truth->poseNow(now)});
-        if (valid) {
-          rec.estimate.push_back({est->t_ns, est->T_w_b});
-          if (last_valid_tick >= 0) rec.valid_estimate_ns += now - last_valid_tick;
-          last_valid_tick = now;
-          if (truth && (est->T_w_b.translation() - truth->poseNow(now).translation()).norm() >
-                           e.failure.max_estimate_error_m) {
-            rec.failure = "diverged: estimate more than " +
-                          std::to_string(e.failure.max_estimate_error_m) +
-                          " m from the ground truth";
-          }
-        } else {
-          last_valid_tick = -1;
-          if (est && !est->T_w_b.matrix().allFinite())
-            rec.failure = "diverged: non-finite estimate";
-        }
-        progress.update(toSeconds(now - begin_ns));
-        push(tick_clock.at(ev.index + 1), Kind::kControl, ev.index + 1);
-        break;
-      }
-    }
-  }
-  progress.finish();
-  rec.end_ns = now;
-  if (!rec.failure.empty()) log_event(rec.end_ns, "failure", rec.failure);
-  log_event(rec.end_ns, "end",
-            "estimator status " + std::string(estimation::statusName(estimator->status())));
-  rec.frames = visual.timings();
+  Recording recording(sequence, cameras, truth ? &*truth : nullptr, load_images, tick_clock);
+  internal::Scheduler scheduler(
+      e.latency, streams,
+      {.start_ns = begin_ns,
+       .end_ns = end_ns,
+       .max_estimate_error_m = e.failure.max_estimate_error_m,
+       .truth_name = "ground truth",
+       .start_text = "estimator " + e.estimator.id + " on " + sequence.mav0.string() +
+                     (truth ? " (with ground truth)" : " (no ground truth)"),
+       .progress_label = "dataset " + sequence.mav0.parent_path().filename().string(),
+       .progress = options.progress,
+       .on_imu = options.on_imu,
+       .on_frame = options.on_frame});
+  scheduler.run(*estimator, initial, recording, rec);
   rec.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   return rec;
 }

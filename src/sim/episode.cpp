@@ -2,29 +2,22 @@
 
 #include <chrono>
 #include <cmath>
-#include <map>
 #include <memory>
-#include <queue>
-#include <sstream>
 
 #include "clbench/control/desired_trajectory.hpp"
 #include "clbench/control/tracking.hpp"
 #include "clbench/core/error.hpp"
-#include "clbench/core/log.hpp"
 #include "clbench/dynamics/robot_dynamics.hpp"
 #include "clbench/estimation/estimator.hpp"
 #include "clbench/render/renderer.hpp"
 #include "clbench/sensors/imu.hpp"
 #include "clbench/world/world.hpp"
-#include "sim/schedule.hpp"
+#include "sim/scheduler.hpp"
 
 namespace clb::sim {
 namespace {
 
 using estimation::Estimator;
-
-using internal::Event;
-using internal::Kind;
 
 class DynamicsTruth final : public estimation::TruthSource {
  public:
@@ -36,15 +29,106 @@ class DynamicsTruth final : public estimation::TruthSource {
   const dynamics::RobotDynamics& robot_;
 };
 
+/// The closed loop as the Scheduler's source: the ODE plant stepped up to each instant
+/// (the start phase's open-loop commands at the physics rate), the IMU from the true motion
+/// through the noise model, the renderer at the true camera pose, and at each tick the
+/// controller (fed the estimate, closed loop, or the truth, open loop) and the world check.
+class Plant final : public internal::EventSource {
+ public:
+  struct Setup {
+    const Experiment* experiment = nullptr;
+    dynamics::RobotDynamics* robot = nullptr;
+    const control::ReferenceTrajectory* reference = nullptr;
+    estimation::StartMotion motion = estimation::StartMotion::kStatic;
+    TimeNs trajectory_start_ns = 0;  ///< end of the start phase
+    TimeNs circle_end_ns = 0;        ///< end of the start circle
+    double circle_rate = 0.0;        ///< m/s and rad/s of the start circle
+    const render::Renderer* renderer = nullptr;  ///< null: frames without images
+  };
+
+  Plant(const Setup& setup, const RandomStreams& streams)
+      : s_(setup),
+        e_(*setup.experiment),
+        robot_(*setup.robot),
+        truth_(robot_),
+        T_b_imu_(e_.robot.imu_mount.T_b_s()),
+        T_b_cl_(e_.robot.left_camera_mount.T_b_s()),
+        imu_clock_(e_.imu.update_rate, 0),
+        camera_clock_(e_.camera.rate_hz, 0),
+        control_clock_(e_.controller.tracking.rate_hz, setup.trajectory_start_ns),
+        imu_noise_(e_.imu, streams, "imu"),
+        imu_prev_(robot_.frameStateAt(T_b_imu_, 0)),
+        pixel_rng_(streams.stream("pixels")) {}
+
+  const estimation::TruthSource& truthSource() const { return truth_; }
+
+  // the first IMU sample reads the interval after t = 0
+  std::optional<TimeNs> imuTime(std::int64_t k) const override { return imu_clock_.at(k + 1); }
+  std::optional<TimeNs> frameTime(std::int64_t k) const override { return camera_clock_.at(k); }
+  std::optional<TimeNs> tickTime(std::int64_t k) const override { return control_clock_.at(k); }
+
+  void advanceTo(TimeNs t) override {
+    while (robot_.time() < t) {
+      if (robot_.time() < s_.trajectory_start_ns) {
+        const bool circling = s_.motion == estimation::StartMotion::kCircle && robot_.time() < s_.circle_end_ns;
+        robot_.command(circling ? s_.circle_rate : 0.0, circling ? s_.circle_rate : 0.0);
+      }
+      robot_.step();
+    }
+  }
+
+  sensors::ImuSample imu(std::int64_t, TimeNs t) override {
+    const dynamics::FrameState curr = robot_.frameStateAt(T_b_imu_, t);
+    const sensors::ImuSample sample = imu_noise_.apply(sensors::idealImuSample(imu_prev_, curr, e_.robot.gravity));
+    imu_prev_ = curr;
+    return sample;
+  }
+
+  estimation::StereoFrame frame(std::int64_t k, TimeNs t) override {
+    estimation::StereoFrame frame{.index = k, .t_ns = t, .images = nullptr, .truth_T_w_b = truth_.poseNow(t)};
+    if (s_.renderer) {
+      frame.images = std::make_shared<render::StereoImages>(
+          s_.renderer->renderStereo(frame.truth_T_w_b * T_b_cl_, pixel_rng_, false));
+    }
+    return frame;
+  }
+
+  std::optional<SE3> truth(TimeNs t) const override { return truth_.poseNow(t); }
+
+  std::string tick(TimeNs t, const estimation::Estimate* est, const std::optional<SE3>& T_true) override {
+    control::VelocityCommand command;
+    if (e_.mode == LoopMode::kOpen) {
+      command = control::trackingCommand(Pose2::fromSE3(*T_true), t, *s_.reference, e_.controller.tracking);
+    } else if (est) {
+      command = control::trackingCommand(Pose2::fromSE3(est->T_w_b), est->t_ns, *s_.reference, e_.controller.tracking);
+    }  // else no estimate: stop
+    robot_.command(command.v, command.w);
+    if (T_true->translation().head<2>().norm() > e_.failure.world_radius_m) {
+      return "left the world: more than " + std::to_string(e_.failure.world_radius_m) + " m from the origin";
+    }
+    return {};
+  }
+
+  TimeNs endNs(TimeNs) const override { return robot_.time(); }
+
+ private:
+  Setup s_;
+  const Experiment& e_;
+  dynamics::RobotDynamics& robot_;
+  DynamicsTruth truth_;
+  SE3 T_b_imu_, T_b_cl_;
+  RateSchedule imu_clock_, camera_clock_, control_clock_;
+  sensors::ImuNoiseModel imu_noise_;
+  dynamics::FrameState imu_prev_;
+  Rng pixel_rng_;
+};
+
 }  // namespace
 
 EpisodeRecord runEpisode(const Experiment& e, const EpisodeOptions& options) {
   const auto wall_start = std::chrono::steady_clock::now();
   EpisodeRecord rec;
   const RandomStreams streams(e.seed);
-  auto log_event = [&](TimeNs t, const std::string& kind, const std::string& text) {
-    rec.events.push_back(internal::eventStamp(t) + " " + kind + " " + text);
-  };
 
   // ---- the estimator and its start phase
   const SE3 T_b_imu = e.robot.imu_mount.T_b_s();
@@ -78,9 +162,8 @@ EpisodeRecord runEpisode(const Experiment& e, const EpisodeOptions& options) {
   const control::ReferenceTrajectory& reference = desired.reference;
   rec.planned_end_ns = reference.endTime();
   dynamics::RobotDynamics robot(e.robot, control::startPoseWorld(e.trajectory), 0, e.seed);
-  DynamicsTruth truth(robot);
   // the desired path lies in the plane base_link drives in (its height at rest)
-  const double base_z = truth.poseNow(0).translation().z();
+  const double base_z = robot.frameStateAt(SE3::Identity(), 0).T_w_f.translation().z();
   for (const control::ReferenceState& s : reference.samples()) rec.desired.push_back({s.t_ns, s.T_w_b.toSE3(base_z)});
   const TimeNs step_ns = robot.stepNs();
   const RateSchedule control_clock(e.controller.tracking.rate_hz, t_traj);
@@ -91,116 +174,39 @@ EpisodeRecord runEpisode(const Experiment& e, const EpisodeOptions& options) {
   }
 
   // ---- sensors
-  const RateSchedule imu_clock(e.imu.update_rate, 0);
-  const RateSchedule camera_clock(e.camera.rate_hz, 0);
-  sensors::ImuNoiseModel imu_noise(e.imu, streams, "imu");
-  dynamics::FrameState imu_prev = robot.frameStateAt(T_b_imu, 0);
   const bool render_images = estimator->usesImages() || options.render_images;
   std::unique_ptr<world::World> world_model;
   std::unique_ptr<render::Renderer> renderer;
-  Rng pixel_rng = streams.stream("pixels");
   if (render_images) {
     world_model = std::make_unique<world::World>(world::buildWorld(e.world));
     renderer = std::make_unique<render::Renderer>(*world_model, e.camera);
   }
   rec.rendered = render_images;
+  Plant plant({.experiment = &e,
+               .robot = &robot,
+               .reference = &reference,
+               .motion = motion,
+               .trajectory_start_ns = t_traj,
+               .circle_end_ns = circle_end,
+               .circle_rate = kCircleRate,
+               .renderer = renderer.get()},
+              streams);
 
-  // ---- the visual path
-
-  estimator->initialize({.t_ns = 0, .T_w_b = truth.poseNow(0), .v_w = Vec3::Zero(), .truth = &truth});
-  log_event(0, "start", "estimator " + e.estimator.id + ", start motion " + rec.start_motion);
-
-  std::priority_queue<Event, std::vector<Event>, std::greater<>> queue;
-  std::int64_t seq = 0;
-  auto push = [&](TimeNs t, Kind kind, std::int64_t index) { queue.push(Event{t, kind, seq++, index}); };
-  push(imu_clock.at(1), Kind::kImu, 1);
-  push(camera_clock.at(0), Kind::kCamera, 0);
-  push(control_clock.at(0), Kind::kControl, 0);
-  internal::VisualPath visual(e.latency, streams, push);
-
-  const TimeNs end_ns = std::min(reference.endTime(), options.stop_ns);
-  log::Progress progress("episode " + e.name, toSeconds(end_ns), options.progress && log::interactiveTerminal());
-  control::VelocityCommand command;
-  TimeNs last_valid_tick = -1;
-
-  while (!queue.empty() && queue.top().t_ns <= end_ns && rec.failure.empty()) {
-    const Event ev = queue.top();
-    queue.pop();
-    const TimeNs t = ev.t_ns;
-    // the start phase drives open loop, command by command at the physics rate
-    while (robot.time() < t) {
-      if (robot.time() < t_traj) {
-        const bool circling = motion == estimation::StartMotion::kCircle && robot.time() < circle_end;
-        robot.command(circling ? kCircleRate : 0.0, circling ? kCircleRate : 0.0);
-      }
-      robot.step();
-    }
-    switch (ev.kind) {
-      case Kind::kImu: {
-        const dynamics::FrameState curr = robot.frameStateAt(T_b_imu, t);
-        const sensors::ImuSample sample = imu_noise.apply(sensors::idealImuSample(imu_prev, curr, e.robot.gravity));
-        if (options.on_imu) options.on_imu(sample);
-        estimator->addImu(sample);
-        imu_prev = curr;
-        push(imu_clock.at(ev.index + 1), Kind::kImu, ev.index + 1);
-        break;
-      }
-      case Kind::kCamera: {
-        estimation::StereoFrame frame{.index = ev.index, .t_ns = t, .images = nullptr, .truth_T_w_b = truth.poseNow(t)};
-        if (render_images) {
-          frame.images = std::make_shared<render::StereoImages>(
-              renderer->renderStereo(frame.truth_T_w_b * T_b_cl, pixel_rng, false));
-        }
-        if (options.on_frame) options.on_frame(frame);
-        visual.capture(std::move(frame), t);
-        push(camera_clock.at(ev.index + 1), Kind::kCamera, ev.index + 1);
-        break;
-      }
-      case Kind::kVisualStart:
-        visual.start(*estimator, t);
-        break;
-      case Kind::kDelivery:
-        estimator->deliver(visual.takeDelivery(ev.index));
-        break;
-      case Kind::kControl: {
-        const SE3 T_true = truth.poseNow(t);
-        const std::optional<estimation::Estimate> est = estimator->estimate(t);
-        const bool valid = est && estimator->status() == estimation::EstimatorStatus::kTracking &&
-                           est->T_w_b.matrix().allFinite();
-        rec.actual.push_back({t, T_true});
-        if (valid) {
-          rec.estimate.push_back({est->t_ns, est->T_w_b});
-          if (last_valid_tick >= 0) rec.valid_estimate_ns += t - last_valid_tick;
-          last_valid_tick = t;
-          if ((est->T_w_b.translation() - T_true.translation()).norm() > e.failure.max_estimate_error_m) {
-            rec.failure = "diverged: estimate more than " + std::to_string(e.failure.max_estimate_error_m) + " m from the truth";
-          }
-        } else {
-          last_valid_tick = -1;
-          if (est && !est->T_w_b.matrix().allFinite()) rec.failure = "diverged: non-finite estimate";
-        }
-        if (e.mode == LoopMode::kOpen) {
-          command = control::trackingCommand(Pose2::fromSE3(T_true), t, reference, e.controller.tracking);
-        } else if (valid) {
-          command = control::trackingCommand(Pose2::fromSE3(est->T_w_b), est->t_ns, reference, e.controller.tracking);
-        } else {
-          command = {};  // no estimate: stop
-        }
-        robot.command(command.v, command.w);
-        if (T_true.translation().head<2>().norm() > e.failure.world_radius_m) {
-          rec.failure = "left the world: more than " + std::to_string(e.failure.world_radius_m) + " m from the origin";
-        }
-        progress.update(toSeconds(t));
-        push(control_clock.at(ev.index + 1), Kind::kControl, ev.index + 1);
-        break;
-      }
-    }
-  }
-  progress.finish();
-  rec.end_ns = robot.time();
-  if (!rec.failure.empty()) log_event(rec.end_ns, "failure", rec.failure);
-  log_event(rec.end_ns, "end", "estimator status " + std::string(estimation::statusName(estimator->status())));
-  rec.frames = visual.timings();
+  // ---- the run
+  internal::Scheduler scheduler(
+      e.latency, streams,
+      {.start_ns = 0,
+       .end_ns = std::min(reference.endTime(), options.stop_ns),
+       .max_estimate_error_m = e.failure.max_estimate_error_m,
+       .truth_name = "truth",
+       .start_text = "estimator " + e.estimator.id + ", start motion " + rec.start_motion,
+       .progress_label = "episode " + e.name,
+       .progress = options.progress,
+       .on_imu = options.on_imu,
+       .on_frame = options.on_frame});
+  scheduler.run(*estimator,
+                {.t_ns = 0, .T_w_b = plant.truthSource().poseNow(0), .v_w = Vec3::Zero(), .truth = &plant.truthSource()},
+                plant, rec);
   rec.ode_messages = robot.odeMessageCount();
   rec.embree_errors = renderer ? renderer->stats().embree_errors : 0;
   rec.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();

@@ -1,9 +1,8 @@
 #pragma once
 #include <functional>
 #include <map>
-// Internal to clb::sim: the pieces both schedulers share, the closed-loop episode
-// (episode.cpp) and the open-loop dataset run (dataset_episode.cpp): the event order at
-// one instant, the events.log stamp, and one frame through the estimator's slow path.
+// Internal to clb::sim: the pieces of the Scheduler (scheduler.hpp): the event order at one
+// instant, the events.log stamp, and one frame through the estimator's slow path.
 #include <string>
 
 #include "clbench/estimation/estimator.hpp"

@@ -1,0 +1,104 @@
+#include "sim/scheduler.hpp"
+
+#include <queue>
+#include <vector>
+
+#include "clbench/core/log.hpp"
+#include "sim/schedule.hpp"
+
+namespace clb::sim::internal {
+
+Scheduler::Scheduler(const LatencyParams& latency, const RandomStreams& streams,
+                     SchedulerSettings settings)
+    : latency_(latency), streams_(streams), settings_(std::move(settings)) {}
+
+void Scheduler::run(estimation::Estimator& estimator, const estimation::InitialState& initial,
+                    EventSource& source, EpisodeRecord& rec) {
+  auto log_event = [&](TimeNs t, const std::string& kind, const std::string& text) {
+    rec.events.push_back(eventStamp(t) + " " + kind + " " + text);
+  };
+  estimator.initialize(initial);
+  log_event(settings_.start_ns, "start", settings_.start_text);
+
+  std::priority_queue<Event, std::vector<Event>, std::greater<>> queue;
+  std::int64_t seq = 0;
+  auto push = [&](TimeNs t, Kind kind, std::int64_t index) {
+    queue.push(Event{t, kind, seq++, index});
+  };
+  // the next element of a stream, if it has one
+  auto push_next = [&](const std::optional<TimeNs>& t, Kind kind, std::int64_t index) {
+    if (t) push(*t, kind, index);
+  };
+  push_next(source.imuTime(0), Kind::kImu, 0);
+  push_next(source.frameTime(0), Kind::kCamera, 0);
+  push_next(source.tickTime(0), Kind::kControl, 0);
+  VisualPath visual(latency_, streams_, push);
+
+  const TimeNs origin = settings_.start_ns;
+  log::Progress progress(settings_.progress_label, toSeconds(settings_.end_ns - origin),
+                         settings_.progress && log::interactiveTerminal());
+  TimeNs last_valid_tick = -1;
+  TimeNs now = settings_.start_ns;
+  while (!queue.empty() && queue.top().t_ns <= settings_.end_ns && rec.failure.empty()) {
+    const Event ev = queue.top();
+    queue.pop();
+    now = ev.t_ns;
+    source.advanceTo(now);
+    switch (ev.kind) {
+      case Kind::kImu: {
+        const sensors::ImuSample sample = source.imu(ev.index, now);
+        if (settings_.on_imu) settings_.on_imu(sample);
+        estimator.addImu(sample);
+        push_next(source.imuTime(ev.index + 1), Kind::kImu, ev.index + 1);
+        break;
+      }
+      case Kind::kCamera: {
+        estimation::StereoFrame frame = source.frame(ev.index, now);
+        if (settings_.on_frame) settings_.on_frame(frame);
+        visual.capture(std::move(frame), now);
+        push_next(source.frameTime(ev.index + 1), Kind::kCamera, ev.index + 1);
+        break;
+      }
+      case Kind::kVisualStart:
+        visual.start(estimator, now);
+        break;
+      case Kind::kDelivery:
+        estimator.deliver(visual.takeDelivery(ev.index));
+        break;
+      case Kind::kControl: {
+        const std::optional<estimation::Estimate> est = estimator.estimate(now);
+        const bool valid = est && estimator.status() == estimation::EstimatorStatus::kTracking &&
+                           est->T_w_b.matrix().allFinite();
+        const std::optional<SE3> truth = source.truth(now);
+        if (truth) rec.actual.push_back({now, *truth});
+        if (valid) {
+          rec.estimate.push_back({est->t_ns, est->T_w_b});
+          if (last_valid_tick >= 0) rec.valid_estimate_ns += now - last_valid_tick;
+          last_valid_tick = now;
+          if (truth && (est->T_w_b.translation() - truth->translation()).norm() >
+                           settings_.max_estimate_error_m) {
+            rec.failure = "diverged: estimate more than " +
+                          std::to_string(settings_.max_estimate_error_m) + " m from the " +
+                          settings_.truth_name;
+          }
+        } else {
+          last_valid_tick = -1;
+          if (est && !est->T_w_b.matrix().allFinite()) rec.failure = "diverged: non-finite estimate";
+        }
+        if (std::string failure = source.tick(now, valid ? &*est : nullptr, truth); !failure.empty())
+          rec.failure = std::move(failure);
+        progress.update(toSeconds(now - origin));
+        push_next(source.tickTime(ev.index + 1), Kind::kControl, ev.index + 1);
+        break;
+      }
+    }
+  }
+  progress.finish();
+  rec.end_ns = source.endNs(now);
+  if (!rec.failure.empty()) log_event(rec.end_ns, "failure", rec.failure);
+  log_event(rec.end_ns, "end",
+            "estimator status " + std::string(estimation::statusName(estimator.status())));
+  rec.frames = visual.timings();
+}
+
+}  // namespace clb::sim::internal
