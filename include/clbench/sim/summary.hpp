@@ -144,10 +144,11 @@ struct Summary {
   nlohmann::json toJson() const;
   /// The text of summary.json: toJson().dump(2) and a newline.
   std::string toText() const;
-  /// Reads a summary.json object. Fields that a clbench build never wrote as optional
-  /// must be present and of their type; unknown keys are refused. Throws InvalidArgument
-  /// naming the field and what is wrong ("tracking.rmse_m: expected a number or null,
-  /// got string").
+  /// Reads a summary.json object: every field that every clbench build wrote must be
+  /// present and of its type (a plain double member also reads null, as NaN: that is how
+  /// nlohmann::json writes a non-finite number), and an unknown key is refused, so
+  /// toJson() gives the object back. Throws InvalidArgument naming the field and what is wrong ("tracking.rmse_m:
+  /// expected a number or null, got string").
   static Summary fromJson(const nlohmann::json& j);
 
   bool operator==(const Summary&) const = default;
