@@ -102,25 +102,30 @@ TEST(KltTracker, FrameToFrameShiftIsRecoveredSubPixel) {
   const BlobTexture tex(1);
   const Vec2 shift(2.3, -1.6);
   const render::Image8 a = shifted(tex, Vec2::Zero()), b = shifted(tex, shift);
-  // with the rotation (identity): two-point RANSAC; without: fundamental-matrix RANSAC
-  for (const Mat3* R : {&kIdentity, static_cast<const Mat3*>(nullptr)}) {
-    StereoKltTracker tracker(noiseFreeParams(), smallCamera());
-    const TrackedFrame f0 = tracker.track(a, a, nullptr);
-    ASSERT_GE(f0.features.size(), 120u);
-    EXPECT_EQ(f0.stats.added, static_cast<int>(f0.features.size()));
-    const TrackedFrame f1 = tracker.track(b, b, R);
-    EXPECT_GE(f1.stats.tracked, static_cast<int>(0.9 * static_cast<double>(f0.features.size())));
-    EXPECT_FALSE(f1.stats.rotation_only);
-    const auto first = byId(f0);
-    std::vector<double> errors;
-    for (const FeatureObservation& o : f1.features) {
-      if (o.track_length < 2) continue;
-      errors.push_back((o.left_px - first.at(o.id).left_px - shift).norm());
+  // with the rotation (identity): two-point RANSAC; without: fundamental-matrix RANSAC;
+  // with the forward-backward check (1 px) and without it (forward_backward_px 0)
+  for (const double forward_backward_px : {1.0, 0.0}) {
+    for (const Mat3* R : {&kIdentity, static_cast<const Mat3*>(nullptr)}) {
+      KltParams params = noiseFreeParams();
+      params.forward_backward_px = forward_backward_px;
+      StereoKltTracker tracker(params, smallCamera());
+      const TrackedFrame f0 = tracker.track(a, a, nullptr);
+      ASSERT_GE(f0.features.size(), 120u);
+      EXPECT_EQ(f0.stats.added, static_cast<int>(f0.features.size()));
+      const TrackedFrame f1 = tracker.track(b, b, R);
+      EXPECT_GE(f1.stats.tracked, static_cast<int>(0.9 * static_cast<double>(f0.features.size())));
+      EXPECT_FALSE(f1.stats.rotation_only);
+      const auto first = byId(f0);
+      std::vector<double> errors;
+      for (const FeatureObservation& o : f1.features) {
+        if (o.track_length < 2) continue;
+        errors.push_back((o.left_px - first.at(o.id).left_px - shift).norm());
+      }
+      ASSERT_EQ(static_cast<int>(errors.size()), f1.stats.tracked);
+      std::sort(errors.begin(), errors.end());
+      EXPECT_LT(errors[errors.size() / 2], 0.05);
+      EXPECT_LT(errors.back(), 0.25);
     }
-    ASSERT_EQ(static_cast<int>(errors.size()), f1.stats.tracked);
-    std::sort(errors.begin(), errors.end());
-    EXPECT_LT(errors[errors.size() / 2], 0.05);
-    EXPECT_LT(errors.back(), 0.25);
   }
 }
 

@@ -174,6 +174,51 @@ TEST(MsckfEstimator, AVisualResultReachesTheOutputOnlyWhenDelivered) {
   EXPECT_LT((delivered.T_w_b.translation() - path.at(now).T_w_f.translation()).norm(), 0.05);
 }
 
+// chi2_gating (shipped: true) rejects the tracks whose projected residual fails the 95 %
+// test; off, every triangulated track is used. Both track a figure eight with 1 px noise.
+TEST(MsckfEstimator, WithoutChi2GatingNoTrackIsRejectedByTheTest) {
+  const testing::FigureEight path;
+  const std::vector<Vec3> landmarks = testing::ringLandmarks(300, 7);
+  for (const bool gating : {true, false}) {
+    ContextParts parts;
+    parts.params.msckf.chi2_gating = gating;
+    const EstimatorContext context = parts.context();
+    Rng pixels = RandomStreams(3).stream("pixels");
+    const StereoRig rig = testing::testRig();
+    const FrontEnd front_end = [&](const StereoFrame& f, const Mat3&) {
+      return testing::observe(landmarks, f.truth_T_w_b, rig, 1.0, &pixels);
+    };
+    MsckfEstimator est(context, front_end, false);
+    dynamics::FrameState prev = path.at(0);
+    est.initialize({.t_ns = 0, .T_w_b = prev.T_w_f, .v_w = prev.v_w});
+    const RateSchedule imu(200.0), camera_clock(30.0);
+    std::int64_t frame = 0;
+    int used = 0, rejected = 0;
+    for (int k = 1; k <= 400; ++k) {
+      const dynamics::FrameState s = path.at(imu.at(k));
+      est.addImu(sensors::idealImuSample(prev, s, kG));
+      prev = s;
+      while (camera_clock.at(frame) <= s.t_ns) {
+        RecordingMark mark;
+        const TimeNs t_c = camera_clock.at(frame);
+        est.deliver(est.processFrame({.index = frame, .t_ns = t_c, .truth_T_w_b = path.at(t_c).T_w_f}, mark));
+        used += est.lastUpdate().tracks_used;
+        rejected += est.lastUpdate().rejected_gating;
+        ++frame;
+      }
+    }
+    ASSERT_EQ(est.status(), EstimatorStatus::kTracking) << gating;
+    EXPECT_GT(used, 0) << gating;
+    if (gating) {
+      EXPECT_GT(rejected, 0);  // 5 % of the tracks fail the 95 % test by chance
+    } else {
+      EXPECT_EQ(rejected, 0);
+    }
+    const TimeNs now = imu.at(400);
+    EXPECT_LT((est.estimate(now)->T_w_b.translation() - path.at(now).T_w_f.translation()).norm(), 0.05) << gating;
+  }
+}
+
 TEST(MsckfEstimator, IsLostWhileNoUpdateIsAcceptedAndRecovers) {
   const testing::FigureEight path;
   const std::vector<Vec3> landmarks = testing::ringLandmarks(300, 7);

@@ -45,6 +45,7 @@ struct Drive {
 };
 
 struct Setup {
+  bool loop_closure = true;
   bool map_merge = true;
   bool turn_in_the_dark = true;  ///< false: straight on in the dark and after
   bool relocalization = false;   ///< off: the loss must end in a new start
@@ -57,6 +58,7 @@ Drive drive(const Setup& setup) {
   const testing::RenderedOffice scene;
   OrbParams p;
   if (!setup.relocalization) p.reloc_min_inliers = 1000000;
+  p.loop_closure = setup.loop_closure;
   p.map_merge = setup.map_merge;
   p.reloc_from_tracking = setup.reloc_from_tracking;
   p.reloc_max_jump_m = setup.reloc_max_jump_m;
@@ -145,6 +147,18 @@ TEST(OrbMapMerge, WithoutMapMergeTheNewMapStaysInTheDriftedWorld) {
   EXPECT_FALSE(d.one_map);
   // the drift stays (0.36 m)
   std::printf("without map merge: %.4f m tracked position error at the end\n", d.end_error_m);
+  EXPECT_GT(d.end_error_m, 0.25);
+}
+
+TEST(OrbMapMerge, WithoutLoopClosureNoOldMapIsSearched) {
+  // loop_closure off (shipped: on) turns the search for old places off, and with it the
+  // map merge that is one of its outcomes: the new map stays in the drifted world
+  const Drive d = drive({.loop_closure = false});
+  ASSERT_GE(d.new_start_at, 0) << "no new start";
+  EXPECT_EQ(d.corrections, 0);
+  EXPECT_EQ(d.times.merges, 0);
+  EXPECT_EQ(d.times.loops, 0);
+  EXPECT_FALSE(d.one_map);
   EXPECT_GT(d.end_error_m, 0.25);
 }
 

@@ -2,6 +2,8 @@
 // stereo observations of random landmarks with pixel noise.
 #include <gtest/gtest.h>
 
+#include <string>
+
 #include "clbench/core/random.hpp"
 #include "clbench/estimation/sliding_window/window.hpp"
 #include "clbench/sensors/imu.hpp"
@@ -64,38 +66,63 @@ struct Scene {
 
 NavState truthAt(TimeNs t) { return testing::navStateOf(motion(t)); }
 
-TEST(SlidingWindowOptimizer, TracksASyntheticMotion) {
+struct Tracked {
+  NavState est;
+  int keyframes = 0, drops = 0;
+};
+
+/// `end_ns` of the synthetic motion through the window with `linear_solver`.
+Tracked track(const Vec3& gyro_bias, const std::string& linear_solver, TimeNs end_ns) {
   Rng rng(3);
   const Scene scene(rng);
   WindowParams params;
   params.window_size = 6;
   params.initial_sigma_bg = 0.01;
+  params.linear_solver = linear_solver;
   SlidingWindow window(params, ImuNoise{}, kGravity, kFocal, leftMount(), rightMount());
-  const Vec3 gyro_bias(0.003, -0.002, 0.004);
   window.start(truthAt(0));
-  int keyframes = 0, drops = 0;
-  NavState est;
+  Tracked out;
   TimeNs t_imu = 0;
-  for (TimeNs t = 0; t <= 3'000'000'000; t += kFrameStep) {
+  for (TimeNs t = 0; t <= end_ns; t += kFrameStep) {
     for (; t_imu + kImuStep <= t; t_imu += kImuStep) {
       const auto m = sensors::idealImuSample(motion(t_imu), motion(t_imu + kImuStep), kGravity);
       window.addImu(m.t_ns, m.gyro + gyro_bias, m.accel);
     }
     window.beginFrame(t);
-    est = window.optimize(scene.observe(makeSE3(truthAt(t).q_w_i, truthAt(t).p_w), rng));
-    if (window.stats().frames == params.window_size + 1) (window.stats().keyframe ? keyframes : drops)++;
+    out.est = window.optimize(scene.observe(makeSE3(truthAt(t).q_w_i, truthAt(t).p_w), rng));
+    if (window.stats().frames == params.window_size + 1) (window.stats().keyframe ? out.keyframes : out.drops)++;
     window.slide();
     if (t > 0) {
-      ASSERT_GT(window.stats().landmarks, 50) << "t " << toSeconds(t);
+      EXPECT_GT(window.stats().landmarks, 50) << "t " << toSeconds(t);
     }
   }
+  return out;
+}
+
+TEST(SlidingWindowOptimizer, TracksASyntheticMotion) {
+  const Vec3 gyro_bias(0.003, -0.002, 0.004);
+  const Tracked r = track(gyro_bias, "dense_schur", 3'000'000'000);
+  const NavState& est = r.est;
   const NavState truth = truthAt(3'000'000'000);
   EXPECT_LT((est.p_w - truth.p_w).norm(), 0.03);
   EXPECT_LT(radToDeg(angleBetween(est.q_w_i, truth.q_w_i)), 0.3);
   EXPECT_LT((est.v_w - truth.v_w).norm(), 0.03);
   EXPECT_LT((est.b_g - gyro_bias).norm(), 1e-3);
-  EXPECT_GT(keyframes, 0);
-  EXPECT_GT(drops, 0);
+  EXPECT_GT(r.keyframes, 0);
+  EXPECT_GT(r.drops, 0);
+}
+
+// linear_solver sparse_schur (Ceres' sparse Schur complement; shipped: dense_schur) solves
+// the same problem: over 1 s, the same keyframe decisions and the same state to 0.1 mm
+TEST(SlidingWindowOptimizer, TheSparseSchurSolverGivesTheDenseOnesEstimate) {
+  const Vec3 gyro_bias(0.003, -0.002, 0.004);
+  const Tracked dense = track(gyro_bias, "dense_schur", 1'000'000'000);
+  const Tracked sparse = track(gyro_bias, "sparse_schur", 1'000'000'000);
+  EXPECT_EQ(sparse.keyframes, dense.keyframes);
+  EXPECT_EQ(sparse.drops, dense.drops);
+  EXPECT_LT((sparse.est.p_w - dense.est.p_w).norm(), 1e-4);
+  EXPECT_LT(angleBetween(sparse.est.q_w_i, dense.est.q_w_i), 1e-5);
+  EXPECT_LT((sparse.est.v_w - dense.est.v_w).norm(), 1e-4);
 }
 
 }  // namespace
