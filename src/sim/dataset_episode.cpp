@@ -66,7 +66,11 @@ class Recording final : public internal::EventSource {
  public:
   Recording(const io::EurocSequence& sequence, const CameraSetup& cameras, const GroundTruth* truth,
             bool load_images, const RateSchedule& tick_clock)
-      : sequence_(sequence), cameras_(cameras), truth_(truth), load_images_(load_images), tick_clock_(tick_clock) {}
+      : sequence_(sequence),
+        cameras_(cameras),
+        truth_(truth),
+        load_images_(load_images),
+        tick_clock_(tick_clock) {}
 
   std::optional<TimeNs> imuTime(std::int64_t k) const override {
     if (static_cast<std::size_t>(k) >= sequence_.imu_samples.size()) return std::nullopt;
@@ -99,7 +103,9 @@ class Recording final : public internal::EventSource {
     if (!truth_) return std::nullopt;
     return truth_->poseNow(t);
   }
-  std::string tick(TimeNs, const estimation::Estimate*, const std::optional<SE3>&) override { return {}; }
+  std::string tick(TimeNs, const estimation::Estimate*, const std::optional<SE3>&) override {
+    return {};
+  }
 
  private:
   const io::EurocSequence& sequence_;
@@ -181,19 +187,20 @@ EpisodeRecord runDatasetEpisode(const io::EurocSequence& sequence, const Experim
   rec.planned_end_ns = end_ns;
   const RateSchedule tick_clock(e.controller.tracking.rate_hz, begin_ns);
 
-
   estimation::InitialState initial{.t_ns = begin_ns};
   if (truth) {
     initial.T_w_b = truth->poseNow(begin_ns);
     initial.v_w = truth->velocityNow(begin_ns);
     initial.truth = &*truth;
   } else if (const std::optional<RestingStart> rest =
-                 restingStart(sequence.imu_samples, sequence.imu.T_b_imu, begin_ns, 500'000'000, e.robot.gravity)) {
+                 restingStart(sequence.imu_samples, sequence.imu.T_b_imu, begin_ns, 500'000'000,
+                              e.robot.gravity)) {
     initial.T_w_b.linear() = rest->R_w_b;
     initial.gyro_bias = rest->gyro_bias;
   } else {
     log::warning("dataset ", sequence.mav0.string(),
-                 ": the IMU is not at rest in the first 0.5 s, so the start attitude is not levelled (identity) and the gyro bias starts at zero");
+                 ": the IMU is not at rest in the first 0.5 s, so the start attitude is not "
+                 "levelled (identity) and the gyro bias starts at zero");
   }
   Recording recording(sequence, cameras, truth ? &*truth : nullptr, load_images, tick_clock);
   internal::Scheduler scheduler(

@@ -22,8 +22,12 @@ using estimation::Estimator;
 class DynamicsTruth final : public estimation::TruthSource {
  public:
   explicit DynamicsTruth(const dynamics::RobotDynamics& robot) : robot_(robot) {}
-  SE3 poseNow(TimeNs t_ns) const override { return robot_.frameStateAt(SE3::Identity(), t_ns).T_w_f; }
-  Vec3 velocityNow(TimeNs t_ns) const override { return robot_.frameStateAt(SE3::Identity(), t_ns).v_w; }
+  SE3 poseNow(TimeNs t_ns) const override {
+    return robot_.frameStateAt(SE3::Identity(), t_ns).T_w_f;
+  }
+  Vec3 velocityNow(TimeNs t_ns) const override {
+    return robot_.frameStateAt(SE3::Identity(), t_ns).v_w;
+  }
 
  private:
   const dynamics::RobotDynamics& robot_;
@@ -40,9 +44,9 @@ class Plant final : public internal::EventSource {
     dynamics::RobotDynamics* robot = nullptr;
     const control::ReferenceTrajectory* reference = nullptr;
     estimation::StartMotion motion = estimation::StartMotion::kStatic;
-    TimeNs trajectory_start_ns = 0;  ///< end of the start phase
-    TimeNs circle_end_ns = 0;        ///< end of the start circle
-    double circle_rate = 0.0;        ///< m/s and rad/s of the start circle
+    TimeNs trajectory_start_ns = 0;              ///< end of the start phase
+    TimeNs circle_end_ns = 0;                    ///< end of the start circle
+    double circle_rate = 0.0;                    ///< m/s and rad/s of the start circle
     const render::Renderer* renderer = nullptr;  ///< null: frames without images
   };
 
@@ -70,7 +74,8 @@ class Plant final : public internal::EventSource {
   void advanceTo(TimeNs t) override {
     while (robot_.time() < t) {
       if (robot_.time() < s_.trajectory_start_ns) {
-        const bool circling = s_.motion == estimation::StartMotion::kCircle && robot_.time() < s_.circle_end_ns;
+        const bool circling =
+            s_.motion == estimation::StartMotion::kCircle && robot_.time() < s_.circle_end_ns;
         robot_.command(circling ? s_.circle_rate : 0.0, circling ? s_.circle_rate : 0.0);
       }
       robot_.step();
@@ -79,13 +84,15 @@ class Plant final : public internal::EventSource {
 
   sensors::ImuSample imu(std::int64_t, TimeNs t) override {
     const dynamics::FrameState curr = robot_.frameStateAt(T_b_imu_, t);
-    const sensors::ImuSample sample = imu_noise_.apply(sensors::idealImuSample(imu_prev_, curr, e_.robot.gravity));
+    const sensors::ImuSample sample =
+        imu_noise_.apply(sensors::idealImuSample(imu_prev_, curr, e_.robot.gravity));
     imu_prev_ = curr;
     return sample;
   }
 
   estimation::StereoFrame frame(std::int64_t k, TimeNs t) override {
-    estimation::StereoFrame frame{.index = k, .t_ns = t, .images = nullptr, .truth_T_w_b = truth_.poseNow(t)};
+    estimation::StereoFrame frame{
+        .index = k, .t_ns = t, .images = nullptr, .truth_T_w_b = truth_.poseNow(t)};
     if (s_.renderer) {
       frame.images = std::make_shared<render::StereoImages>(
           s_.renderer->renderStereo(frame.truth_T_w_b * T_b_cl_, pixel_rng_, false));
@@ -95,16 +102,20 @@ class Plant final : public internal::EventSource {
 
   std::optional<SE3> truth(TimeNs t) const override { return truth_.poseNow(t); }
 
-  std::string tick(TimeNs t, const estimation::Estimate* est, const std::optional<SE3>& T_true) override {
+  std::string tick(TimeNs t, const estimation::Estimate* est,
+                   const std::optional<SE3>& T_true) override {
     control::VelocityCommand command;
     if (e_.mode == LoopMode::kOpen) {
-      command = control::trackingCommand(Pose2::fromSE3(*T_true), t, *s_.reference, e_.controller.tracking);
+      command = control::trackingCommand(Pose2::fromSE3(*T_true), t, *s_.reference,
+                                         e_.controller.tracking);
     } else if (est) {
-      command = control::trackingCommand(Pose2::fromSE3(est->T_w_b), est->t_ns, *s_.reference, e_.controller.tracking);
+      command = control::trackingCommand(Pose2::fromSE3(est->T_w_b), est->t_ns, *s_.reference,
+                                         e_.controller.tracking);
     }  // else no estimate: stop
     robot_.command(command.v, command.w);
     if (T_true->translation().head<2>().norm() > e_.failure.world_radius_m) {
-      return "left the world: more than " + std::to_string(e_.failure.world_radius_m) + " m from the origin";
+      return "left the world: more than " + std::to_string(e_.failure.world_radius_m) +
+             " m from the origin";
     }
     return {};
   }
@@ -164,13 +175,16 @@ EpisodeRecord runEpisode(const Experiment& e, const EpisodeOptions& options) {
   dynamics::RobotDynamics robot(e.robot, control::startPoseWorld(e.trajectory), 0, e.seed);
   // the desired path lies in the plane base_link drives in (its height at rest)
   const double base_z = robot.frameStateAt(SE3::Identity(), 0).T_w_f.translation().z();
-  for (const control::ReferenceState& s : reference.samples()) rec.desired.push_back({s.t_ns, s.T_w_b.toSE3(base_z)});
+  for (const control::ReferenceState& s : reference.samples())
+    rec.desired.push_back({s.t_ns, s.T_w_b.toSE3(base_z)});
   const TimeNs step_ns = robot.stepNs();
   const RateSchedule control_clock(e.controller.tracking.rate_hz, t_traj);
-  if (control_clock.at(1) - control_clock.at(0) != fromSeconds(1.0 / e.controller.tracking.rate_hz) ||
+  if (control_clock.at(1) - control_clock.at(0) !=
+          fromSeconds(1.0 / e.controller.tracking.rate_hz) ||
       (control_clock.at(1) - control_clock.at(0)) % step_ns != 0 || t_traj % step_ns != 0) {
-    throw ConfigError("experiment", 0, "controller.tracking.rate_hz",
-                      "the control period and the start phase must be whole multiples of the physics step");
+    throw ConfigError(
+        "experiment", 0, "controller.tracking.rate_hz",
+        "the control period and the start phase must be whole multiples of the physics step");
   }
 
   // ---- sensors
@@ -205,7 +219,10 @@ EpisodeRecord runEpisode(const Experiment& e, const EpisodeOptions& options) {
        .on_imu = options.on_imu,
        .on_frame = options.on_frame});
   scheduler.run(*estimator,
-                {.t_ns = 0, .T_w_b = plant.truthSource().poseNow(0), .v_w = Vec3::Zero(), .truth = &plant.truthSource()},
+                {.t_ns = 0,
+                 .T_w_b = plant.truthSource().poseNow(0),
+                 .v_w = Vec3::Zero(),
+                 .truth = &plant.truthSource()},
                 plant, rec);
   rec.ode_messages = robot.odeMessageCount();
   rec.embree_errors = renderer ? renderer->stats().embree_errors : 0;

@@ -83,9 +83,11 @@ void Scheduler::run(estimation::Estimator& estimator, const estimation::InitialS
           }
         } else {
           last_valid_tick = -1;
-          if (est && !est->T_w_b.matrix().allFinite()) rec.failure = "diverged: non-finite estimate";
+          if (est && !est->T_w_b.matrix().allFinite())
+            rec.failure = "diverged: non-finite estimate";
         }
-        if (std::string failure = source.tick(now, valid ? &*est : nullptr, truth); !failure.empty())
+        if (std::string failure = source.tick(now, valid ? &*est : nullptr, truth);
+            !failure.empty())
           rec.failure = std::move(failure);
         progress.update(toSeconds(now - origin));
         push_next(source.tickTime(ev.index + 1), Kind::kControl, ev.index + 1);

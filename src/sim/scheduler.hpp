@@ -52,8 +52,8 @@ class EventSource {
 
 /// What the Scheduler needs besides the source.
 struct SchedulerSettings {
-  TimeNs start_ns = 0;         ///< the run's first instant (of "start"; the progress origin)
-  TimeNs end_ns = kTimeNever;  ///< events after this instant do not run
+  TimeNs start_ns = 0;                ///< the run's first instant (of "start"; the progress origin)
+  TimeNs end_ns = kTimeNever;         ///< events after this instant do not run
   double max_estimate_error_m = 1.0;  ///< a valid estimate farther from the truth diverged
   std::string truth_name = "truth";   ///< the truth in the divergence message
   std::string start_text;             ///< the text of events.log's "start" line

@@ -34,7 +34,8 @@ class CountingEstimator final : public estimation::Estimator {
   bool usesImages() const override { return false; }
   void initialize(const estimation::InitialState&) override { trace_.add("initialize"); }
   void addImu(const sensors::ImuSample& m) override { imu_.push_back(m); }
-  estimation::VisualResult processFrame(const estimation::StereoFrame& f, estimation::ReadyMark&) override {
+  estimation::VisualResult processFrame(const estimation::StereoFrame& f,
+                                        estimation::ReadyMark&) override {
     trace_.add("start " + std::to_string(f.index));
     return {.frame = f.index, .capture_ns = f.t_ns};
   }
@@ -44,10 +45,12 @@ class CountingEstimator final : public estimation::Estimator {
   }
   std::optional<estimation::Estimate> estimate(TimeNs t_ns) const override {
     if (delivered_ == 0) return std::nullopt;
-    return estimation::Estimate{.t_ns = t_ns, .T_w_b = makeSE3(Mat3::Identity(), Vec3(delivered_, 0, 0))};
+    return estimation::Estimate{.t_ns = t_ns,
+                                .T_w_b = makeSE3(Mat3::Identity(), Vec3(delivered_, 0, 0))};
   }
   estimation::EstimatorStatus status() const override {
-    return delivered_ > 0 ? estimation::EstimatorStatus::kTracking : estimation::EstimatorStatus::kInitializing;
+    return delivered_ > 0 ? estimation::EstimatorStatus::kTracking
+                          : estimation::EstimatorStatus::kInitializing;
   }
   const std::vector<sensors::ImuSample>& imu() const { return imu_; }
 
@@ -90,7 +93,8 @@ class FakeSource final : public EventSource {
     return makeSE3(Mat3::Identity(), Vec3(*truth_x, 0, 0));
   }
   std::string tick(TimeNs t, const estimation::Estimate* est, const std::optional<SE3>&) override {
-    trace_.add(est ? "tick x=" + std::to_string(static_cast<int>(est->T_w_b.translation().x())) : "tick none");
+    trace_.add(est ? "tick x=" + std::to_string(static_cast<int>(est->T_w_b.translation().x()))
+                   : "tick none");
     return t >= fail_at_ns ? "the source stops here" : "";
   }
 
@@ -108,7 +112,8 @@ LatencyParams constantLatency(double compute_ms, double transport_ms = 0.0) {
 }
 
 SchedulerSettings settingsTo(TimeNs end_ms) {
-  return {.start_ns = 0, .end_ns = end_ms * kMs, .max_estimate_error_m = 100.0, .start_text = "fake"};
+  return {
+      .start_ns = 0, .end_ns = end_ms * kMs, .max_estimate_error_m = 100.0, .start_text = "fake"};
 }
 
 TEST(Scheduler, RunsTheEventsOfOneInstantInTheFixedOrder) {
@@ -120,12 +125,15 @@ TEST(Scheduler, RunsTheEventsOfOneInstantInTheFixedOrder) {
   CountingEstimator estimator(trace);
   EpisodeRecord rec;
   Scheduler(constantLatency(10), RandomStreams(1), settingsTo(20)).run(estimator, {}, source, rec);
-  EXPECT_EQ(trace.at(10), (std::vector<std::string>{"imu", "camera 1", "start 1", "deliver 0", "tick x=1"}));
-  EXPECT_EQ(trace.at(0), (std::vector<std::string>{"initialize", "imu", "camera 0", "start 0", "tick none"}));
+  EXPECT_EQ(trace.at(10),
+            (std::vector<std::string>{"imu", "camera 1", "start 1", "deliver 0", "tick x=1"}));
+  EXPECT_EQ(trace.at(0),
+            (std::vector<std::string>{"initialize", "imu", "camera 0", "start 0", "tick none"}));
   EXPECT_EQ(trace.at(5), (std::vector<std::string>{"imu", "tick none"}));
   // the estimator got every IMU sample up to the end, in order
   ASSERT_EQ(estimator.imu().size(), 5u);
-  for (std::size_t k = 0; k < 5; ++k) EXPECT_EQ(estimator.imu()[k].t_ns, static_cast<TimeNs>(k) * 5 * kMs);
+  for (std::size_t k = 0; k < 5; ++k)
+    EXPECT_EQ(estimator.imu()[k].t_ns, static_cast<TimeNs>(k) * 5 * kMs);
   EXPECT_EQ(rec.events.front(), "0.000000 start fake");
   EXPECT_EQ(rec.events.back(), "0.020000 end estimator status tracking");
   EXPECT_EQ(rec.end_ns, 20 * kMs);
@@ -137,7 +145,8 @@ TEST(Scheduler, DeliversAVisualResultAtItsDeliveryTimeAndNotBefore) {
   FakeSource source(trace, 5, 20, 1);
   CountingEstimator estimator(trace);
   EpisodeRecord rec;
-  Scheduler(constantLatency(7, 1), RandomStreams(1), settingsTo(30)).run(estimator, {}, source, rec);
+  Scheduler(constantLatency(7, 1), RandomStreams(1), settingsTo(30))
+      .run(estimator, {}, source, rec);
   ASSERT_GE(rec.frames.size(), 2u);
   EXPECT_EQ(rec.frames[0].deliver_ns, 8 * kMs);
   EXPECT_EQ(rec.frames[1].deliver_ns, 28 * kMs);
@@ -181,7 +190,8 @@ TEST(Scheduler, StopsAtADivergenceOrAtTheSourcesFailureAndLogsIt) {
     source.fail_at_ns = 40 * kMs;
     CountingEstimator estimator(trace);
     EpisodeRecord rec;
-    Scheduler(constantLatency(10), RandomStreams(1), settingsTo(100)).run(estimator, {}, source, rec);
+    Scheduler(constantLatency(10), RandomStreams(1), settingsTo(100))
+        .run(estimator, {}, source, rec);
     EXPECT_EQ(rec.failure, "the source stops here");
     EXPECT_EQ(rec.end_ns, 40 * kMs);
     EXPECT_TRUE(rec.actual.empty());
@@ -193,7 +203,8 @@ TEST(Scheduler, StopsAtADivergenceOrAtTheSourcesFailureAndLogsIt) {
 /// one more EventSource, and the Scheduler runs it without a loop of its own.
 class ReplaySource final : public EventSource {
  public:
-  ReplaySource(std::vector<sensors::ImuSample> imu, std::vector<estimation::StereoFrame> frames, TimeNs tick_ms)
+  ReplaySource(std::vector<sensors::ImuSample> imu, std::vector<estimation::StereoFrame> frames,
+               TimeNs tick_ms)
       : imu_(std::move(imu)), frames_(std::move(frames)), tick_ms_(tick_ms) {}
   std::optional<TimeNs> imuTime(std::int64_t k) const override {
     if (k >= static_cast<std::int64_t>(imu_.size())) return std::nullopt;
@@ -204,10 +215,16 @@ class ReplaySource final : public EventSource {
     return frames_[static_cast<std::size_t>(k)].t_ns;
   }
   std::optional<TimeNs> tickTime(std::int64_t k) const override { return k * tick_ms_ * kMs; }
-  sensors::ImuSample imu(std::int64_t k, TimeNs) override { return imu_[static_cast<std::size_t>(k)]; }
-  estimation::StereoFrame frame(std::int64_t k, TimeNs) override { return frames_[static_cast<std::size_t>(k)]; }
+  sensors::ImuSample imu(std::int64_t k, TimeNs) override {
+    return imu_[static_cast<std::size_t>(k)];
+  }
+  estimation::StereoFrame frame(std::int64_t k, TimeNs) override {
+    return frames_[static_cast<std::size_t>(k)];
+  }
   std::optional<SE3> truth(TimeNs) const override { return std::nullopt; }
-  std::string tick(TimeNs, const estimation::Estimate*, const std::optional<SE3>&) override { return {}; }
+  std::string tick(TimeNs, const estimation::Estimate*, const std::optional<SE3>&) override {
+    return {};
+  }
 
  private:
   std::vector<sensors::ImuSample> imu_;
@@ -249,7 +266,8 @@ TEST(Scheduler, ReplaysARecordedRunThroughTheSameLoop) {
     EXPECT_EQ(again.estimate[i].T_w_b.matrix(), rec.estimate[i].T_w_b.matrix());
   }
   ASSERT_EQ(again.frames.size(), rec.frames.size());
-  for (std::size_t i = 0; i < rec.frames.size(); ++i) EXPECT_EQ(again.frames[i].deliver_ns, rec.frames[i].deliver_ns);
+  for (std::size_t i = 0; i < rec.frames.size(); ++i)
+    EXPECT_EQ(again.frames[i].deliver_ns, rec.frames[i].deliver_ns);
   EXPECT_TRUE(again.actual.empty());  // the replay has no truth
   EXPECT_EQ(rec.actual.size(), 13u);
 }
