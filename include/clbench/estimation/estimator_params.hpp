@@ -13,25 +13,24 @@ namespace clb::estimation {
 
 /// Truth plus drift and noise (the latency-versus-drift study of the paper's Fig. 1).
 struct SyntheticParams {
-  double drift_percent = 1.0;        ///< position drift, % of distance travelled
-  double yaw_drift_deg_per_m = 0.1;  ///< heading drift per metre travelled
-  double noise_sigma_p = 0.005;      ///< m, white noise on each position
-  double noise_sigma_q = 0.002;      ///< rad, white noise on each orientation axis
+  double drift_percent = 1.0;
+  double yaw_drift_deg_per_m = 0.1;
+  double noise_sigma_p = 0.005;
+  double noise_sigma_q = 0.002;
   void visit(config::Visitor& v);
 };
 
 struct EstimatorParams {
-  std::string id = "delayed_truth";  ///< registry id
-  /// auto: the estimator's own choice; static; circle (v = w = pi/5).
+  std::string id = "delayed_truth";
   std::string start_motion = "auto";
-  double start_duration_s = 10.0;  ///< s, length of the start phase
-  FusionParams fusion;              ///< for loosely coupled estimators
-  SyntheticParams synthetic;        ///< for `synthetic`
-  sliding_window::SlidingWindowParams sliding_window;  ///< for `sliding_window`
-  orb::OrbParams orb;               ///< for `orb`
-  orb::GfParams gf;                 ///< for `gf`
-  msckf::MsckfParams msckf;         ///< for `msckf`
-  direct::DirectParams direct;      ///< for `direct`
+  double start_duration_s = 10.0;
+  FusionParams fusion;
+  SyntheticParams synthetic;
+  sliding_window::SlidingWindowParams sliding_window;
+  orb::OrbParams orb;
+  orb::GfParams gf;
+  msckf::MsckfParams msckf;
+  direct::DirectParams direct;
   void visit(config::Visitor& v);
 };
 

@@ -21,7 +21,7 @@ void KltParams::visit(config::Visitor& v) {
   v.field("grid_rows", grid_rows, {.doc = "detection grid rows", .rule = inRange(1, 100)});
   v.field("quality_level", quality_level,
           {.doc = "corner threshold relative to the strongest Shi-Tomasi response", .rule = inRange(0.0, 1.0)});
-  v.field("min_eigenvalue", min_eigenvalue, {.doc = "absolute floor of the corner threshold", .rule = config::atLeast(0)});
+  v.field("min_eigenvalue", min_eigenvalue, {.doc = "absolute floor of the corner threshold (OpenCV's normalised min-eigenvalue units; the default is above the corners 2 % pixel noise makes on plain surfaces)", .rule = config::atLeast(0)});
   v.field("min_distance_px", min_distance_px, {.unit = "px", .doc = "least distance between two features", .rule = config::atLeast(0)});
   v.field("pyramid_levels", pyramid_levels, {.doc = "pyramid levels above the full image", .rule = inRange(0, 8)});
   v.field("window_px", window_px, {.unit = "px", .doc = "Lucas-Kanade window side (odd)", .rule = inRange(5, 101)});
@@ -30,11 +30,11 @@ void KltParams::visit(config::Visitor& v) {
   v.field("max_track_error", max_track_error,
           {.doc = "largest mean absolute patch difference (grey levels) of a Lucas-Kanade result", .rule = positive()});
   v.field("forward_backward_px", forward_backward_px,
-          {.unit = "px", .doc = "largest forward-backward disagreement; 0 = no check", .rule = config::atLeast(0)});
+          {.unit = "px", .doc = "largest forward-backward disagreement of a track and of a stereo match; 0 = no check", .rule = config::atLeast(0)});
   v.field("stereo_max_row_error_px", stereo_max_row_error_px,
           {.unit = "px", .doc = "largest row difference of a stereo match", .rule = positive()});
-  v.field("min_disparity_px", min_disparity_px, {.unit = "px", .rule = config::atLeast(0)});
-  v.field("max_disparity_px", max_disparity_px, {.unit = "px", .rule = positive()});
+  v.field("min_disparity_px", min_disparity_px, {.unit = "px", .doc = "smallest disparity kept as a stereo match", .rule = config::atLeast(0)});
+  v.field("max_disparity_px", max_disparity_px, {.unit = "px", .doc = "largest disparity of a stereo match (nearest point about bf / this)", .rule = positive()});
   v.field("ransac_threshold_px", ransac_threshold_px,
           {.unit = "px", .doc = "epipolar distance of a frame-to-frame inlier", .rule = positive()});
   v.field("ransac_iterations", ransac_iterations, {.doc = "two-point RANSAC hypotheses", .rule = inRange(1, 100000)});

@@ -27,8 +27,8 @@ void OrbStereoParams::visit(config::Visitor& v) {
   v.field("contrast_tiles", contrast_tiles, {.doc = "CLAHE tiles across the image's width and across its height", .rule = inRange(1, 64)});
   v.field("grid_cols", grid_cols, {.doc = "grid columns for spreading features", .rule = inRange(1, 100)});
   v.field("grid_rows", grid_rows, {.doc = "grid rows for spreading features", .rule = inRange(1, 100)});
-  v.field("min_disparity_px", min_disparity_px, {.unit = "px", .rule = config::atLeast(0)});
-  v.field("max_disparity_px", max_disparity_px, {.unit = "px", .rule = config::positive()});
+  v.field("min_disparity_px", min_disparity_px, {.unit = "px", .doc = "smallest disparity searched and kept (farther points have no depth)", .rule = config::atLeast(0)});
+  v.field("max_disparity_px", max_disparity_px, {.unit = "px", .doc = "largest disparity searched (nearest point bf / this)", .rule = config::positive()});
   v.field("uniqueness_ratio", uniqueness_ratio, {.doc = "best patch cost at most this times the runner-up's more than 2 px away on the row",
                                                  .rule = inRange(0.1, 1.0)});
   v.field("patch_radius_px", patch_radius_px, {.unit = "px", .doc = "patch half-size of the sub-pixel refinement", .rule = inRange(1, 15)});

@@ -34,12 +34,11 @@ enum class Selection {
 };
 
 struct GoodFeatureParams {
-  int budget = 100;                         ///< matches selected per frame
+  int budget = 100;
   Selection selection = Selection::kStochasticGreedy;
-  double stochastic_epsilon = 0.1;          ///< stochastic greedy: sample size (n/k) ln(1/epsilon)
-  double pixel_sigma_px = 1.0;              ///< px, std dev of a feature's image position
-  double prior_information = 1.0;           ///< 1/m^2 and 1/rad^2: isotropic information of the
-                                            ///< pose before any feature (keeps logdet finite)
+  double stochastic_epsilon = 0.1;
+  double pixel_sigma_px = 1.0;
+  double prior_information = 1.0;
 
   void visit(config::Visitor& v);
 };

@@ -23,32 +23,27 @@
 
 namespace clb::estimation::klt {
 
-/// Parameters of the tracker. Defaults suit the 752 x 480 simulated rig at 30 Hz.
+/// Parameters of the tracker. Defaults suit the 752 x 480 simulated rig at 30 Hz; each
+/// field's unit, rule and meaning are in visit() (the schema, docs/configuration.md).
 struct KltParams {
-  int max_features = 200;          ///< features kept per frame (tracked + new)
-  int grid_cols = 8;               ///< detection grid: each cell holds at most
-  int grid_rows = 6;               ///<   ceil(max_features / cells) features
-  double quality_level = 0.01;     ///< corner threshold relative to the frame's strongest
-                                   ///< Shi-Tomasi response (min eigenvalue)
-  double min_eigenvalue = 1e-3;    ///< absolute floor of the corner threshold (OpenCV's
-                                   ///< normalised min-eigenvalue units): above the corners
-                                   ///< that 2 % pixel noise makes on plain surfaces
-  double min_distance_px = 15.0;   ///< px, least distance between two features
-  int pyramid_levels = 3;          ///< pyramid levels above the full image (0 = none)
-  int window_px = 21;              ///< px, side of the Lucas-Kanade window (odd)
-  int max_iterations = 30;         ///< Lucas-Kanade iterations per level
-  double epsilon_px = 0.01;           ///< px, Lucas-Kanade convergence step
-  double max_track_error = 30.0;   ///< mean absolute patch difference (grey levels) above
-                                   ///< which a Lucas-Kanade result is rejected
-  double forward_backward_px = 1.0;  ///< px, largest forward-backward disagreement of a
-                                     ///< track and of a stereo match; 0 = no check
-  double stereo_max_row_error_px = 1.5;  ///< px, largest |v_left - v_right| (rectified rig)
-  double min_disparity_px = 0.3;   ///< px, smallest disparity kept as a stereo match
-  double max_disparity_px = 120.0; ///< px, largest disparity (nearest point ~ bf / 120)
-  double ransac_threshold_px = 1.0;  ///< px, epipolar distance of a frame-to-frame inlier
-  int ransac_iterations = 200;     ///< hypotheses of the two-point RANSAC
-  double min_parallax_px = 1.0;    ///< px, median rotation-compensated motion below which
-                                   ///< the frame pair is treated as rotation only
+  int max_features = 200;
+  int grid_cols = 8;
+  int grid_rows = 6;
+  double quality_level = 0.01;
+  double min_eigenvalue = 1e-3;
+  double min_distance_px = 15.0;
+  int pyramid_levels = 3;
+  int window_px = 21;
+  int max_iterations = 30;
+  double epsilon_px = 0.01;
+  double max_track_error = 30.0;
+  double forward_backward_px = 1.0;
+  double stereo_max_row_error_px = 1.5;
+  double min_disparity_px = 0.3;
+  double max_disparity_px = 120.0;
+  double ransac_threshold_px = 1.0;
+  int ransac_iterations = 200;
+  double min_parallax_px = 1.0;
 
   void visit(config::Visitor& v);
 };

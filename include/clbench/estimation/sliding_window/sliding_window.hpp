@@ -20,10 +20,10 @@ class Estimator;
 namespace clb::estimation::sliding_window {
 
 struct SlidingWindowParams {
-  double init_duration_s = 1.0;  ///< s of the static start averaged for gravity and gyro bias
-  double max_speed_mps = 5.0;    ///< m/s, a faster optimized state counts as diverged
-  WindowParams window;           ///< the optimizer
-  klt::KltParams klt;            ///< the front end
+  double init_duration_s = 1.0;
+  double max_speed_mps = 5.0;
+  WindowParams window;
+  klt::KltParams klt;
 
   void visit(config::Visitor& v);
 };

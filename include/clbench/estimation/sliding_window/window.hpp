@@ -25,24 +25,24 @@ namespace clb::estimation::sliding_window {
 
 /// Parameters of the window optimizer.
 struct WindowParams {
-  int window_size = 10;           ///< keyframes kept besides the newest frame
-  int max_iterations = 6;         ///< Ceres iterations per frame (caps the latency)
-  std::string linear_solver = "dense_schur";  ///< dense_schur or sparse_schur
-  double pixel_sigma_px = 1.0;       ///< px, reprojection noise
-  double huber_sigmas = 1.5;      ///< Huber kernel width, in reprojection sigmas
-  double min_parallax_px = 10.0;  ///< mean parallax that makes the second-newest frame a keyframe
-  int min_tracked = 30;           ///< fewer common tracks also make it a keyframe
-  double max_keyframe_interval_s = 1.0;  ///< s, a keyframe at least this often
-  double min_depth_m = 0.2;       ///< m, nearer triangulations are rejected
-  double max_depth_m = 60.0;      ///< m, farther ones too
-  double outlier_px = 4.0;        ///< px, a track with a larger reprojection error is dropped
-  double bias_repropagate_ba = 0.05;  ///< m/s^2, bias change that triggers re-integration
-  double bias_repropagate_bg = 0.005; ///< rad/s
-  double initial_sigma_p = 1e-3;  ///< m, prior on the first frame
-  double initial_sigma_q = 1e-3;  ///< rad
-  double initial_sigma_v = 1e-3;  ///< m/s (a static start)
-  double initial_sigma_ba = 0.05; ///< m/s^2
-  double initial_sigma_bg = 5e-4; ///< rad/s
+  int window_size = 10;
+  int max_iterations = 6;
+  std::string linear_solver = "dense_schur";
+  double pixel_sigma_px = 1.0;
+  double huber_sigmas = 1.5;
+  double min_parallax_px = 10.0;
+  int min_tracked = 30;
+  double max_keyframe_interval_s = 1.0;
+  double min_depth_m = 0.2;
+  double max_depth_m = 60.0;
+  double outlier_px = 4.0;
+  double bias_repropagate_ba = 0.05;
+  double bias_repropagate_bg = 0.005;
+  double initial_sigma_p = 1e-3;
+  double initial_sigma_q = 1e-3;
+  double initial_sigma_v = 1e-3;
+  double initial_sigma_ba = 0.05;
+  double initial_sigma_bg = 5e-4;
 
   void visit(config::Visitor& v);
 };
