@@ -139,27 +139,21 @@ TEST(OrbMapMerge, ANewStartMergesOntoTheOldMapWhereItSeesItsPlaceAgain) {
 }
 
 TEST(OrbMapMerge, WithoutMapMergeTheNewMapStaysInTheDriftedWorld) {
-  const Drive d = drive({.map_merge = false});
-  ASSERT_GE(d.new_start_at, 0) << "no new start";
-  EXPECT_EQ(d.corrections, 0);
-  EXPECT_EQ(d.times.merges, 0);
-  EXPECT_EQ(d.times.restarts, 1);
-  EXPECT_FALSE(d.one_map);
-  // the drift stays (0.36 m)
-  std::printf("without map merge: %.4f m tracked position error at the end\n", d.end_error_m);
-  EXPECT_GT(d.end_error_m, 0.25);
-}
-
-TEST(OrbMapMerge, WithoutLoopClosureNoOldMapIsSearched) {
-  // loop_closure off (shipped: on) turns the search for old places off, and with it the
-  // map merge that is one of its outcomes: the new map stays in the drifted world
-  const Drive d = drive({.loop_closure = false});
-  ASSERT_GE(d.new_start_at, 0) << "no new start";
-  EXPECT_EQ(d.corrections, 0);
-  EXPECT_EQ(d.times.merges, 0);
-  EXPECT_EQ(d.times.loops, 0);
-  EXPECT_FALSE(d.one_map);
-  EXPECT_GT(d.end_error_m, 0.25);
+  // map_merge off, and loop_closure off (shipped: both on), which turns the search for old
+  // places off and with it the merge that is one of its outcomes
+  for (const orb::Setup& setup : {orb::Setup{.map_merge = false}, orb::Setup{.loop_closure = false}}) {
+    const Drive d = drive(setup);
+    ASSERT_GE(d.new_start_at, 0) << "no new start";
+    EXPECT_EQ(d.corrections, 0);
+    EXPECT_EQ(d.times.merges, 0);
+    EXPECT_EQ(d.times.loops, 0);
+    EXPECT_EQ(d.times.restarts, 1);
+    EXPECT_FALSE(d.one_map);
+    // the drift stays (0.36 m)
+    std::printf("map_merge %d, loop_closure %d: %.4f m tracked position error at the end\n", setup.map_merge,
+                setup.loop_closure, d.end_error_m);
+    EXPECT_GT(d.end_error_m, 0.25);
+  }
 }
 
 TEST(OrbRelocalization, ATrackedPoseFarFromTheDriftedPredictionRelocalizes) {
