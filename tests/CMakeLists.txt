@@ -1,4 +1,4 @@
-# One test binary per module folder: tests/<module>/*_test.cpp -> <module>_test (label
+# One test binary per module folder: tests/<module>/**/*_test.cpp -> <module>_test (label
 # unit), tests/<module>/*_integration_test.cpp -> <module>_integration_test (label
 # integration). Labels `slow` and `benchmark` are not run by scripts/test.sh; `slurm` is (below).
 find_package(GTest REQUIRED)
@@ -27,9 +27,9 @@ foreach(dir ${CLBENCH_TEST_MODULES})
     continue()
   endif()
   get_filename_component(module ${dir} NAME)
-  file(GLOB all_tests CONFIGURE_DEPENDS ${dir}/*_test.cpp)
-  file(GLOB integration_tests CONFIGURE_DEPENDS ${dir}/*_integration_test.cpp)
-  file(GLOB slow_tests CONFIGURE_DEPENDS ${dir}/*_slow_test.cpp)
+  file(GLOB_RECURSE all_tests CONFIGURE_DEPENDS ${dir}/*_test.cpp)
+  file(GLOB_RECURSE integration_tests CONFIGURE_DEPENDS ${dir}/*_integration_test.cpp)
+  file(GLOB_RECURSE slow_tests CONFIGURE_DEPENDS ${dir}/*_slow_test.cpp)
   set(unit_tests ${all_tests})
   if(integration_tests OR slow_tests)
     list(REMOVE_ITEM unit_tests ${integration_tests} ${slow_tests})
@@ -44,7 +44,7 @@ foreach(dir ${CLBENCH_TEST_MODULES})
   if(slow_tests)
     clbench_add_test_binary(${module}_slow_test slow ${slow_tests})
   endif()
-  file(GLOB benchmarks CONFIGURE_DEPENDS ${dir}/*_benchmark.cpp)
+  file(GLOB_RECURSE benchmarks CONFIGURE_DEPENDS ${dir}/*_benchmark.cpp)
   if(benchmarks AND benchmark_FOUND)
     add_executable(${module}_benchmark ${benchmarks})
     target_link_libraries(${module}_benchmark PRIVATE clbench::clbench clbench_warnings benchmark::benchmark_main)

@@ -10,7 +10,7 @@
 #include "clbench/core/random.hpp"
 #include "clbench/estimation/orb/orb_slam.hpp"
 #include "clbench/render/camera.hpp"
-#include "rendered_office.hpp"
+#include "estimation/rendered_office.hpp"
 
 namespace clb::estimation::orb {
 namespace {

@@ -24,7 +24,7 @@
 #include "clbench/render/renderer.hpp"
 #include "clbench/world/world.hpp"
 
-#include "rendered_office.hpp"
+#include "estimation/rendered_office.hpp"
 
 namespace clb::estimation::orb {
 namespace {

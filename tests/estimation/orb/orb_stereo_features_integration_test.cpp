@@ -11,7 +11,7 @@
 #include "clbench/world/world.hpp"
 #include "clbench/render/camera.hpp"
 
-#include "rendered_office.hpp"
+#include "estimation/rendered_office.hpp"
 
 namespace clb::estimation::orb {
 namespace {
