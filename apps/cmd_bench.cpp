@@ -107,16 +107,20 @@ void addEpisodeBench(CLI::App& bench) {
     bool images = false;
   };
   auto a = std::make_shared<Args>();
-  CLI::App* cmd = bench.add_subcommand(
-      "episode", "One episode, timed: real-time factor without rendering, or with rendering and a trivial image consumer");
+  CLI::App* cmd = bench.add_subcommand("episode",
+                                       "One episode, timed: real-time factor without rendering, or "
+                                       "with rendering and a trivial image consumer");
   cmd->add_option("--experiment", a->experiment, "experiment")->capture_default_str();
   cmd->add_option("--set", a->overrides, "override a field: a.b=value (repeatable)");
-  cmd->add_flag("--images", a->images, "render both cameras at 30 Hz and read every pixel (estimator 'bench_image_consumer')");
+  cmd->add_flag(
+      "--images", a->images,
+      "render both cameras at 30 Hz and read every pixel (estimator 'bench_image_consumer')");
   cmd->callback([a] {
     auto& registry = estimation::EstimatorRegistry::instance();
     if (!registry.contains("bench_image_consumer")) {
-      registry.add("bench_image_consumer",
-                   [](const estimation::EstimatorContext& c) { return std::make_unique<ImageConsumer>(c); });
+      registry.add("bench_image_consumer", [](const estimation::EstimatorContext& c) {
+        return std::make_unique<ImageConsumer>(c);
+      });
     }
     std::vector<std::string> overrides = a->overrides;
     if (a->images) overrides.push_back("estimator.id=bench_image_consumer");
@@ -148,11 +152,15 @@ void addRenderBench(CLI::App& bench) {
   };
   auto a = std::make_shared<Args>();
   CLI::App* cmd = bench.add_subcommand(
-      "render", "Stereo pairs on one thread along the experiment trajectory's waypoint polyline (1 m apart): "
-                "ms per pair with full shading and noise, Mrays/s, bare traversal Mrays/s (thread CPU time)");
-  cmd->add_option("--experiment", a->experiment, "experiment (world, camera, trajectory)")->capture_default_str();
+      "render",
+      "Stereo pairs on one thread along the experiment trajectory's waypoint polyline (1 m apart): "
+      "ms per pair with full shading and noise, Mrays/s, bare traversal Mrays/s (thread CPU time)");
+  cmd->add_option("--experiment", a->experiment, "experiment (world, camera, trajectory)")
+      ->capture_default_str();
   cmd->add_option("--world", a->world, "world name or path; default: the experiment's");
-  cmd->add_option("--repeats", a->repeats, "passes over the poses")->check(CLI::Range(1, 100))->capture_default_str();
+  cmd->add_option("--repeats", a->repeats, "passes over the poses")
+      ->check(CLI::Range(1, 100))
+      ->capture_default_str();
   cmd->callback([a] {
     std::vector<std::string> overrides;
     if (!a->world.empty()) overrides.push_back("world=" + a->world);
@@ -166,10 +174,12 @@ void addRenderBench(CLI::App& bench) {
     SE3 T_cl_cr = SE3::Identity();
     T_cl_cr.translation() = Vec3(e.camera.baseline, 0, 0);
     for (const Pose2& p : world::samplePolyline(world::waypointPolylineWorld(e.trajectory), 1.0)) {
-      poses.push_back(render::basePoseOnFloor(p.x, p.y, p.theta) * render::defaultLeftCameraMount());
+      poses.push_back(render::basePoseOnFloor(p.x, p.y, p.theta) *
+                      render::defaultLeftCameraMount());
     }
     Rng rng = RandomStreams(e.seed).stream("pixel_noise");
-    for (int i = 0; i < 3; ++i) renderer.renderStereo(poses[static_cast<std::size_t>(i) % poses.size()], rng, false);
+    for (int i = 0; i < 3; ++i)
+      renderer.renderStereo(poses[static_cast<std::size_t>(i) % poses.size()], rng, false);
 
     const double c0 = threadCpuSeconds(), w0 = wallSeconds();
     std::uint64_t pairs = 0;
@@ -215,32 +225,42 @@ void addKltBench(CLI::App& bench) {
     int frames = 600;
   };
   auto a = std::make_shared<Args>();
-  CLI::App* cmd = bench.add_subcommand(
-      "klt", "The stereo KLT front end (default parameters) on stereo pairs rendered at the camera rate along the "
-             "experiment's desired trajectory, the true inter-frame rotation standing in for the gyro: CPU ms per "
-             "frame of track() (process CPU time: OpenCV may use its thread pool), features, tracks, stereo matches");
-  cmd->add_option("--experiment", a->experiment, "experiment (world, camera, trajectory, speed)")->capture_default_str();
+  CLI::App* cmd = bench.add_subcommand("klt",
+                                       "The stereo KLT front end (default parameters) on stereo "
+                                       "pairs rendered at the camera rate along the "
+                                       "experiment's desired trajectory, the true inter-frame "
+                                       "rotation standing in for the gyro: CPU ms per "
+                                       "frame of track() (process CPU time: OpenCV may use its "
+                                       "thread pool), features, tracks, stereo matches");
+  cmd->add_option("--experiment", a->experiment, "experiment (world, camera, trajectory, speed)")
+      ->capture_default_str();
   cmd->add_option("--set", a->overrides, "override a field: a.b=value (repeatable)");
-  cmd->add_option("--frames", a->frames, "frames from the start of the trajectory")->check(CLI::Range(2, 100000))->capture_default_str();
+  cmd->add_option("--frames", a->frames, "frames from the start of the trajectory")
+      ->check(CLI::Range(2, 100000))
+      ->capture_default_str();
   cmd->callback([a] {
     const sim::Experiment e = sim::loadExperiment(a->experiment, a->overrides);
     const world::World w = world::buildWorld(e.world);
     const render::Renderer renderer(w, e.camera);
-    const control::DesiredTrajectory desired = control::makeDesiredTrajectory(e.trajectory, e.speed, e.controller);
+    const control::DesiredTrajectory desired =
+        control::makeDesiredTrajectory(e.trajectory, e.speed, e.controller);
     const RateSchedule frames(e.camera.rate_hz, desired.reference.startTime());
     const RandomStreams streams(e.seed);
     Rng noise = streams.stream("pixel_noise");
-    estimation::klt::StereoKltTracker tracker(estimation::klt::KltParams{}, e.camera, streams.stream("klt"));
+    estimation::klt::StereoKltTracker tracker(estimation::klt::KltParams{}, e.camera,
+                                              streams.stream("klt"));
     std::vector<double> ms;
     double features = 0, tracked = 0, stereo = 0, length = 0, rejected = 0, wall = 0;
     SE3 T_w_prev = SE3::Identity();
     for (int k = 0; k < a->frames; ++k) {
       const Pose2 b = desired.reference.desired(frames.at(k)).T_w_b;
-      const SE3 T_w_cl = render::basePoseOnFloor(b.x, b.y, b.theta) * render::defaultLeftCameraMount();
+      const SE3 T_w_cl =
+          render::basePoseOnFloor(b.x, b.y, b.theta) * render::defaultLeftCameraMount();
       const render::StereoImages img = renderer.renderStereo(T_w_cl, noise, false);
       const Mat3 R_cprev_ccur = T_w_prev.linear().transpose() * T_w_cl.linear();
       const double c0 = processCpuSeconds(), w0 = wallSeconds();
-      const estimation::klt::TrackedFrame f = tracker.track(img.left, img.right, k == 0 ? nullptr : &R_cprev_ccur);
+      const estimation::klt::TrackedFrame f =
+          tracker.track(img.left, img.right, k == 0 ? nullptr : &R_cprev_ccur);
       ms.push_back(1e3 * (processCpuSeconds() - c0));
       wall += wallSeconds() - w0;
       T_w_prev = T_w_cl;

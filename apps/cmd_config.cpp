@@ -12,7 +12,8 @@ namespace clb::cli {
 namespace fs = std::filesystem;
 
 void addConfigCommands(CLI::App& app) {
-  CLI::App* config = app.add_subcommand("config", "Validate, resolve and document configuration files");
+  CLI::App* config =
+      app.add_subcommand("config", "Validate, resolve and document configuration files");
   config->require_subcommand(1);
 
   // check
@@ -22,8 +23,11 @@ void addConfigCommands(CLI::App& app) {
   };
   auto check = std::make_shared<CheckArgs>();
   CLI::App* check_cmd = config->add_subcommand(
-      "check", "Validate config files; the kind comes from each file's folder (imus/, experiments/, ...)");
-  check_cmd->add_option("files", check->files, "YAML files to check")->required()->check(CLI::ExistingFile);
+      "check",
+      "Validate config files; the kind comes from each file's folder (imus/, experiments/, ...)");
+  check_cmd->add_option("files", check->files, "YAML files to check")
+      ->required()
+      ->check(CLI::ExistingFile);
   check_cmd->add_option("--kind", check->kind, "force the kind for every file (e.g. imus)");
   check_cmd->callback([check] {
     for (const auto& file : check->files) {
@@ -39,9 +43,11 @@ void addConfigCommands(CLI::App& app) {
     std::string out;
   };
   auto show = std::make_shared<ShowArgs>();
-  CLI::App* show_cmd = config->add_subcommand("show", "Print the fully resolved config of an experiment");
-  show_cmd->add_option("experiment", show->experiment,
-                       "experiment name (configs/experiments/NAME.yaml) or path")
+  CLI::App* show_cmd =
+      config->add_subcommand("show", "Print the fully resolved config of an experiment");
+  show_cmd
+      ->add_option("experiment", show->experiment,
+                   "experiment name (configs/experiments/NAME.yaml) or path")
       ->capture_default_str();
   show_cmd->add_option("--set", show->overrides, "override a field: a.b=value (repeatable)");
   show_cmd->add_option("--out", show->out, "write to this file instead of standard output");

@@ -42,9 +42,11 @@ void addRunCommand(CLI::App& dataset) {
       ->capture_default_str();
   cmd->add_option("--set", a->overrides, "override a field: a.b=value (repeatable)");
   cmd->add_option("--out", a->out,
-                  "run directory to write: a new or empty folder, or an earlier run directory (replaced whole)")
+                  "run directory to write: a new or empty folder, or an earlier run directory "
+                  "(replaced whole)")
       ->required();
-  cmd->add_flag("--force", a->force, "replace a non-empty --out folder that is not a run directory, as a whole");
+  cmd->add_flag("--force", a->force,
+                "replace a non-empty --out folder that is not a run directory, as a whole");
   cmd->add_flag("--json", a->json, "print summary.json instead of the table");
   cmd->callback([a] {
     std::vector<std::string> overrides = a->overrides;
@@ -55,24 +57,26 @@ void addRunCommand(CLI::App& dataset) {
     OutputDirectory out = sim::openRunDirectory(a->out, a->force);  // checked before the episode
     const sim::EpisodeRecord record = sim::runDatasetEpisode(sequence, experiment);
     const sim::Summary summary = sim::summarizeDataset(sequence, experiment, record);
-    sim::writeRunFiles(out.staging(), sim::datasetExperiment(sequence, experiment), record, summary);
+    sim::writeRunFiles(out.staging(), sim::datasetExperiment(sequence, experiment), record,
+                       summary);
     out.commit();
     if (a->json) {
       std::cout << summary.toText();
       return;
     }
     const sim::EstimationSummary& est = summary.estimation;
-    std::cout << "status:     " << summary.status << (summary.failure ? " (" + *summary.failure + ")" : "")
-              << "\n"
+    std::cout << "status:     " << summary.status
+              << (summary.failure ? " (" + *summary.failure + ")" : "") << "\n"
               << "dataset:    " << summary.dataset.value_or("") << "\n"
-              << "estimator:  " << summary.estimator << ", latency " << summary.latency_model << "\n"
-              << "frames:     " << summary.frames.captured << " captured, " << summary.frames.processed
-              << " processed, " << summary.frames.dropped << " dropped; latency mean "
-              << value(summary.latency_ms.mean_ms, "%.1f ms") << "\n"
+              << "estimator:  " << summary.estimator << ", latency " << summary.latency_model
+              << "\n"
+              << "frames:     " << summary.frames.captured << " captured, "
+              << summary.frames.processed << " processed, " << summary.frames.dropped
+              << " dropped; latency mean " << value(summary.latency_ms.mean_ms, "%.1f ms") << "\n"
               << "estimation: "
               << (summary.ground_truth.value_or(false)
-                      ? "RMSE " + value(est.rmse_m, "%.4f m") + ", aligned (" + est.alignment.value_or("") +
-                            ") " + value(est.aligned_rmse_m, "%.4f m")
+                      ? "RMSE " + value(est.rmse_m, "%.4f m") + ", aligned (" +
+                            est.alignment.value_or("") + ") " + value(est.aligned_rmse_m, "%.4f m")
                       : std::string("no ground truth"))
               << "\nrun directory: " << a->out << "\n";
   });
@@ -93,10 +97,12 @@ void addExportCommand(CLI::App& dataset) {
                   "experiment name (configs/experiments/NAME.yaml) or path")
       ->required();
   cmd->add_option("--set", a->overrides, "override a field: a.b=value (repeatable)");
-  cmd->add_option("--seed", a->seed, "master seed (same as --set seed=N)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--seed", a->seed, "master seed (same as --set seed=N)")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--duration", a->duration_s, "s, stop the episode after this simulated time")
       ->check(CLI::PositiveNumber);
-  cmd->add_option("--out", a->out, "sequence folder to write (mav0/ inside): a new or empty folder")->required();
+  cmd->add_option("--out", a->out, "sequence folder to write (mav0/ inside): a new or empty folder")
+      ->required();
   cmd->add_flag("--force", a->force, "replace a non-empty --out folder as a whole");
   cmd->callback([a] {
     std::vector<std::string> overrides = a->overrides;

@@ -62,7 +62,7 @@ json evaluate(const std::string& ref_path, const std::string& est_path,
   out["reference"] = {{"file", ref_path},
                       {"format", io::trajectoryFormatName(ref.format)},
                       {"poses", ref.trajectory.size()},
-                     {"repeated_stamps", repeatedStamps(ref.trajectory)}};
+                      {"repeated_stamps", repeatedStamps(ref.trajectory)}};
   out["estimate"] = {{"file", est_path},
                      {"format", io::trajectoryFormatName(est.format)},
                      {"poses", est.trajectory.size()},

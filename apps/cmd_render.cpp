@@ -53,11 +53,18 @@ void addRenderCommands(CLI::App& app) {
   };
   auto a = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand(
-      "render", "Render left.png, right.png and depth.png (16-bit, mm, 0 = no return) at a robot pose");
-  cmd->add_option("--world", a->world, "world name (configs/worlds/NAME.yaml) or path; default: the experiment's");
-  cmd->add_option("--camera", a->camera, "camera name (configs/cameras/NAME.yaml) or path; default: the experiment's");
-  cmd->add_option("--experiment", a->experiment, "experiment that supplies the defaults")->capture_default_str();
-  cmd->add_option("--pose", a->pose, "robot base pose in the world: X,Y,YAW_DEG (m, m, deg), within the experiment's failure.world_radius_m of the origin")->capture_default_str();
+      "render",
+      "Render left.png, right.png and depth.png (16-bit, mm, 0 = no return) at a robot pose");
+  cmd->add_option("--world", a->world,
+                  "world name (configs/worlds/NAME.yaml) or path; default: the experiment's");
+  cmd->add_option("--camera", a->camera,
+                  "camera name (configs/cameras/NAME.yaml) or path; default: the experiment's");
+  cmd->add_option("--experiment", a->experiment, "experiment that supplies the defaults")
+      ->capture_default_str();
+  cmd->add_option("--pose", a->pose,
+                  "robot base pose in the world: X,Y,YAW_DEG (m, m, deg), within the experiment's "
+                  "failure.world_radius_m of the origin")
+      ->capture_default_str();
   cmd->add_option("--out", a->out, "output folder")->required();
   cmd->add_option("--seed", a->seed, "seed of the pixel noise")->capture_default_str();
   cmd->add_option("--threads", a->threads, "render threads (the images do not depend on it)")

@@ -23,24 +23,29 @@ std::string cell(std::optional<double> x, const char* fmt) {
 /// The summary as a small Markdown table.
 std::string summaryTable(const sim::Summary& s) {
   std::string out = "| field | value |\n|---|---|\n";
-  auto row = [&](const std::string& k, const std::string& v) { out += "| " + k + " | " + v + " |\n"; };
+  auto row = [&](const std::string& k, const std::string& v) {
+    out += "| " + k + " | " + v + " |\n";
+  };
   row("status", s.status + (s.failure ? " (" + *s.failure + ")" : ""));
   row("trajectory / speed", s.trajectory + " / " + cell(s.speed_mps, "%.2f m/s"));
   row("estimator / imu / mode", s.estimator + " / " + s.imu + " / " + s.mode);
   row("latency model", s.latency_model);
-  row("tracking RMSE / max", cell(s.tracking.rmse_m, "%.4f m") + " / " + cell(s.tracking.max_m, "%.4f m"));
+  row("tracking RMSE / max",
+      cell(s.tracking.rmse_m, "%.4f m") + " / " + cell(s.tracking.max_m, "%.4f m"));
   row("tracking orientation RMSE", cell(s.tracking.orientation_rmse_deg, "%.3f deg"));
   row("estimation RMSE", cell(s.estimation.rmse_m, "%.4f m"));
-  row("latency mean / p95 / max", cell(s.latency_ms.mean_ms, "%.1f") + " / " + cell(s.latency_ms.p95_ms, "%.1f") +
-                                      " / " + cell(s.latency_ms.max_ms, "%.1f ms"));
+  row("latency mean / p95 / max", cell(s.latency_ms.mean_ms, "%.1f") + " / " +
+                                      cell(s.latency_ms.p95_ms, "%.1f") + " / " +
+                                      cell(s.latency_ms.max_ms, "%.1f ms"));
   row("frames captured / processed / dropped", std::to_string(s.frames.captured) + " / " +
                                                    std::to_string(s.frames.processed) + " / " +
                                                    std::to_string(s.frames.dropped));
   row("track loss ratio", cell(s.track_loss_ratio, "%.3f"));
   const std::optional<sim::Timing>& t = s.timing;
-  row("simulated / wall / real-time factor", cell(t ? t->sim_s : std::optional<double>(), "%.1f s") + " / " +
-                                                 cell(t ? t->wall_s : std::optional<double>(), "%.2f s") + " / " +
-                                                 cell(t ? t->real_time_factor : std::optional<double>(), "%.1fx"));
+  row("simulated / wall / real-time factor",
+      cell(t ? t->sim_s : std::optional<double>(), "%.1f s") + " / " +
+          cell(t ? t->wall_s : std::optional<double>(), "%.2f s") + " / " +
+          cell(t ? t->real_time_factor : std::optional<double>(), "%.1fx"));
   return out;
 }
 
@@ -56,15 +61,20 @@ void addRunCommands(CLI::App& app) {
     bool force = false;
   };
   auto a = std::make_shared<Args>();
-  CLI::App* cmd = app.add_subcommand("run", "Run one episode of an experiment (or its latency study) into a run directory");
-  cmd->add_option("experiment", a->experiment, "experiment name (configs/experiments/NAME.yaml) or path")
+  CLI::App* cmd = app.add_subcommand(
+      "run", "Run one episode of an experiment (or its latency study) into a run directory");
+  cmd->add_option("experiment", a->experiment,
+                  "experiment name (configs/experiments/NAME.yaml) or path")
       ->capture_default_str();
   cmd->add_option("--set", a->overrides, "override a field: a.b=value (repeatable)");
-  cmd->add_option("--seed", a->seed, "master seed (same as --set seed=N)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--seed", a->seed, "master seed (same as --set seed=N)")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--out", a->out,
-                  "run directory to write: a new or empty folder, or an earlier run directory (replaced whole)")
+                  "run directory to write: a new or empty folder, or an earlier run directory "
+                  "(replaced whole)")
       ->required();
-  cmd->add_flag("--force", a->force, "replace a non-empty --out folder that is not a run directory, as a whole");
+  cmd->add_flag("--force", a->force,
+                "replace a non-empty --out folder that is not a run directory, as a whole");
   cmd->add_flag("--json", a->json, "print summary.json instead of the table");
   cmd->callback([a] {
     std::vector<std::string> overrides = a->overrides;
@@ -72,8 +82,9 @@ void addRunCommands(CLI::App& app) {
     const sim::Experiment e = sim::loadExperiment(a->experiment, overrides);
     if (!e.study.delays_ms.empty()) {
       const auto rows = sim::runStudy(e, a->out, true, a->force);
-      std::cout << "Latency study '" << e.name << "': " << e.estimator.id << " on " << e.trajectory.name << " at "
-                << e.speed << " m/s, " << e.imu.name << ", " << e.study.seeds << " seeds\n"
+      std::cout << "Latency study '" << e.name << "': " << e.estimator.id << " on "
+                << e.trajectory.name << " at " << e.speed << " m/s, " << e.imu.name << ", "
+                << e.study.seeds << " seeds\n"
                 << sim::formatStudy(rows);
       return;
     }

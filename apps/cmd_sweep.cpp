@@ -22,7 +22,8 @@ namespace {
 
 void addList(CLI::App& sweep) {
   auto source = std::make_shared<std::string>();
-  CLI::App* cmd = sweep.add_subcommand("list", "Print the tasks of a sweep: index, id, axis values");
+  CLI::App* cmd =
+      sweep.add_subcommand("list", "Print the tasks of a sweep: index, id, axis values");
   cmd->add_option("sweep", *source, "sweep name (configs/sweeps/NAME.yaml) or path")->required();
   cmd->callback([source] {
     const sweep::Sweep s = sweep::loadSweep(*source);
@@ -43,13 +44,17 @@ void addRun(CLI::App& sweep) {
     bool no_progress = false;
   };
   auto a = std::make_shared<Args>();
-  CLI::App* cmd = sweep.add_subcommand("run", "Run a sweep's tasks, one child process each; re-running resumes");
+  CLI::App* cmd = sweep.add_subcommand(
+      "run", "Run a sweep's tasks, one child process each; re-running resumes");
   cmd->add_option("sweep", a->source, "sweep name (configs/sweeps/NAME.yaml) or path")->required();
   cmd->add_option("--out", a->out, "sweep directory (tasks/, logs/, results.sqlite)")->required();
   cmd->add_option("--jobs,-j", a->jobs, "tasks at once")->capture_default_str();
-  auto* index = cmd->add_option("--task-index", a->task_index, "run only this task (e.g. $SLURM_ARRAY_TASK_ID)");
-  cmd->add_option("--shard", a->shard, "run only tasks i with i % N == I, given as I/N")->excludes(index);
-  cmd->add_option("--timeout", a->timeout_s, "per-task wall-time limit in s (0: none); a task over it is killed");
+  auto* index = cmd->add_option("--task-index", a->task_index,
+                                "run only this task (e.g. $SLURM_ARRAY_TASK_ID)");
+  cmd->add_option("--shard", a->shard, "run only tasks i with i % N == I, given as I/N")
+      ->excludes(index);
+  cmd->add_option("--timeout", a->timeout_s,
+                  "per-task wall-time limit in s (0: none); a task over it is killed");
   cmd->add_option("--db", a->db, "results database (default: OUT/results.sqlite)");
   cmd->add_flag("--no-progress", a->no_progress, "no progress line");
   cmd->callback([a] {
@@ -62,15 +67,19 @@ void addRun(CLI::App& sweep) {
     o.timeout_s = a->timeout_s;
     o.progress = !a->no_progress;
     if (a->task_index) o.selection = {*a->task_index};
-    if (!a->shard.empty()) o.selection = sweep::shardIndices(a->shard, static_cast<int>(s.tasks.size()));
+    if (!a->shard.empty())
+      o.selection = sweep::shardIndices(a->shard, static_cast<int>(s.tasks.size()));
     if ((a->task_index || !a->shard.empty()) && o.selection.empty()) {
-      std::printf("sweep '%s': the shard %s selects no task\n", s.spec.name.c_str(), a->shard.c_str());
+      std::printf("sweep '%s': the shard %s selects no task\n", s.spec.name.c_str(),
+                  a->shard.c_str());
       return;
     }
     const sweep::RunStats st = sweep::runSweep(s, o);
-    std::printf("sweep '%s': %d tasks, %d skipped (complete), %d ok, %d failed, %d errors in %.1f s; results in %s\n",
-                s.spec.name.c_str(), st.selected, st.skipped, st.ok, st.failed, st.errors, st.wall_s,
-                (a->db.empty() ? (fs::path(a->out) / "results.sqlite").string() : a->db).c_str());
+    std::printf(
+        "sweep '%s': %d tasks, %d skipped (complete), %d ok, %d failed, %d errors in %.1f s; "
+        "results in %s\n",
+        s.spec.name.c_str(), st.selected, st.skipped, st.ok, st.failed, st.errors, st.wall_s,
+        (a->db.empty() ? (fs::path(a->out) / "results.sqlite").string() : a->db).c_str());
   });
 }
 
@@ -80,14 +89,17 @@ void addMerge(CLI::App& sweep) {
     std::vector<std::string> inputs;
   };
   auto a = std::make_shared<Args>();
-  CLI::App* cmd = sweep.add_subcommand("merge", "Merge results databases (e.g. Slurm shards) into one");
+  CLI::App* cmd =
+      sweep.add_subcommand("merge", "Merge results databases (e.g. Slurm shards) into one");
   cmd->add_option("inputs", a->inputs, "databases to merge")->required();
-  cmd->add_option("--out", a->out, "database to merge into (created when missing; unchanged when the merge fails)")
+  cmd->add_option("--out", a->out,
+                  "database to merge into (created when missing; unchanged when the merge fails)")
       ->required();
   cmd->callback([a] {
     const std::vector<fs::path> inputs(a->inputs.begin(), a->inputs.end());
     const int written = sweep::mergeDatabases(a->out, inputs);
-    std::printf("merged %zu databases into %s: %d rows written\n", inputs.size(), a->out.c_str(), written);
+    std::printf("merged %zu databases into %s: %d rows written\n", inputs.size(), a->out.c_str(),
+                written);
   });
 }
 
@@ -97,15 +109,22 @@ void addReport(CLI::App& sweep) {
     double max_rmse_m = 10.0;
   };
   auto a = std::make_shared<Args>();
-  CLI::App* cmd = sweep.add_subcommand("report", "The paper's tables from a sweep directory's results");
+  CLI::App* cmd =
+      sweep.add_subcommand("report", "The paper's tables from a sweep directory's results");
   cmd->add_option("dir", a->dir, "sweep directory (or a results .sqlite file)")->required();
-  cmd->add_option("--format", a->format, "md, latex or csv")->capture_default_str()->check(CLI::IsMember({"md", "latex", "csv"}));
+  cmd->add_option("--format", a->format, "md, latex or csv")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"md", "latex", "csv"}));
   cmd->add_option("--out", a->out, "write the tables to this file (default: standard output)");
-  cmd->add_option("--plots", a->plots, "also write per table a box plot (and an RMSE-latency plot when latencies vary) and per row a path overlay (PNG) into this folder");
-  cmd->add_option("--max-rmse", a->max_rmse_m, "m, mean tracking RMSE above which a cell is a navigation failure")
+  cmd->add_option("--plots", a->plots,
+                  "also write per table a box plot (and an RMSE-latency plot when latencies vary) "
+                  "and per row a path overlay (PNG) into this folder");
+  cmd->add_option("--max-rmse", a->max_rmse_m,
+                  "m, mean tracking RMSE above which a cell is a navigation failure")
       ->capture_default_str();
   cmd->callback([a] {
-    const fs::path db_file = fs::is_directory(a->dir) ? fs::path(a->dir) / "results.sqlite" : fs::path(a->dir);
+    const fs::path db_file =
+        fs::is_directory(a->dir) ? fs::path(a->dir) / "results.sqlite" : fs::path(a->dir);
     if (!fs::is_regular_file(db_file)) throw FileError(db_file.string(), "no results database");
     const sweep::ResultsDb db(db_file, sweep::ResultsDb::Access::kRead);
     const auto rows = db.rows();
@@ -116,20 +135,25 @@ void addReport(CLI::App& sweep) {
       const auto png = sweep::renderBoxPlotPng(rows, t);
       const std::string stem = t.mode + "_" + t.imu;
       const fs::path file = fs::path(a->plots) / ("boxplot_" + stem + ".png");
-      writeFileAtomic(file, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
+      writeFileAtomic(file,
+                      std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
       std::fprintf(stderr, "wrote %s\n", file.c_str());
       if (const auto latency_png = sweep::renderLatencyPlotPng(rows, t); !latency_png.empty()) {
         const fs::path latency_file = fs::path(a->plots) / ("latency_" + stem + ".png");
         writeFileAtomic(latency_file,
-                        std::string_view(reinterpret_cast<const char*>(latency_png.data()), latency_png.size()));
+                        std::string_view(reinterpret_cast<const char*>(latency_png.data()),
+                                         latency_png.size()));
         std::fprintf(stderr, "wrote %s\n", latency_file.c_str());
       }
       for (std::size_t r = 0; r < t.rows.size(); ++r) {
         const auto& cells = t.cells[r];
-        if (std::none_of(cells.begin(), cells.end(), [](const sweep::ReportCell& c) { return c.values > 0; })) continue;
+        if (std::none_of(cells.begin(), cells.end(),
+                         [](const sweep::ReportCell& c) { return c.values > 0; }))
+          continue;
         char speed[16];
         std::snprintf(speed, sizeof speed, "%.1f", t.rows[r].second);
-        const fs::path overlay = fs::path(a->plots) / ("paths_" + stem + "_" + t.rows[r].first + "_" + speed + ".png");
+        const fs::path overlay =
+            fs::path(a->plots) / ("paths_" + stem + "_" + t.rows[r].first + "_" + speed + ".png");
         writeFileAtomic(overlay, sweep::renderPathOverlayPng(rows, t, r, db_file.parent_path()));
         std::fprintf(stderr, "wrote %s\n", overlay.c_str());
       }
@@ -149,7 +173,8 @@ void addStatus(CLI::App& sweep) {
     bool require_complete = false;
   };
   auto a = std::make_shared<Args>();
-  CLI::App* cmd = sweep.add_subcommand("status", "Where each task of a sweep stands in its results database");
+  CLI::App* cmd =
+      sweep.add_subcommand("status", "Where each task of a sweep stands in its results database");
   cmd->add_option("sweep", a->source, "sweep name (configs/sweeps/NAME.yaml) or path")->required();
   cmd->add_option("--out", a->out, "sweep directory (reads OUT/results.sqlite)")->required();
   cmd->add_option("--db", a->db, "results database (default: OUT/results.sqlite)");
@@ -158,21 +183,26 @@ void addStatus(CLI::App& sweep) {
     const sweep::Sweep s = sweep::loadSweep(a->source);
     const fs::path db_file = a->db.empty() ? fs::path(a->out) / "results.sqlite" : fs::path(a->db);
     std::vector<nlohmann::json> rows;
-    if (fs::exists(db_file)) rows = sweep::ResultsDb(db_file, sweep::ResultsDb::Access::kRead).rows();
+    if (fs::exists(db_file))
+      rows = sweep::ResultsDb(db_file, sweep::ResultsDb::Access::kRead).rows();
     std::map<std::string, int> counts;
-    for (const sweep::TaskState& t : sweep::taskStates(s, rows, a->out, sweep::databaseInUse(db_file))) {
+    for (const sweep::TaskState& t :
+         sweep::taskStates(s, rows, a->out, sweep::databaseInUse(db_file))) {
       ++counts[t.status];
-      std::printf("%5d  %s  %-11s %-12s %7.1f s  %s%s%s\n", t.index, t.id.c_str(), t.status.c_str(), t.host.c_str(),
-                  t.wall_s, t.label.c_str(), t.failure.empty() ? "" : "  : ", t.failure.c_str());
+      std::printf("%5d  %s  %-11s %-12s %7.1f s  %s%s%s\n", t.index, t.id.c_str(), t.status.c_str(),
+                  t.host.c_str(), t.wall_s, t.label.c_str(), t.failure.empty() ? "" : "  : ",
+                  t.failure.c_str());
     }
     const int ok = counts["ok"];
     const int total = static_cast<int>(s.tasks.size());
-    std::printf("%d tasks: %d ok, %d failed, %d errors, %d running, %d interrupted, %d incomplete, %d missing (%s)\n",
-                total, ok, counts["failed"], counts["error"], counts["running"], counts["interrupted"],
-                counts["incomplete"], counts["missing"], db_file.c_str());
+    std::printf(
+        "%d tasks: %d ok, %d failed, %d errors, %d running, %d interrupted, %d incomplete, %d "
+        "missing (%s)\n",
+        total, ok, counts["failed"], counts["error"], counts["running"], counts["interrupted"],
+        counts["incomplete"], counts["missing"], db_file.c_str());
     if (a->require_complete && ok != total) {
-      throw Error("sweep '" + s.spec.name + "': " + std::to_string(total - ok) + " of " + std::to_string(total) +
-                  " tasks are not ok in " + db_file.string());
+      throw Error("sweep '" + s.spec.name + "': " + std::to_string(total - ok) + " of " +
+                  std::to_string(total) + " tasks are not ok in " + db_file.string());
     }
   });
 }
@@ -185,12 +215,15 @@ void addSlurm(CLI::App& sweep) {
     std::vector<std::string> sbatch;
   };
   auto a = std::make_shared<Args>();
-  CLI::App* cmd = sweep.add_subcommand("slurm", "Write an sbatch job-array script that runs the sweep, one task per element");
+  CLI::App* cmd = sweep.add_subcommand(
+      "slurm", "Write an sbatch job-array script that runs the sweep, one task per element");
   cmd->add_option("sweep", a->source, "sweep name (configs/sweeps/NAME.yaml) or path")->required();
   cmd->add_option("--out", a->out, "sweep directory, on a file system every node sees")->required();
-  cmd->add_option("--array-limit", a->array_limit, "at most this many elements at once (0: no limit)");
+  cmd->add_option("--array-limit", a->array_limit,
+                  "at most this many elements at once (0: no limit)");
   cmd->add_option("--timeout", a->timeout_s, "per-task wall-time limit in s passed to sweep run");
-  cmd->add_option("--sbatch", a->sbatch, "extra sbatch option, e.g. --sbatch=--time=02:00:00 (repeatable)");
+  cmd->add_option("--sbatch", a->sbatch,
+                  "extra sbatch option, e.g. --sbatch=--time=02:00:00 (repeatable)");
   cmd->callback([a] {
     const sweep::Sweep s = sweep::loadSweep(a->source);
     sweep::SlurmOptions o;
@@ -208,15 +241,16 @@ void addSlurm(CLI::App& sweep) {
     const fs::path file = o.out_dir / "sweep.sbatch";
     writeFileAtomic(file, script);
     fs::permissions(file, fs::perms::owner_exec, fs::perm_options::add);
-    std::printf("wrote %s (%d array elements)\nsubmit:    sbatch %s\nafterwards: %s\n", file.c_str(), o.task_count,
-                file.c_str(), sweep::slurmMergeCommand(o).c_str());
+    std::printf("wrote %s (%d array elements)\nsubmit:    sbatch %s\nafterwards: %s\n",
+                file.c_str(), o.task_count, file.c_str(), sweep::slurmMergeCommand(o).c_str());
   });
 }
 
 }  // namespace
 
 void addSweepCommands(CLI::App& app) {
-  CLI::App* sweep = app.add_subcommand("sweep", "Benchmark matrices: list, run (local pool or Slurm task), merge, report");
+  CLI::App* sweep = app.add_subcommand(
+      "sweep", "Benchmark matrices: list, run (local pool or Slurm task), merge, report");
   sweep->require_subcommand(1);
   addList(*sweep);
   addStatus(*sweep);

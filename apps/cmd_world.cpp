@@ -22,21 +22,25 @@ void addWorldCommands(CLI::App& app) {
   };
   auto a = std::make_shared<Args>();
   CLI::App* map = group->add_subcommand(
-      "map", "Draw the floor plan from above (walls gray, props red), optionally with a trajectory's "
-             "waypoint polyline mapped to the world (blue, start green)");
+      "map",
+      "Draw the floor plan from above (walls gray, props red), optionally with a trajectory's "
+      "waypoint polyline mapped to the world (blue, start green)");
   map->add_option("--world", a->world, "world name or path; default: the experiment's");
   map->add_option("--trajectory", a->trajectory, "trajectory name or path whose waypoints to draw");
-  map->add_option("--experiment", a->experiment, "experiment that supplies the defaults")->capture_default_str();
+  map->add_option("--experiment", a->experiment, "experiment that supplies the defaults")
+      ->capture_default_str();
   map->add_option("--out", a->out, "output PNG file")->required();
-  map->add_option("--px-per-m", a->px_per_m, "scale")->check(CLI::Range(1.0, 200.0))->capture_default_str();
+  map->add_option("--px-per-m", a->px_per_m, "scale")
+      ->check(CLI::Range(1.0, 200.0))
+      ->capture_default_str();
   map->callback([a] {
     std::vector<std::string> overrides;
     if (!a->world.empty()) overrides.push_back("world=" + a->world);
     if (!a->trajectory.empty()) overrides.push_back("trajectory=" + a->trajectory);
     const sim::Experiment e = sim::loadExperiment(a->experiment, overrides);
     const world::World w = world::buildWorld(e.world);
-    const std::vector<Vec2> path = a->trajectory.empty() ? std::vector<Vec2>{}
-                                                         : world::waypointPolylineWorld(e.trajectory);
+    const std::vector<Vec2> path =
+        a->trajectory.empty() ? std::vector<Vec2>{} : world::waypointPolylineWorld(e.trajectory);
     writeFileAtomic(a->out, world::floorMapPng(w, path, a->px_per_m));
     std::cout << "wrote " << a->out << "\n";
   });

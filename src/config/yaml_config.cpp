@@ -29,8 +29,8 @@ fs::path defaultConfigRoot() {
   Dl_info info{};
   if (::dladdr(reinterpret_cast<void*>(&defaultConfigRoot), &info) != 0 && info.dli_fname) {
     const fs::path lib = fs::weakly_canonical(fs::path(info.dli_fname), ec);
-    for (const fs::path& prefix : {lib.parent_path().parent_path(),
-                                   lib.parent_path().parent_path().parent_path()}) {
+    for (const fs::path& prefix :
+         {lib.parent_path().parent_path(), lib.parent_path().parent_path().parent_path()}) {
       const fs::path installed = prefix / "share" / "clbench" / "configs";
       if (fs::is_directory(installed, ec)) return installed;
     }
@@ -48,7 +48,8 @@ fs::path resolveConfigFile(const std::string& name_or_path, std::string_view kin
   if (isConfigPath(name_or_path)) {
     fs::path p(name_or_path);
     if (p.is_relative() && !base_dir.empty()) p = base_dir / p;
-    if (!fs::is_regular_file(p)) throw ConfigError(name_or_path, 0, "", "no config file '" + p.string() + "'");
+    if (!fs::is_regular_file(p))
+      throw ConfigError(name_or_path, 0, "", "no config file '" + p.string() + "'");
     return p;
   }
   const fs::path dir = config_root / kind_dir;
@@ -63,8 +64,9 @@ fs::path resolveConfigFile(const std::string& name_or_path, std::string_view kin
   std::string available;
   for (const auto& n : names) available += (available.empty() ? "" : ", ") + n;
   throw ConfigError(name_or_path, 0, "",
-                    "no " + std::string(kind_dir) + " config named '" + name_or_path + "' (looked for " +
-                        p.string() + "); available: " + (available.empty() ? "none" : available));
+                    "no " + std::string(kind_dir) + " config named '" + name_or_path +
+                        "' (looked for " + p.string() +
+                        "); available: " + (available.empty() ? "none" : available));
 }
 
 namespace {
@@ -82,11 +84,16 @@ int lineOf(const YAML::Node& node) {
 
 std::string kindOfNode(const YAML::Node& node) {
   switch (node.Type()) {
-    case YAML::NodeType::Null: return "nothing (null)";
-    case YAML::NodeType::Scalar: return "'" + node.Scalar() + "'";
-    case YAML::NodeType::Sequence: return "a list";
-    case YAML::NodeType::Map: return "a map";
-    default: return "nothing";
+    case YAML::NodeType::Null:
+      return "nothing (null)";
+    case YAML::NodeType::Scalar:
+      return "'" + node.Scalar() + "'";
+    case YAML::NodeType::Sequence:
+      return "a list";
+    case YAML::NodeType::Map:
+      return "a map";
+    default:
+      return "nothing";
   }
 }
 
@@ -173,7 +180,8 @@ int documentStartLine(const std::string& text, int doc_line) {
 /// Parses one YAML document. `origin` names it in messages (a file, or "--set k=v" for
 /// an override, whose lines are not shown); `path` is the dotted field path of its root.
 /// Rejects syntax errors, a second document and duplicate keys.
-YAML::Node parseYaml(const std::string& text, const std::string& origin, const std::string& path = "") {
+YAML::Node parseYaml(const std::string& text, const std::string& origin,
+                     const std::string& path = "") {
   const bool from_command_line = origin.starts_with("--set ");
   std::vector<YAML::Node> docs;
   try {
@@ -196,8 +204,7 @@ std::string readFile(const fs::path& file, const std::string& origin_for_errors,
                      const std::string& field) {
   std::ifstream in(file, std::ios::binary);
   if (!in) {
-    throw ConfigError(origin_for_errors, line, field,
-                      "cannot read file '" + file.string() + "'");
+    throw ConfigError(origin_for_errors, line, field, "cannot read file '" + file.string() + "'");
   }
   std::ostringstream os;
   os << in.rdbuf();
@@ -231,7 +238,8 @@ class Loader final : public Visitor {
     const Frame& f = frames_.back();
     const std::string path = joinPath(f.path, key);
     // blame where the value came from: its file and line, or the --set that gave it
-    if (auto it = seen_.find(path); it != seen_.end() && it->second.present) fail(it->second, std::string(message));
+    if (auto it = seen_.find(path); it != seen_.end() && it->second.present)
+      fail(it->second, std::string(message));
     throw ConfigError(f.file, lineOf(f.node), path, std::string(message));
   }
 
@@ -285,8 +293,8 @@ class Loader final : public Visitor {
                const FieldInfo& info) override {
     Located at = lookup(key, info);
     if (!at.present) return;
-    const std::string expected =
-        size >= 0 ? "a list of " + std::to_string(size) + " numbers" : std::string("a list of numbers");
+    const std::string expected = size >= 0 ? "a list of " + std::to_string(size) + " numbers"
+                                           : std::string("a list of numbers");
     if (!at.node.IsSequence()) fail(at, "expected " + expected + ", got " + kindOfNode(at.node));
     if (size >= 0 && at.node.size() != static_cast<std::size_t>(size)) {
       fail(at, "expected " + expected + ", got " + std::to_string(at.node.size()));
@@ -453,7 +461,9 @@ class Loader final : public Visitor {
     return remember(Located{value, path, f.file, f.dir, value.IsDefined()});
   }
 
-  const Located& remember(Located at) { return seen_.insert_or_assign(at.path, std::move(at)).first->second; }
+  const Located& remember(Located at) {
+    return seen_.insert_or_assign(at.path, std::move(at)).first->second;
+  }
 
   static std::string checkFinite(double x) {
     return std::isfinite(x) ? std::string() : std::string("must be a finite number");
@@ -485,8 +495,9 @@ class Loader final : public Visitor {
       if (std::find(f.declared.begin(), f.declared.end(), key) != f.declared.end()) continue;
       std::string expected;
       for (const auto& d : f.declared) expected += (expected.empty() ? "" : ", ") + d;
-      throw ConfigError(f.file, lineOf(it->first), joinPath(f.path, key),
-                        "unknown key; expected one of: " + (expected.empty() ? "(none)" : expected));
+      throw ConfigError(
+          f.file, lineOf(it->first), joinPath(f.path, key),
+          "unknown key; expected one of: " + (expected.empty() ? "(none)" : expected));
     }
   }
 
@@ -593,7 +604,9 @@ class Saver final : public Visitor {
   void endPart() override { popInto(); }
 
  private:
-  void set(std::string_view key, const YAML::Node& value) { stack_.back()[std::string(key)] = value; }
+  void set(std::string_view key, const YAML::Node& value) {
+    stack_.back()[std::string(key)] = value;
+  }
   void popInto() {
     YAML::Node node = stack_.back();
     stack_.pop_back();
@@ -660,7 +673,8 @@ class Describer final : public Visitor {
   void endPart() override { prefix_.pop_back(); }
 
   std::string markdown() const {
-    std::string out = "| key | type | default | unit | rule | meaning |\n|---|---|---|---|---|---|\n";
+    std::string out =
+        "| key | type | default | unit | rule | meaning |\n|---|---|---|---|---|---|\n";
     for (const auto& r : rows_) out += r + "\n";
     return out;
   }
@@ -738,7 +752,8 @@ void loadText(const std::string& text, const std::string& origin, const RootVisi
               const LoadOptions& options) {
   auto overrides = parseOverrides(options.overrides);
   const fs::path origin_path(origin);
-  const fs::path dir = origin_path.has_parent_path() ? origin_path.parent_path() : fs::current_path();
+  const fs::path dir =
+      origin_path.has_parent_path() ? origin_path.parent_path() : fs::current_path();
   Loader loader(parseYaml(text, origin), origin, dir, rootOrDefault(options), &overrides);
   visit(loader);
   loader.finish();

@@ -53,10 +53,12 @@ void writeFileAtomic(const fs::path& path, std::string_view content) {
     throw FileError(where, message);
   };
   for (const fs::path& p : created) {
-    if (!fs::create_directory(p, ec) && ec) fail(p.string(), "cannot create folder: " + ec.message());
+    if (!fs::create_directory(p, ec) && ec)
+      fail(p.string(), "cannot create folder: " + ec.message());
   }
   static std::atomic<unsigned> counter{0};
-  const fs::path tmp = path.string() + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++);
+  const fs::path tmp =
+      path.string() + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++);
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
   if (fd < 0) fail(path.string(), std::string("cannot write: ") + std::strerror(errno));
   std::size_t done = 0;
@@ -106,7 +108,9 @@ fs::path normalizedOutputPath(const fs::path& path) {
 FileLock::FileLock(fs::path lock_file, const std::string& what) : path_(std::move(lock_file)) {
   for (int attempt = 0; attempt < 10; ++attempt) {
     const int fd = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-    if (fd < 0) throw FileError(path_.string(), std::string("cannot create the lock file: ") + std::strerror(errno));
+    if (fd < 0)
+      throw FileError(path_.string(),
+                      std::string("cannot create the lock file: ") + std::strerror(errno));
     if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
       const int err = errno;
       char buf[32] = {};
@@ -118,14 +122,15 @@ FileLock::FileLock(fs::path lock_file, const std::string& what) : path_(std::mov
       std::string holder(buf, n > 0 ? static_cast<std::size_t>(n) : 0);
       while (!holder.empty() && (holder.back() == '\n' || holder.back() == ' ')) holder.pop_back();
       throw FileError(what, "is being written by another clbench process" +
-                                (holder.empty() ? std::string() : " (pid " + holder + ")") + "; its lock is " +
-                                path_.string());
+                                (holder.empty() ? std::string() : " (pid " + holder + ")") +
+                                "; its lock is " + path_.string());
     }
     // the holder before us may have removed the file after we opened it: the lock must be
     // on the file that the path names now
-    struct stat held {}, named {};
-    if (::fstat(fd, &held) == 0 && ::stat(path_.c_str(), &named) == 0 && held.st_ino == named.st_ino &&
-        held.st_dev == named.st_dev) {
+    struct stat held {
+    }, named{};
+    if (::fstat(fd, &held) == 0 && ::stat(path_.c_str(), &named) == 0 &&
+        held.st_ino == named.st_ino && held.st_dev == named.st_dev) {
       const std::string pid = std::to_string(::getpid()) + "\n";
       if (::ftruncate(fd, 0) == 0) {
         [[maybe_unused]] const ssize_t w = ::pwrite(fd, pid.data(), pid.size(), 0);
@@ -138,7 +143,9 @@ FileLock::FileLock(fs::path lock_file, const std::string& what) : path_(std::mov
   throw FileError(path_.string(), "cannot lock: the lock file keeps being replaced");
 }
 
-FileLock::FileLock(FileLock&& other) noexcept : path_(std::move(other.path_)), fd_(other.fd_) { other.fd_ = -1; }
+FileLock::FileLock(FileLock&& other) noexcept : path_(std::move(other.path_)), fd_(other.fd_) {
+  other.fd_ = -1;
+}
 
 FileLock::~FileLock() {
   if (fd_ < 0) return;
@@ -175,32 +182,39 @@ void removeStaleStaging(const fs::path& target) {
 
 }  // namespace
 
-OutputDirectory::OutputDirectory(const fs::path& target, std::string what, Recognizer replaceable, bool force)
+OutputDirectory::OutputDirectory(const fs::path& target, std::string what, Recognizer replaceable,
+                                 bool force)
     : target_(normalizedOutputPath(target)), what_(std::move(what)) {
   const std::string name = target_.string();
   std::error_code ec;
   const fs::path cwd = fs::current_path(ec).lexically_normal();
   if (!target_.has_relative_path()) throw FileError(name, "the root folder cannot be a " + what_);
   if (!ec && isPrefixOf(target_, cwd)) {
-    throw FileError(name, "is the working directory or one of its parents; name a new folder for the " + what_);
+    throw FileError(
+        name, "is the working directory or one of its parents; name a new folder for the " + what_);
   }
   const fs::file_status status = fs::symlink_status(target_, ec);
   if (fs::exists(status)) {
-    if (fs::is_symlink(status)) throw FileError(name, "is a symbolic link; name the " + what_ + " itself");
-    if (!fs::is_directory(status)) throw FileError(name, "exists and is not a directory; it is not replaced");
+    if (fs::is_symlink(status))
+      throw FileError(name, "is a symbolic link; name the " + what_ + " itself");
+    if (!fs::is_directory(status))
+      throw FileError(name, "exists and is not a directory; it is not replaced");
   }
   created_parents_ = missingParents(target_);  // created now, removed again if the command fails
   try {
     for (const fs::path& p : created_parents_) {
-      if (!fs::create_directory(p, ec) && ec) throw FileError(p.string(), "cannot create folder: " + ec.message());
+      if (!fs::create_directory(p, ec) && ec)
+        throw FileError(p.string(), "cannot create folder: " + ec.message());
     }
     if (!fs::is_directory(target_.parent_path(), ec)) {
       throw FileError(target_.parent_path().string(), "is not a directory");
     }
     lock_.emplace_back(fs::path(name + ".lock"), name);
-    if (fs::is_directory(target_, ec) && !fs::is_empty(target_, ec) && !force && !(replaceable && replaceable(target_))) {
+    if (fs::is_directory(target_, ec) && !fs::is_empty(target_, ec) && !force &&
+        !(replaceable && replaceable(target_))) {
       throw FileError(name, "is a non-empty directory that is not a " + what_ +
-                                " clbench wrote; it is not replaced (name a new folder, or pass --force to replace it "
+                                " clbench wrote; it is not replaced (name a new folder, or pass "
+                                "--force to replace it "
                                 "as a whole)");
     }
     removeStaleStaging(target_);
@@ -237,22 +251,28 @@ void OutputDirectory::commit() {
     // exchange the two in one step, so that the target is always a whole output
     if (::renameat2(AT_FDCWD, staging_.c_str(), AT_FDCWD, target_.c_str(), RENAME_EXCHANGE) != 0) {
       if (errno != EINVAL && errno != ENOSYS) {
-        throw FileError(target_.string(), std::string("cannot move the finished ") + what_ + " into place: " +
-                                              std::strerror(errno));
+        throw FileError(target_.string(), std::string("cannot move the finished ") + what_ +
+                                              " into place: " + std::strerror(errno));
       }
       // a file system without the exchange: move the old one aside first
       const fs::path old = target_.string() + ".old." + std::to_string(::getpid());
       fs::rename(target_, old, ec);
-      if (ec) throw FileError(target_.string(), "cannot move the earlier " + what_ + " aside: " + ec.message());
+      if (ec)
+        throw FileError(target_.string(),
+                        "cannot move the earlier " + what_ + " aside: " + ec.message());
       fs::rename(staging_, target_, ec);
-      if (ec) throw FileError(target_.string(), "cannot move the finished " + what_ + " into place: " + ec.message());
+      if (ec)
+        throw FileError(target_.string(),
+                        "cannot move the finished " + what_ + " into place: " + ec.message());
       fs::remove_all(old, ec);
     } else {
       fs::remove_all(staging_, ec);  // now the earlier output
     }
   } else {
     fs::rename(staging_, target_, ec);
-    if (ec) throw FileError(target_.string(), "cannot move the finished " + what_ + " into place: " + ec.message());
+    if (ec)
+      throw FileError(target_.string(),
+                      "cannot move the finished " + what_ + " into place: " + ec.message());
   }
   committed_ = true;
   staging_.clear();

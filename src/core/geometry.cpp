@@ -87,7 +87,9 @@ Mat3 rotationFromYaw(double yaw_rad) {
 }
 Quat quaternionFromYaw(double yaw_rad) { return Quat(Eigen::AngleAxisd(yaw_rad, Vec3::UnitZ())); }
 double yawFromRotation(const Mat3& R) { return std::atan2(R(1, 0), R(0, 0)); }
-double yawFromQuaternion(const Quat& q) { return yawFromRotation(q.normalized().toRotationMatrix()); }
+double yawFromQuaternion(const Quat& q) {
+  return yawFromRotation(q.normalized().toRotationMatrix());
+}
 
 Mat3 rotationFromRollPitchYaw(double roll_rad, double pitch_rad, double yaw_rad) {
   return (Eigen::AngleAxisd(yaw_rad, Vec3::UnitZ()) * Eigen::AngleAxisd(pitch_rad, Vec3::UnitY()) *

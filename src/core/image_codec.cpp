@@ -14,7 +14,8 @@ namespace clb {
 namespace {
 
 void putU32(std::string& out, std::uint32_t v) {
-  for (int shift = 24; shift >= 0; shift -= 8) out.push_back(static_cast<char>((v >> shift) & 0xFF));
+  for (int shift = 24; shift >= 0; shift -= 8)
+    out.push_back(static_cast<char>((v >> shift) & 0xFF));
 }
 
 void putChunk(std::string& out, const char type[4], const std::string& data) {
@@ -53,10 +54,17 @@ void filterRow(const std::uint8_t* row, const std::uint8_t* prev, std::size_t n,
       const int up_left = (prev != nullptr && i >= bpp) ? prev[i - bpp] : 0;
       int predicted = 0;
       switch (kFilterTypes[f]) {
-        case 1: predicted = left; break;
-        case 2: predicted = up; break;
-        case 4: predicted = paeth(left, up, up_left); break;
-        default: break;
+        case 1:
+          predicted = left;
+          break;
+        case 2:
+          predicted = up;
+          break;
+        case 4:
+          predicted = paeth(left, up, up_left);
+          break;
+        default:
+          break;
       }
       c[i] = static_cast<std::uint8_t>(row[i] - predicted);
       cost += std::abs(static_cast<int>(static_cast<std::int8_t>(c[i])));
@@ -74,7 +82,8 @@ void filterRow(const std::uint8_t* row, const std::uint8_t* prev, std::size_t n,
 
 std::string encodePng(const PixelView& image) {
   if (image.data == nullptr || image.width <= 0 || image.height <= 0 ||
-      (image.channels != 1 && image.channels != 3) || (image.bit_depth != 8 && image.bit_depth != 16)) {
+      (image.channels != 1 && image.channels != 3) ||
+      (image.bit_depth != 8 && image.bit_depth != 16)) {
     throw InvalidArgument("encodePng: need a non-empty 8- or 16-bit image with 1 or 3 channels");
   }
   const std::size_t sample_bytes = static_cast<std::size_t>(image.bit_depth / 8);
@@ -93,7 +102,8 @@ std::string encodePng(const PixelView& image) {
     for (int x = 0; x < image.width; ++x) {
       for (int ch = 0; ch < image.channels; ++ch) {
         const int src_ch = (image.bgr && image.channels == 3) ? 2 - ch : ch;
-        const std::size_t s = (static_cast<std::size_t>(x) * image.channels + src_ch) * sample_bytes;
+        const std::size_t s =
+            (static_cast<std::size_t>(x) * image.channels + src_ch) * sample_bytes;
         const std::size_t d = (static_cast<std::size_t>(x) * image.channels + ch) * sample_bytes;
         if (sample_bytes == 1) {
           row[d] = src[s];
@@ -112,7 +122,8 @@ std::string encodePng(const PixelView& image) {
   uLongf compressed_size = compressBound(static_cast<uLong>(scanlines.size()));
   std::string compressed(compressed_size, '\0');
   const int rc = compress2(reinterpret_cast<Bytef*>(compressed.data()), &compressed_size,
-                           reinterpret_cast<const Bytef*>(scanlines.data()), static_cast<uLong>(scanlines.size()), 6);
+                           reinterpret_cast<const Bytef*>(scanlines.data()),
+                           static_cast<uLong>(scanlines.size()), 6);
   CLB_CHECK(rc == Z_OK, "zlib compress2 failed: ", rc);
   compressed.resize(compressed_size);
 
@@ -121,7 +132,7 @@ std::string encodePng(const PixelView& image) {
   putU32(header, static_cast<std::uint32_t>(image.height));
   header.push_back(static_cast<char>(image.bit_depth));
   header.push_back(static_cast<char>(image.channels == 1 ? 0 : 2));  // colour type gray / RGB
-  header.append(3, '\0');                                            // deflate, adaptive filters, no interlace
+  header.append(3, '\0');  // deflate, adaptive filters, no interlace
 
   std::string png("\x89PNG\r\n\x1a\n", 8);
   putChunk(png, "IHDR", header);
@@ -136,10 +147,12 @@ Gray8 readGray8(const std::filesystem::path& file) {
       stbi_load(file.c_str(), &width, &height, &channels_in_file, 1), stbi_image_free);
   if (data == nullptr) {
     const char* reason = stbi_failure_reason();
-    throw FileError(file.string(), std::string("cannot read the image") + (reason != nullptr ? std::string(": ") + reason : ""));
+    throw FileError(file.string(), std::string("cannot read the image") +
+                                       (reason != nullptr ? std::string(": ") + reason : ""));
   }
   Gray8 out{.width = width, .height = height, .pixels = {}};
-  out.pixels.assign(data.get(), data.get() + static_cast<std::size_t>(width) * static_cast<std::size_t>(height));
+  out.pixels.assign(
+      data.get(), data.get() + static_cast<std::size_t>(width) * static_cast<std::size_t>(height));
   return out;
 }
 

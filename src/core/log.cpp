@@ -48,11 +48,16 @@ Level parseLevel(std::string_view name) {
 
 std::string_view levelName(Level level) {
   switch (level) {
-    case Level::kDebug: return "debug";
-    case Level::kInfo: return "info";
-    case Level::kWarning: return "warning";
-    case Level::kError: return "error";
-    case Level::kOff: return "off";
+    case Level::kDebug:
+      return "debug";
+    case Level::kInfo:
+      return "info";
+    case Level::kWarning:
+      return "warning";
+    case Level::kError:
+      return "error";
+    case Level::kOff:
+      return "off";
   }
   return "?";
 }
@@ -106,8 +111,8 @@ std::string Progress::line(double sim_s) const {
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
   char buf[160];
-  const int n = std::snprintf(buf, sizeof buf, "%s  sim %.1f/%.1f s", label_.c_str(), sim_s,
-                              total_sim_s_);
+  const int n =
+      std::snprintf(buf, sizeof buf, "%s  sim %.1f/%.1f s", label_.c_str(), sim_s, total_sim_s_);
   std::string out(buf, static_cast<std::size_t>(std::max(n, 0)));
   if (wall_s > 0.05 && sim_s > 0.0) {
     const double rtf = sim_s / wall_s;

@@ -26,8 +26,8 @@ RateSchedule::RateSchedule(double rate_hz, TimeNs t0_ns) : t0_(t0_ns) {
   const double milli = rate_hz * 1000.0;
   if (!(rate_hz > 0.0) || !std::isfinite(rate_hz) || rate_hz > 1e9 ||
       std::abs(milli - std::round(milli)) > 1e-6 * std::max(1.0, milli)) {
-    throw InvalidArgument(internal::concat("rate ", rate_hz,
-                                           " Hz must be > 0, <= 1e9 and have at most 3 decimals"));
+    throw InvalidArgument(
+        internal::concat("rate ", rate_hz, " Hz must be > 0, <= 1e9 and have at most 3 decimals"));
   }
   num_ = std::llround(milli);
   den_ = 1000;

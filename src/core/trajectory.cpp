@@ -17,11 +17,13 @@ std::optional<SE3> interpolatePose(const Trajectory& trajectory, TimeNs t_ns) {
   const auto hi = firstNotBefore(trajectory, t_ns);
   if (hi->t_ns == t_ns) return hi->T_w_b;
   const auto lo = hi - 1;
-  const double alpha = static_cast<double>(t_ns - lo->t_ns) / static_cast<double>(hi->t_ns - lo->t_ns);
+  const double alpha =
+      static_cast<double>(t_ns - lo->t_ns) / static_cast<double>(hi->t_ns - lo->t_ns);
   return interpolate(lo->T_w_b, hi->T_w_b, alpha);
 }
 
-std::optional<std::size_t> nearestSample(const Trajectory& trajectory, TimeNs t_ns, TimeNs max_dt_ns) {
+std::optional<std::size_t> nearestSample(const Trajectory& trajectory, TimeNs t_ns,
+                                         TimeNs max_dt_ns) {
   if (trajectory.empty()) return std::nullopt;
   const auto hi = firstNotBefore(trajectory, t_ns);
   std::optional<std::size_t> best;

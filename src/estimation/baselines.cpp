@@ -12,10 +12,14 @@ namespace clb::estimation {
 
 std::string_view statusName(EstimatorStatus s) {
   switch (s) {
-    case EstimatorStatus::kInitializing: return "initializing";
-    case EstimatorStatus::kTracking: return "tracking";
-    case EstimatorStatus::kLost: return "lost";
-    case EstimatorStatus::kDiverged: return "diverged";
+    case EstimatorStatus::kInitializing:
+      return "initializing";
+    case EstimatorStatus::kTracking:
+      return "tracking";
+    case EstimatorStatus::kLost:
+      return "lost";
+    case EstimatorStatus::kDiverged:
+      return "diverged";
   }
   return "?";
 }
@@ -28,11 +32,14 @@ FusionParams withImuNoise(FusionParams p, const EstimatorContext& context) {
 }  // namespace
 
 ImuNoise imuNoiseOf(const EstimatorContext& context) {
-  return ImuNoise::of(context.imu != nullptr ? *context.imu : sensors::ImuParams{}, context.gravity);
+  return ImuNoise::of(context.imu != nullptr ? *context.imu : sensors::ImuParams{},
+                      context.gravity);
 }
 
 FusedPoseEstimator::FusedPoseEstimator(const EstimatorContext& context, bool gyro_reference)
-    : filter_(withImuNoise(context.params->fusion, context)), imu_noise_(imuNoiseOf(context)), T_b_imu_(context.T_b_imu) {
+    : filter_(withImuNoise(context.params->fusion, context)),
+      imu_noise_(imuNoiseOf(context)),
+      T_b_imu_(context.T_b_imu) {
   if (gyro_reference) gyro_.emplace();
 }
 
@@ -47,9 +54,11 @@ void FusedPoseEstimator::addImu(const sensors::ImuSample& m) {
   if (gyro_) gyro_->addGyro(m.t_ns, m.gyro);
 }
 
-std::optional<FusedPoseEstimator::GyroReference> FusedPoseEstimator::gyroReference(TimeNs t_ns) const {
+std::optional<FusedPoseEstimator::GyroReference> FusedPoseEstimator::gyroReference(
+    TimeNs t_ns) const {
   if (!gyro_) return std::nullopt;
-  return GyroReference{gyro_->at(t_ns) * T_b_imu_.linear().transpose(), gyro_->sigmaRad(t_ns, imu_noise_)};
+  return GyroReference{gyro_->at(t_ns) * T_b_imu_.linear().transpose(),
+                       gyro_->sigmaRad(t_ns, imu_noise_)};
 }
 
 VisualResult FusedPoseEstimator::processFrame(const StereoFrame& f, ReadyMark& mark) {
@@ -83,7 +92,8 @@ void FusedPoseEstimator::deliver(const VisualResult& r) {
   if (r.at_rest) filter_.addZeroVelocity(r.capture_ns);
   if (r.world_correction) {
     filter_.applyWorldCorrection(*r.world_correction);
-    CLB_CHECK(!undelivered_corrections_.empty(), "a world correction delivered that was never reported");
+    CLB_CHECK(!undelivered_corrections_.empty(),
+              "a world correction delivered that was never reported");
     undelivered_corrections_.pop_front();
   }
   if (status_ != EstimatorStatus::kDiverged) status_ = r.status;
@@ -108,7 +118,8 @@ class TruthEstimator final : public Estimator {
   }
   void addImu(const sensors::ImuSample&) override {}
   VisualResult processFrame(const StereoFrame& f, ReadyMark&) override {
-    return VisualResult{.frame = f.index, .capture_ns = f.t_ns, .has_pose = true, .T_w_b = f.truth_T_w_b};
+    return VisualResult{
+        .frame = f.index, .capture_ns = f.t_ns, .has_pose = true, .T_w_b = f.truth_T_w_b};
   }
   void deliver(const VisualResult&) override {}
   std::optional<Estimate> estimate(TimeNs t_ns) const override {
@@ -147,13 +158,15 @@ class SyntheticEstimator final : public FusedPoseEstimator {
       // drift grows with the distance travelled, in a slowly wandering horizontal direction
       const double d = (p - *last_p_).head<2>().norm();
       drift_heading_ += 0.2 * std::sqrt(std::max(d, 0.0)) * rng_.gaussian();
-      offset_ += 0.01 * params_.drift_percent * d * Vec3(std::cos(drift_heading_), std::sin(drift_heading_), 0.0);
+      offset_ += 0.01 * params_.drift_percent * d *
+                 Vec3(std::cos(drift_heading_), std::sin(drift_heading_), 0.0);
       yaw_error_ += degToRad(params_.yaw_drift_deg_per_m) * d;
     }
     last_p_ = p;
     const Vec3 noise_p(rng_.gaussian(), rng_.gaussian(), rng_.gaussian());
     const Vec3 noise_q(rng_.gaussian(), rng_.gaussian(), rng_.gaussian());
-    const Mat3 R = rotationFromYaw(yaw_error_) * f.truth_T_w_b.linear() * expSO3(params_.noise_sigma_q * noise_q);
+    const Mat3 R = rotationFromYaw(yaw_error_) * f.truth_T_w_b.linear() *
+                   expSO3(params_.noise_sigma_q * noise_q);
     return makeSE3(R, p + offset_ + params_.noise_sigma_p * noise_p);
   }
 
@@ -206,7 +219,8 @@ std::vector<std::string> EstimatorRegistry::ids() const {
   return out;
 }
 
-std::unique_ptr<Estimator> EstimatorRegistry::create(const std::string& id, const EstimatorContext& context) const {
+std::unique_ptr<Estimator> EstimatorRegistry::create(const std::string& id,
+                                                     const EstimatorContext& context) const {
   const auto it = factories_.find(id);
   if (it == factories_.end()) {
     std::string known;

@@ -6,20 +6,32 @@ namespace clb::estimation {
 
 void FusionParams::visit(config::Visitor& v) {
   using config::positive;
-  v.field("pose_sigma_p", pose_sigma_p, {.unit = "m", .doc = "position noise of a pose measurement", .rule = positive()});
-  v.field("pose_sigma_q", pose_sigma_q, {.unit = "rad", .doc = "orientation noise of a pose measurement", .rule = positive()});
-  v.field("zero_velocity_sigma", zero_velocity_sigma,
-          {.unit = "m/s", .doc = "velocity noise of a zero-velocity measurement (orb/gf while lost with still images)", .rule = positive()});
-  v.field("initial_sigma_p", initial_sigma_p, {.unit = "m", .doc = "start position", .rule = positive()});
-  v.field("initial_sigma_v", initial_sigma_v, {.unit = "m/s", .doc = "start velocity", .rule = positive()});
-  v.field("initial_sigma_q", initial_sigma_q, {.unit = "rad", .doc = "start orientation", .rule = positive()});
-  v.field("initial_sigma_bg", initial_sigma_bg, {.unit = "rad/s", .doc = "start gyro bias", .rule = positive()});
-  v.field("initial_sigma_ba", initial_sigma_ba, {.unit = "m/s^2", .doc = "start accelerometer bias (mean zero)", .rule = positive()});
+  v.field("pose_sigma_p", pose_sigma_p,
+          {.unit = "m", .doc = "position noise of a pose measurement", .rule = positive()});
+  v.field("pose_sigma_q", pose_sigma_q,
+          {.unit = "rad", .doc = "orientation noise of a pose measurement", .rule = positive()});
+  v.field(
+      "zero_velocity_sigma", zero_velocity_sigma,
+      {.unit = "m/s",
+       .doc = "velocity noise of a zero-velocity measurement (orb/gf while lost with still images)",
+       .rule = positive()});
+  v.field("initial_sigma_p", initial_sigma_p,
+          {.unit = "m", .doc = "start position", .rule = positive()});
+  v.field("initial_sigma_v", initial_sigma_v,
+          {.unit = "m/s", .doc = "start velocity", .rule = positive()});
+  v.field("initial_sigma_q", initial_sigma_q,
+          {.unit = "rad", .doc = "start orientation", .rule = positive()});
+  v.field("initial_sigma_bg", initial_sigma_bg,
+          {.unit = "rad/s", .doc = "start gyro bias", .rule = positive()});
+  v.field("initial_sigma_ba", initial_sigma_ba,
+          {.unit = "m/s^2", .doc = "start accelerometer bias (mean zero)", .rule = positive()});
   config::Rule upToAnHour = positive();  // within the clock's range, far beyond any delay
   upToAnHour.max = 3600.0;
-  v.field("history_s", history_s, {.unit = "s", .doc = "IMU history kept for delayed measurements", .rule = upToAnHour});
+  v.field("history_s", history_s,
+          {.unit = "s", .doc = "IMU history kept for delayed measurements", .rule = upToAnHour});
   v.field("delay_compensation", delay_compensation,
-          {.doc = "apply a late pose at its capture stamp and replay the IMU to now (true), or as if current (false: the cost of a stale pose)"});
+          {.doc = "apply a late pose at its capture stamp and replay the IMU to now (true), or as "
+                  "if current (false: the cost of a stale pose)"});
 }
 
 FusionFilter::FusionFilter(const FusionParams& params) : params_(params) {}
@@ -46,7 +58,8 @@ const FusionState& FusionFilter::state() const {
   return history_.back();
 }
 
-void FusionFilter::propagate(FusionState& s, TimeNs t_ns, const Vec3& gyro, const Vec3& accel) const {
+void FusionFilter::propagate(FusionState& s, TimeNs t_ns, const Vec3& gyro,
+                             const Vec3& accel) const {
   const double dt = toSeconds(t_ns - s.t_ns);
   if (dt <= 0.0) return;
   const Vec3 omega = gyro - s.b_g;
@@ -101,10 +114,12 @@ void FusionFilter::updateZeroVelocity(FusionState& s) const {
 }
 
 template <int N>
-void FusionFilter::applyUpdate(FusionState& s, const Eigen::Matrix<double, N, 1>& r, const Eigen::Matrix<double, N, 15>& H,
+void FusionFilter::applyUpdate(FusionState& s, const Eigen::Matrix<double, N, 1>& r,
+                               const Eigen::Matrix<double, N, 15>& H,
                                const Eigen::Matrix<double, N, N>& Rm) const {
   const Eigen::Matrix<double, N, N> S = H * s.P * H.transpose() + Rm;
-  const Eigen::Matrix<double, 15, N> K = s.P * H.transpose() * S.ldlt().solve(Eigen::Matrix<double, N, N>::Identity());
+  const Eigen::Matrix<double, 15, N> K =
+      s.P * H.transpose() * S.ldlt().solve(Eigen::Matrix<double, N, N>::Identity());
   const Eigen::Matrix<double, 15, 1> dx = K * r;
   s.p_w += dx.segment<3>(0);
   s.v_w += dx.segment<3>(3);
@@ -138,7 +153,8 @@ MeasurementOutcome FusionFilter::addPose(TimeNs stamp_ns, const SE3& T_w_b) {
 }
 
 MeasurementOutcome FusionFilter::addZeroVelocity(TimeNs stamp_ns) {
-  return addMeasurement(Event{stamp_ns, Kind::kZeroVelocity, Vec3::Zero(), Vec3::Zero(), SE3::Identity()});
+  return addMeasurement(
+      Event{stamp_ns, Kind::kZeroVelocity, Vec3::Zero(), Vec3::Zero(), SE3::Identity()});
 }
 
 void FusionFilter::applyWorldCorrection(const SE3& T_new_old) {

@@ -22,7 +22,8 @@ void GyroAttitude::addGyro(TimeNs t_ns, const Vec3& gyro) {
   // re-orthonormalize: thousands of products drift off SO(3) by rounding
   R = Quat(R).normalized().toRotationMatrix();
   history_.push_back(State{t_ns, R, rate});
-  while (history_.size() > 2 && toSeconds(t_ns - history_[1].t_ns) > kHistoryS) history_.pop_front();
+  while (history_.size() > 2 && toSeconds(t_ns - history_[1].t_ns) > kHistoryS)
+    history_.pop_front();
 }
 
 Mat3 GyroAttitude::at(TimeNs t_ns) const {

@@ -176,8 +176,8 @@ std::vector<EurocImage> readImageList(const fs::path& camera_dir) {
     const fs::path image = camera_dir / "data" / f[1];
     std::error_code ec;
     if (f[1].empty() || !fs::is_regular_file(image, ec)) {
-      throw FileError(image.string(), "no such image file (listed on line " +
-                                          std::to_string(line) + " of " + csv.string() + ")");
+      throw FileError(image.string(), "no such image file (listed on line " + std::to_string(line) +
+                                          " of " + csv.string() + ")");
     }
     out.push_back({t, f[1]});
   });
@@ -215,13 +215,11 @@ void checkImuCoversFrames(const EurocSequence& s, const std::vector<int>& lines,
   const TimeNs first_frame = s.cam0_images.front().t_ns, last_frame = s.cam0_images.back().t_ns;
   if (const TimeNs late = difference(imu.front().t_ns, first_frame); late > bound) {
     fail(origin, lines.front(),
-         "the IMU data start " + seconds(late) +
-             " after the first camera frame" + rule);
+         "the IMU data start " + seconds(late) + " after the first camera frame" + rule);
   }
   if (const TimeNs early = difference(last_frame, imu.back().t_ns); early > bound) {
     fail(origin, lines.back(),
-         "the IMU data end " + seconds(early) +
-             " before the last camera frame" + rule);
+         "the IMU data end " + seconds(early) + " before the last camera frame" + rule);
   }
   for (std::size_t i = 0; i + 1 < imu.size(); ++i) {
     const TimeNs a = imu[i].t_ns, b = imu[i + 1].t_ns;
@@ -327,18 +325,18 @@ EurocSequence readEuroc(const fs::path& dir) {
   EurocSequence s;
   s.mav0 = mav0Folder(dir);
   const fs::path cam0 = s.mav0 / "cam0", cam1 = s.mav0 / "cam1", imu0 = s.mav0 / "imu0";
-  s.cam0 = parseEurocCameraYaml(readSequenceFile(cam0 / "sensor.yaml"),
-                                (cam0 / "sensor.yaml").string());
-  s.cam1 = parseEurocCameraYaml(readSequenceFile(cam1 / "sensor.yaml"),
-                                (cam1 / "sensor.yaml").string());
+  s.cam0 =
+      parseEurocCameraYaml(readSequenceFile(cam0 / "sensor.yaml"), (cam0 / "sensor.yaml").string());
+  s.cam1 =
+      parseEurocCameraYaml(readSequenceFile(cam1 / "sensor.yaml"), (cam1 / "sensor.yaml").string());
   if (s.cam1.width != s.cam0.width || s.cam1.height != s.cam0.height) {
     throw FileError((cam1 / "sensor.yaml").string(),
                     "resolution " + std::to_string(s.cam1.width) + "x" +
                         std::to_string(s.cam1.height) + " differs from cam0's " +
                         std::to_string(s.cam0.width) + "x" + std::to_string(s.cam0.height));
   }
-  s.imu = parseEurocImuYaml(readSequenceFile(imu0 / "sensor.yaml"),
-                            (imu0 / "sensor.yaml").string());
+  s.imu =
+      parseEurocImuYaml(readSequenceFile(imu0 / "sensor.yaml"), (imu0 / "sensor.yaml").string());
   s.cam0_images = readImageList(cam0);
   s.cam1_images = readImageList(cam1);
   // stereo pairs share their stamps
@@ -393,13 +391,12 @@ render::Image8 readEurocImage(const EurocSequence& sequence, int camera, std::si
   Gray8 m = readGray8(file);
   const EurocCamera& calibration = camera == 0 ? sequence.cam0 : sequence.cam1;
   if (m.width != calibration.width || m.height != calibration.height) {
-    throw FileError(file.string(), "the image is " + std::to_string(m.width) + "x" +
-                                       std::to_string(m.height) + " px, but the resolution in " +
-                                       (sequence.mav0 / (camera == 0 ? "cam0" : "cam1") /
-                                        "sensor.yaml")
-                                           .string() +
-                                       " is " + std::to_string(calibration.width) + "x" +
-                                       std::to_string(calibration.height));
+    throw FileError(file.string(),
+                    "the image is " + std::to_string(m.width) + "x" + std::to_string(m.height) +
+                        " px, but the resolution in " +
+                        (sequence.mav0 / (camera == 0 ? "cam0" : "cam1") / "sensor.yaml").string() +
+                        " is " + std::to_string(calibration.width) + "x" +
+                        std::to_string(calibration.height));
   }
   return render::Image8{.width = m.width, .height = m.height, .pixels = std::move(m.pixels)};
 }

@@ -17,7 +17,8 @@ inline std::string inQuotes(std::string_view text) {
 
 /// Throws FileError "<origin>: line N: what" (without the line part when `line` <= 0).
 [[noreturn]] inline void fail(const std::string& origin, int line, const std::string& what) {
-  throw FileError(origin, (line > 0 ? "line " + std::to_string(line) + ": " : std::string()) + what);
+  throw FileError(origin,
+                  (line > 0 ? "line " + std::to_string(line) + ": " : std::string()) + what);
 }
 
 }  // namespace clb::io::internal

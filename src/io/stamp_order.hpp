@@ -50,9 +50,8 @@ class NonDecreasingStamps {
   void warnRepeats() const {
     if (repeats_ == 0) return;
     log::warning(origin_, ": ", repeats_, repeats_ == 1 ? " pose repeats" : " poses repeat",
-                 " the time stamp of the pose before (first at line ", first_line_, ", t = ",
-                 formatSecondsExact(first_t_ns_),
-                 " s); kept, as evo keeps them");
+                 " the time stamp of the pose before (first at line ", first_line_,
+                 ", t = ", formatSecondsExact(first_t_ns_), " s); kept, as evo keeps them");
   }
 
  private:

@@ -14,7 +14,8 @@ namespace clb::io {
 
 std::string formatSecondsExact(TimeNs t_ns) {
   const bool negative = t_ns < 0;
-  const std::uint64_t a = negative ? static_cast<std::uint64_t>(-(t_ns + 1)) + 1 : static_cast<std::uint64_t>(t_ns);
+  const std::uint64_t a =
+      negative ? static_cast<std::uint64_t>(-(t_ns + 1)) + 1 : static_cast<std::uint64_t>(t_ns);
   char buf[48];
   std::snprintf(buf, sizeof buf, "%s%llu.%09llu", negative ? "-" : "",
                 static_cast<unsigned long long>(a / 1'000'000'000ULL),
@@ -34,7 +35,8 @@ bool parseSecondsExact(const std::string& text, TimeNs& t_ns) {
     if (whole > 9'000'000'000LL) return false;
   }
   if (i < text.size() && text[i] == '.') {
-    for (++i; i < text.size() && std::isdigit(static_cast<unsigned char>(text[i])); ++i, any = true) {
+    for (++i; i < text.size() && std::isdigit(static_cast<unsigned char>(text[i]));
+         ++i, any = true) {
       if (digits < 9) {
         frac = frac * 10 + (text[i] - '0');
         ++digits;
@@ -48,7 +50,8 @@ bool parseSecondsExact(const std::string& text, TimeNs& t_ns) {
     // not plain decimal: accept exponent forms through double, rounded to the ns
     double x = 0.0;
     auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), x);
-    if (ec != std::errc() || end != text.data() + text.size() || !(std::abs(x) < 9.0e9)) return false;
+    if (ec != std::errc() || end != text.data() + text.size() || !(std::abs(x) < 9.0e9))
+      return false;
     t_ns = fromSeconds(x);
     return true;
   }
@@ -64,8 +67,8 @@ std::string toTum(const Trajectory& trajectory) {
   for (const StampedPose& p : trajectory) {
     const Vec3 t = p.T_w_b.translation();
     const Quat q(p.T_w_b.linear());
-    std::snprintf(buf, sizeof buf, " %.9g %.9g %.9g %.9g %.9g %.9g %.9g\n", t.x(), t.y(), t.z(), q.x(), q.y(),
-                  q.z(), q.w());
+    std::snprintf(buf, sizeof buf, " %.9g %.9g %.9g %.9g %.9g %.9g %.9g\n", t.x(), t.y(), t.z(),
+                  q.x(), q.y(), q.z(), q.w());
     out += formatSecondsExact(p.t_ns);
     out += buf;
   }
@@ -107,7 +110,9 @@ Trajectory parseTum(const std::string& text, const std::string& origin) {
   return out;
 }
 
-Trajectory readTum(const std::filesystem::path& path) { return parseTum(readFile(path), path.string()); }
+Trajectory readTum(const std::filesystem::path& path) {
+  return parseTum(readFile(path), path.string());
+}
 
 void writeTum(const std::filesystem::path& path, const Trajectory& trajectory) {
   writeFileAtomic(path, toTum(trajectory));

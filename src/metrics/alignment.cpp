@@ -53,7 +53,8 @@ AlignmentResult umeyama(const PairedPositions& p, bool with_scale) {
   // rank 2 suffices (planar paths); collinear or coincident points leave a rotation free
   const double spread = std::sqrt((ref.squaredNorm() + est.squaredNorm()) / static_cast<double>(n));
   if (!(d(1) > 1e-9 * spread * spread))
-    throw InvalidArgument("alignment: the paired positions are collinear; the rotation is undetermined");
+    throw InvalidArgument(
+        "alignment: the paired positions are collinear; the rotation is undetermined");
   Vec3 s = Vec3::Ones();
   if (svd.matrixU().determinant() * svd.matrixV().determinant() < 0.0) s(2) = -1.0;
   const Mat3 R = svd.matrixU() * s.asDiagonal() * svd.matrixV().transpose();
@@ -70,7 +71,8 @@ AlignmentResult umeyama(const PairedPositions& p, bool with_scale) {
 AlignmentResult positionAndYaw(const PairedPositions& p) {
   const Eigen::Index n = p.ref.cols();
   if (n < 2)
-    throw InvalidArgument("alignment: posyaw needs at least 2 pose pairs, got " + std::to_string(n));
+    throw InvalidArgument("alignment: posyaw needs at least 2 pose pairs, got " +
+                          std::to_string(n));
   const Vec3 mean_ref = p.ref.rowwise().mean();
   const Vec3 mean_est = p.est.rowwise().mean();
   double sin_sum = 0.0, cos_sum = 0.0, spread = 0.0;
@@ -82,7 +84,8 @@ AlignmentResult positionAndYaw(const PairedPositions& p) {
     spread += e.squaredNorm() + r.squaredNorm();
   }
   if (!(std::hypot(sin_sum, cos_sum) > 1e-9 * spread))
-    throw InvalidArgument("alignment: the paired positions do not spread horizontally; the yaw is undetermined");
+    throw InvalidArgument(
+        "alignment: the paired positions do not spread horizontally; the yaw is undetermined");
   const Mat3 R = rotationFromYaw(std::atan2(sin_sum, cos_sum));
   AlignmentResult a;
   a.T_ref_est = makeSE3(R, mean_ref - R * mean_est);
@@ -129,7 +132,8 @@ Trajectory applyAlignment(const Trajectory& estimate, const AlignmentResult& ali
   Trajectory out;
   out.reserve(estimate.size());
   for (const StampedPose& s : estimate) {
-    out.push_back({s.t_ns, makeSE3(R * s.T_w_b.linear(), alignment.scale * R * s.T_w_b.translation() + t)});
+    out.push_back(
+        {s.t_ns, makeSE3(R * s.T_w_b.linear(), alignment.scale * R * s.T_w_b.translation() + t)});
   }
   return out;
 }

@@ -29,7 +29,8 @@ std::vector<unsigned char> renderErrorPlotPng(const std::vector<ErrorSeries>& se
   }
   if (t_min > t_max) throw InvalidArgument("error plot: nothing to plot");
   const plot::TickAxis x = plot::niceAxis(t_min, t_max, 10);
-  const plot::TickAxis y = plot::niceAxis(v_min, v_max > v_min ? v_max * 1.05 - 0.05 * v_min : v_max, 6);
+  const plot::TickAxis y =
+      plot::niceAxis(v_min, v_max > v_min ? v_max * 1.05 - 0.05 * v_min : v_max, 6);
 
   const int left = 80, right = 20, top = 60, bottom = 55;
   const int w = options.width_px, h = options.height_px;

@@ -19,14 +19,16 @@ std::vector<RelativeErrorStats> relativeErrors(const Trajectory& ref, const Traj
   // distance travelled on the reference up to each pair
   std::vector<double> distance(p.size(), 0.0);
   for (std::size_t k = 1; k < p.size(); ++k) {
-    distance[k] = distance[k - 1] + (ref[p[k].first].T_w_b.translation() -
-                                     ref[p[k - 1].first].T_w_b.translation()).norm();
+    distance[k] =
+        distance[k - 1] +
+        (ref[p[k].first].T_w_b.translation() - ref[p[k - 1].first].T_w_b.translation()).norm();
   }
   std::vector<RelativeErrorStats> out;
   out.reserve(segments_m.size());
   for (const double d : segments_m) {
     if (!(d > 0.0))
-      throw InvalidArgument("relative error: segment lengths must be > 0 m, got " + std::to_string(d));
+      throw InvalidArgument("relative error: segment lengths must be > 0 m, got " +
+                            std::to_string(d));
     RelativeErrorStats s;
     s.segment_m = d;
     double sum_t2 = 0.0, sum_percent = 0.0, sum_rot = 0.0, sum_yaw = 0.0;

@@ -81,7 +81,9 @@ ErrorStats errorStats(std::vector<double> errors) {
   std::nth_element(errors.begin(), errors.begin() + static_cast<std::ptrdiff_t>(mid), errors.end());
   s.median = errors[mid];
   if (errors.size() % 2 == 0) {
-    s.median = 0.5 * (s.median + *std::max_element(errors.begin(), errors.begin() + static_cast<std::ptrdiff_t>(mid)));
+    s.median =
+        0.5 * (s.median + *std::max_element(errors.begin(),
+                                            errors.begin() + static_cast<std::ptrdiff_t>(mid)));
   }
   return s;
 }
@@ -101,14 +103,16 @@ std::vector<double> orientationErrorsDeg(const Trajectory& reference, const Traj
   std::vector<double> out;
   out.reserve(association.pairs.size());
   for (const auto& [r, e] : association.pairs) {
-    out.push_back(radToDeg(angleBetween(Quat(reference[r].T_w_b.linear()), Quat(estimate[e].T_w_b.linear()))));
+    out.push_back(radToDeg(
+        angleBetween(Quat(reference[r].T_w_b.linear()), Quat(estimate[e].T_w_b.linear()))));
   }
   return out;
 }
 
 double trackLoss(TimeNs valid_span_ns, TimeNs planned_duration_ns) {
   if (planned_duration_ns <= 0) return 0.0;
-  const double ratio = static_cast<double>(valid_span_ns) / static_cast<double>(planned_duration_ns);
+  const double ratio =
+      static_cast<double>(valid_span_ns) / static_cast<double>(planned_duration_ns);
   return std::clamp(1.0 - ratio, 0.0, 1.0);
 }
 

@@ -82,8 +82,12 @@ void drawLegend(cv::Mat& image, cv::Point corner, const std::vector<LegendEntry>
 
 std::vector<unsigned char> encodePng(const cv::Mat& image) {
   CLB_CHECK(image.type() == CV_8UC3, "plots are 8-bit colour images");
-  const std::string png = clb::encodePng(PixelView{.data = image.data, .width = image.cols, .height = image.rows,
-                                                   .channels = 3, .stride_bytes = image.step, .bgr = true});
+  const std::string png = clb::encodePng(PixelView{.data = image.data,
+                                                   .width = image.cols,
+                                                   .height = image.rows,
+                                                   .channels = 3,
+                                                   .stride_bytes = image.step,
+                                                   .bgr = true});
   return {png.begin(), png.end()};
 }
 

@@ -9,18 +9,24 @@ namespace clb::render {
 void CameraParams::visit(config::Visitor& v) {
   v.field("name", name, {.doc = "camera name"});
   v.field("width", width, {.unit = "px", .doc = "image width", .rule = config::inRange(4, 16384)});
-  v.field("height", height, {.unit = "px", .doc = "image height", .rule = config::inRange(4, 16384)});
+  v.field("height", height,
+          {.unit = "px", .doc = "image height", .rule = config::inRange(4, 16384)});
   v.field("intrinsics", intrinsics, {.unit = "px", .doc = "fu, fv, pu, pv (Kalibr)"});
-  v.field("distortion_model", distortion_model, {.doc = "lens distortion model", .rule = config::oneOf({"radtan"})});
+  v.field("distortion_model", distortion_model,
+          {.doc = "lens distortion model", .rule = config::oneOf({"radtan"})});
   v.field("distortion_coeffs", distortion_coeffs, {.doc = "radtan k1, k2, p1, p2; zero: pinhole"});
   config::Rule on_a_robot = config::positive();  // a huge baseline puts rays outside Embree's range
   on_a_robot.max = 2.0;
-  v.field("baseline", baseline, {.unit = "m", .doc = "left to right camera along +x", .rule = on_a_robot});
-  v.field("rate_hz", rate_hz, {.unit = "Hz", .doc = "frame rate", .rule = config::inRange(0.1, 1000)});
-  v.field("clip_near", clip_near, {.unit = "m", .doc = "nearest visible depth", .rule = config::positive()});
-  v.field("clip_far", clip_far, {.unit = "m", .doc = "farthest visible depth", .rule = config::positive()});
-  v.field("noise_sigma", noise_sigma, {.doc = "Gaussian pixel noise, fraction of full scale",
-                                       .rule = config::inRange(0, 1)});
+  v.field("baseline", baseline,
+          {.unit = "m", .doc = "left to right camera along +x", .rule = on_a_robot});
+  v.field("rate_hz", rate_hz,
+          {.unit = "Hz", .doc = "frame rate", .rule = config::inRange(0.1, 1000)});
+  v.field("clip_near", clip_near,
+          {.unit = "m", .doc = "nearest visible depth", .rule = config::positive()});
+  v.field("clip_far", clip_far,
+          {.unit = "m", .doc = "farthest visible depth", .rule = config::positive()});
+  v.field("noise_sigma", noise_sigma,
+          {.doc = "Gaussian pixel noise, fraction of full scale", .rule = config::inRange(0, 1)});
   v.require(intrinsics[0] > 0 && intrinsics[1] > 0, "intrinsics", "focal lengths must be > 0");
   v.require(clip_far > clip_near, "clip_far", "must be greater than clip_near");
 }
@@ -36,12 +42,14 @@ Vec2 distortRadtan(const Eigen::Vector4d& k, const Vec2& p) {
 
 Vec2 projectPoint(const CameraParams& camera, const Vec3& p_c) {
   CLB_CHECK(p_c.z() > 0, "point behind the camera");
-  const Vec2 d = distortRadtan(camera.distortion_coeffs, Vec2(p_c.x() / p_c.z(), p_c.y() / p_c.z()));
+  const Vec2 d =
+      distortRadtan(camera.distortion_coeffs, Vec2(p_c.x() / p_c.z(), p_c.y() / p_c.z()));
   return {camera.fx() * d.x() + camera.cx(), camera.fy() * d.y() + camera.cy()};
 }
 
 std::vector<Eigen::Vector2f> pixelRays(const CameraParams& camera) {
-  std::vector<Eigen::Vector2f> rays(static_cast<std::size_t>(camera.width) * static_cast<std::size_t>(camera.height));
+  std::vector<Eigen::Vector2f> rays(static_cast<std::size_t>(camera.width) *
+                                    static_cast<std::size_t>(camera.height));
   const bool distorted = camera.distortion_coeffs.squaredNorm() > 0;
   for (int v = 0; v < camera.height; ++v) {
     for (int u = 0; u < camera.width; ++u) {
@@ -49,10 +57,11 @@ std::vector<Eigen::Vector2f> pixelRays(const CameraParams& camera) {
       Vec2 p = target;
       if (distorted) {
         // fixed point: p = target - (distort(p) - p)
-        for (int it = 0; it < 40; ++it) p = target - (distortRadtan(camera.distortion_coeffs, p) - p);
+        for (int it = 0; it < 40; ++it)
+          p = target - (distortRadtan(camera.distortion_coeffs, p) - p);
       }
-      rays[static_cast<std::size_t>(v) * static_cast<std::size_t>(camera.width) + static_cast<std::size_t>(u)] =
-          p.cast<float>();
+      rays[static_cast<std::size_t>(v) * static_cast<std::size_t>(camera.width) +
+           static_cast<std::size_t>(u)] = p.cast<float>();
     }
   }
   return rays;

@@ -10,7 +10,8 @@
 namespace clb::render {
 
 std::string encodePng(const Image8& image) {
-  return clb::encodePng(PixelView{.data = image.pixels.data(), .width = image.width, .height = image.height});
+  return clb::encodePng(
+      PixelView{.data = image.pixels.data(), .width = image.width, .height = image.height});
 }
 
 std::string encodeDepthPng16(const DepthImage& depth) {
@@ -18,7 +19,8 @@ std::string encodeDepthPng16(const DepthImage& depth) {
   for (std::size_t i = 0; i < mm.size(); ++i) {
     mm[i] = static_cast<std::uint16_t>(std::clamp(std::lround(depth.z[i] * 1000.0f), 0L, 65535L));
   }
-  return clb::encodePng(PixelView{.data = mm.data(), .width = depth.width, .height = depth.height, .bit_depth = 16});
+  return clb::encodePng(
+      PixelView{.data = mm.data(), .width = depth.width, .height = depth.height, .bit_depth = 16});
 }
 
 std::uint64_t imageHash(const Image8& image) {

@@ -29,12 +29,12 @@ constexpr int kGaussBits = 12;
 const std::vector<float>& gaussianTable() {
   static const std::vector<float> table = [] {
     // Acklam's rational approximation of the inverse normal CDF (relative error < 1.2e-9)
-    const double a[] = {-3.969683028665376e+01, 2.209460984245205e+02, -2.759285104469687e+02,
-                        1.383577518672690e+02, -3.066479806614716e+01, 2.506628277459239e+00};
+    const double a[] = {-3.969683028665376e+01, 2.209460984245205e+02,  -2.759285104469687e+02,
+                        1.383577518672690e+02,  -3.066479806614716e+01, 2.506628277459239e+00};
     const double b[] = {-5.447609879822406e+01, 1.615858368580409e+02, -1.556989798598866e+02,
                         6.680131188771972e+01, -1.328068155288572e+01};
     const double c[] = {-7.784894002430293e-03, -3.223964580411365e-01, -2.400758277161838e+00,
-                        -2.549732539343734e+00, 4.374664141464968e+00, 2.938163982698783e+00};
+                        -2.549732539343734e+00, 4.374664141464968e+00,  2.938163982698783e+00};
     const double d[] = {7.784695709041462e-03, 3.224671290700398e-01, 2.445134137142996e+00,
                         3.754408661907416e+00};
     const auto inverse = [&](double p) {
@@ -54,7 +54,8 @@ const std::vector<float>& gaussianTable() {
     };
     std::vector<float> t(std::size_t{1} << kGaussBits);
     const double n = static_cast<double>(t.size());
-    for (std::size_t i = 0; i < t.size(); ++i) t[i] = static_cast<float>(inverse((static_cast<double>(i) + 0.5) / n));
+    for (std::size_t i = 0; i < t.size(); ++i)
+      t[i] = static_cast<float>(inverse((static_cast<double>(i) + 0.5) / n));
     return t;
   }();
   return table;
@@ -86,26 +87,35 @@ struct QuadPool {
       // block rows and columns are multiplied as 16-bit numbers (see `bilinear`)
       const std::size_t offset = quads.size();
       if (bx >= 32768 || by >= 32768 ||
-          offset + 16u * static_cast<std::size_t>(bx) * static_cast<std::size_t>(by) >= (std::size_t{1} << 31)) {
+          offset + 16u * static_cast<std::size_t>(bx) * static_cast<std::size_t>(by) >=
+              (std::size_t{1} << 31)) {
         throw InvalidArgument("renderer: a texture of " + std::to_string(lv.width) + " x " +
-                              std::to_string(lv.height) + " texels is too large (at most 131000 a side, 2^31 in all)");
+                              std::to_string(lv.height) +
+                              " texels is too large (at most 131000 a side, 2^31 in all)");
       }
-      levels.push_back({static_cast<float>(lv.width), static_cast<float>(lv.height), bx, static_cast<int>(offset)});
+      levels.push_back({static_cast<float>(lv.width), static_cast<float>(lv.height), bx,
+                        static_cast<int>(offset)});
       quads.resize(offset + 16u * static_cast<std::size_t>(bx) * static_cast<std::size_t>(by), 0u);
       // texel column (row) of entry column (row) i - 1, after wrap or clamp; i runs to w + 1
-      const auto edge = [&](int i, int n) { return t.repeat ? (i + n) % n : std::clamp(i, 0, n - 1); };
+      const auto edge = [&](int i, int n) {
+        return t.repeat ? (i + n) % n : std::clamp(i, 0, n - 1);
+      };
       std::vector<int> col(static_cast<std::size_t>(ew) + 1);
       for (int i = 0; i <= ew; ++i) col[static_cast<std::size_t>(i)] = edge(i - 1, lv.width);
       for (int j = 0; j < eh; ++j) {
-        const std::uint8_t* r0 = &lv.texels[static_cast<std::size_t>(edge(j - 1, lv.height)) * static_cast<std::size_t>(lv.width)];
-        const std::uint8_t* r1 = &lv.texels[static_cast<std::size_t>(edge(j, lv.height)) * static_cast<std::size_t>(lv.width)];
-        std::uint32_t* block_row = &quads[offset + static_cast<std::size_t>(j >> 2) * static_cast<std::size_t>(bx) * 16u +
-                                         static_cast<std::size_t>((j & 3) << 2)];
+        const std::uint8_t* r0 = &lv.texels[static_cast<std::size_t>(edge(j - 1, lv.height)) *
+                                            static_cast<std::size_t>(lv.width)];
+        const std::uint8_t* r1 = &lv.texels[static_cast<std::size_t>(edge(j, lv.height)) *
+                                            static_cast<std::size_t>(lv.width)];
+        std::uint32_t* block_row =
+            &quads[offset + static_cast<std::size_t>(j >> 2) * static_cast<std::size_t>(bx) * 16u +
+                   static_cast<std::size_t>((j & 3) << 2)];
         for (int i = 0; i < ew; ++i) {
           const auto x0 = static_cast<std::size_t>(col[static_cast<std::size_t>(i)]);
           const auto x1 = static_cast<std::size_t>(col[static_cast<std::size_t>(i) + 1]);
           block_row[static_cast<std::size_t>(i >> 2) * 16u + static_cast<std::size_t>(i & 3)] =
-              std::uint32_t{r0[x0]} | std::uint32_t{r0[x1]} << 8 | std::uint32_t{r1[x0]} << 16 | std::uint32_t{r1[x1]} << 24;
+              std::uint32_t{r0[x0]} | std::uint32_t{r0[x1]} << 8 | std::uint32_t{r1[x0]} << 16 |
+              std::uint32_t{r1[x1]} << 24;
         }
       }
     }
@@ -132,7 +142,7 @@ struct TriangleShade {
   float albedo;                      // 0 for a textured triangle, else its albedo
   int level0;                        // index of its texture's level 0 in QuadPool::levels
   int last_level;
-  int repeat;                        // -1: coordinates wrap, 0: they clamp
+  int repeat;  // -1: coordinates wrap, 0: they clamp
 };
 
 void embreeError(void* user, RTCError code, const char* message) {
@@ -140,7 +150,6 @@ void embreeError(void* user, RTCError code, const char* message) {
   counter->fetch_add(1);
   log::warning("embree error ", static_cast<int>(code), ": ", message ? message : "");
 }
-
 
 /// What the tile kernels read: the scene and the per-camera rays.
 struct SceneData {
@@ -201,7 +210,8 @@ Renderer::Renderer(const world::World& world, const CameraParams& camera, Isa is
     : impl_(std::make_unique<Impl>()), camera_(camera) {
   if (camera.width < 1 || camera.height < 1 || camera.fx() <= 0 || camera.fy() <= 0 ||
       !(camera.clip_far > camera.clip_near) || camera.clip_near <= 0) {
-    throw InvalidArgument("camera '" + camera.name + "': needs a positive size, focal lengths and clip range");
+    throw InvalidArgument("camera '" + camera.name +
+                          "': needs a positive size, focal lengths and clip range");
   }
   Impl& m = *impl_;
 #if defined(__x86_64__)
@@ -219,24 +229,28 @@ Renderer::Renderer(const world::World& world, const CameraParams& camera, Isa is
 #endif
   SceneData& d = m.data;
   m.device = rtcNewDevice("threads=1");
-  CLB_CHECK(m.device != nullptr, "rtcNewDevice failed: ", static_cast<int>(rtcGetDeviceError(nullptr)));
+  CLB_CHECK(m.device != nullptr,
+            "rtcNewDevice failed: ", static_cast<int>(rtcGetDeviceError(nullptr)));
   rtcSetDeviceErrorFunction(m.device, embreeError, &m.errors);
 
   const auto& mesh = world.mesh;
-  CLB_CHECK(mesh.vertices.size() == mesh.uvs.size() && mesh.triangles.size() == mesh.material.size(),
-            "inconsistent world mesh");
+  CLB_CHECK(
+      mesh.vertices.size() == mesh.uvs.size() && mesh.triangles.size() == mesh.material.size(),
+      "inconsistent world mesh");
   RTCGeometry geom = rtcNewGeometry(m.device, RTC_GEOMETRY_TYPE_TRIANGLE);
-  auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
-                                                         3 * sizeof(float), mesh.vertices.size()));
+  auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(
+      geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), mesh.vertices.size()));
   for (std::size_t i = 0; i < mesh.vertices.size(); ++i) {
     vb[3 * i] = mesh.vertices[i].x();
     vb[3 * i + 1] = mesh.vertices[i].y();
     vb[3 * i + 2] = mesh.vertices[i].z();
   }
-  auto* ib = static_cast<unsigned*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                                                            3 * sizeof(unsigned), mesh.triangles.size()));
+  auto* ib = static_cast<unsigned*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0,
+                                                            RTC_FORMAT_UINT3, 3 * sizeof(unsigned),
+                                                            mesh.triangles.size()));
   for (std::size_t i = 0; i < mesh.triangles.size(); ++i) {
-    for (int k = 0; k < 3; ++k) ib[3 * i + static_cast<std::size_t>(k)] = static_cast<unsigned>(mesh.triangles[i][k]);
+    for (int k = 0; k < 3; ++k)
+      ib[3 * i + static_cast<std::size_t>(k)] = static_cast<unsigned>(mesh.triangles[i][k]);
   }
   rtcCommitGeometry(geom);
   d.scene = rtcNewScene(m.device);
@@ -249,7 +263,8 @@ Renderer::Renderer(const world::World& world, const CameraParams& camera, Isa is
   std::size_t entries = 16;  // and the blank texture's
   for (const auto& t : world.textures) {
     for (const auto& l : t.levels) {
-      entries += 16u * static_cast<std::size_t>((l.width + 4) / 4) * static_cast<std::size_t>((l.height + 4) / 4);
+      entries += 16u * static_cast<std::size_t>((l.width + 4) / 4) *
+                 static_cast<std::size_t>((l.height + 4) / 4);
     }
   }
   d.pool.quads.reserve(entries);
@@ -277,7 +292,8 @@ Renderer::Renderer(const world::World& world, const CameraParams& camera, Isa is
     s.s0 = q0.x(), s.t0 = q0.y();
     s.ds1 = q1.x() - q0.x(), s.dt1 = q1.y() - q0.y();
     s.ds2 = q2.x() - q0.x(), s.dt2 = q2.y() - q0.y();
-    s.nx = static_cast<float>(n.x()), s.ny = static_cast<float>(n.y()), s.nz = static_cast<float>(n.z());
+    s.nx = static_cast<float>(n.x()), s.ny = static_cast<float>(n.y()),
+    s.nz = static_cast<float>(n.z());
     s.light_front = static_cast<float>(L.ambient + L.sun_intensity * std::max(0.0, n.dot(to_sun)));
     s.light_back = static_cast<float>(L.ambient + L.sun_intensity * std::max(0.0, -n.dot(to_sun)));
     s.tex_scale = 0.0f;
@@ -290,8 +306,9 @@ Renderer::Renderer(const world::World& world, const CameraParams& camera, Isa is
       const world::Texture& tex = world.textures.at(static_cast<std::size_t>(mat.texture));
       const auto& l0 = tex.levels[0];
       // texel area over world area of the triangle
-      const double uv_area = 0.5 * std::abs(static_cast<double>(s.ds1) * s.dt2 - static_cast<double>(s.dt1) * s.ds2) *
-                             l0.width * l0.height;
+      const double uv_area =
+          0.5 * std::abs(static_cast<double>(s.ds1) * s.dt2 - static_cast<double>(s.dt1) * s.ds2) *
+          l0.width * l0.height;
       const double area = 0.5 * cross.norm();
       s.rho = area > 0 ? static_cast<float>(std::sqrt(uv_area / area)) : 0.0f;
       s.tex_scale = 1.0f / 255.0f;
@@ -314,12 +331,14 @@ Renderer::Renderer(const world::World& world, const CameraParams& camera, Isa is
   d.tile_rays.resize(static_cast<std::size_t>(d.tiles_x) * static_cast<std::size_t>(d.tiles_y));
   for (int ty = 0; ty < d.tiles_y; ++ty) {
     for (int tx = 0; tx < d.tiles_x; ++tx) {
-      TileRays& t = d.tile_rays[static_cast<std::size_t>(ty) * static_cast<std::size_t>(d.tiles_x) + static_cast<std::size_t>(tx)];
+      TileRays& t = d.tile_rays[static_cast<std::size_t>(ty) * static_cast<std::size_t>(d.tiles_x) +
+                                static_cast<std::size_t>(tx)];
       for (int k = 0; k < 16; ++k) {
         const int u = tx * kTile + (k & 3), v = ty * kTile + (k >> 2);
         const bool inside = u < camera.width && v < camera.height;
         const Eigen::Vector2f xy =
-            inside ? rays[static_cast<std::size_t>(v) * static_cast<std::size_t>(camera.width) + static_cast<std::size_t>(u)]
+            inside ? rays[static_cast<std::size_t>(v) * static_cast<std::size_t>(camera.width) +
+                          static_cast<std::size_t>(u)]
                    : rays[0];
         t.x[k] = xy.x();
         t.y[k] = xy.y();
@@ -357,13 +376,16 @@ void Renderer::render(const SE3& T_w_c, std::uint64_t noise_seed, Image8& image,
   // rows of tiles are dealt round-robin; each tile's result depends only on the tile
   std::vector<std::thread> pool;
   for (int w = 1; w < workers; ++w) {
-    pool.emplace_back([&, w] { impl_->render_tiles(impl_->data, cam, T_w_c, noise_seed, image, depth, w, workers); });
+    pool.emplace_back([&, w] {
+      impl_->render_tiles(impl_->data, cam, T_w_c, noise_seed, image, depth, w, workers);
+    });
   }
   impl_->render_tiles(impl_->data, cam, T_w_c, noise_seed, image, depth, 0, workers);
   for (auto& t : pool) t.join();
 }
 
-StereoImages Renderer::renderStereo(const SE3& T_w_cl, Rng& noise_rng, bool with_depth, int threads) const {
+StereoImages Renderer::renderStereo(const SE3& T_w_cl, Rng& noise_rng, bool with_depth,
+                                    int threads) const {
   StereoImages out;
   const std::uint64_t seed_left = noise_rng(), seed_right = noise_rng();
   render(T_w_cl, seed_left, out.left, with_depth ? &out.depth : nullptr, threads);

@@ -117,8 +117,9 @@ class Recording final : public internal::EventSource {
 
 }  // namespace
 
-std::optional<RestingStart> restingStart(const std::vector<sensors::ImuSample>& samples, const SE3& T_b_imu,
-                                        TimeNs begin_ns, TimeNs window_ns, double gravity) {
+std::optional<RestingStart> restingStart(const std::vector<sensors::ImuSample>& samples,
+                                         const SE3& T_b_imu, TimeNs begin_ns, TimeNs window_ns,
+                                         double gravity) {
   std::vector<const sensors::ImuSample*> window;
   for (const sensors::ImuSample& m : samples) {
     if (m.t_ns >= begin_ns && m.t_ns <= begin_ns + window_ns) window.push_back(&m);
@@ -138,7 +139,8 @@ std::optional<RestingStart> restingStart(const std::vector<sensors::ImuSample>& 
   // at rest the gyro reads its bias (the earth's rate, 7e-5 rad/s, is below a MEMS
   // gyro's bias stability); the EuRoC head's is 0.08 rad/s about z, which a filter
   // started at zero bias turns into centimetres of drift per second
-  return RestingStart{.R_w_b = Quat::FromTwoVectors(f_b, Vec3::UnitZ()).toRotationMatrix(), .gyro_bias = w};
+  return RestingStart{.R_w_b = Quat::FromTwoVectors(f_b, Vec3::UnitZ()).toRotationMatrix(),
+                      .gyro_bias = w};
 }
 
 Experiment datasetExperiment(const io::EurocSequence& sequence, const Experiment& experiment) {

@@ -31,7 +31,8 @@ struct CheckedTrajectory {
       if (!(std::hypot(w[i].x() - w[i - 1].x(), w[i].y() - w[i - 1].y()) >= 1e-6)) {
         v.require(false, "waypoints",
                   "rows " + std::to_string(i - 1) + " and " + std::to_string(i) +
-                      " are at the same position; consecutive waypoints must be at least 1e-6 m apart in x, y");
+                      " are at the same position; consecutive waypoints must be at least 1e-6 m "
+                      "apart in x, y");
       }
     }
   }
@@ -64,7 +65,8 @@ void Experiment::visit(config::Visitor& v) {
   v.field("seed", seed, {.doc = "master seed of every random stream"});
   v.choice("mode", mode, {{"closed", LoopMode::kClosed}, {"open", LoopMode::kOpen}},
            {.doc = "closed: controller fed the estimate; open: fed the truth"});
-  v.field("speed", speed, {.unit = "m/s", .doc = "desired speed", .rule = config::inRange(0.05, 5.0)});
+  v.field("speed", speed,
+          {.unit = "m/s", .doc = "desired speed", .rule = config::inRange(0.05, 5.0)});
   v.part("robot", robot, "robots", {.doc = "robot body, drive and sensor mounts"});
   v.part("imu", imu, "imus", {.doc = "IMU noise model (Kalibr keys)"});
   CheckedTrajectory checked_trajectory{trajectory};
@@ -73,8 +75,10 @@ void Experiment::visit(config::Visitor& v) {
   v.part("world", world, "worlds", {.doc = "walls, floor, props, lighting (or an OBJ mesh)"});
   v.part("camera", camera, "cameras", {.doc = "stereo camera: intrinsics, rig, rate, clip, noise"});
   CheckedEstimator checked_estimator{estimator};
-  v.part("estimator", checked_estimator, "estimators", {.doc = "the estimator under test and its parameters"});
-  v.part("latency", latency, "latencies", {.doc = "latency model of the visual path and frame policy"});
+  v.part("estimator", checked_estimator, "estimators",
+         {.doc = "the estimator under test and its parameters"});
+  v.part("latency", latency, "latencies",
+         {.doc = "latency model of the visual path and frame policy"});
   v.field("failure", failure, {.doc = "when an episode counts as failed"});
   v.field("scoring", scoring, {.doc = "alignment and segments of the estimation error"});
   v.field("study", study, {.doc = "optional: repeat over latency delays and seeds"});
@@ -87,10 +91,12 @@ void Experiment::visit(config::Visitor& v) {
   }
   // the robot starts in the world and its path stays there: the start pose and every
   // waypoint, placed in the world by the start pose, within failure.world_radius_m
-  const double start_r = std::hypot(trajectory.start_pose_world.x(), trajectory.start_pose_world.y());
+  const double start_r =
+      std::hypot(trajectory.start_pose_world.x(), trajectory.start_pose_world.y());
   if (!(start_r <= failure.world_radius_m)) {
     v.require(false, "trajectory.start_pose_world",
-              "lies " + metres(start_r) + " m from the world origin, beyond failure.world_radius_m = " +
+              "lies " + metres(start_r) +
+                  " m from the world origin, beyond failure.world_radius_m = " +
                   metres(failure.world_radius_m) + " m");
   }
   const std::vector<control::Waypoint> w = control::worldWaypoints(trajectory);
@@ -107,27 +113,40 @@ void Experiment::visit(config::Visitor& v) {
 }
 
 void FailureParams::visit(config::Visitor& v) {
-  v.field("track_loss_threshold", track_loss_threshold, {.doc = "lost at or above this track-loss ratio", .rule = config::inRange(0.0, 1.0)});
-  v.field("max_tracking_rmse_m", max_tracking_rmse_m, {.unit = "m", .doc = "navigation failure above this tracking RMSE", .rule = config::positive()});
-  v.field("max_estimate_error_m", max_estimate_error_m, {.unit = "m", .doc = "diverged beyond this estimate error", .rule = config::positive()});
+  v.field("track_loss_threshold", track_loss_threshold,
+          {.doc = "lost at or above this track-loss ratio", .rule = config::inRange(0.0, 1.0)});
+  v.field("max_tracking_rmse_m", max_tracking_rmse_m,
+          {.unit = "m",
+           .doc = "navigation failure above this tracking RMSE",
+           .rule = config::positive()});
+  v.field("max_estimate_error_m", max_estimate_error_m,
+          {.unit = "m", .doc = "diverged beyond this estimate error", .rule = config::positive()});
   config::Rule radius = config::positive();
   radius.max = kMaxWorldRadius_m;
-  v.field("world_radius_m", world_radius_m,
-          {.unit = "m",
-           .doc = "left the world beyond this distance from the origin; every waypoint must lie within it",
-           .rule = radius});
+  v.field(
+      "world_radius_m", world_radius_m,
+      {.unit = "m",
+       .doc =
+           "left the world beyond this distance from the origin; every waypoint must lie within it",
+       .rule = radius});
 }
 
 void ScoringParams::visit(config::Visitor& v) {
-  v.field("alignment", alignment, {.doc = "alignment of the estimate before its aligned error",
-                                   .rule = config::oneOf({"none", "se3", "posyaw", "sim3"})});
-  v.field("segments_m", segments_m, {.unit = "m", .doc = "segment lengths of the relative error", .rule = config::positive()});
+  v.field("alignment", alignment,
+          {.doc = "alignment of the estimate before its aligned error",
+           .rule = config::oneOf({"none", "se3", "posyaw", "sim3"})});
+  v.field(
+      "segments_m", segments_m,
+      {.unit = "m", .doc = "segment lengths of the relative error", .rule = config::positive()});
 }
 
 void StudyParams::visit(config::Visitor& v) {
   v.field("delays_ms", delays_ms,
-          {.unit = "ms", .doc = "constant latencies to run; empty: a single episode", .rule = config::inRange(0, 1e6)});
-  v.field("seeds", seeds, {.doc = "repeats per delay (seeds seed, seed+1, ...)", .rule = config::inRange(1, 100)});
+          {.unit = "ms",
+           .doc = "constant latencies to run; empty: a single episode",
+           .rule = config::inRange(0, 1e6)});
+  v.field("seeds", seeds,
+          {.doc = "repeats per delay (seeds seed, seed+1, ...)", .rule = config::inRange(1, 100)});
   v.field("compare_without_compensation", compare_without_compensation,
           {.doc = "also run each delay with the fusion filter's delay compensation off"});
 }
@@ -148,14 +167,17 @@ std::vector<std::string> configKinds() {
   return kinds;
 }
 
-void checkConfigFile(const fs::path& file, const std::string& kind_dir, const fs::path& config_root) {
-  const std::string kind = kind_dir.empty() ? fs::absolute(file).parent_path().filename().string() : kind_dir;
+void checkConfigFile(const fs::path& file, const std::string& kind_dir,
+                     const fs::path& config_root) {
+  const std::string kind =
+      kind_dir.empty() ? fs::absolute(file).parent_path().filename().string() : kind_dir;
   const auto kinds = configKinds();
   if (std::find(kinds.begin(), kinds.end(), kind) == kinds.end()) {
     std::string known;
     for (const auto& k : kinds) known += (known.empty() ? "" : ", ") + k;
-    throw ConfigError(file.string(), 0, "",
-                      "cannot tell the config kind from folder '" + kind + "'; pass --kind, one of: " + known);
+    throw ConfigError(
+        file.string(), 0, "",
+        "cannot tell the config kind from folder '" + kind + "'; pass --kind, one of: " + known);
   }
   const config::LoadOptions options{.config_root = config_root, .overrides = {}};
   Experiment e;

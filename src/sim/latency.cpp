@@ -20,14 +20,25 @@ void LatencyParams::visit(config::Visitor& v) {
           {.doc = "measured: factor on the thread CPU time (2 = a computer half as fast)",
            .rule = config::positive()});
   // delays up to 1000 s: beyond any episode, and within the clock's range
-  v.field("transport_ms", transport_ms, {.unit = "ms", .doc = "fixed delay added to every delivery", .rule = config::inRange(0, 1e6)});
-  v.field("constant_ms", constant_ms, {.unit = "ms", .doc = "constant: compute time per frame", .rule = config::inRange(0, 1e6)});
-  v.field("mean_ms", mean_ms, {.unit = "ms", .doc = "distribution: mean compute time (log-normal)", .rule = config::positive()});
-  v.field("stddev_ms", stddev_ms, {.unit = "ms", .doc = "distribution: standard deviation", .rule = atLeast(0)});
+  v.field("transport_ms", transport_ms,
+          {.unit = "ms",
+           .doc = "fixed delay added to every delivery",
+           .rule = config::inRange(0, 1e6)});
+  v.field(
+      "constant_ms", constant_ms,
+      {.unit = "ms", .doc = "constant: compute time per frame", .rule = config::inRange(0, 1e6)});
+  v.field("mean_ms", mean_ms,
+          {.unit = "ms",
+           .doc = "distribution: mean compute time (log-normal)",
+           .rule = config::positive()});
+  v.field("stddev_ms", stddev_ms,
+          {.unit = "ms", .doc = "distribution: standard deviation", .rule = atLeast(0)});
   v.field("replay_file", replay_file, {.doc = "replay: latency.csv of an earlier run"});
-  v.choice("frame_policy", frame_policy, {{"latest", FramePolicy::kLatest}, {"queue", FramePolicy::kQueue}},
+  v.choice("frame_policy", frame_policy,
+           {{"latest", FramePolicy::kLatest}, {"queue", FramePolicy::kQueue}},
            {.doc = "frames arriving while busy: keep the newest, or a bounded FIFO"});
-  v.field("queue_size", queue_size, {.doc = "queue: most frames waiting", .rule = config::inRange(1, 1000)});
+  v.field("queue_size", queue_size,
+          {.doc = "queue: most frames waiting", .rule = config::inRange(1, 1000)});
   v.require(model != LatencyKind::kReplay || !replay_file.empty(), "replay_file",
             "model 'replay' needs a replay_file");
 }
@@ -69,7 +80,8 @@ std::map<TimeNs, ComputeSpans> readReplay(const std::string& path) {
     }
     try {
       if (cells[c_dropped] == "1") continue;
-      out[std::stoll(cells[c_capture])] = ComputeSpans{std::stoll(cells[c_ready]), std::stoll(cells[c_busy])};
+      out[std::stoll(cells[c_capture])] =
+          ComputeSpans{std::stoll(cells[c_ready]), std::stoll(cells[c_busy])};
     } catch (const std::exception&) {
       throw FileError(path, "row " + std::to_string(row) + ": not a number");
     }
@@ -80,14 +92,19 @@ std::map<TimeNs, ComputeSpans> readReplay(const std::string& path) {
 }  // namespace
 
 LatencyModel::LatencyModel(const LatencyParams& params, const RandomStreams& streams)
-    : params_(params), rng_(streams.stream("latency")), transport_ns_(fromMilliseconds(params.transport_ms)) {
+    : params_(params),
+      rng_(streams.stream("latency")),
+      transport_ns_(fromMilliseconds(params.transport_ms)) {
   if (params_.model == LatencyKind::kReplay) replay_ = readReplay(params_.replay_file);
 }
 
-ComputeSpans LatencyModel::spans(TimeNs capture_ns, TimeNs measured_ready_ns, TimeNs measured_total_ns) {
+ComputeSpans LatencyModel::spans(TimeNs capture_ns, TimeNs measured_ready_ns,
+                                 TimeNs measured_total_ns) {
   switch (params_.model) {
     case LatencyKind::kMeasured: {
-      const auto scale = [&](TimeNs t) { return static_cast<TimeNs>(std::llround(static_cast<double>(t) * params_.cpu_scale)); };
+      const auto scale = [&](TimeNs t) {
+        return static_cast<TimeNs>(std::llround(static_cast<double>(t) * params_.cpu_scale));
+      };
       const TimeNs ready = scale(measured_ready_ns);
       return ComputeSpans{ready, std::max(ready, scale(measured_total_ns))};
     }
@@ -106,9 +123,10 @@ ComputeSpans LatencyModel::spans(TimeNs capture_ns, TimeNs measured_ready_ns, Ti
     case LatencyKind::kReplay: {
       const auto it = replay_.find(capture_ns);
       if (it == replay_.end()) {
-        throw FileError(params_.replay_file,
-                        "no processed frame captured at " + std::to_string(capture_ns) +
-                            " ns in the trace; replay needs the same camera times and frame policy");
+        throw FileError(
+            params_.replay_file,
+            "no processed frame captured at " + std::to_string(capture_ns) +
+                " ns in the trace; replay needs the same camera times and frame policy");
       }
       return it->second;
     }

@@ -49,8 +49,10 @@ Trajectory fromTime(const Trajectory& t, TimeNs t0) {
 
 ErrorSummary errorSummary(const Trajectory& reference, const Trajectory& estimate) {
   const auto pairs = metrics::associate(reference, estimate, metrics::kDefaultMaxPairingDtNs);
-  const metrics::ErrorStats pos = metrics::errorStats(metrics::positionErrors(reference, estimate, pairs));
-  const metrics::ErrorStats rot = metrics::errorStats(metrics::orientationErrorsDeg(reference, estimate, pairs));
+  const metrics::ErrorStats pos =
+      metrics::errorStats(metrics::positionErrors(reference, estimate, pairs));
+  const metrics::ErrorStats rot =
+      metrics::errorStats(metrics::orientationErrorsDeg(reference, estimate, pairs));
   if (pos.count == 0) return {};
   return {.rmse_m = pos.rmse,
           .max_m = pos.max,
@@ -74,7 +76,8 @@ Summary summarize(const Experiment& e, const EpisodeRecord& r) {
   const auto pairs = metrics::associate(actual, estimate, metrics::kDefaultMaxPairingDtNs);
   s.estimation.alignment = e.scoring.alignment;
   try {
-    const auto fit = metrics::align(actual, estimate, pairs, metrics::parseAlignment(e.scoring.alignment));
+    const auto fit =
+        metrics::align(actual, estimate, pairs, metrics::parseAlignment(e.scoring.alignment));
     const Trajectory aligned = metrics::applyAlignment(estimate, fit);
     s.estimation.aligned_rmse_m = errorSummary(actual, aligned).rmse_m;
   } catch (const InvalidArgument& err) {
@@ -103,16 +106,21 @@ Summary summarize(const Experiment& e, const EpisodeRecord& r) {
   s.latency_ms = durationStats(latency_ms);
   s.queue_wait_ms = durationStats(wait_ms);
   s.compute_ms = durationStats(compute_ms);
-  s.frames = {.captured = static_cast<std::int64_t>(r.frames.size()), .processed = processed, .dropped = dropped};
-  const double track_loss = metrics::trackLoss(r.valid_estimate_ns, r.planned_end_ns - r.trajectory_start_ns);
+  s.frames = {.captured = static_cast<std::int64_t>(r.frames.size()),
+              .processed = processed,
+              .dropped = dropped};
+  const double track_loss =
+      metrics::trackLoss(r.valid_estimate_ns, r.planned_end_ns - r.trajectory_start_ns);
   s.track_loss_ratio = track_loss;
 
   std::string failure = r.failure;
   if (failure.empty() && track_loss >= e.failure.track_loss_threshold) {
-    failure = "track loss " + std::to_string(track_loss) + " >= " + std::to_string(e.failure.track_loss_threshold);
+    failure = "track loss " + std::to_string(track_loss) +
+              " >= " + std::to_string(e.failure.track_loss_threshold);
   }
   if (failure.empty() && s.tracking.rmse_m && *s.tracking.rmse_m > e.failure.max_tracking_rmse_m) {
-    failure = "navigation failure: tracking RMSE above " + std::to_string(e.failure.max_tracking_rmse_m) + " m";
+    failure = "navigation failure: tracking RMSE above " +
+              std::to_string(e.failure.max_tracking_rmse_m) + " m";
   }
   s.status = failure.empty() ? "ok" : "failed";
   if (!failure.empty()) s.failure = failure;
@@ -130,8 +138,11 @@ Summary summarize(const Experiment& e, const EpisodeRecord& r) {
   s.rendered = r.rendered;
   s.warnings = {.ode_messages = r.ode_messages, .embree_errors = r.embree_errors};
   const double sim_s = toSeconds(r.end_ns);
-  s.timing = Timing{.sim_s = sim_s, .wall_s = r.wall_s, .real_time_factor = r.wall_s > 0 ? sim_s / r.wall_s : 0.0};
-  s.version = BuildVersion{.clbench = std::string(versionString()), .git = std::string(gitRevision())};
+  s.timing = Timing{.sim_s = sim_s,
+                    .wall_s = r.wall_s,
+                    .real_time_factor = r.wall_s > 0 ? sim_s / r.wall_s : 0.0};
+  s.version =
+      BuildVersion{.clbench = std::string(versionString()), .git = std::string(gitRevision())};
   return s;
 }
 
@@ -142,8 +153,9 @@ json withoutTiming(json summary) {
 }
 
 const std::vector<std::string>& runDirectoryFiles() {
-  static const std::vector<std::string> files{"config.yaml", "summary.json", "desired.tum", "actual.tum",
-                                              "estimate.tum", "latency.csv", "events.log", "trajectory.png"};
+  static const std::vector<std::string> files{"config.yaml", "summary.json",  "desired.tum",
+                                              "actual.tum",  "estimate.tum",  "latency.csv",
+                                              "events.log",  "trajectory.png"};
   return files;
 }
 
@@ -163,7 +175,8 @@ bool isRunDirectory(const fs::path& dir) {
   for (const auto& entry : fs::directory_iterator(dir, ec)) {
     const std::string name = entry.path().filename().string();
     if (!entry.is_regular_file(ec)) return false;
-    if (name != "error.png" && std::find(known.begin(), known.end(), name) == known.end()) return false;
+    if (name != "error.png" && std::find(known.begin(), known.end(), name) == known.end())
+      return false;
     any = true;
   }
   return any && !ec;
@@ -173,13 +186,15 @@ OutputDirectory openRunDirectory(const fs::path& dir, bool force) {
   return OutputDirectory(dir, "run directory", isRunDirectory, force);
 }
 
-void writeRunDirectory(const fs::path& dir, const Experiment& e, const EpisodeRecord& r, const Summary& summary) {
+void writeRunDirectory(const fs::path& dir, const Experiment& e, const EpisodeRecord& r,
+                       const Summary& summary) {
   OutputDirectory out = openRunDirectory(dir);
   writeRunFiles(out.staging(), e, r, summary);
   out.commit();
 }
 
-void writeRunFiles(const fs::path& partial, const Experiment& e, const EpisodeRecord& r, const Summary& summary) {
+void writeRunFiles(const fs::path& partial, const Experiment& e, const EpisodeRecord& r,
+                   const Summary& summary) {
   writeFileAtomic(partial / "config.yaml", config::toYaml(e));
   writeFileAtomic(partial / "summary.json", summary.toText());
   io::writeTum(partial / "desired.tum", r.desired);
@@ -190,13 +205,16 @@ void writeRunFiles(const fs::path& partial, const Experiment& e, const EpisodeRe
   for (const std::string& line : r.events) events += line + "\n";
   writeFileAtomic(partial / "events.log", events);
 
-  auto series = [](const std::string& label, const Trajectory& t, std::array<std::uint8_t, 3> rgb, int px) {
+  auto series = [](const std::string& label, const Trajectory& t, std::array<std::uint8_t, 3> rgb,
+                   int px) {
     control::PlotSeries s{.label = label, .rgb = rgb, .thickness_px = px};
-    for (const StampedPose& p : t) s.points.emplace_back(p.T_w_b.translation().x(), p.T_w_b.translation().y());
+    for (const StampedPose& p : t)
+      s.points.emplace_back(p.T_w_b.translation().x(), p.T_w_b.translation().y());
     return s;
   };
-  control::TopViewPlot plot{.title = e.name + ": " + e.trajectory.name + " at " + std::to_string(e.speed).substr(0, 4) +
-                                     " m/s, " + e.estimator.id,
+  control::TopViewPlot plot{.title = e.name + ": " + e.trajectory.name + " at " +
+                                     std::to_string(e.speed).substr(0, 4) + " m/s, " +
+                                     e.estimator.id,
                             .series = {series("desired", r.desired, {30, 30, 30}, 2),
                                        series("actual", r.actual, {20, 90, 220}, 2)}};
   if (!r.estimate.empty()) plot.series.push_back(series("estimate", r.estimate, {220, 60, 30}, 1));
@@ -214,12 +232,15 @@ void writeRunFiles(const fs::path& partial, const Experiment& e, const EpisodeRe
     }
     return out;
   };
-  std::vector<metrics::ErrorSeries> errors{errorSeries("tracking (actual - desired)", r.desired, r.actual, {20, 90, 220}),
-                                           errorSeries("estimation (estimate - actual)", r.actual, r.estimate, {220, 60, 30})};
+  std::vector<metrics::ErrorSeries> errors{
+      errorSeries("tracking (actual - desired)", r.desired, r.actual, {20, 90, 220}),
+      errorSeries("estimation (estimate - actual)", r.actual, r.estimate, {220, 60, 30})};
   std::erase_if(errors, [](const metrics::ErrorSeries& s) { return s.t_s.empty(); });
   if (!errors.empty()) {
-    const std::vector<unsigned char> png = metrics::renderErrorPlotPng(errors, e.name + ": position errors");
-    writeFileAtomic(partial / "error.png", std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
+    const std::vector<unsigned char> png =
+        metrics::renderErrorPlotPng(errors, e.name + ": position errors");
+    writeFileAtomic(partial / "error.png",
+                    std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
   }
 }
 

@@ -31,7 +31,9 @@ std::string eventStamp(TimeNs t_ns) {
 }
 
 VisualPath::VisualPath(const LatencyParams& params, const RandomStreams& streams, Push push)
-    : latency_(params, streams), pipeline_(params.frame_policy, params.queue_size), push_(std::move(push)) {
+    : latency_(params, streams),
+      pipeline_(params.frame_policy, params.queue_size),
+      push_(std::move(push)) {
   // The measured latency is the calling thread's CPU time, so the estimator's OpenCV
   // calls must not farm work out to a thread pool: run them on this thread.
   cv::setNumThreads(0);

@@ -14,7 +14,8 @@ bool isStudyDirectory(const std::filesystem::path& dir) {
   bool any = false;
   for (const auto& setting : fs::directory_iterator(dir, ec)) {
     const std::string name = setting.path().filename().string();
-    if ((name != "compensated" && name != "uncompensated") || !setting.is_directory(ec)) return false;
+    if ((name != "compensated" && name != "uncompensated") || !setting.is_directory(ec))
+      return false;
     for (const auto& run : fs::directory_iterator(setting.path(), ec)) {
       if (!run.is_directory(ec) || !isRunDirectory(run.path())) return false;
     }
@@ -23,8 +24,8 @@ bool isStudyDirectory(const std::filesystem::path& dir) {
   return any && !ec;
 }
 
-std::vector<StudyRow> runStudy(const Experiment& base, const std::filesystem::path& out_dir, bool progress,
-                               bool force) {
+std::vector<StudyRow> runStudy(const Experiment& base, const std::filesystem::path& out_dir,
+                               bool progress, bool force) {
   CLB_CHECK(!base.study.delays_ms.empty(), "runStudy without delays");
   OutputDirectory out(out_dir, "study folder", isStudyDirectory, force);
   std::vector<bool> settings{true};
@@ -41,11 +42,13 @@ std::vector<StudyRow> runStudy(const Experiment& base, const std::filesystem::pa
         e.latency.constant_ms = delay;
         e.estimator.fusion.delay_compensation = compensation;
         char name[64];
-        std::snprintf(name, sizeof name, "delay_%gms_seed%llu", delay, static_cast<unsigned long long>(e.seed));
+        std::snprintf(name, sizeof name, "delay_%gms_seed%llu", delay,
+                      static_cast<unsigned long long>(e.seed));
         e.name = base.name + "/" + (compensation ? "compensated/" : "uncompensated/") + name;
         const EpisodeRecord record = runEpisode(e, {.progress = progress});
         const Summary summary = summarize(e, record);
-        writeRunFiles(out.staging() / (compensation ? "compensated" : "uncompensated") / name, e, record, summary);
+        writeRunFiles(out.staging() / (compensation ? "compensated" : "uncompensated") / name, e,
+                      record, summary);
         ++row.runs;
         if (!summary.ok()) ++row.failed;
         row.tracking_rmse_m += summary.tracking.rmse_m.value_or(0.0);
@@ -72,12 +75,14 @@ std::string formatStudy(const std::vector<StudyRow>& rows) {
       if (!header) {
         out += compensation ? "\nDelay compensated (pose applied at its capture stamp):\n\n"
                             : "\nNot compensated (a late pose applied as if current):\n\n";
-        out += "| delay (ms) | runs | failed | tracking RMSE (m) | estimation RMSE (m) | mean latency (ms) |\n";
+        out +=
+            "| delay (ms) | runs | failed | tracking RMSE (m) | estimation RMSE (m) | mean latency "
+            "(ms) |\n";
         out += "|---|---|---|---|---|---|\n";
         header = true;
       }
-      std::snprintf(buf, sizeof buf, "| %g | %d | %d | %.4f | %.4f | %.1f |\n", r.delay_ms, r.runs, r.failed,
-                    r.tracking_rmse_m, r.estimation_rmse_m, r.latency_mean_ms);
+      std::snprintf(buf, sizeof buf, "| %g | %d | %d | %.4f | %.4f | %.1f |\n", r.delay_ms, r.runs,
+                    r.failed, r.tracking_rmse_m, r.estimation_rmse_m, r.latency_mean_ms);
       out += buf;
     }
   }

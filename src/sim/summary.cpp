@@ -26,7 +26,10 @@ json errorJson(const ErrorSummary& e) {
 }
 
 json statsJson(const DurationStats& s) {
-  return {{"mean", orNull(s.mean_ms)}, {"p50", orNull(s.p50_ms)}, {"p95", orNull(s.p95_ms)}, {"max", orNull(s.max_ms)}};
+  return {{"mean", orNull(s.mean_ms)},
+          {"p50", orNull(s.p50_ms)},
+          {"p95", orNull(s.p95_ms)},
+          {"max", orNull(s.max_ms)}};
 }
 
 const char* typeName(const json& j) { return j.is_number() ? "number" : j.type_name(); }
@@ -36,7 +39,9 @@ const char* typeName(const json& j) { return j.is_number() ? "number" : j.type_n
 class ObjectReader {
  public:
   ObjectReader(const json& j, std::string path) : j_(j), path_(std::move(path)) {
-    if (!j_.is_object()) fail(path_.empty() ? "summary" : path_, std::string("expected an object, got ") + typeName(j_));
+    if (!j_.is_object())
+      fail(path_.empty() ? "summary" : path_,
+           std::string("expected an object, got ") + typeName(j_));
   }
 
   bool has(const char* key) const { return j_.contains(key); }
@@ -67,26 +72,30 @@ class ObjectReader {
   }
   std::int64_t integer(const char* key) {
     const json& v = at(key);
-    if (!v.is_number_integer() || (v.is_number_unsigned() && v.get<std::uint64_t>() > std::uint64_t(INT64_MAX))) {
+    if (!v.is_number_integer() ||
+        (v.is_number_unsigned() && v.get<std::uint64_t>() > std::uint64_t(INT64_MAX))) {
       fail(name(key), std::string("expected an integer, got ") + typeName(v));
     }
     return v.get<std::int64_t>();
   }
   std::uint64_t unsignedInteger(const char* key) {
     const json& v = at(key);
-    if (!v.is_number_unsigned()) fail(name(key), std::string("expected a non-negative integer, got ") + typeName(v));
+    if (!v.is_number_unsigned())
+      fail(name(key), std::string("expected a non-negative integer, got ") + typeName(v));
     return v.get<std::uint64_t>();
   }
   std::optional<double> numberOrNull(const char* key) {
     const json& v = at(key);
     if (v.is_null()) return std::nullopt;
-    if (!v.is_number()) fail(name(key), std::string("expected a number or null, got ") + typeName(v));
+    if (!v.is_number())
+      fail(name(key), std::string("expected a number or null, got ") + typeName(v));
     return v.get<double>();
   }
   std::optional<std::string> textOrNull(const char* key) {
     const json& v = at(key);
     if (v.is_null()) return std::nullopt;
-    if (!v.is_string()) fail(name(key), std::string("expected a string or null, got ") + typeName(v));
+    if (!v.is_string())
+      fail(name(key), std::string("expected a string or null, got ") + typeName(v));
     return v.get<std::string>();
   }
   /// Absent: nullopt; present: as `read` (a member function) reads it.
@@ -146,8 +155,11 @@ json Summary::toJson() const {
     est["aligned_rmse_m"] = orNull(estimation.aligned_rmse_m);
     json relative = json::array();
     for (const RelativeErrorSummary& r : estimation.relative) {
-      relative.push_back({{"segment_m", r.segment_m}, {"count", r.count}, {"trans_rmse_m", r.trans_rmse_m},
-                          {"trans_mean_percent", r.trans_mean_percent}, {"rot_mean_deg", r.rot_mean_deg}});
+      relative.push_back({{"segment_m", r.segment_m},
+                          {"count", r.count},
+                          {"trans_rmse_m", r.trans_rmse_m},
+                          {"trans_mean_percent", r.trans_mean_percent},
+                          {"rot_mean_deg", r.rot_mean_deg}});
     }
     est["relative"] = relative;
   }
@@ -156,7 +168,8 @@ json Summary::toJson() const {
   s["latency_ms"] = statsJson(latency_ms);
   s["queue_wait_ms"] = statsJson(queue_wait_ms);
   s["compute_ms"] = statsJson(compute_ms);
-  s["frames"] = {{"captured", frames.captured}, {"processed", frames.processed}, {"dropped", frames.dropped}};
+  s["frames"] = {
+      {"captured", frames.captured}, {"processed", frames.processed}, {"dropped", frames.dropped}};
   s["track_loss_ratio"] = track_loss_ratio;
   s["status"] = status;
   s["failure"] = orNull(failure);
@@ -172,9 +185,12 @@ json Summary::toJson() const {
   s["rendered"] = rendered;
   if (dataset) s["dataset"] = *dataset;
   if (ground_truth) s["ground_truth"] = *ground_truth;
-  s["warnings"] = {{"ode_messages", warnings.ode_messages}, {"embree_errors", warnings.embree_errors}};
+  s["warnings"] = {{"ode_messages", warnings.ode_messages},
+                   {"embree_errors", warnings.embree_errors}};
   if (timing) {
-    s["timing"] = {{"sim_s", timing->sim_s}, {"wall_s", timing->wall_s}, {"real_time_factor", timing->real_time_factor}};
+    s["timing"] = {{"sim_s", timing->sim_s},
+                   {"wall_s", timing->wall_s},
+                   {"real_time_factor", timing->real_time_factor}};
   }
   if (version) s["version"] = {{"clbench", version->clbench}, {"git", version->git}};
   return s;
@@ -197,7 +213,9 @@ Summary Summary::fromJson(const json& j) {
     if (s.estimation.alignment) {
       s.estimation.aligned_rmse_m = e.numberOrNull("aligned_rmse_m");
       const json& relative = e.at("relative");
-      if (!relative.is_array()) ObjectReader::fail("estimation.relative", std::string("expected an array, got ") + typeName(relative));
+      if (!relative.is_array())
+        ObjectReader::fail("estimation.relative",
+                           std::string("expected an array, got ") + typeName(relative));
       for (std::size_t i = 0; i < relative.size(); ++i) {
         ObjectReader x(relative[i], "estimation.relative." + std::to_string(i));
         s.estimation.relative.push_back({.segment_m = x.number("segment_m"),
@@ -216,7 +234,9 @@ Summary Summary::fromJson(const json& j) {
   s.compute_ms = readStats(r.at("compute_ms"), "compute_ms");
   {
     ObjectReader f(r.at("frames"), "frames");
-    s.frames = {.captured = f.integer("captured"), .processed = f.integer("processed"), .dropped = f.integer("dropped")};
+    s.frames = {.captured = f.integer("captured"),
+                .processed = f.integer("processed"),
+                .dropped = f.integer("dropped")};
     f.done();
   }
   s.track_loss_ratio = r.number("track_loss_ratio");
@@ -236,12 +256,15 @@ Summary Summary::fromJson(const json& j) {
   s.ground_truth = r.ifPresent("ground_truth", &ObjectReader::boolean);
   {
     ObjectReader w(r.at("warnings"), "warnings");
-    s.warnings = {.ode_messages = w.integer("ode_messages"), .embree_errors = w.unsignedInteger("embree_errors")};
+    s.warnings = {.ode_messages = w.integer("ode_messages"),
+                  .embree_errors = w.unsignedInteger("embree_errors")};
     w.done();
   }
   if (r.has("timing")) {
     ObjectReader t(r.at("timing"), "timing");
-    s.timing = Timing{.sim_s = t.number("sim_s"), .wall_s = t.number("wall_s"), .real_time_factor = t.number("real_time_factor")};
+    s.timing = Timing{.sim_s = t.number("sim_s"),
+                      .wall_s = t.number("wall_s"),
+                      .real_time_factor = t.number("real_time_factor")};
     t.done();
   }
   if (r.has("version")) {
@@ -255,7 +278,8 @@ Summary Summary::fromJson(const json& j) {
 
 Summary readSummary(const std::filesystem::path& file) {
   const std::string text = readFile(file);  // FileError names the file
-  if (text.find_first_not_of(" \t\r\n") == std::string::npos) throw SummaryError(file.string() + " is empty");
+  if (text.find_first_not_of(" \t\r\n") == std::string::npos)
+    throw SummaryError(file.string() + " is empty");
   json j;
   try {
     j = json::parse(text);

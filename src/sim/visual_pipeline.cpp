@@ -7,7 +7,8 @@
 namespace clb::sim {
 
 VisualPipeline::VisualPipeline(FramePolicy policy, int queue_size)
-    : policy_(policy), queue_size_(policy == FramePolicy::kLatest ? 1 : static_cast<std::size_t>(queue_size)) {
+    : policy_(policy),
+      queue_size_(policy == FramePolicy::kLatest ? 1 : static_cast<std::size_t>(queue_size)) {
   CLB_CHECK(queue_size >= 1, "queue_size ", queue_size);
 }
 

@@ -52,7 +52,9 @@ struct ResultRow {
   bool finished() const { return status == "ok" || status == "failed"; }
   /// The headline metric of a table of `table_mode`: the aligned estimation error open
   /// loop, the tracking error closed loop.
-  double metric(const std::string& table_mode) const { return table_mode == "open" ? aligned_rmse_m : tracking_rmse_m; }
+  double metric(const std::string& table_mode) const {
+    return table_mode == "open" ? aligned_rmse_m : tracking_rmse_m;
+  }
 };
 
 /// The column of the results database that ResultRow::metric reads.
@@ -141,19 +143,23 @@ std::vector<ReportTable> buildTables(const std::vector<nlohmann::json>& rows, do
     bool ok;
   };
   std::vector<ReportTable> tables;
-  std::vector<std::map<std::pair<std::size_t, std::size_t>, std::vector<Sample>>> samples;  // per table: (row, estimator)
+  std::vector<std::map<std::pair<std::size_t, std::size_t>, std::vector<Sample>>>
+      samples;  // per table: (row, estimator)
   for (const ResultRow& row : resultRows(rows)) {
     if (!row.finished() && row.status != "error") continue;
     const std::string& mode = row.mode;
     const std::string& imu = row.imu;
-    auto t = std::find_if(tables.begin(), tables.end(), [&](const ReportTable& x) { return x.mode == mode && x.imu == imu; });
+    auto t = std::find_if(tables.begin(), tables.end(),
+                          [&](const ReportTable& x) { return x.mode == mode && x.imu == imu; });
     if (t == tables.end()) {
       ReportTable fresh;
       fresh.mode = mode;
       fresh.imu = imu;
       fresh.metric = metricColumn(mode);
-      fresh.title = mode == "open" ? "Open-loop estimation error (aligned RMSE in m; latency in ms), IMU " + imu
-                                   : "Closed-loop tracking RMSE (m; latency in ms), IMU " + imu;
+      fresh.title =
+          mode == "open"
+              ? "Open-loop estimation error (aligned RMSE in m; latency in ms), IMU " + imu
+              : "Closed-loop tracking RMSE (m; latency in ms), IMU " + imu;
       tables.push_back(fresh);
       samples.emplace_back();
       t = tables.end() - 1;
@@ -175,14 +181,17 @@ std::vector<ReportTable> buildTables(const std::vector<nlohmann::json>& rows, do
         latencies[where.second].push_back(x.latency_ms);
       }
       c.repeats = static_cast<int>(list.size());
-      c.values = static_cast<int>(std::count_if(xs.begin(), xs.end(), [](double x) { return std::isfinite(x); }));
+      c.values = static_cast<int>(
+          std::count_if(xs.begin(), xs.end(), [](double x) { return std::isfinite(x); }));
       c.mean = meanOf(xs);
-      const bool all_ok = std::all_of(list.begin(), list.end(), [](const Sample& x) { return x.ok; });
+      const bool all_ok =
+          std::all_of(list.begin(), list.end(), [](const Sample& x) { return x.ok; });
       c.dash = c.values < c.repeats || (t.mode == "open" ? !all_ok : !(c.mean <= max_rmse_m));
     }
     for (std::size_t e = 0; e < t.estimators.size(); ++e) {
       std::vector<double> column;
-      for (std::size_t r = 0; r < t.rows.size(); ++r) column.push_back(t.cells[r][e].dash ? kNaN : t.cells[r][e].mean);
+      for (std::size_t r = 0; r < t.rows.size(); ++r)
+        column.push_back(t.cells[r][e].dash ? kNaN : t.cells[r][e].mean);
       t.average.push_back(meanOf(column));
       t.latency_ms.push_back(meanOf(latencies[e]));
     }
@@ -212,7 +221,8 @@ std::string formatTables(const std::vector<ReportTable>& tables, const std::stri
     }
   } else if (format == "latex") {
     for (const ReportTable& t : tables) {
-      out += "\\begin{table}[tb]\n  \\centering\n  \\caption{" + latexEscape(t.title) + "}\n  \\begin{tabular}{ll";
+      out += "\\begin{table}[tb]\n  \\centering\n  \\caption{" + latexEscape(t.title) +
+             "}\n  \\begin{tabular}{ll";
       for (std::size_t e = 0; e < t.estimators.size(); ++e) out += "r";
       out += "}\n    \\hline\n    Trajectory & Speed";
       for (const auto& e : t.estimators) out += " & " + latexEscape(e);
@@ -234,9 +244,11 @@ std::string formatTables(const std::vector<ReportTable>& tables, const std::stri
       for (std::size_t r = 0; r < t.rows.size(); ++r) {
         for (std::size_t e = 0; e < t.estimators.size(); ++e) {
           const ReportCell& c = t.cells[r][e];
-          out += csvField(t.mode) + "," + csvField(t.imu) + "," + t.metric + "," + csvField(t.rows[r].first) + "," +
-                 speedText(t.rows[r].second) + "," + csvField(t.estimators[e]) + "," + std::to_string(c.repeats) + "," +
-                 std::to_string(c.values) + "," + (c.values > 0 ? fixed(c.mean, "%.6f") : "") + "," + cellText(c) + "\n";
+          out += csvField(t.mode) + "," + csvField(t.imu) + "," + t.metric + "," +
+                 csvField(t.rows[r].first) + "," + speedText(t.rows[r].second) + "," +
+                 csvField(t.estimators[e]) + "," + std::to_string(c.repeats) + "," +
+                 std::to_string(c.values) + "," + (c.values > 0 ? fixed(c.mean, "%.6f") : "") +
+                 "," + cellText(c) + "\n";
         }
       }
     }
@@ -258,7 +270,8 @@ std::array<std::uint8_t, 3> estimatorColor(std::size_t i) {
   return kPalette[i % kPalette.size()];
 }
 
-std::vector<unsigned char> renderBoxPlotPng(const std::vector<nlohmann::json>& rows, const ReportTable& table) {
+std::vector<unsigned char> renderBoxPlotPng(const std::vector<nlohmann::json>& rows,
+                                            const ReportTable& table) {
   // values per (speed, estimator)
   std::vector<double> speeds;
   for (const auto& r : table.rows) speeds.push_back(r.second);
@@ -272,22 +285,29 @@ std::vector<unsigned char> renderBoxPlotPng(const std::vector<nlohmann::json>& r
     const auto s = std::find(speeds.begin(), speeds.end(), row.speed_mps);
     const auto e = std::find(table.estimators.begin(), table.estimators.end(), row.estimator);
     if (!std::isfinite(v) || s == speeds.end() || e == table.estimators.end()) continue;
-    groups[{static_cast<std::size_t>(s - speeds.begin()), static_cast<std::size_t>(e - table.estimators.begin())}].push_back(v);
+    groups[{static_cast<std::size_t>(s - speeds.begin()),
+            static_cast<std::size_t>(e - table.estimators.begin())}]
+        .push_back(v);
     v_max = std::max(v_max, v);
   }
   if (groups.empty()) throw InvalidArgument("box plot: table '" + table.title + "' has no value");
 
   const int w = 900, h = 500, left = 80, right = 20, top = 60, bottom = 60;
   const plot::TickAxis y = plot::niceAxis(0.0, v_max * 1.25, 6);  // headroom for the legend
-  const auto toY = [&](double v) { return static_cast<int>(std::lround(h - bottom - (v - y.lo) * (h - top - bottom) / (y.hi - y.lo))); };
+  const auto toY = [&](double v) {
+    return static_cast<int>(
+        std::lround(h - bottom - (v - y.lo) * (h - top - bottom) / (y.hi - y.lo)));
+  };
   cv::Mat image(h, w, CV_8UC3, cv::Scalar(255, 255, 255));
   for (double v = y.lo; v <= y.hi + 1e-9 * y.step; v += y.step) {
     const double tick = std::abs(v) < 1e-9 * y.step ? 0.0 : v;
-    cv::line(image, cv::Point(left, toY(tick)), cv::Point(w - right, toY(tick)), plot::kMajorGridColor, 1);
+    cv::line(image, cv::Point(left, toY(tick)), cv::Point(w - right, toY(tick)),
+             plot::kMajorGridColor, 1);
     const std::string label = plot::formatNumber(tick);
     int baseline = 0;
     const int tw = cv::getTextSize(label, plot::kFont, 0.45, 1, &baseline).width;
-    cv::putText(image, label, cv::Point(left - tw - 8, toY(tick) + 5), plot::kFont, 0.45, plot::kTextColor, 1, cv::LINE_AA);
+    cv::putText(image, label, cv::Point(left - tw - 8, toY(tick) + 5), plot::kFont, 0.45,
+                plot::kTextColor, 1, cv::LINE_AA);
   }
   const double group_w = static_cast<double>(w - left - right) / static_cast<double>(speeds.size());
   const double box_w = std::min(90.0, group_w * 0.8 / static_cast<double>(table.estimators.size()));
@@ -296,36 +316,51 @@ std::vector<unsigned char> renderBoxPlotPng(const std::vector<nlohmann::json>& r
     const std::string label = speedText(speeds[s]) + " m/s";
     int baseline = 0;
     const int tw = cv::getTextSize(label, plot::kFont, 0.5, 1, &baseline).width;
-    cv::putText(image, label, cv::Point(group_left + static_cast<int>(group_w / 2) - tw / 2, h - bottom + 22), plot::kFont,
-                0.5, plot::kTextColor, 1, cv::LINE_AA);
+    cv::putText(image, label,
+                cv::Point(group_left + static_cast<int>(group_w / 2) - tw / 2, h - bottom + 22),
+                plot::kFont, 0.5, plot::kTextColor, 1, cv::LINE_AA);
     for (std::size_t e = 0; e < table.estimators.size(); ++e) {
       const auto it = groups.find({s, e});
       if (it == groups.end()) continue;
       std::vector<double> xs = it->second;
       std::sort(xs.begin(), xs.end());
-      const double boxes_left = (group_w - box_w * static_cast<double>(table.estimators.size())) / 2;
-      const int x0 = group_left + static_cast<int>(std::lround(boxes_left + box_w * static_cast<double>(e) + box_w * 0.1));
+      const double boxes_left =
+          (group_w - box_w * static_cast<double>(table.estimators.size())) / 2;
+      const int x0 =
+          group_left +
+          static_cast<int>(std::lround(boxes_left + box_w * static_cast<double>(e) + box_w * 0.1));
       const int x1 = x0 + std::max(2, static_cast<int>(std::lround(box_w * 0.8)));
       const int xm = (x0 + x1) / 2;
       const cv::Scalar colour = plot::bgr(estimatorColor(e));
-      cv::line(image, cv::Point(xm, toY(xs.front())), cv::Point(xm, toY(xs.back())), colour, 1, cv::LINE_AA);
-      cv::line(image, cv::Point(x0 + (x1 - x0) / 4, toY(xs.front())), cv::Point(x1 - (x1 - x0) / 4, toY(xs.front())), colour, 1);
-      cv::line(image, cv::Point(x0 + (x1 - x0) / 4, toY(xs.back())), cv::Point(x1 - (x1 - x0) / 4, toY(xs.back())), colour, 1);
-      cv::rectangle(image, cv::Point(x0, toY(quantile(xs, 0.75))), cv::Point(x1, toY(quantile(xs, 0.25))), colour, cv::FILLED);
-      cv::line(image, cv::Point(x0, toY(quantile(xs, 0.5))), cv::Point(x1, toY(quantile(xs, 0.5))), cv::Scalar(0, 0, 0), 2);
+      cv::line(image, cv::Point(xm, toY(xs.front())), cv::Point(xm, toY(xs.back())), colour, 1,
+               cv::LINE_AA);
+      cv::line(image, cv::Point(x0 + (x1 - x0) / 4, toY(xs.front())),
+               cv::Point(x1 - (x1 - x0) / 4, toY(xs.front())), colour, 1);
+      cv::line(image, cv::Point(x0 + (x1 - x0) / 4, toY(xs.back())),
+               cv::Point(x1 - (x1 - x0) / 4, toY(xs.back())), colour, 1);
+      cv::rectangle(image, cv::Point(x0, toY(quantile(xs, 0.75))),
+                    cv::Point(x1, toY(quantile(xs, 0.25))), colour, cv::FILLED);
+      cv::line(image, cv::Point(x0, toY(quantile(xs, 0.5))), cv::Point(x1, toY(quantile(xs, 0.5))),
+               cv::Scalar(0, 0, 0), 2);
     }
   }
-  cv::rectangle(image, cv::Point(left, toY(y.hi)), cv::Point(w - right, toY(y.lo)), plot::kFrameColor, 1);
-  cv::putText(image, table.metric + " (m)", cv::Point(10, top - 12), plot::kFont, 0.5, plot::kTextColor, 1, cv::LINE_AA);
-  plot::drawTitle(image, (table.mode == "open" ? "Open loop, IMU " : "Closed loop, IMU ") + table.imu +
-                             ": spread over trajectories and repeats", left);
+  cv::rectangle(image, cv::Point(left, toY(y.hi)), cv::Point(w - right, toY(y.lo)),
+                plot::kFrameColor, 1);
+  cv::putText(image, table.metric + " (m)", cv::Point(10, top - 12), plot::kFont, 0.5,
+              plot::kTextColor, 1, cv::LINE_AA);
+  plot::drawTitle(image,
+                  (table.mode == "open" ? "Open loop, IMU " : "Closed loop, IMU ") + table.imu +
+                      ": spread over trajectories and repeats",
+                  left);
   std::vector<plot::LegendEntry> legend;
-  for (std::size_t e = 0; e < table.estimators.size(); ++e) legend.push_back({table.estimators[e], estimatorColor(e), false, 8});
+  for (std::size_t e = 0; e < table.estimators.size(); ++e)
+    legend.push_back({table.estimators[e], estimatorColor(e), false, 8});
   plot::drawLegend(image, cv::Point(w - right - 10, top + 10), legend, true);
   return plot::encodePng(image);
 }
 
-std::vector<unsigned char> renderLatencyPlotPng(const std::vector<nlohmann::json>& rows, const ReportTable& table) {
+std::vector<unsigned char> renderLatencyPlotPng(const std::vector<nlohmann::json>& rows,
+                                                const ReportTable& table) {
   // per estimator: latency (0.1 ms steps) -> metric values
   std::vector<std::map<long, std::vector<double>>> points(table.estimators.size());
   std::vector<long> latencies;
@@ -336,7 +371,8 @@ std::vector<unsigned char> renderLatencyPlotPng(const std::vector<nlohmann::json
     if (!std::isfinite(v) || !std::isfinite(latency_ms) || e == table.estimators.end()) continue;
     const long key = std::lround(latency_ms * 10.0);
     points[static_cast<std::size_t>(e - table.estimators.begin())][key].push_back(v);
-    if (std::find(latencies.begin(), latencies.end(), key) == latencies.end()) latencies.push_back(key);
+    if (std::find(latencies.begin(), latencies.end(), key) == latencies.end())
+      latencies.push_back(key);
   }
   if (latencies.size() < 2) return {};
   std::vector<metrics::ErrorSeries> series;
@@ -349,24 +385,27 @@ std::vector<unsigned char> renderLatencyPlotPng(const std::vector<nlohmann::json
     }
     series.push_back(std::move(s));
   }
-  return metrics::renderErrorPlotPng(series,
-                                     (table.mode == "open" ? "Open loop, IMU " : "Closed loop, IMU ") + table.imu +
-                                         ": mean over trajectories, speeds and repeats",
-                                     {.x_label = "mean latency [ms]", .y_label = table.metric + " [m]"});
+  return metrics::renderErrorPlotPng(
+      series,
+      (table.mode == "open" ? "Open loop, IMU " : "Closed loop, IMU ") + table.imu +
+          ": mean over trajectories, speeds and repeats",
+      {.x_label = "mean latency [ms]", .y_label = table.metric + " [m]"});
 }
 
-std::string renderPathOverlayPng(const std::vector<nlohmann::json>& rows, const ReportTable& table, std::size_t row,
-                                 const std::filesystem::path& sweep_dir) {
+std::string renderPathOverlayPng(const std::vector<nlohmann::json>& rows, const ReportTable& table,
+                                 std::size_t row, const std::filesystem::path& sweep_dir) {
   CLB_CHECK(row < table.rows.size(), "row ", row, " of a table with ", table.rows.size(), " rows");
   const auto& [trajectory, speed] = table.rows[row];
-  auto pathSeries = [](const Trajectory& t, std::string label, std::array<std::uint8_t, 3> rgb, int px) {
+  auto pathSeries = [](const Trajectory& t, std::string label, std::array<std::uint8_t, 3> rgb,
+                       int px) {
     control::PlotSeries s{.label = std::move(label), .rgb = rgb, .thickness_px = px};
-    for (const StampedPose& p : t) s.points.emplace_back(p.T_w_b.translation().x(), p.T_w_b.translation().y());
+    for (const StampedPose& p : t)
+      s.points.emplace_back(p.T_w_b.translation().x(), p.T_w_b.translation().y());
     return s;
   };
   control::TopViewPlot plot;
-  plot.title = (table.mode == "open" ? "Open loop, IMU " : "Closed loop, IMU ") + table.imu + ": " + trajectory + " at " +
-               speedText(speed) + " m/s, actual paths of all repeats";
+  plot.title = (table.mode == "open" ? "Open loop, IMU " : "Closed loop, IMU ") + table.imu + ": " +
+               trajectory + " at " + speedText(speed) + " m/s, actual paths of all repeats";
   std::vector<control::PlotSeries> paths;
   std::vector<bool> labelled(table.estimators.size(), false);
   for (const ResultRow& r : resultRows(rows)) {
@@ -376,7 +415,8 @@ std::string renderPathOverlayPng(const std::vector<nlohmann::json>& rows, const 
     }
     const auto e = std::find(table.estimators.begin(), table.estimators.end(), r.estimator);
     const std::filesystem::path run_dir = sweep_dir / r.run_dir;
-    if (e == table.estimators.end() || !std::filesystem::is_regular_file(run_dir / "actual.tum")) continue;
+    if (e == table.estimators.end() || !std::filesystem::is_regular_file(run_dir / "actual.tum"))
+      continue;
     if (plot.series.empty()) {
       // the first task gives the walls and the desired path (the same for every task of the row)
       sim::Experiment experiment;
@@ -384,17 +424,22 @@ std::string renderPathOverlayPng(const std::vector<nlohmann::json>& rows, const 
       for (const world::WallSpec& wall : experiment.world.walls) {
         const double yaw = degToRad(wall.yaw_deg);
         const Vec2 half = 0.5 * wall.length * Vec2(std::cos(yaw), std::sin(yaw));
-        control::PlotSeries w{.label = plot.series.empty() ? "walls" : "", .rgb = {150, 150, 150}, .thickness_px = 3};
+        control::PlotSeries w{
+            .label = plot.series.empty() ? "walls" : "", .rgb = {150, 150, 150}, .thickness_px = 3};
         w.points = {wall.center - half, wall.center + half};
         plot.series.push_back(std::move(w));
       }
-      plot.series.push_back(pathSeries(io::readTum(run_dir / "desired.tum"), "desired", {30, 30, 30}, 2));
+      plot.series.push_back(
+          pathSeries(io::readTum(run_dir / "desired.tum"), "desired", {30, 30, 30}, 2));
     }
     const auto ei = static_cast<std::size_t>(e - table.estimators.begin());
-    paths.push_back(pathSeries(io::readTum(run_dir / "actual.tum"), labelled[ei] ? "" : *e, estimatorColor(ei), 2));
+    paths.push_back(pathSeries(io::readTum(run_dir / "actual.tum"), labelled[ei] ? "" : *e,
+                               estimatorColor(ei), 2));
     labelled[ei] = true;
   }
-  if (paths.empty()) throw InvalidArgument("path overlay: no run directory for " + trajectory + " at " + speedText(speed) + " m/s");
+  if (paths.empty())
+    throw InvalidArgument("path overlay: no run directory for " + trajectory + " at " +
+                          speedText(speed) + " m/s");
   plot.series.insert(plot.series.end(), paths.begin(), paths.end());
   return control::renderTopViewPng(plot);
 }

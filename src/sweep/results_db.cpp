@@ -30,7 +30,8 @@ void flattenInto(const nlohmann::json& j, const std::string& prefix, nlohmann::j
   if (j.is_object()) {
     for (const auto& [k, v] : j.items()) flattenInto(v, prefix.empty() ? k : prefix + "." + k, out);
   } else if (j.is_array()) {
-    for (std::size_t i = 0; i < j.size(); ++i) flattenInto(j[i], prefix + "." + std::to_string(i), out);
+    for (std::size_t i = 0; i < j.size(); ++i)
+      flattenInto(j[i], prefix + "." + std::to_string(i), out);
   } else {
     out[prefix] = j;
   }
@@ -53,7 +54,8 @@ class Statement {
     const int rc = sqlite3_step(stmt_);
     if (rc == SQLITE_ROW) return true;
     if (rc == SQLITE_DONE) return false;
-    throw FileError(path_.string(), std::string("sqlite: ") + sqlite3_errmsg(sqlite3_db_handle(stmt_)));
+    throw FileError(path_.string(),
+                    std::string("sqlite: ") + sqlite3_errmsg(sqlite3_db_handle(stmt_)));
   }
   void bind(int i, const nlohmann::json& v) {
     if (v.is_null()) {
@@ -71,10 +73,14 @@ class Statement {
   }
   nlohmann::json column(int i) const {
     switch (sqlite3_column_type(stmt_, i)) {
-      case SQLITE_INTEGER: return sqlite3_column_int64(stmt_, i);
-      case SQLITE_FLOAT: return sqlite3_column_double(stmt_, i);
-      case SQLITE_TEXT: return std::string(reinterpret_cast<const char*>(sqlite3_column_text(stmt_, i)));
-      default: return nullptr;
+      case SQLITE_INTEGER:
+        return sqlite3_column_int64(stmt_, i);
+      case SQLITE_FLOAT:
+        return sqlite3_column_double(stmt_, i);
+      case SQLITE_TEXT:
+        return std::string(reinterpret_cast<const char*>(sqlite3_column_text(stmt_, i)));
+      default:
+        return nullptr;
     }
   }
 
@@ -93,7 +99,8 @@ nlohmann::json flattenSummary(const sim::Summary& summary) {
 
 ResultsDb::ResultsDb(const fs::path& path, Access access) : path_(path) {
   const bool write = access == Access::kWrite;
-  if (!write && !fs::is_regular_file(path)) throw FileError(path.string(), "no such results database");
+  if (!write && !fs::is_regular_file(path))
+    throw FileError(path.string(), "no such results database");
   if (write && path.has_parent_path()) fs::create_directories(path.parent_path());
   // kRead opens read-write without creating (so that SQLite removes its -wal and -shm files
   // on close) and refuses every write (query_only)
@@ -110,20 +117,28 @@ ResultsDb::ResultsDb(const fs::path& path, Access access) : path_(path) {
       exec("PRAGMA query_only=1");
       bool has_table = false;
       try {
-        Statement st(db_, "SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = 'tasks'", path_);
+        Statement st(db_, "SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = 'tasks'",
+                     path_);
         has_table = st.step();
       } catch (const FileError&) {
         throw FileError(path.string(), std::string("is not a clbench results database (") +
                                            sqlite3_errmsg(db_) + ")");
       }
-      if (!has_table) throw FileError(path.string(), "is not a clbench results database (it has no table 'tasks')");
+      if (!has_table)
+        throw FileError(path.string(),
+                        "is not a clbench results database (it has no table 'tasks')");
       return;
     }
     exec("PRAGMA journal_mode=WAL");
-    exec("PRAGMA synchronous=NORMAL");  // in WAL mode: never corrupt, at most the last commits lost on power loss
-    exec("CREATE TABLE IF NOT EXISTS tasks (task_id TEXT PRIMARY KEY, task_index INTEGER, sweep TEXT, task_label TEXT, "
-         "task_status TEXT, task_failure TEXT, task_host TEXT, task_load1 REAL, task_jobs INTEGER, task_started_utc TEXT, "
-         "task_finished_utc TEXT, task_wall_s REAL, task_run_dir TEXT, task_overrides TEXT, task_config TEXT)");
+    exec("PRAGMA synchronous=NORMAL");  // in WAL mode: never corrupt, at most the last commits lost
+                                        // on power loss
+    exec(
+        "CREATE TABLE IF NOT EXISTS tasks (task_id TEXT PRIMARY KEY, task_index INTEGER, sweep "
+        "TEXT, task_label TEXT, "
+        "task_status TEXT, task_failure TEXT, task_host TEXT, task_load1 REAL, task_jobs INTEGER, "
+        "task_started_utc TEXT, "
+        "task_finished_utc TEXT, task_wall_s REAL, task_run_dir TEXT, task_overrides TEXT, "
+        "task_config TEXT)");
   } catch (...) {
     sqlite3_close(db_);
     db_ = nullptr;
@@ -162,7 +177,8 @@ void ResultsDb::inTransaction(F&& body) {
 }
 
 bool ResultsDb::writeRow(const nlohmann::json& row, bool only_if_newer) {
-  CLB_CHECK(row.is_object() && row.contains("task_id") && row["task_id"].is_string(), "a row needs a task_id");
+  CLB_CHECK(row.is_object() && row.contains("task_id") && row["task_id"].is_string(),
+            "a row needs a task_id");
   if (only_if_newer) {
     Statement st(db_, "SELECT task_status, task_finished_utc FROM tasks WHERE task_id = ?", path_);
     st.bind(1, row["task_id"]);
@@ -172,7 +188,8 @@ bool ResultsDb::writeRow(const nlohmann::json& row, bool only_if_newer) {
       const bool row_running = row.value("task_status", std::string()) == "running";
       const bool stored_running = stored_status == "running";
       if (row_running) return false;  // a running row never replaces a stored one
-      if (!stored_running && stored_end.is_string() && row.value("task_finished_utc", nlohmann::json()).is_string() &&
+      if (!stored_running && stored_end.is_string() &&
+          row.value("task_finished_utc", nlohmann::json()).is_string() &&
           !(row["task_finished_utc"].get<std::string>() > stored_end.get<std::string>())) {
         return false;
       }
@@ -225,9 +242,13 @@ std::vector<nlohmann::json> ResultsDb::rows() const {
   return out;
 }
 
-fs::path databaseLockFile(const fs::path& db) { return normalizedOutputPath(db).string() + ".lock"; }
+fs::path databaseLockFile(const fs::path& db) {
+  return normalizedOutputPath(db).string() + ".lock";
+}
 
-FileLock lockDatabase(const fs::path& db) { return FileLock(databaseLockFile(db), normalizedOutputPath(db).string()); }
+FileLock lockDatabase(const fs::path& db) {
+  return FileLock(databaseLockFile(db), normalizedOutputPath(db).string());
+}
 
 bool databaseInUse(const fs::path& db) {
   const fs::path lock = databaseLockFile(db);
@@ -245,7 +266,8 @@ namespace {
 /// Removes a database file and SQLite's files beside it.
 void removeDatabaseFiles(const fs::path& file) {
   std::error_code ec;
-  for (const char* suffix : {"", "-wal", "-shm", "-journal"}) fs::remove(file.string() + suffix, ec);
+  for (const char* suffix : {"", "-wal", "-shm", "-journal"})
+    fs::remove(file.string() + suffix, ec);
 }
 
 }  // namespace
@@ -260,7 +282,8 @@ int mergeDatabases(const fs::path& output, const std::vector<fs::path>& inputs) 
     const ResultsDb in(input, ResultsDb::Access::kRead);
     for (nlohmann::json& row : in.rows()) {
       if (!row.contains("task_id") || !row["task_id"].is_string()) {
-        throw FileError(input.string(), "is not a clbench results database (a row without a task_id)");
+        throw FileError(input.string(),
+                        "is not a clbench results database (a row without a task_id)");
       }
       rows.push_back(std::move(row));
     }
@@ -302,18 +325,20 @@ int mergeDatabases(const fs::path& output, const std::vector<fs::path>& inputs) 
     return written;
   } catch (const fs::filesystem_error& e) {
     removeDatabaseFiles(tmp);
-    throw FileError(out.string(), std::string("cannot move the merged database into place: ") + e.code().message());
+    throw FileError(out.string(), std::string("cannot move the merged database into place: ") +
+                                      e.code().message());
   } catch (...) {
     removeDatabaseFiles(tmp);
     throw;
   }
 }
 
-std::vector<TaskState> taskStates(const Sweep& sweep, const std::vector<nlohmann::json>& rows, const fs::path& out_dir,
-                                  bool writer_alive) {
+std::vector<TaskState> taskStates(const Sweep& sweep, const std::vector<nlohmann::json>& rows,
+                                  const fs::path& out_dir, bool writer_alive) {
   std::map<std::string, const nlohmann::json*> by_id;
   for (const nlohmann::json& row : rows) {
-    if (row.contains("task_id") && row["task_id"].is_string()) by_id[row["task_id"].get<std::string>()] = &row;
+    if (row.contains("task_id") && row["task_id"].is_string())
+      by_id[row["task_id"].get<std::string>()] = &row;
   }
   const auto text = [](const nlohmann::json& row, const char* key) {
     return row.contains(key) && row[key].is_string() ? row[key].get<std::string>() : std::string();
@@ -326,7 +351,8 @@ std::vector<TaskState> taskStates(const Sweep& sweep, const std::vector<nlohmann
       s.status = text(row, "task_status");
       s.failure = text(row, "task_failure");
       s.host = text(row, "task_host");
-      if (row.contains("task_wall_s") && row["task_wall_s"].is_number()) s.wall_s = row["task_wall_s"].get<double>();
+      if (row.contains("task_wall_s") && row["task_wall_s"].is_number())
+        s.wall_s = row["task_wall_s"].get<double>();
       if (!out_dir.empty() && (s.status == "ok" || s.status == "failed")) {
         const std::string run_dir = text(row, "task_run_dir");
         const fs::path dir = run_dir.empty() ? taskDirectory(out_dir, t) : out_dir / run_dir;
@@ -337,7 +363,9 @@ std::vector<TaskState> taskStates(const Sweep& sweep, const std::vector<nlohmann
       }
       if (!writer_alive && s.status == "running") {
         s.status = "interrupted";
-        s.failure = "recorded as running, but no sweep run holds the database: it ended before the task did";
+        s.failure =
+            "recorded as running, but no sweep run holds the database: it ended before the task "
+            "did";
       }
     }
     states.push_back(std::move(s));

@@ -28,12 +28,13 @@ namespace {
 std::string utcNow() {
   const auto now = std::chrono::system_clock::now();
   const std::time_t t = std::chrono::system_clock::to_time_t(now);
-  const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(now.time_since_epoch()).count() % 1000;
+  const auto ms =
+      std::chrono::duration_cast<std::chrono::milliseconds>(now.time_since_epoch()).count() % 1000;
   std::tm tm{};
   gmtime_r(&t, &tm);
   char buf[96];
-  std::snprintf(buf, sizeof buf, "%04d-%02d-%02dT%02d:%02d:%02d.%03dZ", tm.tm_year + 1900, tm.tm_mon + 1, tm.tm_mday,
-                tm.tm_hour, tm.tm_min, tm.tm_sec, static_cast<int>(ms));
+  std::snprintf(buf, sizeof buf, "%04d-%02d-%02dT%02d:%02d:%02d.%03dZ", tm.tm_year + 1900,
+                tm.tm_mon + 1, tm.tm_mday, tm.tm_hour, tm.tm_min, tm.tm_sec, static_cast<int>(ms));
   return buf;
 }
 
@@ -56,11 +57,11 @@ std::string lastLine(const fs::path& log_file) {
   } catch (const FileError&) {
     return {};
   }
-  while (!text.empty() && (text.back() == '\n' || text.back() == '\r' || text.back() == ' ')) text.pop_back();
+  while (!text.empty() && (text.back() == '\n' || text.back() == '\r' || text.back() == ' '))
+    text.pop_back();
   const auto nl = text.rfind('\n');
   return nl == std::string::npos ? text : text.substr(nl + 1);
 }
-
 
 /// The progress line, redrawn on a terminal only.
 class TaskProgress {
@@ -101,8 +102,8 @@ struct Child {
 };
 
 /// Forks and execs `program run ...` for `task`, its output into `log_file`.
-pid_t launch(const fs::path& program, const fs::path& experiment_file, const Task& task, const fs::path& run_dir,
-             const fs::path& log_file) {
+pid_t launch(const fs::path& program, const fs::path& experiment_file, const Task& task,
+             const fs::path& run_dir, const fs::path& log_file) {
   std::vector<std::string> args{program.string(), "run", experiment_file.string()};
   for (const std::string& o : task.overrides) {
     args.push_back("--set");
@@ -114,7 +115,9 @@ pid_t launch(const fs::path& program, const fs::path& experiment_file, const Tas
   for (std::string& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
   const int fd = ::open(log_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) throw FileError(log_file.string(), std::string("cannot open the task log: ") + std::strerror(errno));
+  if (fd < 0)
+    throw FileError(log_file.string(),
+                    std::string("cannot open the task log: ") + std::strerror(errno));
   const pid_t pid = ::fork();
   if (pid < 0) {
     ::close(fd);
@@ -156,18 +159,21 @@ std::string checkRunDirectory(const fs::path& run_dir, sim::Summary& summary) {
 
 /// The launch columns of a row: kept when a row is recovered after a crash (the load
 /// audit of measured latencies reads them).
-constexpr const char* kLaunchColumns[] = {"task_host", "task_load1", "task_jobs", "task_started_utc"};
+constexpr const char* kLaunchColumns[] = {"task_host", "task_load1", "task_jobs",
+                                          "task_started_utc"};
 
 /// Fills the outcome columns of a finished child's row; returns its task_status.
-std::string finishRow(nlohmann::json& row, int wait_status, bool timed_out, double timeout_s, const fs::path& run_dir,
-                      const fs::path& log_file) {
+std::string finishRow(nlohmann::json& row, int wait_status, bool timed_out, double timeout_s,
+                      const fs::path& run_dir, const fs::path& log_file) {
   const bool exited_ok = WIFEXITED(wait_status) && WEXITSTATUS(wait_status) == 0;
   sim::Summary summary;
-  const std::string problem = exited_ok && !timed_out ? checkRunDirectory(run_dir, summary) : std::string();
+  const std::string problem =
+      exited_ok && !timed_out ? checkRunDirectory(run_dir, summary) : std::string();
   if (exited_ok && !timed_out && problem.empty()) {
     row.update(flattenSummary(summary));
     row["task_status"] = summary.ok() ? "ok" : "failed";
-    row["task_failure"] = summary.failure ? nlohmann::json(*summary.failure) : nlohmann::json(nullptr);
+    row["task_failure"] =
+        summary.failure ? nlohmann::json(*summary.failure) : nlohmann::json(nullptr);
   } else {
     std::string reason;
     if (timed_out) {
@@ -175,7 +181,8 @@ std::string finishRow(nlohmann::json& row, int wait_status, bool timed_out, doub
       std::snprintf(buf, sizeof buf, "timed out after %g s (killed)", timeout_s);
       reason = buf;
     } else if (WIFSIGNALED(wait_status)) {
-      reason = "killed by signal " + std::to_string(WTERMSIG(wait_status)) + " (" + strsignal(WTERMSIG(wait_status)) + ")";
+      reason = "killed by signal " + std::to_string(WTERMSIG(wait_status)) + " (" +
+               strsignal(WTERMSIG(wait_status)) + ")";
     } else if (WIFEXITED(wait_status) && WEXITSTATUS(wait_status) != 0) {
       reason = "exit code " + std::to_string(WEXITSTATUS(wait_status));
     } else {
@@ -192,14 +199,18 @@ std::string finishRow(nlohmann::json& row, int wait_status, bool timed_out, doub
 
 }  // namespace
 
-std::string progressLine(const std::string& sweep_name, int done, int total, int failed, int running, double eta_s) {
-  std::string line = "sweep " + sweep_name + "  " + std::to_string(done) + "/" + std::to_string(total) + " done  " +
-                     std::to_string(failed) + " failed  " + std::to_string(running) + " running";
+std::string progressLine(const std::string& sweep_name, int done, int total, int failed,
+                         int running, double eta_s) {
+  std::string line = "sweep " + sweep_name + "  " + std::to_string(done) + "/" +
+                     std::to_string(total) + " done  " + std::to_string(failed) + " failed  " +
+                     std::to_string(running) + " running";
   if (eta_s >= 0) line += "  ETA " + log::formatDuration(eta_s);
   return line;
 }
 
-fs::path taskDirectory(const fs::path& out_dir, const Task& task) { return out_dir / "tasks" / task.id; }
+fs::path taskDirectory(const fs::path& out_dir, const Task& task) {
+  return out_dir / "tasks" / task.id;
+}
 
 std::string runDirectoryProblem(const fs::path& run_dir) {
   sim::Summary summary;
@@ -208,7 +219,9 @@ std::string runDirectoryProblem(const fs::path& run_dir) {
 
 fs::path selfExecutable() { return fs::read_symlink("/proc/self/exe"); }
 
-double freeCores() { return static_cast<double>(std::thread::hardware_concurrency()) - std::max(0.0, loadAverage1()); }
+double freeCores() {
+  return static_cast<double>(std::thread::hardware_concurrency()) - std::max(0.0, loadAverage1());
+}
 
 nlohmann::json taskRow(const Sweep& sweep, const Task& task, const fs::path& out_dir) {
   nlohmann::json row = nlohmann::json::object();
@@ -220,7 +233,8 @@ nlohmann::json taskRow(const Sweep& sweep, const Task& task, const fs::path& out
   row["task_overrides"] = nlohmann::json(task.overrides).dump();
   row["task_config"] = config::toYaml(task.experiment);
   for (const auto& [key, value] : task.axis_values) row["axis." + key] = value;
-  // the identifying fields of summary.json, known before the run (so rows of crashed tasks have them)
+  // the identifying fields of summary.json, known before the run (so rows of crashed tasks have
+  // them)
   const sim::Experiment& e = task.experiment;
   row["trajectory"] = e.trajectory.name;
   row["speed_mps"] = e.speed;
@@ -257,7 +271,8 @@ RunStats runSweep(const Sweep& sweep, const RunOptions& options) {
   std::map<std::string, nlohmann::json> stored;
   for (nlohmann::json& row : db.rows()) {
     if (!row["task_id"].is_string()) continue;
-    const std::string id = row["task_id"].get<std::string>();  // (json's operator= takes its argument by value)
+    const std::string id =
+        row["task_id"].get<std::string>();  // (json's operator= takes its argument by value)
     stored[id] = std::move(row);
   }
   const std::string host = hostName();
@@ -271,15 +286,17 @@ RunStats runSweep(const Sweep& sweep, const RunOptions& options) {
     if (const std::string problem = runDirectoryProblem(run_dir); !problem.empty()) {
       std::error_code ec;
       if (fs::exists(run_dir, ec)) {
-        log::warning("task ", t->index, " (", t->label(), ") is incomplete: ", problem, "; it runs again");
+        log::warning("task ", t->index, " (", t->label(), ") is incomplete: ", problem,
+                     "; it runs again");
       }
       pending.push_back(t);
       continue;
     }
     ++stats.skipped;
     const auto it = stored.find(t->id);
-    const std::string stored_status =
-        it != stored.end() && it->second["task_status"].is_string() ? it->second["task_status"].get<std::string>() : "";
+    const std::string stored_status = it != stored.end() && it->second["task_status"].is_string()
+                                          ? it->second["task_status"].get<std::string>()
+                                          : "";
     if (stored_status != "ok" && stored_status != "failed") {
       // finished while no parent recorded it (the parent died): recorded now, with the
       // launch data of the row its parent wrote
@@ -287,10 +304,12 @@ RunStats runSweep(const Sweep& sweep, const RunOptions& options) {
       row["task_host"] = host;
       if (it != stored.end()) {
         for (const char* column : kLaunchColumns) {
-          if (it->second.contains(column) && !it->second[column].is_null()) row[column] = it->second[column];
+          if (it->second.contains(column) && !it->second[column].is_null())
+            row[column] = it->second[column];
         }
       }
-      finishRow(row, /*wait_status=*/0, false, 0.0, run_dir, options.out_dir / "logs" / (t->id + ".log"));  // as exited 0
+      finishRow(row, /*wait_status=*/0, false, 0.0, run_dir,
+                options.out_dir / "logs" / (t->id + ".log"));  // as exited 0
       db.put(row);
     }
   }
@@ -301,7 +320,8 @@ RunStats runSweep(const Sweep& sweep, const RunOptions& options) {
   const double free_cores = freeCores();
   if (measured && options.jobs > free_cores) {
     log::warning("--jobs ", options.jobs, " exceeds the ", std::max(0.0, std::floor(free_cores)),
-                 " free cores: measured latencies will include the load of the machine and of the other tasks");
+                 " free cores: measured latencies will include the load of the machine and of the "
+                 "other tasks");
   }
 
   TaskProgress progress(options.progress && log::interactiveTerminal());
@@ -323,7 +343,8 @@ RunStats runSweep(const Sweep& sweep, const RunOptions& options) {
       c.row["task_started_utc"] = utcNow();
       db.put(c.row);
       c.start = Clock::now();
-      c.pid = launch(options.program, sweep.experiment_file, task, run_dir, options.out_dir / "logs" / (task.id + ".log"));
+      c.pid = launch(options.program, sweep.experiment_file, task, run_dir,
+                     options.out_dir / "logs" / (task.id + ".log"));
       running.push_back(std::move(c));
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
@@ -340,23 +361,28 @@ RunStats runSweep(const Sweep& sweep, const RunOptions& options) {
       }
       const fs::path run_dir = taskDirectory(options.out_dir, *it->task);
       it->row["task_wall_s"] = elapsed_s;
-      const std::string status = finishRow(it->row, wait_status, it->timed_out, options.timeout_s, run_dir,
-                                           options.out_dir / "logs" / (it->task->id + ".log"));
+      const std::string status =
+          finishRow(it->row, wait_status, it->timed_out, options.timeout_s, run_dir,
+                    options.out_dir / "logs" / (it->task->id + ".log"));
       db.put(it->row);
       if (status == "ok") ++stats.ok;
       if (status == "failed") ++stats.failed;
       if (status == "error") {
         ++stats.errors;
-        log::warning("task ", it->task->index, " (", it->task->label(), "): ", it->row["task_failure"].get<std::string>());
+        log::warning("task ", it->task->index, " (", it->task->label(),
+                     "): ", it->row["task_failure"].get<std::string>());
       }
       finished_wall_s += elapsed_s;
       ++finished;
       it = running.erase(it);
     }
     const int remaining = static_cast<int>(pending.size() - next + running.size());
-    const double eta_s = finished > 0 ? finished_wall_s / finished * remaining / std::min(options.jobs, std::max(remaining, 1)) : -1.0;
-    progress.draw(progressLine(sweep.spec.name, stats.skipped + stats.ok + stats.failed + stats.errors, stats.selected,
-                               stats.failed + stats.errors, static_cast<int>(running.size()), eta_s));
+    const double eta_s = finished > 0 ? finished_wall_s / finished * remaining /
+                                            std::min(options.jobs, std::max(remaining, 1))
+                                      : -1.0;
+    progress.draw(progressLine(
+        sweep.spec.name, stats.skipped + stats.ok + stats.failed + stats.errors, stats.selected,
+        stats.failed + stats.errors, static_cast<int>(running.size()), eta_s));
   }
   progress.clear();
   stats.wall_s = std::chrono::duration<double>(Clock::now() - t_start).count();

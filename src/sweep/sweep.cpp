@@ -35,7 +35,8 @@ std::string checkExclusion(const SweepSpec& spec, const Exclusion& rule) {
     std::string key, value;
     if (!splitAssignment(m, key, value)) return "'" + m + "' is not key=value";
     if (key == "repeat") continue;
-    const auto axis = std::find_if(spec.axes.begin(), spec.axes.end(), [&](const Axis& a) { return a.key == key; });
+    const auto axis = std::find_if(spec.axes.begin(), spec.axes.end(),
+                                   [&](const Axis& a) { return a.key == key; });
     if (axis == spec.axes.end()) return "'" + m + "': '" + key + "' is not an axis";
     if (std::find(axis->values.begin(), axis->values.end(), value) == axis->values.end()) {
       return "'" + m + "': '" + value + "' is not a value of axis '" + key + "'";
@@ -44,11 +45,13 @@ std::string checkExclusion(const SweepSpec& spec, const Exclusion& rule) {
   return {};
 }
 
-bool excluded(const SweepSpec& spec, const std::vector<std::pair<std::string, std::string>>& values) {
+bool excluded(const SweepSpec& spec,
+              const std::vector<std::pair<std::string, std::string>>& values) {
   return std::any_of(spec.exclude.begin(), spec.exclude.end(), [&](const Exclusion& rule) {
     return std::all_of(rule.match.begin(), rule.match.end(), [&](const std::string& m) {
-      return std::find_if(values.begin(), values.end(), [&](const auto& kv) { return kv.first + "=" + kv.second == m; }) !=
-             values.end();
+      return std::find_if(values.begin(), values.end(), [&](const auto& kv) {
+               return kv.first + "=" + kv.second == m;
+             }) != values.end();
     });
   });
 }
@@ -70,7 +73,8 @@ int blamedAxis(const SweepSpec& spec, const Error& e) {
   for (std::size_t a = 0; a < spec.axes.size(); ++a) {
     const std::string& key = spec.axes[a].key;
     const bool covers = field == key || field.starts_with(key + ".");
-    if (covers && (best < 0 || key.size() > spec.axes[static_cast<std::size_t>(best)].key.size())) best = static_cast<int>(a);
+    if (covers && (best < 0 || key.size() > spec.axes[static_cast<std::size_t>(best)].key.size()))
+      best = static_cast<int>(a);
   }
   return best;
 }
@@ -111,37 +115,51 @@ ConfigError taskError(const Sweep& sweep, const Task& task, const Error& e, cons
   const Axis& axis = sweep.spec.axes[static_cast<std::size_t>(a)];
   const auto value = std::find_if(task.axis_values.begin(), task.axis_values.end(),
                                   [&](const auto& kv) { return kv.first == axis.key; });
-  const auto j = std::find(axis.values.begin(), axis.values.end(), value->second) - axis.values.begin();
-  return ConfigError(sweep.file.string(), valueLine(sweep.file, static_cast<std::size_t>(a), static_cast<std::size_t>(j)),
-                     "axes[" + std::to_string(a) + "].values[" + std::to_string(j) + "]",
-                     "axis '" + axis.key + "' value '" + value->second + "' is bad (" + where + "): " + e.what());
+  const auto j =
+      std::find(axis.values.begin(), axis.values.end(), value->second) - axis.values.begin();
+  return ConfigError(
+      sweep.file.string(),
+      valueLine(sweep.file, static_cast<std::size_t>(a), static_cast<std::size_t>(j)),
+      "axes[" + std::to_string(a) + "].values[" + std::to_string(j) + "]",
+      "axis '" + axis.key + "' value '" + value->second + "' is bad (" + where + "): " + e.what());
 }
 
 }  // namespace
 
 void Axis::visit(config::Visitor& v) {
-  v.field("key", key, {.doc = "override key, e.g. trajectory, speed, estimator, imu, latency", .required = true});
+  v.field(
+      "key", key,
+      {.doc = "override key, e.g. trajectory, speed, estimator, imu, latency", .required = true});
   v.field("values", values, {.doc = "the values the key takes (YAML scalars)", .required = true});
-  v.require(!key.empty() && key.find('=') == std::string::npos, "key", "must be a non-empty key without '='");
+  v.require(!key.empty() && key.find('=') == std::string::npos, "key",
+            "must be a non-empty key without '='");
   v.require(!values.empty(), "values", "must list at least one value");
   std::vector<std::string> sorted = values;
   std::sort(sorted.begin(), sorted.end());
-  v.require(std::adjacent_find(sorted.begin(), sorted.end()) == sorted.end(), "values", "must not repeat a value");
+  v.require(std::adjacent_find(sorted.begin(), sorted.end()) == sorted.end(), "values",
+            "must not repeat a value");
 }
 
 void Exclusion::visit(config::Visitor& v) {
-  v.field("match", match, {.doc = "key=value pairs (axis keys or repeat); a task matching all is left out", .required = true});
+  v.field("match", match,
+          {.doc = "key=value pairs (axis keys or repeat); a task matching all is left out",
+           .required = true});
 }
 
 void SweepSpec::visit(config::Visitor& v) {
   v.field("name", name, {.doc = "sweep label"});
-  v.field("experiment", experiment, {.doc = "base experiment: name in configs/experiments or path relative to this file"});
+  v.field("experiment", experiment,
+          {.doc = "base experiment: name in configs/experiments or path relative to this file"});
   v.field("set", set, {.doc = "a.b=value overrides applied to every task after its axis values"});
-  v.field("axes", axes, {.doc = "the override keys to expand and their values; the first varies slowest"});
-  v.field("repeats", repeats, {.doc = "repeats per combination, seeds seed, seed+1, ...", .rule = config::inRange(1, 1000)});
+  v.field("axes", axes,
+          {.doc = "the override keys to expand and their values; the first varies slowest"});
+  v.field("repeats", repeats,
+          {.doc = "repeats per combination, seeds seed, seed+1, ...",
+           .rule = config::inRange(1, 1000)});
   v.field("exclude", exclude, {.doc = "combinations to leave out"});
   for (std::size_t i = 0; i < axes.size(); ++i) {
-    for (std::size_t j = 0; j < i; ++j) v.require(axes[i].key != axes[j].key, "axes", "axis '" + axes[i].key + "' appears twice");
+    for (std::size_t j = 0; j < i; ++j)
+      v.require(axes[i].key != axes[j].key, "axes", "axis '" + axes[i].key + "' appears twice");
     v.require(axes[i].key != "repeat", "axes", "'repeat' is reserved; use repeats");
     v.require(!(axes[i].key == "seed" && repeats > 1), "repeats", "must be 1 when seed is an axis");
   }
@@ -163,15 +181,16 @@ Sweep loadSweep(const std::string& source, const fs::path& config_root) {
   sweep.file = fs::absolute(config::resolveConfigFile(source, "sweeps", root, fs::current_path()));
   config::loadFile(sweep.file, sweep.spec, {.config_root = root, .overrides = {}});
   const SweepSpec& spec = sweep.spec;
-  sweep.experiment_file =
-      fs::absolute(config::resolveConfigFile(spec.experiment, "experiments", root, sweep.file.parent_path()));
+  sweep.experiment_file = fs::absolute(
+      config::resolveConfigFile(spec.experiment, "experiments", root, sweep.file.parent_path()));
   std::uint64_t base_seed = 0;
   try {
     base_seed = sim::loadExperiment(sweep.experiment_file.string(), spec.set, root).seed;
   } catch (const Error& e) {
     throw ConfigError(sweep.file.string(), 0, spec.set.empty() ? "experiment" : "set",
                       "the base experiment " + sweep.experiment_file.string() +
-                          (spec.set.empty() ? "" : " with the set overrides") + " does not load: " + e.what());
+                          (spec.set.empty() ? "" : " with the set overrides") +
+                          " does not load: " + e.what());
   }
 
   // odometer over the axes (first slowest), then the repeat
@@ -188,7 +207,9 @@ Sweep loadSweep(const std::string& source, const fs::path& config_root) {
       }
       task.overrides.insert(task.overrides.end(), spec.set.begin(), spec.set.end());
       task.axis_values.emplace_back("repeat", std::to_string(r));
-      if (spec.repeats > 1) task.overrides.push_back("seed=" + std::to_string(base_seed + static_cast<std::uint64_t>(r)));
+      if (spec.repeats > 1)
+        task.overrides.push_back("seed=" +
+                                 std::to_string(base_seed + static_cast<std::uint64_t>(r)));
       if (excluded(spec, task.axis_values)) continue;
       task.index = static_cast<int>(sweep.tasks.size());
       try {
@@ -198,13 +219,15 @@ Sweep loadSweep(const std::string& source, const fs::path& config_root) {
       }
       if (!task.experiment.study.delays_ms.empty()) {
         throw ConfigError(sweep.file.string(), 0, "experiment",
-                          "the base experiment has a latency study; a sweep task is one episode (set study.delays_ms=[])");
+                          "the base experiment has a latency study; a sweep task is one episode "
+                          "(set study.delays_ms=[])");
       }
       task.id = hex16(stableHash(config::toYaml(task.experiment)));
       if (const auto [it, fresh] = index_of_id.emplace(task.id, task.index); !fresh) {
         throw ConfigError(sweep.file.string(), 0, "axes",
-                          "tasks " + std::to_string(it->second) + " and " + std::to_string(task.index) +
-                              " resolve to the same experiment (" + task.label() + ")");
+                          "tasks " + std::to_string(it->second) + " and " +
+                              std::to_string(task.index) + " resolve to the same experiment (" +
+                              task.label() + ")");
       }
       sweep.tasks.push_back(std::move(task));
     }
@@ -218,7 +241,8 @@ Sweep loadSweep(const std::string& source, const fs::path& config_root) {
       digit[a] = 0;
     }
   }
-  if (sweep.tasks.empty()) throw ConfigError(sweep.file.string(), 0, "exclude", "every task is excluded");
+  if (sweep.tasks.empty())
+    throw ConfigError(sweep.file.string(), 0, "exclude", "every task is excluded");
   return sweep;
 }
 

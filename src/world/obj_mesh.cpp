@@ -4,7 +4,6 @@
 #include <cmath>
 #include <map>
 
-
 #include "clbench/core/error.hpp"
 #include "clbench/core/image_codec.hpp"
 #include "clbench/core/log.hpp"
@@ -22,8 +21,10 @@ int loadImageTexture(const fs::path& file, World& world, std::map<std::string, i
   std::vector<std::uint8_t> texels(image.pixels.size());
   // OBJ texture coordinates have t = 0 at the bottom of the image
   for (int y = 0; y < image.height; ++y) {
-    const auto row = image.pixels.begin() + static_cast<std::ptrdiff_t>(image.height - 1 - y) * image.width;
-    std::copy(row, row + image.width, texels.begin() + static_cast<std::ptrdiff_t>(y) * image.width);
+    const auto row =
+        image.pixels.begin() + static_cast<std::ptrdiff_t>(image.height - 1 - y) * image.width;
+    std::copy(row, row + image.width,
+              texels.begin() + static_cast<std::ptrdiff_t>(y) * image.width);
   }
   world.textures.push_back(Texture::fromLevel0(image.width, image.height, std::move(texels), true));
   const int index = static_cast<int>(world.textures.size()) - 1;
@@ -50,9 +51,11 @@ void appendObjMesh(const MeshSpec& placement, const fs::path& obj_path, World& w
   for (const auto& m : reader.GetMaterials()) {
     Material mat;
     mat.name = m.name;
-    mat.albedo = static_cast<float>(0.299 * m.diffuse[0] + 0.587 * m.diffuse[1] + 0.114 * m.diffuse[2]);
+    mat.albedo =
+        static_cast<float>(0.299 * m.diffuse[0] + 0.587 * m.diffuse[1] + 0.114 * m.diffuse[2]);
     if (!m.diffuse_texname.empty()) {
-      mat.texture = loadImageTexture(obj_path.parent_path() / m.diffuse_texname, world, texture_cache);
+      mat.texture =
+          loadImageTexture(obj_path.parent_path() / m.diffuse_texname, world, texture_cache);
     }
     world.materials.push_back(mat);
   }
@@ -64,15 +67,18 @@ void appendObjMesh(const MeshSpec& placement, const fs::path& obj_path, World& w
                  (placement.y_up ? rotationFromRollPitchYaw(kPi / 2, 0.0, 0.0) : Mat3::Identity());
   for (const auto& shape : reader.GetShapes()) {
     const auto& mesh = shape.mesh;
-    CLB_CHECK(mesh.indices.size() == 3 * mesh.num_face_vertices.size(), "tinyobjloader did not triangulate");
+    CLB_CHECK(mesh.indices.size() == 3 * mesh.num_face_vertices.size(),
+              "tinyobjloader did not triangulate");
     for (std::size_t f = 0; f < mesh.num_face_vertices.size(); ++f) {
       const int base = static_cast<int>(world.mesh.vertices.size());
       for (std::size_t k = 0; k < 3; ++k) {
         const tinyobj::index_t idx = mesh.indices[3 * f + k];
         if (idx.vertex_index < 0) throw FileError(obj_path.string(), "face without vertex index");
         const auto vi = static_cast<std::size_t>(idx.vertex_index);
-        const Vec3 p(attrib.vertices[3 * vi], attrib.vertices[3 * vi + 1], attrib.vertices[3 * vi + 2]);
-        world.mesh.vertices.push_back((R * (placement.scale * p) + placement.translation).cast<float>());
+        const Vec3 p(attrib.vertices[3 * vi], attrib.vertices[3 * vi + 1],
+                     attrib.vertices[3 * vi + 2]);
+        world.mesh.vertices.push_back(
+            (R * (placement.scale * p) + placement.translation).cast<float>());
         if (idx.texcoord_index >= 0) {
           const auto ti = static_cast<std::size_t>(idx.texcoord_index);
           world.mesh.uvs.emplace_back(attrib.texcoords[2 * ti], attrib.texcoords[2 * ti + 1]);

@@ -28,10 +28,12 @@ Texture Texture::fromLevel0(int width, int height, std::vector<std::uint8_t> tex
         const int x0 = std::min(2 * x, src.width - 1);
         const int x1 = std::min(2 * x + 1, src.width - 1);
         const auto px = [&](int xx, int yy) {
-          return static_cast<int>(src.texels[static_cast<std::size_t>(yy) * static_cast<std::size_t>(src.width) +
-                                             static_cast<std::size_t>(xx)]);
+          return static_cast<int>(
+              src.texels[static_cast<std::size_t>(yy) * static_cast<std::size_t>(src.width) +
+                         static_cast<std::size_t>(xx)]);
         };
-        dst.texels[static_cast<std::size_t>(y) * static_cast<std::size_t>(dst.width) + static_cast<std::size_t>(x)] =
+        dst.texels[static_cast<std::size_t>(y) * static_cast<std::size_t>(dst.width) +
+                   static_cast<std::size_t>(x)] =
             static_cast<std::uint8_t>((px(x0, y0) + px(x1, y0) + px(x0, y1) + px(x1, y1) + 2) / 4);
       }
     }
@@ -41,7 +43,9 @@ Texture Texture::fromLevel0(int width, int height, std::vector<std::uint8_t> tex
 }
 
 Canvas::Canvas(int w, int h, double density, float fill)
-    : width(w), height(h), texels_per_m(density),
+    : width(w),
+      height(h),
+      texels_per_m(density),
       value(static_cast<std::size_t>(w) * static_cast<std::size_t>(h), fill) {
   CLB_CHECK(w > 0 && h > 0, "canvas size ", w, " x ", h);
 }
@@ -49,10 +53,13 @@ Canvas::Canvas(int w, int h, double density, float fill)
 void soften(Canvas& canvas) {
   const int w = canvas.width, h = canvas.height;
   std::vector<float> tmp(canvas.value.size());
-  const auto idx = [w](int x, int y) { return static_cast<std::size_t>(y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(x); };
+  const auto idx = [w](int x, int y) {
+    return static_cast<std::size_t>(y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(x);
+  };
   for (int y = 0; y < h; ++y) {
     for (int x = 0; x < w; ++x) {
-      const float l = canvas.value[idx(std::max(x - 1, 0), y)], r = canvas.value[idx(std::min(x + 1, w - 1), y)];
+      const float l = canvas.value[idx(std::max(x - 1, 0), y)],
+                  r = canvas.value[idx(std::min(x + 1, w - 1), y)];
       tmp[idx(x, y)] = 0.25f * l + 0.5f * canvas.value[idx(x, y)] + 0.25f * r;
     }
   }
@@ -144,11 +151,16 @@ class Painter {
     const int ix0 = px(x0, c_.width), ix1 = px(x1, c_.width);
     const int iy0 = px(y0, c_.height), iy1 = px(y1, c_.height);
     if (ix1 <= ix0 || iy1 <= iy0) return;
-    const double cx_px = std::max(1.0, cell_x * c_.texels_per_m), cy_px = std::max(1.0, cell_y * c_.texels_per_m);
-    const int nx = static_cast<int>((ix1 - ix0) / cx_px) + 2, ny = static_cast<int>((iy1 - iy0) / cy_px) + 2;
+    const double cx_px = std::max(1.0, cell_x * c_.texels_per_m),
+                 cy_px = std::max(1.0, cell_y * c_.texels_per_m);
+    const int nx = static_cast<int>((ix1 - ix0) / cx_px) + 2,
+              ny = static_cast<int>((iy1 - iy0) / cy_px) + 2;
     std::vector<float> lattice(static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny));
     for (float& l : lattice) l = static_cast<float>(rng_.uniform(-amp, amp));
-    const auto at = [&](int i, int j) { return lattice[static_cast<std::size_t>(j) * static_cast<std::size_t>(nx) + static_cast<std::size_t>(i)]; };
+    const auto at = [&](int i, int j) {
+      return lattice[static_cast<std::size_t>(j) * static_cast<std::size_t>(nx) +
+                     static_cast<std::size_t>(i)];
+    };
     for (int y = iy0; y < iy1; ++y) {
       const double fy = (y - iy0) / cy_px;
       const int j = static_cast<int>(fy);
@@ -229,7 +241,8 @@ void drawBricks(Painter& p) {
     double x = (row % 2 == 0) ? 0.0 : -brick / 2;
     for (; x < W; x += brick) {
       const double shade = base + p.rng().gaussian(0.0, 0.045);
-      p.rect(x + mortar / 2, y + mortar / 2, x + brick - mortar / 2, y + course - mortar / 2, shade);
+      p.rect(x + mortar / 2, y + mortar / 2, x + brick - mortar / 2, y + course - mortar / 2,
+             shade);
     }
   }
   // weathering over metres, and damp / soot patches
@@ -270,7 +283,7 @@ void drawDoor(Painter& p) {
   p.rect(x0, 0, x1, 0.18, 0.72);  // kick plate (wall box starts above the floor)
   const bool right = p.chance(0.5);
   const double hx = right ? x1 - 0.14 : x0 + 0.04;
-  p.rect(hx, 0.52, hx + 0.1, 0.55, 0.12);  // handle
+  p.rect(hx, 0.52, hx + 0.1, 0.55, 0.12);                // handle
   p.disk(hx + (right ? 0.08 : 0.02), 0.48, 0.018, 0.1);  // lock
   const double sx = (x0 + x1) / 2 - 0.11;
   p.rect(sx, 1.2, sx + 0.22, 1.3, 0.9);  // name plate
@@ -343,7 +356,8 @@ void drawOffice(Painter& p) {
         }
       }
     } else if (kind < 0.6) {  // poster
-      const double pw = std::min(w, 0.7), y0 = p.uni(0.6, 1.0), y1 = std::min(H - 0.1, y0 + pw * 1.4);
+      const double pw = std::min(w, 0.7), y0 = p.uni(0.6, 1.0),
+                   y1 = std::min(H - 0.1, y0 + pw * 1.4);
       p.rect(x0 - 0.02, y0 - 0.02, x0 + pw + 0.02, y1 + 0.02, 0.15);
       p.picture(x0, y0 + (y1 - y0) * 0.3, x0 + pw, y1);
       p.rect(x0, y0, x0 + pw, y0 + (y1 - y0) * 0.3, 0.9);
@@ -421,7 +435,8 @@ void drawHall(Painter& p) {
   for (double x = p.uni(0, 0.6); x < W; x += p.uni(0.55, 0.65)) p.rect(x, 0, x + 0.012, rail, 0.35);
   p.rect(0, rail, W, rail + 0.04, 0.3);  // chair rail
   placeItems(p, 1.2, 3.0, 0.4, 1.1, [&](double x0, double x1) {
-    const double y0 = p.uni(rail + 0.3, rail + 0.6), y1 = std::min(H - 0.1, y0 + (x1 - x0) * p.uni(0.6, 1.3));
+    const double y0 = p.uni(rail + 0.3, rail + 0.6),
+                 y1 = std::min(H - 0.1, y0 + (x1 - x0) * p.uni(0.6, 1.3));
     if (p.chance(0.8)) {
       p.rect(x0 - 0.04, y0 - 0.04, x1 + 0.04, y1 + 0.04, p.uni(0.1, 0.35));
       p.rect(x0, y0, x1, y1, 0.9);
@@ -449,9 +464,9 @@ void drawElevator(Painter& p) {
     const double dw = 1.1, top = 1.65;
     p.rect(x - 0.08, 0, x + dw + 0.08, top + 0.1, 0.45);  // steel frame
     p.rect(x, 0, x + dw, top, 0.56);
-    p.noise(x, 0, x + dw, top, 0.5, 0.01, 0.05);  // brushed steel
+    p.noise(x, 0, x + dw, top, 0.5, 0.01, 0.05);                  // brushed steel
     p.rect(x + dw / 2 - 0.005, 0, x + dw / 2 + 0.005, top, 0.2);  // seam
-    p.rect(x + 0.3, top + 0.2, x + dw - 0.3, top + 0.38, 0.12);  // floor indicator
+    p.rect(x + 0.3, top + 0.2, x + dw - 0.3, top + 0.38, 0.12);   // floor indicator
     p.rect(x + 0.4, top + 0.24, x + 0.48, top + 0.34, 0.85);
     p.rect(x + dw + 0.18, 0.45, x + dw + 0.3, 0.75, 0.3);  // call panel
     p.disk(x + dw + 0.24, 0.66, 0.025, 0.9);
@@ -467,8 +482,8 @@ void drawTable(Painter& p) {
   double x = p.uni(0, 0.4);
   while (x + 0.8 < W) {
     const double dw = std::min(W - x, p.uni(1.2, 1.8));
-    p.rect(x, 0, x + dw, desk_top - 0.03, 0.3);            // shadow under the desk
-    p.rect(x + 0.03, 0, x + 0.08, desk_top - 0.03, 0.5);   // legs
+    p.rect(x, 0, x + dw, desk_top - 0.03, 0.3);           // shadow under the desk
+    p.rect(x + 0.03, 0, x + 0.08, desk_top - 0.03, 0.5);  // legs
     p.rect(x + dw - 0.08, 0, x + dw - 0.03, desk_top - 0.03, 0.5);
     p.rect(x, desk_top - 0.03, x + dw, desk_top + 0.01, 0.88);  // desk top edge
     p.rect(x, desk_top - 0.035, x + dw, desk_top - 0.03, 0.2);
@@ -500,14 +515,30 @@ void drawTable(Painter& p) {
 void drawSurface(SurfaceKind kind, std::uint64_t seed, Canvas& canvas) {
   Painter p(canvas, seed);
   switch (kind) {
-    case SurfaceKind::kBricks: drawBricks(p); break;
-    case SurfaceKind::kDoor: drawDoor(p); break;
-    case SurfaceKind::kPillar: drawPillar(p); break;
-    case SurfaceKind::kOffice: drawOffice(p); break;
-    case SurfaceKind::kLab: drawLab(p); break;
-    case SurfaceKind::kHall: drawHall(p); break;
-    case SurfaceKind::kElevator: drawElevator(p); break;
-    case SurfaceKind::kTable: drawTable(p); break;
+    case SurfaceKind::kBricks:
+      drawBricks(p);
+      break;
+    case SurfaceKind::kDoor:
+      drawDoor(p);
+      break;
+    case SurfaceKind::kPillar:
+      drawPillar(p);
+      break;
+    case SurfaceKind::kOffice:
+      drawOffice(p);
+      break;
+    case SurfaceKind::kLab:
+      drawLab(p);
+      break;
+    case SurfaceKind::kHall:
+      drawHall(p);
+      break;
+    case SurfaceKind::kElevator:
+      drawElevator(p);
+      break;
+    case SurfaceKind::kTable:
+      drawTable(p);
+      break;
   }
 }
 
@@ -526,7 +557,8 @@ void drawFloor(std::uint64_t seed, double tile_size_m, Canvas& canvas) {
   p.speckle(0, 0, W, H, 0.04);
   const int scuffs = static_cast<int>(W * H / 3.0);
   for (int i = 0; i < scuffs; ++i) {
-    const double x = p.uni(0, W), y = p.uni(0, H), a = p.uni(0, 2 * 3.14159265), l = p.uni(0.05, 0.3);
+    const double x = p.uni(0, W), y = p.uni(0, H), a = p.uni(0, 2 * 3.14159265),
+                 l = p.uni(0.05, 0.3);
     p.stroke(x, y, x + l * std::cos(a), y + l * std::sin(a), 0.02, p.uni(0.25, 0.4));
   }
 }

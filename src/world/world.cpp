@@ -22,8 +22,8 @@ namespace {
 Eigen::Vector3f toF(const Vec3& p) { return p.cast<float>(); }
 
 /// Adds a quad p0 p1 p2 p3 (counter-clockwise seen from its front) with per-corner uvs.
-void addQuad(TriangleMesh& mesh, const std::array<Vec3, 4>& p, const std::array<Eigen::Vector2f, 4>& uv,
-             int material) {
+void addQuad(TriangleMesh& mesh, const std::array<Vec3, 4>& p,
+             const std::array<Eigen::Vector2f, 4>& uv, int material) {
   const int base = static_cast<int>(mesh.vertices.size());
   for (int i = 0; i < 4; ++i) {
     mesh.vertices.push_back(toF(p[static_cast<std::size_t>(i)]));
@@ -41,7 +41,8 @@ int addMaterial(World& world, std::string name, int texture, float albedo) {
 }
 
 int addTexture(World& world, const Canvas& canvas, bool repeat, double contrast = 1.0) {
-  world.textures.push_back(Texture::fromLevel0(canvas.width, canvas.height, quantize(canvas, contrast), repeat));
+  world.textures.push_back(
+      Texture::fromLevel0(canvas.width, canvas.height, quantize(canvas, contrast), repeat));
   return static_cast<int>(world.textures.size()) - 1;
 }
 
@@ -53,7 +54,8 @@ int pixels(double metres, double density) {
 /// by side, and a strip above them for the top and bottom faces.
 void addWall(const WorldSpec& spec, const WallSpec& wall, World& world) {
   const SurfaceKind kind = parseSurfaceKind(wall.surface);
-  const double L = wall.length, T = spec.wall_thickness, H = spec.wall_height, d = spec.wall_texels_per_m;
+  const double L = wall.length, T = spec.wall_thickness, H = spec.wall_height,
+               d = spec.wall_texels_per_m;
   const int face_w = pixels(L, d), cap_w = pixels(T, d), face_h = pixels(H, d);
   Canvas atlas(2 * face_w + 2 * cap_w, face_h + cap_w, d, 0.6f);
   for (int face = 0; face < 2; ++face) {
@@ -80,51 +82,73 @@ void addWall(const WorldSpec& spec, const WallSpec& wall, World& world) {
   const Vec3 a(std::cos(yaw), std::sin(yaw), 0.0), n(-std::sin(yaw), std::cos(yaw), 0.0);
   const Vec3 c(wall.center.x(), wall.center.y(), 0.0);
   const double z0 = spec.wall_bottom, z1 = spec.wall_bottom + H;
-  const auto corner = [&](double sa, double sn, double z) { return Vec3(c + sa * L / 2 * a + sn * T / 2 * n + Vec3(0, 0, z)); };
+  const auto corner = [&](double sa, double sn, double z) {
+    return Vec3(c + sa * L / 2 * a + sn * T / 2 * n + Vec3(0, 0, z));
+  };
   const float W = static_cast<float>(atlas.width), Hp = static_cast<float>(atlas.height);
   const auto u = [&](double texel) { return static_cast<float>(texel) / W; };
   const float tv0 = 0.0f, tv1 = static_cast<float>(face_h) / Hp, tv2 = 1.0f;
   const double fw = L * d, cw = T * d;
   // front face (+n), seen from +n its left end is +a
   addQuad(world.mesh, {corner(1, 1, z0), corner(-1, 1, z0), corner(-1, 1, z1), corner(1, 1, z1)},
-          {Eigen::Vector2f(u(0), tv0), Eigen::Vector2f(u(fw), tv0), Eigen::Vector2f(u(fw), tv1), Eigen::Vector2f(u(0), tv1)}, mat);
+          {Eigen::Vector2f(u(0), tv0), Eigen::Vector2f(u(fw), tv0), Eigen::Vector2f(u(fw), tv1),
+           Eigen::Vector2f(u(0), tv1)},
+          mat);
   // cap at -a
-  addQuad(world.mesh, {corner(-1, 1, z0), corner(-1, -1, z0), corner(-1, -1, z1), corner(-1, 1, z1)},
-          {Eigen::Vector2f(u(face_w), tv0), Eigen::Vector2f(u(face_w + cw), tv0), Eigen::Vector2f(u(face_w + cw), tv1), Eigen::Vector2f(u(face_w), tv1)}, mat);
+  addQuad(world.mesh,
+          {corner(-1, 1, z0), corner(-1, -1, z0), corner(-1, -1, z1), corner(-1, 1, z1)},
+          {Eigen::Vector2f(u(face_w), tv0), Eigen::Vector2f(u(face_w + cw), tv0),
+           Eigen::Vector2f(u(face_w + cw), tv1), Eigen::Vector2f(u(face_w), tv1)},
+          mat);
   // back face (-n), seen from -n its left end is -a
   const double bx = face_w + cap_w;
-  addQuad(world.mesh, {corner(-1, -1, z0), corner(1, -1, z0), corner(1, -1, z1), corner(-1, -1, z1)},
-          {Eigen::Vector2f(u(bx), tv0), Eigen::Vector2f(u(bx + fw), tv0), Eigen::Vector2f(u(bx + fw), tv1), Eigen::Vector2f(u(bx), tv1)}, mat);
+  addQuad(world.mesh,
+          {corner(-1, -1, z0), corner(1, -1, z0), corner(1, -1, z1), corner(-1, -1, z1)},
+          {Eigen::Vector2f(u(bx), tv0), Eigen::Vector2f(u(bx + fw), tv0),
+           Eigen::Vector2f(u(bx + fw), tv1), Eigen::Vector2f(u(bx), tv1)},
+          mat);
   // cap at +a
   const double cx2 = 2.0 * face_w + cap_w;
   addQuad(world.mesh, {corner(1, -1, z0), corner(1, 1, z0), corner(1, 1, z1), corner(1, -1, z1)},
-          {Eigen::Vector2f(u(cx2), tv0), Eigen::Vector2f(u(cx2 + cw), tv0), Eigen::Vector2f(u(cx2 + cw), tv1), Eigen::Vector2f(u(cx2), tv1)}, mat);
+          {Eigen::Vector2f(u(cx2), tv0), Eigen::Vector2f(u(cx2 + cw), tv0),
+           Eigen::Vector2f(u(cx2 + cw), tv1), Eigen::Vector2f(u(cx2), tv1)},
+          mat);
   // bottom and top share the strip above the faces
-  const std::array<Eigen::Vector2f, 4> strip{Eigen::Vector2f(u(0), tv1), Eigen::Vector2f(u(fw), tv1),
-                                             Eigen::Vector2f(u(fw), tv2), Eigen::Vector2f(u(0), tv2)};
-  addQuad(world.mesh, {corner(1, -1, z0), corner(-1, -1, z0), corner(-1, 1, z0), corner(1, 1, z0)}, strip, mat);
-  addQuad(world.mesh, {corner(1, 1, z1), corner(-1, 1, z1), corner(-1, -1, z1), corner(1, -1, z1)}, strip, mat);
+  const std::array<Eigen::Vector2f, 4> strip{
+      Eigen::Vector2f(u(0), tv1), Eigen::Vector2f(u(fw), tv1), Eigen::Vector2f(u(fw), tv2),
+      Eigen::Vector2f(u(0), tv2)};
+  addQuad(world.mesh, {corner(1, -1, z0), corner(-1, -1, z0), corner(-1, 1, z0), corner(1, 1, z0)},
+          strip, mat);
+  addQuad(world.mesh, {corner(1, 1, z1), corner(-1, 1, z1), corner(-1, -1, z1), corner(1, -1, z1)},
+          strip, mat);
 }
 
 void addFloor(const WorldSpec& spec, World& world) {
   // a whole number of tiles per texture period, so the repeat is seamless
-  const double period = std::max(1.0, std::round(spec.floor_texture_size / spec.floor_tile_size)) * spec.floor_tile_size;
+  const double period = std::max(1.0, std::round(spec.floor_texture_size / spec.floor_tile_size)) *
+                        spec.floor_tile_size;
   const int n = pixels(period, spec.floor_texels_per_m);
   Canvas canvas(n, n, n / period, 0.5f);
   drawFloor(stableHash(spec.name + "/floor"), spec.floor_tile_size, canvas);
   soften(canvas);
-  const int mat = addMaterial(world, "floor", addTexture(world, canvas, true, spec.texture_contrast), 0.5f);
+  const int mat =
+      addMaterial(world, "floor", addTexture(world, canvas, true, spec.texture_contrast), 0.5f);
   const double h = spec.floor_size / 2;
   const auto r = static_cast<float>(spec.floor_size / period);  // texture periods across the floor
-  addQuad(world.mesh, {Vec3(-h, -h, 0), Vec3(h, -h, 0), Vec3(h, h, 0), Vec3(-h, h, 0)},
-          {Eigen::Vector2f(0, 0), Eigen::Vector2f(r, 0), Eigen::Vector2f(r, r), Eigen::Vector2f(0, r)}, mat);
+  addQuad(
+      world.mesh, {Vec3(-h, -h, 0), Vec3(h, -h, 0), Vec3(h, h, 0), Vec3(-h, h, 0)},
+      {Eigen::Vector2f(0, 0), Eigen::Vector2f(r, 0), Eigen::Vector2f(r, r), Eigen::Vector2f(0, r)},
+      mat);
 }
 
 /// A vertical box (constant-albedo material) from z0 to z1 with half sizes hx, hy.
-void addBox(TriangleMesh& mesh, const Vec3& c, double hx, double hy, double z0, double z1, int mat) {
-  const std::array<Eigen::Vector2f, 4> uv{Eigen::Vector2f(0, 0), Eigen::Vector2f(1, 0), Eigen::Vector2f(1, 1),
-                                          Eigen::Vector2f(0, 1)};
-  const auto p = [&](double sx, double sy, double z) { return Vec3(c.x() + sx * hx, c.y() + sy * hy, z); };
+void addBox(TriangleMesh& mesh, const Vec3& c, double hx, double hy, double z0, double z1,
+            int mat) {
+  const std::array<Eigen::Vector2f, 4> uv{Eigen::Vector2f(0, 0), Eigen::Vector2f(1, 0),
+                                          Eigen::Vector2f(1, 1), Eigen::Vector2f(0, 1)};
+  const auto p = [&](double sx, double sy, double z) {
+    return Vec3(c.x() + sx * hx, c.y() + sy * hy, z);
+  };
   addQuad(mesh, {p(-1, -1, z0), p(1, -1, z0), p(1, -1, z1), p(-1, -1, z1)}, uv, mat);
   addQuad(mesh, {p(1, -1, z0), p(1, 1, z0), p(1, 1, z1), p(1, -1, z1)}, uv, mat);
   addQuad(mesh, {p(1, 1, z0), p(-1, 1, z0), p(-1, 1, z1), p(1, 1, z1)}, uv, mat);
@@ -158,14 +182,24 @@ PropMaterials addPropMaterials(World& world) {
     };
     const int y0 = 50, y1 = 78;
     // S
-    bar(18, y0, 36, y0 + 4); bar(18, y0 + 12, 36, y0 + 16); bar(18, y1 - 4, 36, y1);
-    bar(32, y0, 36, y0 + 14); bar(18, y0 + 14, 22, y1);
+    bar(18, y0, 36, y0 + 4);
+    bar(18, y0 + 12, 36, y0 + 16);
+    bar(18, y1 - 4, 36, y1);
+    bar(32, y0, 36, y0 + 14);
+    bar(18, y0 + 14, 22, y1);
     // T
-    bar(40, y1 - 4, 60, y1); bar(48, y0, 52, y1);
+    bar(40, y1 - 4, 60, y1);
+    bar(48, y0, 52, y1);
     // O
-    bar(64, y0, 84, y0 + 4); bar(64, y1 - 4, 84, y1); bar(64, y0, 68, y1); bar(80, y0, 84, y1);
+    bar(64, y0, 84, y0 + 4);
+    bar(64, y1 - 4, 84, y1);
+    bar(64, y0, 68, y1);
+    bar(80, y0, 84, y1);
     // P
-    bar(88, y0, 92, y1); bar(88, y1 - 4, 108, y1); bar(88, y0 + 12, 108, y0 + 16); bar(104, y0 + 12, 108, y1);
+    bar(88, y0, 92, y1);
+    bar(88, y1 - 4, 108, y1);
+    bar(88, y0 + 12, 108, y0 + 16);
+    bar(104, y0 + 12, 108, y1);
   }
   m.sign_face = addMaterial(world, "stop_sign_face", addTexture(world, face, false), 0.3f);
   // cone: orange (mid-dark) with two white reflective bands
@@ -196,7 +230,8 @@ void addStopSign(const PropSpec& prop, const PropMaterials& m, World& world) {
       const double a = kPi / 8 + 2 * kPi * i / 8;
       const double sr = radius * std::cos(a), sz = radius * std::sin(a);
       world.mesh.vertices.push_back(toF(centre + sf * f + sr * r + Vec3(0, 0, sz)));
-      world.mesh.uvs.emplace_back(static_cast<float>(0.5 + sr / 0.8), static_cast<float>(0.5 + sz / 0.8));
+      world.mesh.uvs.emplace_back(static_cast<float>(0.5 + sr / 0.8),
+                                  static_cast<float>(0.5 + sz / 0.8));
     }
     for (int i = 0; i < 8; ++i) {
       const int a = base + 1 + i, b = base + 1 + (i + 1) % 8;
@@ -213,10 +248,14 @@ void addCone(const PropSpec& prop, const PropMaterials& m, World& world) {
   const double r0 = 0.16, r1 = 0.03, z0 = 0.03, z1 = 0.7;
   for (int i = 0; i < segments; ++i) {
     const double a0 = 2 * kPi * i / segments, a1 = 2 * kPi * (i + 1) / segments;
-    const auto p = [&](double a, double rr, double z) { return Vec3(c + Vec3(rr * std::cos(a), rr * std::sin(a), z)); };
+    const auto p = [&](double a, double rr, double z) {
+      return Vec3(c + Vec3(rr * std::cos(a), rr * std::sin(a), z));
+    };
     const float s0 = static_cast<float>(i) / segments, s1 = static_cast<float>(i + 1) / segments;
     addQuad(world.mesh, {p(a0, r0, z0), p(a1, r0, z0), p(a1, r1, z1), p(a0, r1, z1)},
-            {Eigen::Vector2f(s0, 0), Eigen::Vector2f(s1, 0), Eigen::Vector2f(s1, 1), Eigen::Vector2f(s0, 1)}, m.cone);
+            {Eigen::Vector2f(s0, 0), Eigen::Vector2f(s1, 0), Eigen::Vector2f(s1, 1),
+             Eigen::Vector2f(s0, 1)},
+            m.cone);
   }
 }
 
@@ -240,11 +279,13 @@ World buildWorld(const WorldSpec& spec, const fs::path& mesh_dir) {
   }
   if (!spec.mesh.obj.empty()) {
     fs::path obj(spec.mesh.obj);
-    if (obj.is_relative()) obj = (mesh_dir.empty() ? config::defaultConfigRoot() / "worlds" : mesh_dir) / obj;
+    if (obj.is_relative())
+      obj = (mesh_dir.empty() ? config::defaultConfigRoot() / "worlds" : mesh_dir) / obj;
     appendObjMesh(spec.mesh, obj, world);
   }
   if (world.mesh.triangles.empty()) {
-    throw ConfigError(spec.name, 0, "walls", "the world has no geometry (no floor, walls, props or mesh)");
+    throw ConfigError(spec.name, 0, "walls",
+                      "the world has no geometry (no floor, walls, props or mesh)");
   }
   return world;
 }

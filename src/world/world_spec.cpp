@@ -19,9 +19,10 @@ SurfaceKind parseSurfaceKind(const std::string& name) {
   if (lower == "hall") return SurfaceKind::kHall;
   if (lower == "elevator") return SurfaceKind::kElevator;
   if (lower == "table") return SurfaceKind::kTable;
-  throw InvalidArgument("unknown surface '" + name +
-                        "' (one of: Bricks, Door, Pillar, WallOne, Office, LabWall, lab, Lab2, Hall, "
-                        "Elevator, Table)");
+  throw InvalidArgument(
+      "unknown surface '" + name +
+      "' (one of: Bricks, Door, Pillar, WallOne, Office, LabWall, lab, Lab2, Hall, "
+      "Elevator, Table)");
 }
 
 namespace {
@@ -47,11 +48,13 @@ void PropSpec::visit(config::Visitor& v) {
 }
 
 void LightingSpec::visit(config::Visitor& v) {
-  v.field("ambient", ambient, {.doc = "ambient term (fraction of full scale)", .rule = config::inRange(0, 1)});
+  v.field("ambient", ambient,
+          {.doc = "ambient term (fraction of full scale)", .rule = config::inRange(0, 1)});
   v.field("sun_direction", sun_direction, {.doc = "direction the sunlight travels (world frame)"});
-  v.field("sun_intensity", sun_intensity, {.doc = "Lambertian sun term at normal incidence",
-                                           .rule = config::atLeast(0)});
-  v.field("background", background, {.doc = "intensity of rays that hit nothing", .rule = config::inRange(0, 1)});
+  v.field("sun_intensity", sun_intensity,
+          {.doc = "Lambertian sun term at normal incidence", .rule = config::atLeast(0)});
+  v.field("background", background,
+          {.doc = "intensity of rays that hit nothing", .rule = config::inRange(0, 1)});
   v.require(sun_direction.norm() > 1e-9, "sun_direction", "must not be zero");
 }
 
@@ -66,29 +69,34 @@ void MeshSpec::visit(config::Visitor& v) {
 void WorldSpec::visit(config::Visitor& v) {
   v.field("name", name, {.doc = "world name"});
   v.field("description", description, {.doc = "free text"});
-  v.field("wall_thickness", wall_thickness, {.unit = "m", .doc = "thickness of every wall box",
-                                             .rule = config::positive()});
-  v.field("wall_height", wall_height, {.unit = "m", .doc = "height of every wall box", .rule = config::positive()});
-  v.field("wall_bottom", wall_bottom, {.unit = "m", .doc = "bottom of the wall boxes above the floor",
-                                       .rule = config::atLeast(0)});
-  v.field("floor_size", floor_size, {.unit = "m", .doc = "side of the square floor; 0: none",
-                                     .rule = config::atLeast(0)});
-  v.field("wall_texels_per_m", wall_texels_per_m, {.unit = "1/m", .doc = "wall texture resolution",
-                                                   .rule = config::inRange(4, 1024)});
-  v.field("floor_texels_per_m", floor_texels_per_m, {.unit = "1/m", .doc = "floor texture resolution",
-                                                     .rule = config::inRange(4, 1024)});
-  v.field("floor_texture_size", floor_texture_size, {.unit = "m", .doc = "period of the floor texture",
-                                                     .rule = config::positive()});
-  v.field("texture_contrast", texture_contrast, {.doc = "scales generated albedos about their surface mean",
-                                                 .rule = config::inRange(0, 2)});
-  v.field("floor_tile_size", floor_tile_size, {.unit = "m", .doc = "side of a floor tile", .rule = config::positive()});
+  v.field("wall_thickness", wall_thickness,
+          {.unit = "m", .doc = "thickness of every wall box", .rule = config::positive()});
+  v.field("wall_height", wall_height,
+          {.unit = "m", .doc = "height of every wall box", .rule = config::positive()});
+  v.field(
+      "wall_bottom", wall_bottom,
+      {.unit = "m", .doc = "bottom of the wall boxes above the floor", .rule = config::atLeast(0)});
+  v.field("floor_size", floor_size,
+          {.unit = "m", .doc = "side of the square floor; 0: none", .rule = config::atLeast(0)});
+  v.field("wall_texels_per_m", wall_texels_per_m,
+          {.unit = "1/m", .doc = "wall texture resolution", .rule = config::inRange(4, 1024)});
+  v.field("floor_texels_per_m", floor_texels_per_m,
+          {.unit = "1/m", .doc = "floor texture resolution", .rule = config::inRange(4, 1024)});
+  v.field("floor_texture_size", floor_texture_size,
+          {.unit = "m", .doc = "period of the floor texture", .rule = config::positive()});
+  v.field(
+      "texture_contrast", texture_contrast,
+      {.doc = "scales generated albedos about their surface mean", .rule = config::inRange(0, 2)});
+  v.field("floor_tile_size", floor_tile_size,
+          {.unit = "m", .doc = "side of a floor tile", .rule = config::positive()});
   v.field("walls", walls, {.doc = "wall boxes"});
   v.field("props", props, {.doc = "props on the floor"});
   v.field("lighting", lighting, {.doc = "sun and ambient light"});
   v.field("mesh", mesh, {.doc = "optional user mesh (OBJ + MTL + textures)"});
   bool unique = true;
   for (std::size_t i = 0; i < walls.size(); ++i) {
-    for (std::size_t j = i + 1; j < walls.size(); ++j) unique = unique && walls[i].name != walls[j].name;
+    for (std::size_t j = i + 1; j < walls.size(); ++j)
+      unique = unique && walls[i].name != walls[j].name;
   }
   v.require(unique, "walls", "wall names must be unique");
   v.require(floor_texture_size * floor_texels_per_m <= 16384, "floor_texture_size",

@@ -15,7 +15,9 @@ namespace fs = std::filesystem;
 using clb::testing::runCli;
 using Result = clb::testing::CommandResult;
 
-int lineCount(const std::string& s) { return static_cast<int>(std::count(s.begin(), s.end(), '\n')); }
+int lineCount(const std::string& s) {
+  return static_cast<int>(std::count(s.begin(), s.end(), '\n'));
+}
 
 TEST(Cli, VersionAndHelp) {
   const Result v = runCli("--version");
@@ -45,8 +47,10 @@ TEST(Cli, ConfigCheckReportsUnknownKeyWithFileAndLine) {
   EXPECT_EQ(r.code, 1);
   EXPECT_EQ(lineCount(r.out), 1) << r.out;
   EXPECT_NE(r.out.find(file.string() + ":2: field 'gyroscope_noise_densty': unknown key"),
-            std::string::npos) << r.out;
-  const Result ok = runCli("config check " + std::string(CLBENCH_SOURCE_DIR) + "/configs/imus/adis16448.yaml");
+            std::string::npos)
+      << r.out;
+  const Result ok =
+      runCli("config check " + std::string(CLBENCH_SOURCE_DIR) + "/configs/imus/adis16448.yaml");
   EXPECT_EQ(ok.code, 0) << ok.out;
   fs::remove_all(dir.parent_path());
 }
@@ -58,8 +62,9 @@ TEST(Cli, ConfigShowResolvesAndOverrides) {
   EXPECT_NE(r.out.find("seed: 5"), std::string::npos);
   const Result bad = runCli("config show default --set imu.update_rate=fast");
   EXPECT_EQ(bad.code, 1);
-  EXPECT_EQ(bad.out, "clbench: error: --set imu.update_rate=fast: field 'imu.update_rate': "
-                     "expected a number, got 'fast'\n");
+  EXPECT_EQ(bad.out,
+            "clbench: error: --set imu.update_rate=fast: field 'imu.update_rate': "
+            "expected a number, got 'fast'\n");
 }
 
 TEST(Cli, ConfigShowSavesAFileThatLoadsBack) {
@@ -99,12 +104,12 @@ TEST(Cli, HugeOrInfinitePhysicsValuesFailAtLoadNotInsideOde) {
   const fs::path out = fs::temp_directory_path() / "clbench_cli_issue28_run";
   fs::remove_all(out);
   // each of these aborted the process (exit 134) inside ODE or Embree, or ran on nonsense
-  for (const char* set : {"robot.gravity=1e300", "robot.chassis_mass=1e300", "robot.wheel_radius=1e300",
-                          "robot.back_caster_x=-1e300", "controller.reference.c_lambda=1e5",
-                          "camera.baseline=1e300", "robot.gravity=inf", "robot.chassis_mass=.inf",
-                          "robot.contact_kp=inf", "trajectory.waypoints=[[0,0,0],[1e300,0,0]]",
-                          "trajectory.waypoints=[[0,0,0],[inf,0,0]]", "latency.transport_ms=inf",
-                          "latency.transport_ms=1e300"}) {
+  for (const char* set :
+       {"robot.gravity=1e300", "robot.chassis_mass=1e300", "robot.wheel_radius=1e300",
+        "robot.back_caster_x=-1e300", "controller.reference.c_lambda=1e5", "camera.baseline=1e300",
+        "robot.gravity=inf", "robot.chassis_mass=.inf", "robot.contact_kp=inf",
+        "trajectory.waypoints=[[0,0,0],[1e300,0,0]]", "trajectory.waypoints=[[0,0,0],[inf,0,0]]",
+        "latency.transport_ms=inf", "latency.transport_ms=1e300"}) {
     const Result r = runCli("run default --set estimator=synthetic --set '" + std::string(set) +
                             "' --out " + out.string());
     EXPECT_EQ(r.code, 1) << set << ": " << r.out;
@@ -122,7 +127,8 @@ TEST(Cli, RenderRefusesAPoseOutsideTheWorld) {
     const Result r = runCli("render --pose=" + std::string(pose) + " --out " + out.string());
     EXPECT_EQ(r.code, 2) << pose << ": " << r.out;
     EXPECT_EQ(lineCount(r.out), 1) << pose << ": " << r.out;
-    EXPECT_NE(r.out.find("--pose " + std::string(pose) + ": the position is"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("--pose " + std::string(pose) + ": the position is"), std::string::npos)
+        << r.out;
     EXPECT_NE(r.out.find("failure.world_radius_m = 30 m"), std::string::npos) << r.out;
     EXPECT_FALSE(fs::exists(out)) << pose;
   }
@@ -131,11 +137,13 @@ TEST(Cli, RenderRefusesAPoseOutsideTheWorld) {
 TEST(Cli, SetErrorsBlameTheCommandLine) {
   const Result r = runCli("config show default --set 'trajectory.waypoints=[[0,0,0]]'");
   EXPECT_EQ(r.code, 1);
-  EXPECT_EQ(r.out, "clbench: error: --set trajectory.waypoints=[[0,0,0]]: field 'trajectory.waypoints': "
-                   "needs at least 2 waypoints\n");
+  EXPECT_EQ(r.out,
+            "clbench: error: --set trajectory.waypoints=[[0,0,0]]: field 'trajectory.waypoints': "
+            "needs at least 2 waypoints\n");
   const Result nested = runCli("config show default --set controller.path.samples_per_metre=abc");
   EXPECT_EQ(nested.code, 1);
-  EXPECT_EQ(nested.out.rfind("clbench: error: --set controller.path.samples_per_metre=abc: ", 0), 0u)
+  EXPECT_EQ(nested.out.rfind("clbench: error: --set controller.path.samples_per_metre=abc: ", 0),
+            0u)
       << nested.out;
 }
 
@@ -147,33 +155,43 @@ TEST(Cli, ConfigCheckCatchesWhatItCanWithoutRunning) {
   EXPECT_EQ(lineCount(id.out), 1) << id.out;
   EXPECT_NE(id.out.find((estimators / "typo.yaml").string() +
                         ":2: field 'id': unknown estimator 'sliding_windw'; known: "),
-            std::string::npos) << id.out;
+            std::string::npos)
+      << id.out;
 
   const fs::path trajectories = scratchKind("trajectories");
-  std::ofstream(trajectories / "stutter.yaml")
-      << "name: stutter\nwaypoints:\n  - [0, 0, 0]\n  - [4, 0, 0]\n  - [4, 0, 90]\n  - [4, 3, 90]\n";
+  std::ofstream(trajectories / "stutter.yaml") << "name: stutter\nwaypoints:\n  - [0, 0, 0]\n  - "
+                                                  "[4, 0, 0]\n  - [4, 0, 90]\n  - [4, 3, 90]\n";
   const Result same = runCli("config check " + (trajectories / "stutter.yaml").string());
   EXPECT_EQ(same.code, 1) << same.out;
-  EXPECT_NE(same.out.find("stutter.yaml:3: field 'waypoints': rows 1 and 2 are at the same position"),
-            std::string::npos) << same.out;
+  EXPECT_NE(
+      same.out.find("stutter.yaml:3: field 'waypoints': rows 1 and 2 are at the same position"),
+      std::string::npos)
+      << same.out;
 
   const fs::path imus = scratchKind("imus");
-  std::ofstream(imus / "twice.yaml") << "update_rate: 200\ngyroscope_noise_density: 1e-4\nupdate_rate: 100\n";
+  std::ofstream(imus / "twice.yaml")
+      << "update_rate: 200\ngyroscope_noise_density: 1e-4\nupdate_rate: 100\n";
   const Result dup = runCli("config check " + (imus / "twice.yaml").string());
   EXPECT_EQ(dup.code, 1) << dup.out;
-  EXPECT_NE(dup.out.find("twice.yaml:3: field 'update_rate': duplicate key (first given on line 1)"),
-            std::string::npos) << dup.out;
+  EXPECT_NE(
+      dup.out.find("twice.yaml:3: field 'update_rate': duplicate key (first given on line 1)"),
+      std::string::npos)
+      << dup.out;
 
   std::ofstream(imus / "two_docs.yaml") << "update_rate: 200\n---\nupdate_rate: 100\n";
   const Result docs = runCli("config check " + (imus / "two_docs.yaml").string());
   EXPECT_EQ(docs.code, 1) << docs.out;
-  EXPECT_NE(docs.out.find("two_docs.yaml:2: a second YAML document"), std::string::npos) << docs.out;
+  EXPECT_NE(docs.out.find("two_docs.yaml:2: a second YAML document"), std::string::npos)
+      << docs.out;
 
   std::ofstream(imus / "inf.yaml") << "update_rate: 200\naccelerometer_noise_density: .inf\n";
   const Result inf = runCli("config check " + (imus / "inf.yaml").string());
   EXPECT_EQ(inf.code, 1) << inf.out;
-  EXPECT_NE(inf.out.find("inf.yaml:2: field 'accelerometer_noise_density': value .inf must be a finite number"),
-            std::string::npos) << inf.out;
+  EXPECT_NE(
+      inf.out.find(
+          "inf.yaml:2: field 'accelerometer_noise_density': value .inf must be a finite number"),
+      std::string::npos)
+      << inf.out;
   fs::remove_all(imus.parent_path());
 }
 

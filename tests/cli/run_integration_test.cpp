@@ -20,17 +20,19 @@ namespace fs = std::filesystem;
 using clb::testing::runCli;
 using Result = clb::testing::CommandResult;
 
-const std::string kShort = " --set estimator.start_duration_s=2 --set 'trajectory.waypoints=[[0,0,0],[4,0,0]]'";
+const std::string kShort =
+    " --set estimator.start_duration_s=2 --set 'trajectory.waypoints=[[0,0,0],[4,0,0]]'";
 
 TEST(CliRun, WritesACompleteRunDirectory) {
   const fs::path dir = fs::temp_directory_path() / "clbench_cli_run";
   fs::remove_all(dir);
-  const Result r = runCli("run default --set estimator=delayed_truth --set speed=1.5 --set imu=mpu6000 --seed 4" + kShort +
-                       " --out " + dir.string());
+  const Result r = runCli(
+      "run default --set estimator=delayed_truth --set speed=1.5 --set imu=mpu6000 --seed 4" +
+      kShort + " --out " + dir.string());
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_NE(r.out.find("| tracking RMSE / max |"), std::string::npos) << r.out;
-  for (const char* f : {"config.yaml", "summary.json", "desired.tum", "actual.tum", "estimate.tum", "latency.csv",
-                        "events.log", "trajectory.png", "error.png"}) {
+  for (const char* f : {"config.yaml", "summary.json", "desired.tum", "actual.tum", "estimate.tum",
+                        "latency.csv", "events.log", "trajectory.png", "error.png"}) {
     EXPECT_TRUE(fs::exists(dir / f)) << f;
   }
   const std::string text = clb::readFile(dir / "summary.json");
@@ -45,7 +47,8 @@ TEST(CliRun, WritesACompleteRunDirectory) {
   EXPECT_LE(*s.estimation.aligned_rmse_m, s.estimation.rmse_m.value() + 1e-9);
   EXPECT_EQ(s.estimation.relative.size(), 4u);
   // the saved config runs again as it is
-  const Result again = runCli("run " + (dir / "config.yaml").string() + " --out " + (dir / "again").string());
+  const Result again =
+      runCli("run " + (dir / "config.yaml").string() + " --out " + (dir / "again").string());
   EXPECT_EQ(again.code, 0) << again.out;
   fs::remove_all(dir);
 }
@@ -55,7 +58,8 @@ TEST(CliRun, BadInputWritesNothing) {
   fs::remove_all(dir);
   const Result r = runCli("run default --set speed=fast --out " + dir.string());
   EXPECT_EQ(r.code, 1);
-  EXPECT_EQ(r.out, "clbench: error: --set speed=fast: field 'speed': expected a number, got 'fast'\n");
+  EXPECT_EQ(r.out,
+            "clbench: error: --set speed=fast: field 'speed': expected a number, got 'fast'\n");
   EXPECT_FALSE(fs::exists(dir));
   const Result unknown = runCli("run default --set estimator.id=nope --out " + dir.string());
   EXPECT_EQ(unknown.code, 1);
@@ -67,8 +71,8 @@ TEST(CliRun, BadInputWritesNothing) {
 TEST(CliRun, LatencyStudyPrintsBothTables) {
   const fs::path dir = fs::temp_directory_path() / "clbench_cli_study";
   fs::remove_all(dir);
-  const Result r = runCli("run latency_study --set study.seeds=1 --set 'study.delays_ms=[0, 100]'" + kShort + " --out " +
-                       dir.string());
+  const Result r = runCli("run latency_study --set study.seeds=1 --set 'study.delays_ms=[0, 100]'" +
+                          kShort + " --out " + dir.string());
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_NE(r.out.find("Delay compensated"), std::string::npos);
   EXPECT_NE(r.out.find("Not compensated"), std::string::npos);
@@ -89,9 +93,11 @@ TEST_F(CliOut, AFolderOfTheUsersIsRefusedBeforeTheEpisodeAndKept) {
   clb::writeFileAtomic(v / "sub" / "notes.txt", "keep\n");
   const Result r = runCli("run default" + kCheap + " --out " + v.string());
   EXPECT_EQ(r.code, 1) << r.out;
-  EXPECT_NE(r.out.find(v.string() + ": is a non-empty directory that is not a run directory"), std::string::npos)
+  EXPECT_NE(r.out.find(v.string() + ": is a non-empty directory that is not a run directory"),
+            std::string::npos)
       << r.out;
-  EXPECT_EQ(r.out.find("tracking RMSE"), std::string::npos) << "refused only after the episode:\n" << r.out;
+  EXPECT_EQ(r.out.find("tracking RMSE"), std::string::npos) << "refused only after the episode:\n"
+                                                            << r.out;
   EXPECT_EQ(clb::readFile(v / "sub" / "notes.txt"), "keep\n");
   EXPECT_EQ(entries(), std::vector<std::string>{"v"});  // no lock, no staging folder left
   // --force replaces it, as a whole
@@ -127,8 +133,8 @@ TEST_F(CliOut, NeverANonDirectoryTheWorkingDirectoryOrItsParents) {
   const fs::path work = root_ / "work";
   clb::writeFileAtomic(work / "keep.txt", "keep\n");
   for (const std::string& target : std::vector<std::string>{".", "./", "..", work.string()}) {
-    const std::string cmd = "cd " + work.string() + " && " + std::string(CLBENCH_CLI) + " run default" + kCheap +
-                            " --force --out " + target + " 2>&1";
+    const std::string cmd = "cd " + work.string() + " && " + std::string(CLBENCH_CLI) +
+                            " run default" + kCheap + " --force --out " + target + " 2>&1";
     FILE* pipe = ::popen(cmd.c_str(), "r");
     ASSERT_NE(pipe, nullptr);
     std::string out;
@@ -136,7 +142,8 @@ TEST_F(CliOut, NeverANonDirectoryTheWorkingDirectoryOrItsParents) {
     while (std::fgets(buf.data(), static_cast<int>(buf.size()), pipe) != nullptr) out += buf.data();
     const int status = ::pclose(pipe);
     EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 1) << target << ": " << out;
-    EXPECT_NE(out.find("is the working directory or one of its parents"), std::string::npos) << target << ": " << out;
+    EXPECT_NE(out.find("is the working directory or one of its parents"), std::string::npos)
+        << target << ": " << out;
   }
   EXPECT_EQ(clb::readFile(work / "keep.txt"), "keep\n");
   EXPECT_EQ(entries(), (std::vector<std::string>{"results.txt", "work"}));
@@ -148,7 +155,8 @@ TEST_F(CliOut, ATrailingSlashNamesTheFolderItself) {
   EXPECT_TRUE(fs::is_regular_file(root_ / "new" / "summary.json"));
   EXPECT_EQ(entries(), std::vector<std::string>{"new"});
   // and an earlier run named with a slash is replaced, not nested into
-  const Result again = runCli("run default" + kCheap + " --seed 9 --out " + (root_ / "new").string() + "//");
+  const Result again =
+      runCli("run default" + kCheap + " --seed 9 --out " + (root_ / "new").string() + "//");
   ASSERT_EQ(again.code, 0) << again.out;
   EXPECT_EQ(clb::sim::readSummary(root_ / "new" / "summary.json").seed, 9u);
   EXPECT_TRUE(clb::sim::isRunDirectory(root_ / "new"));
@@ -158,7 +166,8 @@ TEST_F(CliOut, ATrailingSlashNamesTheFolderItself) {
 TEST_F(CliOut, WhatCannotBeWrittenIsRefusedBeforeTheEpisode) {
   // a name that is too long once the staging suffix is added (NAME_MAX is 255)
   const std::string long_name(250, 'x');
-  const Result too_long = runCli("run default" + kCheap + " --out " + (root_ / "a" / "b" / long_name).string());
+  const Result too_long =
+      runCli("run default" + kCheap + " --out " + (root_ / "a" / "b" / long_name).string());
   EXPECT_EQ(too_long.code, 1) << too_long.out;
   EXPECT_EQ(too_long.out.find("tracking RMSE"), std::string::npos) << too_long.out;
   EXPECT_TRUE(entries().empty()) << "the missing parents it created stay behind";
@@ -168,7 +177,8 @@ TEST_F(CliOut, WhatCannotBeWrittenIsRefusedBeforeTheEpisode) {
   EXPECT_NE(proc.out.find("/proc/clbench_cannot_write_here"), std::string::npos) << proc.out;
   EXPECT_EQ(proc.out.find("tracking RMSE"), std::string::npos) << proc.out;
   // missing parents are made when the run succeeds
-  ASSERT_EQ(runCli("run default" + kCheap + " --out " + (root_ / "p" / "q" / "run").string()).code, 0);
+  ASSERT_EQ(runCli("run default" + kCheap + " --out " + (root_ / "p" / "q" / "run").string()).code,
+            0);
   EXPECT_TRUE(clb::sim::isRunDirectory(root_ / "p" / "q" / "run"));
 }
 
@@ -176,12 +186,14 @@ TEST_F(CliOut, AFullDiskLeavesNothingBehind) {
   // a 64 KiB file system of its own, in a mount namespace of its own (needs root)
   const fs::path disk = root_ / "disk";
   fs::create_directories(disk);
-  if (std::system(("unshare -m sh -c 'mount -t tmpfs -o size=64k tmpfs " + disk.string() + "' 2>/dev/null").c_str()) != 0) {
+  if (std::system(
+          ("unshare -m sh -c 'mount -t tmpfs -o size=64k tmpfs " + disk.string() + "' 2>/dev/null")
+              .c_str()) != 0) {
     GTEST_SKIP() << "cannot mount a small tmpfs here (unshare -m and mount need root)";
   }
-  const std::string script = "mount -t tmpfs -o size=64k tmpfs " + disk.string() + " && " + std::string(CLBENCH_CLI) +
-                             " run default" + kCheap + " --out " + (disk / "run").string() +
-                             "; echo exit=\\$?; ls -A " + disk.string();
+  const std::string script = "mount -t tmpfs -o size=64k tmpfs " + disk.string() + " && " +
+                             std::string(CLBENCH_CLI) + " run default" + kCheap + " --out " +
+                             (disk / "run").string() + "; echo exit=\\$?; ls -A " + disk.string();
   FILE* pipe = ::popen(("unshare -m sh -c \"" + script + "\" 2>&1").c_str(), "r");
   ASSERT_NE(pipe, nullptr);
   std::string out;
@@ -214,11 +226,12 @@ TEST_F(CliOut, ASecondWriterFailsAtOnce) {
 TEST_F(CliOut, OtherCommandsRefuseTheSameWay) {
   const fs::path v = root_ / "v";
   clb::writeFileAtomic(v / "notes.txt", "keep\n");
-  const Result study = runCli("run latency_study --set study.seeds=1 --set 'study.delays_ms=[0]'" + kShort +
-                              " --out " + v.string());
+  const Result study = runCli("run latency_study --set study.seeds=1 --set 'study.delays_ms=[0]'" +
+                              kShort + " --out " + v.string());
   EXPECT_EQ(study.code, 1) << study.out;
   EXPECT_NE(study.out.find("not a study folder"), std::string::npos) << study.out;
-  const Result exported = runCli("dataset export default" + kCheap + " --duration 0.5 --out " + v.string());
+  const Result exported =
+      runCli("dataset export default" + kCheap + " --duration 0.5 --out " + v.string());
   EXPECT_EQ(exported.code, 1) << exported.out;
   EXPECT_NE(exported.out.find("not a sequence folder"), std::string::npos) << exported.out;
   EXPECT_EQ(clb::readFile(v / "notes.txt"), "keep\n");
@@ -229,7 +242,8 @@ TEST_F(CliOut, OtherCommandsRefuseTheSameWay) {
 }
 
 TEST(CliRun, ANegativeSeedIsAUsageError) {
-  const Result r = runCli("run default --seed -1 --out " + (fs::temp_directory_path() / "clbench_neg_seed").string());
+  const Result r = runCli("run default --seed -1 --out " +
+                          (fs::temp_directory_path() / "clbench_neg_seed").string());
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_NE(r.out.find("--seed"), std::string::npos) << r.out;
   EXPECT_EQ(r.out.find("18446744073709551615"), std::string::npos) << r.out;

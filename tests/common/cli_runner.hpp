@@ -23,7 +23,8 @@ enum class Stderr { kMerged, kSeparate };
 /// Runs `clbench ARGS` through the shell (ARGS may quote), waits, and captures its output.
 inline CommandResult runCli(const std::string& args, Stderr mode = Stderr::kMerged) {
   static int counter = 0;
-  const std::filesystem::path err_file = std::filesystem::temp_directory_path() /
+  const std::filesystem::path err_file =
+      std::filesystem::temp_directory_path() /
       ("clbench_test_" + std::to_string(::getpid()) + "_" + std::to_string(counter++) + ".err");
   const std::string redirect = mode == Stderr::kMerged ? " 2>&1" : " 2>" + err_file.string();
   CommandResult r;

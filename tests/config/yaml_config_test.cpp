@@ -68,7 +68,8 @@ class ConfigTest : public ::testing::Test {
  protected:
   void SetUp() override {
     root_ = fs::temp_directory_path() /
-            ("clbench_config_test_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+            ("clbench_config_test_" +
+             std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
     fs::remove_all(root_);
     fs::create_directories(root_ / "sensors");
     write("sensors/fast.yaml", "name: fast\nrate_hz: 200\n");
@@ -148,13 +149,15 @@ TEST_F(ConfigTest, AbsentFieldsKeepDefaults) {
 TEST_F(ConfigTest, UnknownKeyNamesFileLineAndField) {
   EXPECT_EQ(errorOf("gain: 1\n\nnested:\n  name: x\n  rat_hz: 3\n"),
             "test.yaml:5: field 'nested.rat_hz': unknown key; expected one of: name, rate_hz");
-  EXPECT_NE(errorOf("gainn: 1\n").find("test.yaml:1: field 'gainn': unknown key"), std::string::npos);
+  EXPECT_NE(errorOf("gainn: 1\n").find("test.yaml:1: field 'gainn': unknown key"),
+            std::string::npos);
 }
 
 TEST_F(ConfigTest, WrongTypesAreNamed) {
   EXPECT_EQ(errorOf("gain: fast\n"), "test.yaml:1: field 'gain': expected a number, got 'fast'");
   EXPECT_EQ(errorOf("count: 2.5\n"), "test.yaml:1: field 'count': expected an integer, got '2.5'");
-  EXPECT_EQ(errorOf("enabled: 3\n"), "test.yaml:1: field 'enabled': expected true or false, got '3'");
+  EXPECT_EQ(errorOf("enabled: 3\n"),
+            "test.yaml:1: field 'enabled': expected true or false, got '3'");
   EXPECT_EQ(errorOf("offset: [1, 2]\n"),
             "test.yaml:1: field 'offset': expected a list of 3 numbers, got 2");
   EXPECT_EQ(errorOf("nested: 5\n"), "test.yaml:1: field 'nested': expected a map, got '5'");
@@ -179,7 +182,8 @@ TEST_F(ConfigTest, SyntaxErrorsAndMissingFiles) {
   EXPECT_NE(errorOf("gain: [1, 2\n").find("YAML syntax error"), std::string::npos);
   EXPECT_EQ(errorOf("- 1\n- 2\n"), "test.yaml:1: expected a map of settings, got a list");
   const std::string missing = errorOf("part: slow\n");
-  EXPECT_NE(missing.find("test.yaml:1: field 'part': no sensors config named 'slow'"), std::string::npos);
+  EXPECT_NE(missing.find("test.yaml:1: field 'part': no sensors config named 'slow'"),
+            std::string::npos);
   EXPECT_NE(missing.find("available: fast"), std::string::npos);
   Params p;
   EXPECT_THROW(loadFile(root_ / "nope.yaml", p, options()), ConfigError);
@@ -189,7 +193,8 @@ TEST_F(ConfigTest, PartErrorsNameThePartFile) {
   write("sensors/broken.yaml", "name: b\nrate_hz: -3\n");
   const std::string e = errorOf("part: broken\n");
   EXPECT_NE(e.find("sensors/broken.yaml:2: field 'part.rate_hz': value -3 must be > 0"),
-            std::string::npos) << e;
+            std::string::npos)
+      << e;
 }
 
 TEST_F(ConfigTest, PartsByRelativePath) {
@@ -216,17 +221,20 @@ TEST_F(ConfigTest, OverridesAreTypeChecked) {
   loadText("part: {name: inline}\n", "test.yaml", q, options({"part=fast"}));  // swap a part
   EXPECT_EQ(q.part.name, "fast");
 
-  EXPECT_EQ(errorOf("", {"gain=abc"}), "--set gain=abc: field 'gain': expected a number, got 'abc'");
-  EXPECT_EQ(errorOf("", {"nested.nope=1"}), "--set nested.nope=1: field 'nested.nope': no such field in this config");
+  EXPECT_EQ(errorOf("", {"gain=abc"}),
+            "--set gain=abc: field 'gain': expected a number, got 'abc'");
+  EXPECT_EQ(errorOf("", {"nested.nope=1"}),
+            "--set nested.nope=1: field 'nested.nope': no such field in this config");
   EXPECT_EQ(errorOf("", {"gain"}), "--set gain: expected KEY=VALUE, e.g. imu.update_rate=100");
   EXPECT_EQ(errorOf("", {"count=99"}), "--set count=99: field 'count': value 99 must be [0, 10]");
 }
 
 TEST_F(ConfigTest, SavedYamlLoadsBackToTheSameValues) {
   Params p;
-  loadText("gain: 0.1\nlabel: 'a: b'\ncolor: blue\ntags: [x]\nwaypoints: [[1, 2, 3]]\n"
-           "walls: [{length: 2}]\npart: fast\n",
-           "test.yaml", p, options());
+  loadText(
+      "gain: 0.1\nlabel: 'a: b'\ncolor: blue\ntags: [x]\nwaypoints: [[1, 2, 3]]\n"
+      "walls: [{length: 2}]\npart: fast\n",
+      "test.yaml", p, options());
   p.weights = {1.0 / 3.0, 1e-300, -0.0};
   const std::string yaml = toYaml(p);
   Params back;
@@ -241,10 +249,12 @@ TEST_F(ConfigTest, SavedYamlLoadsBackToTheSameValues) {
 TEST_F(ConfigTest, DescribeListsEveryField) {
   Params p;
   const std::string md = describeMarkdown(rootOf(p));
-  for (const char* key : {"`gain`", "`nested.rate_hz`", "`walls[].surface`", "`part.name`", "`waypoints`"}) {
+  for (const char* key :
+       {"`gain`", "`nested.rate_hz`", "`walls[].surface`", "`part.name`", "`waypoints`"}) {
     EXPECT_NE(md.find(key), std::string::npos) << key;
   }
-  EXPECT_NE(md.find("| `gain` | number | `0.5` | 1/s | >= 0 | feedback gain |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| `gain` | number | `0.5` | 1/s | >= 0 | feedback gain |"), std::string::npos)
+      << md;
   EXPECT_NE(md.find("one of: red, blue"), std::string::npos);
 }
 
@@ -268,9 +278,12 @@ TEST_F(ConfigTest, PartFilesLoadOnTheirOwn) {
 // Issue 28: numbers must be finite in every floating field (scalars, lists, rows), from
 // a file and from --set alike.
 TEST_F(ConfigTest, NonFiniteNumbersAreRejectedInEveryFloatingField) {
-  EXPECT_EQ(errorOf("gain: .inf\n"), "test.yaml:1: field 'gain': value .inf must be a finite number");
-  EXPECT_EQ(errorOf("gain: -.inf\n"), "test.yaml:1: field 'gain': value -.inf must be a finite number");
-  EXPECT_EQ(errorOf("gain: .nan\n"), "test.yaml:1: field 'gain': value .nan must be a finite number");
+  EXPECT_EQ(errorOf("gain: .inf\n"),
+            "test.yaml:1: field 'gain': value .inf must be a finite number");
+  EXPECT_EQ(errorOf("gain: -.inf\n"),
+            "test.yaml:1: field 'gain': value -.inf must be a finite number");
+  EXPECT_EQ(errorOf("gain: .nan\n"),
+            "test.yaml:1: field 'gain': value .nan must be a finite number");
   EXPECT_EQ(errorOf("nested:\n  rate_hz: inf\n"),
             "test.yaml:2: field 'nested.rate_hz': value inf must be a finite number");
   EXPECT_EQ(errorOf("gain: 1e999\n"), "test.yaml:1: field 'gain': expected a number, got '1e999'");
@@ -282,7 +295,8 @@ TEST_F(ConfigTest, NonFiniteNumbersAreRejectedInEveryFloatingField) {
             "test.yaml:3: field 'waypoints': row 1: item 0 = .inf must be a finite number");
   EXPECT_EQ(errorOf("walls:\n  - {length: .inf}\n"),
             "test.yaml:2: field 'walls[0].length': value .inf must be a finite number");
-  EXPECT_EQ(errorOf("", {"gain=-inf"}), "--set gain=-inf: field 'gain': value -inf must be a finite number");
+  EXPECT_EQ(errorOf("", {"gain=-inf"}),
+            "--set gain=-inf: field 'gain': value -inf must be a finite number");
   EXPECT_EQ(errorOf("", {"waypoints=[[1e300, 0, 0], [nan, 0, 0]]"}),
             "--set waypoints=[[1e300, 0, 0], [nan, 0, 0]]: field 'waypoints': row 1: item 0 = nan "
             "must be a finite number");
@@ -312,8 +326,11 @@ TEST_F(ConfigTest, DuplicateKeysAreRejectedWithTheirLine) {
             "test.yaml:2: field 'walls[0].length': duplicate key (first given on line 2)");
   write("sensors/twice.yaml", "name: t\nrate_hz: 1\n\nrate_hz: 2\n");
   const std::string part = errorOf("part: twice\n");
-  EXPECT_NE(part.find("sensors/twice.yaml:4: field 'part.rate_hz': duplicate key (first given on line 2)"),
-            std::string::npos) << part;
+  EXPECT_NE(
+      part.find(
+          "sensors/twice.yaml:4: field 'part.rate_hz': duplicate key (first given on line 2)"),
+      std::string::npos)
+      << part;
   EXPECT_EQ(errorOf("", {"nested={name: a, name: b}"}),
             "--set nested={name: a, name: b}: field 'nested.name': duplicate key");
 }
@@ -363,7 +380,8 @@ TEST_F(ConfigTest, RequireMayNameAFieldOfANestedStruct) {
   };
   const std::string from_file = error("inner: quick\n", {});
   EXPECT_NE(from_file.find("sensors/quick.yaml:3: field 'inner.rate_hz': must not exceed limit_hz"),
-            std::string::npos) << from_file;
+            std::string::npos)
+      << from_file;
   EXPECT_EQ(error("inner: quick\n", {"inner.rate_hz=200"}),
             "--set inner.rate_hz=200: field 'inner.rate_hz': must not exceed limit_hz");
   EXPECT_EQ(error("inner: quick\n", {"inner.rate_hz=20"}), "");

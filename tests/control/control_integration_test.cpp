@@ -75,7 +75,9 @@ TEST(ControlIntegration, InitialOffsetDecaysAtEverySpeed) {
 
 // ---------------------------------------------------------------- the CLI
 using Result = clb::testing::CommandResult;
-Result run(const std::string& args) { return clb::testing::runCli(args, clb::testing::Stderr::kSeparate); }
+Result run(const std::string& args) {
+  return clb::testing::runCli(args, clb::testing::Stderr::kSeparate);
+}
 
 int lineCount(const std::string& s) {
   return static_cast<int>(std::count(s.begin(), s.end(), '\n'));

@@ -50,9 +50,10 @@ TEST_F(OutputFiles, ALockHasOneHolderAndIsRemovedWithIt) {
       FileLock second(lock_file, "out");
       FAIL() << "a second holder";
     } catch (const FileError& e) {
-      EXPECT_NE(std::string(e.what()).find("out: is being written by another clbench process (pid " +
-                                           std::to_string(::getpid()) + ")"),
-                std::string::npos)
+      EXPECT_NE(
+          std::string(e.what()).find("out: is being written by another clbench process (pid " +
+                                     std::to_string(::getpid()) + ")"),
+          std::string::npos)
           << e.what();
     }
   }
@@ -71,7 +72,8 @@ TEST_F(OutputFiles, AnOutputIsWrittenWholeIntoANewFolder) {
     out.commit();
   }
   EXPECT_EQ(entries(target), std::vector<std::string>{"summary.json"});
-  EXPECT_EQ(entries(target.parent_path()), std::vector<std::string>{"run"});  // no lock, no staging left
+  EXPECT_EQ(entries(target.parent_path()),
+            std::vector<std::string>{"run"});  // no lock, no staging left
 }
 
 TEST_F(OutputFiles, AFailedCommandLeavesNothingBehind) {
@@ -93,7 +95,8 @@ TEST_F(OutputFiles, AnEarlierOutputIsReplacedWholeAndAForeignOneOnlyWithForce) {
     writeFileAtomic(out.staging() / "summary.json", "new\n");
     out.commit();
   }
-  EXPECT_EQ(entries(target), std::vector<std::string>{"summary.json"});  // not merged with the old files
+  EXPECT_EQ(entries(target),
+            std::vector<std::string>{"summary.json"});  // not merged with the old files
   EXPECT_EQ(readFile(target / "summary.json"), "new\n");
   EXPECT_EQ(entries(root_), std::vector<std::string>{"run"});
 
@@ -113,8 +116,10 @@ TEST_F(OutputFiles, NeverTheWorkingDirectoryItsParentsTheRootOrANonDirectory) {
   const fs::path work = root_ / "work";
   writeFileAtomic(work / "keep.txt", "keep\n");
   fs::current_path(work);
-  for (const fs::path& target : {fs::path("."), fs::path("./"), fs::path(".."), root_, fs::path("/")}) {
-    EXPECT_THROW(OutputDirectory(target, "run directory", nullptr, /*force=*/true), FileError) << target;
+  for (const fs::path& target :
+       {fs::path("."), fs::path("./"), fs::path(".."), root_, fs::path("/")}) {
+    EXPECT_THROW(OutputDirectory(target, "run directory", nullptr, /*force=*/true), FileError)
+        << target;
   }
   EXPECT_THROW(OutputDirectory(work / "keep.txt", "run directory", nullptr, true), FileError);
   fs::create_symlink(work, root_ / "link");
@@ -144,7 +149,8 @@ TEST_F(OutputFiles, AFileWriteNamesAFileAndLeavesNoFolderWhenItFails) {
   EXPECT_FALSE(fs::exists(root_ / "new"));
   fs::create_directories(root_ / "dir");
   EXPECT_THROW(writeFileAtomic(root_ / "a" / "b" / ".." / "..", "x"), FileError);
-  EXPECT_THROW(writeFileAtomic(root_ / "dir", "x"), FileError);  // a folder is not overwritten by a file
+  EXPECT_THROW(writeFileAtomic(root_ / "dir", "x"),
+               FileError);  // a folder is not overwritten by a file
   EXPECT_EQ(entries(root_), std::vector<std::string>{"dir"});
 }
 

@@ -51,7 +51,8 @@ TEST_F(GeometryProperty, RightJacobianMatchesNumericDerivative) {
     for (int i = 0; i < 3; ++i) {
       const Vec3 d = Vec3::Unit(i) * h;
       numeric.col(i) = (logSO3(expSO3(phi).transpose() * expSO3(phi + d)) -
-                        logSO3(expSO3(phi).transpose() * expSO3(phi - d))) / (2 * h);
+                        logSO3(expSO3(phi).transpose() * expSO3(phi - d))) /
+                       (2 * h);
     }
     EXPECT_NEAR((rightJacobianSO3(phi) - numeric).norm(), 0.0, 1e-7) << phi.transpose();
     EXPECT_NEAR((rightJacobianInvSO3(phi) * rightJacobianSO3(phi) - Mat3::Identity()).norm(), 0.0,
@@ -119,7 +120,8 @@ TEST(Geometry, Pose2GroupLaws) {
 }
 
 TEST(Geometry, ExpLogSE2RoundTrip) {
-  for (const Vec3& twist : {Vec3(1, 0, 0), Vec3(0.5, 0.2, 1.2), Vec3(-1, 2, -2.5), Vec3(1, 1, 1e-12)}) {
+  for (const Vec3& twist :
+       {Vec3(1, 0, 0), Vec3(0.5, 0.2, 1.2), Vec3(-1, 2, -2.5), Vec3(1, 1, 1e-12)}) {
     const Vec3 back = logSE2(expSE2(twist));
     EXPECT_NEAR((back - twist).norm(), 0.0, 1e-9);
   }

@@ -26,7 +26,7 @@ TEST(RandomStreams, PinnedValuesDoNotDependOnThePlatform) {
   // golden values: a change here changes every recorded episode
   EXPECT_EQ(first, 14665867594311307488ULL);
   EXPECT_DOUBLE_EQ(rng.gaussian(), 0.31472382187584486);
-  EXPECT_EQ(stableHash(""), 0xcbf29ce484222325ULL);  // FNV-1a offset basis
+  EXPECT_EQ(stableHash(""), 0xcbf29ce484222325ULL);   // FNV-1a offset basis
   EXPECT_EQ(stableHash("a"), 0xaf63dc4c8601ec8cULL);  // FNV-1a reference value
 }
 
@@ -48,7 +48,11 @@ TEST(RandomStreams, DifferentNamesAndSeedsAreIndependent) {
   const int n = 20000;
   for (int i = 0; i < n; ++i) {
     const double x = a.uniform(), y = b.uniform();
-    sab += x * y; sa += x; sb += y; saa += x * x; sbb += y * y;
+    sab += x * y;
+    sa += x;
+    sb += y;
+    saa += x * x;
+    sbb += y * y;
   }
   const double cov = sab / n - (sa / n) * (sb / n);
   const double corr = cov / std::sqrt((saa / n - sa * sa / n / n) * (sbb / n - sb * sb / n / n));
@@ -64,7 +68,9 @@ TEST(Rng, UniformAndGaussianMoments) {
     umin = std::min(umin, u);
     umax = std::max(umax, u);
     const double g = rng.gaussian();
-    sum += g; sum2 += g * g; sum4 += g * g * g * g;
+    sum += g;
+    sum2 += g * g;
+    sum4 += g * g * g * g;
   }
   EXPECT_GE(umin, 0.0);
   EXPECT_LT(umax, 1.0);

@@ -46,24 +46,30 @@ TEST(Docs, EveryPathAPageNamesExists) {
     if (e.path().extension() == ".md") pages.push_back(e.path());
   }
   // `include/...`, `src/...` and the other top-level folders in code spans, and relative links
-  const std::regex code_path(R"(`((?:include|src|apps|assets|configs|tests|docs|scripts|cmake|\.ci)/[^`\s:]*)[^`]*`)");
+  const std::regex code_path(
+      R"(`((?:include|src|apps|assets|configs|tests|docs|scripts|cmake|\.ci)/[^`\s:]*)[^`]*`)");
   const std::regex link(R"(\]\(([^)#\s]+)[^)]*\))");
   int checked = 0;
   for (const fs::path& page : pages) {
     const std::string text = clb::readFile(page);
     const std::string name = fs::relative(page, root).string();
-    for (auto it = std::sregex_iterator(text.begin(), text.end(), code_path); it != std::sregex_iterator(); ++it) {
+    for (auto it = std::sregex_iterator(text.begin(), text.end(), code_path);
+         it != std::sregex_iterator(); ++it) {
       std::string path = (*it)[1].str();
-      while (!path.empty() && (path.back() == '.' || path.back() == ',' || path.back() == ')')) path.pop_back();
+      while (!path.empty() && (path.back() == '.' || path.back() == ',' || path.back() == ')'))
+        path.pop_back();
       if (isPlaceholder(path)) continue;
       ++checked;
-      EXPECT_TRUE(fs::exists(root / path)) << name << " names `" << path << "`, which does not exist";
+      EXPECT_TRUE(fs::exists(root / path))
+          << name << " names `" << path << "`, which does not exist";
     }
-    for (auto it = std::sregex_iterator(text.begin(), text.end(), link); it != std::sregex_iterator(); ++it) {
+    for (auto it = std::sregex_iterator(text.begin(), text.end(), link);
+         it != std::sregex_iterator(); ++it) {
       const std::string target = (*it)[1].str();
       if (target.find("://") != std::string::npos || target.rfind("mailto:", 0) == 0) continue;
       ++checked;
-      EXPECT_TRUE(fs::exists(page.parent_path() / target)) << name << " links to " << target << ", which does not exist";
+      EXPECT_TRUE(fs::exists(page.parent_path() / target))
+          << name << " links to " << target << ", which does not exist";
     }
   }
   EXPECT_GT(checked, 100) << "the pages name few paths: is the pattern still right?";

@@ -19,8 +19,7 @@ std::string runCommand(const std::string& args, int& status) {
 
 TEST(BenchDynamics, PrintsOneJsonLineWithTheRealTimeFactor) {
   int status = -1;
-  const std::string out =
-      runCommand("bench dynamics --duration 2", status);
+  const std::string out = runCommand("bench dynamics --duration 2", status);
   ASSERT_EQ(status, 0) << out;
   ASSERT_EQ(out.find('\n'), out.size() - 1) << "one line expected: " << out;
   const nlohmann::json j = nlohmann::json::parse(out);

@@ -40,7 +40,8 @@ TEST(FusedPoseEstimator, AWorldCorrectionIsPredictedAtOnceAndAppliedOnDelivery) 
   ScriptedEstimator e(context);
   e.initialize(InitialState{});
   const double g = context.gravity;
-  for (int k = 1; k <= 40; ++k) e.addImu(sensors::ImuSample{fromSeconds(0.005 * k), Vec3::Zero(), Vec3(0, 0, g)});
+  for (int k = 1; k <= 40; ++k)
+    e.addImu(sensors::ImuSample{fromSeconds(0.005 * k), Vec3::Zero(), Vec3(0, 0, g)});
   NoMark mark;
   // frame 1 measures the body where it is (the origin), in the old world frame, and moves
   // the world: the corrected world has the body at C * old

@@ -131,8 +131,10 @@ TEST(FusionFilterNees, AverageNeesLiesInTheChiSquareBounds) {
     grand9 += avg9 / static_cast<double>(times);
     if (avg < lo15 || avg > hi15) ++outside;
   }
-  std::printf("run-averaged NEES15 bounds [%.2f, %.2f]: %d of %zu times outside; "
-              "mean NEES15 %.3f, NEES9 %.3f\n", lo15, hi15, outside, times, grand15, grand9);
+  std::printf(
+      "run-averaged NEES15 bounds [%.2f, %.2f]: %d of %zu times outside; "
+      "mean NEES15 %.3f, NEES9 %.3f\n",
+      lo15, hi15, outside, times, grand15, grand9);
   // a consistent filter leaves each time outside with probability 0.05; more than 7 of the
   // 40 outside happens with probability 0.07 % (binomial)
   ASSERT_EQ(times, 40u);

@@ -16,7 +16,8 @@ constexpr double kG = 9.8;
 struct Circle {
   double r = 2.0, w = 0.5;
   SE3 pose(double t) const {
-    return makeSE3(rotationFromYaw(w * t + kPi / 2), Vec3(r * std::cos(w * t), r * std::sin(w * t), 0.0));
+    return makeSE3(rotationFromYaw(w * t + kPi / 2),
+                   Vec3(r * std::cos(w * t), r * std::sin(w * t), 0.0));
   }
   Vec3 velocity(double t) const { return r * w * Vec3(-std::sin(w * t), std::cos(w * t), 0.0); }
   Vec3 gyro() const { return Vec3(0, 0, w); }
@@ -203,7 +204,8 @@ TEST(FusionFilter, RejectsMeasurementsOutsideTheHistory) {
   EXPECT_EQ(f.addPose(fromSeconds(1.9), SE3::Identity()), MeasurementOutcome::kApplied);
   // a pending pose is applied when the IMU passes its stamp: this one pulls the
   // position toward x = 1, so the state moves once the next sample arrives
-  EXPECT_EQ(f.addPose(fromSeconds(2.015), makeSE3(Mat3::Identity(), Vec3(1, 0, 0))), MeasurementOutcome::kPending);
+  EXPECT_EQ(f.addPose(fromSeconds(2.015), makeSE3(Mat3::Identity(), Vec3(1, 0, 0))),
+            MeasurementOutcome::kPending);
   const double x_before = f.state().p_w.x();
   f.addImu(fromSeconds(2.01), Vec3::Zero(), Vec3(0, 0, kG));
   EXPECT_DOUBLE_EQ(f.state().p_w.x(), x_before);  // 2.015 not reached yet

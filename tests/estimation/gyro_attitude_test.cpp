@@ -24,7 +24,9 @@ TEST(GyroAttitude, IntegratesAConstantRateExactlyWithTheStartBiasRemoved) {
   for (int k = 1; k <= 2000; ++k) g.addGyro(k * kPeriod, rate + bias);  // 10 s
   const auto expected = [&](TimeNs t) { return Mat3(R0 * expSO3(rate * toSeconds(t))); };
   EXPECT_LT(angleBetween(g.at(2000 * kPeriod), expected(2000 * kPeriod)), 1e-9);
-  EXPECT_LT(angleBetween(g.at(1999 * kPeriod + kPeriod / 2), expected(1999 * kPeriod + kPeriod / 2)), 1e-9);  // between readings
+  EXPECT_LT(
+      angleBetween(g.at(1999 * kPeriod + kPeriod / 2), expected(1999 * kPeriod + kPeriod / 2)),
+      1e-9);  // between readings
   EXPECT_LT(angleBetween(g.at(2010 * kPeriod), expected(2010 * kPeriod)), 1e-9);  // past the newest
   g.addGyro(2000 * kPeriod, Vec3(5.0, 0.0, 0.0));  // not after the newest: ignored
   EXPECT_LT(angleBetween(g.at(2000 * kPeriod), expected(2000 * kPeriod)), 1e-9);

@@ -24,10 +24,11 @@ struct StartPhase {
 };
 
 StartPhase startPhase(const std::string& start_motion) {
-  const Experiment e = loadExperiment("default",
-                                      {"estimator=delayed_truth", "latency=constant_30ms", "mode=closed",
-                                       "estimator.start_duration_s=2", "estimator.start_motion=" + start_motion},
-                                      kConfigs);
+  const Experiment e =
+      loadExperiment("default",
+                     {"estimator=delayed_truth", "latency=constant_30ms", "mode=closed",
+                      "estimator.start_duration_s=2", "estimator.start_motion=" + start_motion},
+                     kConfigs);
   const EpisodeRecord r = runEpisode(e, {.progress = false, .stop_ns = fromSeconds(4.0)});
   StartPhase out{r.start_motion, 0.0, 0.0, r.failure};
   if (r.actual.empty()) return out;
@@ -35,7 +36,8 @@ StartPhase startPhase(const std::string& start_motion) {
   // pose the robot was placed at
   const Vec3& start = e.trajectory.start_pose_world;  // x, y, yaw_deg
   const SE3& first = r.actual.front().T_w_b;
-  out.moved_m = std::hypot(first.translation().x() - start.x(), first.translation().y() - start.y());
+  out.moved_m =
+      std::hypot(first.translation().x() - start.x(), first.translation().y() - start.y());
   const double yaw = std::atan2(first.linear()(1, 0), first.linear()(0, 0));
   out.turned_rad = std::abs(std::remainder(yaw - degToRad(start.z()), 2.0 * kPi));
   return out;

@@ -270,9 +270,7 @@ class DamagedEuroc : public ::testing::Test {
   fs::path dir_, imu_csv_;
 };
 
-TEST_F(DamagedEuroc, TheUndamagedSequenceReads) {
-  EXPECT_EQ(readError(), "no error");
-}
+TEST_F(DamagedEuroc, TheUndamagedSequenceReads) { EXPECT_EQ(readError(), "no error"); }
 
 TEST_F(DamagedEuroc, EmptyOrHeaderOnlyImuFileIsRefused) {
   writeFileAtomic(imu_csv_, "");

@@ -205,11 +205,16 @@ TEST_F(EvalCli, RealShapedFilesWithRepeatedStampsGiveEvosFigure) {
          "q_RS_z [],v_RS_R_x [m s^-1],v_RS_R_y [m s^-1],v_RS_R_z [m s^-1],b_w_RS_S_x [rad s^-1],"
          "b_w_RS_S_y [rad s^-1],b_w_RS_S_z [rad s^-1],b_a_RS_S_x [m s^-2],b_a_RS_S_y [m s^-2],"
          "b_a_RS_S_z [m s^-2]\n"
-      << "1500000000000000000,0.000000,0.000000,0.000000,0.600000,0.000000,0.000000,0.800000" << tail
-      << "1500000000010000000,1.000000,0.000000,0.000000,0.600000,0.000000,0.000000,0.800000" << tail
-      << "1500000000010000000,5.000000,0.000000,0.000000,0.600000,0.000000,0.000000,0.800000" << tail
-      << "1500000000020000000,2.000000,0.000000,0.000000,0.600000,0.000000,0.000000,0.800000" << tail
-      << "1500000000030000000,3.000000,0.000000,0.000000,0.600000,0.000000,0.000000,0.800000" << tail
+      << "1500000000000000000,0.000000,0.000000,0.000000,0.600000,0.000000,0.000000,0.800000"
+      << tail
+      << "1500000000010000000,1.000000,0.000000,0.000000,0.600000,0.000000,0.000000,0.800000"
+      << tail
+      << "1500000000010000000,5.000000,0.000000,0.000000,0.600000,0.000000,0.000000,0.800000"
+      << tail
+      << "1500000000020000000,2.000000,0.000000,0.000000,0.600000,0.000000,0.000000,0.800000"
+      << tail
+      << "1500000000030000000,3.000000,0.000000,0.000000,0.600000,0.000000,0.000000,0.800000"
+      << tail
       << "1500000000040000000,4.000000,0.000000,0.000000,0.600000,0.000000,0.000000,0.800000"
       << tail;
   const fs::path est = dir_ / "CameraTrajectory.txt";
@@ -218,9 +223,11 @@ TEST_F(EvalCli, RealShapedFilesWithRepeatedStampsGiveEvosFigure) {
       << "1500000000.000000 0.0000000 0.1000000 0.0000000 0.0000000 0.0000000 0.8000000 0.6000000\n"
       << "1500000000.004000 0.3000000 0.0000000 0.0000000 0.0000000 0.0000000 0.8000000 0.6000000\n"
       << "1500000000.010000 1.0000000 0.0000000 0.2000000 0.0000000 0.0000000 0.8000000 0.6000000\n"
-      << "1500000000.010000 1.0000000 0.0000000 -0.2000000 0.0000000 0.0000000 0.8000000 0.6000000\n"
+      << "1500000000.010000 1.0000000 0.0000000 -0.2000000 0.0000000 0.0000000 0.8000000 "
+         "0.6000000\n"
       << "1500000000.027000 3.0000000 0.0000000 0.4000000 0.0000000 0.0000000 0.8000000 0.6000000\n"
-      << "1500000000.055500 9.0000000 9.0000000 9.0000000 0.0000000 0.0000000 0.8000000 0.6000000\n";
+      << "1500000000.055500 9.0000000 9.0000000 9.0000000 0.0000000 0.0000000 0.8000000 "
+         "0.6000000\n";
 
   // Six poses each, so (as evo does with equally long files) each estimate pose takes the
   // nearest reference stamp within evo's default 0.01 s:
@@ -268,8 +275,8 @@ TEST_F(EvalCli, RealShapedFilesWithRepeatedStampsGiveEvosFigure) {
   const json g = evalJson("--ref " + tum_gt.string() + " --est " + est.string() + " --align none");
   EXPECT_EQ(g["association"]["pairs"], 3);
   EXPECT_EQ(g["association"]["unpaired_estimate_poses"], 3);
-  EXPECT_NEAR(g["ate"]["translation_m"]["rmse"].get<double>(),
-              std::sqrt((0.01 + 0.04 + 0.16) / 3), 1e-9);
+  EXPECT_NEAR(g["ate"]["translation_m"]["rmse"].get<double>(), std::sqrt((0.01 + 0.04 + 0.16) / 3),
+              1e-9);
 
   // KITTI poses (%e, no stamps) pair by index over the shorter file
   const fs::path k_ref = dir_ / "00.txt";
@@ -289,8 +296,7 @@ TEST_F(EvalCli, RealShapedFilesWithRepeatedStampsGiveEvosFigure) {
   const json k = evalJson("--ref " + k_ref.string() + " --est " + k_est.string() + " --align none");
   EXPECT_EQ(k["association"]["by"], "index");
   EXPECT_EQ(k["association"]["pairs"], 2);
-  EXPECT_NEAR(k["ate"]["translation_m"]["rmse"].get<double>(), std::sqrt((0.09 + 0.16) / 2),
-              1e-9);
+  EXPECT_NEAR(k["ate"]["translation_m"]["rmse"].get<double>(), std::sqrt((0.09 + 0.16) / 2), 1e-9);
 }
 
 }  // namespace

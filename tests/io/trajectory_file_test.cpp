@@ -106,9 +106,8 @@ TEST(TrajectoryFile, MalformedInputNamesFileAndLine) {
 class CapturedLog {
  public:
   CapturedLog()
-      : previous_(log::setSink([this](log::Level, std::string_view text) {
-          lines_.emplace_back(text);
-        })) {}
+      : previous_(log::setSink(
+            [this](log::Level, std::string_view text) { lines_.emplace_back(text); })) {}
   ~CapturedLog() { log::setSink(previous_); }
   const std::vector<std::string>& lines() const { return lines_; }
 
@@ -129,14 +128,10 @@ TEST(TrajectoryFile, EurocGroundTruthWithRepeatedStampsIsReadWithOneWarning) {
       "s^-1], b_w_RS_S_y [rad s^-1], b_w_RS_S_z [rad s^-1], b_a_RS_S_x [m s^-2], b_a_RS_S_y [m "
       "s^-2], b_a_RS_S_z [m s^-2]\n"
       "1500000000000000000,1.250000,-0.500000,0.800000,0.600000,0.000000,0.000000,0.800000" +
-      tail +
-      "1500000000005000000,1.250500,-0.500200,0.800100,0.600000,0.000000,0.000000,0.800000" +
-      tail +
-      "1500000000005000000,1.251000,-0.500400,0.800200,0.600000,0.000000,0.000000,0.800000" +
-      tail +
-      "1500000000005000000,1.251500,-0.500600,0.800300,0.600000,0.000000,0.000000,0.800000" +
-      tail +
-      "1500000000010000000,1.252000,-0.500800,0.800400,0.600000,0.000000,0.000000,0.800000" +
+      tail + "1500000000005000000,1.250500,-0.500200,0.800100,0.600000,0.000000,0.000000,0.800000" +
+      tail + "1500000000005000000,1.251000,-0.500400,0.800200,0.600000,0.000000,0.000000,0.800000" +
+      tail + "1500000000005000000,1.251500,-0.500600,0.800300,0.600000,0.000000,0.000000,0.800000" +
+      tail + "1500000000010000000,1.252000,-0.500800,0.800400,0.600000,0.000000,0.000000,0.800000" +
       tail;
   CapturedLog log;
   const Trajectory t = parseEurocTrajectory(text, "gt.csv");
@@ -160,7 +155,8 @@ TEST(TrajectoryFile, EurocGroundTruthWithRepeatedStampsIsReadWithOneWarning) {
 TEST(TrajectoryFile, TextLayoutsOfRealFilesAreRead) {
   const std::string bom = "\xEF\xBB\xBF";
   const std::string tum =
-      bom + "# ground truth trajectory\n# timestamp tx ty tz qx qy qz qw\n"
+      bom +
+      "# ground truth trajectory\n# timestamp tx ty tz qx qy qz qw\n"
       "1500000000.1000 0.5000 -1.2500 0.9000 0.0000 0.0000 0.6000 0.8000\r\n"
       "1500000000.1000\t0.5010\t-1.2490\t0.9000\t0.0000\t0.0000\t0.6000\t0.8000\r\n"
       "  # an indented comment\n"
@@ -179,8 +175,9 @@ TEST(TrajectoryFile, TextLayoutsOfRealFilesAreRead) {
             std::string::npos)
       << log.lines()[0];
   // a EuRoC file behind a byte-order mark, header and all
-  const std::string euroc = bom + "#timestamp [ns],p_RS_R_x [m],p_RS_R_y [m],p_RS_R_z [m],"
-                                  "q_RS_w [],q_RS_x [],q_RS_y [],q_RS_z []\n100,1,2,3,1,0,0,0\n";
+  const std::string euroc = bom +
+                            "#timestamp [ns],p_RS_R_x [m],p_RS_R_y [m],p_RS_R_z [m],"
+                            "q_RS_w [],q_RS_x [],q_RS_y [],q_RS_z []\n100,1,2,3,1,0,0,0\n";
   EXPECT_EQ(detectTrajectoryFormat(euroc, "e.csv"), TrajectoryFormat::kEuroc);
   EXPECT_EQ(parseEurocTrajectory(euroc, "e.csv").size(), 1u);
   // KITTI poses written with %e, 12 per line, no stamps

@@ -121,7 +121,8 @@ TEST(Alignment, RejectsDegenerateInputs) {
   EXPECT_NO_THROW(align(ref, ref, identityPairs(2), Alignment::kPosYaw));
 
   Trajectory straight;  // collinear positions leave the rotation about the line free
-  for (int i = 0; i < 20; ++i) straight.push_back({i, makeSE3(Mat3::Identity(), Vec3(0.1 * i, 0.2 * i, 0))});
+  for (int i = 0; i < 20; ++i)
+    straight.push_back({i, makeSE3(Mat3::Identity(), Vec3(0.1 * i, 0.2 * i, 0))});
   try {
     align(straight, straight, identityPairs(straight.size()), Alignment::kSE3);
     FAIL() << "no exception";
@@ -131,7 +132,8 @@ TEST(Alignment, RejectsDegenerateInputs) {
   // a straight line still fixes the yaw
   EXPECT_NO_THROW(align(straight, straight, identityPairs(straight.size()), Alignment::kPosYaw));
   Trajectory vertical;  // no horizontal spread: the yaw is free
-  for (int i = 0; i < 20; ++i) vertical.push_back({i, makeSE3(Mat3::Identity(), Vec3(0, 0, 0.1 * i))});
+  for (int i = 0; i < 20; ++i)
+    vertical.push_back({i, makeSE3(Mat3::Identity(), Vec3(0, 0, 0.1 * i))});
   EXPECT_THROW(align(vertical, vertical, identityPairs(vertical.size()), Alignment::kPosYaw),
                InvalidArgument);
   Association out_of_range = identityPairs(3);

@@ -12,7 +12,8 @@ namespace {
 // a straight path along x; 0.125 m steps keep the travelled distances exact
 Trajectory straight(int n) {
   Trajectory t;
-  for (int i = 0; i < n; ++i) t.push_back({i * 10 * kNsPerMs, makeSE3(Mat3::Identity(), Vec3(0.125 * i, 0, 0))});
+  for (int i = 0; i < n; ++i)
+    t.push_back({i * 10 * kNsPerMs, makeSE3(Mat3::Identity(), Vec3(0.125 * i, 0, 0))});
   return t;
 }
 
@@ -54,7 +55,8 @@ TEST(RelativeError, IgnoresARigidOffsetOfTheEstimate) {
   Trajectory ref;
   for (int i = 0; i < 300; ++i) {
     const double s = 0.02 * i;
-    ref.push_back({i * kNsPerMs, makeSE3(rotationFromYaw(s + kPi / 2), Vec3(3 * std::cos(s), 3 * std::sin(s), 0))});
+    ref.push_back({i * kNsPerMs, makeSE3(rotationFromYaw(s + kPi / 2),
+                                         Vec3(3 * std::cos(s), 3 * std::sin(s), 0))});
   }
   const SE3 offset = makeSE3(rotationFromRollPitchYaw(0.1, 0.2, 1.0), Vec3(5, -1, 2));
   Trajectory est = ref;

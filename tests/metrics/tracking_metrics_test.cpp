@@ -7,7 +7,8 @@ namespace {
 
 Trajectory line(TimeNs dt_ns, int n, double y_offset, TimeNs t0 = 0) {
   Trajectory t;
-  for (int i = 0; i < n; ++i) t.push_back({t0 + i * dt_ns, makeSE3(Mat3::Identity(), Vec3(0.1 * i, y_offset, 0))});
+  for (int i = 0; i < n; ++i)
+    t.push_back({t0 + i * dt_ns, makeSE3(Mat3::Identity(), Vec3(0.1 * i, y_offset, 0))});
   return t;
 }
 
@@ -61,9 +62,9 @@ TEST(TrackingMetrics, TiesAndRepeatedStampsGoToTheFirstPoseAsNumpysArgmin) {
   EXPECT_EQ(b.pairs, (Pairs{{0, 1}, {1, 3}}));
   EXPECT_EQ(b.unmatched, 3u);
   // stamps far apart (no overflow in the difference)
-  EXPECT_EQ(associate(at({-9'000'000'000'000'000'000}), at({9'000'000'000'000'000'000}), 1)
-                .pairs.size(),
-            0u);
+  EXPECT_EQ(
+      associate(at({-9'000'000'000'000'000'000}), at({9'000'000'000'000'000'000}), 1).pairs.size(),
+      0u);
 }
 
 TEST(TrackingMetrics, RmseOfAConstantOffset) {

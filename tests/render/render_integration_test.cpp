@@ -45,28 +45,31 @@ TEST(OfficeTexture, OrbFeaturesPerLeftFrameAlongTheSixTrajectories) {
     std::vector<int> counts;
     Rng rng(stableHash(name));
     for (std::size_t i = 0; i < poses.size(); i += 2) {
-      const SE3 T_w_c = basePoseOnFloor(poses[i].x, poses[i].y, poses[i].theta) * defaultLeftCameraMount();
+      const SE3 T_w_c =
+          basePoseOnFloor(poses[i].x, poses[i].y, poses[i].theta) * defaultLeftCameraMount();
       Image8 img;
       renderer.render(T_w_c, rng(), img, nullptr);
       const cv::Mat mat(img.height, img.width, CV_8UC1, img.pixels.data());
       std::vector<cv::KeyPoint> keypoints;
       orb->detect(mat, keypoints);
       counts.push_back(static_cast<int>(keypoints.size()));
-      EXPECT_GE(counts.back(), 30) << name << " pose " << i << " at " << poses[i].x << ", " << poses[i].y
-                                   << ", yaw " << radToDeg(poses[i].theta);
+      EXPECT_GE(counts.back(), 30) << name << " pose " << i << " at " << poses[i].x << ", "
+                                   << poses[i].y << ", yaw " << radToDeg(poses[i].theta);
     }
     std::vector<int> sorted = counts;
     std::sort(sorted.begin(), sorted.end());
     const int median = sorted[sorted.size() / 2];
-    std::printf("ORB %s: frames %zu min %d p10 %d median %d p90 %d max %d\n", name.c_str(), sorted.size(),
-                sorted.front(), sorted[sorted.size() / 10], median, sorted[sorted.size() * 9 / 10], sorted.back());
+    std::printf("ORB %s: frames %zu min %d p10 %d median %d p90 %d max %d\n", name.c_str(),
+                sorted.size(), sorted.front(), sorted[sorted.size() / 10], median,
+                sorted[sorted.size() * 9 / 10], sorted.back());
     EXPECT_GE(median, 100) << name;
     EXPECT_LE(median, 300) << name;
     all.insert(all.end(), counts.begin(), counts.end());
   }
   std::sort(all.begin(), all.end());
-  std::printf("ORB all: frames %zu min %d p10 %d median %d p90 %d max %d\n", all.size(), all.front(),
-              all[all.size() / 10], all[all.size() / 2], all[all.size() * 9 / 10], all.back());
+  std::printf("ORB all: frames %zu min %d p10 %d median %d p90 %d max %d\n", all.size(),
+              all.front(), all[all.size() / 10], all[all.size() / 2], all[all.size() * 9 / 10],
+              all.back());
   EXPECT_GE(all[all.size() / 2], 100);
   EXPECT_LE(all[all.size() / 2], 300);
   EXPECT_EQ(renderer.stats().embree_errors, 0u);
@@ -89,15 +92,13 @@ TEST(RenderCli, WritesLeftRightAndDepth) {
   EXPECT_NEAR(depth.at<std::uint16_t>(479, 376), 450, 5);
   EXPECT_NE(cv::norm(left, right, cv::NORM_L1), 0.0);
   // bad pose text is a usage error
-  EXPECT_NE(run("render --pose 1,2 --out " + out.string()).find("usage error"),
-            std::string::npos);
+  EXPECT_NE(run("render --pose 1,2 --out " + out.string()).find("usage error"), std::string::npos);
 }
 
 TEST(WorldCli, DrawsTheFloorPlanWithATrajectory) {
   const fs::path out = fs::path(CLBENCH_BINARY_DIR) / "test_world_map.png";
   fs::remove(out);
-  const std::string log =
-      run("world map --world office --trajectory m1 --out " + out.string());
+  const std::string log = run("world map --world office --trajectory m1 --out " + out.string());
   const cv::Mat map = cv::imread(out.string(), cv::IMREAD_COLOR);
   ASSERT_FALSE(map.empty()) << log;
   EXPECT_GT(map.cols, 600);  // about 33 m at 20 px/m
@@ -105,7 +106,8 @@ TEST(WorldCli, DrawsTheFloorPlanWithATrajectory) {
 
 TEST(BenchCli, RenderPrintsOneJsonLine) {
   const std::string log = run("bench render --repeats 1");
-  for (const char* key : {"\"ms_per_stereo_pair\"", "\"mrays_per_s\"", "\"traversal_mrays_per_s\""}) {
+  for (const char* key :
+       {"\"ms_per_stereo_pair\"", "\"mrays_per_s\"", "\"traversal_mrays_per_s\""}) {
     EXPECT_NE(log.find(key), std::string::npos) << log;
   }
   EXPECT_EQ(std::count(log.begin(), log.end(), '\n'), 1) << log;

@@ -114,7 +114,8 @@ TEST(Renderer, StereoDisparityIsFxBOverZ) {
       }
       const auto best = static_cast<int>(std::min_element(cost.begin(), cost.end()) - cost.begin());
       if (best == 0 || best == 30) continue;
-      const double cm = cost[static_cast<std::size_t>(best - 1)], c0 = cost[static_cast<std::size_t>(best)],
+      const double cm = cost[static_cast<std::size_t>(best - 1)],
+                   c0 = cost[static_cast<std::size_t>(best)],
                    cp = cost[static_cast<std::size_t>(best + 1)];
       const double sub = best + 0.5 * (cm - cp) / (cm - 2 * c0 + cp);
       EXPECT_NEAR(sub, expected, 0.5) << "at " << u << "," << v;
@@ -159,8 +160,10 @@ TEST(Renderer, EveryKernelGivesTheSameBytes) {
   EXPECT_EQ(d1.z, d0.z);
   EXPECT_EQ(d2.z, d0.z);
   EXPECT_EQ(d3.z, d0.z);
-  if (!__builtin_cpu_supports("avx512bw")) std::printf("note: no AVX-512 on this CPU, a narrower kernel ran\n");
-  if (!__builtin_cpu_supports("avx2")) std::printf("note: no AVX2 on this CPU, the baseline kernel ran\n");
+  if (!__builtin_cpu_supports("avx512bw"))
+    std::printf("note: no AVX-512 on this CPU, a narrower kernel ran\n");
+  if (!__builtin_cpu_supports("avx2"))
+    std::printf("note: no AVX2 on this CPU, the baseline kernel ran\n");
 }
 
 /// A 2 m x 2 m quad facing the camera at x = `x`, with a one-texel checkerboard of
@@ -169,7 +172,8 @@ world::World checkerQuad(double x) {
   world::World w;
   std::vector<std::uint8_t> texels(256 * 256);
   for (int v = 0; v < 256; ++v)
-    for (int u = 0; u < 256; ++u) texels[static_cast<std::size_t>(v * 256 + u)] = ((u + v) % 2) ? 255 : 0;
+    for (int u = 0; u < 256; ++u)
+      texels[static_cast<std::size_t>(v * 256 + u)] = ((u + v) % 2) ? 255 : 0;
   w.textures.push_back(world::Texture::fromLevel0(256, 256, texels, false));
   w.materials.push_back({"checker", 0, 0.5f});
   const auto fx = static_cast<float>(x);
@@ -199,7 +203,8 @@ TEST(Renderer, MipLevelFollowsThePixelFootprint) {
       }
     }
     mean /= n;
-    return std::array<double, 3>{mean, std::sqrt(var / n - mean * mean), static_cast<double>(hi - lo)};
+    return std::array<double, 3>{mean, std::sqrt(var / n - mean * mean),
+                                 static_cast<double>(hi - lo)};
   };
   // near: 0.5 m * 128 / 120 = 0.53 texel per pixel, level 0, the checkerboard shows
   const auto near = centre_stats(0.5);

@@ -114,8 +114,11 @@ void registerTestEstimators() {
 
 TEST(RestingStart, TurnsTheRestingSpecificForceToWorldUpAndTakesTheMeanRateAsGyroBias) {
   // the body is pitched 30 deg and rolled -20 deg; the IMU sits rotated 90 deg about x in it
-  const Mat3 R_w_b = (Eigen::AngleAxisd(degToRad(30), Vec3::UnitY()) * Eigen::AngleAxisd(degToRad(-20), Vec3::UnitX())).toRotationMatrix();
-  const SE3 T_b_imu = makeSE3(Eigen::AngleAxisd(degToRad(90), Vec3::UnitX()).toRotationMatrix(), Vec3(0.1, 0, 0));
+  const Mat3 R_w_b = (Eigen::AngleAxisd(degToRad(30), Vec3::UnitY()) *
+                      Eigen::AngleAxisd(degToRad(-20), Vec3::UnitX()))
+                         .toRotationMatrix();
+  const SE3 T_b_imu =
+      makeSE3(Eigen::AngleAxisd(degToRad(90), Vec3::UnitX()).toRotationMatrix(), Vec3(0.1, 0, 0));
   const Vec3 f_imu = (R_w_b * T_b_imu.linear()).transpose() * Vec3(0, 0, 9.81);
   std::vector<sensors::ImuSample> samples;
   Rng rng(5);
@@ -127,17 +130,20 @@ TEST(RestingStart, TurnsTheRestingSpecificForceToWorldUpAndTakesTheMeanRateAsGyr
   ASSERT_TRUE(rest);
   const Mat3& R = rest->R_w_b;
   // gravity is right: the levelled body's up is the true body's up
-  EXPECT_LT(radToDeg(std::acos(std::clamp((R * R_w_b.transpose() * Vec3::UnitZ()).dot(Vec3::UnitZ()), -1.0, 1.0))), 0.05);
+  EXPECT_LT(radToDeg(std::acos(
+                std::clamp((R * R_w_b.transpose() * Vec3::UnitZ()).dot(Vec3::UnitZ()), -1.0, 1.0))),
+            0.05);
   EXPECT_NEAR((R * T_b_imu.linear() * f_imu).normalized().z(), 1.0, 1e-6);
   EXPECT_NEAR(R.determinant(), 1.0, 1e-12);
 
   // not at rest: turning, or accelerating
   std::vector<sensors::ImuSample> turning = samples, pushed = samples;
   for (auto& m : turning) m.gyro = Vec3(0, 0, 0.3);
-  for (auto& m : pushed) m.accel *= 1.1;  // accelerating upwards at 1 m/s^2
+  for (auto& m : pushed) m.accel *= 1.1;             // accelerating upwards at 1 m/s^2
   std::vector<sensors::ImuSample> biased = samples;  // a gyro bias of 0.08 rad/s is not motion
   for (auto& m : biased) m.gyro += Vec3(0, 0.02, 0.08);
-  const std::optional<RestingStart> biased_rest = restingStart(biased, T_b_imu, 0, 500'000'000, 9.81);
+  const std::optional<RestingStart> biased_rest =
+      restingStart(biased, T_b_imu, 0, 500'000'000, 9.81);
   ASSERT_TRUE(biased_rest);
   // the bias is the mean rate, in the IMU frame (200 samples of 1e-3 rad/s noise: 7e-5)
   EXPECT_LT((biased_rest->gyro_bias - Vec3(0, 0.02, 0.08)).norm(), 3e-4);

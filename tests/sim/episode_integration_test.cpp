@@ -28,17 +28,20 @@ std::uint64_t hashOf(const std::string& s) { return stableHash(s); }
 
 TEST(Episode, ModelledLatencyIsBitForBitReproducible) {
   for (const char* estimator : {"delayed_truth", "synthetic"}) {
-    const Experiment e = experiment({std::string("estimator=") + estimator, "latency=lognormal_30ms", "imu=mpu6000"});
+    const Experiment e = experiment(
+        {std::string("estimator=") + estimator, "latency=lognormal_30ms", "imu=mpu6000"});
     const EpisodeRecord a = runEpisode(e, {.progress = false});
     const EpisodeRecord b = runEpisode(e, {.progress = false});
-    EXPECT_EQ(hashOf(withoutTiming(summarize(e, a)).dump()), hashOf(withoutTiming(summarize(e, b)).dump()));
+    EXPECT_EQ(hashOf(withoutTiming(summarize(e, a)).dump()),
+              hashOf(withoutTiming(summarize(e, b)).dump()));
     EXPECT_EQ(hashOf(io::toTum(a.actual)), hashOf(io::toTum(b.actual)));
     EXPECT_EQ(hashOf(io::toTum(a.estimate)), hashOf(io::toTum(b.estimate)));
     EXPECT_EQ(hashOf(latencyCsv(a.frames)), hashOf(latencyCsv(b.frames)));
     // a different seed changes the noise, so the bytes differ
     Experiment other = e;
     other.seed = e.seed + 1;
-    EXPECT_NE(hashOf(io::toTum(runEpisode(other, {.progress = false}).estimate)), hashOf(io::toTum(a.estimate)));
+    EXPECT_NE(hashOf(io::toTum(runEpisode(other, {.progress = false}).estimate)),
+              hashOf(io::toTum(a.estimate)));
   }
 }
 
@@ -47,7 +50,8 @@ TEST(Episode, AMeasuredRunIsReproducedByReplayingItsTrace) {
   const EpisodeRecord a = runEpisode(measured, {.progress = false});
   const fs::path trace = fs::temp_directory_path() / "clbench_replay_episode.csv";
   writeFileAtomic(trace, latencyCsv(a.frames));
-  const Experiment replay = experiment({"latency.model=replay", "latency.replay_file=" + trace.string()});
+  const Experiment replay =
+      experiment({"latency.model=replay", "latency.replay_file=" + trace.string()});
   const EpisodeRecord b = runEpisode(replay, {.progress = false});
   EXPECT_EQ(latencyCsv(b.frames), latencyCsv(a.frames));
   EXPECT_EQ(io::toTum(b.actual), io::toTum(a.actual));
@@ -56,8 +60,9 @@ TEST(Episode, AMeasuredRunIsReproducedByReplayingItsTrace) {
 
 /// Records what it is given, to check causality from outside.
 struct Observations {
-  std::vector<std::pair<std::int64_t, TimeNs>> newest_imu_at_process;  // frame, newest IMU stamp seen
-  std::vector<std::pair<TimeNs, int>> delivered_at_estimate;          // estimate time, frames delivered
+  std::vector<std::pair<std::int64_t, TimeNs>>
+      newest_imu_at_process;                                  // frame, newest IMU stamp seen
+  std::vector<std::pair<TimeNs, int>> delivered_at_estimate;  // estimate time, frames delivered
 };
 
 class RecordingEstimator final : public estimation::Estimator {
@@ -66,7 +71,8 @@ class RecordingEstimator final : public estimation::Estimator {
   bool usesImages() const override { return false; }
   void initialize(const estimation::InitialState& s) override { pose_ = s.T_w_b; }
   void addImu(const sensors::ImuSample& m) override { newest_imu_ = m.t_ns; }
-  estimation::VisualResult processFrame(const estimation::StereoFrame& f, estimation::ReadyMark&) override {
+  estimation::VisualResult processFrame(const estimation::StereoFrame& f,
+                                        estimation::ReadyMark&) override {
     obs_->newest_imu_at_process.emplace_back(f.index, newest_imu_);
     return {.frame = f.index, .capture_ns = f.t_ns, .has_pose = true, .T_w_b = f.truth_T_w_b};
   }
@@ -78,7 +84,9 @@ class RecordingEstimator final : public estimation::Estimator {
     obs_->delivered_at_estimate.emplace_back(t_ns, delivered_);
     return estimation::Estimate{t_ns, pose_, Vec3::Zero()};
   }
-  estimation::EstimatorStatus status() const override { return estimation::EstimatorStatus::kTracking; }
+  estimation::EstimatorStatus status() const override {
+    return estimation::EstimatorStatus::kTracking;
+  }
 
  private:
   Observations* obs_;
@@ -97,15 +105,17 @@ TEST(Episode, NothingFromAFrameIsUsedBeforeItsDeliveryAndNoFutureImuIsSeen) {
   }
   for (const char* policy : {"latest", "queue"}) {
     obs = {};
-    const Experiment e = experiment({"estimator.id=test_recorder", "latency=constant_60ms",
-                                     std::string("latency.frame_policy=") + policy, "latency.transport_ms=5"});
+    const Experiment e =
+        experiment({"estimator.id=test_recorder", "latency=constant_60ms",
+                    std::string("latency.frame_policy=") + policy, "latency.transport_ms=5"});
     const EpisodeRecord r = runEpisode(e, {.progress = false});
     ASSERT_FALSE(obs.newest_imu_at_process.empty());
     // processFrame saw only IMU samples stamped at or before its start
     for (const auto& [frame, newest] : obs.newest_imu_at_process) {
       const FrameTiming& t = r.frames[static_cast<std::size_t>(frame)];
       EXPECT_LE(newest, t.start_ns) << "frame " << frame;
-      EXPECT_GT(newest, t.start_ns - 5 * kNsPerMs) << "frame " << frame;  // and all of them (200 Hz)
+      EXPECT_GT(newest, t.start_ns - 5 * kNsPerMs)
+          << "frame " << frame;  // and all of them (200 Hz)
     }
     // at every controller tick, exactly the frames with f_k <= t have been delivered
     for (const auto& [t, delivered] : obs.delivered_at_estimate) {
@@ -137,8 +147,10 @@ TEST(Episode, StaleEstimatesAndFailuresAreRecordedNotThrown) {
 }
 
 TEST(Episode, OpenLoopTracksTheTruthAndScoresTheEstimator) {
-  const Experiment closed = experiment({"estimator=synthetic", "estimator.synthetic.drift_percent=5"});
-  const Experiment open = experiment({"estimator=synthetic", "estimator.synthetic.drift_percent=5", "mode=open"});
+  const Experiment closed =
+      experiment({"estimator=synthetic", "estimator.synthetic.drift_percent=5"});
+  const Experiment open =
+      experiment({"estimator=synthetic", "estimator.synthetic.drift_percent=5", "mode=open"});
   const nlohmann::json sc = summarize(closed, runEpisode(closed, {.progress = false}));
   const nlohmann::json so = summarize(open, runEpisode(open, {.progress = false}));
   // fed the truth, the robot tracks far better than when it steers by a drifting estimate
@@ -153,21 +165,26 @@ TEST(Episode, DelayCompensationMattersForLatePoses) {
   Experiment off = on;
   off.estimator.fusion.delay_compensation = false;
   const double rmse_on = summarize(on, runEpisode(on, {.progress = false})).tracking.rmse_m.value();
-  const double rmse_off = summarize(off, runEpisode(off, {.progress = false})).tracking.rmse_m.value();
+  const double rmse_off =
+      summarize(off, runEpisode(off, {.progress = false})).tracking.rmse_m.value();
   EXPECT_GT(rmse_off, 5 * rmse_on);
 }
 
 TEST(Episode, SummaryCarriesTheDocumentedFields) {
   const Experiment e = experiment();
   const nlohmann::json s = summarize(e, runEpisode(e, {.progress = false}));
-  for (const char* key : {"status", "failure", "trajectory", "speed_mps", "estimator", "imu", "mode", "latency_model",
-                          "seed", "track_loss_ratio"}) {
+  for (const char* key : {"status", "failure", "trajectory", "speed_mps", "estimator", "imu",
+                          "mode", "latency_model", "seed", "track_loss_ratio"}) {
     EXPECT_TRUE(s.contains(key)) << key;
   }
-  for (const char* key : {"rmse_m", "max_m", "orientation_rmse_deg"}) EXPECT_TRUE(s["tracking"].contains(key)) << key;
-  for (const char* key : {"mean", "p50", "p95", "max"}) EXPECT_TRUE(s["latency_ms"][key].is_number()) << key;
-  for (const char* key : {"captured", "processed", "dropped"}) EXPECT_TRUE(s["frames"].contains(key)) << key;
-  for (const char* key : {"sim_s", "wall_s", "real_time_factor"}) EXPECT_TRUE(s["timing"].contains(key)) << key;
+  for (const char* key : {"rmse_m", "max_m", "orientation_rmse_deg"})
+    EXPECT_TRUE(s["tracking"].contains(key)) << key;
+  for (const char* key : {"mean", "p50", "p95", "max"})
+    EXPECT_TRUE(s["latency_ms"][key].is_number()) << key;
+  for (const char* key : {"captured", "processed", "dropped"})
+    EXPECT_TRUE(s["frames"].contains(key)) << key;
+  for (const char* key : {"sim_s", "wall_s", "real_time_factor"})
+    EXPECT_TRUE(s["timing"].contains(key)) << key;
   EXPECT_EQ(s["status"], "ok");
   EXPECT_DOUBLE_EQ(s["latency_ms"]["mean"].get<double>(), 30.0);
 }

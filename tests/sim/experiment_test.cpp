@@ -38,7 +38,8 @@ TEST(Experiment, DefaultComposesItsParts) {
 }
 
 TEST(Experiment, OverridesSwapPartsAndFields) {
-  const Experiment e = loadExperiment("default", {"imu=mpu6000", "trajectory=l2", "speed=1.5"}, kConfigs);
+  const Experiment e =
+      loadExperiment("default", {"imu=mpu6000", "trajectory=l2", "speed=1.5"}, kConfigs);
   EXPECT_EQ(e.imu.name, "mpu6000");
   EXPECT_DOUBLE_EQ(e.imu.update_rate, 100.0);
   EXPECT_EQ(e.trajectory.name, "l2");
@@ -69,7 +70,8 @@ TEST(Experiment, KalibrImuYamlDropsIn) {
   const fs::path file = dir / "imu.yaml";
   {
     std::ofstream out(file);
-    out << "#Accelerometers\naccelerometer_noise_density: 1.86e-03\naccelerometer_random_walk: 4.33e-04\n"
+    out << "#Accelerometers\naccelerometer_noise_density: 1.86e-03\naccelerometer_random_walk: "
+           "4.33e-04\n"
            "#Gyroscopes\ngyroscope_noise_density: 1.87e-04\ngyroscope_random_walk: 2.66e-05\n"
            "rostopic: /imu0\nupdate_rate: 200.0\n";
   }
@@ -108,9 +110,10 @@ TEST(Experiment, HugeValuesAreRefusedByTheirFieldsRule) {
   for (const std::string set :
        {"robot.gravity=1e300", "robot.chassis_mass=1e300", "robot.wheel_radius=1e300",
         "robot.wheel_separation=1e300", "robot.wheel_mass=1e300", "robot.caster_radius=1e300",
-        "robot.front_caster_x=1e300", "robot.back_caster_x=-1e300", "robot.chassis_inertia=[1, 1, 1e300]",
-        "robot.chassis_com=[0, 0, 1e300]", "robot.command_timeout=1e300", "camera.baseline=1e300",
-        "latency.transport_ms=1e300", "latency.constant_ms=1e300", "estimator.fusion.history_s=1e300",
+        "robot.front_caster_x=1e300", "robot.back_caster_x=-1e300",
+        "robot.chassis_inertia=[1, 1, 1e300]", "robot.chassis_com=[0, 0, 1e300]",
+        "robot.command_timeout=1e300", "camera.baseline=1e300", "latency.transport_ms=1e300",
+        "latency.constant_ms=1e300", "estimator.fusion.history_s=1e300",
         "controller.reference.settle_time_limit=1e300", "study.delays_ms=[1e300]",
         // tiny masses and sizes fail ODE's mass check or overflow its solver the same way
         "robot.chassis_mass=1e-300", "robot.chassis_inertia=[1e-300, 1e-300, 1e-300]"}) {
@@ -119,65 +122,85 @@ TEST(Experiment, HugeValuesAreRefusedByTheirFieldsRule) {
     EXPECT_EQ(e.rfind("--set " + set + ": field '" + field + "': value ", 0), 0u) << e;
   }
   EXPECT_EQ(loadError({"robot.base_link_height=0", "robot.wheel_radius=1e-300"}),
-            "--set robot.wheel_radius=1e-300: field 'robot.wheel_radius': value 1e-300 must be [0.001, 1]");
+            "--set robot.wheel_radius=1e-300: field 'robot.wheel_radius': value 1e-300 must be "
+            "[0.001, 1]");
   EXPECT_EQ(loadError({"controller.reference.c_lambda=1e5"}),
-            "--set controller.reference.c_lambda=1e5: field 'controller.reference.c_lambda': must not exceed "
+            "--set controller.reference.c_lambda=1e5: field 'controller.reference.c_lambda': must "
+            "not exceed "
             "output_rate_hz x substeps (one RK4 step must resolve the decay of lambda)");
-  EXPECT_EQ(loadError({"robot.gravity=100", "robot.chassis_mass=1000", "controller.reference.c_lambda=1000"}), "");
+  EXPECT_EQ(loadError({"robot.gravity=100", "robot.chassis_mass=1000",
+                       "controller.reference.c_lambda=1000"}),
+            "");
 }
 
 TEST(Experiment, WaypointsMustLieInTheWorld) {
   const std::string inf = loadError({"trajectory.waypoints=[[0, 0, 0], [inf, 0, 0]]"});
   EXPECT_NE(inf.find("field 'trajectory.waypoints': row 1: item 0 = inf must be a finite number"),
-            std::string::npos) << inf;
+            std::string::npos)
+      << inf;
   // s1 starts at (9, -5) facing -x: a row at x = 1e300 in its start frame is far outside
   for (const std::string row : {"[1e300, 0, 0]", "[0, -1e300, 0]", "[40, 0, 0]"}) {
     const std::string set = "trajectory.waypoints=[[0, 0, 0], " + row + "]";
     const std::string e = loadError({set});
-    EXPECT_EQ(e.rfind("--set " + set + ": field 'trajectory.waypoints': row 1 lies at (", 0), 0u) << e;
+    EXPECT_EQ(e.rfind("--set " + set + ": field 'trajectory.waypoints': row 1 lies at (", 0), 0u)
+        << e;
     EXPECT_NE(e.find("beyond failure.world_radius_m = 30 m"), std::string::npos) << e;
   }
   // the same waypoints from a file are blamed on the file's line
   const std::string file_rows = loadError({"trajectory.start_pose_world=[29, 0, 0]"});
   EXPECT_NE(file_rows.find("s1.yaml:7: field 'trajectory.waypoints': row 1 lies at (34, 0) m"),
-            std::string::npos) << file_rows;
+            std::string::npos)
+      << file_rows;
   EXPECT_EQ(loadError({"trajectory.start_pose_world=[1e300, 0, 0]"}),
-            "--set trajectory.start_pose_world=[1e300, 0, 0]: field 'trajectory.start_pose_world': lies 1e+300 m "
+            "--set trajectory.start_pose_world=[1e300, 0, 0]: field 'trajectory.start_pose_world': "
+            "lies 1e+300 m "
             "from the world origin, beyond failure.world_radius_m = 30 m");
-  EXPECT_EQ(loadError({"trajectory.waypoints=[[0, 0, 0], [40, 0, 0]]", "failure.world_radius_m=100"}), "");
+  EXPECT_EQ(
+      loadError({"trajectory.waypoints=[[0, 0, 0], [40, 0, 0]]", "failure.world_radius_m=100"}),
+      "");
   EXPECT_EQ(loadError({"failure.world_radius_m=1e300"}),
-            "--set failure.world_radius_m=1e300: field 'failure.world_radius_m': value 1e300 must be (0, 10000]");
+            "--set failure.world_radius_m=1e300: field 'failure.world_radius_m': value 1e300 must "
+            "be (0, 10000]");
 }
 
 TEST(Experiment, ConsecutiveWaypointsMustDiffer) {
   const std::string set = "trajectory.waypoints=[[0, 0, 0], [1, 0, 0], [1, 0, 90], [2, 0, 0]]";
-  EXPECT_EQ(loadError({set}), "--set " + set + ": field 'trajectory.waypoints': rows 1 and 2 are at the "
-                              "same position; consecutive waypoints must be at least 1e-6 m apart in x, y");
-  EXPECT_EQ(loadError({"trajectory.waypoints=[[0, 0, 0], [1, 0, 0], [0, 0, 0]]"}), "");  // a loop is fine
+  EXPECT_EQ(loadError({set}),
+            "--set " + set +
+                ": field 'trajectory.waypoints': rows 1 and 2 are at the "
+                "same position; consecutive waypoints must be at least 1e-6 m apart in x, y");
+  EXPECT_EQ(loadError({"trajectory.waypoints=[[0, 0, 0], [1, 0, 0], [0, 0, 0]]"}),
+            "");  // a loop is fine
 }
 
 TEST(Experiment, UnknownEstimatorIdFailsAtLoad) {
   const std::string e = loadError({"estimator.id=nope"});
-  EXPECT_EQ(e.rfind("--set estimator.id=nope: field 'estimator.id': unknown estimator 'nope'; known: ", 0), 0u)
+  EXPECT_EQ(
+      e.rfind("--set estimator.id=nope: field 'estimator.id': unknown estimator 'nope'; known: ",
+              0),
+      0u)
       << e;
   EXPECT_NE(e.find("synthetic"), std::string::npos) << e;
 }
 
 // Issue 29: the robot's right camera mount and the camera part's baseline are one rig.
 TEST(Experiment, StereoBaselinesMustAgree) {
-  EXPECT_EQ(loadError({"camera.baseline=0.12"}),
-            "--set camera.baseline=0.12: field 'camera.baseline': is 0.12 m but robot.stereo_baseline is "
-            "0.11 m; the two must be equal");
+  EXPECT_EQ(
+      loadError({"camera.baseline=0.12"}),
+      "--set camera.baseline=0.12: field 'camera.baseline': is 0.12 m but robot.stereo_baseline is "
+      "0.11 m; the two must be equal");
   EXPECT_EQ(loadError({"camera.baseline=0.12", "robot.stereo_baseline=0.12"}), "");
 }
 
 // Issue 28: a cross-field rule broken by --set was blamed on the file (s1.yaml:7).
 TEST(Experiment, OverrideErrorsBlameTheCommandLine) {
   EXPECT_EQ(loadError({"trajectory.waypoints=[[0, 0, 0]]"}),
-            "--set trajectory.waypoints=[[0, 0, 0]]: field 'trajectory.waypoints': needs at least 2 waypoints");
+            "--set trajectory.waypoints=[[0, 0, 0]]: field 'trajectory.waypoints': needs at least "
+            "2 waypoints");
   EXPECT_EQ(loadError({"trajectory.speed=abc"}),
             "--set trajectory.speed=abc: field 'trajectory.speed': no such field in this config");
-  EXPECT_EQ(loadError({"speed=abc"}), "--set speed=abc: field 'speed': expected a number, got 'abc'");
+  EXPECT_EQ(loadError({"speed=abc"}),
+            "--set speed=abc: field 'speed': expected a number, got 'abc'");
 }
 
 TEST(Experiment, CheckingAPartFileAppliesItsLoadRules) {
@@ -186,7 +209,8 @@ TEST(Experiment, CheckingAPartFileAppliesItsLoadRules) {
   fs::create_directories(dir / "trajectories");
   fs::create_directories(dir / "estimators");
   const fs::path trajectory = dir / "trajectories" / "twice.yaml";
-  std::ofstream(trajectory) << "name: twice\nwaypoints:\n  - [0, 0, 0]\n  - [3, 0, 0]\n  - [3, 0, 45]\n";
+  std::ofstream(trajectory)
+      << "name: twice\nwaypoints:\n  - [0, 0, 0]\n  - [3, 0, 0]\n  - [3, 0, 45]\n";
   const fs::path estimator = dir / "estimators" / "typo.yaml";
   std::ofstream(estimator) << "# an estimator that does not exist\nid: synthetik\n";
   try {

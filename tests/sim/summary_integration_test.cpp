@@ -37,7 +37,8 @@ TEST(SummaryGolden, ClosedLoopRunWritesTheGoldenBytes) {
 
 // `clbench dataset run euroc-v1_01-head --estimator direct --latency constant_30ms`
 TEST(SummaryGolden, DatasetRunWritesTheGoldenBytes) {
-  if (!fs::exists(kRealSequence / "mav0")) GTEST_SKIP() << "EuRoC sample not found at " << kRealSequence;
+  if (!fs::exists(kRealSequence / "mav0"))
+    GTEST_SKIP() << "EuRoC sample not found at " << kRealSequence;
   const io::EurocSequence seq = io::readEuroc(kRealSequence);
   const Experiment e = loadExperiment("default", {"latency=constant_30ms", "estimator.id=direct"});
   Summary s = summarizeDataset(seq, e, runDatasetEpisode(seq, e, {.progress = false}));
@@ -53,7 +54,8 @@ TEST(SummaryGolden, TheRunDirectoryHoldsToText) {
   const Experiment e = loadExperiment("default", {"estimator.start_duration_s=1"});
   const EpisodeRecord r = runEpisode(e, {.progress = false});
   const Summary s = summarize(e, r);
-  const fs::path dir = fs::temp_directory_path() / ("clbench_summary_run_" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("clbench_summary_run_" + std::to_string(::getpid()));
   writeRunDirectory(dir, e, r, s);
   EXPECT_EQ(readFile(dir / "summary.json"), s.toText());
   EXPECT_EQ(readSummary(dir / "summary.json"), s);

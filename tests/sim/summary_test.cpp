@@ -42,7 +42,8 @@ Summary everything() {
   s.estimation.unpaired = 2;
   s.estimation.alignment = "sim3";
   s.estimation.alignment_error = "too few pairs";
-  s.estimation.relative = {{.segment_m = 1.0, .count = 0}, {.segment_m = 2.0, .count = 4, .trans_rmse_m = 0.1}};
+  s.estimation.relative = {{.segment_m = 1.0, .count = 0},
+                           {.segment_m = 2.0, .count = 4, .trans_rmse_m = 0.1}};
   s.latency_ms = {.mean_ms = 1.0, .p50_ms = 2.0, .p95_ms = 3.0, .max_ms = 4.0};
   s.frames = {.captured = 10, .processed = 8, .dropped = 2};
   s.track_loss_ratio = 0.125;
@@ -53,14 +54,16 @@ Summary everything() {
 }
 
 TEST(Summary, GoldenFilesReadBackAndWriteTheSameBytes) {
-  for (const char* name : {"closed_loop_summary.json", "dataset_summary.json", "first_builds_summary.json"}) {
+  for (const char* name :
+       {"closed_loop_summary.json", "dataset_summary.json", "first_builds_summary.json"}) {
     SCOPED_TRACE(name);
     const std::string text = golden(name);
     const Summary s = Summary::fromJson(nlohmann::json::parse(text));
     EXPECT_EQ(s.toText(), text);
     EXPECT_EQ(Summary::fromJson(s.toJson()), s);
   }
-  const Summary closed = Summary::fromJson(nlohmann::json::parse(golden("closed_loop_summary.json")));
+  const Summary closed =
+      Summary::fromJson(nlohmann::json::parse(golden("closed_loop_summary.json")));
   EXPECT_TRUE(closed.ok());
   EXPECT_EQ(closed.tracking.pairs, 6479);
   EXPECT_DOUBLE_EQ(closed.tracking.rmse_m.value(), 0.0012421890068344086);
@@ -71,7 +74,8 @@ TEST(Summary, GoldenFilesReadBackAndWriteTheSameBytes) {
   EXPECT_FALSE(dataset.speed_mps.has_value());
   EXPECT_EQ(dataset.estimation.note, "no ground truth");
   // the first builds wrote no alignment, aligned RMSE or relative errors, and still do not
-  const Summary first = Summary::fromJson(nlohmann::json::parse(golden("first_builds_summary.json")));
+  const Summary first =
+      Summary::fromJson(nlohmann::json::parse(golden("first_builds_summary.json")));
   EXPECT_FALSE(first.estimation.alignment.has_value());
   EXPECT_FALSE(first.toJson()["estimation"].contains("relative"));
 }
@@ -131,15 +135,18 @@ TEST(Summary, AMalformedSummaryNamesTheField) {
   EXPECT_EQ(problem(nlohmann::json::array()), "summary: expected an object, got array");
   EXPECT_EQ(problem(without("", "status")), "status: missing");
   EXPECT_EQ(problem(with("/status", 3)), "status: expected a string, got number");
-  EXPECT_EQ(problem(with("/tracking/rmse_m", "small")), "tracking.rmse_m: expected a number or null, got string");
-  EXPECT_EQ(problem(with("/tracking/pairs", 1.5)), "tracking.pairs: expected an integer, got number");
+  EXPECT_EQ(problem(with("/tracking/rmse_m", "small")),
+            "tracking.rmse_m: expected a number or null, got string");
+  EXPECT_EQ(problem(with("/tracking/pairs", 1.5)),
+            "tracking.pairs: expected an integer, got number");
   EXPECT_EQ(problem(with("/frames", 3)), "frames: expected an object, got number");
   EXPECT_EQ(problem(without("/frames", "dropped")), "frames.dropped: missing");
   EXPECT_EQ(problem(with("/seed", -1)), "seed: expected a non-negative integer, got number");
   EXPECT_EQ(problem(with("/rendered", "yes")), "rendered: expected true or false, got string");
   EXPECT_EQ(problem(with("/estimation/relative/1/count", nullptr)),
             "estimation.relative.1.count: expected an integer, got null");
-  EXPECT_EQ(problem(with("/estimation/relative", "none")), "estimation.relative: expected an array, got string");
+  EXPECT_EQ(problem(with("/estimation/relative", "none")),
+            "estimation.relative: expected an array, got string");
   EXPECT_EQ(problem(without("/estimation", "relative")), "estimation.relative: missing");
   EXPECT_EQ(problem(with("/latency_ms/p99", 1.0)), "latency_ms.p99: unknown field");
   EXPECT_EQ(problem(with("/tracking_rmse", 1.0)), "tracking_rmse: unknown field");
@@ -147,7 +154,8 @@ TEST(Summary, AMalformedSummaryNamesTheField) {
 }
 
 TEST(Summary, AMalformedFileIsNamedWithItsProblem) {
-  const fs::path dir = fs::temp_directory_path() / ("clbench_summary_test_" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("clbench_summary_test_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   const fs::path file = dir / "summary.json";
   auto problemOf = [&](const std::string& text) {
@@ -163,7 +171,8 @@ TEST(Summary, AMalformedFileIsNamedWithItsProblem) {
   EXPECT_EQ(readSummary(file), everything());
   EXPECT_EQ(problemOf(" \n"), file.string() + " is empty");
   EXPECT_EQ(problemOf("{\"status\": ").rfind(file.string() + " is not valid JSON (", 0), 0u);
-  EXPECT_EQ(problemOf("{\"status\": \"ok\"}"), file.string() + " is not a clbench summary (tracking: missing)");
+  EXPECT_EQ(problemOf("{\"status\": \"ok\"}"),
+            file.string() + " is not a clbench summary (tracking: missing)");
   EXPECT_THROW(readSummary(dir / "none.json"), FileError);
   fs::remove_all(dir);
 }

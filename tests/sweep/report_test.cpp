@@ -17,10 +17,17 @@
 namespace clb::sweep {
 namespace {
 
-nlohmann::json result(const std::string& traj, double speed, const std::string& est, const std::string& status,
-                      nlohmann::json rmse, double latency_ms = 30.0, const std::string& mode = "closed") {
-  return {{"task_status", status}, {"mode", mode},         {"imu", "adis16448"},      {"trajectory", traj},
-          {"speed_mps", speed},    {"estimator", est},     {"tracking.rmse_m", rmse}, {"latency_ms.mean", latency_ms},
+nlohmann::json result(const std::string& traj, double speed, const std::string& est,
+                      const std::string& status, nlohmann::json rmse, double latency_ms = 30.0,
+                      const std::string& mode = "closed") {
+  return {{"task_status", status},
+          {"mode", mode},
+          {"imu", "adis16448"},
+          {"trajectory", traj},
+          {"speed_mps", speed},
+          {"estimator", est},
+          {"tracking.rmse_m", rmse},
+          {"latency_ms.mean", latency_ms},
           {"estimation.aligned_rmse_m", rmse}};
 }
 
@@ -44,8 +51,8 @@ std::vector<nlohmann::json> rows() {
       result("s1", 1.0, "synthetic", "error", nullptr, 30.0),  // a crash: the cell is a dash
       result("s2", 1.0, "truth", "ok", 0.40, 0.0),
       result("s2", 1.0, "synthetic", "failed", 12.0, 20.0),
-      result("s2", 1.0, "synthetic", "failed", 11.0, 20.0),   // mean above 10 m: navigation failure
-      result("s1", 1.5, "truth", "running", nullptr),         // ignored
+      result("s2", 1.0, "synthetic", "failed", 11.0, 20.0),  // mean above 10 m: navigation failure
+      result("s1", 1.5, "truth", "running", nullptr),        // ignored
   };
 }
 
@@ -91,7 +98,9 @@ TEST(Report, FormatsMarkdownLatexAndCsv) {
   EXPECT_NE(tex.find("s1 & 1.0 & 0.150 & - \\\\"), std::string::npos) << tex;
   EXPECT_NE(tex.find("\\begin{tabular}{llrr}"), std::string::npos) << tex;
   const std::string csv = formatTables(tables, "csv");
-  EXPECT_NE(csv.find("closed,adis16448,tracking.rmse_m,s2,1.0,synthetic,2,2,11.500000,-\n"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("closed,adis16448,tracking.rmse_m,s2,1.0,synthetic,2,2,11.500000,-\n"),
+            std::string::npos)
+      << csv;
   EXPECT_THROW(formatTables(tables, "html"), InvalidArgument);
 }
 
@@ -121,7 +130,8 @@ TEST(Report, LatencyPlotOnlyWhenLatenciesVary) {
   const cv::Mat image = cv::imdecode(png, cv::IMREAD_COLOR);
   ASSERT_FALSE(image.empty());
   EXPECT_EQ(image.cols, 1000);
-  EXPECT_GT(pixelsNear(image, estimatorColor(0)), 300);  // the line across the plot, not only its legend
+  EXPECT_GT(pixelsNear(image, estimatorColor(0)),
+            300);  // the line across the plot, not only its legend
   // one latency everywhere: nothing to plot against
   const auto single = rows();
   std::vector<nlohmann::json> same_latency{single[0], single[1], single[4]};
@@ -130,7 +140,8 @@ TEST(Report, LatencyPlotOnlyWhenLatenciesVary) {
 
 TEST(Report, PathOverlayDrawsEveryRepeatInItsEstimatorsColour) {
   namespace fs = std::filesystem;
-  const fs::path dir = fs::temp_directory_path() / ("clbench_overlay_test_" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("clbench_overlay_test_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   const std::string config = config::toYaml(sim::loadExperiment("default"));
   std::vector<nlohmann::json> all;
@@ -151,10 +162,12 @@ TEST(Report, PathOverlayDrawsEveryRepeatInItsEstimatorsColour) {
   }
   const auto tables = buildTables(all);
   const std::string png = renderPathOverlayPng(all, tables[0], 0, dir);
-  const cv::Mat image = cv::imdecode(std::vector<unsigned char>(png.begin(), png.end()), cv::IMREAD_COLOR);
+  const cv::Mat image =
+      cv::imdecode(std::vector<unsigned char>(png.begin(), png.end()), cv::IMREAD_COLOR);
   ASSERT_FALSE(image.empty());
   // 10 m paths are ~500 px long; a legend swatch alone is far fewer pixels
-  EXPECT_GT(pixelsNear(image, estimatorColor(0)), 300);  // two truth paths (one under the desired path)
+  EXPECT_GT(pixelsNear(image, estimatorColor(0)),
+            300);  // two truth paths (one under the desired path)
   EXPECT_GT(pixelsNear(image, estimatorColor(1)), 300);  // the synthetic path
   fs::remove_all(dir / "tasks");
   EXPECT_THROW(renderPathOverlayPng(all, tables[0], 0, dir), InvalidArgument);

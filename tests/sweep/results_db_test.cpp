@@ -16,15 +16,20 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path freshDb(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("clbench_db_test_" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("clbench_db_test_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   const fs::path file = dir / (name + ".sqlite");
   for (const char* suffix : {"", "-wal", "-shm"}) fs::remove(file.string() + suffix);
   return file;
 }
 
-nlohmann::json row(const std::string& id, int index, const std::string& status, const std::string& finished) {
-  return {{"task_id", id}, {"task_index", index}, {"task_status", status}, {"task_finished_utc", finished}};
+nlohmann::json row(const std::string& id, int index, const std::string& status,
+                   const std::string& finished) {
+  return {{"task_id", id},
+          {"task_index", index},
+          {"task_status", status},
+          {"task_finished_utc", finished}};
 }
 
 TEST(ResultsDb, FlattensNestedSummaries) {
@@ -43,7 +48,8 @@ TEST(ResultsDb, FlattensNestedSummaries) {
   EXPECT_EQ(f["estimation.relative.1.count"], 1);
   EXPECT_EQ(f["estimation.relative.1.segment_m"], 2.0);
   EXPECT_FALSE(f.contains("timing.wall_s"));  // not set
-  for (const auto& [key, value] : f.items()) EXPECT_FALSE(value.is_object() || value.is_array()) << key;
+  for (const auto& [key, value] : f.items())
+    EXPECT_FALSE(value.is_object() || value.is_array()) << key;
 }
 
 TEST(ResultsDb, StoresRowsAddingColumnsAsTheyAppear) {
@@ -84,7 +90,8 @@ TEST(ResultsDb, ConcurrentWritersLoseNoRow) {
       try {
         ResultsDb db(file);
         for (int i = 0; i < kRows; ++i) {
-          nlohmann::json r = row("w" + std::to_string(w) + "_" + std::to_string(i), w * kRows + i, "ok", "t");
+          nlohmann::json r =
+              row("w" + std::to_string(w) + "_" + std::to_string(i), w * kRows + i, "ok", "t");
           r["metric_of_writer_" + std::to_string(w)] = i;  // each writer adds its own column
           db.put(r);
         }
@@ -113,7 +120,7 @@ TEST(ResultsDb, MergeKeepsTheRowThatFinishedLast) {
     da.put(row("y", 1, "ok", "2026-01-01T10:00:00.000Z"));
     ResultsDb db(b);
     db.put(row("x", 0, "ok", "2026-01-01T11:00:00.000Z"));  // the retry
-    db.put(row("y", 1, "running", ""));                       // never replaces a finished row
+    db.put(row("y", 1, "running", ""));                     // never replaces a finished row
     db.put(row("z", 2, "failed", "2026-01-01T09:00:00.000Z"));
   }
   EXPECT_EQ(mergeDatabases(out, {a, b}), 4);  // x, y from a; x, z from b
@@ -162,14 +169,17 @@ TEST(ResultsDb, AFailedMergeLeavesTheTargetAsItWas) {
       mergeDatabases(out, inputs);
       ADD_FAILURE() << "merged " << culprit;
     } catch (const FileError& e) {
-      EXPECT_NE(std::string(e.what()).find(culprit.string() + ": is not a clbench results database"), std::string::npos)
+      EXPECT_NE(
+          std::string(e.what()).find(culprit.string() + ": is not a clbench results database"),
+          std::string::npos)
           << e.what();
     }
   };
   // a new target: a good input, then a junk one; an empty file alone
   expectFailureNaming({good, junk}, junk);
   EXPECT_EQ(contentOf(out), "absent");
-  EXPECT_TRUE(filesBeside(out).empty()) << filesBeside(out).front();  // no temporary, no lock, no -wal
+  EXPECT_TRUE(filesBeside(out).empty())
+      << filesBeside(out).front();  // no temporary, no lock, no -wal
   expectFailureNaming({empty}, empty);
   EXPECT_EQ(contentOf(out), "absent");
   EXPECT_EQ(fs::file_size(empty), 0u);  // the input is not written either

@@ -26,7 +26,8 @@ std::string fakeSummary(double rmse_m) {
 }
 
 fs::path scratch() {
-  const fs::path dir = fs::temp_directory_path() / ("clbench_runner_test_" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("clbench_runner_test_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;
@@ -40,7 +41,8 @@ args="$*"
 out=""
 while [ $# -gt 0 ]; do [ "$1" = --out ] && out="$2"; shift; done
 case "$args" in
-  *speed=0.5*) mkdir -p "$out" && echo ')" + fakeSummary(0.5) + R"(' > "$out/summary.json"
+  *speed=0.5*) mkdir -p "$out" && echo ')" +
+                             fakeSummary(0.5) + R"(' > "$out/summary.json"
                for f in config.yaml desired.tum actual.tum estimate.tum latency.csv events.log trajectory.png; do
                  echo x > "$out/$f"; done ;;
   *speed=1.0*) kill -SEGV $$ ;;
@@ -55,7 +57,8 @@ esac
 TEST(Runner, EveryOutcomeOfAChildIsRecordedAndTheSweepCompletes) {
   const fs::path dir = scratch();
   const fs::path sweep_file = dir / "outcomes.yaml";
-  std::ofstream(sweep_file) << "name: outcomes\naxes:\n  - key: speed\n    values: [0.5, 1.0, 1.5, 2.0]\n";
+  std::ofstream(sweep_file)
+      << "name: outcomes\naxes:\n  - key: speed\n    values: [0.5, 1.0, 1.5, 2.0]\n";
   const Sweep sweep = loadSweep(sweep_file.string());
   RunOptions o;
   o.out_dir = dir / "out";
@@ -99,9 +102,11 @@ fs::path completeProgram(const fs::path& dir) {
 out=""
 while [ $# -gt 0 ]; do [ "$1" = --out ] && out="$2"; shift; done
 mkdir -p "$out"
-echo ')" + fakeSummary(0.25) + R"(' > "$out/summary.json"
+echo ')" + fakeSummary(0.25) +
+                             R"(' > "$out/summary.json"
 for f in config.yaml desired.tum actual.tum estimate.tum latency.csv events.log trajectory.png; do echo x > "$out/$f"; done
-echo "$out" >> ")" + (dir / "runs.log").string() + R"("
+echo "$out" >> ")" + (dir / "runs.log").string() +
+                             R"("
 )";
   fs::permissions(file, fs::perms::owner_all);
   return file;
@@ -128,7 +133,9 @@ struct TwoTasks {
     o.progress = false;
   }
   ~TwoTasks() { fs::remove_all(dir); }
-  fs::path runDir(int i) const { return taskDirectory(o.out_dir, sweep.tasks[static_cast<std::size_t>(i)]); }
+  fs::path runDir(int i) const {
+    return taskDirectory(o.out_dir, sweep.tasks[static_cast<std::size_t>(i)]);
+  }
 };
 
 TEST(Runner, ATaskWithAMissingFileIsIncompleteForStatusAndResume) {
@@ -138,7 +145,8 @@ TEST(Runner, ATaskWithAMissingFileIsIncompleteForStatusAndResume) {
   fs::remove(t.runDir(0) / "latency.csv");  // e.g. a second writer's half-moved directory
   EXPECT_EQ(runDirectoryProblem(t.runDir(0)), "missing latency.csv in " + t.runDir(0).string());
 
-  const auto states = taskStates(t.sweep, ResultsDb(t.o.out_dir / "results.sqlite").rows(), t.o.out_dir);
+  const auto states =
+      taskStates(t.sweep, ResultsDb(t.o.out_dir / "results.sqlite").rows(), t.o.out_dir);
   EXPECT_EQ(states[0].status, "incomplete");
   EXPECT_NE(states[0].failure.find("latency.csv"), std::string::npos) << states[0].failure;
   EXPECT_EQ(states[1].status, "ok");
@@ -155,18 +163,23 @@ TEST(Runner, ACorruptOrEmptySummaryIsWarnedAboutByPathAndRunAgain) {
   TwoTasks t;
   ASSERT_EQ(runSweep(t.sweep, t.o).ok, 2);
   for (const fs::path& db : {t.o.out_dir / "results.sqlite", t.dir / "fresh.sqlite"}) {
-    SCOPED_TRACE(db.string());  // with the rows of the first run, and with none (the row is then recovered)
+    SCOPED_TRACE(
+        db.string());  // with the rows of the first run, and with none (the row is then recovered)
     t.o.db = db;
     writeFileAtomic(t.runDir(0) / "summary.json", "");
     writeFileAtomic(t.runDir(1) / "summary.json", "{\"status\": \"ok\", \"tracking\": {");
-    EXPECT_EQ(runDirectoryProblem(t.runDir(0)), (t.runDir(0) / "summary.json").string() + " is empty");
+    EXPECT_EQ(runDirectoryProblem(t.runDir(0)),
+              (t.runDir(0) / "summary.json").string() + " is empty");
     ::testing::internal::CaptureStderr();
     const RunStats again = runSweep(t.sweep, t.o);
     const std::string err = ::testing::internal::GetCapturedStderr();
     EXPECT_EQ(again.skipped, 0);
     EXPECT_EQ(again.ok, 2);
-    EXPECT_NE(err.find((t.runDir(0) / "summary.json").string() + " is empty"), std::string::npos) << err;
-    EXPECT_NE(err.find((t.runDir(1) / "summary.json").string() + " is not valid JSON"), std::string::npos) << err;
+    EXPECT_NE(err.find((t.runDir(0) / "summary.json").string() + " is empty"), std::string::npos)
+        << err;
+    EXPECT_NE(err.find((t.runDir(1) / "summary.json").string() + " is not valid JSON"),
+              std::string::npos)
+        << err;
     const auto rows = ResultsDb(db).rows();
     ASSERT_EQ(rows.size(), 2u);
     for (const auto& r : rows) EXPECT_EQ(r["tracking.rmse_m"], 0.25);
@@ -184,9 +197,10 @@ TEST(Runner, ASummaryWithoutAStatusStringIsIncomplete) {
   nlohmann::json broken = nlohmann::json::parse(fakeSummary(0.25));
   broken["tracking"]["rmse_m"] = "small";
   writeFileAtomic(t.runDir(0) / "summary.json", broken.dump());
-  EXPECT_EQ(runDirectoryProblem(t.runDir(0)),
-            (t.runDir(0) / "summary.json").string() +
-                " is not a clbench summary (tracking.rmse_m: expected a number or null, got string)");
+  EXPECT_EQ(
+      runDirectoryProblem(t.runDir(0)),
+      (t.runDir(0) / "summary.json").string() +
+          " is not a clbench summary (tracking.rmse_m: expected a number or null, got string)");
   EXPECT_EQ(runSweep(t.sweep, t.o).ok, 1);  // run again instead of a raw JSON type error
 }
 
@@ -239,14 +253,17 @@ TEST(Runner, ASecondRunOnALockedDatabaseFailsAtOnce) {
     EXPECT_FALSE(fs::exists(db));
   }
   EXPECT_FALSE(databaseInUse(db));
-  EXPECT_EQ(runSweep(t.sweep, t.o).ok, 2);  // free again
+  EXPECT_EQ(runSweep(t.sweep, t.o).ok, 2);         // free again
   EXPECT_FALSE(fs::exists(databaseLockFile(db)));  // released on return
 }
 
 TEST(Runner, ProgressLineCountsTasks) {
-  EXPECT_EQ(progressLine("smoke", 3, 8, 1, 2, 40.0), "sweep smoke  3/8 done  1 failed  2 running  ETA 40 s");
-  EXPECT_EQ(progressLine("paper", 0, 540, 0, 2, -1.0), "sweep paper  0/540 done  0 failed  2 running");
-  EXPECT_EQ(progressLine("paper", 10, 540, 0, 2, 7200.0), "sweep paper  10/540 done  0 failed  2 running  ETA 2.0 h");
+  EXPECT_EQ(progressLine("smoke", 3, 8, 1, 2, 40.0),
+            "sweep smoke  3/8 done  1 failed  2 running  ETA 40 s");
+  EXPECT_EQ(progressLine("paper", 0, 540, 0, 2, -1.0),
+            "sweep paper  0/540 done  0 failed  2 running");
+  EXPECT_EQ(progressLine("paper", 10, 540, 0, 2, 7200.0),
+            "sweep paper  10/540 done  0 failed  2 running  ETA 2.0 h");
 }
 
 }  // namespace

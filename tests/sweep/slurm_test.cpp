@@ -17,7 +17,9 @@ SlurmOptions options() {
   return o;
 }
 
-bool has(const std::string& text, const std::string& needle) { return text.find(needle) != std::string::npos; }
+bool has(const std::string& text, const std::string& needle) {
+  return text.find(needle) != std::string::npos;
+}
 
 TEST(Slurm, ScriptIsAJobArrayRunningOneTaskPerElement) {
   const std::string s = slurmScript(options());
@@ -25,9 +27,11 @@ TEST(Slurm, ScriptIsAJobArrayRunningOneTaskPerElement) {
   EXPECT_TRUE(has(s, "#SBATCH --array=0-3\n"));
   EXPECT_TRUE(has(s, "#SBATCH --job-name=clbench-smoke\n"));
   EXPECT_TRUE(has(s, "#SBATCH --output=/shared/smoke/slurm/%A_%a.out\n"));
-  EXPECT_TRUE(has(s, "exec '/opt/clbench/bin/clbench' sweep run '/home/u/configs/sweeps/smoke.yaml' --out "
-                     "'/shared/smoke' --task-index \"$SLURM_ARRAY_TASK_ID\" --db "
-                     "'/shared/smoke/shards'/task_\"$SLURM_ARRAY_TASK_ID\".sqlite --no-progress\n"));
+  EXPECT_TRUE(
+      has(s,
+          "exec '/opt/clbench/bin/clbench' sweep run '/home/u/configs/sweeps/smoke.yaml' --out "
+          "'/shared/smoke' --task-index \"$SLURM_ARRAY_TASK_ID\" --db "
+          "'/shared/smoke/shards'/task_\"$SLURM_ARRAY_TASK_ID\".sqlite --no-progress\n"));
   EXPECT_FALSE(has(s, "--timeout"));
 }
 
@@ -40,9 +44,10 @@ TEST(Slurm, OptionsReachTheScript) {
   EXPECT_TRUE(has(s, "#SBATCH --array=0-3%2\n"));
   EXPECT_TRUE(has(s, "#SBATCH --time=01:00:00\n#SBATCH --partition=cpu\n"));
   EXPECT_TRUE(has(s, " --timeout 600 "));
-  EXPECT_EQ(slurmMergeCommand(o), "'/opt/clbench/bin/clbench' sweep merge --out '/shared/smoke'/results.sqlite "
-                                  "'/shared/smoke'/shards/task_*.sqlite && '/opt/clbench/bin/clbench' sweep report "
-                                  "'/shared/smoke'");
+  EXPECT_EQ(slurmMergeCommand(o),
+            "'/opt/clbench/bin/clbench' sweep merge --out '/shared/smoke'/results.sqlite "
+            "'/shared/smoke'/shards/task_*.sqlite && '/opt/clbench/bin/clbench' sweep report "
+            "'/shared/smoke'");
 }
 
 TEST(Slurm, RejectsRelativePathsAndEmptyArrays) {

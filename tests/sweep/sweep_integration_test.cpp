@@ -21,14 +21,17 @@ namespace {
 namespace fs = std::filesystem;
 using clb::testing::runCli;
 
-fs::path scratchRoot() { return fs::temp_directory_path() / ("clbench_sweep_it_" + std::to_string(::getpid())); }
+fs::path scratchRoot() {
+  return fs::temp_directory_path() / ("clbench_sweep_it_" + std::to_string(::getpid()));
+}
 
 /// Removes the scratch folders when the test binary ends.
 class ScratchCleanup : public ::testing::Environment {
  public:
   void TearDown() override { fs::remove_all(scratchRoot()); }
 };
-[[maybe_unused]] const auto* const kCleanup = ::testing::AddGlobalTestEnvironment(new ScratchCleanup);
+[[maybe_unused]] const auto* const kCleanup =
+    ::testing::AddGlobalTestEnvironment(new ScratchCleanup);
 
 fs::path scratch(const std::string& name) {
   const fs::path dir = scratchRoot() / name;
@@ -37,12 +40,15 @@ fs::path scratch(const std::string& name) {
   return dir;
 }
 
-bool has(const std::string& text, const std::string& needle) { return text.find(needle) != std::string::npos; }
+bool has(const std::string& text, const std::string& needle) {
+  return text.find(needle) != std::string::npos;
+}
 
 // every file in configs/sweeps is valid: it loads and expands (the paper's 900 tasks take seconds)
 TEST(SweepFiles, EveryShippedSweepFileExpands) {
   int files = 0;
-  for (const auto& entry : fs::directory_iterator(fs::path(CLBENCH_SOURCE_DIR) / "configs" / "sweeps")) {
+  for (const auto& entry :
+       fs::directory_iterator(fs::path(CLBENCH_SOURCE_DIR) / "configs" / "sweeps")) {
     if (entry.path().extension() != ".yaml") continue;
     ++files;
     SCOPED_TRACE(entry.path().string());
@@ -70,7 +76,8 @@ TEST(SweepCli, SmokeSweepRunsOnTwoJobsAndResumesWithoutRerunning) {
 
   const auto first = runCli("sweep run smoke --jobs 2 --out " + out.string());
   ASSERT_EQ(first.code, 0) << first.out;
-  EXPECT_TRUE(has(first.out, "4 tasks, 0 skipped (complete), 4 ok, 0 failed, 0 errors")) << first.out;
+  EXPECT_TRUE(has(first.out, "4 tasks, 0 skipped (complete), 4 ok, 0 failed, 0 errors"))
+      << first.out;
   const auto rows = ResultsDb(out / "results.sqlite").rows();
   ASSERT_EQ(rows.size(), 4u);
   for (const auto& r : rows) {
@@ -83,19 +90,24 @@ TEST(SweepCli, SmokeSweepRunsOnTwoJobsAndResumesWithoutRerunning) {
   }
   EXPECT_EQ(rows[0]["axis.trajectory"], "s1");
   EXPECT_EQ(rows[3]["estimator"], "synthetic");
-  const std::string summary_before = readFile(out / rows[0]["task_run_dir"].get<std::string>() / "summary.json");
+  const std::string summary_before =
+      readFile(out / rows[0]["task_run_dir"].get<std::string>() / "summary.json");
 
   const auto again = runCli("sweep run smoke --jobs 2 --out " + out.string());
   ASSERT_EQ(again.code, 0) << again.out;
-  EXPECT_TRUE(has(again.out, "4 tasks, 4 skipped (complete), 0 ok, 0 failed, 0 errors")) << again.out;
-  EXPECT_EQ(readFile(out / rows[0]["task_run_dir"].get<std::string>() / "summary.json"), summary_before);
+  EXPECT_TRUE(has(again.out, "4 tasks, 4 skipped (complete), 0 ok, 0 failed, 0 errors"))
+      << again.out;
+  EXPECT_EQ(readFile(out / rows[0]["task_run_dir"].get<std::string>() / "summary.json"),
+            summary_before);
 
   const auto report = runCli("sweep report " + out.string());
   ASSERT_EQ(report.code, 0) << report.out;
-  EXPECT_TRUE(has(report.out, "| trajectory | speed (m/s) | delayed_truth | synthetic |")) << report.out;
+  EXPECT_TRUE(has(report.out, "| trajectory | speed (m/s) | delayed_truth | synthetic |"))
+      << report.out;
   EXPECT_TRUE(has(report.out, "| s2 | 1.0 | ")) << report.out;
   EXPECT_FALSE(has(report.out, "| s1 | 1.0 | - |")) << report.out;
-  const auto plots = runCli("sweep report " + out.string() + " --format csv --plots " + (out / "plots").string());
+  const auto plots =
+      runCli("sweep report " + out.string() + " --format csv --plots " + (out / "plots").string());
   ASSERT_EQ(plots.code, 0) << plots.out;
   for (const char* png : {"boxplot_closed_adis16448.png", "paths_closed_adis16448_s1_1.0.png",
                           "paths_closed_adis16448_s2_1.0.png"}) {
@@ -106,9 +118,10 @@ TEST(SweepCli, SmokeSweepRunsOnTwoJobsAndResumesWithoutRerunning) {
 TEST(SweepCli, FailingAndHangingTasksAreRecordedAndTheSweepCompletes) {
   const fs::path out = scratch("crash");
   const fs::path file = out.parent_path() / "crash.yaml";
-  std::ofstream(file) << "name: crash\nexperiment: default\n"
-                         "set: [estimator.start_duration_s=2, latency.replay_file=/nonexistent/latency.csv]\n"
-                         "axes:\n  - key: latency.model\n    values: [constant, replay]\n";
+  std::ofstream(file)
+      << "name: crash\nexperiment: default\n"
+         "set: [estimator.start_duration_s=2, latency.replay_file=/nonexistent/latency.csv]\n"
+         "axes:\n  - key: latency.model\n    values: [constant, replay]\n";
   const auto run = runCli("sweep run " + file.string() + " --jobs 2 --out " + out.string());
   ASSERT_EQ(run.code, 0) << run.out;
   EXPECT_TRUE(has(run.out, "2 tasks, 0 skipped (complete), 1 ok, 0 failed, 1 errors")) << run.out;
@@ -116,25 +129,30 @@ TEST(SweepCli, FailingAndHangingTasksAreRecordedAndTheSweepCompletes) {
   ASSERT_EQ(rows.size(), 2u);
   EXPECT_EQ(rows[0]["task_status"], "ok");
   EXPECT_EQ(rows[1]["task_status"], "error");
-  EXPECT_TRUE(has(rows[1]["task_failure"].get<std::string>(), "exit code 1: clbench: error: ")) << rows[1];
-  EXPECT_TRUE(has(rows[1]["task_failure"].get<std::string>(), "/nonexistent/latency.csv")) << rows[1];
+  EXPECT_TRUE(has(rows[1]["task_failure"].get<std::string>(), "exit code 1: clbench: error: "))
+      << rows[1];
+  EXPECT_TRUE(has(rows[1]["task_failure"].get<std::string>(), "/nonexistent/latency.csv"))
+      << rows[1];
   EXPECT_EQ(rows[1]["trajectory"], "s1");  // config fields are there without a summary
 
   // the failed task is retried on resume (it has no result), the finished one is not
   const auto again = runCli("sweep run " + file.string() + " --out " + out.string());
-  EXPECT_TRUE(has(again.out, "2 tasks, 1 skipped (complete), 0 ok, 0 failed, 1 errors")) << again.out;
+  EXPECT_TRUE(has(again.out, "2 tasks, 1 skipped (complete), 0 ok, 0 failed, 1 errors"))
+      << again.out;
 
   // a task over its time limit is killed and recorded
   const fs::path slow_out = scratch("timeout");
   const fs::path slow = out.parent_path() / "slow.yaml";
   std::ofstream(slow) << "name: slow\nexperiment: default\nset: [speed=0.3]\n"
                          "axes:\n  - key: trajectory\n    values: [l2]\n";
-  const auto timed = runCli("sweep run " + slow.string() + " --timeout 1 --out " + slow_out.string());
+  const auto timed =
+      runCli("sweep run " + slow.string() + " --timeout 1 --out " + slow_out.string());
   ASSERT_EQ(timed.code, 0) << timed.out;
   EXPECT_TRUE(has(timed.out, "1 errors")) << timed.out;
   const auto slow_rows = ResultsDb(slow_out / "results.sqlite").rows();
   ASSERT_EQ(slow_rows.size(), 1u);
-  EXPECT_TRUE(has(slow_rows[0]["task_failure"].get<std::string>(), "timed out after 1 s")) << slow_rows[0];
+  EXPECT_TRUE(has(slow_rows[0]["task_failure"].get<std::string>(), "timed out after 1 s"))
+      << slow_rows[0];
   EXPECT_GT(slow_rows[0]["task_wall_s"].get<double>(), 1.0);
   EXPECT_LT(slow_rows[0]["task_wall_s"].get<double>(), 5.0);
 }
@@ -142,16 +160,19 @@ TEST(SweepCli, FailingAndHangingTasksAreRecordedAndTheSweepCompletes) {
 TEST(SweepCli, ShardsMergeIntoOneDatabase) {
   const fs::path out = scratch("shards");
   const fs::path file = out.parent_path() / "tiny.yaml";
-  std::ofstream(file) << "name: tiny\nexperiment: default\nset: [estimator.start_duration_s=1, estimator=truth]\n"
-                         "axes:\n  - key: speed\n    values: [1.0, 1.5]\n";
+  std::ofstream(file)
+      << "name: tiny\nexperiment: default\nset: [estimator.start_duration_s=1, estimator=truth]\n"
+         "axes:\n  - key: speed\n    values: [1.0, 1.5]\n";
   for (const char* shard : {"0/2", "1/2"}) {
-    const auto r = runCli("sweep run " + file.string() + " --shard " + shard + " --out " + out.string() + " --db " +
-                          (out / ("shard" + std::string(1, shard[0]) + ".sqlite")).string());
+    const auto r =
+        runCli("sweep run " + file.string() + " --shard " + shard + " --out " + out.string() +
+               " --db " + (out / ("shard" + std::string(1, shard[0]) + ".sqlite")).string());
     ASSERT_EQ(r.code, 0) << r.out;
     EXPECT_TRUE(has(r.out, "1 tasks, 0 skipped (complete), 1 ok")) << r.out;
   }
-  const auto merged = runCli("sweep merge --out " + (out / "results.sqlite").string() + " " +
-                             (out / "shard0.sqlite").string() + " " + (out / "shard1.sqlite").string());
+  const auto merged =
+      runCli("sweep merge --out " + (out / "results.sqlite").string() + " " +
+             (out / "shard0.sqlite").string() + " " + (out / "shard1.sqlite").string());
   ASSERT_EQ(merged.code, 0) << merged.out;
   EXPECT_TRUE(has(merged.out, "2 rows written")) << merged.out;
   const auto rows = ResultsDb(out / "results.sqlite").rows();
@@ -167,17 +188,19 @@ TEST(SweepCli, WarnsWhenMeasuredLatenciesShareTheCores) {
   std::ofstream(file) << "name: measured\nexperiment: default\n"
                          "set: [estimator.start_duration_s=1, latency=measured]\n"
                          "axes:\n  - key: estimator\n    values: [truth]\n";
-  const auto r = runCli("sweep run " + file.string() + " --jobs 64 --out " + out.string(), clb::testing::Stderr::kSeparate);
+  const auto r = runCli("sweep run " + file.string() + " --jobs 64 --out " + out.string(),
+                        clb::testing::Stderr::kSeparate);
   ASSERT_EQ(r.code, 0) << r.out << r.err;
   EXPECT_TRUE(has(r.err, "warning: --jobs 64 exceeds the ")) << r.err;
   const auto resumed = runCli("sweep run " + file.string() + " --jobs 64 --out " + out.string(),
-                               clb::testing::Stderr::kSeparate);
+                              clb::testing::Stderr::kSeparate);
   EXPECT_FALSE(has(resumed.err, "exceeds")) << resumed.err;  // nothing left to run
 }
 
 /// Starts `clbench ARGS > LOG 2>&1` in the background; returns its pid.
 pid_t startCli(const std::string& args, const fs::path& log) {
-  const std::string command = std::string(CLBENCH_CLI) + " " + args + " > " + log.string() + " 2>&1";
+  const std::string command =
+      std::string(CLBENCH_CLI) + " " + args + " > " + log.string() + " 2>&1";
   const pid_t pid = ::fork();
   if (pid == 0) {
     ::execl("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr));
@@ -191,17 +214,21 @@ pid_t startCli(const std::string& args, const fs::path& log) {
 TEST(SweepCli, ASecondSweepRunOnOneDirectoryFailsAtOnce) {
   const fs::path out = scratch("concurrent");
   const fs::path file = out.parent_path() / "concurrent.yaml";
-  std::ofstream(file) << "name: concurrent\nexperiment: default\nset: [estimator=synthetic, estimator.start_duration_s=1]\n"
+  std::ofstream(file) << "name: concurrent\nexperiment: default\nset: [estimator=synthetic, "
+                         "estimator.start_duration_s=1]\n"
                          "axes:\n  - key: speed\n    values: [0.6, 0.7, 0.8, 0.9]\n";
-  const pid_t first = startCli("sweep run " + file.string() + " --no-progress --out " + out.string(),
-                               out.parent_path() / "first.log");
+  const pid_t first =
+      startCli("sweep run " + file.string() + " --no-progress --out " + out.string(),
+               out.parent_path() / "first.log");
   ASSERT_GT(first, 0);
   // the database is opened once its lock is held
-  for (int i = 0; i < 3000 && !fs::exists(out / "results.sqlite"); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  for (int i = 0; i < 3000 && !fs::exists(out / "results.sqlite"); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
   ASSERT_TRUE(fs::exists(out / "results.sqlite"));
   const auto t0 = std::chrono::steady_clock::now();
   const auto second = runCli("sweep run " + file.string() + " --no-progress --out " + out.string());
-  const double second_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double second_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   int status = 0;
   const bool first_still_running = ::waitpid(first, &status, WNOHANG) == 0;
   EXPECT_EQ(second.code, 1) << second.out;
@@ -218,8 +245,11 @@ TEST(SweepCli, ASecondSweepRunOnOneDirectoryFailsAtOnce) {
       << readFile(out.parent_path() / "first.log");
   EXPECT_TRUE(first_still_running);  // else the test proved nothing: make the tasks longer
   const Sweep s = loadSweep(file.string());
-  for (const Task& t : s.tasks) EXPECT_TRUE(sim::missingRunFiles(taskDirectory(out, t)).empty()) << t.id;
-  EXPECT_EQ(runCli("sweep status " + file.string() + " --require-complete --out " + out.string()).code, 0);
+  for (const Task& t : s.tasks)
+    EXPECT_TRUE(sim::missingRunFiles(taskDirectory(out, t)).empty()) << t.id;
+  EXPECT_EQ(
+      runCli("sweep status " + file.string() + " --require-complete --out " + out.string()).code,
+      0);
   EXPECT_FALSE(fs::exists(out / "results.sqlite.lock"));
 }
 
@@ -238,7 +268,8 @@ TEST(SweepCli, StatusShowsDeadTasksAsInterruptedAndIncompleteRunsAsIncomplete) {
     ok["task_status"] = "ok";
     db.put(ok);
     for (const std::string& f : sim::runDirectoryFiles()) {
-      if (f != "actual.tum") writeFileAtomic(taskDirectory(out, s.tasks[1]) / f, f == "summary.json" ? "{}" : "x");
+      if (f != "actual.tum")
+        writeFileAtomic(taskDirectory(out, s.tasks[1]) / f, f == "summary.json" ? "{}" : "x");
     }
   }
   const auto dead = runCli("sweep status smoke --out " + out.string());
@@ -246,7 +277,10 @@ TEST(SweepCli, StatusShowsDeadTasksAsInterruptedAndIncompleteRunsAsIncomplete) {
   EXPECT_TRUE(has(dead.out, "    0  " + s.tasks[0].id + "  interrupted ")) << dead.out;
   EXPECT_TRUE(has(dead.out, "    1  " + s.tasks[1].id + "  incomplete ")) << dead.out;
   EXPECT_TRUE(has(dead.out, "missing actual.tum in ")) << dead.out;
-  EXPECT_TRUE(has(dead.out, "4 tasks: 0 ok, 0 failed, 0 errors, 0 running, 1 interrupted, 1 incomplete, 2 missing")) << dead.out;
+  EXPECT_TRUE(
+      has(dead.out,
+          "4 tasks: 0 ok, 0 failed, 0 errors, 0 running, 1 interrupted, 1 incomplete, 2 missing"))
+      << dead.out;
   EXPECT_EQ(runCli("sweep status smoke --require-complete --out " + out.string()).code, 1);
   {
     const FileLock alive = lockDatabase(db_file);  // as a sweep run that is alive
@@ -259,9 +293,11 @@ TEST(SweepCli, AMergeOfAJunkFileFailsNamingItAndCreatesNothing) {
   const fs::path dir = scratch("junk_merge");
   fs::create_directories(dir);
   writeFileAtomic(dir / "junk.sqlite", "no database here\n");
-  const auto r = runCli("sweep merge --out " + (dir / "merged.sqlite").string() + " " + (dir / "junk.sqlite").string());
+  const auto r = runCli("sweep merge --out " + (dir / "merged.sqlite").string() + " " +
+                        (dir / "junk.sqlite").string());
   EXPECT_EQ(r.code, 1) << r.out;
-  EXPECT_TRUE(has(r.out, (dir / "junk.sqlite").string() + ": is not a clbench results database")) << r.out;
+  EXPECT_TRUE(has(r.out, (dir / "junk.sqlite").string() + ": is not a clbench results database"))
+      << r.out;
   std::vector<std::string> left;
   for (const auto& e : fs::directory_iterator(dir)) left.push_back(e.path().filename().string());
   EXPECT_EQ(left, std::vector<std::string>{"junk.sqlite"});
@@ -271,13 +307,17 @@ TEST(SweepCli, AMergeOfAJunkFileFailsNamingItAndCreatesNothing) {
 TEST(SweepCli, ABadAxisValueFailsListAndRunBeforeAnyTask) {
   const fs::path out = scratch("bad_axis");
   const fs::path file = out.parent_path() / "bad_axis.yaml";
-  std::ofstream(file) << "name: bad_axis\nexperiment: default\nset: [estimator.start_duration_s=1]\n"
-                         "axes:\n  - key: estimator.id\n    values: [synthetic, bogus]\n";
-  for (const std::string& command : {"sweep list " + file.string(), "sweep run " + file.string() + " --out " + out.string()}) {
+  std::ofstream(file)
+      << "name: bad_axis\nexperiment: default\nset: [estimator.start_duration_s=1]\n"
+         "axes:\n  - key: estimator.id\n    values: [synthetic, bogus]\n";
+  for (const std::string& command :
+       {"sweep list " + file.string(), "sweep run " + file.string() + " --out " + out.string()}) {
     const auto r = runCli(command);
     EXPECT_EQ(r.code, 1) << command << "\n" << r.out;
-    EXPECT_TRUE(has(r.out, "clbench: error: " + file.string() +
-                               ":6: field 'axes[0].values[1]': axis 'estimator.id' value 'bogus' is bad (task 1 "))
+    EXPECT_TRUE(
+        has(r.out,
+            "clbench: error: " + file.string() +
+                ":6: field 'axes[0].values[1]': axis 'estimator.id' value 'bogus' is bad (task 1 "))
         << r.out;
   }
   EXPECT_FALSE(fs::exists(out));  // nothing ran, nothing written

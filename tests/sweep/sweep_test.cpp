@@ -15,7 +15,8 @@ namespace fs = std::filesystem;
 
 /// A sweep file in a fresh temporary folder.
 fs::path writeSweep(const std::string& name, const std::string& text) {
-  const fs::path dir = fs::temp_directory_path() / ("clbench_sweep_test_" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("clbench_sweep_test_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   const fs::path file = dir / (name + ".yaml");
   std::ofstream(file) << text;
@@ -38,10 +39,12 @@ exclude:
 TEST(Sweep, ExpandsAxesInOrderWithRepeatsAndExclusions) {
   const Sweep s = loadSweep(writeSweep("two_by_two", kTwoByTwo).string());
   ASSERT_EQ(s.tasks.size(), 6u);  // 2 x 2 x 2 minus the 2 repeats of (s2, synthetic)
-  const std::vector<std::string> labels{
-      "trajectory=s1 estimator=delayed_truth repeat=0", "trajectory=s1 estimator=delayed_truth repeat=1",
-      "trajectory=s1 estimator=synthetic repeat=0",     "trajectory=s1 estimator=synthetic repeat=1",
-      "trajectory=s2 estimator=delayed_truth repeat=0", "trajectory=s2 estimator=delayed_truth repeat=1"};
+  const std::vector<std::string> labels{"trajectory=s1 estimator=delayed_truth repeat=0",
+                                        "trajectory=s1 estimator=delayed_truth repeat=1",
+                                        "trajectory=s1 estimator=synthetic repeat=0",
+                                        "trajectory=s1 estimator=synthetic repeat=1",
+                                        "trajectory=s2 estimator=delayed_truth repeat=0",
+                                        "trajectory=s2 estimator=delayed_truth repeat=1"};
   for (std::size_t i = 0; i < s.tasks.size(); ++i) {
     EXPECT_EQ(s.tasks[i].index, static_cast<int>(i));
     EXPECT_EQ(s.tasks[i].label(), labels[i]);
@@ -60,8 +63,9 @@ TEST(Sweep, TaskIdIsTheHashOfTheResolvedExperimentAndStable) {
   for (std::size_t i = 0; i < a.tasks.size(); ++i) {
     EXPECT_EQ(a.tasks[i].id, b.tasks[i].id);
     char hex[17];
-    std::snprintf(hex, sizeof hex, "%016llx",
-                  static_cast<unsigned long long>(stableHash(config::toYaml(a.tasks[i].experiment))));
+    std::snprintf(
+        hex, sizeof hex, "%016llx",
+        static_cast<unsigned long long>(stableHash(config::toYaml(a.tasks[i].experiment))));
     EXPECT_EQ(a.tasks[i].id, hex);
   }
   // a new axis value shifts indices but keeps the ids of the unchanged tasks
@@ -81,41 +85,51 @@ TEST(Sweep, RejectsBadFilesNamingTheProblem) {
       EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
     }
   };
-  expectError("axes:\n  - key: speed\n    values: [1.0]\nexclude:\n  - match: [trajectory=s1]\n", "not an axis");
-  expectError("axes:\n  - key: speed\n    values: [1.0]\nexclude:\n  - match: [speed=2.0]\n", "not a value");
+  expectError("axes:\n  - key: speed\n    values: [1.0]\nexclude:\n  - match: [trajectory=s1]\n",
+              "not an axis");
+  expectError("axes:\n  - key: speed\n    values: [1.0]\nexclude:\n  - match: [speed=2.0]\n",
+              "not a value");
   expectError("axes:\n  - key: speed\n    values: [1.0, 1.0]\n", "must not repeat");
   expectError("axes:\n  - key: speed\n    values: [9.0]\n", "task 0 (speed=9.0 repeat=0)");
   expectError("axes:\n  - key: no_such_field\n    values: [1]\n", "no_such_field");
   expectError("axes:\n  - key: seed\n    values: [1, 2]\nrepeats: 2\n", "seed is an axis");
   expectError("experiment: latency_study\n", "latency study");
-  expectError("axes:\n  - key: speed\n    values: [1.0]\nexclude:\n  - match: [speed=1.0]\n", "every task is excluded");
+  expectError("axes:\n  - key: speed\n    values: [1.0]\nexclude:\n  - match: [speed=1.0]\n",
+              "every task is excluded");
   expectError("bogus: 1\n", "bogus");
 }
 
 // a value that loads as a YAML scalar but names no estimator: refused when the sweep is
 // expanded (sweep list, sweep run), naming the sweep file, the value's line, the axis and the value
 TEST(Sweep, ABadAxisValueFailsAtExpansionNamingTheAxisAndValue) {
-  const fs::path file = writeSweep("bad_axis", "name: bad_axis\nset: [estimator.start_duration_s=1]\naxes:\n"
-                                                "  - key: trajectory\n    values: [s1]\n"
-                                                "  - key: estimator.id\n    values:\n      - synthetic\n      - bogus\n");
+  const fs::path file =
+      writeSweep("bad_axis",
+                 "name: bad_axis\nset: [estimator.start_duration_s=1]\naxes:\n"
+                 "  - key: trajectory\n    values: [s1]\n"
+                 "  - key: estimator.id\n    values:\n      - synthetic\n      - bogus\n");
   try {
     loadSweep(file.string());
     ADD_FAILURE() << "no error for the estimator id 'bogus'";
   } catch (const ConfigError& e) {
     const std::string what = e.what();
-    EXPECT_EQ(what.rfind(file.string() + ":9: field 'axes[1].values[1]': axis 'estimator.id' value 'bogus' is bad (task 1 ",
-                         0),
-              0u)
+    EXPECT_EQ(
+        what.rfind(
+            file.string() +
+                ":9: field 'axes[1].values[1]': axis 'estimator.id' value 'bogus' is bad (task 1 ",
+            0),
+        0u)
         << what;
     EXPECT_NE(what.find("unknown estimator 'bogus'"), std::string::npos) << what;
   }
   // a value a part file makes bad is blamed on its axis too (the field is inside the part)
-  const fs::path far = writeSweep("far", "axes:\n  - key: failure.world_radius_m\n    values: [100, 1.0]\n");
+  const fs::path far =
+      writeSweep("far", "axes:\n  - key: failure.world_radius_m\n    values: [100, 1.0]\n");
   try {
     loadSweep(far.string());
     ADD_FAILURE() << "no error for a world radius inside the path";
   } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find(":3: field 'axes[0].values[1]': axis 'failure.world_radius_m' value '1.0'"),
+    EXPECT_NE(std::string(e.what()).find(
+                  ":3: field 'axes[0].values[1]': axis 'failure.world_radius_m' value '1.0'"),
               std::string::npos)
         << e.what();
   }

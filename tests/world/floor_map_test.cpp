@@ -37,7 +37,8 @@ TEST(FloorMap, DrawsAPng) {
   spec.walls = {{"A", Vec2(0, 0), 0.0, 2.0, "Bricks"}};
   const World w = buildWorld(spec);
   const std::string png = floorMapPng(w, {Vec2(-1, -1), Vec2(1, 1)}, 10.0);
-  const cv::Mat img = cv::imdecode(std::vector<std::uint8_t>(png.begin(), png.end()), cv::IMREAD_COLOR);
+  const cv::Mat img =
+      cv::imdecode(std::vector<std::uint8_t>(png.begin(), png.end()), cv::IMREAD_COLOR);
   ASSERT_FALSE(img.empty());
   EXPECT_EQ(img.cols, 40);  // x from -2 to 2 (wall +-1 and path, 1 m margin)
   // the wall at world (0.7, 0) is dark gray

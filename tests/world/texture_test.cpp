@@ -15,7 +15,8 @@ std::uint64_t hashOf(const std::vector<std::uint8_t>& v) {
 
 TEST(Texture, MipChainHalvesDownToOneTexel) {
   std::vector<std::uint8_t> texels(10 * 6);
-  for (std::size_t i = 0; i < texels.size(); ++i) texels[i] = static_cast<std::uint8_t>(i % 2 ? 200 : 100);
+  for (std::size_t i = 0; i < texels.size(); ++i)
+    texels[i] = static_cast<std::uint8_t>(i % 2 ? 200 : 100);
   const Texture t = Texture::fromLevel0(10, 6, texels, false);
   ASSERT_EQ(t.levels.size(), 4u);  // 10x6, 5x3, 2x1, 1x1
   EXPECT_EQ(t.levels[1].width, 5);
@@ -25,8 +26,9 @@ TEST(Texture, MipChainHalvesDownToOneTexel) {
 }
 
 TEST(Texture, GeneratorsAreDeterministicAndInstancesDiffer) {
-  for (SurfaceKind kind : {SurfaceKind::kBricks, SurfaceKind::kDoor, SurfaceKind::kPillar, SurfaceKind::kOffice,
-                           SurfaceKind::kLab, SurfaceKind::kHall, SurfaceKind::kElevator, SurfaceKind::kTable}) {
+  for (SurfaceKind kind :
+       {SurfaceKind::kBricks, SurfaceKind::kDoor, SurfaceKind::kPillar, SurfaceKind::kOffice,
+        SurfaceKind::kLab, SurfaceKind::kHall, SurfaceKind::kElevator, SurfaceKind::kTable}) {
     Canvas a(256, 320, 128.0, 0.5f), b(256, 320, 128.0, 0.5f), c(256, 320, 128.0, 0.5f);
     drawSurface(kind, 7, a);
     drawSurface(kind, 7, b);
@@ -52,7 +54,8 @@ TEST(Texture, FloorTilesVary) {
   for (int i = 0; i < 5; ++i) {
     const int x = static_cast<int>((0.3 + 0.6 * i) * 64), y = static_cast<int>(0.3 * 64);
     const int x2 = static_cast<int>((0.9 + 0.6 * i) * 64);
-    distinct += std::abs(q[static_cast<std::size_t>(y * 256 + x)] - q[static_cast<std::size_t>(y * 256 + x2)]) > 0;
+    distinct += std::abs(q[static_cast<std::size_t>(y * 256 + x)] -
+                         q[static_cast<std::size_t>(y * 256 + x2)]) > 0;
   }
   EXPECT_GE(distinct, 3);
 }

@@ -44,10 +44,12 @@ TEST(WorldSpec, SurfaceNamesMapToFamilies) {
 
 TEST(WorldSpec, RejectsDuplicateWallNamesAndUnknownSurfaces) {
   WorldSpec spec;
-  EXPECT_THROW(config::loadText("walls:\n  - {name: a, center: [0, 0]}\n  - {name: a, center: [1, 0]}\n",
-                                "dup.yaml", spec),
-               ConfigError);
-  EXPECT_THROW(config::loadText("walls:\n  - {name: a, center: [0, 0], surface: Marble}\n", "bad.yaml", spec),
+  EXPECT_THROW(
+      config::loadText("walls:\n  - {name: a, center: [0, 0]}\n  - {name: a, center: [1, 0]}\n",
+                       "dup.yaml", spec),
+      ConfigError);
+  EXPECT_THROW(config::loadText("walls:\n  - {name: a, center: [0, 0], surface: Marble}\n",
+                                "bad.yaml", spec),
                ConfigError);
 }
 

@@ -19,7 +19,8 @@ WorldSpec twoWalls() {
   spec.name = "two";
   spec.floor_size = 4.0;
   spec.walls = {{"A", Vec2(0, 0), 0.0, 2.0, "Bricks"}, {"B", Vec2(0, 2), 90.0, 1.0, "Office"}};
-  spec.props = {{PropSpec::Kind::kCone, Vec2(1, 1), 0.0}, {PropSpec::Kind::kStopSign, Vec2(-1, 1), 45.0}};
+  spec.props = {{PropSpec::Kind::kCone, Vec2(1, 1), 0.0},
+                {PropSpec::Kind::kStopSign, Vec2(-1, 1), 45.0}};
   return spec;
 }
 
@@ -53,7 +54,8 @@ TEST(World, WallsAreBoxesWithTheirOwnTexture) {
 TEST(World, BuildIsDeterministic) {
   const World a = buildWorld(twoWalls()), b = buildWorld(twoWalls());
   ASSERT_EQ(a.textures.size(), b.textures.size());
-  for (std::size_t i = 0; i < a.textures.size(); ++i) EXPECT_EQ(a.textures[i].levels[0].texels, b.textures[i].levels[0].texels);
+  for (std::size_t i = 0; i < a.textures.size(); ++i)
+    EXPECT_EQ(a.textures[i].levels[0].texels, b.textures[i].levels[0].texels);
   EXPECT_EQ(a.mesh.vertices, b.mesh.vertices);
   EXPECT_GT(a.mesh.triangles.size(), 26u);  // props add triangles
 }
@@ -70,7 +72,8 @@ TEST(World, LoadsAnObjWithMaterialsAndTextures) {
   cv::Mat tex(4, 8, CV_8UC1, cv::Scalar(0));
   tex(cv::Rect(4, 0, 4, 4)).setTo(255);  // right half white
   cv::imwrite((dir / "half.png").string(), tex);
-  std::ofstream(dir / "quad.mtl") << "newmtl textured\nKd 1 1 1\nmap_Kd half.png\nnewmtl plain\nKd 0.2 0.2 0.2\n";
+  std::ofstream(dir / "quad.mtl")
+      << "newmtl textured\nKd 1 1 1\nmap_Kd half.png\nnewmtl plain\nKd 0.2 0.2 0.2\n";
   std::ofstream(dir / "quad.obj") << "mtllib quad.mtl\n"
                                      "v 0 0 0\nv 1 0 0\nv 1 0 1\nv 0 0 1\nv 0 1 0\nv 1 1 0\n"
                                      "vt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\n"

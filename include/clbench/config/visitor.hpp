@@ -16,7 +16,8 @@
 ///
 /// The same `visit` loads (strictly: unknown keys, wrong types, missing required fields,
 /// non-finite numbers, duplicate keys, a second YAML document and broken rules are errors
-/// with file and line), saves, prints and documents the struct. Cross-field rules go through `Visitor::require`, checked on load only.
+/// with file and line), saves, prints and documents the struct. Cross-field rules go through
+/// `Visitor::require`, checked on load only.
 #include <algorithm>
 #include <cmath>
 #include <concepts>
@@ -86,7 +87,9 @@ class Visitor;
 
 /// A parameter struct: has `void visit(Visitor&)`.
 template <class T>
-concept Visitable = requires(T& t, Visitor& v) { t.visit(v); };
+concept Visitable = requires(T& t, Visitor& v) {
+  t.visit(v);
+};
 
 /// Walks the fields of a parameter struct. Implementations: the YAML loader, the YAML
 /// saver, the schema describer (see `config/config.hpp`).
@@ -181,8 +184,10 @@ void Visitor::field(std::string_view key, T& value, const FieldInfo& info) {
     // the range of T, where it is narrower than the int64 the file is read as
     if constexpr (std::is_unsigned_v<T>) narrowed.rule.min = std::max(narrowed.rule.min, 0.0);
     if constexpr (sizeof(T) < sizeof(std::int64_t)) {
-      narrowed.rule.min = std::max(narrowed.rule.min, static_cast<double>(std::numeric_limits<T>::min()));
-      narrowed.rule.max = std::min(narrowed.rule.max, static_cast<double>(std::numeric_limits<T>::max()));
+      narrowed.rule.min =
+          std::max(narrowed.rule.min, static_cast<double>(std::numeric_limits<T>::min()));
+      narrowed.rule.max =
+          std::min(narrowed.rule.max, static_cast<double>(std::numeric_limits<T>::max()));
     }
     scalar(key, wide, narrowed);
     value = static_cast<T>(wide);
@@ -206,7 +211,8 @@ void Visitor::field(std::string_view key, T& value, const FieldInfo& info) {
     numberRows(key, rows, static_cast<int>(Row::SizeAtCompileTime), info);
     value.resize(rows.size());
     for (std::size_t i = 0; i < rows.size(); ++i) {
-      for (int j = 0; j < value[i].size(); ++j) value[i].data()[j] = rows[i][static_cast<std::size_t>(j)];
+      for (int j = 0; j < value[i].size(); ++j)
+        value[i].data()[j] = rows[i][static_cast<std::size_t>(j)];
     }
   } else if constexpr (internal::IsStdVector<T>::value) {
     using Element = typename T::value_type;

@@ -79,7 +79,8 @@ struct NearIdentityParams {
     // explicit RK4 on lambda' = -c_lambda (lambda - epsilon) stays monotone for
     // c_lambda * step <= 1; beyond ~2.8 it diverges and the reference becomes NaN
     v.require(c_lambda <= output_rate_hz * static_cast<double>(substeps), "c_lambda",
-              "must not exceed output_rate_hz x substeps (one RK4 step must resolve the decay of lambda)");
+              "must not exceed output_rate_hz x substeps (one RK4 step must resolve the decay of "
+              "lambda)");
   }
 };
 

@@ -11,10 +11,10 @@ namespace clb::control {
 /// Waypoints (x m, y m, yaw deg) in the robot's start frame and the start pose in the
 /// world. The path through them is built by the trajectory module.
 struct TrajectorySpec {
-  std::string name;                ///< e.g. "s1"
-  std::string description;         ///< free text
+  std::string name;                         ///< e.g. "s1"
+  std::string description;                  ///< free text
   Vec3 start_pose_world{9.0, -5.0, 180.0};  ///< (x m, y m, yaw deg) of the start frame in the world
-  std::vector<Vec3> waypoints;     ///< rows (x m, y m, yaw deg) in the start frame
+  std::vector<Vec3> waypoints;              ///< rows (x m, y m, yaw deg) in the start frame
 
   void visit(config::Visitor& v) {
     v.field("name", name, {.doc = "short name used in reports", .required = true});

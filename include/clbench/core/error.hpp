@@ -61,10 +61,10 @@ std::string concat(const Args&... args) {
 
 /// Always-on invariant check (also in Release builds): on failure prints the condition,
 /// file, line and the optional streamed message to stderr, then aborts.
-#define CLB_CHECK(cond, ...)                                                    \
-  do {                                                                          \
-    if (!(cond)) [[unlikely]] {                                                 \
-      ::clb::internal::checkFailed(#cond, __FILE__, __LINE__,                   \
+#define CLB_CHECK(cond, ...)                                                                \
+  do {                                                                                      \
+    if (!(cond)) [[unlikely]] {                                                             \
+      ::clb::internal::checkFailed(#cond, __FILE__, __LINE__,                               \
                                    ::clb::internal::concat("" __VA_OPT__(, ) __VA_ARGS__)); \
-    }                                                                           \
+    }                                                                                       \
   } while (false)

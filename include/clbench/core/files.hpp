@@ -56,7 +56,8 @@ class OutputDirectory {
 
   /// `what` names the kind of output in messages ("run directory", "sequence folder").
   /// Throws FileError naming the path and what is wrong.
-  OutputDirectory(const std::filesystem::path& target, std::string what, Recognizer replaceable, bool force);
+  OutputDirectory(const std::filesystem::path& target, std::string what, Recognizer replaceable,
+                  bool force);
   ~OutputDirectory();
   OutputDirectory(const OutputDirectory&) = delete;
   OutputDirectory& operator=(const OutputDirectory&) = delete;
@@ -73,7 +74,7 @@ class OutputDirectory {
   std::filesystem::path staging_;
   std::string what_;
   std::vector<std::filesystem::path> created_parents_;  ///< innermost last
-  std::vector<FileLock> lock_;                            ///< one element (FileLock is move-only)
+  std::vector<FileLock> lock_;                          ///< one element (FileLock is move-only)
   bool committed_ = false;
 };
 

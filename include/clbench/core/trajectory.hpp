@@ -22,6 +22,7 @@ using Trajectory = std::vector<StampedPose>;
 std::optional<SE3> interpolatePose(const Trajectory& trajectory, TimeNs t_ns);
 
 /// Index of the sample nearest in time to `t_ns` within `max_dt_ns`; nullopt when none.
-std::optional<std::size_t> nearestSample(const Trajectory& trajectory, TimeNs t_ns, TimeNs max_dt_ns);
+std::optional<std::size_t> nearestSample(const Trajectory& trajectory, TimeNs t_ns,
+                                         TimeNs max_dt_ns);
 
 }  // namespace clb

@@ -97,7 +97,9 @@ struct RobotParams {
              .doc = "principal inertia of the base about its CoM (x, y, z)",
              .rule = config::inRange(1e-9, 100)});
     v.field("chassis_com", chassis_com,
-            {.unit = "m", .doc = "centre of mass of the base in base_link", .rule = config::inRange(-1, 1)});
+            {.unit = "m",
+             .doc = "centre of mass of the base in base_link",
+             .rule = config::inRange(-1, 1)});
     v.field("chassis_radius", chassis_radius,
             {.unit = "m", .doc = "base cylinder radius", .rule = positive()});
     v.field("chassis_height", chassis_height,
@@ -132,8 +134,9 @@ struct RobotParams {
             {.unit = "N/m", .doc = "contact stiffness", .rule = positive()});
     v.field("contact_kd", contact_kd,
             {.unit = "N s/m", .doc = "contact damping", .rule = atLeast(0)});
-    v.field("gravity", gravity,
-            {.unit = "m/s^2", .doc = "gravity magnitude (world -z)", .rule = config::inRange(0, 100)});
+    v.field(
+        "gravity", gravity,
+        {.unit = "m/s^2", .doc = "gravity magnitude (world -z)", .rule = config::inRange(0, 100)});
     v.field("physics_step_ns", physics_step_ns,
             {.unit = "ns", .doc = "fixed physics step", .rule = config::inRange(1e4, 1e8)});
     v.field("imu_mount", imu_mount, {.doc = "IMU frame in base_link"});

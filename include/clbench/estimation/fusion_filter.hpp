@@ -54,8 +54,8 @@ struct FusionState {
 /// What became of a pose measurement.
 enum class MeasurementOutcome {
   kApplied,
-  kTooOld,       ///< stamped before the kept history; ignored
-  kPending,      ///< stamped after the latest IMU sample; applied once the IMU reaches it
+  kTooOld,   ///< stamped before the kept history; ignored
+  kPending,  ///< stamped after the latest IMU sample; applied once the IMU reaches it
 };
 
 class FusionFilter {
@@ -108,7 +108,8 @@ class FusionFilter {
   void updateZeroVelocity(FusionState& s) const;
   /// The EKF update of a measurement (a pose or a zero velocity) on state s.
   template <int N>
-  void applyUpdate(FusionState& s, const Eigen::Matrix<double, N, 1>& r, const Eigen::Matrix<double, N, 15>& H,
+  void applyUpdate(FusionState& s, const Eigen::Matrix<double, N, 1>& r,
+                   const Eigen::Matrix<double, N, 15>& H,
                    const Eigen::Matrix<double, N, N>& Rm) const;
   void trimHistory();
   MeasurementOutcome addMeasurement(const Event& e);

@@ -14,11 +14,12 @@ struct ImuNoise {
             imu.accelerometer_random_walk, gravity};
   }
   // defaults: the IMU part's defaults (sensors::ImuParams)
-  double gyro_noise_density = sensors::ImuParams{}.gyroscope_noise_density;        ///< rad/s/sqrt(Hz)
-  double accel_noise_density = sensors::ImuParams{}.accelerometer_noise_density;   ///< m/s^2/sqrt(Hz)
-  double gyro_random_walk = sensors::ImuParams{}.gyroscope_random_walk;            ///< rad/s^2/sqrt(Hz)
-  double accel_random_walk = sensors::ImuParams{}.accelerometer_random_walk;       ///< m/s^3/sqrt(Hz)
-  double gravity = 9.8;                    ///< m/s^2, along world -z
+  double gyro_noise_density = sensors::ImuParams{}.gyroscope_noise_density;  ///< rad/s/sqrt(Hz)
+  double accel_noise_density =
+      sensors::ImuParams{}.accelerometer_noise_density;                       ///< m/s^2/sqrt(Hz)
+  double gyro_random_walk = sensors::ImuParams{}.gyroscope_random_walk;       ///< rad/s^2/sqrt(Hz)
+  double accel_random_walk = sensors::ImuParams{}.accelerometer_random_walk;  ///< m/s^3/sqrt(Hz)
+  double gravity = 9.8;  ///< m/s^2, along world -z
 };
 
 }  // namespace clb::estimation

@@ -10,9 +10,9 @@ namespace clb::metrics {
 /// One curve: value[i] at t_s[i] (seconds from the start of the run). Non-finite values
 /// leave a gap in the curve.
 struct ErrorSeries {
-  std::string label;            ///< legend entry
-  std::vector<double> t_s;      ///< s, increasing
-  std::vector<double> value;    ///< same length as t_s, in the unit of the y label
+  std::string label;          ///< legend entry
+  std::vector<double> t_s;    ///< s, increasing
+  std::vector<double> value;  ///< same length as t_s, in the unit of the y label
   std::array<std::uint8_t, 3> rgb{0, 0, 0};
 };
 

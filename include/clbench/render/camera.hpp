@@ -18,16 +18,16 @@ namespace clb::render {
 /// Stereo camera parameters. Both cameras share the intrinsics (a rectified rig).
 struct CameraParams {
   std::string name = "stereo";
-  int width = 752;                   ///< px
-  int height = 480;                  ///< px
+  int width = 752;                                               ///< px
+  int height = 480;                                              ///< px
   Eigen::Vector4d intrinsics{360.0653, 360.0653, 376.0, 240.0};  ///< px: fu, fv, pu, pv (Kalibr)
-  std::string distortion_model = "radtan";  ///< only "radtan" (k1, k2, p1, p2)
+  std::string distortion_model = "radtan";                       ///< only "radtan" (k1, k2, p1, p2)
   Eigen::Vector4d distortion_coeffs{0.0, 0.0, 0.0, 0.0};  ///< k1, k2, p1, p2; zero: pure pinhole
-  double baseline = 0.11;            ///< m, left to right camera along the left camera's +x
-  double rate_hz = 30.0;             ///< Hz, frame rate
-  double clip_near = 0.05;           ///< m, nearest depth (optical z) that is seen
-  double clip_far = 50.0;            ///< m, farthest depth that is seen
-  double noise_sigma = 0.02;         ///< Gaussian pixel noise, fraction of full scale (0..1)
+  double baseline = 0.11;     ///< m, left to right camera along the left camera's +x
+  double rate_hz = 30.0;      ///< Hz, frame rate
+  double clip_near = 0.05;    ///< m, nearest depth (optical z) that is seen
+  double clip_far = 50.0;     ///< m, farthest depth that is seen
+  double noise_sigma = 0.02;  ///< Gaussian pixel noise, fraction of full scale (0..1)
 
   void visit(config::Visitor& v);
 

@@ -76,7 +76,8 @@ class Renderer {
 
   /// Renders the left camera at T_w_cl and the right camera `baseline` to its +x. Draws
   /// two seeds from `noise_rng` (left, then right).
-  StereoImages renderStereo(const SE3& T_w_cl, Rng& noise_rng, bool with_depth, int threads = 1) const;
+  StereoImages renderStereo(const SE3& T_w_cl, Rng& noise_rng, bool with_depth,
+                            int threads = 1) const;
 
   /// Casts the primary rays of one camera at T_w_c without shading (benchmark of bare
   /// traversal); returns the number of rays that hit.

@@ -47,8 +47,9 @@ struct RestingStart {
   Mat3 R_w_b = Mat3::Identity();  ///< the levelled attitude of base_link
   Vec3 gyro_bias = Vec3::Zero();  ///< rad/s, IMU frame: the mean rate at rest
 };
-std::optional<RestingStart> restingStart(const std::vector<sensors::ImuSample>& samples, const SE3& T_b_imu,
-                                        TimeNs begin_ns, TimeNs window_ns, double gravity);
+std::optional<RestingStart> restingStart(const std::vector<sensors::ImuSample>& samples,
+                                         const SE3& T_b_imu, TimeNs begin_ns, TimeNs window_ns,
+                                         double gravity);
 
 /// Runs `experiment`'s estimator (estimator, latency, seed, controller.tracking.rate_hz,
 /// robot.gravity, failure.max_estimate_error_m) on `sequence`. The record has no desired
@@ -99,6 +100,7 @@ struct EurocExport {
 /// sequence folder cannot be told from a user's own recording, unless `force` (then it is
 /// replaced as a whole). Throws FileError, ConfigError.
 EurocExport exportEpisodeAsEuroc(const Experiment& experiment, const std::filesystem::path& dir,
-                                 TimeNs stop_ns = kTimeNever, bool progress = true, bool force = false);
+                                 TimeNs stop_ns = kTimeNever, bool progress = true,
+                                 bool force = false);
 
 }  // namespace clb::sim

@@ -39,9 +39,9 @@ struct EpisodeOptions {
 
 /// Everything one episode recorded; scored by `summarize` (run_directory.hpp).
 struct EpisodeRecord {
-  Trajectory desired;      ///< reference poses (z = 0) at the reference's rate
-  Trajectory actual;       ///< true base_link pose at each controller tick
-  Trajectory estimate;     ///< the estimator's output at each controller tick (when it had one)
+  Trajectory desired;   ///< reference poses (z = 0) at the reference's rate
+  Trajectory actual;    ///< true base_link pose at each controller tick
+  Trajectory estimate;  ///< the estimator's output at each controller tick (when it had one)
   std::vector<FrameTiming> frames;  ///< every camera frame: capture, start, delivery, drops
   std::vector<std::string> events;  ///< events.log lines ("t_s kind text")
   TimeNs trajectory_start_ns = 0;   ///< end of the start phase
@@ -52,7 +52,7 @@ struct EpisodeRecord {
   std::string start_motion;         ///< "static" or "circle"
   std::int64_t ode_messages = 0;
   std::uint64_t embree_errors = 0;
-  bool rendered = false;            ///< images were rendered
+  bool rendered = false;  ///< images were rendered
   double wall_s = 0.0;
 };
 

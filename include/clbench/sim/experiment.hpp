@@ -26,10 +26,10 @@ enum class LoopMode {
 /// One episode's full configuration. Parts are composed by name from `configs/` or by path.
 /// When an episode counts as failed (it still writes its results).
 struct FailureParams {
-  double track_loss_threshold = 0.4;  ///< track-loss ratio at or above which the run is lost
-  double max_tracking_rmse_m = 10.0;  ///< m, navigation failure above this tracking RMSE
-  double max_estimate_error_m = 50.0; ///< m, an estimate this far from the truth has diverged
-  double world_radius_m = 30.0;       ///< m, the robot farther than this from the origin left the world
+  double track_loss_threshold = 0.4;   ///< track-loss ratio at or above which the run is lost
+  double max_tracking_rmse_m = 10.0;   ///< m, navigation failure above this tracking RMSE
+  double max_estimate_error_m = 50.0;  ///< m, an estimate this far from the truth has diverged
+  double world_radius_m = 30.0;  ///< m, the robot farther than this from the origin left the world
   void visit(config::Visitor& v);
 };
 
@@ -43,8 +43,8 @@ struct ScoringParams {
 /// A small study run by `clbench run`: the experiment repeated over latency delays and
 /// seeds (and with delay compensation off), printed as tables. Empty: a single episode.
 struct StudyParams {
-  std::vector<double> delays_ms;          ///< constant latencies to run; empty: no study
-  int seeds = 1;                          ///< repeats with seeds seed, seed+1, ...
+  std::vector<double> delays_ms;             ///< constant latencies to run; empty: no study
+  int seeds = 1;                             ///< repeats with seeds seed, seed+1, ...
   bool compare_without_compensation = true;  ///< also run with fusion delay compensation off
   void visit(config::Visitor& v);
 };

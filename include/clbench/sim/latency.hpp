@@ -31,14 +31,14 @@ enum class FramePolicy {
 
 struct LatencyParams {
   LatencyKind model = LatencyKind::kMeasured;
-  double cpu_scale = 1.0;       ///< measured: CPU time factor emulating another computer
-  double transport_ms = 0.0;    ///< ms added to every delivery (not to the busy time)
-  double constant_ms = 30.0;    ///< constant: compute time of every frame
-  double mean_ms = 30.0;        ///< distribution: mean compute time
-  double stddev_ms = 5.0;       ///< distribution: standard deviation
-  std::string replay_file;      ///< replay: a latency.csv recorded by an earlier run
+  double cpu_scale = 1.0;     ///< measured: CPU time factor emulating another computer
+  double transport_ms = 0.0;  ///< ms added to every delivery (not to the busy time)
+  double constant_ms = 30.0;  ///< constant: compute time of every frame
+  double mean_ms = 30.0;      ///< distribution: mean compute time
+  double stddev_ms = 5.0;     ///< distribution: standard deviation
+  std::string replay_file;    ///< replay: a latency.csv recorded by an earlier run
   FramePolicy frame_policy = FramePolicy::kLatest;
-  int queue_size = 3;           ///< queue: most frames waiting
+  int queue_size = 3;  ///< queue: most frames waiting
 
   void visit(config::Visitor& v);
 };

@@ -39,8 +39,8 @@ bool isRunDirectory(const std::filesystem::path& dir);
 OutputDirectory openRunDirectory(const std::filesystem::path& dir, bool force = false);
 
 /// Writes the run's files into `folder` (the staging folder of an OutputDirectory).
-void writeRunFiles(const std::filesystem::path& folder, const Experiment& experiment, const EpisodeRecord& record,
-                   const Summary& summary);
+void writeRunFiles(const std::filesystem::path& folder, const Experiment& experiment,
+                   const EpisodeRecord& record, const Summary& summary);
 
 /// openRunDirectory(dir), writeRunFiles into it, commit: a library caller's one step.
 void writeRunDirectory(const std::filesystem::path& dir, const Experiment& experiment,

@@ -29,8 +29,8 @@ bool isStudyDirectory(const std::filesystem::path& dir);
 /// first episode and moved into place whole after the last (clb::OutputDirectory; an
 /// existing folder is replaced only when isStudyDirectory, or with `force`).
 /// Precondition: `!e.study.delays_ms.empty()`. Throws FileError.
-std::vector<StudyRow> runStudy(const Experiment& e, const std::filesystem::path& out_dir, bool progress,
-                               bool force = false);
+std::vector<StudyRow> runStudy(const Experiment& e, const std::filesystem::path& out_dir,
+                               bool progress, bool force = false);
 
 /// The rows as Markdown tables, one per compensation setting.
 std::string formatStudy(const std::vector<StudyRow>& rows);

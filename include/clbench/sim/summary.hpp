@@ -29,7 +29,7 @@ struct ErrorSummary {
   std::optional<double> orientation_rmse_deg;  ///< deg, orientation RMSE (null without pairs)
   std::int64_t pairs = 0;                      ///< paired poses
   std::optional<std::int64_t> unpaired;        ///< estimate poses in no pair (absent without pairs)
-  std::optional<std::string> note;             ///< why the fields are null (dataset runs; absent otherwise)
+  std::optional<std::string> note;  ///< why the fields are null (dataset runs; absent otherwise)
 
   bool operator==(const ErrorSummary&) const = default;
 };
@@ -51,9 +51,11 @@ struct EstimationSummary : ErrorSummary {
   /// first clbench builds (12 Dec 2026, before ec1d16d), which had neither it nor
   /// aligned_rmse_m nor relative: the three are written exactly when it is set.
   std::optional<std::string> alignment;
-  std::optional<double> aligned_rmse_m;          ///< m, RMSE after the alignment (null when it failed)
-  std::optional<std::string> alignment_error;    ///< why the alignment failed (absent when it did not)
-  std::vector<RelativeErrorSummary> relative;    ///< one per `scoring.segments_m` (empty without pairs)
+  std::optional<double> aligned_rmse_m;  ///< m, RMSE after the alignment (null when it failed)
+  std::optional<std::string>
+      alignment_error;  ///< why the alignment failed (absent when it did not)
+  std::vector<RelativeErrorSummary>
+      relative;  ///< one per `scoring.segments_m` (empty without pairs)
 
   bool operator==(const EstimationSummary&) const = default;
 };
@@ -108,18 +110,19 @@ struct BuildVersion {
 /// statistics, frame counts, track loss, warnings, timing and build (JSON: summary.json).
 struct Summary {
   // what was run
-  std::string experiment;              ///< experiment name
-  std::string trajectory;              ///< trajectory name ("recorded" in a dataset run)
-  std::optional<double> speed_mps;     ///< m/s, commanded speed (null in a dataset run)
-  std::string estimator;               ///< estimator id
-  std::string imu;                     ///< IMU name (a dataset run: the sequence's IMU comment)
-  std::string mode;                    ///< "closed", "open" or "dataset"
-  std::string latency_model;           ///< "measured", "constant", "distribution" or "replay"
-  std::uint64_t seed = 0;              ///< master seed
-  std::string start_motion;            ///< how the start phase moved ("static", "circle", "recorded")
-  bool rendered = false;               ///< images were rendered
+  std::string experiment;           ///< experiment name
+  std::string trajectory;           ///< trajectory name ("recorded" in a dataset run)
+  std::optional<double> speed_mps;  ///< m/s, commanded speed (null in a dataset run)
+  std::string estimator;            ///< estimator id
+  std::string imu;                  ///< IMU name (a dataset run: the sequence's IMU comment)
+  std::string mode;                 ///< "closed", "open" or "dataset"
+  std::string latency_model;        ///< "measured", "constant", "distribution" or "replay"
+  std::uint64_t seed = 0;           ///< master seed
+  std::string start_motion;         ///< how the start phase moved ("static", "circle", "recorded")
+  bool rendered = false;            ///< images were rendered
   std::optional<std::string> dataset;  ///< the sequence's mav0 folder (absent unless a dataset run)
-  std::optional<bool> ground_truth;    ///< the sequence had ground truth (absent unless a dataset run)
+  std::optional<bool>
+      ground_truth;  ///< the sequence had ground truth (absent unless a dataset run)
 
   // outcome
   std::string status;                  ///< "ok" or "failed"
@@ -147,8 +150,8 @@ struct Summary {
   /// Reads a summary.json object: every field that every clbench build wrote must be
   /// present and of its type (a plain double member also reads null, as NaN: that is how
   /// nlohmann::json writes a non-finite number), and an unknown key is refused, so
-  /// toJson() gives the object back. Throws InvalidArgument naming the field and what is wrong ("tracking.rmse_m:
-  /// expected a number or null, got string").
+  /// toJson() gives the object back. Throws InvalidArgument naming the field and what is wrong
+  /// ("tracking.rmse_m: expected a number or null, got string").
   static Summary fromJson(const nlohmann::json& j);
 
   bool operator==(const Summary&) const = default;

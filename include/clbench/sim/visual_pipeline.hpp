@@ -17,13 +17,13 @@ namespace clb::sim {
 
 /// The record of one frame, written to latency.csv.
 struct FrameTiming {
-  std::int64_t frame = 0;    ///< camera frame index k
-  TimeNs capture_ns = 0;     ///< t_k
-  TimeNs start_ns = -1;      ///< s_k; -1 when dropped
-  TimeNs deliver_ns = -1;    ///< f_k; -1 when dropped
-  TimeNs free_ns = -1;       ///< when the resource became free again
+  std::int64_t frame = 0;  ///< camera frame index k
+  TimeNs capture_ns = 0;   ///< t_k
+  TimeNs start_ns = -1;    ///< s_k; -1 when dropped
+  TimeNs deliver_ns = -1;  ///< f_k; -1 when dropped
+  TimeNs free_ns = -1;     ///< when the resource became free again
   bool dropped = false;
-  ComputeSpans compute;      ///< the spans the latency model gave
+  ComputeSpans compute;  ///< the spans the latency model gave
   /// s_k - t_k, 0 for a frame that was dropped or never processed.
   TimeNs queueWaitNs() const { return deliver_ns < 0 ? 0 : start_ns - capture_ns; }
   /// f_k - t_k, 0 for a frame that was dropped or never processed.

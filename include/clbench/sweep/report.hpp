@@ -20,26 +20,27 @@
 namespace clb::sweep {
 
 struct ReportCell {
-  int repeats = 0;     ///< finished tasks of the cell (ok, failed or error)
-  int values = 0;      ///< of them, with a finite metric
-  double mean = 0.0;   ///< mean metric over `values`
-  bool dash = true;    ///< omitted under the rule above
+  int repeats = 0;    ///< finished tasks of the cell (ok, failed or error)
+  int values = 0;     ///< of them, with a finite metric
+  double mean = 0.0;  ///< mean metric over `values`
+  bool dash = true;   ///< omitted under the rule above
 };
 
 struct ReportTable {
-  std::string mode;       ///< "closed" or "open"
+  std::string mode;  ///< "closed" or "open"
   std::string imu;
-  std::string metric;     ///< the column of the results database
+  std::string metric;  ///< the column of the results database
   std::string title;
   std::vector<std::pair<std::string, double>> rows;  ///< (trajectory, speed m/s)
   std::vector<std::string> estimators;
-  std::vector<std::vector<ReportCell>> cells;        ///< [row][estimator]
-  std::vector<double> latency_ms;                    ///< per estimator; NaN when none
-  std::vector<double> average;                       ///< per estimator; NaN when every cell is a dash
+  std::vector<std::vector<ReportCell>> cells;  ///< [row][estimator]
+  std::vector<double> latency_ms;              ///< per estimator; NaN when none
+  std::vector<double> average;                 ///< per estimator; NaN when every cell is a dash
 };
 
 /// Builds the tables from database rows (see results_db.hpp); rows still running are ignored.
-std::vector<ReportTable> buildTables(const std::vector<nlohmann::json>& rows, double max_rmse_m = 10.0);
+std::vector<ReportTable> buildTables(const std::vector<nlohmann::json>& rows,
+                                     double max_rmse_m = 10.0);
 
 /// The tables as "md", "latex" or "csv" (long form: one line per cell). Throws InvalidArgument.
 std::string formatTables(const std::vector<ReportTable>& tables, const std::string& format);
@@ -50,20 +51,22 @@ std::array<std::uint8_t, 3> estimatorColor(std::size_t i);
 /// A box plot (PNG bytes, 900 x 500 px) of `table`'s metric: one box per estimator in
 /// each speed group, over every trajectory and repeat that has a value (quartiles,
 /// median, whiskers at min and max). Throws InvalidArgument when there is no value.
-std::vector<unsigned char> renderBoxPlotPng(const std::vector<nlohmann::json>& rows, const ReportTable& table);
+std::vector<unsigned char> renderBoxPlotPng(const std::vector<nlohmann::json>& rows,
+                                            const ReportTable& table);
 
 /// `table`'s metric against the mean capture-to-delivery latency (PNG bytes): per
 /// estimator a line through the mean metric at each latency (rounded to 0.1 ms), over
 /// every trajectory, speed and repeat with both values. Empty when the table has fewer
 /// than two distinct latencies (nothing to plot against).
-std::vector<unsigned char> renderLatencyPlotPng(const std::vector<nlohmann::json>& rows, const ReportTable& table);
+std::vector<unsigned char> renderLatencyPlotPng(const std::vector<nlohmann::json>& rows,
+                                                const ReportTable& table);
 
 /// A top view (PNG bytes) of one row of `table` (trajectory, speed): the actual paths of
 /// every finished repeat, coloured by estimator as in the box plot, over the desired path
 /// and the world's walls (the paper's Figs. 6-7). Reads `actual.tum` and `desired.tum` of
 /// each task's run directory under `sweep_dir`. Throws InvalidArgument when no task of
 /// the row has a run directory, FileError / ConfigError for unreadable ones.
-std::string renderPathOverlayPng(const std::vector<nlohmann::json>& rows, const ReportTable& table, std::size_t row,
-                                 const std::filesystem::path& sweep_dir);
+std::string renderPathOverlayPng(const std::vector<nlohmann::json>& rows, const ReportTable& table,
+                                 std::size_t row, const std::filesystem::path& sweep_dir);
 
 }  // namespace clb::sweep

@@ -6,7 +6,8 @@
 /// `task_host`, `task_load1`, `task_jobs`, `task_started_utc`, `task_finished_utc`,
 /// `task_wall_s`, `task_run_dir`, `task_overrides`, `task_config`; one column
 /// `axis.KEY` per axis; the identifying fields `trajectory`, `speed_mps`, `estimator`,
-/// `imu`, `mode`, `seed` (known before the run, also for crashed tasks); and every field of the task's summary.json flattened with dots
+/// `imu`, `mode`, `seed` (known before the run, also for crashed tasks); and every field of the
+/// task's summary.json flattened with dots
 /// (`tracking.rmse_m`, `estimation.relative.0.trans_rmse_m`, ...), added as they appear.
 /// Writers use WAL and a busy timeout, each write in one immediate transaction, so
 /// several processes on one host may write the same file. A `sweep run` or `sweep merge`
@@ -85,7 +86,8 @@ bool databaseInUse(const std::filesystem::path& db);
 /// `output`) or into a temporary file renamed into place (a new one); on any error
 /// `output` is left as it was (or absent). Holds `output`'s lock. Returns the number of
 /// rows written.
-int mergeDatabases(const std::filesystem::path& output, const std::vector<std::filesystem::path>& inputs);
+int mergeDatabases(const std::filesystem::path& output,
+                   const std::vector<std::filesystem::path>& inputs);
 
 struct Sweep;
 
@@ -109,6 +111,7 @@ struct TaskState {
 /// (`runDirectoryProblem`), else it is "incomplete". Unless `writer_alive` (see
 /// `databaseInUse`), a "running" row is "interrupted".
 std::vector<TaskState> taskStates(const Sweep& sweep, const std::vector<nlohmann::json>& rows,
-                                  const std::filesystem::path& out_dir = {}, bool writer_alive = true);
+                                  const std::filesystem::path& out_dir = {},
+                                  bool writer_alive = true);
 
 }  // namespace clb::sweep

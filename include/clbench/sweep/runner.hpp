@@ -21,13 +21,13 @@
 namespace clb::sweep {
 
 struct RunOptions {
-  std::filesystem::path out_dir;   ///< the sweep directory
-  std::filesystem::path db;        ///< results database; empty: out_dir/results.sqlite
-  std::filesystem::path program;   ///< the clbench executable the children run
-  int jobs = 1;                    ///< children at once, >= 1
-  std::vector<int> selection;      ///< task indices to run; empty: every task
-  double timeout_s = 0.0;          ///< s, wall-time limit per task; 0: none
-  bool progress = true;            ///< progress line (drawn on a terminal only)
+  std::filesystem::path out_dir;  ///< the sweep directory
+  std::filesystem::path db;       ///< results database; empty: out_dir/results.sqlite
+  std::filesystem::path program;  ///< the clbench executable the children run
+  int jobs = 1;                   ///< children at once, >= 1
+  std::vector<int> selection;     ///< task indices to run; empty: every task
+  double timeout_s = 0.0;         ///< s, wall-time limit per task; 0: none
+  bool progress = true;           ///< progress line (drawn on a terminal only)
 };
 
 struct RunStats {
@@ -57,7 +57,8 @@ double freeCores();
 
 /// The progress line: "sweep NAME  3/8 done  1 failed  2 running  ETA 40 s" (no ETA when
 /// `eta_s` < 0). "failed" counts episode failures and errors.
-std::string progressLine(const std::string& sweep_name, int done, int total, int failed, int running, double eta_s);
+std::string progressLine(const std::string& sweep_name, int done, int total, int failed,
+                         int running, double eta_s);
 
 /// The fixed and axis columns of a task's database row (see results_db.hpp).
 nlohmann::json taskRow(const Sweep& sweep, const Task& task, const std::filesystem::path& out_dir);

@@ -11,14 +11,14 @@
 namespace clb::sweep {
 
 struct SlurmOptions {
-  std::filesystem::path program;      ///< clbench executable (absolute) the elements run
-  std::filesystem::path sweep_file;   ///< absolute
-  std::filesystem::path out_dir;      ///< absolute, on a file system every node sees
+  std::filesystem::path program;     ///< clbench executable (absolute) the elements run
+  std::filesystem::path sweep_file;  ///< absolute
+  std::filesystem::path out_dir;     ///< absolute, on a file system every node sees
   std::string job_name;
-  int task_count = 0;                 ///< array 0..task_count-1
-  int array_limit = 0;                ///< at most this many elements at once (%N); 0: no limit
-  double timeout_s = 0.0;             ///< per-task limit passed to `sweep run --timeout`; 0: none
-  std::vector<std::string> sbatch;    ///< extra "#SBATCH" options, e.g. "--time=01:00:00"
+  int task_count = 0;               ///< array 0..task_count-1
+  int array_limit = 0;              ///< at most this many elements at once (%N); 0: no limit
+  double timeout_s = 0.0;           ///< per-task limit passed to `sweep run --timeout`; 0: none
+  std::vector<std::string> sbatch;  ///< extra "#SBATCH" options, e.g. "--time=01:00:00"
 };
 
 /// The script text. Throws InvalidArgument when task_count < 1 or a path is relative.

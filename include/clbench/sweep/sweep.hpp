@@ -2,10 +2,11 @@
 /// \file A sweep: a base experiment expanded over axes of overrides into numbered tasks.
 ///
 /// A sweep file (`configs/sweeps/NAME.yaml`) names a base experiment, overrides applied
-/// to every task after its axis values (`set`, so it can adjust a part an axis chose), the axes (each an override key with a list of values), the
-/// repeat count (seeds base, base+1, ...) and optional exclusions. Expansion is
-/// deterministic: the first axis varies slowest, the repeat fastest; a task's index is
-/// its position after exclusions, its id the stableHash of its resolved experiment
+/// to every task after its axis values (`set`, so it can adjust a part an axis chose), the axes
+/// (each an override key with a list of values), the repeat count (seeds base, base+1, ...) and
+/// optional exclusions. Expansion is deterministic: the first axis varies slowest, the repeat
+/// fastest; a task's index is its position after exclusions, its id the stableHash of its resolved
+/// experiment
 /// (`config::toYaml`), so an edited sweep keeps the ids (and results) of unchanged tasks.
 #include <cstdint>
 #include <filesystem>
@@ -34,22 +35,25 @@ struct Exclusion {
 /// The sweep file.
 struct SweepSpec {
   std::string name = "sweep";
-  std::string experiment = "default";  ///< base experiment: a name in experiments/ or a path (relative to the sweep file)
-  std::vector<std::string> set;        ///< "a.b=value" overrides applied to every task, after the axis values
+  std::string experiment = "default";  ///< base experiment: a name in experiments/ or a path
+                                       ///< (relative to the sweep file)
+  std::vector<std::string>
+      set;  ///< "a.b=value" overrides applied to every task, after the axis values
   std::vector<Axis> axes;
-  int repeats = 1;                     ///< seeds seed, seed+1, ... of the base experiment
+  int repeats = 1;  ///< seeds seed, seed+1, ... of the base experiment
   std::vector<Exclusion> exclude;
   void visit(config::Visitor& v);
 };
 
 /// One episode of the sweep.
 struct Task {
-  int index = 0;                          ///< position in the expansion, 0-based
-  std::string id;                         ///< 16 hex digits: stableHash of the resolved experiment's YAML
-  std::vector<std::pair<std::string, std::string>> axis_values;  ///< (key, value) per axis, plus ("repeat", r)
-  std::vector<std::string> overrides;     ///< everything given to `clbench run --set`, in order
-  sim::Experiment experiment;             ///< the resolved experiment
-  std::string label() const;              ///< "trajectory=s1 estimator=truth repeat=0"
+  int index = 0;   ///< position in the expansion, 0-based
+  std::string id;  ///< 16 hex digits: stableHash of the resolved experiment's YAML
+  std::vector<std::pair<std::string, std::string>>
+      axis_values;                     ///< (key, value) per axis, plus ("repeat", r)
+  std::vector<std::string> overrides;  ///< everything given to `clbench run --set`, in order
+  sim::Experiment experiment;          ///< the resolved experiment
+  std::string label() const;           ///< "trajectory=s1 estimator=truth repeat=0"
 };
 
 /// A loaded and expanded sweep.

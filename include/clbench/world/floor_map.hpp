@@ -22,6 +22,7 @@ std::vector<Pose2> samplePolyline(const std::vector<Vec2>& polyline, double step
 /// PNG bytes of the floor plan from above: every triangle that rises above the floor
 /// (walls dark gray, constant-albedo props in red), a 1 m grid, the world axes at the
 /// origin, and optionally a path (blue) with its start (green). `px_per_m` > 0.
-std::string floorMapPng(const World& world, const std::vector<Vec2>& path_w = {}, double px_per_m = 20.0);
+std::string floorMapPng(const World& world, const std::vector<Vec2>& path_w = {},
+                        double px_per_m = 20.0);
 
 }  // namespace clb::world

@@ -33,7 +33,10 @@ struct Canvas {
   std::vector<float> value;  ///< row-major
 
   Canvas(int w, int h, double density, float fill);
-  float& at(int x, int y) { return value[static_cast<std::size_t>(y) * static_cast<std::size_t>(width) + static_cast<std::size_t>(x)]; }
+  float& at(int x, int y) {
+    return value[static_cast<std::size_t>(y) * static_cast<std::size_t>(width) +
+                 static_cast<std::size_t>(x)];
+  }
 };
 
 /// Draws one face of a wall of family `kind` over the whole canvas (the canvas covers the

@@ -23,10 +23,10 @@ struct Material {
 /// Triangles in the world frame (z up, metres). Texture coordinates are normalized per
 /// the triangle's material's texture (see Texture).
 struct TriangleMesh {
-  std::vector<Eigen::Vector3f> vertices;  ///< m, world frame
-  std::vector<Eigen::Vector2f> uvs;       ///< one per vertex
-  std::vector<Eigen::Vector3i> triangles; ///< vertex indices
-  std::vector<int> material;              ///< one per triangle, index into World::materials
+  std::vector<Eigen::Vector3f> vertices;   ///< m, world frame
+  std::vector<Eigen::Vector2f> uvs;        ///< one per vertex
+  std::vector<Eigen::Vector3i> triangles;  ///< vertex indices
+  std::vector<int> material;               ///< one per triangle, index into World::materials
 };
 
 /// Everything the renderer needs.

@@ -18,7 +18,8 @@ Vec3 ray(const render::CameraParams& c, const Vec2& px) {
 
 /// Depth along the reference ray f_ref whose point projects at `px_cur`; < 0 when the
 /// rays are (nearly) parallel.
-double triangulate(const render::CameraParams& c, const Vec3& f_ref, const Vec2& px_cur, const SE3& T_cur_ref) {
+double triangulate(const render::CameraParams& c, const Vec3& f_ref, const Vec2& px_cur,
+                   const SE3& T_cur_ref) {
   const Vec3 f_cur = ray(c, px_cur);
   Eigen::Matrix<double, 3, 2> A;
   A.col(0) = T_cur_ref.linear() * f_ref;
@@ -35,21 +36,25 @@ Seed makeSeed(std::int64_t keyframe, const Vec2& px_ref, double mean_inverse_dep
   s.keyframe = keyframe;
   s.px_ref = px_ref;
   s.mu = mean_inverse_depth;
-  s.sigma2 = mean_inverse_depth * mean_inverse_depth;  // mean +- 2 sigma spans [0, 2 mean] and beyond
+  s.sigma2 =
+      mean_inverse_depth * mean_inverse_depth;  // mean +- 2 sigma spans [0, 2 mean] and beyond
   return s;
 }
 
-SeedUpdate updateSeed(Seed& seed, const render::CameraParams& camera, const cv::Mat& ref0, const cv::Mat& cur0,
-                      const SE3& T_cur_ref, double min_zncc) {
+SeedUpdate updateSeed(Seed& seed, const render::CameraParams& camera, const cv::Mat& ref0,
+                      const cv::Mat& cur0, const SE3& T_cur_ref, double min_zncc) {
   const Vec3 f_ref = ray(camera, seed.px_ref);
   const double sigma = std::sqrt(seed.sigma2);
   const double rho_far = std::max(seed.mu - 2.0 * sigma, 0.02), rho_near = seed.mu + 2.0 * sigma;
   const Vec3 p_far = T_cur_ref * (f_ref / rho_far);
   Vec3 p_near = T_cur_ref * (f_ref / rho_near);
   if (p_far.z() < 0.1) return SeedUpdate::kNoMatch;
-  if (p_near.z() < 0.1) p_near = p_far + (p_near - p_far) * ((p_far.z() - 0.1) / (p_far.z() - p_near.z()));
-  const Vec2 a(camera.fx() * p_far.x() / p_far.z() + camera.cx(), camera.fy() * p_far.y() / p_far.z() + camera.cy());
-  const Vec2 b(camera.fx() * p_near.x() / p_near.z() + camera.cx(), camera.fy() * p_near.y() / p_near.z() + camera.cy());
+  if (p_near.z() < 0.1)
+    p_near = p_far + (p_near - p_far) * ((p_far.z() - 0.1) / (p_far.z() - p_near.z()));
+  const Vec2 a(camera.fx() * p_far.x() / p_far.z() + camera.cx(),
+               camera.fy() * p_far.y() / p_far.z() + camera.cy());
+  const Vec2 b(camera.fx() * p_near.x() / p_near.z() + camera.cx(),
+               camera.fy() * p_near.y() / p_near.z() + camera.cy());
   const double length = (b - a).norm();
   if (!std::isfinite(length) || length < 1e-3) return SeedUpdate::kNoMatch;
   const int steps = std::min(static_cast<int>(std::ceil(length)), 150);
@@ -59,7 +64,8 @@ SeedUpdate updateSeed(Seed& seed, const render::CameraParams& camera, const cv::
   std::array<float, kP * kP> rp;
   float mean = 0.0f;
   for (int k = 0; k < kP * kP; ++k) {
-    rp[static_cast<std::size_t>(k)] = sampleBilinear(ref0, ru + static_cast<float>(k % kP) - kH, rv + static_cast<float>(k / kP) - kH);
+    rp[static_cast<std::size_t>(k)] = sampleBilinear(ref0, ru + static_cast<float>(k % kP) - kH,
+                                                     rv + static_cast<float>(k / kP) - kH);
     mean += rp[static_cast<std::size_t>(k)];
   }
   mean /= kP * kP;
@@ -77,7 +83,8 @@ SeedUpdate updateSeed(Seed& seed, const render::CameraParams& camera, const cv::
     if (!insideWithMargin(cur0, u, v, kH)) continue;
     float s = 0.0f, ss = 0.0f, sr = 0.0f;
     for (int k = 0; k < kP * kP; ++k) {
-      const float c = sampleBilinear(cur0, u + static_cast<float>(k % kP) - kH, v + static_cast<float>(k / kP) - kH);
+      const float c = sampleBilinear(cur0, u + static_cast<float>(k % kP) - kH,
+                                     v + static_cast<float>(k / kP) - kH);
       s += c;
       ss += c * c;
       sr += c * rp[static_cast<std::size_t>(k)];

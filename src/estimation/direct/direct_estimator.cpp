@@ -11,7 +11,9 @@ namespace {
 class DirectEstimator final : public FusedPoseEstimator {
  public:
   explicit DirectEstimator(const EstimatorContext& context)
-      : FusedPoseEstimator(context), odometry_(context.params->direct, *context.camera), T_b_cl_(context.T_b_cl) {}
+      : FusedPoseEstimator(context),
+        odometry_(context.params->direct, *context.camera),
+        T_b_cl_(context.T_b_cl) {}
   bool usesImages() const override { return true; }
 
  protected:

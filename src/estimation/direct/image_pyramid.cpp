@@ -9,7 +9,8 @@ namespace clb::estimation::direct {
 namespace {
 /// A private buffer of the given size: reuses `m` unless another Mat shares it.
 void ensureOwned(cv::Mat& m, int rows, int cols) {
-  if (m.rows != rows || m.cols != cols || m.type() != CV_8UC1 || (m.u != nullptr && m.u->refcount > 1)) {
+  if (m.rows != rows || m.cols != cols || m.type() != CV_8UC1 ||
+      (m.u != nullptr && m.u->refcount > 1)) {
     m = cv::Mat(rows, cols, CV_8UC1);
   }
 }
@@ -17,7 +18,8 @@ void ensureOwned(cv::Mat& m, int rows, int cols) {
 
 void buildPyramid(const render::Image8& image, int levels, Pyramid& out) {
   CLB_CHECK(levels >= 1, "a pyramid needs at least one level");
-  CLB_CHECK(static_cast<std::size_t>(image.width) * static_cast<std::size_t>(image.height) == image.pixels.size(),
+  CLB_CHECK(static_cast<std::size_t>(image.width) * static_cast<std::size_t>(image.height) ==
+                image.pixels.size(),
             "image size does not match its pixels");
   out.levels.resize(static_cast<std::size_t>(levels));
   ensureOwned(out.levels[0], image.height, image.width);

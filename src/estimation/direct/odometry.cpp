@@ -65,12 +65,15 @@ MapStats DirectOdometry::stats() const {
 }
 
 Vec2 DirectOdometry::project(const Vec3& p_c) const {
-  return Vec2(camera_.fx() * p_c.x() / p_c.z() + camera_.cx(), camera_.fy() * p_c.y() / p_c.z() + camera_.cy());
+  return Vec2(camera_.fx() * p_c.x() / p_c.z() + camera_.cx(),
+              camera_.fy() * p_c.y() / p_c.z() + camera_.cy());
 }
 
 int DirectOdometry::cellOf(const Vec2& px) const {
-  const int c = std::clamp(static_cast<int>(px.x()) / params_.grid_cell_px, 0, detector_.gridCols() - 1);
-  const int r = std::clamp(static_cast<int>(px.y()) / params_.grid_cell_px, 0, detector_.gridRows() - 1);
+  const int c =
+      std::clamp(static_cast<int>(px.x()) / params_.grid_cell_px, 0, detector_.gridCols() - 1);
+  const int r =
+      std::clamp(static_cast<int>(px.y()) / params_.grid_cell_px, 0, detector_.gridRows() - 1);
   return r * detector_.gridCols() + c;
 }
 
@@ -87,7 +90,9 @@ TrackResult DirectOdometry::track(const render::StereoImages& images, const SE3&
   buildPyramid(images.left, params_.pyramid_levels, cur_);
   if (!initialized_) {
     startMap(images, T_w_c_prior);
-    return {.tracking = true, .T_w_c = T_w_c_prior, .features = static_cast<int>(last_features_.size())};
+    return {.tracking = true,
+            .T_w_c = T_w_c_prior,
+            .features = static_cast<int>(last_features_.size())};
   }
   // ---- sparse image alignment against the last frame, or the last keyframe while lost
   const Keyframe& kf = keyframes_.back();
@@ -96,22 +101,25 @@ TrackResult DirectOdometry::track(const render::StereoImages& images, const SE3&
   const std::vector<Feature>& ref_features = have_last_ ? last_features_ : kf.features;
   const SE3 T_ref_w = T_w_ref.inverse();
   align_points_.clear();
-  const std::size_t step = std::max<std::size_t>(1, ref_features.size() / static_cast<std::size_t>(params_.align_max_points) + 1);
+  const std::size_t step = std::max<std::size_t>(
+      1, ref_features.size() / static_cast<std::size_t>(params_.align_max_points) + 1);
   for (std::size_t i = 0; i < ref_features.size(); i += step) {
     const auto it = points_.find(ref_features[i].point);
-    if (it != points_.end()) align_points_.push_back({ref_features[i].px, T_ref_w * it->second.p_w});
+    if (it != points_.end())
+      align_points_.push_back({ref_features[i].px, T_ref_w * it->second.p_w});
   }
   SE3 T_cur_ref = T_w_c_prior.inverse() * T_w_ref;
-  const AlignmentResult aligned = aligner_.align(ref, cur_, align_points_,
-                                                 {.max_level = params_.align_max_level,
-                                                  .min_level = params_.align_min_level,
-                                                  .iterations = params_.align_iterations,
-                                                  .huber_k = params_.align_huber_k,
-                                                  .has_prior = true,
-                                                  .prior_T_cur_ref = T_cur_ref,
-                                                  .prior_sigma_p = params_.prior_sigma_p,
-                                                  .prior_sigma_q = degToRad(params_.prior_sigma_q_deg)},
-                                                 T_cur_ref);
+  const AlignmentResult aligned =
+      aligner_.align(ref, cur_, align_points_,
+                     {.max_level = params_.align_max_level,
+                      .min_level = params_.align_min_level,
+                      .iterations = params_.align_iterations,
+                      .huber_k = params_.align_huber_k,
+                      .has_prior = true,
+                      .prior_T_cur_ref = T_cur_ref,
+                      .prior_sigma_p = params_.prior_sigma_p,
+                      .prior_sigma_q = degToRad(params_.prior_sigma_q_deg)},
+                     T_cur_ref);
   SE3 T_w_c = orthonormalized(T_w_ref * T_cur_ref.inverse());
   if (!aligned.converged || !T_w_c.matrix().allFinite()) return lostFrame();
   // ---- feature alignment, pose and structure refinement
@@ -222,7 +230,8 @@ void DirectOdometry::alignFeatures(const SE3& T_w_c) {
         if (depth_ref > kMinDepth && warpPatch(ref->pyramid.levels[0], px_ref, A, level, patch)) {
           const double s = static_cast<double>(1 << level);
           Vec2 px_level = px / s;
-          if (align2D(cur_.levels[static_cast<std::size_t>(level)], patch, params_.feature_iterations, px_level)) {
+          if (align2D(cur_.levels[static_cast<std::size_t>(level)], patch,
+                      params_.feature_iterations, px_level)) {
             const Vec2 refined = px_level * s;
             ok = (refined - px).norm() < params_.feature_max_shift_px;
             px = refined;
@@ -234,7 +243,8 @@ void DirectOdometry::alignFeatures(const SE3& T_w_c) {
         cur_features_.push_back({px, id});
         break;
       }
-      if (++pt.failures > params_.max_point_failures && pt.failures > pt.successes) doomed_.push_back(id);
+      if (++pt.failures > params_.max_point_failures && pt.failures > pt.successes)
+        doomed_.push_back(id);
     }
   }
   for (const std::int64_t id : doomed_) points_.erase(id);
@@ -312,7 +322,8 @@ void DirectOdometry::refineStructure(const SE3& T_w_c) {
         const Vec3 p = T * X;
         if (p.z() <= kMinDepth) return;
         const Vec2 e = px - project(p);
-        const Eigen::Matrix<double, 2, 3> J = projectionJacobian(p, camera_.fx(), camera_.fy()).leftCols<3>() * T.linear();
+        const Eigen::Matrix<double, 2, 3> J =
+            projectionJacobian(p, camera_.fx(), camera_.fy()).leftCols<3>() * T.linear();
         H.noalias() += J.transpose() * J;
         b.noalias() += J.transpose() * e;
       };
@@ -335,7 +346,8 @@ void DirectOdometry::refineStructure(const SE3& T_w_c) {
 void DirectOdometry::updateSeeds(const SE3& T_w_c) {
   if (seeds_.empty()) return;
   const SE3 T_c_w = T_w_c.inverse();
-  const std::size_t count = std::min(seeds_.size(), static_cast<std::size_t>(params_.seed_updates_per_frame));
+  const std::size_t count =
+      std::min(seeds_.size(), static_cast<std::size_t>(params_.seed_updates_per_frame));
   std::vector<bool> drop(seeds_.size(), false);
   for (std::size_t k = 0; k < count; ++k) {
     const std::size_t i = (next_seed_ + k) % seeds_.size();
@@ -351,7 +363,8 @@ void DirectOdometry::updateSeeds(const SE3& T_w_c) {
     if (s.outliers > params_.seed_max_outliers) {
       drop[i] = true;
     } else if (std::sqrt(s.sigma2) < params_.seed_converged_ratio * s.mu && s.updates >= 3) {
-      const Vec3 ray((s.px_ref.x() - camera_.cx()) / camera_.fx(), (s.px_ref.y() - camera_.cy()) / camera_.fy(), 1.0);
+      const Vec3 ray((s.px_ref.x() - camera_.cx()) / camera_.fx(),
+                     (s.px_ref.y() - camera_.cy()) / camera_.fy(), 1.0);
       MapPoint pt{.p_w = kf->T_w_c * (ray / s.mu), .obs = {{s.keyframe, s.px_ref}}};
       points_.emplace(next_point_++, std::move(pt));
       drop[i] = true;
@@ -370,8 +383,10 @@ bool DirectOdometry::needKeyframe(const SE3& T_w_c) const {
   if (static_cast<int>(cur_features_.size()) < params_.keyframe_min_tracked) return true;
   for (const Keyframe& kf : keyframes_) {
     const double d = (T_w_c.translation() - kf.T_w_c.translation()).norm();
-    const double angle = radToDeg(Eigen::AngleAxisd(kf.T_w_c.linear().transpose() * T_w_c.linear()).angle());
-    if (d < params_.keyframe_distance_ratio * kf.median_depth && angle < params_.keyframe_angle_deg) return false;
+    const double angle =
+        radToDeg(Eigen::AngleAxisd(kf.T_w_c.linear().transpose() * T_w_c.linear()).angle());
+    if (d < params_.keyframe_distance_ratio * kf.median_depth && angle < params_.keyframe_angle_deg)
+      return false;
   }
   return true;
 }
@@ -392,16 +407,16 @@ void DirectOdometry::addKeyframe(const render::StereoImages& images, const SE3& 
   }
   kf.features = cur_features_;
   buildPyramid(images.right, 2, right_);
-  const std::vector<StereoFeature> found =
-      detector_.detect(cur_.levels[0], cur_.levels[1], right_.levels[0], right_.levels[1], occupied);
+  const std::vector<StereoFeature> found = detector_.detect(
+      cur_.levels[0], cur_.levels[1], right_.levels[0], right_.levels[1], occupied);
   std::vector<Vec2> unfixed;
   for (const StereoFeature& s : found) {
     if (s.depth <= 0.0) {
       unfixed.push_back(s.px);
       continue;
     }
-    const Vec3 p_c((s.px.x() - camera_.cx()) / camera_.fx() * s.depth, (s.px.y() - camera_.cy()) / camera_.fy() * s.depth,
-                   s.depth);
+    const Vec3 p_c((s.px.x() - camera_.cx()) / camera_.fx() * s.depth,
+                   (s.px.y() - camera_.cy()) / camera_.fy() * s.depth, s.depth);
     const std::int64_t id = next_point_++;
     points_.emplace(id, MapPoint{.p_w = T_w_c * p_c, .obs = {{kf.id, s.px}}});
     kf.features.push_back({s.px, id});
@@ -422,13 +437,19 @@ void DirectOdometry::dropOldestKeyframe() {
   keyframes_.pop_front();
   for (auto it = points_.begin(); it != points_.end();) {
     auto& obs = it->second.obs;
-    obs.erase(std::remove_if(obs.begin(), obs.end(), [&](const Observation& o) { return o.keyframe == id; }), obs.end());
+    obs.erase(std::remove_if(obs.begin(), obs.end(),
+                             [&](const Observation& o) { return o.keyframe == id; }),
+              obs.end());
     it = obs.empty() ? points_.erase(it) : std::next(it);
   }
-  seeds_.erase(std::remove_if(seeds_.begin(), seeds_.end(), [&](const Seed& s) { return s.keyframe == id; }), seeds_.end());
+  seeds_.erase(
+      std::remove_if(seeds_.begin(), seeds_.end(), [&](const Seed& s) { return s.keyframe == id; }),
+      seeds_.end());
   const auto gone = [&](const Feature& f) { return points_.count(f.point) == 0; };
-  cur_features_.erase(std::remove_if(cur_features_.begin(), cur_features_.end(), gone), cur_features_.end());
-  for (Keyframe& k : keyframes_) k.features.erase(std::remove_if(k.features.begin(), k.features.end(), gone), k.features.end());
+  cur_features_.erase(std::remove_if(cur_features_.begin(), cur_features_.end(), gone),
+                      cur_features_.end());
+  for (Keyframe& k : keyframes_)
+    k.features.erase(std::remove_if(k.features.begin(), k.features.end(), gone), k.features.end());
   next_seed_ = 0;
 }
 

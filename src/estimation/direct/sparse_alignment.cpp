@@ -20,14 +20,16 @@ Row6 photometricJacobian(const Vec2& grad, const Vec3& p, double fx, double fy, 
   return s * grad.transpose() * projectionJacobian(p, fx, fy);
 }
 
-AlignmentResult SparseAligner::align(const Pyramid& ref, const Pyramid& cur, const std::vector<AlignmentPoint>& points,
+AlignmentResult SparseAligner::align(const Pyramid& ref, const Pyramid& cur,
+                                     const std::vector<AlignmentPoint>& points,
                                      const SparseAlignmentOptions& options, SE3& T_cur_ref) {
   AlignmentResult result;
   const int top = std::min(options.max_level, std::min(ref.size(), cur.size()) - 1);
   result.converged = true;
   for (int level = top; level >= options.min_level; --level) {
     const std::size_t l = static_cast<std::size_t>(level);
-    const int used = alignLevel(ref.levels[l], cur.levels[l], level, points, options, T_cur_ref, result.rms);
+    const int used =
+        alignLevel(ref.levels[l], cur.levels[l], level, points, options, T_cur_ref, result.rms);
     if (used == 0) {
       result.converged = false;
       break;
@@ -37,7 +39,8 @@ AlignmentResult SparseAligner::align(const Pyramid& ref, const Pyramid& cur, con
   return result;
 }
 
-int SparseAligner::alignLevel(const cv::Mat& ref, const cv::Mat& cur, int level, const std::vector<AlignmentPoint>& points,
+int SparseAligner::alignLevel(const cv::Mat& ref, const cv::Mat& cur, int level,
+                              const std::vector<AlignmentPoint>& points,
                               const SparseAlignmentOptions& options, SE3& T_cur_ref, double& rms) {
   constexpr int kN = kPatch * kPatch;
   constexpr float kHalf = kPatch / 2;
@@ -48,13 +51,15 @@ int SparseAligner::alignLevel(const cv::Mat& ref, const cv::Mat& cur, int level,
   jacobians_.clear();
   used_.clear();
   for (std::size_t i = 0; i < points.size(); ++i) {
-    const float u = static_cast<float>(points[i].px_ref.x()) * scale, v = static_cast<float>(points[i].px_ref.y()) * scale;
+    const float u = static_cast<float>(points[i].px_ref.x()) * scale,
+                v = static_cast<float>(points[i].px_ref.y()) * scale;
     if (!insideWithMargin(ref, u, v, kHalf + 1.0f) || points[i].p_ref.z() <= 0.0) continue;
     used_.push_back(static_cast<int>(i));
     const Mat26 J_pi = projectionJacobian(points[i].p_ref, fx, fy) * static_cast<double>(scale);
     for (int dy = 0; dy < kPatch; ++dy) {
       for (int dx = 0; dx < kPatch; ++dx) {
-        const float x = u + static_cast<float>(dx) - kHalf + 0.5f, y = v + static_cast<float>(dy) - kHalf + 0.5f;
+        const float x = u + static_cast<float>(dx) - kHalf + 0.5f,
+                    y = v + static_cast<float>(dy) - kHalf + 0.5f;
         ref_values_.push_back(sampleBilinear(ref, x, y));
         const Vec2 g(0.5 * (sampleBilinear(ref, x + 1.0f, y) - sampleBilinear(ref, x - 1.0f, y)),
                      0.5 * (sampleBilinear(ref, x, y + 1.0f) - sampleBilinear(ref, x, y - 1.0f)));
@@ -82,7 +87,8 @@ int SparseAligner::alignLevel(const cv::Mat& ref, const cv::Mat& cur, int level,
       }
       ++valid;
       for (int j = 0; j < kN; ++j) {
-        const float x = u + static_cast<float>(j % kPatch) - kHalf + 0.5f, y = v + static_cast<float>(j / kPatch) - kHalf + 0.5f;
+        const float x = u + static_cast<float>(j % kPatch) - kHalf + 0.5f,
+                    y = v + static_cast<float>(j / kPatch) - kHalf + 0.5f;
         r[j] = sampleBilinear(cur, x, y) - ref_values_[k * kN + static_cast<std::size_t>(j)];
       }
     }

@@ -12,8 +12,9 @@ StereoDetector::StereoDetector(const render::CameraParams& camera, const StereoO
   rows_ = (camera.height + options.cell_px - 1) / options.cell_px;
 }
 
-std::vector<StereoFeature> StereoDetector::detect(const cv::Mat& left0, const cv::Mat& left1, const cv::Mat& right0,
-                                                  const cv::Mat& right1, const std::vector<bool>& occupied) {
+std::vector<StereoFeature> StereoDetector::detect(const cv::Mat& left0, const cv::Mat& left1,
+                                                  const cv::Mat& right0, const cv::Mat& right1,
+                                                  const std::vector<bool>& occupied) {
   cv::cornerMinEigenVal(left1, score_, 3, 3);
   // OpenCV scales 8-bit Sobel derivatives by 1 / (4 * 3 * 255) and sums the 3 x 3 block: a
   // ramp of g gray levels per px gives 9 (8 g / 3060)^2; this turns the score into the
@@ -31,8 +32,8 @@ std::vector<StereoFeature> StereoDetector::detect(const cv::Mat& left0, const cv
       for (int y = r * half_cell; y < std::min((r + 1) * half_cell, score_.rows); ++y) {
         const float* row = score_.ptr<float>(y);
         for (int x = c * half_cell; x < std::min((c + 1) * half_cell, score_.cols); ++x) {
-          if (row[x] > best && 2 * x >= kBorder && 2 * y >= kBorder && 2 * x < left0.cols - kBorder &&
-              2 * y < left0.rows - kBorder) {
+          if (row[x] > best && 2 * x >= kBorder && 2 * y >= kBorder &&
+              2 * x < left0.cols - kBorder && 2 * y < left0.rows - kBorder) {
             best = row[x];
             bx = x;
             by = y;
@@ -40,7 +41,8 @@ std::vector<StereoFeature> StereoDetector::detect(const cv::Mat& left0, const cv
         }
       }
       if (bx < 0) continue;
-      out.push_back({Vec2(2.0 * bx, 2.0 * by), matchRow(left0, right0, left1, right1, 2 * bx, 2 * by)});
+      out.push_back(
+          {Vec2(2.0 * bx, 2.0 * by), matchRow(left0, right0, left1, right1, 2 * bx, 2 * by)});
     }
   }
   return out;
@@ -72,14 +74,15 @@ double zncc(const cv::Mat& left, const cv::Mat& right, int x, int y, int d, int 
 
 }  // namespace
 
-double StereoDetector::matchRow(const cv::Mat& left0, const cv::Mat& right0, const cv::Mat& left1, const cv::Mat& right1,
-                                int x, int y) const {
+double StereoDetector::matchRow(const cv::Mat& left0, const cv::Mat& right0, const cv::Mat& left1,
+                                const cv::Mat& right1, int x, int y) const {
   // coarse: the whole disparity range on level 1, where the pixel noise is a quarter
   constexpr int kR1 = 3, kR0 = 4;
   const int x1 = x / 2, y1 = y / 2;
   if (y1 < kR1 || y1 >= left1.rows - kR1 || x1 < kR1 || x1 >= left1.cols - kR1) return -1.0;
   if (y < kR0 || y >= left0.rows - kR0 || x < kR0 || x >= left0.cols - kR0) return -1.0;
-  const int d_max = std::min(static_cast<int>(std::ceil(options_.max_disparity_px / 2.0)), x1 - kR1);
+  const int d_max =
+      std::min(static_cast<int>(std::ceil(options_.max_disparity_px / 2.0)), x1 - kR1);
   if (d_max < 3) return -1.0;
   double best = -2.0;
   int best_d = -1;
@@ -97,7 +100,8 @@ double StereoDetector::matchRow(const cv::Mat& left0, const cv::Mat& right0, con
   for (int d = 0; d <= d_max; ++d) {
     if (std::abs(d - best_d) > 2) second = std::max(second, zncc_[static_cast<std::size_t>(d)]);
   }
-  if (1.0 - best > 0.5 * (1.0 - second)) return -1.0;  // an almost-as-good match elsewhere on the row
+  if (1.0 - best > 0.5 * (1.0 - second))
+    return -1.0;  // an almost-as-good match elsewhere on the row
   // fine: +-2 px around it on level 0, and the parabola through the peak's neighbours
   const int lo = std::max(1, 2 * best_d - 2), hi = std::min(2 * best_d + 2, x - kR0 - 1);
   if (hi <= lo) return -1.0;
@@ -111,7 +115,8 @@ double StereoDetector::matchRow(const cv::Mat& left0, const cv::Mat& right0, con
     }
   }
   if (fd <= lo || fd >= hi) return -1.0;  // the peak is not inside the searched window
-  const double zm = zncc(left0, right0, x, y, fd - 1, kR0), zp = zncc(left0, right0, x, y, fd + 1, kR0);
+  const double zm = zncc(left0, right0, x, y, fd - 1, kR0),
+               zp = zncc(left0, right0, x, y, fd + 1, kR0);
   const double den = zm - 2.0 * fine_best + zp;
   const double disparity = fd + (den < 0.0 ? std::clamp(0.5 * (zm - zp) / den, -0.5, 0.5) : 0.0);
   if (disparity < options_.min_disparity_px || disparity > options_.max_disparity_px) return -1.0;

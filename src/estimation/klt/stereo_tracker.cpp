@@ -16,33 +16,59 @@ namespace clb::estimation::klt {
 void KltParams::visit(config::Visitor& v) {
   using config::inRange;
   using config::positive;
-  v.field("max_features", max_features, {.doc = "features kept per frame (tracked + new)", .rule = inRange(1, 5000)});
+  v.field("max_features", max_features,
+          {.doc = "features kept per frame (tracked + new)", .rule = inRange(1, 5000)});
   v.field("grid_cols", grid_cols, {.doc = "detection grid columns", .rule = inRange(1, 100)});
   v.field("grid_rows", grid_rows, {.doc = "detection grid rows", .rule = inRange(1, 100)});
   v.field("quality_level", quality_level,
-          {.doc = "corner threshold relative to the strongest Shi-Tomasi response", .rule = inRange(0.0, 1.0)});
-  v.field("min_eigenvalue", min_eigenvalue, {.doc = "absolute floor of the corner threshold (OpenCV's normalised min-eigenvalue units; the default is above the corners 2 % pixel noise makes on plain surfaces)", .rule = config::atLeast(0)});
-  v.field("min_distance_px", min_distance_px, {.unit = "px", .doc = "least distance between two features", .rule = config::atLeast(0)});
-  v.field("pyramid_levels", pyramid_levels, {.doc = "pyramid levels above the full image", .rule = inRange(0, 8)});
-  v.field("window_px", window_px, {.unit = "px", .doc = "Lucas-Kanade window side (odd)", .rule = inRange(5, 101)});
-  v.field("max_iterations", max_iterations, {.doc = "Lucas-Kanade iterations per level", .rule = inRange(1, 1000)});
-  v.field("epsilon_px", epsilon_px, {.unit = "px", .doc = "Lucas-Kanade convergence step", .rule = positive()});
+          {.doc = "corner threshold relative to the strongest Shi-Tomasi response",
+           .rule = inRange(0.0, 1.0)});
+  v.field(
+      "min_eigenvalue", min_eigenvalue,
+      {.doc = "absolute floor of the corner threshold (OpenCV's normalised min-eigenvalue units; "
+              "the default is above the corners 2 % pixel noise makes on plain surfaces)",
+       .rule = config::atLeast(0)});
+  v.field("min_distance_px", min_distance_px,
+          {.unit = "px", .doc = "least distance between two features", .rule = config::atLeast(0)});
+  v.field("pyramid_levels", pyramid_levels,
+          {.doc = "pyramid levels above the full image", .rule = inRange(0, 8)});
+  v.field("window_px", window_px,
+          {.unit = "px", .doc = "Lucas-Kanade window side (odd)", .rule = inRange(5, 101)});
+  v.field("max_iterations", max_iterations,
+          {.doc = "Lucas-Kanade iterations per level", .rule = inRange(1, 1000)});
+  v.field("epsilon_px", epsilon_px,
+          {.unit = "px", .doc = "Lucas-Kanade convergence step", .rule = positive()});
   v.field("max_track_error", max_track_error,
-          {.doc = "largest mean absolute patch difference (grey levels) of a Lucas-Kanade result", .rule = positive()});
-  v.field("forward_backward_px", forward_backward_px,
-          {.unit = "px", .doc = "largest forward-backward disagreement of a track and of a stereo match; 0 = no check", .rule = config::atLeast(0)});
+          {.doc = "largest mean absolute patch difference (grey levels) of a Lucas-Kanade result",
+           .rule = positive()});
+  v.field(
+      "forward_backward_px", forward_backward_px,
+      {.unit = "px",
+       .doc =
+           "largest forward-backward disagreement of a track and of a stereo match; 0 = no check",
+       .rule = config::atLeast(0)});
   v.field("stereo_max_row_error_px", stereo_max_row_error_px,
           {.unit = "px", .doc = "largest row difference of a stereo match", .rule = positive()});
-  v.field("min_disparity_px", min_disparity_px, {.unit = "px", .doc = "smallest disparity kept as a stereo match", .rule = config::atLeast(0)});
-  v.field("max_disparity_px", max_disparity_px, {.unit = "px", .doc = "largest disparity of a stereo match (nearest point about bf / this)", .rule = positive()});
-  v.field("ransac_threshold_px", ransac_threshold_px,
-          {.unit = "px", .doc = "epipolar distance of a frame-to-frame inlier", .rule = positive()});
-  v.field("ransac_iterations", ransac_iterations, {.doc = "two-point RANSAC hypotheses", .rule = inRange(1, 100000)});
+  v.field("min_disparity_px", min_disparity_px,
+          {.unit = "px",
+           .doc = "smallest disparity kept as a stereo match",
+           .rule = config::atLeast(0)});
+  v.field("max_disparity_px", max_disparity_px,
+          {.unit = "px",
+           .doc = "largest disparity of a stereo match (nearest point about bf / this)",
+           .rule = positive()});
+  v.field(
+      "ransac_threshold_px", ransac_threshold_px,
+      {.unit = "px", .doc = "epipolar distance of a frame-to-frame inlier", .rule = positive()});
+  v.field("ransac_iterations", ransac_iterations,
+          {.doc = "two-point RANSAC hypotheses", .rule = inRange(1, 100000)});
   v.field("min_parallax_px", min_parallax_px,
-          {.unit = "px", .doc = "median rotation-compensated motion below which a frame pair is rotation only",
+          {.unit = "px",
+           .doc = "median rotation-compensated motion below which a frame pair is rotation only",
            .rule = config::atLeast(0)});
   v.require(window_px % 2 == 1, "window_px", "must be odd");
-  v.require(min_disparity_px < max_disparity_px, "max_disparity_px", "must be above min_disparity_px");
+  v.require(min_disparity_px < max_disparity_px, "max_disparity_px",
+            "must be above min_disparity_px");
 }
 
 /// The Lucas-Kanade pyramids (with derivatives) of the current and the previous frame and
@@ -53,16 +79,19 @@ struct StereoKltTracker::Frame {
   std::vector<cv::Mat> right_pyr;      // this frame's
   std::vector<cv::Mat> prev_left_pyr;  // the previous frame's; valid if has_prev
   bool has_prev = false;
-  cv::Mat response, dilated;           // Shi-Tomasi response of one detection rectangle
+  cv::Mat response, dilated;  // Shi-Tomasi response of one detection rectangle
 };
 
 namespace {
 
 cv::Mat wrap(const render::Image8& image) {
-  return cv::Mat(image.height, image.width, CV_8UC1, const_cast<std::uint8_t*>(image.pixels.data()));
+  return cv::Mat(image.height, image.width, CV_8UC1,
+                 const_cast<std::uint8_t*>(image.pixels.data()));
 }
 
-cv::Point2f toCv(const Vec2& p) { return cv::Point2f(static_cast<float>(p.x()), static_cast<float>(p.y())); }
+cv::Point2f toCv(const Vec2& p) {
+  return cv::Point2f(static_cast<float>(p.x()), static_cast<float>(p.y()));
+}
 Vec2 toVec(const cv::Point2f& p) { return Vec2(p.x, p.y); }
 
 /// Points bucketed in square cells of side `radius`, for "is any added point closer than
@@ -70,8 +99,10 @@ Vec2 toVec(const cv::Point2f& p) { return Vec2(p.x, p.y); }
 class PointBuckets {
  public:
   PointBuckets(int width, int height, double radius)
-      : cell_(std::max(1.0, radius)), radius_(radius),
-        cols_(static_cast<int>(std::ceil(width / cell_)) + 1), rows_(static_cast<int>(std::ceil(height / cell_)) + 1),
+      : cell_(std::max(1.0, radius)),
+        radius_(radius),
+        cols_(static_cast<int>(std::ceil(width / cell_)) + 1),
+        rows_(static_cast<int>(std::ceil(height / cell_)) + 1),
         cells_(static_cast<std::size_t>(cols_ * rows_)) {}
 
   bool anyWithin(const Vec2& p) const {
@@ -86,11 +117,17 @@ class PointBuckets {
     }
     return false;
   }
-  void add(const Vec2& p) { cells_[static_cast<std::size_t>(cellY(p) * cols_ + cellX(p))].push_back(p); }
+  void add(const Vec2& p) {
+    cells_[static_cast<std::size_t>(cellY(p) * cols_ + cellX(p))].push_back(p);
+  }
 
  private:
-  int cellX(const Vec2& p) const { return std::clamp(static_cast<int>(p.x() / cell_), 0, cols_ - 1); }
-  int cellY(const Vec2& p) const { return std::clamp(static_cast<int>(p.y() / cell_), 0, rows_ - 1); }
+  int cellX(const Vec2& p) const {
+    return std::clamp(static_cast<int>(p.x() / cell_), 0, cols_ - 1);
+  }
+  int cellY(const Vec2& p) const {
+    return std::clamp(static_cast<int>(p.y() / cell_), 0, rows_ - 1);
+  }
   double cell_, radius_;
   int cols_, rows_;
   std::vector<std::vector<Vec2>> cells_;
@@ -108,15 +145,18 @@ double median(std::vector<double> values) {
 /// With fb_px > 0, also back from the result to `from`: a point whose round trip misses
 /// its start by more than fb_px fails. Returns per point: converged and error within bounds.
 std::vector<char> lucasKanade(const std::vector<cv::Mat>& from, const std::vector<cv::Mat>& to,
-                              const std::vector<cv::Point2f>& p, std::vector<cv::Point2f>& q, const KltParams& params,
-                              int levels) {
+                              const std::vector<cv::Point2f>& p, std::vector<cv::Point2f>& q,
+                              const KltParams& params, int levels) {
   const cv::Size win(params.window_px, params.window_px);
-  const cv::TermCriteria criteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, params.max_iterations, params.epsilon_px);
+  const cv::TermCriteria criteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS,
+                                  params.max_iterations, params.epsilon_px);
   std::vector<unsigned char> status;
   std::vector<float> err;
-  cv::calcOpticalFlowPyrLK(from, to, p, q, status, err, win, levels, criteria, cv::OPTFLOW_USE_INITIAL_FLOW);
+  cv::calcOpticalFlowPyrLK(from, to, p, q, status, err, win, levels, criteria,
+                           cv::OPTFLOW_USE_INITIAL_FLOW);
   std::vector<char> ok(p.size());
-  for (std::size_t i = 0; i < p.size(); ++i) ok[i] = status[i] != 0 && err[i] <= params.max_track_error;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    ok[i] = status[i] != 0 && err[i] <= params.max_track_error;
   if (params.forward_backward_px > 0.0) {
     std::vector<cv::Point2f> back = p;
     std::vector<unsigned char> back_status;
@@ -124,7 +164,8 @@ std::vector<char> lucasKanade(const std::vector<cv::Mat>& from, const std::vecto
     cv::calcOpticalFlowPyrLK(to, from, q, back, back_status, back_err, win, levels, criteria,
                              cv::OPTFLOW_USE_INITIAL_FLOW);
     for (std::size_t i = 0; i < p.size(); ++i) {
-      ok[i] = ok[i] && back_status[i] != 0 && std::hypot(back[i].x - p[i].x, back[i].y - p[i].y) <= params.forward_backward_px;
+      ok[i] = ok[i] && back_status[i] != 0 &&
+              std::hypot(back[i].x - p[i].x, back[i].y - p[i].y) <= params.forward_backward_px;
     }
   }
   return ok;
@@ -132,10 +173,12 @@ std::vector<char> lucasKanade(const std::vector<cv::Mat>& from, const std::vecto
 
 }  // namespace
 
-StereoKltTracker::StereoKltTracker(const KltParams& params, const render::CameraParams& camera, Rng rng)
+StereoKltTracker::StereoKltTracker(const KltParams& params, const render::CameraParams& camera,
+                                   Rng rng)
     : params_(params), camera_(camera), rng_(rng) {
   if (params_.window_px < 5 || params_.window_px % 2 == 0) {
-    throw InvalidArgument(internal::concat("KLT window_px must be odd and >= 5, got ", params_.window_px));
+    throw InvalidArgument(
+        internal::concat("KLT window_px must be odd and >= 5, got ", params_.window_px));
   }
 }
 
@@ -150,28 +193,32 @@ void StereoKltTracker::reset() {
 
 bool StereoKltTracker::windowInside(const Vec2& px) const {
   const double half = params_.window_px / 2;
-  return px.x() >= half && px.y() >= half && px.x() <= camera_.width - 1 - half && px.y() <= camera_.height - 1 - half;
+  return px.x() >= half && px.y() >= half && px.x() <= camera_.width - 1 - half &&
+         px.y() <= camera_.height - 1 - half;
 }
 
 Vec2 StereoKltTracker::normalized(const Vec2& px) const {
   return Vec2((px.x() - camera_.cx()) / camera_.fx(), (px.y() - camera_.cy()) / camera_.fy());
 }
 
-TrackedFrame StereoKltTracker::track(const render::Image8& left, const render::Image8& right, const Mat3* R_cprev_ccur) {
-  CLB_CHECK(left.width == camera_.width && left.height == camera_.height && right.width == camera_.width &&
-                right.height == camera_.height && left.pixels.size() == static_cast<std::size_t>(left.width * left.height) &&
+TrackedFrame StereoKltTracker::track(const render::Image8& left, const render::Image8& right,
+                                     const Mat3* R_cprev_ccur) {
+  CLB_CHECK(left.width == camera_.width && left.height == camera_.height &&
+                right.width == camera_.width && right.height == camera_.height &&
+                left.pixels.size() == static_cast<std::size_t>(left.width * left.height) &&
                 right.pixels.size() == left.pixels.size(),
             "KLT tracker: images must be ", camera_.width, " x ", camera_.height);
   if (frames_ == nullptr) frames_ = std::make_unique<Frame>();
   Frame& frame = *frames_;
-  std::swap(frame.prev_left_pyr, frame.left_pyr);  // last frame's pyramid; its old buffers are reused
+  std::swap(frame.prev_left_pyr,
+            frame.left_pyr);  // last frame's pyramid; its old buffers are reused
   frame.left = wrap(left);
   const cv::Size win(params_.window_px, params_.window_px);
   // copies with borders, never views of the caller's pixels (the left one is kept)
-  cv::buildOpticalFlowPyramid(frame.left, frame.left_pyr, win, params_.pyramid_levels, true, cv::BORDER_REFLECT_101,
-                              cv::BORDER_CONSTANT, false);
-  cv::buildOpticalFlowPyramid(wrap(right), frame.right_pyr, win, params_.pyramid_levels, true, cv::BORDER_REFLECT_101,
-                              cv::BORDER_CONSTANT, false);
+  cv::buildOpticalFlowPyramid(frame.left, frame.left_pyr, win, params_.pyramid_levels, true,
+                              cv::BORDER_REFLECT_101, cv::BORDER_CONSTANT, false);
+  cv::buildOpticalFlowPyramid(wrap(right), frame.right_pyr, win, params_.pyramid_levels, true,
+                              cv::BORDER_REFLECT_101, cv::BORDER_CONSTANT, false);
 
   TrackedFrame out;
   if (frame.has_prev && !tracks_.empty()) {
@@ -200,7 +247,8 @@ TrackedFrame StereoKltTracker::track(const render::Image8& left, const render::I
   return out;
 }
 
-void StereoKltTracker::trackFromPrevious(const Frame& frame, const Mat3* R_cprev_ccur, TrackStats& stats) {
+void StereoKltTracker::trackFromPrevious(const Frame& frame, const Mat3* R_cprev_ccur,
+                                         TrackStats& stats) {
   const std::size_t n = tracks_.size();
   std::vector<cv::Point2f> prev(n), cur(n);
   // the infinite homography K R_ccur_cprev K^-1 predicts where a distant point moves
@@ -215,7 +263,8 @@ void StereoKltTracker::trackFromPrevious(const Frame& frame, const Mat3* R_cprev
     const Vec3 q = H * tracks_[i].left.homogeneous();
     cur[i] = q.z() > 1e-9 ? toCv(q.hnormalized()) : prev[i];
   }
-  const std::vector<char> ok = lucasKanade(frame.prev_left_pyr, frame.left_pyr, prev, cur, params_, params_.pyramid_levels);
+  const std::vector<char> ok =
+      lucasKanade(frame.prev_left_pyr, frame.left_pyr, prev, cur, params_, params_.pyramid_levels);
   std::vector<std::size_t> alive;
   std::vector<Vec2> prev_alive, cur_alive;
   for (std::size_t i = 0; i < n; ++i) {
@@ -228,7 +277,8 @@ void StereoKltTracker::trackFromPrevious(const Frame& frame, const Mat3* R_cprev
       ++stats.lost;
     }
   }
-  const std::vector<char> inlier = ransacInliers(prev_alive, cur_alive, R_cprev_ccur, stats.rotation_only);
+  const std::vector<char> inlier =
+      ransacInliers(prev_alive, cur_alive, R_cprev_ccur, stats.rotation_only);
   std::vector<Track> kept;
   for (std::size_t k = 0; k < alive.size(); ++k) {
     if (!inlier[k]) {
@@ -245,13 +295,15 @@ void StereoKltTracker::trackFromPrevious(const Frame& frame, const Mat3* R_cprev
   tracks_ = std::move(kept);
 }
 
-std::vector<char> StereoKltTracker::ransacInliers(const std::vector<Vec2>& prev, const std::vector<Vec2>& cur,
+std::vector<char> StereoKltTracker::ransacInliers(const std::vector<Vec2>& prev,
+                                                  const std::vector<Vec2>& cur,
                                                   const Mat3* R_cprev_ccur, bool& rotation_only) {
   const std::size_t n = prev.size();
   std::vector<char> inlier(n, 1);
   if (n < 5) return inlier;  // too few to tell inliers from outliers
   const double f = camera_.fx();
-  const Mat3 R_ccur_cprev = R_cprev_ccur != nullptr ? Mat3(R_cprev_ccur->transpose()) : Mat3::Identity();
+  const Mat3 R_ccur_cprev =
+      R_cprev_ccur != nullptr ? Mat3(R_cprev_ccur->transpose()) : Mat3::Identity();
   // bearing of each previous point rotated into the current frame, and of each current point
   std::vector<Vec3> a(n), b(n);
   std::vector<double> motion_px(n);
@@ -264,7 +316,8 @@ std::vector<char> StereoKltTracker::ransacInliers(const std::vector<Vec2>& prev,
   // (after the rotation) within a few thresholds
   rotation_only = median(motion_px) < params_.min_parallax_px;
   if (rotation_only) {
-    for (std::size_t i = 0; i < n; ++i) inlier[i] = motion_px[i] < 3.0 * params_.ransac_threshold_px;
+    for (std::size_t i = 0; i < n; ++i)
+      inlier[i] = motion_px[i] < 3.0 * params_.ransac_threshold_px;
     return inlier;
   }
   if (R_cprev_ccur == nullptr) {
@@ -293,7 +346,8 @@ std::vector<char> StereoKltTracker::ransacInliers(const std::vector<Vec2>& prev,
   };
   const auto countInliers = [&](const Vec3& t) {
     int count = 0;
-    for (std::size_t i = 0; i < n; ++i) count += residualPx(t, i) < params_.ransac_threshold_px ? 1 : 0;
+    for (std::size_t i = 0; i < n; ++i)
+      count += residualPx(t, i) < params_.ransac_threshold_px ? 1 : 0;
     return count;
   };
   Vec3 best_t = Vec3::Zero();
@@ -315,12 +369,14 @@ std::vector<char> StereoKltTracker::ransacInliers(const std::vector<Vec2>& prev,
   // refine on the inliers: t is the least-squares null vector of their normals
   Mat3 scatter = Mat3::Zero();
   for (std::size_t i = 0; i < n; ++i) {
-    if (residualPx(best_t, i) < params_.ransac_threshold_px) scatter += normal[i] * normal[i].transpose();
+    if (residualPx(best_t, i) < params_.ransac_threshold_px)
+      scatter += normal[i] * normal[i].transpose();
   }
   const Eigen::SelfAdjointEigenSolver<Mat3> eig(scatter);
   const Vec3 refined = eig.eigenvectors().col(0);
   if (countInliers(refined) >= best_count) best_t = refined;
-  for (std::size_t i = 0; i < n; ++i) inlier[i] = residualPx(best_t, i) < params_.ransac_threshold_px;
+  for (std::size_t i = 0; i < n; ++i)
+    inlier[i] = residualPx(best_t, i) < params_.ransac_threshold_px;
   return inlier;
 }
 
@@ -328,8 +384,9 @@ void StereoKltTracker::mergeClose(TrackStats& stats) {
   // where two tracks converge, keep the longer (then the older)
   std::vector<std::size_t> order(tracks_.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-  std::stable_sort(order.begin(), order.end(),
-                   [&](std::size_t x, std::size_t y) { return tracks_[x].length > tracks_[y].length; });
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) {
+    return tracks_[x].length > tracks_[y].length;
+  });
   PointBuckets kept_points(camera_.width, camera_.height, params_.min_distance_px);
   std::vector<char> keep(tracks_.size(), 0);
   for (std::size_t i : order) {
@@ -371,7 +428,9 @@ void StereoKltTracker::detect(Frame& frame, TrackStats& stats) {
   // rectangle: cornerMinEigenVal reads the image around it, so the response inside equals
   // the whole image's)
   const int margin = params_.window_px / 2 + 1;  // windowInside with a pixel to spare
-  const auto edge = [](int k, int size, int n) { return (k * size + n - 1) / n; };  // first pixel of cell k
+  const auto edge = [](int k, int size, int n) {
+    return (k * size + n - 1) / n;
+  };                                                    // first pixel of cell k
   std::vector<std::tuple<float, int, int>> candidates;  // (response, y, x)
   double max_response = 0.0;
   for (int cy = 0; cy < rows; ++cy) {
@@ -381,14 +440,18 @@ void StereoKltTracker::detect(Frame& frame, TrackStats& stats) {
         continue;
       }
       int cx_end = cx + 1;
-      while (cx_end < cols && in_cell[static_cast<std::size_t>(cy * cols + cx_end)] < per_cell) ++cx_end;
-      const int x0 = std::max(edge(cx, image.cols, cols), margin), x1 = std::min(edge(cx_end, image.cols, cols), image.cols - margin);
-      const int y0 = std::max(edge(cy, image.rows, rows), margin), y1 = std::min(edge(cy + 1, image.rows, rows), image.rows - margin);
+      while (cx_end < cols && in_cell[static_cast<std::size_t>(cy * cols + cx_end)] < per_cell)
+        ++cx_end;
+      const int x0 = std::max(edge(cx, image.cols, cols), margin),
+                x1 = std::min(edge(cx_end, image.cols, cols), image.cols - margin);
+      const int y0 = std::max(edge(cy, image.rows, rows), margin),
+                y1 = std::min(edge(cy + 1, image.rows, rows), image.rows - margin);
       cx = cx_end;
       if (x0 >= x1 || y0 >= y1) continue;
       // the response on the rectangle plus 2 px: the outer ring is computed with a border
       // of its own, the inner extra pixel feeds the 3 x 3 maximum
-      const cv::Rect outer = cv::Rect(x0 - 2, y0 - 2, x1 - x0 + 4, y1 - y0 + 4) & cv::Rect(0, 0, image.cols, image.rows);
+      const cv::Rect outer = cv::Rect(x0 - 2, y0 - 2, x1 - x0 + 4, y1 - y0 + 4) &
+                             cv::Rect(0, 0, image.cols, image.rows);
       cv::cornerMinEigenVal(image(outer), frame.response, 3, 3);
       cv::dilate(frame.response, frame.dilated, cv::Mat());
       for (int y = y0; y < y1; ++y) {
@@ -407,7 +470,8 @@ void StereoKltTracker::detect(Frame& frame, TrackStats& stats) {
   // strongest first; ties in raster order, so the choice is deterministic
   std::sort(candidates.begin(), candidates.end(), [](const auto& p, const auto& q) {
     if (std::get<0>(p) != std::get<0>(q)) return std::get<0>(p) > std::get<0>(q);
-    return std::make_pair(std::get<1>(p), std::get<2>(p)) < std::make_pair(std::get<1>(q), std::get<2>(q));
+    return std::make_pair(std::get<1>(p), std::get<2>(p)) <
+           std::make_pair(std::get<1>(q), std::get<2>(q));
   });
   for (const auto& [score, y, x] : candidates) {
     if (static_cast<int>(tracks_.size()) >= max_features) break;
@@ -443,8 +507,10 @@ void StereoKltTracker::matchStereo(const Frame& frame) {
       from[k] = toCv(tracks_[index[k]].left);
       to[k] = toCv(matched_before ? tracks_[index[k]].right : tracks_[index[k]].left);
     }
-    const int levels = matched_before ? std::min(1, params_.pyramid_levels) : params_.pyramid_levels;
-    const std::vector<char> group_ok = lucasKanade(frame.left_pyr, frame.right_pyr, from, to, params_, levels);
+    const int levels =
+        matched_before ? std::min(1, params_.pyramid_levels) : params_.pyramid_levels;
+    const std::vector<char> group_ok =
+        lucasKanade(frame.left_pyr, frame.right_pyr, from, to, params_, levels);
     for (std::size_t k = 0; k < index.size(); ++k) {
       ok[index[k]] = group_ok[k];
       right[index[k]] = to[k];
@@ -453,9 +519,9 @@ void StereoKltTracker::matchStereo(const Frame& frame) {
   for (std::size_t i = 0; i < n; ++i) {
     const Vec2 l = tracks_[i].left, r = toVec(right[i]);
     const double disparity = l.x() - r.x();
-    tracks_[i].has_right = ok[i] && windowInside(r) &&
-                           std::abs(l.y() - r.y()) <= params_.stereo_max_row_error_px &&
-                           disparity >= params_.min_disparity_px && disparity <= params_.max_disparity_px;
+    tracks_[i].has_right =
+        ok[i] && windowInside(r) && std::abs(l.y() - r.y()) <= params_.stereo_max_row_error_px &&
+        disparity >= params_.min_disparity_px && disparity <= params_.max_disparity_px;
     tracks_[i].right = tracks_[i].has_right ? r : l;
   }
 }

@@ -20,7 +20,8 @@ constexpr Eigen::Index kTheta = 0, kP = 3, kV = 6, kBg = 9, kBa = 12;
 }  // namespace
 
 bool ImuState::allFinite() const {
-  return R_w_i.allFinite() && p_w.allFinite() && v_w.allFinite() && b_g.allFinite() && b_a.allFinite();
+  return R_w_i.allFinite() && p_w.allFinite() && v_w.allFinite() && b_g.allFinite() &&
+         b_a.allFinite();
 }
 
 void propagateMean(ImuState& s, TimeNs t_ns, const Vec3& gyro, const Vec3& accel, double gravity) {
@@ -36,7 +37,10 @@ void propagateMean(ImuState& s, TimeNs t_ns, const Vec3& gyro, const Vec3& accel
 
 MsckfFilter::MsckfFilter(const MsckfParams& params, const ImuNoise& noise, const StereoRig& rig,
                          double focal_px)
-    : params_(params), noise_(noise), rig_(rig), sigma_normalized_(params.pixel_sigma_px / focal_px) {
+    : params_(params),
+      noise_(noise),
+      rig_(rig),
+      sigma_normalized_(params.pixel_sigma_px / focal_px) {
   CLB_CHECK(focal_px > 0.0, "the focal length must be positive");
 }
 
@@ -103,7 +107,8 @@ void MsckfFilter::propagate(TimeNs t_ns, const Vec3& gyro, const Vec3& accel) {
     P_.topRightCorner(kImuDim, n - kImuDim) = P_ic;
     P_.bottomLeftCorner(n - kImuDim, kImuDim) = P_ic.transpose();
   }
-  P_.topLeftCorner<15, 15>() = 0.5 * (P_.topLeftCorner<15, 15>() + P_.topLeftCorner<15, 15>().transpose()).eval();
+  P_.topLeftCorner<15, 15>() =
+      0.5 * (P_.topLeftCorner<15, 15>() + P_.topLeftCorner<15, 15>().transpose()).eval();
 }
 
 Eigen::Index MsckfFilter::cloneIndex(std::int64_t id) const {
@@ -130,7 +135,9 @@ UpdateStats MsckfFilter::addFrame(const std::vector<FeatureMeasurement>& feature
     if (!seen.insert(f.id).second) continue;  // one observation per feature and frame
     tracks_[f.id].push_back(StereoObservation{clone_id, f.left, f.right, f.has_right});
   }
-  const auto usable = [&](const Track& t) { return static_cast<int>(t.size()) >= params_.min_track_length; };
+  const auto usable = [&](const Track& t) {
+    return static_cast<int>(t.size()) >= params_.min_track_length;
+  };
 
   // candidates: tracks that ended, and (window full) the tracks reaching back to the oldest clone
   std::vector<Track> candidates;
@@ -157,8 +164,9 @@ UpdateStats MsckfFilter::addFrame(const std::vector<FeatureMeasurement>& feature
   // the longest tracks first, up to the budget (stable: ties keep the id order)
   std::vector<std::size_t> order(candidates.size());
   for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
-  std::stable_sort(order.begin(), order.end(),
-                   [&](std::size_t a, std::size_t b) { return candidates[a].size() > candidates[b].size(); });
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return candidates[a].size() > candidates[b].size();
+  });
   order.resize(std::min(order.size(), static_cast<std::size_t>(params_.max_tracks_per_update)));
   std::vector<Track> used;
   for (const std::size_t k : order) {
@@ -193,8 +201,9 @@ bool MsckfFilter::trackConstraint(const Track& track, MatX& H, VecX& r, UpdateSt
     index.push_back(k);
     m += o.rows();
   }
-  const TriangulationLimits limits{params_.triangulation_iterations, params_.min_depth_m, params_.max_depth_m,
-                                   params_.max_reprojection_px * sigma_normalized_ / params_.pixel_sigma_px};
+  const TriangulationLimits limits{
+      params_.triangulation_iterations, params_.min_depth_m, params_.max_depth_m,
+      params_.max_reprojection_px * sigma_normalized_ / params_.pixel_sigma_px};
   const std::optional<Vec3> p_f = triangulate(poses, track, rig_, limits);
   if (!p_f || m <= 3) {
     ++stats.rejected_triangulation;
@@ -219,7 +228,8 @@ bool MsckfFilter::trackConstraint(const Track& track, MatX& H, VecX& r, UpdateSt
     z.head<2>() = o.left;
     if (o.has_right) z.tail<2>() = o.right;
     r.segment(row, o.rows()) = z - *z_hat;
-    observationJacobians(c.fej, rig_, *p_f, o.has_right, H_x.block(row, kCloneDim * k, o.rows(), kCloneDim),
+    observationJacobians(c.fej, rig_, *p_f, o.has_right,
+                         H_x.block(row, kCloneDim * k, o.rows(), kCloneDim),
                          H_f.middleRows(row, o.rows()));
     row += o.rows();
   }
@@ -232,13 +242,15 @@ bool MsckfFilter::trackConstraint(const Track& track, MatX& H, VecX& r, UpdateSt
     for (Eigen::Index a = 0; a < nc; ++a) {
       const int rows_a = track[static_cast<std::size_t>(a)].rows();
       const Eigen::Index ca = kImuDim + kCloneDim * index[static_cast<std::size_t>(a)];
-      const MatX HP = H_x.block(ri, kCloneDim * a, rows_a, kCloneDim) * P_.middleRows(ca, kCloneDim);
+      const MatX HP =
+          H_x.block(ri, kCloneDim * a, rows_a, kCloneDim) * P_.middleRows(ca, kCloneDim);
       Eigen::Index rj = 0;
       for (Eigen::Index b = 0; b < nc; ++b) {
         const int rows_b = track[static_cast<std::size_t>(b)].rows();
         const Eigen::Index cb = kImuDim + kCloneDim * index[static_cast<std::size_t>(b)];
         S.block(ri, rj, rows_a, rows_b) =
-            HP.middleCols(cb, kCloneDim) * H_x.block(rj, kCloneDim * b, rows_b, kCloneDim).transpose();
+            HP.middleCols(cb, kCloneDim) *
+            H_x.block(rj, kCloneDim * b, rows_b, kCloneDim).transpose();
         rj += rows_b;
       }
       ri += rows_a;
@@ -255,7 +267,8 @@ bool MsckfFilter::trackConstraint(const Track& track, MatX& H, VecX& r, UpdateSt
   }
   H = MatX::Zero(H_x.rows(), P_.rows() - kImuDim);
   for (Eigen::Index k = 0; k < nc; ++k) {
-    H.middleCols(kCloneDim * index[static_cast<std::size_t>(k)], kCloneDim) += H_x.middleCols(kCloneDim * k, kCloneDim);
+    H.middleCols(kCloneDim * index[static_cast<std::size_t>(k)], kCloneDim) +=
+        H_x.middleCols(kCloneDim * k, kCloneDim);
   }
   return true;
 }

@@ -93,7 +93,8 @@ std::optional<Vec3> triangulate(const std::vector<ClonePose>& poses,
   const Vec3 d0(o0.left.x(), o0.left.y(), 1.0);
   const View& other = o0.has_right ? views[1] : views.back();
   const Mat3 R_a_c = other.R_c_a.transpose();
-  double depth = rayDepth(Vec3::Zero(), d0, -R_a_c * other.t_c_a, R_a_c * Vec3(other.z.x(), other.z.y(), 1.0));
+  double depth =
+      rayDepth(Vec3::Zero(), d0, -R_a_c * other.t_c_a, R_a_c * Vec3(other.z.x(), other.z.y(), 1.0));
   if (!std::isfinite(depth) || depth < limits.min_depth || depth > limits.max_depth) depth = 5.0;
 
   Vec3 x(o0.left.x(), o0.left.y(), 1.0 / depth);  // alpha, beta, rho
@@ -140,7 +141,8 @@ std::optional<Vec3> triangulate(const std::vector<ClonePose>& poses,
   if (!std::isfinite(c) || !(x.z() > 0.0)) return std::nullopt;
   const double anchor_depth = 1.0 / x.z();
   if (anchor_depth < limits.min_depth || anchor_depth > limits.max_depth) return std::nullopt;
-  if (std::sqrt(c / static_cast<double>(views.size())) > limits.max_rms_normalized) return std::nullopt;
+  if (std::sqrt(c / static_cast<double>(views.size())) > limits.max_rms_normalized)
+    return std::nullopt;
   for (const View& v : views) {
     const Vec3 g = v.R_c_a * Vec3(x.x(), x.y(), 1.0) + x.z() * v.t_c_a;
     if (g.z() / x.z() < limits.min_depth) return std::nullopt;

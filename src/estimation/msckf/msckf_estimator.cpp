@@ -15,13 +15,15 @@ StereoRig rigOf(const EstimatorContext& context) {
 }
 
 const MsckfParams& paramsOf(const EstimatorContext& context) {
-  CLB_CHECK(context.params != nullptr && context.camera != nullptr, "msckf needs estimator and camera params");
+  CLB_CHECK(context.params != nullptr && context.camera != nullptr,
+            "msckf needs estimator and camera params");
   return context.params->msckf;
 }
 
 }  // namespace
 
-MsckfEstimator::MsckfEstimator(const EstimatorContext& context, FrontEnd front_end, bool uses_images)
+MsckfEstimator::MsckfEstimator(const EstimatorContext& context, FrontEnd front_end,
+                               bool uses_images)
     : front_end_(std::move(front_end)),
       uses_images_(uses_images),
       gravity_(context.gravity),
@@ -41,7 +43,8 @@ void MsckfEstimator::initialize(const InitialState& s) {
   filter_.initialize(x);
   delivered_ = x;
   fast_ = x;
-  slow_reading_ = last_reading_ = sensors::ImuSample{s.t_ns, Vec3::Zero(), Vec3(0.0, 0.0, gravity_)};
+  slow_reading_ = last_reading_ =
+      sensors::ImuSample{s.t_ns, Vec3::Zero(), Vec3(0.0, 0.0, gravity_)};
   imu_.clear();
   last_frame_R_w_i_.reset();
   last_accepted_ns_ = s.t_ns;
@@ -51,7 +54,8 @@ void MsckfEstimator::initialize(const InitialState& s) {
 MsckfEstimator::~MsckfEstimator() {
   if (times_.frames == 0) return;
   const double n = static_cast<double>(times_.frames) * 1e6;
-  log::info("msckf: mean CPU ms per frame: front end ", static_cast<double>(times_.front_end_ns) / n, ", filter ",
+  log::info("msckf: mean CPU ms per frame: front end ",
+            static_cast<double>(times_.front_end_ns) / n, ", filter ",
             static_cast<double>(times_.filter_ns) / n, "; ", times_.frames, " frames");
 }
 
@@ -76,10 +80,12 @@ VisualResult MsckfEstimator::processFrame(const StereoFrame& f, ReadyMark& mark)
   filter_.propagate(f.t_ns, slow_reading_.gyro, slow_reading_.accel);
 
   const Mat3 R_w_i = filter_.state().R_w_i;
-  const Mat3 R_iprev_icur = last_frame_R_w_i_ ? Mat3(last_frame_R_w_i_->transpose() * R_w_i) : Mat3::Identity();
+  const Mat3 R_iprev_icur =
+      last_frame_R_w_i_ ? Mat3(last_frame_R_w_i_->transpose() * R_w_i) : Mat3::Identity();
   last_frame_R_w_i_ = R_w_i;
   const TimeNs cpu0 = threadCpuTimeNs();
-  const std::vector<FeatureMeasurement> features = front_end_(f, R_i_cl_.transpose() * R_iprev_icur * R_i_cl_);
+  const std::vector<FeatureMeasurement> features =
+      front_end_(f, R_i_cl_.transpose() * R_iprev_icur * R_i_cl_);
   const TimeNs cpu1 = threadCpuTimeNs();
   last_update_ = filter_.addFrame(features);
   mark.ready();
@@ -90,13 +96,15 @@ VisualResult MsckfEstimator::processFrame(const StereoFrame& f, ReadyMark& mark)
     status_ = result.status = EstimatorStatus::kDiverged;
     return result;
   }
-  // lost while no visual update has been accepted for lost_after_s: the output is IMU dead reckoning
+  // lost while no visual update has been accepted for lost_after_s: the output is IMU dead
+  // reckoning
   if (last_update_.tracks_used > 0) last_accepted_ns_ = f.t_ns;
-  result.status = f.t_ns - last_accepted_ns_ > lost_after_ns_ ? EstimatorStatus::kLost : EstimatorStatus::kTracking;
-  log::debug("msckf: frame ", f.index, " t ", toSeconds(f.t_ns), " s: ", last_update_.features, " features (",
-             last_update_.stereo, " stereo), ", last_update_.tracks_used, " tracks used, ",
-             last_update_.rejected_triangulation, " not triangulated, ", last_update_.rejected_gating, " gated, status ",
-             statusName(result.status));
+  result.status = f.t_ns - last_accepted_ns_ > lost_after_ns_ ? EstimatorStatus::kLost
+                                                              : EstimatorStatus::kTracking;
+  log::debug("msckf: frame ", f.index, " t ", toSeconds(f.t_ns), " s: ", last_update_.features,
+             " features (", last_update_.stereo, " stereo), ", last_update_.tracks_used,
+             " tracks used, ", last_update_.rejected_triangulation, " not triangulated, ",
+             last_update_.rejected_gating, " gated, status ", statusName(result.status));
   const ImuState& x = filter_.state();
   result.has_pose = true;
   result.T_w_b = x.T_w_i() * T_b_imu_.inverse();
@@ -121,7 +129,8 @@ void MsckfEstimator::trimImu() {
 }
 
 std::optional<Estimate> MsckfEstimator::estimate(TimeNs t_ns) const {
-  if (status_ != EstimatorStatus::kTracking && status_ != EstimatorStatus::kLost) return std::nullopt;
+  if (status_ != EstimatorStatus::kTracking && status_ != EstimatorStatus::kLost)
+    return std::nullopt;
   ImuState x = fast_;
   propagateMean(x, t_ns, last_reading_.gyro, last_reading_.accel, gravity_);
   if (!x.allFinite()) return std::nullopt;
@@ -134,12 +143,13 @@ std::optional<Estimate> MsckfEstimator::estimate(TimeNs t_ns) const {
 
 std::unique_ptr<Estimator> makeMsckfEstimator(const EstimatorContext& context) {
   const MsckfParams& params = paramsOf(context);
-  auto tracker = std::make_shared<klt::StereoKltTracker>(params.klt, *context.camera,
-                                                         context.streams.stream("estimator.msckf.klt"));
+  auto tracker = std::make_shared<klt::StereoKltTracker>(
+      params.klt, *context.camera, context.streams.stream("estimator.msckf.klt"));
   FrontEnd front_end = [tracker](const StereoFrame& f, const Mat3& R_cprev_ccur) {
     std::vector<FeatureMeasurement> out;
     if (!f.images) return out;
-    const klt::TrackedFrame tracked = tracker->track(f.images->left, f.images->right, &R_cprev_ccur);
+    const klt::TrackedFrame tracked =
+        tracker->track(f.images->left, f.images->right, &R_cprev_ccur);
     out.reserve(tracked.features.size());
     for (const klt::FeatureObservation& o : tracked.features) {
       out.push_back({static_cast<std::int64_t>(o.id), tracker->normalized(o.left_px),

@@ -45,11 +45,15 @@ T stereoResidual(const ImageObservation& o, const T& u, const T& bf_z) {
 }
 
 /// The information (1/px^2) of stereoResidual.
-double stereoInfo(const ImageObservation& o) { return o.disparity_info > 0.0 ? o.disparity_info : o.info; }
+double stereoInfo(const ImageObservation& o) {
+  return o.disparity_info > 0.0 ? o.disparity_info : o.info;
+}
 
-/// Whitened reprojection residuals (2: left u, v; 3: and the disparity or right u) of a world point.
+/// Whitened reprojection residuals (2: left u, v; 3: and the disparity or right u) of a world
+/// point.
 template <typename T>
-bool residuals(const Intrinsics& k, const ImageObservation& o, double sqrt_info, const T* pose, const T* p_w, T* r) {
+bool residuals(const Intrinsics& k, const ImageObservation& o, double sqrt_info, const T* pose,
+               const T* p_w, T* r) {
   T p_c[3];
   ceres::AngleAxisRotatePoint(pose, p_w, p_c);
   for (int i = 0; i < 3; ++i) p_c[i] += pose[3 + i];
@@ -104,8 +108,8 @@ struct TiltCost {
 std::vector<ceres::CostFunction*> tiltCosts(const TiltPrior& t) {
   std::vector<ceres::CostFunction*> out;
   if (t.active()) {
-    out.push_back(
-        new ceres::AutoDiffCostFunction<TiltCost, 3, 6>(new TiltCost{Vec3::UnitZ(), t.up_c.normalized(), 1.0 / t.sigma_rad}));
+    out.push_back(new ceres::AutoDiffCostFunction<TiltCost, 3, 6>(
+        new TiltCost{Vec3::UnitZ(), t.up_c.normalized(), 1.0 / t.sigma_rad}));
   }
   if (t.headingActive()) {
     out.push_back(new ceres::AutoDiffCostFunction<TiltCost, 3, 6>(
@@ -165,14 +169,17 @@ double reprojectionChi2(const render::CameraParams& camera, const SE3& T_c_w, co
   return chi2;
 }
 
-PoseOnlyResult optimizePose(const render::CameraParams& camera, const SE3& T_c_w0, const std::vector<Vec3>& p_w,
-                            const std::vector<ImageObservation>& obs, const PoseOnlyOptions& options) {
-  CLB_CHECK(p_w.size() == obs.size(), "optimizePose: ", p_w.size(), " points but ", obs.size(), " observations");
+PoseOnlyResult optimizePose(const render::CameraParams& camera, const SE3& T_c_w0,
+                            const std::vector<Vec3>& p_w, const std::vector<ImageObservation>& obs,
+                            const PoseOnlyOptions& options) {
+  CLB_CHECK(p_w.size() == obs.size(), "optimizePose: ", p_w.size(), " points but ", obs.size(),
+            " observations");
   const Intrinsics k(camera);
   PoseOnlyResult out;
   out.T_c_w = T_c_w0;
   out.inlier.assign(obs.size(), true);
-  for (std::size_t i = 0; i < obs.size(); ++i) out.inlier[i] = std::isfinite(reprojectionChi2(camera, T_c_w0, p_w[i], obs[i]));
+  for (std::size_t i = 0; i < obs.size(); ++i)
+    out.inlier[i] = std::isfinite(reprojectionChi2(camera, T_c_w0, p_w[i], obs[i]));
   for (int round = 0; round < options.rounds; ++round) {
     PoseBlock pose = toBlock(out.T_c_w);
     ceres::Problem::Options po;
@@ -181,7 +188,8 @@ PoseOnlyResult optimizePose(const render::CameraParams& camera, const SE3& T_c_w
     for (std::size_t i = 0; i < obs.size(); ++i) {
       if (!out.inlier[i]) continue;
       // robust in the first half of the rounds, plain least squares once outliers are out
-      ceres::LossFunction* loss = round < options.rounds / 2 ? new ceres::HuberLoss(std::sqrt(threshold(obs[i]))) : nullptr;
+      ceres::LossFunction* loss =
+          round < options.rounds / 2 ? new ceres::HuberLoss(std::sqrt(threshold(obs[i]))) : nullptr;
       problem.AddResidualBlock(poseCost(k, obs[i], p_w[i]), loss, pose.data());
       ++used;
     }
@@ -201,10 +209,13 @@ PoseOnlyResult optimizePose(const render::CameraParams& camera, const SE3& T_c_w
   return out;
 }
 
-std::vector<bool> bundleAdjust(const render::CameraParams& camera, BundleProblem& bp, const BundleOptions& options) {
+std::vector<bool> bundleAdjust(const render::CameraParams& camera, BundleProblem& bp,
+                               const BundleOptions& options) {
   CLB_CHECK(bp.fixed.size() == bp.T_c_w.size(), "bundleAdjust: one fixed flag per pose");
-  CLB_CHECK(std::find(bp.fixed.begin(), bp.fixed.end(), true) != bp.fixed.end(), "bundleAdjust: no fixed pose");
-  CLB_CHECK(bp.tilt.empty() || bp.tilt.size() == bp.T_c_w.size(), "bundleAdjust: one tilt prior per pose, or none");
+  CLB_CHECK(std::find(bp.fixed.begin(), bp.fixed.end(), true) != bp.fixed.end(),
+            "bundleAdjust: no fixed pose");
+  CLB_CHECK(bp.tilt.empty() || bp.tilt.size() == bp.T_c_w.size(),
+            "bundleAdjust: one tilt prior per pose, or none");
   const Intrinsics k(camera);
   std::vector<PoseBlock> poses;
   poses.reserve(bp.T_c_w.size());
@@ -218,8 +229,10 @@ std::vector<bool> bundleAdjust(const render::CameraParams& camera, BundleProblem
   std::vector<bool> pose_used(poses.size(), false), point_used(points.size(), false);
   for (const BundleProblem::Edge& e : bp.edges) {
     const std::size_t pi = static_cast<std::size_t>(e.pose), qi = static_cast<std::size_t>(e.point);
-    if (!std::isfinite(reprojectionChi2(camera, bp.T_c_w[pi], bp.p_w[qi], e.obs))) continue;  // behind the camera
-    problem.AddResidualBlock(bundleCost(k, e.obs), new ceres::HuberLoss(std::sqrt(threshold(e.obs))), poses[pi].data(),
+    if (!std::isfinite(reprojectionChi2(camera, bp.T_c_w[pi], bp.p_w[qi], e.obs)))
+      continue;  // behind the camera
+    problem.AddResidualBlock(bundleCost(k, e.obs),
+                             new ceres::HuberLoss(std::sqrt(threshold(e.obs))), poses[pi].data(),
                              points[qi].data());
     if (!pose_used[pi]) {
       pose_used[pi] = true;
@@ -246,12 +259,14 @@ std::vector<bool> bundleAdjust(const render::CameraParams& camera, BundleProblem
   for (std::size_t i = 0; i < poses.size(); ++i) {
     if (!bp.fixed[i]) bp.T_c_w[i] = fromBlock(poses[i]);
   }
-  for (std::size_t i = 0; i < points.size(); ++i) bp.p_w[i] = Vec3(points[i][0], points[i][1], points[i][2]);
+  for (std::size_t i = 0; i < points.size(); ++i)
+    bp.p_w[i] = Vec3(points[i][0], points[i][1], points[i][2]);
   std::vector<bool> outlier(bp.edges.size());
   for (std::size_t i = 0; i < bp.edges.size(); ++i) {
     const BundleProblem::Edge& e = bp.edges[i];
-    outlier[i] = reprojectionChi2(camera, bp.T_c_w[static_cast<std::size_t>(e.pose)],
-                                  bp.p_w[static_cast<std::size_t>(e.point)], e.obs) > threshold(e.obs);
+    outlier[i] =
+        reprojectionChi2(camera, bp.T_c_w[static_cast<std::size_t>(e.pose)],
+                         bp.p_w[static_cast<std::size_t>(e.point)], e.obs) > threshold(e.obs);
   }
   return outlier;
 }

@@ -25,7 +25,8 @@ std::string tiltText(const Mat3& R_w_b) {
   char buf[96];
   const double pitch = std::asin(std::clamp(-R_w_b(2, 0), -1.0, 1.0));
   const double roll = std::atan2(R_w_b(2, 1), R_w_b(2, 2));
-  std::snprintf(buf, sizeof buf, ", body pitch %.3f roll %.3f deg", radToDeg(pitch), radToDeg(roll));
+  std::snprintf(buf, sizeof buf, ", body pitch %.3f roll %.3f deg", radToDeg(pitch),
+                radToDeg(roll));
   return buf;
 }
 
@@ -42,23 +43,26 @@ std::string loopText(const TrackOutcome& out) {
 
 const char* stateName(TrackState s) {
   switch (s) {
-    case TrackState::kInitializing: return "initializing";
-    case TrackState::kTracked: return "tracked";
-    case TrackState::kRelocalized: return "relocalized";
-    case TrackState::kFailed: return "failed";
+    case TrackState::kInitializing:
+      return "initializing";
+    case TrackState::kTracked:
+      return "tracked";
+    case TrackState::kRelocalized:
+      return "relocalized";
+    case TrackState::kFailed:
+      return "failed";
   }
   return "?";
 }
 
 class OrbEstimator final : public FusedPoseEstimator {
  public:
-  OrbEstimator(const EstimatorContext& context, const char* name, const OrbParams& params, int budget,
-               CandidateSelector selector, bool lazy_stereo)
+  OrbEstimator(const EstimatorContext& context, const char* name, const OrbParams& params,
+               int budget, CandidateSelector selector, bool lazy_stereo)
       : FusedPoseEstimator(context, true),
         name_(name),
-        slam_(params, *context.camera,
-              context.streams.stream(std::string("estimator.") + name), budget,
-              std::move(selector), lazy_stereo),
+        slam_(params, *context.camera, context.streams.stream(std::string("estimator.") + name),
+              budget, std::move(selector), lazy_stereo),
         T_b_cl_(context.T_b_cl),
         lost_after_(params.lost_after_failures) {}
 
@@ -66,9 +70,11 @@ class OrbEstimator final : public FusedPoseEstimator {
     const StageTimes& t = slam_.times();
     if (t.frames == 0) return;
     const double n = static_cast<double>(t.frames);
-    log::info(name_, ": mean CPU ms per frame: detect ", t.detect_ms / n, ", stereo ", t.stereo_ms / n, ", track ",
-              t.track_ms / n, ", mapping ", t.mapping_ms / n, ", relocalization ", t.reloc_ms / n, "; ", t.frames,
-              " frames, ", t.keyframes, " keyframes, ", failed_frames_, " failed (", rest_frames_, " at rest), ", t.restarts, " new starts, ", t.loops, " loops closed, ", t.merges, " maps merged");
+    log::info(name_, ": mean CPU ms per frame: detect ", t.detect_ms / n, ", stereo ",
+              t.stereo_ms / n, ", track ", t.track_ms / n, ", mapping ", t.mapping_ms / n,
+              ", relocalization ", t.reloc_ms / n, "; ", t.frames, " frames, ", t.keyframes,
+              " keyframes, ", failed_frames_, " failed (", rest_frames_, " at rest), ", t.restarts,
+              " new starts, ", t.loops, " loops closed, ", t.merges, " maps merged");
   }
   OrbEstimator(const OrbEstimator&) = delete;
   OrbEstimator& operator=(const OrbEstimator&) = delete;
@@ -84,17 +90,21 @@ class OrbEstimator final : public FusedPoseEstimator {
     }
     const SE3 T_w_c_predicted = predictedPose(f.t_ns) * T_b_cl_;
     std::optional<HeadingReference> heading;
-    if (const auto g = gyroReference(f.t_ns)) heading = HeadingReference{g->R_w_b * T_b_cl_.linear(), g->sigma_rad};
-    const TrackOutcome out = slam_.process(*f.images, f.index, T_w_c_predicted, heading, [&mark] { mark.ready(); });
+    if (const auto g = gyroReference(f.t_ns))
+      heading = HeadingReference{g->R_w_b * T_b_cl_.linear(), g->sigma_rad};
+    const TrackOutcome out =
+        slam_.process(*f.images, f.index, T_w_c_predicted, heading, [&mark] { mark.ready(); });
     if (log::level() <= log::Level::kDebug) {
       // a failed frame shows its last search: the pose the quality test refused (too few
       // inliers, or too far from the prediction), or no pose at all
       const bool posed = out.state == TrackState::kTracked || out.state == TrackState::kRelocalized;
-      log::debug(name_, ": frame ", f.index, " t ", toSeconds(f.t_ns), " s: ", stateName(out.state), ", ", out.keypoints,
-                 " keypoints, ", out.stereo, " stereo, ", out.candidates, " candidates, ", out.matched, " matched, ",
-                 out.inliers, " inliers, ",
-                 out.offset_m >= 0.0 ? "prediction off by " + std::to_string(out.offset_m) + " m" : std::string("no pose"),
-                 out.keyframe ? ", keyframe" : "", out.at_rest ? ", at rest" : "", loopText(out), posed ? ", camera at " : "",
+      log::debug(name_, ": frame ", f.index, " t ", toSeconds(f.t_ns), " s: ", stateName(out.state),
+                 ", ", out.keypoints, " keypoints, ", out.stereo, " stereo, ", out.candidates,
+                 " candidates, ", out.matched, " matched, ", out.inliers, " inliers, ",
+                 out.offset_m >= 0.0 ? "prediction off by " + std::to_string(out.offset_m) + " m"
+                                     : std::string("no pose"),
+                 out.keyframe ? ", keyframe" : "", out.at_rest ? ", at rest" : "", loopText(out),
+                 posed ? ", camera at " : "",
                  posed ? vectorText(out.T_w_c.translation()) : std::string(),
                  posed ? tiltText((out.T_w_c * T_b_cl_.inverse()).linear()) : std::string());
     }
@@ -132,7 +142,8 @@ class OrbEstimator final : public FusedPoseEstimator {
 }  // namespace
 
 std::unique_ptr<Estimator> makeOrbEstimator(const EstimatorContext& context) {
-  return std::make_unique<OrbEstimator>(context, "orb", context.params->orb, 0, CandidateSelector{}, false);
+  return std::make_unique<OrbEstimator>(context, "orb", context.params->orb, 0, CandidateSelector{},
+                                        false);
 }
 
 std::unique_ptr<Estimator> makeGfEstimator(const EstimatorContext& context) {
@@ -143,18 +154,21 @@ std::unique_ptr<Estimator> makeGfEstimator(const EstimatorContext& context) {
   const render::CameraParams camera = *context.camera;
   const gf::GoodFeatureParams selection = p.good_features;
   const double scale = p.stereo.scale_factor;
-  CandidateSelector selector = [rng, camera, selection, scale](const std::vector<Candidate>& candidates, int budget) {
+  CandidateSelector selector = [rng, camera, selection, scale](
+                                   const std::vector<Candidate>& candidates, int budget) {
     std::vector<gf::FeatureJacobian> jacobians;
     jacobians.reserve(candidates.size());
     for (const Candidate& c : candidates) {
-      jacobians.push_back(gf::projectionJacobian(c.p_c, camera, selection.pixel_sigma_px * std::pow(scale, c.level), false));
+      jacobians.push_back(gf::projectionJacobian(
+          c.p_c, camera, selection.pixel_sigma_px * std::pow(scale, c.level), false));
     }
     gf::GoodFeatureParams params = selection;
     params.budget = budget;
     const gf::SelectionResult chosen = gf::selectGoodFeatures(jacobians, params, rng.get());
     return std::vector<int>(chosen.selected.begin(), chosen.selected.end());
   };
-  return std::make_unique<OrbEstimator>(context, "gf", p, p.good_features.budget, std::move(selector), p.lazy_stereo);
+  return std::make_unique<OrbEstimator>(context, "gf", p, p.good_features.budget,
+                                        std::move(selector), p.lazy_stereo);
 }
 
 }  // namespace clb::estimation::orb

@@ -23,7 +23,8 @@ int hamming(const Descriptor& a, const Descriptor& b) {
 }
 
 double medianKeypointMotion(const std::vector<cv::KeyPoint>& a, const std::vector<Descriptor>& da,
-                            const std::vector<cv::KeyPoint>& b, const std::vector<Descriptor>& db, double radius_px) {
+                            const std::vector<cv::KeyPoint>& b, const std::vector<Descriptor>& db,
+                            double radius_px) {
   std::vector<double> moved;
   const double r2 = radius_px * radius_px;
   for (std::size_t j = 0; j < b.size(); ++j) {
@@ -41,8 +42,10 @@ double medianKeypointMotion(const std::vector<cv::KeyPoint>& a, const std::vecto
     }
     if (best <= 50) moved.push_back(std::sqrt(best_d2));
   }
-  if (moved.size() < 10 || 2 * moved.size() < b.size()) return std::numeric_limits<double>::infinity();
-  std::nth_element(moved.begin(), moved.begin() + static_cast<std::ptrdiff_t>(moved.size() / 2), moved.end());
+  if (moved.size() < 10 || 2 * moved.size() < b.size())
+    return std::numeric_limits<double>::infinity();
+  std::nth_element(moved.begin(), moved.begin() + static_cast<std::ptrdiff_t>(moved.size() / 2),
+                   moved.end());
   return moved[moved.size() / 2];
 }
 
@@ -82,7 +85,8 @@ struct OrbSlam::Frame {
   int grid_cols = 0, grid_rows = 0;
   std::vector<std::vector<int>> grid;
   std::vector<int> match;  ///< map point per keypoint, -1: none
-  std::vector<std::pair<int, int>> duplicates;  ///< (keypoint, map point) that lost the keypoint to another point
+  std::vector<std::pair<int, int>>
+      duplicates;  ///< (keypoint, map point) that lost the keypoint to another point
   SE3 T_c_w = SE3::Identity();
   TiltPrior tilt;       ///< from the predicted pose
   int inliers = 0;      ///< pose-only inliers
@@ -105,15 +109,20 @@ OrbSlam::Frame OrbSlam::makeFrame(const StereoFeatures& f) const {
   Frame fr;
   fr.keypoints = f.keypoints;
   fr.descriptors.reserve(f.keypoints.size());
-  for (int i = 0; i < static_cast<int>(f.keypoints.size()); ++i) fr.descriptors.push_back(toDescriptor(f.descriptors, i));
+  for (int i = 0; i < static_cast<int>(f.keypoints.size()); ++i)
+    fr.descriptors.push_back(toDescriptor(f.descriptors, i));
   fr.right_x = f.right_x;
   fr.depth = f.depth;
   fr.grid_cols = (camera_.width + kCellPx - 1) / kCellPx;
   fr.grid_rows = (camera_.height + kCellPx - 1) / kCellPx;
   fr.grid.assign(static_cast<std::size_t>(fr.grid_cols * fr.grid_rows), {});
   for (int i = 0; i < static_cast<int>(fr.keypoints.size()); ++i) {
-    const int cx = std::clamp(static_cast<int>(fr.keypoints[static_cast<std::size_t>(i)].pt.x) / kCellPx, 0, fr.grid_cols - 1);
-    const int cy = std::clamp(static_cast<int>(fr.keypoints[static_cast<std::size_t>(i)].pt.y) / kCellPx, 0, fr.grid_rows - 1);
+    const int cx =
+        std::clamp(static_cast<int>(fr.keypoints[static_cast<std::size_t>(i)].pt.x) / kCellPx, 0,
+                   fr.grid_cols - 1);
+    const int cy =
+        std::clamp(static_cast<int>(fr.keypoints[static_cast<std::size_t>(i)].pt.y) / kCellPx, 0,
+                   fr.grid_rows - 1);
     fr.grid[static_cast<std::size_t>(cy * fr.grid_cols + cx)].push_back(i);
   }
   fr.match.assign(fr.keypoints.size(), -1);
@@ -127,7 +136,8 @@ void OrbSlam::addStereo(Frame& frame, const render::StereoImages& images) {
   f.keypoints = frame.keypoints;
   f.descriptors = cv::Mat(static_cast<int>(frame.descriptors.size()), 32, CV_8UC1);
   for (std::size_t i = 0; i < frame.descriptors.size(); ++i) {
-    std::memcpy(f.descriptors.ptr<std::uint8_t>(static_cast<int>(i)), frame.descriptors[i].data(), 32);
+    std::memcpy(f.descriptors.ptr<std::uint8_t>(static_cast<int>(i)), frame.descriptors[i].data(),
+                32);
   }
   extractor_.matchStereo(f, images.left, images.right);
   frame.right_x = f.right_x;
@@ -135,8 +145,10 @@ void OrbSlam::addStereo(Frame& frame, const render::StereoImages& images) {
   frame.has_stereo = true;
 }
 
-TrackOutcome OrbSlam::process(const render::StereoImages& images, std::int64_t index, const SE3& T_w_c_predicted,
-                              const std::optional<HeadingReference>& heading, const std::function<void()>& ready) {
+TrackOutcome OrbSlam::process(const render::StereoImages& images, std::int64_t index,
+                              const SE3& T_w_c_predicted,
+                              const std::optional<HeadingReference>& heading,
+                              const std::function<void()>& ready) {
   ++times_.frames;
   Frame frame;
   {
@@ -146,17 +158,22 @@ TrackOutcome OrbSlam::process(const render::StereoImages& images, std::int64_t i
   frame.tilt = tiltPrior(T_w_c_predicted.inverse(), degToRad(params_.tilt_prior_sigma_deg));
   if (heading && params_.heading_prior_sigma_deg > 0.0) {
     frame.tilt.x_c = heading->R_w_c.row(0).transpose();  // the world's x axis in the camera frame
-    frame.tilt.heading_sigma_rad = std::hypot(degToRad(params_.heading_prior_sigma_deg), heading->sigma_rad);
+    frame.tilt.heading_sigma_rad =
+        std::hypot(degToRad(params_.heading_prior_sigma_deg), heading->sigma_rad);
     frame.tilt.heading_fixed = true;
   }
-  if (!lazy_stereo_ || keyframes_.empty()) addStereo(frame, images);  // else after the pose is ready
+  if (!lazy_stereo_ || keyframes_.empty())
+    addStereo(frame, images);  // else after the pose is ready
   TrackOutcome out;
   last_candidates_ = last_matched_ = last_temporary_matched_ = last_inliers_ = 0;
   // on every way out: the per-frame counts and the rest test; the frame's keypoints then
   // join the recent frames of later rest tests (the frame is not used after this)
   auto finish = [&](TrackOutcome& o) {
     o.keypoints = static_cast<int>(frame.keypoints.size());
-    o.stereo = frame.has_stereo ? static_cast<int>(std::count_if(frame.depth.begin(), frame.depth.end(), [](float d) { return d > 0.0f; })) : 0;
+    o.stereo = frame.has_stereo
+                   ? static_cast<int>(std::count_if(frame.depth.begin(), frame.depth.end(),
+                                                    [](float d) { return d > 0.0f; }))
+                   : 0;
     o.candidates = last_candidates_;
     o.matched = last_matched_;
     o.temporary_matched = last_temporary_matched_;
@@ -166,9 +183,11 @@ TrackOutcome OrbSlam::process(const render::StereoImages& images, std::int64_t i
       // filter so, which keeps its dead reckoning from running away while the camera waits
       // against the frame rest_window_frames back, not the last one: between two frames
       // (3 cm at 1 m/s) a view of far walls moves less than the threshold
-      o.at_rest = params_.rest_max_motion_px > 0.0 && static_cast<int>(recent_.size()) == params_.rest_window_frames &&
-                  medianKeypointMotion(recent_.front().keypoints, recent_.front().descriptors, frame.keypoints,
-                                       frame.descriptors, 3.0) <= params_.rest_max_motion_px;
+      o.at_rest = params_.rest_max_motion_px > 0.0 &&
+                  static_cast<int>(recent_.size()) == params_.rest_window_frames &&
+                  medianKeypointMotion(recent_.front().keypoints, recent_.front().descriptors,
+                                       frame.keypoints, frame.descriptors,
+                                       3.0) <= params_.rest_max_motion_px;
     }
     if (params_.rest_max_motion_px > 0.0) {
       if (static_cast<int>(recent_.size()) == params_.rest_window_frames) recent_.pop_front();
@@ -177,9 +196,10 @@ TrackOutcome OrbSlam::process(const render::StereoImages& images, std::int64_t i
   };
   if (keyframes_.empty()) {
     // the map starts from the first frame with enough stereo points, at the known pose
-    const int mappable = static_cast<int>(std::count_if(frame.depth.begin(), frame.depth.end(), [&](float d) {
-      return d > 0.0f && d < params_.max_point_depth_m;
-    }));
+    const int mappable =
+        static_cast<int>(std::count_if(frame.depth.begin(), frame.depth.end(), [&](float d) {
+          return d > 0.0f && d < params_.max_point_depth_m;
+        }));
     if (mappable < params_.min_inliers * 2) {
       ready();
       finish(out);
@@ -221,7 +241,8 @@ TrackOutcome OrbSlam::process(const render::StereoImages& images, std::int64_t i
     // relocalization asks for and within its bound, is taken as one: after a loss it is
     // the dead-reckoned prediction that is off (and descriptor matching over the whole
     // image, below, rarely finds enough on these renders)
-    ok = (params_.reloc_from_tracking && out.offset_m >= 0.0 && frame.inliers >= params_.reloc_min_inliers &&
+    ok = (params_.reloc_from_tracking && out.offset_m >= 0.0 &&
+          frame.inliers >= params_.reloc_min_inliers &&
           out.offset_m <= relocalizationBoundM(index)) ||
          relocalize(frame, T_c_w_predicted, index);
     if (ok) out.state = TrackState::kRelocalized;
@@ -237,9 +258,10 @@ TrackOutcome OrbSlam::process(const render::StereoImages& images, std::int64_t i
     // old map stays, for map reuse and relocalization); the frame itself has no pose
     if (++failures_ >= params_.reinit_after_failures) {
       addStereo(frame, images);
-      const int mappable = static_cast<int>(std::count_if(frame.depth.begin(), frame.depth.end(), [&](float d) {
-        return d > 0.0f && d < params_.max_point_depth_m;
-      }));
+      const int mappable =
+          static_cast<int>(std::count_if(frame.depth.begin(), frame.depth.end(), [&](float d) {
+            return d > 0.0f && d < params_.max_point_depth_m;
+          }));
       if (mappable >= params_.min_inliers * 2) {
         StageTimer timer(times_.mapping_ms);
         std::fill(frame.match.begin(), frame.match.end(), -1);
@@ -302,7 +324,8 @@ void OrbSlam::addTemporaryPoints() {
     mp.descriptor = l.descriptor;
     mp.normal = l.normal;
     mp.max_distance = l.distance * std::pow(params_.stereo.scale_factor, l.octave);
-    mp.min_distance = mp.max_distance / std::pow(params_.stereo.scale_factor, params_.stereo.levels - 1);
+    mp.min_distance =
+        mp.max_distance / std::pow(params_.stereo.scale_factor, params_.stereo.levels - 1);
     mp.temporary = true;
     points_.push_back(mp);
   }
@@ -323,13 +346,16 @@ void OrbSlam::rememberLastFrame(const Frame& frame, bool keyframe) {
   const std::vector<int>& points = keyframe ? keyframes_.back().points : frame.match;
   const SE3 T_w_c = frame.T_c_w.inverse();
   for (std::size_t i = 0; i < frame.keypoints.size(); ++i) {
-    if (points[i] >= 0 || frame.depth[i] <= 0.0f || frame.depth[i] > params_.max_point_depth_m) continue;
+    if (points[i] >= 0 || frame.depth[i] <= 0.0f || frame.depth[i] > params_.max_point_depth_m)
+      continue;
     const cv::KeyPoint& kp = frame.keypoints[i];
     const double z = frame.depth[i];
-    const Vec3 p_c((kp.pt.x - camera_.cx()) * z / camera_.fx(), (kp.pt.y - camera_.cy()) * z / camera_.fy(), z);
+    const Vec3 p_c((kp.pt.x - camera_.cx()) * z / camera_.fx(),
+                   (kp.pt.y - camera_.cy()) * z / camera_.fy(), z);
     const Vec3 p_w = T_w_c * p_c;
     const double dist = p_c.norm();
-    last_stereo_.push_back(LastStereoPoint{p_w, frame.descriptors[i], dist, kp.octave, (p_w - T_w_c.translation()) / dist});
+    last_stereo_.push_back(LastStereoPoint{p_w, frame.descriptors[i], dist, kp.octave,
+                                           (p_w - T_w_c.translation()) / dist});
   }
 }
 
@@ -355,7 +381,8 @@ std::vector<std::pair<int, int>> OrbSlam::covisible(int keyframe) const {
     }
   }
   std::vector<std::pair<int, int>> out(shared.begin(), shared.end());
-  std::stable_sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.second > b.second; });
+  std::stable_sort(out.begin(), out.end(),
+                   [](const auto& a, const auto& b) { return a.second > b.second; });
   return out;
 }
 
@@ -367,7 +394,8 @@ std::vector<int> OrbSlam::localKeyframes(const SE3& T_w_c_predicted) const {
     for (const auto& [kf, kp] : points_[static_cast<std::size_t>(p)].observations) ++shared[kf];
   }
   std::vector<std::pair<int, int>> ranked(shared.begin(), shared.end());
-  std::stable_sort(ranked.begin(), ranked.end(), [](const auto& a, const auto& b) { return a.second > b.second; });
+  std::stable_sort(ranked.begin(), ranked.end(),
+                   [](const auto& a, const auto& b) { return a.second > b.second; });
   std::vector<int> out;
   auto add = [&](int kf) {
     if (std::find(out.begin(), out.end(), kf) == out.end()) out.push_back(kf);
@@ -385,7 +413,8 @@ std::vector<int> OrbSlam::localKeyframes(const SE3& T_w_c_predicted) const {
   for (int k = 0; k < static_cast<int>(keyframes_.size()); ++k) {
     const KeyFrame& kf = keyframes_[static_cast<std::size_t>(k)];
     const double d = (kf.center() - c).norm();
-    if (kf.map == map_ && d < params_.reuse_radius_m && kf.axis().dot(axis) > min_cos) near.emplace_back(d, k);
+    if (kf.map == map_ && d < params_.reuse_radius_m && kf.axis().dot(axis) > min_cos)
+      near.emplace_back(d, k);
   }
   std::sort(near.begin(), near.end());
   int reused = 0;
@@ -399,7 +428,8 @@ std::vector<int> OrbSlam::localKeyframes(const SE3& T_w_c_predicted) const {
   return out;
 }
 
-bool OrbSlam::trackLocalMap(Frame& frame, const SE3& T_c_w_predicted, double radius_px, std::int64_t stamp) {
+bool OrbSlam::trackLocalMap(Frame& frame, const SE3& T_c_w_predicted, double radius_px,
+                            std::int64_t stamp) {
   const double log_scale = std::log(params_.stereo.scale_factor);
   const int levels = params_.stereo.levels;
   const SE3 T_w_c = T_c_w_predicted.inverse();
@@ -413,7 +443,8 @@ bool OrbSlam::trackLocalMap(Frame& frame, const SE3& T_c_w_predicted, double rad
       if (p >= 0) searched.push_back(p);
     }
   }
-  for (std::size_t p = temp_begin_; p < points_.size(); ++p) searched.push_back(static_cast<int>(p));
+  for (std::size_t p = temp_begin_; p < points_.size(); ++p)
+    searched.push_back(static_cast<int>(p));
   {
     for (int p : searched) {
       MapPoint& mp = points_[static_cast<std::size_t>(p)];
@@ -421,13 +452,16 @@ bool OrbSlam::trackLocalMap(Frame& frame, const SE3& T_c_w_predicted, double rad
       mp.local_stamp = call;
       const Vec3 p_c = T_c_w_predicted * mp.p_w;
       if (p_c.z() < 0.05) continue;
-      const Vec2 uv(camera_.fx() * p_c.x() / p_c.z() + camera_.cx(), camera_.fy() * p_c.y() / p_c.z() + camera_.cy());
-      if (uv.x() < 0 || uv.y() < 0 || uv.x() > camera_.width - 1 || uv.y() > camera_.height - 1) continue;
+      const Vec2 uv(camera_.fx() * p_c.x() / p_c.z() + camera_.cx(),
+                    camera_.fy() * p_c.y() / p_c.z() + camera_.cy());
+      if (uv.x() < 0 || uv.y() < 0 || uv.x() > camera_.width - 1 || uv.y() > camera_.height - 1)
+        continue;
       const Vec3 ray = mp.p_w - center;
       const double dist = ray.norm();
       if (dist < 0.8 * mp.min_distance || dist > 1.2 * mp.max_distance) continue;
       if (ray.dot(mp.normal) < params_.min_view_cos * dist) continue;
-      const int level = std::clamp(static_cast<int>(std::ceil(std::log(mp.max_distance / dist) / log_scale)), 0, levels - 1);
+      const int level = std::clamp(
+          static_cast<int>(std::ceil(std::log(mp.max_distance / dist) / log_scale)), 0, levels - 1);
       candidates.push_back(Candidate{p, p_c, uv, level});
     }
   }
@@ -447,7 +481,8 @@ bool OrbSlam::trackLocalMap(Frame& frame, const SE3& T_c_w_predicted, double rad
   }
   if (params_.temporary_points == TemporaryPoints::kFallback) {
     std::stable_partition(order.begin(), order.end(), [&](int i) {
-      return !points_[static_cast<std::size_t>(candidates[static_cast<std::size_t>(i)].point)].temporary;
+      return !points_[static_cast<std::size_t>(candidates[static_cast<std::size_t>(i)].point)]
+                  .temporary;
     });
   }
   std::fill(frame.match.begin(), frame.match.end(), -1);
@@ -463,8 +498,10 @@ bool OrbSlam::trackLocalMap(Frame& frame, const SE3& T_c_w_predicted, double rad
       ++mp.visible;
     }
     const double r = radius_px * std::pow(params_.stereo.scale_factor, c.level);
-    const int x0 = std::max(0, static_cast<int>((c.uv.x() - r) / kCellPx)), x1 = std::min(frame.grid_cols - 1, static_cast<int>((c.uv.x() + r) / kCellPx));
-    const int y0 = std::max(0, static_cast<int>((c.uv.y() - r) / kCellPx)), y1 = std::min(frame.grid_rows - 1, static_cast<int>((c.uv.y() + r) / kCellPx));
+    const int x0 = std::max(0, static_cast<int>((c.uv.x() - r) / kCellPx)),
+              x1 = std::min(frame.grid_cols - 1, static_cast<int>((c.uv.x() + r) / kCellPx));
+    const int y0 = std::max(0, static_cast<int>((c.uv.y() - r) / kCellPx)),
+              y1 = std::min(frame.grid_rows - 1, static_cast<int>((c.uv.y() + r) / kCellPx));
     int best = 256, second = 256, best_i = -1, best_level = -1, second_level = -1;
     for (int gy = y0; gy <= y1; ++gy) {
       for (int gx = x0; gx <= x1; ++gx) {
@@ -492,9 +529,11 @@ bool OrbSlam::trackLocalMap(Frame& frame, const SE3& T_c_w_predicted, double rad
     const std::size_t bi = static_cast<std::size_t>(best_i);
     // a keypoint goes to a map point before a temporary one, then to the closer descriptor
     const int held = frame.match[bi];
-    const bool temp = mp.temporary, held_temp = held >= 0 && points_[static_cast<std::size_t>(held)].temporary;
+    const bool temp = mp.temporary,
+               held_temp = held >= 0 && points_[static_cast<std::size_t>(held)].temporary;
     if (held >= 0 && (temp && !held_temp)) continue;
-    if (held >= 0 && temp == held_temp && match_dist[bi] <= best) {  // maybe the same landmark twice
+    if (held >= 0 && temp == held_temp &&
+        match_dist[bi] <= best) {  // maybe the same landmark twice
       frame.duplicates.emplace_back(best_i, c.point);
       continue;
     }
@@ -508,9 +547,10 @@ bool OrbSlam::trackLocalMap(Frame& frame, const SE3& T_c_w_predicted, double rad
   }
   last_candidates_ = static_cast<int>(candidates.size());
   last_matched_ = matched;
-  last_temporary_matched_ = static_cast<int>(std::count_if(frame.match.begin(), frame.match.end(), [&](int m) {
-    return m >= 0 && points_[static_cast<std::size_t>(m)].temporary;
-  }));
+  last_temporary_matched_ =
+      static_cast<int>(std::count_if(frame.match.begin(), frame.match.end(), [&](int m) {
+        return m >= 0 && points_[static_cast<std::size_t>(m)].temporary;
+      }));
   // pose-only optimization on the matches
   std::vector<Vec3> p_w;
   std::vector<ImageObservation> obs;
@@ -544,7 +584,9 @@ bool OrbSlam::trackLocalMap(Frame& frame, const SE3& T_c_w_predicted, double rad
 }
 
 double OrbSlam::relocalizationBoundM(std::int64_t stamp) const {
-  const double lost_s = last_tracked_frame_ < 0 ? 0.0 : static_cast<double>(stamp - last_tracked_frame_) / camera_.rate_hz;
+  const double lost_s = last_tracked_frame_ < 0
+                            ? 0.0
+                            : static_cast<double>(stamp - last_tracked_frame_) / camera_.rate_hz;
   return params_.reloc_max_jump_m + params_.reloc_jump_growth_mps * lost_s;
 }
 
@@ -553,21 +595,25 @@ bool OrbSlam::relocalize(Frame& frame, const SE3& T_c_w_predicted, std::int64_t 
   const Vec3 c = T_c_w_predicted.inverse().translation();
   std::vector<std::pair<double, int>> ranked;
   for (int k = 0; k < static_cast<int>(keyframes_.size()); ++k) {
-    if (keyframes_[static_cast<std::size_t>(k)].map == map_) ranked.emplace_back((keyframes_[static_cast<std::size_t>(k)].center() - c).norm(), k);
+    if (keyframes_[static_cast<std::size_t>(k)].map == map_)
+      ranked.emplace_back((keyframes_[static_cast<std::size_t>(k)].center() - c).norm(), k);
   }
   std::sort(ranked.begin(), ranked.end());
-  if (static_cast<int>(ranked.size()) > params_.reloc_keyframes) ranked.resize(static_cast<std::size_t>(params_.reloc_keyframes));
+  if (static_cast<int>(ranked.size()) > params_.reloc_keyframes)
+    ranked.resize(static_cast<std::size_t>(params_.reloc_keyframes));
   const double max_jump_m = relocalizationBoundM(stamp);
   for (const auto& [d, k] : ranked) {
     const PointAlignment a =
         alignToPoints(frame.keypoints, frame.descriptors, frame.depth, frame.right_x,
-                      keyframes_[static_cast<std::size_t>(k)].points, frame.tilt, T_c_w_predicted, params_.reloc_min_inliers / 2, 0.0);
+                      keyframes_[static_cast<std::size_t>(k)].points, frame.tilt, T_c_w_predicted,
+                      params_.reloc_min_inliers / 2, 0.0);
     if (!a.ok) continue;
     // the IMU-propagated prediction bounds where the camera can be, the more loosely the
     // longer it has dead-reckoned
     if ((a.T_c_w.inverse().translation() - c).norm() > max_jump_m) continue;
     // confirm against the local map from the recovered pose
-    if (trackLocalMap(frame, a.T_c_w, params_.search_radius_px, stamp) && frame.inliers >= params_.reloc_min_inliers &&
+    if (trackLocalMap(frame, a.T_c_w, params_.search_radius_px, stamp) &&
+        frame.inliers >= params_.reloc_min_inliers &&
         (frame.T_c_w.inverse().translation() - c).norm() <= max_jump_m) {
       return true;
     }
@@ -576,15 +622,17 @@ bool OrbSlam::relocalize(Frame& frame, const SE3& T_c_w_predicted, std::int64_t 
 }
 
 OrbSlam::PointAlignment OrbSlam::alignToPoints(const std::vector<cv::KeyPoint>& keypoints,
-                                                               const std::vector<Descriptor>& descriptors,
-                                                               const std::vector<float>& depth,
-                                                               const std::vector<float>& right_x,
-                                                               const std::vector<int>& points, const TiltPrior& tilt,
-                                                               const SE3& T_c_w0, int min_inliers, double radius_px) {
+                                               const std::vector<Descriptor>& descriptors,
+                                               const std::vector<float>& depth,
+                                               const std::vector<float>& right_x,
+                                               const std::vector<int>& points,
+                                               const TiltPrior& tilt, const SE3& T_c_w0,
+                                               int min_inliers, double radius_px) {
   // descriptor matches of the map points to stereo keypoints (within radius_px of where
   // T_c_w0 projects them, if radius_px > 0)
   PointAlignment a;
-  const int max_distance = radius_px > 0.0 ? params_.max_descriptor_distance : params_.reloc_max_descriptor_distance;
+  const int max_distance =
+      radius_px > 0.0 ? params_.max_descriptor_distance : params_.reloc_max_descriptor_distance;
   const double ratio = radius_px > 0.0 ? params_.match_ratio : 0.75;
   for (int p : points) {
     if (p < 0 || points_[static_cast<std::size_t>(p)].bad) continue;
@@ -593,19 +641,22 @@ OrbSlam::PointAlignment OrbSlam::alignToPoints(const std::vector<cv::KeyPoint>& 
     if (radius_px > 0.0) {
       const Vec3 p_c = T_c_w0 * points_[static_cast<std::size_t>(p)].p_w;
       if (p_c.z() < 0.1) continue;
-      uv = Vec2(camera_.fx() * p_c.x() / p_c.z() + camera_.cx(), camera_.fy() * p_c.y() / p_c.z() + camera_.cy());
+      uv = Vec2(camera_.fx() * p_c.x() / p_c.z() + camera_.cx(),
+                camera_.fy() * p_c.y() / p_c.z() + camera_.cy());
     }
     int best = 256, second = 256, best_i = -1;
     for (int i = 0; i < static_cast<int>(keypoints.size()); ++i) {
       if (depth[static_cast<std::size_t>(i)] <= 0.0f) continue;
       if (radius_px > 0.0) {
-        const double dx = keypoints[static_cast<std::size_t>(i)].pt.x - uv.x(), dy = keypoints[static_cast<std::size_t>(i)].pt.y - uv.y();
+        const double dx = keypoints[static_cast<std::size_t>(i)].pt.x - uv.x(),
+                     dy = keypoints[static_cast<std::size_t>(i)].pt.y - uv.y();
         if (dx * dx + dy * dy > radius_px * radius_px) continue;
       }
       int dist = hamming(desc, descriptors[static_cast<std::size_t>(i)]);
       if (radius_px > 0.0) {  // a place seen again from elsewhere: the nearest of the point's views
         for (const auto& [kf, kp] : points_[static_cast<std::size_t>(p)].observations) {
-          dist = std::min(dist, hamming(keyframes_[static_cast<std::size_t>(kf)].descriptors[static_cast<std::size_t>(kp)],
+          dist = std::min(dist, hamming(keyframes_[static_cast<std::size_t>(kf)]
+                                            .descriptors[static_cast<std::size_t>(kp)],
                                         descriptors[static_cast<std::size_t>(i)]));
         }
       }
@@ -630,7 +681,8 @@ OrbSlam::PointAlignment OrbSlam::alignToPoints(const std::vector<cv::KeyPoint>& 
     const std::size_t i = static_cast<std::size_t>(a.keypoint[j]);
     const cv::KeyPoint& kp = keypoints[i];
     const double z = depth[i];
-    q_c[j] = Vec3((kp.pt.x - camera_.cx()) * z / camera_.fx(), (kp.pt.y - camera_.cy()) * z / camera_.fy(), z);
+    q_c[j] = Vec3((kp.pt.x - camera_.cx()) * z / camera_.fx(),
+                  (kp.pt.y - camera_.cy()) * z / camera_.fy(), z);
     p_w[j] = points_[static_cast<std::size_t>(a.point[j])].p_w;
     obs[j] = observation(kp, right_x[i]);
   }
@@ -651,7 +703,9 @@ OrbSlam::PointAlignment OrbSlam::alignToPoints(const std::vector<cv::KeyPoint>& 
     if (!T.matrix().allFinite()) continue;
     int inl = 0;
     for (int j = 0; j < n; ++j) {
-      if (reprojectionChi2(camera_, T, p_w[static_cast<std::size_t>(j)], obs[static_cast<std::size_t>(j)]) < kChi2Stereo) ++inl;
+      if (reprojectionChi2(camera_, T, p_w[static_cast<std::size_t>(j)],
+                           obs[static_cast<std::size_t>(j)]) < kChi2Stereo)
+        ++inl;
     }
     if (inl > best_inliers) {
       best_inliers = inl;
@@ -671,7 +725,8 @@ OrbSlam::PointAlignment OrbSlam::alignToPoints(const std::vector<cv::KeyPoint>& 
 }
 
 std::optional<SE3> OrbSlam::closeLoop(int keyframe) {
-  if (!params_.loop_closure || keyframe - last_loop_keyframe_ < params_.loop_cooldown_keyframes) return std::nullopt;
+  if (!params_.loop_closure || keyframe - last_loop_keyframe_ < params_.loop_cooldown_keyframes)
+    return std::nullopt;
   const KeyFrame& cur = keyframes_[static_cast<std::size_t>(keyframe)];
   // candidates: old keyframes of this map near the new one, looking the same way, that
   // share no point with it (a place the map does not know it has seen again)
@@ -684,7 +739,8 @@ std::optional<SE3> OrbSlam::closeLoop(int keyframe) {
   for (int k = 0; k < keyframe; ++k) {
     const KeyFrame& kf = keyframes_[static_cast<std::size_t>(k)];
     if (kf.map == cur.map) {
-      if (linked[static_cast<std::size_t>(k)] || cur.frame - kf.frame < params_.loop_min_age_frames) continue;
+      if (linked[static_cast<std::size_t>(k)] || cur.frame - kf.frame < params_.loop_min_age_frames)
+        continue;
     } else if (!params_.map_merge) {
       continue;
     }
@@ -692,34 +748,43 @@ std::optional<SE3> OrbSlam::closeLoop(int keyframe) {
     if (d < params_.loop_radius_m && kf.axis().dot(cur.axis()) > min_cos) near.emplace_back(d, k);
   }
   std::sort(near.begin(), near.end());
-  if (static_cast<int>(near.size()) > params_.loop_candidates) near.resize(static_cast<std::size_t>(params_.loop_candidates));
+  if (static_cast<int>(near.size()) > params_.loop_candidates)
+    near.resize(static_cast<std::size_t>(params_.loop_candidates));
   for (const auto& [d, k] : near) {
     // the candidate's place: its points and those of its most covisible old keyframes
     std::vector<int> place{k};
     for (const auto& [kk, n] : covisible(k)) {
       if (place.size() >= 10) break;
-      if (!linked[static_cast<std::size_t>(kk)] && keyframes_[static_cast<std::size_t>(kk)].map == keyframes_[static_cast<std::size_t>(k)].map) place.push_back(kk);
+      if (!linked[static_cast<std::size_t>(kk)] && keyframes_[static_cast<std::size_t>(kk)].map ==
+                                                       keyframes_[static_cast<std::size_t>(k)].map)
+        place.push_back(kk);
     }
     const std::vector<int> pts = pointsOf(place);
     // with the keyframe's tilt and heading priors: the place's matches are few and weak
     // (a third right), and without the heading prior a wrong loop turned l2's map by
     // degrees; the gyro's heading drifts far less than such a match set can err
-    PointAlignment a = alignToPoints(cur.keypoints, cur.descriptors, cur.depth, cur.right_x, pts, cur.tilt, cur.T_c_w,
-                                     params_.loop_min_inliers, params_.loop_search_radius_px);
-    log::debug("loop: keyframe ", keyframe, " candidate ", k, " at ", d, " m: ", pts.size(), " points, ", a.point.size(),
-               " matched, ", a.ransac_inliers, " RANSAC inliers, ", a.inliers, " pose inliers");
+    PointAlignment a =
+        alignToPoints(cur.keypoints, cur.descriptors, cur.depth, cur.right_x, pts, cur.tilt,
+                      cur.T_c_w, params_.loop_min_inliers, params_.loop_search_radius_px);
+    log::debug("loop: keyframe ", keyframe, " candidate ", k, " at ", d, " m: ", pts.size(),
+               " points, ", a.point.size(), " matched, ", a.ransac_inliers, " RANSAC inliers, ",
+               a.inliers, " pose inliers");
     if (!a.ok) continue;
     // matched again near the projections from the aligned pose: the wide search's few
     // right matches become many, and the alignment that of all of them
-    const PointAlignment refined = alignToPoints(cur.keypoints, cur.descriptors, cur.depth, cur.right_x, pts, cur.tilt, a.T_c_w,
-                                                 params_.loop_min_inliers, params_.wide_search_radius_px);
-    log::debug("loop: refined: ", refined.point.size(), " matched, ", refined.inliers, " pose inliers");
+    const PointAlignment refined =
+        alignToPoints(cur.keypoints, cur.descriptors, cur.depth, cur.right_x, pts, cur.tilt,
+                      a.T_c_w, params_.loop_min_inliers, params_.wide_search_radius_px);
+    log::debug("loop: refined: ", refined.point.size(), " matched, ", refined.inliers,
+               " pose inliers");
     if (refined.ok && refined.inliers > a.inliers) a = refined;
     // the correction of the new keyframe: new T_w_c = T_new_old * old T_w_c
     const SE3 T_new_old = a.T_c_w.inverse() * cur.T_c_w;
     const double moved_m = (a.T_c_w.inverse().translation() - cur.center()).norm();
     const double turned = Eigen::AngleAxisd(T_new_old.linear()).angle();
-    if (moved_m > params_.loop_max_correction_m || turned > degToRad(params_.loop_max_correction_deg)) continue;
+    if (moved_m > params_.loop_max_correction_m ||
+        turned > degToRad(params_.loop_max_correction_deg))
+      continue;
     if (keyframes_[static_cast<std::size_t>(k)].map == cur.map) {
       correctLoop(keyframe, k, a);
       ++times_.loops;
@@ -753,7 +818,8 @@ void OrbSlam::correctLoop(int keyframe, int candidate, const PointAlignment& mat
     PoseGraphEdge e;
     e.i = i;
     e.j = j;
-    e.T_i_j = graph.T_w_c[static_cast<std::size_t>(i)].inverse() * graph.T_w_c[static_cast<std::size_t>(j)];
+    e.T_i_j = graph.T_w_c[static_cast<std::size_t>(i)].inverse() *
+              graph.T_w_c[static_cast<std::size_t>(j)];
     graph.edges.push_back(e);
   };
   for (int k = candidate; k <= keyframe; ++k) {
@@ -762,13 +828,15 @@ void OrbSlam::correctLoop(int keyframe, int candidate, const PointAlignment& mat
   int previous = -1;
   for (int k = candidate; k <= keyframe; ++k) {
     if (keyframes_[static_cast<std::size_t>(k)].map != map) continue;
-    if (previous >= 0) addEdge(node[static_cast<std::size_t>(previous)], node[static_cast<std::size_t>(k)]);
+    if (previous >= 0)
+      addEdge(node[static_cast<std::size_t>(previous)], node[static_cast<std::size_t>(k)]);
     previous = k;
     if (k == candidate) continue;
     int added = 0;
     for (const auto& [n, shared] : covisible(k)) {
       if (added >= params_.loop_graph_neighbours) break;
-      if (keyframes_[static_cast<std::size_t>(n)].map != map || n >= k || n == previous) continue;  // each pair once
+      if (keyframes_[static_cast<std::size_t>(n)].map != map || n >= k || n == previous)
+        continue;  // each pair once
       addEdge(addNode(n, n <= candidate), node[static_cast<std::size_t>(k)]);
       ++added;
     }
@@ -792,19 +860,24 @@ void OrbSlam::correctLoop(int keyframe, int candidate, const PointAlignment& mat
   }
   for (MapPoint& mp : points_) {
     if (mp.bad || mp.temporary || !moved[static_cast<std::size_t>(mp.first_keyframe)]) continue;
-    const std::size_t n = static_cast<std::size_t>(node[static_cast<std::size_t>(mp.first_keyframe)]);
+    const std::size_t n =
+        static_cast<std::size_t>(node[static_cast<std::size_t>(mp.first_keyframe)]);
     mp.p_w = graph.T_w_c[n] * (before[n].inverse() * mp.p_w);
   }
   joinLoopMatches(keyframe, matches);
 }
 
-void OrbSlam::mergeMaps(int keyframe, int candidate, const SE3& T_new_old, const PointAlignment& matches) {
+void OrbSlam::mergeMaps(int keyframe, int candidate, const SE3& T_new_old,
+                        const PointAlignment& matches) {
   // the current map is one rigid body off the old one by the drift since the new start:
   // its keyframes and points move together, and it takes the old map's label
-  const int from = keyframes_[static_cast<std::size_t>(keyframe)].map, to = keyframes_[static_cast<std::size_t>(candidate)].map;
+  const int from = keyframes_[static_cast<std::size_t>(keyframe)].map,
+            to = keyframes_[static_cast<std::size_t>(candidate)].map;
   const SE3 T_old_new = T_new_old.inverse();
   for (MapPoint& mp : points_) {
-    if (mp.bad || mp.temporary || keyframes_[static_cast<std::size_t>(mp.first_keyframe)].map != from) continue;
+    if (mp.bad || mp.temporary ||
+        keyframes_[static_cast<std::size_t>(mp.first_keyframe)].map != from)
+      continue;
     mp.p_w = T_new_old * mp.p_w;
     mp.normal = T_new_old.linear() * mp.normal;
   }
@@ -828,7 +901,8 @@ void OrbSlam::joinLoopMatches(int keyframe, const PointAlignment& matches) {
     const int mine = cur.points[static_cast<std::size_t>(kp)];
     if (mine == old_point) continue;
     const auto& obs = points_[static_cast<std::size_t>(old_point)].observations;
-    if (std::any_of(obs.begin(), obs.end(), [&](const auto& o) { return o.first == keyframe; })) continue;
+    if (std::any_of(obs.begin(), obs.end(), [&](const auto& o) { return o.first == keyframe; }))
+      continue;
     if (mine >= 0) {
       replacePoint(mine, old_point);
     } else {
@@ -856,7 +930,9 @@ void OrbSlam::fuseDuplicates(Frame& frame) {
     }
     const cv::KeyPoint& key = frame.keypoints[static_cast<std::size_t>(kp)];
     const ImageObservation obs = observation(key, -1.0);
-    if (reprojectionChi2(camera_, frame.T_c_w, points_[static_cast<std::size_t>(other)].p_w, obs) > kChi2Mono) continue;
+    if (reprojectionChi2(camera_, frame.T_c_w, points_[static_cast<std::size_t>(other)].p_w, obs) >
+        kChi2Mono)
+      continue;
     const bool keep_winner = points_[static_cast<std::size_t>(winner)].observations.size() >=
                              points_[static_cast<std::size_t>(other)].observations.size();
     const int keep = keep_winner ? winner : other, drop = keep_winner ? other : winner;
@@ -871,7 +947,8 @@ void OrbSlam::replacePoint(int drop, int keep) {
   MapPoint& k = points_[static_cast<std::size_t>(keep)];
   for (const auto& [kf, kp] : d.observations) {
     KeyFrame& key = keyframes_[static_cast<std::size_t>(kf)];
-    const bool seen = std::any_of(k.observations.begin(), k.observations.end(), [&](const auto& o) { return o.first == kf; });
+    const bool seen = std::any_of(k.observations.begin(), k.observations.end(),
+                                  [&](const auto& o) { return o.first == kf; });
     if (seen) {
       key.points[static_cast<std::size_t>(kp)] = -1;
     } else {
@@ -903,14 +980,16 @@ bool OrbSlam::needKeyframe(const Frame& frame) const {
     reference = std::min(reference, budget_);
     min_inliers = std::min(min_inliers, budget_ / 2);
   }
-  return frame.map_inliers < min_inliers || frame.map_inliers < params_.keyframe_track_ratio * reference;
+  return frame.map_inliers < min_inliers ||
+         frame.map_inliers < params_.keyframe_track_ratio * reference;
 }
 
 int OrbSlam::createPoint(const KeyFrame& kf, int kf_id, int keypoint) {
   const std::size_t i = static_cast<std::size_t>(keypoint);
   const cv::KeyPoint& kp = kf.keypoints[i];
   const double z = kf.depth[i];
-  const Vec3 p_c((kp.pt.x - camera_.cx()) * z / camera_.fx(), (kp.pt.y - camera_.cy()) * z / camera_.fy(), z);
+  const Vec3 p_c((kp.pt.x - camera_.cx()) * z / camera_.fx(),
+                 (kp.pt.y - camera_.cy()) * z / camera_.fy(), z);
   MapPoint mp;
   const SE3 T_w_c = kf.T_c_w.inverse();
   mp.p_w = T_w_c * p_c;
@@ -919,7 +998,8 @@ int OrbSlam::createPoint(const KeyFrame& kf, int kf_id, int keypoint) {
   const double dist = ray.norm();
   mp.normal = ray / dist;
   mp.max_distance = dist * std::pow(params_.stereo.scale_factor, kp.octave);
-  mp.min_distance = mp.max_distance / std::pow(params_.stereo.scale_factor, params_.stereo.levels - 1);
+  mp.min_distance =
+      mp.max_distance / std::pow(params_.stereo.scale_factor, params_.stereo.levels - 1);
   mp.observations.emplace_back(kf_id, keypoint);
   mp.first_keyframe = kf_id;
   points_.push_back(mp);
@@ -929,7 +1009,9 @@ int OrbSlam::createPoint(const KeyFrame& kf, int kf_id, int keypoint) {
 void OrbSlam::updatePointDescriptor(MapPoint& p) const {
   // the observation descriptor with the least median distance to the others
   std::vector<Descriptor> ds;
-  for (const auto& [kf, kp] : p.observations) ds.push_back(keyframes_[static_cast<std::size_t>(kf)].descriptors[static_cast<std::size_t>(kp)]);
+  for (const auto& [kf, kp] : p.observations)
+    ds.push_back(
+        keyframes_[static_cast<std::size_t>(kf)].descriptors[static_cast<std::size_t>(kp)]);
   if (ds.size() < 3) return;
   int best = std::numeric_limits<int>::max();
   for (std::size_t i = 0; i < ds.size(); ++i) {
@@ -965,7 +1047,8 @@ void OrbSlam::insertKeyframe(const Frame& frame, std::int64_t index, bool adjust
     mp.observations.emplace_back(id, static_cast<int>(i));
     updatePointDescriptor(mp);
     Vec3 n = Vec3::Zero();
-    for (const auto& [kfi, kpi] : mp.observations) n += (mp.p_w - keyframes_[static_cast<std::size_t>(kfi)].center()).normalized();
+    for (const auto& [kfi, kpi] : mp.observations)
+      n += (mp.p_w - keyframes_[static_cast<std::size_t>(kfi)].center()).normalized();
     mp.normal = n.normalized();
   }
   // new points from the stereo matches not yet in the map; one per image location (ORB
@@ -984,7 +1067,9 @@ void OrbSlam::insertKeyframe(const Frame& frame, std::int64_t index, bool adjust
   };
   for (int i = 0; i < static_cast<int>(k.points.size()); ++i) {
     const std::size_t si = static_cast<std::size_t>(i);
-    if (k.points[si] >= 0 || k.depth[si] <= 0.0f || k.depth[si] > params_.max_point_depth_m || near_taken(si)) continue;
+    if (k.points[si] >= 0 || k.depth[si] <= 0.0f || k.depth[si] > params_.max_point_depth_m ||
+        near_taken(si))
+      continue;
     const int p = createPoint(k, id, i);
     keyframes_.back().points[si] = p;
     recent_points_.push_back(p);
@@ -1002,13 +1087,15 @@ void OrbSlam::insertKeyframe(const Frame& frame, std::int64_t index, bool adjust
 ImageObservation OrbSlam::observation(const cv::KeyPoint& kp, double right_x) const {
   const double scale = std::pow(params_.stereo.scale_factor, kp.octave);
   const double sigma = params_.pixel_sigma_px * scale, sigma_d = params_.disparity_sigma_px * scale;
-  return {Vec2(kp.pt.x, kp.pt.y), right_x, 1.0 / (sigma * sigma), sigma_d > 0.0 ? 1.0 / (sigma_d * sigma_d) : 0.0};
+  return {Vec2(kp.pt.x, kp.pt.y), right_x, 1.0 / (sigma * sigma),
+          sigma_d > 0.0 ? 1.0 / (sigma_d * sigma_d) : 0.0};
 }
 
 void OrbSlam::markBad(int point) {
   MapPoint& mp = points_[static_cast<std::size_t>(point)];
   mp.bad = true;
-  for (const auto& [kf, kp] : mp.observations) keyframes_[static_cast<std::size_t>(kf)].points[static_cast<std::size_t>(kp)] = -1;
+  for (const auto& [kf, kp] : mp.observations)
+    keyframes_[static_cast<std::size_t>(kf)].points[static_cast<std::size_t>(kp)] = -1;
   mp.observations.clear();
 }
 
@@ -1044,10 +1131,12 @@ void OrbSlam::localBundleAdjustment(int keyframe) {
     }
   }
   std::vector<std::pair<int, int>> ranked(shared.begin(), shared.end());
-  std::stable_sort(ranked.begin(), ranked.end(), [](const auto& a, const auto& b) { return a.second > b.second; });
+  std::stable_sort(ranked.begin(), ranked.end(),
+                   [](const auto& a, const auto& b) { return a.second > b.second; });
   std::vector<int> poses = window;
   std::vector<bool> fixed(window.size(), false);
-  for (std::size_t i = 0; i < window.size(); ++i) fixed[i] = window[i] == 0;  // the first keyframe holds the gauge
+  for (std::size_t i = 0; i < window.size(); ++i)
+    fixed[i] = window[i] == 0;  // the first keyframe holds the gauge
   for (const auto& [kf, n] : ranked) {
     if (static_cast<int>(poses.size() - window.size()) >= params_.ba_max_fixed) break;
     poses.push_back(kf);
@@ -1075,7 +1164,8 @@ void OrbSlam::localBundleAdjustment(int keyframe) {
       if (it == pose_index.end()) continue;
       const KeyFrame& k = keyframes_[static_cast<std::size_t>(kf)];
       const cv::KeyPoint& key = k.keypoints[static_cast<std::size_t>(kp)];
-      bp.edges.push_back({it->second, static_cast<int>(j), observation(key, k.right_x[static_cast<std::size_t>(kp)])});
+      bp.edges.push_back({it->second, static_cast<int>(j),
+                          observation(key, k.right_x[static_cast<std::size_t>(kp)])});
       edge_obs.emplace_back(kf, kp);
     }
   }
@@ -1083,7 +1173,8 @@ void OrbSlam::localBundleAdjustment(int keyframe) {
   for (std::size_t i = 0; i < poses.size(); ++i) {
     if (!fixed[i]) keyframes_[static_cast<std::size_t>(poses[i])].T_c_w = bp.T_c_w[i];
   }
-  for (std::size_t j = 0; j < point_ids.size(); ++j) points_[static_cast<std::size_t>(point_ids[j])].p_w = bp.p_w[j];
+  for (std::size_t j = 0; j < point_ids.size(); ++j)
+    points_[static_cast<std::size_t>(point_ids[j])].p_w = bp.p_w[j];
   // outlier observations leave the map; a point with none left is bad
   for (std::size_t e = 0; e < bp.edges.size(); ++e) {
     if (!outlier[e]) continue;
@@ -1091,7 +1182,9 @@ void OrbSlam::localBundleAdjustment(int keyframe) {
     MapPoint& mp = points_[static_cast<std::size_t>(p)];
     const auto [kf, kp] = edge_obs[e];
     keyframes_[static_cast<std::size_t>(kf)].points[static_cast<std::size_t>(kp)] = -1;
-    mp.observations.erase(std::remove(mp.observations.begin(), mp.observations.end(), std::make_pair(kf, kp)), mp.observations.end());
+    mp.observations.erase(
+        std::remove(mp.observations.begin(), mp.observations.end(), std::make_pair(kf, kp)),
+        mp.observations.end());
     if (mp.observations.empty()) mp.bad = true;
   }
 }

@@ -54,24 +54,26 @@ struct EdgeCost {
 
 ceres::CostFunction* edgeCost(const PoseGraphEdge& e) {
   const Quat q_i_j = Quat(e.T_i_j.linear()).normalized();
-  return new ceres::AutoDiffCostFunction<EdgeCost, 6, 4, 3, 4, 3>(
-      new EdgeCost{q_i_j.conjugate(), e.T_i_j.translation(), 1.0 / e.sigma_t_m, 1.0 / e.sigma_r_rad});
+  return new ceres::AutoDiffCostFunction<EdgeCost, 6, 4, 3, 4, 3>(new EdgeCost{
+      q_i_j.conjugate(), e.T_i_j.translation(), 1.0 / e.sigma_t_m, 1.0 / e.sigma_r_rad});
 }
 
 }  // namespace
 
 PoseGraphSummary optimizePoseGraph(PoseGraph& graph, const PoseGraphOptions& options) {
   const std::size_t n = graph.T_w_c.size();
-  CLB_CHECK(graph.fixed.size() == n, "optimizePoseGraph: ", graph.fixed.size(), " fixed flags for ", n, " poses");
+  CLB_CHECK(graph.fixed.size() == n, "optimizePoseGraph: ", graph.fixed.size(), " fixed flags for ",
+            n, " poses");
   CLB_CHECK(std::find(graph.fixed.begin(), graph.fixed.end(), true) != graph.fixed.end(),
             "optimizePoseGraph: no fixed pose");
   for (std::size_t k = 0; k < graph.edges.size(); ++k) {
     const PoseGraphEdge& e = graph.edges[k];
-    CLB_CHECK(e.i >= 0 && e.j >= 0 && static_cast<std::size_t>(e.i) < n && static_cast<std::size_t>(e.j) < n,
+    CLB_CHECK(e.i >= 0 && e.j >= 0 && static_cast<std::size_t>(e.i) < n &&
+                  static_cast<std::size_t>(e.j) < n,
               "optimizePoseGraph: edge ", k, " joins poses ", e.i, " and ", e.j, " of ", n);
     CLB_CHECK(e.i != e.j, "optimizePoseGraph: edge ", k, " joins pose ", e.i, " to itself");
-    CLB_CHECK(e.sigma_t_m > 0.0 && e.sigma_r_rad > 0.0, "optimizePoseGraph: edge ", k, " has sigmas ", e.sigma_t_m,
-              " m and ", e.sigma_r_rad, " rad");
+    CLB_CHECK(e.sigma_t_m > 0.0 && e.sigma_r_rad > 0.0, "optimizePoseGraph: edge ", k,
+              " has sigmas ", e.sigma_t_m, " m and ", e.sigma_r_rad, " rad");
   }
 
   std::vector<PoseBlock> poses;
@@ -96,8 +98,8 @@ PoseGraphSummary optimizePoseGraph(PoseGraph& graph, const PoseGraphOptions& opt
     const std::size_t i = static_cast<std::size_t>(e.i), j = static_cast<std::size_t>(e.j);
     addPose(i);
     addPose(j);
-    problem.AddResidualBlock(edgeCost(e), nullptr, poses[i].data(), poses[i].data() + 4, poses[j].data(),
-                             poses[j].data() + 4);
+    problem.AddResidualBlock(edgeCost(e), nullptr, poses[i].data(), poses[i].data() + 4,
+                             poses[j].data(), poses[j].data() + 4);
   }
 
   PoseGraphSummary out;

@@ -14,31 +14,56 @@ namespace clb::estimation::orb {
 
 void OrbStereoParams::visit(config::Visitor& v) {
   using config::inRange;
-  v.field("features", features, {.doc = "ORB features asked per image", .rule = inRange(50, 20000)});
+  v.field("features", features,
+          {.doc = "ORB features asked per image", .rule = inRange(50, 20000)});
   v.field("levels", levels, {.doc = "pyramid levels", .rule = inRange(1, 16)});
-  v.field("scale_factor", scale_factor, {.doc = "pyramid scale between levels", .rule = inRange(1.05, 2.0)});
+  v.field("scale_factor", scale_factor,
+          {.doc = "pyramid scale between levels", .rule = inRange(1.05, 2.0)});
   v.field("blur_sigma_px", blur_sigma_px,
-          {.unit = "px", .doc = "Gaussian blur of both images before detection, descriptors and stereo (0: none); pixel noise otherwise makes most FAST corners",
+          {.unit = "px",
+           .doc = "Gaussian blur of both images before detection, descriptors and stereo (0: "
+                  "none); pixel noise otherwise makes most FAST corners",
            .rule = inRange(0.0, 5.0)});
-  v.field("fast_threshold", fast_threshold, {.doc = "FAST corner threshold", .rule = inRange(1, 100)});
+  v.field("fast_threshold", fast_threshold,
+          {.doc = "FAST corner threshold", .rule = inRange(1, 100)});
   v.field("contrast_clip", contrast_clip,
-          {.doc = "clip limit of a local contrast equalization (CLAHE) of the blurred image before detection and descriptors (0: none); stereo matching keeps the blurred image",
+          {.doc = "clip limit of a local contrast equalization (CLAHE) of the blurred image before "
+                  "detection and descriptors (0: none); stereo matching keeps the blurred image",
            .rule = inRange(0.0, 40.0)});
-  v.field("contrast_tiles", contrast_tiles, {.doc = "CLAHE tiles across the image's width and across its height", .rule = inRange(1, 64)});
-  v.field("grid_cols", grid_cols, {.doc = "grid columns for spreading features", .rule = inRange(1, 100)});
-  v.field("grid_rows", grid_rows, {.doc = "grid rows for spreading features", .rule = inRange(1, 100)});
-  v.field("min_disparity_px", min_disparity_px, {.unit = "px", .doc = "smallest disparity searched and kept (farther points have no depth)", .rule = config::atLeast(0)});
-  v.field("max_disparity_px", max_disparity_px, {.unit = "px", .doc = "largest disparity searched (nearest point bf / this)", .rule = config::positive()});
-  v.field("uniqueness_ratio", uniqueness_ratio, {.doc = "best patch cost at most this times the runner-up's more than 2 px away on the row",
-                                                 .rule = inRange(0.1, 1.0)});
-  v.field("patch_radius_px", patch_radius_px, {.unit = "px", .doc = "patch half-size of the sub-pixel refinement", .rule = inRange(1, 15)});
+  v.field("contrast_tiles", contrast_tiles,
+          {.doc = "CLAHE tiles across the image's width and across its height",
+           .rule = inRange(1, 64)});
+  v.field("grid_cols", grid_cols,
+          {.doc = "grid columns for spreading features", .rule = inRange(1, 100)});
+  v.field("grid_rows", grid_rows,
+          {.doc = "grid rows for spreading features", .rule = inRange(1, 100)});
+  v.field("min_disparity_px", min_disparity_px,
+          {.unit = "px",
+           .doc = "smallest disparity searched and kept (farther points have no depth)",
+           .rule = config::atLeast(0)});
+  v.field("max_disparity_px", max_disparity_px,
+          {.unit = "px",
+           .doc = "largest disparity searched (nearest point bf / this)",
+           .rule = config::positive()});
+  v.field(
+      "uniqueness_ratio", uniqueness_ratio,
+      {.doc = "best patch cost at most this times the runner-up's more than 2 px away on the row",
+       .rule = inRange(0.1, 1.0)});
+  v.field(
+      "patch_radius_px", patch_radius_px,
+      {.unit = "px", .doc = "patch half-size of the sub-pixel refinement", .rule = inRange(1, 15)});
   v.field("max_half_disparity_px", max_half_disparity_px,
-          {.unit = "px", .doc = "depth-edge test: largest disparity difference of a half patch (left, right, top, bottom) from the whole patch (0: no test)",
+          {.unit = "px",
+           .doc = "depth-edge test: largest disparity difference of a half patch (left, right, "
+                  "top, bottom) from the whole patch (0: no test)",
            .rule = config::atLeast(0)});
   v.field("row_search_step_px", row_search_step_px,
-          {.unit = "px", .doc = "the row scan compares every this-many-th pixel of the patch in x and y (1: all); the refinement uses all",
+          {.unit = "px",
+           .doc = "the row scan compares every this-many-th pixel of the patch in x and y (1: "
+                  "all); the refinement uses all",
            .rule = inRange(1, 4)});
-  v.require(min_disparity_px < max_disparity_px, "max_disparity_px", "must be above min_disparity_px");
+  v.require(min_disparity_px < max_disparity_px, "max_disparity_px",
+            "must be above min_disparity_px");
 }
 
 Vec3 StereoFeatures::point(std::size_t i, const render::CameraParams& camera) const {
@@ -48,14 +73,17 @@ Vec3 StereoFeatures::point(std::size_t i, const render::CameraParams& camera) co
   return Vec3((p.x - camera.cx()) * z / camera.fx(), (p.y - camera.cy()) * z / camera.fy(), z);
 }
 
-OrbStereoExtractor::OrbStereoExtractor(const OrbStereoParams& params, const render::CameraParams& camera)
+OrbStereoExtractor::OrbStereoExtractor(const OrbStereoParams& params,
+                                       const render::CameraParams& camera)
     : params_(params), camera_(camera) {}
 
 cv::Mat OrbStereoExtractor::prepared(const render::Image8& image) const {
-  const cv::Mat raw(image.height, image.width, CV_8UC1, const_cast<std::uint8_t*>(image.pixels.data()));
+  const cv::Mat raw(image.height, image.width, CV_8UC1,
+                    const_cast<std::uint8_t*>(image.pixels.data()));
   if (params_.blur_sigma_px <= 0.0) return raw;
   cv::Mat out;
-  cv::GaussianBlur(raw, out, cv::Size(0, 0), params_.blur_sigma_px, params_.blur_sigma_px, cv::BORDER_REPLICATE);
+  cv::GaussianBlur(raw, out, cv::Size(0, 0), params_.blur_sigma_px, params_.blur_sigma_px,
+                   cv::BORDER_REPLICATE);
   return out;
 }
 
@@ -63,7 +91,8 @@ cv::Mat OrbStereoExtractor::detectionImage(const render::Image8& image) const {
   cv::Mat blurred = prepared(image);
   if (params_.contrast_clip <= 0.0) return blurred;
   cv::Mat out;
-  cv::createCLAHE(params_.contrast_clip, cv::Size(params_.contrast_tiles, params_.contrast_tiles))->apply(blurred, out);
+  cv::createCLAHE(params_.contrast_clip, cv::Size(params_.contrast_tiles, params_.contrast_tiles))
+      ->apply(blurred, out);
   return out;
 }
 
@@ -73,29 +102,38 @@ cv::Point2f levelZeroPosition(const cv::KeyPoint& kp, const cv::Size& image, dou
   // level was resized to round(size / scale_factor^level) pixels, and a resize maps pixel
   // centres, x0 = (x + 0.5) * W0 / W - 0.5: the nominal scale is off by up to 0.3 % (0.75 px
   // at the image centre on level 4, a different shift on every level)
-  const float scale = static_cast<float>(std::pow(scale_factor, kp.octave));  // as OpenCV computes it
-  const double w = std::nearbyint(image.width / scale), h = std::nearbyint(image.height / scale);  // cvRound
+  const float scale =
+      static_cast<float>(std::pow(scale_factor, kp.octave));  // as OpenCV computes it
+  const double w = std::nearbyint(image.width / scale),
+               h = std::nearbyint(image.height / scale);  // cvRound
   const double x = kp.pt.x / scale, y = kp.pt.y / scale;
-  return {static_cast<float>((x + 0.5) * image.width / w - 0.5), static_cast<float>((y + 0.5) * image.height / h - 0.5)};
+  return {static_cast<float>((x + 0.5) * image.width / w - 0.5),
+          static_cast<float>((y + 0.5) * image.height / h - 0.5)};
 }
 
-std::vector<cv::KeyPoint> OrbStereoExtractor::detect(const cv::Mat& image, cv::Mat& descriptors) const {
+std::vector<cv::KeyPoint> OrbStereoExtractor::detect(const cv::Mat& image,
+                                                     cv::Mat& descriptors) const {
   // detect a generous pool, keep the strongest per grid cell so features cover the image
-  cv::Ptr<cv::ORB> orb = cv::ORB::create(params_.features * 3, static_cast<float>(params_.scale_factor),
-                                         params_.levels, 19, 0, 2, cv::ORB::HARRIS_SCORE, 31, params_.fast_threshold);
+  cv::Ptr<cv::ORB> orb =
+      cv::ORB::create(params_.features * 3, static_cast<float>(params_.scale_factor),
+                      params_.levels, 19, 0, 2, cv::ORB::HARRIS_SCORE, 31, params_.fast_threshold);
   std::vector<cv::KeyPoint> pool;
   orb->detect(image, pool);
   const int cells = params_.grid_cols * params_.grid_rows;
   const std::size_t per_cell = static_cast<std::size_t>(std::max(1, params_.features / cells));
   std::vector<std::vector<cv::KeyPoint>> grid(static_cast<std::size_t>(cells));
   for (const cv::KeyPoint& kp : pool) {
-    const int cx = std::clamp(static_cast<int>(kp.pt.x * params_.grid_cols / image.cols), 0, params_.grid_cols - 1);
-    const int cy = std::clamp(static_cast<int>(kp.pt.y * params_.grid_rows / image.rows), 0, params_.grid_rows - 1);
+    const int cx = std::clamp(static_cast<int>(kp.pt.x * params_.grid_cols / image.cols), 0,
+                              params_.grid_cols - 1);
+    const int cy = std::clamp(static_cast<int>(kp.pt.y * params_.grid_rows / image.rows), 0,
+                              params_.grid_rows - 1);
     grid[static_cast<std::size_t>(cy * params_.grid_cols + cx)].push_back(kp);
   }
   std::vector<cv::KeyPoint> kept;
   for (auto& cell : grid) {
-    std::stable_sort(cell.begin(), cell.end(), [](const cv::KeyPoint& a, const cv::KeyPoint& b) { return a.response > b.response; });
+    std::stable_sort(cell.begin(), cell.end(), [](const cv::KeyPoint& a, const cv::KeyPoint& b) {
+      return a.response > b.response;
+    });
     for (std::size_t i = 0; i < std::min(per_cell, cell.size()); ++i) kept.push_back(cell[i]);
   }
   orb->compute(image, kept, descriptors);
@@ -129,13 +167,16 @@ double zssd(const cv::Mat& a, const cv::Mat& b, int ax, int ay, int bx, int by, 
 
 /// The sub-pixel offset of the least cost along the row, within +-w px of xr0: the cost
 /// curve's minimum and a parabola through it. Empty when the minimum is on the border.
-std::optional<double> subPixelMinimum(const cv::Mat& L, const cv::Mat& R, int xl, int y, int xr0, int w, const Window& win) {
+std::optional<double> subPixelMinimum(const cv::Mat& L, const cv::Mat& R, int xl, int y, int xr0,
+                                      int w, const Window& win) {
   std::vector<double> cost(static_cast<std::size_t>(2 * w + 1));
-  for (int k = -w; k <= w; ++k) cost[static_cast<std::size_t>(k + w)] = zssd(L, R, xl, y, xr0 + k, y, win);
+  for (int k = -w; k <= w; ++k)
+    cost[static_cast<std::size_t>(k + w)] = zssd(L, R, xl, y, xr0 + k, y, win);
   const auto min_it = std::min_element(cost.begin(), cost.end());
   const int k = static_cast<int>(min_it - cost.begin()) - w;
   if (k == -w || k == w) return std::nullopt;
-  const double c_m = cost[static_cast<std::size_t>(k + w - 1)], c_0 = *min_it, c_p = cost[static_cast<std::size_t>(k + w + 1)];
+  const double c_m = cost[static_cast<std::size_t>(k + w - 1)], c_0 = *min_it,
+               c_p = cost[static_cast<std::size_t>(k + w + 1)];
   const double denom = c_m - 2.0 * c_0 + c_p;
   const double delta = denom > 0.0 ? 0.5 * (c_m - c_p) / denom : 0.0;
   return static_cast<double>(k) + std::clamp(delta, -1.0, 1.0);
@@ -144,9 +185,11 @@ std::optional<double> subPixelMinimum(const cv::Mat& L, const cv::Mat& R, int xl
 /// own disparity near the whole patch's match (xr0 + offset); on one surface they agree,
 /// across a depth edge (a corner made by a nearer surface's outline over a farther one)
 /// they do not, and the corner's depth belongs to neither surface. `max_px` 0: no test.
-bool atDepthEdge(const cv::Mat& L, const cv::Mat& R, int xl, int y, int xr0, int w, int r, double offset, double max_px) {
+bool atDepthEdge(const cv::Mat& L, const cv::Mat& R, int xl, int y, int xr0, int w, int r,
+                 double offset, double max_px) {
   if (max_px <= 0.0) return false;
-  for (const Window& half : {Window{-r, 0, -r, r}, Window{0, r, -r, r}, Window{-r, r, -r, 0}, Window{-r, r, 0, r}}) {
+  for (const Window& half :
+       {Window{-r, 0, -r, r}, Window{0, r, -r, r}, Window{-r, r, -r, 0}, Window{-r, r, 0, r}}) {
     const std::optional<double> h = subPixelMinimum(L, R, xl, y, xr0, w, half);
     if (!h || std::abs(*h - offset) > max_px) return true;
   }
@@ -155,7 +198,8 @@ bool atDepthEdge(const cv::Mat& L, const cv::Mat& R, int xl, int y, int xr0, int
 
 }  // namespace
 
-void OrbStereoExtractor::matchStereo(StereoFeatures& out, const render::Image8& left, const render::Image8& right) const {
+void OrbStereoExtractor::matchStereo(StereoFeatures& out, const render::Image8& left,
+                                     const render::Image8& right) const {
   const cv::Mat L = prepared(left), R = prepared(right);
   out.right_x.assign(out.keypoints.size(), -1.0f);
   out.depth.assign(out.keypoints.size(), -1.0f);
@@ -163,7 +207,8 @@ void OrbStereoExtractor::matchStereo(StereoFeatures& out, const render::Image8& 
   const double bf = camera_.fx() * camera_.baseline;
   const int r = params_.patch_radius_px;
   const int step = params_.row_search_step_px;
-  const int margin = r + 3;  // the refinement and the half-patch test look up to 3 px beyond the scan's best
+  const int margin =
+      r + 3;  // the refinement and the half-patch test look up to 3 px beyond the scan's best
   // the scan's samples: every `step`-th pixel of the patch in both directions
   std::vector<int> offsets;  // dy * stride + dx in the right image
   std::vector<int> a;
@@ -171,7 +216,8 @@ void OrbStereoExtractor::matchStereo(StereoFeatures& out, const render::Image8& 
   const int stride = static_cast<int>(R.step[0]);
   for (std::size_t i = 0; i < out.keypoints.size(); ++i) {
     const cv::KeyPoint& kl = out.keypoints[i];
-    const int xl = static_cast<int>(std::lround(kl.pt.x)), y = static_cast<int>(std::lround(kl.pt.y));
+    const int xl = static_cast<int>(std::lround(kl.pt.x)),
+              y = static_cast<int>(std::lround(kl.pt.y));
     if (xl < margin || xl >= left.width - margin || y < r || y >= left.height - r) continue;
     // the left patch's samples, once
     a.clear();
@@ -203,11 +249,13 @@ void OrbStereoExtractor::matchStereo(StereoFeatures& out, const render::Image8& 
         sum_b += b;
       }
       const double mean_diff = static_cast<double>(sum_a - sum_b);
-      cost[static_cast<std::size_t>(d - d_lo)] = static_cast<double>(ssd) - mean_diff * mean_diff / n;
+      cost[static_cast<std::size_t>(d - d_lo)] =
+          static_cast<double>(ssd) - mean_diff * mean_diff / n;
     }
     const auto best_it = std::min_element(cost.begin(), cost.end());
     const int best = static_cast<int>(best_it - cost.begin());
-    if (best == 0 || best == static_cast<int>(cost.size()) - 1) continue;  // on the border of the range
+    if (best == 0 || best == static_cast<int>(cost.size()) - 1)
+      continue;  // on the border of the range
     // uniqueness: the least cost more than 2 px from the best (repetitive texture, flat walls)
     double second = std::numeric_limits<double>::infinity();
     for (int k = 0; k < static_cast<int>(cost.size()); ++k) {
@@ -220,7 +268,8 @@ void OrbStereoExtractor::matchStereo(StereoFeatures& out, const render::Image8& 
     const std::optional<double> offset = subPixelMinimum(L, R, xl, y, xr0, 2, full);
     if (!offset) continue;
     if (atDepthEdge(L, R, xl, y, xr0, 3, r, *offset, params_.max_half_disparity_px)) continue;
-    // the patch is centred on the rounded keypoint; the surface's disparity is the same at the keypoint
+    // the patch is centred on the rounded keypoint; the surface's disparity is the same at the
+    // keypoint
     const double disparity = static_cast<double>(xl - xr0) - *offset;
     if (disparity < params_.min_disparity_px || disparity > params_.max_disparity_px) continue;
     out.right_x[i] = static_cast<float>(kl.pt.x - disparity);
@@ -229,7 +278,8 @@ void OrbStereoExtractor::matchStereo(StereoFeatures& out, const render::Image8& 
   }
 }
 
-StereoFeatures OrbStereoExtractor::extract(const render::Image8& left, const render::Image8& right) const {
+StereoFeatures OrbStereoExtractor::extract(const render::Image8& left,
+                                           const render::Image8& right) const {
   StereoFeatures out = detectLeft(left);
   matchStereo(out, left, right);
   return out;

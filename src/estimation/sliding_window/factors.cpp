@@ -44,12 +44,14 @@ PriorCost::PriorCost(std::vector<PriorBlock> blocks, LinearPrior prior)
   set_num_residuals(static_cast<int>(prior_.r0.size()));
 }
 
-bool PriorCost::Evaluate(double const* const* parameters, double* residuals, double** jacobians) const {
+bool PriorCost::Evaluate(double const* const* parameters, double* residuals,
+                         double** jacobians) const {
   evaluatePrior(blocks_, prior_, parameters, residuals, jacobians);
   return true;
 }
 
-MarginalResult marginalizeFactors(const std::vector<MarginalFactor>& factors, const std::vector<double*>& drop) {
+MarginalResult marginalizeFactors(const std::vector<MarginalFactor>& factors,
+                                  const std::vector<double*>& drop) {
   struct Column {
     double* address;
     bool pose;
@@ -71,7 +73,8 @@ MarginalResult marginalizeFactors(const std::vector<MarginalFactor>& factors, co
   // kept columns first, in order of first appearance, then the dropped states, then the
   // dropped landmarks (one entry each, coupled only through the states)
   std::stable_partition(columns.begin(), columns.end(), [](const Column& c) { return !c.dropped; });
-  std::stable_partition(columns.begin(), columns.end(), [](const Column& c) { return !c.dropped || c.ambient > 1; });
+  std::stable_partition(columns.begin(), columns.end(),
+                        [](const Column& c) { return !c.dropped || c.ambient > 1; });
   int n = 0, kept = 0, landmarks = 0;
   for (std::size_t i = 0; i < columns.size(); ++i) {
     index[columns[i].address] = i;
@@ -90,7 +93,8 @@ MarginalResult marginalizeFactors(const std::vector<MarginalFactor>& factors, co
     Eigen::VectorXd r(m);
     std::vector<RowMat> J_ambient;
     std::vector<double*> jac_ptrs;
-    for (std::size_t k = 0; k < f.blocks.size(); ++k) J_ambient.emplace_back(m, f.cost->parameter_block_sizes()[k]);
+    for (std::size_t k = 0; k < f.blocks.size(); ++k)
+      J_ambient.emplace_back(m, f.cost->parameter_block_sizes()[k]);
     for (RowMat& J : J_ambient) jac_ptrs.push_back(J.data());
     if (!f.cost->Evaluate(f.blocks.data(), r.data(), jac_ptrs.data())) continue;
     double w = 1.0;
@@ -111,7 +115,8 @@ MarginalResult marginalizeFactors(const std::vector<MarginalFactor>& factors, co
       g.segment(ca.offset, ca.tangent()) += J_tangent[a].transpose() * r;
       for (std::size_t b = 0; b < f.blocks.size(); ++b) {
         const Column& cb = columns[index[f.blocks[b]]];
-        H.block(ca.offset, cb.offset, ca.tangent(), cb.tangent()) += J_tangent[a].transpose() * J_tangent[b];
+        H.block(ca.offset, cb.offset, ca.tangent(), cb.tangent()) +=
+            J_tangent[a].transpose() * J_tangent[b];
       }
     }
   }

@@ -15,7 +15,6 @@
 
 namespace clb::estimation::sliding_window::internal {
 
-
 class PoseManifold final : public ceres::Manifold {
  public:
   int AmbientSize() const override { return kPoseSize; }
@@ -43,7 +42,8 @@ struct ImuResidual {
 class ReprojectionCost final : public ceres::SizedCostFunction<2, 7, 7, 1> {
  public:
   explicit ReprojectionCost(const Reprojection& r) : r_(r) {}
-  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
     r_.evaluate(parameters[0], parameters[1], parameters[2], residuals, jacobians);
     return true;
   }
@@ -66,7 +66,8 @@ struct StereoResidual {
 class PriorCost final : public ceres::CostFunction {
  public:
   PriorCost(std::vector<PriorBlock> blocks, LinearPrior prior);
-  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override;
   const std::vector<PriorBlock>& blocks() const { return blocks_; }
   const LinearPrior& prior() const { return prior_; }
 
@@ -90,12 +91,14 @@ struct MarginalResult {
   std::vector<PriorBlock> kept;
   LinearPrior prior;
 };
-MarginalResult marginalizeFactors(const std::vector<MarginalFactor>& factors, const std::vector<double*>& drop);
+MarginalResult marginalizeFactors(const std::vector<MarginalFactor>& factors,
+                                  const std::vector<double*>& drop);
 
 // ---------------------------------------------------------------- templates
 
 template <typename T>
-bool ImuResidual::operator()(const T* pose_i, const T* sb_i, const T* pose_j, const T* sb_j, T* out) const {
+bool ImuResidual::operator()(const T* pose_i, const T* sb_i, const T* pose_j, const T* sb_j,
+                             T* out) const {
   using V3 = Eigen::Matrix<T, 3, 1>;
   using Q = Eigen::Quaternion<T>;
   const Eigen::Map<const V3> Pi(pose_i), Pj(pose_j);

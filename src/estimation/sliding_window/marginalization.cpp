@@ -7,8 +7,8 @@
 
 namespace clb::estimation::sliding_window {
 
-LinearPrior marginalize(const Eigen::MatrixXd& H_full, const Eigen::VectorXd& g_full, int kept, int diagonal,
-                        double eps) {
+LinearPrior marginalize(const Eigen::MatrixXd& H_full, const Eigen::VectorXd& g_full, int kept,
+                        int diagonal, double eps) {
   const int n_full = static_cast<int>(H_full.rows());
   CLB_CHECK(H_full.cols() == n_full && g_full.size() == n_full && kept > 0 && diagonal >= 0 &&
                 kept <= n_full - diagonal,
@@ -30,12 +30,15 @@ LinearPrior marginalize(const Eigen::MatrixXd& H_full, const Eigen::VectorXd& g_
   Eigen::VectorXd gs = g.head(kept);
   if (d > 0) {
     // H_dd^-1 by eigen-decomposition, dropping null directions
-    const Eigen::MatrixXd Hdd = 0.5 * (H.bottomRightCorner(d, d) + H.bottomRightCorner(d, d).transpose());
+    const Eigen::MatrixXd Hdd =
+        0.5 * (H.bottomRightCorner(d, d) + H.bottomRightCorner(d, d).transpose());
     const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(Hdd);
     const double top = std::max(es.eigenvalues().maxCoeff(), 0.0);
-    const Eigen::VectorXd inv = (es.eigenvalues().array() > eps * top && es.eigenvalues().array() > 0.0)
-                                    .select(es.eigenvalues().cwiseInverse(), 0.0);
-    const Eigen::MatrixXd Hdd_inv = es.eigenvectors() * inv.asDiagonal() * es.eigenvectors().transpose();
+    const Eigen::VectorXd inv =
+        (es.eigenvalues().array() > eps * top && es.eigenvalues().array() > 0.0)
+            .select(es.eigenvalues().cwiseInverse(), 0.0);
+    const Eigen::MatrixXd Hdd_inv =
+        es.eigenvectors() * inv.asDiagonal() * es.eigenvectors().transpose();
     const Eigen::MatrixXd Hkd = H.topRightCorner(kept, d);
     Hs -= Hkd * Hdd_inv * Hkd.transpose();
     gs -= Hkd * Hdd_inv * g.tail(d);
@@ -75,7 +78,8 @@ void posePlus(const double* x, const double* delta, double* x_plus_delta) {
 
 Eigen::Matrix<double, 7, 6, Eigen::RowMajor> posePlusJacobian(const double* x) {
   const Eigen::Map<const Quat> q(x + 3);
-  Eigen::Matrix<double, 7, 6, Eigen::RowMajor> J = Eigen::Matrix<double, 7, 6, Eigen::RowMajor>::Zero();
+  Eigen::Matrix<double, 7, 6, Eigen::RowMajor> J =
+      Eigen::Matrix<double, 7, 6, Eigen::RowMajor>::Zero();
   J.topLeftCorner<3, 3>().setIdentity();
   // q * (dtheta / 2, 1): vector part q.w I + hat(q.v), real part -q.v^T, times 1/2
   J.block<3, 3>(3, 3) = 0.5 * (q.w() * Mat3::Identity() + hat(q.vec()));
@@ -96,8 +100,8 @@ Eigen::VectorXd tangentDifference(const PriorBlock& b, const double* x) {
   return d;
 }
 
-void evaluatePrior(const std::vector<PriorBlock>& blocks, const LinearPrior& prior, double const* const* parameters,
-                   double* residuals, double** jacobians) {
+void evaluatePrior(const std::vector<PriorBlock>& blocks, const LinearPrior& prior,
+                   double const* const* parameters, double* residuals, double** jacobians) {
   const Eigen::Index rows = prior.r0.size();
   Eigen::VectorXd dx(prior.J.cols());
   Eigen::Index offset = 0;
@@ -111,8 +115,8 @@ void evaluatePrior(const std::vector<PriorBlock>& blocks, const LinearPrior& pri
   for (std::size_t k = 0; k < blocks.size(); ++k) {
     const PriorBlock& b = blocks[k];
     if (jacobians[k] != nullptr) {
-      Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> Jk(jacobians[k], rows,
-                                                                                             b.ambient());
+      Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> Jk(
+          jacobians[k], rows, b.ambient());
       const auto Jt = prior.J.middleCols(offset, b.tangent());
       if (!b.pose) {
         Jk = Jt;

@@ -85,11 +85,13 @@ void Preintegration::step(const Reading& m) {
 }
 
 Vec3 Preintegration::correctedAlpha(const Vec3& b_a, const Vec3& b_g) const {
-  return alpha_ + J_.block<3, 3>(kAlpha, kBa) * (b_a - b_a_) + J_.block<3, 3>(kAlpha, kBg) * (b_g - b_g_);
+  return alpha_ + J_.block<3, 3>(kAlpha, kBa) * (b_a - b_a_) +
+         J_.block<3, 3>(kAlpha, kBg) * (b_g - b_g_);
 }
 
 Vec3 Preintegration::correctedBeta(const Vec3& b_a, const Vec3& b_g) const {
-  return beta_ + J_.block<3, 3>(kBeta, kBa) * (b_a - b_a_) + J_.block<3, 3>(kBeta, kBg) * (b_g - b_g_);
+  return beta_ + J_.block<3, 3>(kBeta, kBa) * (b_a - b_a_) +
+         J_.block<3, 3>(kBeta, kBg) * (b_g - b_g_);
 }
 
 Quat Preintegration::correctedGamma(const Vec3& b_g) const {

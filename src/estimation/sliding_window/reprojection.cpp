@@ -14,8 +14,8 @@ Eigen::Matrix<double, 3, 4> thetaFromQuaternion(const Quat& q) {
 }
 }  // namespace
 
-bool Reprojection::evaluate(const double* pose_i, const double* pose_j, const double* rho, double* residual,
-                            double** jacobians) const {
+bool Reprojection::evaluate(const double* pose_i, const double* pose_j, const double* rho,
+                            double* residual, double** jacobians) const {
   const Eigen::Map<const Vec3> Pi(pose_i), Pj(pose_j);
   const Quat Qi = Eigen::Map<const Quat>(pose_i + 3).normalized();
   const Quat Qj = Eigen::Map<const Quat>(pose_j + 3).normalized();

@@ -9,9 +9,13 @@ namespace clb::estimation::sliding_window {
 
 void SlidingWindowParams::visit(config::Visitor& v) {
   v.field("init_duration_s", init_duration_s,
-          {.unit = "s", .doc = "static start averaged for gravity and gyro bias", .rule = config::inRange(0.05, 30.0)});
+          {.unit = "s",
+           .doc = "static start averaged for gravity and gyro bias",
+           .rule = config::inRange(0.05, 30.0)});
   v.field("max_speed_mps", max_speed_mps,
-          {.unit = "m/s", .doc = "a faster optimized state counts as diverged", .rule = config::positive()});
+          {.unit = "m/s",
+           .doc = "a faster optimized state counts as diverged",
+           .rule = config::positive()});
   v.field("window", window, {.doc = "the sliding-window optimizer"});
   v.field("klt", klt, {.doc = "the stereo KLT front end"});
 }
@@ -19,8 +23,8 @@ void SlidingWindowParams::visit(config::Visitor& v) {
 namespace {
 
 bool finite(const NavState& s) {
-  return s.p_w.allFinite() && s.v_w.allFinite() && s.q_w_i.coeffs().allFinite() && s.b_a.allFinite() &&
-         s.b_g.allFinite();
+  return s.p_w.allFinite() && s.v_w.allFinite() && s.q_w_i.coeffs().allFinite() &&
+         s.b_a.allFinite() && s.b_g.allFinite();
 }
 
 class SlidingWindowEstimator final : public Estimator {
@@ -30,7 +34,8 @@ class SlidingWindowEstimator final : public Estimator {
         gravity_(c.gravity),
         T_b_i_(c.T_b_imu),
         T_i_cl_(c.T_b_imu.inverse() * c.T_b_cl),
-        window_(params_.window, imuNoiseOf(c), c.gravity, c.camera->fx(), T_i_cl_, c.T_b_imu.inverse() * c.T_b_cr),
+        window_(params_.window, imuNoiseOf(c), c.gravity, c.camera->fx(), T_i_cl_,
+                c.T_b_imu.inverse() * c.T_b_cr),
         tracker_(params_.klt, *c.camera, c.streams.stream("estimator.sliding_window.klt")) {}
 
   bool usesImages() const override { return true; }
@@ -55,13 +60,15 @@ class SlidingWindowEstimator final : public Estimator {
     // without deliveries (initializing) fold the oldest samples into the output state
     while (fast_imu_.size() > kMaxFastSamples) {
       const sensors::ImuSample& old = fast_imu_.front();
-      if (old.t_ns > delivered_.t_ns) propagate(delivered_, old.t_ns - delivered_.t_ns, old.gyro, old.accel, gravity_);
+      if (old.t_ns > delivered_.t_ns)
+        propagate(delivered_, old.t_ns - delivered_.t_ns, old.gyro, old.accel, gravity_);
       fast_imu_.pop_front();
     }
   }
 
   VisualResult processFrame(const StereoFrame& f, ReadyMark& mark) override {
-    VisualResult r{.frame = f.index, .capture_ns = f.t_ns, .status = EstimatorStatus::kInitializing};
+    VisualResult r{
+        .frame = f.index, .capture_ns = f.t_ns, .status = EstimatorStatus::kInitializing};
     if (diverged_ || !f.images) {
       r.status = diverged_ ? EstimatorStatus::kDiverged : EstimatorStatus::kLost;
       return r;
@@ -79,13 +86,14 @@ class SlidingWindowEstimator final : public Estimator {
     }
     const Mat3 dR_i = window_.beginFrame(f.t_ns);
     const Mat3 R_cprev_ccur = T_i_cl_.linear().transpose() * dR_i * T_i_cl_.linear();
-    const klt::TrackedFrame tf = tracker_.track(f.images->left, f.images->right, tracked_once_ ? &R_cprev_ccur : nullptr);
+    const klt::TrackedFrame tf =
+        tracker_.track(f.images->left, f.images->right, tracked_once_ ? &R_cprev_ccur : nullptr);
     tracked_once_ = true;
     std::vector<WindowObservation> obs;
     obs.reserve(tf.features.size());
     for (const klt::FeatureObservation& o : tf.features) {
-      obs.push_back({o.id, tracker_.normalized(o.left_px), o.has_right ? tracker_.normalized(o.right_px) : Vec2::Zero(),
-                     o.has_right});
+      obs.push_back({o.id, tracker_.normalized(o.left_px),
+                     o.has_right ? tracker_.normalized(o.right_px) : Vec2::Zero(), o.has_right});
     }
     const NavState s = window_.optimize(obs);
     if (!finite(s) || s.v_w.norm() > params_.max_speed_mps) {
@@ -123,7 +131,8 @@ class SlidingWindowEstimator final : public Estimator {
       if (end > s.t_ns) propagate(s, end - s.t_ns, m.gyro, m.accel, gravity_);
       last = &m;
     }
-    if (s.t_ns < t_ns && last != nullptr) propagate(s, t_ns - s.t_ns, last->gyro, last->accel, gravity_);
+    if (s.t_ns < t_ns && last != nullptr)
+      propagate(s, t_ns - s.t_ns, last->gyro, last->accel, gravity_);
     if (!finite(s)) return std::nullopt;
     const SE3 T_w_i = makeSE3(s.q_w_i, s.p_w);
     const Vec3 omega_i = last != nullptr ? Vec3(last->gyro - s.b_g) : Vec3::Zero();

@@ -21,25 +21,55 @@ using internal::StereoResidual;
 void WindowParams::visit(config::Visitor& v) {
   using config::atLeast;
   using config::positive;
-  v.field("window_size", window_size, {.doc = "keyframes kept besides the newest frame", .rule = config::inRange(2, 30)});
-  v.field("max_iterations", max_iterations, {.doc = "Ceres iterations per frame (caps the latency)", .rule = config::inRange(1, 100)});
-  v.field("linear_solver", linear_solver, {.doc = "Ceres linear solver: dense_schur or sparse_schur",
-                                           .rule = config::oneOf({"dense_schur", "sparse_schur"})});
-  v.field("pixel_sigma_px", pixel_sigma_px, {.unit = "px", .doc = "reprojection noise", .rule = positive()});
-  v.field("huber_sigmas", huber_sigmas, {.doc = "Huber kernel width in reprojection sigmas", .rule = positive()});
-  v.field("min_parallax_px", min_parallax_px, {.unit = "px", .doc = "mean parallax that makes the second-newest frame a keyframe", .rule = atLeast(0)});
-  v.field("min_tracked", min_tracked, {.doc = "fewer tracks common to the last two frames also make a keyframe", .rule = atLeast(0)});
-  v.field("max_keyframe_interval_s", max_keyframe_interval_s, {.unit = "s", .doc = "a keyframe at least this often", .rule = positive()});
-  v.field("min_depth_m", min_depth_m, {.unit = "m", .doc = "nearer triangulations are rejected", .rule = positive()});
-  v.field("max_depth_m", max_depth_m, {.unit = "m", .doc = "farther triangulations are rejected", .rule = positive()});
-  v.field("outlier_px", outlier_px, {.unit = "px", .doc = "tracks with a larger reprojection error after the solve are dropped", .rule = positive()});
-  v.field("bias_repropagate_ba", bias_repropagate_ba, {.unit = "m/s^2", .doc = "accelerometer bias change that re-integrates a preintegration", .rule = positive()});
-  v.field("bias_repropagate_bg", bias_repropagate_bg, {.unit = "rad/s", .doc = "gyro bias change that re-integrates a preintegration", .rule = positive()});
-  v.field("initial_sigma_p", initial_sigma_p, {.unit = "m", .doc = "prior on the first frame's position", .rule = positive()});
-  v.field("initial_sigma_q", initial_sigma_q, {.unit = "rad", .doc = "prior on the first frame's orientation", .rule = positive()});
-  v.field("initial_sigma_v", initial_sigma_v, {.unit = "m/s", .doc = "prior on the first frame's velocity", .rule = positive()});
-  v.field("initial_sigma_ba", initial_sigma_ba, {.unit = "m/s^2", .doc = "prior on the first frame's accelerometer bias", .rule = positive()});
-  v.field("initial_sigma_bg", initial_sigma_bg, {.unit = "rad/s", .doc = "prior on the first frame's gyro bias", .rule = positive()});
+  v.field("window_size", window_size,
+          {.doc = "keyframes kept besides the newest frame", .rule = config::inRange(2, 30)});
+  v.field(
+      "max_iterations", max_iterations,
+      {.doc = "Ceres iterations per frame (caps the latency)", .rule = config::inRange(1, 100)});
+  v.field("linear_solver", linear_solver,
+          {.doc = "Ceres linear solver: dense_schur or sparse_schur",
+           .rule = config::oneOf({"dense_schur", "sparse_schur"})});
+  v.field("pixel_sigma_px", pixel_sigma_px,
+          {.unit = "px", .doc = "reprojection noise", .rule = positive()});
+  v.field("huber_sigmas", huber_sigmas,
+          {.doc = "Huber kernel width in reprojection sigmas", .rule = positive()});
+  v.field("min_parallax_px", min_parallax_px,
+          {.unit = "px",
+           .doc = "mean parallax that makes the second-newest frame a keyframe",
+           .rule = atLeast(0)});
+  v.field("min_tracked", min_tracked,
+          {.doc = "fewer tracks common to the last two frames also make a keyframe",
+           .rule = atLeast(0)});
+  v.field("max_keyframe_interval_s", max_keyframe_interval_s,
+          {.unit = "s", .doc = "a keyframe at least this often", .rule = positive()});
+  v.field("min_depth_m", min_depth_m,
+          {.unit = "m", .doc = "nearer triangulations are rejected", .rule = positive()});
+  v.field("max_depth_m", max_depth_m,
+          {.unit = "m", .doc = "farther triangulations are rejected", .rule = positive()});
+  v.field("outlier_px", outlier_px,
+          {.unit = "px",
+           .doc = "tracks with a larger reprojection error after the solve are dropped",
+           .rule = positive()});
+  v.field("bias_repropagate_ba", bias_repropagate_ba,
+          {.unit = "m/s^2",
+           .doc = "accelerometer bias change that re-integrates a preintegration",
+           .rule = positive()});
+  v.field("bias_repropagate_bg", bias_repropagate_bg,
+          {.unit = "rad/s",
+           .doc = "gyro bias change that re-integrates a preintegration",
+           .rule = positive()});
+  v.field("initial_sigma_p", initial_sigma_p,
+          {.unit = "m", .doc = "prior on the first frame's position", .rule = positive()});
+  v.field("initial_sigma_q", initial_sigma_q,
+          {.unit = "rad", .doc = "prior on the first frame's orientation", .rule = positive()});
+  v.field("initial_sigma_v", initial_sigma_v,
+          {.unit = "m/s", .doc = "prior on the first frame's velocity", .rule = positive()});
+  v.field("initial_sigma_ba", initial_sigma_ba,
+          {.unit = "m/s^2",
+           .doc = "prior on the first frame's accelerometer bias",
+           .rule = positive()});
+  v.field("initial_sigma_bg", initial_sigma_bg,
+          {.unit = "rad/s", .doc = "prior on the first frame's gyro bias", .rule = positive()});
   v.require(min_depth_m < max_depth_m, "max_depth_m", "must exceed min_depth_m");
 }
 
@@ -69,7 +99,9 @@ struct Frame {
     Eigen::Map<Vec3>{sb + 3} = s.b_a;
     Eigen::Map<Vec3>{sb + 6} = s.b_g;
   }
-  SE3 T_w_i() const { return makeSE3(Quat(Eigen::Map<const Quat>(pose + 3)), Vec3(Eigen::Map<const Vec3>(pose))); }
+  SE3 T_w_i() const {
+    return makeSE3(Quat(Eigen::Map<const Quat>(pose + 3)), Vec3(Eigen::Map<const Vec3>(pose)));
+  }
 };
 
 struct Observation {
@@ -117,7 +149,8 @@ struct FactorSet {
   std::vector<std::unique_ptr<ceres::CostFunction>> costs;
   std::vector<std::unique_ptr<ceres::LossFunction>> losses;
   std::vector<MarginalFactor> factors;
-  void add(ceres::CostFunction* cost, ceres::LossFunction* loss, std::vector<double*> blocks, std::vector<bool> pose) {
+  void add(ceres::CostFunction* cost, ceres::LossFunction* loss, std::vector<double*> blocks,
+           std::vector<bool> pose) {
     costs.emplace_back(cost);
     if (loss != nullptr) losses.emplace_back(loss);
     factors.push_back({cost, loss, std::move(blocks), std::move(pose)});
@@ -146,7 +179,13 @@ struct SlidingWindow::Impl {
   WindowStats stats;
 
   Impl(const WindowParams& p, const ImuNoise& n, double g, double f, const SE3& cl, const SE3& cr)
-      : params(p), noise(n), gravity(g), focal_px(f), T_i_cl(cl), T_i_cr(cr), T_cr_cl(cr.inverse() * cl) {}
+      : params(p),
+        noise(n),
+        gravity(g),
+        focal_px(f),
+        T_i_cl(cl),
+        T_i_cr(cr),
+        T_cr_cl(cr.inverse() * cl) {}
 
   double sqrtInfo() const { return focal_px / params.pixel_sigma_px; }
 
@@ -170,11 +209,13 @@ struct SlidingWindow::Impl {
     }
     if (cur < t1) {
       // the reading covering the rest has not arrived: hold the latest one
-      const std::optional<ImuReading> latest = !imu.empty() ? std::optional<ImuReading>(imu.back()) : last_used;
+      const std::optional<ImuReading> latest =
+          !imu.empty() ? std::optional<ImuReading>(imu.back()) : last_used;
       if (latest) {
         p->integrate(toSeconds(t1 - cur), latest->gyro, latest->accel);
       } else {
-        p->integrate(toSeconds(t1 - cur), base.b_g, base.q_w_i.conjugate() * Vec3(0, 0, gravity) + base.b_a);
+        p->integrate(toSeconds(t1 - cur), base.b_g,
+                     base.q_w_i.conjugate() * Vec3(0, 0, gravity) + base.b_a);
       }
     }
     while (!imu.empty() && imu.front().t_ns <= t1) {
@@ -187,7 +228,8 @@ struct SlidingWindow::Impl {
   // ---------------------------------------------------------------- factors
   void addImuFactor(Frame& a, Frame& b, FactorSet& set) const {
     if (!b.preint || b.preint->dt() <= 0.0) return;
-    auto* cost = new ceres::AutoDiffCostFunction<ImuResidual, 15, 7, 9, 7, 9>(new ImuResidual(b.preint.get(), gravity));
+    auto* cost = new ceres::AutoDiffCostFunction<ImuResidual, 15, 7, 9, 7, 9>(
+        new ImuResidual(b.preint.get(), gravity));
     set.add(cost, nullptr, {a.pose, a.sb, b.pose, b.sb}, {true, false, true, false});
   }
 
@@ -200,17 +242,20 @@ struct SlidingWindow::Impl {
     if (fa == nullptr) return;
     const double s = sqrtInfo();
     if (a.has_right) {
-      auto* cost = new ceres::AutoDiffCostFunction<StereoResidual, 2, 1>(new StereoResidual{a.left, a.right, T_cr_cl, s});
+      auto* cost = new ceres::AutoDiffCostFunction<StereoResidual, 2, 1>(
+          new StereoResidual{a.left, a.right, T_cr_cl, s});
       set.add(cost, new ceres::HuberLoss(params.huber_sigmas), {&t.rho}, {false});
     }
     for (std::size_t k = 1; k < t.obs.size(); ++k) {
       const Observation& o = t.obs[k];
       Frame* fb = frameById(o.frame);
       auto* left = new ReprojectionCost(Reprojection{a.left, o.left, T_i_cl, T_i_cl, s});
-      set.add(left, new ceres::HuberLoss(params.huber_sigmas), {fa->pose, fb->pose, &t.rho}, {true, true, false});
+      set.add(left, new ceres::HuberLoss(params.huber_sigmas), {fa->pose, fb->pose, &t.rho},
+              {true, true, false});
       if (o.has_right) {
         auto* right = new ReprojectionCost(Reprojection{a.left, o.right, T_i_cl, T_i_cr, s});
-        set.add(right, new ceres::HuberLoss(params.huber_sigmas), {fa->pose, fb->pose, &t.rho}, {true, true, false});
+        set.add(right, new ceres::HuberLoss(params.huber_sigmas), {fa->pose, fb->pose, &t.rho},
+                {true, true, false});
       }
     }
   }
@@ -255,7 +300,8 @@ struct SlidingWindow::Impl {
   void removeObservations(const Frame& f) {
     for (auto it = tracks.begin(); it != tracks.end();) {
       Track& t = it->second;
-      const auto o = std::find_if(t.obs.begin(), t.obs.end(), [&](const Observation& x) { return x.frame == f.id; });
+      const auto o = std::find_if(t.obs.begin(), t.obs.end(),
+                                  [&](const Observation& x) { return x.frame == f.id; });
       if (o == t.obs.end()) {
         ++it;
         continue;
@@ -365,8 +411,8 @@ struct SlidingWindow::Impl {
   }
 };
 
-SlidingWindow::SlidingWindow(const WindowParams& params, const ImuNoise& noise, double gravity, double focal_px,
-                             const SE3& T_i_cl, const SE3& T_i_cr)
+SlidingWindow::SlidingWindow(const WindowParams& params, const ImuNoise& noise, double gravity,
+                             double focal_px, const SE3& T_i_cl, const SE3& T_i_cr)
     : impl_(std::make_unique<Impl>(params, noise, gravity, focal_px, T_i_cl, T_i_cr)) {}
 
 SlidingWindow::~SlidingWindow() = default;
@@ -396,7 +442,8 @@ void SlidingWindow::addImu(TimeNs t_ns, const Vec3& gyro, const Vec3& accel) {
 Mat3 SlidingWindow::beginFrame(TimeNs t_ns) {
   Impl& m = *impl_;
   CLB_CHECK(m.started, "beginFrame before start");
-  CLB_CHECK(m.frames.empty() ? t_ns >= m.last_frame_ns : t_ns > m.last_frame_ns, "frame times must increase");
+  CLB_CHECK(m.frames.empty() ? t_ns >= m.last_frame_ns : t_ns > m.last_frame_ns,
+            "frame times must increase");
   const NavState base = m.frames.empty() ? m.start_state : m.frames.back()->state();
   auto frame = std::make_unique<Frame>();
   frame->id = m.next_frame_id++;
@@ -415,11 +462,13 @@ Mat3 SlidingWindow::beginFrame(TimeNs t_ns) {
     // the start prior: the given state with the configured sigmas
     const WindowParams& q = m.params;
     Eigen::VectorXd sig(15);
-    sig << Vec3::Constant(q.initial_sigma_p), Vec3::Constant(q.initial_sigma_q), Vec3::Constant(q.initial_sigma_v),
-        Vec3::Constant(q.initial_sigma_ba), Vec3::Constant(q.initial_sigma_bg);
+    sig << Vec3::Constant(q.initial_sigma_p), Vec3::Constant(q.initial_sigma_q),
+        Vec3::Constant(q.initial_sigma_v), Vec3::Constant(q.initial_sigma_ba),
+        Vec3::Constant(q.initial_sigma_bg);
     LinearPrior lp{Eigen::MatrixXd(sig.cwiseInverse().asDiagonal()), Eigen::VectorXd::Zero(15)};
-    std::vector<PriorBlock> blocks{{frame->pose, true, std::vector<double>(frame->pose, frame->pose + kPoseSize)},
-                                   {frame->sb, false, std::vector<double>(frame->sb, frame->sb + kSpeedBiasSize)}};
+    std::vector<PriorBlock> blocks{
+        {frame->pose, true, std::vector<double>(frame->pose, frame->pose + kPoseSize)},
+        {frame->sb, false, std::vector<double>(frame->sb, frame->sb + kSpeedBiasSize)}};
     m.prior = std::make_unique<PriorCost>(std::move(blocks), std::move(lp));
   }
   m.frames.push_back(std::move(frame));
@@ -451,7 +500,8 @@ NavState SlidingWindow::optimize(const std::vector<WindowObservation>& observati
 
   FactorSet set;
   m.addPrior(set);
-  for (std::size_t k = 1; k < m.frames.size(); ++k) m.addImuFactor(*m.frames[k - 1], *m.frames[k], set);
+  for (std::size_t k = 1; k < m.frames.size(); ++k)
+    m.addImuFactor(*m.frames[k - 1], *m.frames[k], set);
   int landmarks = 0;
   for (auto& [id, t] : m.tracks) {
     if (!m.usable(t)) continue;
@@ -469,7 +519,8 @@ NavState SlidingWindow::optimize(const std::vector<WindowObservation>& observati
   }
   for (const MarginalFactor& f : set.factors) problem.AddResidualBlock(f.cost, f.loss, f.blocks);
   ceres::Solver::Options so;
-  so.linear_solver_type = m.params.linear_solver == "sparse_schur" ? ceres::SPARSE_SCHUR : ceres::DENSE_SCHUR;
+  so.linear_solver_type =
+      m.params.linear_solver == "sparse_schur" ? ceres::SPARSE_SCHUR : ceres::DENSE_SCHUR;
   so.trust_region_strategy_type = ceres::DOGLEG;
   so.max_num_iterations = m.params.max_iterations;
   so.num_threads = 1;

@@ -35,9 +35,12 @@ TEST(FeatureAlignment, RefinesAReprojectionToASmallFractionOfAPixel) {
   for (int v = 60; v < camera.height - 60; v += 60) {
     for (int u = 60; u < camera.width - 60; u += 60) {
       const Vec2 px_ref(u, v);
-      const Vec3 p_ref = kDepth * Vec3((u - camera.cx()) / camera.fx(), (v - camera.cy()) / camera.fy(), 1.0);
+      const Vec3 p_ref =
+          kDepth * Vec3((u - camera.cx()) / camera.fx(), (v - camera.cy()) / camera.fy(), 1.0);
       const Vec2 truth = project(camera, T_cur_ref * p_ref);
-      if (truth.x() < 20 || truth.y() < 20 || truth.x() > camera.width - 20 || truth.y() > camera.height - 20) continue;
+      if (truth.x() < 20 || truth.y() < 20 || truth.x() > camera.width - 20 ||
+          truth.y() > camera.height - 20)
+        continue;
       const Mat2 A = affineWarp(camera, px_ref, kDepth, T_cur_ref);
       BorderedPatch patch;
       ASSERT_TRUE(warpPatch(ref.levels[0], px_ref, A, 0, patch));

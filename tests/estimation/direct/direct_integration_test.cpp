@@ -64,8 +64,9 @@ std::pair<double, double> alignRenderedPairs(double noise_sigma) {
         int best = 0, bx = -1, by = -1;
         for (int y = std::max(cy, 4); y < std::min(cy + kCell, img.rows - 4); ++y) {
           for (int x = std::max(cx, 4); x < std::min(cx + kCell, img.cols - 4); ++x) {
-            const int g = std::abs(img.at<std::uint8_t>(y, x + 1) - img.at<std::uint8_t>(y, x - 1)) +
-                          std::abs(img.at<std::uint8_t>(y + 1, x) - img.at<std::uint8_t>(y - 1, x));
+            const int g =
+                std::abs(img.at<std::uint8_t>(y, x + 1) - img.at<std::uint8_t>(y, x - 1)) +
+                std::abs(img.at<std::uint8_t>(y + 1, x) - img.at<std::uint8_t>(y - 1, x));
             if (g > best && smoothDepth(a.depth, 2 * x, 2 * y, 5)) {
               best = g;
               bx = 2 * x;
@@ -75,18 +76,21 @@ std::pair<double, double> alignRenderedPairs(double noise_sigma) {
         }
         if (bx < 0 || best < kMinGrad) continue;
         const double z = a.depth.z[static_cast<std::size_t>(by * camera.width + bx)];
-        points.push_back({Vec2(bx, by), z * Vec3((bx - camera.cx()) / camera.fx(), (by - camera.cy()) / camera.fy(), 1.0)});
+        points.push_back({Vec2(bx, by), z * Vec3((bx - camera.cx()) / camera.fx(),
+                                                 (by - camera.cy()) / camera.fy(), 1.0)});
       }
     }
     EXPECT_GE(points.size(), 40u) << "view " << pose.transpose();
     SparseAligner aligner(camera);
     SE3 T_cur_ref = SE3::Identity();  // no prior: the motion is found from the images alone
-    const AlignmentResult r = aligner.align(ref, cur, points, {.max_level = 3, .min_level = 0, .iterations = 30}, T_cur_ref);
+    const AlignmentResult r = aligner.align(
+        ref, cur, points, {.max_level = 3, .min_level = 0, .iterations = 30}, T_cur_ref);
     EXPECT_TRUE(r.converged) << "view " << pose.transpose();
     const SE3 err = T_cur_ref * (T_w_b.inverse() * T_w_a).inverse();
-    const double err_mm = err.translation().norm() * 1e3, err_deg = radToDeg(Eigen::AngleAxisd(err.linear()).angle());
-    std::printf("noise %.3f view %d: %zu patches, rms %.2f, error %.3f mm %.4f deg\n", noise_sigma, views++, points.size(),
-                r.rms, err_mm, err_deg);
+    const double err_mm = err.translation().norm() * 1e3,
+                 err_deg = radToDeg(Eigen::AngleAxisd(err.linear()).angle());
+    std::printf("noise %.3f view %d: %zu patches, rms %.2f, error %.3f mm %.4f deg\n", noise_sigma,
+                views++, points.size(), r.rms, err_mm, err_deg);
     worst_mm = std::max(worst_mm, err_mm);
     worst_deg = std::max(worst_deg, err_deg);
   }
@@ -109,15 +113,19 @@ TEST(DirectRendered, SparseAlignmentWithTheCamerasPixelNoise) {
 
 TEST(DirectEpisode, ClosedLoopOnS1TracksTheTrajectory) {
   // 22 s of s1 (about a third of the loop, two turns) steered by the estimate
-  const sim::Experiment e = sim::loadExperiment(
-      "default", {"estimator=direct", "latency=constant_30ms", "trajectory=s1", "estimator.start_duration_s=2"},
-      kConfigs);
-  const sim::EpisodeRecord rec = sim::runEpisode(e, {.progress = false, .stop_ns = fromSeconds(24.0)});
+  const sim::Experiment e = sim::loadExperiment("default",
+                                                {"estimator=direct", "latency=constant_30ms",
+                                                 "trajectory=s1", "estimator.start_duration_s=2"},
+                                                kConfigs);
+  const sim::EpisodeRecord rec =
+      sim::runEpisode(e, {.progress = false, .stop_ns = fromSeconds(24.0)});
   const nlohmann::json s = sim::summarize(e, rec);
-  std::printf("tracking %s\nestimation %s\n", s["tracking"].dump().c_str(), s["estimation"].dump().c_str());
+  std::printf("tracking %s\nestimation %s\n", s["tracking"].dump().c_str(),
+              s["estimation"].dump().c_str());
   EXPECT_TRUE(rec.failure.empty()) << rec.failure;
   for (const auto& p : rec.estimate) ASSERT_TRUE(p.T_w_b.matrix().allFinite());
-  // valid estimates at the control rate over the 22 s (the track-loss ratio counts the whole planned s1)
+  // valid estimates at the control rate over the 22 s (the track-loss ratio counts the whole
+  // planned s1)
   EXPECT_GT(rec.estimate.size(), 2000u);
   EXPECT_LT(s["tracking"]["rmse_m"].get<double>(), 0.25);
   EXPECT_LT(s["estimation"]["rmse_m"].get<double>(), 0.25);

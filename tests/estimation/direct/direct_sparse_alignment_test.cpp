@@ -8,9 +8,12 @@ namespace clb::estimation::direct {
 namespace {
 
 /// An analytic image and its gradient.
-double intensity(const Vec2& u) { return std::sin(0.05 * u.x()) + std::cos(0.07 * u.y()) + 0.001 * u.x() * u.y(); }
+double intensity(const Vec2& u) {
+  return std::sin(0.05 * u.x()) + std::cos(0.07 * u.y()) + 0.001 * u.x() * u.y();
+}
 Vec2 gradient(const Vec2& u) {
-  return Vec2(0.05 * std::cos(0.05 * u.x()) + 0.001 * u.y(), -0.07 * std::sin(0.07 * u.y()) + 0.001 * u.x());
+  return Vec2(0.05 * std::cos(0.05 * u.x()) + 0.001 * u.y(),
+              -0.07 * std::sin(0.07 * u.y()) + 0.001 * u.x());
 }
 
 TEST(SparseAlignment, InverseCompositionalJacobianMatchesNumericDifferentiation) {
@@ -25,8 +28,11 @@ TEST(SparseAlignment, InverseCompositionalJacobianMatchesNumericDifferentiation)
         constexpr double h = 1e-6;
         Vec6 d = Vec6::Zero();
         d[i] = h;
-        const double numeric = (intensity(pixel(expSE3(d) * p, level)) - intensity(pixel(expSE3(-d) * p, level))) / (2 * h);
-        EXPECT_NEAR(J[i], numeric, 1e-6 * std::max(1.0, std::abs(numeric))) << "p " << p.transpose() << " level " << level << " i " << i;
+        const double numeric =
+            (intensity(pixel(expSE3(d) * p, level)) - intensity(pixel(expSE3(-d) * p, level))) /
+            (2 * h);
+        EXPECT_NEAR(J[i], numeric, 1e-6 * std::max(1.0, std::abs(numeric)))
+            << "p " << p.transpose() << " level " << level << " i " << i;
       }
     }
   }
@@ -43,12 +49,14 @@ TEST(SparseAlignment, RecoversASmallMotionOverATexturedPlane) {
   for (int v = 40; v < camera.height - 40; v += 40) {
     for (int u = 40; u < camera.width - 40; u += 40) {
       const Vec2 px(u, v);
-      points.push_back({px, kDepth * Vec3((u - camera.cx()) / camera.fx(), (v - camera.cy()) / camera.fy(), 1.0)});
+      points.push_back({px, kDepth * Vec3((u - camera.cx()) / camera.fx(),
+                                          (v - camera.cy()) / camera.fy(), 1.0)});
     }
   }
   SparseAligner aligner(camera);
   SE3 T_cur_ref = SE3::Identity();
-  const AlignmentResult r = aligner.align(ref, cur, points, {.max_level = 3, .min_level = 0}, T_cur_ref);
+  const AlignmentResult r =
+      aligner.align(ref, cur, points, {.max_level = 3, .min_level = 0}, T_cur_ref);
   ASSERT_TRUE(r.converged);
   const SE3 err = T_cur_ref * T_ref_cur;
   EXPECT_LT(err.translation().norm(), 1e-3);

@@ -14,10 +14,14 @@ TEST(StereoPoints, FeaturesOnAPlaneGetItsDepth) {
   constexpr double kDepth = 2.5;
   Pyramid left, right;
   buildPyramid(testing::renderPlane(camera, kDepth, SE3::Identity()), 2, left);
-  buildPyramid(testing::renderPlane(camera, kDepth, makeSE3(Mat3::Identity(), Vec3(camera.baseline, 0, 0))), 2, right);
+  buildPyramid(
+      testing::renderPlane(camera, kDepth, makeSE3(Mat3::Identity(), Vec3(camera.baseline, 0, 0))),
+      2, right);
   StereoDetector detector(camera, {});
-  const std::vector<bool> occupied(static_cast<std::size_t>(detector.gridCols() * detector.gridRows()), false);
-  const std::vector<StereoFeature> found = detector.detect(left.levels[0], left.levels[1], right.levels[0], right.levels[1], occupied);
+  const std::vector<bool> occupied(
+      static_cast<std::size_t>(detector.gridCols() * detector.gridRows()), false);
+  const std::vector<StereoFeature> found =
+      detector.detect(left.levels[0], left.levels[1], right.levels[0], right.levels[1], occupied);
   int with_depth = 0;
   for (const StereoFeature& f : found) {
     if (f.depth < 0) continue;
@@ -29,7 +33,9 @@ TEST(StereoPoints, FeaturesOnAPlaneGetItsDepth) {
   EXPECT_GT(with_depth, 50);
   // occupied cells get no new feature
   const std::vector<bool> full(occupied.size(), true);
-  EXPECT_TRUE(detector.detect(left.levels[0], left.levels[1], right.levels[0], right.levels[1], full).empty());
+  EXPECT_TRUE(
+      detector.detect(left.levels[0], left.levels[1], right.levels[0], right.levels[1], full)
+          .empty());
 }
 
 TEST(DepthFilter, ConvergesToThePlaneDepth) {

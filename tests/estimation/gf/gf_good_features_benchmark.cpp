@@ -29,7 +29,9 @@ void selection(benchmark::State& state, Selection kind) {
 }
 
 void BM_Greedy(benchmark::State& state) { selection(state, Selection::kGreedy); }
-void BM_StochasticGreedy(benchmark::State& state) { selection(state, Selection::kStochasticGreedy); }
+void BM_StochasticGreedy(benchmark::State& state) {
+  selection(state, Selection::kStochasticGreedy);
+}
 
 BENCHMARK(BM_Greedy)->Args({300, 100})->Args({1000, 100})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_StochasticGreedy)->Args({300, 100})->Args({1000, 100})->Unit(benchmark::kMillisecond);

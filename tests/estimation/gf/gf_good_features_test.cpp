@@ -14,7 +14,8 @@ namespace clb::estimation::gf {
 namespace {
 
 /// Random visible points (1-10 m ahead), 70 % with a stereo row.
-std::vector<FeatureJacobian> randomCandidates(std::size_t n, Rng& rng, const render::CameraParams& camera) {
+std::vector<FeatureJacobian> randomCandidates(std::size_t n, Rng& rng,
+                                              const render::CameraParams& camera) {
   std::vector<FeatureJacobian> out;
   for (std::size_t i = 0; i < n; ++i) {
     const double z = rng.uniform(1.0, 10.0);
@@ -45,11 +46,13 @@ TEST(GoodFeatures, JacobianMatchesNumericDifferentiation) {
         Vec6 d = Vec6::Zero();
         d[j] = h;
         // the documented convention: T_c_w <- Exp(delta) T_c_w
-        const Vec3 diff = (stereoPixels(expSE3(d) * T_c_w, p_w, camera) - stereoPixels(expSE3(-d) * T_c_w, p_w, camera)) /
+        const Vec3 diff = (stereoPixels(expSE3(d) * T_c_w, p_w, camera) -
+                           stereoPixels(expSE3(-d) * T_c_w, p_w, camera)) /
                           (2 * h * sigma);
         for (int r = 0; r < 3; ++r) {
           const double expected = r < f.rows ? diff[r] : 0.0;
-          EXPECT_NEAR(f.J(r, j), expected, 1e-4 * (1.0 + std::abs(expected))) << "row " << r << " col " << j;
+          EXPECT_NEAR(f.J(r, j), expected, 1e-4 * (1.0 + std::abs(expected)))
+              << "row " << r << " col " << j;
         }
       }
     }
@@ -70,7 +73,8 @@ TEST(GoodFeatures, IncrementalLogDetMatchesDirectEvaluation) {
   const std::vector<FeatureJacobian> c = randomCandidates(60, rng, render::CameraParams{});
   const SelectionResult r = selectGoodFeatures(c, greedy(15), nullptr);
   ASSERT_EQ(r.selected.size(), 15u);
-  EXPECT_NEAR(r.logdet, logDetInformation(c, r.selected, Mat6::Identity()), 1e-9 * std::abs(r.logdet));
+  EXPECT_NEAR(r.logdet, logDetInformation(c, r.selected, Mat6::Identity()),
+              1e-9 * std::abs(r.logdet));
   // each pick is distinct
   std::vector<std::size_t> sorted = r.selected;
   std::sort(sorted.begin(), sorted.end());
@@ -130,7 +134,8 @@ TEST(GoodFeatures, GreedyFirstPickIsTheSingleBest) {
 }
 
 /// Calls `visit` on every k-subset of {0 .. n-1}.
-void forEachSubset(std::size_t n, std::size_t k, const std::function<void(const std::vector<std::size_t>&)>& visit) {
+void forEachSubset(std::size_t n, std::size_t k,
+                   const std::function<void(const std::vector<std::size_t>&)>& visit) {
   std::vector<std::size_t> s(k);
   for (std::size_t i = 0; i < k; ++i) s[i] = i;
   while (true) {
@@ -162,7 +167,9 @@ TEST(GoodFeatures, GreedyIsWithinTheSubmodularBoundOfBruteForce) {
     const Mat6 prior = 1e-2 * Mat6::Identity();
     const double f0 = logDetInformation(c, {}, prior);
     double opt = -1e300;
-    forEachSubset(10, 3, [&](const std::vector<std::size_t>& s) { opt = std::max(opt, logDetInformation(c, s, prior)); });
+    forEachSubset(10, 3, [&](const std::vector<std::size_t>& s) {
+      opt = std::max(opt, logDetInformation(c, s, prior));
+    });
     const SelectionResult g = selectGoodFeatures(c, prior, greedy(3), nullptr);
     EXPECT_LE(g.logdet, opt + 1e-9);
     const double ratio = (g.logdet - f0) / (opt - f0);
@@ -170,7 +177,8 @@ TEST(GoodFeatures, GreedyIsWithinTheSubmodularBoundOfBruteForce) {
     worst_ratio = std::min(worst_ratio, ratio);
     exact += g.logdet >= opt - 1e-9 ? 1 : 0;
   }
-  std::printf("greedy / optimum gain over %d sets (n = 10, k = 3): worst %.4f, exact in %d\n", trials, worst_ratio, exact);
+  std::printf("greedy / optimum gain over %d sets (n = 10, k = 3): worst %.4f, exact in %d\n",
+              trials, worst_ratio, exact);
 }
 
 TEST(GoodFeatures, StochasticGreedyIsCloseToGreedyAndDeterministic) {
@@ -209,7 +217,8 @@ TEST(GoodFeatures, BudgetAtLeastNReturnsAll) {
     const SelectionResult r = selectGoodFeatures(c, params, &rng);
     ASSERT_EQ(r.selected.size(), 12u);
     for (std::size_t i = 0; i < 12; ++i) EXPECT_EQ(r.selected[i], i);
-    EXPECT_NEAR(r.logdet, logDetInformation(c, r.selected, Mat6::Identity()), 1e-9 * std::abs(r.logdet));
+    EXPECT_NEAR(r.logdet, logDetInformation(c, r.selected, Mat6::Identity()),
+                1e-9 * std::abs(r.logdet));
   }
   EXPECT_TRUE(selectGoodFeatures({}, greedy(5), nullptr).selected.empty());
 }
@@ -219,7 +228,8 @@ TEST(GoodFeatures, StereoRowAddsInformation) {
   const Vec3 p(0.5, 0.2, 3.0);
   const std::vector<FeatureJacobian> c = {projectionJacobian(p, camera, 1.0, false),
                                           projectionJacobian(p, camera, 1.0, true)};
-  EXPECT_GT(logDetInformation(c, {1}, Mat6::Identity()), logDetInformation(c, {0}, Mat6::Identity()));
+  EXPECT_GT(logDetInformation(c, {1}, Mat6::Identity()),
+            logDetInformation(c, {0}, Mat6::Identity()));
   EXPECT_EQ(selectGoodFeatures(c, greedy(1), nullptr).selected.front(), 1u);
 }
 

@@ -20,7 +20,8 @@ namespace {
 /// The rendered depth at pixel p if it is within 2 % over the surrounding 7 x 7 window
 /// (no depth edge, where a patch straddles two surfaces); else 0.
 double smoothDepth(const render::DepthImage& d, const Vec2& p) {
-  const int x = static_cast<int>(std::lround(p.x())), y = static_cast<int>(std::lround(p.y())), r = 3;
+  const int x = static_cast<int>(std::lround(p.x())), y = static_cast<int>(std::lround(p.y())),
+            r = 3;
   if (x < r || y < r || x >= d.width - r || y >= d.height - r) return 0.0;
   const float c = d.z[static_cast<std::size_t>(y * d.width + x)];
   for (int dy = -r; dy <= r; ++dy) {
@@ -45,8 +46,8 @@ TEST(KltStereoRendered, TracksAlongS1AgreeWithTheRenderedGeometry) {
   config::loadFile(configs + "/cameras/stereo_vi.yaml", camera);
   const world::World w = world::buildWorld(spec);
   const render::Renderer renderer(w, camera);
-  const control::DesiredTrajectory desired =
-      control::makeDesiredTrajectory(control::loadTrajectorySpec("s1", configs), 1.0, control::ControllerParams{});
+  const control::DesiredTrajectory desired = control::makeDesiredTrajectory(
+      control::loadTrajectorySpec("s1", configs), 1.0, control::ControllerParams{});
   StereoKltTracker tracker(KltParams{}, camera);
   Rng noise(5);
   const double bf = camera.fx() * camera.baseline;
@@ -59,7 +60,8 @@ TEST(KltStereoRendered, TracksAlongS1AgreeWithTheRenderedGeometry) {
   std::map<std::uint64_t, Vec2> prev_px;
   for (int k = 0; k < n_frames; ++k) {
     const Pose2 b = desired.reference.desired(frames.at(k)).T_w_b;
-    const SE3 T_w_cl = render::basePoseOnFloor(b.x, b.y, b.theta) * render::defaultLeftCameraMount();
+    const SE3 T_w_cl =
+        render::basePoseOnFloor(b.x, b.y, b.theta) * render::defaultLeftCameraMount();
     const render::StereoImages img = renderer.renderStereo(T_w_cl, noise, true);
     const Mat3 R_cprev_ccur = T_w_prev.linear().transpose() * T_w_cl.linear();
     const TrackedFrame f = tracker.track(img.left, img.right, k == 0 ? nullptr : &R_cprev_ccur);
@@ -68,31 +70,39 @@ TEST(KltStereoRendered, TracksAlongS1AgreeWithTheRenderedGeometry) {
     for (const FeatureObservation& o : f.features) {
       sum_length += o.track_length;
       const double z = smoothDepth(img.depth, o.left_px);
-      if (o.has_right && z > 0) disparity_error.push_back(std::abs(o.left_px.x() - o.right_px.x() - bf / z));
+      if (o.has_right && z > 0)
+        disparity_error.push_back(std::abs(o.left_px.x() - o.right_px.x() - bf / z));
       // the previous position's 3-D point, moved by the true motion, projected
       const auto it = prev_px.find(o.id);
       if (it == prev_px.end()) continue;
       const double z_prev = smoothDepth(prev_depth, it->second);
       if (z_prev <= 0) continue;
       const Vec3 p_prev = z_prev * tracker.normalized(it->second).homogeneous();
-      track_error.push_back((render::projectPoint(camera, T_ccur_cprev * p_prev) - o.left_px).norm());
+      track_error.push_back(
+          (render::projectPoint(camera, T_ccur_cprev * p_prev) - o.left_px).norm());
     }
     features.push_back(static_cast<double>(f.features.size()));
     stereo.push_back(static_cast<double>(f.stats.stereo_matched));
-    length.push_back(f.features.empty() ? 0.0 : sum_length / static_cast<double>(f.features.size()));
+    length.push_back(f.features.empty() ? 0.0
+                                        : sum_length / static_cast<double>(f.features.size()));
     prev_px.clear();
     for (const FeatureObservation& o : f.features) prev_px[o.id] = o.left_px;
     prev_depth = img.depth;
     T_w_prev = T_w_cl;
   }
-  std::printf("%d frames: features per frame median %.0f (min %.0f), stereo matches median %.0f (min %.0f), "
-              "mean track length median %.1f\n",
-              n_frames, quantile(features, 0.5), quantile(features, 0.0), quantile(stereo, 0.5), quantile(stereo, 0.0),
-              quantile(length, 0.5));
-  std::printf("disparity error vs rendered depth: %zu matches, median %.3f px, 90%% %.3f px\n", disparity_error.size(),
-              quantile(disparity_error, 0.5), quantile(disparity_error, 0.9));
-  std::printf("track error vs true motion: %zu tracks, median %.3f px, 90%% %.3f px, 99%% %.3f px\n", track_error.size(),
-              quantile(track_error, 0.5), quantile(track_error, 0.9), quantile(track_error, 0.99));
+  std::printf(
+      "%d frames: features per frame median %.0f (min %.0f), stereo matches median %.0f (min "
+      "%.0f), "
+      "mean track length median %.1f\n",
+      n_frames, quantile(features, 0.5), quantile(features, 0.0), quantile(stereo, 0.5),
+      quantile(stereo, 0.0), quantile(length, 0.5));
+  std::printf("disparity error vs rendered depth: %zu matches, median %.3f px, 90%% %.3f px\n",
+              disparity_error.size(), quantile(disparity_error, 0.5),
+              quantile(disparity_error, 0.9));
+  std::printf(
+      "track error vs true motion: %zu tracks, median %.3f px, 90%% %.3f px, 99%% %.3f px\n",
+      track_error.size(), quantile(track_error, 0.5), quantile(track_error, 0.9),
+      quantile(track_error, 0.99));
   // measured (default parameters): features min 103, stereo median 99, track length 22;
   // disparity error median 0.16 px, 90 % 1.4 px; track error median 0.28 px, 90 % 0.95 px.
   // The errors come from the 2 % pixel noise on low-contrast surfaces: without noise the

@@ -65,7 +65,8 @@ render::CameraParams smallCamera() {
 render::Image8 renderImage(const BlobTexture& tex, const std::function<Vec2(const Vec2&)>& source,
                            const std::function<bool(const Vec2&)>& flat = {}) {
   const render::CameraParams c = smallCamera();
-  render::Image8 img{c.width, c.height, std::vector<std::uint8_t>(static_cast<std::size_t>(c.width * c.height))};
+  render::Image8 img{c.width, c.height,
+                     std::vector<std::uint8_t>(static_cast<std::size_t>(c.width * c.height))};
   for (int y = 0; y < c.height; ++y) {
     for (int x = 0; x < c.width; ++x) {
       const Vec2 p(x, y);
@@ -73,7 +74,8 @@ render::Image8 renderImage(const BlobTexture& tex, const std::function<Vec2(cons
         const Vec2 s = source(p);
         return tex.value(s.x(), s.y());
       }();
-      img.pixels[static_cast<std::size_t>(y * c.width + x)] = static_cast<std::uint8_t>(std::clamp(std::lround(v), 0L, 255L));
+      img.pixels[static_cast<std::size_t>(y * c.width + x)] =
+          static_cast<std::uint8_t>(std::clamp(std::lround(v), 0L, 255L));
     }
   }
   return img;
@@ -133,7 +135,8 @@ TEST(KltTracker, StereoMatchRecoversTheDisparity) {
   const BlobTexture tex(2);
   const double disparity = 17.4;  // right image: every point at x - disparity
   StereoKltTracker tracker(noiseFreeParams(), smallCamera());
-  const TrackedFrame f = tracker.track(shifted(tex, Vec2::Zero()), shifted(tex, Vec2(-disparity, 0.0)), nullptr);
+  const TrackedFrame f =
+      tracker.track(shifted(tex, Vec2::Zero()), shifted(tex, Vec2(-disparity, 0.0)), nullptr);
   ASSERT_GE(f.features.size(), 120u);
   std::vector<double> errors;
   for (const FeatureObservation& o : f.features) {
@@ -168,7 +171,8 @@ TEST(KltTracker, IdsPersistAndEmptyCellsAreFilled) {
   params.max_features = 240;  // 5 per cell of the 8 x 6 grid
   StereoKltTracker tracker(params, smallCamera());
   const auto identity = [](const Vec2& p) { return p; };
-  const render::Image8 half = renderImage(tex, identity, [](const Vec2& p) { return p.x() >= 160.0; });
+  const render::Image8 half =
+      renderImage(tex, identity, [](const Vec2& p) { return p.x() >= 160.0; });
   const render::Image8 full = renderImage(tex, identity);
   const TrackedFrame f0 = tracker.track(half, half, nullptr);
   ASSERT_GE(f0.features.size(), 60u);
@@ -196,7 +200,8 @@ TEST(KltTracker, IdsPersistAndEmptyCellsAreFilled) {
       EXPECT_GT(o.id, max_id);
       EXPECT_EQ(o.track_length, 1);
       EXPECT_GE(o.left_px.x(), 150.0) << "new feature in a full cell";
-      ++right_cells[static_cast<int>(o.left_px.y() / 40.0) * 8 + static_cast<int>(o.left_px.x() / 40.0)];
+      ++right_cells[static_cast<int>(o.left_px.y() / 40.0) * 8 +
+                    static_cast<int>(o.left_px.x() / 40.0)];
     }
   }
   EXPECT_GE(persisted, static_cast<int>(0.95 * static_cast<double>(f0.features.size())));
@@ -204,10 +209,12 @@ TEST(KltTracker, IdsPersistAndEmptyCellsAreFilled) {
   EXPECT_EQ(f1.stats.added, static_cast<int>(f1.features.size()) - persisted);
   // every cell of the newly textured half has new features
   for (int row = 0; row < 6; ++row) {
-    for (int col = 4; col < 8; ++col) EXPECT_GE(right_cells[row * 8 + col], 1) << "cell " << col << "," << row;
+    for (int col = 4; col < 8; ++col)
+      EXPECT_GE(right_cells[row * 8 + col], 1) << "cell " << col << "," << row;
   }
   // increasing ids in the output
-  for (std::size_t i = 1; i < f1.features.size(); ++i) EXPECT_LT(f1.features[i - 1].id, f1.features[i].id);
+  for (std::size_t i = 1; i < f1.features.size(); ++i)
+    EXPECT_LT(f1.features[i - 1].id, f1.features[i].id);
 }
 
 /// Frame b: the texture moved by `shift`, except inside `box` where it moved by `other`.
@@ -227,7 +234,8 @@ TEST(KltTracker, TracksOfAMovingObjectAreRejected) {
   const Vec2 shift(3.0, 0.0), other(-3.0, 4.0);
   {
     StereoKltTracker tracker(noiseFreeParams(), smallCamera());
-    const TrackedFrame f0 = tracker.track(shifted(tex, Vec2::Zero()), shifted(tex, Vec2::Zero()), nullptr);
+    const TrackedFrame f0 =
+        tracker.track(shifted(tex, Vec2::Zero()), shifted(tex, Vec2::Zero()), nullptr);
     const render::Image8 b = withMovingBox(tex, shift, other);
     const TrackedFrame f1 = tracker.track(b, b, &kIdentity);
     const auto first = byId(f0);
@@ -262,7 +270,8 @@ TEST(KltTracker, RotationPredictionFollowsAFastTurn) {
   K << camera.fx(), 0, camera.cx(), 0, camera.fy(), camera.cy(), 0, 0, 1;
   const Mat3 H_prev_cur = K * R_cprev_ccur * K.inverse();  // current pixel -> previous pixel
   const render::Image8 a = shifted(tex, Vec2::Zero());
-  const render::Image8 b = renderImage(tex, [&](const Vec2& p) { return Vec2((H_prev_cur * p.homogeneous()).hnormalized()); });
+  const render::Image8 b = renderImage(
+      tex, [&](const Vec2& p) { return Vec2((H_prev_cur * p.homogeneous()).hnormalized()); });
   KltParams params = noiseFreeParams();
   params.pyramid_levels = 0;
   int correct[2] = {0, 0};
@@ -274,13 +283,17 @@ TEST(KltTracker, RotationPredictionFollowsAFastTurn) {
     visible = 0;
     for (const FeatureObservation& o : f0.features) {
       const Vec2 p = (H_prev_cur.inverse() * o.left_px.homogeneous()).hnormalized();
-      visible += p.x() >= 10 && p.y() >= 10 && p.x() <= camera.width - 11 && p.y() <= camera.height - 11 ? 1 : 0;
+      visible +=
+          p.x() >= 10 && p.y() >= 10 && p.x() <= camera.width - 11 && p.y() <= camera.height - 11
+              ? 1
+              : 0;
     }
     const TrackedFrame f1 = tracker.track(b, b, predict ? &R_cprev_ccur : nullptr);
     const auto first = byId(f0);
     for (const FeatureObservation& o : f1.features) {
       if (o.track_length < 2) continue;
-      const Vec2 truth = (H_prev_cur.inverse() * first.at(o.id).left_px.homogeneous()).hnormalized();
+      const Vec2 truth =
+          (H_prev_cur.inverse() * first.at(o.id).left_px.homogeneous()).hnormalized();
       const double error = (o.left_px - truth).norm();
       if (predict) predicted_errors.push_back(error);
       correct[predict ? 0 : 1] += error < 0.5 ? 1 : 0;
@@ -293,13 +306,15 @@ TEST(KltTracker, RotationPredictionFollowsAFastTurn) {
   std::sort(predicted_errors.begin(), predicted_errors.end());
   EXPECT_LT(predicted_errors[predicted_errors.size() / 2], 0.15);
   EXPECT_LT(predicted_errors[predicted_errors.size() * 9 / 10], 0.4);
-  std::printf("prediction: %d of %d within 0.5 px (median %.3f px), without: %d\n", correct[0], visible,
-              predicted_errors[predicted_errors.size() / 2], correct[1]);
+  std::printf("prediction: %d of %d within 0.5 px (median %.3f px), without: %d\n", correct[0],
+              visible, predicted_errors[predicted_errors.size() / 2], correct[1]);
 }
 
 std::uint64_t hashFrames(const std::vector<TrackedFrame>& frames) {
   std::string bytes;
-  const auto put = [&](const auto& value) { bytes.append(reinterpret_cast<const char*>(&value), sizeof(value)); };
+  const auto put = [&](const auto& value) {
+    bytes.append(reinterpret_cast<const char*>(&value), sizeof(value));
+  };
   for (const TrackedFrame& f : frames) {
     for (const FeatureObservation& o : f.features) {
       put(o.id);
@@ -320,12 +335,14 @@ TEST(KltTracker, DeterministicForTheSameInputAndSeed) {
   std::vector<render::Image8> left, right;
   for (int k = 0; k < 4; ++k) {
     left.push_back(withMovingBox(tex, Vec2(1.5 * k, 0.4 * k), Vec2(-2.0 * k, 2.0 * k)));
-    right.push_back(withMovingBox(tex, Vec2(1.5 * k - 9.0, 0.4 * k), Vec2(-2.0 * k - 9.0, 2.0 * k)));
+    right.push_back(
+        withMovingBox(tex, Vec2(1.5 * k - 9.0, 0.4 * k), Vec2(-2.0 * k - 9.0, 2.0 * k)));
   }
   const auto run = [&] {
     StereoKltTracker tracker(noiseFreeParams(), smallCamera(), Rng(11));
     std::vector<TrackedFrame> frames;
-    for (std::size_t k = 0; k < left.size(); ++k) frames.push_back(tracker.track(left[k], right[k], &kIdentity));
+    for (std::size_t k = 0; k < left.size(); ++k)
+      frames.push_back(tracker.track(left[k], right[k], &kIdentity));
     return frames;
   };
   const std::vector<TrackedFrame> a = run(), b = run();
@@ -341,8 +358,10 @@ TEST(KltTracker, StereoMatchFollowsAChangingDisparity) {
   StereoKltTracker tracker(noiseFreeParams(), smallCamera());
   const double d0 = 17.4, d1 = 21.1;  // px
   const Vec2 shift(1.7, 0.6);
-  const TrackedFrame f0 = tracker.track(shifted(tex, Vec2::Zero()), shifted(tex, Vec2(-d0, 0.0)), nullptr);
-  const TrackedFrame f1 = tracker.track(shifted(tex, shift), shifted(tex, shift - Vec2(d1, 0.0)), &kIdentity);
+  const TrackedFrame f0 =
+      tracker.track(shifted(tex, Vec2::Zero()), shifted(tex, Vec2(-d0, 0.0)), nullptr);
+  const TrackedFrame f1 =
+      tracker.track(shifted(tex, shift), shifted(tex, shift - Vec2(d1, 0.0)), &kIdentity);
   const auto first = byId(f0);
   std::vector<double> errors;
   int rematched = 0, matched_before = 0;
@@ -365,7 +384,8 @@ TEST(KltTracker, AfterResetTheOutputEqualsAFreshTrackers) {
   // earlier sequence may leak into a new one (only the ids keep increasing)
   const BlobTexture tex(9), other(10);
   const render::Image8 a = shifted(tex, Vec2::Zero()), b = shifted(tex, Vec2(1.2, -0.7));
-  const render::Image8 a_right = shifted(tex, Vec2(-9.0, 0.0)), b_right = shifted(tex, Vec2(-7.8, -0.7));
+  const render::Image8 a_right = shifted(tex, Vec2(-9.0, 0.0)),
+                       b_right = shifted(tex, Vec2(-7.8, -0.7));
   const auto run = [&](StereoKltTracker& tracker) {
     std::vector<TrackedFrame> frames;
     frames.push_back(tracker.track(a, a_right, nullptr));

@@ -19,7 +19,8 @@ dynamics::FrameState circleAt(TimeNs t_ns, double v, double w) {
   const double t = toSeconds(t_ns), r = v / w;
   dynamics::FrameState s;
   s.t_ns = t_ns;
-  s.T_w_f = makeSE3(rotationFromYaw(w * t), Vec3(r * std::sin(w * t), r * (1.0 - std::cos(w * t)), 0.0));
+  s.T_w_f =
+      makeSE3(rotationFromYaw(w * t), Vec3(r * std::sin(w * t), r * (1.0 - std::cos(w * t)), 0.0));
   s.v_w = Vec3(v * std::cos(w * t), v * std::sin(w * t), 0.0);
   return s;
 }
@@ -134,7 +135,8 @@ TEST(MsckfEstimator, AVisualResultReachesTheOutputOnlyWhenDelivered) {
     while (camera_clock.at(frame) <= s.t_ns) {
       RecordingMark mark;
       const TimeNs t_c = camera_clock.at(frame);
-      est.deliver(est.processFrame({.index = frame, .t_ns = t_c, .truth_T_w_b = path.at(t_c).T_w_f}, mark));
+      est.deliver(
+          est.processFrame({.index = frame, .t_ns = t_c, .truth_T_w_b = path.at(t_c).T_w_f}, mark));
       EXPECT_TRUE(mark.marked);
       ++frame;
     }
@@ -154,7 +156,8 @@ TEST(MsckfEstimator, AVisualResultReachesTheOutputOnlyWhenDelivered) {
   const TimeNs now = samples.back().t_ns + 2'000'000;
   const Estimate before = *est.estimate(now);
   RecordingMark mark;
-  const VisualResult result = est.processFrame({.index = frame, .t_ns = t_c, .truth_T_w_b = path.at(t_c).T_w_f}, mark);
+  const VisualResult result =
+      est.processFrame({.index = frame, .t_ns = t_c, .truth_T_w_b = path.at(t_c).T_w_f}, mark);
   const Estimate after = *est.estimate(now);
   EXPECT_EQ(before.T_w_b.matrix(), after.T_w_b.matrix());
   EXPECT_EQ(before.v_w, after.v_w);
@@ -201,7 +204,8 @@ TEST(MsckfEstimator, WithoutChi2GatingNoTrackIsRejectedByTheTest) {
       while (camera_clock.at(frame) <= s.t_ns) {
         RecordingMark mark;
         const TimeNs t_c = camera_clock.at(frame);
-        est.deliver(est.processFrame({.index = frame, .t_ns = t_c, .truth_T_w_b = path.at(t_c).T_w_f}, mark));
+        est.deliver(est.processFrame(
+            {.index = frame, .t_ns = t_c, .truth_T_w_b = path.at(t_c).T_w_f}, mark));
         used += est.lastUpdate().tracks_used;
         rejected += est.lastUpdate().rejected_gating;
         ++frame;
@@ -215,7 +219,9 @@ TEST(MsckfEstimator, WithoutChi2GatingNoTrackIsRejectedByTheTest) {
       EXPECT_EQ(rejected, 0);
     }
     const TimeNs now = imu.at(400);
-    EXPECT_LT((est.estimate(now)->T_w_b.translation() - path.at(now).T_w_f.translation()).norm(), 0.05) << gating;
+    EXPECT_LT((est.estimate(now)->T_w_b.translation() - path.at(now).T_w_f.translation()).norm(),
+              0.05)
+        << gating;
   }
 }
 
@@ -227,7 +233,8 @@ TEST(MsckfEstimator, IsLostWhileNoUpdateIsAcceptedAndRecovers) {
   Rng pixels = RandomStreams(4).stream("pixels");
   bool blind = false;
   const FrontEnd front_end = [&](const StereoFrame& f, const Mat3&) {
-    return blind ? std::vector<FeatureMeasurement>{} : testing::observe(landmarks, f.truth_T_w_b, testing::testRig(), 1.0, &pixels);
+    return blind ? std::vector<FeatureMeasurement>{}
+                 : testing::observe(landmarks, f.truth_T_w_b, testing::testRig(), 1.0, &pixels);
   };
   MsckfEstimator est(parts.context(), front_end, false);
   dynamics::FrameState prev = path.at(0);
@@ -237,21 +244,25 @@ TEST(MsckfEstimator, IsLostWhileNoUpdateIsAcceptedAndRecovers) {
   // the status after each delivered frame, from `from_s` to `to_s`
   const auto run = [&](double from_s, double to_s) {
     std::vector<std::pair<double, EstimatorStatus>> statuses;
-    for (std::int64_t k = imu.indexAtOrAfter(fromSeconds(from_s)); imu.at(k) <= fromSeconds(to_s); ++k) {
+    for (std::int64_t k = imu.indexAtOrAfter(fromSeconds(from_s)); imu.at(k) <= fromSeconds(to_s);
+         ++k) {
       const dynamics::FrameState s = path.at(imu.at(k));
       est.addImu(sensors::idealImuSample(prev, s, kG));
       prev = s;
       for (; camera_clock.at(frame) <= s.t_ns; ++frame) {
         RecordingMark mark;
         const TimeNs t_c = camera_clock.at(frame);
-        est.deliver(est.processFrame({.index = frame, .t_ns = t_c, .truth_T_w_b = path.at(t_c).T_w_f}, mark));
+        est.deliver(est.processFrame(
+            {.index = frame, .t_ns = t_c, .truth_T_w_b = path.at(t_c).T_w_f}, mark));
         statuses.emplace_back(toSeconds(t_c), est.status());
-        EXPECT_TRUE(est.estimate(t_c).has_value()) << "the output goes on while lost, at " << toSeconds(t_c) << " s";
+        EXPECT_TRUE(est.estimate(t_c).has_value())
+            << "the output goes on while lost, at " << toSeconds(t_c) << " s";
       }
     }
     return statuses;
   };
-  for (const auto& [t, status] : run(0.005, 2.0)) EXPECT_EQ(status, EstimatorStatus::kTracking) << t;
+  for (const auto& [t, status] : run(0.005, 2.0))
+    EXPECT_EQ(status, EstimatorStatus::kTracking) << t;
   blind = true;
   // the last accepted update was at most one frame before 2 s
   for (const auto& [t, status] : run(2.005, 4.0)) {
@@ -264,7 +275,10 @@ TEST(MsckfEstimator, IsLostWhileNoUpdateIsAcceptedAndRecovers) {
   blind = false;
   const auto statuses = run(4.005, 5.0);
   EXPECT_EQ(statuses.back().second, EstimatorStatus::kTracking);
-  EXPECT_LT((est.estimate(fromSeconds(5.0))->T_w_b.translation() - path.at(fromSeconds(5.0)).T_w_f.translation()).norm(), 0.2);
+  EXPECT_LT((est.estimate(fromSeconds(5.0))->T_w_b.translation() -
+             path.at(fromSeconds(5.0)).T_w_f.translation())
+                .norm(),
+            0.2);
 }
 
 }  // namespace

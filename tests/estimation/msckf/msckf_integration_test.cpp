@@ -13,9 +13,10 @@ namespace clb::sim {
 namespace {
 
 TEST(MsckfEpisode, ClosedLoopS1TracksThePath) {
-  const Experiment e = loadExperiment(
-      "default", {"estimator=msckf", "latency=constant_30ms", "trajectory=s1", "mode=closed", "estimator.start_duration_s=3"},
-      std::filesystem::path(CLBENCH_SOURCE_DIR) / "configs");
+  const Experiment e = loadExperiment("default",
+                                      {"estimator=msckf", "latency=constant_30ms", "trajectory=s1",
+                                       "mode=closed", "estimator.start_duration_s=3"},
+                                      std::filesystem::path(CLBENCH_SOURCE_DIR) / "configs");
   const EpisodeRecord rec = runEpisode(e, {.progress = false});
   const nlohmann::json s = summarize(e, rec);
   std::printf("%s\n", s.dump().c_str());

@@ -33,13 +33,18 @@ TEST(MsckfMeasurement, JacobiansMatchNumericDifferentiation) {
       plus.p_w_i += d;
       minus.p_w_i -= d;
     }
-    const VecX numeric = (*predictObservation(plus, rig, p_f, true) - *predictObservation(minus, rig, p_f, true)) / (2 * kEps);
+    const VecX numeric =
+        (*predictObservation(plus, rig, p_f, true) - *predictObservation(minus, rig, p_f, true)) /
+        (2 * kEps);
     EXPECT_LT((numeric - H_x.col(j)).norm(), 1e-7 * (1.0 + numeric.norm())) << "clone column " << j;
   }
   for (int j = 0; j < 3; ++j) {
     const Vec3 d = kEps * Vec3::Unit(j);
-    const VecX numeric = (*predictObservation(pose, rig, p_f + d, true) - *predictObservation(pose, rig, p_f - d, true)) / (2 * kEps);
-    EXPECT_LT((numeric - H_f.col(j)).norm(), 1e-7 * (1.0 + numeric.norm())) << "feature column " << j;
+    const VecX numeric = (*predictObservation(pose, rig, p_f + d, true) -
+                          *predictObservation(pose, rig, p_f - d, true)) /
+                         (2 * kEps);
+    EXPECT_LT((numeric - H_f.col(j)).norm(), 1e-7 * (1.0 + numeric.norm()))
+        << "feature column " << j;
   }
   EXPECT_GT(H_x.norm(), 0.1);  // not trivially zero
   EXPECT_EQ(z0.size(), 4);
@@ -47,7 +52,8 @@ TEST(MsckfMeasurement, JacobiansMatchNumericDifferentiation) {
 
 /// A feature seen by four clones (stereo in all but the last) without noise.
 struct Track {
-  std::vector<ClonePose> poses{poseAt(0, 0, 0), poseAt(0.3, 0.05, 0.05), poseAt(0.6, 0.05, 0.1), poseAt(0.9, 0.0, 0.12)};
+  std::vector<ClonePose> poses{poseAt(0, 0, 0), poseAt(0.3, 0.05, 0.05), poseAt(0.6, 0.05, 0.1),
+                               poseAt(0.9, 0.0, 0.12)};
   Vec3 p_f{5.0, 0.8, 0.9};
   std::vector<StereoObservation> observations(const StereoRig& rig) const {
     std::vector<StereoObservation> out;
@@ -74,7 +80,8 @@ struct Track {
       z.head<2>() = obs[k].left;
       if (obs[k].has_right) z.tail<2>() = obs[k].right;
       r.segment(row, rows) = z - *predictObservation(poses[k], rig, p, obs[k].has_right);
-      observationJacobians(poses[k], rig, p, obs[k].has_right, H_x.block(row, 6 * static_cast<Eigen::Index>(k), rows, 6),
+      observationJacobians(poses[k], rig, p, obs[k].has_right,
+                           H_x.block(row, 6 * static_cast<Eigen::Index>(k), rows, 6),
                            H_f.middleRows(row, rows));
       row += rows;
     }
@@ -84,7 +91,8 @@ struct Track {
 TEST(MsckfMeasurement, TriangulationRecoversANoiseFreePoint) {
   const StereoRig rig = testRig();
   const Track t;
-  const std::optional<Vec3> p = triangulate(t.poses, t.observations(rig), rig, TriangulationLimits{});
+  const std::optional<Vec3> p =
+      triangulate(t.poses, t.observations(rig), rig, TriangulationLimits{});
   ASSERT_TRUE(p.has_value());
   EXPECT_LT((*p - t.p_f).norm(), 1e-8);
   // a point beyond max_depth is rejected
@@ -147,7 +155,7 @@ TEST(MsckfMeasurement, GlobalYawAndPositionAreInTheNullspace) {
 TEST(MsckfMeasurement, ChiSquareQuantiles) {
   EXPECT_NEAR(chiSquareQuantile95(1), 3.841, 1e-3);
   EXPECT_NEAR(chiSquareQuantile95(30), 43.773, 1e-3);
-  EXPECT_NEAR(chiSquareQuantile95(31), 44.985, 0.05);   // Wilson-Hilferty from here
+  EXPECT_NEAR(chiSquareQuantile95(31), 44.985, 0.05);  // Wilson-Hilferty from here
   EXPECT_NEAR(chiSquareQuantile95(100), 124.342, 0.1);
 }
 

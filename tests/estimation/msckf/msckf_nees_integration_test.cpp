@@ -59,19 +59,24 @@ RunNees monteCarloRun(std::uint64_t seed, const std::vector<Vec3>& landmarks) {
   context.T_b_cl = rig.T_i_cl;
   context.T_b_cr = rig.T_i_cr;
   Rng pixels = streams.stream("pixels");
-  MsckfEstimator est(context, [&](const StereoFrame& f, const Mat3&) {
-    return testing::observe(landmarks, f.truth_T_w_b, rig, mp.pixel_sigma_px, &pixels);
-  }, false);
+  MsckfEstimator est(
+      context,
+      [&](const StereoFrame& f, const Mat3&) {
+        return testing::observe(landmarks, f.truth_T_w_b, rig, mp.pixel_sigma_px, &pixels);
+      },
+      false);
 
   sensors::Imu imu(ip, kG, streams);
   Rng init = streams.stream("init");
   const dynamics::FrameState s0 = path.at(0);
   imu.sample(s0);
-  const Vec3 dtheta(mp.initial_sigma_tilt * init.gaussian(), mp.initial_sigma_tilt * init.gaussian(),
+  const Vec3 dtheta(mp.initial_sigma_tilt * init.gaussian(),
+                    mp.initial_sigma_tilt * init.gaussian(),
                     mp.initial_sigma_yaw * init.gaussian());
   const Vec3 dp = mp.initial_sigma_p * gaussian3(init), dv = mp.initial_sigma_v * gaussian3(init);
   // truth = estimate + error, R_true = Exp(dtheta) R_est
-  est.initialize({.t_ns = 0, .T_w_b = makeSE3(expSO3(-dtheta) * s0.R_w_f(), s0.T_w_f.translation() - dp),
+  est.initialize({.t_ns = 0,
+                  .T_w_b = makeSE3(expSO3(-dtheta) * s0.R_w_f(), s0.T_w_f.translation() - dp),
                   .v_w = s0.v_w - dv});
 
   const RateSchedule camera_clock(30.0);
@@ -126,10 +131,13 @@ TEST(MsckfNees, AverageNeesLiesInTheChiSquareBounds) {
     grand9 += avg9 / static_cast<double>(times);
     grand15 += avg15 / static_cast<double>(times);
     if (avg9 < lo9 || avg9 > hi9) ++outside;
-    std::printf("t %4.1f s: NEES9 %.2f NEES15 %.2f\n", 0.5 * static_cast<double>(t + 1), avg9, avg15);
+    std::printf("t %4.1f s: NEES9 %.2f NEES15 %.2f\n", 0.5 * static_cast<double>(t + 1), avg9,
+                avg15);
   }
-  std::printf("run-averaged NEES9 bounds [%.2f, %.2f]: %d of %zu times outside; mean NEES9 %.3f, "
-              "NEES15 %.3f\n", lo9, hi9, outside, times, grand9, grand15);
+  std::printf(
+      "run-averaged NEES9 bounds [%.2f, %.2f]: %d of %zu times outside; mean NEES9 %.3f, "
+      "NEES15 %.3f\n",
+      lo9, hi9, outside, times, grand9, grand15);
   // a consistent filter leaves each time outside with probability 0.05; more than 4 of 16
   // happens with probability 0.07 % (binomial)
   EXPECT_LE(outside, 4);

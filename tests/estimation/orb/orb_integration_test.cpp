@@ -19,10 +19,11 @@ namespace {
 const std::filesystem::path kConfigs = std::filesystem::path(CLBENCH_SOURCE_DIR) / "configs";
 
 Experiment shortS1(const std::string& estimator, const std::string& waypoints) {
-  return loadExperiment("default",
-                        {"estimator=" + estimator, "trajectory=s1", "trajectory.waypoints=" + waypoints,
-                         "estimator.start_duration_s=1", "latency=constant_30ms", "mode=closed"},
-                        kConfigs);
+  return loadExperiment(
+      "default",
+      {"estimator=" + estimator, "trajectory=s1", "trajectory.waypoints=" + waypoints,
+       "estimator.start_duration_s=1", "latency=constant_30ms", "mode=closed"},
+      kConfigs);
 }
 
 TEST(OrbEpisode, ClosedLoopOnTheStartOfS1StaysNearThePath) {
@@ -30,8 +31,9 @@ TEST(OrbEpisode, ClosedLoopOnTheStartOfS1StaysNearThePath) {
   const Experiment e = shortS1("orb", "[[0, 0, 0], [5, 0, 0], [6.5, -1, -90], [7.5, -5.5, 0]]");
   const EpisodeRecord r = runEpisode(e, {.progress = false});
   const nlohmann::json s = summarize(e, r);
-  std::printf("orb: tracking RMSE %.3f m, estimation RMSE %.3f m, track loss %.3f\n", s["tracking"]["rmse_m"].get<double>(),
-              s["estimation"]["rmse_m"].get<double>(), s["track_loss_ratio"].get<double>());
+  std::printf("orb: tracking RMSE %.3f m, estimation RMSE %.3f m, track loss %.3f\n",
+              s["tracking"]["rmse_m"].get<double>(), s["estimation"]["rmse_m"].get<double>(),
+              s["track_loss_ratio"].get<double>());
   EXPECT_EQ(s["status"], "ok") << s["failure"];
   // a regression bound above the measured 0.116 m tracking RMSE (0.33 m with the earlier
   // front end); the targets are for whole episodes (docs/estimators/orb.md)
@@ -45,13 +47,15 @@ TEST(OrbEpisode, ClosedLoopOnTheStartOfS1StaysNearThePath) {
 // (Second lap 0.096 m since the loop's alignment is refined by a second guided match;
 // 0.241 m before, against 0.242 m without loop closure.)
 TEST(OrbEpisode, LoopClosureOnADoubleLapKeepsTracking) {
-  const std::string lap = "[0, 0, 0], [4, 0, 0], [5, -1, -90], [4, -2, 180], [1, -2, 180], [0, -1, 90]";
-  const Experiment e = loadExperiment(
-      "default",
-      {"estimator=gf", "trajectory=s1", "trajectory.waypoints=[" + lap + ", " + lap + ", [1, 0, 0], [4, 0, 0]]",
-       "estimator.start_duration_s=1", "latency=constant_30ms", "mode=open", "estimator.gf.reuse_keyframes=0",
-       "estimator.gf.loop_min_age_frames=150"},
-      kConfigs);
+  const std::string lap =
+      "[0, 0, 0], [4, 0, 0], [5, -1, -90], [4, -2, 180], [1, -2, 180], [0, -1, 90]";
+  const Experiment e =
+      loadExperiment("default",
+                     {"estimator=gf", "trajectory=s1",
+                      "trajectory.waypoints=[" + lap + ", " + lap + ", [1, 0, 0], [4, 0, 0]]",
+                      "estimator.start_duration_s=1", "latency=constant_30ms", "mode=open",
+                      "estimator.gf.reuse_keyframes=0", "estimator.gf.loop_min_age_frames=150"},
+                     kConfigs);
   const EpisodeRecord r = runEpisode(e, {.progress = false});
   const nlohmann::json s = summarize(e, r);
   EXPECT_EQ(s["status"], "ok") << s["failure"];
@@ -87,22 +91,27 @@ TEST(OrbEpisode, ModelledLatencyIsReproducible) {
 }
 
 TEST(OrbDataset, RealEurocFramesRunWithoutFailing) {
-  const std::filesystem::path seq_dir = std::filesystem::path(CLBENCH_TEST_DATA_DIR) / "euroc-v1_01-head";
-  if (!std::filesystem::exists(seq_dir / "mav0")) GTEST_SKIP() << "EuRoC sample not found at " << seq_dir;
+  const std::filesystem::path seq_dir =
+      std::filesystem::path(CLBENCH_TEST_DATA_DIR) / "euroc-v1_01-head";
+  if (!std::filesystem::exists(seq_dir / "mav0"))
+    GTEST_SKIP() << "EuRoC sample not found at " << seq_dir;
   const io::EurocSequence seq = io::readEuroc(seq_dir);
   for (const char* estimator : {"orb", "gf"}) {
-    const Experiment e = loadExperiment("default", {std::string("estimator=") + estimator, "latency=constant_30ms"}, kConfigs);
+    const Experiment e = loadExperiment(
+        "default", {std::string("estimator=") + estimator, "latency=constant_30ms"}, kConfigs);
     const EpisodeRecord r = runDatasetEpisode(seq, e, {.progress = false});
     EXPECT_TRUE(r.failure.empty()) << r.failure;
     ASSERT_GT(r.estimate.size(), 100u) << estimator;
     double moved = 0.0;
     for (const StampedPose& p : r.estimate) {
       ASSERT_TRUE(p.T_w_b.matrix().allFinite());
-      moved = std::max(moved, (p.T_w_b.translation() - r.estimate.front().T_w_b.translation()).norm());
+      moved =
+          std::max(moved, (p.T_w_b.translation() - r.estimate.front().T_w_b.translation()).norm());
     }
     // the target on this nearly static stretch: under 2 cm (measured 6 mm since the
     // start takes the gyro bias from the resting IMU; 4.7 cm before, 0.7 m before levelling)
-    std::printf("%s on the EuRoC head: %zu estimates, largest motion %.4f m\n", estimator, r.estimate.size(), moved);
+    std::printf("%s on the EuRoC head: %zu estimates, largest motion %.4f m\n", estimator,
+                r.estimate.size(), moved);
     EXPECT_LT(moved, 0.02) << estimator;
   }
 }

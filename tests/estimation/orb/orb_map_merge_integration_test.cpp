@@ -29,16 +29,16 @@ double angleDeg(const SE3& T) { return radToDeg(Eigen::AngleAxisd(T.linear()).an
 const SE3 kDrift = makeSE3(expSO3(Vec3(0.0, 0.0, degToRad(0.5))), Vec3(0.3, -0.2, 0.0));
 
 struct Drive {
-  int new_start_at = -1;               ///< lit frame of the new start
-  int merged_at = -1;                  ///< lit frame whose outcome carried the correction
+  int new_start_at = -1;  ///< lit frame of the new start
+  int merged_at = -1;     ///< lit frame whose outcome carried the correction
   int corrections = 0;
   SE3 correction = SE3::Identity();
-  double max_error_before_m = 0.0;     ///< tracked position error before the loss
-  double max_error_after_m = 0.0;      ///< tracked position error from 10 lit frames after the merge
-  int failed_after = 0;                ///< failed frames from then on
-  double end_error_m = 0.0;            ///< mean tracked position error over the last 20 frames
-  double error_10_m = 0.0;             ///< tracked position error of lit frame 10 (-1: failed)
-  int relocalized_keyframes = 0;       ///< lit frames both relocalized and made keyframes
+  double max_error_before_m = 0.0;  ///< tracked position error before the loss
+  double max_error_after_m = 0.0;   ///< tracked position error from 10 lit frames after the merge
+  int failed_after = 0;             ///< failed frames from then on
+  double end_error_m = 0.0;         ///< mean tracked position error over the last 20 frames
+  double error_10_m = 0.0;          ///< tracked position error of lit frame 10 (-1: failed)
+  int relocalized_keyframes = 0;    ///< lit frames both relocalized and made keyframes
   TrackState first_lit_state = TrackState::kInitializing;
   StageTimes times;
   bool one_map = true;
@@ -69,7 +69,8 @@ Drive drive(const Setup& setup) {
   int frame = 0;
   auto step = [&](const render::StereoImages& images, const SE3& T_w_c_predicted) {
     int ready = 0;
-    TrackOutcome out = slam.process(images, frame++, T_w_c_predicted, std::nullopt, [&ready] { ++ready; });
+    TrackOutcome out =
+        slam.process(images, frame++, T_w_c_predicted, std::nullopt, [&ready] { ++ready; });
     EXPECT_EQ(ready, 1);
     return out;
   };
@@ -79,18 +80,23 @@ Drive drive(const Setup& setup) {
     const SE3 T = cameraAt(x, -5.0, 180.0);
     const TrackOutcome out = step(scene.renderer->renderStereo(T, noise, false), T);
     EXPECT_NE(out.state, TrackState::kFailed) << "frame " << i;
-    if (out.state != TrackState::kFailed) d.max_error_before_m = std::max(d.max_error_before_m, (out.T_w_c.translation() - T.translation()).norm());
+    if (out.state != TrackState::kFailed)
+      d.max_error_before_m =
+          std::max(d.max_error_before_m, (out.T_w_c.translation() - T.translation()).norm());
   }
   render::StereoImages dark = scene.renderer->renderStereo(cameraAt(x, -5.0, 180.0), noise, false);
   std::fill(dark.left.pixels.begin(), dark.left.pixels.end(), 0);
   std::fill(dark.right.pixels.begin(), dark.right.pixels.end(), 0);
   for (int i = 1; i <= 20; ++i) {
-    EXPECT_EQ(step(dark, kDrift * cameraAt(setup.turn_in_the_dark ? x : x -= 0.03, -5.0, 180.0 - turn / 20.0 * i)).state,
+    EXPECT_EQ(step(dark, kDrift * cameraAt(setup.turn_in_the_dark ? x : x -= 0.03, -5.0,
+                                           180.0 - turn / 20.0 * i))
+                  .state,
               TrackState::kFailed);
   }
   SE3 world = kDrift;  // the estimate's world against the true one
   for (int i = 0; i < 90; ++i) {
-    const SE3 T = i < 30 && setup.turn_in_the_dark ? cameraAt(x, -5.0, 90.0 + 3.0 * i) : cameraAt(x -= 0.03, -5.0, 180.0);
+    const SE3 T = i < 30 && setup.turn_in_the_dark ? cameraAt(x, -5.0, 90.0 + 3.0 * i)
+                                                   : cameraAt(x -= 0.03, -5.0, 180.0);
     const TrackOutcome out = step(scene.renderer->renderStereo(T, noise, false), world * T);
     if (i == 0) d.first_lit_state = out.state;
     if (out.state == TrackState::kRelocalized && out.keyframe) ++d.relocalized_keyframes;
@@ -101,29 +107,38 @@ Drive drive(const Setup& setup) {
       d.merged_at = i;
       world = *out.world_correction * world;
     }
-    if (i == 10) d.error_10_m = out.state == TrackState::kFailed ? -1.0 : (out.T_w_c.translation() - T.translation()).norm();
-    if (i >= 70 && out.state != TrackState::kFailed) d.end_error_m += (out.T_w_c.translation() - T.translation()).norm() / 20.0;
+    if (i == 10)
+      d.error_10_m = out.state == TrackState::kFailed
+                         ? -1.0
+                         : (out.T_w_c.translation() - T.translation()).norm();
+    if (i >= 70 && out.state != TrackState::kFailed)
+      d.end_error_m += (out.T_w_c.translation() - T.translation()).norm() / 20.0;
     if (d.merged_at >= 0 && i > d.merged_at + 10) {
       if (out.state == TrackState::kFailed) {
         ++d.failed_after;
       } else {
-        d.max_error_after_m = std::max(d.max_error_after_m, (out.T_w_c.translation() - T.translation()).norm());
+        d.max_error_after_m =
+            std::max(d.max_error_after_m, (out.T_w_c.translation() - T.translation()).norm());
       }
     }
   }
   d.times = slam.times();
-  for (const KeyFrame& kf : slam.keyframes()) d.one_map = d.one_map && kf.map == slam.keyframes().front().map;
+  for (const KeyFrame& kf : slam.keyframes())
+    d.one_map = d.one_map && kf.map == slam.keyframes().front().map;
   return d;
 }
 
 TEST(OrbMapMerge, ANewStartMergesOntoTheOldMapWhereItSeesItsPlaceAgain) {
   const Drive d = drive({});
   ASSERT_GE(d.new_start_at, 0) << "no new start";
-  ASSERT_EQ(d.corrections, 1) << "the maps were not merged once: " << d.times.merges << " merges, " << d.times.loops
-                               << " loops, " << d.times.restarts << " new starts";
+  ASSERT_EQ(d.corrections, 1) << "the maps were not merged once: " << d.times.merges << " merges, "
+                              << d.times.loops << " loops, " << d.times.restarts << " new starts";
   const SE3 left = d.correction * kDrift;  // identity when the correction undoes the drift
-  std::printf("new start at lit frame %d, merged at %d: correction off by %.4f m, %.3f deg; tracked within %.4f m before, %.4f m after\n",
-              d.new_start_at, d.merged_at, left.translation().norm(), angleDeg(left), d.max_error_before_m, d.max_error_after_m);
+  std::printf(
+      "new start at lit frame %d, merged at %d: correction off by %.4f m, %.3f deg; tracked within "
+      "%.4f m before, %.4f m after\n",
+      d.new_start_at, d.merged_at, left.translation().norm(), angleDeg(left), d.max_error_before_m,
+      d.max_error_after_m);
   EXPECT_GT(d.merged_at, d.new_start_at);
   EXPECT_LT(left.translation().norm(), 0.05);
   EXPECT_LT(angleDeg(left), 0.5);
@@ -141,7 +156,8 @@ TEST(OrbMapMerge, ANewStartMergesOntoTheOldMapWhereItSeesItsPlaceAgain) {
 TEST(OrbMapMerge, WithoutMapMergeTheNewMapStaysInTheDriftedWorld) {
   // map_merge off, and loop_closure off (shipped: both on), which turns the search for old
   // places off and with it the merge that is one of its outcomes
-  for (const orb::Setup& setup : {orb::Setup{.map_merge = false}, orb::Setup{.loop_closure = false}}) {
+  for (const orb::Setup& setup :
+       {orb::Setup{.map_merge = false}, orb::Setup{.loop_closure = false}}) {
     const Drive d = drive(setup);
     ASSERT_GE(d.new_start_at, 0) << "no new start";
     EXPECT_EQ(d.corrections, 0);
@@ -150,8 +166,8 @@ TEST(OrbMapMerge, WithoutMapMergeTheNewMapStaysInTheDriftedWorld) {
     EXPECT_EQ(d.times.restarts, 1);
     EXPECT_FALSE(d.one_map);
     // the drift stays (0.36 m)
-    std::printf("map_merge %d, loop_closure %d: %.4f m tracked position error at the end\n", setup.map_merge,
-                setup.loop_closure, d.end_error_m);
+    std::printf("map_merge %d, loop_closure %d: %.4f m tracked position error at the end\n",
+                setup.map_merge, setup.loop_closure, d.end_error_m);
     EXPECT_GT(d.end_error_m, 0.25);
   }
 }
@@ -161,10 +177,15 @@ TEST(OrbRelocalization, ATrackedPoseFarFromTheDriftedPredictionRelocalizes) {
   // drifted prediction, which the quality test refuses (max_prediction_offset_m 0.08 m);
   // with enough inliers and within the relocalization bound it is taken as a
   // relocalization, where the descriptor matching over the whole image finds too little
-  const Drive taken = drive({.map_merge = false, .turn_in_the_dark = false, .relocalization = true});
-  const Drive refused = drive({.map_merge = false, .turn_in_the_dark = false, .relocalization = true, .reloc_from_tracking = false});
-  std::printf("lit frame 10 tracked position error: %.3f m relocalized from tracking, %.3f m without\n", taken.error_10_m,
-              refused.error_10_m);
+  const Drive taken =
+      drive({.map_merge = false, .turn_in_the_dark = false, .relocalization = true});
+  const Drive refused = drive({.map_merge = false,
+                               .turn_in_the_dark = false,
+                               .relocalization = true,
+                               .reloc_from_tracking = false});
+  std::printf(
+      "lit frame 10 tracked position error: %.3f m relocalized from tracking, %.3f m without\n",
+      taken.error_10_m, refused.error_10_m);
   EXPECT_EQ(taken.first_lit_state, TrackState::kRelocalized);
   EXPECT_EQ(taken.times.restarts, 0);
   EXPECT_GE(taken.error_10_m, 0.0);
@@ -176,10 +197,16 @@ TEST(OrbRelocalization, ATrackedPoseFarFromTheDriftedPredictionRelocalizes) {
 TEST(OrbRelocalization, TheBoundGrowsWithTheTimeLost) {
   // the 0.36 m drift after 20 dark frames (0.67 s): beyond a fixed 0.2 m bound, within
   // 0.2 m + 0.5 m/s x 0.67 s
-  const Drive fixed = drive({.map_merge = false, .turn_in_the_dark = false, .relocalization = true,
-                             .reloc_max_jump_m = 0.2, .reloc_jump_growth_mps = 0.0});
-  const Drive growing = drive({.map_merge = false, .turn_in_the_dark = false, .relocalization = true,
-                               .reloc_max_jump_m = 0.2, .reloc_jump_growth_mps = 0.5});
+  const Drive fixed = drive({.map_merge = false,
+                             .turn_in_the_dark = false,
+                             .relocalization = true,
+                             .reloc_max_jump_m = 0.2,
+                             .reloc_jump_growth_mps = 0.0});
+  const Drive growing = drive({.map_merge = false,
+                               .turn_in_the_dark = false,
+                               .relocalization = true,
+                               .reloc_max_jump_m = 0.2,
+                               .reloc_jump_growth_mps = 0.5});
   EXPECT_NE(fixed.first_lit_state, TrackState::kRelocalized);
   EXPECT_EQ(fixed.times.restarts, 1);
   EXPECT_EQ(growing.first_lit_state, TrackState::kRelocalized);
@@ -188,4 +215,3 @@ TEST(OrbRelocalization, TheBoundGrowsWithTheTimeLost) {
 
 }  // namespace
 }  // namespace clb::estimation::orb
-

@@ -54,7 +54,8 @@ TEST(OrbMotionBias, ForwardMotionAlongS1) {
   };
   const double step = 0.5, every = 0.2;
   Rng rng(5);
-  for (DepthSource source : {DepthSource::kStereo, DepthSource::kRendered, DepthSource::kAgreeing}) {
+  for (DepthSource source :
+       {DepthSource::kStereo, DepthSource::kRendered, DepthSource::kAgreeing}) {
     Vec3 sum = Vec3::Zero(), sum2 = Vec3::Zero(), rot_sum = Vec3::Zero();
     int n = 0;
     double qu[4] = {0, 0, 0, 0}, qv[4] = {0, 0, 0, 0};
@@ -75,17 +76,20 @@ TEST(OrbMotionBias, ForwardMotionAlongS1) {
         const cv::KeyPoint& k = fa.keypoints[i];
         double z = fa.depth[i];
         if (source != DepthSource::kStereo) {
-          const int x = static_cast<int>(std::lround(k.pt.x)), y = static_cast<int>(std::lround(k.pt.y));
+          const int x = static_cast<int>(std::lround(k.pt.x)),
+                    y = static_cast<int>(std::lround(k.pt.y));
           const double z_rendered = a.depth.z[static_cast<std::size_t>(y * a.depth.width + x)];
           if (z_rendered <= 0 || std::abs(z_rendered - fa.depth[i]) > 0.05 * z_rendered) continue;
           if (source == DepthSource::kRendered) z = z_rendered;
         }
         if (z > params.max_point_depth_m) continue;
-        const Vec3 p_a((k.pt.x - scene.camera.cx()) * z / scene.camera.fx(), (k.pt.y - scene.camera.cy()) * z / scene.camera.fy(), z);
+        const Vec3 p_a((k.pt.x - scene.camera.cx()) * z / scene.camera.fx(),
+                       (k.pt.y - scene.camera.cy()) * z / scene.camera.fy(), z);
         const Vec3 pw = T_w_a * p_a;
         const Vec3 pb = T_b_w * pw;
         if (pb.z() < 0.3) continue;
-        const double u = scene.camera.fx() * pb.x() / pb.z() + scene.camera.cx(), v = scene.camera.fy() * pb.y() / pb.z() + scene.camera.cy();
+        const double u = scene.camera.fx() * pb.x() / pb.z() + scene.camera.cx(),
+                     v = scene.camera.fy() * pb.y() / pb.z() + scene.camera.cy();
         // the nearest descriptor among b's keypoints within 3 px (times the level scale)
         const Descriptor da = descriptorOf(fa, i);
         int best = 65, besti = -1;
@@ -117,7 +121,8 @@ TEST(OrbMotionBias, ForwardMotionAlongS1) {
       const PoseOnlyResult res = optimizePose(scene.camera, start, p_w, obs);
       const Vec3 e = res.T_c_w.inverse().translation() - T_w_b.translation();
       // in the body frame of b: x forward, y left, z up
-      const Vec3 e_b = (T_w_b * render::defaultLeftCameraMount().inverse()).linear().transpose() * e;
+      const Vec3 e_b =
+          (T_w_b * render::defaultLeftCameraMount().inverse()).linear().transpose() * e;
       const Mat3 dR = (T_w_b.linear().transpose() * res.T_c_w.inverse().linear());  // camera frame
       rot_sum += logSO3(dR);
       sum += e_b;
@@ -125,21 +130,36 @@ TEST(OrbMotionBias, ForwardMotionAlongS1) {
       ++n;
     }
     for (int c = 0; c < 3; ++c) {
-      if (dn[c] > 0) std::printf("  level change %d: %d matches, mean u - u_true %.3f, v - v_true %.3f px\n", c - 1, dn[c], du[c] / dn[c], dv[c] / dn[c]);
+      if (dn[c] > 0)
+        std::printf("  level change %d: %d matches, mean u - u_true %.3f, v - v_true %.3f px\n",
+                    c - 1, dn[c], du[c] / dn[c], dv[c] / dn[c]);
     }
     for (int q = 0; q < 4; ++q) {
-      if (qn[q] > 0) std::printf("  %s %s: %d matches, mean u - u_true %.3f, v - v_true %.3f px\n", q < 2 ? "top" : "bottom", q % 2 ? "right" : "left", qn[q], qu[q] / qn[q], qv[q] / qn[q]);
+      if (qn[q] > 0)
+        std::printf("  %s %s: %d matches, mean u - u_true %.3f, v - v_true %.3f px\n",
+                    q < 2 ? "top" : "bottom", q % 2 ? "right" : "left", qn[q], qu[q] / qn[q],
+                    qv[q] / qn[q]);
     }
     const Vec3 mean = sum / n;
     const Vec3 sd = (sum2 / n - mean.cwiseProduct(mean)).cwiseSqrt();
-    std::printf("%s depth: %d views, step %.2f m, mean error forward %.2f left %.2f up %.2f mm (sd %.2f %.2f %.2f)\n",
-                source == DepthSource::kStereo ? "stereo" : source == DepthSource::kRendered ? "rendered" : "agreeing stereo", n, step, 1e3 * mean.x(), 1e3 * mean.y(),
-                1e3 * mean.z(), 1e3 * sd.x(), 1e3 * sd.y(), 1e3 * sd.z());
+    std::printf(
+        "%s depth: %d views, step %.2f m, mean error forward %.2f left %.2f up %.2f mm (sd %.2f "
+        "%.2f %.2f)\n",
+        source == DepthSource::kStereo     ? "stereo"
+        : source == DepthSource::kRendered ? "rendered"
+                                           : "agreeing stereo",
+        n, step, 1e3 * mean.x(), 1e3 * mean.y(), 1e3 * mean.z(), 1e3 * sd.x(), 1e3 * sd.y(),
+        1e3 * sd.z());
     ASSERT_GT(n, 40);
-    EXPECT_LT(std::abs(mean.z()), 0.012);  // measured 8 mm (either depth); the forward and sideways errors are smaller
-    EXPECT_LT(std::abs(mean.x()), source == DepthSource::kStereo ? 0.006 : 0.004);  // forward: measured 3.4 / 0.05 / 0.15 mm short
+    EXPECT_LT(std::abs(mean.z()),
+              0.012);  // measured 8 mm (either depth); the forward and sideways errors are smaller
+    EXPECT_LT(std::abs(mean.x()), source == DepthSource::kStereo
+                                      ? 0.006
+                                      : 0.004);  // forward: measured 3.4 / 0.05 / 0.15 mm short
     EXPECT_LT(std::abs(mean.y()), 0.008);
-    std::printf("  mean rotation error (camera axes x right, y down, z forward) %.4f %.4f %.4f deg\n", radToDeg(rot_sum.x() / n), radToDeg(rot_sum.y() / n), radToDeg(rot_sum.z() / n));
+    std::printf(
+        "  mean rotation error (camera axes x right, y down, z forward) %.4f %.4f %.4f deg\n",
+        radToDeg(rot_sum.x() / n), radToDeg(rot_sum.y() / n), radToDeg(rot_sum.z() / n));
   }
 }
 

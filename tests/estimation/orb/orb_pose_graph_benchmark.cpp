@@ -19,7 +19,8 @@ void optimizeLaps(benchmark::State& state) {
   for (int k = 0; k < n; ++k) truth.push_back(lap[static_cast<std::size_t>(k % per_lap)]);
   auto [edges, chain] = driftingOdometry(truth, 0.05, 1.005);
   edges.push_back(edgeBetween(truth, n - 1, 0));
-  for (int k = per_lap; k < n; ++k) edges.push_back(edgeBetween(truth, k - per_lap, k));  // the place seen a lap ago
+  for (int k = per_lap; k < n; ++k)
+    edges.push_back(edgeBetween(truth, k - per_lap, k));  // the place seen a lap ago
   for (int k = 0; k + 3 < n && edges.size() < 2 * static_cast<std::size_t>(n); k += 17) {
     edges.push_back(edgeBetween(truth, k, k + 3));
   }
@@ -32,7 +33,8 @@ void optimizeLaps(benchmark::State& state) {
     s = optimizePoseGraph(g);
     state.PauseTiming();
     worst_m = 0.0;
-    for (std::size_t k = 0; k < truth.size(); ++k) worst_m = std::max(worst_m, translationError(g.T_w_c[k], truth[k]));
+    for (std::size_t k = 0; k < truth.size(); ++k)
+      worst_m = std::max(worst_m, translationError(g.T_w_c[k], truth[k]));
     state.ResumeTiming();
   }
   state.counters["edges"] = static_cast<double>(edges.size());

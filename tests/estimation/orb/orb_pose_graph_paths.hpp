@@ -38,19 +38,24 @@ inline std::vector<SE3> squarePath(int n, double side, bool wavy) {
       continue;
     }
     const double phase = 2.0 * kPi * k / n;
-    const Mat3 R_w_b = rotationFromRollPitchYaw(0.15 * std::sin(3.0 * phase), 0.1 * std::cos(2.0 * phase), yaw);
-    out.push_back(makeSE3(R_w_b * cameraMount(), Vec3(xy.x(), xy.y(), 0.3 * std::sin(3.0 * phase))));
+    const Mat3 R_w_b =
+        rotationFromRollPitchYaw(0.15 * std::sin(3.0 * phase), 0.1 * std::cos(2.0 * phase), yaw);
+    out.push_back(
+        makeSE3(R_w_b * cameraMount(), Vec3(xy.x(), xy.y(), 0.3 * std::sin(3.0 * phase))));
   }
   return out;
 }
 
 /// The exact edge between poses i and j of `T_w`.
-inline PoseGraphEdge edgeBetween(const std::vector<SE3>& T_w, int i, int j, double sigma_t = 0.01, double sigma_r = 0.001) {
+inline PoseGraphEdge edgeBetween(const std::vector<SE3>& T_w, int i, int j, double sigma_t = 0.01,
+                                 double sigma_r = 0.001) {
   const SE3 T_i_j = T_w[static_cast<std::size_t>(i)].inverse() * T_w[static_cast<std::size_t>(j)];
   return PoseGraphEdge{i, j, T_i_j, sigma_t, sigma_r};
 }
 
-inline double translationError(const SE3& a, const SE3& b) { return (a.translation() - b.translation()).norm(); }
+inline double translationError(const SE3& a, const SE3& b) {
+  return (a.translation() - b.translation()).norm();
+}
 
 inline PoseGraph graphOf(const std::vector<SE3>& initial, std::vector<PoseGraphEdge> edges) {
   PoseGraph g;
@@ -63,13 +68,14 @@ inline PoseGraph graphOf(const std::vector<SE3>& initial, std::vector<PoseGraphE
 
 /// Sequential odometry edges along `truth` that each turn `yaw_deg` too far left and are
 /// `scale` times too long, and the chain they dead-reckon from truth[0].
-inline std::pair<std::vector<PoseGraphEdge>, std::vector<SE3>> driftingOdometry(const std::vector<SE3>& truth, double yaw_deg,
-                                                                          double scale) {
+inline std::pair<std::vector<PoseGraphEdge>, std::vector<SE3>> driftingOdometry(
+    const std::vector<SE3>& truth, double yaw_deg, double scale) {
   std::vector<PoseGraphEdge> edges;
   std::vector<SE3> chain{truth[0]};
   for (int k = 0; k + 1 < static_cast<int>(truth.size()); ++k) {
     PoseGraphEdge e = edgeBetween(truth, k, k + 1);
-    e.T_i_j = makeSE3(e.T_i_j.linear() * rotationFromYaw(degToRad(yaw_deg)), scale * e.T_i_j.translation());
+    e.T_i_j = makeSE3(e.T_i_j.linear() * rotationFromYaw(degToRad(yaw_deg)),
+                      scale * e.T_i_j.translation());
     edges.push_back(e);
     chain.push_back(chain.back() * e.T_i_j);
   }

@@ -30,10 +30,13 @@ std::vector<PoseGraphEdge> ringEdges(const std::vector<SE3>& T_w) {
 SE3 perturb(const SE3& T, double dp_m, double dq_rad, Rng& rng) {
   const Vec3 dq(rng.gaussian(), rng.gaussian(), rng.gaussian());
   const Vec3 dp(rng.gaussian(), rng.gaussian(), rng.gaussian());
-  return makeSE3(T.linear() * expSO3(dq_rad * dq.normalized()), T.translation() + dp_m * dp.normalized());
+  return makeSE3(T.linear() * expSO3(dq_rad * dq.normalized()),
+                 T.translation() + dp_m * dp.normalized());
 }
 
-double rotationError(const SE3& a, const SE3& b) { return logSO3(a.linear().transpose() * b.linear()).norm(); }
+double rotationError(const SE3& a, const SE3& b) {
+  return logSO3(a.linear().transpose() * b.linear()).norm();
+}
 
 /// A number for RecordProperty (the XML report), in scientific notation.
 std::string sci(double x) {
@@ -64,7 +67,8 @@ TEST(OrbPoseGraph, ExactEdgesRecoverPerturbedPoses) {
   Rng rng(21);
   const std::vector<SE3> truth = squarePath(20, 6.0, true);
   std::vector<SE3> start = truth;
-  for (std::size_t k = 1; k < start.size(); ++k) start[k] = perturb(truth[k], 0.05, degToRad(2.0), rng);
+  for (std::size_t k = 1; k < start.size(); ++k)
+    start[k] = perturb(truth[k], 0.05, degToRad(2.0), rng);
   std::vector<PoseGraphEdge> edges = ringEdges(truth);
   for (int k = 0; k + 3 < 20; k += 3) edges.push_back(edgeBetween(truth, k, k + 3, 0.02, 0.002));
   PoseGraph g = graphOf(start, edges);
@@ -77,7 +81,9 @@ TEST(OrbPoseGraph, ExactEdgesRecoverPerturbedPoses) {
     worst_t = std::max(worst_t, translationError(g.T_w_c[k], truth[k]));
     worst_r = std::max(worst_r, rotationError(g.T_w_c[k], truth[k]));
     EXPECT_NEAR(g.T_w_c[k].linear().determinant(), 1.0, 1e-12) << k;
-    EXPECT_LT((g.T_w_c[k].linear().transpose() * g.T_w_c[k].linear() - Mat3::Identity()).norm(), 1e-12) << k;
+    EXPECT_LT((g.T_w_c[k].linear().transpose() * g.T_w_c[k].linear() - Mat3::Identity()).norm(),
+              1e-12)
+        << k;
   }
   RecordProperty("worst_translation_m", sci(worst_t));
   RecordProperty("worst_rotation_rad", sci(worst_r));

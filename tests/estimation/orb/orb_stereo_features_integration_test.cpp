@@ -34,7 +34,8 @@ bool smoothDepth(const render::DepthImage& d, int x, int y, int r) {
 using Scene = clb::testing::RenderedOffice;
 
 /// Five views along s1 (corridors, a turn, the office's open part).
-const std::vector<Vec3> kViews = {Vec3(9, -5, 180), Vec3(2, -3, 90), Vec3(5, 3, 0), Vec3(4, -5.5, 0), Vec3(3.5, -6, -90)};
+const std::vector<Vec3> kViews = {Vec3(9, -5, 180), Vec3(2, -3, 90), Vec3(5, 3, 0),
+                                  Vec3(4, -5.5, 0), Vec3(3.5, -6, -90)};
 
 SE3 cameraAt(const Vec3& pose) {
   return Pose2{pose.x(), pose.y(), degToRad(pose.z())}.toSE3() * render::defaultLeftCameraMount();
@@ -54,11 +55,13 @@ std::pair<int, int> stereoMatchesAndWrong(const Scene& scene, const OrbStereoPar
     for (std::size_t i = 0; i < f.keypoints.size(); ++i) {
       if (f.depth[i] <= 0) continue;
       ++matched;
-      const int x = static_cast<int>(std::lround(f.keypoints[i].pt.x)), y = static_cast<int>(std::lround(f.keypoints[i].pt.y));
+      const int x = static_cast<int>(std::lround(f.keypoints[i].pt.x)),
+                y = static_cast<int>(std::lround(f.keypoints[i].pt.y));
       double e = std::numeric_limits<double>::infinity();
       for (int dy = -3; dy <= 3; ++dy) {
         for (int dx = -3; dx <= 3; ++dx) {
-          const int xx = std::clamp(x + dx, 0, img.depth.width - 1), yy = std::clamp(y + dy, 0, img.depth.height - 1);
+          const int xx = std::clamp(x + dx, 0, img.depth.width - 1),
+                    yy = std::clamp(y + dy, 0, img.depth.height - 1);
           const float z = img.depth.z[static_cast<std::size_t>(yy * img.depth.width + xx)];
           if (z > 0) e = std::min(e, std::abs(bf / f.depth[i] - bf / z));
         }
@@ -76,8 +79,10 @@ TEST(OrbStereoRendered, TheDepthEdgeTestKeepsWrongDisparitiesFew) {
   no_edge_test.max_half_disparity_px = 0.0;
   const auto [n_row, wrong_row] = stereoMatchesAndWrong(scene, shipped);
   const auto [n_all, wrong_all] = stereoMatchesAndWrong(scene, no_edge_test);
-  std::printf("row search + depth-edge test: %d matches, %d wrong; without the test: %d matches, %d wrong\n", n_row,
-              wrong_row, n_all, wrong_all);
+  std::printf(
+      "row search + depth-edge test: %d matches, %d wrong; without the test: %d matches, %d "
+      "wrong\n",
+      n_row, wrong_row, n_all, wrong_all);
   // the row search alone (the descriptor matching it replaced had 20 % wrong): the
   // depth-edge test drops matches, and more of the wrong ones than of the right
   EXPECT_LT(n_row, n_all);
@@ -93,32 +98,37 @@ struct Repeatability {
   double ratio() const { return static_cast<double>(again) / std::max(seen, 1); }
 };
 
-Repeatability repeatableCorners(const Scene& scene, const OrbStereoParams& p, const std::vector<Vec3>& views,
-                                double row_min = 0.0, double row_max = 1e9) {
+Repeatability repeatableCorners(const Scene& scene, const OrbStereoParams& p,
+                                const std::vector<Vec3>& views, double row_min = 0.0,
+                                double row_max = 1e9) {
   const OrbStereoExtractor extractor(p, scene.camera);
   Rng rng(3);
   Repeatability out;
   for (const Vec3& pose : views) {
     const SE3 T_w_a = cameraAt(pose);
-    const SE3 T_w_b = Pose2{pose.x(), pose.y(), degToRad(pose.z())}.toSE3() * Pose2{0.1, 0.0, degToRad(1.0)}.toSE3() *
-                      render::defaultLeftCameraMount();
+    const SE3 T_w_b = Pose2{pose.x(), pose.y(), degToRad(pose.z())}.toSE3() *
+                      Pose2{0.1, 0.0, degToRad(1.0)}.toSE3() * render::defaultLeftCameraMount();
     const render::StereoImages a = scene.renderer->renderStereo(T_w_a, rng, true);
     const render::StereoImages b = scene.renderer->renderStereo(T_w_b, rng, false);
     const StereoFeatures fa = extractor.detectLeft(a.left), fb = extractor.detectLeft(b.left);
     const SE3 T_b_a = T_w_b.inverse() * T_w_a;
     for (const cv::KeyPoint& k : fa.keypoints) {
       if (k.pt.y < row_min || k.pt.y > row_max) continue;
-      const int x = static_cast<int>(std::lround(k.pt.x)), y = static_cast<int>(std::lround(k.pt.y));
+      const int x = static_cast<int>(std::lround(k.pt.x)),
+                y = static_cast<int>(std::lround(k.pt.y));
       if (!smoothDepth(a.depth, x, y, 2)) continue;
       const double z = a.depth.z[static_cast<std::size_t>(y * a.depth.width + x)];
-      const Vec3 p_b = T_b_a * Vec3((k.pt.x - scene.camera.cx()) * z / scene.camera.fx(), (k.pt.y - scene.camera.cy()) * z / scene.camera.fy(), z);
-      const double u = scene.camera.fx() * p_b.x() / p_b.z() + scene.camera.cx(), v = scene.camera.fy() * p_b.y() / p_b.z() + scene.camera.cy();
+      const Vec3 p_b = T_b_a * Vec3((k.pt.x - scene.camera.cx()) * z / scene.camera.fx(),
+                                    (k.pt.y - scene.camera.cy()) * z / scene.camera.fy(), z);
+      const double u = scene.camera.fx() * p_b.x() / p_b.z() + scene.camera.cx(),
+                   v = scene.camera.fy() * p_b.y() / p_b.z() + scene.camera.cy();
       if (u < 20 || v < 20 || u > scene.camera.width - 20 || v > scene.camera.height - 20) continue;
       ++out.seen;
       const double r = 2.0 * std::pow(p.scale_factor, k.octave);
-      out.again += std::any_of(fb.keypoints.begin(), fb.keypoints.end(), [&](const cv::KeyPoint& kb) {
-        return std::abs(kb.octave - k.octave) <= 1 && std::hypot(kb.pt.x - u, kb.pt.y - v) <= r;
-      });
+      out.again +=
+          std::any_of(fb.keypoints.begin(), fb.keypoints.end(), [&](const cv::KeyPoint& kb) {
+            return std::abs(kb.octave - k.octave) <= 1 && std::hypot(kb.pt.x - u, kb.pt.y - v) <= r;
+          });
     }
   }
   return out;
@@ -134,8 +144,9 @@ TEST(OrbStereoRendered, BlurMakesTheCornersRepeatable) {
     return repeatableCorners(scene, p, kViews).ratio();
   };
   const double raw = repeatability(0.0), blurred = repeatability(OrbStereoParams{}.blur_sigma_px);
-  std::printf("corners found again: %.0f %% without blur, %.0f %% with the default blur\n", 100 * raw, 100 * blurred);
-  EXPECT_LT(raw, 0.35);      // most raw corners come from the pixel noise
+  std::printf("corners found again: %.0f %% without blur, %.0f %% with the default blur\n",
+              100 * raw, 100 * blurred);
+  EXPECT_LT(raw, 0.35);  // most raw corners come from the pixel noise
   EXPECT_GT(blurred, 0.55);
 }
 
@@ -153,8 +164,10 @@ TEST(OrbStereoRendered, EqualizationFindsTheDarkWallsCorners) {
   equalized.fast_threshold = 8;  // as gf.yaml: the equalized image is noisier
   const Repeatability a = repeatableCorners(scene, plain, wall, 0.0, 200.0);
   const Repeatability b = repeatableCorners(scene, equalized, wall, 0.0, 200.0);
-  std::printf("dark wall corners found again: %d of %d plain, %d of %d equalized\n", a.again, a.seen, b.again, b.seen);
-  const Repeatability c = repeatableCorners(scene, plain, kViews), d = repeatableCorners(scene, equalized, kViews);
+  std::printf("dark wall corners found again: %d of %d plain, %d of %d equalized\n", a.again,
+              a.seen, b.again, b.seen);
+  const Repeatability c = repeatableCorners(scene, plain, kViews),
+                      d = repeatableCorners(scene, equalized, kViews);
   std::printf("s1's views: %d of %d plain, %d of %d equalized\n", c.again, c.seen, d.again, d.seen);
   // measured 66 of 424 against 3 of 13: many more corners to track on the wall, though
   // most of the new ones are pixel noise the equalization brought out with the texture
@@ -177,13 +190,15 @@ TEST(OrbStereoRendered, DepthMatchesTheRenderedDepth) {
   int views = 0;
   std::vector<double> pooled;  // disparity errors (px) of all views
   for (const Vec3& pose : {Vec3(9, -5, 180), Vec3(2, -3, 90), Vec3(5, 3, 0)}) {
-    const SE3 T_w_cl = Pose2{pose.x(), pose.y(), degToRad(pose.z())}.toSE3() * render::defaultLeftCameraMount();
+    const SE3 T_w_cl =
+        Pose2{pose.x(), pose.y(), degToRad(pose.z())}.toSE3() * render::defaultLeftCameraMount();
     const render::StereoImages img = renderer.renderStereo(T_w_cl, rng, true);
     const StereoFeatures f = extractor.extract(img.left, img.right);
     std::vector<double> rel;
     for (std::size_t i = 0; i < f.keypoints.size(); ++i) {
       if (f.depth[i] <= 0) continue;
-      const int x = static_cast<int>(std::lround(f.keypoints[i].pt.x)), y = static_cast<int>(std::lround(f.keypoints[i].pt.y));
+      const int x = static_cast<int>(std::lround(f.keypoints[i].pt.x)),
+                y = static_cast<int>(std::lround(f.keypoints[i].pt.y));
       const float truth = img.depth.z[static_cast<std::size_t>(y * img.depth.width + x)];
       if (truth <= 0 || !smoothDepth(img.depth, x, y, 3)) continue;
       // disparity error in pixels: depth error grows with depth squared, disparity's does not
@@ -193,8 +208,10 @@ TEST(OrbStereoRendered, DepthMatchesTheRenderedDepth) {
     ASSERT_GE(rel.size(), 5u) << "pose " << pose.transpose();
     std::sort(rel.begin(), rel.end());
     pooled.insert(pooled.end(), rel.begin(), rel.end());
-    std::printf("view %d: %zu keypoints, %d stereo matches, %zu on smooth depth, median disparity error %.3f px\n",
-                views++, f.keypoints.size(), f.matched, rel.size(), rel[rel.size() / 2]);
+    std::printf(
+        "view %d: %zu keypoints, %d stereo matches, %zu on smooth depth, median disparity error "
+        "%.3f px\n",
+        views++, f.keypoints.size(), f.matched, rel.size(), rel[rel.size() / 2]);
   }
   // pooled over the views: the long corridor of the first view (disparities of 2-4 px on
   // low-contrast walls) is the hardest, with a median near 0.5 px on its own
@@ -205,17 +222,19 @@ TEST(OrbStereoRendered, DepthMatchesTheRenderedDepth) {
 
 /// The robot pose (x, y, yaw deg) moved `forward_m` along its heading.
 Vec3 ahead(const Vec3& pose, double forward_m) {
-  return pose + Vec3(forward_m * std::cos(degToRad(pose.z())), forward_m * std::sin(degToRad(pose.z())), 0.0);
+  return pose + Vec3(forward_m * std::cos(degToRad(pose.z())),
+                     forward_m * std::sin(degToRad(pose.z())), 0.0);
 }
 
 /// The left keypoints and descriptors of a render from the robot pose (fresh pixel noise).
-void leftFeatures(const Scene& scene, const OrbStereoExtractor& extractor, const Vec3& pose, Rng& rng,
-                  std::vector<cv::KeyPoint>& kps, std::vector<Descriptor>& ds) {
+void leftFeatures(const Scene& scene, const OrbStereoExtractor& extractor, const Vec3& pose,
+                  Rng& rng, std::vector<cv::KeyPoint>& kps, std::vector<Descriptor>& ds) {
   const render::StereoImages img = scene.renderer->renderStereo(cameraAt(pose), rng, false);
   const StereoFeatures f = extractor.detectLeft(img.left);
   kps = f.keypoints;
   ds.resize(kps.size());
-  for (std::size_t i = 0; i < kps.size(); ++i) std::memcpy(ds[i].data(), f.descriptors.ptr(static_cast<int>(i)), sizeof(Descriptor));
+  for (std::size_t i = 0; i < kps.size(); ++i)
+    std::memcpy(ds[i].data(), f.descriptors.ptr(static_cast<int>(i)), sizeof(Descriptor));
 }
 
 // The rest test of a failed frame: at one pose, two renders (fresh pixel noise) have
@@ -224,7 +243,8 @@ TEST(OrbStereoRendered, KeypointMotionTellsAStillCameraFromAMovingOne) {
   const Scene scene;
   const OrbStereoExtractor extractor(OrbStereoParams{}, scene.camera);
   Rng rng(11);
-  auto features = [&](const Vec3& pose, std::vector<cv::KeyPoint>& kps, std::vector<Descriptor>& ds) {
+  auto features = [&](const Vec3& pose, std::vector<cv::KeyPoint>& kps,
+                      std::vector<Descriptor>& ds) {
     leftFeatures(scene, extractor, pose, rng, kps, ds);
   };
   for (const Vec3& pose : {kViews[0], kViews[1], kViews[3]}) {
@@ -235,9 +255,12 @@ TEST(OrbStereoRendered, KeypointMotionTellsAStillCameraFromAMovingOne) {
     features(ahead(pose, 0.05), c, dc);
     features(pose + Vec3(0.0, 0.0, 1.0), d, dd);
     const double still = medianKeypointMotion(a, da, b, db, 3.0);
-    const double forward = medianKeypointMotion(a, da, c, dc, 3.0), turned = medianKeypointMotion(a, da, d, dd, 3.0);
-    std::printf("view (%.1f, %.1f, %.0f): median keypoint motion still %.3f px, 5 cm forward %.3f px, 1 deg turn %.3f px\n",
-                pose.x(), pose.y(), pose.z(), still, forward, turned);
+    const double forward = medianKeypointMotion(a, da, c, dc, 3.0),
+                 turned = medianKeypointMotion(a, da, d, dd, 3.0);
+    std::printf(
+        "view (%.1f, %.1f, %.0f): median keypoint motion still %.3f px, 5 cm forward %.3f px, 1 "
+        "deg turn %.3f px\n",
+        pose.x(), pose.y(), pose.z(), still, forward, turned);
     EXPECT_LT(still, 0.5);
     EXPECT_GT(forward, 0.5);
     EXPECT_GT(turned, 0.5);
@@ -253,7 +276,8 @@ TEST(OrbStereoRendered, HalfASecondOfDrivingIsNotRestWhereOneFrameCanBe) {
   const OrbStereoExtractor extractor(OrbStereoParams{}, scene.camera);
   const OrbParams params;
   Rng rng(12);
-  auto features = [&](const Vec3& pose, double forward_m, std::vector<cv::KeyPoint>& kps, std::vector<Descriptor>& ds) {
+  auto features = [&](const Vec3& pose, double forward_m, std::vector<cv::KeyPoint>& kps,
+                      std::vector<Descriptor>& ds) {
     leftFeatures(scene, extractor, ahead(pose, forward_m), rng, kps, ds);
   };
   const Vec3 dark_wall(-4.291, -7.991, -32.6);  // l1 at 27.6 s
@@ -263,10 +287,13 @@ TEST(OrbStereoRendered, HalfASecondOfDrivingIsNotRestWhereOneFrameCanBe) {
   features(dark_wall, 1.0 / 30.0, b, db);
   const double frames = params.rest_window_frames;
   features(dark_wall, frames / 30.0, c, dc);
-  const double one = medianKeypointMotion(a, da, b, db, 3.0), window = medianKeypointMotion(a, da, c, dc, 3.0);
-  std::printf("l1's dark wall: %zu keypoints; median motion over one frame at 1 m/s %.3f px, over %.0f frames %.3f px\n",
-              a.size(), one, frames, window);
-  EXPECT_LT(one, params.rest_max_motion_px);    // what a one-frame test mistook for rest
+  const double one = medianKeypointMotion(a, da, b, db, 3.0),
+               window = medianKeypointMotion(a, da, c, dc, 3.0);
+  std::printf(
+      "l1's dark wall: %zu keypoints; median motion over one frame at 1 m/s %.3f px, over %.0f "
+      "frames %.3f px\n",
+      a.size(), one, frames, window);
+  EXPECT_LT(one, params.rest_max_motion_px);     // what a one-frame test mistook for rest
   EXPECT_GT(window, params.rest_max_motion_px);  // what the windowed test sees
 }
 

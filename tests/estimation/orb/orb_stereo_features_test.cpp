@@ -49,7 +49,9 @@ TEST(OrbStereo, RecoversAKnownSubPixelDisparity) {
   EXPECT_LT(errors[errors.size() / 2], 0.1);        // median sub-pixel error
   EXPECT_LT(errors[errors.size() * 9 / 10], 0.35);  // 90th percentile
   // depth from disparity: bf / d
-  const std::size_t i = static_cast<std::size_t>(std::find_if(f.depth.begin(), f.depth.end(), [](float d) { return d > 0; }) - f.depth.begin());
+  const std::size_t i = static_cast<std::size_t>(
+      std::find_if(f.depth.begin(), f.depth.end(), [](float d) { return d > 0; }) -
+      f.depth.begin());
   EXPECT_NEAR(f.point(i, camera).z(), camera.fx() * camera.baseline / disparity, 0.05);
 }
 
@@ -61,14 +63,17 @@ TEST(OrbStereo, FeaturesSpreadOverTheGridAndAreDeterministic) {
   const StereoFeatures a = extractor.extract(toImage(left), toImage(left));
   const StereoFeatures b = extractor.extract(toImage(left), toImage(left));
   ASSERT_EQ(a.keypoints.size(), b.keypoints.size());
-  for (std::size_t i = 0; i < a.keypoints.size(); ++i) EXPECT_EQ(a.keypoints[i].pt, b.keypoints[i].pt);
+  for (std::size_t i = 0; i < a.keypoints.size(); ++i)
+    EXPECT_EQ(a.keypoints[i].pt, b.keypoints[i].pt);
   // every grid cell holds some features on an evenly textured image
   std::vector<int> cells(static_cast<std::size_t>(p.grid_cols * p.grid_rows), 0);
   for (const auto& kp : a.keypoints) {
-    ++cells[static_cast<std::size_t>(static_cast<int>(kp.pt.y * p.grid_rows / camera.height) * p.grid_cols +
+    ++cells[static_cast<std::size_t>(static_cast<int>(kp.pt.y * p.grid_rows / camera.height) *
+                                         p.grid_cols +
                                      static_cast<int>(kp.pt.x * p.grid_cols / camera.width))];
   }
-  EXPECT_GT(std::count_if(cells.begin(), cells.end(), [](int c) { return c > 0; }), static_cast<long>(cells.size() * 9 / 10));
+  EXPECT_GT(std::count_if(cells.begin(), cells.end(), [](int c) { return c > 0; }),
+            static_cast<long>(cells.size() * 9 / 10));
   // identical images have zero disparity, below min_disparity_px: at most a stray false match
   EXPECT_LE(a.matched, static_cast<int>(a.keypoints.size() / 100));
 }
@@ -82,13 +87,15 @@ TEST(OrbStereo, KeypointsOfNeighbouringLevelsAgreeUnderAZoom) {
   render::CameraParams camera;
   const cv::Mat image = texture(camera.width, camera.height);
   const double zoom = 1.2, cx = (camera.width - 1) / 2.0, cy = (camera.height - 1) / 2.0;
-  const cv::Mat forward = (cv::Mat_<double>(2, 3) << zoom, 0, cx - zoom * cx, 0, zoom, cy - zoom * cy);
+  const cv::Mat forward =
+      (cv::Mat_<double>(2, 3) << zoom, 0, cx - zoom * cx, 0, zoom, cy - zoom * cy);
   cv::Mat zoomed;
   cv::warpAffine(image, zoomed, forward, image.size(), cv::INTER_CUBIC, cv::BORDER_REFLECT);
   OrbStereoParams p;
   p.scale_factor = zoom;
   const OrbStereoExtractor extractor(p, camera);
-  const StereoFeatures a = extractor.detectLeft(toImage(image)), b = extractor.detectLeft(toImage(zoomed));
+  const StereoFeatures a = extractor.detectLeft(toImage(image)),
+                       b = extractor.detectLeft(toImage(zoomed));
   std::vector<double> sum_x(8, 0.0), sum_y(8, 0.0);
   std::vector<int> n(8, 0);
   for (std::size_t i = 0; i < a.keypoints.size(); ++i) {
@@ -100,7 +107,9 @@ TEST(OrbStereo, KeypointsOfNeighbouringLevelsAgreeUnderAZoom) {
     for (std::size_t j = 0; j < b.keypoints.size(); ++j) {
       const cv::KeyPoint& m = b.keypoints[j];
       if (m.octave != k.octave + 1 || std::hypot(m.pt.x - px, m.pt.y - py) > 3.0) continue;
-      const int d = static_cast<int>(cv::norm(a.descriptors.row(static_cast<int>(i)), b.descriptors.row(static_cast<int>(j)), cv::NORM_HAMMING));
+      const int d =
+          static_cast<int>(cv::norm(a.descriptors.row(static_cast<int>(i)),
+                                    b.descriptors.row(static_cast<int>(j)), cv::NORM_HAMMING));
       if (d < best) {
         best = d;
         best_j = static_cast<int>(j);

@@ -19,7 +19,7 @@ constexpr int kBudget = 60;
 
 struct FrameCounts {
   int matched = 0;
-  int temporary = 0;   ///< of the matched
+  int temporary = 0;  ///< of the matched
   bool tracked = false;
 };
 
@@ -44,14 +44,16 @@ std::vector<FrameCounts> drive(TemporaryPoints policy) {
   double x = 9.0;
   for (int i = 0; i < 45; ++i, x -= 0.03) {
     const SE3 T = Pose2{x, -5.0, degToRad(180.0)}.toSE3() * render::defaultLeftCameraMount();
-    const TrackOutcome o = slam.process(scene.renderer->renderStereo(T, noise, false), i, T, std::nullopt, [] {});
+    const TrackOutcome o =
+        slam.process(scene.renderer->renderStereo(T, noise, false), i, T, std::nullopt, [] {});
     out.push_back({o.matched, o.temporary_matched, o.state == TrackState::kTracked});
   }
   return out;
 }
 
 int sumTemporary(const std::vector<FrameCounts>& frames) {
-  return std::accumulate(frames.begin(), frames.end(), 0, [](int s, const FrameCounts& f) { return s + f.temporary; });
+  return std::accumulate(frames.begin(), frames.end(), 0,
+                         [](int s, const FrameCounts& f) { return s + f.temporary; });
 }
 
 TEST(OrbTemporaryPoints, UnderABudgetTheyAreMatchedAlwaysAfterTheMapOrNever) {
@@ -74,8 +76,10 @@ TEST(OrbTemporaryPoints, UnderABudgetTheyAreMatchedAlwaysAfterTheMapOrNever) {
   }
   EXPECT_LT(sumTemporary(fallback), sumTemporary(always) / 2);
   EXPECT_EQ(sumTemporary(off), 0);
-  std::printf("temporary points matched over %zu frames: always %d, fallback %d, off %d; always with the budget full %d frames\n",
-              always.size(), sumTemporary(always), sumTemporary(fallback), sumTemporary(off), crowded);
+  std::printf(
+      "temporary points matched over %zu frames: always %d, fallback %d, off %d; always with the "
+      "budget full %d frames\n",
+      always.size(), sumTemporary(always), sumTemporary(fallback), sumTemporary(off), crowded);
 }
 
 }  // namespace

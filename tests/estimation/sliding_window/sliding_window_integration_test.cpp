@@ -16,8 +16,8 @@ const std::filesystem::path kConfigs = std::filesystem::path(CLBENCH_SOURCE_DIR)
 
 Experiment experiment() {
   return loadExperiment("default",
-                        {"estimator=sliding_window", "latency=constant_30ms", "trajectory=s1", "mode=closed",
-                         "estimator.start_duration_s=2"},
+                        {"estimator=sliding_window", "latency=constant_30ms", "trajectory=s1",
+                         "mode=closed", "estimator.start_duration_s=2"},
                         kConfigs);
 }
 
@@ -25,7 +25,8 @@ TEST(SlidingWindowEpisode, ClosedLoopOnS1TracksTheTrajectory) {
   const Experiment e = experiment();
   const EpisodeRecord r = runEpisode(e, {.progress = false, .stop_ns = fromSeconds(24.0)});
   const nlohmann::json s = summarize(e, r);
-  std::printf("tracking %s\nestimation %s\n", s["tracking"].dump().c_str(), s["estimation"].dump().c_str());
+  std::printf("tracking %s\nestimation %s\n", s["tracking"].dump().c_str(),
+              s["estimation"].dump().c_str());
   EXPECT_TRUE(r.failure.empty()) << r.failure;
   for (const auto& p : r.estimate) ASSERT_TRUE(p.T_w_b.matrix().allFinite());
   // 22 s of s1 (about a third of the loop) steered by the estimate

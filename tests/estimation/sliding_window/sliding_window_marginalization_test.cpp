@@ -41,7 +41,8 @@ TEST(SlidingWindowMarginalization, PriorReproducesTheFullSolution) {
   EXPECT_EQ(prior.J.rows(), k);
   // reduced problem in x_k: min |r0 + J (x_k - x0_k)|^2 + |C x_k - c|^2
   const Eigen::MatrixXd Hr = prior.J.transpose() * prior.J + C.transpose() * C;
-  const Eigen::VectorXd br = prior.J.transpose() * (prior.J * x0.head(k) - prior.r0) + C.transpose() * c;
+  const Eigen::VectorXd br =
+      prior.J.transpose() * (prior.J * x0.head(k) - prior.r0) + C.transpose() * c;
   const Eigen::VectorXd x_reduced = Hr.ldlt().solve(br);
   EXPECT_LT((x_reduced - x_full.head(k)).norm(), 1e-9 * (1.0 + x_full.norm()));
   // and the marginal covariance of x_k equals the full problem's
@@ -91,7 +92,8 @@ TEST(SlidingWindowMarginalization, PosePlusJacobianMatchesNumeric) {
     posePlus(x, d, xp);
     d[i] = -h;
     posePlus(x, d, xm);
-    for (int r = 0; r < 7; ++r) EXPECT_NEAR((xp[r] - xm[r]) / (2 * h), J(r, i), 1e-8) << r << "," << i;
+    for (int r = 0; r < 7; ++r)
+      EXPECT_NEAR((xp[r] - xm[r]) / (2 * h), J(r, i), 1e-8) << r << "," << i;
   }
 }
 
@@ -129,7 +131,8 @@ TEST(SlidingWindowMarginalization, PriorJacobianMatchesNumeric) {
       evaluatePrior(blocks, prior, params, rm.data(), nullptr);
       x[i] = keep;
       const Eigen::VectorXd numeric = (rp - rm) / (2 * h);
-      const Eigen::VectorXd analytic = b == 0 ? Eigen::VectorXd(J0.col(i)) : Eigen::VectorXd(J1.col(i));
+      const Eigen::VectorXd analytic =
+          b == 0 ? Eigen::VectorXd(J0.col(i)) : Eigen::VectorXd(J1.col(i));
       EXPECT_LT((numeric - analytic).norm(), 1e-6) << "block " << b << " entry " << i;
     }
   }

@@ -19,7 +19,8 @@ dynamics::FrameState motion(TimeNs t_ns) {
   s.t_ns = t_ns;
   const Vec3 p(2.0 * std::sin(0.5 * t), std::cos(0.3 * t), 0.1 * t * t);
   const Vec3 v(std::cos(0.5 * t), -0.3 * std::sin(0.3 * t), 0.2 * t);
-  const Mat3 R = rotationFromRollPitchYaw(0.2 * std::sin(t), -0.1 * std::cos(0.7 * t), 0.5 * t + 0.3);
+  const Mat3 R =
+      rotationFromRollPitchYaw(0.2 * std::sin(t), -0.1 * std::cos(0.7 * t), 0.5 * t + 0.3);
   s.T_w_f = makeSE3(R, p);
   s.v_w = v;
   return s;
@@ -29,12 +30,13 @@ constexpr TimeNs kStep = 5'000'000;  // 200 Hz
 
 std::vector<sensors::ImuSample> samples(TimeNs t0, TimeNs t1) {
   std::vector<sensors::ImuSample> out;
-  for (TimeNs t = t0 + kStep; t <= t1; t += kStep) out.push_back(sensors::idealImuSample(motion(t - kStep), motion(t), kGravity));
+  for (TimeNs t = t0 + kStep; t <= t1; t += kStep)
+    out.push_back(sensors::idealImuSample(motion(t - kStep), motion(t), kGravity));
   return out;
 }
 
-Preintegration integrateAll(const std::vector<sensors::ImuSample>& m, const Vec3& ba, const Vec3& bg,
-                            const ImuNoise& noise = {}) {
+Preintegration integrateAll(const std::vector<sensors::ImuSample>& m, const Vec3& ba,
+                            const Vec3& bg, const ImuNoise& noise = {}) {
   Preintegration p(noise, ba, bg);
   for (const auto& s : m) p.integrate(toSeconds(kStep), s.gyro, s.accel);
   return p;
@@ -65,7 +67,8 @@ TEST(SlidingWindowPreintegration, MatchesTheKnownMotion) {
 
 TEST(SlidingWindowPreintegration, AppendEqualsOneIntegration) {
   const auto m = samples(0, 1'000'000'000);
-  const std::vector<sensors::ImuSample> first(m.begin(), m.begin() + 80), second(m.begin() + 80, m.end());
+  const std::vector<sensors::ImuSample> first(m.begin(), m.begin() + 80),
+      second(m.begin() + 80, m.end());
   Preintegration a = integrateAll(first, Vec3(0.01, 0, 0), Vec3(0, 0.001, 0));
   a.append(integrateAll(second, Vec3(0.01, 0, 0), Vec3(0, 0.001, 0)));
   const Preintegration whole = integrateAll(m, Vec3(0.01, 0, 0), Vec3(0, 0.001, 0));
@@ -116,7 +119,8 @@ TEST(SlidingWindowPreintegration, CovarianceMatchesMonteCarlo) {
                 s.accel + ba + noise.accel_noise_density / std::sqrt(dt) * g3(), 0.0);
     }
     Eigen::Matrix<double, 9, 1> e;
-    e << p.p_w - nominal.alpha(), logSO3(nominal.gamma().toRotationMatrix().transpose() * p.q_w_i.toRotationMatrix()),
+    e << p.p_w - nominal.alpha(),
+        logSO3(nominal.gamma().toRotationMatrix().transpose() * p.q_w_i.toRotationMatrix()),
         p.v_w - nominal.beta();
     C += e * e.transpose() / runs;
   }

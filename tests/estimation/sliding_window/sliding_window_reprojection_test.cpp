@@ -13,7 +13,8 @@ TEST(SlidingWindowReprojection, AnalyticJacobiansMatchNumeric) {
   R_i_c << 0, 0, 1, -1, 0, 0, 0, -1, 0;
   const SE3 T_i_cl = makeSE3(R_i_c, Vec3(0.1, 0.05, 0.2));
   const SE3 T_i_cr = T_i_cl * makeSE3(Mat3::Identity(), Vec3(0.11, 0, 0));
-  const Quat qi(rotationFromRollPitchYaw(0.02, -0.01, 0.3)), qj(rotationFromRollPitchYaw(-0.01, 0.03, 0.5));
+  const Quat qi(rotationFromRollPitchYaw(0.02, -0.01, 0.3)),
+      qj(rotationFromRollPitchYaw(-0.01, 0.03, 0.5));
   double pose_i[7] = {1.0, 2.0, 0.3, qi.x(), qi.y(), qi.z(), qi.w()};
   double pose_j[7] = {1.4, 2.3, 0.31, qj.x(), qj.y(), qj.z(), qj.w()};
   double rho = 0.2;
@@ -40,12 +41,15 @@ TEST(SlidingWindowReprojection, AnalyticJacobiansMatchNumeric) {
       posePlus(pose, delta, plus);
       delta[c] = -h;
       posePlus(pose, delta, minus);
-      const Eigen::Vector2d numeric = k == 0 ? (residualAt(plus, pose_j, rho) - residualAt(minus, pose_j, rho)) / (2 * h)
-                                             : (residualAt(pose_i, plus, rho) - residualAt(pose_i, minus, rho)) / (2 * h);
-      EXPECT_LT((numeric - analytic.col(c)).norm(), 1e-5 * (1.0 + numeric.norm())) << "pose " << k << " tangent " << c;
+      const Eigen::Vector2d numeric =
+          k == 0 ? (residualAt(plus, pose_j, rho) - residualAt(minus, pose_j, rho)) / (2 * h)
+                 : (residualAt(pose_i, plus, rho) - residualAt(pose_i, minus, rho)) / (2 * h);
+      EXPECT_LT((numeric - analytic.col(c)).norm(), 1e-5 * (1.0 + numeric.norm()))
+          << "pose " << k << " tangent " << c;
     }
   }
-  const Eigen::Vector2d numeric_rho = (residualAt(pose_i, pose_j, rho + h) - residualAt(pose_i, pose_j, rho - h)) / (2 * h);
+  const Eigen::Vector2d numeric_rho =
+      (residualAt(pose_i, pose_j, rho + h) - residualAt(pose_i, pose_j, rho - h)) / (2 * h);
   EXPECT_LT((numeric_rho - Jr).norm(), 1e-5 * (1.0 + numeric_rho.norm()));
 }
 

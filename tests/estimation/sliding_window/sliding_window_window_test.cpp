@@ -14,8 +14,8 @@ namespace {
 
 constexpr double kGravity = 9.81;
 constexpr double kFocal = 360.0;
-constexpr TimeNs kImuStep = 5'000'000;     // 200 Hz
-constexpr TimeNs kFrameStep = 100'000'000; // 10 Hz
+constexpr TimeNs kImuStep = 5'000'000;      // 200 Hz
+constexpr TimeNs kFrameStep = 100'000'000;  // 10 Hz
 
 /// A ground robot's motion: forward at ~0.6 m/s with a weave, the IMU at 0.3 m height.
 dynamics::FrameState motion(TimeNs t_ns) {
@@ -39,7 +39,8 @@ struct Scene {
   std::vector<Vec3> landmarks;
   explicit Scene(Rng& rng) {
     for (int i = 0; i < 600; ++i) {
-      landmarks.emplace_back(rng.uniform(-2.0, 20.0), rng.uniform(-8.0, 8.0), rng.uniform(-1.0, 3.0));
+      landmarks.emplace_back(rng.uniform(-2.0, 20.0), rng.uniform(-8.0, 8.0),
+                             rng.uniform(-1.0, 3.0));
     }
   }
   std::vector<WindowObservation> observe(const SE3& T_w_i, Rng& rng) const {
@@ -90,7 +91,8 @@ Tracked track(const Vec3& gyro_bias, const std::string& linear_solver, TimeNs en
     }
     window.beginFrame(t);
     out.est = window.optimize(scene.observe(makeSE3(truthAt(t).q_w_i, truthAt(t).p_w), rng));
-    if (window.stats().frames == params.window_size + 1) (window.stats().keyframe ? out.keyframes : out.drops)++;
+    if (window.stats().frames == params.window_size + 1)
+      (window.stats().keyframe ? out.keyframes : out.drops)++;
     window.slide();
     if (t > 0) {
       EXPECT_GT(window.stats().landmarks, 50) << "t " << toSeconds(t);

@@ -30,7 +30,8 @@ inline float sampleBilinear(const cv::Mat& img, float x, float y) {
   const float ax = x - static_cast<float>(ix), ay = y - static_cast<float>(iy);
   const std::uint8_t* p = img.ptr<std::uint8_t>(iy) + ix;
   const std::size_t stride = img.step[0];
-  return (1.0f - ay) * ((1.0f - ax) * p[0] + ax * p[1]) + ay * ((1.0f - ax) * p[stride] + ax * p[stride + 1]);
+  return (1.0f - ay) * ((1.0f - ax) * p[0] + ax * p[1]) +
+         ay * ((1.0f - ax) * p[stride] + ax * p[stride + 1]);
 }
 
 /// True when the square [x - r, x + r] x [y - r, y + r] leaves a one-pixel margin in `img`.

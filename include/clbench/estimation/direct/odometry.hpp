@@ -31,7 +31,7 @@ namespace clb::estimation::direct {
 struct TrackResult {
   bool tracking = false;  ///< false: lost (no pose), relocalizing or restarting
   SE3 T_w_c = SE3::Identity();
-  int features = 0;       ///< aligned features after the pose refinement
+  int features = 0;  ///< aligned features after the pose refinement
 };
 
 /// Sizes of the map, for logs and tests.
@@ -82,7 +82,8 @@ class DirectOdometry {
   };
 
   void startMap(const render::StereoImages& images, const SE3& T_w_c);
-  TrackResult lostFrame();  // books a lost frame; restarts the map when relocalization keeps failing
+  TrackResult
+  lostFrame();  // books a lost frame; restarts the map when relocalization keeps failing
   void alignFeatures(const SE3& T_w_c);
   void refinePose(const SE3& T_w_c_prior, SE3& T_w_c);
   void refineStructure(const SE3& T_w_c);

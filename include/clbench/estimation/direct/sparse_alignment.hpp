@@ -51,7 +51,7 @@ struct SparseAlignmentOptions {
   /// robust sigma of the photometric error; none when `has_prior` is false.
   bool has_prior = false;
   SE3 prior_T_cur_ref = SE3::Identity();
-  double prior_sigma_p = 0.01;  ///< m
+  double prior_sigma_p = 0.01;    ///< m
   double prior_sigma_q = 0.0035;  ///< rad
 };
 
@@ -63,13 +63,15 @@ class SparseAligner {
   explicit SparseAligner(const render::CameraParams& camera) : camera_(camera) {}
 
   /// Refines `T_cur_ref` (maps the reference camera frame to the current one).
-  AlignmentResult align(const Pyramid& ref, const Pyramid& cur, const std::vector<AlignmentPoint>& points,
+  AlignmentResult align(const Pyramid& ref, const Pyramid& cur,
+                        const std::vector<AlignmentPoint>& points,
                         const SparseAlignmentOptions& options, SE3& T_cur_ref);
 
  private:
   // one level: returns the patches used, or 0 when too few
-  int alignLevel(const cv::Mat& ref, const cv::Mat& cur, int level, const std::vector<AlignmentPoint>& points,
-                 const SparseAlignmentOptions& options, SE3& T_cur_ref, double& rms);
+  int alignLevel(const cv::Mat& ref, const cv::Mat& cur, int level,
+                 const std::vector<AlignmentPoint>& points, const SparseAlignmentOptions& options,
+                 SE3& T_cur_ref, double& rms);
 
   render::CameraParams camera_;
   std::vector<float> ref_values_;  // kPatch^2 per usable point

@@ -11,8 +11,8 @@
 namespace clb::estimation::direct {
 
 struct StereoOptions {
-  int cell_px = 24;              ///< px, grid cell at level 0
-  double min_corner_score = 1.0; ///< least min-eigenvalue score ((gray levels / px)^2)
+  int cell_px = 24;               ///< px, grid cell at level 0
+  double min_corner_score = 1.0;  ///< least min-eigenvalue score ((gray levels / px)^2)
   double min_zncc = 0.8;
   double min_disparity_px = 1.0;
   double max_disparity_px = 110.0;
@@ -32,16 +32,17 @@ class StereoDetector {
   /// Corners of `left1` (the left image at pyramid level 1) in cells not marked in
   /// `occupied` (row-major cells of `cell_px` at level 0), matched in the right image
   /// (`right0`, `right1`: levels 0 and 1). Deterministic.
-  std::vector<StereoFeature> detect(const cv::Mat& left0, const cv::Mat& left1, const cv::Mat& right0,
-                                    const cv::Mat& right1, const std::vector<bool>& occupied);
+  std::vector<StereoFeature> detect(const cv::Mat& left0, const cv::Mat& left1,
+                                    const cv::Mat& right0, const cv::Mat& right1,
+                                    const std::vector<bool>& occupied);
 
   int gridCols() const { return cols_; }
   int gridRows() const { return rows_; }
 
   /// The stereo depth of level-0 pixel (x, y), or -1: ZNCC along the row over the whole
   /// disparity range on level 1 (with a uniqueness test), refined on level 0 to sub-pixel.
-  double matchRow(const cv::Mat& left0, const cv::Mat& right0, const cv::Mat& left1, const cv::Mat& right1, int x,
-                  int y) const;
+  double matchRow(const cv::Mat& left0, const cv::Mat& right0, const cv::Mat& left1,
+                  const cv::Mat& right1, int x, int y) const;
 
  private:
   render::CameraParams camera_;

@@ -57,8 +57,8 @@ struct FeatureJacobian {
 /// through `camera` (rectified pinhole, no distortion), divided by `pixel_sigma_px`.
 /// `stereo`: adds the row of the right camera's u (the right camera is `baseline` along +x).
 /// Throws InvalidArgument if p_c.z() <= 0 or pixel_sigma_px <= 0.
-FeatureJacobian projectionJacobian(const Vec3& p_c, const render::CameraParams& camera, double pixel_sigma_px,
-                                   bool stereo);
+FeatureJacobian projectionJacobian(const Vec3& p_c, const render::CameraParams& camera,
+                                   double pixel_sigma_px, bool stereo);
 
 /// The chosen features.
 struct SelectionResult {
@@ -68,8 +68,8 @@ struct SelectionResult {
 
 /// logdet(prior + sum over `subset` of the candidates' informations). `prior` must be
 /// symmetric positive definite (CLB_CHECK).
-double logDetInformation(const std::vector<FeatureJacobian>& candidates, const std::vector<std::size_t>& subset,
-                         const Mat6& prior);
+double logDetInformation(const std::vector<FeatureJacobian>& candidates,
+                         const std::vector<std::size_t>& subset, const Mat6& prior);
 
 /// Selects min(budget, n) candidates maximising logDetInformation, greedily (every step
 /// adds the candidate of largest gain, ties to the lowest index; evaluated lazily: a gain
@@ -80,11 +80,11 @@ double logDetInformation(const std::vector<FeatureJacobian>& candidates, const s
 /// logdet(H + J^T J) - logdet(H) = logdet(I + (L^-1 J^T)^T (L^-1 J^T)).
 /// With budget >= n all candidates are returned in index order. `rng` may be null for
 /// kGreedy. `prior`: symmetric positive definite.
-SelectionResult selectGoodFeatures(const std::vector<FeatureJacobian>& candidates, const Mat6& prior,
-                                   const GoodFeatureParams& params, Rng* rng);
+SelectionResult selectGoodFeatures(const std::vector<FeatureJacobian>& candidates,
+                                   const Mat6& prior, const GoodFeatureParams& params, Rng* rng);
 
 /// The same with the isotropic prior params.prior_information * I.
-SelectionResult selectGoodFeatures(const std::vector<FeatureJacobian>& candidates, const GoodFeatureParams& params,
-                                   Rng* rng);
+SelectionResult selectGoodFeatures(const std::vector<FeatureJacobian>& candidates,
+                                   const GoodFeatureParams& params, Rng* rng);
 
 }  // namespace clb::estimation::gf

@@ -50,22 +50,22 @@ struct KltParams {
 
 /// One feature in one frame.
 struct FeatureObservation {
-  std::uint64_t id = 0;  ///< unique, increasing in order of creation; stable along a track
-  Vec2 left_px;          ///< px, position in the left image
-  Vec2 right_px;         ///< px, position in the right image; valid only if has_right
+  std::uint64_t id = 0;    ///< unique, increasing in order of creation; stable along a track
+  Vec2 left_px;            ///< px, position in the left image
+  Vec2 right_px;           ///< px, position in the right image; valid only if has_right
   bool has_right = false;  ///< a stereo match passed the checks
-  int track_length = 1;  ///< frames this feature has been seen in, this one included
+  int track_length = 1;    ///< frames this feature has been seen in, this one included
 };
 
 /// Counters of one call of track().
 struct TrackStats {
-  int tracked = 0;          ///< features carried over from the previous frame
-  int lost = 0;             ///< Lucas-Kanade failed, failed forward-backward or its window
-                            ///< left the image
-  int rejected_ransac = 0;  ///< tracked but outliers of the frame-to-frame RANSAC
-  int merged = 0;           ///< tracked but closer than min_distance_px to a longer track
-  int added = 0;            ///< new features detected in this frame
-  int stereo_matched = 0;   ///< features of this frame with a stereo match
+  int tracked = 0;             ///< features carried over from the previous frame
+  int lost = 0;                ///< Lucas-Kanade failed, failed forward-backward or its window
+                               ///< left the image
+  int rejected_ransac = 0;     ///< tracked but outliers of the frame-to-frame RANSAC
+  int merged = 0;              ///< tracked but closer than min_distance_px to a longer track
+  int added = 0;               ///< new features detected in this frame
+  int stereo_matched = 0;      ///< features of this frame with a stereo match
   bool rotation_only = false;  ///< the frame pair had too little parallax for the epipolar test
 };
 
@@ -81,7 +81,8 @@ class StereoKltTracker {
  public:
   /// `rng` drives the RANSAC hypotheses (pass a named stream of the episode's seed).
   /// Throws InvalidArgument if the window is not odd and at least 5.
-  StereoKltTracker(const KltParams& params, const render::CameraParams& camera, Rng rng = Rng(0x6b6c74));
+  StereoKltTracker(const KltParams& params, const render::CameraParams& camera,
+                   Rng rng = Rng(0x6b6c74));
   ~StereoKltTracker();
   StereoKltTracker(StereoKltTracker&&) noexcept;
   StereoKltTracker& operator=(StereoKltTracker&&) noexcept;
@@ -93,7 +94,8 @@ class StereoKltTracker {
   /// integrated gyro; it predicts where each feature moves and fixes the rotation of the
   /// RANSAC. nullptr: no prediction (features start where they were) and
   /// fundamental-matrix RANSAC instead. Precondition: both images of the camera's size.
-  TrackedFrame track(const render::Image8& left, const render::Image8& right, const Mat3* R_cprev_ccur);
+  TrackedFrame track(const render::Image8& left, const render::Image8& right,
+                     const Mat3* R_cprev_ccur);
 
   /// Forgets all features (the next frame starts new tracks; ids keep increasing).
   void reset();
@@ -107,16 +109,16 @@ class StereoKltTracker {
  private:
   struct Track {
     std::uint64_t id;
-    Vec2 left;       // px
-    Vec2 right;      // px; the initial guess of the next stereo match while !has_right
+    Vec2 left;   // px
+    Vec2 right;  // px; the initial guess of the next stereo match while !has_right
     bool has_right;
     int length;
   };
   struct Frame;  // the images' pyramids and buffers (OpenCV types stay out of this header)
 
   void trackFromPrevious(const Frame& frame, const Mat3* R_cprev_ccur, TrackStats& stats);
-  std::vector<char> ransacInliers(const std::vector<Vec2>& prev, const std::vector<Vec2>& cur, const Mat3* R_cprev_ccur,
-                                  bool& rotation_only);
+  std::vector<char> ransacInliers(const std::vector<Vec2>& prev, const std::vector<Vec2>& cur,
+                                  const Mat3* R_cprev_ccur, bool& rotation_only);
   void mergeClose(TrackStats& stats);
   void detect(Frame& frame, TrackStats& stats);
   void matchStereo(const Frame& frame);
@@ -127,7 +129,7 @@ class StereoKltTracker {
   KltParams params_;
   render::CameraParams camera_;
   Rng rng_;
-  std::vector<Track> tracks_;     // the current frame's features, increasing id
+  std::vector<Track> tracks_;      // the current frame's features, increasing id
   std::unique_ptr<Frame> frames_;  // this and the previous frame; null before the first
   std::uint64_t next_id_ = 0;
 };

@@ -54,12 +54,12 @@ struct FeatureMeasurement {
 
 /// What one frame's update did.
 struct UpdateStats {
-  int features = 0;             ///< features observed in the frame (with a stereo match: `stereo`)
+  int features = 0;  ///< features observed in the frame (with a stereo match: `stereo`)
   int stereo = 0;
-  int tracks_used = 0;          ///< tracks whose constraints were applied
+  int tracks_used = 0;  ///< tracks whose constraints were applied
   int rejected_triangulation = 0;
-  int rejected_gating = 0;      ///< failed the chi-square test
-  int rows = 0;                 ///< stacked residual rows before compression
+  int rejected_gating = 0;  ///< failed the chi-square test
+  int rows = 0;             ///< stacked residual rows before compression
 };
 
 class MsckfFilter {

@@ -56,8 +56,8 @@ void observationJacobians(const ClonePose& pose, const StereoRig& rig, const Vec
 /// Limits of a triangulation.
 struct TriangulationLimits {
   int iterations = 10;
-  double min_depth = 0.2;          ///< m, in every observing camera
-  double max_depth = 40.0;         ///< m, in the anchor (first) camera
+  double min_depth = 0.2;            ///< m, in every observing camera
+  double max_depth = 40.0;           ///< m, in the anchor (first) camera
   double max_rms_normalized = 0.01;  ///< RMS reprojection error, normalized units
 };
 

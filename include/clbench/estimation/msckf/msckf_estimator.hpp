@@ -28,7 +28,8 @@ namespace clb::estimation::msckf {
 
 /// Tracks features in one frame: normalized coordinates with stable ids. `R_cprev_ccur` is
 /// the predicted rotation of the left camera since the previous frame (from the gyro).
-using FrontEnd = std::function<std::vector<FeatureMeasurement>(const StereoFrame& frame, const Mat3& R_cprev_ccur)>;
+using FrontEnd = std::function<std::vector<FeatureMeasurement>(const StereoFrame& frame,
+                                                               const Mat3& R_cprev_ccur)>;
 
 class MsckfEstimator final : public Estimator {
  public:

@@ -31,7 +31,8 @@ struct ImageObservation {
   Vec2 uv = Vec2::Zero();  ///< px
   double u_right = -1.0;   ///< px; < 0: no stereo match
   double info = 1.0;       ///< 1/px^2, of u and v
-  double disparity_info = 0.0;  ///< 1/px^2, of the disparity u - u_right; 0: u_right is a pixel with `info`
+  double disparity_info =
+      0.0;  ///< 1/px^2, of the disparity u - u_right; 0: u_right is a pixel with `info`
   bool stereo() const { return u_right >= 0.0; }
 };
 
@@ -51,9 +52,9 @@ double reprojectionChi2(const render::CameraParams& camera, const SE3& T_c_w, co
 /// axis): the IMU-propagated heading, whose gyro integrates a turn far more exactly than a
 /// thin view of points measures it.
 struct TiltPrior {
-  Vec3 up_c = Vec3::Zero();  ///< unit; zero: no prior
-  double sigma_rad = 0.0;    ///< rad; <= 0: no prior
-  Vec3 x_c = Vec3::Zero();   ///< unit, the world's x axis in the camera frame
+  Vec3 up_c = Vec3::Zero();        ///< unit; zero: no prior
+  double sigma_rad = 0.0;          ///< rad; <= 0: no prior
+  Vec3 x_c = Vec3::Zero();         ///< unit, the world's x axis in the camera frame
   double heading_sigma_rad = 0.0;  ///< rad; <= 0: no heading prior
   /// x_c is of a world-fixed reference (the gyro alone, HeadingReference): a loop's or
   /// merge's correction of the map leaves it, as it corrects the map, not the reference
@@ -87,8 +88,9 @@ struct PoseOnlyResult {
 /// of the next (and may come back); the robust loss is dropped in the last rounds as in the
 /// published design. An active `options.tilt` adds its residuals to every round.
 /// Precondition: p_w.size() == obs.size().
-PoseOnlyResult optimizePose(const render::CameraParams& camera, const SE3& T_c_w0, const std::vector<Vec3>& p_w,
-                            const std::vector<ImageObservation>& obs, const PoseOnlyOptions& options = {});
+PoseOnlyResult optimizePose(const render::CameraParams& camera, const SE3& T_c_w0,
+                            const std::vector<Vec3>& p_w, const std::vector<ImageObservation>& obs,
+                            const PoseOnlyOptions& options = {});
 
 /// A bundle adjustment problem: poses (some fixed), points, observations between them.
 struct BundleProblem {

@@ -37,7 +37,8 @@ struct OrbStereoParams {
 /// frame odometry) join the projection search (OrbParams::temporary_points).
 enum class TemporaryPoints {
   kAlways,    ///< candidates like the map points
-  kFallback,  ///< matched after all map points: under a matching budget, only where the map cannot fill it
+  kFallback,  ///< matched after all map points: under a matching budget, only where the map cannot
+              ///< fill it
   kOff,       ///< never
 };
 

@@ -35,29 +35,32 @@ int hamming(const Descriptor& a, const Descriptor& b);
 /// with the nearest descriptor (Hamming distance at most 50). Infinite when fewer than
 /// half of b's keypoints (or fewer than 10) find one: too much changed to tell.
 double medianKeypointMotion(const std::vector<cv::KeyPoint>& a, const std::vector<Descriptor>& da,
-                            const std::vector<cv::KeyPoint>& b, const std::vector<Descriptor>& db, double radius_px);
+                            const std::vector<cv::KeyPoint>& b, const std::vector<Descriptor>& db,
+                            double radius_px);
 
 struct MapPoint {
-  Vec3 p_w = Vec3::Zero();       ///< m, world
-  Descriptor descriptor{};       ///< the observation descriptor nearest all others
-  Vec3 normal = Vec3::UnitZ();   ///< mean unit viewing direction (camera to point), world
-  double max_distance = 0.0;     ///< m, scale-invariance range of the descriptor
-  double min_distance = 0.0;     ///< m
+  Vec3 p_w = Vec3::Zero();      ///< m, world
+  Descriptor descriptor{};      ///< the observation descriptor nearest all others
+  Vec3 normal = Vec3::UnitZ();  ///< mean unit viewing direction (camera to point), world
+  double max_distance = 0.0;    ///< m, scale-invariance range of the descriptor
+  double min_distance = 0.0;    ///< m
   std::vector<std::pair<int, int>> observations;  ///< (keyframe, keypoint)
   int first_keyframe = 0;
   int visible = 1;  ///< frames whose view it fell in
   int found = 1;    ///< frames it was matched in
   bool bad = false;
-  bool temporary = false;  ///< a last-frame stereo point, for one frame's tracking only
+  bool temporary = false;           ///< a last-frame stereo point, for one frame's tracking only
   std::int64_t local_stamp = -1;    ///< last local-map search it joined
   std::int64_t visible_stamp = -1;  ///< last frame it was counted visible
 };
 
 struct KeyFrame {
   std::int64_t frame = 0;
-  int map = 0;  ///< the map it belongs to: a new start begins a new one (the old ones are not tracked against until a loop candidate merges them)
+  int map = 0;  ///< the map it belongs to: a new start begins a new one (the old ones are not
+                ///< tracked against until a loop candidate merges them)
   SE3 T_c_w = SE3::Identity();
-  TiltPrior tilt;  ///< the IMU-propagated tilt at capture (local bundle adjustment keeps the map level with it)
+  TiltPrior tilt;  ///< the IMU-propagated tilt at capture (local bundle adjustment keeps the map
+                   ///< level with it)
   std::vector<cv::KeyPoint> keypoints;
   std::vector<Descriptor> descriptors;
   std::vector<float> right_x;  ///< px, < 0: no stereo match
@@ -78,15 +81,18 @@ enum class TrackState {
 struct TrackOutcome {
   TrackState state = TrackState::kInitializing;
   SE3 T_w_c = SE3::Identity();  ///< when tracked or relocalized
-  int inliers = 0;              ///< pose-only inliers (failed: of the last search's pose, which the quality test refused)
-  double offset_m = -1.0;       ///< m, the last search's pose from the prediction; < 0: no pose (too few matches or inliers)
-  bool keyframe = false;        ///< a keyframe was inserted
-  bool at_rest = false;         ///< failed, but the image stood still over the last rest_window_frames frames (rest_max_motion_px)
-  int keypoints = 0;            ///< left keypoints
-  int stereo = 0;               ///< keypoints with a stereo match (0 while lazy stereo skipped it)
-  int candidates = 0;           ///< local map points projected into the image (last search)
-  int matched = 0;              ///< of them matched to a keypoint (last search)
-  int temporary_matched = 0;    ///< of the matched, the last frame's temporary points (last search)
+  int inliers =
+      0;  ///< pose-only inliers (failed: of the last search's pose, which the quality test refused)
+  double offset_m = -1.0;  ///< m, the last search's pose from the prediction; < 0: no pose (too few
+                           ///< matches or inliers)
+  bool keyframe = false;   ///< a keyframe was inserted
+  bool at_rest = false;    ///< failed, but the image stood still over the last rest_window_frames
+                           ///< frames (rest_max_motion_px)
+  int keypoints = 0;       ///< left keypoints
+  int stereo = 0;          ///< keypoints with a stereo match (0 while lazy stereo skipped it)
+  int candidates = 0;      ///< local map points projected into the image (last search)
+  int matched = 0;         ///< of them matched to a keypoint (last search)
+  int temporary_matched = 0;  ///< of the matched, the last frame's temporary points (last search)
   /// a loop closure corrected the map after the pose was ready: the estimate's world
   /// frame moves, new T_w_c = world_correction * old (the outcome's T_w_c is in the old one)
   std::optional<SE3> world_correction;
@@ -115,7 +121,8 @@ struct Candidate {
   Vec2 uv = Vec2::Zero();   ///< px, predicted
   int level = 0;            ///< predicted pyramid level
 };
-using CandidateSelector = std::function<std::vector<int>(const std::vector<Candidate>& candidates, int budget)>;
+using CandidateSelector =
+    std::function<std::vector<int>(const std::vector<Candidate>& candidates, int budget)>;
 
 /// A heading that does not drift with the map: the camera's orientation from the gyro
 /// alone (FusedPoseEstimator::gyroReference) and its std dev.
@@ -135,8 +142,9 @@ class OrbSlam {
   /// the outcome's pose is final (the map upkeep follows).
   /// With `heading` (the gyro's), the frame's heading prior is its camera orientation, with
   /// its std dev added to heading_prior_sigma_deg; without, the frame has no heading prior.
-  TrackOutcome process(const render::StereoImages& images, std::int64_t frame, const SE3& T_w_c_predicted,
-                       const std::optional<HeadingReference>& heading, const std::function<void()>& ready);
+  TrackOutcome process(const render::StereoImages& images, std::int64_t frame,
+                       const SE3& T_w_c_predicted, const std::optional<HeadingReference>& heading,
+                       const std::function<void()>& ready);
 
   const std::vector<KeyFrame>& keyframes() const { return keyframes_; }
   const std::vector<MapPoint>& points() const { return points_; }
@@ -149,14 +157,18 @@ class OrbSlam {
   void addTemporaryPoints();
   void dropTemporaryPoints(Frame& frame);
   void rememberLastFrame(const Frame& frame, bool keyframe);
-  bool trackLocalMap(Frame& frame, const SE3& T_c_w_predicted, double radius_px, std::int64_t stamp);
-  int last_candidates_ = 0, last_matched_ = 0, last_temporary_matched_ = 0, last_inliers_ = 0;  ///< of the last trackLocalMap call (diagnostics)
+  bool trackLocalMap(Frame& frame, const SE3& T_c_w_predicted, double radius_px,
+                     std::int64_t stamp);
+  int last_candidates_ = 0, last_matched_ = 0, last_temporary_matched_ = 0,
+      last_inliers_ = 0;  ///< of the last trackLocalMap call (diagnostics)
   bool relocalize(Frame& frame, const SE3& T_c_w_predicted, std::int64_t stamp);
   /// m: how far from the prediction a relocalized pose may be at frame `stamp`
   double relocalizationBoundM(std::int64_t stamp) const;
   std::vector<int> localKeyframes(const SE3& T_w_c_predicted) const;
-  std::vector<int> pointsOf(const std::vector<int>& keyframes) const;  ///< their map points, each once, in order
-  std::vector<std::pair<int, int>> covisible(int keyframe) const;  ///< (keyframe, shared points), most first
+  std::vector<int> pointsOf(
+      const std::vector<int>& keyframes) const;  ///< their map points, each once, in order
+  std::vector<std::pair<int, int>> covisible(
+      int keyframe) const;  ///< (keyframe, shared points), most first
   bool needKeyframe(const Frame& frame) const;
   void insertKeyframe(const Frame& frame, std::int64_t index, bool adjust = true);
   void updatePointDescriptor(MapPoint& p) const;
@@ -182,9 +194,10 @@ class OrbSlam {
     int inliers = 0;
   };
   PointAlignment alignToPoints(const std::vector<cv::KeyPoint>& keypoints,
-                                              const std::vector<Descriptor>& descriptors, const std::vector<float>& depth,
-                                              const std::vector<float>& right_x, const std::vector<int>& points,
-                                              const TiltPrior& tilt, const SE3& T_c_w0, int min_inliers, double radius_px);
+                               const std::vector<Descriptor>& descriptors,
+                               const std::vector<float>& depth, const std::vector<float>& right_x,
+                               const std::vector<int>& points, const TiltPrior& tilt,
+                               const SE3& T_c_w0, int min_inliers, double radius_px);
   /// Loop closure after keyframe `keyframe` was inserted: the correction new = T * old of
   /// the world frame, or nullopt when no loop was closed.
   std::optional<SE3> closeLoop(int keyframe);
@@ -219,17 +232,19 @@ class OrbSlam {
     Vec3 normal;
   };
   std::vector<LastStereoPoint> last_stereo_;
-  std::size_t temp_begin_ = 0;  ///< points_ from here on are temporary (this frame's tracking)
+  std::size_t temp_begin_ = 0;    ///< points_ from here on are temporary (this frame's tracking)
   std::int64_t local_calls_ = 0;  ///< local-map searches so far
   int frames_since_keyframe_ = 0;
   struct RecentFrame {
     std::vector<cv::KeyPoint> keypoints;
     std::vector<Descriptor> descriptors;
   };
-  std::deque<RecentFrame> recent_;  ///< the last rest_window_frames frames' keypoints, oldest first (the rest test)
+  std::deque<RecentFrame>
+      recent_;  ///< the last rest_window_frames frames' keypoints, oldest first (the rest test)
   int failures_ = 0;  ///< failed frames in a row
-  std::int64_t last_tracked_frame_ = -1;  ///< index of the last tracked or relocalized frame (the relocalization bound)
-  int map_ = 0;       ///< the current map (KeyFrame::map)
+  std::int64_t last_tracked_frame_ =
+      -1;        ///< index of the last tracked or relocalized frame (the relocalization bound)
+  int map_ = 0;  ///< the current map (KeyFrame::map)
   StageTimes times_;
 };
 

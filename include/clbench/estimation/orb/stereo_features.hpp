@@ -46,12 +46,15 @@ class OrbStereoExtractor {
   /// Matches the left features of `f` along the rows of `right` (each left patch searched
   /// over the disparity range), filling right_x, depth and matched. `left` must be the
   /// image `f` was detected on.
-  void matchStereo(StereoFeatures& f, const render::Image8& left, const render::Image8& right) const;
+  void matchStereo(StereoFeatures& f, const render::Image8& left,
+                   const render::Image8& right) const;
 
  private:
   std::vector<cv::KeyPoint> detect(const cv::Mat& image, cv::Mat& descriptors) const;
-  cv::Mat prepared(const render::Image8& image) const;  ///< the image as stereo matching sees it (blurred)
-  cv::Mat detectionImage(const render::Image8& image) const;  ///< as corners and descriptors see it (blurred, equalized)
+  cv::Mat prepared(
+      const render::Image8& image) const;  ///< the image as stereo matching sees it (blurred)
+  cv::Mat detectionImage(const render::Image8& image)
+      const;  ///< as corners and descriptors see it (blurred, equalized)
   OrbStereoParams params_;
   render::CameraParams camera_;
 };

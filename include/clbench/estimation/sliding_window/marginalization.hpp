@@ -26,8 +26,8 @@ struct LinearPrior {
 /// entry. Eigenvalues below `eps` (relative to the largest) are treated as zero (the
 /// prior then has fewer rows than `kept`). Preconditions: H symmetric positive
 /// semi-definite, 0 < kept <= H.rows() - diagonal.
-LinearPrior marginalize(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, int kept, int diagonal = 0,
-                        double eps = 1e-10);
+LinearPrior marginalize(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, int kept,
+                        int diagonal = 0, double eps = 1e-10);
 
 // ------------------------------------------------------------ parameter blocks
 // A pose block is 7 doubles (p_w xyz, q_w_i xyzw: Eigen's coefficient order) on
@@ -59,7 +59,7 @@ Eigen::VectorXd tangentDifference(const PriorBlock& b, const double* x);
 /// Evaluates the prior r = r0 + J (x - x0) at `parameters` (one pointer per block) into
 /// `residuals` (prior.r0.size()); `jacobians` as Ceres has them: null, or per block null
 /// or a row-major rows x ambient array, filled analytically.
-void evaluatePrior(const std::vector<PriorBlock>& blocks, const LinearPrior& prior, double const* const* parameters,
-                   double* residuals, double** jacobians);
+void evaluatePrior(const std::vector<PriorBlock>& blocks, const LinearPrior& prior,
+                   double const* const* parameters, double* residuals, double** jacobians);
 
 }  // namespace clb::estimation::sliding_window

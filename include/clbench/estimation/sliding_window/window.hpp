@@ -57,11 +57,11 @@ struct WindowObservation {
 
 /// Counters of the last frame.
 struct WindowStats {
-  int frames = 0;           ///< frames in the window
-  int landmarks = 0;        ///< tracks in the optimization
-  int iterations = 0;       ///< Ceres iterations
-  bool keyframe = false;    ///< the second-newest frame was kept (oldest marginalized)
-  int outliers = 0;         ///< tracks dropped after the solve
+  int frames = 0;         ///< frames in the window
+  int landmarks = 0;      ///< tracks in the optimization
+  int iterations = 0;     ///< Ceres iterations
+  bool keyframe = false;  ///< the second-newest frame was kept (oldest marginalized)
+  int outliers = 0;       ///< tracks dropped after the solve
 };
 
 class SlidingWindow {
