@@ -14,6 +14,7 @@ PACKAGES=(
   libode-dev
   libceres-dev libsuitesparse-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  clang-format-14
   libyaml-cpp-dev
   libcli11-dev
   libsqlite3-dev

@@ -66,3 +66,7 @@ add_test(NAME sweep.slurm_cluster
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep/slurm_cluster_test.sh
           $<TARGET_FILE:clbench_cli> ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/slurm-test)
 set_tests_properties(sweep.slurm_cluster PROPERTIES LABELS slurm TIMEOUT 900)
+
+# The layout of the C++ files: every one as .clang-format says (scripts/check-format.sh).
+add_test(NAME style.clang_format COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check-format.sh)
+set_tests_properties(style.clang_format PROPERTIES LABELS unit TIMEOUT 300)
