@@ -12,7 +12,7 @@
 
 #include "clbench/control/desired_trajectory.hpp"
 #include "clbench/dynamics/robot_dynamics.hpp"
-#include "clbench/estimation/baselines.hpp"
+#include "clbench/estimation/fused_pose_estimator.hpp"
 #include "clbench/estimation/klt/stereo_tracker.hpp"
 #include "clbench/render/renderer.hpp"
 #include "clbench/sim/episode.hpp"

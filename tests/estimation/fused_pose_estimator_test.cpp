@@ -2,7 +2,7 @@
 // predicted at once, applied to the filter on delivery.
 #include <gtest/gtest.h>
 
-#include "clbench/estimation/baselines.hpp"
+#include "clbench/estimation/fused_pose_estimator.hpp"
 #include "clbench/estimation/estimator_params.hpp"
 
 namespace clb::estimation {

@@ -9,7 +9,7 @@
 
 #include <clbench/config/config.hpp>
 #include <clbench/core/random.hpp>
-#include <clbench/estimation/baselines.hpp>
+#include <clbench/estimation/fused_pose_estimator.hpp>
 #include <clbench/sim/episode.hpp>
 #include <clbench/sim/run_directory.hpp>
 
@@ -20,6 +20,9 @@ class JitteryTruth final : public clb::estimation::FusedPoseEstimator {
   explicit JitteryTruth(const clb::estimation::EstimatorContext& context)
       : FusedPoseEstimator(context), rng_(context.streams.stream("estimator.jittery_truth")) {}
   bool usesImages() const override { return false; }
+  /// It reads the frame's true pose, so it says so: a recording without ground truth
+  /// refuses it, as it refuses the truth baselines.
+  bool usesTruth() const override { return true; }
 
  protected:
   std::optional<clb::SE3> measure(const clb::estimation::StereoFrame& frame,

@@ -1,7 +1,7 @@
 #include "clbench/estimation/direct/direct_estimator.hpp"
 
 #include "clbench/core/error.hpp"
-#include "clbench/estimation/baselines.hpp"
+#include "clbench/estimation/fused_pose_estimator.hpp"
 #include "clbench/estimation/direct/odometry.hpp"
 
 namespace clb::estimation::direct {

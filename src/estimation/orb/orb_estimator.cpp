@@ -7,7 +7,7 @@
 #include <memory>
 
 #include "clbench/core/log.hpp"
-#include "clbench/estimation/baselines.hpp"
+#include "clbench/estimation/fused_pose_estimator.hpp"
 #include "clbench/estimation/orb/orb_slam.hpp"
 
 namespace clb::estimation::orb {

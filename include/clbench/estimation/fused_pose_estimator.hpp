@@ -1,0 +1,69 @@
+#pragma once
+/// \file FusedPoseEstimator: the adapter every loosely coupled estimator is built on. A
+/// subclass computes the base_link pose of a frame in `measure`; the adapter fuses those
+/// poses with the IMU in the fusion filter (fusion_filter.hpp) and answers `estimate`
+/// from the filter, so a new design needs only its visual pipeline
+/// (docs/examples/custom_estimator is one).
+#include <deque>
+#include <optional>
+
+#include "clbench/estimation/estimator.hpp"
+#include "clbench/estimation/fusion_filter.hpp"
+#include "clbench/estimation/gyro_attitude.hpp"
+
+namespace clb::estimation {
+
+/// A loosely coupled estimator: poses from the slow path fused with the IMU. The fusion
+/// filter runs in the IMU frame; poses in and out are of base_link. Subclasses compute
+/// the pose of a frame in `measure`.
+class FusedPoseEstimator : public Estimator {
+ public:
+  /// `gyro_reference`: also integrate the gyro alone for gyroReference() (else it gives
+  /// nothing and costs nothing per IMU sample).
+  explicit FusedPoseEstimator(const EstimatorContext& context, bool gyro_reference = false);
+  void initialize(const InitialState& s) override;
+  void addImu(const sensors::ImuSample& m) override;
+  VisualResult processFrame(const StereoFrame& f, ReadyMark& mark) override;
+  void deliver(const VisualResult& r) override;
+  std::optional<Estimate> estimate(TimeNs t_ns) const override;
+  EstimatorStatus status() const override { return status_; }
+
+ protected:
+  /// The base_link pose measured from frame `f`, or nullopt when there is none. An
+  /// estimator that does work after its pose is final calls `mark.ready()` once it is.
+  virtual std::optional<SE3> measure(const StereoFrame& f, ReadyMark& mark) = 0;
+  /// The filter's base_link pose at `t_ns` from the IMU and the poses delivered so far
+  /// (during `measure`: the IMU up to the call's start), a motion prediction for frame k.
+  SE3 predictedPose(TimeNs t_ns) const;
+  /// Sets the status this frame's result carries (tracking unless called during `measure`);
+  /// the estimator's status() takes it on delivery.
+  void reportStatus(EstimatorStatus s) { measured_status_ = s; }
+  /// Marks this frame as showing the body at rest: on delivery the filter gets a
+  /// zero-velocity measurement at the capture stamp (with or without a pose).
+  void reportAtRest() { measured_at_rest_ = true; }
+  /// Says that this frame's processing moved the estimate's world frame, new =
+  /// T_new_old * old (a loop closure corrected the map): on delivery the filter's state
+  /// moves with it, and until then predictedPose() applies it already.
+  void reportWorldCorrection(const SE3& T_new_old) { measured_correction_ = T_new_old; }
+  /// base_link's orientation at `t_ns` from the gyro alone since the start, and its std dev
+  /// (rad): a heading that does not drift with the map or move with world corrections.
+  /// Nothing unless constructed with `gyro_reference`.
+  struct GyroReference {
+    Mat3 R_w_b = Mat3::Identity();
+    double sigma_rad = 0.0;
+  };
+  std::optional<GyroReference> gyroReference(TimeNs t_ns) const;
+
+ private:
+  FusionFilter filter_;
+  std::optional<GyroAttitude> gyro_;  ///< with gyro_reference only
+  ImuNoise imu_noise_;
+  SE3 T_b_imu_;
+  EstimatorStatus status_ = EstimatorStatus::kInitializing;
+  EstimatorStatus measured_status_ = EstimatorStatus::kTracking;
+  bool measured_at_rest_ = false;
+  std::optional<SE3> measured_correction_;
+  std::deque<SE3> undelivered_corrections_;  ///< reported, not yet delivered, oldest first
+};
+
+}  // namespace clb::estimation
