@@ -41,12 +41,7 @@ void addRunCommand(CLI::App& dataset) {
   cmd->add_option("--experiment", a->experiment, "experiment the other settings come from")
       ->capture_default_str();
   cmd->add_option("--set", a->overrides, "override a field: a.b=value (repeatable)");
-  cmd->add_option("--out", a->out,
-                  "run directory to write: a new or empty folder, or an earlier run directory "
-                  "(replaced whole)")
-      ->required();
-  cmd->add_flag("--force", a->force,
-                "replace a non-empty --out folder that is not a run directory, as a whole");
+  addRunDirectoryOptions(*cmd, a->out, a->force);
   cmd->add_flag("--json", a->json, "print summary.json instead of the table");
   cmd->callback([a] {
     std::vector<std::string> overrides = a->overrides;

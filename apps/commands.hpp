@@ -1,6 +1,8 @@
 #pragma once
 // The CLI's subcommands. Each add*Commands registers its subcommands on the app; the
 // callbacks call the library and throw clb::Error (exit 1) or UsageError (exit 2).
+#include <string>
+
 #include <CLI/CLI.hpp>
 
 #include "clbench/core/error.hpp"
@@ -12,6 +14,17 @@ class UsageError : public Error {
  public:
   using Error::Error;
 };
+
+/// `--out` (required) and `--force` of a command that writes a run directory
+/// (sim::openRunDirectory).
+inline void addRunDirectoryOptions(CLI::App& cmd, std::string& out, bool& force) {
+  cmd.add_option("--out", out,
+                 "run directory to write: a new or empty folder, or an earlier run directory "
+                 "(replaced whole)")
+      ->required();
+  cmd.add_flag("--force", force,
+               "replace a non-empty --out folder that is not a run directory, as a whole");
+}
 
 void addConfigCommands(CLI::App& app);
 void addBenchCommands(CLI::App& app);

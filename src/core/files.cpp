@@ -6,6 +6,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <cstring>
@@ -17,50 +18,42 @@
 namespace clb {
 namespace fs = std::filesystem;
 
-namespace {
-
-/// The folders above `path` that do not exist yet, outermost first.
-std::vector<fs::path> missingParents(const fs::path& path) {
-  std::vector<fs::path> missing;
+CreatedParents::CreatedParents(const fs::path& path) {
   std::error_code ec;
   for (fs::path p = path.parent_path(); !p.empty() && !fs::exists(p, ec); p = p.parent_path()) {
-    missing.insert(missing.begin(), p);
+    folders_.insert(folders_.begin(), p);
     if (!p.has_relative_path()) break;
   }
-  return missing;
 }
 
-/// Removes the folders that missingParents() named and that were created, innermost first,
-/// as long as they are empty.
-void removeCreatedParents(const std::vector<fs::path>& created) noexcept {
+void CreatedParents::create() {
   std::error_code ec;
-  for (auto it = created.rbegin(); it != created.rend(); ++it) {
-    if (!fs::remove(*it, ec)) break;
+  for (; created_ < folders_.size(); ++created_) {
+    const fs::path& p = folders_[created_];
+    if (!fs::create_directory(p, ec) && ec) {
+      throw FileError(p.string(), "cannot create folder: " + ec.message());
+    }
   }
 }
 
-}  // namespace
+CreatedParents::~CreatedParents() {
+  std::error_code ec;
+  for (std::size_t i = std::min(created_, folders_.size()); i-- > 0;) {
+    if (!fs::remove(folders_[i], ec)) break;  // only while empty
+  }
+}
 
 void writeFileAtomic(const fs::path& path, std::string_view content) {
   if (!path.has_filename() || path.filename() == "." || path.filename() == "..") {
     throw FileError(path.string(), "names a folder, not a file");
   }
-  std::error_code ec;
-  // the parents created here are removed again if the write fails
-  const std::vector<fs::path> created = missingParents(path);
-  auto fail = [&](const std::string& where, const std::string& message) {
-    removeCreatedParents(created);
-    throw FileError(where, message);
-  };
-  for (const fs::path& p : created) {
-    if (!fs::create_directory(p, ec) && ec)
-      fail(p.string(), "cannot create folder: " + ec.message());
-  }
+  CreatedParents parents(path);  // removed again if the write fails
+  parents.create();
   static std::atomic<unsigned> counter{0};
   const fs::path tmp =
       path.string() + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++);
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
-  if (fd < 0) fail(path.string(), std::string("cannot write: ") + std::strerror(errno));
+  if (fd < 0) throw FileError(path.string(), std::string("cannot write: ") + std::strerror(errno));
   std::size_t done = 0;
   while (done < content.size()) {
     const ssize_t n = ::write(fd, content.data() + done, content.size() - done);
@@ -69,20 +62,21 @@ void writeFileAtomic(const fs::path& path, std::string_view content) {
       const int err = errno;
       ::close(fd);
       ::unlink(tmp.c_str());
-      fail(path.string(), std::string("cannot write: ") + std::strerror(err));
+      throw FileError(path.string(), std::string("cannot write: ") + std::strerror(err));
     }
     done += static_cast<std::size_t>(n);
   }
   if (::fsync(fd) != 0 || ::close(fd) != 0) {
     const int err = errno;
     ::unlink(tmp.c_str());
-    fail(path.string(), std::string("cannot flush: ") + std::strerror(err));
+    throw FileError(path.string(), std::string("cannot flush: ") + std::strerror(err));
   }
   if (::rename(tmp.c_str(), path.c_str()) != 0) {
     const int err = errno;
     ::unlink(tmp.c_str());
-    fail(path.string(), std::string("cannot rename into place: ") + std::strerror(err));
+    throw FileError(path.string(), std::string("cannot rename into place: ") + std::strerror(err));
   }
+  parents.keep();
 }
 
 std::string readFile(const fs::path& path) {
@@ -143,6 +137,16 @@ FileLock::FileLock(fs::path lock_file, const std::string& what) : path_(std::mov
   throw FileError(path_.string(), "cannot lock: the lock file keeps being replaced");
 }
 
+bool FileLock::isHeld(const fs::path& lock_file) {
+  const int fd = ::open(lock_file.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return false;  // a holder that ended removed it
+  // a shared lock is refused while a holder has its exclusive one (also over NFS, where
+  // Linux maps flock to byte-range locks); taken, it is released at once by close
+  const bool held = ::flock(fd, LOCK_SH | LOCK_NB) != 0 && errno == EWOULDBLOCK;
+  ::close(fd);
+  return held;
+}
+
 FileLock::FileLock(FileLock&& other) noexcept : path_(std::move(other.path_)), fd_(other.fd_) {
   other.fd_ = -1;
 }
@@ -184,7 +188,7 @@ void removeStaleStaging(const fs::path& target) {
 
 OutputDirectory::OutputDirectory(const fs::path& target, std::string what, Recognizer replaceable,
                                  bool force)
-    : target_(normalizedOutputPath(target)), what_(std::move(what)) {
+    : target_(normalizedOutputPath(target)), what_(std::move(what)), parents_(target_) {
   const std::string name = target_.string();
   std::error_code ec;
   const fs::path cwd = fs::current_path(ec).lexically_normal();
@@ -200,12 +204,8 @@ OutputDirectory::OutputDirectory(const fs::path& target, std::string what, Recog
     if (!fs::is_directory(status))
       throw FileError(name, "exists and is not a directory; it is not replaced");
   }
-  created_parents_ = missingParents(target_);  // created now, removed again if the command fails
   try {
-    for (const fs::path& p : created_parents_) {
-      if (!fs::create_directory(p, ec) && ec)
-        throw FileError(p.string(), "cannot create folder: " + ec.message());
-    }
+    parents_.create();  // removed again if the command fails
     if (!fs::is_directory(target_.parent_path(), ec)) {
       throw FileError(target_.parent_path().string(), "is not a directory");
     }
@@ -214,8 +214,7 @@ OutputDirectory::OutputDirectory(const fs::path& target, std::string what, Recog
         !(replaceable && replaceable(target_))) {
       throw FileError(name, "is a non-empty directory that is not a " + what_ +
                                 " clbench wrote; it is not replaced (name a new folder, or pass "
-                                "--force to replace it "
-                                "as a whole)");
+                                "--force to replace it as a whole)");
     }
     removeStaleStaging(target_);
     staging_ = fs::path(name + ".partial." + std::to_string(::getpid()));
@@ -238,9 +237,7 @@ OutputDirectory::~OutputDirectory() {
 void OutputDirectory::cleanUp() noexcept {
   std::error_code ec;
   if (!staging_.empty()) fs::remove_all(staging_, ec);
-  lock_.clear();
-  removeCreatedParents(created_parents_);
-  created_parents_.clear();
+  lock_.clear();  // the parents, when empty, go with parents_
 }
 
 void OutputDirectory::commit() {
@@ -277,7 +274,7 @@ void OutputDirectory::commit() {
   committed_ = true;
   staging_.clear();
   lock_.clear();
-  created_parents_.clear();
+  parents_.keep();
 }
 
 }  // namespace clb

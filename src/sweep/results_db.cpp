@@ -1,12 +1,9 @@
 #include "clbench/sweep/results_db.hpp"
 
-#include <fcntl.h>
 #include <sqlite3.h>
-#include <sys/file.h>
 #include <unistd.h>
 
 #include <algorithm>
-#include <cerrno>
 #include <map>
 #include <set>
 
@@ -250,16 +247,7 @@ FileLock lockDatabase(const fs::path& db) {
   return FileLock(databaseLockFile(db), normalizedOutputPath(db).string());
 }
 
-bool databaseInUse(const fs::path& db) {
-  const fs::path lock = databaseLockFile(db);
-  const int fd = ::open(lock.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) return false;  // a writer that ended removed it
-  // a shared lock is refused while a writer holds its exclusive one (also over NFS, where
-  // Linux maps flock to byte-range locks); taken, it is released at once by close
-  const bool held = ::flock(fd, LOCK_SH | LOCK_NB) != 0 && errno == EWOULDBLOCK;
-  ::close(fd);
-  return held;
-}
+bool databaseInUse(const fs::path& db) { return FileLock::isHeld(databaseLockFile(db)); }
 
 namespace {
 
@@ -288,23 +276,8 @@ int mergeDatabases(const fs::path& output, const std::vector<fs::path>& inputs) 
       rows.push_back(std::move(row));
     }
   }
-  // missing parent folders are created, and removed again when the merge fails
-  fs::path created;
-  for (fs::path p = out.parent_path(); !p.empty() && !fs::exists(p); p = p.parent_path()) {
-    created = p;
-    if (!p.has_relative_path()) break;
-  }
-  std::error_code ec;
-  if (!created.empty() && !fs::create_directories(out.parent_path(), ec) && ec) {
-    throw FileError(out.parent_path().string(), "cannot create folder: " + ec.message());
-  }
-  struct RemoveOnFailure {
-    fs::path dir;
-    ~RemoveOnFailure() {
-      std::error_code ignored;
-      if (!dir.empty()) fs::remove_all(dir, ignored);
-    }
-  } cleanup{created};
+  CreatedParents parents(out);  // missing folders, removed again when the merge fails
+  parents.create();
   const FileLock lock = lockDatabase(out);
   if (fs::exists(out)) {
     ResultsDb db(out);
@@ -321,7 +294,7 @@ int mergeDatabases(const fs::path& output, const std::vector<fs::path>& inputs) 
     }  // closed: SQLite checkpoints the WAL into the file and removes it
     fs::rename(tmp, out);
     removeDatabaseFiles(tmp);
-    cleanup.dir.clear();
+    parents.keep();
     return written;
   } catch (const fs::filesystem_error& e) {
     removeDatabaseFiles(tmp);

@@ -20,6 +20,25 @@ std::string readFile(const std::filesystem::path& path);
 /// `./runs/x` and `runs/y/../x` all name the same output.
 std::filesystem::path normalizedOutputPath(const std::filesystem::path& path);
 
+/// The folders above a path that do not exist yet: created by create(), and removed again
+/// (innermost first, while empty) when the object goes without keep(), so a command that
+/// fails leaves no folder it made.
+class CreatedParents {
+ public:
+  explicit CreatedParents(const std::filesystem::path& path);
+  ~CreatedParents();
+  CreatedParents(const CreatedParents&) = delete;
+  CreatedParents& operator=(const CreatedParents&) = delete;
+  /// Creates them. Throws FileError naming the folder that cannot be made.
+  void create();
+  /// The command succeeded: the folders stay.
+  void keep() { folders_.clear(); }
+
+ private:
+  std::vector<std::filesystem::path> folders_;  ///< outermost first
+  std::size_t created_ = 0;
+};
+
 /// One writer per output: an exclusive lock (flock(2)) on a lock file, created when
 /// missing and removed on release. A second process asking for the same lock fails at
 /// once, with the holder's pid in the message; it never waits.
@@ -35,6 +54,9 @@ class FileLock {
   FileLock& operator=(const FileLock&) = delete;
 
   const std::filesystem::path& path() const { return path_; }
+
+  /// Whether a process holds the lock on `lock_file` now (false when the file is absent).
+  static bool isHeld(const std::filesystem::path& lock_file);
 
  private:
   std::filesystem::path path_;
@@ -73,8 +95,8 @@ class OutputDirectory {
   std::filesystem::path target_;
   std::filesystem::path staging_;
   std::string what_;
-  std::vector<std::filesystem::path> created_parents_;  ///< innermost last
-  std::vector<FileLock> lock_;                          ///< one element (FileLock is move-only)
+  CreatedParents parents_;      ///< destroyed after lock_, whose file lives in them
+  std::vector<FileLock> lock_;  ///< one element (FileLock is move-only)
   bool committed_ = false;
 };
 
