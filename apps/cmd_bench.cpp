@@ -174,8 +174,8 @@ void addRenderBench(CLI::App& bench) {
     SE3 T_cl_cr = SE3::Identity();
     T_cl_cr.translation() = Vec3(e.camera.baseline, 0, 0);
     for (const Pose2& p : world::samplePolyline(world::waypointPolylineWorld(e.trajectory), 1.0)) {
-      poses.push_back(render::basePoseOnFloor(p.x, p.y, p.theta) *
-                      render::defaultLeftCameraMount());
+      poses.push_back(sensors::basePoseOnFloor(p.x, p.y, p.theta) *
+                      sensors::defaultLeftCameraMount());
     }
     Rng rng = RandomStreams(e.seed).stream("pixel_noise");
     for (int i = 0; i < 3; ++i)
@@ -185,7 +185,7 @@ void addRenderBench(CLI::App& bench) {
     std::uint64_t pairs = 0;
     for (int r = 0; r < a->repeats; ++r) {
       for (const SE3& T : poses) {
-        const render::StereoImages img = renderer.renderStereo(T, rng, false);
+        const sensors::StereoImages img = renderer.renderStereo(T, rng, false);
         pairs += img.left.pixels.empty() ? 0 : 1;
       }
     }
@@ -255,8 +255,8 @@ void addKltBench(CLI::App& bench) {
     for (int k = 0; k < a->frames; ++k) {
       const Pose2 b = desired.reference.desired(frames.at(k)).T_w_b;
       const SE3 T_w_cl =
-          render::basePoseOnFloor(b.x, b.y, b.theta) * render::defaultLeftCameraMount();
-      const render::StereoImages img = renderer.renderStereo(T_w_cl, noise, false);
+          sensors::basePoseOnFloor(b.x, b.y, b.theta) * sensors::defaultLeftCameraMount();
+      const sensors::StereoImages img = renderer.renderStereo(T_w_cl, noise, false);
       const Mat3 R_cprev_ccur = T_w_prev.linear().transpose() * T_w_cl.linear();
       const double c0 = processCpuSeconds(), w0 = wallSeconds();
       const estimation::klt::TrackedFrame f =

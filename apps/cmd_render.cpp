@@ -79,10 +79,10 @@ void addRenderCommands(CLI::App& app) {
     checkPoseInWorld(a->pose, pose, e.failure.world_radius_m);
     const world::World w = world::buildWorld(e.world);
     const render::Renderer renderer(w, e.camera);
-    const SE3 T_w_cl = render::basePoseOnFloor(pose.x(), pose.y(), degToRad(pose.z())) *
-                       render::defaultLeftCameraMount();
+    const SE3 T_w_cl = sensors::basePoseOnFloor(pose.x(), pose.y(), degToRad(pose.z())) *
+                       sensors::defaultLeftCameraMount();
     Rng rng = RandomStreams(a->seed).stream("pixel_noise");
-    const render::StereoImages images = renderer.renderStereo(T_w_cl, rng, true, a->threads);
+    const sensors::StereoImages images = renderer.renderStereo(T_w_cl, rng, true, a->threads);
     const fs::path out(a->out);
     writeFileAtomic(out / "left.png", render::encodePng(images.left));
     writeFileAtomic(out / "right.png", render::encodePng(images.right));

@@ -383,7 +383,7 @@ EurocSequence readEuroc(const fs::path& dir) {
   return s;
 }
 
-render::Image8 readEurocImage(const EurocSequence& sequence, int camera, std::size_t index) {
+sensors::Image8 readEurocImage(const EurocSequence& sequence, int camera, std::size_t index) {
   const auto& list = camera == 0 ? sequence.cam0_images : sequence.cam1_images;
   CLB_CHECK(index < list.size(), "image index ", index, " of ", list.size());
   const fs::path file =
@@ -398,7 +398,7 @@ render::Image8 readEurocImage(const EurocSequence& sequence, int camera, std::si
                         " is " + std::to_string(calibration.width) + "x" +
                         std::to_string(calibration.height));
   }
-  return render::Image8{.width = m.width, .height = m.height, .pixels = std::move(m.pixels)};
+  return sensors::Image8{.width = m.width, .height = m.height, .pixels = std::move(m.pixels)};
 }
 
 EurocWriter::EurocWriter(const fs::path& dir, const EurocCamera& cam0, const EurocCamera& cam1,
@@ -419,7 +419,7 @@ EurocWriter::EurocWriter(const fs::path& dir, const EurocCamera& cam0, const Eur
                   "%YAML:1.0\ncomment: clbench simulated robot (body = base_link)\n");
 }
 
-void EurocWriter::addFrame(TimeNs t_ns, const render::StereoImages& images) {
+void EurocWriter::addFrame(TimeNs t_ns, const sensors::StereoImages& images) {
   CLB_CHECK(!any_frame_ || t_ns > last_frame_ns_, "frame stamps increase");
   const std::string name = std::to_string(t_ns) + ".png";
   image_list_ += std::to_string(t_ns) + "," + name + "\n";
@@ -508,7 +508,7 @@ StereoRectifier::~StereoRectifier() = default;
 StereoRectifier::StereoRectifier(StereoRectifier&&) noexcept = default;
 StereoRectifier& StereoRectifier::operator=(StereoRectifier&&) noexcept = default;
 
-render::Image8 StereoRectifier::rectify(const render::Image8& raw, int camera) const {
+sensors::Image8 StereoRectifier::rectify(const sensors::Image8& raw, int camera) const {
   CLB_CHECK(camera == 0 || camera == 1, "camera 0 or 1");
   CLB_CHECK(raw.width == camera_.width && raw.height == camera_.height,
             "image of the calibrated size");
@@ -516,7 +516,7 @@ render::Image8 StereoRectifier::rectify(const render::Image8& raw, int camera) c
   cv::Mat out;
   cv::remap(in, out, maps_->map_x[camera], maps_->map_y[camera], cv::INTER_LINEAR,
             cv::BORDER_CONSTANT, 0);
-  render::Image8 img{.width = out.cols, .height = out.rows, .pixels = {}};
+  sensors::Image8 img{.width = out.cols, .height = out.rows, .pixels = {}};
   img.pixels.assign(out.datastart, out.dataend);
   return img;
 }

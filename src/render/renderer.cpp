@@ -206,7 +206,7 @@ struct Renderer::Impl {
   decltype(&baseline::traceTiles) trace_tiles = baseline::traceTiles;
 };
 
-Renderer::Renderer(const world::World& world, const CameraParams& camera, Isa isa)
+Renderer::Renderer(const world::World& world, const sensors::CameraParams& camera, Isa isa)
     : impl_(std::make_unique<Impl>()), camera_(camera) {
   if (camera.width < 1 || camera.height < 1 || camera.fx() <= 0 || camera.fy() <= 0 ||
       !(camera.clip_far > camera.clip_near) || camera.clip_near <= 0) {
@@ -325,7 +325,7 @@ Renderer::Renderer(const world::World& world, const CameraParams& camera, Isa is
   miss.albedo = background;
   miss.level0 = blank_level0;
 
-  const std::vector<Eigen::Vector2f> rays = pixelRays(camera);
+  const std::vector<Eigen::Vector2f> rays = sensors::pixelRays(camera);
   d.tiles_x = (camera.width + kTile - 1) / kTile;
   d.tiles_y = (camera.height + kTile - 1) / kTile;
   d.tile_rays.resize(static_cast<std::size_t>(d.tiles_x) * static_cast<std::size_t>(d.tiles_y));
@@ -356,10 +356,10 @@ Renderer::~Renderer() {
 
 RenderStats Renderer::stats() const { return {impl_->errors.load()}; }
 
-void Renderer::render(const SE3& T_w_c, std::uint64_t noise_seed, Image8& image, DepthImage* depth,
-                      int threads) const {
+void Renderer::render(const SE3& T_w_c, std::uint64_t noise_seed, sensors::Image8& image,
+                      sensors::DepthImage* depth, int threads) const {
   if (threads < 1) throw InvalidArgument("render: threads must be >= 1");
-  const CameraParams& cam = camera_;
+  const sensors::CameraParams& cam = camera_;
   image.width = cam.width;
   image.height = cam.height;
   image.pixels.resize(static_cast<std::size_t>(cam.width) * static_cast<std::size_t>(cam.height));
@@ -384,9 +384,9 @@ void Renderer::render(const SE3& T_w_c, std::uint64_t noise_seed, Image8& image,
   for (auto& t : pool) t.join();
 }
 
-StereoImages Renderer::renderStereo(const SE3& T_w_cl, Rng& noise_rng, bool with_depth,
-                                    int threads) const {
-  StereoImages out;
+sensors::StereoImages Renderer::renderStereo(const SE3& T_w_cl, Rng& noise_rng, bool with_depth,
+                                             int threads) const {
+  sensors::StereoImages out;
   const std::uint64_t seed_left = noise_rng(), seed_right = noise_rng();
   render(T_w_cl, seed_left, out.left, with_depth ? &out.depth : nullptr, threads);
   SE3 T_cl_cr = SE3::Identity();

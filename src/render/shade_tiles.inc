@@ -64,7 +64,7 @@ inline V lanes(const T* items, const unsigned* index, M T::*m) {
 
 /// Sets the fields of a packet that are the same for every tile of a frame (Embree
 /// writes only tfar and the hit of a packet).
-void initPacket(const CameraParams& cam, const Eigen::Vector3f& o, RTCRayHit16& rh) {
+void initPacket(const sensors::CameraParams& cam, const Eigen::Vector3f& o, RTCRayHit16& rh) {
   const float near = static_cast<float>(cam.clip_near);
   for (int k = 0; k < 16; ++k) {
     rh.ray.org_x[k] = o.x();
@@ -80,7 +80,8 @@ void initPacket(const CameraParams& cam, const Eigen::Vector3f& o, RTCRayHit16& 
 
 /// Sets the rays of a tile seen from the camera with rotation R (of T_w_c) in a packet
 /// prepared by initPacket.
-void setupPacket(const CameraParams& cam, const TileRays& t, const Eigen::Matrix3f& R, RTCRayHit16& rh) {
+void setupPacket(const sensors::CameraParams& cam, const TileRays& t, const Eigen::Matrix3f& R,
+                 RTCRayHit16& rh) {
   const float far = static_cast<float>(cam.clip_far);
   for (int k = 0; k < 16; ++k) {
     // the ray direction has unit optical z, so t is the depth z
@@ -106,19 +107,23 @@ struct TriV {
   static TriV splat(const TriangleShade& s) {
     const VF f{};
     const VI i{};
-    return {f + s.s0, f + s.t0, f + s.ds1, f + s.dt1, f + s.ds2, f + s.dt2, f + s.nx, f + s.ny, f + s.nz,
-            f + s.light_front, f + s.light_back, f + s.rho, f + s.tex_scale, f + s.albedo,
-            i + s.level0, i + s.last_level, i + s.repeat};
+    return {f + s.s0,         f + s.t0,    f + s.ds1,       f + s.dt1,    f + s.ds2,
+            f + s.dt2,        f + s.nx,    f + s.ny,        f + s.nz,     f + s.light_front,
+            f + s.light_back, f + s.rho,   f + s.tex_scale, f + s.albedo, i + s.level0,
+            i + s.last_level, i + s.repeat};
   }
   /// Lane k from triangle `index[k]`.
   static TriV gather(const TriangleShade* t, const unsigned* index) {
     using S = TriangleShade;
-    return {lanes<VF>(t, index, &S::s0), lanes<VF>(t, index, &S::t0), lanes<VF>(t, index, &S::ds1),
-            lanes<VF>(t, index, &S::dt1), lanes<VF>(t, index, &S::ds2), lanes<VF>(t, index, &S::dt2),
-            lanes<VF>(t, index, &S::nx), lanes<VF>(t, index, &S::ny), lanes<VF>(t, index, &S::nz),
-            lanes<VF>(t, index, &S::light_front), lanes<VF>(t, index, &S::light_back),
-            lanes<VF>(t, index, &S::rho), lanes<VF>(t, index, &S::tex_scale), lanes<VF>(t, index, &S::albedo),
-            lanes<VI>(t, index, &S::level0), lanes<VI>(t, index, &S::last_level), lanes<VI>(t, index, &S::repeat)};
+    return {lanes<VF>(t, index, &S::s0),         lanes<VF>(t, index, &S::t0),
+            lanes<VF>(t, index, &S::ds1),        lanes<VF>(t, index, &S::dt1),
+            lanes<VF>(t, index, &S::ds2),        lanes<VF>(t, index, &S::dt2),
+            lanes<VF>(t, index, &S::nx),         lanes<VF>(t, index, &S::ny),
+            lanes<VF>(t, index, &S::nz),         lanes<VF>(t, index, &S::light_front),
+            lanes<VF>(t, index, &S::light_back), lanes<VF>(t, index, &S::rho),
+            lanes<VF>(t, index, &S::tex_scale),  lanes<VF>(t, index, &S::albedo),
+            lanes<VI>(t, index, &S::level0),     lanes<VI>(t, index, &S::last_level),
+            lanes<VI>(t, index, &S::repeat)};
   }
 };
 
@@ -136,8 +141,8 @@ struct LevelV {
     unsigned u[kLanes];
     for (int k = 0; k < kLanes; ++k) u[k] = static_cast<unsigned>(index[k]);
     using L = QuadPool::Level;
-    return {lanes<VF>(levels, u, &L::width), lanes<VF>(levels, u, &L::height), lanes<VI>(levels, u, &L::blocks_x),
-            lanes<VI>(levels, u, &L::offset)};
+    return {lanes<VF>(levels, u, &L::width), lanes<VF>(levels, u, &L::height),
+            lanes<VI>(levels, u, &L::blocks_x), lanes<VI>(levels, u, &L::offset)};
   }
 };
 
@@ -162,7 +167,8 @@ inline VF bilinear(const std::uint32_t* quads, const LevelV& lv, VF s, VF t) {
   const VI fx = __builtin_convertvector((s * lv.width + 255.5f) * 256.0f, VI);
   const VI fy = __builtin_convertvector((t * lv.height + 255.5f) * 256.0f, VI);
   const VI ex = (fx >> 8) - 255, ey = (fy >> 8) - 255;
-  const VI entry = lv.offset + ((mulSmall(ey >> 2, lv.blocks_x) + (ex >> 2)) << 4) + ((ey & 3) << 2) + (ex & 3);
+  const VI entry =
+      lv.offset + ((mulSmall(ey >> 2, lv.blocks_x) + (ex >> 2)) << 4) + ((ey & 3) << 2) + (ex & 3);
   VI quad;
   for (int k = 0; k < kLanes; ++k) quad[k] = static_cast<int>(quads[entry[k]]);
   const VF tl = __builtin_convertvector(quad & 255, VF);
@@ -177,8 +183,9 @@ inline VF bilinear(const std::uint32_t* quads, const LevelV& lv, VF s, VF t) {
 }
 
 /// Renders rows of tiles first_row, first_row + row_step, ... of the camera at T_w_c.
-void renderTiles(const SceneData& d, const CameraParams& cam, const SE3& T_w_c, std::uint64_t seed, Image8& image,
-                 DepthImage* depth, int first_row, int row_step) {
+void renderTiles(const SceneData& d, const sensors::CameraParams& cam, const SE3& T_w_c,
+                 std::uint64_t seed, sensors::Image8& image, sensors::DepthImage* depth,
+                 int first_row, int row_step) {
   const QuadPool& pool = d.pool;
   const std::vector<TriangleShade>& shade = d.shade;
   const int tiles_x = d.tiles_x;
@@ -195,7 +202,9 @@ void renderTiles(const SceneData& d, const CameraParams& cam, const SE3& T_w_c, 
   initPacket(cam, o, rh);
   for (int ty = first_row; ty < d.tiles_y; ty += row_step) {
     for (int tx = 0; tx < tiles_x; ++tx) {
-      const TileRays& tile = d.tile_rays[static_cast<std::size_t>(ty) * static_cast<std::size_t>(tiles_x) + static_cast<std::size_t>(tx)];
+      const TileRays& tile =
+          d.tile_rays[static_cast<std::size_t>(ty) * static_cast<std::size_t>(tiles_x) +
+                      static_cast<std::size_t>(tx)];
       setupPacket(cam, tile, R, rh);
       rtcIntersect16(tile.valid, d.scene, &context, &rh);
       // lanes outside the image are not traced and keep the invalid id: they read the miss entry
@@ -206,12 +215,14 @@ void renderTiles(const SceneData& d, const CameraParams& cam, const SE3& T_w_c, 
         uniform = uniform && prim[k] == prim[0];
       }
       TriV tri = TriV::splat(shade[prim[0]]);
-      const std::uint64_t tile_index = static_cast<std::uint64_t>(ty) * static_cast<std::uint64_t>(tiles_x) +
-                                       static_cast<std::uint64_t>(tx);
+      const std::uint64_t tile_index =
+          static_cast<std::uint64_t>(ty) * static_cast<std::uint64_t>(tiles_x) +
+          static_cast<std::uint64_t>(tx);
       for (int k0 = 0; k0 < 16; k0 += kLanes) {  // kLanes / 4 rows of the tile at a time
         if (!uniform) tri = TriV::gather(shade.data(), prim + k0);
         const VF z = loadVF(rh.ray.tfar + k0);
-        const VF dx = loadVF(rh.ray.dir_x + k0), dy = loadVF(rh.ray.dir_y + k0), dz = loadVF(rh.ray.dir_z + k0);
+        const VF dx = loadVF(rh.ray.dir_x + k0), dy = loadVF(rh.ray.dir_y + k0),
+                 dz = loadVF(rh.ray.dir_z + k0);
         const VF ndotd = tri.nx * dx + tri.ny * dy + tri.nz * dz;
         const VF light = ndotd < 0.0f ? tri.light_front : tri.light_back;
         const VF b1 = loadVF(rh.hit.u + k0), b2 = loadVF(rh.hit.v + k0);
@@ -236,16 +247,19 @@ void renderTiles(const SceneData& d, const CameraParams& cam, const SE3& T_w_c, 
         const VF frac = l0 < tri.last_level ? lod - __builtin_convertvector(l0, VF) : 0.0f;
         // the next level (lanes with frac 0 give exactly level l0's value whatever it reads)
         const VI l1 = l0 < tri.last_level ? l0 + 1 : l0;
-        const VF va = bilinear(pool.quads.data(), LevelV::gather(pool.levels.data(), tri.level0 + l0), ts, tt);
+        const VF va = bilinear(pool.quads.data(),
+                               LevelV::gather(pool.levels.data(), tri.level0 + l0), ts, tt);
         // lanes with frac 0 take va exactly, so magnified pixels read one level
         const bool blend = laneBits(frac > 0.0f) != 0;
-        const VF vb =
-            blend ? bilinear(pool.quads.data(), LevelV::gather(pool.levels.data(), tri.level0 + l1), ts, tt) : va;
+        const VF vb = blend ? bilinear(pool.quads.data(),
+                                       LevelV::gather(pool.levels.data(), tri.level0 + l1), ts, tt)
+                            : va;
         const VF albedo = (va + frac * (vb - va)) * tri.tex_scale + tri.albedo;
         // noise: counter-based, 64 bits per tile row of 4 pixels (12 of each 16 used)
         VF noise;
         for (int k = 0; k < kLanes; k += 4) {
-          const std::uint64_t bits = noiseBits(seed, 4 * tile_index + static_cast<std::uint64_t>((k0 + k) / 4));
+          const std::uint64_t bits =
+              noiseBits(seed, 4 * tile_index + static_cast<std::uint64_t>((k0 + k) / 4));
           constexpr std::uint64_t kMask = (1u << kGaussBits) - 1u;
           for (int i = 0; i < 4; ++i) noise[k + i] = gauss[(bits >> (16 * i)) & kMask];
         }
@@ -257,17 +271,23 @@ void renderTiles(const SceneData& d, const CameraParams& cam, const SE3& T_w_c, 
         for (int k = 0; k < kLanes; k += 4) {
           const int v = ty * kTile + (k0 + k) / 4;
           if (v >= cam.height) break;
-          const std::size_t index0 = static_cast<std::size_t>(v) * static_cast<std::size_t>(cam.width) +
-                                     static_cast<std::size_t>(u0);
+          const std::size_t index0 =
+              static_cast<std::size_t>(v) * static_cast<std::size_t>(cam.width) +
+              static_cast<std::size_t>(u0);
           if (n == 4) {
-            const std::uint8_t row[4] = {static_cast<std::uint8_t>(q[k]), static_cast<std::uint8_t>(q[k + 1]),
-                                         static_cast<std::uint8_t>(q[k + 2]), static_cast<std::uint8_t>(q[k + 3])};
+            const std::uint8_t row[4] = {
+                static_cast<std::uint8_t>(q[k]), static_cast<std::uint8_t>(q[k + 1]),
+                static_cast<std::uint8_t>(q[k + 2]), static_cast<std::uint8_t>(q[k + 3])};
             std::memcpy(&image.pixels[index0], row, 4);
           } else {
-            for (int i = 0; i < n; ++i) image.pixels[index0 + static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(q[k + i]);
+            for (int i = 0; i < n; ++i)
+              image.pixels[index0 + static_cast<std::size_t>(i)] =
+                  static_cast<std::uint8_t>(q[k + i]);
           }
           if (depth) {
-            for (int i = 0; i < n; ++i) depth->z[index0 + static_cast<std::size_t>(i)] = prim[k0 + k + i] == miss ? 0.0f : z[k + i];
+            for (int i = 0; i < n; ++i)
+              depth->z[index0 + static_cast<std::size_t>(i)] =
+                  prim[k0 + k + i] == miss ? 0.0f : z[k + i];
           }
         }
       }
@@ -276,7 +296,7 @@ void renderTiles(const SceneData& d, const CameraParams& cam, const SE3& T_w_c, 
 }
 
 /// Casts all primary rays of the camera at T_w_c without shading; returns the hits.
-std::uint64_t traceTiles(const SceneData& d, const CameraParams& cam, const SE3& T_w_c) {
+std::uint64_t traceTiles(const SceneData& d, const sensors::CameraParams& cam, const SE3& T_w_c) {
   const Eigen::Matrix3f R = T_w_c.linear().cast<float>();
   const Eigen::Vector3f o = T_w_c.translation().cast<float>();
   RTCIntersectContext context;
@@ -288,7 +308,8 @@ std::uint64_t traceTiles(const SceneData& d, const CameraParams& cam, const SE3&
   for (const TileRays& tile : d.tile_rays) {
     setupPacket(cam, tile, R, rh);
     rtcIntersect16(tile.valid, d.scene, &context, &rh);
-    for (int k = 0; k < 16; ++k) hits += (tile.valid[k] && rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID);
+    for (int k = 0; k < 16; ++k)
+      hits += (tile.valid[k] && rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID);
   }
   return hits;
 }

@@ -50,7 +50,7 @@ struct CameraSetup {
 };
 
 Experiment adapted(const io::EurocSequence& sequence, const Experiment& experiment,
-                   const render::CameraParams& camera) {
+                   const sensors::CameraParams& camera) {
   Experiment e = experiment;
   e.imu = sequence.imu.params;
   e.camera = camera;
@@ -92,7 +92,7 @@ class Recording final : public internal::EventSource {
                                   .truth_T_w_b = truth_ ? truth_->poseNow(t) : SE3::Identity()};
     if (load_images_) {
       const auto i = static_cast<std::size_t>(k);
-      auto images = std::make_shared<render::StereoImages>();
+      auto images = std::make_shared<sensors::StereoImages>();
       images->left = cameras_.rectifier.rectify(io::readEurocImage(sequence_, 0, i), 0);
       images->right = cameras_.rectifier.rectify(io::readEurocImage(sequence_, 1, i), 1);
       frame.images = std::move(images);

@@ -94,7 +94,7 @@ class Plant final : public internal::EventSource {
     estimation::StereoFrame frame{
         .index = k, .t_ns = t, .images = nullptr, .truth_T_w_b = truth_.poseNow(t)};
     if (s_.renderer) {
-      frame.images = std::make_shared<render::StereoImages>(
+      frame.images = std::make_shared<sensors::StereoImages>(
           s_.renderer->renderStereo(frame.truth_T_w_b * T_b_cl_, pixel_rng_, false));
     }
     return frame;

@@ -5,14 +5,14 @@
 #include <string>
 
 #include "clbench/config/config.hpp"
-#include "clbench/render/camera.hpp"
+#include "clbench/sensors/camera.hpp"
 #include "clbench/render/renderer.hpp"
 #include "clbench/world/world.hpp"
 
 namespace clb::testing {
 
 struct RenderedOffice {
-  render::CameraParams camera;
+  sensors::CameraParams camera;
   world::World world;
   std::unique_ptr<render::Renderer> renderer;
   RenderedOffice() {

@@ -47,14 +47,14 @@ TEST(Euroc, ReadsTheRealSequence) {
   EXPECT_DOUBLE_EQ(s.imu.params.update_rate, 200.0);
   EXPECT_DOUBLE_EQ(s.imu.params.gyroscope_noise_density, 1.6968e-04);
   EXPECT_TRUE(s.imu.T_b_imu.isApprox(SE3::Identity()));
-  const render::Image8 img = readEurocImage(s, 1, 39);
+  const sensors::Image8 img = readEurocImage(s, 1, 39);
   EXPECT_EQ(img.width, 752);
   EXPECT_EQ(img.height, 480);
 }
 
 /// Row offsets (right minus left) of ORB matches between two images.
-std::vector<double> matchedRowOffsets(const render::Image8& left, const render::Image8& right) {
-  auto mat = [](const render::Image8& i) {
+std::vector<double> matchedRowOffsets(const sensors::Image8& left, const sensors::Image8& right) {
+  auto mat = [](const sensors::Image8& i) {
     return cv::Mat(i.height, i.width, CV_8UC1, const_cast<std::uint8_t*>(i.pixels.data()));
   };
   cv::Ptr<cv::ORB> orb = cv::ORB::create(800);
@@ -84,12 +84,12 @@ TEST(Euroc, RectifiedRowsOfTheRealPairAgree) {
   SKIP_WITHOUT_REAL_DATA();
   const EurocSequence s = readEuroc(kRealSequence);
   const StereoRectifier rectifier(s.cam0, s.cam1);
-  const render::CameraParams& cam = rectifier.rectifiedCamera();
+  const sensors::CameraParams& cam = rectifier.rectifiedCamera();
   EXPECT_NEAR(cam.baseline, 0.110, 0.002);
   EXPECT_EQ(cam.distortion_coeffs, Eigen::Vector4d::Zero());
   std::vector<double> raw_dy, rect_dy;
   for (std::size_t i : {0u, 20u, 39u}) {
-    const render::Image8 l = readEurocImage(s, 0, i), r = readEurocImage(s, 1, i);
+    const sensors::Image8 l = readEurocImage(s, 0, i), r = readEurocImage(s, 1, i);
     const auto a = matchedRowOffsets(l, r);
     const auto b = matchedRowOffsets(rectifier.rectify(l, 0), rectifier.rectify(r, 1));
     raw_dy.insert(raw_dy.end(), a.begin(), a.end());
@@ -186,12 +186,12 @@ TEST(Euroc, WrittenSequenceReadsBack) {
   EurocImu imu;
   imu.params.update_rate = 100;
   EurocWriter writer(dir, cam0, cam1, imu);
-  std::vector<render::StereoImages> frames;
+  std::vector<sensors::StereoImages> frames;
   Trajectory truth;
   for (int i = 0; i < 3; ++i) {
-    render::StereoImages img;
-    for (render::Image8* im : {&img.left, &img.right}) {
-      *im = render::Image8{.width = 8, .height = 4, .pixels = std::vector<std::uint8_t>(32)};
+    sensors::StereoImages img;
+    for (sensors::Image8* im : {&img.left, &img.right}) {
+      *im = sensors::Image8{.width = 8, .height = 4, .pixels = std::vector<std::uint8_t>(32)};
       for (std::size_t p = 0; p < 32; ++p)
         im->pixels[p] = static_cast<std::uint8_t>(p * 7 + i + (im == &img.right));
     }
@@ -235,9 +235,9 @@ class DamagedEuroc : public ::testing::Test {
     EurocImu imu;
     imu.params.update_rate = 200;
     EurocWriter writer(dir_, cam0, cam1, imu);
-    render::StereoImages img;
+    sensors::StereoImages img;
     img.left = img.right =
-        render::Image8{.width = 8, .height = 4, .pixels = std::vector<std::uint8_t>(32, 100)};
+        sensors::Image8{.width = 8, .height = 4, .pixels = std::vector<std::uint8_t>(32, 100)};
     for (int i = 0; i <= 40; ++i) writer.addFrame(kT0 + i * 50'000'000LL, img);
     for (int i = 0; i <= 400; ++i)
       writer.addImu({kT0 + i * 5'000'000LL, Vec3::Zero(), Vec3(0, 0, 9.81)});
@@ -344,7 +344,7 @@ TEST_F(DamagedEuroc, CameraListsAndImagesAreChecked) {
 TEST_F(DamagedEuroc, ImageOfTheWrongSizeThrowsNamingTheFile) {
   const EurocSequence s = readEuroc(dir_);
   const fs::path image = dir_ / "mav0" / "cam0" / "data" / s.cam0_images[3].filename;
-  writeFileAtomic(image, render::encodePng(render::Image8{
+  writeFileAtomic(image, render::encodePng(sensors::Image8{
                              .width = 6, .height = 4, .pixels = std::vector<std::uint8_t>(24, 7)}));
   EXPECT_EQ(readEurocImage(s, 1, 3).width, 8);  // the other camera's is fine
   try {

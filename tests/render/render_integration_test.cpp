@@ -33,7 +33,7 @@ TEST(OfficeTexture, OrbFeaturesPerLeftFrameAlongTheSixTrajectories) {
   world::WorldSpec spec;
   config::loadFile(kSource + "/configs/worlds/office.yaml", spec);
   const world::World w = world::buildWorld(spec);
-  CameraParams camera;
+  sensors::CameraParams camera;
   config::loadFile(kSource + "/configs/cameras/stereo_vi.yaml", camera);
   const Renderer renderer(w, camera);
   cv::Ptr<cv::ORB> orb = cv::ORB::create(1000);
@@ -45,9 +45,9 @@ TEST(OfficeTexture, OrbFeaturesPerLeftFrameAlongTheSixTrajectories) {
     std::vector<int> counts;
     Rng rng(stableHash(name));
     for (std::size_t i = 0; i < poses.size(); i += 2) {
-      const SE3 T_w_c =
-          basePoseOnFloor(poses[i].x, poses[i].y, poses[i].theta) * defaultLeftCameraMount();
-      Image8 img;
+      const SE3 T_w_c = sensors::basePoseOnFloor(poses[i].x, poses[i].y, poses[i].theta) *
+                        sensors::defaultLeftCameraMount();
+      sensors::Image8 img;
       renderer.render(T_w_c, rng(), img, nullptr);
       const cv::Mat mat(img.height, img.width, CV_8UC1, img.pixels.data());
       std::vector<cv::KeyPoint> keypoints;

@@ -13,11 +13,11 @@ namespace {
 
 /// A camera at (0, 0, h) looking along world +x.
 SE3 lookingAlongX(double h) {
-  return makeSE3(Mat3(defaultLeftCameraMount().linear()), Vec3(0, 0, h));
+  return makeSE3(Mat3(sensors::defaultLeftCameraMount().linear()), Vec3(0, 0, h));
 }
 
-CameraParams smallCamera() {
-  CameraParams c;
+sensors::CameraParams smallCamera() {
+  sensors::CameraParams c;
   c.width = 160;
   c.height = 96;
   c.intrinsics = Eigen::Vector4d(120, 120, 80, 48);
@@ -35,8 +35,8 @@ world::World wallAt(double x_face, std::string surface = "Office") {
 TEST(Renderer, PlaneGivesTheAnalyticDepth) {
   const world::World w = wallAt(2.925);
   const Renderer r(w, smallCamera());
-  Image8 img;
-  DepthImage depth;
+  sensors::Image8 img;
+  sensors::DepthImage depth;
   r.render(lookingAlongX(1.7), 1, img, &depth);
   int hits = 0;
   for (float z : depth.z) {
@@ -51,12 +51,12 @@ TEST(Renderer, PlaneGivesTheAnalyticDepth) {
 
 TEST(Renderer, ClipRangeAndBackground) {
   const world::World w = wallAt(2.925);
-  CameraParams c = smallCamera();
+  sensors::CameraParams c = smallCamera();
   c.clip_far = 2.0;  // the wall is beyond the far clip: all background
   c.noise_sigma = 0.0;
   const Renderer r(w, c);
-  Image8 img;
-  DepthImage depth;
+  sensors::Image8 img;
+  sensors::DepthImage depth;
   r.render(lookingAlongX(1.5), 1, img, &depth);
   for (std::size_t i = 0; i < img.pixels.size(); ++i) {
     EXPECT_EQ(depth.z[i], 0.0f);
@@ -71,10 +71,10 @@ TEST(Renderer, ClipRangeAndBackground) {
 
 TEST(Renderer, PixelNoiseHasTheConfiguredSigma) {
   const world::World w = wallAt(2.925);
-  CameraParams c = smallCamera();
+  sensors::CameraParams c = smallCamera();
   c.clip_far = 1.0;  // only background
   const Renderer r(w, c);
-  Image8 img;
+  sensors::Image8 img;
   r.render(lookingAlongX(1.5), 42, img, nullptr);
   double mean = 0, var = 0;
   for (auto p : img.pixels) mean += p;
@@ -88,14 +88,14 @@ TEST(Renderer, PixelNoiseHasTheConfiguredSigma) {
 TEST(Renderer, StereoDisparityIsFxBOverZ) {
   const double z = 2.925;
   const world::World w = wallAt(z, "Bricks");
-  CameraParams c;  // the reference intrinsics
+  sensors::CameraParams c;  // the reference intrinsics
   c.noise_sigma = 0.0;
   const Renderer r(w, c);
   Rng rng(1);
-  const StereoImages s = r.renderStereo(lookingAlongX(1.5), rng, false);
+  const sensors::StereoImages s = r.renderStereo(lookingAlongX(1.5), rng, false);
   const double expected = c.fx() * c.baseline / z;  // 13.54 px
   // block matching of patches along the rows, with a parabola through the best cost
-  const auto px = [&](const Image8& im, int u, int v) {
+  const auto px = [&](const sensors::Image8& im, int u, int v) {
     return static_cast<double>(im.pixels[static_cast<std::size_t>(v * im.width + u)]);
   };
   int checked = 0;
@@ -129,7 +129,7 @@ TEST(Renderer, SameInputsSameBytesWithAnyThreadCount) {
   const world::World w = wallAt(2.0, "Lab");
   const Renderer r(w, smallCamera());
   const SE3 T = lookingAlongX(1.2) * makeSE3(rotationFromYaw(0.3), Vec3(0.1, 0, 0));
-  Image8 a, b, c, d;
+  sensors::Image8 a, b, c, d;
   r.render(T, 5, a, nullptr, 1);
   r.render(T, 5, b, nullptr, 1);
   r.render(T, 5, c, nullptr, 2);
@@ -147,12 +147,12 @@ TEST(Renderer, EveryKernelGivesTheSameBytes) {
   spec.walls = {{"front", Vec2(4.0, 0.0), 70.0, 8.0, "Bricks"}};
   const world::World w = world::buildWorld(spec);
   const SE3 T = lookingAlongX(0.3) * makeSE3(rotationFromYaw(0.2), Vec3(0, 0, 0));
-  const auto draw = [&](Isa isa, DepthImage& depth) {
-    Image8 img;
+  const auto draw = [&](Isa isa, sensors::DepthImage& depth) {
+    sensors::Image8 img;
     Renderer(w, smallCamera(), isa).render(T, 9, img, &depth);
     return imageHash(img);
   };
-  DepthImage d0, d1, d2, d3;
+  sensors::DepthImage d0, d1, d2, d3;
   const std::uint64_t baseline = draw(Isa::kBaseline, d0);
   EXPECT_EQ(draw(Isa::kAvx2, d1), baseline);
   EXPECT_EQ(draw(Isa::kAvx512, d2), baseline);
@@ -187,12 +187,12 @@ world::World checkerQuad(double x) {
 }
 
 TEST(Renderer, MipLevelFollowsThePixelFootprint) {
-  CameraParams c = smallCamera();
+  sensors::CameraParams c = smallCamera();
   c.noise_sigma = 0.0;
   const auto centre_stats = [&](double x) {
     const world::World w = checkerQuad(x);
     const Renderer r(w, c);
-    Image8 img;
+    sensors::Image8 img;
     r.render(lookingAlongX(1.0), 1, img, nullptr);
     double mean = 0, var = 0;
     int n = 0, lo = 255, hi = 0;

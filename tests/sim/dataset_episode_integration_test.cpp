@@ -181,7 +181,7 @@ TEST(DatasetCli, DamagedRecordingsAreFileErrorsBeforeTheEstimatorSeesThem) {
   const fs::path image = dir / "mav0" / "cam0" / "data" / real.cam0_images[0].filename;
   fs::remove(image);
   writeFileAtomic(
-      image, render::encodePng(render::Image8{
+      image, render::encodePng(sensors::Image8{
                  .width = 640, .height = 480, .pixels = std::vector<std::uint8_t>(640 * 480, 90)}));
   const auto wrong_size = testing::runCli(run, testing::Stderr::kSeparate);
   EXPECT_EQ(wrong_size.code, 1) << wrong_size.err;

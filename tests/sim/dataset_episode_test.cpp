@@ -23,9 +23,9 @@ io::EurocSequence syntheticSequence(const fs::path& dir, double gravity) {
   cam1.T_b_c = makeSE3(Mat3::Identity(), Vec3(0.1, 0, 0));
   io::EurocWriter writer(dir, cam0, cam1, io::EurocImu{});
   const TimeNs t0 = 1'000'000'000'000LL;
-  render::StereoImages img;
+  sensors::StereoImages img;
   img.left = img.right =
-      render::Image8{.width = 8, .height = 4, .pixels = std::vector<std::uint8_t>(32, 100)};
+      sensors::Image8{.width = 8, .height = 4, .pixels = std::vector<std::uint8_t>(32, 100)};
   for (int i = 0; i <= 40; ++i) writer.addFrame(t0 + i * 50'000'000LL, img);
   for (int i = 0; i <= 400; ++i)
     writer.addImu({t0 + i * 5'000'000LL, Vec3::Zero(), Vec3(0, 0, gravity)});

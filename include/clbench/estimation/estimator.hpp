@@ -21,8 +21,8 @@
 #include "clbench/core/time.hpp"
 #include "clbench/estimation/estimator_params.hpp"
 #include "clbench/estimation/imu_noise.hpp"
-#include "clbench/render/camera.hpp"
-#include "clbench/render/renderer.hpp"
+#include "clbench/sensors/camera.hpp"
+#include "clbench/sensors/image.hpp"
 #include "clbench/sensors/imu.hpp"
 
 namespace clb::estimation {
@@ -62,7 +62,7 @@ struct InitialState {
 struct StereoFrame {
   std::int64_t index = 0;
   TimeNs t_ns = 0;  ///< capture time
-  std::shared_ptr<const render::StereoImages> images;
+  std::shared_ptr<const sensors::StereoImages> images;
   SE3 truth_T_w_b = SE3::Identity();  ///< true base_link pose at capture: baselines only
 };
 
@@ -118,7 +118,7 @@ class Estimator {
 struct EstimatorContext {
   const EstimatorParams* params = nullptr;
   const sensors::ImuParams* imu = nullptr;
-  const render::CameraParams* camera = nullptr;
+  const sensors::CameraParams* camera = nullptr;
   SE3 T_b_imu = SE3::Identity();  ///< IMU mount in base_link
   SE3 T_b_cl = SE3::Identity();   ///< left camera mount in base_link
   SE3 T_b_cr = SE3::Identity();   ///< right camera mount in base_link

@@ -21,7 +21,7 @@
 #include <vector>
 
 #include "clbench/core/trajectory.hpp"
-#include "clbench/render/camera.hpp"
+#include "clbench/sensors/camera.hpp"
 #include "clbench/render/renderer.hpp"
 #include "clbench/sensors/imu.hpp"
 #include "clbench/sensors/imu_params.hpp"
@@ -90,7 +90,7 @@ std::string eurocImuYaml(const EurocImu& imu);
 
 /// The 8-bit grayscale image `index` of camera 0 or 1. Throws FileError naming the image
 /// file when it is unreadable or its size is not the camera's sensor.yaml `resolution`.
-render::Image8 readEurocImage(const EurocSequence& sequence, int camera, std::size_t index);
+sensors::Image8 readEurocImage(const EurocSequence& sequence, int camera, std::size_t index);
 
 /// Writes a sequence as `dir/mav0/...` while its data arrive, so that long sequences
 /// need not be held in memory: PNG images (`<stamp>.png`), the data.csv files, the
@@ -102,7 +102,7 @@ class EurocWriter {
   EurocWriter(const std::filesystem::path& dir, const EurocCamera& cam0, const EurocCamera& cam1,
               const EurocImu& imu);
   /// One stereo pair; stamps must strictly increase.
-  void addFrame(TimeNs t_ns, const render::StereoImages& images);
+  void addFrame(TimeNs t_ns, const sensors::StereoImages& images);
   /// One IMU sample; stamps must strictly increase.
   void addImu(const sensors::ImuSample& sample);
   /// Writes the lists, the IMU data and the ground truth (none when empty).
@@ -130,16 +130,16 @@ class StereoRectifier {
 
   /// Remaps a raw image of camera 0 (left) or 1 (right), bilinear. Precondition: the image
   /// has the calibrated size.
-  render::Image8 rectify(const render::Image8& raw, int camera) const;
+  sensors::Image8 rectify(const sensors::Image8& raw, int camera) const;
   /// The rectified stereo camera, as the renderer's camera model describes one.
-  const render::CameraParams& rectifiedCamera() const { return camera_; }
+  const sensors::CameraParams& rectifiedCamera() const { return camera_; }
   /// The rectified left camera in the body frame (the raw left camera rotated).
   const SE3& T_b_rectified_left() const { return T_b_rl_; }
 
  private:
   struct Maps;
   std::unique_ptr<Maps> maps_;
-  render::CameraParams camera_;
+  sensors::CameraParams camera_;
   SE3 T_b_rl_ = SE3::Identity();
 };
 

@@ -13,32 +13,11 @@
 
 #include "clbench/core/geometry.hpp"
 #include "clbench/core/random.hpp"
-#include "clbench/render/camera.hpp"
+#include "clbench/sensors/camera.hpp"
+#include "clbench/sensors/image.hpp"
 #include "clbench/world/world.hpp"
 
 namespace clb::render {
-
-/// An 8-bit grayscale image, row-major.
-struct Image8 {
-  int width = 0;
-  int height = 0;
-  std::vector<std::uint8_t> pixels;
-};
-
-/// A depth image: optical-axis depth z in metres per pixel, row-major; 0 where the ray
-/// hit nothing within [clip_near, clip_far].
-struct DepthImage {
-  int width = 0;
-  int height = 0;
-  std::vector<float> z;
-};
-
-/// One stereo capture.
-struct StereoImages {
-  Image8 left;
-  Image8 right;
-  DepthImage depth;  ///< of the left camera; empty unless asked for
-};
 
 /// Counters of one renderer's Embree device (errors are also logged as warnings).
 struct RenderStats {
@@ -61,23 +40,23 @@ class Renderer {
   /// Builds the Embree scene of `world` for `camera`. The world's textures are copied.
   /// Throws InvalidArgument when the camera is unusable or a texture is too large
   /// (more than 131000 texels a side, or 2^31 texels in all).
-  Renderer(const world::World& world, const CameraParams& camera, Isa isa = Isa::kBest);
+  Renderer(const world::World& world, const sensors::CameraParams& camera, Isa isa = Isa::kBest);
   ~Renderer();
   Renderer(const Renderer&) = delete;
   Renderer& operator=(const Renderer&) = delete;
 
-  const CameraParams& camera() const { return camera_; }
+  const sensors::CameraParams& camera() const { return camera_; }
 
   /// Renders the camera whose optical frame is at T_w_c (maps camera to world). The
   /// noise pattern is a function of `noise_seed` only. `threads` >= 1 worker threads;
   /// the result does not depend on it. `depth` may be null.
-  void render(const SE3& T_w_c, std::uint64_t noise_seed, Image8& image, DepthImage* depth,
-              int threads = 1) const;
+  void render(const SE3& T_w_c, std::uint64_t noise_seed, sensors::Image8& image,
+              sensors::DepthImage* depth, int threads = 1) const;
 
   /// Renders the left camera at T_w_cl and the right camera `baseline` to its +x. Draws
   /// two seeds from `noise_rng` (left, then right).
-  StereoImages renderStereo(const SE3& T_w_cl, Rng& noise_rng, bool with_depth,
-                            int threads = 1) const;
+  sensors::StereoImages renderStereo(const SE3& T_w_cl, Rng& noise_rng, bool with_depth,
+                                     int threads = 1) const;
 
   /// Casts the primary rays of one camera at T_w_c without shading (benchmark of bare
   /// traversal); returns the number of rays that hit.
@@ -88,7 +67,7 @@ class Renderer {
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
-  CameraParams camera_;
+  sensors::CameraParams camera_;
 };
 
 }  // namespace clb::render

@@ -10,7 +10,7 @@
 #include "clbench/control/trajectory_spec.hpp"
 #include "clbench/dynamics/robot_params.hpp"
 #include "clbench/estimation/estimator_params.hpp"
-#include "clbench/render/camera.hpp"
+#include "clbench/sensors/camera.hpp"
 #include "clbench/sensors/imu_params.hpp"
 #include "clbench/sim/latency.hpp"
 #include "clbench/world/world_spec.hpp"
@@ -59,7 +59,7 @@ struct Experiment {
   control::TrajectorySpec trajectory;
   control::ControllerParams controller;
   world::WorldSpec world;
-  render::CameraParams camera;
+  sensors::CameraParams camera;
   estimation::EstimatorParams estimator;
   LatencyParams latency;
   FailureParams failure;

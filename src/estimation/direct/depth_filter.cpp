@@ -12,13 +12,13 @@ namespace {
 constexpr int kP = 8;
 constexpr float kH = kP / 2.0f - 0.5f;
 
-Vec3 ray(const render::CameraParams& c, const Vec2& px) {
+Vec3 ray(const sensors::CameraParams& c, const Vec2& px) {
   return Vec3((px.x() - c.cx()) / c.fx(), (px.y() - c.cy()) / c.fy(), 1.0);
 }
 
 /// Depth along the reference ray f_ref whose point projects at `px_cur`; < 0 when the
 /// rays are (nearly) parallel.
-double triangulate(const render::CameraParams& c, const Vec3& f_ref, const Vec2& px_cur,
+double triangulate(const sensors::CameraParams& c, const Vec3& f_ref, const Vec2& px_cur,
                    const SE3& T_cur_ref) {
   const Vec3 f_cur = ray(c, px_cur);
   Eigen::Matrix<double, 3, 2> A;
@@ -41,7 +41,7 @@ Seed makeSeed(std::int64_t keyframe, const Vec2& px_ref, double mean_inverse_dep
   return s;
 }
 
-SeedUpdate updateSeed(Seed& seed, const render::CameraParams& camera, const cv::Mat& ref0,
+SeedUpdate updateSeed(Seed& seed, const sensors::CameraParams& camera, const cv::Mat& ref0,
                       const cv::Mat& cur0, const SE3& T_cur_ref, double min_zncc) {
   const Vec3 f_ref = ray(camera, seed.px_ref);
   const double sigma = std::sqrt(seed.sigma2);

@@ -5,15 +5,15 @@
 namespace clb::estimation::direct {
 
 namespace {
-Vec3 backProject(const render::CameraParams& c, const Vec2& px, double depth) {
+Vec3 backProject(const sensors::CameraParams& c, const Vec2& px, double depth) {
   return Vec3((px.x() - c.cx()) / c.fx() * depth, (px.y() - c.cy()) / c.fy() * depth, depth);
 }
-Vec2 project(const render::CameraParams& c, const Vec3& p) {
+Vec2 project(const sensors::CameraParams& c, const Vec3& p) {
   return Vec2(c.fx() * p.x() / p.z() + c.cx(), c.fy() * p.y() / p.z() + c.cy());
 }
 }  // namespace
 
-Mat2 affineWarp(const render::CameraParams& camera, const Vec2& px_ref, double depth_ref,
+Mat2 affineWarp(const sensors::CameraParams& camera, const Vec2& px_ref, double depth_ref,
                 const SE3& T_cur_ref) {
   constexpr double kH = kFeaturePatch / 2.0;
   const Vec2 c = project(camera, T_cur_ref * backProject(camera, px_ref, depth_ref));

@@ -16,7 +16,7 @@ void ensureOwned(cv::Mat& m, int rows, int cols) {
 }
 }  // namespace
 
-void buildPyramid(const render::Image8& image, int levels, Pyramid& out) {
+void buildPyramid(const sensors::Image8& image, int levels, Pyramid& out) {
   CLB_CHECK(levels >= 1, "a pyramid needs at least one level");
   CLB_CHECK(static_cast<std::size_t>(image.width) * static_cast<std::size_t>(image.height) ==
                 image.pixels.size(),

@@ -49,7 +49,7 @@ double tukey(double r, double c) {
 }
 }  // namespace
 
-DirectOdometry::DirectOdometry(const DirectParams& params, const render::CameraParams& camera)
+DirectOdometry::DirectOdometry(const DirectParams& params, const sensors::CameraParams& camera)
     : params_(params), camera_(camera), aligner_(camera), detector_(camera, stereoOptions(params)) {
   const std::size_t n = static_cast<std::size_t>(detector_.gridCols() * detector_.gridRows());
   cells_.resize(n);
@@ -83,7 +83,7 @@ const DirectOdometry::Keyframe* DirectOdometry::findKeyframe(std::int64_t id) co
   return it != keyframes_.end() && it->id == id ? &*it : nullptr;
 }
 
-TrackResult DirectOdometry::track(const render::StereoImages& images, const SE3& T_w_c_prior_in) {
+TrackResult DirectOdometry::track(const sensors::StereoImages& images, const SE3& T_w_c_prior_in) {
   CLB_CHECK(!pending_, "DirectOdometry::finishFrame was not called after the last tracked frame");
   const SE3 T_w_c_prior = orthonormalized(T_w_c_prior_in);
   ++frame_;
@@ -134,7 +134,7 @@ TrackResult DirectOdometry::track(const render::StereoImages& images, const SE3&
   return {.tracking = true, .T_w_c = T_w_c, .features = static_cast<int>(cur_features_.size())};
 }
 
-bool DirectOdometry::finishFrame(const render::StereoImages& images) {
+bool DirectOdometry::finishFrame(const sensors::StereoImages& images) {
   if (!pending_) return false;
   pending_ = false;
   const SE3& T_w_c = pending_T_w_c_;
@@ -161,7 +161,7 @@ TrackResult DirectOdometry::lostFrame() {
   return {};
 }
 
-void DirectOdometry::startMap(const render::StereoImages& images, const SE3& T_w_c) {
+void DirectOdometry::startMap(const sensors::StereoImages& images, const SE3& T_w_c) {
   points_.clear();
   keyframes_.clear();
   seeds_.clear();
@@ -391,7 +391,7 @@ bool DirectOdometry::needKeyframe(const SE3& T_w_c) const {
   return true;
 }
 
-void DirectOdometry::addKeyframe(const render::StereoImages& images, const SE3& T_w_c) {
+void DirectOdometry::addKeyframe(const sensors::StereoImages& images, const SE3& T_w_c) {
   Keyframe kf;
   kf.id = next_keyframe_++;
   kf.T_w_c = T_w_c;

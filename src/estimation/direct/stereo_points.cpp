@@ -6,7 +6,7 @@
 
 namespace clb::estimation::direct {
 
-StereoDetector::StereoDetector(const render::CameraParams& camera, const StereoOptions& options)
+StereoDetector::StereoDetector(const sensors::CameraParams& camera, const StereoOptions& options)
     : camera_(camera), options_(options) {
   cols_ = (camera.width + options.cell_px - 1) / options.cell_px;
   rows_ = (camera.height + options.cell_px - 1) / options.cell_px;

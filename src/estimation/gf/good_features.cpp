@@ -31,7 +31,7 @@ void GoodFeatureParams::visit(config::Visitor& v) {
 
 Mat6 FeatureJacobian::information() const { return J.transpose() * J; }
 
-FeatureJacobian projectionJacobian(const Vec3& p_c, const render::CameraParams& camera,
+FeatureJacobian projectionJacobian(const Vec3& p_c, const sensors::CameraParams& camera,
                                    double pixel_sigma_px, bool stereo) {
   if (!(p_c.z() > 0.0))
     throw InvalidArgument(

@@ -84,7 +84,7 @@ struct StereoKltTracker::Frame {
 
 namespace {
 
-cv::Mat wrap(const render::Image8& image) {
+cv::Mat wrap(const sensors::Image8& image) {
   return cv::Mat(image.height, image.width, CV_8UC1,
                  const_cast<std::uint8_t*>(image.pixels.data()));
 }
@@ -173,7 +173,7 @@ std::vector<char> lucasKanade(const std::vector<cv::Mat>& from, const std::vecto
 
 }  // namespace
 
-StereoKltTracker::StereoKltTracker(const KltParams& params, const render::CameraParams& camera,
+StereoKltTracker::StereoKltTracker(const KltParams& params, const sensors::CameraParams& camera,
                                    Rng rng)
     : params_(params), camera_(camera), rng_(rng) {
   if (params_.window_px < 5 || params_.window_px % 2 == 0) {
@@ -201,7 +201,7 @@ Vec2 StereoKltTracker::normalized(const Vec2& px) const {
   return Vec2((px.x() - camera_.cx()) / camera_.fx(), (px.y() - camera_.cy()) / camera_.fy());
 }
 
-TrackedFrame StereoKltTracker::track(const render::Image8& left, const render::Image8& right,
+TrackedFrame StereoKltTracker::track(const sensors::Image8& left, const sensors::Image8& right,
                                      const Mat3* R_cprev_ccur) {
   CLB_CHECK(left.width == camera_.width && left.height == camera_.height &&
                 right.width == camera_.width && right.height == camera_.height &&

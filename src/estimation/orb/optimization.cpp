@@ -32,7 +32,7 @@ SE3 fromBlock(const PoseBlock& b) {
 
 struct Intrinsics {
   double fx, fy, cx, cy, bf;
-  explicit Intrinsics(const render::CameraParams& c)
+  explicit Intrinsics(const sensors::CameraParams& c)
       : fx(c.fx()), fy(c.fy()), cx(c.cx()), cy(c.cy()), bf(c.fx() * c.baseline) {}
 };
 
@@ -153,7 +153,7 @@ TiltPrior tiltPrior(const SE3& T_c_w, double sigma_rad, double heading_sigma_rad
   return {T_c_w.linear().col(2), sigma_rad, T_c_w.linear().col(0), heading_sigma_rad};
 }
 
-double reprojectionChi2(const render::CameraParams& camera, const SE3& T_c_w, const Vec3& p_w,
+double reprojectionChi2(const sensors::CameraParams& camera, const SE3& T_c_w, const Vec3& p_w,
                         const ImageObservation& obs) {
   const Vec3 p_c = T_c_w * p_w;
   if (p_c.z() <= 1e-6) return std::numeric_limits<double>::infinity();
@@ -169,7 +169,7 @@ double reprojectionChi2(const render::CameraParams& camera, const SE3& T_c_w, co
   return chi2;
 }
 
-PoseOnlyResult optimizePose(const render::CameraParams& camera, const SE3& T_c_w0,
+PoseOnlyResult optimizePose(const sensors::CameraParams& camera, const SE3& T_c_w0,
                             const std::vector<Vec3>& p_w, const std::vector<ImageObservation>& obs,
                             const PoseOnlyOptions& options) {
   CLB_CHECK(p_w.size() == obs.size(), "optimizePose: ", p_w.size(), " points but ", obs.size(),
@@ -209,7 +209,7 @@ PoseOnlyResult optimizePose(const render::CameraParams& camera, const SE3& T_c_w
   return out;
 }
 
-std::vector<bool> bundleAdjust(const render::CameraParams& camera, BundleProblem& bp,
+std::vector<bool> bundleAdjust(const sensors::CameraParams& camera, BundleProblem& bp,
                                const BundleOptions& options) {
   CLB_CHECK(bp.fixed.size() == bp.T_c_w.size(), "bundleAdjust: one fixed flag per pose");
   CLB_CHECK(std::find(bp.fixed.begin(), bp.fixed.end(), true) != bp.fixed.end(),

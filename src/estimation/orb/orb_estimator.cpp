@@ -151,7 +151,7 @@ std::unique_ptr<Estimator> makeGfEstimator(const EstimatorContext& context) {
   // the candidates' whitened pose Jacobians (monocular: lazy stereo has no right match
   // yet), then the log-det selection under the budget
   auto rng = std::make_shared<Rng>(context.streams.stream("estimator.gf.selection"));
-  const render::CameraParams camera = *context.camera;
+  const sensors::CameraParams camera = *context.camera;
   const gf::GoodFeatureParams selection = p.good_features;
   const double scale = p.stereo.scale_factor;
   CandidateSelector selector = [rng, camera, selection, scale](

@@ -93,7 +93,7 @@ struct OrbSlam::Frame {
   int map_inliers = 0;  ///< of them map points (not temporary)
 };
 
-OrbSlam::OrbSlam(const OrbParams& params, const render::CameraParams& camera, Rng rng, int budget,
+OrbSlam::OrbSlam(const OrbParams& params, const sensors::CameraParams& camera, Rng rng, int budget,
                  CandidateSelector selector, bool lazy_stereo)
     : params_(params),
       camera_(camera),
@@ -129,7 +129,7 @@ OrbSlam::Frame OrbSlam::makeFrame(const StereoFeatures& f) const {
   return fr;
 }
 
-void OrbSlam::addStereo(Frame& frame, const render::StereoImages& images) {
+void OrbSlam::addStereo(Frame& frame, const sensors::StereoImages& images) {
   if (frame.has_stereo) return;
   StageTimer timer(times_.stereo_ms);
   StereoFeatures f;
@@ -145,7 +145,7 @@ void OrbSlam::addStereo(Frame& frame, const render::StereoImages& images) {
   frame.has_stereo = true;
 }
 
-TrackOutcome OrbSlam::process(const render::StereoImages& images, std::int64_t index,
+TrackOutcome OrbSlam::process(const sensors::StereoImages& images, std::int64_t index,
                               const SE3& T_w_c_predicted,
                               const std::optional<HeadingReference>& heading,
                               const std::function<void()>& ready) {

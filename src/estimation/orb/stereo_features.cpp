@@ -66,7 +66,7 @@ void OrbStereoParams::visit(config::Visitor& v) {
             "must be above min_disparity_px");
 }
 
-Vec3 StereoFeatures::point(std::size_t i, const render::CameraParams& camera) const {
+Vec3 StereoFeatures::point(std::size_t i, const sensors::CameraParams& camera) const {
   CLB_CHECK(depth[i] > 0.0f, "feature ", i, " has no depth");
   const double z = depth[i];
   const cv::Point2f& p = keypoints[i].pt;
@@ -74,10 +74,10 @@ Vec3 StereoFeatures::point(std::size_t i, const render::CameraParams& camera) co
 }
 
 OrbStereoExtractor::OrbStereoExtractor(const OrbStereoParams& params,
-                                       const render::CameraParams& camera)
+                                       const sensors::CameraParams& camera)
     : params_(params), camera_(camera) {}
 
-cv::Mat OrbStereoExtractor::prepared(const render::Image8& image) const {
+cv::Mat OrbStereoExtractor::prepared(const sensors::Image8& image) const {
   const cv::Mat raw(image.height, image.width, CV_8UC1,
                     const_cast<std::uint8_t*>(image.pixels.data()));
   if (params_.blur_sigma_px <= 0.0) return raw;
@@ -87,7 +87,7 @@ cv::Mat OrbStereoExtractor::prepared(const render::Image8& image) const {
   return out;
 }
 
-cv::Mat OrbStereoExtractor::detectionImage(const render::Image8& image) const {
+cv::Mat OrbStereoExtractor::detectionImage(const sensors::Image8& image) const {
   cv::Mat blurred = prepared(image);
   if (params_.contrast_clip <= 0.0) return blurred;
   cv::Mat out;
@@ -198,8 +198,8 @@ bool atDepthEdge(const cv::Mat& L, const cv::Mat& R, int xl, int y, int xr0, int
 
 }  // namespace
 
-void OrbStereoExtractor::matchStereo(StereoFeatures& out, const render::Image8& left,
-                                     const render::Image8& right) const {
+void OrbStereoExtractor::matchStereo(StereoFeatures& out, const sensors::Image8& left,
+                                     const sensors::Image8& right) const {
   const cv::Mat L = prepared(left), R = prepared(right);
   out.right_x.assign(out.keypoints.size(), -1.0f);
   out.depth.assign(out.keypoints.size(), -1.0f);
@@ -278,14 +278,14 @@ void OrbStereoExtractor::matchStereo(StereoFeatures& out, const render::Image8& 
   }
 }
 
-StereoFeatures OrbStereoExtractor::extract(const render::Image8& left,
-                                           const render::Image8& right) const {
+StereoFeatures OrbStereoExtractor::extract(const sensors::Image8& left,
+                                           const sensors::Image8& right) const {
   StereoFeatures out = detectLeft(left);
   matchStereo(out, left, right);
   return out;
 }
 
-StereoFeatures OrbStereoExtractor::detectLeft(const render::Image8& left) const {
+StereoFeatures OrbStereoExtractor::detectLeft(const sensors::Image8& left) const {
   StereoFeatures out;
   out.keypoints = detect(detectionImage(left), out.descriptors);
   out.right_x.assign(out.keypoints.size(), -1.0f);

@@ -7,12 +7,12 @@
 namespace clb::estimation::direct {
 namespace {
 
-Vec2 project(const render::CameraParams& c, const Vec3& p) {
+Vec2 project(const sensors::CameraParams& c, const Vec3& p) {
   return Vec2(c.fx() * p.x() / p.z() + c.cx(), c.fy() * p.y() / p.z() + c.cy());
 }
 
 TEST(FeatureAlignment, AffineWarpOfAPureTranslationAlongTheAxisIsAScale) {
-  render::CameraParams camera;
+  sensors::CameraParams camera;
   // moving 1 m towards a point at 4 m magnifies its neighbourhood by 4/3
   const SE3 T_cur_ref = makeSE3(Mat3::Identity(), Vec3(0, 0, -1.0));
   const Mat2 A = affineWarp(camera, Vec2(camera.cx(), camera.cy()), 4.0, T_cur_ref);
@@ -24,7 +24,7 @@ TEST(FeatureAlignment, AffineWarpOfAPureTranslationAlongTheAxisIsAScale) {
 }
 
 TEST(FeatureAlignment, RefinesAReprojectionToASmallFractionOfAPixel) {
-  render::CameraParams camera;
+  sensors::CameraParams camera;
   constexpr double kDepth = 3.0;
   const SE3 T_ref_cur = makeSE3(expSO3(Vec3(0.0, 0.05, 0.03)), Vec3(0.25, 0.05, 0.3));
   Pyramid ref, cur;

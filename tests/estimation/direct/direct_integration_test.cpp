@@ -7,6 +7,7 @@
 
 #include "clbench/config/config.hpp"
 #include "clbench/estimation/direct/sparse_alignment.hpp"
+#include "clbench/render/renderer.hpp"
 #include "clbench/sim/episode.hpp"
 #include "clbench/sim/run_directory.hpp"
 #include "clbench/world/world.hpp"
@@ -17,7 +18,7 @@ namespace {
 const std::string kConfigs = std::string(CLBENCH_SOURCE_DIR) + "/configs";
 
 /// True when the rendered depth is within 2 % of the centre's over the (2r+1)^2 window.
-bool smoothDepth(const render::DepthImage& d, int x, int y, int r) {
+bool smoothDepth(const sensors::DepthImage& d, int x, int y, int r) {
   const float c = d.z[static_cast<std::size_t>(y * d.width + x)];
   if (c <= 0) return false;
   for (int dy = -r; dy <= r; ++dy) {
@@ -35,13 +36,13 @@ bool smoothDepth(const render::DepthImage& d, int x, int y, int r) {
 std::pair<double, double> alignRenderedPairs(double noise_sigma) {
   world::WorldSpec spec;
   config::loadFile(kConfigs + "/worlds/office.yaml", spec);
-  render::CameraParams camera;
+  sensors::CameraParams camera;
   config::loadFile(kConfigs + "/cameras/stereo_vi.yaml", camera);
   camera.noise_sigma = noise_sigma;
   const world::World w = world::buildWorld(spec);
   const render::Renderer renderer(w, camera);
   Rng rng(5);
-  const SE3 T_b_cl = render::defaultLeftCameraMount();
+  const SE3 T_b_cl = sensors::defaultLeftCameraMount();
   int views = 0;
   double worst_mm = 0.0, worst_deg = 0.0;
   for (const Vec3& pose : {Vec3(2, -3, 90), Vec3(9, -5, 180)}) {
@@ -49,8 +50,8 @@ std::pair<double, double> alignRenderedPairs(double noise_sigma) {
     // the robot moves 3 cm forward, 1 cm to the left and turns 0.6 deg, as in one frame at 1 m/s
     const SE3 T_w_b = Pose2{pose.x(), pose.y(), degToRad(pose.z())}.toSE3() *
                       Pose2{0.03, 0.01, degToRad(0.6)}.toSE3() * T_b_cl;
-    const render::StereoImages a = renderer.renderStereo(T_w_a, rng, true);
-    const render::StereoImages b = renderer.renderStereo(T_w_b, rng, false);
+    const sensors::StereoImages a = renderer.renderStereo(T_w_a, rng, true);
+    const sensors::StereoImages b = renderer.renderStereo(T_w_b, rng, false);
     Pyramid ref, cur;
     buildPyramid(a.left, 4, ref);
     buildPyramid(b.left, 4, cur);

@@ -39,7 +39,7 @@ TEST(SparseAlignment, InverseCompositionalJacobianMatchesNumericDifferentiation)
 }
 
 TEST(SparseAlignment, RecoversASmallMotionOverATexturedPlane) {
-  render::CameraParams camera;
+  sensors::CameraParams camera;
   constexpr double kDepth = 3.0;
   const SE3 T_ref_cur = makeSE3(expSO3(Vec3(0.004, -0.01, 0.006)), Vec3(0.03, -0.01, 0.05));
   Pyramid ref, cur;
@@ -65,7 +65,7 @@ TEST(SparseAlignment, RecoversASmallMotionOverATexturedPlane) {
 }
 
 TEST(SparseAlignment, TooFewPatchesIsNotConverged) {
-  render::CameraParams camera;
+  sensors::CameraParams camera;
   Pyramid ref;
   buildPyramid(testing::renderPlane(camera, 3.0, SE3::Identity()), 4, ref);
   SparseAligner aligner(camera);

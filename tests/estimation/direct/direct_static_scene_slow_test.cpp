@@ -10,6 +10,7 @@
 #include "clbench/config/config.hpp"
 #include "clbench/estimation/direct/odometry.hpp"
 #include "clbench/estimation/estimator_params.hpp"
+#include "clbench/render/renderer.hpp"
 #include "clbench/world/world.hpp"
 
 namespace clb::estimation::direct {
@@ -20,20 +21,20 @@ const std::string kConfigs = std::string(CLBENCH_SOURCE_DIR) + "/configs";
 TEST(DirectStaticScene, HoldsItsPoseOverSixtyNoisyFrames) {
   world::WorldSpec spec;
   config::loadFile(kConfigs + "/worlds/office.yaml", spec);
-  render::CameraParams camera;
+  sensors::CameraParams camera;
   config::loadFile(kConfigs + "/cameras/stereo_vi.yaml", camera);  // with its 2 % pixel noise
   EstimatorParams estimator;
   config::loadFile(kConfigs + "/estimators/direct.yaml", estimator);
   const world::World w = world::buildWorld(spec);
   const render::Renderer renderer(w, camera);
   Rng rng(5);
-  const SE3 T_w_c = Pose2{2.0, -3.0, degToRad(90)}.toSE3() * render::defaultLeftCameraMount();
+  const SE3 T_w_c = Pose2{2.0, -3.0, degToRad(90)}.toSE3() * sensors::defaultLeftCameraMount();
   DirectOdometry odometry(estimator.direct, camera);
   SE3 last = T_w_c;  // the prior: the last estimate (no motion model)
   double worst_mm = 0.0;
   int tracked = 0;
   for (int k = 0; k < 60; ++k) {
-    const render::StereoImages images = renderer.renderStereo(T_w_c, rng, false);
+    const sensors::StereoImages images = renderer.renderStereo(T_w_c, rng, false);
     const TrackResult r = odometry.track(images, last);
     if (!r.tracking) continue;
     odometry.finishFrame(images);

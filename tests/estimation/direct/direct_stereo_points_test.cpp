@@ -10,7 +10,7 @@ namespace clb::estimation::direct {
 namespace {
 
 TEST(StereoPoints, FeaturesOnAPlaneGetItsDepth) {
-  render::CameraParams camera;
+  sensors::CameraParams camera;
   constexpr double kDepth = 2.5;
   Pyramid left, right;
   buildPyramid(testing::renderPlane(camera, kDepth, SE3::Identity()), 2, left);
@@ -39,9 +39,9 @@ TEST(StereoPoints, FeaturesOnAPlaneGetItsDepth) {
 }
 
 TEST(DepthFilter, ConvergesToThePlaneDepth) {
-  render::CameraParams camera;
+  sensors::CameraParams camera;
   constexpr double kDepth = 2.5;
-  const render::Image8 ref_img = testing::renderPlane(camera, kDepth, SE3::Identity());
+  const sensors::Image8 ref_img = testing::renderPlane(camera, kDepth, SE3::Identity());
   Pyramid ref;
   buildPyramid(ref_img, 1, ref);
   const Vec2 px(300, 200);

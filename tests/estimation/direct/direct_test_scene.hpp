@@ -4,7 +4,7 @@
 #include <cmath>
 
 #include "clbench/core/geometry.hpp"
-#include "clbench/render/camera.hpp"
+#include "clbench/sensors/camera.hpp"
 #include "clbench/render/renderer.hpp"
 
 namespace clb::estimation::direct::testing {
@@ -18,10 +18,10 @@ inline double planeTexture(double x, double y) {
 }
 
 /// The image of the plane z = depth of frame `ref` seen by a camera at T_ref_cam.
-inline render::Image8 renderPlane(const render::CameraParams& c, double depth,
-                                  const SE3& T_ref_cam) {
-  render::Image8 img{c.width, c.height,
-                     std::vector<std::uint8_t>(static_cast<std::size_t>(c.width * c.height))};
+inline sensors::Image8 renderPlane(const sensors::CameraParams& c, double depth,
+                                   const SE3& T_ref_cam) {
+  sensors::Image8 img{c.width, c.height,
+                      std::vector<std::uint8_t>(static_cast<std::size_t>(c.width * c.height))};
   for (int v = 0; v < c.height; ++v) {
     for (int u = 0; u < c.width; ++u) {
       const Vec3 d = T_ref_cam.linear() * Vec3((u - c.cx()) / c.fx(), (v - c.cy()) / c.fy(), 1.0);

@@ -8,7 +8,7 @@ namespace clb::estimation::gf {
 namespace {
 
 std::vector<FeatureJacobian> candidates(std::size_t n) {
-  const render::CameraParams camera;
+  const sensors::CameraParams camera;
   Rng rng(1);
   std::vector<FeatureJacobian> out;
   for (std::size_t i = 0; i < n; ++i) {

@@ -15,7 +15,7 @@ namespace {
 
 /// Random visible points (1-10 m ahead), 70 % with a stereo row.
 std::vector<FeatureJacobian> randomCandidates(std::size_t n, Rng& rng,
-                                              const render::CameraParams& camera) {
+                                              const sensors::CameraParams& camera) {
   std::vector<FeatureJacobian> out;
   for (std::size_t i = 0; i < n; ++i) {
     const double z = rng.uniform(1.0, 10.0);
@@ -26,14 +26,14 @@ std::vector<FeatureJacobian> randomCandidates(std::size_t n, Rng& rng,
 }
 
 /// Pixels (u_left, v_left, u_right) of world point p_w seen from T_c_w.
-Vec3 stereoPixels(const SE3& T_c_w, const Vec3& p_w, const render::CameraParams& camera) {
+Vec3 stereoPixels(const SE3& T_c_w, const Vec3& p_w, const sensors::CameraParams& camera) {
   const Vec3 p = T_c_w * p_w;
   return Vec3(camera.fx() * p.x() / p.z() + camera.cx(), camera.fy() * p.y() / p.z() + camera.cy(),
               camera.fx() * (p.x() - camera.baseline) / p.z() + camera.cx());
 }
 
 TEST(GoodFeatures, JacobianMatchesNumericDifferentiation) {
-  const render::CameraParams camera;
+  const sensors::CameraParams camera;
   const SE3 T_c_w = expSE3((Vec6() << 0.3, -0.2, 1.0, 0.1, -0.4, 0.25).finished());
   const double sigma = 0.7;
   for (const Vec3& p_c : {Vec3(0.4, -0.3, 2.0), Vec3(-1.5, 0.8, 4.5), Vec3(0.05, 0.02, 0.6)}) {
@@ -70,7 +70,7 @@ GoodFeatureParams greedy(int budget) {
 
 TEST(GoodFeatures, IncrementalLogDetMatchesDirectEvaluation) {
   Rng rng(1);
-  const std::vector<FeatureJacobian> c = randomCandidates(60, rng, render::CameraParams{});
+  const std::vector<FeatureJacobian> c = randomCandidates(60, rng, sensors::CameraParams{});
   const SelectionResult r = selectGoodFeatures(c, greedy(15), nullptr);
   ASSERT_EQ(r.selected.size(), 15u);
   EXPECT_NEAR(r.logdet, logDetInformation(c, r.selected, Mat6::Identity()),
@@ -84,7 +84,7 @@ TEST(GoodFeatures, IncrementalLogDetMatchesDirectEvaluation) {
 TEST(GoodFeatures, LazyGreedyPicksWhatPlainGreedyPicks) {
   // plain greedy by direct log-determinants: every remaining candidate at every step
   Rng rng(7);
-  const render::CameraParams camera;
+  const sensors::CameraParams camera;
   for (int trial = 0; trial < 5; ++trial) {
     const std::vector<FeatureJacobian> c = randomCandidates(80, rng, camera);
     std::vector<std::size_t> plain;
@@ -111,7 +111,7 @@ TEST(GoodFeatures, LazyGreedyPicksWhatPlainGreedyPicks) {
 
 TEST(GoodFeatures, GreedyFirstPickIsTheSingleBest) {
   Rng rng(2);
-  const render::CameraParams camera;
+  const sensors::CameraParams camera;
   for (int trial = 0; trial < 10; ++trial) {
     const std::vector<FeatureJacobian> c = randomCandidates(25, rng, camera);
     std::size_t best = 0;
@@ -152,7 +152,7 @@ TEST(GoodFeatures, GreedyIsWithinTheSubmodularBoundOfBruteForce) {
   // f(S) = logdet(H0 + sum_S) - logdet(H0) is monotone submodular with f({}) = 0, so
   // greedy achieves f >= (1 - 1/e) max f (Nemhauser et al.); it is never above the optimum
   Rng rng(3);
-  const render::CameraParams camera;
+  const sensors::CameraParams camera;
   const double bound = 1.0 - std::exp(-1.0);
   double worst_ratio = 1.0;
   int exact = 0;
@@ -183,7 +183,7 @@ TEST(GoodFeatures, GreedyIsWithinTheSubmodularBoundOfBruteForce) {
 
 TEST(GoodFeatures, StochasticGreedyIsCloseToGreedyAndDeterministic) {
   Rng rng(4);
-  const std::vector<FeatureJacobian> c = randomCandidates(600, rng, render::CameraParams{});
+  const std::vector<FeatureJacobian> c = randomCandidates(600, rng, sensors::CameraParams{});
   const double f0 = logDetInformation(c, {}, Mat6::Identity());
   const SelectionResult g = selectGoodFeatures(c, greedy(60), nullptr);
   GoodFeatureParams params;
@@ -209,7 +209,7 @@ TEST(GoodFeatures, StochasticGreedyIsCloseToGreedyAndDeterministic) {
 
 TEST(GoodFeatures, BudgetAtLeastNReturnsAll) {
   Rng rng(6);
-  const std::vector<FeatureJacobian> c = randomCandidates(12, rng, render::CameraParams{});
+  const std::vector<FeatureJacobian> c = randomCandidates(12, rng, sensors::CameraParams{});
   for (const Selection s : {Selection::kGreedy, Selection::kStochasticGreedy}) {
     GoodFeatureParams params;
     params.budget = 12;
@@ -224,7 +224,7 @@ TEST(GoodFeatures, BudgetAtLeastNReturnsAll) {
 }
 
 TEST(GoodFeatures, StereoRowAddsInformation) {
-  const render::CameraParams camera;
+  const sensors::CameraParams camera;
   const Vec3 p(0.5, 0.2, 3.0);
   const std::vector<FeatureJacobian> c = {projectionJacobian(p, camera, 1.0, false),
                                           projectionJacobian(p, camera, 1.0, true)};

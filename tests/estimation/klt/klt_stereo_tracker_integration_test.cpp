@@ -12,6 +12,7 @@
 #include "clbench/control/desired_trajectory.hpp"
 #include "clbench/core/time.hpp"
 #include "clbench/estimation/klt/stereo_tracker.hpp"
+#include "clbench/render/renderer.hpp"
 #include "clbench/world/world.hpp"
 
 namespace clb::estimation::klt {
@@ -19,7 +20,7 @@ namespace {
 
 /// The rendered depth at pixel p if it is within 2 % over the surrounding 7 x 7 window
 /// (no depth edge, where a patch straddles two surfaces); else 0.
-double smoothDepth(const render::DepthImage& d, const Vec2& p) {
+double smoothDepth(const sensors::DepthImage& d, const Vec2& p) {
   const int x = static_cast<int>(std::lround(p.x())), y = static_cast<int>(std::lround(p.y())),
             r = 3;
   if (x < r || y < r || x >= d.width - r || y >= d.height - r) return 0.0;
@@ -42,7 +43,7 @@ TEST(KltStereoRendered, TracksAlongS1AgreeWithTheRenderedGeometry) {
   const std::string configs = std::string(CLBENCH_SOURCE_DIR) + "/configs";
   world::WorldSpec spec;
   config::loadFile(configs + "/worlds/office.yaml", spec);
-  render::CameraParams camera;
+  sensors::CameraParams camera;
   config::loadFile(configs + "/cameras/stereo_vi.yaml", camera);
   const world::World w = world::buildWorld(spec);
   const render::Renderer renderer(w, camera);
@@ -56,13 +57,13 @@ TEST(KltStereoRendered, TracksAlongS1AgreeWithTheRenderedGeometry) {
 
   std::vector<double> disparity_error, track_error, features, stereo, length;
   SE3 T_w_prev = SE3::Identity();
-  render::DepthImage prev_depth;
+  sensors::DepthImage prev_depth;
   std::map<std::uint64_t, Vec2> prev_px;
   for (int k = 0; k < n_frames; ++k) {
     const Pose2 b = desired.reference.desired(frames.at(k)).T_w_b;
     const SE3 T_w_cl =
-        render::basePoseOnFloor(b.x, b.y, b.theta) * render::defaultLeftCameraMount();
-    const render::StereoImages img = renderer.renderStereo(T_w_cl, noise, true);
+        sensors::basePoseOnFloor(b.x, b.y, b.theta) * sensors::defaultLeftCameraMount();
+    const sensors::StereoImages img = renderer.renderStereo(T_w_cl, noise, true);
     const Mat3 R_cprev_ccur = T_w_prev.linear().transpose() * T_w_cl.linear();
     const TrackedFrame f = tracker.track(img.left, img.right, k == 0 ? nullptr : &R_cprev_ccur);
     const SE3 T_ccur_cprev = T_w_cl.inverse() * T_w_prev;
@@ -79,7 +80,7 @@ TEST(KltStereoRendered, TracksAlongS1AgreeWithTheRenderedGeometry) {
       if (z_prev <= 0) continue;
       const Vec3 p_prev = z_prev * tracker.normalized(it->second).homogeneous();
       track_error.push_back(
-          (render::projectPoint(camera, T_ccur_cprev * p_prev) - o.left_px).norm());
+          (sensors::projectPoint(camera, T_ccur_cprev * p_prev) - o.left_px).norm());
     }
     features.push_back(static_cast<double>(f.features.size()));
     stereo.push_back(static_cast<double>(f.stats.stereo_matched));

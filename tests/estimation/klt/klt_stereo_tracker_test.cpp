@@ -53,8 +53,8 @@ class BlobTexture {
   std::vector<std::vector<Blob>> cells_;
 };
 
-render::CameraParams smallCamera() {
-  render::CameraParams c;
+sensors::CameraParams smallCamera() {
+  sensors::CameraParams c;
   c.width = 320;
   c.height = 240;
   c.intrinsics = Eigen::Vector4d(200.0, 200.0, 160.0, 120.0);
@@ -62,11 +62,11 @@ render::CameraParams smallCamera() {
 }
 
 /// The image whose pixel p shows the texture at `source(p)`; `flat(p)` pixels are grey.
-render::Image8 renderImage(const BlobTexture& tex, const std::function<Vec2(const Vec2&)>& source,
-                           const std::function<bool(const Vec2&)>& flat = {}) {
-  const render::CameraParams c = smallCamera();
-  render::Image8 img{c.width, c.height,
-                     std::vector<std::uint8_t>(static_cast<std::size_t>(c.width * c.height))};
+sensors::Image8 renderImage(const BlobTexture& tex, const std::function<Vec2(const Vec2&)>& source,
+                            const std::function<bool(const Vec2&)>& flat = {}) {
+  const sensors::CameraParams c = smallCamera();
+  sensors::Image8 img{c.width, c.height,
+                      std::vector<std::uint8_t>(static_cast<std::size_t>(c.width * c.height))};
   for (int y = 0; y < c.height; ++y) {
     for (int x = 0; x < c.width; ++x) {
       const Vec2 p(x, y);
@@ -81,7 +81,7 @@ render::Image8 renderImage(const BlobTexture& tex, const std::function<Vec2(cons
   return img;
 }
 
-render::Image8 shifted(const BlobTexture& tex, const Vec2& shift) {
+sensors::Image8 shifted(const BlobTexture& tex, const Vec2& shift) {
   return renderImage(tex, [&](const Vec2& p) { return Vec2(p - shift); });
 }
 
@@ -103,7 +103,7 @@ KltParams noiseFreeParams() {
 TEST(KltTracker, FrameToFrameShiftIsRecoveredSubPixel) {
   const BlobTexture tex(1);
   const Vec2 shift(2.3, -1.6);
-  const render::Image8 a = shifted(tex, Vec2::Zero()), b = shifted(tex, shift);
+  const sensors::Image8 a = shifted(tex, Vec2::Zero()), b = shifted(tex, shift);
   // with the rotation (identity): two-point RANSAC; without: fundamental-matrix RANSAC;
   // with the forward-backward check (1 px) and without it (forward_backward_px 0)
   for (const double forward_backward_px : {1.0, 0.0}) {
@@ -157,7 +157,7 @@ TEST(KltTracker, StereoMatchRecoversTheDisparity) {
 TEST(KltTracker, StereoRejectsRowOffsetsAndNegativeDisparity) {
   const BlobTexture tex(3);
   StereoKltTracker tracker(noiseFreeParams(), smallCamera());
-  const render::Image8 left = shifted(tex, Vec2::Zero());
+  const sensors::Image8 left = shifted(tex, Vec2::Zero());
   // right image moved down by 3 px: violates the rectified rows
   EXPECT_EQ(tracker.track(left, shifted(tex, Vec2(-10.0, 3.0)), nullptr).stats.stereo_matched, 0);
   tracker.reset();
@@ -171,9 +171,9 @@ TEST(KltTracker, IdsPersistAndEmptyCellsAreFilled) {
   params.max_features = 240;  // 5 per cell of the 8 x 6 grid
   StereoKltTracker tracker(params, smallCamera());
   const auto identity = [](const Vec2& p) { return p; };
-  const render::Image8 half =
+  const sensors::Image8 half =
       renderImage(tex, identity, [](const Vec2& p) { return p.x() >= 160.0; });
-  const render::Image8 full = renderImage(tex, identity);
+  const sensors::Image8 full = renderImage(tex, identity);
   const TrackedFrame f0 = tracker.track(half, half, nullptr);
   ASSERT_GE(f0.features.size(), 60u);
   std::uint64_t max_id = 0;
@@ -218,7 +218,7 @@ TEST(KltTracker, IdsPersistAndEmptyCellsAreFilled) {
 }
 
 /// Frame b: the texture moved by `shift`, except inside `box` where it moved by `other`.
-render::Image8 withMovingBox(const BlobTexture& tex, const Vec2& shift, const Vec2& other) {
+sensors::Image8 withMovingBox(const BlobTexture& tex, const Vec2& shift, const Vec2& other) {
   return renderImage(tex, [&](const Vec2& p) {
     const bool inside = p.x() >= 190 && p.x() < 290 && p.y() >= 50 && p.y() < 150;
     return Vec2(p - (inside ? other : shift));
@@ -236,7 +236,7 @@ TEST(KltTracker, TracksOfAMovingObjectAreRejected) {
     StereoKltTracker tracker(noiseFreeParams(), smallCamera());
     const TrackedFrame f0 =
         tracker.track(shifted(tex, Vec2::Zero()), shifted(tex, Vec2::Zero()), nullptr);
-    const render::Image8 b = withMovingBox(tex, shift, other);
+    const sensors::Image8 b = withMovingBox(tex, shift, other);
     const TrackedFrame f1 = tracker.track(b, b, &kIdentity);
     const auto first = byId(f0);
     int inside_before = 0;
@@ -262,15 +262,15 @@ TEST(KltTracker, TracksOfAMovingObjectAreRejected) {
 
 TEST(KltTracker, RotationPredictionFollowsAFastTurn) {
   const BlobTexture tex(6);
-  const render::CameraParams camera = smallCamera();
+  const sensors::CameraParams camera = smallCamera();
   // the camera yaws by 0.1 rad about its y axis: features move ~20 px, too far for
   // Lucas-Kanade without a pyramid unless the prediction brings them close
   const Mat3 R_cprev_ccur = expSO3(Vec3(0.0, 0.1, 0.0));
   Mat3 K;
   K << camera.fx(), 0, camera.cx(), 0, camera.fy(), camera.cy(), 0, 0, 1;
   const Mat3 H_prev_cur = K * R_cprev_ccur * K.inverse();  // current pixel -> previous pixel
-  const render::Image8 a = shifted(tex, Vec2::Zero());
-  const render::Image8 b = renderImage(
+  const sensors::Image8 a = shifted(tex, Vec2::Zero());
+  const sensors::Image8 b = renderImage(
       tex, [&](const Vec2& p) { return Vec2((H_prev_cur * p.homogeneous()).hnormalized()); });
   KltParams params = noiseFreeParams();
   params.pyramid_levels = 0;
@@ -332,7 +332,7 @@ std::uint64_t hashFrames(const std::vector<TrackedFrame>& frames) {
 
 TEST(KltTracker, DeterministicForTheSameInputAndSeed) {
   const BlobTexture tex(7);
-  std::vector<render::Image8> left, right;
+  std::vector<sensors::Image8> left, right;
   for (int k = 0; k < 4; ++k) {
     left.push_back(withMovingBox(tex, Vec2(1.5 * k, 0.4 * k), Vec2(-2.0 * k, 2.0 * k)));
     right.push_back(
@@ -383,9 +383,9 @@ TEST(KltTracker, AfterResetTheOutputEqualsAFreshTrackers) {
   // the tracker reuses its pyramid and detector buffers from frame to frame: nothing of an
   // earlier sequence may leak into a new one (only the ids keep increasing)
   const BlobTexture tex(9), other(10);
-  const render::Image8 a = shifted(tex, Vec2::Zero()), b = shifted(tex, Vec2(1.2, -0.7));
-  const render::Image8 a_right = shifted(tex, Vec2(-9.0, 0.0)),
-                       b_right = shifted(tex, Vec2(-7.8, -0.7));
+  const sensors::Image8 a = shifted(tex, Vec2::Zero()), b = shifted(tex, Vec2(1.2, -0.7));
+  const sensors::Image8 a_right = shifted(tex, Vec2(-9.0, 0.0)),
+                        b_right = shifted(tex, Vec2(-7.8, -0.7));
   const auto run = [&](StereoKltTracker& tracker) {
     std::vector<TrackedFrame> frames;
     frames.push_back(tracker.track(a, a_right, nullptr));
@@ -395,7 +395,7 @@ TEST(KltTracker, AfterResetTheOutputEqualsAFreshTrackers) {
   StereoKltTracker fresh(noiseFreeParams(), smallCamera(), Rng(3));
   const std::vector<TrackedFrame> expected = run(fresh);
   StereoKltTracker used(noiseFreeParams(), smallCamera(), Rng(3));
-  const render::Image8 c = shifted(other, Vec2::Zero());
+  const sensors::Image8 c = shifted(other, Vec2::Zero());
   const std::uint64_t first_id = used.track(c, c, nullptr).features.size();  // no RANSAC ran
   used.reset();
   const std::vector<TrackedFrame> got = run(used);

@@ -96,7 +96,7 @@ class RecordingMark final : public ReadyMark {
 struct ContextParts {
   EstimatorParams params;
   sensors::ImuParams imu_params;
-  render::CameraParams camera;
+  sensors::CameraParams camera;
 
   EstimatorContext context() const {
     EstimatorContext c;

@@ -49,7 +49,7 @@ RunNees monteCarloRun(std::uint64_t seed, const std::vector<Vec3>& landmarks) {
   sensors::ImuParams ip;
   ip.gyroscope_turn_on_bias_sigma = mp.initial_sigma_bg;
   ip.accelerometer_turn_on_bias_sigma = mp.initial_sigma_ba;
-  render::CameraParams camera;
+  sensors::CameraParams camera;
   EstimatorContext context;
   context.params = &params;
   context.imu = &ip;

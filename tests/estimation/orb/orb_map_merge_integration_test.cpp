@@ -9,14 +9,14 @@
 
 #include "clbench/core/random.hpp"
 #include "clbench/estimation/orb/orb_slam.hpp"
-#include "clbench/render/camera.hpp"
+#include "clbench/sensors/camera.hpp"
 #include "estimation/rendered_office.hpp"
 
 namespace clb::estimation::orb {
 namespace {
 
 SE3 cameraAt(double x, double y, double yaw_deg) {
-  return Pose2{x, y, degToRad(yaw_deg)}.toSE3() * render::defaultLeftCameraMount();
+  return Pose2{x, y, degToRad(yaw_deg)}.toSE3() * sensors::defaultLeftCameraMount();
 }
 
 double angleDeg(const SE3& T) { return radToDeg(Eigen::AngleAxisd(T.linear()).angle()); }
@@ -67,7 +67,7 @@ Drive drive(const Setup& setup) {
   OrbSlam slam(p, scene.camera, Rng(7));
   Rng noise(3);
   int frame = 0;
-  auto step = [&](const render::StereoImages& images, const SE3& T_w_c_predicted) {
+  auto step = [&](const sensors::StereoImages& images, const SE3& T_w_c_predicted) {
     int ready = 0;
     TrackOutcome out =
         slam.process(images, frame++, T_w_c_predicted, std::nullopt, [&ready] { ++ready; });
@@ -84,7 +84,7 @@ Drive drive(const Setup& setup) {
       d.max_error_before_m =
           std::max(d.max_error_before_m, (out.T_w_c.translation() - T.translation()).norm());
   }
-  render::StereoImages dark = scene.renderer->renderStereo(cameraAt(x, -5.0, 180.0), noise, false);
+  sensors::StereoImages dark = scene.renderer->renderStereo(cameraAt(x, -5.0, 180.0), noise, false);
   std::fill(dark.left.pixels.begin(), dark.left.pixels.end(), 0);
   std::fill(dark.right.pixels.begin(), dark.right.pixels.end(), 0);
   for (int i = 1; i <= 20; ++i) {

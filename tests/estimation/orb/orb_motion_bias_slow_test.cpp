@@ -20,7 +20,7 @@
 #include "clbench/estimation/orb/optimization.hpp"
 #include "clbench/estimation/orb/orb_slam.hpp"
 #include "clbench/estimation/orb/stereo_features.hpp"
-#include "clbench/render/camera.hpp"
+#include "clbench/sensors/camera.hpp"
 #include "clbench/render/renderer.hpp"
 #include "clbench/world/world.hpp"
 
@@ -50,7 +50,8 @@ TEST(OrbMotionBias, ForwardMotionAlongS1) {
   const control::HermitePath path(control::worldWaypoints(spec), 20.0);
   auto poseAt = [&](double s) {
     const Vec2 p = path.point(s), t = path.unitTangent(s);
-    return Pose2{p.x(), p.y(), std::atan2(t.y(), t.x())}.toSE3() * render::defaultLeftCameraMount();
+    return Pose2{p.x(), p.y(), std::atan2(t.y(), t.x())}.toSE3() *
+           sensors::defaultLeftCameraMount();
   };
   const double step = 0.5, every = 0.2;
   Rng rng(5);
@@ -64,8 +65,8 @@ TEST(OrbMotionBias, ForwardMotionAlongS1) {
     int dn[3] = {0, 0, 0};
     for (double s = 0.5; s + step < path.length(); s += every) {
       const SE3 T_w_a = poseAt(s), T_w_b = poseAt(s + step);
-      const render::StereoImages a = scene.renderer->renderStereo(T_w_a, rng, true);
-      const render::StereoImages b = scene.renderer->renderStereo(T_w_b, rng, false);
+      const sensors::StereoImages a = scene.renderer->renderStereo(T_w_a, rng, true);
+      const sensors::StereoImages b = scene.renderer->renderStereo(T_w_b, rng, false);
       const StereoFeatures fa = extractor.extract(a.left, a.right);
       const StereoFeatures fb = extractor.detectLeft(b.left);
       std::vector<Vec3> p_w;
@@ -122,7 +123,7 @@ TEST(OrbMotionBias, ForwardMotionAlongS1) {
       const Vec3 e = res.T_c_w.inverse().translation() - T_w_b.translation();
       // in the body frame of b: x forward, y left, z up
       const Vec3 e_b =
-          (T_w_b * render::defaultLeftCameraMount().inverse()).linear().transpose() * e;
+          (T_w_b * sensors::defaultLeftCameraMount().inverse()).linear().transpose() * e;
       const Mat3 dR = (T_w_b.linear().transpose() * res.T_c_w.inverse().linear());  // camera frame
       rot_sum += logSO3(dR);
       sum += e_b;

@@ -10,7 +10,7 @@
 namespace clb::estimation::orb {
 namespace {
 
-const render::CameraParams kCamera;  // 752 x 480, fx 360.0653, baseline 0.11
+const sensors::CameraParams kCamera;  // 752 x 480, fx 360.0653, baseline 0.11
 
 Vec2 project(const SE3& T_c_w, const Vec3& p_w) {
   const Vec3 p = T_c_w * p_w;
@@ -162,7 +162,7 @@ double angleDeg(const Vec3& a, const Vec3& b) {
 
 /// T_c_w of the robot's left camera (looking level) with the robot at (x, y, yaw).
 SE3 cameraLooking(double x, double y, double yaw_deg) {
-  return (Pose2{x, y, degToRad(yaw_deg)}.toSE3() * render::defaultLeftCameraMount()).inverse();
+  return (Pose2{x, y, degToRad(yaw_deg)}.toSE3() * sensors::defaultLeftCameraMount()).inverse();
 }
 
 /// The world's up axis seen from T_c_w, and the camera's heading (optical axis, from above).

@@ -8,8 +8,9 @@
 #include "clbench/config/config.hpp"
 #include "clbench/estimation/orb/orb_slam.hpp"
 #include "clbench/estimation/orb/stereo_features.hpp"
+#include "clbench/render/renderer.hpp"
 #include "clbench/world/world.hpp"
-#include "clbench/render/camera.hpp"
+#include "clbench/sensors/camera.hpp"
 
 #include "estimation/rendered_office.hpp"
 
@@ -18,7 +19,7 @@ namespace {
 
 /// True when the rendered depth is within 2 % of the centre's over the (2r+1)^2 window:
 /// the truth is unambiguous there (no depth edge, where a patch straddles two surfaces).
-bool smoothDepth(const render::DepthImage& d, int x, int y, int r) {
+bool smoothDepth(const sensors::DepthImage& d, int x, int y, int r) {
   if (x < r || y < r || x >= d.width - r || y >= d.height - r) return false;
   const float c = d.z[static_cast<std::size_t>(y * d.width + x)];
   for (int dy = -r; dy <= r; ++dy) {
@@ -38,7 +39,7 @@ const std::vector<Vec3> kViews = {Vec3(9, -5, 180), Vec3(2, -3, 90), Vec3(5, 3, 
                                   Vec3(4, -5.5, 0), Vec3(3.5, -6, -90)};
 
 SE3 cameraAt(const Vec3& pose) {
-  return Pose2{pose.x(), pose.y(), degToRad(pose.z())}.toSE3() * render::defaultLeftCameraMount();
+  return Pose2{pose.x(), pose.y(), degToRad(pose.z())}.toSE3() * sensors::defaultLeftCameraMount();
 }
 
 /// Stereo matches of the five views, and how many of them are wrong: off by more than
@@ -50,7 +51,7 @@ std::pair<int, int> stereoMatchesAndWrong(const Scene& scene, const OrbStereoPar
   Rng rng(3);
   int matched = 0, wrong = 0;
   for (const Vec3& pose : kViews) {
-    const render::StereoImages img = scene.renderer->renderStereo(cameraAt(pose), rng, true);
+    const sensors::StereoImages img = scene.renderer->renderStereo(cameraAt(pose), rng, true);
     const StereoFeatures f = extractor.extract(img.left, img.right);
     for (std::size_t i = 0; i < f.keypoints.size(); ++i) {
       if (f.depth[i] <= 0) continue;
@@ -107,9 +108,9 @@ Repeatability repeatableCorners(const Scene& scene, const OrbStereoParams& p,
   for (const Vec3& pose : views) {
     const SE3 T_w_a = cameraAt(pose);
     const SE3 T_w_b = Pose2{pose.x(), pose.y(), degToRad(pose.z())}.toSE3() *
-                      Pose2{0.1, 0.0, degToRad(1.0)}.toSE3() * render::defaultLeftCameraMount();
-    const render::StereoImages a = scene.renderer->renderStereo(T_w_a, rng, true);
-    const render::StereoImages b = scene.renderer->renderStereo(T_w_b, rng, false);
+                      Pose2{0.1, 0.0, degToRad(1.0)}.toSE3() * sensors::defaultLeftCameraMount();
+    const sensors::StereoImages a = scene.renderer->renderStereo(T_w_a, rng, true);
+    const sensors::StereoImages b = scene.renderer->renderStereo(T_w_b, rng, false);
     const StereoFeatures fa = extractor.detectLeft(a.left), fb = extractor.detectLeft(b.left);
     const SE3 T_b_a = T_w_b.inverse() * T_w_a;
     for (const cv::KeyPoint& k : fa.keypoints) {
@@ -181,7 +182,7 @@ TEST(OrbStereoRendered, DepthMatchesTheRenderedDepth) {
   const std::string configs = std::string(CLBENCH_SOURCE_DIR) + "/configs";
   world::WorldSpec spec;
   config::loadFile(configs + "/worlds/office.yaml", spec);
-  render::CameraParams camera;
+  sensors::CameraParams camera;
   config::loadFile(configs + "/cameras/stereo_vi.yaml", camera);
   const world::World w = world::buildWorld(spec);
   const render::Renderer renderer(w, camera);
@@ -191,8 +192,8 @@ TEST(OrbStereoRendered, DepthMatchesTheRenderedDepth) {
   std::vector<double> pooled;  // disparity errors (px) of all views
   for (const Vec3& pose : {Vec3(9, -5, 180), Vec3(2, -3, 90), Vec3(5, 3, 0)}) {
     const SE3 T_w_cl =
-        Pose2{pose.x(), pose.y(), degToRad(pose.z())}.toSE3() * render::defaultLeftCameraMount();
-    const render::StereoImages img = renderer.renderStereo(T_w_cl, rng, true);
+        Pose2{pose.x(), pose.y(), degToRad(pose.z())}.toSE3() * sensors::defaultLeftCameraMount();
+    const sensors::StereoImages img = renderer.renderStereo(T_w_cl, rng, true);
     const StereoFeatures f = extractor.extract(img.left, img.right);
     std::vector<double> rel;
     for (std::size_t i = 0; i < f.keypoints.size(); ++i) {
@@ -229,7 +230,7 @@ Vec3 ahead(const Vec3& pose, double forward_m) {
 /// The left keypoints and descriptors of a render from the robot pose (fresh pixel noise).
 void leftFeatures(const Scene& scene, const OrbStereoExtractor& extractor, const Vec3& pose,
                   Rng& rng, std::vector<cv::KeyPoint>& kps, std::vector<Descriptor>& ds) {
-  const render::StereoImages img = scene.renderer->renderStereo(cameraAt(pose), rng, false);
+  const sensors::StereoImages img = scene.renderer->renderStereo(cameraAt(pose), rng, false);
   const StereoFeatures f = extractor.detectLeft(img.left);
   kps = f.keypoints;
   ds.resize(kps.size());

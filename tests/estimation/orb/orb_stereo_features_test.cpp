@@ -25,14 +25,14 @@ cv::Mat texture(int w, int h) {
   return u8;
 }
 
-render::Image8 toImage(const cv::Mat& m) {
-  render::Image8 img{m.cols, m.rows, {}};
+sensors::Image8 toImage(const cv::Mat& m) {
+  sensors::Image8 img{m.cols, m.rows, {}};
   img.pixels.assign(m.datastart, m.dataend);
   return img;
 }
 
 TEST(OrbStereo, RecoversAKnownSubPixelDisparity) {
-  render::CameraParams camera;  // 752 x 480, fx 360.0653, baseline 0.11
+  sensors::CameraParams camera;  // 752 x 480, fx 360.0653, baseline 0.11
   const cv::Mat left = texture(camera.width, camera.height);
   cv::Mat right;
   const double disparity = 7.25;
@@ -56,7 +56,7 @@ TEST(OrbStereo, RecoversAKnownSubPixelDisparity) {
 }
 
 TEST(OrbStereo, FeaturesSpreadOverTheGridAndAreDeterministic) {
-  render::CameraParams camera;
+  sensors::CameraParams camera;
   const cv::Mat left = texture(camera.width, camera.height);
   OrbStereoParams p;
   const OrbStereoExtractor extractor(p, camera);
@@ -84,7 +84,7 @@ TEST(OrbStereo, FeaturesSpreadOverTheGridAndAreDeterministic) {
 // without levelZeroPosition), which tilts a map whose points change level as the camera
 // approaches them.
 TEST(OrbStereo, KeypointsOfNeighbouringLevelsAgreeUnderAZoom) {
-  render::CameraParams camera;
+  sensors::CameraParams camera;
   const cv::Mat image = texture(camera.width, camera.height);
   const double zoom = 1.2, cx = (camera.width - 1) / 2.0, cy = (camera.height - 1) / 2.0;
   const cv::Mat forward =

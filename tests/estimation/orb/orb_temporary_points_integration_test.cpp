@@ -9,7 +9,7 @@
 
 #include "clbench/core/random.hpp"
 #include "clbench/estimation/orb/orb_slam.hpp"
-#include "clbench/render/camera.hpp"
+#include "clbench/sensors/camera.hpp"
 #include "estimation/rendered_office.hpp"
 
 namespace clb::estimation::orb {
@@ -43,7 +43,7 @@ std::vector<FrameCounts> drive(TemporaryPoints policy) {
   std::vector<FrameCounts> out;
   double x = 9.0;
   for (int i = 0; i < 45; ++i, x -= 0.03) {
-    const SE3 T = Pose2{x, -5.0, degToRad(180.0)}.toSE3() * render::defaultLeftCameraMount();
+    const SE3 T = Pose2{x, -5.0, degToRad(180.0)}.toSE3() * sensors::defaultLeftCameraMount();
     const TrackOutcome o =
         slam.process(scene.renderer->renderStereo(T, noise, false), i, T, std::nullopt, [] {});
     out.push_back({o.matched, o.temporary_matched, o.state == TrackState::kTracked});

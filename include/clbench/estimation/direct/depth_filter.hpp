@@ -7,7 +7,7 @@
 #include <opencv2/core.hpp>
 
 #include "clbench/core/geometry.hpp"
-#include "clbench/render/camera.hpp"
+#include "clbench/sensors/camera.hpp"
 
 namespace clb::estimation::direct {
 
@@ -28,7 +28,7 @@ enum class SeedUpdate { kNoMatch, kInlier, kOutlier };
 /// Searches the epipolar segment of `seed` (mean +- 2 sigma) in `cur0` by ZNCC of an 8x8
 /// patch of `ref0` and fuses the triangulated inverse depth. T_cur_ref maps the reference
 /// camera frame to the current one.
-SeedUpdate updateSeed(Seed& seed, const render::CameraParams& camera, const cv::Mat& ref0,
+SeedUpdate updateSeed(Seed& seed, const sensors::CameraParams& camera, const cv::Mat& ref0,
                       const cv::Mat& cur0, const SE3& T_cur_ref, double min_zncc);
 
 }  // namespace clb::estimation::direct

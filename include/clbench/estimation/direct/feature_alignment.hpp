@@ -8,7 +8,7 @@
 
 #include "clbench/core/geometry.hpp"
 #include "clbench/estimation/direct/image_pyramid.hpp"
-#include "clbench/render/camera.hpp"
+#include "clbench/sensors/camera.hpp"
 
 namespace clb::estimation::direct {
 
@@ -20,7 +20,7 @@ using BorderedPatch = std::array<float, kBorderedPatch * kBorderedPatch>;
 
 /// The affine map A_cur_ref (level-0 pixels) of the neighbourhood of reference pixel
 /// `px_ref` whose point lies at `depth_ref` (optical z) in the reference camera.
-Mat2 affineWarp(const render::CameraParams& camera, const Vec2& px_ref, double depth_ref,
+Mat2 affineWarp(const sensors::CameraParams& camera, const Vec2& px_ref, double depth_ref,
                 const SE3& T_cur_ref);
 
 /// The pyramid level whose scale best matches the warp's area change (det A).

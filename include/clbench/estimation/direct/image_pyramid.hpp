@@ -8,7 +8,7 @@
 
 #include <opencv2/core.hpp>
 
-#include "clbench/render/renderer.hpp"
+#include "clbench/sensors/image.hpp"
 
 namespace clb::estimation::direct {
 
@@ -19,7 +19,7 @@ struct Pyramid {
 
 /// Fills `out` with `levels` levels of `image`, reusing its buffers when the sizes match
 /// (a buffer shared with another Mat is replaced, never written through).
-void buildPyramid(const render::Image8& image, int levels, Pyramid& out);
+void buildPyramid(const sensors::Image8& image, int levels, Pyramid& out);
 
 /// A deep copy (keyframes keep theirs while the frame buffers are reused).
 Pyramid clonePyramid(const Pyramid& p);

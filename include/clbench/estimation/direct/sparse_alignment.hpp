@@ -14,7 +14,7 @@
 
 #include "clbench/core/geometry.hpp"
 #include "clbench/estimation/direct/image_pyramid.hpp"
-#include "clbench/render/camera.hpp"
+#include "clbench/sensors/camera.hpp"
 
 namespace clb::estimation::direct {
 
@@ -60,7 +60,7 @@ class SparseAligner {
  public:
   static constexpr int kPatch = 4;  ///< patch side, px at the level
 
-  explicit SparseAligner(const render::CameraParams& camera) : camera_(camera) {}
+  explicit SparseAligner(const sensors::CameraParams& camera) : camera_(camera) {}
 
   /// Refines `T_cur_ref` (maps the reference camera frame to the current one).
   AlignmentResult align(const Pyramid& ref, const Pyramid& cur,
@@ -73,7 +73,7 @@ class SparseAligner {
                  const std::vector<AlignmentPoint>& points, const SparseAlignmentOptions& options,
                  SE3& T_cur_ref, double& rms);
 
-  render::CameraParams camera_;
+  sensors::CameraParams camera_;
   std::vector<float> ref_values_;  // kPatch^2 per usable point
   std::vector<Row6> jacobians_;    // kPatch^2 per usable point
   std::vector<int> used_;          // index into points of each usable patch

@@ -6,7 +6,7 @@
 #include <opencv2/core.hpp>
 
 #include "clbench/core/geometry.hpp"
-#include "clbench/render/camera.hpp"
+#include "clbench/sensors/camera.hpp"
 
 namespace clb::estimation::direct {
 
@@ -27,7 +27,7 @@ struct StereoFeature {
 /// Keeps its buffers between calls.
 class StereoDetector {
  public:
-  StereoDetector(const render::CameraParams& camera, const StereoOptions& options);
+  StereoDetector(const sensors::CameraParams& camera, const StereoOptions& options);
 
   /// Corners of `left1` (the left image at pyramid level 1) in cells not marked in
   /// `occupied` (row-major cells of `cell_px` at level 0), matched in the right image
@@ -45,7 +45,7 @@ class StereoDetector {
                   const cv::Mat& right1, int x, int y) const;
 
  private:
-  render::CameraParams camera_;
+  sensors::CameraParams camera_;
   StereoOptions options_;
   int cols_ = 0, rows_ = 0;
   cv::Mat score_;

@@ -24,7 +24,7 @@
 #include "clbench/config/visitor.hpp"
 #include "clbench/core/geometry.hpp"
 #include "clbench/core/random.hpp"
-#include "clbench/render/camera.hpp"
+#include "clbench/sensors/camera.hpp"
 
 namespace clb::estimation::gf {
 
@@ -57,7 +57,7 @@ struct FeatureJacobian {
 /// through `camera` (rectified pinhole, no distortion), divided by `pixel_sigma_px`.
 /// `stereo`: adds the row of the right camera's u (the right camera is `baseline` along +x).
 /// Throws InvalidArgument if p_c.z() <= 0 or pixel_sigma_px <= 0.
-FeatureJacobian projectionJacobian(const Vec3& p_c, const render::CameraParams& camera,
+FeatureJacobian projectionJacobian(const Vec3& p_c, const sensors::CameraParams& camera,
                                    double pixel_sigma_px, bool stereo);
 
 /// The chosen features.

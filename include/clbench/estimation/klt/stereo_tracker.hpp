@@ -18,8 +18,8 @@
 #include "clbench/config/visitor.hpp"
 #include "clbench/core/geometry.hpp"
 #include "clbench/core/random.hpp"
-#include "clbench/render/camera.hpp"
-#include "clbench/render/renderer.hpp"
+#include "clbench/sensors/camera.hpp"
+#include "clbench/sensors/image.hpp"
 
 namespace clb::estimation::klt {
 
@@ -81,7 +81,7 @@ class StereoKltTracker {
  public:
   /// `rng` drives the RANSAC hypotheses (pass a named stream of the episode's seed).
   /// Throws InvalidArgument if the window is not odd and at least 5.
-  StereoKltTracker(const KltParams& params, const render::CameraParams& camera,
+  StereoKltTracker(const KltParams& params, const sensors::CameraParams& camera,
                    Rng rng = Rng(0x6b6c74));
   ~StereoKltTracker();
   StereoKltTracker(StereoKltTracker&&) noexcept;
@@ -94,7 +94,7 @@ class StereoKltTracker {
   /// integrated gyro; it predicts where each feature moves and fixes the rotation of the
   /// RANSAC. nullptr: no prediction (features start where they were) and
   /// fundamental-matrix RANSAC instead. Precondition: both images of the camera's size.
-  TrackedFrame track(const render::Image8& left, const render::Image8& right,
+  TrackedFrame track(const sensors::Image8& left, const sensors::Image8& right,
                      const Mat3* R_cprev_ccur);
 
   /// Forgets all features (the next frame starts new tracks; ids keep increasing).
@@ -104,7 +104,7 @@ class StereoKltTracker {
   Vec2 normalized(const Vec2& px) const;
 
   const KltParams& params() const { return params_; }
-  const render::CameraParams& camera() const { return camera_; }
+  const sensors::CameraParams& camera() const { return camera_; }
 
  private:
   struct Track {
@@ -127,7 +127,7 @@ class StereoKltTracker {
   bool windowInside(const Vec2& px) const;
 
   KltParams params_;
-  render::CameraParams camera_;
+  sensors::CameraParams camera_;
   Rng rng_;
   std::vector<Track> tracks_;      // the current frame's features, increasing id
   std::unique_ptr<Frame> frames_;  // this and the previous frame; null before the first

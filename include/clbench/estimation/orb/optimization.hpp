@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "clbench/core/geometry.hpp"
-#include "clbench/render/camera.hpp"
+#include "clbench/sensors/camera.hpp"
 
 namespace clb::estimation::orb {
 
@@ -38,7 +38,7 @@ struct ImageObservation {
 
 /// The whitened squared reprojection error (chi-square) of `p_w` seen at `obs` from T_c_w;
 /// +infinity behind the camera.
-double reprojectionChi2(const render::CameraParams& camera, const SE3& T_c_w, const Vec3& p_w,
+double reprojectionChi2(const sensors::CameraParams& camera, const SE3& T_c_w, const Vec3& p_w,
                         const ImageObservation& obs);
 
 /// A prior on a camera's tilt (roll and pitch; yaw is free): the world's up axis as seen in
@@ -88,7 +88,7 @@ struct PoseOnlyResult {
 /// of the next (and may come back); the robust loss is dropped in the last rounds as in the
 /// published design. An active `options.tilt` adds its residuals to every round.
 /// Precondition: p_w.size() == obs.size().
-PoseOnlyResult optimizePose(const render::CameraParams& camera, const SE3& T_c_w0,
+PoseOnlyResult optimizePose(const sensors::CameraParams& camera, const SE3& T_c_w0,
                             const std::vector<Vec3>& p_w, const std::vector<ImageObservation>& obs,
                             const PoseOnlyOptions& options = {});
 
@@ -114,7 +114,7 @@ struct BundleOptions {
 /// tilt priors of the free poses, if any, without one; sparse Schur with
 /// SuiteSparse). Returns per edge whether it is an outlier afterwards (chi-square above
 /// the threshold, or the point behind the camera). Precondition: at least one fixed pose.
-std::vector<bool> bundleAdjust(const render::CameraParams& camera, BundleProblem& problem,
+std::vector<bool> bundleAdjust(const sensors::CameraParams& camera, BundleProblem& problem,
                                const BundleOptions& options = {});
 
 }  // namespace clb::estimation::orb

@@ -22,7 +22,7 @@
 #include "clbench/estimation/orb/optimization.hpp"
 #include "clbench/estimation/orb/orb_params.hpp"
 #include "clbench/estimation/orb/stereo_features.hpp"
-#include "clbench/render/renderer.hpp"
+#include "clbench/sensors/image.hpp"
 
 namespace clb::estimation::orb {
 
@@ -135,14 +135,14 @@ class OrbSlam {
  public:
   /// `budget` > 0 with a `selector`: good-feature matching (gf); `lazy_stereo`: the right
   /// image is matched only when the pose is ready and mapping needs it.
-  OrbSlam(const OrbParams& params, const render::CameraParams& camera, Rng rng, int budget = 0,
+  OrbSlam(const OrbParams& params, const sensors::CameraParams& camera, Rng rng, int budget = 0,
           CandidateSelector selector = {}, bool lazy_stereo = false);
 
   /// Tracks one frame from the predicted T_w_c; calls `ready()` exactly once, as soon as
   /// the outcome's pose is final (the map upkeep follows).
   /// With `heading` (the gyro's), the frame's heading prior is its camera orientation, with
   /// its std dev added to heading_prior_sigma_deg; without, the frame has no heading prior.
-  TrackOutcome process(const render::StereoImages& images, std::int64_t frame,
+  TrackOutcome process(const sensors::StereoImages& images, std::int64_t frame,
                        const SE3& T_w_c_predicted, const std::optional<HeadingReference>& heading,
                        const std::function<void()>& ready);
 
@@ -153,7 +153,7 @@ class OrbSlam {
  private:
   struct Frame;
   Frame makeFrame(const StereoFeatures& f) const;
-  void addStereo(Frame& frame, const render::StereoImages& images);
+  void addStereo(Frame& frame, const sensors::StereoImages& images);
   void addTemporaryPoints();
   void dropTemporaryPoints(Frame& frame);
   void rememberLastFrame(const Frame& frame, bool keyframe);
@@ -212,7 +212,7 @@ class OrbSlam {
   int last_loop_keyframe_ = -1000000;
 
   OrbParams params_;
-  render::CameraParams camera_;
+  sensors::CameraParams camera_;
   OrbStereoExtractor extractor_;
   Rng rng_;
   int budget_;

@@ -13,8 +13,8 @@
 
 #include "clbench/core/geometry.hpp"
 #include "clbench/estimation/orb/orb_params.hpp"
-#include "clbench/render/camera.hpp"
-#include "clbench/render/renderer.hpp"
+#include "clbench/sensors/camera.hpp"
+#include "clbench/sensors/image.hpp"
 
 namespace clb::estimation::orb {
 
@@ -27,7 +27,7 @@ struct StereoFeatures {
   int matched = 0;                      ///< features with a stereo match
 
   /// The 3-D point of feature i in the left camera frame; precondition depth[i] > 0.
-  Vec3 point(std::size_t i, const render::CameraParams& camera) const;
+  Vec3 point(std::size_t i, const sensors::CameraParams& camera) const;
 };
 
 /// The level-0 pixel position of a keypoint OpenCV's ORB found on pyramid level
@@ -38,25 +38,25 @@ cv::Point2f levelZeroPosition(const cv::KeyPoint& kp, const cv::Size& image, dou
 /// Detects and matches; deterministic for the same images and parameters.
 class OrbStereoExtractor {
  public:
-  OrbStereoExtractor(const OrbStereoParams& params, const render::CameraParams& camera);
+  OrbStereoExtractor(const OrbStereoParams& params, const sensors::CameraParams& camera);
   /// Both steps below: left features, then their stereo matches.
-  StereoFeatures extract(const render::Image8& left, const render::Image8& right) const;
+  StereoFeatures extract(const sensors::Image8& left, const sensors::Image8& right) const;
   /// Left features only: keypoints and descriptors; right_x and depth all -1 (no match).
-  StereoFeatures detectLeft(const render::Image8& left) const;
+  StereoFeatures detectLeft(const sensors::Image8& left) const;
   /// Matches the left features of `f` along the rows of `right` (each left patch searched
   /// over the disparity range), filling right_x, depth and matched. `left` must be the
   /// image `f` was detected on.
-  void matchStereo(StereoFeatures& f, const render::Image8& left,
-                   const render::Image8& right) const;
+  void matchStereo(StereoFeatures& f, const sensors::Image8& left,
+                   const sensors::Image8& right) const;
 
  private:
   std::vector<cv::KeyPoint> detect(const cv::Mat& image, cv::Mat& descriptors) const;
   cv::Mat prepared(
-      const render::Image8& image) const;  ///< the image as stereo matching sees it (blurred)
-  cv::Mat detectionImage(const render::Image8& image)
+      const sensors::Image8& image) const;  ///< the image as stereo matching sees it (blurred)
+  cv::Mat detectionImage(const sensors::Image8& image)
       const;  ///< as corners and descriptors see it (blurred, equalized)
   OrbStereoParams params_;
-  render::CameraParams camera_;
+  sensors::CameraParams camera_;
 };
 
 }  // namespace clb::estimation::orb

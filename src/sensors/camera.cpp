@@ -1,10 +1,10 @@
-#include "clbench/render/camera.hpp"
+#include "clbench/sensors/camera.hpp"
 
 #include <cmath>
 
 #include "clbench/core/error.hpp"
 
-namespace clb::render {
+namespace clb::sensors {
 
 void CameraParams::visit(config::Visitor& v) {
   v.field("name", name, {.doc = "camera name"});
@@ -80,4 +80,4 @@ SE3 basePoseOnFloor(double x, double y, double yaw_rad) {
   return makeSE3(rotationFromYaw(yaw_rad), Vec3(x, y, 0.0));
 }
 
-}  // namespace clb::render
+}  // namespace clb::sensors

@@ -1,11 +1,11 @@
-#include "clbench/render/camera.hpp"
+#include "clbench/sensors/camera.hpp"
 
 #include <gtest/gtest.h>
 
 #include "clbench/config/config.hpp"
 #include "clbench/core/error.hpp"
 
-namespace clb::render {
+namespace clb::sensors {
 namespace {
 
 TEST(Camera, ReferenceRigLoads) {
@@ -49,4 +49,4 @@ TEST(Camera, DefaultMountLooksForwardFromTheReferencePosition) {
 }
 
 }  // namespace
-}  // namespace clb::render
+}  // namespace clb::sensors

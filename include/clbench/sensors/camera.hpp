@@ -13,7 +13,7 @@
 #include "clbench/config/visitor.hpp"
 #include "clbench/core/geometry.hpp"
 
-namespace clb::render {
+namespace clb::sensors {
 
 /// Stereo camera parameters. Both cameras share the intrinsics (a rectified rig).
 struct CameraParams {
@@ -59,4 +59,4 @@ SE3 defaultLeftCameraMount();
 /// The robot base pose on the floor, T_w_b, for a world pose (x m, y m, yaw rad).
 SE3 basePoseOnFloor(double x, double y, double yaw_rad);
 
-}  // namespace clb::render
+}  // namespace clb::sensors
