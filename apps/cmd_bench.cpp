@@ -12,8 +12,11 @@
 
 #include "clbench/control/desired_trajectory.hpp"
 #include "clbench/dynamics/robot_dynamics.hpp"
+#include "clbench/estimation/baselines.hpp"
+#include "clbench/estimation/estimator_registry.hpp"
 #include "clbench/estimation/fused_pose_estimator.hpp"
 #include "clbench/estimation/klt/stereo_tracker.hpp"
+#include "clbench/estimation/truth.hpp"
 #include "clbench/render/renderer.hpp"
 #include "clbench/sim/episode.hpp"
 #include "clbench/sim/run_directory.hpp"
@@ -80,9 +83,11 @@ void benchDynamics(const DynamicsBenchArgs& args) {
 
 /// A trivial image consumer: the delayed true pose, after reading every pixel of both
 /// images (their mean), so an episode pays for rendering but not for vision.
-class ImageConsumer final : public estimation::FusedPoseEstimator {
+class ImageConsumer final : public estimation::FusedPoseEstimator, public estimation::TruthFeed {
  public:
-  using FusedPoseEstimator::FusedPoseEstimator;
+  ImageConsumer(const estimation::EstimatorContext& context,
+                const estimation::DelayedTruthParams& params)
+      : FusedPoseEstimator(context, params.fusion) {}
   bool usesImages() const override { return true; }
   double checksum() const { return checksum_; }
 
@@ -93,7 +98,7 @@ class ImageConsumer final : public estimation::FusedPoseEstimator {
       for (std::uint8_t p : img->pixels) sum += p;
     }
     checksum_ += static_cast<double>(sum);
-    return f.truth_T_w_b;
+    return takeCaptureTruth(f.index);
   }
 
  private:
@@ -118,9 +123,11 @@ void addEpisodeBench(CLI::App& bench) {
   cmd->callback([a] {
     auto& registry = estimation::EstimatorRegistry::instance();
     if (!registry.contains("bench_image_consumer")) {
-      registry.add("bench_image_consumer", [](const estimation::EstimatorContext& c) {
-        return std::make_unique<ImageConsumer>(c);
-      });
+      registry.add<estimation::DelayedTruthParams>(
+          "bench_image_consumer", "delayed_truth after reading every pixel (clbench bench)",
+          [](const estimation::EstimatorContext& c, const estimation::DelayedTruthParams& p) {
+            return std::make_unique<ImageConsumer>(c, p);
+          });
     }
     std::vector<std::string> overrides = a->overrides;
     if (a->images) overrides.push_back("estimator.id=bench_image_consumer");

@@ -1,7 +1,8 @@
 # The gf estimator: orb plus good-feature matching under a budget and lazy stereo, our own
-# implementation after Zhao & Vela's design (docs/estimators/orb.md).
+# implementation after Zhao & Vela's design (docs/estimators/orb.md). `orb` holds orb's
+# parameters as gf runs them; the rest is gf's own.
 id: gf
-gf:
+orb:
   min_inliers: 12  # closed loop at 1.0 m/s: 12 of 12 episodes ok, against 10 of 12 with 20 (l1 lost at its dark wall); docs/estimators/orb.md
   keyframe_track_ratio: 0.5  # of at most the budget's 100 matches (orb_slam.cpp needKeyframe)
   disparity_sigma_px: 0.3  # the stereo residual as a disparity with its own sigma: closed loop, ADIS16448, 17 episodes without l1 at 0.5 m/s 0.143 m against 0.216; open loop 0.105 against 0.119 (constant 30 ms; docs/estimators/orb.md "Disparity")
@@ -11,7 +12,7 @@ gf:
   stereo:
     contrast_clip: 2.0  # CLAHE before detection: l1's dark wall gave 100-130 keypoints and 20-40 inliers, now 480-630 and 41-76 (docs/estimators/orb.md "The dark wall's contrast")
     fast_threshold: 8  # with the equalized contrast: 4 detected 3000 mostly noise corners at 11 ms CPU per frame, 8 costs 1 ms more than without equalization
-  good_features:
-    budget: 100
-    selection: stochastic_greedy
-  lazy_stereo: true
+good_features:
+  budget: 100
+  selection: stochastic_greedy
+lazy_stereo: true

@@ -671,6 +671,14 @@ class Describer final : public Visitor {
     return this;
   }
   void endPart() override { prefix_.pop_back(); }
+  bool beginCase(std::string_view selector, std::string_view value,
+                 const FieldInfo& info) override {
+    const std::string when = "`" + joinPath(prefix(), selector) + ": " + std::string(value) + "`";
+    rows_.push_back("| when " + when + " | | | | | " + std::string(info.doc) + " |");
+    cases_.push_back(" (" + std::string(value) + ")");
+    return true;
+  }
+  void endCase() override { cases_.pop_back(); }
 
   std::string markdown() const {
     std::string out =
@@ -685,11 +693,13 @@ class Describer final : public Visitor {
            const FieldInfo& info) {
     std::string rule = info.rule.describe();
     if (info.required) rule = rule.empty() ? "required" : "required, " + rule;
-    rows_.push_back("| `" + joinPath(prefix(), key) + "` | " + type + " | " +
+    const std::string when = cases_.empty() ? std::string() : cases_.back();
+    rows_.push_back("| `" + joinPath(prefix(), key) + "`" + when + " | " + type + " | " +
                     (def.empty() ? "" : "`" + def + "`") + " | " + std::string(info.unit) + " | " +
                     rule + " | " + std::string(info.doc) + " |");
   }
   std::vector<std::string> prefix_;
+  std::vector<std::string> cases_;  ///< " (value)" of each case entered
   std::vector<std::string> rows_;
 };
 

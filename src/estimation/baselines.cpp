@@ -2,82 +2,74 @@
 
 #include <cmath>
 
-#include "clbench/core/error.hpp"
+#include "clbench/estimation/estimator_registry.hpp"
 #include "clbench/estimation/fused_pose_estimator.hpp"
-#include "clbench/estimation/direct/direct_estimator.hpp"
-#include "clbench/estimation/msckf/msckf_estimator.hpp"
-#include "clbench/estimation/orb/orb_estimator.hpp"
-#include "clbench/estimation/sliding_window/sliding_window.hpp"
+#include "clbench/estimation/truth.hpp"
 
 namespace clb::estimation {
 
-std::string_view statusName(EstimatorStatus s) {
-  switch (s) {
-    case EstimatorStatus::kInitializing:
-      return "initializing";
-    case EstimatorStatus::kTracking:
-      return "tracking";
-    case EstimatorStatus::kLost:
-      return "lost";
-    case EstimatorStatus::kDiverged:
-      return "diverged";
-  }
-  return "?";
+void DelayedTruthParams::visit(config::Visitor& v) {
+  v.field("fusion", fusion, {.doc = kFusionFieldDoc});
 }
 
-ImuNoise imuNoiseOf(const EstimatorContext& context) {
-  return ImuNoise::of(context.imu != nullptr ? *context.imu : sensors::ImuParams{},
-                      context.gravity);
+void SyntheticParams::visit(config::Visitor& v) {
+  using config::atLeast;
+  v.field("drift_percent", drift_percent,
+          {.unit = "%", .doc = "position drift per distance travelled", .rule = atLeast(0)});
+  v.field("yaw_drift_deg_per_m", yaw_drift_deg_per_m,
+          {.unit = "deg/m", .doc = "heading drift per metre", .rule = atLeast(0)});
+  v.field("noise_sigma_p", noise_sigma_p,
+          {.unit = "m", .doc = "white noise on each position", .rule = atLeast(0)});
+  v.field("noise_sigma_q", noise_sigma_q,
+          {.unit = "rad", .doc = "white noise on each orientation axis", .rule = atLeast(0)});
+  v.field("fusion", fusion, {.doc = kFusionFieldDoc});
 }
 
 namespace {
 
-class TruthEstimator final : public Estimator {
+class TruthEstimator final : public Estimator, public TruthFeed {
  public:
   bool usesImages() const override { return false; }
-  bool usesTruth() const override { return true; }
-  void initialize(const InitialState& s) override {
-    CLB_CHECK(s.truth != nullptr, "the truth estimator needs a truth source");
-    truth_ = s.truth;
-  }
+  void initialize(const InitialState&) override {}
   void addImu(const sensors::ImuSample&) override {}
   VisualResult processFrame(const StereoFrame& f, ReadyMark&) override {
-    return VisualResult{
-        .frame = f.index, .capture_ns = f.t_ns, .has_pose = true, .T_w_b = f.truth_T_w_b};
+    return VisualResult{.frame = f.index,
+                        .capture_ns = f.t_ns,
+                        .has_pose = true,
+                        .T_w_b = takeCaptureTruth(f.index)};
   }
   void deliver(const VisualResult&) override {}
   std::optional<Estimate> estimate(TimeNs t_ns) const override {
-    return Estimate{t_ns, truth_->poseNow(t_ns), truth_->velocityNow(t_ns)};
+    return Estimate{t_ns, truth().poseNow(t_ns), truth().velocityNow(t_ns)};
   }
   EstimatorStatus status() const override { return EstimatorStatus::kTracking; }
-
- private:
-  const TruthSource* truth_ = nullptr;
 };
 
-class DelayedTruthEstimator final : public FusedPoseEstimator {
+class DelayedTruthEstimator final : public FusedPoseEstimator, public TruthFeed {
  public:
-  using FusedPoseEstimator::FusedPoseEstimator;
+  DelayedTruthEstimator(const EstimatorContext& context, const DelayedTruthParams& params)
+      : FusedPoseEstimator(context, params.fusion) {}
   bool usesImages() const override { return false; }
-  bool usesTruth() const override { return true; }
-
- protected:
-  std::optional<SE3> measure(const StereoFrame& f, ReadyMark&) override { return f.truth_T_w_b; }
-};
-
-class SyntheticEstimator final : public FusedPoseEstimator {
- public:
-  explicit SyntheticEstimator(const EstimatorContext& context)
-      : FusedPoseEstimator(context),
-        params_(context.params->synthetic),
-        rng_(context.streams.stream("estimator.synthetic")),
-        drift_heading_(rng_.uniform(-kPi, kPi)) {}
-  bool usesImages() const override { return false; }
-  bool usesTruth() const override { return true; }
 
  protected:
   std::optional<SE3> measure(const StereoFrame& f, ReadyMark&) override {
-    const Vec3 p = f.truth_T_w_b.translation();
+    return takeCaptureTruth(f.index);
+  }
+};
+
+class SyntheticEstimator final : public FusedPoseEstimator, public TruthFeed {
+ public:
+  SyntheticEstimator(const EstimatorContext& context, const SyntheticParams& params)
+      : FusedPoseEstimator(context, params.fusion),
+        params_(params),
+        rng_(context.streams.stream("estimator.synthetic")),
+        drift_heading_(rng_.uniform(-kPi, kPi)) {}
+  bool usesImages() const override { return false; }
+
+ protected:
+  std::optional<SE3> measure(const StereoFrame& f, ReadyMark&) override {
+    const SE3 T_w_b = takeCaptureTruth(f.index);
+    const Vec3 p = T_w_b.translation();
     if (last_p_) {
       // drift grows with the distance travelled, in a slowly wandering horizontal direction
       const double d = (p - *last_p_).head<2>().norm();
@@ -89,8 +81,8 @@ class SyntheticEstimator final : public FusedPoseEstimator {
     last_p_ = p;
     const Vec3 noise_p(rng_.gaussian(), rng_.gaussian(), rng_.gaussian());
     const Vec3 noise_q(rng_.gaussian(), rng_.gaussian(), rng_.gaussian());
-    const Mat3 R = rotationFromYaw(yaw_error_) * f.truth_T_w_b.linear() *
-                   expSO3(params_.noise_sigma_q * noise_q);
+    const Mat3 R =
+        rotationFromYaw(yaw_error_) * T_w_b.linear() * expSO3(params_.noise_sigma_q * noise_q);
     return makeSE3(R, p + offset_ + params_.noise_sigma_p * noise_p);
   }
 
@@ -103,55 +95,31 @@ class SyntheticEstimator final : public FusedPoseEstimator {
   std::optional<Vec3> last_p_;
 };
 
-}  // namespace
-
 std::unique_ptr<Estimator> makeTruthEstimator(const EstimatorContext&) {
   return std::make_unique<TruthEstimator>();
 }
-std::unique_ptr<Estimator> makeDelayedTruthEstimator(const EstimatorContext& context) {
-  return std::make_unique<DelayedTruthEstimator>(context);
+std::unique_ptr<Estimator> makeDelayedTruthEstimator(const EstimatorContext& context,
+                                                     const DelayedTruthParams& params) {
+  return std::make_unique<DelayedTruthEstimator>(context, params);
 }
-std::unique_ptr<Estimator> makeSyntheticEstimator(const EstimatorContext& context) {
-  return std::make_unique<SyntheticEstimator>(context);
-}
-
-EstimatorRegistry::EstimatorRegistry() {
-  add("truth", makeTruthEstimator);
-  add("delayed_truth", makeDelayedTruthEstimator);
-  add("synthetic", makeSyntheticEstimator);
-  add("sliding_window", sliding_window::makeSlidingWindowEstimator);
-  add("orb", orb::makeOrbEstimator);
-  add("gf", orb::makeGfEstimator);
-  add("msckf", msckf::makeMsckfEstimator);
-  add("direct", direct::makeDirectEstimator);
+std::unique_ptr<Estimator> makeSyntheticEstimator(const EstimatorContext& context,
+                                                  const SyntheticParams& params) {
+  return std::make_unique<SyntheticEstimator>(context, params);
 }
 
-EstimatorRegistry& EstimatorRegistry::instance() {
-  static EstimatorRegistry registry;
-  return registry;
-}
+const EstimatorRegistration kTruth("truth", "the true state, no delay (baseline)",
+                                   makeTruthEstimator);
+const EstimatorRegistration kDelayedTruth(
+    "delayed_truth",
+    "the true pose of each frame through the latency model and the fusion "
+    "filter (baseline)",
+    makeDelayedTruthEstimator);
+const EstimatorRegistration kSynthetic(
+    "synthetic",
+    "the true pose with drift and noise, through the latency model and the fusion "
+    "filter (baseline)",
+    makeSyntheticEstimator);
 
-void EstimatorRegistry::add(const std::string& id, EstimatorFactory factory) {
-  if (!factories_.emplace(id, std::move(factory)).second) {
-    throw InvalidArgument("estimator id '" + id + "' is already registered");
-  }
-}
-
-std::vector<std::string> EstimatorRegistry::ids() const {
-  std::vector<std::string> out;
-  for (const auto& [id, f] : factories_) out.push_back(id);
-  return out;
-}
-
-std::unique_ptr<Estimator> EstimatorRegistry::create(const std::string& id,
-                                                     const EstimatorContext& context) const {
-  const auto it = factories_.find(id);
-  if (it == factories_.end()) {
-    std::string known;
-    for (const auto& k : ids()) known += (known.empty() ? "" : ", ") + k;
-    throw InvalidArgument("unknown estimator '" + id + "'; known: " + known);
-  }
-  return it->second(context);
-}
+}  // namespace
 
 }  // namespace clb::estimation

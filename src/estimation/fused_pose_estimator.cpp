@@ -1,7 +1,6 @@
 #include "clbench/estimation/fused_pose_estimator.hpp"
 
 #include "clbench/core/error.hpp"
-#include "clbench/estimation/estimator_params.hpp"
 
 namespace clb::estimation {
 
@@ -12,8 +11,9 @@ FusionParams withImuNoise(FusionParams p, const EstimatorContext& context) {
 }
 }  // namespace
 
-FusedPoseEstimator::FusedPoseEstimator(const EstimatorContext& context, bool gyro_reference)
-    : filter_(withImuNoise(context.params->fusion, context)),
+FusedPoseEstimator::FusedPoseEstimator(const EstimatorContext& context, const FusionParams& fusion,
+                                       bool gyro_reference)
+    : filter_(withImuNoise(fusion, context)),
       imu_noise_(imuNoiseOf(context)),
       T_b_imu_(context.T_b_imu) {
   if (gyro_reference) gyro_.emplace();

@@ -86,10 +86,7 @@ class Recording final : public internal::EventSource {
     return sequence_.imu_samples[static_cast<std::size_t>(k)];
   }
   estimation::StereoFrame frame(std::int64_t k, TimeNs t) override {
-    estimation::StereoFrame frame{.index = k,
-                                  .t_ns = t,
-                                  .images = nullptr,
-                                  .truth_T_w_b = truth_ ? truth_->poseNow(t) : SE3::Identity()};
+    estimation::StereoFrame frame{.index = k, .t_ns = t, .images = nullptr};
     if (load_images_) {
       const auto i = static_cast<std::size_t>(k);
       auto images = std::make_shared<sensors::StereoImages>();
@@ -99,10 +96,7 @@ class Recording final : public internal::EventSource {
     }
     return frame;
   }
-  std::optional<SE3> truth(TimeNs t) const override {
-    if (!truth_) return std::nullopt;
-    return truth_->poseNow(t);
-  }
+  const estimation::TruthSource* truth() const override { return truth_; }
   std::string tick(TimeNs, const estimation::Estimate*, const std::optional<SE3>&) override {
     return {};
   }
@@ -158,8 +152,7 @@ EpisodeRecord runDatasetEpisode(const io::EurocSequence& sequence, const Experim
   EpisodeRecord rec;
   rec.start_motion = "recorded";
 
-  const estimation::EstimatorContext context{.params = &e.estimator,
-                                             .imu = &e.imu,
+  const estimation::EstimatorContext context{.imu = &e.imu,
                                              .camera = &e.camera,
                                              .T_b_imu = sequence.imu.T_b_imu,
                                              .T_b_cl = cameras.T_b_cl,
@@ -168,14 +161,14 @@ EpisodeRecord runDatasetEpisode(const io::EurocSequence& sequence, const Experim
                                              .streams = streams};
   std::unique_ptr<estimation::Estimator> estimator;
   try {
-    estimator = estimation::EstimatorRegistry::instance().create(e.estimator.id, context);
+    estimator = e.estimator.create(context);
   } catch (const InvalidArgument& err) {
     throw ConfigError("experiment", 0, "estimator.id", err.what());
   }
   std::optional<GroundTruth> truth;
   if (sequence.ground_truth && !sequence.ground_truth->empty())
     truth.emplace(*sequence.ground_truth);
-  if (estimator->usesTruth() && !truth) {
+  if (estimation::readsTruth(*estimator) && !truth) {
     throw FileError(sequence.mav0.string(),
                     "no ground truth (state_groundtruth_estimate0), which the estimator '" +
                         e.estimator.id + "' needs");
@@ -193,7 +186,6 @@ EpisodeRecord runDatasetEpisode(const io::EurocSequence& sequence, const Experim
   if (truth) {
     initial.T_w_b = truth->poseNow(begin_ns);
     initial.v_w = truth->velocityNow(begin_ns);
-    initial.truth = &*truth;
   } else if (const std::optional<RestingStart> rest =
                  restingStart(sequence.imu_samples, sequence.imu.T_b_imu, begin_ns, 500'000'000,
                               e.robot.gravity)) {
@@ -286,9 +278,9 @@ EurocExport exportEpisodeAsEuroc(const Experiment& experiment, const fs::path& d
     writer.addImu(m);
     ++out.imu_samples;
   };
-  options.on_frame = [&](const estimation::StereoFrame& f) {
+  options.on_frame = [&](const estimation::StereoFrame& f, const std::optional<SE3>& T_w_b) {
     writer.addFrame(f.t_ns, *f.images);
-    truth[f.t_ns] = f.truth_T_w_b;
+    if (T_w_b) truth[f.t_ns] = *T_w_b;
     ++out.frames;
   };
   out.record = runEpisode(experiment, options);

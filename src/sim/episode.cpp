@@ -91,16 +91,15 @@ class Plant final : public internal::EventSource {
   }
 
   estimation::StereoFrame frame(std::int64_t k, TimeNs t) override {
-    estimation::StereoFrame frame{
-        .index = k, .t_ns = t, .images = nullptr, .truth_T_w_b = truth_.poseNow(t)};
+    estimation::StereoFrame frame{.index = k, .t_ns = t, .images = nullptr};
     if (s_.renderer) {
       frame.images = std::make_shared<sensors::StereoImages>(
-          s_.renderer->renderStereo(frame.truth_T_w_b * T_b_cl_, pixel_rng_, false));
+          s_.renderer->renderStereo(truth_.poseNow(t) * T_b_cl_, pixel_rng_, false));
     }
     return frame;
   }
 
-  std::optional<SE3> truth(TimeNs t) const override { return truth_.poseNow(t); }
+  const estimation::TruthSource* truth() const override { return &truth_; }
 
   std::string tick(TimeNs t, const estimation::Estimate* est,
                    const std::optional<SE3>& T_true) override {
@@ -144,8 +143,7 @@ EpisodeRecord runEpisode(const Experiment& e, const EpisodeOptions& options) {
   // ---- the estimator and its start phase
   const SE3 T_b_imu = e.robot.imu_mount.T_b_s();
   const SE3 T_b_cl = e.robot.left_camera_mount.T_b_s();
-  estimation::EstimatorContext context{.params = &e.estimator,
-                                       .imu = &e.imu,
+  estimation::EstimatorContext context{.imu = &e.imu,
                                        .camera = &e.camera,
                                        .T_b_imu = T_b_imu,
                                        .T_b_cl = T_b_cl,
@@ -154,7 +152,7 @@ EpisodeRecord runEpisode(const Experiment& e, const EpisodeOptions& options) {
                                        .streams = streams};
   std::unique_ptr<Estimator> estimator;
   try {
-    estimator = estimation::EstimatorRegistry::instance().create(e.estimator.id, context);
+    estimator = e.estimator.create(context);
   } catch (const InvalidArgument& err) {
     throw ConfigError("experiment", 0, "estimator.id", err.what());
   }
@@ -219,11 +217,8 @@ EpisodeRecord runEpisode(const Experiment& e, const EpisodeOptions& options) {
        .on_imu = options.on_imu,
        .on_frame = options.on_frame});
   scheduler.run(*estimator,
-                {.t_ns = 0,
-                 .T_w_b = plant.truthSource().poseNow(0),
-                 .v_w = Vec3::Zero(),
-                 .truth = &plant.truthSource()},
-                plant, rec);
+                {.t_ns = 0, .T_w_b = plant.truthSource().poseNow(0), .v_w = Vec3::Zero()}, plant,
+                rec);
   rec.ode_messages = robot.odeMessageCount();
   rec.embree_errors = renderer ? renderer->stats().embree_errors : 0;
   rec.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();

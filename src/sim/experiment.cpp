@@ -38,21 +38,6 @@ struct CheckedTrajectory {
   }
 };
 
-/// The estimator part and the rule that its id names a registered estimator.
-struct CheckedEstimator {
-  estimation::EstimatorParams& params;
-  void visit(config::Visitor& v) {
-    params.visit(v);
-    if (v.mode() != config::VisitMode::kLoad) return;
-    const auto& registry = estimation::EstimatorRegistry::instance();
-    if (!registry.contains(params.id)) {
-      std::string known;
-      for (const auto& id : registry.ids()) known += (known.empty() ? "" : ", ") + id;
-      v.require(false, "id", "unknown estimator '" + params.id + "'; known: " + known);
-    }
-  }
-};
-
 std::string metres(double x) {
   std::ostringstream os;
   os << x;
@@ -74,8 +59,7 @@ void Experiment::visit(config::Visitor& v) {
   v.part("controller", controller, "controllers", {.doc = "reference generator and tracking law"});
   v.part("world", world, "worlds", {.doc = "walls, floor, props, lighting (or an OBJ mesh)"});
   v.part("camera", camera, "cameras", {.doc = "stereo camera: intrinsics, rig, rate, clip, noise"});
-  CheckedEstimator checked_estimator{estimator};
-  v.part("estimator", checked_estimator, "estimators",
+  v.part("estimator", estimator, "estimators",
          {.doc = "the estimator under test and its parameters"});
   v.part("latency", latency, "latencies",
          {.doc = "latency model of the visual path and frame policy"});

@@ -3,6 +3,7 @@
 #include <queue>
 #include <vector>
 
+#include "clbench/core/error.hpp"
 #include "clbench/core/log.hpp"
 #include "sim/schedule.hpp"
 
@@ -16,6 +17,16 @@ void Scheduler::run(estimation::Estimator& estimator, const estimation::InitialS
                     EventSource& source, EpisodeRecord& rec) {
   auto log_event = [&](TimeNs t, const std::string& kind, const std::string& text) {
     rec.events.push_back(eventStamp(t) + " " + kind + " " + text);
+  };
+  const estimation::TruthSource* truth_source = source.truth();
+  estimation::TruthAware* truth_channel = estimation::truthChannel(estimator);
+  if (truth_channel != nullptr) {
+    CLB_CHECK(truth_source != nullptr, "an estimator that reads the truth, without a truth");
+    truth_channel->setTruth(*truth_source);
+  }
+  auto truth_now = [&](TimeNs t) -> std::optional<SE3> {
+    if (truth_source == nullptr) return std::nullopt;
+    return truth_source->poseNow(t);
   };
   estimator.initialize(initial);
   log_event(settings_.start_ns, "start", settings_.start_text);
@@ -54,7 +65,11 @@ void Scheduler::run(estimation::Estimator& estimator, const estimation::InitialS
       }
       case Kind::kCamera: {
         estimation::StereoFrame frame = source.frame(ev.index, now);
-        if (settings_.on_frame) settings_.on_frame(frame);
+        if (settings_.on_frame || truth_channel != nullptr) {
+          const std::optional<SE3> truth = truth_now(now);
+          if (settings_.on_frame) settings_.on_frame(frame, truth);
+          if (truth_channel != nullptr) truth_channel->captureTruth(frame.index, now, *truth);
+        }
         visual.capture(std::move(frame), now);
         push_next(source.frameTime(ev.index + 1), Kind::kCamera, ev.index + 1);
         break;
@@ -69,7 +84,7 @@ void Scheduler::run(estimation::Estimator& estimator, const estimation::InitialS
         const std::optional<estimation::Estimate> est = estimator.estimate(now);
         const bool valid = est && estimator.status() == estimation::EstimatorStatus::kTracking &&
                            est->T_w_b.matrix().allFinite();
-        const std::optional<SE3> truth = source.truth(now);
+        const std::optional<SE3> truth = truth_now(now);
         if (truth) rec.actual.push_back({now, *truth});
         if (valid) {
           rec.estimate.push_back({est->t_ns, est->T_w_b});

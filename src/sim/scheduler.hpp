@@ -9,6 +9,7 @@
 #include <string>
 
 #include "clbench/estimation/estimator.hpp"
+#include "clbench/estimation/truth.hpp"
 #include "clbench/sim/episode.hpp"
 #include "clbench/sim/latency.hpp"
 
@@ -35,10 +36,10 @@ class EventSource {
   virtual sensors::ImuSample imu(std::int64_t k, TimeNs t_ns) = 0;
   /// Camera frame `k` captured at `t_ns` (= frameTime(k)); `index` k, `t_ns` set.
   virtual estimation::StereoFrame frame(std::int64_t k, TimeNs t_ns) = 0;
-  /// The true base_link pose at `t_ns` (the current instant) for the record's `actual` and
-  /// the divergence check; nullopt when the source has no truth (a recording without
-  /// ground truth).
-  virtual std::optional<SE3> truth(TimeNs t_ns) const = 0;
+  /// The true state of base_link, for the record's `actual`, the divergence check and the
+  /// truth channel of an estimator that reads it (estimation/truth.hpp); null when the
+  /// source has none (a recording without ground truth).
+  virtual const estimation::TruthSource* truth() const = 0;
   /// The control / output tick at `t_ns`, after the Scheduler's validity and divergence
   /// checks: `estimate` is the valid estimate of this tick or null, `truth` is truth(t_ns).
   /// Returns a failure that stops the run (and replaces a divergence found at this tick),
@@ -59,9 +60,10 @@ struct SchedulerSettings {
   std::string start_text;             ///< the text of events.log's "start" line
   std::string progress_label;         ///< the progress line's label
   bool progress = false;              ///< show the progress line (on a terminal only)
-  /// observers, called with every IMU sample and frame before the estimator gets it
+  /// observers, called with every IMU sample and frame before the estimator gets it (a
+  /// frame with the true pose at capture, when the source has the truth)
   std::function<void(const sensors::ImuSample&)> on_imu;
-  std::function<void(const estimation::StereoFrame&)> on_frame;
+  std::function<void(const estimation::StereoFrame&, const std::optional<SE3>&)> on_frame;
 };
 
 /// The lockstep event loop on one simulated clock, in integer ns. At one instant the
@@ -76,7 +78,8 @@ class Scheduler {
  public:
   Scheduler(const LatencyParams& latency, const RandomStreams& streams, SchedulerSettings settings);
 
-  /// Initializes `estimator` with `initial`, logs "start", runs the events of `source` up
+  /// Gives an estimator that reads the truth its channel (the source must have the truth),
+  /// initializes `estimator` with `initial`, logs "start", runs the events of `source` up
   /// to `end_ns` or a failure, logs "failure" (if any) and "end". Writes the record's
   /// `events`, `actual` (truth at each tick, when the source has it), `estimate` (each
   /// valid estimate), `valid_estimate_ns` (time between consecutive valid ticks),

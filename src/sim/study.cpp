@@ -2,11 +2,34 @@
 
 #include <cstdio>
 
+#include "clbench/config/config.hpp"
 #include "clbench/core/error.hpp"
 #include "clbench/sim/episode.hpp"
 #include "clbench/sim/run_directory.hpp"
 
 namespace clb::sim {
+
+namespace {
+
+/// `estimator` with the fusion filter's delay compensation on or off, set as
+/// `--set estimator.fusion.delay_compensation=...` sets it: the field of the estimator's own
+/// parameters, for any estimator that has a fusion filter.
+estimation::EstimatorParams withDelayCompensation(const estimation::EstimatorParams& estimator,
+                                                  bool on) {
+  estimation::EstimatorParams out = estimator;
+  const std::string set = std::string("fusion.delay_compensation=") + (on ? "true" : "false");
+  try {
+    config::loadText(config::toYaml(out), "estimator", out, {.overrides = {set}});
+  } catch (const ConfigError& e) {
+    throw ConfigError("experiment", 0, "estimator.fusion.delay_compensation",
+                      "the latency study switches the fusion filter's delay compensation, and "
+                      "estimator '" +
+                          estimator.id + "' has none: " + e.problem());
+  }
+  return out;
+}
+
+}  // namespace
 
 bool isStudyDirectory(const std::filesystem::path& dir) {
   namespace fs = std::filesystem;
@@ -27,11 +50,15 @@ bool isStudyDirectory(const std::filesystem::path& dir) {
 std::vector<StudyRow> runStudy(const Experiment& base, const std::filesystem::path& out_dir,
                                bool progress, bool force) {
   CLB_CHECK(!base.study.delays_ms.empty(), "runStudy without delays");
-  OutputDirectory out(out_dir, "study folder", isStudyDirectory, force);
   std::vector<bool> settings{true};
   if (base.study.compare_without_compensation) settings.push_back(false);
+  std::vector<estimation::EstimatorParams> estimators;  // of each setting, before any output
+  for (const bool compensation : settings)
+    estimators.push_back(withDelayCompensation(base.estimator, compensation));
+  OutputDirectory out(out_dir, "study folder", isStudyDirectory, force);
   std::vector<StudyRow> rows;
-  for (const bool compensation : settings) {
+  for (std::size_t setting = 0; setting < settings.size(); ++setting) {
+    const bool compensation = settings[setting];
     for (const double delay : base.study.delays_ms) {
       StudyRow row{.delay_compensation = compensation, .delay_ms = delay};
       for (int i = 0; i < base.study.seeds; ++i) {
@@ -40,7 +67,7 @@ std::vector<StudyRow> runStudy(const Experiment& base, const std::filesystem::pa
         e.seed = base.seed + static_cast<std::uint64_t>(i);
         e.latency.model = LatencyKind::kConstant;
         e.latency.constant_ms = delay;
-        e.estimator.fusion.delay_compensation = compensation;
+        e.estimator = estimators[setting];
         char name[64];
         std::snprintf(name, sizeof name, "delay_%gms_seed%llu", delay,
                       static_cast<unsigned long long>(e.seed));

@@ -3,7 +3,6 @@
 #include <gtest/gtest.h>
 
 #include "clbench/estimation/fused_pose_estimator.hpp"
-#include "clbench/estimation/estimator_params.hpp"
 
 namespace clb::estimation {
 namespace {
@@ -34,10 +33,8 @@ class ScriptedEstimator final : public FusedPoseEstimator {
 };
 
 TEST(FusedPoseEstimator, AWorldCorrectionIsPredictedAtOnceAndAppliedOnDelivery) {
-  const EstimatorParams params;
-  EstimatorContext context;
-  context.params = &params;
-  ScriptedEstimator e(context);
+  const EstimatorContext context;
+  ScriptedEstimator e(context, FusionParams{});
   e.initialize(InitialState{});
   const double g = context.gravity;
   for (int k = 1; k <= 40; ++k)

@@ -42,7 +42,7 @@ TEST(DatasetEpisodeReal, ImageEstimatorsGetRectifiedPairs) {
   if (!fs::exists(kRealSequence / "mav0"))
     GTEST_SKIP() << "EuRoC sample not found at " << kRealSequence;
   estimation::EstimatorRegistry::instance().add(
-      "test_image_sizes",
+      "test_image_sizes", "records the image sizes it is given (test)",
       [](const estimation::EstimatorContext&) { return std::make_unique<ImageSizes>(); });
   const io::EurocSequence seq = io::readEuroc(kRealSequence);
   ImageSizes::image_sizes.clear();
@@ -75,7 +75,7 @@ TEST(DatasetExport, RoundTripGivesBackFramesImuAndCalibration) {
   std::vector<std::pair<TimeNs, std::uint64_t>> frames;
   std::vector<sensors::ImuSample> imu;
   EpisodeOptions options{.progress = false, .render_images = true, .stop_ns = stop_ns};
-  options.on_frame = [&](const estimation::StereoFrame& f) {
+  options.on_frame = [&](const estimation::StereoFrame& f, const std::optional<SE3>&) {
     frames.emplace_back(
         f.t_ns, render::imageHash(f.images->left) ^ (render::imageHash(f.images->right) << 1));
   };

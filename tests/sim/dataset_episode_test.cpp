@@ -107,7 +107,7 @@ class StayPut final : public estimation::Estimator {
 void registerTestEstimators() {
   auto& registry = estimation::EstimatorRegistry::instance();
   if (!registry.contains("test_stay_put")) {
-    registry.add("test_stay_put",
+    registry.add("test_stay_put", "stays where it starts (test)",
                  [](const estimation::EstimatorContext&) { return std::make_unique<StayPut>(); });
   }
 }

@@ -1,4 +1,5 @@
 // Whole episodes: determinism, causality of the visual path, failures, open loop.
+#include "clbench/estimation/truth.hpp"
 #include "clbench/sim/episode.hpp"
 
 #include <gtest/gtest.h>
@@ -65,7 +66,7 @@ struct Observations {
   std::vector<std::pair<TimeNs, int>> delivered_at_estimate;  // estimate time, frames delivered
 };
 
-class RecordingEstimator final : public estimation::Estimator {
+class RecordingEstimator final : public estimation::Estimator, public estimation::TruthFeed {
  public:
   explicit RecordingEstimator(Observations* obs) : obs_(obs) {}
   bool usesImages() const override { return false; }
@@ -74,7 +75,10 @@ class RecordingEstimator final : public estimation::Estimator {
   estimation::VisualResult processFrame(const estimation::StereoFrame& f,
                                         estimation::ReadyMark&) override {
     obs_->newest_imu_at_process.emplace_back(f.index, newest_imu_);
-    return {.frame = f.index, .capture_ns = f.t_ns, .has_pose = true, .T_w_b = f.truth_T_w_b};
+    return {.frame = f.index,
+            .capture_ns = f.t_ns,
+            .has_pose = true,
+            .T_w_b = takeCaptureTruth(f.index)};
   }
   void deliver(const estimation::VisualResult& r) override {
     ++delivered_;
@@ -99,9 +103,10 @@ TEST(Episode, NothingFromAFrameIsUsedBeforeItsDeliveryAndNoFutureImuIsSeen) {
   static Observations obs;
   auto& registry = estimation::EstimatorRegistry::instance();
   if (!registry.contains("test_recorder")) {
-    registry.add("test_recorder", [](const estimation::EstimatorContext&) {
-      return std::make_unique<RecordingEstimator>(&obs);
-    });
+    registry.add("test_recorder", "the true pose, recording what it sees (test)",
+                 [](const estimation::EstimatorContext&) {
+                   return std::make_unique<RecordingEstimator>(&obs);
+                 });
   }
   for (const char* policy : {"latest", "queue"}) {
     obs = {};
@@ -132,8 +137,8 @@ TEST(Episode, NothingFromAFrameIsUsedBeforeItsDeliveryAndNoFutureImuIsSeen) {
 }
 
 TEST(Episode, StaleEstimatesAndFailuresAreRecordedNotThrown) {
-  const Experiment e = experiment({"estimator=synthetic", "estimator.synthetic.drift_percent=400",
-                                   "failure.max_tracking_rmse_m=0.5"});
+  const Experiment e = experiment(
+      {"estimator=synthetic", "estimator.drift_percent=400", "failure.max_tracking_rmse_m=0.5"});
   const EpisodeRecord r = runEpisode(e, {.progress = false});
   const nlohmann::json s = summarize(e, r);
   EXPECT_EQ(s["status"], "failed");
@@ -147,10 +152,9 @@ TEST(Episode, StaleEstimatesAndFailuresAreRecordedNotThrown) {
 }
 
 TEST(Episode, OpenLoopTracksTheTruthAndScoresTheEstimator) {
-  const Experiment closed =
-      experiment({"estimator=synthetic", "estimator.synthetic.drift_percent=5"});
+  const Experiment closed = experiment({"estimator=synthetic", "estimator.drift_percent=5"});
   const Experiment open =
-      experiment({"estimator=synthetic", "estimator.synthetic.drift_percent=5", "mode=open"});
+      experiment({"estimator=synthetic", "estimator.drift_percent=5", "mode=open"});
   const nlohmann::json sc = summarize(closed, runEpisode(closed, {.progress = false}));
   const nlohmann::json so = summarize(open, runEpisode(open, {.progress = false}));
   // fed the truth, the robot tracks far better than when it steers by a drifting estimate
@@ -163,7 +167,7 @@ TEST(Episode, OpenLoopTracksTheTruthAndScoresTheEstimator) {
 TEST(Episode, DelayCompensationMattersForLatePoses) {
   const Experiment on = experiment({"imu=mpu6000", "latency=constant_100ms"});
   Experiment off = on;
-  off.estimator.fusion.delay_compensation = false;
+  off.estimator.as<estimation::DelayedTruthParams>().fusion.delay_compensation = false;
   const double rmse_on = summarize(on, runEpisode(on, {.progress = false})).tracking.rmse_m.value();
   const double rmse_off =
       summarize(off, runEpisode(off, {.progress = false})).tracking.rmse_m.value();

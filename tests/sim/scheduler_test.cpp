@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <string>
+#include <tuple>
 #include <vector>
 
 namespace clb::sim::internal {
@@ -62,6 +63,16 @@ class CountingEstimator final : public estimation::Estimator {
 
 /// A tiny source: IMU, frames and ticks at fixed periods (the first of each at 0), a truth
 /// at x = `truth_x` (none when it is empty), and a tick that fails when told to.
+/// The truth at a fixed place, moving along x at 1 m/s from it when `moving`.
+struct FixedTruth final : estimation::TruthSource {
+  double x = 0.0;
+  bool moving = false;
+  SE3 poseNow(TimeNs t) const override {
+    return makeSE3(Mat3::Identity(), Vec3(x + (moving ? toSeconds(t) : 0.0), 0, 0));
+  }
+  Vec3 velocityNow(TimeNs) const override { return Vec3(moving ? 1.0 : 0.0, 0, 0); }
+};
+
 class FakeSource final : public EventSource {
  public:
   FakeSource(Trace& trace, TimeNs imu_ms, TimeNs frame_ms, TimeNs tick_ms)
@@ -88,9 +99,10 @@ class FakeSource final : public EventSource {
     trace_.add("camera " + std::to_string(k));
     return {.index = k, .t_ns = t};
   }
-  std::optional<SE3> truth(TimeNs) const override {
-    if (!truth_x) return std::nullopt;
-    return makeSE3(Mat3::Identity(), Vec3(*truth_x, 0, 0));
+  const estimation::TruthSource* truth() const override {
+    if (!truth_x) return nullptr;
+    fixed_truth_.x = *truth_x;
+    return &fixed_truth_;
   }
   std::string tick(TimeNs t, const estimation::Estimate* est, const std::optional<SE3>&) override {
     trace_.add(est ? "tick x=" + std::to_string(static_cast<int>(est->T_w_b.translation().x()))
@@ -101,6 +113,10 @@ class FakeSource final : public EventSource {
  private:
   Trace& trace_;
   TimeNs imu_ms_, frame_ms_, tick_ms_;
+  mutable FixedTruth fixed_truth_;
+
+ public:
+  bool& truthMoves() { return fixed_truth_.moving; }
 };
 
 LatencyParams constantLatency(double compute_ms, double transport_ms = 0.0) {
@@ -221,7 +237,7 @@ class ReplaySource final : public EventSource {
   estimation::StereoFrame frame(std::int64_t k, TimeNs) override {
     return frames_[static_cast<std::size_t>(k)];
   }
-  std::optional<SE3> truth(TimeNs) const override { return std::nullopt; }
+  const estimation::TruthSource* truth() const override { return nullptr; }
   std::string tick(TimeNs, const estimation::Estimate*, const std::optional<SE3>&) override {
     return {};
   }
@@ -241,7 +257,9 @@ TEST(Scheduler, ReplaysARecordedRunThroughTheSameLoop) {
   std::vector<estimation::StereoFrame> frames;
   SchedulerSettings settings = settingsTo(60);
   settings.on_imu = [&](const sensors::ImuSample& m) { imu.push_back(m); };
-  settings.on_frame = [&](const estimation::StereoFrame& f) { frames.push_back(f); };
+  settings.on_frame = [&](const estimation::StereoFrame& f, const std::optional<SE3>&) {
+    frames.push_back(f);
+  };
   EpisodeRecord rec;
   Scheduler(constantLatency(10), RandomStreams(1), settings).run(estimator, {}, source, rec);
   ASSERT_EQ(frames.size(), 4u);
@@ -270,6 +288,73 @@ TEST(Scheduler, ReplaysARecordedRunThroughTheSameLoop) {
     EXPECT_EQ(again.frames[i].deliver_ns, rec.frames[i].deliver_ns);
   EXPECT_TRUE(again.actual.empty());  // the replay has no truth
   EXPECT_EQ(rec.actual.size(), 13u);
+}
+
+/// Reads the truth through its channel: its pose is the true pose at each frame's capture.
+class TruthReader final : public estimation::Estimator, public estimation::TruthFeed {
+ public:
+  bool usesImages() const override { return false; }
+  void setTruth(const estimation::TruthSource& truth) override {
+    ++set_truth_calls;
+    TruthFeed::setTruth(truth);
+  }
+  void captureTruth(std::int64_t frame, TimeNs t_ns, const SE3& T_w_b) override {
+    captured.emplace_back(frame, t_ns, T_w_b.translation().x());
+    TruthFeed::captureTruth(frame, t_ns, T_w_b);
+  }
+  void initialize(const estimation::InitialState&) override {
+    initialized_after_truth = set_truth_calls == 1;
+  }
+  void addImu(const sensors::ImuSample&) override {}
+  estimation::VisualResult processFrame(const estimation::StereoFrame& f,
+                                        estimation::ReadyMark&) override {
+    const SE3 T = takeCaptureTruth(f.index);
+    started.emplace_back(f.index, T.translation().x());
+    return {.frame = f.index, .capture_ns = f.t_ns, .has_pose = true, .T_w_b = T};
+  }
+  void deliver(const estimation::VisualResult& r) override { pose_ = r.T_w_b; }
+  std::optional<estimation::Estimate> estimate(TimeNs t) const override {
+    return estimation::Estimate{.t_ns = t, .T_w_b = pose_};
+  }
+  estimation::EstimatorStatus status() const override {
+    return estimation::EstimatorStatus::kTracking;
+  }
+  int set_truth_calls = 0;
+  bool initialized_after_truth = false;
+  std::vector<std::tuple<std::int64_t, TimeNs, double>> captured;  // frame, stamp, true x
+  std::vector<std::pair<std::int64_t, double>> started;            // frame, the x it got
+
+ private:
+  SE3 pose_ = SE3::Identity();
+};
+
+TEST(Scheduler, FeedsTheTruthChannelAtEachCaptureAndNotTheFrame) {
+  // frames every 10 ms, 25 ms of compute with the latest-frame policy: frames wait and are
+  // dropped, and a started frame gets the truth of its own capture, not of its start
+  Trace trace;
+  FakeSource source(trace, 5, 10, 5);
+  source.truthMoves() = true;  // x = t in s
+  TruthReader estimator;
+  EpisodeRecord rec;
+  Scheduler(constantLatency(25), RandomStreams(1), settingsTo(100)).run(estimator, {}, source, rec);
+  EXPECT_EQ(estimator.set_truth_calls, 1);
+  EXPECT_TRUE(estimator.initialized_after_truth);
+  ASSERT_EQ(estimator.captured.size(), 11u);  // every capture, 0 .. 100 ms
+  for (const auto& [frame, t, x] : estimator.captured) {
+    EXPECT_EQ(t, frame * 10 * kMs);
+    EXPECT_DOUBLE_EQ(x, toSeconds(t));
+  }
+  ASSERT_GE(estimator.started.size(), 3u);
+  EXPECT_LT(estimator.started.size(), estimator.captured.size());  // some were dropped
+  for (const auto& [frame, x] : estimator.started) EXPECT_DOUBLE_EQ(x, 0.01 * frame) << frame;
+  // a frame that is not truth-aware gets nothing: CountingEstimator runs as before
+  Trace other;
+  FakeSource plain(other, 5, 10, 5);
+  CountingEstimator counting(other);
+  EpisodeRecord rec2;
+  Scheduler(constantLatency(25), RandomStreams(1), settingsTo(100)).run(counting, {}, plain, rec2);
+  EXPECT_FALSE(estimation::readsTruth(counting));
+  EXPECT_TRUE(estimation::readsTruth(estimator));
 }
 
 }  // namespace

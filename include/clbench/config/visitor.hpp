@@ -150,6 +150,14 @@ class Visitor {
   virtual Visitor* beginPart(std::string_view key, std::string_view kind_dir,
                              const FieldInfo& info) = 0;
   virtual void endPart() = 0;
+  /// Describing only: the fields that follow, up to endCase, exist when field `selector`
+  /// of the current struct is `value` (the parameters of one estimator id). Returns false
+  /// to skip them. Loading and saving visit only the selected case, without these calls.
+  virtual bool beginCase(std::string_view selector, std::string_view value, const FieldInfo& info) {
+    (void)selector, (void)value, (void)info;
+    return false;
+  }
+  virtual void endCase() {}
 };
 
 // ------------------------------------------------------------------ implementation

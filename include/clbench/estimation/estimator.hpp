@@ -8,22 +8,25 @@
 ///   latency model. Its result must not change what `estimate` returns until `deliver`.
 /// `processFrame` is only given IMU samples stamped at or before its start time.
 /// Expected outcomes (initializing, lost, diverged) are values, never exceptions.
+///
+/// The inputs are sensor data only: no type here carries the truth, and this header
+/// depends on no renderer, world or dynamics header. The baselines that need the truth
+/// get it through their own channel (truth.hpp). The registry of estimators by id, each
+/// with its own parameters, is in estimator_registry.hpp.
 #include <any>
-#include <functional>
-#include <map>
+#include <cstdint>
 #include <memory>
 #include <optional>
-#include <string>
-#include <vector>
+#include <string_view>
 
 #include "clbench/core/geometry.hpp"
 #include "clbench/core/random.hpp"
 #include "clbench/core/time.hpp"
-#include "clbench/estimation/estimator_params.hpp"
 #include "clbench/estimation/imu_noise.hpp"
 #include "clbench/sensors/camera.hpp"
 #include "clbench/sensors/image.hpp"
-#include "clbench/sensors/imu.hpp"
+#include "clbench/sensors/imu_sample.hpp"
+#include "clbench/sensors/imu_params.hpp"
 
 namespace clb::estimation {
 
@@ -37,16 +40,6 @@ enum class StartMotion {
   kCircle,  ///< a circle at v = w = pi/5, as the reference did for VINS-style estimators
 };
 
-/// The true state of base_link, for the baselines only (`truth`, `delayed_truth`,
-/// `synthetic`); estimators of real designs must not use it.
-class TruthSource {
- public:
-  virtual ~TruthSource() = default;
-  /// T_w_b and v_w of base_link at `t_ns`, which must be the current simulated time.
-  virtual SE3 poseNow(TimeNs t_ns) const = 0;
-  virtual Vec3 velocityNow(TimeNs t_ns) const = 0;
-};
-
 /// What an estimator is told at the start of an episode.
 struct InitialState {
   TimeNs t_ns = 0;
@@ -55,7 +48,6 @@ struct InitialState {
   /// rad/s, IMU frame: the gyro bias when the start measured it (a dataset's resting
   /// start: the mean rate at rest), else zero
   Vec3 gyro_bias = Vec3::Zero();
-  const TruthSource* truth = nullptr;  ///< baselines only
 };
 
 /// One stereo capture. Images are empty when the estimator does not use them.
@@ -63,7 +55,6 @@ struct StereoFrame {
   std::int64_t index = 0;
   TimeNs t_ns = 0;  ///< capture time
   std::shared_ptr<const sensors::StereoImages> images;
-  SE3 truth_T_w_b = SE3::Identity();  ///< true base_link pose at capture: baselines only
 };
 
 /// The outcome of one processFrame call, delivered at f_k.
@@ -101,9 +92,6 @@ class Estimator {
  public:
   virtual ~Estimator() = default;
   virtual bool usesImages() const = 0;
-  /// True for estimators that read InitialState::truth or StereoFrame::truth_T_w_b (the
-  /// baselines); they cannot run on recorded data without ground truth.
-  virtual bool usesTruth() const { return false; }
   virtual StartMotion startMotion() const { return StartMotion::kStatic; }
   virtual void initialize(const InitialState& s) = 0;
   virtual void addImu(const sensors::ImuSample& m) = 0;
@@ -114,9 +102,9 @@ class Estimator {
   virtual EstimatorStatus status() const = 0;
 };
 
-/// What a factory gets to build an estimator.
+/// What a factory gets to build an estimator, besides its own parameters: the episode's
+/// sensors, their mounts and its random streams.
 struct EstimatorContext {
-  const EstimatorParams* params = nullptr;
   const sensors::ImuParams* imu = nullptr;
   const sensors::CameraParams* camera = nullptr;
   SE3 T_b_imu = SE3::Identity();  ///< IMU mount in base_link
@@ -129,24 +117,5 @@ struct EstimatorContext {
 /// The noise densities of the context's IMU part and its gravity (the IMU part's defaults,
 /// sensors::ImuParams, when the context has none).
 ImuNoise imuNoiseOf(const EstimatorContext& context);
-
-using EstimatorFactory = std::function<std::unique_ptr<Estimator>(const EstimatorContext&)>;
-
-/// Estimators by id. The built-in ones are registered on first use; a program that links
-/// libclbench adds its own with `add` before running an episode.
-class EstimatorRegistry {
- public:
-  static EstimatorRegistry& instance();
-  /// Throws InvalidArgument when `id` is taken.
-  void add(const std::string& id, EstimatorFactory factory);
-  bool contains(const std::string& id) const { return factories_.count(id) > 0; }
-  /// Throws InvalidArgument naming the known ids when `id` is unknown.
-  std::unique_ptr<Estimator> create(const std::string& id, const EstimatorContext& context) const;
-  std::vector<std::string> ids() const;
-
- private:
-  EstimatorRegistry();
-  std::map<std::string, EstimatorFactory> factories_;
-};
 
 }  // namespace clb::estimation

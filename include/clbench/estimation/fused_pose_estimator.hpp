@@ -18,9 +18,11 @@ namespace clb::estimation {
 /// the pose of a frame in `measure`.
 class FusedPoseEstimator : public Estimator {
  public:
-  /// `gyro_reference`: also integrate the gyro alone for gyroReference() (else it gives
-  /// nothing and costs nothing per IMU sample).
-  explicit FusedPoseEstimator(const EstimatorContext& context, bool gyro_reference = false);
+  /// `fusion`: the filter's parameters (part of the estimator's own, as `fusion`; its IMU
+  /// noise comes from the context). `gyro_reference`: also integrate the gyro alone for
+  /// gyroReference() (else it gives nothing and costs nothing per IMU sample).
+  FusedPoseEstimator(const EstimatorContext& context, const FusionParams& fusion,
+                     bool gyro_reference = false);
   void initialize(const InitialState& s) override;
   void addImu(const sensors::ImuSample& m) override;
   VisualResult processFrame(const StereoFrame& f, ReadyMark& mark) override;

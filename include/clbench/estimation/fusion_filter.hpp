@@ -11,6 +11,8 @@
 #include <deque>
 #include <vector>
 
+#include <string_view>
+
 #include "clbench/config/visitor.hpp"
 #include "clbench/core/geometry.hpp"
 #include "clbench/core/time.hpp"
@@ -21,6 +23,10 @@ namespace clb::estimation {
 using Mat15 = Eigen::Matrix<double, 15, 15>;
 
 /// The filter's parameters; every field but `imu` is configured (visit() documents them).
+/// The meaning of the field `fusion` in the parameters of each loosely coupled estimator.
+inline constexpr std::string_view kFusionFieldDoc =
+    "MSF-style fusion filter of the estimator's poses with the IMU";
+
 struct FusionParams {
   /// not configured here: an episode sets the experiment's IMU part and gravity
   /// (FusedPoseEstimator, imuNoiseOf), so filter and sensor always agree

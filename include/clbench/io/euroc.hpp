@@ -22,8 +22,8 @@
 
 #include "clbench/core/trajectory.hpp"
 #include "clbench/sensors/camera.hpp"
-#include "clbench/render/renderer.hpp"
-#include "clbench/sensors/imu.hpp"
+#include "clbench/sensors/image.hpp"
+#include "clbench/sensors/imu_sample.hpp"
 #include "clbench/sensors/imu_params.hpp"
 
 namespace clb::io {

@@ -19,15 +19,9 @@
 #include "clbench/core/time.hpp"
 #include "clbench/dynamics/robot_dynamics.hpp"
 #include "clbench/sensors/imu_params.hpp"
+#include "clbench/sensors/imu_sample.hpp"
 
 namespace clb::sensors {
-
-/// One IMU reading, in the IMU frame.
-struct ImuSample {
-  TimeNs t_ns = 0;
-  Vec3 gyro = Vec3::Zero();   ///< rad/s, angular rate of the IMU frame
-  Vec3 accel = Vec3::Zero();  ///< m/s^2, specific force (reads +g up at rest)
-};
 
 /// The ideal reading for the interval from `prev` to `curr` (states of the IMU frame,
 /// `prev.t_ns < curr.t_ns`), with gravity `gravity` along world -z. See the file comment.

@@ -12,6 +12,7 @@
 /// v = w = pi/5 for estimators that ask for it, at most one full turn, then at rest),
 /// then the desired trajectory from its start until the reference ends.
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -32,9 +33,9 @@ struct EpisodeOptions {
   TimeNs stop_ns = kTimeNever;
   /// Observers of the sensor data, called in event order: every IMU sample as the
   /// estimator receives it (with noise), and every captured frame (images set when
-  /// rendered, truth_T_w_b the true base_link pose). They must not change the episode.
+  /// rendered) with the true base_link pose at capture. They must not change the episode.
   std::function<void(const sensors::ImuSample&)> on_imu;
-  std::function<void(const estimation::StereoFrame&)> on_frame;
+  std::function<void(const estimation::StereoFrame&, const std::optional<SE3>&)> on_frame;
 };
 
 /// Everything one episode recorded; scored by `summarize` (run_directory.hpp).

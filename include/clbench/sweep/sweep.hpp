@@ -19,7 +19,7 @@
 namespace clb::sweep {
 
 /// One axis: an override key ("trajectory", "speed", "estimator", "imu", "latency",
-/// "estimator.synthetic.drift_percent", ...) and the values it takes, as YAML text.
+/// "estimator.drift_percent", ...) and the values it takes, as YAML text.
 struct Axis {
   std::string key;
   std::vector<std::string> values;

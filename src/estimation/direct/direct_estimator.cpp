@@ -1,6 +1,7 @@
 #include "clbench/estimation/direct/direct_estimator.hpp"
 
 #include "clbench/core/error.hpp"
+#include "clbench/estimation/estimator_registry.hpp"
 #include "clbench/estimation/fused_pose_estimator.hpp"
 #include "clbench/estimation/direct/odometry.hpp"
 
@@ -10,9 +11,9 @@ namespace {
 
 class DirectEstimator final : public FusedPoseEstimator {
  public:
-  explicit DirectEstimator(const EstimatorContext& context)
-      : FusedPoseEstimator(context),
-        odometry_(context.params->direct, *context.camera),
+  DirectEstimator(const EstimatorContext& context, const DirectEstimatorParams& params)
+      : FusedPoseEstimator(context, params.fusion),
+        odometry_(params.odometry, *context.camera),
         T_b_cl_(context.T_b_cl) {}
   bool usesImages() const override { return true; }
 
@@ -46,9 +47,23 @@ class DirectEstimator final : public FusedPoseEstimator {
 
 }  // namespace
 
-std::unique_ptr<Estimator> makeDirectEstimator(const EstimatorContext& context) {
-  CLB_CHECK(context.camera != nullptr, "the direct estimator needs the camera parameters");
-  return std::make_unique<DirectEstimator>(context);
+void DirectEstimatorParams::visit(config::Visitor& v) {
+  odometry.visit(v);
+  v.field("fusion", fusion, {.doc = kFusionFieldDoc});
 }
+
+std::unique_ptr<Estimator> makeDirectEstimator(const EstimatorContext& context,
+                                               const DirectEstimatorParams& params) {
+  CLB_CHECK(context.camera != nullptr, "the direct estimator needs the camera parameters");
+  return std::make_unique<DirectEstimator>(context, params);
+}
+
+namespace {
+const EstimatorRegistration kDirect(
+    "direct",
+    "the semi-direct stereo odometry after SVO 2.0, loosely coupled "
+    "(docs/estimators/direct.md)",
+    makeDirectEstimator);
+}  // namespace
 
 }  // namespace clb::estimation::direct

@@ -4,6 +4,7 @@
 
 #include "clbench/core/error.hpp"
 #include "clbench/core/log.hpp"
+#include "clbench/estimation/estimator_registry.hpp"
 #include "clbench/estimation/klt/stereo_tracker.hpp"
 
 namespace clb::estimation::msckf {
@@ -14,23 +15,22 @@ StereoRig rigOf(const EstimatorContext& context) {
   return StereoRig{T_imu_b * context.T_b_cl, T_imu_b * context.T_b_cr};
 }
 
-const MsckfParams& paramsOf(const EstimatorContext& context) {
-  CLB_CHECK(context.params != nullptr && context.camera != nullptr,
-            "msckf needs estimator and camera params");
-  return context.params->msckf;
+const sensors::CameraParams& cameraOf(const EstimatorContext& context) {
+  CLB_CHECK(context.camera != nullptr, "msckf needs the camera parameters");
+  return *context.camera;
 }
 
 }  // namespace
 
-MsckfEstimator::MsckfEstimator(const EstimatorContext& context, FrontEnd front_end,
-                               bool uses_images)
+MsckfEstimator::MsckfEstimator(const EstimatorContext& context, const MsckfParams& params,
+                               FrontEnd front_end, bool uses_images)
     : front_end_(std::move(front_end)),
       uses_images_(uses_images),
       gravity_(context.gravity),
       T_b_imu_(context.T_b_imu),
       R_i_cl_(rigOf(context).T_i_cl.linear()),
-      filter_(paramsOf(context), imuNoiseOf(context), rigOf(context), context.camera->fx()),
-      lost_after_ns_(fromSeconds(paramsOf(context).lost_after_s)) {}
+      filter_(params, imuNoiseOf(context), rigOf(context), cameraOf(context).fx()),
+      lost_after_ns_(fromSeconds(params.lost_after_s)) {}
 
 void MsckfEstimator::initialize(const InitialState& s) {
   ImuState x;
@@ -141,10 +141,10 @@ std::optional<Estimate> MsckfEstimator::estimate(TimeNs t_ns) const {
   return Estimate{t_ns, T_w_b, v_b};
 }
 
-std::unique_ptr<Estimator> makeMsckfEstimator(const EstimatorContext& context) {
-  const MsckfParams& params = paramsOf(context);
+std::unique_ptr<Estimator> makeMsckfEstimator(const EstimatorContext& context,
+                                              const MsckfParams& params) {
   auto tracker = std::make_shared<klt::StereoKltTracker>(
-      params.klt, *context.camera, context.streams.stream("estimator.msckf.klt"));
+      params.klt, cameraOf(context), context.streams.stream("estimator.msckf.klt"));
   FrontEnd front_end = [tracker](const StereoFrame& f, const Mat3& R_cprev_ccur) {
     std::vector<FeatureMeasurement> out;
     if (!f.images) return out;
@@ -157,7 +157,15 @@ std::unique_ptr<Estimator> makeMsckfEstimator(const EstimatorContext& context) {
     }
     return out;
   };
-  return std::make_unique<MsckfEstimator>(context, std::move(front_end), true);
+  return std::make_unique<MsckfEstimator>(context, params, std::move(front_end), true);
 }
+
+namespace {
+const EstimatorRegistration kMsckf(
+    "msckf",
+    "the MSCKF design (Mourikis & Roumeliotis; stereo after Sun et al.), tightly "
+    "coupled (docs/estimators/msckf.md)",
+    makeMsckfEstimator);
+}  // namespace
 
 }  // namespace clb::estimation::msckf

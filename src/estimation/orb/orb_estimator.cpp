@@ -7,6 +7,7 @@
 #include <memory>
 
 #include "clbench/core/log.hpp"
+#include "clbench/estimation/estimator_registry.hpp"
 #include "clbench/estimation/fused_pose_estimator.hpp"
 #include "clbench/estimation/orb/orb_slam.hpp"
 
@@ -57,14 +58,15 @@ const char* stateName(TrackState s) {
 
 class OrbEstimator final : public FusedPoseEstimator {
  public:
-  OrbEstimator(const EstimatorContext& context, const char* name, const OrbParams& params,
+  OrbEstimator(const EstimatorContext& context, const char* name, const OrbEstimatorParams& params,
                int budget, CandidateSelector selector, bool lazy_stereo)
-      : FusedPoseEstimator(context, true),
+      : FusedPoseEstimator(context, params.fusion, true),
         name_(name),
-        slam_(params, *context.camera, context.streams.stream(std::string("estimator.") + name),
-              budget, std::move(selector), lazy_stereo),
+        slam_(params.slam, *context.camera,
+              context.streams.stream(std::string("estimator.") + name), budget, std::move(selector),
+              lazy_stereo),
         T_b_cl_(context.T_b_cl),
-        lost_after_(params.lost_after_failures) {}
+        lost_after_(params.slam.lost_after_failures) {}
 
   ~OrbEstimator() override {
     const StageTimes& t = slam_.times();
@@ -141,19 +143,18 @@ class OrbEstimator final : public FusedPoseEstimator {
 
 }  // namespace
 
-std::unique_ptr<Estimator> makeOrbEstimator(const EstimatorContext& context) {
-  return std::make_unique<OrbEstimator>(context, "orb", context.params->orb, 0, CandidateSelector{},
-                                        false);
+std::unique_ptr<Estimator> makeOrbEstimator(const EstimatorContext& context,
+                                            const OrbEstimatorParams& params) {
+  return std::make_unique<OrbEstimator>(context, "orb", params, 0, CandidateSelector{}, false);
 }
 
-std::unique_ptr<Estimator> makeGfEstimator(const EstimatorContext& context) {
-  const GfParams& p = context.params->gf;
+std::unique_ptr<Estimator> makeGfEstimator(const EstimatorContext& context, const GfParams& p) {
   // the candidates' whitened pose Jacobians (monocular: lazy stereo has no right match
   // yet), then the log-det selection under the budget
   auto rng = std::make_shared<Rng>(context.streams.stream("estimator.gf.selection"));
   const sensors::CameraParams camera = *context.camera;
   const gf::GoodFeatureParams selection = p.good_features;
-  const double scale = p.stereo.scale_factor;
+  const double scale = p.orb.slam.stereo.scale_factor;
   CandidateSelector selector = [rng, camera, selection, scale](
                                    const std::vector<Candidate>& candidates, int budget) {
     std::vector<gf::FeatureJacobian> jacobians;
@@ -167,8 +168,21 @@ std::unique_ptr<Estimator> makeGfEstimator(const EstimatorContext& context) {
     const gf::SelectionResult chosen = gf::selectGoodFeatures(jacobians, params, rng.get());
     return std::vector<int>(chosen.selected.begin(), chosen.selected.end());
   };
-  return std::make_unique<OrbEstimator>(context, "gf", p, p.good_features.budget,
+  return std::make_unique<OrbEstimator>(context, "gf", p.orb, p.good_features.budget,
                                         std::move(selector), p.lazy_stereo);
 }
+
+namespace {
+const EstimatorRegistration kOrb(
+    "orb",
+    "the ORB-SLAM2 stereo design, loosely coupled with the fusion filter "
+    "(docs/estimators/orb.md)",
+    makeOrbEstimator);
+const EstimatorRegistration kGf(
+    "gf",
+    "orb with good-feature matching under a budget and lazy stereo, after Zhao & Vela "
+    "(docs/estimators/orb.md)",
+    makeGfEstimator);
+}  // namespace
 
 }  // namespace clb::estimation::orb

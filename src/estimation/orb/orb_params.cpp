@@ -191,8 +191,13 @@ void OrbParams::visit(config::Visitor& v) {
             "must be at least search_radius_px");
 }
 
+void OrbEstimatorParams::visit(config::Visitor& v) {
+  slam.visit(v);
+  v.field("fusion", fusion, {.doc = kFusionFieldDoc});
+}
+
 void GfParams::visit(config::Visitor& v) {
-  OrbParams::visit(v);
+  v.field("orb", orb, {.doc = "orb's parameters, which gf runs with"});
   v.field("good_features", good_features,
           {.doc = "matching budget and log-det selection of the points matched first"});
   v.field("lazy_stereo", lazy_stereo,

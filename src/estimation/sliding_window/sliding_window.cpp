@@ -4,6 +4,7 @@
 
 #include "clbench/core/error.hpp"
 #include "clbench/estimation/estimator.hpp"
+#include "clbench/estimation/estimator_registry.hpp"
 
 namespace clb::estimation::sliding_window {
 
@@ -29,8 +30,8 @@ bool finite(const NavState& s) {
 
 class SlidingWindowEstimator final : public Estimator {
  public:
-  explicit SlidingWindowEstimator(const EstimatorContext& c)
-      : params_(c.params->sliding_window),
+  SlidingWindowEstimator(const EstimatorContext& c, const SlidingWindowParams& params)
+      : params_(params),
         gravity_(c.gravity),
         T_b_i_(c.T_b_imu),
         T_i_cl_(c.T_b_imu.inverse() * c.T_b_cl),
@@ -189,8 +190,18 @@ class SlidingWindowEstimator final : public Estimator {
 
 }  // namespace
 
-std::unique_ptr<Estimator> makeSlidingWindowEstimator(const EstimatorContext& context) {
-  return std::make_unique<SlidingWindowEstimator>(context);
+std::unique_ptr<Estimator> makeSlidingWindowEstimator(const EstimatorContext& context,
+                                                      const SlidingWindowParams& params) {
+  CLB_CHECK(context.camera != nullptr, "sliding_window needs the camera parameters");
+  return std::make_unique<SlidingWindowEstimator>(context, params);
 }
+
+namespace {
+const EstimatorRegistration kSlidingWindow(
+    "sliding_window",
+    "the VINS-Mono / VINS-Fusion design, a tightly coupled sliding-window "
+    "optimization (docs/estimators/sliding_window.md)",
+    makeSlidingWindowEstimator);
+}  // namespace
 
 }  // namespace clb::estimation::sliding_window

@@ -8,6 +8,7 @@
 #include <cstdio>
 
 #include "clbench/config/config.hpp"
+#include "clbench/estimation/direct/direct_estimator.hpp"
 #include "clbench/estimation/direct/odometry.hpp"
 #include "clbench/estimation/estimator_params.hpp"
 #include "clbench/render/renderer.hpp"
@@ -25,11 +26,12 @@ TEST(DirectStaticScene, HoldsItsPoseOverSixtyNoisyFrames) {
   config::loadFile(kConfigs + "/cameras/stereo_vi.yaml", camera);  // with its 2 % pixel noise
   EstimatorParams estimator;
   config::loadFile(kConfigs + "/estimators/direct.yaml", estimator);
+  const DirectParams& params = estimator.as<DirectEstimatorParams>().odometry;
   const world::World w = world::buildWorld(spec);
   const render::Renderer renderer(w, camera);
   Rng rng(5);
   const SE3 T_w_c = Pose2{2.0, -3.0, degToRad(90)}.toSE3() * sensors::defaultLeftCameraMount();
-  DirectOdometry odometry(estimator.direct, camera);
+  DirectOdometry odometry(params, camera);
   SE3 last = T_w_c;  // the prior: the last estimate (no motion model)
   double worst_mm = 0.0;
   int tracked = 0;

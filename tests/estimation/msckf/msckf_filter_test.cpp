@@ -94,13 +94,12 @@ class RecordingMark final : public ReadyMark {
 
 /// What an estimator context points to: default parameters, the test rig with T_b_imu = identity.
 struct ContextParts {
-  EstimatorParams params;
+  MsckfParams params;
   sensors::ImuParams imu_params;
   sensors::CameraParams camera;
 
   EstimatorContext context() const {
     EstimatorContext c;
-    c.params = &params;
     c.imu = &imu_params;
     c.camera = &camera;
     c.gravity = kG;
@@ -118,9 +117,10 @@ TEST(MsckfEstimator, AVisualResultReachesTheOutputOnlyWhenDelivered) {
   Rng pixels = RandomStreams(3).stream("pixels");
   const StereoRig rig = testing::testRig();
   const FrontEnd front_end = [&](const StereoFrame& f, const Mat3&) {
-    return testing::observe(landmarks, f.truth_T_w_b, rig, 1.0, &pixels);  // T_b_imu = identity
+    return testing::observe(landmarks, path.at(f.t_ns).T_w_f, rig, 1.0,
+                            &pixels);  // T_b_imu = identity
   };
-  MsckfEstimator est(context, front_end, false);
+  MsckfEstimator est(context, parts.params, front_end, false);
   dynamics::FrameState prev = path.at(0);
   est.initialize({.t_ns = 0, .T_w_b = prev.T_w_f, .v_w = prev.v_w});
   const RateSchedule imu(200.0), camera_clock(30.0);
@@ -135,8 +135,7 @@ TEST(MsckfEstimator, AVisualResultReachesTheOutputOnlyWhenDelivered) {
     while (camera_clock.at(frame) <= s.t_ns) {
       RecordingMark mark;
       const TimeNs t_c = camera_clock.at(frame);
-      est.deliver(
-          est.processFrame({.index = frame, .t_ns = t_c, .truth_T_w_b = path.at(t_c).T_w_f}, mark));
+      est.deliver(est.processFrame({.index = frame, .t_ns = t_c}, mark));
       EXPECT_TRUE(mark.marked);
       ++frame;
     }
@@ -156,8 +155,7 @@ TEST(MsckfEstimator, AVisualResultReachesTheOutputOnlyWhenDelivered) {
   const TimeNs now = samples.back().t_ns + 2'000'000;
   const Estimate before = *est.estimate(now);
   RecordingMark mark;
-  const VisualResult result =
-      est.processFrame({.index = frame, .t_ns = t_c, .truth_T_w_b = path.at(t_c).T_w_f}, mark);
+  const VisualResult result = est.processFrame({.index = frame, .t_ns = t_c}, mark);
   const Estimate after = *est.estimate(now);
   EXPECT_EQ(before.T_w_b.matrix(), after.T_w_b.matrix());
   EXPECT_EQ(before.v_w, after.v_w);
@@ -184,14 +182,14 @@ TEST(MsckfEstimator, WithoutChi2GatingNoTrackIsRejectedByTheTest) {
   const std::vector<Vec3> landmarks = testing::ringLandmarks(300, 7);
   for (const bool gating : {true, false}) {
     ContextParts parts;
-    parts.params.msckf.chi2_gating = gating;
+    parts.params.chi2_gating = gating;
     const EstimatorContext context = parts.context();
     Rng pixels = RandomStreams(3).stream("pixels");
     const StereoRig rig = testing::testRig();
     const FrontEnd front_end = [&](const StereoFrame& f, const Mat3&) {
-      return testing::observe(landmarks, f.truth_T_w_b, rig, 1.0, &pixels);
+      return testing::observe(landmarks, path.at(f.t_ns).T_w_f, rig, 1.0, &pixels);
     };
-    MsckfEstimator est(context, front_end, false);
+    MsckfEstimator est(context, parts.params, front_end, false);
     dynamics::FrameState prev = path.at(0);
     est.initialize({.t_ns = 0, .T_w_b = prev.T_w_f, .v_w = prev.v_w});
     const RateSchedule imu(200.0), camera_clock(30.0);
@@ -204,8 +202,7 @@ TEST(MsckfEstimator, WithoutChi2GatingNoTrackIsRejectedByTheTest) {
       while (camera_clock.at(frame) <= s.t_ns) {
         RecordingMark mark;
         const TimeNs t_c = camera_clock.at(frame);
-        est.deliver(est.processFrame(
-            {.index = frame, .t_ns = t_c, .truth_T_w_b = path.at(t_c).T_w_f}, mark));
+        est.deliver(est.processFrame({.index = frame, .t_ns = t_c}, mark));
         used += est.lastUpdate().tracks_used;
         rejected += est.lastUpdate().rejected_gating;
         ++frame;
@@ -229,14 +226,15 @@ TEST(MsckfEstimator, IsLostWhileNoUpdateIsAcceptedAndRecovers) {
   const testing::FigureEight path;
   const std::vector<Vec3> landmarks = testing::ringLandmarks(300, 7);
   const ContextParts parts;
-  const double lost_after_s = parts.params.msckf.lost_after_s;
+  const double lost_after_s = parts.params.lost_after_s;
   Rng pixels = RandomStreams(4).stream("pixels");
   bool blind = false;
   const FrontEnd front_end = [&](const StereoFrame& f, const Mat3&) {
     return blind ? std::vector<FeatureMeasurement>{}
-                 : testing::observe(landmarks, f.truth_T_w_b, testing::testRig(), 1.0, &pixels);
+                 : testing::observe(landmarks, path.at(f.t_ns).T_w_f, testing::testRig(), 1.0,
+                                    &pixels);
   };
-  MsckfEstimator est(parts.context(), front_end, false);
+  MsckfEstimator est(parts.context(), parts.params, front_end, false);
   dynamics::FrameState prev = path.at(0);
   est.initialize({.t_ns = 0, .T_w_b = prev.T_w_f, .v_w = prev.v_w});
   const RateSchedule imu(200.0), camera_clock(30.0);
@@ -252,8 +250,7 @@ TEST(MsckfEstimator, IsLostWhileNoUpdateIsAcceptedAndRecovers) {
       for (; camera_clock.at(frame) <= s.t_ns; ++frame) {
         RecordingMark mark;
         const TimeNs t_c = camera_clock.at(frame);
-        est.deliver(est.processFrame(
-            {.index = frame, .t_ns = t_c, .truth_T_w_b = path.at(t_c).T_w_f}, mark));
+        est.deliver(est.processFrame({.index = frame, .t_ns = t_c}, mark));
         statuses.emplace_back(toSeconds(t_c), est.status());
         EXPECT_TRUE(est.estimate(t_c).has_value())
             << "the output goes on while lost, at " << toSeconds(t_c) << " s";

@@ -44,14 +44,12 @@ constexpr int kEvalEveryFrames = 15;  // 0.5 s
 RunNees monteCarloRun(std::uint64_t seed, const std::vector<Vec3>& landmarks) {
   const testing::FigureEight path;
   const RandomStreams streams(seed);
-  EstimatorParams params;
-  const MsckfParams& mp = params.msckf;
+  const MsckfParams mp;
   sensors::ImuParams ip;
   ip.gyroscope_turn_on_bias_sigma = mp.initial_sigma_bg;
   ip.accelerometer_turn_on_bias_sigma = mp.initial_sigma_ba;
   sensors::CameraParams camera;
   EstimatorContext context;
-  context.params = &params;
   context.imu = &ip;
   context.camera = &camera;
   context.gravity = kG;
@@ -60,9 +58,9 @@ RunNees monteCarloRun(std::uint64_t seed, const std::vector<Vec3>& landmarks) {
   context.T_b_cr = rig.T_i_cr;
   Rng pixels = streams.stream("pixels");
   MsckfEstimator est(
-      context,
+      context, mp,
       [&](const StereoFrame& f, const Mat3&) {
-        return testing::observe(landmarks, f.truth_T_w_b, rig, mp.pixel_sigma_px, &pixels);
+        return testing::observe(landmarks, path.at(f.t_ns).T_w_f, rig, mp.pixel_sigma_px, &pixels);
       },
       false);
 
@@ -92,7 +90,7 @@ RunNees monteCarloRun(std::uint64_t seed, const std::vector<Vec3>& landmarks) {
     while (camera_clock.at(frame) <= s.t_ns) {
       const dynamics::FrameState c = path.at(camera_clock.at(frame));
       NoMark mark;
-      est.deliver(est.processFrame({.index = frame, .t_ns = c.t_ns, .truth_T_w_b = c.T_w_f}, mark));
+      est.deliver(est.processFrame({.index = frame, .t_ns = c.t_ns}, mark));
       if (frame % kEvalEveryFrames == 0) {
         const ImuState& x = est.filter().state();
         Vec15 e;

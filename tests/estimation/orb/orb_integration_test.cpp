@@ -54,7 +54,7 @@ TEST(OrbEpisode, LoopClosureOnADoubleLapKeepsTracking) {
                      {"estimator=gf", "trajectory=s1",
                       "trajectory.waypoints=[" + lap + ", " + lap + ", [1, 0, 0], [4, 0, 0]]",
                       "estimator.start_duration_s=1", "latency=constant_30ms", "mode=open",
-                      "estimator.gf.reuse_keyframes=0", "estimator.gf.loop_min_age_frames=150"},
+                      "estimator.orb.reuse_keyframes=0", "estimator.orb.loop_min_age_frames=150"},
                      kConfigs);
   const EpisodeRecord r = runEpisode(e, {.progress = false});
   const nlohmann::json s = summarize(e, r);

@@ -6,10 +6,21 @@
 /// Status kLost while the odometry is lost (relocalizing or restarting its map).
 #include <memory>
 
+#include "clbench/config/visitor.hpp"
+#include "clbench/estimation/direct/direct_params.hpp"
 #include "clbench/estimation/estimator.hpp"
+#include "clbench/estimation/fusion_filter.hpp"
 
 namespace clb::estimation::direct {
 
-std::unique_ptr<Estimator> makeDirectEstimator(const EstimatorContext& context);
+/// `direct`'s parameters: the odometry's fields, then `fusion`.
+struct DirectEstimatorParams {
+  DirectParams odometry;
+  FusionParams fusion;
+  void visit(config::Visitor& v);
+};
+
+std::unique_ptr<Estimator> makeDirectEstimator(const EstimatorContext& context,
+                                               const DirectEstimatorParams& params);
 
 }  // namespace clb::estimation::direct

@@ -34,7 +34,8 @@ using FrontEnd = std::function<std::vector<FeatureMeasurement>(const StereoFrame
 class MsckfEstimator final : public Estimator {
  public:
   /// `uses_images`: whether `front_end` reads the frames' images.
-  MsckfEstimator(const EstimatorContext& context, FrontEnd front_end, bool uses_images);
+  MsckfEstimator(const EstimatorContext& context, const MsckfParams& params, FrontEnd front_end,
+                 bool uses_images);
   /// Logs the mean thread CPU time per frame of the front end and of the filter update.
   ~MsckfEstimator() override;
   MsckfEstimator(const MsckfEstimator&) = delete;
@@ -82,6 +83,7 @@ class MsckfEstimator final : public Estimator {
 
 /// The registry's `msckf`: the filter behind the shared stereo KLT front end (estimation/klt),
 /// its RANSAC drawing from the episode's stream "estimator.msckf.klt".
-std::unique_ptr<Estimator> makeMsckfEstimator(const EstimatorContext& context);
+std::unique_ptr<Estimator> makeMsckfEstimator(const EstimatorContext& context,
+                                              const MsckfParams& params);
 
 }  // namespace clb::estimation::msckf

@@ -9,10 +9,12 @@
 #include <memory>
 
 #include "clbench/estimation/estimator.hpp"
+#include "clbench/estimation/orb/orb_params.hpp"
 
 namespace clb::estimation::orb {
 
-std::unique_ptr<Estimator> makeOrbEstimator(const EstimatorContext& context);
-std::unique_ptr<Estimator> makeGfEstimator(const EstimatorContext& context);
+std::unique_ptr<Estimator> makeOrbEstimator(const EstimatorContext& context,
+                                            const OrbEstimatorParams& params);
+std::unique_ptr<Estimator> makeGfEstimator(const EstimatorContext& context, const GfParams& params);
 
 }  // namespace clb::estimation::orb

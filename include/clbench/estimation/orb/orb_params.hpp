@@ -7,6 +7,7 @@
 #include <string>
 
 #include "clbench/config/visitor.hpp"
+#include "clbench/estimation/fusion_filter.hpp"
 #include "clbench/estimation/gf/good_features.hpp"
 
 namespace clb::estimation::orb {
@@ -110,8 +111,17 @@ struct OrbParams {
   void visit(config::Visitor& v);
 };
 
-/// `gf`: `orb` plus good-feature matching under a budget and lazy stereo.
-struct GfParams : OrbParams {
+/// `orb`'s parameters: the SLAM core's fields, then `fusion`.
+struct OrbEstimatorParams {
+  OrbParams slam;
+  FusionParams fusion;
+  void visit(config::Visitor& v);
+};
+
+/// `gf`'s parameters: orb's, as the member `orb`, plus good-feature matching under a budget
+/// and lazy stereo.
+struct GfParams {
+  OrbEstimatorParams orb;
   /// the matching budget and the log-det selection (estimation/gf/good_features.hpp)
   gf::GoodFeatureParams good_features;
   bool lazy_stereo = true;

@@ -28,6 +28,7 @@ struct SlidingWindowParams {
   void visit(config::Visitor& v);
 };
 
-std::unique_ptr<Estimator> makeSlidingWindowEstimator(const EstimatorContext& context);
+std::unique_ptr<Estimator> makeSlidingWindowEstimator(const EstimatorContext& context,
+                                                      const SlidingWindowParams& params);
 
 }  // namespace clb::estimation::sliding_window
