@@ -51,6 +51,30 @@ foreach(dir ${CLBENCH_TEST_MODULES})
   endif()
 endforeach()
 
+# The layers, held at build time: every estimation header compiles on its own with only the
+# core, config, sensors and estimation headers on the include path (no render, world,
+# dynamics, sim or control header), so an estimator sees sensor data and nothing else.
+set(layer_dir ${CMAKE_CURRENT_BINARY_DIR}/layer_check)
+file(MAKE_DIRECTORY ${layer_dir}/include/clbench)
+foreach(layer core config sensors estimation)
+  file(CREATE_LINK ${PROJECT_SOURCE_DIR}/include/clbench/${layer}
+       ${layer_dir}/include/clbench/${layer} SYMBOLIC)
+endforeach()
+file(GLOB_RECURSE estimation_headers CONFIGURE_DEPENDS
+     ${PROJECT_SOURCE_DIR}/include/clbench/estimation/*.hpp)
+set(layer_sources)
+foreach(header ${estimation_headers})
+  file(RELATIVE_PATH rel ${PROJECT_SOURCE_DIR}/include ${header})
+  string(MAKE_C_IDENTIFIER ${rel} name)
+  set(source ${layer_dir}/${name}.cpp)
+  file(CONFIGURE OUTPUT ${source} CONTENT "#include \"${rel}\"\n")
+  list(APPEND layer_sources ${source})
+endforeach()
+add_library(clbench_layer_check OBJECT ${layer_sources})
+target_include_directories(clbench_layer_check PRIVATE ${layer_dir}/include)
+target_include_directories(clbench_layer_check SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(clbench_layer_check PRIVATE Eigen3::Eigen clbench_warnings)
+
 # The install test: install into a scratch prefix, build the example experiment program
 # docs/examples/custom_estimator against it with find_package(clbench), and run it.
 add_test(NAME install.example_program
