@@ -136,6 +136,7 @@ ResultsDb::ResultsDb(const fs::path& path, Access access) : path_(path) {
         "task_started_utc TEXT, "
         "task_finished_utc TEXT, task_wall_s REAL, task_run_dir TEXT, task_overrides TEXT, "
         "task_config TEXT)");
+    exec("CREATE TABLE IF NOT EXISTS runs (run_id TEXT PRIMARY KEY)");
   } catch (...) {
     sqlite3_close(db_);
     db_ = nullptr;
@@ -154,10 +155,43 @@ void ResultsDb::exec(const std::string& sql) const {
   }
 }
 
-std::vector<std::string> ResultsDb::columns() const {
-  Statement st(db_, "PRAGMA table_info(tasks)", path_);
+std::vector<std::string> ResultsDb::columns(const char* table) const {
+  Statement st(db_, std::string("PRAGMA table_info(") + table + ")", path_);
   std::vector<std::string> out;
   while (st.step()) out.push_back(reinterpret_cast<const char*>(sqlite3_column_text(st.get(), 1)));
+  return out;
+}
+
+void ResultsDb::insertOrReplace(const char* table, const nlohmann::json& row) {
+  const std::vector<std::string> have = columns(table);
+  const std::set<std::string> existing(have.begin(), have.end());
+  for (const auto& [key, value] : row.items()) {
+    if (!existing.count(key))
+      exec(std::string("ALTER TABLE ") + table + " ADD COLUMN " + quoted(key));
+  }
+  std::string names, marks;
+  for (const auto& [key, value] : row.items()) {
+    names += (names.empty() ? "" : ", ") + quoted(key);
+    marks += marks.empty() ? "?" : ", ?";
+  }
+  Statement st(
+      db_,
+      std::string("INSERT OR REPLACE INTO ") + table + " (" + names + ") VALUES (" + marks + ")",
+      path_);
+  int i = 1;
+  for (const auto& [key, value] : row.items()) st.bind(i++, value);
+  st.step();
+}
+
+std::vector<nlohmann::json> ResultsDb::select(const std::string& sql) const {
+  Statement st(db_, sql, path_);
+  std::vector<nlohmann::json> out;
+  const int n = sqlite3_column_count(st.get());
+  while (st.step()) {
+    nlohmann::json row = nlohmann::json::object();
+    for (int i = 0; i < n; ++i) row[sqlite3_column_name(st.get(), i)] = st.column(i);
+    out.push_back(std::move(row));
+  }
   return out;
 }
 
@@ -192,20 +226,7 @@ bool ResultsDb::writeRow(const nlohmann::json& row, bool only_if_newer) {
       }
     }
   }
-  const std::vector<std::string> have = columns();
-  const std::set<std::string> existing(have.begin(), have.end());
-  for (const auto& [key, value] : row.items()) {
-    if (!existing.count(key)) exec("ALTER TABLE tasks ADD COLUMN " + quoted(key));
-  }
-  std::string names, marks;
-  for (const auto& [key, value] : row.items()) {
-    names += (names.empty() ? "" : ", ") + quoted(key);
-    marks += marks.empty() ? "?" : ", ?";
-  }
-  Statement st(db_, "INSERT OR REPLACE INTO tasks (" + names + ") VALUES (" + marks + ")", path_);
-  int i = 1;
-  for (const auto& [key, value] : row.items()) st.bind(i++, value);
-  st.step();
+  insertOrReplace("tasks", row);
   return true;
 }
 
@@ -219,24 +240,31 @@ bool ResultsDb::merge(const nlohmann::json& row) {
   return written;
 }
 
-int ResultsDb::mergeAll(const std::vector<nlohmann::json>& rows) {
+int ResultsDb::mergeAll(const std::vector<nlohmann::json>& rows,
+                        const std::vector<nlohmann::json>& runs) {
   int written = 0;
   inTransaction([&] {
     for (const nlohmann::json& row : rows) written += writeRow(row, true) ? 1 : 0;
+    for (const nlohmann::json& run : runs) insertOrReplace("runs", run);
   });
   return written;
 }
 
 std::vector<nlohmann::json> ResultsDb::rows() const {
-  Statement st(db_, "SELECT * FROM tasks ORDER BY task_index, task_id", path_);
-  std::vector<nlohmann::json> out;
-  const int n = sqlite3_column_count(st.get());
-  while (st.step()) {
-    nlohmann::json row = nlohmann::json::object();
-    for (int i = 0; i < n; ++i) row[sqlite3_column_name(st.get(), i)] = st.column(i);
-    out.push_back(std::move(row));
-  }
-  return out;
+  return select("SELECT * FROM tasks ORDER BY task_index, task_id");
+}
+
+void ResultsDb::putRun(const nlohmann::json& run) {
+  CLB_CHECK(run.is_object() && run.contains("run_id") && run["run_id"].is_string(),
+            "a run needs a run_id");
+  inTransaction([&] { insertOrReplace("runs", run); });
+}
+
+std::vector<nlohmann::json> ResultsDb::runs() const {
+  // a database written before the table existed has none
+  if (select("SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = 'runs'").empty())
+    return {};
+  return select("SELECT * FROM runs ORDER BY run_started_utc, run_id");
 }
 
 fs::path databaseLockFile(const fs::path& db) {
@@ -263,7 +291,7 @@ void removeDatabaseFiles(const fs::path& file) {
 int mergeDatabases(const fs::path& output, const std::vector<fs::path>& inputs) {
   const fs::path out = normalizedOutputPath(output);
   // every input read and checked before anything is written
-  std::vector<nlohmann::json> rows;
+  std::vector<nlohmann::json> rows, runs;
   for (const fs::path& input : inputs) {
     if (!fs::is_regular_file(input)) throw FileError(input.string(), "no such results database");
     if (fs::exists(out) && fs::equivalent(input, out)) continue;
@@ -275,13 +303,14 @@ int mergeDatabases(const fs::path& output, const std::vector<fs::path>& inputs) 
       }
       rows.push_back(std::move(row));
     }
+    for (nlohmann::json& run : in.runs()) runs.push_back(std::move(run));
   }
   CreatedParents parents(out);  // missing folders, removed again when the merge fails
   parents.create();
   const FileLock lock = lockDatabase(out);
   if (fs::exists(out)) {
     ResultsDb db(out);
-    return db.mergeAll(rows);  // one transaction: all rows or none
+    return db.mergeAll(rows, runs);  // one transaction: all rows or none
   }
   // a new database: built beside it and renamed into place when complete
   const fs::path tmp = out.string() + ".merging." + std::to_string(::getpid());
@@ -290,7 +319,7 @@ int mergeDatabases(const fs::path& output, const std::vector<fs::path>& inputs) 
     int written = 0;
     {
       ResultsDb db(tmp);
-      written = db.mergeAll(rows);
+      written = db.mergeAll(rows, runs);
     }  // closed: SQLite checkpoints the WAL into the file and removes it
     fs::rename(tmp, out);
     removeDatabaseFiles(tmp);

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cerrno>
 #include <cstdlib>
 #include <cstring>
 #include <ctime>
@@ -17,6 +18,7 @@
 #include "clbench/config/config.hpp"
 #include "clbench/core/files.hpp"
 #include "clbench/core/log.hpp"
+#include "clbench/core/version.hpp"
 #include "clbench/sim/run_directory.hpp"
 #include "clbench/sweep/results_db.hpp"
 
@@ -101,16 +103,9 @@ struct Child {
   bool timed_out = false;
 };
 
-/// Forks and execs `program run ...` for `task`, its output into `log_file`.
-pid_t launch(const fs::path& program, const fs::path& experiment_file, const Task& task,
-             const fs::path& run_dir, const fs::path& log_file) {
-  std::vector<std::string> args{program.string(), "run", experiment_file.string()};
-  for (const std::string& o : task.overrides) {
-    args.push_back("--set");
-    args.push_back(o);
-  }
-  args.push_back("--out");
-  args.push_back(run_dir.string());
+/// Forks and execs `args` (args[0] the program), its output into `log_file`.
+pid_t spawn(std::vector<std::string> args, const fs::path& log_file) {
+  const fs::path program = args.front();
   std::vector<char*> argv;
   for (std::string& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
@@ -134,6 +129,42 @@ pid_t launch(const fs::path& program, const fs::path& experiment_file, const Tas
   }
   ::close(fd);
   return pid;
+}
+
+/// Forks and execs `program run ...` for `task`, its output into `log_file`.
+pid_t launch(const fs::path& program, const fs::path& experiment_file, const Task& task,
+             const fs::path& run_dir, const fs::path& log_file) {
+  std::vector<std::string> args{program.string(), "run", experiment_file.string()};
+  for (const std::string& o : task.overrides) {
+    args.push_back("--set");
+    args.push_back(o);
+  }
+  args.push_back("--out");
+  args.push_back(run_dir.string());
+  return spawn(std::move(args), log_file);
+}
+
+/// The first line of `command`'s standard output, or empty when it fails.
+std::string firstLineOf(const std::string& command) {
+  FILE* pipe = ::popen(command.c_str(), "r");
+  if (pipe == nullptr) return {};
+  char buf[256] = {};
+  const bool read = std::fgets(buf, sizeof buf, pipe) != nullptr;
+  const int status = ::pclose(pipe);
+  if (!read || status != 0) return {};
+  std::string line = buf;
+  while (!line.empty() && (line.back() == '\n' || line.back() == '\r')) line.pop_back();
+  return line;
+}
+
+/// The commit of the git checkout that holds `sweep_file` when that checkout is at the
+/// build's revision (`git describe` equal to gitRevision(), so not dirty); else empty.
+std::string sourceCommit(const fs::path& sweep_file) {
+  const std::string dir = "'" + sweep_file.parent_path().string() + "'";
+  const std::string described =
+      firstLineOf("git -C " + dir + " describe --always --dirty --abbrev=12 2>/dev/null");
+  if (described.empty() || described != gitRevision() || described.ends_with("-dirty")) return {};
+  return firstLineOf("git -C " + dir + " rev-parse HEAD 2>/dev/null");
 }
 
 /// Empty when `run_dir` is a complete run directory, with its summary in `summary`;
@@ -215,6 +246,27 @@ fs::path taskDirectory(const fs::path& out_dir, const Task& task) {
 std::string runDirectoryProblem(const fs::path& run_dir) {
   sim::Summary summary;
   return checkRunDirectory(run_dir, summary);
+}
+
+nlohmann::json renderBench(const fs::path& program, const fs::path& experiment_file,
+                           const fs::path& log_dir) {
+  fs::create_directories(log_dir);
+  const fs::path log_file = log_dir / "render_bench.log";
+  const pid_t pid = spawn({program.string(), "bench", "render", "--experiment",
+                           experiment_file.string(), "--repeats", "1"},
+                          log_file);
+  int wait_status = 0;
+  while (::waitpid(pid, &wait_status, 0) < 0 && errno == EINTR) {
+  }
+  const std::string last = lastLine(log_file);
+  nlohmann::json bench = nlohmann::json::parse(last, nullptr, /*allow_exceptions=*/false);
+  if (!WIFEXITED(wait_status) || WEXITSTATUS(wait_status) != 0 || !bench.is_object() ||
+      !bench.contains("ms_per_stereo_pair") || !bench["ms_per_stereo_pair"].is_number()) {
+    log::warning("the render bench failed (", log_file.string(), "): ", last,
+                 "; the run is recorded without it");
+    return nullptr;
+  }
+  return bench;
 }
 
 fs::path selfExecutable() { return fs::read_symlink("/proc/self/exe"); }
@@ -324,6 +376,34 @@ RunStats runSweep(const Sweep& sweep, const RunOptions& options) {
                  "other tasks");
   }
 
+  nlohmann::json run = nlohmann::json::object();
+  if (!pending.empty()) {
+    // the machine of this run, with its render bench measured before the tasks start
+    run["run_started_utc"] = utcNow();
+    run["run_id"] =
+        host + ":" + std::to_string(::getpid()) + ":" + run["run_started_utc"].get<std::string>();
+    run["run_sweep"] = sweep.spec.name;
+    run["run_host"] = host;
+    run["run_cores"] = static_cast<int>(std::thread::hardware_concurrency());
+    run["run_load1"] = loadAverage1();
+    run["run_jobs"] = options.jobs;
+    run["run_tasks"] = static_cast<int>(pending.size());
+    run["run_clbench"] = std::string(versionString());
+    run["run_git"] = std::string(gitRevision());
+    const std::string commit = sourceCommit(sweep.file);
+    run["run_commit"] = commit.empty() ? nlohmann::json(nullptr) : nlohmann::json(commit);
+    const nlohmann::json bench =
+        options.render_bench
+            ? renderBench(options.program, sweep.experiment_file, options.out_dir / "logs")
+            : nlohmann::json(nullptr);
+    run["run_render_bench"] =
+        bench.is_null() ? nlohmann::json(nullptr) : nlohmann::json(bench.dump());
+    run["run_render_ms_per_stereo_pair"] = bench.is_object() && bench.contains("ms_per_stereo_pair")
+                                               ? bench["ms_per_stereo_pair"]
+                                               : nlohmann::json(nullptr);
+    db.putRun(run);
+  }
+
   TaskProgress progress(options.progress && log::interactiveTerminal());
   std::vector<Child> running;
   std::size_t next = 0;
@@ -385,6 +465,10 @@ RunStats runSweep(const Sweep& sweep, const RunOptions& options) {
         stats.failed + stats.errors, static_cast<int>(running.size()), eta_s));
   }
   progress.clear();
+  if (!pending.empty()) {
+    run["run_finished_utc"] = utcNow();
+    db.putRun(run);
+  }
   stats.wall_s = std::chrono::duration<double>(Clock::now() - t_start).count();
   return stats;
 }

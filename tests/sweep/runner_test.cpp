@@ -131,6 +131,7 @@ struct TwoTasks {
     o.out_dir = dir / "out";
     o.program = completeProgram(dir);
     o.progress = false;
+    o.render_bench = false;  // the fake knows only `run`
   }
   ~TwoTasks() { fs::remove_all(dir); }
   fs::path runDir(int i) const {
@@ -255,6 +256,44 @@ TEST(Runner, ASecondRunOnALockedDatabaseFailsAtOnce) {
   EXPECT_FALSE(databaseInUse(db));
   EXPECT_EQ(runSweep(t.sweep, t.o).ok, 2);         // free again
   EXPECT_FALSE(fs::exists(databaseLockFile(db)));  // released on return
+}
+
+TEST(Runner, ARunRecordsTheMachineAndItsRenderBenchOnce) {
+  TwoTasks t;
+  // the fake answers `bench render` with a JSON line, as the CLI does
+  const fs::path complete = t.o.program, bench = t.dir / "bench_clbench";
+  std::ofstream(bench) << "#!/bin/sh\nif [ \"$1\" = bench ]; then echo '{\"bench\": \"render\", "
+                          "\"ms_per_stereo_pair\": 12.5}'; exit 0; fi\nexec "
+                       << complete.string() << " \"$@\"\n";
+  fs::permissions(bench, fs::perms::owner_all);
+  t.o.program = bench;
+  t.o.render_bench = true;
+  ASSERT_EQ(runSweep(t.sweep, t.o).ok, 2);
+  const ResultsDb db(t.o.out_dir / "results.sqlite", ResultsDb::Access::kRead);
+  auto runs = db.runs();
+  ASSERT_EQ(runs.size(), 1u);
+  EXPECT_EQ(runs[0]["run_sweep"], "two");
+  EXPECT_EQ(runs[0]["run_render_ms_per_stereo_pair"], 12.5);
+  EXPECT_EQ(runs[0]["run_tasks"], 2);
+  EXPECT_EQ(runs[0]["run_jobs"], 1);
+  EXPECT_GE(runs[0]["run_cores"].get<int>(), 1);
+  EXPECT_TRUE(runs[0]["run_finished_utc"].is_string());
+  EXPECT_TRUE(runs[0]["run_git"].is_string());
+  // nothing left to run: no second run row
+  EXPECT_EQ(runSweep(t.sweep, t.o).skipped, 2);
+  EXPECT_EQ(ResultsDb(t.o.out_dir / "results.sqlite").runs().size(), 1u);
+  // a bench that fails is a warning and a null, not a failed sweep
+  std::ofstream(bench)
+      << "#!/bin/sh\nif [ \"$1\" = bench ]; then echo broken >&2; exit 1; fi\nexec "
+      << complete.string() << " \"$@\"\n";
+  fs::remove_all(t.runDir(0));
+  ::testing::internal::CaptureStderr();
+  EXPECT_EQ(runSweep(t.sweep, t.o).ok, 1);
+  const std::string err = ::testing::internal::GetCapturedStderr();
+  EXPECT_NE(err.find("the render bench failed"), std::string::npos) << err;
+  runs = ResultsDb(t.o.out_dir / "results.sqlite").runs();
+  ASSERT_EQ(runs.size(), 2u);
+  EXPECT_TRUE(runs[1]["run_render_ms_per_stereo_pair"].is_null());
 }
 
 TEST(Runner, ProgressLineCountsTasks) {

@@ -9,6 +9,9 @@
 /// `imu`, `mode`, `seed` (known before the run, also for crashed tasks); and every field of the
 /// task's summary.json flattened with dots
 /// (`tracking.rmse_m`, `estimation.relative.0.trans_rmse_m`, ...), added as they appear.
+/// Table `runs`: one row per `sweep run` that ran tasks, keyed by `run_id`: where and
+/// with what it ran (`run_host`, `run_cores`, `run_load1`, `run_jobs`, `run_git`, ...) and
+/// the render bench it measured first (`run_render_ms_per_stereo_pair`; see runner.hpp).
 /// Writers use WAL and a busy timeout, each write in one immediate transaction, so
 /// several processes on one host may write the same file. A `sweep run` or `sweep merge`
 /// holds the database's lock (`DB.lock`, see `lockDatabase`) while it writes, so one
@@ -51,15 +54,26 @@ class ResultsDb {
   /// Like `put`, unless the stored row of that task finished later (`task_finished_utc`)
   /// or is finished while `row` is still running. True when the row was written.
   bool merge(const nlohmann::json& row);
-  /// `merge` of every row of `rows`, all in one transaction: either every row is
-  /// considered or (on an error) nothing changes. Returns the number of rows written.
-  int mergeAll(const std::vector<nlohmann::json>& rows);
+  /// `merge` of every row of `rows`, and `putRun` of every run of `runs`, all in one
+  /// transaction: either everything is considered or (on an error) nothing changes.
+  /// Returns the number of task rows written.
+  int mergeAll(const std::vector<nlohmann::json>& rows,
+               const std::vector<nlohmann::json>& runs = {});
   /// Every row, ordered by task_index then task_id.
   std::vector<nlohmann::json> rows() const;
+  /// Inserts or replaces the run `run["run_id"]` of table `runs` (a flat JSON object),
+  /// adding missing columns. Throws FileError.
+  void putRun(const nlohmann::json& run);
+  /// Every row of table `runs`, ordered by start; empty for a database without that table.
+  std::vector<nlohmann::json> runs() const;
 
  private:
   void exec(const std::string& sql) const;
-  std::vector<std::string> columns() const;
+  std::vector<std::string> columns(const char* table) const;
+  /// INSERT OR REPLACE of `row` into `table`, adding missing columns, inside the caller's
+  /// transaction.
+  void insertOrReplace(const char* table, const nlohmann::json& row);
+  std::vector<nlohmann::json> select(const std::string& sql) const;
   /// Writes one row inside the caller's transaction; true when written.
   bool writeRow(const nlohmann::json& row, bool only_if_newer);
   template <class F>

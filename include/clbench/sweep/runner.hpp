@@ -9,7 +9,9 @@
 /// (run directories are written atomically, so killing the sweep loses nothing
 /// finished). The parent is the only writer of its results database: it holds the
 /// database's lock (`lockDatabase`) for the whole run, so a second `sweep run` on the
-/// same database fails at once.
+/// same database fails at once. Before the first task, a run measures the machine's render
+/// bench (`PROGRAM bench render`, see `renderBench`) and records it, the host, its cores and
+/// the build in the database's table `runs`.
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -28,6 +30,7 @@ struct RunOptions {
   std::vector<int> selection;     ///< task indices to run; empty: every task
   double timeout_s = 0.0;         ///< s, wall-time limit per task; 0: none
   bool progress = true;           ///< progress line (drawn on a terminal only)
+  bool render_bench = true;       ///< measure the render bench before the first task
 };
 
 struct RunStats {
@@ -48,6 +51,13 @@ std::filesystem::path taskDirectory(const std::filesystem::path& out_dir, const 
 /// "PATH/summary.json is not valid JSON (...)", "PATH/summary.json is not a clbench
 /// summary (status: missing)".
 std::string runDirectoryProblem(const std::filesystem::path& run_dir);
+
+/// What `program bench render --experiment EXPERIMENT_FILE --repeats 1` printed (its JSON
+/// line: `ms_per_stereo_pair`, the thread CPU time per stereo pair, and the rest), its
+/// output in `log_dir/render_bench.log`; null, with a warning, when it failed.
+nlohmann::json renderBench(const std::filesystem::path& program,
+                           const std::filesystem::path& experiment_file,
+                           const std::filesystem::path& log_dir);
 
 /// The executable of the running process (/proc/self/exe).
 std::filesystem::path selfExecutable();
