@@ -112,9 +112,12 @@ void addReport(CLI::App& sweep) {
   CLI::App* cmd =
       sweep.add_subcommand("report", "The paper's tables from a sweep directory's results");
   cmd->add_option("dir", a->dir, "sweep directory (or a results .sqlite file)")->required();
-  cmd->add_option("--format", a->format, "md, latex or csv")
+  cmd->add_option("--format", a->format,
+                  "md, latex or csv: the tables; page: a Markdown results page (the tables, every "
+                  "episode, and a header with the code version, the machine, its render bench "
+                  "and the commands that reproduce it; docs/results.md is one)")
       ->capture_default_str()
-      ->check(CLI::IsMember({"md", "latex", "csv"}));
+      ->check(CLI::IsMember({"md", "latex", "csv", "page"}));
   cmd->add_option("--out", a->out, "write the tables to this file (default: standard output)");
   cmd->add_option("--plots", a->plots,
                   "also write per table a box plot (and an RMSE-latency plot when latencies vary) "
@@ -129,7 +132,13 @@ void addReport(CLI::App& sweep) {
     const sweep::ResultsDb db(db_file, sweep::ResultsDb::Access::kRead);
     const auto rows = db.rows();
     const auto tables = sweep::buildTables(rows, a->max_rmse_m);
-    const std::string text = sweep::formatTables(tables, a->format);
+    const std::string text =
+        a->format == "page"
+            ? sweep::formatPage(rows, db.runs(),
+                                {.db = a->dir,
+                                 .page = a->out.empty() ? std::string("PAGE.md") : a->out,
+                                 .max_rmse_m = a->max_rmse_m})
+            : sweep::formatTables(tables, a->format);
     for (const sweep::ReportTable& t : tables) {
       if (a->plots.empty()) break;
       const auto png = sweep::renderBoxPlotPng(rows, t);

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <limits>
 #include <map>
+#include <set>
 
 #include <opencv2/imgproc.hpp>
 
@@ -14,6 +15,7 @@
 #include "clbench/io/tum.hpp"
 #include "clbench/metrics/error_plot.hpp"
 #include "clbench/sim/experiment.hpp"
+#include "clbench/sweep/results_db.hpp"
 #include "plot/plot_drawing.hpp"
 
 namespace clb::sweep {
@@ -442,6 +444,228 @@ std::string renderPathOverlayPng(const std::vector<nlohmann::json>& rows, const 
                           speedText(speed) + " m/s");
   plot.series.insert(plot.series.end(), paths.begin(), paths.end());
   return control::renderTopViewPng(plot);
+}
+
+}  // namespace clb::sweep
+
+namespace clb::sweep {
+namespace {
+
+/// `row[key]` as text: strings as they are, numbers with `fmt`, "-" when absent or null.
+std::string field(const nlohmann::json& row, const std::string& key, const char* fmt = "%.3f") {
+  const auto it = row.find(key);
+  if (it == row.end() || it->is_null()) return "-";
+  if (it->is_string()) return it->get<std::string>();
+  if (it->is_number()) return fixed(it->get<double>(), fmt);
+  return it->dump();
+}
+
+bool isFinished(const nlohmann::json& row) {
+  const std::string status = text(row, "task_status");
+  return status == "ok" || status == "failed";
+}
+
+/// "2026-12-24 06:50" of an ISO-8601 UTC stamp "2026-12-24T06:50:12.345Z".
+std::string minuteOf(const std::string& utc) {
+  if (utc.size() < 16) return utc;
+  return utc.substr(0, 10) + " " + utc.substr(11, 5);
+}
+
+/// The columns a row of the tasks table has that are not summary fields.
+bool isTaskColumn(const std::string& column) {
+  return column.starts_with("task_") || column.starts_with("axis.") || column == "sweep";
+}
+
+/// Sets the flattened `column` ("a.b.0.c") to `value` in the nested JSON `j`.
+void unflattenInto(nlohmann::json& j, const std::string& column, const nlohmann::json& value) {
+  nlohmann::json* at = &j;
+  std::size_t begin = 0;
+  while (true) {
+    const std::size_t dot = column.find('.', begin);
+    const std::string part = column.substr(begin, dot == std::string::npos ? dot : dot - begin);
+    const bool index = !part.empty() && part.find_first_not_of("0123456789") == std::string::npos;
+    nlohmann::json& next = index ? (*at)[static_cast<std::size_t>(std::stoul(part))] : (*at)[part];
+    if (dot == std::string::npos) {
+      next = value;
+      return;
+    }
+    at = &next;
+    begin = dot + 1;
+  }
+}
+
+}  // namespace
+
+std::string formatPage(const std::vector<nlohmann::json>& rows,
+                       const std::vector<nlohmann::json>& runs, const PageOptions& options) {
+  // one code version: every finished task's build
+  std::map<std::string, int> versions;
+  std::string clbench_version;
+  for (const nlohmann::json& row : rows) {
+    if (!isFinished(row)) continue;
+    ++versions[text(row, "version.git")];
+    clbench_version = text(row, "version.clbench");
+  }
+  if (versions.empty())
+    throw InvalidArgument("results page: " + options.db + " has no finished task");
+  if (versions.size() > 1) {
+    std::string list;
+    for (const auto& [v, n] : versions)
+      list += (list.empty() ? "" : ", ") + v + " (" + std::to_string(n) + " tasks)";
+    throw InvalidArgument("results page: the tasks of " + options.db + " ran on " +
+                          std::to_string(versions.size()) + " code versions: " + list +
+                          "; one page shows one code version: re-run the sweep on one build");
+  }
+  const std::string version = versions.begin()->first;
+  if (version == "?" || version == "unknown" || version.ends_with("-dirty")) {
+    throw InvalidArgument("results page: the tasks of " + options.db + " ran on the build '" +
+                          version +
+                          "', which is not a committed code version: commit (and tag), rebuild "
+                          "and re-run the sweep");
+  }
+
+  std::map<std::string, int> statuses;
+  std::map<std::string, int> latency_models;
+  std::vector<std::string> sweeps;
+  std::string first_start, last_end;
+  double sim_s = 0.0, wall_s = 0.0;
+  for (const nlohmann::json& row : rows) {
+    const std::string status = text(row, "task_status");
+    ++statuses[status];
+    if (const std::string s = text(row, "sweep"); s != "?") indexOf(sweeps, s);
+    if (isFinished(row)) ++latency_models[text(row, "latency_model")];
+    const std::string start = text(row, "task_started_utc"), end = text(row, "task_finished_utc");
+    if (start != "?" && (first_start.empty() || start < first_start)) first_start = start;
+    if (end != "?" && end > last_end) last_end = end;
+    if (const double s = number(row, "timing.sim_s"); std::isfinite(s)) sim_s += s;
+    if (const double w = number(row, "task_wall_s"); std::isfinite(w)) wall_s += w;
+  }
+  std::string commit;
+  for (const nlohmann::json& run : runs) {
+    if (text(run, "run_git") == version && text(run, "run_commit") != "?")
+      commit = text(run, "run_commit");
+  }
+  const bool hash_only =
+      version.size() >= 7 && version.find_first_not_of("0123456789abcdef") == std::string::npos;
+
+  std::string sweep_list, status_list;
+  for (const std::string& s : sweeps) sweep_list += (sweep_list.empty() ? "`" : ", `") + s + "`";
+  for (const auto& [s, n] : statuses)
+    status_list += (status_list.empty() ? "" : ", ") + std::to_string(n) + " " + s;
+  const std::string sweep_name = sweeps.empty() ? "SWEEP" : sweeps.front();
+
+  std::string out = "# Results\n\n";
+  out += "<!-- Generated by `clbench report " + options.db + " --format page --out " +
+         options.page +
+         "`; do not edit. A test (Docs.ResultsPageMatchesItsDatabase) fails when this page "
+         "differs from what its database gives. -->\n\n";
+  out += "Every figure on this page comes from one results database, `" + options.db +
+         "`, of one code version; the page is written from it by `clbench report`. Sweep " +
+         sweep_list + ": " + std::to_string(rows.size()) + " tasks (" + status_list + ").\n\n";
+  out += "| | |\n|---|---|\n";
+  out += "| code version | `" + version + "` (`git describe` of the build that ran every task" +
+         (hash_only ? "" : "; a tag") + ")" + (commit.empty() ? "" : ", commit `" + commit + "`") +
+         ", clbench " + clbench_version + " |\n";
+  out += "| ran | " + minuteOf(first_start) + " to " + minuteOf(last_end) + " UTC |\n";
+  char cost[160];
+  std::snprintf(cost, sizeof cost,
+                "| cost | %zu episodes, %.2f h of simulated time, %.0f s of task wall time |\n",
+                rows.size(), sim_s / 3600.0, wall_s);
+  out += cost;
+  std::string models;
+  for (const auto& [m, n] : latency_models)
+    models += (models.empty() ? "`" : ", `") + m + "` (" + std::to_string(n) + " tasks)";
+  out += "| latency model | " + models + " |\n\n";
+  if (!latency_models.contains("measured")) {
+    out +=
+        "No task measured its latency: the figures show each design's drift under a modelled "
+        "delivery delay, and every task gives the same bytes for the same binary on any "
+        "machine. Measured-latency figures are the paper study's "
+        "(`configs/sweeps/paper_closed_loop.yaml`, `configs/sweeps/paper_open_loop.yaml`, "
+        "run on idle cores), not this page's.\n\n";
+  }
+
+  out +=
+      "## Machine\n\nEach `sweep run` that ran tasks measured the render bench (`clbench "
+      "bench render`: thread CPU time per shaded 752 x 480 stereo pair of the sweep's world) "
+      "before its first task.\n\n";
+  out +=
+      "| started (UTC) | host | cores | load average | jobs | tasks | render bench (ms per "
+      "stereo pair) |\n|---|---|---|---|---|---|---|\n";
+  for (const nlohmann::json& run : runs) {
+    out += "| " + minuteOf(field(run, "run_started_utc")) + " | " + field(run, "run_host") + " | " +
+           field(run, "run_cores", "%.0f") + " | " + field(run, "run_load1", "%.2f") + " | " +
+           field(run, "run_jobs", "%.0f") + " | " + field(run, "run_tasks", "%.0f") + " | " +
+           field(run, "run_render_ms_per_stereo_pair", "%.1f") + " |\n";
+  }
+  if (runs.empty()) out += "| - | - | - | - | - | - | - |\n";
+
+  out += "\n## Reproduce\n\n```sh\nclbench sweep run " + sweep_name + " --out runs/" + sweep_name +
+         " --jobs 1\ncp runs/" + sweep_name + "/results.sqlite " + options.db +
+         "\nclbench report " + options.db + " --format page --out " + options.page + "\n```\n\n";
+  out +=
+      "A checkout at the code version above gives the same episodes (modelled latency); the "
+      "run directories are not kept with the database.\n\n";
+
+  out +=
+      "## Tables\n\nCells: closed loop, the tracking RMSE (m) of the robot against its "
+      "desired path; open loop, the estimation error after alignment (m). A dash: the "
+      "episode crashed, the estimate failed (open loop) or the tracking RMSE passed " +
+      fixed(options.max_rmse_m, "%.0f") +
+      " m (a navigation failure). The latency row is the mean capture-to-delivery "
+      "latency.\n\n";
+  out += formatTables(buildTables(rows, options.max_rmse_m), "md");
+
+  out +=
+      "## Episodes\n\n| task | status | tracking RMSE (m) | estimation RMSE, aligned (m) | "
+      "latency mean (ms) | frames dropped | track loss | wall (s) |\n"
+      "|---|---|---|---|---|---|---|---|\n";
+  for (const nlohmann::json& row : rows) {
+    out += "| " + field(row, "task_label") + " | " + field(row, "task_status") + " | " +
+           field(row, "tracking.rmse_m") + " | " + field(row, "estimation.aligned_rmse_m") + " | " +
+           field(row, "latency_ms.mean", "%.1f") + " | " + field(row, "frames.dropped", "%.0f") +
+           " | " + field(row, "track_loss_ratio", "%.2f") + " | " +
+           field(row, "task_wall_s", "%.0f") + " |\n";
+  }
+  bool any_failure = false;
+  for (const nlohmann::json& row : rows) {
+    if (text(row, "task_status") == "ok") continue;
+    if (!any_failure) out += "\nNot ok:\n\n";
+    any_failure = true;
+    out += "- " + field(row, "task_label") + ": " + field(row, "task_failure") + "\n";
+  }
+  return out;
+}
+
+std::string schemaMismatch(const std::vector<nlohmann::json>& rows, const sim::Summary& current) {
+  std::set<std::string> have;
+  std::map<std::string, nlohmann::json> sample;  // a value of each column, where a row has one
+  for (const nlohmann::json& row : rows) {
+    for (const auto& [column, value] : row.items()) {
+      if (isTaskColumn(column)) continue;
+      have.insert(column);
+      if (!value.is_null() && !sample.contains(column)) sample[column] = value;
+    }
+  }
+  const nlohmann::json written = flattenSummary(current);
+  std::string problems;
+  for (const auto& [column, value] : written.items()) {
+    if (!have.contains(column))
+      problems += "\n  the summary now writes '" + column + "', which the database lacks";
+  }
+  for (const std::string& column : have) {
+    if (written.contains(column)) continue;
+    // a column of an optional field parses when added to a current summary
+    nlohmann::json j = current.toJson();
+    unflattenInto(j, column, sample.contains(column) ? sample[column] : nlohmann::json(nullptr));
+    try {
+      (void)sim::Summary::fromJson(j);
+    } catch (const InvalidArgument& e) {
+      problems += "\n  the database's column '" + column + "' is not a field of the summary now (" +
+                  e.what() + ")";
+    }
+  }
+  return problems.empty() ? std::string() : "its columns no longer match the summary:" + problems;
 }
 
 }  // namespace clb::sweep

@@ -13,6 +13,7 @@
 #include "clbench/core/error.hpp"
 #include "clbench/io/tum.hpp"
 #include "clbench/sim/experiment.hpp"
+#include "clbench/sweep/results_db.hpp"
 
 namespace clb::sweep {
 namespace {
@@ -102,6 +103,120 @@ TEST(Report, FormatsMarkdownLatexAndCsv) {
             std::string::npos)
       << csv;
   EXPECT_THROW(formatTables(tables, "html"), InvalidArgument);
+}
+
+/// `rows()` as one sweep of one code version, each finished task with its build and times.
+std::vector<nlohmann::json> pageRows(const std::string& git = "results-x-1") {
+  std::vector<nlohmann::json> out = rows();
+  int i = 0;
+  for (nlohmann::json& r : out) {
+    r["sweep"] = "status";
+    r["task_label"] = "task " + std::to_string(i);
+    r["task_started_utc"] = "2026-12-24T06:0" + std::to_string(i) + ":00.000Z";
+    r["task_finished_utc"] = "2026-12-24T07:0" + std::to_string(i) + ":00.000Z";
+    r["task_wall_s"] = 10.0;
+    r["timing.sim_s"] = 360.0;
+    r["latency_model"] = "constant";
+    if (r["task_status"] == "ok" || r["task_status"] == "failed") {
+      r["version.git"] = git;
+      r["version.clbench"] = "0.1.0";
+    }
+    if (r["task_status"] == "failed") r["task_failure"] = "navigation failure";
+    ++i;
+  }
+  return out;
+}
+
+nlohmann::json pageRun() {
+  return {{"run_id", "h:1:t"},
+          {"run_started_utc", "2026-12-24T05:59:00.000Z"},
+          {"run_host", "benchhost"},
+          {"run_cores", 2},
+          {"run_load1", 1.5},
+          {"run_jobs", 1},
+          {"run_tasks", 8},
+          {"run_git", "results-x-1"},
+          {"run_commit", "0123456789abcdef0123456789abcdef01234567"},
+          {"run_render_ms_per_stereo_pair", 11.25}};
+}
+
+TEST(ReportPage, NamesTheCodeVersionTheMachineAndTheCommands) {
+  const std::string page =
+      formatPage(pageRows(), {pageRun()}, {.db = "docs/results/x.db", .page = "docs/x.md"});
+  EXPECT_TRUE(page.starts_with("# Results\n")) << page;
+  EXPECT_NE(page.find("| code version | `results-x-1` (`git describe` of the build that ran every "
+                      "task; a tag), commit `0123456789abcdef0123456789abcdef01234567`, clbench "
+                      "0.1.0 |"),
+            std::string::npos)
+      << page;
+  EXPECT_NE(page.find("| 2026-12-24 05:59 | benchhost | 2 | 1.50 | 1 | 8 | 11.2 |"),
+            std::string::npos)
+      << page;
+  EXPECT_NE(page.find("clbench sweep run status --out runs/status --jobs 1\n"
+                      "cp runs/status/results.sqlite docs/results/x.db\n"
+                      "clbench report docs/results/x.db --format page --out docs/x.md\n"),
+            std::string::npos)
+      << page;
+  EXPECT_NE(page.find("| ran | 2026-12-24 06:00 to 2026-12-24 07:07 UTC |"), std::string::npos)
+      << page;
+  EXPECT_NE(page.find("| cost | 8 episodes, 0.80 h of simulated time, 80 s of task wall time |"),
+            std::string::npos)
+      << page;
+  EXPECT_NE(page.find("No task measured its latency"), std::string::npos) << page;
+  // the tables and one line per episode, the failures with their reasons
+  EXPECT_NE(page.find(formatTables(buildTables(rows()), "md")), std::string::npos) << page;
+  EXPECT_NE(page.find("| task 2 | ok | 0.300 |"), std::string::npos) << page;
+  EXPECT_NE(page.find("- task 5: navigation failure\n"), std::string::npos) << page;
+  // a function of its inputs: the same page twice
+  EXPECT_EQ(page,
+            formatPage(pageRows(), {pageRun()}, {.db = "docs/results/x.db", .page = "docs/x.md"}));
+}
+
+TEST(ReportPage, RefusesTwoCodeVersionsADirtyBuildAndNoFinishedTask) {
+  std::vector<nlohmann::json> mixed = pageRows();
+  mixed[0]["version.git"] = "results-x-2";
+  try {
+    formatPage(mixed, {pageRun()});
+    FAIL() << "two code versions made one page";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("ran on 2 code versions: results-x-1 (5 tasks), "
+                                         "results-x-2 (1 tasks)"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_THROW(formatPage(pageRows("0123456789ab-dirty"), {}), InvalidArgument);
+  EXPECT_THROW(formatPage({result("s1", 1.0, "truth", "error", nullptr)}, {}), InvalidArgument);
+  // a commit only from a run of the same build; a bare hash is no tag
+  const std::string page = formatPage(pageRows("0123456789ab"), {pageRun()});
+  EXPECT_NE(page.find("| code version | `0123456789ab` (`git describe` of the build that ran "
+                      "every task), clbench 0.1.0 |"),
+            std::string::npos)
+      << page;
+}
+
+TEST(ReportPage, SchemaMismatchNamesNewAndDeletedColumns) {
+  sim::Summary current;
+  current.status = "ok";
+  current.estimation.alignment = "posyaw";
+  std::vector<nlohmann::json> db_rows{flattenSummary(current)};
+  db_rows[0]["task_id"] = "a";
+  db_rows[0]["axis.trajectory"] = "s1";
+  EXPECT_EQ(schemaMismatch(db_rows, current), "");
+  // a column of an optional field that this row lacks but another has is a live field
+  db_rows.push_back(db_rows[0]);
+  db_rows[1]["estimation.alignment_error"] = "too few pairs";
+  EXPECT_EQ(schemaMismatch(db_rows, current), "");
+  // a deleted field, and a field the database lacks
+  db_rows[1]["tracking.old_rmse_m"] = 1.0;
+  for (nlohmann::json& r : db_rows) r.erase("track_loss_ratio");
+  const std::string problem = schemaMismatch(db_rows, current);
+  EXPECT_NE(problem.find("the summary now writes 'track_loss_ratio', which the database lacks"),
+            std::string::npos)
+      << problem;
+  EXPECT_NE(problem.find("the database's column 'tracking.old_rmse_m' is not a field of the "
+                         "summary now"),
+            std::string::npos)
+      << problem;
 }
 
 TEST(Report, BoxPlotDrawsABoxPerEstimatorWithValues) {

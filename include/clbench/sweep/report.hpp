@@ -17,6 +17,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "clbench/sim/summary.hpp"
+
 namespace clb::sweep {
 
 struct ReportCell {
@@ -68,5 +70,31 @@ std::vector<unsigned char> renderLatencyPlotPng(const std::vector<nlohmann::json
 /// the row has a run directory, FileError / ConfigError for unreadable ones.
 std::string renderPathOverlayPng(const std::vector<nlohmann::json>& rows, const ReportTable& table,
                                  std::size_t row, const std::filesystem::path& sweep_dir);
+
+/// What a results page names besides its database's contents.
+struct PageOptions {
+  std::string db = "docs/results/status.db";  ///< the database, as the page's commands name it
+  std::string page = "docs/results.md";       ///< the page, as the page's commands name it
+  double max_rmse_m = 10.0;                   ///< m, the navigation failure rule of the tables
+};
+
+/// A Markdown results page (`clbench report DB --format page`) from the rows of a results
+/// database's table `tasks` and its `runs` (results_db.hpp): a header with the code
+/// version of the tasks (`version.git`, and the commit where a run recorded it), the dates,
+/// the cost, the latency models, the machine of each run with its render bench, the commands
+/// that reproduce the page; then the tables of buildTables and one line per episode. A
+/// function of its arguments only (no clock, no machine), so a test can regenerate it.
+/// Throws InvalidArgument when no task finished, when the finished tasks ran on more than
+/// one code version (one page shows one) or on a build that was not committed ("-dirty",
+/// "unknown").
+std::string formatPage(const std::vector<nlohmann::json>& rows,
+                       const std::vector<nlohmann::json>& runs, const PageOptions& options = {});
+
+/// Empty when the summary columns of `rows` match what the current code writes, else what
+/// differs: a column that `flattenSummary(current)` writes and the rows lack (a new or
+/// renamed field), or a column of the rows that no longer reads back through
+/// sim::Summary::fromJson when added to `current` (a deleted or renamed field). `current` is
+/// the summary of an episode of the current build.
+std::string schemaMismatch(const std::vector<nlohmann::json>& rows, const sim::Summary& current);
 
 }  // namespace clb::sweep
