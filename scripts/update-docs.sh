@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Regenerates the generated parts of docs/ from the built CLI:
-# the field reference in docs/configuration.md (between the schema markers).
+# the field reference in docs/configuration.md (between the schema markers), and the
+# results page docs/results.md from its database docs/results/status.db.
 # A test (docs_integration_test) fails when they are stale.
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -16,3 +17,5 @@ a, b = text.index(begin) + len(begin), text.index(end)
 open(path, "w").write(text[:a] + schema.rstrip("\n") + "\n" + text[b:])
 PY
 echo "updated $doc"
+# the page names the database and itself as this command does: run it from the top folder
+(cd "$here" && "$cli" report docs/results/status.db --format page --out docs/results.md)

@@ -600,12 +600,18 @@ std::string formatPage(const std::vector<nlohmann::json>& rows,
   }
   if (runs.empty()) out += "| - | - | - | - | - | - | - |\n";
 
-  out += "\n## Reproduce\n\n```sh\nclbench sweep run " + sweep_name + " --out runs/" + sweep_name +
-         " --jobs 1\ncp runs/" + sweep_name + "/results.sqlite " + options.db +
-         "\nclbench report " + options.db + " --format page --out " + options.page + "\n```\n\n";
-  out +=
-      "A checkout at the code version above gives the same episodes (modelled latency); the "
-      "run directories are not kept with the database.\n\n";
+  const std::string checkout = !commit.empty() ? commit : hash_only ? version : std::string();
+  out += "\n## Reproduce\n\n```sh\n";
+  if (!checkout.empty())
+    out +=
+        "git checkout " + checkout + "   # and build: cmake --build build --target clbench_cli\n";
+  out += "clbench sweep run " + sweep_name + " --out runs/" + sweep_name + " --jobs 1\ncp runs/" +
+         sweep_name + "/results.sqlite " + options.db + "\nclbench report " + options.db +
+         " --format page --out " + options.page + "\n```\n\n";
+  out += latency_models.contains("measured")
+             ? "The run directories are not kept with the database.\n\n"
+             : "With the modelled latency, the build of that code version gives the same "
+               "episodes; the run directories are not kept with the database.\n\n";
 
   out +=
       "## Tables\n\nCells: closed loop, the tracking RMSE (m) of the robot against its "

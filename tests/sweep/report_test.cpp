@@ -152,6 +152,9 @@ TEST(ReportPage, NamesTheCodeVersionTheMachineAndTheCommands) {
   EXPECT_NE(page.find("| 2026-12-24 05:59 | benchhost | 2 | 1.50 | 1 | 8 | 11.2 |"),
             std::string::npos)
       << page;
+  EXPECT_NE(page.find("git checkout 0123456789abcdef0123456789abcdef01234567   # and build"),
+            std::string::npos)
+      << page;
   EXPECT_NE(page.find("clbench sweep run status --out runs/status --jobs 1\n"
                       "cp runs/status/results.sqlite docs/results/x.db\n"
                       "clbench report docs/results/x.db --format page --out docs/x.md\n"),
