@@ -5,9 +5,10 @@
 # bytes for the same binary on any machine), so the sweep may run on a busy machine.
 # Measured-latency figures are the paper study's (paper_closed_loop.yaml,
 # paper_open_loop.yaml on idle cores; issue 32), not this page's.
-# 24 tasks, one core (`--jobs 1`). The open-loop half (the five designs on the same
-# trajectories) is left out: it doubles the cost, and on the shared machine the designs'
-# episodes ran at about half a core. The measured cost is in the header of docs/results.md.
+# Cost, measured on results-status-1 (2 shared cores, load average 3-4, `--jobs 1`): 24
+# episodes, 0.99 h of simulated time, 1125 s of wall time (the five designs 99 % of it);
+# the page's header gives the figures of the run it shows. The open-loop half (the five
+# designs on the same trajectories) is left out: it would double that.
 name: status
 experiment: default          # 1.0 m/s, ADIS16448, constant_30ms, closed loop, seed 1
 axes:

@@ -8,7 +8,12 @@
 #include <string>
 #include <vector>
 
+#include <unistd.h>
+
 #include "clbench/core/files.hpp"
+#include "clbench/sim/summary.hpp"
+#include "clbench/sweep/report.hpp"
+#include "clbench/sweep/results_db.hpp"
 #include "common/cli_runner.hpp"
 
 namespace {
@@ -23,6 +28,36 @@ TEST(Docs, ConfigurationReferenceMatchesTheSchema) {
   const std::string documented = doc.substr(a + begin.size(), b - a - begin.size());
   EXPECT_EQ(documented, clb::testing::runCli("config schema", clb::testing::Stderr::kSeparate).out)
       << "docs/configuration.md is stale: run scripts/update-docs.sh";
+}
+
+/// The committed results database of docs/results.md.
+std::filesystem::path resultsDatabase() {
+  return std::filesystem::path(CLBENCH_SOURCE_DIR) / "docs" / "results" / "status.db";
+}
+
+TEST(Docs, ResultsPageMatchesItsDatabase) {
+  const clb::sweep::ResultsDb db(resultsDatabase(), clb::sweep::ResultsDb::Access::kRead);
+  const std::string page =
+      clb::readFile(std::filesystem::path(CLBENCH_SOURCE_DIR) / "docs" / "results.md");
+  EXPECT_EQ(page, clb::sweep::formatPage(db.rows(), db.runs()))
+      << "docs/results.md differs from what docs/results/status.db gives: run "
+         "scripts/update-docs.sh (clbench report docs/results/status.db --format page --out "
+         "docs/results.md)";
+}
+
+TEST(Docs, ResultsDatabaseMatchesTheSummarySchema) {
+  // the summary of an episode of this build (truth: no images, about a second)
+  const std::filesystem::path out = std::filesystem::temp_directory_path() /
+                                    ("clbench_docs_schema_" + std::to_string(::getpid()));
+  const auto run = clb::testing::runCli("run default --set estimator=truth --out " + out.string());
+  ASSERT_EQ(run.code, 0) << run.out;
+  const clb::sim::Summary current = clb::sim::readSummary(out / "summary.json");
+  std::filesystem::remove_all(out);
+  const clb::sweep::ResultsDb db(resultsDatabase(), clb::sweep::ResultsDb::Access::kRead);
+  EXPECT_EQ(clb::sweep::schemaMismatch(db.rows(), current), "")
+      << "docs/results/status.db is older than the summary schema it reads: re-run the status "
+         "sweep on a tagged commit (the commands are in docs/results.md, \"Reproduce\") and "
+         "scripts/update-docs.sh";
 }
 
 TEST(Docs, ReadmeGivesTheTwoCommands) {
