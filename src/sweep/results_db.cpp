@@ -264,7 +264,18 @@ std::vector<nlohmann::json> ResultsDb::runs() const {
   // a database written before the table existed has none
   if (select("SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = 'runs'").empty())
     return {};
-  return select("SELECT * FROM runs ORDER BY run_started_utc, run_id");
+  // by start time, then id; a table whose runs recorded no start time (or none yet) has
+  // no such column, so the order is taken here rather than in SQL
+  std::vector<nlohmann::json> out = select("SELECT * FROM runs");
+  const auto key = [](const nlohmann::json& r) {
+    const auto it = r.find("run_started_utc");
+    return std::make_pair(it != r.end() && it->is_string() ? it->get<std::string>() : "",
+                          r.value("run_id", std::string()));
+  };
+  std::stable_sort(out.begin(), out.end(), [&](const nlohmann::json& a, const nlohmann::json& b) {
+    return key(a) < key(b);
+  });
+  return out;
 }
 
 fs::path databaseLockFile(const fs::path& db) {
