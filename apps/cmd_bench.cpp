@@ -81,71 +81,55 @@ void benchDynamics(const DynamicsBenchArgs& args) {
   std::cout << out.dump() << "\n";
 }
 
-/// A trivial image consumer: the delayed true pose, after reading every pixel of both
-/// images (their mean), so an episode pays for rendering but not for vision.
-class ImageConsumer final : public estimation::FusedPoseEstimator, public estimation::TruthFeed {
- public:
-  ImageConsumer(const estimation::EstimatorContext& context,
-                const estimation::DelayedTruthParams& params)
-      : FusedPoseEstimator(context, params.fusion) {}
-  bool usesImages() const override { return true; }
-  double checksum() const { return checksum_; }
-
- protected:
-  std::optional<SE3> measure(const estimation::StereoFrame& f, estimation::ReadyMark&) override {
-    std::uint64_t sum = 0;
-    for (const auto* img : {&f.images->left, &f.images->right}) {
-      for (std::uint8_t p : img->pixels) sum += p;
-    }
-    checksum_ += static_cast<double>(sum);
-    return takeCaptureTruth(f.index);
-  }
-
- private:
-  double checksum_ = 0.0;
-};
-
 void addEpisodeBench(CLI::App& bench) {
   struct Args {
     std::string experiment = "default";
+    std::string estimator;
     std::vector<std::string> overrides;
     bool images = false;
   };
   auto a = std::make_shared<Args>();
-  CLI::App* cmd = bench.add_subcommand("episode",
-                                       "One episode, timed: real-time factor without rendering, or "
-                                       "with rendering and a trivial image consumer");
+  CLI::App* cmd = bench.add_subcommand(
+      "episode",
+      "One episode, timed: real-time factor and thread CPU time per simulated second of each "
+      "stage of the event loop (dynamics, IMU, frames, the estimator's visual and fast paths, "
+      "ticks, the rest) and of the set-up");
   cmd->add_option("--experiment", a->experiment, "experiment")->capture_default_str();
+  cmd->add_option("--estimator", a->estimator, "the estimator (as --set estimator=ID)");
   cmd->add_option("--set", a->overrides, "override a field: a.b=value (repeatable)");
-  cmd->add_flag(
-      "--images", a->images,
-      "render both cameras at 30 Hz and read every pixel (estimator 'bench_image_consumer')");
+  cmd->add_flag("--images", a->images,
+                "render both cameras even when the estimator does not use them");
   cmd->callback([a] {
-    auto& registry = estimation::EstimatorRegistry::instance();
-    if (!registry.contains("bench_image_consumer")) {
-      registry.add<estimation::DelayedTruthParams>(
-          "bench_image_consumer", "delayed_truth after reading every pixel (clbench bench)",
-          [](const estimation::EstimatorContext& c, const estimation::DelayedTruthParams& p) {
-            return std::make_unique<ImageConsumer>(c, p);
-          });
-    }
-    std::vector<std::string> overrides = a->overrides;
-    if (a->images) overrides.push_back("estimator.id=bench_image_consumer");
+    std::vector<std::string> overrides;
+    if (!a->estimator.empty()) overrides.push_back("estimator=" + a->estimator);
+    overrides.insert(overrides.end(), a->overrides.begin(), a->overrides.end());
     const sim::Experiment e = sim::loadExperiment(a->experiment, overrides);
     const double cpu0 = threadCpuSeconds();
-    const sim::EpisodeRecord r = sim::runEpisode(e, {.progress = false});
+    const sim::EpisodeRecord r =
+        sim::runEpisode(e, {.progress = false, .render_images = a->images});
     const double cpu = threadCpuSeconds() - cpu0;
     const sim::Summary s = sim::summarize(e, r);
     const sim::Timing& timing = s.timing.value();  // summarize() sets it
+    const sim::StageProfile& p = r.profile;
+    const double per_s = 1.0 / timing.sim_s;
     nlohmann::json j;
     j["bench"] = "episode";
     j["estimator"] = e.estimator.id;
+    j["latency"] = s.latency_model;
     j["rendered"] = r.rendered;
     j["sim_s"] = timing.sim_s;
     j["wall_s"] = r.wall_s;
     j["cpu_s"] = cpu;
     j["real_time_factor"] = timing.real_time_factor;
     j["real_time_factor_cpu"] = timing.sim_s / cpu;
+    j["cpu_s_per_sim_s"] = {{"dynamics", p.dynamics_s * per_s},
+                            {"imu", p.imu_s * per_s},
+                            {"frames", p.frames_s * per_s},
+                            {"estimator_frame", p.estimator_frame_s * per_s},
+                            {"estimator_fast", p.estimator_fast_s * per_s},
+                            {"ticks", p.tick_s * per_s},
+                            {"loop_other", p.otherS() * per_s},
+                            {"setup_and_scoring", (cpu - p.loop_s) * per_s}};
     j["status"] = s.status;
     std::cout << j.dump() << "\n";
   });

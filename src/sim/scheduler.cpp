@@ -1,6 +1,7 @@
 #include "sim/scheduler.hpp"
 
 #include <queue>
+#include <type_traits>
 #include <vector>
 
 #include "clbench/core/error.hpp"
@@ -50,21 +51,37 @@ void Scheduler::run(estimation::Estimator& estimator, const estimation::InitialS
                          settings_.progress && log::interactiveTerminal());
   TimeNs last_valid_tick = -1;
   TimeNs now = settings_.start_ns;
+  StageProfile& profile = rec.profile;
+  // runs `f`, adding its thread CPU time to `stage_s`
+  auto timed = [](double& stage_s, auto&& f) {
+    const TimeNs t0 = threadCpuTimeNs();
+    if constexpr (std::is_void_v<decltype(f())>) {
+      f();
+      stage_s += toSeconds(threadCpuTimeNs() - t0);
+    } else {
+      auto out = f();
+      stage_s += toSeconds(threadCpuTimeNs() - t0);
+      return out;
+    }
+  };
+  const TimeNs loop0 = threadCpuTimeNs();
   while (!queue.empty() && queue.top().t_ns <= settings_.end_ns && rec.failure.empty()) {
     const Event ev = queue.top();
     queue.pop();
     now = ev.t_ns;
-    source.advanceTo(now);
+    timed(profile.dynamics_s, [&] { source.advanceTo(now); });
     switch (ev.kind) {
       case Kind::kImu: {
-        const sensors::ImuSample sample = source.imu(ev.index, now);
+        const sensors::ImuSample sample =
+            timed(profile.imu_s, [&] { return source.imu(ev.index, now); });
         if (settings_.on_imu) settings_.on_imu(sample);
-        estimator.addImu(sample);
+        timed(profile.estimator_fast_s, [&] { estimator.addImu(sample); });
         push_next(source.imuTime(ev.index + 1), Kind::kImu, ev.index + 1);
         break;
       }
       case Kind::kCamera: {
-        estimation::StereoFrame frame = source.frame(ev.index, now);
+        estimation::StereoFrame frame =
+            timed(profile.frames_s, [&] { return source.frame(ev.index, now); });
         if (settings_.on_frame || truth_channel != nullptr) {
           const std::optional<SE3> truth = truth_now(now);
           if (settings_.on_frame) settings_.on_frame(frame, truth);
@@ -75,13 +92,14 @@ void Scheduler::run(estimation::Estimator& estimator, const estimation::InitialS
         break;
       }
       case Kind::kVisualStart:
-        visual.start(estimator, now);
+        timed(profile.estimator_frame_s, [&] { visual.start(estimator, now); });
         break;
       case Kind::kDelivery:
-        estimator.deliver(visual.takeDelivery(ev.index));
+        timed(profile.estimator_fast_s, [&] { estimator.deliver(visual.takeDelivery(ev.index)); });
         break;
       case Kind::kControl: {
-        const std::optional<estimation::Estimate> est = estimator.estimate(now);
+        const std::optional<estimation::Estimate> est =
+            timed(profile.estimator_fast_s, [&] { return estimator.estimate(now); });
         const bool valid = est && estimator.status() == estimation::EstimatorStatus::kTracking &&
                            est->T_w_b.matrix().allFinite();
         const std::optional<SE3> truth = truth_now(now);
@@ -101,7 +119,8 @@ void Scheduler::run(estimation::Estimator& estimator, const estimation::InitialS
           if (est && !est->T_w_b.matrix().allFinite())
             rec.failure = "diverged: non-finite estimate";
         }
-        if (std::string failure = source.tick(now, valid ? &*est : nullptr, truth);
+        if (std::string failure = timed(
+                profile.tick_s, [&] { return source.tick(now, valid ? &*est : nullptr, truth); });
             !failure.empty())
           rec.failure = std::move(failure);
         progress.update(toSeconds(now - origin));
@@ -110,6 +129,7 @@ void Scheduler::run(estimation::Estimator& estimator, const estimation::InitialS
       }
     }
   }
+  profile.loop_s += toSeconds(threadCpuTimeNs() - loop0);
   progress.finish();
   rec.end_ns = source.endNs(now);
   if (!rec.failure.empty()) log_event(rec.end_ns, "failure", rec.failure);

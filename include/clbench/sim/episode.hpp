@@ -38,6 +38,23 @@ struct EpisodeOptions {
   std::function<void(const estimation::StereoFrame&, const std::optional<SE3>&)> on_frame;
 };
 
+/// Where an episode's CPU time went: thread CPU time (s) of each part of the event loop,
+/// summed over the run (`clbench bench episode`). Not scored and not written to the run
+/// directory: it differs from run to run.
+struct StageProfile {
+  double dynamics_s = 0.0;         ///< the source brought to each instant (the ODE plant)
+  double imu_s = 0.0;              ///< IMU samples made (the noise model) or read
+  double frames_s = 0.0;           ///< camera frames made: rendering, or images read
+  double estimator_frame_s = 0.0;  ///< the visual path: processFrame and its latency model
+  double estimator_fast_s = 0.0;   ///< the fast path: addImu, deliver, estimate
+  double tick_s = 0.0;             ///< the ticks: controller, world check, records
+  double loop_s = 0.0;             ///< the whole event loop, these and the rest
+  /// the rest of the loop: event queue and bookkeeping
+  double otherS() const {
+    return loop_s - dynamics_s - imu_s - frames_s - estimator_frame_s - estimator_fast_s - tick_s;
+  }
+};
+
 /// Everything one episode recorded; scored by `summarize` (run_directory.hpp).
 struct EpisodeRecord {
   Trajectory desired;   ///< reference poses (z = 0) at the reference's rate
@@ -55,6 +72,7 @@ struct EpisodeRecord {
   std::uint64_t embree_errors = 0;
   bool rendered = false;  ///< images were rendered
   double wall_s = 0.0;
+  StageProfile profile;  ///< CPU time by stage (not scored)
 };
 
 /// Runs one episode. Throws ConfigError / InvalidArgument for an experiment that cannot
