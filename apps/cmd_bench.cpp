@@ -12,11 +12,7 @@
 
 #include "clbench/control/desired_trajectory.hpp"
 #include "clbench/dynamics/robot_dynamics.hpp"
-#include "clbench/estimation/baselines.hpp"
-#include "clbench/estimation/estimator_registry.hpp"
-#include "clbench/estimation/fused_pose_estimator.hpp"
 #include "clbench/estimation/klt/stereo_tracker.hpp"
-#include "clbench/estimation/truth.hpp"
 #include "clbench/render/renderer.hpp"
 #include "clbench/sim/episode.hpp"
 #include "clbench/sim/run_directory.hpp"

@@ -419,12 +419,12 @@ EurocWriter::EurocWriter(const fs::path& dir, const EurocCamera& cam0, const Eur
                   "%YAML:1.0\ncomment: clbench simulated robot (body = base_link)\n");
 }
 
-void EurocWriter::addFrame(TimeNs t_ns, const sensors::StereoImages& images) {
+void EurocWriter::addFrame(TimeNs t_ns, const sensors::StereoCapture& images) {
   CLB_CHECK(!any_frame_ || t_ns > last_frame_ns_, "frame stamps increase");
   const std::string name = std::to_string(t_ns) + ".png";
   image_list_ += std::to_string(t_ns) + "," + name + "\n";
-  writeFileAtomic(mav0_ / "cam0" / "data" / name, render::encodePng(images.left));
-  writeFileAtomic(mav0_ / "cam1" / "data" / name, render::encodePng(images.right));
+  writeFileAtomic(mav0_ / "cam0" / "data" / name, render::encodePng(images.left()));
+  writeFileAtomic(mav0_ / "cam1" / "data" / name, render::encodePng(images.right()));
   last_frame_ns_ = t_ns;
   any_frame_ = true;
 }

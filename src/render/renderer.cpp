@@ -384,15 +384,34 @@ void Renderer::render(const SE3& T_w_c, std::uint64_t noise_seed, sensors::Image
   for (auto& t : pool) t.join();
 }
 
+SE3 Renderer::rightCameraPose(const SE3& T_w_cl) const {
+  SE3 T_cl_cr = SE3::Identity();
+  T_cl_cr.translation() = Vec3(camera_.baseline, 0.0, 0.0);
+  return T_w_cl * T_cl_cr;
+}
+
 sensors::StereoImages Renderer::renderStereo(const SE3& T_w_cl, Rng& noise_rng, bool with_depth,
                                              int threads) const {
   sensors::StereoImages out;
   const std::uint64_t seed_left = noise_rng(), seed_right = noise_rng();
   render(T_w_cl, seed_left, out.left, with_depth ? &out.depth : nullptr, threads);
-  SE3 T_cl_cr = SE3::Identity();
-  T_cl_cr.translation() = Vec3(camera_.baseline, 0.0, 0.0);
-  render(T_w_cl * T_cl_cr, seed_right, out.right, nullptr, threads);
+  render(rightCameraPose(T_w_cl), seed_right, out.right, nullptr, threads);
   return out;
+}
+
+sensors::StereoCapture renderStereoOnDemand(std::shared_ptr<const Renderer> renderer,
+                                            const SE3& T_w_cl, Rng& noise_rng) {
+  CLB_CHECK(renderer != nullptr, "renderStereoOnDemand without a renderer");
+  const std::uint64_t seed_left = noise_rng(), seed_right = noise_rng();  // as renderStereo
+  sensors::Image8 left;
+  renderer->render(T_w_cl, seed_left, left, nullptr);
+  const SE3 T_w_cr = renderer->rightCameraPose(T_w_cl);
+  return sensors::StereoCapture(std::move(left),
+                                [renderer = std::move(renderer), T_w_cr, seed_right] {
+                                  sensors::Image8 right;
+                                  renderer->render(T_w_cr, seed_right, right, nullptr);
+                                  return right;
+                                });
 }
 
 std::uint64_t Renderer::traceOnly(const SE3& T_w_c) const {

@@ -89,10 +89,10 @@ class Recording final : public internal::EventSource {
     estimation::StereoFrame frame{.index = k, .t_ns = t, .images = nullptr};
     if (load_images_) {
       const auto i = static_cast<std::size_t>(k);
-      auto images = std::make_shared<sensors::StereoImages>();
-      images->left = cameras_.rectifier.rectify(io::readEurocImage(sequence_, 0, i), 0);
-      images->right = cameras_.rectifier.rectify(io::readEurocImage(sequence_, 1, i), 1);
-      frame.images = std::move(images);
+      // the right image is read when the estimator first asks for it
+      frame.images = std::make_shared<sensors::StereoCapture>(
+          cameras_.rectifier.rectify(io::readEurocImage(sequence_, 0, i), 0),
+          [this, i] { return cameras_.rectifier.rectify(io::readEurocImage(sequence_, 1, i), 1); });
     }
     return frame;
   }

@@ -44,10 +44,10 @@ class Plant final : public internal::EventSource {
     dynamics::RobotDynamics* robot = nullptr;
     const control::ReferenceTrajectory* reference = nullptr;
     estimation::StartMotion motion = estimation::StartMotion::kStatic;
-    TimeNs trajectory_start_ns = 0;              ///< end of the start phase
-    TimeNs circle_end_ns = 0;                    ///< end of the start circle
-    double circle_rate = 0.0;                    ///< m/s and rad/s of the start circle
-    const render::Renderer* renderer = nullptr;  ///< null: frames without images
+    TimeNs trajectory_start_ns = 0;                    ///< end of the start phase
+    TimeNs circle_end_ns = 0;                          ///< end of the start circle
+    double circle_rate = 0.0;                          ///< m/s and rad/s of the start circle
+    std::shared_ptr<const render::Renderer> renderer;  ///< null: frames without images
   };
 
   Plant(const Setup& setup, const RandomStreams& streams)
@@ -93,8 +93,8 @@ class Plant final : public internal::EventSource {
   estimation::StereoFrame frame(std::int64_t k, TimeNs t) override {
     estimation::StereoFrame frame{.index = k, .t_ns = t, .images = nullptr};
     if (s_.renderer) {
-      frame.images = std::make_shared<sensors::StereoImages>(
-          s_.renderer->renderStereo(truth_.poseNow(t) * T_b_cl_, pixel_rng_, false));
+      frame.images = std::make_shared<sensors::StereoCapture>(
+          render::renderStereoOnDemand(s_.renderer, truth_.poseNow(t) * T_b_cl_, pixel_rng_));
     }
     return frame;
   }
@@ -188,10 +188,10 @@ EpisodeRecord runEpisode(const Experiment& e, const EpisodeOptions& options) {
   // ---- sensors
   const bool render_images = estimator->usesImages() || options.render_images;
   std::unique_ptr<world::World> world_model;
-  std::unique_ptr<render::Renderer> renderer;
+  std::shared_ptr<const render::Renderer> renderer;
   if (render_images) {
     world_model = std::make_unique<world::World>(world::buildWorld(e.world));
-    renderer = std::make_unique<render::Renderer>(*world_model, e.camera);
+    renderer = std::make_shared<const render::Renderer>(*world_model, e.camera);
   }
   rec.rendered = render_images;
   Plant plant({.experiment = &e,
@@ -201,7 +201,7 @@ EpisodeRecord runEpisode(const Experiment& e, const EpisodeOptions& options) {
                .trajectory_start_ns = t_traj,
                .circle_end_ns = circle_end,
                .circle_rate = kCircleRate,
-               .renderer = renderer.get()},
+               .renderer = renderer},
               streams);
 
   // ---- the run

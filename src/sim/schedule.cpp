@@ -8,16 +8,31 @@
 namespace clb::sim::internal {
 namespace {
 
+/// The estimator's own thread CPU time: the thread's, less what the frame's sensor spent
+/// making its right image on demand (that is the simulator's work, not the design's).
+class EstimatorCpuClock {
+ public:
+  explicit EstimatorCpuClock(const estimation::StereoFrame& frame) : frame_(frame) {}
+  TimeNs now() const {
+    return threadCpuTimeNs() - (frame_.images ? frame_.images->madeCpuNs() : 0);
+  }
+
+ private:
+  const estimation::StereoFrame& frame_;
+};
+
 class CpuReadyMark final : public estimation::ReadyMark {
  public:
+  explicit CpuReadyMark(const EstimatorCpuClock& clock) : clock_(clock) {}
   void ready() override {
-    if (!marked_) ready_cpu_ns_ = threadCpuTimeNs();
+    if (!marked_) ready_cpu_ns_ = clock_.now();
     marked_ = true;
   }
   bool marked() const { return marked_; }
   TimeNs readyCpuNs() const { return ready_cpu_ns_; }
 
  private:
+  const EstimatorCpuClock& clock_;
   bool marked_ = false;
   TimeNs ready_cpu_ns_ = 0;
 };
@@ -58,10 +73,13 @@ void VisualPath::start(estimation::Estimator& estimator, TimeNs now) {
   }
   const estimation::StereoFrame frame = std::move(waiting_.at(*k));
   waiting_.erase(*k);
-  CpuReadyMark mark;
-  const TimeNs cpu0 = threadCpuTimeNs();
+  const EstimatorCpuClock clock(frame);
+  CpuReadyMark mark(clock);
+  const TimeNs made0 = frame.images ? frame.images->madeCpuNs() : 0;
+  const TimeNs cpu0 = clock.now();
   estimation::VisualResult result = estimator.processFrame(frame, mark);
-  const TimeNs cpu1 = threadCpuTimeNs();
+  const TimeNs cpu1 = clock.now();
+  if (frame.images) sensor_cpu_ns_ += frame.images->madeCpuNs() - made0;
   const ComputeSpans spans =
       latency_.spans(frame.t_ns, (mark.marked() ? mark.readyCpuNs() : cpu1) - cpu0, cpu1 - cpu0);
   const TimeNs deliver_ns = pipeline_.finish(spans, latency_.transportNs()).deliver_ns;

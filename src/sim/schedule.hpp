@@ -49,6 +49,9 @@ class VisualPath {
   estimation::VisualResult takeDelivery(std::int64_t frame);
 
   const std::vector<FrameTiming>& timings() const { return pipeline_.timings(); }
+  /// ns, thread CPU time that start() spent in the frames' sensors (right images made on
+  /// demand), which the estimator's measured time leaves out.
+  TimeNs sensorCpuNs() const { return sensor_cpu_ns_; }
 
  private:
   void scheduleStart(TimeNs now);
@@ -57,6 +60,7 @@ class VisualPath {
   VisualPipeline pipeline_;
   Push push_;
   std::map<std::int64_t, estimation::StereoFrame> waiting_;
+  TimeNs sensor_cpu_ns_ = 0;
   std::map<std::int64_t, estimation::VisualResult> in_flight_;
   bool start_scheduled_ = false;
 };

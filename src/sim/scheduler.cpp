@@ -130,6 +130,9 @@ void Scheduler::run(estimation::Estimator& estimator, const estimation::InitialS
     }
   }
   profile.loop_s += toSeconds(threadCpuTimeNs() - loop0);
+  // right images made on demand during processFrame are the frames' cost, not the estimator's
+  profile.estimator_frame_s -= toSeconds(visual.sensorCpuNs());
+  profile.frames_s += toSeconds(visual.sensorCpuNs());
   progress.finish();
   rec.end_ns = source.endNs(now);
   if (!rec.failure.empty()) log_event(rec.end_ns, "failure", rec.failure);

@@ -5,6 +5,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <memory>
 
 #include "clbench/render/image_io.hpp"
 
@@ -123,6 +124,29 @@ TEST(Renderer, StereoDisparityIsFxBOverZ) {
     }
   }
   EXPECT_GE(checked, 20);
+}
+
+TEST(Renderer, TheRightImageOnDemandIsRenderStereosBytesAndItsCostIsRecorded) {
+  const world::World w = wallAt(2.925);
+  const auto r = std::make_shared<const Renderer>(w, smallCamera());
+  Rng eager_rng(11), lazy_rng(11);
+  const sensors::StereoImages eager = r->renderStereo(lookingAlongX(1.5), eager_rng, false);
+  const sensors::StereoCapture lazy = renderStereoOnDemand(r, lookingAlongX(1.5), lazy_rng);
+  EXPECT_EQ(eager_rng(), lazy_rng());  // the same two seeds were drawn
+  EXPECT_EQ(lazy.left().pixels, eager.left.pixels);
+  EXPECT_FALSE(lazy.hasRight());
+  EXPECT_EQ(lazy.madeCpuNs(), 0);
+  EXPECT_EQ(lazy.right().pixels, eager.right.pixels);
+  EXPECT_TRUE(lazy.hasRight());
+  EXPECT_GT(lazy.madeCpuNs(), 0);
+  const TimeNs made = lazy.madeCpuNs();
+  EXPECT_EQ(&lazy.right(), &lazy.right());  // made once
+  EXPECT_EQ(lazy.madeCpuNs(), made);
+  // a pair made at once is a capture with nothing to make
+  const sensors::StereoCapture made_pair(eager);
+  EXPECT_TRUE(made_pair.hasRight());
+  EXPECT_EQ(made_pair.right().pixels, eager.right.pixels);
+  EXPECT_EQ(made_pair.madeCpuNs(), 0);
 }
 
 TEST(Renderer, SameInputsSameBytesWithAnyThreadCount) {

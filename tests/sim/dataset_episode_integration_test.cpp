@@ -25,7 +25,7 @@ class ImageSizes final : public estimation::Estimator {
   void addImu(const sensors::ImuSample&) override {}
   estimation::VisualResult processFrame(const estimation::StereoFrame& f,
                                         estimation::ReadyMark&) override {
-    if (f.images) image_sizes.emplace_back(f.images->left.width, f.images->right.height);
+    if (f.images) image_sizes.emplace_back(f.images->left().width, f.images->right().height);
     return {.frame = f.index, .capture_ns = f.t_ns};
   }
   void deliver(const estimation::VisualResult&) override {}
@@ -77,7 +77,7 @@ TEST(DatasetExport, RoundTripGivesBackFramesImuAndCalibration) {
   EpisodeOptions options{.progress = false, .render_images = true, .stop_ns = stop_ns};
   options.on_frame = [&](const estimation::StereoFrame& f, const std::optional<SE3>&) {
     frames.emplace_back(
-        f.t_ns, render::imageHash(f.images->left) ^ (render::imageHash(f.images->right) << 1));
+        f.t_ns, render::imageHash(f.images->left()) ^ (render::imageHash(f.images->right()) << 1));
   };
   options.on_imu = [&](const sensors::ImuSample& m) { imu.push_back(m); };
   runEpisode(e, options);

@@ -1,14 +1,16 @@
 // Whole episodes: determinism, causality of the visual path, failures, open loop.
-#include "clbench/estimation/truth.hpp"
 #include "clbench/sim/episode.hpp"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 
 #include "clbench/core/files.hpp"
 #include "clbench/core/random.hpp"
 #include "clbench/estimation/baselines.hpp"
+#include "clbench/estimation/estimator_registry.hpp"
+#include "clbench/estimation/truth.hpp"
 #include "clbench/io/tum.hpp"
 #include "clbench/sim/run_directory.hpp"
 
@@ -134,6 +136,58 @@ TEST(Episode, NothingFromAFrameIsUsedBeforeItsDeliveryAndNoFutureImuIsSeen) {
       }
     }
   }
+}
+
+/// Reads the right image of every frame it processes, and reports the true pose.
+class RightImageReader final : public estimation::Estimator, public estimation::TruthFeed {
+ public:
+  bool usesImages() const override { return true; }
+  void initialize(const estimation::InitialState& s) override { pose_ = s.T_w_b; }
+  void addImu(const sensors::ImuSample&) override {}
+  estimation::VisualResult processFrame(const estimation::StereoFrame& f,
+                                        estimation::ReadyMark&) override {
+    right_pixels += f.images->right().pixels.size();
+    return {.frame = f.index,
+            .capture_ns = f.t_ns,
+            .has_pose = true,
+            .T_w_b = takeCaptureTruth(f.index)};
+  }
+  void deliver(const estimation::VisualResult& r) override { pose_ = r.T_w_b; }
+  std::optional<estimation::Estimate> estimate(TimeNs t_ns) const override {
+    return estimation::Estimate{t_ns, pose_, Vec3::Zero()};
+  }
+  estimation::EstimatorStatus status() const override {
+    return estimation::EstimatorStatus::kTracking;
+  }
+  static inline std::size_t right_pixels = 0;
+
+ private:
+  SE3 pose_ = SE3::Identity();
+};
+
+TEST(Episode, ARightImageMadeOnDemandIsNotTheEstimatorsMeasuredTime) {
+  auto& registry = estimation::EstimatorRegistry::instance();
+  if (!registry.contains("test_right_reader")) {
+    registry.add(
+        "test_right_reader", "reads each right image (test)",
+        [](const estimation::EstimatorContext&) { return std::make_unique<RightImageReader>(); });
+  }
+  RightImageReader::right_pixels = 0;
+  const Experiment e = experiment({"estimator.id=test_right_reader", "latency=measured"});
+  const EpisodeRecord r = runEpisode(e, {.progress = false});
+  std::size_t processed = 0;
+  TimeNs longest = 0;
+  for (const FrameTiming& f : r.frames) {
+    if (f.deliver_ns < 0) continue;
+    ++processed;
+    longest = std::max(longest, f.compute.busy_ns);
+  }
+  ASSERT_GT(processed, 30u);
+  // every processed frame made its right image (a 752 x 480 render, some milliseconds of
+  // CPU), and none of it is in the measured span of the call that asked for it
+  EXPECT_EQ(RightImageReader::right_pixels, processed * 752 * 480);
+  EXPECT_LT(longest, 1'000'000) << "ns";
+  EXPECT_GT(r.profile.frames_s, 20 * r.profile.estimator_frame_s);
 }
 
 TEST(Episode, StaleEstimatesAndFailuresAreRecordedNotThrown) {

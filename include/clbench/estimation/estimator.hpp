@@ -50,11 +50,13 @@ struct InitialState {
   Vec3 gyro_bias = Vec3::Zero();
 };
 
-/// One stereo capture. Images are empty when the estimator does not use them.
+/// One stereo capture. `images` is null when the estimator does not use them; its right
+/// image may be made when first asked for (sensors::StereoCapture), and the time that
+/// takes is not the estimator's.
 struct StereoFrame {
   std::int64_t index = 0;
   TimeNs t_ns = 0;  ///< capture time
-  std::shared_ptr<const sensors::StereoImages> images;
+  std::shared_ptr<const sensors::StereoCapture> images;
 };
 
 /// The outcome of one processFrame call, delivered at f_k.

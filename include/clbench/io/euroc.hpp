@@ -102,7 +102,7 @@ class EurocWriter {
   EurocWriter(const std::filesystem::path& dir, const EurocCamera& cam0, const EurocCamera& cam1,
               const EurocImu& imu);
   /// One stereo pair; stamps must strictly increase.
-  void addFrame(TimeNs t_ns, const sensors::StereoImages& images);
+  void addFrame(TimeNs t_ns, const sensors::StereoCapture& images);
   /// One IMU sample; stamps must strictly increase.
   void addImu(const sensors::ImuSample& sample);
   /// Writes the lists, the IMU data and the ground truth (none when empty).

@@ -35,6 +35,15 @@ enum class Isa {
   kAvx512,    ///< AVX-512 F + DQ + BW, 16 lanes
 };
 
+class Renderer;
+
+/// The stereo capture at T_w_cl with the right image rendered on demand: the left image
+/// now, the right one when an estimator first asks for it (sensors::StereoCapture). Draws
+/// the two seeds now, as renderStereo does, so the images are renderStereo's bytes. The
+/// capture keeps `renderer` alive until the right image is made.
+sensors::StereoCapture renderStereoOnDemand(std::shared_ptr<const Renderer> renderer,
+                                            const SE3& T_w_cl, Rng& noise_rng);
+
 class Renderer {
  public:
   /// Builds the Embree scene of `world` for `camera`. The world's textures are copied.
@@ -57,6 +66,9 @@ class Renderer {
   /// two seeds from `noise_rng` (left, then right).
   sensors::StereoImages renderStereo(const SE3& T_w_cl, Rng& noise_rng, bool with_depth,
                                      int threads = 1) const;
+
+  /// The right camera's pose for the left camera at T_w_cl: `baseline` along its +x.
+  SE3 rightCameraPose(const SE3& T_w_cl) const;
 
   /// Casts the primary rays of one camera at T_w_c without shading (benchmark of bare
   /// traversal); returns the number of rays that hit.

@@ -42,9 +42,10 @@ struct EpisodeOptions {
 /// summed over the run (`clbench bench episode`). Not scored and not written to the run
 /// directory: it differs from run to run.
 struct StageProfile {
-  double dynamics_s = 0.0;         ///< the source brought to each instant (the ODE plant)
-  double imu_s = 0.0;              ///< IMU samples made (the noise model) or read
-  double frames_s = 0.0;           ///< camera frames made: rendering, or images read
+  double dynamics_s = 0.0;  ///< the source brought to each instant (the ODE plant)
+  double imu_s = 0.0;       ///< IMU samples made (the noise model) or read
+  double frames_s =
+      0.0;  ///< camera frames made: rendering or images read (right images on demand too)
   double estimator_frame_s = 0.0;  ///< the visual path: processFrame and its latency model
   double estimator_fast_s = 0.0;   ///< the fast path: addImu, deliver, estimate
   double tick_s = 0.0;             ///< the ticks: controller, world check, records

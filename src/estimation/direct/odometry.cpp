@@ -83,11 +83,11 @@ const DirectOdometry::Keyframe* DirectOdometry::findKeyframe(std::int64_t id) co
   return it != keyframes_.end() && it->id == id ? &*it : nullptr;
 }
 
-TrackResult DirectOdometry::track(const sensors::StereoImages& images, const SE3& T_w_c_prior_in) {
+TrackResult DirectOdometry::track(const sensors::StereoCapture& images, const SE3& T_w_c_prior_in) {
   CLB_CHECK(!pending_, "DirectOdometry::finishFrame was not called after the last tracked frame");
   const SE3 T_w_c_prior = orthonormalized(T_w_c_prior_in);
   ++frame_;
-  buildPyramid(images.left, params_.pyramid_levels, cur_);
+  buildPyramid(images.left(), params_.pyramid_levels, cur_);
   if (!initialized_) {
     startMap(images, T_w_c_prior);
     return {.tracking = true,
@@ -134,7 +134,7 @@ TrackResult DirectOdometry::track(const sensors::StereoImages& images, const SE3
   return {.tracking = true, .T_w_c = T_w_c, .features = static_cast<int>(cur_features_.size())};
 }
 
-bool DirectOdometry::finishFrame(const sensors::StereoImages& images) {
+bool DirectOdometry::finishFrame(const sensors::StereoCapture& images) {
   if (!pending_) return false;
   pending_ = false;
   const SE3& T_w_c = pending_T_w_c_;
@@ -161,7 +161,7 @@ TrackResult DirectOdometry::lostFrame() {
   return {};
 }
 
-void DirectOdometry::startMap(const sensors::StereoImages& images, const SE3& T_w_c) {
+void DirectOdometry::startMap(const sensors::StereoCapture& images, const SE3& T_w_c) {
   points_.clear();
   keyframes_.clear();
   seeds_.clear();
@@ -391,7 +391,7 @@ bool DirectOdometry::needKeyframe(const SE3& T_w_c) const {
   return true;
 }
 
-void DirectOdometry::addKeyframe(const sensors::StereoImages& images, const SE3& T_w_c) {
+void DirectOdometry::addKeyframe(const sensors::StereoCapture& images, const SE3& T_w_c) {
   Keyframe kf;
   kf.id = next_keyframe_++;
   kf.T_w_c = T_w_c;
@@ -406,7 +406,7 @@ void DirectOdometry::addKeyframe(const sensors::StereoImages& images, const SE3&
     depths.push_back((T_c_w * pt.p_w).z());
   }
   kf.features = cur_features_;
-  buildPyramid(images.right, 2, right_);
+  buildPyramid(images.right(), 2, right_);
   const std::vector<StereoFeature> found = detector_.detect(
       cur_.levels[0], cur_.levels[1], right_.levels[0], right_.levels[1], occupied);
   std::vector<Vec2> unfixed;

@@ -149,7 +149,7 @@ std::unique_ptr<Estimator> makeMsckfEstimator(const EstimatorContext& context,
     std::vector<FeatureMeasurement> out;
     if (!f.images) return out;
     const klt::TrackedFrame tracked =
-        tracker->track(f.images->left, f.images->right, &R_cprev_ccur);
+        tracker->track(f.images->left(), f.images->right(), &R_cprev_ccur);
     out.reserve(tracked.features.size());
     for (const klt::FeatureObservation& o : tracked.features) {
       out.push_back({static_cast<std::int64_t>(o.id), tracker->normalized(o.left_px),

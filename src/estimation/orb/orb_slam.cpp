@@ -16,7 +16,7 @@ OrbSlam::OrbSlam(const OrbParams& params, const sensors::CameraParams& camera, R
       local_mapping_(map_, times_, params_, camera_, budget),
       loop_closing_(map_, local_mapping_, aligner_, times_, params_) {}
 
-TrackOutcome OrbSlam::process(const sensors::StereoImages& images, std::int64_t index,
+TrackOutcome OrbSlam::process(const sensors::StereoCapture& images, std::int64_t index,
                               const SE3& T_w_c_predicted,
                               const std::optional<HeadingReference>& heading,
                               const std::function<void()>& ready) {
@@ -51,7 +51,7 @@ TrackOutcome OrbSlam::process(const sensors::StereoImages& images, std::int64_t 
   return out;
 }
 
-void OrbSlam::upkeep(Frame& frame, const sensors::StereoImages& images, std::int64_t index,
+void OrbSlam::upkeep(Frame& frame, const sensors::StereoCapture& images, std::int64_t index,
                      TrackOutcome& out) {
   local_mapping_.frameTracked(frame);
   tracking_.keepFrame(frame, images);

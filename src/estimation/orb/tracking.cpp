@@ -54,12 +54,12 @@ Tracking::Tracking(Map& map, PointAligner& aligner, StageTimes& times, const Orb
   CLB_CHECK(budget_ <= 0 || selector_, "a matching budget needs a selector");
 }
 
-Frame Tracking::newFrame(const sensors::StereoImages& images, const SE3& T_w_c_predicted,
+Frame Tracking::newFrame(const sensors::StereoCapture& images, const SE3& T_w_c_predicted,
                          const std::optional<HeadingReference>& heading) {
   Frame frame;
   {
     StageTimer timer(times_.detect_ms);
-    frame = makeFrame(extractor_.detectLeft(images.left), camera_);
+    frame = makeFrame(extractor_.detectLeft(images.left()), camera_);
   }
   frame.tilt = tiltPrior(T_w_c_predicted.inverse(), degToRad(params_.tilt_prior_sigma_deg));
   if (heading && params_.heading_prior_sigma_deg > 0.0) {
@@ -74,7 +74,7 @@ Frame Tracking::newFrame(const sensors::StereoImages& images, const SE3& T_w_c_p
   return frame;
 }
 
-void Tracking::addStereo(Frame& frame, const sensors::StereoImages& images) {
+void Tracking::addStereo(Frame& frame, const sensors::StereoCapture& images) {
   if (frame.has_stereo) return;
   StageTimer timer(times_.stereo_ms);
   StereoFeatures f;
@@ -84,7 +84,7 @@ void Tracking::addStereo(Frame& frame, const sensors::StereoImages& images) {
     std::memcpy(f.descriptors.ptr<std::uint8_t>(static_cast<int>(i)), frame.descriptors[i].data(),
                 32);
   }
-  extractor_.matchStereo(f, images.left, images.right);
+  extractor_.matchStereo(f, images.left(), images.right());
   frame.right_x = f.right_x;
   frame.depth = f.depth;
   frame.has_stereo = true;
@@ -108,7 +108,7 @@ bool Tracking::initialize(Frame& frame, std::int64_t index, const SE3& T_w_c_pre
   return true;
 }
 
-bool Tracking::track(Frame& frame, const sensors::StereoImages& images, std::int64_t index,
+bool Tracking::track(Frame& frame, const sensors::StereoCapture& images, std::int64_t index,
                      const SE3& T_w_c_predicted, TrackOutcome& out) {
   const SE3 T_c_w_predicted = T_w_c_predicted.inverse();
   bool ok = false;
@@ -153,7 +153,7 @@ bool Tracking::track(Frame& frame, const sensors::StereoImages& images, std::int
   return true;
 }
 
-bool Tracking::newStartDue(Frame& frame, const sensors::StereoImages& images,
+bool Tracking::newStartDue(Frame& frame, const sensors::StereoCapture& images,
                            const SE3& T_w_c_predicted) {
   // a new start: after `reinit_after_failures` failed frames in a row the frame's stereo
   // points become a keyframe at the predicted pose, so tracking resumes from there (the
@@ -171,7 +171,7 @@ void Tracking::newStartMade(std::int64_t index) {
   last_tracked_frame_ = index;  // the new map starts where the prediction is
 }
 
-void Tracking::keepFrame(Frame& frame, const sensors::StereoImages& images) {
+void Tracking::keepFrame(Frame& frame, const sensors::StereoCapture& images) {
   map_.last_points.clear();
   for (int p : frame.match) {
     if (p >= 0) map_.last_points.push_back(p);

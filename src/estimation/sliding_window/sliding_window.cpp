@@ -80,15 +80,15 @@ class SlidingWindowEstimator final : public Estimator {
       const bool first = !tracked_once_;
       tracked_once_ = true;
       if (toSeconds(f.t_ns - start_.t_ns) < params_.init_duration_s || init_imu_.empty()) {
-        tracker_.track(f.images->left, f.images->right, first ? nullptr : &I);
+        tracker_.track(f.images->left(), f.images->right(), first ? nullptr : &I);
         return r;
       }
       startWindow(f.t_ns);
     }
     const Mat3 dR_i = window_.beginFrame(f.t_ns);
     const Mat3 R_cprev_ccur = T_i_cl_.linear().transpose() * dR_i * T_i_cl_.linear();
-    const klt::TrackedFrame tf =
-        tracker_.track(f.images->left, f.images->right, tracked_once_ ? &R_cprev_ccur : nullptr);
+    const klt::TrackedFrame tf = tracker_.track(f.images->left(), f.images->right(),
+                                                tracked_once_ ? &R_cprev_ccur : nullptr);
     tracked_once_ = true;
     std::vector<WindowObservation> obs;
     obs.reserve(tf.features.size());

@@ -49,12 +49,12 @@ class DirectOdometry {
   /// The pose of one stereo frame; `T_w_c_prior` is the motion prior (the first frame's
   /// pose is taken as given and starts the map). Never throws for expected failures.
   /// When it returns tracking, `finishFrame` must follow before the next call.
-  TrackResult track(const sensors::StereoImages& images, const SE3& T_w_c_prior);
+  TrackResult track(const sensors::StereoCapture& images, const SE3& T_w_c_prior);
 
   /// The work after the pose (SVO's mapping side): point refinement, depth-filter updates,
   /// the keyframe decision and new stereo points. Returns true when the frame became a
   /// keyframe; does nothing after a lost frame.
-  bool finishFrame(const sensors::StereoImages& images);
+  bool finishFrame(const sensors::StereoCapture& images);
 
   MapStats stats() const;
 
@@ -81,7 +81,7 @@ class DirectOdometry {
     double median_depth = 1.0;  ///< m
   };
 
-  void startMap(const sensors::StereoImages& images, const SE3& T_w_c);
+  void startMap(const sensors::StereoCapture& images, const SE3& T_w_c);
   TrackResult
   lostFrame();  // books a lost frame; restarts the map when relocalization keeps failing
   void alignFeatures(const SE3& T_w_c);
@@ -89,7 +89,7 @@ class DirectOdometry {
   void refineStructure(const SE3& T_w_c);
   void updateSeeds(const SE3& T_w_c);
   bool needKeyframe(const SE3& T_w_c) const;
-  void addKeyframe(const sensors::StereoImages& images, const SE3& T_w_c);
+  void addKeyframe(const sensors::StereoCapture& images, const SE3& T_w_c);
   void dropOldestKeyframe();
   const Keyframe* findKeyframe(std::int64_t id) const;
   Vec2 project(const Vec3& p_c) const;

@@ -45,7 +45,7 @@ class OrbSlam {
   /// the outcome's pose is final (the map upkeep follows).
   /// With `heading` (the gyro's), the frame's heading prior is its camera orientation, with
   /// its std dev added to heading_prior_sigma_deg; without, the frame has no heading prior.
-  TrackOutcome process(const sensors::StereoImages& images, std::int64_t frame,
+  TrackOutcome process(const sensors::StereoCapture& images, std::int64_t frame,
                        const SE3& T_w_c_predicted, const std::optional<HeadingReference>& heading,
                        const std::function<void()>& ready);
 
@@ -56,7 +56,7 @@ class OrbSlam {
  private:
   /// The map upkeep after a tracked frame (not on the pose's path): local mapping, and
   /// loop closing after a new keyframe.
-  void upkeep(Frame& frame, const sensors::StereoImages& images, std::int64_t index,
+  void upkeep(Frame& frame, const sensors::StereoCapture& images, std::int64_t index,
               TrackOutcome& out);
 
   OrbParams params_;

@@ -96,23 +96,23 @@ class Tracking {
 
   /// The frame's left features and its tilt (and heading) prior from the prediction; its
   /// stereo matches too unless they are lazy and there is a map.
-  Frame newFrame(const sensors::StereoImages& images, const SE3& T_w_c_predicted,
+  Frame newFrame(const sensors::StereoCapture& images, const SE3& T_w_c_predicted,
                  const std::optional<HeadingReference>& heading);
   /// Without a map: whether the frame has the stereo points to start one at the predicted
   /// pose (then the frame and `out` have it; the caller inserts the keyframe).
   bool initialize(Frame& frame, std::int64_t index, const SE3& T_w_c_predicted, TrackOutcome& out);
   /// The frame's pose from the local map, or by relocalization; `out` has the pose (or,
   /// failed, the last search's counts); false when it failed.
-  bool track(Frame& frame, const sensors::StereoImages& images, std::int64_t index,
+  bool track(Frame& frame, const sensors::StereoCapture& images, std::int64_t index,
              const SE3& T_w_c_predicted, TrackOutcome& out);
   /// After a failed frame: whether a new start is due (`reinit_after_failures` failed frames
   /// in a row and the stereo points for a map), then the frame is at the predicted pose
   /// without matches; the caller starts the new map and calls newStartMade.
-  bool newStartDue(Frame& frame, const sensors::StereoImages& images, const SE3& T_w_c_predicted);
+  bool newStartDue(Frame& frame, const sensors::StereoCapture& images, const SE3& T_w_c_predicted);
   void newStartMade(std::int64_t index);
   /// After a tracked frame: its map points seed the next frame's local map, its stereo
   /// matches (lazily, here) its temporary points.
-  void keepFrame(Frame& frame, const sensors::StereoImages& images);
+  void keepFrame(Frame& frame, const sensors::StereoCapture& images);
   /// The frame's stereo keypoints that are not map points (after a keyframe: those it did
   /// not map) become the next frame's temporary points.
   void rememberLastFrame(const Frame& frame, bool keyframe);
@@ -121,7 +121,7 @@ class Tracking {
   void finish(Frame& frame, TrackOutcome& out);
 
  private:
-  void addStereo(Frame& frame, const sensors::StereoImages& images);
+  void addStereo(Frame& frame, const sensors::StereoCapture& images);
   /// The frame's stereo points within max_point_depth_m.
   int mappable(const Frame& frame) const;
   void addTemporaryPoints();
