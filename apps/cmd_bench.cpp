@@ -83,6 +83,7 @@ void addEpisodeBench(CLI::App& bench) {
     std::string estimator;
     std::vector<std::string> overrides;
     bool images = false;
+    int render_threads = 1;
   };
   auto a = std::make_shared<Args>();
   CLI::App* cmd = bench.add_subcommand(
@@ -95,14 +96,17 @@ void addEpisodeBench(CLI::App& bench) {
   cmd->add_option("--set", a->overrides, "override a field: a.b=value (repeatable)");
   cmd->add_flag("--images", a->images,
                 "render both cameras even when the estimator does not use them");
+  cmd->add_option("--render-threads", a->render_threads, "threads rendering each image")
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
   cmd->callback([a] {
     std::vector<std::string> overrides;
     if (!a->estimator.empty()) overrides.push_back("estimator=" + a->estimator);
     overrides.insert(overrides.end(), a->overrides.begin(), a->overrides.end());
     const sim::Experiment e = sim::loadExperiment(a->experiment, overrides);
     const double cpu0 = threadCpuSeconds();
-    const sim::EpisodeRecord r =
-        sim::runEpisode(e, {.progress = false, .render_images = a->images});
+    const sim::EpisodeRecord r = sim::runEpisode(
+        e, {.progress = false, .render_images = a->images, .render_threads = a->render_threads});
     const double cpu = threadCpuSeconds() - cpu0;
     const sim::Summary s = sim::summarize(e, r);
     const sim::Timing& timing = s.timing.value();  // summarize() sets it

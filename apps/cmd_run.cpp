@@ -59,6 +59,7 @@ void addRunCommands(CLI::App& app) {
     std::string out;
     bool json = false;
     bool force = false;
+    int render_threads = 1;
   };
   auto a = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand(
@@ -71,12 +72,18 @@ void addRunCommands(CLI::App& app) {
       ->check(CLI::NonNegativeNumber);
   addRunDirectoryOptions(*cmd, a->out, a->force);
   cmd->add_flag("--json", a->json, "print summary.json instead of the table");
+  cmd->add_option("--render-threads", a->render_threads,
+                  "threads rendering each image (the same bytes for any count; for one episode "
+                  "on idle cores, not for sweeps)")
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
   cmd->callback([a] {
+    const sim::EpisodeOptions options{.render_threads = a->render_threads};
     std::vector<std::string> overrides = a->overrides;
     if (a->seed) overrides.push_back("seed=" + std::to_string(*a->seed));
     const sim::Experiment e = sim::loadExperiment(a->experiment, overrides);
     if (!e.study.delays_ms.empty()) {
-      const auto rows = sim::runStudy(e, a->out, true, a->force);
+      const auto rows = sim::runStudy(e, a->out, options, a->force);
       std::cout << "Latency study '" << e.name << "': " << e.estimator.id << " on "
                 << e.trajectory.name << " at " << e.speed << " m/s, " << e.imu.name << ", "
                 << e.study.seeds << " seeds\n"
@@ -84,7 +91,7 @@ void addRunCommands(CLI::App& app) {
       return;
     }
     OutputDirectory out = sim::openRunDirectory(a->out, a->force);  // checked before the episode
-    const sim::EpisodeRecord record = sim::runEpisode(e);
+    const sim::EpisodeRecord record = sim::runEpisode(e, options);
     const sim::Summary summary = sim::summarize(e, record);
     sim::writeRunFiles(out.staging(), e, record, summary);
     out.commit();

@@ -400,16 +400,16 @@ sensors::StereoImages Renderer::renderStereo(const SE3& T_w_cl, Rng& noise_rng, 
 }
 
 sensors::StereoCapture renderStereoOnDemand(std::shared_ptr<const Renderer> renderer,
-                                            const SE3& T_w_cl, Rng& noise_rng) {
+                                            const SE3& T_w_cl, Rng& noise_rng, int threads) {
   CLB_CHECK(renderer != nullptr, "renderStereoOnDemand without a renderer");
   const std::uint64_t seed_left = noise_rng(), seed_right = noise_rng();  // as renderStereo
   sensors::Image8 left;
-  renderer->render(T_w_cl, seed_left, left, nullptr);
+  renderer->render(T_w_cl, seed_left, left, nullptr, threads);
   const SE3 T_w_cr = renderer->rightCameraPose(T_w_cl);
   return sensors::StereoCapture(std::move(left),
-                                [renderer = std::move(renderer), T_w_cr, seed_right] {
+                                [renderer = std::move(renderer), T_w_cr, seed_right, threads] {
                                   sensors::Image8 right;
-                                  renderer->render(T_w_cr, seed_right, right, nullptr);
+                                  renderer->render(T_w_cr, seed_right, right, nullptr, threads);
                                   return right;
                                 });
 }

@@ -48,6 +48,7 @@ class Plant final : public internal::EventSource {
     TimeNs circle_end_ns = 0;                          ///< end of the start circle
     double circle_rate = 0.0;                          ///< m/s and rad/s of the start circle
     std::shared_ptr<const render::Renderer> renderer;  ///< null: frames without images
+    int render_threads = 1;                            ///< EpisodeOptions::render_threads
   };
 
   Plant(const Setup& setup, const RandomStreams& streams)
@@ -93,8 +94,8 @@ class Plant final : public internal::EventSource {
   estimation::StereoFrame frame(std::int64_t k, TimeNs t) override {
     estimation::StereoFrame frame{.index = k, .t_ns = t, .images = nullptr};
     if (s_.renderer) {
-      frame.images = std::make_shared<sensors::StereoCapture>(
-          render::renderStereoOnDemand(s_.renderer, truth_.poseNow(t) * T_b_cl_, pixel_rng_));
+      frame.images = std::make_shared<sensors::StereoCapture>(render::renderStereoOnDemand(
+          s_.renderer, truth_.poseNow(t) * T_b_cl_, pixel_rng_, s_.render_threads));
     }
     return frame;
   }
@@ -137,6 +138,9 @@ class Plant final : public internal::EventSource {
 
 EpisodeRecord runEpisode(const Experiment& e, const EpisodeOptions& options) {
   const auto wall_start = std::chrono::steady_clock::now();
+  if (options.render_threads < 1)
+    throw InvalidArgument("render_threads must be at least 1, got " +
+                          std::to_string(options.render_threads));
   EpisodeRecord rec;
   const RandomStreams streams(e.seed);
 
@@ -201,7 +205,8 @@ EpisodeRecord runEpisode(const Experiment& e, const EpisodeOptions& options) {
                .trajectory_start_ns = t_traj,
                .circle_end_ns = circle_end,
                .circle_rate = kCircleRate,
-               .renderer = renderer},
+               .renderer = renderer,
+               .render_threads = options.render_threads},
               streams);
 
   // ---- the run

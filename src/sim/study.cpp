@@ -48,7 +48,7 @@ bool isStudyDirectory(const std::filesystem::path& dir) {
 }
 
 std::vector<StudyRow> runStudy(const Experiment& base, const std::filesystem::path& out_dir,
-                               bool progress, bool force) {
+                               const EpisodeOptions& options, bool force) {
   CLB_CHECK(!base.study.delays_ms.empty(), "runStudy without delays");
   std::vector<bool> settings{true};
   if (base.study.compare_without_compensation) settings.push_back(false);
@@ -72,7 +72,7 @@ std::vector<StudyRow> runStudy(const Experiment& base, const std::filesystem::pa
         std::snprintf(name, sizeof name, "delay_%gms_seed%llu", delay,
                       static_cast<unsigned long long>(e.seed));
         e.name = base.name + "/" + (compensation ? "compensated/" : "uncompensated/") + name;
-        const EpisodeRecord record = runEpisode(e, {.progress = progress});
+        const EpisodeRecord record = runEpisode(e, options);
         const Summary summary = summarize(e, record);
         writeRunFiles(out.staging() / (compensation ? "compensated" : "uncompensated") / name, e,
                       record, summary);

@@ -12,6 +12,7 @@
 #include "clbench/estimation/estimator_registry.hpp"
 #include "clbench/estimation/truth.hpp"
 #include "clbench/io/tum.hpp"
+#include "clbench/render/image_io.hpp"
 #include "clbench/sim/run_directory.hpp"
 
 namespace clb::sim {
@@ -188,6 +189,26 @@ TEST(Episode, ARightImageMadeOnDemandIsNotTheEstimatorsMeasuredTime) {
   EXPECT_EQ(RightImageReader::right_pixels, processed * 752 * 480);
   EXPECT_LT(longest, 1'000'000) << "ns";
   EXPECT_GT(r.profile.frames_s, 20 * r.profile.estimator_frame_s);
+}
+
+TEST(Episode, RenderThreadsChangeNoByte) {
+  const Experiment e = experiment({"estimator=msckf", "latency=constant_30ms"});
+  std::vector<std::uint64_t> one, three;
+  auto run = [&](int threads, std::vector<std::uint64_t>& hashes) {
+    EpisodeOptions options{.progress = false, .render_threads = threads};
+    options.on_frame = [&](const estimation::StereoFrame& f, const std::optional<SE3>&) {
+      hashes.push_back(render::imageHash(f.images->left()));
+    };
+    return runEpisode(e, options);
+  };
+  const EpisodeRecord a = run(1, one), b = run(3, three);
+  ASSERT_GT(one.size(), 30u);
+  EXPECT_EQ(one, three);
+  EXPECT_EQ(hashOf(io::toTum(a.estimate)), hashOf(io::toTum(b.estimate)));
+  EXPECT_EQ(hashOf(latencyCsv(a.frames)), hashOf(latencyCsv(b.frames)));
+  EXPECT_EQ(hashOf(withoutTiming(summarize(e, a)).dump()),
+            hashOf(withoutTiming(summarize(e, b)).dump()));
+  EXPECT_THROW(runEpisode(e, {.progress = false, .render_threads = 0}), InvalidArgument);
 }
 
 TEST(Episode, StaleEstimatesAndFailuresAreRecordedNotThrown) {

@@ -40,9 +40,9 @@ class Renderer;
 /// The stereo capture at T_w_cl with the right image rendered on demand: the left image
 /// now, the right one when an estimator first asks for it (sensors::StereoCapture). Draws
 /// the two seeds now, as renderStereo does, so the images are renderStereo's bytes. The
-/// capture keeps `renderer` alive until the right image is made.
+/// capture keeps `renderer` alive until the right image is made. `threads` as in render().
 sensors::StereoCapture renderStereoOnDemand(std::shared_ptr<const Renderer> renderer,
-                                            const SE3& T_w_cl, Rng& noise_rng);
+                                            const SE3& T_w_cl, Rng& noise_rng, int threads = 1);
 
 class Renderer {
  public:

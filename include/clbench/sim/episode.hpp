@@ -28,6 +28,11 @@ struct EpisodeOptions {
   bool progress = true;  ///< show the progress line (on a terminal only)
   /// Render the stereo images even when the estimator does not use them (for on_frame).
   bool render_images = false;
+  /// Threads that render each image (the renderer's tiles in parallel): the wall time of
+  /// one episode on a machine with idle cores. The images, and so the episode, are the
+  /// same bytes for any count; the measured latency never includes rendering. A sweep
+  /// keeps 1 and runs a task per core instead.
+  int render_threads = 1;
   /// ns, stop the episode at this instant if the reference lasts longer (scores then
   /// count the missing part as track loss).
   TimeNs stop_ns = kTimeNever;

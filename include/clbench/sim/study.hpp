@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "clbench/sim/episode.hpp"
 #include "clbench/sim/experiment.hpp"
 
 namespace clb::sim {
@@ -28,9 +29,10 @@ bool isStudyDirectory(const std::filesystem::path& dir);
 /// (`<compensation>/delay_<ms>ms_seed<seed>`). The folder is checked and locked before the
 /// first episode and moved into place whole after the last (clb::OutputDirectory; an
 /// existing folder is replaced only when isStudyDirectory, or with `force`).
-/// Precondition: `!e.study.delays_ms.empty()`. Throws FileError.
+/// Each episode runs with `options`. Precondition: `!e.study.delays_ms.empty()`. Throws
+/// FileError.
 std::vector<StudyRow> runStudy(const Experiment& e, const std::filesystem::path& out_dir,
-                               bool progress, bool force = false);
+                               const EpisodeOptions& options, bool force = false);
 
 /// The rows as Markdown tables, one per compensation setting.
 std::string formatStudy(const std::vector<StudyRow>& rows);
