@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <optional>
 
@@ -213,6 +214,7 @@ void OrbStereoExtractor::matchStereo(StereoFeatures& out, const sensors::Image8&
   std::vector<int> offsets;  // dy * stride + dx in the right image
   std::vector<int> a;
   std::vector<double> cost;
+  std::vector<std::int32_t> ssd, sum_b;  // per disparity, d_hi first
   const int stride = static_cast<int>(R.step[0]);
   for (std::size_t i = 0; i < out.keypoints.size(); ++i) {
     const cv::KeyPoint& kl = out.keypoints[i];
@@ -237,20 +239,32 @@ void OrbStereoExtractor::matchStereo(StereoFeatures& out, const sensors::Image8&
     const int d_lo = std::max(0, static_cast<int>(std::floor(params_.min_disparity_px)));
     const int d_hi = std::min(static_cast<int>(std::ceil(params_.max_disparity_px)), xl - margin);
     if (d_hi - d_lo < 3) continue;
-    cost.assign(static_cast<std::size_t>(d_hi - d_lo + 1), 0.0);
+    // sample by sample over all disparities at once: the right pixels of one sample at
+    // disparities d_hi .. d_lo are contiguous, so the inner loop runs over memory in order
+    // (and vectorizes); the sums are integers (at most 64 x 255^2), so the order of the
+    // additions changes no bit of the cost
+    const int disparities = d_hi - d_lo + 1;
+    ssd.assign(static_cast<std::size_t>(disparities), 0);
+    sum_b.assign(static_cast<std::size_t>(disparities), 0);
     const std::uint8_t* centre = R.ptr<std::uint8_t>(y) + xl;
-    for (int d = d_lo; d <= d_hi; ++d) {
-      const std::uint8_t* c = centre - d;
-      long ssd = 0, sum_b = 0;
-      for (std::size_t m = 0; m < a.size(); ++m) {
-        const int b = c[offsets[m]];
-        const int e = a[m] - b;
-        ssd += e * e;
-        sum_b += b;
+    for (std::size_t m = 0; m < a.size(); ++m) {
+      const int am = a[m];
+      const std::uint8_t* p = centre + offsets[m] - d_hi;  // p[j]: disparity d_hi - j
+      std::int32_t* ssd_j = ssd.data();
+      std::int32_t* sum_j = sum_b.data();
+      for (int j = 0; j < disparities; ++j) {
+        const std::int32_t b = p[j];
+        const std::int32_t e = am - b;
+        ssd_j[j] += e * e;
+        sum_j[j] += b;
       }
-      const double mean_diff = static_cast<double>(sum_a - sum_b);
+    }
+    cost.assign(static_cast<std::size_t>(disparities), 0.0);
+    for (int d = d_lo; d <= d_hi; ++d) {
+      const auto j = static_cast<std::size_t>(d_hi - d);
+      const double mean_diff = static_cast<double>(sum_a - sum_b[j]);
       cost[static_cast<std::size_t>(d - d_lo)] =
-          static_cast<double>(ssd) - mean_diff * mean_diff / n;
+          static_cast<double>(ssd[j]) - mean_diff * mean_diff / n;
     }
     const auto best_it = std::min_element(cost.begin(), cost.end());
     const int best = static_cast<int>(best_it - cost.begin());
