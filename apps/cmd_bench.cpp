@@ -105,8 +105,10 @@ void addEpisodeBench(CLI::App& bench) {
     overrides.insert(overrides.end(), a->overrides.begin(), a->overrides.end());
     const sim::Experiment e = sim::loadExperiment(a->experiment, overrides);
     const double cpu0 = threadCpuSeconds();
-    const sim::EpisodeRecord r = sim::runEpisode(
-        e, {.progress = false, .render_images = a->images, .render_threads = a->render_threads});
+    const sim::EpisodeRecord r = sim::runEpisode(e, {.progress = false,
+                                                     .render_images = a->images,
+                                                     .render_threads = a->render_threads,
+                                                     .profile = true});
     const double cpu = threadCpuSeconds() - cpu0;
     const sim::Summary s = sim::summarize(e, r);
     const sim::Timing& timing = s.timing.value();  // summarize() sets it

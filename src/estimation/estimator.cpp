@@ -1,5 +1,7 @@
 #include "clbench/estimation/estimator.hpp"
 
+#include "clbench/core/error.hpp"
+
 namespace clb::estimation {
 
 std::string_view statusName(EstimatorStatus s) {
@@ -14,6 +16,11 @@ std::string_view statusName(EstimatorStatus s) {
       return "diverged";
   }
   return "?";
+}
+
+const sensors::CameraParams& EstimatorContext::requireCamera() const {
+  CLB_CHECK(camera != nullptr, "an estimator that uses images was built without the camera");
+  return *camera;
 }
 
 ImuNoise imuNoiseOf(const EstimatorContext& context) {

@@ -207,6 +207,7 @@ EpisodeRecord runDatasetEpisode(const io::EurocSequence& sequence, const Experim
                      (truth ? " (with ground truth)" : " (no ground truth)"),
        .progress_label = "dataset " + sequence.mav0.parent_path().filename().string(),
        .progress = options.progress,
+       .profile = options.profile,
        .on_imu = options.on_imu,
        .on_frame = options.on_frame});
   scheduler.run(*estimator, initial, recording, rec);

@@ -219,6 +219,7 @@ EpisodeRecord runEpisode(const Experiment& e, const EpisodeOptions& options) {
        .start_text = "estimator " + e.estimator.id + ", start motion " + rec.start_motion,
        .progress_label = "episode " + e.name,
        .progress = options.progress,
+       .profile = options.profile,
        .on_imu = options.on_imu,
        .on_frame = options.on_frame});
   scheduler.run(*estimator,

@@ -52,8 +52,11 @@ void Scheduler::run(estimation::Estimator& estimator, const estimation::InitialS
   TimeNs last_valid_tick = -1;
   TimeNs now = settings_.start_ns;
   StageProfile& profile = rec.profile;
-  // runs `f`, adding its thread CPU time to `stage_s`
-  auto timed = [](double& stage_s, auto&& f) {
+  const bool profiling = settings_.profile;
+  // runs `f`, adding its thread CPU time to `stage_s` when profiling (a clock read is a
+  // system call: an episode that is not profiled makes none per event)
+  auto timed = [profiling](double& stage_s, auto&& f) {
+    if (!profiling) return f();
     const TimeNs t0 = threadCpuTimeNs();
     if constexpr (std::is_void_v<decltype(f())>) {
       f();
@@ -64,7 +67,7 @@ void Scheduler::run(estimation::Estimator& estimator, const estimation::InitialS
       return out;
     }
   };
-  const TimeNs loop0 = threadCpuTimeNs();
+  const TimeNs loop0 = profiling ? threadCpuTimeNs() : 0;
   while (!queue.empty() && queue.top().t_ns <= settings_.end_ns && rec.failure.empty()) {
     const Event ev = queue.top();
     queue.pop();
@@ -129,10 +132,12 @@ void Scheduler::run(estimation::Estimator& estimator, const estimation::InitialS
       }
     }
   }
-  profile.loop_s += toSeconds(threadCpuTimeNs() - loop0);
-  // right images made on demand during processFrame are the frames' cost, not the estimator's
-  profile.estimator_frame_s -= toSeconds(visual.sensorCpuNs());
-  profile.frames_s += toSeconds(visual.sensorCpuNs());
+  if (profiling) {
+    profile.loop_s += toSeconds(threadCpuTimeNs() - loop0);
+    // right images made on demand in processFrame are the frames' cost, not the estimator's
+    profile.estimator_frame_s -= toSeconds(visual.sensorCpuNs());
+    profile.frames_s += toSeconds(visual.sensorCpuNs());
+  }
   progress.finish();
   rec.end_ns = source.endNs(now);
   if (!rec.failure.empty()) log_event(rec.end_ns, "failure", rec.failure);

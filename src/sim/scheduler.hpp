@@ -60,6 +60,7 @@ struct SchedulerSettings {
   std::string start_text;             ///< the text of events.log's "start" line
   std::string progress_label;         ///< the progress line's label
   bool progress = false;              ///< show the progress line (on a terminal only)
+  bool profile = false;               ///< fill the record's `profile` (EpisodeOptions::profile)
   /// observers, called with every IMU sample and frame before the estimator gets it (a
   /// frame with the true pose at capture, when the source has the truth)
   std::function<void(const sensors::ImuSample&)> on_imu;

@@ -175,7 +175,7 @@ TEST(Episode, ARightImageMadeOnDemandIsNotTheEstimatorsMeasuredTime) {
   }
   RightImageReader::right_pixels = 0;
   const Experiment e = experiment({"estimator.id=test_right_reader", "latency=measured"});
-  const EpisodeRecord r = runEpisode(e, {.progress = false});
+  const EpisodeRecord r = runEpisode(e, {.progress = false, .profile = true});
   std::size_t processed = 0;
   TimeNs longest = 0;
   for (const FrameTiming& f : r.frames) {

@@ -114,6 +114,10 @@ struct EstimatorContext {
   SE3 T_b_cr = SE3::Identity();   ///< right camera mount in base_link
   double gravity = 9.8;           ///< m/s^2
   RandomStreams streams{0};       ///< the episode's streams (draw under "estimator.*")
+
+  /// The camera part, for an estimator that uses images; a context without one is a bug
+  /// of the caller (CLB_CHECK).
+  const sensors::CameraParams& requireCamera() const;
 };
 
 /// The noise densities of the context's IMU part and its gravity (the IMU part's defaults,

@@ -33,6 +33,9 @@ struct EpisodeOptions {
   /// same bytes for any count; the measured latency never includes rendering. A sweep
   /// keeps 1 and runs a task per core instead.
   int render_threads = 1;
+  /// Fill EpisodeRecord::profile (`clbench bench episode`): two thread-CPU clock reads per
+  /// call of the event loop, which an episode that is not profiled does not pay.
+  bool profile = false;
   /// ns, stop the episode at this instant if the reference lasts longer (scores then
   /// count the missing part as track loss).
   TimeNs stop_ns = kTimeNever;
@@ -44,8 +47,9 @@ struct EpisodeOptions {
 };
 
 /// Where an episode's CPU time went: thread CPU time (s) of each part of the event loop,
-/// summed over the run (`clbench bench episode`). Not scored and not written to the run
-/// directory: it differs from run to run.
+/// summed over the run, when EpisodeOptions::profile is set (`clbench bench episode`);
+/// zero otherwise. Not scored and not written to the run directory: it differs from run
+/// to run.
 struct StageProfile {
   double dynamics_s = 0.0;  ///< the source brought to each instant (the ODE plant)
   double imu_s = 0.0;       ///< IMU samples made (the noise model) or read
@@ -78,7 +82,7 @@ struct EpisodeRecord {
   std::uint64_t embree_errors = 0;
   bool rendered = false;  ///< images were rendered
   double wall_s = 0.0;
-  StageProfile profile;  ///< CPU time by stage (not scored)
+  StageProfile profile;  ///< CPU time by stage, when profiled (not scored)
 };
 
 /// Runs one episode. Throws ConfigError / InvalidArgument for an experiment that cannot

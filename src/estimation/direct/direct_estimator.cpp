@@ -13,7 +13,7 @@ class DirectEstimator final : public FusedPoseEstimator {
  public:
   DirectEstimator(const EstimatorContext& context, const DirectEstimatorParams& params)
       : FusedPoseEstimator(context, params.fusion),
-        odometry_(params.odometry, *context.camera),
+        odometry_(params.odometry, context.requireCamera()),
         T_b_cl_(context.T_b_cl) {}
   bool usesImages() const override { return true; }
 
@@ -54,7 +54,6 @@ void DirectEstimatorParams::visit(config::Visitor& v) {
 
 std::unique_ptr<Estimator> makeDirectEstimator(const EstimatorContext& context,
                                                const DirectEstimatorParams& params) {
-  CLB_CHECK(context.camera != nullptr, "the direct estimator needs the camera parameters");
   return std::make_unique<DirectEstimator>(context, params);
 }
 

@@ -15,11 +15,6 @@ StereoRig rigOf(const EstimatorContext& context) {
   return StereoRig{T_imu_b * context.T_b_cl, T_imu_b * context.T_b_cr};
 }
 
-const sensors::CameraParams& cameraOf(const EstimatorContext& context) {
-  CLB_CHECK(context.camera != nullptr, "msckf needs the camera parameters");
-  return *context.camera;
-}
-
 }  // namespace
 
 MsckfEstimator::MsckfEstimator(const EstimatorContext& context, const MsckfParams& params,
@@ -29,7 +24,7 @@ MsckfEstimator::MsckfEstimator(const EstimatorContext& context, const MsckfParam
       gravity_(context.gravity),
       T_b_imu_(context.T_b_imu),
       R_i_cl_(rigOf(context).T_i_cl.linear()),
-      filter_(params, imuNoiseOf(context), rigOf(context), cameraOf(context).fx()),
+      filter_(params, imuNoiseOf(context), rigOf(context), context.requireCamera().fx()),
       lost_after_ns_(fromSeconds(params.lost_after_s)) {}
 
 void MsckfEstimator::initialize(const InitialState& s) {
@@ -144,7 +139,7 @@ std::optional<Estimate> MsckfEstimator::estimate(TimeNs t_ns) const {
 std::unique_ptr<Estimator> makeMsckfEstimator(const EstimatorContext& context,
                                               const MsckfParams& params) {
   auto tracker = std::make_shared<klt::StereoKltTracker>(
-      params.klt, cameraOf(context), context.streams.stream("estimator.msckf.klt"));
+      params.klt, context.requireCamera(), context.streams.stream("estimator.msckf.klt"));
   FrontEnd front_end = [tracker](const StereoFrame& f, const Mat3& R_cprev_ccur) {
     std::vector<FeatureMeasurement> out;
     if (!f.images) return out;

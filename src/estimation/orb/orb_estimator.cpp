@@ -62,7 +62,7 @@ class OrbEstimator final : public FusedPoseEstimator {
                int budget, CandidateSelector selector, bool lazy_stereo)
       : FusedPoseEstimator(context, params.fusion, true),
         name_(name),
-        slam_(params.slam, *context.camera,
+        slam_(params.slam, context.requireCamera(),
               context.streams.stream(std::string("estimator.") + name), budget, std::move(selector),
               lazy_stereo),
         T_b_cl_(context.T_b_cl),
@@ -152,7 +152,7 @@ std::unique_ptr<Estimator> makeGfEstimator(const EstimatorContext& context, cons
   // the candidates' whitened pose Jacobians (monocular: lazy stereo has no right match
   // yet), then the log-det selection under the budget
   auto rng = std::make_shared<Rng>(context.streams.stream("estimator.gf.selection"));
-  const sensors::CameraParams camera = *context.camera;
+  const sensors::CameraParams camera = context.requireCamera();
   const gf::GoodFeatureParams selection = p.good_features;
   const double scale = p.orb.slam.stereo.scale_factor;
   CandidateSelector selector = [rng, camera, selection, scale](

@@ -35,9 +35,10 @@ class SlidingWindowEstimator final : public Estimator {
         gravity_(c.gravity),
         T_b_i_(c.T_b_imu),
         T_i_cl_(c.T_b_imu.inverse() * c.T_b_cl),
-        window_(params_.window, imuNoiseOf(c), c.gravity, c.camera->fx(), T_i_cl_,
+        window_(params_.window, imuNoiseOf(c), c.gravity, c.requireCamera().fx(), T_i_cl_,
                 c.T_b_imu.inverse() * c.T_b_cr),
-        tracker_(params_.klt, *c.camera, c.streams.stream("estimator.sliding_window.klt")) {}
+        tracker_(params_.klt, c.requireCamera(), c.streams.stream("estimator.sliding_window.klt")) {
+  }
 
   bool usesImages() const override { return true; }
   StartMotion startMotion() const override { return StartMotion::kStatic; }
@@ -192,7 +193,6 @@ class SlidingWindowEstimator final : public Estimator {
 
 std::unique_ptr<Estimator> makeSlidingWindowEstimator(const EstimatorContext& context,
                                                       const SlidingWindowParams& params) {
-  CLB_CHECK(context.camera != nullptr, "sliding_window needs the camera parameters");
   return std::make_unique<SlidingWindowEstimator>(context, params);
 }
 
