@@ -44,4 +44,12 @@ TEST(BenchEpisode, AccountsForEveryStageOfTheCpuTime) {
             10 * bare.at("cpu_s_per_sim_s").at("frames").get<double>() + 0.01);
 }
 
+TEST(BenchEpisode, RenderThreadsAreAnOptionOfBenchAndRun) {
+  const nlohmann::json j = benchEpisode("--images --render-threads 2");
+  EXPECT_EQ(j.at("status"), "ok");
+  EXPECT_TRUE(j.at("rendered").get<bool>());
+  for (const char* command : {"bench episode --render-threads 0", "run --render-threads 0 --out x"})
+    EXPECT_EQ(clb::testing::runCli(command, clb::testing::Stderr::kSeparate).code, 2) << command;
+}
+
 }  // namespace
