@@ -54,13 +54,33 @@ inline int laneBits(VI mask) {
 }
 constexpr int kAllLanes = (1 << kLanes) - 1;
 
-/// Lane k = field `m` of `items[index[k]]`.
-template <class V, class T, class M>
-inline V lanes(const T* items, const unsigned* index, M T::*m) {
+/// Lane k = the 32-bit word `table[index[k]]` (one gather instruction where there is one).
+template <class V>
+inline V gather32(const void* table, VI index) {
+#if CLB_RENDER_LANES == 16
+  // the masked forms, from zero: GCC 12 warns of the plain ones' undefined start value
+  return (V)_mm512_mask_i32gather_epi32(_mm512_setzero_si512(), 0xFFFF, (__m512i)index, table, 4);
+#elif CLB_RENDER_LANES == 8
+  return (V)_mm256_mask_i32gather_epi32(_mm256_setzero_si256(), static_cast<const int*>(table),
+                                        (__m256i)index, _mm256_set1_epi32(-1), 4);
+#else
   V v;
-  for (int k = 0; k < kLanes; ++k) v[k] = items[index[k]].*m;
+  const auto* words = static_cast<const std::uint32_t*>(table);
+  for (int k = 0; k < kLanes; ++k)
+    std::memcpy(&v[k], &words[index[k]], 4);  // the same bits, as the gather
   return v;
+#endif
 }
+
+/// Lane k = field `m` of `items[index[k]]`, for T made of 32-bit fields; `index` the
+/// items' indices times their size in words (TriV, LevelV).
+template <class V, class T, class M>
+inline V lanes(const T* items, VI word_index, M T::*m) {
+  static_assert(sizeof(T) % 4 == 0 && sizeof(items->*m) == 4);
+  return gather32<V>(&(items->*m), word_index);
+}
+template <class T>
+constexpr int kWords = static_cast<int>(sizeof(T) / 4);
 
 /// Sets the fields of a packet that are the same for every tile of a frame (Embree
 /// writes only tfar and the hit of a packet).
@@ -112,9 +132,12 @@ struct TriV {
             f + s.light_back, f + s.rho,   f + s.tex_scale, f + s.albedo, i + s.level0,
             i + s.last_level, i + s.repeat};
   }
-  /// Lane k from triangle `index[k]`.
-  static TriV gather(const TriangleShade* t, const unsigned* index) {
+  /// Lane k from triangle `prim[k]`.
+  static TriV gather(const TriangleShade* t, const unsigned* prim) {
     using S = TriangleShade;
+    VI index;
+    std::memcpy(&index, prim, sizeof index);
+    index *= kWords<S>;
     return {lanes<VF>(t, index, &S::s0),         lanes<VF>(t, index, &S::t0),
             lanes<VF>(t, index, &S::ds1),        lanes<VF>(t, index, &S::dt1),
             lanes<VF>(t, index, &S::ds2),        lanes<VF>(t, index, &S::dt2),
@@ -138,9 +161,8 @@ struct LevelV {
       const QuadPool::Level& l = levels[index[0]];
       return {VF{} + l.width, VF{} + l.height, VI{} + l.blocks_x, VI{} + l.offset};
     }
-    unsigned u[kLanes];
-    for (int k = 0; k < kLanes; ++k) u[k] = static_cast<unsigned>(index[k]);
     using L = QuadPool::Level;
+    const VI u = index * kWords<L>;
     return {lanes<VF>(levels, u, &L::width), lanes<VF>(levels, u, &L::height),
             lanes<VI>(levels, u, &L::blocks_x), lanes<VI>(levels, u, &L::offset)};
   }
@@ -169,8 +191,7 @@ inline VF bilinear(const std::uint32_t* quads, const LevelV& lv, VF s, VF t) {
   const VI ex = (fx >> 8) - 255, ey = (fy >> 8) - 255;
   const VI entry =
       lv.offset + ((mulSmall(ey >> 2, lv.blocks_x) + (ex >> 2)) << 4) + ((ey & 3) << 2) + (ex & 3);
-  VI quad;
-  for (int k = 0; k < kLanes; ++k) quad[k] = static_cast<int>(quads[entry[k]]);
+  const VI quad = gather32<VI>(quads, entry);
   const VF tl = __builtin_convertvector(quad & 255, VF);
   const VF tr = __builtin_convertvector((quad >> 8) & 255, VF);
   const VF bl = __builtin_convertvector((quad >> 16) & 255, VF);
@@ -256,13 +277,16 @@ void renderTiles(const SceneData& d, const sensors::CameraParams& cam, const SE3
                             : va;
         const VF albedo = (va + frac * (vb - va)) * tri.tex_scale + tri.albedo;
         // noise: counter-based, 64 bits per tile row of 4 pixels (12 of each 16 used)
-        VF noise;
-        for (int k = 0; k < kLanes; k += 4) {
-          const std::uint64_t bits =
-              noiseBits(seed, 4 * tile_index + static_cast<std::uint64_t>((k0 + k) / 4));
-          constexpr std::uint64_t kMask = (1u << kGaussBits) - 1u;
-          for (int i = 0; i < 4; ++i) noise[k + i] = gauss[(bits >> (16 * i)) & kMask];
-        }
+        // (lane k + i of row k / 4 takes bits 16 i .. 16 i + 11 of the row's word)
+        std::uint64_t bits[kLanes / 4];
+        for (int k = 0; k < kLanes; k += 4)
+          bits[k / 4] = noiseBits(seed, 4 * tile_index + static_cast<std::uint64_t>((k0 + k) / 4));
+        std::uint16_t words[kLanes];
+        for (int k = 0; k < kLanes; ++k)
+          words[k] = static_cast<std::uint16_t>(bits[k / 4] >> (16 * (k % 4)));
+        VI noise_index;
+        for (int k = 0; k < kLanes; ++k) noise_index[k] = words[k];
+        const VF noise = gather32<VF>(gauss.data(), noise_index & ((1 << kGaussBits) - 1));
         VF value = albedo * light + noise * noise_scale;
         value = value < 0.0f ? 0.0f : (value > 1.0f ? 1.0f : value);
         const VI q = __builtin_convertvector(value * 255.0f + 0.5f, VI);

@@ -24,6 +24,7 @@ Frame makeFrame(const StereoFeatures& f, const sensors::CameraParams& camera) {
     fr.descriptors.push_back(toDescriptor(f.descriptors, i));
   fr.right_x = f.right_x;
   fr.depth = f.depth;
+  fr.matching_left = f.matching_left;
   fr.grid_cols = (camera.width + kCellPx - 1) / kCellPx;
   fr.grid_rows = (camera.height + kCellPx - 1) / kCellPx;
   fr.grid.assign(static_cast<std::size_t>(fr.grid_cols * fr.grid_rows), {});

@@ -1,6 +1,7 @@
 #include "clbench/estimation/orb/stereo_features.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -81,19 +82,18 @@ OrbStereoExtractor::OrbStereoExtractor(const OrbStereoParams& params,
 cv::Mat OrbStereoExtractor::prepared(const sensors::Image8& image) const {
   const cv::Mat raw(image.height, image.width, CV_8UC1,
                     const_cast<std::uint8_t*>(image.pixels.data()));
-  if (params_.blur_sigma_px <= 0.0) return raw;
+  if (params_.blur_sigma_px <= 0.0) return raw.clone();
   cv::Mat out;
   cv::GaussianBlur(raw, out, cv::Size(0, 0), params_.blur_sigma_px, params_.blur_sigma_px,
                    cv::BORDER_REPLICATE);
   return out;
 }
 
-cv::Mat OrbStereoExtractor::detectionImage(const sensors::Image8& image) const {
-  cv::Mat blurred = prepared(image);
-  if (params_.contrast_clip <= 0.0) return blurred;
+cv::Mat OrbStereoExtractor::detectionImage(const cv::Mat& prepared) const {
+  if (params_.contrast_clip <= 0.0) return prepared;
   cv::Mat out;
   cv::createCLAHE(params_.contrast_clip, cv::Size(params_.contrast_tiles, params_.contrast_tiles))
-      ->apply(blurred, out);
+      ->apply(prepared, out);
   return out;
 }
 
@@ -143,55 +143,84 @@ std::vector<cv::KeyPoint> OrbStereoExtractor::detect(const cv::Mat& image,
 }
 
 namespace {
-/// The part of a (2r+1)^2 patch a cost sums over: offsets [x0, x1] x [y0, y1] from its centre.
-struct Window {
-  int x0, x1, y0, y1;
+constexpr int kRefineShift = 2;  // px, the refinement's search about the scan's best
+constexpr int kEdgeShift = 3;    // px, the half patches' search about it
+constexpr int kShifts = 2 * kEdgeShift + 1;
+
+/// Zero-mean sums of squared differences of a left patch and the right patches about
+/// xr0, each patch taken about its own mean (robust to the small exposure differences
+/// between the cameras): a quadratic cost, so a parabola through its minimum locates the
+/// sub-pixel match without the bias of SAD. Window 0 is the whole (2r+1)^2 patch, 1-4
+/// its halves (left, right, top, bottom; each with the centre line), each at the shifts
+/// -kEdgeShift..kEdgeShift. All in one pass with integer sums, so exact.
+struct PatchCosts {
+  std::array<std::array<double, kShifts>, 5> cost;
 };
 
-/// Sum of squared differences of two patches, each taken about its own mean (robust to
-/// the small exposure differences between the cameras); a quadratic cost, so a parabola
-/// through its minimum locates the sub-pixel match without the bias of SAD.
-double zssd(const cv::Mat& a, const cv::Mat& b, int ax, int ay, int bx, int by, const Window& win) {
-  double sa = 0.0, sab = 0.0;
-  const double n = static_cast<double>((win.x1 - win.x0 + 1) * (win.y1 - win.y0 + 1));
-  for (int dy = win.y0; dy <= win.y1; ++dy) {
-    const std::uint8_t* ra = a.ptr<std::uint8_t>(ay + dy);
-    const std::uint8_t* rb = b.ptr<std::uint8_t>(by + dy);
-    for (int dx = win.x0; dx <= win.x1; ++dx) {
-      const double d = static_cast<double>(ra[ax + dx]) - static_cast<double>(rb[bx + dx]);
-      sa += d;
-      sab += d * d;
+PatchCosts patchCosts(const cv::Mat& L, const cv::Mat& R, int xl, int y, int xr0, int r) {
+  // [window][shift]: sum of differences, sum of squared differences
+  std::array<std::array<std::int32_t, kShifts>, 5> s{}, ss{};
+  for (int dy = -r; dy <= r; ++dy) {
+    const std::uint8_t* a = L.ptr<std::uint8_t>(y + dy) + xl;
+    const std::uint8_t* b = R.ptr<std::uint8_t>(y + dy) + xr0;
+    for (int k = 0; k < kShifts; ++k) {
+      const int shift = k - kEdgeShift;
+      // the row in three parts: left of the centre column, the centre, right of it
+      std::int32_t s_left = 0, ss_left = 0, s_right = 0, ss_right = 0;
+      for (int dx = -r; dx < 0; ++dx) {
+        const std::int32_t d = std::int32_t{a[dx]} - std::int32_t{b[dx + shift]};
+        s_left += d;
+        ss_left += d * d;
+      }
+      for (int dx = 1; dx <= r; ++dx) {
+        const std::int32_t d = std::int32_t{a[dx]} - std::int32_t{b[dx + shift]};
+        s_right += d;
+        ss_right += d * d;
+      }
+      const std::int32_t d0 = std::int32_t{a[0]} - std::int32_t{b[shift]};
+      const std::int32_t s_row = s_left + d0 + s_right, ss_row = ss_left + d0 * d0 + ss_right;
+      s[0][k] += s_row, ss[0][k] += ss_row;
+      s[1][k] += s_left + d0, ss[1][k] += ss_left + d0 * d0;
+      s[2][k] += d0 + s_right, ss[2][k] += d0 * d0 + ss_right;
+      if (dy <= 0) s[3][k] += s_row, ss[3][k] += ss_row;
+      if (dy >= 0) s[4][k] += s_row, ss[4][k] += ss_row;
     }
   }
-  return sab - sa * sa / n;
+  const double n_whole = static_cast<double>((2 * r + 1) * (2 * r + 1));
+  const double n_half = static_cast<double>((r + 1) * (2 * r + 1));
+  PatchCosts out;
+  for (int w = 0; w < 5; ++w) {
+    const double n = w == 0 ? n_whole : n_half;
+    for (int k = 0; k < kShifts; ++k) {
+      const double sum = s[static_cast<std::size_t>(w)][static_cast<std::size_t>(k)];
+      out.cost[static_cast<std::size_t>(w)][static_cast<std::size_t>(k)] =
+          static_cast<double>(ss[static_cast<std::size_t>(w)][static_cast<std::size_t>(k)]) -
+          sum * sum / n;
+    }
+  }
+  return out;
 }
 
-/// The sub-pixel offset of the least cost along the row, within +-w px of xr0: the cost
-/// curve's minimum and a parabola through it. Empty when the minimum is on the border.
-std::optional<double> subPixelMinimum(const cv::Mat& L, const cv::Mat& R, int xl, int y, int xr0,
-                                      int w, const Window& win) {
-  std::vector<double> cost(static_cast<std::size_t>(2 * w + 1));
-  for (int k = -w; k <= w; ++k)
-    cost[static_cast<std::size_t>(k + w)] = zssd(L, R, xl, y, xr0 + k, y, win);
-  const auto min_it = std::min_element(cost.begin(), cost.end());
-  const int k = static_cast<int>(min_it - cost.begin()) - w;
+/// The sub-pixel offset of the least of the costs at shifts -w..w (`cost[0]` at -w): the
+/// minimum and a parabola through it. Empty when the minimum is on the border.
+std::optional<double> subPixelMinimum(const double* cost, int w) {
+  const double* min_it = std::min_element(cost, cost + 2 * w + 1);
+  const int k = static_cast<int>(min_it - cost) - w;
   if (k == -w || k == w) return std::nullopt;
-  const double c_m = cost[static_cast<std::size_t>(k + w - 1)], c_0 = *min_it,
-               c_p = cost[static_cast<std::size_t>(k + w + 1)];
+  const double c_m = min_it[-1], c_0 = *min_it, c_p = min_it[1];
   const double denom = c_m - 2.0 * c_0 + c_p;
   const double delta = denom > 0.0 ? 0.5 * (c_m - c_p) / denom : 0.0;
   return static_cast<double>(k) + std::clamp(delta, -1.0, 1.0);
 }
+
 /// The depth-edge test: the halves of the patch (left, right, top, bottom) each find their
-/// own disparity near the whole patch's match (xr0 + offset); on one surface they agree,
+/// own disparity near the whole patch's match (`offset`); on one surface they agree,
 /// across a depth edge (a corner made by a nearer surface's outline over a farther one)
 /// they do not, and the corner's depth belongs to neither surface. `max_px` 0: no test.
-bool atDepthEdge(const cv::Mat& L, const cv::Mat& R, int xl, int y, int xr0, int w, int r,
-                 double offset, double max_px) {
+bool atDepthEdge(const PatchCosts& costs, double offset, double max_px) {
   if (max_px <= 0.0) return false;
-  for (const Window& half :
-       {Window{-r, 0, -r, r}, Window{0, r, -r, r}, Window{-r, r, -r, 0}, Window{-r, r, 0, r}}) {
-    const std::optional<double> h = subPixelMinimum(L, R, xl, y, xr0, w, half);
+  for (std::size_t half = 1; half <= 4; ++half) {
+    const std::optional<double> h = subPixelMinimum(costs.cost[half].data(), kEdgeShift);
     if (!h || std::abs(*h - offset) > max_px) return true;
   }
   return false;
@@ -199,17 +228,17 @@ bool atDepthEdge(const cv::Mat& L, const cv::Mat& R, int xl, int y, int xr0, int
 
 }  // namespace
 
-void OrbStereoExtractor::matchStereo(StereoFeatures& out, const sensors::Image8& left,
-                                     const sensors::Image8& right) const {
-  const cv::Mat L = prepared(left), R = prepared(right);
+void OrbStereoExtractor::matchStereo(StereoFeatures& out, const sensors::Image8& right) const {
+  CLB_CHECK(!out.matching_left.empty(), "stereo match of features without their left image");
+  const cv::Mat& L = out.matching_left;
+  const cv::Mat R = prepared(right);
   out.right_x.assign(out.keypoints.size(), -1.0f);
   out.depth.assign(out.keypoints.size(), -1.0f);
   out.matched = 0;
   const double bf = camera_.fx() * camera_.baseline;
   const int r = params_.patch_radius_px;
   const int step = params_.row_search_step_px;
-  const int margin =
-      r + 3;  // the refinement and the half-patch test look up to 3 px beyond the scan's best
+  const int margin = r + kEdgeShift;  // the half-patch test looks this far beyond the scan's best
   // the scan's samples: every `step`-th pixel of the patch in both directions
   std::vector<int> offsets;  // dy * stride + dx in the right image
   std::vector<int> a;
@@ -220,7 +249,7 @@ void OrbStereoExtractor::matchStereo(StereoFeatures& out, const sensors::Image8&
     const cv::KeyPoint& kl = out.keypoints[i];
     const int xl = static_cast<int>(std::lround(kl.pt.x)),
               y = static_cast<int>(std::lround(kl.pt.y));
-    if (xl < margin || xl >= left.width - margin || y < r || y >= left.height - r) continue;
+    if (xl < margin || xl >= L.cols - margin || y < r || y >= L.rows - r) continue;
     // the left patch's samples, once
     a.clear();
     offsets.clear();
@@ -278,10 +307,11 @@ void OrbStereoExtractor::matchStereo(StereoFeatures& out, const sensors::Image8&
     if (*best_it > params_.uniqueness_ratio * second) continue;
     // refinement with the whole patch within +-2 px of the scan's best, sub-pixel by a parabola
     const int xr0 = xl - (d_lo + best);
-    const Window full{-r, r, -r, r};
-    const std::optional<double> offset = subPixelMinimum(L, R, xl, y, xr0, 2, full);
+    const PatchCosts costs = patchCosts(L, R, xl, y, xr0, r);
+    const std::optional<double> offset =
+        subPixelMinimum(costs.cost[0].data() + (kEdgeShift - kRefineShift), kRefineShift);
     if (!offset) continue;
-    if (atDepthEdge(L, R, xl, y, xr0, 3, r, *offset, params_.max_half_disparity_px)) continue;
+    if (atDepthEdge(costs, *offset, params_.max_half_disparity_px)) continue;
     // the patch is centred on the rounded keypoint; the surface's disparity is the same at the
     // keypoint
     const double disparity = static_cast<double>(xl - xr0) - *offset;
@@ -295,13 +325,14 @@ void OrbStereoExtractor::matchStereo(StereoFeatures& out, const sensors::Image8&
 StereoFeatures OrbStereoExtractor::extract(const sensors::Image8& left,
                                            const sensors::Image8& right) const {
   StereoFeatures out = detectLeft(left);
-  matchStereo(out, left, right);
+  matchStereo(out, right);
   return out;
 }
 
 StereoFeatures OrbStereoExtractor::detectLeft(const sensors::Image8& left) const {
   StereoFeatures out;
-  out.keypoints = detect(detectionImage(left), out.descriptors);
+  out.matching_left = prepared(left);
+  out.keypoints = detect(detectionImage(out.matching_left), out.descriptors);
   out.right_x.assign(out.keypoints.size(), -1.0f);
   out.depth.assign(out.keypoints.size(), -1.0f);
   return out;

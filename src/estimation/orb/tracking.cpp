@@ -76,6 +76,7 @@ Frame Tracking::newFrame(const sensors::StereoCapture& images, const SE3& T_w_c_
 
 void Tracking::addStereo(Frame& frame, const sensors::StereoCapture& images) {
   if (frame.has_stereo) return;
+  const sensors::Image8& right = images.right();  // a lazy right image renders here, untimed
   StageTimer timer(times_.stereo_ms);
   StereoFeatures f;
   f.keypoints = frame.keypoints;
@@ -84,7 +85,8 @@ void Tracking::addStereo(Frame& frame, const sensors::StereoCapture& images) {
     std::memcpy(f.descriptors.ptr<std::uint8_t>(static_cast<int>(i)), frame.descriptors[i].data(),
                 32);
   }
-  extractor_.matchStereo(f, images.left(), images.right());
+  f.matching_left = std::move(frame.matching_left);  // released with f: a keyframe keeps no image
+  extractor_.matchStereo(f, right);
   frame.right_x = f.right_x;
   frame.depth = f.depth;
   frame.has_stereo = true;

@@ -23,6 +23,7 @@ struct Frame {
   std::vector<Descriptor> descriptors;
   std::vector<float> right_x, depth;
   bool has_stereo = false;
+  cv::Mat matching_left;  ///< the left image the stereo match reads, until it has run
   int grid_cols = 0, grid_rows = 0;
   std::vector<std::vector<int>> grid;
   std::vector<int> match;  ///< map point per keypoint, -1: none

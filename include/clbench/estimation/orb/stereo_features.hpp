@@ -25,6 +25,8 @@ struct StereoFeatures {
   std::vector<float> right_x;           ///< px, matched x in the right image; < 0: no match
   std::vector<float> depth;             ///< m, optical z; < 0: no match
   int matched = 0;                      ///< features with a stereo match
+  cv::Mat
+      matching_left;  ///< the left image as the stereo match reads it (blurred), from detectLeft
 
   /// The 3-D point of feature i in the left camera frame; precondition depth[i] > 0.
   Vec3 point(std::size_t i, const sensors::CameraParams& camera) const;
@@ -41,20 +43,20 @@ class OrbStereoExtractor {
   OrbStereoExtractor(const OrbStereoParams& params, const sensors::CameraParams& camera);
   /// Both steps below: left features, then their stereo matches.
   StereoFeatures extract(const sensors::Image8& left, const sensors::Image8& right) const;
-  /// Left features only: keypoints and descriptors; right_x and depth all -1 (no match).
+  /// Left features only: keypoints, descriptors and the left image the match reads;
+  /// right_x and depth all -1 (no match).
   StereoFeatures detectLeft(const sensors::Image8& left) const;
-  /// Matches the left features of `f` along the rows of `right` (each left patch searched
-  /// over the disparity range), filling right_x, depth and matched. `left` must be the
-  /// image `f` was detected on.
-  void matchStereo(StereoFeatures& f, const sensors::Image8& left,
-                   const sensors::Image8& right) const;
+  /// Matches the left features of `f` (from detectLeft, with its `matching_left`) along
+  /// the rows of `right` (each left patch searched over the disparity range), filling
+  /// right_x, depth and matched.
+  void matchStereo(StereoFeatures& f, const sensors::Image8& right) const;
 
  private:
   std::vector<cv::KeyPoint> detect(const cv::Mat& image, cv::Mat& descriptors) const;
-  cv::Mat prepared(
-      const sensors::Image8& image) const;  ///< the image as stereo matching sees it (blurred)
-  cv::Mat detectionImage(const sensors::Image8& image)
-      const;  ///< as corners and descriptors see it (blurred, equalized)
+  /// The image as stereo matching sees it (blurred; a copy of its own either way).
+  cv::Mat prepared(const sensors::Image8& image) const;
+  /// As corners and descriptors see the `prepared` image (equalized, or the same).
+  cv::Mat detectionImage(const cv::Mat& prepared) const;
   OrbStereoParams params_;
   sensors::CameraParams camera_;
 };
