@@ -1,6 +1,7 @@
 # The semi-direct stereo odometry (our implementation after the SVO 2.0 design), loosely
 # coupled with the fusion filter. See docs/estimators/direct.md.
 id: direct
+tracking_prior: motion_model  # the published design: vision-only tracking from its own poses, fused with the IMU afterwards; imu predicts from the fusion filter (docs/estimators/direct.md)
 pyramid_levels: 4
 align_max_level: 3
 align_min_level: 1

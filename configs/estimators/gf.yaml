@@ -3,6 +3,7 @@
 # parameters as gf runs them; the rest is gf's own.
 id: gf
 orb:
+  tracking_prior: motion_model  # the published design: vision-only tracking from its own poses, fused with the IMU afterwards; imu predicts from the fusion filter (docs/estimators/orb.md)
   min_inliers: 12  # closed loop at 1.0 m/s: 12 of 12 episodes ok, against 10 of 12 with 20 (l1 lost at its dark wall); docs/estimators/orb.md
   keyframe_track_ratio: 0.5  # of at most the budget's 100 matches (orb_slam.cpp needKeyframe)
   disparity_sigma_px: 0.3  # the stereo residual as a disparity with its own sigma: closed loop, ADIS16448, 17 episodes without l1 at 0.5 m/s 0.143 m against 0.216; open loop 0.105 against 0.119 (constant 30 ms; docs/estimators/orb.md "Disparity")

@@ -4,6 +4,16 @@
 
 namespace clb::estimation {
 
+void visitTrackingPrior(config::Visitor& v, TrackingPrior& prior) {
+  v.choice(
+      "tracking_prior", prior,
+      {{"motion_model", TrackingPrior::kMotionModel}, {"imu", TrackingPrior::kImu}},
+      {.doc = "what tracking predicts a frame's pose from: motion_model, the constant-velocity "
+              "model of the design's own poses (the published, vision-only designs); imu, the "
+              "fusion filter's IMU-propagated pose (orb and gf also take its tilt and the "
+              "gyro's heading as priors)"});
+}
+
 namespace {
 FusionParams withImuNoise(FusionParams p, const EstimatorContext& context) {
   p.imu = imuNoiseOf(context);
@@ -22,6 +32,9 @@ FusedPoseEstimator::FusedPoseEstimator(const EstimatorContext& context, const Fu
 void FusedPoseEstimator::initialize(const InitialState& s) {
   filter_.initialize(s.t_ns, s.T_w_b * T_b_imu_, s.v_w, s.gyro_bias);
   if (gyro_) gyro_->initialize(s.t_ns, (s.T_w_b * T_b_imu_).linear(), s.gyro_bias);
+  motion_last_ = s.T_w_b;
+  motion_step_.reset();
+  motion_last_measured_ = false;
   status_ = EstimatorStatus::kTracking;
 }
 
@@ -47,7 +60,18 @@ VisualResult FusedPoseEstimator::processFrame(const StereoFrame& f, ReadyMark& m
   if (const auto T = measure(f, mark)) {
     r.has_pose = true;
     r.T_w_b = *T;
+    if (motion_last_measured_)
+      motion_step_ = motion_last_.inverse() * *T;
+    else
+      motion_step_.reset();
+    motion_last_ = *T;
+    motion_last_measured_ = true;
+  } else {
+    motion_step_.reset();
+    motion_last_measured_ = false;
   }
+  // the pose is in the world before this frame's correction, as the filter takes it
+  if (measured_correction_) motion_last_ = *measured_correction_ * motion_last_;
   r.status = measured_status_;
   r.at_rest = measured_at_rest_;
   r.world_correction = measured_correction_;

@@ -63,5 +63,57 @@ TEST(FusedPoseEstimator, AWorldCorrectionIsPredictedAtOnceAndAppliedOnDelivery) 
   EXPECT_LT((e.estimate(fromSeconds(0.2))->T_w_b.translation() - C.translation()).norm(), 1e-6);
 }
 
+/// Measures the poses it is given, one per frame (none: a frame without a pose).
+class PoseListEstimator final : public FusedPoseEstimator {
+ public:
+  using FusedPoseEstimator::FusedPoseEstimator;
+  bool usesImages() const override { return false; }
+  std::optional<SE3> next;
+  std::optional<SE3> correction;
+  SE3 motionModel() const { return motionModelPose(); }
+
+ protected:
+  std::optional<SE3> measure(const StereoFrame&, ReadyMark& mark) override {
+    mark.ready();
+    if (correction) reportWorldCorrection(*correction);
+    return next;
+  }
+};
+
+TEST(FusedPoseEstimator, TheMotionModelMovesTheLastPoseByTheLastStepOncePerFrame) {
+  const EstimatorContext context;
+  PoseListEstimator e(context, FusionParams{});
+  const SE3 start = makeSE3(rotationFromYaw(0.2), Vec3(1.0, 2.0, 0.0));
+  e.initialize(InitialState{.T_w_b = start});
+  EXPECT_TRUE(e.motionModel().isApprox(start));  // nothing measured: the initial pose
+  NoMark mark;
+  auto frame = [&](std::int64_t k, std::optional<SE3> pose) {
+    e.next = pose;
+    return e.processFrame(StereoFrame{.index = k, .t_ns = fromSeconds(0.1 * k)}, mark);
+  };
+  const SE3 step = makeSE3(rotationFromYaw(0.05), Vec3(0.1, 0.01, 0.0));
+  const SE3 p1 = start * step, p2 = p1 * step;
+  frame(1, p1);
+  EXPECT_TRUE(e.motionModel().isApprox(p1));  // one pose: no motion yet
+  frame(2, p2);
+  EXPECT_TRUE(e.motionModel().isApprox(p2 * step, 1e-12));
+  // the filter plays no part: IMU samples that say the body spins leave the model alone
+  for (int k = 1; k <= 40; ++k)
+    e.addImu(sensors::ImuSample{fromSeconds(0.2 + 0.005 * k), Vec3(0, 0, 3.0), Vec3(2.0, 0, 9.8)});
+  EXPECT_TRUE(e.motionModel().isApprox(p2 * step, 1e-12));
+  // a frame without a pose forgets the motion; the next pose starts it again
+  frame(3, std::nullopt);
+  EXPECT_TRUE(e.motionModel().isApprox(p2));
+  const SE3 p4 = p2 * step * step;
+  frame(4, p4);
+  EXPECT_TRUE(e.motionModel().isApprox(p4));
+  // a world correction moves the model with the map; the step stays the body's
+  const SE3 p5 = p4 * step;
+  const SE3 C = makeSE3(rotationFromYaw(-0.4), Vec3(-3.0, 0.5, 0.0));
+  e.correction = C;
+  frame(5, p5);
+  EXPECT_TRUE(e.motionModel().isApprox(C * p5 * step, 1e-12));
+}
+
 }  // namespace
 }  // namespace clb::estimation

@@ -7,11 +7,25 @@
 #include <deque>
 #include <optional>
 
+#include "clbench/config/visitor.hpp"
 #include "clbench/estimation/estimator.hpp"
 #include "clbench/estimation/fusion_filter.hpp"
 #include "clbench/estimation/gyro_attitude.hpp"
 
 namespace clb::estimation {
+
+/// What the visual tracker of a loosely coupled design predicts a frame's pose from.
+enum class TrackingPrior {
+  /// its own poses only (motionModelPose): the published designs, whose tracking is vision
+  /// only and whose poses the fusion filter fuses afterwards
+  kMotionModel,
+  /// the fusion filter's IMU-propagated pose (predictedPose); orb and gf also take the
+  /// filter's tilt and the gyro's heading as priors
+  kImu,
+};
+
+/// Declares a design's `tracking_prior` field (motion_model | imu).
+void visitTrackingPrior(config::Visitor& v, TrackingPrior& prior);
 
 /// A loosely coupled estimator: poses from the slow path fused with the IMU. The fusion
 /// filter runs in the IMU frame; poses in and out are of base_link. Subclasses compute
@@ -37,6 +51,12 @@ class FusedPoseEstimator : public Estimator {
   /// The filter's base_link pose at `t_ns` from the IMU and the poses delivered so far
   /// (during `measure`: the IMU up to the call's start), a motion prediction for frame k.
   SE3 predictedPose(TimeNs t_ns) const;
+  /// The constant-velocity motion model of the poses `measure` returned, as ORB-SLAM2's
+  /// and SVO's trackers predict: the last pose moved by the motion between the last two,
+  /// once per processed frame whatever the time between them (the motion is forgotten
+  /// after a frame without a pose; the initial pose before the first). Reads nothing of
+  /// the filter or the IMU; moves with reported world corrections.
+  SE3 motionModelPose() const { return motion_step_ ? motion_last_ * *motion_step_ : motion_last_; }
   /// Sets the status this frame's result carries (tracking unless called during `measure`);
   /// the estimator's status() takes it on delivery.
   void reportStatus(EstimatorStatus s) { measured_status_ = s; }
@@ -66,6 +86,9 @@ class FusedPoseEstimator : public Estimator {
   bool measured_at_rest_ = false;
   std::optional<SE3> measured_correction_;
   std::deque<SE3> undelivered_corrections_;  ///< reported, not yet delivered, oldest first
+  SE3 motion_last_ = SE3::Identity();        ///< the last measured pose (or the initial one)
+  std::optional<SE3> motion_step_;  ///< the motion between the last two, when both measured
+  bool motion_last_measured_ = false;
 };
 
 }  // namespace clb::estimation

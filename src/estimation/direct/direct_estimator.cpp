@@ -14,7 +14,8 @@ class DirectEstimator final : public FusedPoseEstimator {
   DirectEstimator(const EstimatorContext& context, const DirectEstimatorParams& params)
       : FusedPoseEstimator(context, params.fusion),
         odometry_(params.odometry, context.requireCamera()),
-        T_b_cl_(context.T_b_cl) {}
+        T_b_cl_(context.T_b_cl),
+        tracking_prior_(params.tracking_prior) {}
   bool usesImages() const override { return true; }
 
  protected:
@@ -22,9 +23,13 @@ class DirectEstimator final : public FusedPoseEstimator {
   /// keeps the resource busy but does not delay the pose's delivery.
   std::optional<SE3> measure(const StereoFrame& f, ReadyMark& mark) override {
     CLB_CHECK(f.images != nullptr, "the direct estimator needs the stereo images");
-    // the prior: the last visual pose moved by the filter's motion since its capture
-    SE3 T_w_b_prior = predictedPose(f.t_ns);
-    if (last_) T_w_b_prior = last_->second * predictedPose(last_->first).inverse() * T_w_b_prior;
+    // the prior: the motion model, or the last visual pose moved by the filter's motion
+    // since its capture
+    SE3 T_w_b_prior = motionModelPose();
+    if (tracking_prior_ == TrackingPrior::kImu) {
+      T_w_b_prior = predictedPose(f.t_ns);
+      if (last_) T_w_b_prior = last_->second * predictedPose(last_->first).inverse() * T_w_b_prior;
+    }
     const TrackResult r = odometry_.track(*f.images, T_w_b_prior * T_b_cl_);
     std::optional<SE3> T_w_b;
     if (r.tracking) {
@@ -42,6 +47,7 @@ class DirectEstimator final : public FusedPoseEstimator {
  private:
   DirectOdometry odometry_;
   SE3 T_b_cl_;
+  TrackingPrior tracking_prior_;
   std::optional<std::pair<TimeNs, SE3>> last_;  // capture time and pose of the last tracked frame
 };
 
@@ -49,6 +55,7 @@ class DirectEstimator final : public FusedPoseEstimator {
 
 void DirectEstimatorParams::visit(config::Visitor& v) {
   odometry.visit(v);
+  visitTrackingPrior(v, tracking_prior);
   v.field("fusion", fusion, {.doc = kFusionFieldDoc});
 }
 

@@ -60,9 +60,10 @@ class OrbEstimator final : public FusedPoseEstimator {
  public:
   OrbEstimator(const EstimatorContext& context, const char* name, const OrbEstimatorParams& params,
                int budget, CandidateSelector selector, bool lazy_stereo)
-      : FusedPoseEstimator(context, params.fusion, true),
+      : FusedPoseEstimator(context, params.fusion, params.tracking_prior == TrackingPrior::kImu),
         name_(name),
-        slam_(params.slam, context.requireCamera(),
+        tracking_prior_(params.tracking_prior),
+        slam_(withTrackingPrior(params), context.requireCamera(),
               context.streams.stream(std::string("estimator.") + name), budget, std::move(selector),
               lazy_stereo),
         T_b_cl_(context.T_b_cl),
@@ -90,9 +91,10 @@ class OrbEstimator final : public FusedPoseEstimator {
       reportStatus(EstimatorStatus::kLost);
       return std::nullopt;
     }
-    const SE3 T_w_c_predicted = predictedPose(f.t_ns) * T_b_cl_;
+    const bool imu = tracking_prior_ == TrackingPrior::kImu;
+    const SE3 T_w_c_predicted = (imu ? predictedPose(f.t_ns) : motionModelPose()) * T_b_cl_;
     std::optional<HeadingReference> heading;
-    if (const auto g = gyroReference(f.t_ns))
+    if (const auto g = gyroReference(f.t_ns))  // only with the imu prior
       heading = HeadingReference{g->R_w_b * T_b_cl_.linear(), g->sigma_rad};
     const TrackOutcome out =
         slam_.process(*f.images, f.index, T_w_c_predicted, heading, [&mark] { mark.ready(); });
@@ -132,7 +134,17 @@ class OrbEstimator final : public FusedPoseEstimator {
   }
 
  private:
+  /// The SLAM core's parameters under `tracking_prior`: motion_model takes no tilt or
+  /// heading prior from the IMU.
+  static OrbParams withTrackingPrior(const OrbEstimatorParams& p) {
+    OrbParams slam = p.slam;
+    if (p.tracking_prior == TrackingPrior::kMotionModel)
+      slam.tilt_prior_sigma_deg = slam.heading_prior_sigma_deg = 0.0;
+    return slam;
+  }
+
   const char* name_;
+  TrackingPrior tracking_prior_;
   OrbSlam slam_;
   SE3 T_b_cl_;
   int lost_after_;

@@ -193,6 +193,7 @@ void OrbParams::visit(config::Visitor& v) {
 
 void OrbEstimatorParams::visit(config::Visitor& v) {
   slam.visit(v);
+  visitTrackingPrior(v, tracking_prior);
   v.field("fusion", fusion, {.doc = kFusionFieldDoc});
 }
 

@@ -1,7 +1,9 @@
 #pragma once
 /// \file The `orb` and `gf` estimators: the visual SLAM core (orb_slam.hpp) loosely
 /// coupled with the IMU through the fusion filter (FusedPoseEstimator). Each frame is
-/// tracked from the filter's IMU-propagated pose at its capture time; the tracked left
+/// tracked from the constant-velocity model of the tracked poses (`tracking_prior:
+/// motion_model`, the published design), or from the filter's IMU-propagated pose at its
+/// capture time with the filter's tilt and the gyro's heading as priors (`imu`); the tracked left
 /// camera pose is turned into a base_link pose (T_w_b = T_w_cl T_b_cl^-1) and fused at
 /// the capture stamp. The pose is marked ready before the map upkeep (keyframes, local
 /// bundle adjustment: the published design's mapping thread); `gf` also defers the

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "clbench/config/visitor.hpp"
+#include "clbench/estimation/fused_pose_estimator.hpp"
 #include "clbench/estimation/fusion_filter.hpp"
 #include "clbench/estimation/gf/good_features.hpp"
 
@@ -111,9 +112,12 @@ struct OrbParams {
   void visit(config::Visitor& v);
 };
 
-/// `orb`'s parameters: the SLAM core's fields, then `fusion`.
+/// `orb`'s parameters: the SLAM core's fields, `tracking_prior`, then `fusion`.
 struct OrbEstimatorParams {
   OrbParams slam;
+  /// motion_model: no IMU in tracking (tilt_prior_sigma_deg and heading_prior_sigma_deg
+  /// then do not apply)
+  TrackingPrior tracking_prior = TrackingPrior::kMotionModel;
   FusionParams fusion;
   void visit(config::Visitor& v);
 };
