@@ -16,26 +16,41 @@
 #ifndef CLBENCH_SOURCE_CONFIG_DIR
 #define CLBENCH_SOURCE_CONFIG_DIR ""
 #endif
+#ifndef CLBENCH_SOURCE_ASSET_DIR
+#define CLBENCH_SOURCE_ASSET_DIR ""
+#endif
 
 namespace clb::config {
 namespace fs = std::filesystem;
+
+namespace {
+/// `<prefix>/share/clbench/<name>` of an installed library (beside `<prefix>/lib`), or empty.
+fs::path installedDataDir(const char* name) {
+  std::error_code ec;
+  Dl_info info{};
+  if (::dladdr(reinterpret_cast<void*>(&installedDataDir), &info) != 0 && info.dli_fname) {
+    const fs::path lib = fs::weakly_canonical(fs::path(info.dli_fname), ec);
+    for (const fs::path& prefix :
+         {lib.parent_path().parent_path(), lib.parent_path().parent_path().parent_path()}) {
+      const fs::path installed = prefix / "share" / "clbench" / name;
+      if (fs::is_directory(installed, ec)) return installed;
+    }
+  }
+  return {};
+}
+}  // namespace
 
 fs::path defaultConfigRoot() {
   if (const char* env = std::getenv("CLBENCH_CONFIG_DIR"); env != nullptr && *env != '\0') {
     return fs::path(env);
   }
-  // an installed library finds <prefix>/share/clbench/configs beside <prefix>/lib
-  std::error_code ec;
-  Dl_info info{};
-  if (::dladdr(reinterpret_cast<void*>(&defaultConfigRoot), &info) != 0 && info.dli_fname) {
-    const fs::path lib = fs::weakly_canonical(fs::path(info.dli_fname), ec);
-    for (const fs::path& prefix :
-         {lib.parent_path().parent_path(), lib.parent_path().parent_path().parent_path()}) {
-      const fs::path installed = prefix / "share" / "clbench" / "configs";
-      if (fs::is_directory(installed, ec)) return installed;
-    }
-  }
+  if (fs::path installed = installedDataDir("configs"); !installed.empty()) return installed;
   return fs::path(CLBENCH_SOURCE_CONFIG_DIR);
+}
+
+fs::path defaultAssetRoot() {
+  if (fs::path installed = installedDataDir("assets"); !installed.empty()) return installed;
+  return fs::path(CLBENCH_SOURCE_ASSET_DIR);
 }
 
 bool isConfigPath(const std::string& name_or_path) {

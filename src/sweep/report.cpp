@@ -17,11 +17,17 @@
 #include "clbench/sim/experiment.hpp"
 #include "clbench/sweep/results_db.hpp"
 #include "plot/plot_drawing.hpp"
+#include "sweep/report_text.hpp"
 
 namespace clb::sweep {
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+using internal::csvField;
+using internal::fixed;
+using internal::kNaN;
+using internal::latexEscape;
+using internal::meanOf;
+using internal::speedText;
 
 std::string text(const nlohmann::json& row, const char* key) {
   const auto it = row.find(key);
@@ -82,15 +88,6 @@ std::vector<ResultRow> resultRows(const std::vector<nlohmann::json>& rows) {
   return out;
 }
 
-std::string fixed(double x, const char* fmt) {
-  if (!std::isfinite(x)) return "-";
-  char buf[48];
-  std::snprintf(buf, sizeof buf, fmt, x);
-  return buf;
-}
-
-std::string speedText(double speed) { return fixed(speed, "%.1f"); }
-
 std::string cellText(const ReportCell& c) { return c.dash ? "-" : fixed(c.mean, "%.3f"); }
 
 template <class T>
@@ -107,33 +104,6 @@ double quantile(const std::vector<double>& xs, double p) {
   const auto lo = static_cast<std::size_t>(std::floor(h));
   const auto hi = static_cast<std::size_t>(std::ceil(h));
   return xs[lo] + (h - std::floor(h)) * (xs[hi] - xs[lo]);
-}
-
-double meanOf(const std::vector<double>& xs) {
-  double sum = 0.0;
-  int n = 0;
-  for (double x : xs) {
-    if (!std::isfinite(x)) continue;
-    sum += x;
-    ++n;
-  }
-  return n > 0 ? sum / n : kNaN;
-}
-
-std::string csvField(const std::string& s) {
-  if (s.find_first_of(",\"\n") == std::string::npos) return s;
-  std::string out = "\"";
-  for (char c : s) out += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return out + "\"";
-}
-
-std::string latexEscape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    if (c == '_' || c == '%' || c == '&' || c == '#') out += '\\';
-    out += c;
-  }
-  return out;
 }
 
 }  // namespace
@@ -177,15 +147,25 @@ std::vector<ReportTable> buildTables(const std::vector<nlohmann::json>& rows, do
     std::vector<std::vector<double>> latencies(t.estimators.size());
     for (const auto& [where, list] : samples[ti]) {
       ReportCell& c = t.cells[where.first][where.second];
-      std::vector<double> xs;
+      std::vector<double> xs, cell_latencies;
       for (const Sample& x : list) {
         xs.push_back(x.metric);
+        cell_latencies.push_back(x.latency_ms);
         latencies[where.second].push_back(x.latency_ms);
       }
+      const auto finite = [](double x) { return std::isfinite(x); };
       c.repeats = static_cast<int>(list.size());
-      c.values = static_cast<int>(
-          std::count_if(xs.begin(), xs.end(), [](double x) { return std::isfinite(x); }));
+      c.values = static_cast<int>(std::count_if(xs.begin(), xs.end(), finite));
       c.mean = meanOf(xs);
+      c.min = c.max = kNaN;
+      for (double x : xs) {
+        if (!std::isfinite(x)) continue;
+        c.min = std::isnan(c.min) ? x : std::min(c.min, x);
+        c.max = std::isnan(c.max) ? x : std::max(c.max, x);
+      }
+      c.latencies =
+          static_cast<int>(std::count_if(cell_latencies.begin(), cell_latencies.end(), finite));
+      c.latency_ms = meanOf(cell_latencies);
       const bool all_ok =
           std::all_of(list.begin(), list.end(), [](const Sample& x) { return x.ok; });
       c.dash = c.values < c.repeats || (t.mode == "open" ? !all_ok : !(c.mean <= max_rmse_m));

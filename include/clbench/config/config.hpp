@@ -22,6 +22,9 @@ namespace clb::config {
 /// installed `share/clbench/configs` beside the running program, else the source tree's
 /// `configs/`.
 std::filesystem::path defaultConfigRoot();
+/// The folder of the data assets (e.g. `paper/published_tables.yaml`): the installed
+/// `share/clbench/assets` beside the running program, else the source tree's `assets/`.
+std::filesystem::path defaultAssetRoot();
 
 /// True when `name_or_path` is a path (has a '/' or ends in .yaml/.yml), not a name.
 bool isConfigPath(const std::string& name_or_path);

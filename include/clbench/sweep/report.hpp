@@ -21,11 +21,17 @@
 
 namespace clb::sweep {
 
+/// One cell: the repeats of one (trajectory, speed, estimator). A cell no task ran keeps
+/// the defaults; in a cell that ran, a statistic without values is NaN.
 struct ReportCell {
-  int repeats = 0;    ///< finished tasks of the cell (ok, failed or error)
-  int values = 0;     ///< of them, with a finite metric
-  double mean = 0.0;  ///< mean metric over `values`
-  bool dash = true;   ///< omitted under the rule above
+  int repeats = 0;          ///< finished tasks of the cell (ok, failed or error)
+  int values = 0;           ///< of them, with a finite metric
+  double mean = 0.0;        ///< mean metric over `values`
+  double min = 0.0;         ///< smallest metric of `values`
+  double max = 0.0;         ///< largest metric of `values`
+  int latencies = 0;        ///< repeats with a finite `latency_ms.mean`
+  double latency_ms = 0.0;  ///< ms, mean `latency_ms.mean` over `latencies`
+  bool dash = true;         ///< omitted under the rule above
 };
 
 struct ReportTable {

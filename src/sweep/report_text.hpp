@@ -1,0 +1,55 @@
+#pragma once
+// Text and statistics helpers shared by the report's tables (report.cpp) and the
+// comparison with the paper (paper_compare.cpp). Private to the library.
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace clb::sweep::internal {
+
+inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+/// `x` printed with the printf format `fmt`; "-" when not finite.
+inline std::string fixed(double x, const char* fmt) {
+  if (!std::isfinite(x)) return "-";
+  char buf[48];
+  std::snprintf(buf, sizeof buf, fmt, x);
+  return buf;
+}
+
+/// A speed in m/s as the tables print it ("1.0").
+inline std::string speedText(double speed) { return fixed(speed, "%.1f"); }
+
+/// The mean of the finite values of `xs`; NaN when none.
+inline double meanOf(const std::vector<double>& xs) {
+  double sum = 0.0;
+  int n = 0;
+  for (double x : xs) {
+    if (!std::isfinite(x)) continue;
+    sum += x;
+    ++n;
+  }
+  return n > 0 ? sum / n : kNaN;
+}
+
+/// A CSV field, quoted when it holds a comma, a quote or a newline.
+inline std::string csvField(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string out = "\"";
+  for (char c : s) out += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return out + "\"";
+}
+
+/// `s` with LaTeX's special characters _ % & # escaped.
+inline std::string latexEscape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    if (c == '_' || c == '%' || c == '&' || c == '#') out += '\\';
+    out += c;
+  }
+  return out;
+}
+
+}  // namespace clb::sweep::internal
