@@ -9,6 +9,7 @@
 #include <optional>
 
 #include "clbench/core/files.hpp"
+#include "clbench/sweep/paper_compare.hpp"
 #include "clbench/sweep/report.hpp"
 #include "clbench/sweep/results_db.hpp"
 #include "clbench/sweep/runner.hpp"
@@ -103,9 +104,34 @@ void addMerge(CLI::App& sweep) {
   });
 }
 
+/// `sweep report --compare paper`: the comparisons and their plots, computed whole before
+/// any file is written.
+void reportComparison(const std::vector<sweep::ReportTable>& tables, const std::string& format,
+                      const std::string& out, const std::string& plots) {
+  const auto comparisons =
+      sweep::compareWithPaper(tables, sweep::loadPaperTables(sweep::publishedTablesFile()));
+  const std::string text = sweep::formatComparison(comparisons, format);
+  std::vector<std::pair<fs::path, std::vector<unsigned char>>> pngs;
+  for (const sweep::ComparisonTable& t : comparisons) {
+    if (plots.empty()) break;
+    pngs.emplace_back(fs::path(plots) / ("compare_" + t.mode + "_" + t.imu + ".png"),
+                      sweep::renderComparisonPng(t));
+  }
+  for (const auto& [file, png] : pngs) {
+    writeFileAtomic(file, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
+    std::fprintf(stderr, "wrote %s\n", file.c_str());
+  }
+  if (out.empty()) {
+    std::cout << text;
+  } else {
+    writeFileAtomic(out, text);
+    std::printf("wrote %s\n", out.c_str());
+  }
+}
+
 void addReport(CLI::App& sweep) {
   struct Args {
-    std::string dir, format = "md", out, plots;
+    std::string dir, format = "md", out, plots, compare;
     double max_rmse_m = 10.0;
   };
   auto a = std::make_shared<Args>();
@@ -122,6 +148,11 @@ void addReport(CLI::App& sweep) {
   cmd->add_option("--plots", a->plots,
                   "also write per table a box plot (and an RMSE-latency plot when latencies vary) "
                   "and per row a path overlay (PNG) into this folder");
+  cmd->add_option("--compare", a->compare,
+                  "paper: the paper's published tables with clbench's value beside the paper's "
+                  "in each cell (md, latex or csv); --plots then writes one comparison scatter "
+                  "per table")
+      ->check(CLI::IsMember({"paper"}));
   cmd->add_option("--max-rmse", a->max_rmse_m,
                   "m, mean tracking RMSE above which a cell is a navigation failure")
       ->capture_default_str();
@@ -132,6 +163,12 @@ void addReport(CLI::App& sweep) {
     const sweep::ResultsDb db(db_file, sweep::ResultsDb::Access::kRead);
     const auto rows = db.rows();
     const auto tables = sweep::buildTables(rows, a->max_rmse_m);
+    if (!a->compare.empty()) {
+      if (a->format == "page")
+        throw UsageError("--compare paper prints tables (--format md, latex or csv), not a page");
+      reportComparison(tables, a->format, a->out, a->plots);
+      return;
+    }
     const std::string text =
         a->format == "page"
             ? sweep::formatPage(rows, db.runs(),

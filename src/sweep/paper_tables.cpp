@@ -73,7 +73,9 @@ struct TableSpec {
     v.field("speed_headers", speed_headers,
             {.doc = "the speed groups' headers as printed (\"\" where none)", .required = true});
     v.field("speeds_mps", speeds_mps,
-            {.unit = "m/s", .doc = "the speed of each group", .rule = config::positive(),
+            {.unit = "m/s",
+             .doc = "the speed of each group",
+             .rule = config::positive(),
              .required = true});
     v.field("columns", columns,
             {.doc = "the design names of each speed group, as printed", .required = true});
@@ -89,8 +91,8 @@ struct TableSpec {
                                      [&](const DesignSpec& d) { return d.paper == c; });
       v.require(known, "columns", "'" + c + "' is not the paper name of one of the designs");
     }
-    v.require(!columns.empty() && std::set<std::string>(columns.begin(), columns.end()).size() ==
-                                      columns.size(),
+    v.require(!columns.empty() &&
+                  std::set<std::string>(columns.begin(), columns.end()).size() == columns.size(),
               "columns", "must name each design once");
     v.require(!rows.empty(), "rows", "must list the table's rows");
     for (std::size_t i = 0; i < rows.size(); ++i) {
@@ -122,10 +124,13 @@ struct FileSpec {
     v.field("designs", designs, {.doc = "the paper's designs", .required = true});
     for (std::size_t i = 0; i < designs.size(); ++i) {
       for (std::size_t j = 0; j < i; ++j) {
-        v.require(designs[i].paper != designs[j].paper &&
-                      designs[i].estimator != designs[j].estimator,
-                  "designs", "item " + std::to_string(i) + " repeats the paper name or the "
-                                 "estimator of item " + std::to_string(j));
+        v.require(
+            designs[i].paper != designs[j].paper && designs[i].estimator != designs[j].estimator,
+            "designs",
+            "item " + std::to_string(i) +
+                " repeats the paper name or the "
+                "estimator of item " +
+                std::to_string(j));
       }
     }
     // tables by hand: each table's visit checks its columns against the designs
@@ -197,8 +202,8 @@ std::vector<PaperTable> loadPaperTables(const std::filesystem::path& file) {
     const auto valuesOf = [&](const RowSpec& r) {
       std::vector<PaperValue> values;
       for (std::size_t c = 0; c < r.cells.size(); ++c)
-        values.push_back(paperValue(r.cells[c], t.label + ", row " + r.row + ", column " +
-                                                    columnName(c)));
+        values.push_back(
+            paperValue(r.cells[c], t.label + ", row " + r.row + ", column " + columnName(c)));
       return values;
     };
     for (const RowSpec& r : t.rows) {

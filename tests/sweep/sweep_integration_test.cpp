@@ -323,6 +323,54 @@ TEST(SweepCli, ABadAxisValueFailsListAndRunBeforeAnyTask) {
   EXPECT_FALSE(fs::exists(out));  // nothing ran, nothing written
 }
 
+// report --compare paper on a small database made through the results_db API: the paper's
+// table with clbench's value beside it, a user's estimator as one more column, the plot;
+// an unknown --compare value and a page with --compare are usage errors that write nothing
+TEST(SweepCli, ReportComparesWithThePaper) {
+  const fs::path out = scratch("compare");
+  fs::create_directories(out);
+  {
+    ResultsDb db(out / "results.sqlite");
+    int i = 0;
+    for (const auto& [estimator, rmse] :
+         {std::pair<std::string, double>{"gf", 0.12}, {"gf", 0.14}, {"my_estimator", 0.5}}) {
+      db.put({{"task_id", "t" + std::to_string(i++)},
+              {"task_status", "ok"},
+              {"mode", "closed"},
+              {"imu", "mpu6000"},
+              {"trajectory", "m2"},
+              {"speed_mps", 1.5},
+              {"estimator", estimator},
+              {"tracking.rmse_m", rmse},
+              {"latency_ms.mean", 30.0}});
+    }
+  }
+  const auto md = runCli("sweep report " + out.string() + " --compare paper");
+  ASSERT_EQ(md.code, 0) << md.out;
+  EXPECT_TRUE(has(md.out, "### tab:Nav_RMSE_Low: ")) << md.out;
+  EXPECT_TRUE(has(md.out, "| sliding_window (VINS) | my_estimator |\n")) << md.out;
+  EXPECT_TRUE(has(md.out,
+                  "| m2 | 1.5 | n/a vs 4.21 | n/a vs - | 0.130 (0.120-0.140) vs 0.39 | "
+                  "n/a vs - | n/a vs - | 0.500 (0.500-0.500) vs n/a |\n"))
+      << md.out;
+  const auto csv = runCli("sweep report " + out.string() + " --compare paper --format csv --out " +
+                          (out / "compare.csv").string() + " --plots " + out.string());
+  ASSERT_EQ(csv.code, 0) << csv.out;
+  EXPECT_TRUE(has(readFile(out / "compare.csv"), ",cell,m2,1.5,gf,GF,2,2,0.130000,")) << csv.out;
+  EXPECT_GT(fs::file_size(out / "compare_closed_mpu6000.png"), 1000u);
+
+  const auto unknown = runCli("sweep report " + out.string() + " --compare thesis --out " +
+                              (out / "thesis.md").string());
+  EXPECT_EQ(unknown.code, 2) << unknown.out;
+  EXPECT_TRUE(has(unknown.out, "--compare: thesis not in {paper}")) << unknown.out;
+  const auto page = runCli("sweep report " + out.string() + " --compare paper --format page");
+  EXPECT_EQ(page.code, 2) << page.out;
+  EXPECT_TRUE(
+      has(page.out, "--compare paper prints tables (--format md, latex or csv), not a page"))
+      << page.out;
+  EXPECT_FALSE(fs::exists(out / "thesis.md"));
+}
+
 TEST(SweepCli, SlurmWritesAJobArrayScript) {
   const fs::path out = scratch("slurm");
   const auto r = runCli("sweep slurm smoke --array-limit 2 --out " + out.string());

@@ -25,14 +25,14 @@ struct PaperValue {
 /// One of the paper's tables. Its columns are the speed groups, each with the designs
 /// in the printed order: column `g * estimators.size() + d` is design d at speed g.
 struct PaperTable {
-  std::string label;    ///< the LaTeX label, e.g. "tab:Nav_RMSE_High"
-  std::string caption;  ///< as printed
-  std::string mode;     ///< "closed" or "open"
-  std::string imu;      ///< clbench's IMU id; empty: the paper names none (any IMU)
-  std::vector<double> speeds_mps;          ///< m/s, the speed groups
-  std::vector<std::string> designs;        ///< the paper's names, e.g. "SVO"
-  std::vector<std::string> estimators;     ///< clbench's estimator of each design
-  std::vector<std::string> trajectories;   ///< the rows, as printed (= trajectory ids)
+  std::string label;                    ///< the LaTeX label, e.g. "tab:Nav_RMSE_High"
+  std::string caption;                  ///< as printed
+  std::string mode;                     ///< "closed" or "open"
+  std::string imu;                      ///< clbench's IMU id; empty: the paper names none (any IMU)
+  std::vector<double> speeds_mps;       ///< m/s, the speed groups
+  std::vector<std::string> designs;     ///< the paper's names, e.g. "SVO"
+  std::vector<std::string> estimators;  ///< clbench's estimator of each design
+  std::vector<std::string> trajectories;       ///< the rows, as printed (= trajectory ids)
   std::vector<std::vector<PaperValue>> cells;  ///< [row][column]
   std::vector<PaperValue> average;             ///< per column (the "Avg." row)
   std::vector<PaperValue> latency_ms;          ///< per column, ms ("Avg. Latency")
