@@ -22,14 +22,14 @@ using internal::speedText;
 const std::string kNotAvailable = "n/a";
 
 template <class T>
-std::ptrdiff_t find(const std::vector<T>& list, const T& item) {
+std::ptrdiff_t indexIn(const std::vector<T>& list, const T& item) {
   const auto it = std::find(list.begin(), list.end(), item);
   return it == list.end() ? -1 : it - list.begin();
 }
 
 template <class T>
 void addOnce(std::vector<T>& list, const T& item) {
-  if (find(list, item) < 0) list.push_back(item);
+  if (indexIn(list, item) < 0) list.push_back(item);
 }
 
 ComparisonTable compare(const ReportTable& ours, const PaperTable& paper) {
@@ -41,7 +41,7 @@ ComparisonTable compare(const ReportTable& ours, const PaperTable& paper) {
   for (std::size_t d = 0; d < paper.estimators.size(); ++d)
     t.columns.push_back({paper.estimators[d], paper.designs[d]});
   for (const std::string& e : ours.estimators) {
-    if (find(paper.estimators, e) < 0) t.columns.push_back({e, ""});
+    if (indexIn(paper.estimators, e) < 0) t.columns.push_back({e, ""});
   }
   t.speeds_mps = paper.speeds_mps;
   for (const auto& row : ours.rows) addOnce(t.speeds_mps, row.second);
@@ -51,7 +51,7 @@ ComparisonTable compare(const ReportTable& ours, const PaperTable& paper) {
   for (std::size_t g = 0; g < t.speeds_mps.size(); ++g) {
     const double speed = t.speeds_mps[g];
     std::vector<std::string> trajectories;
-    if (find(paper.speeds_mps, speed) >= 0) trajectories = paper.trajectories;
+    if (indexIn(paper.speeds_mps, speed) >= 0) trajectories = paper.trajectories;
     for (const auto& row : ours.rows) {
       if (row.second == speed) addOnce(trajectories, row.first);
     }
@@ -62,11 +62,11 @@ ComparisonTable compare(const ReportTable& ours, const PaperTable& paper) {
   }
 
   for (const auto& [trajectory, speed] : t.rows) {
-    const std::ptrdiff_t r = find(ours.rows, std::make_pair(trajectory, speed));
+    const std::ptrdiff_t r = indexIn(ours.rows, std::make_pair(trajectory, speed));
     std::vector<ComparisonCell> line;
     for (const ComparisonColumn& column : t.columns) {
       ComparisonCell cell;
-      const std::ptrdiff_t e = find(ours.estimators, column.estimator);
+      const std::ptrdiff_t e = indexIn(ours.estimators, column.estimator);
       if (r >= 0 && e >= 0)
         cell.ours = ours.cells[static_cast<std::size_t>(r)][static_cast<std::size_t>(e)];
       if (const PaperValue* p = paper.cell(trajectory, speed, column.estimator)) cell.paper = *p;
