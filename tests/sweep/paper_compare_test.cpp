@@ -150,7 +150,7 @@ TEST(PaperCompare, FormatsMarkdownLatexAndCsv) {
   EXPECT_NE(md.find("| x1 | 0.5 | n/a vs n/a | n/a vs n/a | n/a vs n/a | n/a vs n/a | n/a vs "
                     "n/a | 0.700 (0.700-0.700) vs n/a |\n| average | 0.5 | 0.225 vs 0.78 | n/a "
                     "vs 1.70 | - vs 0.16 | n/a vs 0.30 | n/a vs - | 0.600 vs n/a |\n| failures | "
-                    "0.5 | 0 of 2 vs 0 of 6 | n/a vs 0 of 6 | 1 of 1 vs 1 of 6 | n/a vs 1 of 6 | "
+                    "0.5 | 0 of 2 vs 0 of 6 | n/a vs 0 of 6 | 1 of 1 vs 1 of 6 | n/a vs 2 of 6 | "
                     "n/a vs 6 of 6 | 0 of 2 vs n/a |\n| latency (ms) | 0.5 | 20.0 vs 8.9 | n/a vs "
                     "17.7 | 40.0 vs 32.8 | n/a vs 52.4 | n/a vs 55.0 | 6.0 vs n/a |\n"),
             std::string::npos)

@@ -196,36 +196,38 @@ class PaperTablesFile : public clb::testing::ScratchDirTest {
     const std::size_t at = text.find(from);
     EXPECT_NE(at, std::string::npos) << from;
     text.replace(at, from.size(), to);
-    file_ = root_ / "tables.yaml";
-    writeFileAtomic(file_, text);
+    writeFileAtomic(file(), text);
     try {
-      loadPaperTables(file_);
+      loadPaperTables(file());
     } catch (const ConfigError& e) {
       return e.what();
     }
     return "no error";
   }
-  fs::path file_;
+  fs::path file() const { return root_ / "tables.yaml"; }
 };
 
 TEST_F(PaperTablesFile, ABadFileNamesTheFileTheLineAndTheField) {
   EXPECT_EQ(errorOf("cells: [0.23, 0.65,", "cells: [0.23, 0.6x,"),
-            file_.string() +
+            file().string() +
                 ":30: field 'tables[0].rows[0].cells': item 1 '0.6x' is neither a non-negative "
                 "number nor \"-\" (the paper's dash)");
   EXPECT_EQ(errorOf("0.49, 0.22, 0.14, 0.23, 0.37]", "0.49, 0.22, 0.14, 0.23]"),
-            file_.string() +
+            file().string() +
                 ":30: field 'tables[0].rows[0].cells': row 's1' has 14 cells; the table has 15 "
                 "columns (3 speeds x 5 designs)");
   EXPECT_EQ(
       errorOf("columns: [SVO, MSC, GF, ORB, VINS]", "columns: [SVO, MSC, GF, ORB, VIN]"),
-      file_.string() +
+      file().string() +
           ":27: field 'tables[0].columns': 'VIN' is not the paper name of one of the designs");
   EXPECT_EQ(errorOf("mode: closed", "mode: half"),
-            file_.string() +
+            file().string() +
                 ":23: field 'tables[0].mode': value 'half' must be one of: closed, "
                 "open");
-  EXPECT_NE(errorOf("  - row: s2\n", "  - raw: s2\n").find("unknown key 'raw'"), std::string::npos);
+  EXPECT_EQ(errorOf("    mode: closed\n", "    mode: closed\n    mood: calm\n"),
+            file().string() +
+                ":24: field 'tables[0].mood': unknown key; expected one of: label, caption, mode, "
+                "imu, speed_headers, speeds_mps, columns, rows, average, latency_ms");
   EXPECT_NE(errorOf("    average:\n      row: Avg. RMS", "    averages:\n      row: Avg. RMS")
                 .find("field 'tables[0].average': missing required field"),
             std::string::npos);
