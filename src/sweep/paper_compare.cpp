@@ -340,19 +340,18 @@ std::vector<unsigned char> renderComparisonPng(const ComparisonTable& table) {
                cv::FILLED, cv::LINE_AA);
   }
   const std::string unit = table.mode == "open" ? "aligned RMSE" : "tracking RMSE";
-  cv::putText(image, "clbench, " + unit + " (m)", cv::Point(10, top - 12), plot::kFont, 0.5,
-              plot::kTextColor, 1, cv::LINE_AA);
+  cv::putText(image, "clbench, " + unit + " (m), per cell", cv::Point(10, top - 12), plot::kFont,
+              0.5, plot::kTextColor, 1, cv::LINE_AA);
   const std::string x_label = "paper, " + unit + " (m)";
   int baseline = 0;
   const int tw = cv::getTextSize(x_label, plot::kFont, 0.5, 1, &baseline).width;
   cv::putText(image, x_label, cv::Point(left + (w - left - right - tw) / 2, h - 15), plot::kFont,
               0.5, plot::kTextColor, 1, cv::LINE_AA);
-  plot::drawTitle(
-      image, table.label + ", IMU " + table.imu + ": clbench against the paper per cell", left);
+  plot::drawTitle(image, table.label + ", IMU " + table.imu, left);
   std::vector<plot::LegendEntry> legend;
   for (std::size_t c = 0; c < table.columns.size(); ++c) {
     if (table.columns[c].paper_design.empty()) continue;  // no paper value, no point
-    legend.push_back({columnTitle(table.columns[c]), estimatorColor(c), true, 8});
+    legend.push_back({columnTitle(table.columns[c]), estimatorColor(c), true, 4});
   }
   plot::drawLegend(image, cv::Point(left + 10, top + 10), legend);
   return plot::encodePng(image);
