@@ -67,6 +67,14 @@ TEST(Report, CellsAreMeansOverRepeatsWithFailuresAsDashes) {
   EXPECT_FALSE(t.cells[0][0].dash);
   EXPECT_NEAR(t.cells[0][0].mean, 0.15, 1e-12);
   EXPECT_EQ(t.cells[0][0].repeats, 2);
+  EXPECT_DOUBLE_EQ(t.cells[0][0].min, 0.10);
+  EXPECT_DOUBLE_EQ(t.cells[0][0].max, 0.20);
+  // the spread and the latency of a cell over its repeats with a value
+  EXPECT_DOUBLE_EQ(t.cells[1][1].min, 11.0);
+  EXPECT_DOUBLE_EQ(t.cells[1][1].max, 12.0);
+  EXPECT_EQ(t.cells[1][1].latencies, 2);
+  EXPECT_DOUBLE_EQ(t.cells[1][1].latency_ms, 20.0);
+  EXPECT_DOUBLE_EQ(t.cells[0][1].min, 0.30);  // the crashed repeat has no value
   EXPECT_TRUE(t.cells[0][1].dash);
   EXPECT_EQ(t.cells[0][1].values, 1);
   EXPECT_TRUE(t.cells[1][1].dash);
