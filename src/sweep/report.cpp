@@ -50,7 +50,8 @@ struct ResultRow {
   std::string mode;        ///< Summary::mode
   std::string imu;         ///< Summary::imu
   std::string trajectory;  ///< Summary::trajectory
-  std::string estimator;   ///< Summary::estimator
+  std::string estimator;   ///< the report's column: Summary::estimator and the other axes
+  std::string series;      ///< the column without the latency model's axes
   double speed_mps;        ///< m/s, Summary::speed_mps
   double latency_mean_ms;  ///< ms, Summary::latency_ms.mean_ms
   double tracking_rmse_m;  ///< m, Summary::tracking.rmse_m
@@ -70,6 +71,25 @@ const char* metricColumn(const std::string& table_mode) {
   return table_mode == "open" ? "estimation.aligned_rmse_m" : "tracking.rmse_m";
 }
 
+/// The report's column of a database row: its estimator, then "key=value" for each axis
+/// of the sweep that is not a table, a row, the estimator or the repeat (say
+/// `estimator.tracking_prior` or `latency.cpu_scale`), so that no cell averages tasks of
+/// different settings; without the latency model's axes (`latency`, `latency.*`) when
+/// `with_latency` is false: one line of the latency plot.
+std::string columnLabel(const nlohmann::json& row, bool with_latency) {
+  std::string label = text(row, "estimator");
+  for (const auto& [column, value] : row.items()) {
+    if (!column.starts_with("axis.") || value.is_null()) continue;
+    const std::string key = column.substr(5);
+    if (key == "imu" || key == "trajectory" || key == "speed" || key == "estimator" ||
+        key == "mode" || key == "repeat")
+      continue;
+    if (!with_latency && (key == "latency" || key.starts_with("latency."))) continue;
+    label += " " + key + "=" + (value.is_string() ? value.get<std::string>() : value.dump());
+  }
+  return label;
+}
+
 std::vector<ResultRow> resultRows(const std::vector<nlohmann::json>& rows) {
   std::vector<ResultRow> out;
   for (const nlohmann::json& row : rows) {
@@ -79,7 +99,8 @@ std::vector<ResultRow> resultRows(const std::vector<nlohmann::json>& rows) {
                    .mode = text(row, "mode"),
                    .imu = text(row, "imu"),
                    .trajectory = text(row, "trajectory"),
-                   .estimator = text(row, "estimator"),
+                   .estimator = columnLabel(row, true),
+                   .series = columnLabel(row, false),
                    .speed_mps = number(row, "speed_mps"),
                    .latency_mean_ms = number(row, "latency_ms.mean"),
                    .tracking_rmse_m = number(row, metricColumn("closed")),
@@ -343,24 +364,27 @@ std::vector<unsigned char> renderBoxPlotPng(const std::vector<nlohmann::json>& r
 
 std::vector<unsigned char> renderLatencyPlotPng(const std::vector<nlohmann::json>& rows,
                                                 const ReportTable& table) {
-  // per estimator: latency (0.1 ms steps) -> metric values
-  std::vector<std::map<long, std::vector<double>>> points(table.estimators.size());
+  // per line (a column without its latency axes): latency (0.1 ms steps) -> metric values
+  std::vector<std::string> lines;
+  std::vector<std::map<long, std::vector<double>>> points;
   std::vector<long> latencies;
   for (const ResultRow& row : resultRows(rows)) {
     if (!row.finished() || row.mode != table.mode || row.imu != table.imu) continue;
     const double v = row.metric(table.mode), latency_ms = row.latency_mean_ms;
-    const auto e = std::find(table.estimators.begin(), table.estimators.end(), row.estimator);
-    if (!std::isfinite(v) || !std::isfinite(latency_ms) || e == table.estimators.end()) continue;
+    const bool in_table = std::find(table.estimators.begin(), table.estimators.end(),
+                                    row.estimator) != table.estimators.end();
+    if (!std::isfinite(v) || !std::isfinite(latency_ms) || !in_table) continue;
     const long key = std::lround(latency_ms * 10.0);
-    points[static_cast<std::size_t>(e - table.estimators.begin())][key].push_back(v);
+    const std::size_t line = indexOf(lines, row.series);
+    points.resize(lines.size());
+    points[line][key].push_back(v);
     if (std::find(latencies.begin(), latencies.end(), key) == latencies.end())
       latencies.push_back(key);
   }
   if (latencies.size() < 2) return {};
   std::vector<metrics::ErrorSeries> series;
-  for (std::size_t e = 0; e < table.estimators.size(); ++e) {
-    if (points[e].empty()) continue;
-    metrics::ErrorSeries s{.label = table.estimators[e], .rgb = estimatorColor(e)};
+  for (std::size_t e = 0; e < lines.size(); ++e) {
+    metrics::ErrorSeries s{.label = lines[e], .rgb = estimatorColor(e)};
     for (const auto& [key, values] : points[e]) {
       s.t_s.push_back(static_cast<double>(key) / 10.0);
       s.value.push_back(meanOf(values));

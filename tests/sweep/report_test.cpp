@@ -86,6 +86,39 @@ TEST(Report, CellsAreMeansOverRepeatsWithFailuresAsDashes) {
   EXPECT_FALSE(buildTables(rows(), 20.0)[0].cells[1][1].dash);
 }
 
+TEST(Report, ASweepsOtherAxesMakeColumnsSoNoCellMixesSettings) {
+  // the latency experiment's axes: the tracking prior and the latency model's cpu_scale
+  std::vector<nlohmann::json> study;
+  for (const char* prior : {"motion_model", "imu"}) {
+    for (int scale : {1, 4}) {
+      nlohmann::json r =
+          result("s1", 1.0, "orb", "ok", scale * (prior[0] == 'i' ? 0.1 : 0.2), 10.0 * scale);
+      r["axis.estimator"] = "orb";
+      r["axis.trajectory"] = "s1";
+      r["axis.repeat"] = 0;
+      r["axis.estimator.tracking_prior"] = prior;
+      r["axis.latency.cpu_scale"] = scale;
+      study.push_back(r);
+    }
+  }
+  const auto tables = buildTables(study);
+  ASSERT_EQ(tables.size(), 1u);
+  EXPECT_EQ(
+      tables[0].estimators,
+      (std::vector<std::string>{"orb estimator.tracking_prior=motion_model latency.cpu_scale=1",
+                                "orb estimator.tracking_prior=motion_model latency.cpu_scale=4",
+                                "orb estimator.tracking_prior=imu latency.cpu_scale=1",
+                                "orb estimator.tracking_prior=imu latency.cpu_scale=4"}));
+  EXPECT_NEAR(tables[0].cells[0][3].mean, 0.4, 1e-12);  // imu at cpu_scale 4, alone
+  // the latency plot draws one line per column without its latency axes: two, each
+  // through both latencies
+  const cv::Mat image = cv::imdecode(renderLatencyPlotPng(study, tables[0]), cv::IMREAD_COLOR);
+  ASSERT_FALSE(image.empty());
+  EXPECT_GT(pixelsNear(image, estimatorColor(0)), 300);
+  EXPECT_GT(pixelsNear(image, estimatorColor(1)), 300);
+  EXPECT_LT(pixelsNear(image, estimatorColor(2)), 50);  // no third line
+}
+
 TEST(Report, OpenLoopOmitsRepeatsThatDidNotEndOk) {
   const auto tables = buildTables({result("s1", 1.0, "synthetic", "ok", 0.3, 30, "open"),
                                    result("s1", 1.0, "synthetic", "failed", 0.5, 30, "open"),

@@ -2,13 +2,15 @@
 /// \file The paper's tables from a sweep's results database.
 ///
 /// One table per (loop mode, IMU): rows trajectory x speed, columns estimator (in the
-/// order tasks first use them), cells the mean over repeats of the headline metric,
-/// then an average row (mean of the column's non-dash cells) and a latency row (mean of
-/// `latency_ms.mean` over the column's completed tasks, in ms). Closed loop: tracking
-/// RMSE (`tracking.rmse_m`); a cell is a dash when a repeat has no tracking RMSE
-/// (crashed, timed out) or the mean exceeds `max_rmse_m` (the paper's navigation failure
-/// rule, 10 m). Open loop: estimation error after alignment (`estimation.aligned_rmse_m`);
-/// a cell is a dash when a repeat did not end "ok" (the paper omits track loss).
+/// order tasks first use them; a sweep's other axes, say `estimator.tracking_prior` or
+/// `latency.cpu_scale`, make one column per value, labelled "orb
+/// estimator.tracking_prior=imu", so no cell mixes settings), cells the mean over repeats of the
+/// headline metric, then an average row (mean of the column's non-dash cells) and a latency row
+/// (mean of `latency_ms.mean` over the column's completed tasks, in ms). Closed loop: tracking RMSE
+/// (`tracking.rmse_m`); a cell is a dash when a repeat has no tracking RMSE (crashed, timed out) or
+/// the mean exceeds `max_rmse_m` (the paper's navigation failure rule, 10 m). Open loop: estimation
+/// error after alignment (`estimation.aligned_rmse_m`); a cell is a dash when a repeat did not end
+/// "ok" (the paper omits track loss).
 #include <array>
 #include <cstdint>
 #include <filesystem>
@@ -63,7 +65,8 @@ std::vector<unsigned char> renderBoxPlotPng(const std::vector<nlohmann::json>& r
                                             const ReportTable& table);
 
 /// `table`'s metric against the mean capture-to-delivery latency (PNG bytes): per
-/// estimator a line through the mean metric at each latency (rounded to 0.1 ms), over
+/// column without its latency axes (`latency`, `latency.*`) a line through the mean
+/// metric at each latency (rounded to 0.1 ms), over
 /// every trajectory, speed and repeat with both values. Empty when the table has fewer
 /// than two distinct latencies (nothing to plot against).
 std::vector<unsigned char> renderLatencyPlotPng(const std::vector<nlohmann::json>& rows,
