@@ -2,6 +2,7 @@
 name: default
 seed: 1
 mode: closed
+on_loss: dead_reckon  # while the estimator is lost, steer on its IMU-propagated estimate (the paper's MSF)
 speed: 1.0          # m/s
 robot: turtlebot2   # configs/robots/turtlebot2.yaml
 imu: adis16448      # configs/imus/adis16448.yaml

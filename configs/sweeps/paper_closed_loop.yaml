@@ -7,6 +7,7 @@ name: paper_closed_loop
 experiment: default
 set:
   - latency=measured
+  - on_loss=dead_reckon  # as MSF did: the controller steers on the IMU-propagated estimate while lost
 axes:
   - key: imu
     values: [adis16448, mpu6000]

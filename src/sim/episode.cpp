@@ -220,6 +220,9 @@ EpisodeRecord runEpisode(const Experiment& e, const EpisodeOptions& options) {
        .progress_label = "episode " + e.name,
        .progress = options.progress,
        .profile = options.profile,
+       // open loop steers on the truth: the estimate counts only while tracking
+       .on_loss = e.mode == LoopMode::kClosed ? e.on_loss : LossPolicy::kStop,
+       .max_dead_reckon_ns = fromSeconds(e.failure.max_dead_reckon_s),
        .on_imu = options.on_imu,
        .on_frame = options.on_frame});
   scheduler.run(*estimator,

@@ -14,6 +14,9 @@ namespace {
 /// Upper bound of `failure.world_radius_m`: far beyond any world, and small enough that
 /// positions keep millimetre precision in the physics and the ray caster.
 constexpr double kMaxWorldRadius_m = 10000.0;
+/// Upper bound of `failure.max_dead_reckon_s`: a day, far beyond any episode (and far
+/// within the range of integer nanoseconds).
+constexpr double kMaxDeadReckon_s = 86400.0;
 
 /// The trajectory part and the rule its path needs: no two consecutive waypoints at one
 /// position (the spline through them is undefined). Checked when the part loads, so
@@ -50,6 +53,10 @@ void Experiment::visit(config::Visitor& v) {
   v.field("seed", seed, {.doc = "master seed of every random stream"});
   v.choice("mode", mode, {{"closed", LoopMode::kClosed}, {"open", LoopMode::kOpen}},
            {.doc = "closed: controller fed the estimate; open: fed the truth"});
+  v.choice("on_loss", on_loss,
+           {{"dead_reckon", LossPolicy::kDeadReckon}, {"stop", LossPolicy::kStop}},
+           {.doc = "closed loop while the estimator is not tracking: dead_reckon steers on its "
+                   "propagated estimate (up to failure.max_dead_reckon_s); stop stops the robot"});
   v.field("speed", speed,
           {.unit = "m/s", .doc = "desired speed", .rule = config::inRange(0.05, 5.0)});
   v.part("robot", robot, "robots", {.doc = "robot body, drive and sensor mounts"});
@@ -113,6 +120,12 @@ void FailureParams::visit(config::Visitor& v) {
        .doc =
            "left the world beyond this distance from the origin; every waypoint must lie within it",
        .rule = radius});
+  config::Rule dead_reckon = config::positive();
+  dead_reckon.max = kMaxDeadReckon_s;
+  v.field("max_dead_reckon_s", max_dead_reckon_s,
+          {.unit = "s",
+           .doc = "on_loss dead_reckon: a longer loss ends the episode as a navigation failure",
+           .rule = dead_reckon});
 }
 
 void ScoringParams::visit(config::Visitor& v) {

@@ -112,6 +112,10 @@ Summary summarize(const Experiment& e, const EpisodeRecord& r) {
   const double track_loss =
       metrics::trackLoss(r.valid_estimate_ns, r.planned_end_ns - r.trajectory_start_ns);
   s.track_loss_ratio = track_loss;
+  s.loss = LossSummary{.count = r.loss.count,
+                       .lost_s = toSeconds(r.loss.lost_ns),
+                       .longest_s = toSeconds(r.loss.longest_ns),
+                       .dead_reckoned_s = toSeconds(r.loss.dead_reckoned_ns)};
 
   std::string failure = r.failure;
   if (failure.empty() && track_loss >= e.failure.track_loss_threshold) {

@@ -1,5 +1,7 @@
 #include "sim/scheduler.hpp"
 
+#include <algorithm>
+#include <cstdio>
 #include <queue>
 #include <type_traits>
 #include <vector>
@@ -9,6 +11,14 @@
 #include "sim/schedule.hpp"
 
 namespace clb::sim::internal {
+namespace {
+/// "20.000" of 20 s.
+std::string seconds(TimeNs t) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3f", toSeconds(t));
+  return buf;
+}
+}  // namespace
 
 Scheduler::Scheduler(const LatencyParams& latency, const RandomStreams& streams,
                      SchedulerSettings settings)
@@ -50,6 +60,16 @@ void Scheduler::run(estimation::Estimator& estimator, const estimation::InitialS
   log::Progress progress(settings_.progress_label, toSeconds(settings_.end_ns - origin),
                          settings_.progress && log::interactiveTerminal());
   TimeNs last_valid_tick = -1;
+  // the current loss's first tick (-1: not lost), the last tick, and the previous tick
+  // when it steered on a dead-reckoned estimate (else -1)
+  TimeNs loss_start = -1;
+  TimeNs last_tick = -1;
+  TimeNs dead_reckoned_tick = -1;
+  auto end_loss = [&](TimeNs t) {
+    rec.loss.lost_ns += t - loss_start;
+    rec.loss.longest_ns = std::max(rec.loss.longest_ns, t - loss_start);
+    loss_start = -1;
+  };
   TimeNs now = settings_.start_ns;
   StageProfile& profile = rec.profile;
   const bool profiling = settings_.profile;
@@ -103,29 +123,53 @@ void Scheduler::run(estimation::Estimator& estimator, const estimation::InitialS
       case Kind::kControl: {
         const std::optional<estimation::Estimate> est =
             timed(profile.estimator_fast_s, [&] { return estimator.estimate(now); });
-        const bool valid = est && estimator.status() == estimation::EstimatorStatus::kTracking &&
-                           est->T_w_b.matrix().allFinite();
+        const estimation::EstimatorStatus status = estimator.status();
+        const bool finite = est && est->T_w_b.matrix().allFinite();
+        const bool valid = finite && status == estimation::EstimatorStatus::kTracking;
         const std::optional<SE3> truth = truth_now(now);
         if (truth) rec.actual.push_back({now, *truth});
+        // a loss: from the first tick without a valid estimate to the next tick with one
+        if (dead_reckoned_tick >= 0) rec.loss.dead_reckoned_ns += now - dead_reckoned_tick;
+        dead_reckoned_tick = -1;
+        if (!valid && loss_start < 0) {
+          loss_start = now;
+          ++rec.loss.count;
+        }
+        if (valid && loss_start >= 0) end_loss(now);
+        bool dead_reckoning = false;
+        if (!valid && settings_.on_loss == LossPolicy::kDeadReckon && finite &&
+            status != estimation::EstimatorStatus::kDiverged) {
+          if (now - loss_start > settings_.max_dead_reckon_ns) {
+            rec.failure = "navigation failure: dead reckoning for more than " +
+                          seconds(settings_.max_dead_reckon_ns) + " s (lost since " +
+                          seconds(loss_start) + " s)";
+          } else {
+            dead_reckoning = true;
+            dead_reckoned_tick = now;
+          }
+        }
+        const bool used = valid || dead_reckoning;
         if (valid) {
-          rec.estimate.push_back({est->t_ns, est->T_w_b});
           if (last_valid_tick >= 0) rec.valid_estimate_ns += now - last_valid_tick;
           last_valid_tick = now;
+        } else {
+          last_valid_tick = -1;
+          if (est && !finite) rec.failure = "diverged: non-finite estimate";
+        }
+        if (used) {
+          rec.estimate.push_back({est->t_ns, est->T_w_b});
           if (truth && (est->T_w_b.translation() - truth->translation()).norm() >
                            settings_.max_estimate_error_m) {
             rec.failure = "diverged: estimate more than " +
                           std::to_string(settings_.max_estimate_error_m) + " m from the " +
                           settings_.truth_name;
           }
-        } else {
-          last_valid_tick = -1;
-          if (est && !est->T_w_b.matrix().allFinite())
-            rec.failure = "diverged: non-finite estimate";
         }
         if (std::string failure = timed(
-                profile.tick_s, [&] { return source.tick(now, valid ? &*est : nullptr, truth); });
+                profile.tick_s, [&] { return source.tick(now, used ? &*est : nullptr, truth); });
             !failure.empty())
           rec.failure = std::move(failure);
+        last_tick = now;
         progress.update(toSeconds(now - origin));
         push_next(source.tickTime(ev.index + 1), Kind::kControl, ev.index + 1);
         break;
@@ -138,6 +182,7 @@ void Scheduler::run(estimation::Estimator& estimator, const estimation::InitialS
     profile.estimator_frame_s -= toSeconds(visual.sensorCpuNs());
     profile.frames_s += toSeconds(visual.sensorCpuNs());
   }
+  if (loss_start >= 0) end_loss(last_tick);  // lost to the last tick
   progress.finish();
   rec.end_ns = source.endNs(now);
   if (!rec.failure.empty()) log_event(rec.end_ns, "failure", rec.failure);

@@ -61,6 +61,11 @@ struct SchedulerSettings {
   std::string progress_label;         ///< the progress line's label
   bool progress = false;              ///< show the progress line (on a terminal only)
   bool profile = false;               ///< fill the record's `profile` (EpisodeOptions::profile)
+  /// the estimate a tick hands the source while the estimator is not tracking: none
+  /// (kStop), or (kDeadReckon) the estimator's own, when it is finite and the estimator is
+  /// not diverged, until the loss has lasted longer than `max_dead_reckon_ns`
+  LossPolicy on_loss = LossPolicy::kStop;
+  TimeNs max_dead_reckon_ns = kTimeNever;  ///< ns, with kDeadReckon: a longer loss fails the run
   /// observers, called with every IMU sample and frame before the estimator gets it (a
   /// frame with the true pose at capture, when the source has the truth)
   std::function<void(const sensors::ImuSample&)> on_imu;
@@ -72,9 +77,12 @@ struct SchedulerSettings {
 /// IMU sample (to the estimator's fast path), camera capture (into the visual path), start
 /// of the visual path (processFrame, timed), deliveries of visual results at their f_k,
 /// control / output tick. At each tick the estimate is valid when there is one, the
-/// estimator is tracking and the pose is finite; a valid estimate farther than
-/// `max_estimate_error_m` from the source's truth, or a non-finite one, is a divergence and
-/// stops the run, as does a failure the source's tick returns.
+/// estimator is tracking and the pose is finite. The tick hands the source the valid
+/// estimate, or while there is none (a loss) the dead-reckoned one of `on_loss`; a loss
+/// longer than `max_dead_reckon_ns` with a dead-reckoned estimate is a navigation failure.
+/// An estimate handed to the source farther than `max_estimate_error_m` from the source's
+/// truth, or a non-finite one, is a divergence; each of these stops the run, as does a
+/// failure the source's tick returns.
 class Scheduler {
  public:
   Scheduler(const LatencyParams& latency, const RandomStreams& streams, SchedulerSettings settings);
@@ -83,8 +91,8 @@ class Scheduler {
   /// initializes `estimator` with `initial`, logs "start", runs the events of `source` up
   /// to `end_ns` or a failure, logs "failure" (if any) and "end". Writes the record's
   /// `events`, `actual` (truth at each tick, when the source has it), `estimate` (each
-  /// valid estimate), `valid_estimate_ns` (time between consecutive valid ticks),
-  /// `failure`, `end_ns` and `frames`; leaves the rest of `record` as it is.
+  /// estimate handed to the source), `valid_estimate_ns` (time between consecutive valid
+  /// ticks), `loss`, `failure`, `end_ns` and `frames`; leaves the rest of `record` as it is.
   void run(estimation::Estimator& estimator, const estimation::InitialState& initial,
            EventSource& source, EpisodeRecord& record);
 

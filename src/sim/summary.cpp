@@ -171,6 +171,12 @@ json Summary::toJson() const {
   s["frames"] = {
       {"captured", frames.captured}, {"processed", frames.processed}, {"dropped", frames.dropped}};
   s["track_loss_ratio"] = track_loss_ratio;
+  if (loss) {
+    s["loss"] = {{"count", loss->count},
+                 {"lost_s", loss->lost_s},
+                 {"longest_s", loss->longest_s},
+                 {"dead_reckoned_s", loss->dead_reckoned_s}};
+  }
   s["status"] = status;
   s["failure"] = orNull(failure);
   s["experiment"] = experiment;
@@ -240,6 +246,14 @@ Summary Summary::fromJson(const json& j) {
     f.done();
   }
   s.track_loss_ratio = r.number("track_loss_ratio");
+  if (r.has("loss")) {
+    ObjectReader l(r.at("loss"), "loss");
+    s.loss = LossSummary{.count = l.integer("count"),
+                         .lost_s = l.number("lost_s"),
+                         .longest_s = l.number("longest_s"),
+                         .dead_reckoned_s = l.number("dead_reckoned_s")};
+    l.done();
+  }
   s.status = r.text("status");
   s.failure = r.textOrNull("failure");
   s.experiment = r.text("experiment");

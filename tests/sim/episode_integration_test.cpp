@@ -10,6 +10,7 @@
 #include "clbench/core/random.hpp"
 #include "clbench/estimation/baselines.hpp"
 #include "clbench/estimation/estimator_registry.hpp"
+#include "clbench/estimation/fused_pose_estimator.hpp"
 #include "clbench/estimation/truth.hpp"
 #include "clbench/io/tum.hpp"
 #include "clbench/render/image_io.hpp"
@@ -266,6 +267,117 @@ TEST(Episode, SummaryCarriesTheDocumentedFields) {
     EXPECT_TRUE(s["timing"].contains(key)) << key;
   EXPECT_EQ(s["status"], "ok");
   EXPECT_DOUBLE_EQ(s["latency_ms"]["mean"].get<double>(), 30.0);
+}
+
+/// delayed_truth blinded for a while: from `blind_from_s` for `blind_s` its frames give no
+/// pose and the status lost, so the fusion filter only propagates the IMU.
+struct BlindParams {
+  double blind_from_s = 5.0;
+  double blind_s = 5.0;
+  void visit(config::Visitor& v) {
+    v.field("blind_from_s", blind_from_s, {.unit = "s"});
+    v.field("blind_s", blind_s, {.unit = "s"});
+  }
+};
+
+class BlindedTruth final : public estimation::FusedPoseEstimator, public estimation::TruthFeed {
+ public:
+  BlindedTruth(const estimation::EstimatorContext& context, const BlindParams& p)
+      : FusedPoseEstimator(context, estimation::FusionParams{}),
+        from_ns_(fromSeconds(p.blind_from_s)),
+        to_ns_(fromSeconds(p.blind_from_s + p.blind_s)) {}
+  bool usesImages() const override { return false; }
+
+ protected:
+  std::optional<SE3> measure(const estimation::StereoFrame& f, estimation::ReadyMark&) override {
+    const SE3 T_w_b = takeCaptureTruth(f.index);
+    if (f.t_ns < from_ns_ || f.t_ns >= to_ns_) return T_w_b;
+    reportStatus(estimation::EstimatorStatus::kLost);
+    return std::nullopt;
+  }
+
+ private:
+  TimeNs from_ns_, to_ns_;
+};
+
+/// A straight 12 m path at 1 m/s from 2 s, the estimator blinded from 5 s for `blind_s`.
+Experiment blinded(double blind_s, std::vector<std::string> overrides = {}) {
+  auto& registry = estimation::EstimatorRegistry::instance();
+  if (!registry.contains("test_blinded")) {
+    registry.add<BlindParams>("test_blinded", "delayed_truth, blinded for a while (test)",
+                              [](const estimation::EstimatorContext& c, const BlindParams& p) {
+                                return std::make_unique<BlindedTruth>(c, p);
+                              });
+  }
+  overrides.insert(overrides.begin(),
+                   "estimator={id: test_blinded, start_duration_s: 2, blind_from_s: 5, blind_s: " +
+                       std::to_string(blind_s) + "}");
+  overrides.insert(overrides.begin(), "trajectory.waypoints=[[0, 0, 0], [12, 0, 0]]");
+  return loadExperiment("default", overrides, kConfigs);
+}
+
+/// The distance along x, of the first pose at or after `from_s` to the first at or after
+/// `to_s` (the paths run along x in the start frame, along -x in the world).
+double travelled(const Trajectory& t, double from_s, double to_s) {
+  auto at = [&](double s) {
+    const auto it = std::find_if(t.begin(), t.end(),
+                                 [&](const StampedPose& p) { return p.t_ns >= fromSeconds(s); });
+    EXPECT_NE(it, t.end()) << s << " s";
+    return it == t.end() ? Vec3::Zero().eval() : it->T_w_b.translation();
+  };
+  return (at(to_s) - at(from_s)).norm();
+}
+
+TEST(Episode, DeadReckoningKeepsTheRobotMovingThroughAFiveSecondBlindness) {
+  const Experiment e = blinded(5.0);
+  ASSERT_EQ(e.on_loss, LossPolicy::kDeadReckon);  // the default
+  const EpisodeRecord r = runEpisode(e, {.progress = false});
+  const Summary s = summarize(e, r);
+  EXPECT_EQ(s.status, "ok") << s.failure.value_or("");
+  const double desired = travelled(r.desired, 5.1, 10.0);
+  EXPECT_GT(desired, 4.0);
+  EXPECT_GT(travelled(r.actual, 5.1, 10.0), 0.9 * desired);
+  EXPECT_LT(s.tracking.rmse_m.value(), 0.3);
+  ASSERT_TRUE(s.loss.has_value());
+  EXPECT_EQ(s.loss->count, 1);
+  // lost from the delivery of the first blind frame to that of the first seeing one
+  EXPECT_NEAR(s.loss->lost_s, 5.0, 0.05);
+  EXPECT_DOUBLE_EQ(s.loss->longest_s, s.loss->lost_s);
+  EXPECT_DOUBLE_EQ(s.loss->dead_reckoned_s, s.loss->lost_s);
+  EXPECT_GT(s.track_loss_ratio, 0.25);  // the loss is no valid-estimate time
+}
+
+TEST(Episode, StopOnLossStopsTheRobotWhileBlind) {
+  const Experiment dead_reckon = blinded(5.0);
+  const Experiment e = blinded(5.0, {"on_loss=stop"});
+  const EpisodeRecord r = runEpisode(e, {.progress = false});
+  const Summary s = summarize(e, r);
+  EXPECT_LT(travelled(r.actual, 5.5, 10.0), 0.2);
+  ASSERT_TRUE(s.loss.has_value());
+  EXPECT_EQ(s.loss->count, 1);
+  EXPECT_NEAR(s.loss->lost_s, 5.0, 0.05);
+  EXPECT_EQ(s.loss->dead_reckoned_s, 0.0);
+  // left behind, the robot tracks far worse than the one that dead-reckoned
+  const Summary moving = summarize(dead_reckon, runEpisode(dead_reckon, {.progress = false}));
+  EXPECT_GT(s.tracking.rmse_m.value(), 5 * moving.tracking.rmse_m.value());
+}
+
+TEST(Episode, ABlindnessLongerThanTheBoundIsANavigationFailure) {
+  const Experiment e = blinded(30.0, {"failure.max_dead_reckon_s=3"});
+  const EpisodeRecord r = runEpisode(e, {.progress = false});
+  const Summary s = summarize(e, r);
+  EXPECT_EQ(s.status, "failed");
+  EXPECT_EQ(s.failure.value_or("").rfind("navigation failure: dead reckoning for more than 3.000 s "
+                                         "(lost since 5.0",
+                                         0),
+            0u)
+      << s.failure.value_or("");
+  // it ended at the first tick after the bound, the robot still on the move
+  EXPECT_NEAR(toSeconds(r.end_ns), 8.04, 0.03);
+  EXPECT_GT(travelled(r.actual, 5.1, 8.0), 2.0);
+  ASSERT_TRUE(s.loss.has_value());
+  EXPECT_EQ(s.loss->count, 1);
+  EXPECT_NEAR(s.loss->dead_reckoned_s, 3.0, 0.02);
 }
 
 }  // namespace

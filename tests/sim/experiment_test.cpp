@@ -91,6 +91,23 @@ std::string loadError(const std::vector<std::string>& overrides) {
   return "";
 }
 
+TEST(Experiment, TheLossPolicyAndItsBoundAreCheckedNamingTheField) {
+  EXPECT_EQ(loadExperiment("default", {}, kConfigs).on_loss, LossPolicy::kDeadReckon);
+  EXPECT_EQ(loadExperiment("default", {"on_loss=stop"}, kConfigs).on_loss, LossPolicy::kStop);
+  EXPECT_DOUBLE_EQ(loadExperiment("default", {}, kConfigs).failure.max_dead_reckon_s, 20.0);
+  const std::string policy = loadError({"on_loss=coast"});
+  EXPECT_NE(policy.find("on_loss"), std::string::npos) << policy;
+  EXPECT_NE(policy.find("dead_reckon, stop"), std::string::npos) << policy;
+  EXPECT_EQ(loadError({"failure.max_dead_reckon_s=0"}),
+            "--set failure.max_dead_reckon_s=0: field 'failure.max_dead_reckon_s': value 0 must be "
+            "(0, 86400]");
+  EXPECT_EQ(
+      loadError({"failure.max_dead_reckon_s=1e300"})
+          .rfind("--set failure.max_dead_reckon_s=1e300: field 'failure.max_dead_reckon_s': value ",
+                 0),
+      0u);
+}
+
 // Issue 28: .inf and -.inf used to pass every "> 0" / ">= 0" rule and abort inside ODE.
 TEST(Experiment, NonFiniteValuesAreRefusedNamingTheField) {
   for (const std::string field : {"robot.gravity", "robot.chassis_mass", "robot.contact_kp",

@@ -357,5 +357,151 @@ TEST(Scheduler, FeedsTheTruthChannelAtEachCaptureAndNotTheFrame) {
   EXPECT_TRUE(estimation::readsTruth(estimator));
 }
 
+/// Tracking from the start, its estimate at x = t (in ms, so the trace shows the stamp),
+/// except while blinded: from the IMU sample at the start of a window of `blind_ms` to the
+/// one at its end its status is `blind_status`, and it offers its (propagated) estimate
+/// only when `offers_estimate`.
+class BlindedEstimator final : public estimation::Estimator {
+ public:
+  std::vector<std::pair<TimeNs, TimeNs>> blind_ms{{100, 600}};
+  estimation::EstimatorStatus blind_status = estimation::EstimatorStatus::kLost;
+  bool offers_estimate = true;
+
+  bool usesImages() const override { return false; }
+  void initialize(const estimation::InitialState&) override {}
+  void addImu(const sensors::ImuSample& m) override { imu_ns_ = m.t_ns; }
+  estimation::VisualResult processFrame(const estimation::StereoFrame& f,
+                                        estimation::ReadyMark&) override {
+    return {.frame = f.index, .capture_ns = f.t_ns};
+  }
+  void deliver(const estimation::VisualResult&) override {}
+  std::optional<estimation::Estimate> estimate(TimeNs t_ns) const override {
+    if (blind() && !offers_estimate) return std::nullopt;
+    return estimation::Estimate{
+        .t_ns = t_ns,
+        .T_w_b = makeSE3(Mat3::Identity(), Vec3(static_cast<double>(t_ns / kMs), 0, 0))};
+  }
+  estimation::EstimatorStatus status() const override {
+    return blind() ? blind_status : estimation::EstimatorStatus::kTracking;
+  }
+
+ private:
+  bool blind() const {
+    return std::any_of(blind_ms.begin(), blind_ms.end(), [this](const auto& w) {
+      return imu_ns_ >= w.first * kMs && imu_ns_ < w.second * kMs;
+    });
+  }
+  TimeNs imu_ns_ = 0;
+};
+
+SchedulerSettings lossSettings(TimeNs end_ms, LossPolicy policy, TimeNs max_dead_reckon_ms) {
+  SchedulerSettings s = settingsTo(end_ms);
+  s.on_loss = policy;
+  s.max_dead_reckon_ns = max_dead_reckon_ms * kMs;
+  s.max_estimate_error_m = 1e9;  // the estimate's x = t in ms is no position
+  return s;
+}
+
+TEST(Scheduler, DeadReckoningHandsTheSourceTheEstimateWhileLostAndCountsTheLoss) {
+  // blinded from 100 to 600 ms, ticks every 10 ms: the ticks 100 .. 590 ms are the loss
+  Trace trace;
+  FakeSource source(trace, 5, 10, 10);
+  BlindedEstimator estimator;
+  EpisodeRecord rec;
+  Scheduler(constantLatency(5), RandomStreams(1), lossSettings(1000, LossPolicy::kDeadReckon, 800))
+      .run(estimator, {}, source, rec);
+  EXPECT_EQ(rec.failure, "");
+  for (TimeNs t = 0; t <= 1000; t += 10)
+    EXPECT_EQ(trace.at(t).back(), "tick x=" + std::to_string(t)) << t << " ms";
+  EXPECT_EQ(rec.loss.count, 1);
+  EXPECT_EQ(rec.loss.lost_ns, 500 * kMs);
+  EXPECT_EQ(rec.loss.longest_ns, 500 * kMs);
+  EXPECT_EQ(rec.loss.dead_reckoned_ns, 500 * kMs);
+  // the estimate steered on is recorded; the valid time leaves the loss out
+  EXPECT_EQ(rec.estimate.size(), 101u);
+  EXPECT_EQ(rec.valid_estimate_ns, (90 + 400) * kMs);
+}
+
+TEST(Scheduler, StopHandsTheSourceNothingWhileLost) {
+  Trace trace;
+  FakeSource source(trace, 5, 10, 10);
+  BlindedEstimator estimator;
+  EpisodeRecord rec;
+  Scheduler(constantLatency(5), RandomStreams(1), lossSettings(1000, LossPolicy::kStop, 200))
+      .run(estimator, {}, source, rec);
+  EXPECT_EQ(rec.failure, "");  // the bound is dead reckoning's: a stopped robot runs on
+  for (TimeNs t = 0; t <= 1000; t += 10) {
+    const bool lost = t >= 100 && t < 600;
+    EXPECT_EQ(trace.at(t).back(), lost ? "tick none" : "tick x=" + std::to_string(t)) << t << " ms";
+  }
+  EXPECT_EQ(rec.loss.count, 1);
+  EXPECT_EQ(rec.loss.lost_ns, 500 * kMs);
+  EXPECT_EQ(rec.loss.dead_reckoned_ns, 0);
+  EXPECT_EQ(rec.estimate.size(), 51u);
+}
+
+TEST(Scheduler, ALossLongerThanTheBoundIsANavigationFailure) {
+  Trace trace;
+  FakeSource source(trace, 5, 10, 10);
+  BlindedEstimator estimator;
+  estimator.blind_ms = {{100, 5000}};
+  EpisodeRecord rec;
+  Scheduler(constantLatency(5), RandomStreams(1), lossSettings(1000, LossPolicy::kDeadReckon, 300))
+      .run(estimator, {}, source, rec);
+  // dead-reckoned at 100 .. 400 ms; the tick at 410 ms is lost for more than 300 ms
+  EXPECT_EQ(rec.failure,
+            "navigation failure: dead reckoning for more than 0.300 s (lost since "
+            "0.100 s)");
+  EXPECT_EQ(trace.at(400).back(), "tick x=400");
+  EXPECT_EQ(trace.at(410).back(), "tick none");
+  EXPECT_TRUE(trace.at(420).empty());
+  EXPECT_EQ(rec.end_ns, 410 * kMs);
+  EXPECT_EQ(rec.events[1], "0.410000 failure " + rec.failure);
+  EXPECT_EQ(rec.loss.count, 1);
+  EXPECT_EQ(rec.loss.longest_ns, 310 * kMs);
+  EXPECT_EQ(rec.loss.dead_reckoned_ns, 310 * kMs);  // the command of 400 ms ran to 410 ms
+}
+
+TEST(Scheduler, DeadReckoningNeedsAnEstimateOfAnEstimatorThatHasNotDiverged) {
+  for (const bool diverged : {false, true}) {
+    SCOPED_TRACE(diverged ? "diverged" : "no estimate while lost");
+    Trace trace;
+    FakeSource source(trace, 5, 10, 10);
+    BlindedEstimator estimator;
+    if (diverged) {
+      estimator.blind_status = estimation::EstimatorStatus::kDiverged;
+    } else {
+      estimator.offers_estimate = false;
+    }
+    EpisodeRecord rec;
+    Scheduler(constantLatency(5), RandomStreams(1),
+              lossSettings(1000, LossPolicy::kDeadReckon, 200))
+        .run(estimator, {}, source, rec);
+    // the robot stops as with `stop`, and no bound ends the run
+    EXPECT_EQ(rec.failure, "");
+    EXPECT_EQ(trace.at(300).back(), "tick none");
+    EXPECT_EQ(trace.at(600).back(), "tick x=600");
+    EXPECT_EQ(rec.loss.count, 1);
+    EXPECT_EQ(rec.loss.lost_ns, 500 * kMs);
+    EXPECT_EQ(rec.loss.dead_reckoned_ns, 0);
+  }
+}
+
+TEST(Scheduler, CountsEachLossAndTheLossAtTheEnd) {
+  // lost at 100 .. 190 ms, tracking again, lost from 500 ms to the last tick (1000 ms)
+  Trace trace;
+  FakeSource source(trace, 5, 10, 10);
+  BlindedEstimator estimator;
+  estimator.blind_ms = {{100, 200}, {500, 5000}};
+  EpisodeRecord rec;
+  Scheduler(constantLatency(5), RandomStreams(1), lossSettings(1000, LossPolicy::kDeadReckon, 800))
+      .run(estimator, {}, source, rec);
+  EXPECT_EQ(rec.failure, "");
+  EXPECT_EQ(rec.loss.count, 2);
+  EXPECT_EQ(rec.loss.lost_ns, (100 + 500) * kMs);
+  EXPECT_EQ(rec.loss.longest_ns, 500 * kMs);
+  EXPECT_EQ(rec.loss.dead_reckoned_ns, (100 + 500) * kMs);
+}
+
 }  // namespace
 }  // namespace clb::sim::internal

@@ -47,6 +47,7 @@ Summary everything() {
   s.latency_ms = {.mean_ms = 1.0, .p50_ms = 2.0, .p95_ms = 3.0, .max_ms = 4.0};
   s.frames = {.captured = 10, .processed = 8, .dropped = 2};
   s.track_loss_ratio = 0.125;
+  s.loss = LossSummary{.count = 2, .lost_s = 1.5, .longest_s = 1.25, .dead_reckoned_s = 0.75};
   s.warnings = {.ode_messages = 3, .embree_errors = 1};
   s.timing = Timing{.sim_s = 2.0, .wall_s = 0.5, .real_time_factor = 4.0};
   s.version = BuildVersion{.clbench = "0.1.0", .git = "abc"};
@@ -78,6 +79,9 @@ TEST(Summary, GoldenFilesReadBackAndWriteTheSameBytes) {
       Summary::fromJson(nlohmann::json::parse(golden("first_builds_summary.json")));
   EXPECT_FALSE(first.estimation.alignment.has_value());
   EXPECT_FALSE(first.toJson()["estimation"].contains("relative"));
+  // nor the losses, which the builds before dead reckoning did not count
+  EXPECT_FALSE(first.loss.has_value());
+  EXPECT_FALSE(first.toJson().contains("loss"));
 }
 
 TEST(Summary, EveryMemberRoundTrips) {
@@ -90,6 +94,8 @@ TEST(Summary, EveryMemberRoundTrips) {
   EXPECT_EQ(j["tracking"]["note"], "nothing is controlled in a dataset run");
   EXPECT_TRUE(j["tracking"]["rmse_m"].is_null());
   EXPECT_FALSE(j["tracking"].contains("median_m"));
+  EXPECT_EQ(j["loss"]["count"], 2);
+  EXPECT_EQ(j["loss"]["dead_reckoned_s"], 0.75);
   // nlohmann::json's own conversions go through the same pair
   const nlohmann::json converted = s;
   EXPECT_EQ(converted, j);
@@ -151,6 +157,8 @@ TEST(Summary, AMalformedSummaryNamesTheField) {
   EXPECT_EQ(problem(with("/latency_ms/p99", 1.0)), "latency_ms.p99: unknown field");
   EXPECT_EQ(problem(with("/tracking_rmse", 1.0)), "tracking_rmse: unknown field");
   EXPECT_EQ(problem(with("/timing/sim_s", "1 s")), "timing.sim_s: expected a number, got string");
+  EXPECT_EQ(problem(without("/loss", "longest_s")), "loss.longest_s: missing");
+  EXPECT_EQ(problem(with("/loss/count", 0.5)), "loss.count: expected an integer, got number");
 }
 
 TEST(Summary, AMalformedFileIsNamedWithItsProblem) {

@@ -57,6 +57,14 @@ TEST(SweepFiles, EveryShippedSweepFileExpands) {
     if (entry.path().stem() == "paper_closed_loop") {
       EXPECT_EQ(s.tasks.size(), 2u * 6 * 3 * 5 * 5);  // the paper's 900 episodes
     }
+    // the paper's behaviour on loss: steer on the dead-reckoned estimate; stop_on_loss's
+    // alternative stops the robot
+    if (entry.path().stem().string().starts_with("paper_")) {
+      for (const Task& t : s.tasks) EXPECT_EQ(t.experiment.on_loss, sim::LossPolicy::kDeadReckon);
+    }
+    if (entry.path().stem() == "stop_on_loss") {
+      for (const Task& t : s.tasks) EXPECT_EQ(t.experiment.on_loss, sim::LossPolicy::kStop);
+    }
     if (entry.path().stem() == "paper_open_loop") {
       EXPECT_EQ(s.tasks.size(), 6u * 5 * 5);
     }

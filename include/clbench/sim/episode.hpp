@@ -65,17 +65,31 @@ struct StageProfile {
   }
 };
 
+/// The estimator's losses, counted at the control / output ticks: a loss runs from a tick at
+/// which the estimator is not tracking (or has no finite estimate) to the next tick at
+/// which it is, or to the last tick.
+struct LossRecord {
+  std::int64_t count = 0;       ///< losses
+  TimeNs lost_ns = 0;           ///< time of all losses
+  TimeNs longest_ns = 0;        ///< the longest loss
+  TimeNs dead_reckoned_ns = 0;  ///< time the controller steered on the estimate while lost
+  bool operator==(const LossRecord&) const = default;
+};
+
 /// Everything one episode recorded; scored by `summarize` (run_directory.hpp).
 struct EpisodeRecord {
-  Trajectory desired;   ///< reference poses (z = 0) at the reference's rate
-  Trajectory actual;    ///< true base_link pose at each controller tick
-  Trajectory estimate;  ///< the estimator's output at each controller tick (when it had one)
+  Trajectory desired;  ///< reference poses (z = 0) at the reference's rate
+  Trajectory actual;   ///< true base_link pose at each controller tick
+  /// the estimate at each controller tick at which it was used: while tracking, and while
+  /// dead-reckoning (LossPolicy::kDeadReckon)
+  Trajectory estimate;
   std::vector<FrameTiming> frames;  ///< every camera frame: capture, start, delivery, drops
   std::vector<std::string> events;  ///< events.log lines ("t_s kind text")
   TimeNs trajectory_start_ns = 0;   ///< end of the start phase
   TimeNs end_ns = 0;                ///< last simulated instant
   TimeNs planned_end_ns = 0;        ///< the reference's end
   TimeNs valid_estimate_ns = 0;     ///< time covered by valid estimates in the trajectory phase
+  LossRecord loss;                  ///< the estimator's losses
   std::string failure;              ///< empty, or why the episode stopped early
   std::string start_motion;         ///< "static" or "circle"
   std::int64_t ode_messages = 0;

@@ -23,6 +23,19 @@ enum class LoopMode {
   kOpen,    ///< the controller is fed the truth; the estimator runs alongside and is scored
 };
 
+/// What the closed-loop controller steers on while the estimator is not tracking (lost, or
+/// initializing again after a loss). Open-loop and dataset runs steer on nothing the
+/// estimator gives, so for them both values are the same.
+enum class LossPolicy {
+  /// The paper's behaviour (MSF kept propagating the IMU): steer on the estimator's own
+  /// estimate while it offers a finite one and is not diverged (the fusion filter's
+  /// IMU-propagated state, MSCKF's IMU propagation); a loss longer than
+  /// `failure.max_dead_reckon_s` ends the episode as a navigation failure. An estimator
+  /// with no estimate while lost stops the robot, as `kStop` does.
+  kDeadReckon,
+  kStop,  ///< the robot stops (zero command) until the estimator tracks again
+};
+
 /// One episode's full configuration. Parts are composed by name from `configs/` or by path.
 /// When an episode counts as failed (it still writes its results).
 struct FailureParams {
@@ -30,6 +43,12 @@ struct FailureParams {
   double max_tracking_rmse_m = 10.0;   ///< m, navigation failure above this tracking RMSE
   double max_estimate_error_m = 50.0;  ///< m, an estimate this far from the truth has diverged
   double world_radius_m = 30.0;  ///< m, the robot farther than this from the origin left the world
+  /// s, with `on_loss: dead_reckon`: a loss longer than this ends the episode as a navigation
+  /// failure. 20 s: inertial dead reckoning with the paper's low-end IMU (mpu6000) drifts by
+  /// max_tracking_rmse_m = 10 m (1 sigma per horizontal axis) in about 19 s from its noise
+  /// densities alone (the random-walking tilt leaks gravity, g * sigma_g * t^2.5 / sqrt(20),
+  /// plus the integrated accelerometer noise); the ADIS16448 takes about 42 s.
+  double max_dead_reckon_s = 20.0;
   void visit(config::Visitor& v);
 };
 
@@ -53,7 +72,8 @@ struct Experiment {
   std::string name = "default";
   std::uint64_t seed = 1;  ///< master seed of every random stream of the episode
   LoopMode mode = LoopMode::kClosed;
-  double speed = 1.0;  ///< m/s, desired speed along the path
+  LossPolicy on_loss = LossPolicy::kDeadReckon;  ///< what the closed loop steers on while lost
+  double speed = 1.0;                            ///< m/s, desired speed along the path
   dynamics::RobotParams robot;
   sensors::ImuParams imu;
   control::TrajectorySpec trajectory;

@@ -80,6 +80,17 @@ struct FrameCounts {
   bool operator==(const FrameCounts&) const = default;
 };
 
+/// The estimator's losses (JSON: `loss`): spans of control ticks without a valid estimate,
+/// from the first such tick to the next valid one or the last tick (sim::LossRecord).
+struct LossSummary {
+  std::int64_t count = 0;        ///< losses
+  double lost_s = 0.0;           ///< s, their total time
+  double longest_s = 0.0;        ///< s, the longest
+  double dead_reckoned_s = 0.0;  ///< s, time the controller steered on the estimate while lost
+
+  bool operator==(const LossSummary&) const = default;
+};
+
 /// Messages from the simulation libraries (JSON: `warnings`; 0 expected).
 struct WarningCounts {
   std::int64_t ode_messages = 0;    ///< ODE messages during the episode
@@ -134,7 +145,9 @@ struct Summary {
   DurationStats compute_ms;            ///< its part from the start of processing to the ready mark
   FrameCounts frames;                  ///< camera frames
   double track_loss_ratio = 0.0;       ///< 1 - valid-estimate time / planned trajectory duration
-  WarningCounts warnings;              ///< ODE and Embree messages
+  /// the losses (absent only in the summaries of builds before issue 31's dead reckoning)
+  std::optional<LossSummary> loss;
+  WarningCounts warnings;  ///< ODE and Embree messages
 
   // the machine and the build (absent after withoutTiming)
   std::optional<Timing> timing;         ///< simulated and wall time

@@ -34,7 +34,8 @@ void MsckfParams::visit(config::Visitor& v) {
       {.unit = "s",
        .doc =
            "time without an accepted visual update after which the status is lost (the controller "
-           "stops); tracking resumes with the next accepted update",
+           "steers on the IMU propagation, or stops: the experiment's on_loss); tracking resumes "
+           "with the next accepted update",
        .rule = positive()});
   v.field("initial_sigma_p", initial_sigma_p,
           {.unit = "m", .doc = "start position", .rule = positive()});
