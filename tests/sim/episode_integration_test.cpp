@@ -344,7 +344,9 @@ TEST(Episode, DeadReckoningKeepsTheRobotMovingThroughAFiveSecondBlindness) {
   EXPECT_NEAR(s.loss->lost_s, 5.0, 0.05);
   EXPECT_DOUBLE_EQ(s.loss->longest_s, s.loss->lost_s);
   EXPECT_DOUBLE_EQ(s.loss->dead_reckoned_s, s.loss->lost_s);
-  EXPECT_GT(s.track_loss_ratio, 0.25);  // the loss is no valid-estimate time
+  // the loss is no valid-estimate time
+  EXPECT_NEAR(s.track_loss_ratio,
+              s.loss->lost_s / toSeconds(r.planned_end_ns - r.trajectory_start_ns), 0.01);
 }
 
 TEST(Episode, StopOnLossStopsTheRobotWhileBlind) {
