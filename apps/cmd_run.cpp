@@ -41,6 +41,11 @@ std::string summaryTable(const sim::Summary& s) {
                                                    std::to_string(s.frames.processed) + " / " +
                                                    std::to_string(s.frames.dropped));
   row("track loss ratio", cell(s.track_loss_ratio, "%.3f"));
+  if (s.loss) {
+    row("losses / lost / longest / dead-reckoned",
+        std::to_string(s.loss->count) + " / " + cell(s.loss->lost_s, "%.2f") + " / " +
+            cell(s.loss->longest_s, "%.2f") + " / " + cell(s.loss->dead_reckoned_s, "%.2f s"));
+  }
   const std::optional<sim::Timing>& t = s.timing;
   row("simulated / wall / real-time factor",
       cell(t ? t->sim_s : std::optional<double>(), "%.1f s") + " / " +
