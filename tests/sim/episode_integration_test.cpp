@@ -344,6 +344,11 @@ TEST(Episode, DeadReckoningKeepsTheRobotMovingThroughAFiveSecondBlindness) {
   EXPECT_NEAR(s.loss->lost_s, 5.0, 0.05);
   EXPECT_DOUBLE_EQ(s.loss->longest_s, s.loss->lost_s);
   EXPECT_DOUBLE_EQ(s.loss->dead_reckoned_s, s.loss->lost_s);
+  // dead reckoning keeps the run deterministic
+  const EpisodeRecord again = runEpisode(e, {.progress = false});
+  EXPECT_EQ(hashOf(io::toTum(again.actual)), hashOf(io::toTum(r.actual)));
+  EXPECT_EQ(hashOf(io::toTum(again.estimate)), hashOf(io::toTum(r.estimate)));
+  EXPECT_EQ(again.loss, r.loss);
   // the loss is no valid-estimate time
   EXPECT_NEAR(s.track_loss_ratio,
               s.loss->lost_s / toSeconds(r.planned_end_ns - r.trajectory_start_ns), 0.01);
