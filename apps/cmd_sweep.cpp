@@ -9,6 +9,7 @@
 #include <optional>
 
 #include "clbench/core/files.hpp"
+#include "clbench/sweep/estimate.hpp"
 #include "clbench/sweep/paper_compare.hpp"
 #include "clbench/sweep/report.hpp"
 #include "clbench/sweep/results_db.hpp"
@@ -253,6 +254,31 @@ void addStatus(CLI::App& sweep) {
   });
 }
 
+void addEstimate(CLI::App& sweep) {
+  struct Args {
+    std::string source, from;
+    int jobs = 1;
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* cmd = sweep.add_subcommand(
+      "estimate",
+      "What a sweep will cost: its tasks' planned simulated time times each estimator's wall "
+      "time per simulated second in a results database of earlier runs on this machine");
+  cmd->add_option("sweep", a->source, "sweep name (configs/sweeps/NAME.yaml) or path")->required();
+  cmd->add_option("--from", a->from, "results database of earlier runs (e.g. OUT/results.sqlite)")
+      ->required();
+  cmd->add_option("--jobs,-j", a->jobs, "tasks at once")
+      ->check(CLI::Range(1, 4096))
+      ->capture_default_str();
+  cmd->callback([a] {
+    const sweep::Sweep s = sweep::loadSweep(a->source);
+    if (!fs::is_regular_file(a->from))
+      throw FileError(a->from, "no such results database (sweep estimate --from)");
+    const auto rows = sweep::ResultsDb(a->from, sweep::ResultsDb::Access::kRead).rows();
+    std::fputs(sweep::formatEstimate(sweep::estimateSweep(s, rows), a->jobs).c_str(), stdout);
+  });
+}
+
 void addSlurm(CLI::App& sweep) {
   struct Args {
     std::string source, out;
@@ -300,6 +326,7 @@ void addSweepCommands(CLI::App& app) {
   sweep->require_subcommand(1);
   addList(*sweep);
   addStatus(*sweep);
+  addEstimate(*sweep);
   addRun(*sweep);
   addMerge(*sweep);
   addReport(*sweep);

@@ -234,4 +234,10 @@ EpisodeRecord runEpisode(const Experiment& e, const EpisodeOptions& options) {
   return rec;
 }
 
+TimeNs plannedEndNs(const Experiment& e) {
+  return control::makeDesiredTrajectory(e.trajectory, e.speed, e.controller,
+                                        fromSeconds(e.estimator.start_duration_s))
+      .reference.endTime();
+}
+
 }  // namespace clb::sim

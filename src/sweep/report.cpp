@@ -17,6 +17,7 @@
 #include "clbench/sim/experiment.hpp"
 #include "clbench/sweep/results_db.hpp"
 #include "plot/plot_drawing.hpp"
+#include "clbench/sweep/estimate.hpp"
 #include "sweep/report_text.hpp"
 
 namespace clb::sweep {
@@ -617,6 +618,26 @@ std::string formatPage(const std::vector<nlohmann::json>& rows,
              : "With the modelled latency, the build of that code version gives the same "
                "episodes; the run directories are not kept with the database.\n\n";
 
+  int cores = 1;  // of the machine the database's runs measured
+  for (const nlohmann::json& run : runs) {
+    if (const auto it = run.find("run_cores"); it != run.end() && it->is_number())
+      cores = std::max(cores, it->get<int>());
+  }
+  if (!options.cost_sweeps.empty()) {
+    out +=
+        "## What the paper study costs on this machine\n\nEach sweep's tasks' planned "
+        "simulated time times the wall time per simulated second of each estimator in this "
+        "database (the load average as its tasks started is beside it: a busy machine "
+        "slows them); the total on " +
+        std::to_string(cores) +
+        " tasks at once (the machine's cores) is the serial time over that, a bound that "
+        "packing and shared cores only raise.\n\n";
+    for (const std::string& name : options.cost_sweeps) {
+      const SweepEstimate e = estimateSweep(loadSweep(name), rows);
+      out += "`clbench sweep estimate " + name + " --from " + options.db + " --jobs " +
+             std::to_string(cores) + "`:\n\n" + formatEstimate(e, cores) + "\n";
+    }
+  }
   out +=
       "## Tables\n\nCells: closed loop, the tracking RMSE (m) of the robot against its "
       "desired path; open loop, the estimation error after alignment (m). A dash: the "

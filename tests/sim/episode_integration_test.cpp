@@ -212,6 +212,15 @@ TEST(Episode, RenderThreadsChangeNoByte) {
   EXPECT_THROW(runEpisode(e, {.progress = false, .render_threads = 0}), InvalidArgument);
 }
 
+TEST(Episode, ThePlannedEndIsKnownBeforeTheRun) {
+  const Experiment e = experiment({"estimator=truth"});
+  const EpisodeRecord r = runEpisode(e, {.progress = false});
+  EXPECT_EQ(plannedEndNs(e), r.planned_end_ns);
+  EXPECT_EQ(r.end_ns, r.planned_end_ns);  // nothing ended it early
+  EXPECT_GT(plannedEndNs(experiment({"estimator=truth", "estimator.start_duration_s=5"})),
+            r.planned_end_ns);
+}
+
 TEST(Episode, StaleEstimatesAndFailuresAreRecordedNotThrown) {
   const Experiment e = experiment(
       {"estimator=synthetic", "estimator.drift_percent=400", "failure.max_tracking_rmse_m=0.5"});

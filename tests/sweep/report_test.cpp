@@ -13,6 +13,7 @@
 #include "clbench/core/error.hpp"
 #include "clbench/io/tum.hpp"
 #include "clbench/sim/experiment.hpp"
+#include "clbench/sweep/estimate.hpp"
 #include "clbench/sweep/results_db.hpp"
 
 namespace clb::sweep {
@@ -182,8 +183,9 @@ nlohmann::json pageRun() {
 }
 
 TEST(ReportPage, NamesTheCodeVersionTheMachineAndTheCommands) {
-  const std::string page =
-      formatPage(pageRows(), {pageRun()}, {.db = "docs/results/x.db", .page = "docs/x.md"});
+  const PageOptions options{
+      .db = "docs/results/x.db", .page = "docs/x.md", .cost_sweeps = {"smoke"}};
+  const std::string page = formatPage(pageRows(), {pageRun()}, options);
   EXPECT_TRUE(page.starts_with("# Results\n")) << page;
   EXPECT_NE(page.find("| code version | `results-x-1` (`git describe` of the build that ran every "
                       "task; a tag), commit `0123456789abcdef0123456789abcdef01234567`, clbench "
@@ -211,16 +213,23 @@ TEST(ReportPage, NamesTheCodeVersionTheMachineAndTheCommands) {
   EXPECT_NE(page.find(formatTables(buildTables(rows()), "md")), std::string::npos) << page;
   EXPECT_NE(page.find("| task 2 | ok | 0.300 |"), std::string::npos) << page;
   EXPECT_NE(page.find("- task 5: navigation failure\n"), std::string::npos) << page;
+  // the cost of the named sweeps from the database's wall times, on the run's 2 cores
+  EXPECT_NE(page.find("`clbench sweep estimate smoke --from docs/results/x.db --jobs 2`:\n\n| "
+                      "estimator | tasks |"),
+            std::string::npos)
+      << page;
+  EXPECT_NE(page.find(formatEstimate(estimateSweep(loadSweep("smoke"), pageRows()), 2)),
+            std::string::npos)
+      << page;
   // a function of its inputs: the same page twice
-  EXPECT_EQ(page,
-            formatPage(pageRows(), {pageRun()}, {.db = "docs/results/x.db", .page = "docs/x.md"}));
+  EXPECT_EQ(page, formatPage(pageRows(), {pageRun()}, options));
 }
 
 TEST(ReportPage, RefusesTwoCodeVersionsADirtyBuildAndNoFinishedTask) {
   std::vector<nlohmann::json> mixed = pageRows();
   mixed[0]["version.git"] = "results-x-2";
   try {
-    formatPage(mixed, {pageRun()});
+    formatPage(mixed, {pageRun()}, {.cost_sweeps = {}});
     FAIL() << "two code versions made one page";
   } catch (const InvalidArgument& e) {
     EXPECT_NE(std::string(e.what()).find("ran on 2 code versions: results-x-1 (5 tasks), "
@@ -228,10 +237,12 @@ TEST(ReportPage, RefusesTwoCodeVersionsADirtyBuildAndNoFinishedTask) {
               std::string::npos)
         << e.what();
   }
-  EXPECT_THROW(formatPage(pageRows("0123456789ab-dirty"), {}), InvalidArgument);
-  EXPECT_THROW(formatPage({result("s1", 1.0, "truth", "error", nullptr)}, {}), InvalidArgument);
+  EXPECT_THROW(formatPage(pageRows("0123456789ab-dirty"), {}, {.cost_sweeps = {}}),
+               InvalidArgument);
+  EXPECT_THROW(formatPage({result("s1", 1.0, "truth", "error", nullptr)}, {}, {.cost_sweeps = {}}),
+               InvalidArgument);
   // a commit only from a run of the same build; a bare hash is no tag
-  const std::string page = formatPage(pageRows("0123456789ab"), {pageRun()});
+  const std::string page = formatPage(pageRows("0123456789ab"), {pageRun()}, {.cost_sweeps = {}});
   EXPECT_NE(page.find("| code version | `0123456789ab` (`git describe` of the build that ran "
                       "every task), clbench 0.1.0 |"),
             std::string::npos)

@@ -114,6 +114,16 @@ TEST(SweepCli, SmokeSweepRunsOnTwoJobsAndResumesWithoutRerunning) {
       << report.out;
   EXPECT_TRUE(has(report.out, "| s2 | 1.0 | ")) << report.out;
   EXPECT_FALSE(has(report.out, "| s1 | 1.0 | - |")) << report.out;
+  // its database estimates the sweep itself: both estimators measured on their own tasks
+  const auto estimate =
+      runCli("sweep estimate smoke --jobs 2 --from " + (out / "results.sqlite").string());
+  ASSERT_EQ(estimate.code, 0) << estimate.out;
+  EXPECT_TRUE(has(estimate.out, "| delayed_truth | 2 | ")) << estimate.out;
+  EXPECT_TRUE(has(estimate.out, "sweep 'smoke': 4 tasks, ")) << estimate.out;
+  EXPECT_TRUE(has(estimate.out, "on 2 at once\n")) << estimate.out;
+  const auto no_db = runCli("sweep estimate smoke --from " + (out / "none.sqlite").string());
+  EXPECT_NE(no_db.code, 0);
+  EXPECT_TRUE(has(no_db.out, "none.sqlite")) << no_db.out;
   const auto plots =
       runCli("sweep report " + out.string() + " --format csv --plots " + (out / "plots").string());
   ASSERT_EQ(plots.code, 0) << plots.out;

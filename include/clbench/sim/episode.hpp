@@ -103,4 +103,9 @@ struct EpisodeRecord {
 /// run (unknown estimator, bad rates); an estimator failing is recorded, not thrown.
 EpisodeRecord runEpisode(const Experiment& experiment, const EpisodeOptions& options = {});
 
+/// The simulated time an episode of `experiment` runs when nothing ends it early: the
+/// start phase and the desired trajectory to its end (EpisodeRecord::planned_end_ns),
+/// without running it.
+TimeNs plannedEndNs(const Experiment& experiment);
+
 }  // namespace clb::sim

@@ -85,14 +85,19 @@ struct PageOptions {
   std::string db = "docs/results/status.db";  ///< the database, as the page's commands name it
   std::string page = "docs/results.md";       ///< the page, as the page's commands name it
   double max_rmse_m = 10.0;                   ///< m, the navigation failure rule of the tables
+  /// sweeps (names in the config root's sweeps/) whose cost on the database's machine the
+  /// page estimates from its wall times (estimate.hpp), on that machine's cores at once
+  std::vector<std::string> cost_sweeps = {"paper_closed_loop", "paper_open_loop"};
 };
 
 /// A Markdown results page (`clbench report DB --format page`) from the rows of a results
 /// database's table `tasks` and its `runs` (results_db.hpp): a header with the code
 /// version of the tasks (`version.git`, and the commit where a run recorded it), the dates,
 /// the cost, the latency models, the machine of each run with its render bench, the commands
-/// that reproduce the page; then the tables of buildTables and one line per episode. A
-/// function of its arguments only (no clock, no machine), so a test can regenerate it.
+/// that reproduce the page; the estimated cost of `options.cost_sweeps` (the paper study); then
+/// the tables of buildTables and one line per episode. A
+/// function of its arguments and the sweep files it names (no clock, no machine), so a test
+/// can regenerate it.
 /// Throws InvalidArgument when no task finished, when the finished tasks ran on more than
 /// one code version (one page shows one) or on a build that was not committed ("-dirty",
 /// "unknown").
