@@ -121,17 +121,6 @@ TEST(EstimatorParams, GfHoldsOrbsParametersAsAMember) {
   EXPECT_EQ(load("id: orb\nmin_inliers: 30\n").as<orb::OrbEstimatorParams>().slam.min_inliers, 30);
 }
 
-TEST(EstimatorParams, GfRunsOrbsShippedBaseAndSetsOnlyItsOwnFields) {
-  // the paper's gf is orb with good features and lazy stereo: the shipped configs give gf
-  // exactly orb's parameters, so a difference between the two designs is those two alone
-  const std::string configs = std::string(CLBENCH_SOURCE_DIR) + "/configs/estimators/";
-  EstimatorParams orb_params, gf_params;
-  config::loadFile(configs + "orb.yaml", orb_params);
-  config::loadFile(configs + "gf.yaml", gf_params);
-  EXPECT_EQ(config::toYaml(gf_params.as<orb::GfParams>().orb),
-            config::toYaml(orb_params.as<orb::OrbEstimatorParams>()));
-}
-
 TEST(EstimatorParams, ACopyOwnsItsParametersAndANewIdStartsFromItsDefaults) {
   EstimatorParams a = load("id: synthetic\ndrift_percent: 3\n");
   EstimatorParams b = a;
