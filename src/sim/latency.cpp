@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <optional>
 #include <sstream>
 
 #include "clbench/core/error.hpp"
@@ -33,6 +34,11 @@ void LatencyParams::visit(config::Visitor& v) {
            .rule = config::positive()});
   v.field("stddev_ms", stddev_ms,
           {.unit = "ms", .doc = "distribution: standard deviation", .rule = atLeast(0)});
+  v.field("mapping_ms", mapping_ms,
+          {.unit = "ms",
+           .doc = "constant, distribution: the mapping span of each job an estimator hands to "
+                  "its mapping resource (orb, gf: a keyframe's local mapping and loop closing)",
+           .rule = config::inRange(0, 1e6)});
   v.field("replay_file", replay_file, {.doc = "replay: latency.csv of an earlier run"});
   v.choice("frame_policy", frame_policy,
            {{"latest", FramePolicy::kLatest}, {"queue", FramePolicy::kQueue}},
@@ -45,7 +51,12 @@ void LatencyParams::visit(config::Visitor& v) {
 
 namespace {
 
-std::map<TimeNs, ComputeSpans> readReplay(const std::string& path) {
+struct ReplayTrace {
+  std::map<TimeNs, ComputeSpans> spans;  // by capture time
+  std::map<TimeNs, TimeNs> mapping;      // by capture time, frames that handed a job
+};
+
+ReplayTrace readReplay(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw FileError(path, "cannot read latency trace");
   std::string line;
@@ -57,15 +68,22 @@ std::map<TimeNs, ComputeSpans> readReplay(const std::string& path) {
     std::string name;
     while (std::getline(header, name, ',')) names.push_back(name);
   }
-  auto column = [&](const std::string& name) {
+  auto find_column = [&](const std::string& name) -> std::optional<std::size_t> {
     for (std::size_t i = 0; i < names.size(); ++i) {
       if (names[i] == name) return i;
     }
+    return std::nullopt;
+  };
+  auto column = [&](const std::string& name) {
+    if (const auto i = find_column(name)) return *i;
     throw FileError(path, "latency trace has no column '" + name + "'");
   };
+  // a trace of an estimator without mapping jobs may lack the mapping columns
+  const std::optional<std::size_t> c_mapping_start = find_column("mapping_start_ns"),
+                                   c_mapping = find_column("compute_mapping_ns");
   const std::size_t c_capture = column("capture_ns"), c_ready = column("compute_ready_ns"),
                     c_busy = column("compute_busy_ns"), c_dropped = column("dropped");
-  std::map<TimeNs, ComputeSpans> out;
+  ReplayTrace out;
   int row = 1;
   while (std::getline(in, line)) {
     ++row;
@@ -80,8 +98,10 @@ std::map<TimeNs, ComputeSpans> readReplay(const std::string& path) {
     }
     try {
       if (cells[c_dropped] == "1") continue;
-      out[std::stoll(cells[c_capture])] =
-          ComputeSpans{std::stoll(cells[c_ready]), std::stoll(cells[c_busy])};
+      const TimeNs capture = std::stoll(cells[c_capture]);
+      out.spans[capture] = ComputeSpans{std::stoll(cells[c_ready]), std::stoll(cells[c_busy])};
+      if (c_mapping_start && c_mapping && std::stoll(cells[*c_mapping_start]) >= 0)
+        out.mapping[capture] = std::stoll(cells[*c_mapping]);
     } catch (const std::exception&) {
       throw FileError(path, "row " + std::to_string(row) + ": not a number");
     }
@@ -95,7 +115,32 @@ LatencyModel::LatencyModel(const LatencyParams& params, const RandomStreams& str
     : params_(params),
       rng_(streams.stream("latency")),
       transport_ns_(fromMilliseconds(params.transport_ms)) {
-  if (params_.model == LatencyKind::kReplay) replay_ = readReplay(params_.replay_file);
+  if (params_.model == LatencyKind::kReplay) {
+    ReplayTrace trace = readReplay(params_.replay_file);
+    replay_ = std::move(trace.spans);
+    replay_mapping_ = std::move(trace.mapping);
+  }
+}
+
+TimeNs LatencyModel::mappingSpan(TimeNs capture_ns, TimeNs measured_ns) const {
+  switch (params_.model) {
+    case LatencyKind::kMeasured:
+      return static_cast<TimeNs>(
+          std::llround(static_cast<double>(measured_ns) * params_.cpu_scale));
+    case LatencyKind::kConstant:
+    case LatencyKind::kDistribution:
+      return fromMilliseconds(params_.mapping_ms);
+    case LatencyKind::kReplay: {
+      const auto it = replay_mapping_.find(capture_ns);
+      if (it == replay_mapping_.end()) {
+        throw FileError(params_.replay_file,
+                        "no mapping job of the frame captured at " + std::to_string(capture_ns) +
+                            " ns in the trace; replay needs the same estimator and settings");
+      }
+      return it->second;
+    }
+  }
+  CLB_CHECK(false, "unknown latency model");
 }
 
 ComputeSpans LatencyModel::spans(TimeNs capture_ns, TimeNs measured_ready_ns,

@@ -1,6 +1,9 @@
 #pragma once
+#include <deque>
 #include <functional>
 #include <map>
+#include <memory>
+#include <optional>
 // Internal to clb::sim: the pieces of the Scheduler (scheduler.hpp): the event order at one
 // instant, the events.log stamp, and one frame through the estimator's slow path.
 #include <string>
@@ -13,7 +16,18 @@ namespace clb::sim::internal {
 
 /// Event kinds in their order at one instant (in an episode the dynamics are stepped
 /// before any); kControl is the controller tick, or the output tick of a dataset run.
-enum class Kind { kImu = 0, kCamera = 1, kVisualStart = 2, kDelivery = 3, kControl = 4 };
+/// A mapping job's commit comes before a frame starts at the same instant (a frame that
+/// starts at the end of a mapping span sees its results), and the next job starts right
+/// after it, before that frame (which then finds the mapping resource busy).
+enum class Kind {
+  kImu = 0,
+  kCamera = 1,
+  kMappingCommit = 2,
+  kMappingStart = 3,
+  kVisualStart = 4,
+  kDelivery = 5,
+  kControl = 6,
+};
 
 struct Event {
   TimeNs t_ns;
@@ -31,9 +45,11 @@ struct Event {
 std::string eventStamp(TimeNs t_ns);
 
 /// The estimator's visual path inside a scheduler: the pipeline's books (VisualPipeline),
-/// the latency model, the captured frames waiting to start and the results waiting for
-/// their delivery time. It schedules its own kVisualStart and kDelivery events through
-/// `push`; the scheduler calls the three handlers from its event loop.
+/// the latency model, the captured frames waiting to start, the results waiting for
+/// their delivery time, and the mapping resource (the jobs processFrame handed over,
+/// waiting, running and to commit). It schedules its own kVisualStart, kDelivery,
+/// kMappingStart and kMappingCommit events through `push`; the scheduler calls the
+/// handlers from its event loop.
 class VisualPath {
  public:
   using Push = std::function<void(TimeNs t_ns, Kind kind, std::int64_t index)>;
@@ -47,6 +63,12 @@ class VisualPath {
   void start(estimation::Estimator& estimator, TimeNs now);
   /// A kDelivery event: the result of `frame`, handed over once.
   estimation::VisualResult takeDelivery(std::int64_t frame);
+  /// A kMappingStart event: the oldest waiting mapping job runs (timed: thread CPU time)
+  /// on the estimator's state as it is now; its commit is scheduled after its mapping span.
+  void startMapping(TimeNs now);
+  /// A kMappingCommit event: the running job's results become the estimator's; the next
+  /// waiting job, if any, is scheduled to start now.
+  void commitMapping(TimeNs now);
 
   const std::vector<FrameTiming>& timings() const { return pipeline_.timings(); }
   /// ns, thread CPU time that start() spent in the frames' sensors (right images made on
@@ -55,6 +77,14 @@ class VisualPath {
 
  private:
   void scheduleStart(TimeNs now);
+  void scheduleMappingStart(TimeNs now);
+
+  struct MappingWork {
+    std::int64_t frame = 0;
+    TimeNs capture_ns = 0;
+    TimeNs handed_ns = 0;  ///< the end of the call that handed it over
+    std::unique_ptr<estimation::MappingJob> job;
+  };
 
   LatencyModel latency_;
   VisualPipeline pipeline_;
@@ -63,6 +93,9 @@ class VisualPath {
   TimeNs sensor_cpu_ns_ = 0;
   std::map<std::int64_t, estimation::VisualResult> in_flight_;
   bool start_scheduled_ = false;
+  std::deque<MappingWork> mapping_waiting_;
+  std::optional<MappingWork> mapping_running_;
+  bool mapping_start_scheduled_ = false;
 };
 
 }  // namespace clb::sim::internal

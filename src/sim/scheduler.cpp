@@ -117,6 +117,12 @@ void Scheduler::run(estimation::Estimator& estimator, const estimation::InitialS
       case Kind::kVisualStart:
         timed(profile.estimator_frame_s, [&] { visual.start(estimator, now); });
         break;
+      case Kind::kMappingStart:
+        timed(profile.estimator_frame_s, [&] { visual.startMapping(now); });
+        break;
+      case Kind::kMappingCommit:
+        timed(profile.estimator_frame_s, [&] { visual.commitMapping(now); });
+        break;
       case Kind::kDelivery:
         timed(profile.estimator_fast_s, [&] { estimator.deliver(visual.takeDelivery(ev.index)); });
         break;

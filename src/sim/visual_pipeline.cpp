@@ -45,14 +45,24 @@ const FrameTiming& VisualPipeline::finish(const ComputeSpans& spans, TimeNs tran
   return t;
 }
 
+void VisualPipeline::mappingStarted(std::int64_t frame, TimeNs start_ns, TimeNs span_ns) {
+  CLB_CHECK(frame >= 0 && static_cast<std::size_t>(frame) < timings_.size(), "frame ", frame);
+  CLB_CHECK(span_ns >= 0, "bad mapping span");
+  FrameTiming& t = timings_[static_cast<std::size_t>(frame)];
+  CLB_CHECK(t.frame == frame && t.mapping_start_ns < 0, "a second mapping job of frame ", frame);
+  t.mapping_start_ns = start_ns;
+  t.mapping_end_ns = start_ns + span_ns;
+}
+
 std::string latencyCsv(const std::vector<FrameTiming>& timings) {
   std::ostringstream os;
   os << "frame,capture_ns,start_ns,deliver_ns,free_ns,dropped,queue_wait_ns,latency_ns,"
-        "compute_ready_ns,compute_busy_ns\n";
+        "compute_ready_ns,compute_busy_ns,mapping_start_ns,mapping_end_ns,compute_mapping_ns\n";
   for (const FrameTiming& t : timings) {
     os << t.frame << ',' << t.capture_ns << ',' << t.start_ns << ',' << t.deliver_ns << ','
        << t.free_ns << ',' << (t.dropped ? 1 : 0) << ',' << t.queueWaitNs() << ',' << t.latencyNs()
-       << ',' << t.compute.ready_ns << ',' << t.compute.busy_ns << '\n';
+       << ',' << t.compute.ready_ns << ',' << t.compute.busy_ns << ',' << t.mapping_start_ns << ','
+       << t.mapping_end_ns << ',' << t.mappingNs() << '\n';
   }
   return os.str();
 }

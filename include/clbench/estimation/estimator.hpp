@@ -81,13 +81,41 @@ struct Estimate {
   Vec3 v_w = Vec3::Zero();
 };
 
-/// Lets an estimator say "the pose is ready" before its processFrame call returns; the
-/// latency model then times delivery to this mark, while the resource stays busy until
-/// the call ends.
+/// Work for an estimator's mapping resource (DESIGN.md, "Two resources where the design has
+/// two threads"): what ORB-SLAM's local mapping and loop closing threads do after tracking
+/// hands them a keyframe. The job computes in `run` on the estimator's state as it is when
+/// the resource starts it, and keeps its results to itself; `commit` makes them visible to
+/// tracking, at the end of the job's mapping span. The estimator that made the job must
+/// outlive it; a job still running when the episode ends is never committed.
+class MappingJob {
+ public:
+  virtual ~MappingJob() = default;
+  virtual void run() = 0;
+  virtual void commit() = 0;
+};
+
+/// The estimator's handle on its compute resources during one processFrame call.
+///
+/// `ready()` says "the pose is ready" before the call returns; the latency model then
+/// times delivery to this mark, while the tracking resource stays busy until the call ends.
+///
+/// `startMapping` hands a job to the mapping resource (at most one per call). The
+/// scheduler's mark starts it when the call has ended and the resource is free (jobs wait
+/// first in, first out), and commits it after its mapping span; the frame's own spans do
+/// not include it. This default, for a caller without a mapping resource, runs and commits
+/// the job inside the call: one resource, as before. `mappingBusy()` says whether the
+/// mapping resource has a job running or waiting at the call's start (false by default),
+/// so that tracking can decline a keyframe as ORB-SLAM's does while local mapping is busy.
+/// An estimator that never calls either keeps one resource.
 class ReadyMark {
  public:
   virtual ~ReadyMark() = default;
   virtual void ready() = 0;
+  virtual bool mappingBusy() const { return false; }
+  virtual void startMapping(std::unique_ptr<MappingJob> job) {
+    job->run();
+    job->commit();
+  }
 };
 
 class Estimator {

@@ -6,6 +6,9 @@
 /// stereo marks this before the call returns) and `busy` (until the resource is free,
 /// >= ready). Delivery is at f_k = s_k + ready + transport; the next frame may start at
 /// s_k + busy. See DESIGN.md, "Latency".
+///
+/// An estimator with a mapping resource (estimation::MappingJob) has a third span per job:
+/// its mapping span, from the job's start to its commit (`mappingSpan`).
 #include <filesystem>
 #include <map>
 #include <string>
@@ -36,7 +39,10 @@ struct LatencyParams {
   double constant_ms = 30.0;  ///< constant: compute time of every frame
   double mean_ms = 30.0;      ///< distribution: mean compute time
   double stddev_ms = 5.0;     ///< distribution: standard deviation
-  std::string replay_file;    ///< replay: a latency.csv recorded by an earlier run
+  /// constant, distribution: the mapping span of every mapping job (measured: the job's
+  /// thread CPU time x cpu_scale; replay: the recorded span)
+  double mapping_ms = 0.0;
+  std::string replay_file;  ///< replay: a latency.csv recorded by an earlier run
   FramePolicy frame_policy = FramePolicy::kLatest;
   int queue_size = 3;  ///< queue: most frames waiting
 
@@ -60,6 +66,9 @@ class LatencyModel {
   /// call up to its ready mark and in total (both ignored by the modelled kinds).
   ComputeSpans spans(TimeNs capture_ns, TimeNs measured_ready_ns, TimeNs measured_total_ns);
   TimeNs transportNs() const { return transport_ns_; }
+  /// The mapping span of the job handed over by the frame captured at `capture_ns`, given
+  /// the thread CPU time its run took (ignored by the modelled kinds).
+  TimeNs mappingSpan(TimeNs capture_ns, TimeNs measured_ns) const;
   /// True when the result depends on nothing but the config and seed.
   bool deterministic() const { return params_.model != LatencyKind::kMeasured; }
 
@@ -67,7 +76,8 @@ class LatencyModel {
   LatencyParams params_;
   Rng rng_;
   TimeNs transport_ns_;
-  std::map<TimeNs, ComputeSpans> replay_;  // by capture time
+  std::map<TimeNs, ComputeSpans> replay_;    // by capture time
+  std::map<TimeNs, TimeNs> replay_mapping_;  // mapping spans, by capture time of the frame
 };
 
 }  // namespace clb::sim
