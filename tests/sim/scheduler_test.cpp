@@ -1,8 +1,12 @@
 #include "sim/scheduler.hpp"
 
+#include "clbench/core/files.hpp"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <filesystem>
+#include <memory>
 #include <string>
 #include <tuple>
 #include <vector>
@@ -501,6 +505,205 @@ TEST(Scheduler, CountsEachLossAndTheLossAtTheEnd) {
   EXPECT_EQ(rec.loss.lost_ns, (100 + 500) * kMs);
   EXPECT_EQ(rec.loss.longest_ns, 500 * kMs);
   EXPECT_EQ(rec.loss.dead_reckoned_ns, (100 + 500) * kMs);
+}
+
+/// A scripted estimator with a mapping resource: each frame asks for a keyframe (a job)
+/// unless, with `declines_while_busy`, the mapping resource is busy. The "map" is a
+/// version: a job reads it when it runs and bumps it on commit, so a frame shows which
+/// jobs it can see. Its trace says when each frame started, what it found, and when each
+/// job ran and was committed.
+class MappingEstimator final : public estimation::Estimator {
+ public:
+  explicit MappingEstimator(Trace& trace) : trace_(trace) {}
+  bool declines_while_busy = true;
+  TimeNs burn_cpu_ns = 0;  ///< CPU time each job's run spends (for a measured span)
+
+  bool usesImages() const override { return false; }
+  void initialize(const estimation::InitialState&) override {}
+  void addImu(const sensors::ImuSample&) override {}
+  estimation::VisualResult processFrame(const estimation::StereoFrame& f,
+                                        estimation::ReadyMark& mark) override {
+    const bool busy = mark.mappingBusy();
+    trace_.add("start " + std::to_string(f.index) + " busy=" + std::to_string(busy) +
+               " map=" + std::to_string(map_version_));
+    mark.ready();
+    if (!busy || !declines_while_busy) mark.startMapping(std::make_unique<Job>(*this, f.index));
+    return {.frame = f.index, .capture_ns = f.t_ns};
+  }
+  void deliver(const estimation::VisualResult& r) override {
+    trace_.add("deliver " + std::to_string(r.frame));
+  }
+  std::optional<estimation::Estimate> estimate(TimeNs t_ns) const override {
+    return estimation::Estimate{.t_ns = t_ns};
+  }
+  estimation::EstimatorStatus status() const override {
+    return estimation::EstimatorStatus::kTracking;
+  }
+
+ private:
+  class Job final : public estimation::MappingJob {
+   public:
+    Job(MappingEstimator& e, std::int64_t frame) : e_(e), frame_(frame) {}
+    void run() override {
+      seen_ = e_.map_version_;
+      e_.trace_.add("run " + std::to_string(frame_) + " on map=" + std::to_string(seen_));
+      const TimeNs t0 = threadCpuTimeNs();
+      volatile double x = 0.0;
+      while (threadCpuTimeNs() - t0 < e_.burn_cpu_ns) x = x + 1.0;
+    }
+    void commit() override {
+      e_.map_version_ = seen_ + 1;
+      e_.trace_.add("commit " + std::to_string(frame_));
+    }
+
+   private:
+    MappingEstimator& e_;
+    std::int64_t frame_;
+    int seen_ = -1;
+  };
+  Trace& trace_;
+  int map_version_ = 0;
+};
+
+LatencyParams mappingLatency(double compute_ms, double mapping_ms) {
+  LatencyParams p = constantLatency(compute_ms);
+  p.mapping_ms = mapping_ms;
+  return p;
+}
+
+bool contains(const std::vector<std::string>& lines, const std::string& line) {
+  return std::find(lines.begin(), lines.end(), line) != lines.end();
+}
+
+TEST(MappingResource, ALongMappingSpanDelaysNeitherTheNextFrameNorItsDelivery) {
+  // frames every 10 ms, 4 ms of tracking, 25 ms of mapping: frame 0's job runs 4 .. 29 ms
+  Trace trace;
+  FakeSource source(trace, 5, 10, 5);
+  MappingEstimator estimator(trace);
+  EpisodeRecord rec;
+  Scheduler(mappingLatency(4, 25), RandomStreams(1), settingsTo(70))
+      .run(estimator, {}, source, rec);
+  // every frame starts at its capture and is delivered 4 ms later: the mapping span is not
+  // on the tracking path
+  ASSERT_EQ(rec.frames.size(), 8u);
+  for (const FrameTiming& t : rec.frames) {
+    EXPECT_EQ(t.start_ns, t.capture_ns) << t.frame;
+    EXPECT_EQ(t.deliver_ns, t.capture_ns + 4 * kMs) << t.frame;
+    EXPECT_EQ(t.free_ns, t.capture_ns + 4 * kMs) << t.frame;
+  }
+  EXPECT_TRUE(contains(trace.at(4), "run 0 on map=0"));
+  EXPECT_TRUE(contains(trace.at(29), "commit 0"));
+  // the map update is visible only to frames that start after the span
+  EXPECT_TRUE(contains(trace.at(10), "start 1 busy=1 map=0"));
+  EXPECT_TRUE(contains(trace.at(20), "start 2 busy=1 map=0"));
+  EXPECT_TRUE(contains(trace.at(30), "start 3 busy=0 map=1"));
+  // frames 1 and 2 declined their keyframes while mapping was busy; frame 3 made the next
+  EXPECT_EQ(rec.frames[0].mapping_start_ns, 4 * kMs);
+  EXPECT_EQ(rec.frames[0].mapping_end_ns, 29 * kMs);
+  EXPECT_EQ(rec.frames[0].mappingNs(), 25 * kMs);
+  EXPECT_EQ(rec.frames[1].mapping_start_ns, -1);
+  EXPECT_EQ(rec.frames[2].mapping_start_ns, -1);
+  EXPECT_EQ(rec.frames[3].mapping_start_ns, 34 * kMs);
+  EXPECT_TRUE(contains(trace.at(60), "start 6 busy=0 map=2"));
+}
+
+TEST(MappingResource, AJobHandedOverWhileMappingIsBusyWaitsForIt) {
+  // every frame hands a job: frame 1's (handed at 14 ms) waits for frame 0's commit at
+  // 29 ms and then runs on the map that commit made
+  Trace trace;
+  FakeSource source(trace, 5, 10, 5);
+  MappingEstimator estimator(trace);
+  estimator.declines_while_busy = false;
+  EpisodeRecord rec;
+  Scheduler(mappingLatency(4, 25), RandomStreams(1), settingsTo(60))
+      .run(estimator, {}, source, rec);
+  EXPECT_EQ(trace.at(29), (std::vector<std::string>{"commit 0", "run 1 on map=1"}));
+  EXPECT_EQ(rec.frames[1].mapping_start_ns, 29 * kMs);
+  EXPECT_EQ(rec.frames[2].mapping_start_ns, 54 * kMs);
+  EXPECT_EQ(rec.frames[3].mapping_start_ns, -1);  // still waiting at the end
+  for (const FrameTiming& t : rec.frames) EXPECT_EQ(t.start_ns, t.capture_ns) << t.frame;
+}
+
+TEST(MappingResource, ACommitAndAJobStartComeBeforeAFrameStartingAtTheSameInstant) {
+  // 10 ms of tracking on frames every 10 ms and 10 ms of mapping: frame 0's job runs
+  // 10 .. 20 ms; at 10 ms it starts before frame 1 (which finds mapping busy), at 20 ms
+  // its commit comes before frame 2 (which sees it, finds mapping free and hands a job)
+  Trace trace;
+  FakeSource source(trace, 5, 10, 5);
+  MappingEstimator estimator(trace);
+  EpisodeRecord rec;
+  Scheduler(mappingLatency(10, 10), RandomStreams(1), settingsTo(30))
+      .run(estimator, {}, source, rec);
+  EXPECT_EQ(trace.at(10),
+            (std::vector<std::string>{"imu", "camera 1", "run 0 on map=0", "start 1 busy=1 map=0",
+                                      "deliver 0", "tick x=0"}));
+  EXPECT_EQ(trace.at(20),
+            (std::vector<std::string>{"imu", "camera 2", "commit 0", "start 2 busy=0 map=1",
+                                      "deliver 1", "tick x=0"}));
+}
+
+TEST(MappingResource, AModelledRunGivesTheSameBytesTwiceAndItsTraceReplaysIt) {
+  auto run = [](const LatencyParams& latency, std::vector<std::string>& lines) {
+    Trace trace;
+    FakeSource source(trace, 5, 10, 5);
+    MappingEstimator estimator(trace);
+    EpisodeRecord rec;
+    Scheduler(latency, RandomStreams(7), settingsTo(200)).run(estimator, {}, source, rec);
+    lines = trace.lines;
+    return latencyCsv(rec.frames);
+  };
+  LatencyParams distribution = mappingLatency(0, 33);
+  distribution.model = LatencyKind::kDistribution;
+  distribution.mean_ms = 6.0;
+  distribution.stddev_ms = 3.0;
+  std::vector<std::string> a_lines, b_lines, c_lines;
+  const std::string a = run(distribution, a_lines);
+  EXPECT_EQ(run(distribution, b_lines), a);
+  EXPECT_EQ(b_lines, a_lines);
+  EXPECT_NE(a.find("mapping_start_ns,mapping_end_ns,compute_mapping_ns"), std::string::npos);
+  EXPECT_NE(a.find(",33000000\n"), std::string::npos);  // a job's span in the trace
+
+  const auto path = std::filesystem::temp_directory_path() / "clbench_mapping_replay.csv";
+  writeFileAtomic(path, a);
+  LatencyParams replay;
+  replay.model = LatencyKind::kReplay;
+  replay.replay_file = path.string();
+  EXPECT_EQ(run(replay, c_lines), a);
+  EXPECT_EQ(c_lines, a_lines);
+  std::filesystem::remove(path);
+}
+
+TEST(MappingResource, AMeasuredMappingSpanIsTheJobsCpuTimeScaled) {
+  Trace trace;
+  FakeSource source(trace, 5, 10, 5);
+  source.frames = 1;
+  MappingEstimator estimator(trace);
+  estimator.burn_cpu_ns = 2 * kMs;
+  LatencyParams measured;
+  measured.model = LatencyKind::kMeasured;
+  measured.cpu_scale = 10.0;
+  EpisodeRecord rec;
+  Scheduler(measured, RandomStreams(1), settingsTo(500)).run(estimator, {}, source, rec);
+  ASSERT_EQ(rec.frames.size(), 1u);
+  const FrameTiming& t = rec.frames[0];
+  EXPECT_EQ(t.mapping_start_ns, t.free_ns);  // handed over when the call ended
+  EXPECT_GE(t.mappingNs(), 20 * kMs);
+  EXPECT_TRUE(contains(trace.at(t.mapping_end_ns / kMs), "commit 0"));
+}
+
+TEST(MappingResource, WithoutAMappingResourceAJobRunsAndCommitsInsideTheCall) {
+  // the ReadyMark of a caller that has no mapping resource: one resource, as before
+  struct PlainMark final : estimation::ReadyMark {
+    void ready() override {}
+  } mark;
+  Trace trace;
+  MappingEstimator estimator(trace);
+  EXPECT_FALSE(mark.mappingBusy());
+  estimator.processFrame({.index = 0}, mark);
+  estimator.processFrame({.index = 1}, mark);
+  EXPECT_EQ(trace.lines,
+            (std::vector<std::string>{"0 start 0 busy=0 map=0", "0 run 0 on map=0", "0 commit 0",
+                                      "0 start 1 busy=0 map=1", "0 run 1 on map=1", "0 commit 1"}));
 }
 
 }  // namespace

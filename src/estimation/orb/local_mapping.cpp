@@ -12,11 +12,12 @@ LocalMapping::LocalMapping(Map& map, StageTimes& times, const OrbParams& params,
                            const sensors::CameraParams& camera, int budget)
     : map_(map), times_(times), params_(params), camera_(camera), budget_(budget) {}
 
-void LocalMapping::frameTracked(Frame& frame) {
-  {
+void LocalMapping::frameTracked(Frame& frame, bool fuse) {
+  if (fuse) {
     StageTimer timer(times_.mapping_ms);
     fuseDuplicates(frame);
   }
+  frame.duplicates.clear();
   ++frames_since_keyframe_;
 }
 

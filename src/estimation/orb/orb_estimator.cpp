@@ -96,8 +96,7 @@ class OrbEstimator final : public FusedPoseEstimator {
     std::optional<HeadingReference> heading;
     if (const auto g = gyroReference(f.t_ns))  // only with the imu prior
       heading = HeadingReference{g->R_w_b * T_b_cl_.linear(), g->sigma_rad};
-    const TrackOutcome out =
-        slam_.process(*f.images, f.index, T_w_c_predicted, heading, [&mark] { mark.ready(); });
+    const TrackOutcome out = slam_.process(*f.images, f.index, T_w_c_predicted, heading, mark);
     if (log::level() <= log::Level::kDebug) {
       // a failed frame shows its last search: the pose the quality test refused (too few
       // inliers, or too far from the prediction), or no pose at all

@@ -254,6 +254,13 @@ void Tracking::rememberLastFrame(const Frame& frame, bool keyframe) {
   }
 }
 
+void Tracking::moveWorld(const SE3& T_new_old) {
+  for (LastStereoPoint& l : last_stereo_) {
+    l.p_w = T_new_old * l.p_w;
+    l.normal = T_new_old.linear() * l.normal;
+  }
+}
+
 std::vector<int> Tracking::localKeyframes(const SE3& T_w_c_predicted) const {
   // keyframes that see the last frame's points, most shared first
   std::map<int, int> shared;

@@ -24,8 +24,9 @@ class LocalMapping {
   LocalMapping& operator=(const LocalMapping&) = delete;
 
   /// A frame was tracked: the points that matched one of its keypoints as the same
-  /// landmark merge, and it counts towards keyframe_max_frames.
-  void frameTracked(Frame& frame);
+  /// landmark merge (with `fuse`: not while a mapping job holds the map), and it counts
+  /// towards keyframe_max_frames.
+  void frameTracked(Frame& frame, bool fuse = true);
   bool needKeyframe(const Frame& frame) const;
   /// The frame becomes a keyframe of the current map, with new points from its stereo
   /// matches; then the recent points are culled and (`adjust`) the keyframe's

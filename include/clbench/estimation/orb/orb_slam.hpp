@@ -5,9 +5,16 @@
 /// the local map from a motion prediction, keyframe insertion, point culling, covisibility,
 /// local bundle adjustment, map reuse near the predicted pose and relocalization.
 ///
-/// OrbSlam runs the stages in order on each frame: tracking (tracking.hpp), local mapping
-/// (local_mapping.hpp) and loop closing (loop_closing.hpp), on the map they share
-/// (map.hpp), with place recognition (point_alignment.hpp) for relocalization and loops.
+/// OrbSlam runs tracking (tracking.hpp) on each frame, and hands each new keyframe's local
+/// mapping (local_mapping.hpp) and loop closing (loop_closing.hpp) to the mapping resource
+/// as a job (estimation::MappingJob), as ORB-SLAM2 runs them on threads of their own. The
+/// stages share the map (map.hpp), with place recognition (point_alignment.hpp) for
+/// relocalization and loops. The job computes on the map as it is when it starts and keeps
+/// what it changes (the new keyframe and points, the adjusted poses and points, a loop's
+/// correction); tracking goes on with the old map until the job is committed, which applies
+/// them (tracking's counts of each point's visible and found frames meanwhile kept). While
+/// a job is running or waiting, tracking makes no keyframe, starts no new map and fuses no
+/// duplicate points (ORB-SLAM's tracking waits for local mapping to accept keyframes).
 ///
 /// Frames: world z up; T_w_c maps the left camera's optical frame (z forward, x right,
 /// y down) to the world. The caller supplies a predicted T_w_c for each frame (from the
@@ -19,6 +26,7 @@
 
 #include "clbench/core/geometry.hpp"
 #include "clbench/core/random.hpp"
+#include "clbench/estimation/estimator.hpp"
 #include "clbench/estimation/orb/frame.hpp"
 #include "clbench/estimation/orb/local_mapping.hpp"
 #include "clbench/estimation/orb/loop_closing.hpp"
@@ -41,10 +49,20 @@ class OrbSlam {
   OrbSlam(const OrbSlam&) = delete;  // the stages refer to each other and to the map
   OrbSlam& operator=(const OrbSlam&) = delete;
 
-  /// Tracks one frame from the predicted T_w_c; calls `ready()` exactly once, as soon as
-  /// the outcome's pose is final (the map upkeep follows).
+  /// Tracks one frame from the predicted T_w_c; calls `mark.ready()` exactly once, as soon
+  /// as the outcome's pose is final (the upkeep of tracking's own state follows). A new
+  /// keyframe (outcome.keyframe) is handed to `mark.startMapping` unless `mark.mappingBusy()`;
+  /// the first keyframe of a map is inserted at once. A loop correction a job committed
+  /// since the last frame is this frame's outcome.world_correction: the map has moved by it,
+  /// so the prediction (in the caller's world) is moved by it before tracking, and the
+  /// outcome's T_w_c is given back in the caller's world.
   /// With `heading` (the gyro's), the frame's heading prior is its camera orientation, with
   /// its std dev added to heading_prior_sigma_deg; without, the frame has no heading prior.
+  TrackOutcome process(const sensors::StereoCapture& images, std::int64_t frame,
+                       const SE3& T_w_c_predicted, const std::optional<HeadingReference>& heading,
+                       ReadyMark& mark);
+  /// The same on one resource: `ready()` at the mark, and the mapping job run and committed
+  /// inside the call.
   TrackOutcome process(const sensors::StereoCapture& images, std::int64_t frame,
                        const SE3& T_w_c_predicted, const std::optional<HeadingReference>& heading,
                        const std::function<void()>& ready);
@@ -54,10 +72,11 @@ class OrbSlam {
   const StageTimes& times() const { return times_; }
 
  private:
-  /// The map upkeep after a tracked frame (not on the pose's path): local mapping, and
-  /// loop closing after a new keyframe.
+  class KeyframeJob;
+  /// The upkeep after a tracked frame (not on the pose's path): tracking's own state, and
+  /// a new keyframe's job for the mapping resource.
   void upkeep(Frame& frame, const sensors::StereoCapture& images, std::int64_t index,
-              TrackOutcome& out);
+              TrackOutcome& out, ReadyMark& mark);
 
   OrbParams params_;
   sensors::CameraParams camera_;
@@ -67,6 +86,8 @@ class OrbSlam {
   Tracking tracking_;
   LocalMapping local_mapping_;
   LoopClosing loop_closing_;
+  /// the world correction of the loops committed since the last frame (new = T * old)
+  std::optional<SE3> pending_correction_;
 };
 
 }  // namespace clb::estimation::orb

@@ -116,6 +116,9 @@ class Tracking {
   /// The frame's stereo keypoints that are not map points (after a keyframe: those it did
   /// not map) become the next frame's temporary points.
   void rememberLastFrame(const Frame& frame, bool keyframe);
+  /// The map's world frame moved (a committed loop correction, new = T_new_old * old): the
+  /// last frame's stereo points move with it.
+  void moveWorld(const SE3& T_new_old);
   /// On every way out: the per-frame counts and the rest test; the frame's keypoints then
   /// join the recent frames of later rest tests (the frame is not used after this).
   void finish(Frame& frame, TrackOutcome& out);
