@@ -144,6 +144,44 @@ TEST(LatencyModel, ReplayReproducesARecordedRun) {
   EXPECT_THROW({ LatencyModel missing(r, RandomStreams(1)); }, FileError);
 }
 
+TEST(LatencyModel, MappingSpansAreModelledMeasuredOrReplayed) {
+  LatencyParams p;
+  p.model = LatencyKind::kConstant;
+  p.mapping_ms = 120.0;
+  EXPECT_EQ(LatencyModel(p, RandomStreams(1)).mappingSpan(0, 5 * kNsPerMs), 120 * kNsPerMs);
+  p.model = LatencyKind::kDistribution;
+  EXPECT_EQ(LatencyModel(p, RandomStreams(1)).mappingSpan(0, 5 * kNsPerMs), 120 * kNsPerMs);
+  p.model = LatencyKind::kMeasured;
+  p.cpu_scale = 3.0;
+  EXPECT_EQ(LatencyModel(p, RandomStreams(1)).mappingSpan(0, 5 * kNsPerMs), 15 * kNsPerMs);
+
+  // a trace without the mapping columns (recorded before them) still replays the frames,
+  // and a job asks for a span it does not have
+  const auto path = std::filesystem::temp_directory_path() / "clbench_replay_no_mapping.csv";
+  writeFileAtomic(path,
+                  "frame,capture_ns,start_ns,deliver_ns,free_ns,dropped,queue_wait_ns,latency_ns,"
+                  "compute_ready_ns,compute_busy_ns\n0,0,0,7,9,0,0,7,7,9\n");
+  LatencyParams r;
+  r.model = LatencyKind::kReplay;
+  r.replay_file = path.string();
+  LatencyModel old_trace(r, RandomStreams(1));
+  EXPECT_EQ(old_trace.spans(0, 0, 0).busy_ns, 9);
+  try {
+    old_trace.mappingSpan(0, 0);
+    ADD_FAILURE() << "no error";
+  } catch (const FileError& e) {
+    EXPECT_NE(std::string(e.what()).find(path.string()), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("no mapping job"), std::string::npos) << e.what();
+  }
+  // a recorded job's span replays
+  writeFileAtomic(path,
+                  "frame,capture_ns,start_ns,deliver_ns,free_ns,dropped,queue_wait_ns,latency_ns,"
+                  "compute_ready_ns,compute_busy_ns,mapping_start_ns,mapping_end_ns,"
+                  "compute_mapping_ns\n0,0,0,7,9,0,0,7,7,9,9,40,31\n");
+  EXPECT_EQ(LatencyModel(r, RandomStreams(1)).mappingSpan(0, 0), 31);
+  std::filesystem::remove(path);
+}
+
 TEST(LatencyModel, ThreadCpuTimeAdvancesWithWork) {
   const TimeNs before = threadCpuTimeNs();
   volatile double x = 0;

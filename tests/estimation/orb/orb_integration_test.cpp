@@ -12,6 +12,7 @@
 #include "clbench/sim/dataset_episode.hpp"
 #include "clbench/sim/episode.hpp"
 #include "clbench/sim/run_directory.hpp"
+#include "clbench/sim/visual_pipeline.hpp"
 
 namespace clb::sim {
 namespace {
@@ -88,6 +89,37 @@ TEST(OrbEpisode, ModelledLatencyIsReproducible) {
     ASSERT_GT(a.estimate.size(), 400u) << estimator;
     EXPECT_EQ(stableHash(io::toTum(a.estimate)), stableHash(io::toTum(b.estimate))) << estimator;
   }
+}
+
+TEST(OrbEpisode, AModelledMappingSpanHoldsTheMapNotTheFramesAndIsReproducible) {
+  // 30 ms of tracking and 200 ms of mapping per keyframe (6 frames at 30 Hz)
+  const Experiment e = loadExperiment(
+      "default",
+      {"estimator=orb", "trajectory=s1", "trajectory.waypoints=[[0, 0, 0], [2, 0, 0]]",
+       "estimator.start_duration_s=1", "latency=constant_30ms_mapping_200ms", "mode=closed"},
+      kConfigs);
+  const EpisodeOptions options{.progress = false, .stop_ns = fromSeconds(6.0)};
+  const EpisodeRecord a = runEpisode(e, options);
+  const EpisodeRecord b = runEpisode(e, options);
+  EXPECT_TRUE(a.failure.empty()) << a.failure;
+  ASSERT_GT(a.estimate.size(), 400u);
+  EXPECT_EQ(stableHash(io::toTum(a.estimate)), stableHash(io::toTum(b.estimate)));
+  EXPECT_EQ(latencyCsv(a.frames), latencyCsv(b.frames));
+  // each keyframe's job spans 200 ms off the tracking path: every frame starts at its
+  // capture, and no frame hands a job before the last one was committed
+  int jobs = 0;
+  TimeNs mapping_free = 0;
+  for (const FrameTiming& t : a.frames) {
+    if (t.start_ns < 0) continue;
+    EXPECT_EQ(t.start_ns, t.capture_ns) << t.frame;
+    if (t.mapping_start_ns < 0) continue;
+    ++jobs;
+    EXPECT_EQ(t.mappingNs(), fromMilliseconds(200.0)) << t.frame;
+    EXPECT_EQ(t.mapping_start_ns, t.free_ns) << t.frame;
+    EXPECT_GE(t.start_ns, mapping_free) << t.frame;
+    mapping_free = t.mapping_end_ns;
+  }
+  EXPECT_GE(jobs, 3);
 }
 
 TEST(OrbDataset, RealEurocFramesRunWithoutFailing) {
