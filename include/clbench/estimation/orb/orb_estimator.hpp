@@ -5,9 +5,10 @@
 /// motion_model`, the published design), or from the filter's IMU-propagated pose at its
 /// capture time with the filter's tilt and the gyro's heading as priors (`imu`); the tracked left
 /// camera pose is turned into a base_link pose (T_w_b = T_w_cl T_b_cl^-1) and fused at
-/// the capture stamp. The pose is marked ready before the map upkeep (keyframes, local
-/// bundle adjustment: the published design's mapping thread); `gf` also defers the
-/// right image and stereo matching (lazy stereo) and matches a budget of good features.
+/// the capture stamp. The pose is marked ready before the upkeep; a new keyframe's local
+/// mapping and loop closing (the published design's mapping threads) go to the mapping
+/// resource as a job (estimation::MappingJob); `gf` also defers the right image and
+/// stereo matching (lazy stereo) and matches a budget of good features.
 #include <memory>
 
 #include "clbench/estimation/estimator.hpp"
