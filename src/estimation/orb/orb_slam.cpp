@@ -160,8 +160,8 @@ TrackOutcome OrbSlam::process(const sensors::StereoCapture& images, std::int64_t
     upkeep(frame, images, index, out, mark);
   } else {
     mark.ready();
-    // a new map waits while a job works on the old one
-    if (!mark.mappingBusy() && tracking_.newStartDue(frame, images, T_w_c_predicted)) {
+    // a new map waits while a job works on the old one (the failures go on counting)
+    if (tracking_.newStartDue(frame, images, T_w_c_predicted) && !mark.mappingBusy()) {
       StageTimer timer(times_.mapping_ms);
       ++map_.current;  // the old map and the new start disagree by the drift: never mix them
       local_mapping_.insertKeyframe(frame, index, /*adjust=*/false);
