@@ -96,7 +96,7 @@ void VisualPath::start(estimation::Estimator& estimator, TimeNs now) {
   if (frame.images) sensor_cpu_ns_ += frame.images->madeCpuNs() - made0;
   const ComputeSpans spans =
       latency_.spans(frame.t_ns, (mark.marked() ? mark.readyCpuNs() : cpu1) - cpu0, cpu1 - cpu0);
-  const FrameTiming& timing = pipeline_.finish(spans, latency_.transportNs());
+  const FrameTiming timing = pipeline_.finish(spans, latency_.transportNs());
   in_flight_[*k] = std::move(result);
   push_(timing.deliver_ns, Kind::kDelivery, *k);
   scheduleStart(now);

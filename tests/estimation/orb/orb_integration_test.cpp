@@ -91,35 +91,52 @@ TEST(OrbEpisode, ModelledLatencyIsReproducible) {
   }
 }
 
+/// The frames of `r` that handed a job to the mapping resource.
+int mappingJobs(const EpisodeRecord& r) {
+  return static_cast<int>(std::count_if(r.frames.begin(), r.frames.end(), [](const FrameTiming& t) {
+    return t.mapping_start_ns >= 0;
+  }));
+}
+
 TEST(OrbEpisode, AModelledMappingSpanHoldsTheMapNotTheFramesAndIsReproducible) {
-  // 30 ms of tracking and 200 ms of mapping per keyframe (6 frames at 30 Hz)
-  const Experiment e = loadExperiment(
-      "default",
-      {"estimator=orb", "trajectory=s1", "trajectory.waypoints=[[0, 0, 0], [2, 0, 0]]",
-       "estimator.start_duration_s=1", "latency=constant_30ms_mapping_200ms", "mode=closed"},
-      kConfigs);
-  const EpisodeOptions options{.progress = false, .stop_ns = fromSeconds(6.0)};
-  const EpisodeRecord a = runEpisode(e, options);
-  const EpisodeRecord b = runEpisode(e, options);
-  EXPECT_TRUE(a.failure.empty()) << a.failure;
-  ASSERT_GT(a.estimate.size(), 400u);
-  EXPECT_EQ(stableHash(io::toTum(a.estimate)), stableHash(io::toTum(b.estimate)));
-  EXPECT_EQ(latencyCsv(a.frames), latencyCsv(b.frames));
-  // each keyframe's job spans 200 ms off the tracking path: every frame starts at its
-  // capture, and no frame hands a job before the last one was committed
-  int jobs = 0;
-  TimeNs mapping_free = 0;
-  for (const FrameTiming& t : a.frames) {
-    if (t.start_ns < 0) continue;
-    EXPECT_EQ(t.start_ns, t.capture_ns) << t.frame;
-    if (t.mapping_start_ns < 0) continue;
-    ++jobs;
-    EXPECT_EQ(t.mappingNs(), fromMilliseconds(200.0)) << t.frame;
-    EXPECT_EQ(t.mapping_start_ns, t.free_ns) << t.frame;
-    EXPECT_GE(t.start_ns, mapping_free) << t.frame;
-    mapping_free = t.mapping_end_ns;
+  for (const char* estimator : {"orb", "gf"}) {
+    auto experiment = [&](const std::string& latency) {
+      return loadExperiment("default",
+                            {std::string("estimator=") + estimator, "trajectory=s1",
+                             "trajectory.waypoints=[[0, 0, 0], [2, 0, 0]]",
+                             "estimator.start_duration_s=1", "latency=" + latency, "mode=closed"},
+                            kConfigs);
+    };
+    // 30 ms of tracking and 200 ms of mapping per keyframe (6 frames at 30 Hz)
+    const Experiment e = experiment("constant_30ms_mapping_200ms");
+    const EpisodeOptions options{.progress = false, .stop_ns = fromSeconds(6.0)};
+    const EpisodeRecord a = runEpisode(e, options);
+    const EpisodeRecord b = runEpisode(e, options);
+    EXPECT_TRUE(a.failure.empty()) << estimator << ": " << a.failure;
+    ASSERT_GT(a.estimate.size(), 400u) << estimator;
+    EXPECT_EQ(stableHash(io::toTum(a.estimate)), stableHash(io::toTum(b.estimate))) << estimator;
+    EXPECT_EQ(latencyCsv(a.frames), latencyCsv(b.frames)) << estimator;
+    // each keyframe's job spans 200 ms off the tracking path: every frame starts at its
+    // capture, and no frame hands a job before the last one was committed
+    TimeNs mapping_free = 0;
+    for (const FrameTiming& t : a.frames) {
+      if (t.start_ns < 0) continue;
+      EXPECT_EQ(t.start_ns, t.capture_ns) << estimator << " frame " << t.frame;
+      if (t.mapping_start_ns < 0) continue;
+      EXPECT_EQ(t.mappingNs(), fromMilliseconds(200.0)) << estimator << " frame " << t.frame;
+      EXPECT_EQ(t.mapping_start_ns, t.free_ns) << estimator << " frame " << t.frame;
+      EXPECT_GE(t.start_ns, mapping_free) << estimator << " frame " << t.frame;
+      mapping_free = t.mapping_end_ns;
+    }
+    // with no mapping span the map is updated before the next frame, which may make the
+    // next keyframe at once: more keyframes than while a 200 ms job holds the map
+    const int jobs = mappingJobs(a);
+    const int jobs_at_once = mappingJobs(runEpisode(experiment("constant_30ms"), options));
+    std::printf("%s: %d keyframe jobs with a 200 ms mapping span, %d with none\n", estimator, jobs,
+                jobs_at_once);
+    EXPECT_GE(jobs, 3) << estimator;
+    EXPECT_GT(jobs_at_once, jobs) << estimator;
   }
-  EXPECT_GE(jobs, 3);
 }
 
 TEST(OrbDataset, RealEurocFramesRunWithoutFailing) {
