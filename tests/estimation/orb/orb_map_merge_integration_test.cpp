@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <optional>
 
 #include "clbench/core/random.hpp"
@@ -52,6 +53,36 @@ struct Setup {
   bool reloc_from_tracking = true;
   double reloc_max_jump_m = OrbParams{}.reloc_max_jump_m;
   double reloc_jump_growth_mps = OrbParams{}.reloc_jump_growth_mps;
+  /// > 0: each keyframe's job runs when handed over and is committed after this many more
+  /// frames (a mapping resource); 0: in the call (one resource)
+  int mapping_hold_frames = 0;
+};
+
+/// A mapping resource counted in frames: the job runs when handed over and is committed
+/// `hold` frames later; busy until then.
+class FrameHeldMapping final : public ReadyMark {
+ public:
+  explicit FrameHeldMapping(int hold) : hold_(hold) {}
+  void ready() override { ++readies; }
+  bool mappingBusy() const override { return job_ != nullptr; }
+  void startMapping(std::unique_ptr<MappingJob> job) override {
+    job_ = std::move(job);
+    job_->run();
+    held_ = 0;
+  }
+  /// After each frame's call.
+  void frameDone() {
+    if (job_ && ++held_ > hold_) {
+      job_->commit();
+      job_.reset();
+    }
+  }
+  int readies = 0;
+
+ private:
+  int hold_;
+  int held_ = 0;
+  std::unique_ptr<MappingJob> job_;
 };
 
 Drive drive(const Setup& setup) {
@@ -67,10 +98,18 @@ Drive drive(const Setup& setup) {
   OrbSlam slam(p, scene.camera, Rng(7));
   Rng noise(3);
   int frame = 0;
+  FrameHeldMapping held(setup.mapping_hold_frames);
   auto step = [&](const sensors::StereoImages& images, const SE3& T_w_c_predicted) {
     int ready = 0;
-    TrackOutcome out =
-        slam.process(images, frame++, T_w_c_predicted, std::nullopt, [&ready] { ++ready; });
+    TrackOutcome out;
+    if (setup.mapping_hold_frames > 0) {
+      held.readies = 0;
+      out = slam.process(images, frame++, T_w_c_predicted, std::nullopt, held);
+      ready = held.readies;
+      held.frameDone();
+    } else {
+      out = slam.process(images, frame++, T_w_c_predicted, std::nullopt, [&ready] { ++ready; });
+    }
     EXPECT_EQ(ready, 1);
     return out;
   };
@@ -151,6 +190,33 @@ TEST(OrbMapMerge, ANewStartMergesOntoTheOldMapWhereItSeesItsPlaceAgain) {
   // (measured: 0.049 m before the loss, 0.097 m after the merge, up to 2 m on into new ground)
   EXPECT_LT(d.max_error_after_m, 0.15);
   EXPECT_LT(d.end_error_m, 0.15);
+}
+
+TEST(OrbMapMerge, AMergeCommittedLaterByTheMappingResourceMovesTheWorldAsWell) {
+  // the keyframe jobs are committed 8 frames after they were handed over: the merge's
+  // correction comes with the frame after its commit, tracking meanwhile in the new map's
+  // drifted world; the prediction (in the caller's world) follows it from that frame on.
+  // Which keyframe merges, and how well it aligns, changes with the hold (fewer keyframes
+  // while jobs are out): on this drive a hold of 3 frames first merged on a poorer
+  // alignment (0.5 m) and needed a second correction, 1, 2, 6 and 8 merged once
+  const Drive inline_drive = drive({});
+  const Drive d = drive({.mapping_hold_frames = 8});
+  ASSERT_GE(d.new_start_at, 0) << "no new start";
+  ASSERT_EQ(d.corrections, 1) << d.times.merges << " merges, " << d.times.loops << " loops";
+  const SE3 left = d.correction * kDrift;
+  std::printf(
+      "held jobs: merged at lit frame %d (in the call: %d), correction off by %.4f m, "
+      "%.3f deg; tracked within %.4f m after\n",
+      d.merged_at, inline_drive.merged_at, left.translation().norm(), angleDeg(left),
+      d.max_error_after_m);
+  EXPECT_GT(d.merged_at, d.new_start_at);
+  EXPECT_LT(left.translation().norm(), 0.08);  // of the 0.36 m drift
+  EXPECT_LT(angleDeg(left), 0.5);
+  EXPECT_TRUE(d.one_map);
+  EXPECT_EQ(d.failed_after, 0);
+  EXPECT_LT(d.max_error_after_m, 0.15);
+  EXPECT_LT(d.end_error_m, 0.15);
+  EXPECT_LT(d.times.keyframes, inline_drive.times.keyframes);  // none while a job is out
 }
 
 TEST(OrbMapMerge, WithoutMapMergeTheNewMapStaysInTheDriftedWorld) {
