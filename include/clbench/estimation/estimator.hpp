@@ -5,7 +5,11 @@
 /// - fast path: `addImu` for every IMU sample, `deliver` when a visual result's delivery
 ///   time f_k is reached, `estimate` whenever the controller asks (high rate);
 /// - slow path: `processFrame` for each frame the visual pipeline starts, timed by the
-///   latency model. Its result must not change what `estimate` returns until `deliver`.
+///   latency model. Its result must not change what `estimate` returns until `deliver`;
+/// - mapping resource (optional): a MappingJob `processFrame` hands over runs at its start
+///   and commits at the end of its mapping span; the commit changes what later
+///   `processFrame` calls see, never what `estimate` returns (a loop correction travels with
+///   a later frame's result).
 /// `processFrame` is only given IMU samples stamped at or before its start time.
 /// Expected outcomes (initializing, lost, diverged) are values, never exceptions.
 ///
