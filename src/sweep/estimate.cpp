@@ -8,22 +8,16 @@
 #include "clbench/config/config.hpp"
 #include "clbench/core/error.hpp"
 #include "clbench/sim/episode.hpp"
+#include "sweep/report_text.hpp"
 
 namespace clb::sweep {
 namespace {
 
-double number(const nlohmann::json& row, const char* key) {
-  const auto it = row.find(key);
-  return it != row.end() && it->is_number() ? it->get<double>() : std::nan("");
-}
-
-std::string text(const nlohmann::json& row, const char* key) {
-  const auto it = row.find(key);
-  return it != row.end() && it->is_string() ? it->get<std::string>() : std::string();
-}
+using internal::number;
+using internal::text;
 
 double median(std::vector<double> xs) {
-  if (xs.empty()) return std::nan("");
+  if (xs.empty()) return internal::kNaN;
   std::sort(xs.begin(), xs.end());
   const std::size_t n = xs.size();
   return n % 2 == 1 ? xs[n / 2] : 0.5 * (xs[n / 2 - 1] + xs[n / 2]);

@@ -28,17 +28,9 @@ using internal::fixed;
 using internal::kNaN;
 using internal::latexEscape;
 using internal::meanOf;
+using internal::number;
 using internal::speedText;
-
-std::string text(const nlohmann::json& row, const char* key) {
-  const auto it = row.find(key);
-  return it != row.end() && it->is_string() ? it->get<std::string>() : std::string("?");
-}
-
-double number(const nlohmann::json& row, const std::string& key) {
-  const auto it = row.find(key);
-  return it != row.end() && it->is_number() ? it->get<double>() : kNaN;
-}
+using internal::text;
 
 /// A database row as the report reads it: the task's outcome and the summary.json fields
 /// (sim::Summary members, in the columns flattenSummary names) that the tables use. "?"

@@ -1,15 +1,30 @@
 #pragma once
-// Text and statistics helpers shared by the report's tables (report.cpp) and the
-// comparison with the paper (paper_compare.cpp). Private to the library.
+// Text and statistics helpers shared by the report's tables (report.cpp), the
+// comparison with the paper (paper_compare.cpp) and the sweep estimate (estimate.cpp).
+// Private to the library.
 #include <cmath>
 #include <cstdio>
 #include <limits>
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 namespace clb::sweep::internal {
 
 inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+/// The string column `key` of a database row; "?" when the row has none.
+inline std::string text(const nlohmann::json& row, const char* key) {
+  const auto it = row.find(key);
+  return it != row.end() && it->is_string() ? it->get<std::string>() : std::string("?");
+}
+
+/// The number column `key` of a database row; NaN when the row has none.
+inline double number(const nlohmann::json& row, const std::string& key) {
+  const auto it = row.find(key);
+  return it != row.end() && it->is_number() ? it->get<double>() : kNaN;
+}
 
 /// `x` printed with the printf format `fmt`; "-" when not finite.
 inline std::string fixed(double x, const char* fmt) {
