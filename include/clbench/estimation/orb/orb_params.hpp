@@ -19,9 +19,10 @@ struct OrbStereoParams {
   int levels = 8;
   double scale_factor = 1.2;
   double blur_sigma_px = 1.5;
-  int fast_threshold = 4;
+  /// with the equalized contrast (4 without it: the equalized image is noisier)
+  int fast_threshold = 8;
   /// a dark wall's texture is a few grey levels deep and gives FAST almost nothing without it
-  double contrast_clip = 0.0;
+  double contrast_clip = 2.0;
   int contrast_tiles = 8;
   int grid_cols = 16;
   int grid_rows = 10;
@@ -44,6 +45,9 @@ enum class TemporaryPoints {
   kOff,       ///< never
 };
 
+/// The SLAM core of `orb` and `gf`. Its defaults are the two designs' one shared base
+/// (configs/estimators/orb.yaml and gf.yaml set none of them; docs/estimators/orb.md,
+/// "One base for orb and gf").
 struct OrbParams {
   OrbStereoParams stereo;
 
@@ -51,13 +55,13 @@ struct OrbParams {
   double pixel_sigma_px = 2.0;
   /// the right x is the left patch found along the row, so it shares the keypoint's error
   /// and the disparity is far more exact (0 is ORB-SLAM2's right x as a pixel)
-  double disparity_sigma_px = 0.0;
+  double disparity_sigma_px = 0.3;
   double search_radius_px = 10.0;
   double wide_search_radius_px = 30.0;
   int max_descriptor_distance = 100;
   double match_ratio = 0.85;
   double min_view_cos = 0.5;
-  int min_inliers = 20;
+  int min_inliers = 12;
   double max_prediction_offset_m = 0.08;
   int reinit_after_failures = 15;
   /// 1 s at 30 Hz on the IMU's dead reckoning, as msckf's lost_after_s (3 let the robot stand
@@ -67,7 +71,7 @@ struct OrbParams {
   double heading_prior_sigma_deg = 0.3;  // added to the gyro's own (GyroAttitude::sigmaRad)
   double rest_max_motion_px = 0.5;
   int rest_window_frames = 15;
-  TemporaryPoints temporary_points = TemporaryPoints::kAlways;
+  TemporaryPoints temporary_points = TemporaryPoints::kFallback;
   int local_keyframes = 10;
   double reuse_radius_m = 2.5;
   double reuse_max_angle_deg = 50.0;
@@ -76,7 +80,7 @@ struct OrbParams {
   // keyframes and mapping
   int keyframe_max_frames = 20;
   int keyframe_min_frames = 3;
-  double keyframe_track_ratio = 0.7;
+  double keyframe_track_ratio = 0.5;
   int keyframe_min_inliers = 100;
   double max_point_depth_m = 12.0;
   double min_point_gap_px = 3.0;
@@ -91,9 +95,9 @@ struct OrbParams {
   int reloc_iterations = 100;
   int reloc_min_inliers = 30;
   int reloc_max_descriptor_distance = 50;
-  double reloc_max_jump_m = 1.5;
+  double reloc_max_jump_m = 1.0;
   bool reloc_from_tracking = true;
-  double reloc_jump_growth_mps = 0.0;
+  double reloc_jump_growth_mps = 0.5;
 
   // loop closure
   bool loop_closure = true;
