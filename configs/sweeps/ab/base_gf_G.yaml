@@ -1,0 +1,8 @@
+name: gf_G
+experiment: default
+set: ["estimator=gf"]
+axes:
+  - key: imu
+    values: [adis16448, mpu6000]
+  - key: trajectory
+    values: [s1, m1, l1]
