@@ -55,7 +55,6 @@ VisualResult FusedPoseEstimator::processFrame(const StereoFrame& f, ReadyMark& m
   r.frame = f.index;
   r.capture_ns = f.t_ns;
   measured_status_ = EstimatorStatus::kTracking;
-  measured_at_rest_ = false;
   measured_correction_.reset();
   if (const auto T = measure(f, mark)) {
     r.has_pose = true;
@@ -73,7 +72,6 @@ VisualResult FusedPoseEstimator::processFrame(const StereoFrame& f, ReadyMark& m
   // the pose is in the world before this frame's correction, as the filter takes it
   if (measured_correction_) motion_last_ = *measured_correction_ * motion_last_;
   r.status = measured_status_;
-  r.at_rest = measured_at_rest_;
   r.world_correction = measured_correction_;
   if (measured_correction_) undelivered_corrections_.push_back(*measured_correction_);
   return r;
@@ -89,7 +87,6 @@ SE3 FusedPoseEstimator::predictedPose(TimeNs t_ns) const {
 void FusedPoseEstimator::deliver(const VisualResult& r) {
   if (status_ != EstimatorStatus::kDiverged) status_ = r.status;
   if (r.has_pose) filter_.addPose(r.capture_ns, r.T_w_b * T_b_imu_);
-  if (r.at_rest) filter_.addZeroVelocity(r.capture_ns);
   if (r.world_correction) {
     filter_.applyWorldCorrection(*r.world_correction);
     CLB_CHECK(!undelivered_corrections_.empty(),

@@ -10,11 +10,6 @@ void FusionParams::visit(config::Visitor& v) {
           {.unit = "m", .doc = "position noise of a pose measurement", .rule = positive()});
   v.field("pose_sigma_q", pose_sigma_q,
           {.unit = "rad", .doc = "orientation noise of a pose measurement", .rule = positive()});
-  v.field(
-      "zero_velocity_sigma", zero_velocity_sigma,
-      {.unit = "m/s",
-       .doc = "velocity noise of a zero-velocity measurement (orb/gf while lost with still images)",
-       .rule = positive()});
   v.field("initial_sigma_p", initial_sigma_p,
           {.unit = "m", .doc = "start position", .rule = positive()});
   v.field("initial_sigma_v", initial_sigma_v,
@@ -105,14 +100,6 @@ void FusionFilter::update(FusionState& s, const SE3& T_w_b) const {
   applyUpdate<6>(s, r, H, Rm);
 }
 
-void FusionFilter::updateZeroVelocity(FusionState& s) const {
-  const Vec3 r = -s.v_w;
-  Eigen::Matrix<double, 3, 15> H = Eigen::Matrix<double, 3, 15>::Zero();
-  H.block<3, 3>(0, 3).setIdentity();
-  const Mat3 Rm = Mat3::Identity() * (params_.zero_velocity_sigma * params_.zero_velocity_sigma);
-  applyUpdate<3>(s, r, H, Rm);
-}
-
 template <int N>
 void FusionFilter::applyUpdate(FusionState& s, const Eigen::Matrix<double, N, 1>& r,
                                const Eigen::Matrix<double, N, 15>& H,
@@ -150,11 +137,6 @@ void FusionFilter::addImu(TimeNs t_ns, const Vec3& gyro, const Vec3& accel) {
 
 MeasurementOutcome FusionFilter::addPose(TimeNs stamp_ns, const SE3& T_w_b) {
   return addMeasurement(Event{stamp_ns, Kind::kPose, Vec3::Zero(), Vec3::Zero(), T_w_b});
-}
-
-MeasurementOutcome FusionFilter::addZeroVelocity(TimeNs stamp_ns) {
-  return addMeasurement(
-      Event{stamp_ns, Kind::kZeroVelocity, Vec3::Zero(), Vec3::Zero(), SE3::Identity()});
 }
 
 void FusionFilter::applyWorldCorrection(const SE3& T_new_old) {
@@ -207,11 +189,7 @@ MeasurementOutcome FusionFilter::insertMeasurement(const Event& m) {
         CLB_CHECK(j < events_.size(), "no IMU sample spans the measurement stamp");
         propagate(s, e.t_ns, events_[j].gyro, events_[j].accel);
       }
-      if (e.kind == Kind::kPose) {
-        update(s, e.T_w_b);
-      } else {
-        updateZeroVelocity(s);
-      }
+      update(s, e.T_w_b);
     } else {
       propagate(s, e.t_ns, e.gyro, e.accel);
     }

@@ -124,33 +124,6 @@ TEST(FusionFilter, DelayedPoseEqualsAPoseAppliedOnTime) {
   EXPECT_LT((on_time.state().P - late.state().P).norm(), 1e-9);
 }
 
-// A body at rest whose accelerometer reads 0.05 m/s^2 of unknown bias and whose initial
-// velocity estimate is 0.1 m/s off: dead reckoning runs away (metres in 10 s); zero-velocity
-// updates at the camera rate, delayed by 50 ms like a frame's result, hold it in place.
-TEST(FusionFilter, ZeroVelocityUpdatesHoldABodyAtRest) {
-  const SE3 at = makeSE3(rotationFromYaw(0.3), Vec3(1.0, 2.0, 0.0));
-  const Vec3 gyro = Vec3::Zero(), accel = Vec3(0.05, 0.0, kG);
-  auto run = [&](bool zupt) {
-    FusionFilter f(params());
-    f.initialize(0, at, Vec3(0.1, 0.0, 0.0));
-    const RateSchedule imu(200.0), camera(30.0);
-    int frame = 1;
-    for (int k = 1; k <= 200 * 10; ++k) {
-      f.addImu(imu.at(k), gyro, accel);
-      // a frame's result is delivered 50 ms after its capture
-      if (zupt && camera.at(frame) + fromSeconds(0.05) <= imu.at(k)) {
-        EXPECT_EQ(f.addZeroVelocity(camera.at(frame)), MeasurementOutcome::kApplied);
-        ++frame;
-      }
-    }
-    return f.state();
-  };
-  const FusionState drifting = run(false), held = run(true);
-  EXPECT_GT((drifting.p_w - at.translation()).norm(), 1.0);
-  EXPECT_LT((held.p_w - at.translation()).norm(), 0.05);
-  EXPECT_LT(held.v_w.norm(), 0.01);
-}
-
 // A loop closure moves the estimate's world frame: the filter corrected halfway gives the
 // state of a filter that saw the corrected world from the start (poses 50 ms late, so some
 // are in the history when the correction comes).

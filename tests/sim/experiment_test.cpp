@@ -15,8 +15,10 @@ TEST(Experiment, EveryShippedConfigFileIsValid) {
   int checked = 0;
   for (const auto& entry : fs::recursive_directory_iterator(kConfigs)) {
     if (entry.path().extension() != ".yaml") continue;
-    // sweep files have their own schema, checked by the sweep module's tests
-    if (entry.path().parent_path().filename() == "sweeps") continue;
+    // sweep files (configs/sweeps and its folders) have their own schema, checked by the
+    // sweep module's tests
+    const fs::path relative = fs::relative(entry.path(), kConfigs);
+    if (*relative.begin() == "sweeps") continue;
     EXPECT_NO_THROW(checkConfigFile(entry.path(), {}, kConfigs)) << entry.path();
     try {
       checkConfigFile(entry.path(), {}, kConfigs);

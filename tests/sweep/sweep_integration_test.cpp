@@ -44,11 +44,12 @@ bool has(const std::string& text, const std::string& needle) {
   return text.find(needle) != std::string::npos;
 }
 
-// every file in configs/sweeps is valid: it loads and expands (the paper's 900 tasks take seconds)
+// every file in configs/sweeps and its folders is valid: it loads and expands (the paper's 900
+// tasks take seconds)
 TEST(SweepFiles, EveryShippedSweepFileExpands) {
   int files = 0;
   for (const auto& entry :
-       fs::directory_iterator(fs::path(CLBENCH_SOURCE_DIR) / "configs" / "sweeps")) {
+       fs::recursive_directory_iterator(fs::path(CLBENCH_SOURCE_DIR) / "configs" / "sweeps")) {
     if (entry.path().extension() != ".yaml") continue;
     ++files;
     SCOPED_TRACE(entry.path().string());

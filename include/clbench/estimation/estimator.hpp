@@ -69,7 +69,6 @@ struct VisualResult {
   TimeNs capture_ns = 0;
   bool has_pose = false;
   SE3 T_w_b = SE3::Identity();  ///< base_link pose at capture, when has_pose
-  bool at_rest = false;  ///< the frame shows the camera at rest (a zero-velocity measurement)
   /// the estimator's world frame moved while it processed the frame (a loop closure):
   /// new = world_correction * old, applied on delivery after the frame's pose (which is in
   /// the old frame)

@@ -60,9 +60,6 @@ class FusedPoseEstimator : public Estimator {
   /// Sets the status this frame's result carries (tracking unless called during `measure`);
   /// the estimator's status() takes it on delivery.
   void reportStatus(EstimatorStatus s) { measured_status_ = s; }
-  /// Marks this frame as showing the body at rest: on delivery the filter gets a
-  /// zero-velocity measurement at the capture stamp (with or without a pose).
-  void reportAtRest() { measured_at_rest_ = true; }
   /// Says that this frame's processing moved the estimate's world frame, new =
   /// T_new_old * old (a loop closure corrected the map): on delivery the filter's state
   /// moves with it, and until then predictedPose() applies it already.
@@ -83,7 +80,6 @@ class FusedPoseEstimator : public Estimator {
   SE3 T_b_imu_;
   EstimatorStatus status_ = EstimatorStatus::kInitializing;
   EstimatorStatus measured_status_ = EstimatorStatus::kTracking;
-  bool measured_at_rest_ = false;
   std::optional<SE3> measured_correction_;
   std::deque<SE3> undelivered_corrections_;  ///< reported, not yet delivered, oldest first
   SE3 motion_last_ = SE3::Identity();        ///< the last measured pose (or the initial one)

@@ -5,8 +5,7 @@
 /// bias b_g and accelerometer bias b_a. The IMU propagates the state at its rate; an
 /// absolute pose measurement stamped at its capture time t_m is applied on the state
 /// buffered at t_m, and the IMU samples (and later measurements) after t_m are replayed
-/// up to now; a zero-velocity measurement (the body at rest) goes the same way. Error
-/// state (15): dp, dv, dtheta (right perturbation, q = q_hat Exp(dtheta)),
+/// up to now. Error state (15): dp, dv, dtheta (right perturbation, q = q_hat Exp(dtheta)),
 /// db_g, db_a. World z is up; gravity is (0, 0, -g).
 #include <deque>
 #include <vector>
@@ -33,7 +32,6 @@ struct FusionParams {
   ImuNoise imu;
   double pose_sigma_p = 0.005;
   double pose_sigma_q = 0.005;
-  double zero_velocity_sigma = 0.01;
   double initial_sigma_p = 1e-3;
   double initial_sigma_v = 1e-2;
   double initial_sigma_q = 1e-3;
@@ -82,9 +80,6 @@ class FusionFilter {
   /// `delay_compensation` off, applied at the latest IMU sample instead. Its noise is
   /// diag(pose_sigma_p^2, pose_sigma_q^2).
   MeasurementOutcome addPose(TimeNs t_ns, const SE3& T_w_b);
-  /// The body at rest at `t_ns` (a zero-velocity update: v_w = 0 with
-  /// `zero_velocity_sigma`), stamped and replayed like a pose.
-  MeasurementOutcome addZeroVelocity(TimeNs t_ns);
 
   /// The estimate's world frame moved (a loop closure): every buffered state and
   /// measurement becomes T_new_old times itself (position, velocity and attitude turned
@@ -102,7 +97,7 @@ class FusionFilter {
   FusionState stateAt(TimeNs t_ns) const;
 
  private:
-  enum class Kind { kImu, kPose, kZeroVelocity };
+  enum class Kind { kImu, kPose };
   struct Event {
     TimeNs t_ns;
     Kind kind;
@@ -111,8 +106,7 @@ class FusionFilter {
   };
   void propagate(FusionState& s, TimeNs t_ns, const Vec3& gyro, const Vec3& accel) const;
   void update(FusionState& s, const SE3& T_w_b) const;
-  void updateZeroVelocity(FusionState& s) const;
-  /// The EKF update of a measurement (a pose or a zero velocity) on state s.
+  /// The EKF update of a measurement on state s.
   template <int N>
   void applyUpdate(FusionState& s, const Eigen::Matrix<double, N, 1>& r,
                    const Eigen::Matrix<double, N, 15>& H,

@@ -76,8 +76,8 @@ class OrbEstimator final : public FusedPoseEstimator {
     log::info(name_, ": mean CPU ms per frame: detect ", t.detect_ms / n, ", stereo ",
               t.stereo_ms / n, ", track ", t.track_ms / n, ", mapping ", t.mapping_ms / n,
               ", relocalization ", t.reloc_ms / n, "; ", t.frames, " frames, ", t.keyframes,
-              " keyframes, ", failed_frames_, " failed (", rest_frames_, " at rest), ", t.restarts,
-              " new starts, ", t.loops, " loops closed, ", t.merges, " maps merged");
+              " keyframes, ", failed_frames_, " failed, ", t.restarts, " new starts, ", t.loops,
+              " loops closed, ", t.merges, " maps merged");
   }
   OrbEstimator(const OrbEstimator&) = delete;
   OrbEstimator& operator=(const OrbEstimator&) = delete;
@@ -106,8 +106,7 @@ class OrbEstimator final : public FusedPoseEstimator {
                  " candidates, ", out.matched, " matched, ", out.inliers, " inliers, ",
                  out.offset_m >= 0.0 ? "prediction off by " + std::to_string(out.offset_m) + " m"
                                      : std::string("no pose"),
-                 out.keyframe ? ", keyframe" : "", out.at_rest ? ", at rest" : "", loopText(out),
-                 posed ? ", camera at " : "",
+                 out.keyframe ? ", keyframe" : "", loopText(out), posed ? ", camera at " : "",
                  posed ? vectorText(out.T_w_c.translation()) : std::string(),
                  posed ? tiltText((out.T_w_c * T_b_cl_.inverse()).linear()) : std::string());
     }
@@ -118,10 +117,6 @@ class OrbEstimator final : public FusedPoseEstimator {
         return std::nullopt;
       case TrackState::kFailed:
         ++failed_frames_;
-        if (out.at_rest) {
-          reportAtRest();
-          ++rest_frames_;
-        }
         if (++failures_ >= lost_after_) reportStatus(EstimatorStatus::kLost);
         return std::nullopt;
       case TrackState::kTracked:
@@ -149,7 +144,6 @@ class OrbEstimator final : public FusedPoseEstimator {
   int lost_after_;
   int failures_ = 0;
   std::int64_t failed_frames_ = 0;
-  std::int64_t rest_frames_ = 0;  ///< failed frames that showed the camera at rest
 };
 
 }  // namespace

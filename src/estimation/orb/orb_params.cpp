@@ -55,16 +55,6 @@ void OrbParams::visit(config::Visitor& v) {
                   "reference is the gyro's orientation integrated from the start, whose std dev "
                   "grows with its noise density and bias random walk (0: no heading prior)",
            .rule = config::atLeast(0)});
-  v.field("rest_max_motion_px", rest_max_motion_px,
-          {.unit = "px",
-           .doc = "a failed frame whose keypoints moved less than this (median) since the frame "
-                  "rest_window_frames back shows the camera at rest: the fusion filter gets a "
-                  "zero-velocity update (0: never)",
-           .rule = config::atLeast(0)});
-  v.field("rest_window_frames", rest_window_frames,
-          {.doc = "how many frames back the rest test compares (between neighbouring frames a view "
-                  "of far walls moves too little to tell driving from standing)",
-           .rule = inRange(1, 1000)});
   v.choice("temporary_points", temporary_points,
            {{"always", TemporaryPoints::kAlways},
             {"fallback", TemporaryPoints::kFallback},

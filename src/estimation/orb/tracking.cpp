@@ -12,33 +12,6 @@
 
 namespace clb::estimation::orb {
 
-double medianKeypointMotion(const std::vector<cv::KeyPoint>& a, const std::vector<Descriptor>& da,
-                            const std::vector<cv::KeyPoint>& b, const std::vector<Descriptor>& db,
-                            double radius_px) {
-  std::vector<double> moved;
-  const double r2 = radius_px * radius_px;
-  for (std::size_t j = 0; j < b.size(); ++j) {
-    int best = 51;
-    double best_d2 = 0.0;
-    for (std::size_t i = 0; i < a.size(); ++i) {
-      if (a[i].octave != b[j].octave) continue;
-      const double dx = a[i].pt.x - b[j].pt.x, dy = a[i].pt.y - b[j].pt.y, d2 = dx * dx + dy * dy;
-      if (d2 > r2) continue;
-      const int h = hamming(da[i], db[j]);
-      if (h < best) {
-        best = h;
-        best_d2 = d2;
-      }
-    }
-    if (best <= 50) moved.push_back(std::sqrt(best_d2));
-  }
-  if (moved.size() < 10 || 2 * moved.size() < b.size())
-    return std::numeric_limits<double>::infinity();
-  std::nth_element(moved.begin(), moved.begin() + static_cast<std::ptrdiff_t>(moved.size() / 2),
-                   moved.end());
-  return moved[moved.size() / 2];
-}
-
 Tracking::Tracking(Map& map, PointAligner& aligner, StageTimes& times, const OrbParams& params,
                    const sensors::CameraParams& camera, int budget, CandidateSelector selector,
                    bool lazy_stereo)
@@ -192,22 +165,7 @@ void Tracking::finish(Frame& frame, TrackOutcome& out) {
   out.candidates = last_candidates_;
   out.matched = last_matched_;
   out.temporary_matched = last_temporary_matched_;
-  if (out.state == TrackState::kFailed) {
-    out.inliers = last_inliers_;
-    // the rest test: a failed frame whose image stood still (a stopped robot) tells the
-    // filter so, which keeps its dead reckoning from running away while the camera waits
-    // against the frame rest_window_frames back, not the last one: between two frames
-    // (3 cm at 1 m/s) a view of far walls moves less than the threshold
-    out.at_rest =
-        params_.rest_max_motion_px > 0.0 &&
-        static_cast<int>(recent_.size()) == params_.rest_window_frames &&
-        medianKeypointMotion(recent_.front().keypoints, recent_.front().descriptors,
-                             frame.keypoints, frame.descriptors, 3.0) <= params_.rest_max_motion_px;
-  }
-  if (params_.rest_max_motion_px > 0.0) {
-    if (static_cast<int>(recent_.size()) == params_.rest_window_frames) recent_.pop_front();
-    recent_.push_back({std::move(frame.keypoints), std::move(frame.descriptors)});
-  }
+  if (out.state == TrackState::kFailed) out.inliers = last_inliers_;
 }
 
 void Tracking::addTemporaryPoints() {

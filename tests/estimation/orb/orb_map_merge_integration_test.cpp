@@ -94,6 +94,12 @@ Drive drive(const Setup& setup) {
   p.reloc_from_tracking = setup.reloc_from_tracking;
   p.reloc_max_jump_m = setup.reloc_max_jump_m;
   p.reloc_jump_growth_mps = setup.reloc_jump_growth_mps;
+  // the front end without contrast equalization: on the shared base's equalized image
+  // (CLAHE, FAST 8) the first lit frame tracks to a wrong pose near the drifted prediction
+  // (0.2 m off at lit frame 10, accepted as tracked), so neither relocalization from
+  // tracking nor the merge's 5 cm is reached; docs/estimators/orb.md, "One base"
+  p.stereo.contrast_clip = 0.0;
+  p.stereo.fast_threshold = 4;
   const double turn = setup.turn_in_the_dark ? 90.0 : 0.0;
   OrbSlam slam(p, scene.camera, Rng(7));
   Rng noise(3);

@@ -93,6 +93,10 @@ TEST(OrbStereo, KeypointsOfNeighbouringLevelsAgreeUnderAZoom) {
   cv::warpAffine(image, zoomed, forward, image.size(), cv::INTER_CUBIC, cv::BORDER_REFLECT);
   OrbStereoParams p;
   p.scale_factor = zoom;
+  // the level geometry alone: CLAHE's tiles do not zoom with the image, so the equalized
+  // base's corners move by more than the geometry under a zoom
+  p.contrast_clip = 0.0;
+  p.fast_threshold = 4;
   const OrbStereoExtractor extractor(p, camera);
   const StereoFeatures a = extractor.detectLeft(toImage(image)),
                        b = extractor.detectLeft(toImage(zoomed));

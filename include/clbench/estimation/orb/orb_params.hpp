@@ -69,8 +69,6 @@ struct OrbParams {
   int lost_after_failures = 30;
   double tilt_prior_sigma_deg = 0.1;
   double heading_prior_sigma_deg = 0.3;  // added to the gyro's own (GyroAttitude::sigmaRad)
-  double rest_max_motion_px = 0.5;
-  int rest_window_frames = 15;
   TemporaryPoints temporary_points = TemporaryPoints::kFallback;
   int local_keyframes = 10;
   double reuse_radius_m = 2.5;

@@ -28,14 +28,6 @@
 
 namespace clb::estimation::orb {
 
-/// How far the image moved between two frames: the median distance (px) from each
-/// keypoint of `b` to the keypoint of `a` on the same pyramid level within `radius_px`
-/// with the nearest descriptor (Hamming distance at most 50). Infinite when fewer than
-/// half of b's keypoints (or fewer than 10) find one: too much changed to tell.
-double medianKeypointMotion(const std::vector<cv::KeyPoint>& a, const std::vector<Descriptor>& da,
-                            const std::vector<cv::KeyPoint>& b, const std::vector<Descriptor>& db,
-                            double radius_px);
-
 /// What became of one frame.
 enum class TrackState {
   kInitializing,  ///< no map yet (too few stereo points)
@@ -52,8 +44,6 @@ struct TrackOutcome {
   double offset_m = -1.0;  ///< m, the last search's pose from the prediction; < 0: no pose (too few
                            ///< matches or inliers)
   bool keyframe = false;   ///< a keyframe was inserted
-  bool at_rest = false;    ///< failed, but the image stood still over the last rest_window_frames
-                           ///< frames (rest_max_motion_px)
   int keypoints = 0;       ///< left keypoints
   int stereo = 0;          ///< keypoints with a stereo match (0 while lazy stereo skipped it)
   int candidates = 0;      ///< local map points projected into the image (last search)
@@ -159,13 +149,7 @@ class Tracking {
   std::vector<LastStereoPoint> last_stereo_;
   std::size_t temp_begin_ = 0;    ///< map points from here on are temporary (this frame's tracking)
   std::int64_t local_calls_ = 0;  ///< local-map searches so far
-  struct RecentFrame {
-    std::vector<cv::KeyPoint> keypoints;
-    std::vector<Descriptor> descriptors;
-  };
-  std::deque<RecentFrame>
-      recent_;  ///< the last rest_window_frames frames' keypoints, oldest first (the rest test)
-  int failures_ = 0;  ///< failed frames in a row
+  int failures_ = 0;              ///< failed frames in a row
   std::int64_t last_tracked_frame_ =
       -1;  ///< index of the last tracked or relocalized frame (the relocalization bound)
 };
