@@ -1,5 +1,6 @@
 #include "clbench/sim/latency.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <optional>
@@ -45,8 +46,32 @@ void LatencyParams::visit(config::Visitor& v) {
            {.doc = "frames arriving while busy: keep the newest, or a bounded FIFO"});
   v.field("queue_size", queue_size,
           {.doc = "queue: most frames waiting", .rule = config::inRange(1, 1000)});
+  v.field("designs", designs,
+          {.doc = "distribution: per-design mean_ms and stddev_ms, taken for the experiment's "
+                  "estimator when it loads (saved resolved, empty)"});
   v.require(model != LatencyKind::kReplay || !replay_file.empty(), "replay_file",
             "model 'replay' needs a replay_file");
+  v.require(designs.empty() || model == LatencyKind::kDistribution, "designs",
+            "a per-design profile needs model 'distribution'");
+}
+
+void DesignLatency::visit(config::Visitor& v) {
+  v.field("estimator", estimator, {.doc = "estimator id", .required = true});
+  v.field("mean_ms", mean_ms,
+          {.unit = "ms", .doc = "mean compute time", .rule = config::positive(), .required = true});
+  v.field(
+      "stddev_ms", stddev_ms,
+      {.unit = "ms", .doc = "standard deviation", .rule = config::atLeast(0), .required = true});
+}
+
+bool LatencyParams::resolveDesign(const std::string& estimator_id) {
+  const auto it = std::find_if(designs.begin(), designs.end(),
+                               [&](const DesignLatency& d) { return d.estimator == estimator_id; });
+  if (it == designs.end()) return false;
+  mean_ms = it->mean_ms;
+  stddev_ms = it->stddev_ms;
+  designs.clear();
+  return true;
 }
 
 namespace {

@@ -80,8 +80,8 @@ ComparisonTable compare(const ReportTable& ours, const PaperTable& paper) {
     for (std::size_t c = 0; c < t.columns.size(); ++c) {
       ComparisonGroup& s = t.groups[g][c];
       std::vector<double> means;
-      double latency_sum_ms = 0.0;
-      int latencies = 0;
+      double latency_sum_ms = 0.0, compute_sum_ms = 0.0;
+      int latencies = 0, computes = 0;
       for (std::size_t r = 0; r < t.rows.size(); ++r) {
         if (row_group[r] != g) continue;
         const ComparisonCell& cell = t.cells[r][c];
@@ -93,6 +93,10 @@ ComparisonTable compare(const ReportTable& ours, const PaperTable& paper) {
             latency_sum_ms += cell.ours.latency_ms * cell.ours.latencies;
             latencies += cell.ours.latencies;
           }
+          if (cell.ours.computes > 0) {
+            compute_sum_ms += cell.ours.compute_ms * cell.ours.computes;
+            computes += cell.ours.computes;
+          }
         }
         if (cell.paper.present()) {
           ++s.paper_cells;
@@ -101,6 +105,7 @@ ComparisonTable compare(const ReportTable& ours, const PaperTable& paper) {
       }
       s.average = meanOf(means);
       s.latency_ms = latencies > 0 ? latency_sum_ms / latencies : kNaN;
+      s.compute_ms = computes > 0 ? compute_sum_ms / computes : kNaN;
       const int column = paper.column(t.speeds_mps[g], t.columns[c].estimator);
       if (column >= 0) {
         s.paper_average = paper.average[static_cast<std::size_t>(column)];
@@ -123,8 +128,8 @@ std::string averageText(const ComparisonGroup& s) {
   return s.cells_run == 0 ? kNotAvailable : fixed(s.average, "%.3f");
 }
 
-std::string latencyText(const ComparisonGroup& s) {
-  return s.cells_run == 0 ? kNotAvailable : fixed(s.latency_ms, "%.1f");
+std::string millisecondsText(const ComparisonGroup& s, double ms) {
+  return s.cells_run == 0 ? kNotAvailable : fixed(ms, "%.1f");
 }
 
 std::string failuresText(int failures, int cells) {
@@ -163,17 +168,21 @@ std::vector<TextLine> textLines(const ComparisonTable& t) {
       out.push_back(std::move(line));
     }
     TextLine average{"average", speed, {}}, failures{"failures", speed, {}},
-        latency{"latency (ms)", speed, {}};
+        latency{"latency (ms)", speed, {}}, processing{"processing (ms)", speed, {}};
     for (const ComparisonGroup& s : t.groups[g]) {
       average.cells.push_back(versus(averageText(s), paperText(s.paper_average)));
       failures.cells.push_back(versus(failuresText(s.failures, s.cells_run),
                                       failuresText(s.paper_failures, s.paper_cells)));
-      latency.cells.push_back(versus(latencyText(s), paperText(s.paper_latency_ms)));
+      latency.cells.push_back(
+          versus(millisecondsText(s, s.latency_ms), paperText(s.paper_latency_ms)));
+      processing.cells.push_back(
+          versus(millisecondsText(s, s.compute_ms), paperText(s.paper_latency_ms)));
     }
-    latency.group_end = true;
+    processing.group_end = true;
     out.push_back(std::move(average));
     out.push_back(std::move(failures));
     out.push_back(std::move(latency));
+    out.push_back(std::move(processing));
   }
   return out;
 }
@@ -280,7 +289,9 @@ std::string formatComparison(const std::vector<ComparisonTable>& tables,
                          std::to_string(s.cells_run) + ",," + std::to_string(s.failures) + ",,",
                          failuresText(s.failures, s.cells_run), paper_failures);
           out += csvLine(t, "latency_ms", "", speed, t.columns[c], mean(s.latency_ms),
-                         latencyText(s), s.paper_latency_ms);
+                         millisecondsText(s, s.latency_ms), s.paper_latency_ms);
+          out += csvLine(t, "processing_ms", "", speed, t.columns[c], mean(s.compute_ms),
+                         millisecondsText(s, s.compute_ms), s.paper_latency_ms);
         }
       }
     }

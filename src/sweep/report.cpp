@@ -47,6 +47,7 @@ struct ResultRow {
   std::string series;      ///< the column without the latency model's axes
   double speed_mps;        ///< m/s, Summary::speed_mps
   double latency_mean_ms;  ///< ms, Summary::latency_ms.mean_ms
+  double compute_mean_ms;  ///< ms, Summary::compute_ms.mean_ms
   double tracking_rmse_m;  ///< m, Summary::tracking.rmse_m
   double aligned_rmse_m;   ///< m, Summary::estimation.aligned_rmse_m
 
@@ -96,6 +97,7 @@ std::vector<ResultRow> resultRows(const std::vector<nlohmann::json>& rows) {
                    .series = columnLabel(row, false),
                    .speed_mps = number(row, "speed_mps"),
                    .latency_mean_ms = number(row, "latency_ms.mean"),
+                   .compute_mean_ms = number(row, "compute_ms.mean"),
                    .tracking_rmse_m = number(row, metricColumn("closed")),
                    .aligned_rmse_m = number(row, metricColumn("open"))});
   }
@@ -126,6 +128,7 @@ std::vector<ReportTable> buildTables(const std::vector<nlohmann::json>& rows, do
   struct Sample {
     double metric;
     double latency_ms;
+    double compute_ms;
     bool ok;
   };
   std::vector<ReportTable> tables;
@@ -153,7 +156,7 @@ std::vector<ReportTable> buildTables(const std::vector<nlohmann::json>& rows, do
     const std::size_t r = indexOf(t->rows, std::make_pair(row.trajectory, row.speed_mps));
     const std::size_t e = indexOf(t->estimators, row.estimator);
     samples[static_cast<std::size_t>(t - tables.begin())][{r, e}].push_back(
-        {row.metric(mode), row.latency_mean_ms, row.status == "ok"});
+        {row.metric(mode), row.latency_mean_ms, row.compute_mean_ms, row.status == "ok"});
   }
   for (std::size_t ti = 0; ti < tables.size(); ++ti) {
     ReportTable& t = tables[ti];
@@ -161,10 +164,11 @@ std::vector<ReportTable> buildTables(const std::vector<nlohmann::json>& rows, do
     std::vector<std::vector<double>> latencies(t.estimators.size());
     for (const auto& [where, list] : samples[ti]) {
       ReportCell& c = t.cells[where.first][where.second];
-      std::vector<double> xs, cell_latencies;
+      std::vector<double> xs, cell_latencies, cell_computes;
       for (const Sample& x : list) {
         xs.push_back(x.metric);
         cell_latencies.push_back(x.latency_ms);
+        cell_computes.push_back(x.compute_ms);
         latencies[where.second].push_back(x.latency_ms);
       }
       const auto finite = [](double x) { return std::isfinite(x); };
@@ -180,6 +184,9 @@ std::vector<ReportTable> buildTables(const std::vector<nlohmann::json>& rows, do
       c.latencies =
           static_cast<int>(std::count_if(cell_latencies.begin(), cell_latencies.end(), finite));
       c.latency_ms = meanOf(cell_latencies);
+      c.computes =
+          static_cast<int>(std::count_if(cell_computes.begin(), cell_computes.end(), finite));
+      c.compute_ms = meanOf(cell_computes);
       const bool all_ok =
           std::all_of(list.begin(), list.end(), [](const Sample& x) { return x.ok; });
       c.dash = c.values < c.repeats || (t.mode == "open" ? !all_ok : !(c.mean <= max_rmse_m));

@@ -59,6 +59,40 @@ TEST(Experiment, ResolvedConfigReloadsIdentically) {
   EXPECT_EQ(back.seed, 99u);
 }
 
+// latency=paper: a per-design profile that the experiment resolves by its estimator, and
+// saves resolved, so the run's config.yaml reloads to the same figures
+TEST(Experiment, APerDesignLatencyProfileResolvesByTheEstimator) {
+  const Experiment gf = loadExperiment("default", {"estimator=gf", "latency=paper"}, kConfigs);
+  EXPECT_EQ(gf.latency.model, LatencyKind::kDistribution);
+  EXPECT_DOUBLE_EQ(gf.latency.mean_ms, 31.57);
+  EXPECT_DOUBLE_EQ(gf.latency.stddev_ms, 7.89);
+  EXPECT_TRUE(gf.latency.designs.empty());
+  const Experiment orb = loadExperiment("default", {"estimator=orb", "latency=paper"}, kConfigs);
+  EXPECT_DOUBLE_EQ(orb.latency.mean_ms, 52.28);
+  const std::string yaml = config::toYaml(gf);
+  Experiment back;
+  config::loadText(yaml, "resolved.yaml", back, {.config_root = kConfigs, .overrides = {}});
+  EXPECT_EQ(config::toYaml(back), yaml);
+  EXPECT_DOUBLE_EQ(back.latency.mean_ms, 31.57);
+  // an estimator the profile does not name, and a profile on another model
+  try {
+    loadExperiment("default", {"estimator=truth", "latency=paper"}, kConfigs);
+    ADD_FAILURE() << "no error";
+  } catch (const ConfigError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("latency.designs"), std::string::npos) << what;
+    EXPECT_NE(what.find("no entry for estimator 'truth'"), std::string::npos) << what;
+  }
+  try {
+    loadExperiment("default", {"estimator=gf", "latency=paper", "latency.model=constant"},
+                   kConfigs);
+    ADD_FAILURE() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("needs model 'distribution'"), std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(Experiment, KindsIncludeEveryPart) {
   const auto kinds = configKinds();
   EXPECT_EQ(kinds.front(), "experiments");

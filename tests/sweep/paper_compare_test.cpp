@@ -21,6 +21,7 @@ nlohmann::json result(const std::string& traj, double speed, const std::string& 
           {"estimator", est},
           {"tracking.rmse_m", rmse},
           {"latency_ms.mean", latency_ms},
+          {"compute_ms.mean", latency_ms / 2},  // the processing span: half the latency here
           {"estimation.aligned_rmse_m", rmse}};
 }
 
@@ -147,13 +148,17 @@ TEST(PaperCompare, FormatsMarkdownLatexAndCsv) {
                     "vs 0.24 | n/a vs - | 0.500 (0.400-0.600) vs n/a |\n"),
             std::string::npos)
       << md;
-  EXPECT_NE(md.find("| x1 | 0.5 | n/a vs n/a | n/a vs n/a | n/a vs n/a | n/a vs n/a | n/a vs "
-                    "n/a | 0.700 (0.700-0.700) vs n/a |\n| average | 0.5 | 0.225 vs 0.78 | n/a "
-                    "vs 1.70 | - vs 0.16 | n/a vs 0.30 | n/a vs - | 0.600 vs n/a |\n| failures | "
-                    "0.5 | 0 of 2 vs 0 of 6 | n/a vs 0 of 6 | 1 of 1 vs 1 of 6 | n/a vs 2 of 6 | "
-                    "n/a vs 6 of 6 | 0 of 2 vs n/a |\n| latency (ms) | 0.5 | 20.0 vs 8.9 | n/a vs "
-                    "17.7 | 40.0 vs 32.8 | n/a vs 52.4 | n/a vs 55.0 | 6.0 vs n/a |\n"),
-            std::string::npos)
+  EXPECT_NE(
+      md.find(
+          "| x1 | 0.5 | n/a vs n/a | n/a vs n/a | n/a vs n/a | n/a vs n/a | n/a vs "
+          "n/a | 0.700 (0.700-0.700) vs n/a |\n| average | 0.5 | 0.225 vs 0.78 | n/a "
+          "vs 1.70 | - vs 0.16 | n/a vs 0.30 | n/a vs - | 0.600 vs n/a |\n| failures | "
+          "0.5 | 0 of 2 vs 0 of 6 | n/a vs 0 of 6 | 1 of 1 vs 1 of 6 | n/a vs 2 of 6 | "
+          "n/a vs 6 of 6 | 0 of 2 vs n/a |\n| latency (ms) | 0.5 | 20.0 vs 8.9 | n/a vs "
+          "17.7 | 40.0 vs 32.8 | n/a vs 52.4 | n/a vs 55.0 | 6.0 vs n/a |\n| processing (ms) | 0.5 "
+          "| 10.0 vs 8.9 | n/a vs 17.7 | 20.0 vs 32.8 | n/a vs 52.4 | n/a vs 55.0 | 3.0 vs "
+          "n/a |\n"),
+      std::string::npos)
       << md;
   EXPECT_NE(md.find("| latency (ms) | 1.0 | - vs 8.9 |"), std::string::npos) << md;
   const std::string tex = formatComparison(tables, "latex");
@@ -164,7 +169,9 @@ TEST(PaperCompare, FormatsMarkdownLatexAndCsv) {
       << tex;
   EXPECT_NE(tex.find("    s1 & 0.5 & 0.150 (0.100-0.200) vs 0.23 &"), std::string::npos) << tex;
   EXPECT_NE(tex.find("latency (ms) & 0.5 & 20.0 vs 8.9 & n/a vs 17.7 & 40.0 vs 32.8 & n/a vs "
-                     "52.4 & n/a vs 55.0 & 6.0 vs n/a \\\\\n    \\hline\n"),
+                     "52.4 & n/a vs 55.0 & 6.0 vs n/a \\\\\n    processing (ms) & 0.5 & 10.0 vs "
+                     "8.9 & n/a vs 17.7 & 20.0 vs 32.8 & n/a vs 52.4 & n/a vs 55.0 & 3.0 vs n/a "
+                     "\\\\\n    \\hline\n"),
             std::string::npos)
       << tex;
   const std::string csv = formatComparison(tables, "csv");
@@ -191,6 +198,10 @@ TEST(PaperCompare, FormatsMarkdownLatexAndCsv) {
       << csv;
   EXPECT_NE(csv.find(",latency_ms,,0.5,direct,SVO,,,20.000000,,,20.0,8.9,\"tab:Nav_RMSE_High, row "
                      "Avg. Latency, column 0.5m/s SVO\"\n"),
+            std::string::npos)
+      << csv;
+  EXPECT_NE(csv.find(",processing_ms,,0.5,direct,SVO,,,10.000000,,,10.0,8.9,\"tab:Nav_RMSE_High, "
+                     "row Avg. Latency, column 0.5m/s SVO\""),
             std::string::npos)
       << csv;
   EXPECT_THROW(formatComparison(tables, "html"), InvalidArgument);

@@ -8,8 +8,10 @@
 #include <regex>
 #include <sstream>
 
+#include "clbench/config/config.hpp"
 #include "clbench/core/error.hpp"
 #include "clbench/core/files.hpp"
+#include "clbench/sim/latency.hpp"
 #include "common/scratch_dir.hpp"
 
 namespace clb::sweep {
@@ -233,6 +235,31 @@ TEST_F(PaperTablesFile, ABadFileNamesTheFileTheLineAndTheField) {
             std::string::npos);
   const std::string missing = (root_ / "none.yaml").string();
   EXPECT_THROW(loadPaperTables(missing), ConfigError);
+}
+
+// configs/latencies/paper.yaml is the published latencies: each design's mean is the mean of
+// its six closed-loop latency cells (both IMUs, three speeds), and its spread a quarter of it
+TEST(PaperTables, ThePaperLatencyProfileIsTheMeanOfThePublishedLatencyRows) {
+  sim::LatencyParams profile;
+  config::loadFile(fs::path(CLBENCH_SOURCE_DIR) / "configs" / "latencies" / "paper.yaml", profile);
+  const std::vector<PaperTable> tables = loadPaperTables(publishedTablesFile());
+  ASSERT_EQ(profile.designs.size(), 5u);
+  for (const sim::DesignLatency& d : profile.designs) {
+    SCOPED_TRACE(d.estimator);
+    double sum = 0.0;
+    int cells = 0;
+    for (const PaperTable& t : tables) {
+      if (t.mode != "closed") continue;
+      for (std::size_t c = 0; c < t.latency_ms.size(); ++c) {
+        if (t.estimators[c % t.estimators.size()] != d.estimator) continue;
+        sum += t.latency_ms[c].value;
+        ++cells;
+      }
+    }
+    EXPECT_EQ(cells, 6);
+    EXPECT_NEAR(d.mean_ms, sum / cells, 0.005);
+    EXPECT_NEAR(d.stddev_ms, d.mean_ms / 4, 0.005);
+  }
 }
 
 }  // namespace

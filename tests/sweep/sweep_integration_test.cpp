@@ -66,6 +66,13 @@ TEST(SweepFiles, EveryShippedSweepFileExpands) {
     if (entry.path().stem() == "stop_on_loss") {
       for (const Task& t : s.tasks) EXPECT_EQ(t.experiment.on_loss, sim::LossPolicy::kStop);
     }
+    if (entry.path().stem() == "paper_closed_loop_paper_latency") {
+      EXPECT_EQ(s.tasks.size(), 2u * 6 * 3 * 5 * 3);  // the same matrix, 3 repeats
+      for (const Task& t : s.tasks) {
+        EXPECT_EQ(t.experiment.latency.model, sim::LatencyKind::kDistribution);
+        EXPECT_TRUE(t.experiment.latency.designs.empty());  // resolved per design
+      }
+    }
     if (entry.path().stem() == "paper_open_loop") {
       EXPECT_EQ(s.tasks.size(), 6u * 5 * 5);
     }

@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <map>
 #include <string>
+#include <vector>
 
 #include "clbench/config/visitor.hpp"
 #include "clbench/core/random.hpp"
@@ -32,6 +33,15 @@ enum class FramePolicy {
   kQueue,   ///< first in, first out, at most `queue_size` waiting; the oldest is dropped
 };
 
+/// One design's figures in a latency profile (LatencyParams::designs).
+struct DesignLatency {
+  std::string estimator;   ///< estimator id
+  double mean_ms = 0.0;    ///< distribution: mean compute time
+  double stddev_ms = 0.0;  ///< distribution: standard deviation
+
+  void visit(config::Visitor& v);
+};
+
 struct LatencyParams {
   LatencyKind model = LatencyKind::kMeasured;
   double cpu_scale = 1.0;     ///< measured: CPU time factor emulating another computer
@@ -45,8 +55,15 @@ struct LatencyParams {
   std::string replay_file;  ///< replay: a latency.csv recorded by an earlier run
   FramePolicy frame_policy = FramePolicy::kLatest;
   int queue_size = 3;  ///< queue: most frames waiting
+  /// distribution: a profile of per-design figures; the experiment resolves it by its
+  /// estimator's id into mean_ms and stddev_ms when it loads, and saves it resolved
+  /// (empty). configs/latencies/paper.yaml is the published designs' latencies.
+  std::vector<DesignLatency> designs;
 
   void visit(config::Visitor& v);
+  /// Takes the figures of `estimator_id` from `designs` and empties it; false (nothing
+  /// changed) when the profile has no entry for it.
+  bool resolveDesign(const std::string& estimator_id);
 };
 
 /// The compute spans of one frame, in ns from its start.

@@ -9,8 +9,10 @@
 /// paper value. A cell holds clbench's mean over repeats, its spread (the smallest and the
 /// largest repeat) and the paper's value; the dash rule is the report's (buildTables).
 /// Each speed group ends with the average (mean of the group's non-dash cells), the
-/// failure count (dash cells of the cells run) and the mean latency, clbench's and the
-/// paper's.
+/// failure count (dash cells of the cells run), the mean latency (capture to delivery,
+/// waiting for the visual resource included) and the mean processing span (the compute
+/// span of a frame, its start to its ready mark), each beside the paper's latency row,
+/// which does not say which of the two it measured.
 #include <cstdint>
 #include <string>
 #include <utility>
@@ -38,6 +40,7 @@ struct ComparisonGroup {
   int cells_run = 0;            ///< clbench: cells of the group that a task ran
   int failures = 0;             ///< clbench: of them, dashes
   double latency_ms = 0.0;      ///< ms, clbench: mean latency over the group's tasks; NaN: none
+  double compute_ms = 0.0;      ///< ms, clbench: mean processing span (compute_ms); NaN: none
   PaperValue paper_average;     ///< the paper's average row
   int paper_cells = 0;          ///< cells of the group the paper prints
   int paper_failures = 0;       ///< of them, dashes

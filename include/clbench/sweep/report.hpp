@@ -33,6 +33,8 @@ struct ReportCell {
   double max = 0.0;         ///< largest metric of `values`
   int latencies = 0;        ///< repeats with a finite `latency_ms.mean`
   double latency_ms = 0.0;  ///< ms, mean `latency_ms.mean` over `latencies`
+  int computes = 0;         ///< repeats with a finite `compute_ms.mean`
+  double compute_ms = 0.0;  ///< ms, mean `compute_ms.mean` (the processing span) over `computes`
   bool dash = true;         ///< omitted under the rule above
 };
 
