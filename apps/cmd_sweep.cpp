@@ -108,9 +108,9 @@ void addMerge(CLI::App& sweep) {
 /// `sweep report --compare paper`: the comparisons and their plots, computed whole before
 /// any file is written.
 void reportComparison(const std::vector<sweep::ReportTable>& tables, const std::string& format,
-                      const std::string& out, const std::string& plots) {
-  const auto comparisons =
-      sweep::compareWithPaper(tables, sweep::loadPaperTables(sweep::publishedTablesFile()));
+                      const std::string& out, const std::string& plots, bool rows_run_only) {
+  const auto comparisons = sweep::compareWithPaper(
+      tables, sweep::loadPaperTables(sweep::publishedTablesFile()), rows_run_only);
   const std::string text = sweep::formatComparison(comparisons, format);
   std::vector<std::pair<fs::path, std::vector<unsigned char>>> pngs;
   for (const sweep::ComparisonTable& t : comparisons) {
@@ -133,6 +133,7 @@ void reportComparison(const std::vector<sweep::ReportTable>& tables, const std::
 void addReport(CLI::App& sweep) {
   struct Args {
     std::string dir, format = "md", out, plots, compare;
+    bool rows_run_only = false;
     double max_rmse_m = 10.0;
   };
   auto a = std::make_shared<Args>();
@@ -154,6 +155,8 @@ void addReport(CLI::App& sweep) {
                   "in each cell (md, latex or csv); --plots then writes one comparison scatter "
                   "per table")
       ->check(CLI::IsMember({"paper"}));
+  cmd->add_flag("--rows-run-only", a->rows_run_only,
+                "with --compare: only the paper's rows (trajectory, speed) that the results ran");
   cmd->add_option("--max-rmse", a->max_rmse_m,
                   "m, mean tracking RMSE above which a cell is a navigation failure")
       ->capture_default_str();
@@ -164,10 +167,12 @@ void addReport(CLI::App& sweep) {
     const sweep::ResultsDb db(db_file, sweep::ResultsDb::Access::kRead);
     const auto rows = db.rows();
     const auto tables = sweep::buildTables(rows, a->max_rmse_m);
+    if (a->rows_run_only && a->compare.empty())
+      throw UsageError("--rows-run-only needs --compare paper");
     if (!a->compare.empty()) {
       if (a->format == "page")
         throw UsageError("--compare paper prints tables (--format md, latex or csv), not a page");
-      reportComparison(tables, a->format, a->out, a->plots);
+      reportComparison(tables, a->format, a->out, a->plots, a->rows_run_only);
       return;
     }
     const std::string text =

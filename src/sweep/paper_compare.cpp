@@ -32,18 +32,26 @@ void addOnce(std::vector<T>& list, const T& item) {
   if (indexIn(list, item) < 0) list.push_back(item);
 }
 
-ComparisonTable compare(const ReportTable& ours, const PaperTable& paper) {
+ComparisonTable compare(const ReportTable& ours, const PaperTable& paper, bool rows_run_only) {
   ComparisonTable t{.label = paper.label,
                     .caption = paper.caption,
                     .mode = ours.mode,
                     .imu = ours.imu,
                     .metric = ours.metric};
-  for (std::size_t d = 0; d < paper.estimators.size(); ++d)
-    t.columns.push_back({paper.estimators[d], paper.designs[d]});
-  for (const std::string& e : ours.estimators) {
-    if (indexIn(paper.estimators, e) < 0) t.columns.push_back({e, ""});
+  for (std::size_t d = 0; d < paper.estimators.size(); ++d) {
+    const std::size_t before = t.columns.size();
+    for (const std::string& label : ours.estimators) {
+      if (estimatorOfColumn(label) == paper.estimators[d])
+        t.columns.push_back({paper.estimators[d], label, paper.designs[d]});
+    }
+    if (t.columns.size() == before)
+      t.columns.push_back({paper.estimators[d], paper.estimators[d], paper.designs[d]});
   }
-  t.speeds_mps = paper.speeds_mps;
+  for (const std::string& label : ours.estimators) {
+    const std::string id = estimatorOfColumn(label);
+    if (indexIn(paper.estimators, id) < 0) t.columns.push_back({id, label, ""});
+  }
+  if (!rows_run_only) t.speeds_mps = paper.speeds_mps;
   for (const auto& row : ours.rows) addOnce(t.speeds_mps, row.second);
 
   // rows speed group by speed group: the paper's trajectories, then the results' others
@@ -51,7 +59,12 @@ ComparisonTable compare(const ReportTable& ours, const PaperTable& paper) {
   for (std::size_t g = 0; g < t.speeds_mps.size(); ++g) {
     const double speed = t.speeds_mps[g];
     std::vector<std::string> trajectories;
-    if (indexIn(paper.speeds_mps, speed) >= 0) trajectories = paper.trajectories;
+    if (indexIn(paper.speeds_mps, speed) >= 0) {
+      for (const std::string& trajectory : paper.trajectories) {
+        if (!rows_run_only || indexIn(ours.rows, std::make_pair(trajectory, speed)) >= 0)
+          trajectories.push_back(trajectory);
+      }
+    }
     for (const auto& row : ours.rows) {
       if (row.second == speed) addOnce(trajectories, row.first);
     }
@@ -66,7 +79,7 @@ ComparisonTable compare(const ReportTable& ours, const PaperTable& paper) {
     std::vector<ComparisonCell> line;
     for (const ComparisonColumn& column : t.columns) {
       ComparisonCell cell;
-      const std::ptrdiff_t e = indexIn(ours.estimators, column.estimator);
+      const std::ptrdiff_t e = indexIn(ours.estimators, column.label);
       if (r >= 0 && e >= 0)
         cell.ours = ours.cells[static_cast<std::size_t>(r)][static_cast<std::size_t>(e)];
       if (const PaperValue* p = paper.cell(trajectory, speed, column.estimator)) cell.paper = *p;
@@ -141,7 +154,7 @@ std::string versus(const std::string& ours, const std::string& paper) {
 }
 
 std::string columnTitle(const ComparisonColumn& c) {
-  return c.paper_design.empty() ? c.estimator : c.estimator + " (" + c.paper_design + ")";
+  return c.paper_design.empty() ? c.label : c.label + " (" + c.paper_design + ")";
 }
 
 std::string heading(const ComparisonTable& t) {
@@ -191,19 +204,21 @@ std::string csvLine(const ComparisonTable& t, const std::string& kind,
                     const std::string& trajectory, double speed, const ComparisonColumn& column,
                     const std::string& numbers, const std::string& ours, const PaperValue& paper) {
   return csvField(t.label) + "," + t.mode + "," + csvField(t.imu) + "," + t.metric + "," + kind +
-         "," + csvField(trajectory) + "," + speedText(speed) + "," + csvField(column.estimator) +
-         "," + csvField(column.paper_design) + "," + numbers + "," + csvField(ours) + "," +
+         "," + csvField(trajectory) + "," + speedText(speed) + "," + csvField(column.label) + "," +
+         csvField(column.paper_design) + "," + numbers + "," + csvField(ours) + "," +
          csvField(paperText(paper)) + "," + csvField(paper.source) + "\n";
 }
 
 }  // namespace
 
 std::vector<ComparisonTable> compareWithPaper(const std::vector<ReportTable>& ours,
-                                              const std::vector<PaperTable>& paper) {
+                                              const std::vector<PaperTable>& paper,
+                                              bool rows_run_only) {
   std::vector<ComparisonTable> out;
   for (const PaperTable& p : paper) {
     for (const ReportTable& t : ours) {
-      if (t.mode == p.mode && (p.imu.empty() || t.imu == p.imu)) out.push_back(compare(t, p));
+      if (t.mode == p.mode && (p.imu.empty() || t.imu == p.imu))
+        out.push_back(compare(t, p, rows_run_only));
     }
   }
   if (out.empty()) {

@@ -84,6 +84,12 @@ std::string columnLabel(const nlohmann::json& row, bool with_latency) {
   return label;
 }
 
+}  // namespace
+
+std::string estimatorOfColumn(const std::string& label) { return label.substr(0, label.find(' ')); }
+
+namespace {
+
 std::vector<ResultRow> resultRows(const std::vector<nlohmann::json>& rows) {
   std::vector<ResultRow> out;
   for (const nlohmann::json& row : rows) {

@@ -256,5 +256,44 @@ TEST(PaperCompare, ThePlotDrawsACircleForEachCellWithBothValues) {
   EXPECT_EQ(png, renderComparisonPng(t));
 }
 
+// a sweep with another axis (here the latency regime) gives a design several columns of
+// the results: each is a column of that design, beside the paper's value
+TEST(PaperCompare, AColumnWithAnotherAxisIsStillItsDesign) {
+  auto with_latency = [](nlohmann::json row, const std::string& latency) {
+    row["axis.latency"] = latency;
+    return row;
+  };
+  const std::vector<nlohmann::json> r = {
+      with_latency(result("s1", 0.5, "gf", "ok", 0.10, 8.0), "measured"),
+      with_latency(result("s1", 0.5, "gf", "ok", 0.30, 32.0), "paper"),
+      with_latency(result("s1", 0.5, "mine", "ok", 0.20, 5.0), "paper"),
+  };
+  const std::vector<ComparisonTable> tables = comparison(r);
+  const ComparisonTable& t = tables.front();
+  ASSERT_EQ(t.columns.size(), 7u);  // direct, msckf, gf twice, orb, sliding_window, mine
+  EXPECT_EQ(t.columns[2].label, "gf latency=measured");
+  EXPECT_EQ(t.columns[3].label, "gf latency=paper");
+  EXPECT_EQ(t.columns[3].estimator, "gf");
+  EXPECT_EQ(t.columns[3].paper_design, "GF");
+  EXPECT_EQ(t.columns[6].label, "mine latency=paper");
+  EXPECT_EQ(t.columns[6].estimator, "mine");
+  EXPECT_EQ(t.columns[1].label, "msckf");  // no results: the design alone
+  const std::size_t s1 = rowOf(t, "s1", 0.5);
+  EXPECT_NEAR(t.cells[s1][2].ours.mean, 0.10, 1e-12);
+  EXPECT_NEAR(t.cells[s1][3].ours.mean, 0.30, 1e-12);
+  EXPECT_EQ(t.cells[s1][3].paper.printed, t.cells[s1][2].paper.printed);
+  EXPECT_TRUE(t.cells[s1][2].paper.present());
+  const std::string md = formatComparison({t}, "md");
+  EXPECT_NE(md.find("| gf latency=measured (GF) | gf latency=paper (GF) |"), std::string::npos)
+      << md;
+  // the slice the results ran: one row, one speed group
+  const ComparisonTable slice =
+      compareWithPaper(buildTables(r), loadPaperTables(publishedTablesFile()), true).front();
+  EXPECT_EQ(slice.rows, (std::vector<std::pair<std::string, double>>{{"s1", 0.5}}));
+  EXPECT_EQ(slice.speeds_mps, std::vector<double>{0.5});
+  EXPECT_EQ(slice.groups.size(), 1u);
+  EXPECT_EQ(slice.cells[0][3].paper.printed, t.cells[s1][3].paper.printed);
+}
+
 }  // namespace
 }  // namespace clb::sweep

@@ -4,14 +4,15 @@
 /// Each report table (report.hpp) that has a paper table of the same loop mode and IMU
 /// (paper_tables.hpp; a paper table without an IMU matches any) becomes one comparison:
 /// rows are the paper's (trajectory, speed) rows, speed group by speed group, then any
-/// other row of the results; columns are the paper's designs in the paper's order, then
-/// every other estimator of the results (in the order tasks first use them), which has no
-/// paper value. A cell holds clbench's mean over repeats, its spread (the smallest and the
-/// largest repeat) and the paper's value; the dash rule is the report's (buildTables).
-/// Each speed group ends with the average (mean of the group's non-dash cells), the
-/// failure count (dash cells of the cells run), the mean latency (capture to delivery,
-/// waiting for the visual resource included) and the mean processing span (the compute
-/// span of a frame, its start to its ready mark), each beside the paper's latency row,
+/// other row of the results; columns are the paper's designs in the paper's order (each
+/// design as every column of the results whose estimator it is, e.g. `gf latency=measured`
+/// and `gf latency=paper`, or once with no results), then every other column of the
+/// results (in the order tasks first use them), which has no paper value. A cell holds clbench's
+/// mean over repeats, its spread (the smallest and the largest repeat) and the paper's value; the
+/// dash rule is the report's (buildTables). Each speed group ends with the average (mean of the
+/// group's non-dash cells), the failure count (dash cells of the cells run), the mean latency
+/// (capture to delivery, waiting for the visual resource included) and the mean processing span
+/// (the compute span of a frame, its start to its ready mark), each beside the paper's latency row,
 /// which does not say which of the two it measured.
 #include <cstdint>
 #include <string>
@@ -23,9 +24,11 @@
 
 namespace clb::sweep {
 
-/// A column: one estimator, with the paper's design name when the paper has it.
+/// A column: one column of the results (an estimator, and the values of any other sweep
+/// axes: ReportTable::estimators), with the paper's design name when the paper has it.
 struct ComparisonColumn {
   std::string estimator;     ///< clbench's estimator id
+  std::string label;         ///< the results' column, e.g. "gf latency=paper"; the id alone
   std::string paper_design;  ///< e.g. "SVO"; empty: not a design of the paper
 };
 
@@ -62,9 +65,11 @@ struct ComparisonTable {
 
 /// The comparisons of `ours` (buildTables) with `paper` (loadPaperTables), in the order of
 /// `paper`. Throws InvalidArgument when no table of `ours` has a paper table, naming the
-/// tables of both.
+/// tables of both. With `rows_run_only`, only the rows and speed groups the results ran
+/// (a slice of the study beside the paper's cells, as the README's main job prints).
 std::vector<ComparisonTable> compareWithPaper(const std::vector<ReportTable>& ours,
-                                              const std::vector<PaperTable>& paper);
+                                              const std::vector<PaperTable>& paper,
+                                              bool rows_run_only = false);
 
 /// The comparisons as "md", "latex" or "csv" (long form: one line per cell, average,
 /// failure count and latency). A cell reads "OURS (MIN-MAX) vs PAPER": clbench's mean and

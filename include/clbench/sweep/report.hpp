@@ -44,11 +44,16 @@ struct ReportTable {
   std::string metric;  ///< the column of the results database
   std::string title;
   std::vector<std::pair<std::string, double>> rows;  ///< (trajectory, speed m/s)
+  /// the columns: an estimator id, then " key=value" for each other axis of the sweep
+  /// (e.g. "orb estimator.tracking_prior=imu")
   std::vector<std::string> estimators;
   std::vector<std::vector<ReportCell>> cells;  ///< [row][estimator]
   std::vector<double> latency_ms;              ///< per estimator; NaN when none
   std::vector<double> average;                 ///< per estimator; NaN when every cell is a dash
 };
+
+/// The estimator id of a column of ReportTable::estimators (the label up to its first space).
+std::string estimatorOfColumn(const std::string& label);
 
 /// Builds the tables from database rows (see results_db.hpp); rows still running are ignored.
 std::vector<ReportTable> buildTables(const std::vector<nlohmann::json>& rows,
