@@ -13,6 +13,7 @@
 #include "clbench/control/desired_trajectory.hpp"
 #include "clbench/dynamics/robot_dynamics.hpp"
 #include "clbench/estimation/klt/stereo_tracker.hpp"
+#include "clbench/estimation/orb/stereo_features.hpp"
 #include "clbench/render/renderer.hpp"
 #include "clbench/sim/episode.hpp"
 #include "clbench/sim/run_directory.hpp"
@@ -211,6 +212,75 @@ void addRenderBench(CLI::App& bench) {
   });
 }
 
+/// Calls `frame(k, images, R_cprev_ccur)` for `n` stereo pairs rendered at the camera rate
+/// along the experiment's desired trajectory from its start (the render untimed by the
+/// caller); `R_cprev_ccur` is the true inter-frame rotation, standing in for the gyro
+/// (nullptr for the first frame).
+template <class F>
+void forEachRenderedFrame(const sim::Experiment& e, int n, F&& frame) {
+  const world::World w = world::buildWorld(e.world);
+  const render::Renderer renderer(w, e.camera);
+  const control::DesiredTrajectory desired =
+      control::makeDesiredTrajectory(e.trajectory, e.speed, e.controller);
+  const RateSchedule frames(e.camera.rate_hz, desired.reference.startTime());
+  Rng noise = RandomStreams(e.seed).stream("pixel_noise");
+  SE3 T_w_prev = SE3::Identity();
+  for (int k = 0; k < n; ++k) {
+    const Pose2 b = desired.reference.desired(frames.at(k)).T_w_b;
+    const SE3 T_w_cl =
+        sensors::basePoseOnFloor(b.x, b.y, b.theta) * sensors::defaultLeftCameraMount();
+    const sensors::StereoImages img = renderer.renderStereo(T_w_cl, noise, false);
+    const Mat3 R_cprev_ccur = T_w_prev.linear().transpose() * T_w_cl.linear();
+    frame(k, img, k == 0 ? nullptr : &R_cprev_ccur);
+    T_w_prev = T_w_cl;
+  }
+}
+
+void addCpuBench(CLI::App& bench) {
+  struct Args {
+    int frames = 300;
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* cmd = bench.add_subcommand(
+      "cpu",
+      "A fixed workload of the estimators' own kernels, to compare computers: on the default "
+      "experiment's first stereo pairs of s1 at 1 m/s (rendered, not timed), the ORB front end "
+      "of orb and gf (the shared base's extraction and stereo match) and the stereo KLT front "
+      "end of msckf and sliding_window (default parameters): process CPU ms per frame of each "
+      "and the workload's total. A target computer's latency.cpu_scale is its total over this "
+      "computer's, both measured by this command on an otherwise idle machine");
+  cmd->add_option("--frames", a->frames, "stereo pairs of the workload")
+      ->check(CLI::Range(2, 100000))
+      ->capture_default_str();
+  cmd->callback([a] {
+    const sim::Experiment e = sim::loadExperiment("default", {"trajectory=s1", "speed=1.0"});
+    const estimation::orb::OrbStereoExtractor orb(estimation::orb::OrbStereoParams{}, e.camera);
+    estimation::klt::StereoKltTracker klt(estimation::klt::KltParams{}, e.camera,
+                                          RandomStreams(e.seed).stream("klt"));
+    double orb_s = 0.0, klt_s = 0.0, orb_features = 0.0, klt_features = 0.0;
+    forEachRenderedFrame(
+        e, a->frames, [&](int, const sensors::StereoImages& img, const Mat3* R_cprev_ccur) {
+          const double c0 = processCpuSeconds();
+          orb_features += static_cast<double>(orb.extract(img.left, img.right).keypoints.size());
+          const double c1 = processCpuSeconds();
+          klt_features +=
+              static_cast<double>(klt.track(img.left, img.right, R_cprev_ccur).features.size());
+          orb_s += c1 - c0;
+          klt_s += processCpuSeconds() - c1;
+        });
+    const double n = a->frames;
+    nlohmann::json j;
+    j["bench"] = "cpu";
+    j["frames"] = a->frames;
+    j["orb_front_end_ms_per_frame"] = 1e3 * orb_s / n;
+    j["klt_front_end_ms_per_frame"] = 1e3 * klt_s / n;
+    j["workload_ms"] = 1e3 * (orb_s + klt_s);
+    j["orb_keypoints_mean"] = orb_features / n;
+    j["klt_features_mean"] = klt_features / n;
+    std::cout << j.dump() << "\n";
+  });
+}
+
 void addKltBench(CLI::App& bench) {
   struct Args {
     std::string experiment = "default";
@@ -233,36 +303,22 @@ void addKltBench(CLI::App& bench) {
       ->capture_default_str();
   cmd->callback([a] {
     const sim::Experiment e = sim::loadExperiment(a->experiment, a->overrides);
-    const world::World w = world::buildWorld(e.world);
-    const render::Renderer renderer(w, e.camera);
-    const control::DesiredTrajectory desired =
-        control::makeDesiredTrajectory(e.trajectory, e.speed, e.controller);
-    const RateSchedule frames(e.camera.rate_hz, desired.reference.startTime());
-    const RandomStreams streams(e.seed);
-    Rng noise = streams.stream("pixel_noise");
     estimation::klt::StereoKltTracker tracker(estimation::klt::KltParams{}, e.camera,
-                                              streams.stream("klt"));
+                                              RandomStreams(e.seed).stream("klt"));
     std::vector<double> ms;
     double features = 0, tracked = 0, stereo = 0, length = 0, rejected = 0, wall = 0;
-    SE3 T_w_prev = SE3::Identity();
-    for (int k = 0; k < a->frames; ++k) {
-      const Pose2 b = desired.reference.desired(frames.at(k)).T_w_b;
-      const SE3 T_w_cl =
-          sensors::basePoseOnFloor(b.x, b.y, b.theta) * sensors::defaultLeftCameraMount();
-      const sensors::StereoImages img = renderer.renderStereo(T_w_cl, noise, false);
-      const Mat3 R_cprev_ccur = T_w_prev.linear().transpose() * T_w_cl.linear();
-      const double c0 = processCpuSeconds(), w0 = wallSeconds();
-      const estimation::klt::TrackedFrame f =
-          tracker.track(img.left, img.right, k == 0 ? nullptr : &R_cprev_ccur);
-      ms.push_back(1e3 * (processCpuSeconds() - c0));
-      wall += wallSeconds() - w0;
-      T_w_prev = T_w_cl;
-      features += static_cast<double>(f.features.size());
-      tracked += f.stats.tracked;
-      stereo += f.stats.stereo_matched;
-      rejected += f.stats.rejected_ransac;
-      for (const auto& o : f.features) length += o.track_length;
-    }
+    forEachRenderedFrame(
+        e, a->frames, [&](int, const sensors::StereoImages& img, const Mat3* R_cprev_ccur) {
+          const double c0 = processCpuSeconds(), w0 = wallSeconds();
+          const estimation::klt::TrackedFrame f = tracker.track(img.left, img.right, R_cprev_ccur);
+          ms.push_back(1e3 * (processCpuSeconds() - c0));
+          wall += wallSeconds() - w0;
+          features += static_cast<double>(f.features.size());
+          tracked += f.stats.tracked;
+          stereo += f.stats.stereo_matched;
+          rejected += f.stats.rejected_ransac;
+          for (const auto& o : f.features) length += o.track_length;
+        });
     const double n = static_cast<double>(ms.size());
     std::vector<double> sorted = ms;
     std::sort(sorted.begin(), sorted.end());
@@ -301,6 +357,7 @@ void addBenchCommands(CLI::App& app) {
   dyn_cmd->callback([dyn] { benchDynamics(*dyn); });
   addRenderBench(*bench);
   addKltBench(*bench);
+  addCpuBench(*bench);
   addEpisodeBench(*bench);
 }
 
