@@ -60,6 +60,23 @@ TEST(Docs, ResultsDatabaseMatchesTheSummarySchema) {
          "scripts/update-docs.sh";
 }
 
+// the README's first result is the main job's table, as `sweep report --compare paper
+// --rows-run-only` prints it from the committed database of one run of scripts/demo.sh
+TEST(Docs, ReadmeFirstResultMatchesItsDatabase) {
+  const std::string readme = clb::readFile(std::filesystem::path(CLBENCH_SOURCE_DIR) / "README.md");
+  const std::string begin = "<!-- demo:begin -->\n", end = "<!-- demo:end -->";
+  const auto a = readme.find(begin), b = readme.find(end);
+  ASSERT_NE(a, std::string::npos);
+  ASSERT_NE(b, std::string::npos);
+  const std::string db =
+      (std::filesystem::path(CLBENCH_SOURCE_DIR) / "docs" / "results" / "demo.db").string();
+  const auto report = clb::testing::runCli(
+      "sweep report " + db + " --compare paper --rows-run-only", clb::testing::Stderr::kSeparate);
+  ASSERT_EQ(report.code, 0) << report.out;
+  EXPECT_EQ(readme.substr(a + begin.size(), b - a - begin.size()), report.out)
+      << "README.md's first result differs from docs/results/demo.db: run scripts/update-docs.sh";
+}
+
 TEST(Docs, ReadmeGivesTheTwoCommands) {
   const std::string readme = clb::readFile(std::filesystem::path(CLBENCH_SOURCE_DIR) / "README.md");
   EXPECT_NE(readme.find("scripts/demo.sh"), std::string::npos);
