@@ -148,7 +148,9 @@ void addReport(CLI::App& sweep) {
   cmd->add_option("--out", a->out, "write the tables to this file (default: standard output)");
   cmd->add_option("--plots", a->plots,
                   "also write per table a box plot (and an RMSE-latency plot when latencies vary) "
-                  "and per row a path overlay (PNG) into this folder");
+                  "and per row a path overlay (PNG) into this folder, and a drift-latency heat "
+                  "map when the sweep has the axes estimator.drift_percent and "
+                  "latency.constant_ms");
   cmd->add_option("--compare", a->compare,
                   "paper: the paper's published tables with clbench's value beside the paper's "
                   "in each cell (md, latex or csv); --plots then writes one comparison scatter "
@@ -204,6 +206,15 @@ void addReport(CLI::App& sweep) {
         writeFileAtomic(overlay, sweep::renderPathOverlayPng(rows, t, r, db_file.parent_path()));
         std::fprintf(stderr, "wrote %s\n", overlay.c_str());
       }
+    }
+    // the drift-latency surface, when the sweep varies the synthetic drift and the latency
+    for (const sweep::DriftLatencyMap& m : sweep::buildDriftLatencyMaps(rows, a->max_rmse_m)) {
+      if (a->plots.empty()) break;
+      const auto png = sweep::renderDriftLatencyMapPng(m);
+      const fs::path file = fs::path(a->plots) / ("heatmap_" + m.stem() + ".png");
+      writeFileAtomic(file,
+                      std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
+      std::fprintf(stderr, "wrote %s\n", file.c_str());
     }
     if (a->out.empty()) {
       std::cout << text;

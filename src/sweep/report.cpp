@@ -1,6 +1,7 @@
 #include "clbench/sweep/report.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -37,18 +38,20 @@ using internal::text;
 /// and NaN where the row has none: a task that crashed has only the fields known before
 /// the run (mode, imu, trajectory, speed, estimator).
 struct ResultRow {
-  std::string status;      ///< task_status
-  std::string run_dir;     ///< task_run_dir
-  std::string config;      ///< task_config
-  std::string mode;        ///< Summary::mode
-  std::string imu;         ///< Summary::imu
-  std::string trajectory;  ///< Summary::trajectory
-  std::string estimator;   ///< the report's column: Summary::estimator and the other axes
-  std::string series;      ///< the column without the latency model's axes
-  double speed_mps;        ///< m/s, Summary::speed_mps
-  double latency_mean_ms;  ///< ms, Summary::latency_ms.mean_ms
-  double tracking_rmse_m;  ///< m, Summary::tracking.rmse_m
-  double aligned_rmse_m;   ///< m, Summary::estimation.aligned_rmse_m
+  std::string status;           ///< task_status
+  std::string run_dir;          ///< task_run_dir
+  std::string config;           ///< task_config
+  std::string mode;             ///< Summary::mode
+  std::string imu;              ///< Summary::imu
+  std::string trajectory;       ///< Summary::trajectory
+  std::string estimator;        ///< the report's column: Summary::estimator and the other axes
+  std::string series;           ///< the column without the latency model's axes
+  std::string map_series;       ///< the column without the latency model's axes and the drift axis
+  std::string latency_setting;  ///< the values of the latency axes; empty without one
+  double speed_mps;             ///< m/s, Summary::speed_mps
+  double latency_mean_ms;       ///< ms, Summary::latency_ms.mean_ms
+  double tracking_rmse_m;       ///< m, Summary::tracking.rmse_m
+  double aligned_rmse_m;        ///< m, Summary::estimation.aligned_rmse_m
 
   /// The task ran to its end (ok or failed), not crashed or still running.
   bool finished() const { return status == "ok" || status == "failed"; }
@@ -64,12 +67,33 @@ const char* metricColumn(const std::string& table_mode) {
   return table_mode == "open" ? "estimation.aligned_rmse_m" : "tracking.rmse_m";
 }
 
+/// The drift axis of the drift-latency maps.
+constexpr const char* kDriftAxis = "estimator.drift_percent";
+/// The latency axis of the drift-latency maps.
+constexpr const char* kConstantLatencyAxis = "latency.constant_ms";
+
+bool isLatencyAxis(const std::string& key) {
+  return key == "latency" || key.starts_with("latency.");
+}
+
+/// An axis value as the labels print it.
+std::string axisText(const nlohmann::json& value) {
+  return value.is_string() ? value.get<std::string>() : value.dump();
+}
+
+/// Which of a row's other axes a label leaves out.
+enum class Without {
+  kNothing,          ///< the report's column
+  kLatency,          ///< a line of the latency plot
+  kDriftAndLatency,  ///< a drift-latency map
+};
+
 /// The report's column of a database row: its estimator, then "key=value" for each axis
 /// of the sweep that is not a table, a row, the estimator or the repeat (say
 /// `estimator.tracking_prior` or `latency.cpu_scale`), so that no cell averages tasks of
-/// different settings; without the latency model's axes (`latency`, `latency.*`) when
-/// `with_latency` is false: one line of the latency plot.
-std::string columnLabel(const nlohmann::json& row, bool with_latency) {
+/// different settings; without the latency model's axes (`latency`, `latency.*`) for one
+/// line of the latency plot, and also without the drift axis for one drift-latency map.
+std::string columnLabel(const nlohmann::json& row, Without without) {
   std::string label = text(row, "estimator");
   for (const auto& [column, value] : row.items()) {
     if (!column.starts_with("axis.") || value.is_null()) continue;
@@ -77,10 +101,43 @@ std::string columnLabel(const nlohmann::json& row, bool with_latency) {
     if (key == "imu" || key == "trajectory" || key == "speed" || key == "estimator" ||
         key == "mode" || key == "repeat")
       continue;
-    if (!with_latency && (key == "latency" || key.starts_with("latency."))) continue;
-    label += " " + key + "=" + (value.is_string() ? value.get<std::string>() : value.dump());
+    if (without != Without::kNothing && isLatencyAxis(key)) continue;
+    if (without == Without::kDriftAndLatency && key == kDriftAxis) continue;
+    label += " " + key + "=" + axisText(value);
   }
   return label;
+}
+
+/// The values of a row's latency axes ("latency.constant_ms=50"); empty without one.
+std::string latencySetting(const nlohmann::json& row) {
+  std::string out;
+  for (const auto& [column, value] : row.items()) {
+    if (!column.starts_with("axis.") || value.is_null() || !isLatencyAxis(column.substr(5)))
+      continue;
+    out += (out.empty() ? "" : " ") + column.substr(5) + "=" + axisText(value);
+  }
+  return out;
+}
+
+/// The number axis `key` of a row: NaN when the row has no such axis; throws InvalidArgument
+/// when its value is not a number.
+double axisNumber(const nlohmann::json& row, const std::string& key) {
+  const auto it = row.find("axis." + key);
+  if (it == row.end() || it->is_null()) return kNaN;
+  if (it->is_number()) return it->get<double>();
+  const std::string value = axisText(*it);
+  std::size_t used = 0;
+  double x = kNaN;
+  try {
+    x = std::stod(value, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != value.size() || !std::isfinite(x)) {
+    throw InvalidArgument("drift-latency map: the task '" + text(row, "task_label") +
+                          "' has axis." + key + " = '" + value + "', which is not a number");
+  }
+  return x;
 }
 
 std::vector<ResultRow> resultRows(const std::vector<nlohmann::json>& rows) {
@@ -92,8 +149,10 @@ std::vector<ResultRow> resultRows(const std::vector<nlohmann::json>& rows) {
                    .mode = text(row, "mode"),
                    .imu = text(row, "imu"),
                    .trajectory = text(row, "trajectory"),
-                   .estimator = columnLabel(row, true),
-                   .series = columnLabel(row, false),
+                   .estimator = columnLabel(row, Without::kNothing),
+                   .series = columnLabel(row, Without::kLatency),
+                   .map_series = columnLabel(row, Without::kDriftAndLatency),
+                   .latency_setting = latencySetting(row),
                    .speed_mps = number(row, "speed_mps"),
                    .latency_mean_ms = number(row, "latency_ms.mean"),
                    .tracking_rmse_m = number(row, metricColumn("closed")),
@@ -120,14 +179,43 @@ double quantile(const std::vector<double>& xs, double p) {
   return xs[lo] + (h - std::floor(h)) * (xs[hi] - xs[lo]);
 }
 
+/// One repeat of a cell.
+struct Sample {
+  double metric;
+  double latency_ms;
+  bool ok;
+};
+
+/// The cell of `samples` (one cell's repeats) in a table of `mode`, under the tables' rules.
+ReportCell makeCell(const std::vector<Sample>& samples, const std::string& mode,
+                    double max_rmse_m) {
+  ReportCell c;
+  std::vector<double> xs, latencies;
+  for (const Sample& x : samples) {
+    xs.push_back(x.metric);
+    latencies.push_back(x.latency_ms);
+  }
+  const auto finite = [](double x) { return std::isfinite(x); };
+  c.repeats = static_cast<int>(samples.size());
+  c.values = static_cast<int>(std::count_if(xs.begin(), xs.end(), finite));
+  c.mean = meanOf(xs);
+  c.min = c.max = kNaN;
+  for (double x : xs) {
+    if (!std::isfinite(x)) continue;
+    c.min = std::isnan(c.min) ? x : std::min(c.min, x);
+    c.max = std::isnan(c.max) ? x : std::max(c.max, x);
+  }
+  c.latencies = static_cast<int>(std::count_if(latencies.begin(), latencies.end(), finite));
+  c.latency_ms = meanOf(latencies);
+  const bool all_ok =
+      std::all_of(samples.begin(), samples.end(), [](const Sample& x) { return x.ok; });
+  c.dash = c.values < c.repeats || (mode == "open" ? !all_ok : !(c.mean <= max_rmse_m));
+  return c;
+}
+
 }  // namespace
 
 std::vector<ReportTable> buildTables(const std::vector<nlohmann::json>& rows, double max_rmse_m) {
-  struct Sample {
-    double metric;
-    double latency_ms;
-    bool ok;
-  };
   std::vector<ReportTable> tables;
   std::vector<std::map<std::pair<std::size_t, std::size_t>, std::vector<Sample>>>
       samples;  // per table: (row, estimator)
@@ -160,29 +248,8 @@ std::vector<ReportTable> buildTables(const std::vector<nlohmann::json>& rows, do
     t.cells.assign(t.rows.size(), std::vector<ReportCell>(t.estimators.size()));
     std::vector<std::vector<double>> latencies(t.estimators.size());
     for (const auto& [where, list] : samples[ti]) {
-      ReportCell& c = t.cells[where.first][where.second];
-      std::vector<double> xs, cell_latencies;
-      for (const Sample& x : list) {
-        xs.push_back(x.metric);
-        cell_latencies.push_back(x.latency_ms);
-        latencies[where.second].push_back(x.latency_ms);
-      }
-      const auto finite = [](double x) { return std::isfinite(x); };
-      c.repeats = static_cast<int>(list.size());
-      c.values = static_cast<int>(std::count_if(xs.begin(), xs.end(), finite));
-      c.mean = meanOf(xs);
-      c.min = c.max = kNaN;
-      for (double x : xs) {
-        if (!std::isfinite(x)) continue;
-        c.min = std::isnan(c.min) ? x : std::min(c.min, x);
-        c.max = std::isnan(c.max) ? x : std::max(c.max, x);
-      }
-      c.latencies =
-          static_cast<int>(std::count_if(cell_latencies.begin(), cell_latencies.end(), finite));
-      c.latency_ms = meanOf(cell_latencies);
-      const bool all_ok =
-          std::all_of(list.begin(), list.end(), [](const Sample& x) { return x.ok; });
-      c.dash = c.values < c.repeats || (t.mode == "open" ? !all_ok : !(c.mean <= max_rmse_m));
+      t.cells[where.first][where.second] = makeCell(list, t.mode, max_rmse_m);
+      for (const Sample& x : list) latencies[where.second].push_back(x.latency_ms);
     }
     for (std::size_t e = 0; e < t.estimators.size(); ++e) {
       std::vector<double> column;
@@ -357,30 +424,39 @@ std::vector<unsigned char> renderBoxPlotPng(const std::vector<nlohmann::json>& r
 
 std::vector<unsigned char> renderLatencyPlotPng(const std::vector<nlohmann::json>& rows,
                                                 const ReportTable& table) {
-  // per line (a column without its latency axes): latency (0.1 ms steps) -> metric values
+  // per line (a column without its latency axes) and point (the values of those axes, or
+  // without them the latency in 0.1 ms steps): the latencies and the metric values
+  struct Point {
+    std::vector<double> latency_ms, values;
+  };
   std::vector<std::string> lines;
-  std::vector<std::map<long, std::vector<double>>> points;
-  std::vector<long> latencies;
+  std::vector<std::map<std::string, Point>> points;
+  std::set<std::string> settings;
   for (const ResultRow& row : resultRows(rows)) {
     if (!row.finished() || row.mode != table.mode || row.imu != table.imu) continue;
     const double v = row.metric(table.mode), latency_ms = row.latency_mean_ms;
     const bool in_table = std::find(table.estimators.begin(), table.estimators.end(),
                                     row.estimator) != table.estimators.end();
     if (!std::isfinite(v) || !std::isfinite(latency_ms) || !in_table) continue;
-    const long key = std::lround(latency_ms * 10.0);
+    const std::string key = !row.latency_setting.empty()
+                                ? row.latency_setting
+                                : std::to_string(std::lround(latency_ms * 10.0));
     const std::size_t line = indexOf(lines, row.series);
     points.resize(lines.size());
-    points[line][key].push_back(v);
-    if (std::find(latencies.begin(), latencies.end(), key) == latencies.end())
-      latencies.push_back(key);
+    points[line][key].latency_ms.push_back(latency_ms);
+    points[line][key].values.push_back(v);
+    settings.insert(key);
   }
-  if (latencies.size() < 2) return {};
+  if (settings.size() < 2) return {};
   std::vector<metrics::ErrorSeries> series;
   for (std::size_t e = 0; e < lines.size(); ++e) {
+    std::vector<std::pair<double, double>> xy;  // (mean latency, mean metric), by latency
+    for (const auto& [key, p] : points[e]) xy.emplace_back(meanOf(p.latency_ms), meanOf(p.values));
+    std::sort(xy.begin(), xy.end());
     metrics::ErrorSeries s{.label = lines[e], .rgb = estimatorColor(e)};
-    for (const auto& [key, values] : points[e]) {
-      s.t_s.push_back(static_cast<double>(key) / 10.0);
-      s.value.push_back(meanOf(values));
+    for (const auto& [x, y] : xy) {
+      s.t_s.push_back(x);
+      s.value.push_back(y);
     }
     series.push_back(std::move(s));
   }
@@ -389,6 +465,203 @@ std::vector<unsigned char> renderLatencyPlotPng(const std::vector<nlohmann::json
       (table.mode == "open" ? "Open loop, IMU " : "Closed loop, IMU ") + table.imu +
           ": mean over trajectories, speeds and repeats",
       {.x_label = "mean latency [ms]", .y_label = table.metric + " [m]"});
+}
+
+std::string DriftLatencyMap::stem() const {
+  std::string out = mode + "_" + imu + "_" + trajectory + "_" + speedText(speed_mps);
+  // the other axes, " key=value" each after the estimator
+  for (std::size_t at = series.find(' '); at != std::string::npos;) {
+    const std::size_t next = series.find(' ', at + 1);
+    const std::string part =
+        series.substr(at + 1, next == std::string::npos ? next : next - at - 1);
+    const std::size_t eq = part.find('=');
+    const std::string key = part.substr(0, eq);
+    out += "_" + key.substr(key.rfind('.') + 1) + "-" + part.substr(eq + 1);
+    at = next;
+  }
+  for (char& c : out) {
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '.' && c != '_' && c != '-') c = '_';
+  }
+  return out;
+}
+
+std::vector<DriftLatencyMap> buildDriftLatencyMaps(const std::vector<nlohmann::json>& rows,
+                                                   double max_rmse_m) {
+  std::vector<DriftLatencyMap> maps;
+  std::vector<std::map<std::pair<double, double>, std::vector<Sample>>> samples;  // per map
+  const std::vector<ResultRow> results = resultRows(rows);
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const ResultRow& row = results[i];
+    if (!row.finished() && row.status != "error") continue;
+    const double drift = axisNumber(rows[i], kDriftAxis);
+    const double latency = axisNumber(rows[i], kConstantLatencyAxis);
+    if (std::isnan(drift) || std::isnan(latency)) continue;
+    auto m = std::find_if(maps.begin(), maps.end(), [&](const DriftLatencyMap& x) {
+      return x.mode == row.mode && x.imu == row.imu && x.trajectory == row.trajectory &&
+             x.speed_mps == row.speed_mps && x.series == row.map_series;
+    });
+    if (m == maps.end()) {
+      maps.push_back({.mode = row.mode,
+                      .imu = row.imu,
+                      .trajectory = row.trajectory,
+                      .speed_mps = row.speed_mps,
+                      .series = row.map_series,
+                      .metric = metricColumn(row.mode)});
+      samples.emplace_back();
+      m = maps.end() - 1;
+    }
+    indexOf(m->drift_percent, drift);
+    indexOf(m->latency_ms, latency);
+    samples[static_cast<std::size_t>(m - maps.begin())][{drift, latency}].push_back(
+        {row.metric(row.mode), row.latency_mean_ms, row.status == "ok"});
+  }
+  for (std::size_t k = 0; k < maps.size(); ++k) {
+    DriftLatencyMap& m = maps[k];
+    std::sort(m.drift_percent.begin(), m.drift_percent.end());
+    std::sort(m.latency_ms.begin(), m.latency_ms.end());
+    m.cells.assign(m.drift_percent.size(), std::vector<ReportCell>(m.latency_ms.size()));
+    for (const auto& [where, list] : samples[k]) {
+      const auto d = std::find(m.drift_percent.begin(), m.drift_percent.end(), where.first);
+      const auto l = std::find(m.latency_ms.begin(), m.latency_ms.end(), where.second);
+      m.cells[static_cast<std::size_t>(d - m.drift_percent.begin())]
+             [static_cast<std::size_t>(l - m.latency_ms.begin())] =
+          makeCell(list, m.mode, max_rmse_m);
+    }
+  }
+  return maps;
+}
+
+namespace {
+
+/// The colour (RGB) of `t` in [0, 1] on the viridis scale (dark blue to yellow).
+std::array<std::uint8_t, 3> viridis(double t) {
+  static constexpr std::array<std::array<double, 3>, 6> kStops{
+      {{68, 1, 84}, {65, 68, 135}, {42, 120, 142}, {34, 168, 132}, {122, 209, 81}, {253, 231, 37}}};
+  const double x = std::clamp(t, 0.0, 1.0) * static_cast<double>(kStops.size() - 1);
+  const auto i = std::min(static_cast<std::size_t>(x), kStops.size() - 2);
+  const double f = x - static_cast<double>(i);
+  std::array<std::uint8_t, 3> rgb{};
+  for (std::size_t c = 0; c < 3; ++c)
+    rgb[c] = static_cast<std::uint8_t>(
+        std::lround(kStops[i][c] + f * (kStops[i + 1][c] - kStops[i][c])));
+  return rgb;
+}
+
+void centredText(cv::Mat& image, const std::string& label, cv::Point centre, double scale,
+                 const cv::Scalar& colour) {
+  int baseline = 0;
+  const cv::Size size = cv::getTextSize(label, plot::kFont, scale, 1, &baseline);
+  cv::putText(image, label, centre + cv::Point(-size.width / 2, size.height / 2), plot::kFont,
+              scale, colour, 1, cv::LINE_AA);
+}
+
+}  // namespace
+
+std::vector<unsigned char> renderDriftLatencyMapPng(const DriftLatencyMap& map) {
+  // the colour scale: log10 of the metric over the cells with a value
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (const auto& cells : map.cells) {
+    for (const ReportCell& c : cells) {
+      if (c.dash || !(c.mean > 0.0)) continue;
+      lo = std::min(lo, std::log10(c.mean));
+      hi = std::max(hi, std::log10(c.mean));
+    }
+  }
+  if (!(hi >= lo))
+    throw InvalidArgument("drift-latency map " + map.stem() + ": no cell has a value");
+  if (hi - lo < 1e-6) {  // one value: a unit-wide scale around it
+    lo -= 0.5;
+    hi += 0.5;
+  }
+  const auto scaleOf = [&](double v) { return (std::log10(v) - lo) / (hi - lo); };
+
+  const int n_lat = static_cast<int>(map.latency_ms.size());
+  const int n_drift = static_cast<int>(map.drift_percent.size());
+  const int left = 90, top = 70, bottom = 60, bar_w = 24, bar_gap = 30, bar_labels = 80;
+  const int cell_w = std::max(60, 720 / std::max(1, n_lat));
+  const int cell_h = std::max(40, 360 / std::max(1, n_drift));
+  const int grid_w = cell_w * n_lat, grid_h = cell_h * n_drift;
+  const int w = left + grid_w + bar_gap + bar_w + bar_labels, h = top + grid_h + bottom;
+  cv::Mat image(h, w, CV_8UC3, cv::Scalar(255, 255, 255));
+  const cv::Scalar grey(190, 190, 190), black(0, 0, 0), white(255, 255, 255);
+
+  for (int d = 0; d < n_drift; ++d) {
+    // drift grows upwards
+    const int y0 = top + (n_drift - 1 - d) * cell_h;
+    for (int l = 0; l < n_lat; ++l) {
+      const int x0 = left + l * cell_w;
+      const cv::Rect rect(x0, y0, cell_w, cell_h);
+      const ReportCell& c = map.cells[static_cast<std::size_t>(d)][static_cast<std::size_t>(l)];
+      const cv::Point centre(x0 + cell_w / 2, y0 + cell_h / 2);
+      if (c.repeats == 0) {  // no task
+        cv::rectangle(image, rect, cv::Scalar(245, 245, 245), cv::FILLED);
+        centredText(image, "n/a", centre, 0.45, plot::kTextColor);
+      } else if (c.dash || !(c.mean > 0.0)) {  // a failure under the tables' rules
+        cv::rectangle(image, rect, grey, cv::FILLED);
+        cv::line(image, rect.tl() + cv::Point(4, 4), rect.br() - cv::Point(4, 4), white, 2,
+                 cv::LINE_AA);
+        cv::line(image, cv::Point(rect.x + 4, rect.y + rect.height - 4),
+                 cv::Point(rect.x + rect.width - 4, rect.y + 4), white, 2, cv::LINE_AA);
+        centredText(image, "- " + std::to_string(c.values) + "/" + std::to_string(c.repeats),
+                    centre, 0.45, black);
+      } else {
+        const auto rgb = viridis(scaleOf(c.mean));
+        cv::rectangle(image, rect, plot::bgr(rgb), cv::FILLED);
+        const double luminance = 0.299 * rgb[0] + 0.587 * rgb[1] + 0.114 * rgb[2];
+        centredText(image, fixed(c.mean, c.mean < 10.0 ? "%.3f" : "%.1f"), centre, 0.45,
+                    luminance > 140 ? black : white);
+      }
+      cv::rectangle(image, rect, white, 1);
+    }
+    centredText(image, plot::formatNumber(map.drift_percent[static_cast<std::size_t>(d)]),
+                cv::Point(left - 30, y0 + cell_h / 2), 0.5, plot::kTextColor);
+  }
+  for (int l = 0; l < n_lat; ++l) {
+    centredText(image, plot::formatNumber(map.latency_ms[static_cast<std::size_t>(l)]),
+                cv::Point(left + l * cell_w + cell_w / 2, top + grid_h + 14), 0.5,
+                plot::kTextColor);
+  }
+  centredText(image, "modelled latency per frame (latency.constant_ms) [ms]",
+              cv::Point(left + grid_w / 2, top + grid_h + 40), 0.5, plot::kTextColor);
+  cv::putText(image, "drift [% of distance]", cv::Point(10, top - 12), plot::kFont, 0.5,
+              plot::kTextColor, 1, cv::LINE_AA);
+
+  // the colour scale legend: a bar with ticks at 1, 2 and 5 times powers of ten
+  const int bx = left + grid_w + bar_gap;
+  for (int y = 0; y < grid_h; ++y) {
+    const auto rgb = viridis(1.0 - static_cast<double>(y) / std::max(1, grid_h - 1));
+    cv::line(image, cv::Point(bx, top + y), cv::Point(bx + bar_w, top + y), plot::bgr(rgb), 1);
+  }
+  cv::rectangle(image, cv::Rect(bx, top, bar_w, grid_h), plot::kFrameColor, 1);
+  const auto barY = [&](double log_v) {
+    return top + static_cast<int>(std::lround((1.0 - (log_v - lo) / (hi - lo)) * (grid_h - 1)));
+  };
+  std::vector<double> ticks;
+  for (int e = static_cast<int>(std::floor(lo)) - 1; e <= static_cast<int>(std::ceil(hi)); ++e) {
+    for (double f : {1.0, 2.0, 5.0}) {
+      const double v = f * std::pow(10.0, e);
+      if (std::log10(v) >= lo - 1e-9 && std::log10(v) <= hi + 1e-9) ticks.push_back(v);
+    }
+  }
+  if (ticks.size() < 2) ticks = {std::pow(10.0, lo), std::pow(10.0, hi)};
+  for (double v : ticks) {
+    const int y = barY(std::log10(v));
+    cv::line(image, cv::Point(bx + bar_w, y), cv::Point(bx + bar_w + 5, y), plot::kFrameColor, 1);
+    cv::putText(image, plot::formatNumber(std::stod(fixed(v, "%.3g"))),
+                cv::Point(bx + bar_w + 8, y + 5), plot::kFont, 0.45, plot::kTextColor, 1,
+                cv::LINE_AA);
+  }
+  cv::putText(image, map.metric + " [m]", cv::Point(bx - 20, top - 12), plot::kFont, 0.45,
+              plot::kTextColor, 1, cv::LINE_AA);
+
+  std::string title = (map.mode == "open" ? "Open loop, IMU " : "Closed loop, IMU ") + map.imu +
+                      ", " + map.trajectory + " at " + speedText(map.speed_mps) + " m/s";
+  if (map.series.find(' ') != std::string::npos)
+    title += ", " + map.series.substr(map.series.find(' ') + 1);
+  plot::drawTitle(image, title, 10);
+  cv::putText(image, "mean over repeats; grey, crossed: a failure (- repeats with a value/repeats)",
+              cv::Point(10, 52), plot::kFont, 0.42, plot::kTextColor, 1, cv::LINE_AA);
+  return plot::encodePng(image);
 }
 
 std::string renderPathOverlayPng(const std::vector<nlohmann::json>& rows, const ReportTable& table,

@@ -346,3 +346,142 @@ TEST(Report, PathOverlayDrawsEveryRepeatInItsEstimatorsColour) {
 
 }  // namespace
 }  // namespace clb::sweep
+
+namespace clb::sweep {
+namespace {
+
+/// A row of the synthetic drift-latency sweep, its axes stored as the runner stores them (text).
+nlohmann::json driftRow(const std::string& drift, const std::string& latency_ms,
+                        const std::string& yaw, const std::string& status, nlohmann::json rmse) {
+  nlohmann::json r =
+      result("s1", 1.0, "synthetic", status, std::move(rmse), std::stod(latency_ms) + 5.0);
+  r["task_label"] = "drift " + drift + " latency " + latency_ms;
+  r["axis.estimator.drift_percent"] = drift;
+  r["axis.latency.constant_ms"] = latency_ms;
+  r["axis.estimator.yaw_drift_deg_per_m"] = yaw;
+  r["axis.repeat"] = "0";
+  return r;
+}
+
+/// Two heading drifts x drifts 2, 0.5, 1 (out of order) x latencies 50, 0, two repeats each:
+/// RMSE 0.01 * drift * (1 + latency / 50) * repeat (1 or 2); at heading drift 0.4 the cell
+/// (1 %, 50 ms) has a crashed repeat and the cell (2 %, 50 ms) passes 10 m.
+std::vector<nlohmann::json> driftRows() {
+  std::vector<nlohmann::json> out;
+  for (const std::string yaw : {"0", "0.4"}) {
+    for (const std::string drift : {"2", "0.5", "1"}) {
+      for (const std::string latency : {"50", "0"}) {
+        for (int repeat = 1; repeat <= 2; ++repeat) {
+          double rmse = 0.01 * std::stod(drift) * (1.0 + std::stod(latency) / 50.0) * repeat;
+          nlohmann::json r = driftRow(drift, latency, yaw, "ok", rmse);
+          if (yaw == "0.4" && latency == "50" && drift == "1" && repeat == 2)
+            r = driftRow(drift, latency, yaw, "error", nullptr);
+          if (yaw == "0.4" && latency == "50" && drift == "2")
+            r = driftRow(drift, latency, yaw, "failed", 11.0 * repeat);
+          r["axis.repeat"] = std::to_string(repeat - 1);
+          out.push_back(r);
+        }
+      }
+    }
+  }
+  out.push_back(driftRow("4", "0", "0", "running", nullptr));  // ignored
+  return out;
+}
+
+TEST(Report, DriftLatencyMapsAreMeansOverRepeatsPerHeadingDrift) {
+  const auto maps = buildDriftLatencyMaps(driftRows());
+  ASSERT_EQ(maps.size(), 2u);
+  const DriftLatencyMap& m = maps[0];
+  EXPECT_EQ(m.series, "synthetic estimator.yaw_drift_deg_per_m=0");
+  EXPECT_EQ(maps[1].series, "synthetic estimator.yaw_drift_deg_per_m=0.4");
+  EXPECT_EQ(m.mode, "closed");
+  EXPECT_EQ(m.imu, "adis16448");
+  EXPECT_EQ(m.trajectory, "s1");
+  EXPECT_EQ(m.metric, "tracking.rmse_m");
+  EXPECT_EQ(m.drift_percent, (std::vector<double>{0.5, 1.0, 2.0}));  // ascending, no running 4
+  EXPECT_EQ(m.latency_ms, (std::vector<double>{0.0, 50.0}));
+  ASSERT_EQ(m.cells.size(), 3u);
+  ASSERT_EQ(m.cells[0].size(), 2u);
+  // (2 %, 50 ms): 0.01 * 2 * 2 * (1 + 2) / 2
+  EXPECT_NEAR(m.cells[2][1].mean, 0.06, 1e-12);
+  EXPECT_EQ(m.cells[2][1].repeats, 2);
+  EXPECT_FALSE(m.cells[2][1].dash);
+  EXPECT_NEAR(m.cells[0][0].mean, 0.0075, 1e-12);
+  // the failures at heading drift 0.4: a crashed repeat, and a mean above 10 m
+  const DriftLatencyMap& yaw = maps[1];
+  EXPECT_TRUE(yaw.cells[1][1].dash);
+  EXPECT_EQ(yaw.cells[1][1].values, 1);
+  EXPECT_TRUE(yaw.cells[2][1].dash);
+  EXPECT_NEAR(yaw.cells[2][1].mean, 16.5, 1e-12);
+  EXPECT_FALSE(yaw.cells[1][0].dash);
+  EXPECT_FALSE(buildDriftLatencyMaps(driftRows(), 20.0)[1].cells[2][1].dash);
+  EXPECT_EQ(yaw.stem(), "closed_adis16448_s1_1.0_yaw_drift_deg_per_m-0.4");
+}
+
+TEST(Report, NoDriftLatencyMapWithoutTheDriftAxisOrTheLatencyAxis) {
+  EXPECT_TRUE(buildDriftLatencyMaps(rows()).empty());
+  std::vector<nlohmann::json> latency_only = driftRows(), drift_only = driftRows();
+  for (auto& r : latency_only) r.erase("axis.estimator.drift_percent");
+  for (auto& r : drift_only) r.erase("axis.latency.constant_ms");
+  EXPECT_TRUE(buildDriftLatencyMaps(latency_only).empty());
+  EXPECT_TRUE(buildDriftLatencyMaps(drift_only).empty());
+  // an axis value that is not a number names the task and the column
+  std::vector<nlohmann::json> bad = driftRows();
+  bad[3]["axis.latency.constant_ms"] = "fast";
+  try {
+    buildDriftLatencyMaps(bad);
+    ADD_FAILURE() << "no error";
+  } catch (const InvalidArgument& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("axis.latency.constant_ms = 'fast'"), std::string::npos) << what;
+    EXPECT_NE(what.find("'drift 2 latency 0'"), std::string::npos) << what;
+  }
+}
+
+TEST(Report, DriftLatencyMapColoursEachCellAndMarksFailures) {
+  const auto maps = buildDriftLatencyMaps(driftRows());
+  const cv::Mat clean = cv::imdecode(renderDriftLatencyMapPng(maps[0]), cv::IMREAD_COLOR);
+  const cv::Mat failing = cv::imdecode(renderDriftLatencyMapPng(maps[1]), cv::IMREAD_COLOR);
+  ASSERT_FALSE(clean.empty());
+  ASSERT_FALSE(failing.empty());
+  // the smallest mean at the dark end of the scale, the largest at the bright end: each a
+  // filled cell (at least 60 x 40 px), not only the legend bar's rows
+  const std::array<std::uint8_t, 3> dark{68, 1, 84}, bright{253, 231, 37}, failure{190, 190, 190};
+  EXPECT_GT(pixelsNear(clean, dark, 6), 1500);
+  EXPECT_GT(pixelsNear(clean, bright, 6), 1500);
+  EXPECT_LT(pixelsNear(clean, failure, 3), 300);  // antialiased text only
+  // two failure cells, grey
+  EXPECT_GT(pixelsNear(failing, failure, 3), 2 * 10000);
+  // a map without a value cannot be drawn
+  DriftLatencyMap empty = maps[1];
+  for (auto& cells : empty.cells)
+    for (ReportCell& c : cells) c.dash = true;
+  EXPECT_THROW(renderDriftLatencyMapPng(empty), InvalidArgument);
+}
+
+TEST(Report, LatencyPlotHasOnePointPerLatencySetting) {
+  // the designs' sweep: a latency.constant_ms axis whose mean latency differs a little
+  // between trajectories; one line per design, every setting a point
+  std::vector<nlohmann::json> study;
+  for (const char* design : {"orb", "msckf"}) {
+    for (int latency : {0, 50, 100}) {
+      for (const char* traj : {"s1", "m1"}) {
+        const double rmse = design[0] == 'o' ? 0.1 + 0.001 * latency : 0.3 + 0.002 * latency;
+        nlohmann::json r = result(traj, 1.0, design, "ok", rmse, latency + (traj[0] == 'm'));
+        r["axis.latency.constant_ms"] = std::to_string(latency);
+        study.push_back(r);
+      }
+    }
+  }
+  const auto tables = buildTables(study);
+  ASSERT_EQ(tables.size(), 1u);
+  EXPECT_EQ(tables[0].estimators.size(), 6u);  // a column per design and latency
+  const cv::Mat image = cv::imdecode(renderLatencyPlotPng(study, tables[0]), cv::IMREAD_COLOR);
+  ASSERT_FALSE(image.empty());
+  EXPECT_GT(pixelsNear(image, estimatorColor(0)), 300);
+  EXPECT_GT(pixelsNear(image, estimatorColor(1)), 300);
+  EXPECT_LT(pixelsNear(image, estimatorColor(2)), 50);
+}
+
+}  // namespace
+}  // namespace clb::sweep

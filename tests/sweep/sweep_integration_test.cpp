@@ -72,6 +72,24 @@ TEST(SweepFiles, EveryShippedSweepFileExpands) {
     if (entry.path().stem() == "smoke") {
       EXPECT_EQ(s.tasks.size(), 4u);
     }
+    // issue 32's drift x latency: 2 IMUs x 3 trajectories x 5 designs x 6 latencies, and the
+    // synthetic grid (its header gives the count's reasons)
+    if (entry.path().stem() == "drift_latency_designs") {
+      EXPECT_EQ(s.tasks.size(), 2u * 3 * 5 * 6);
+      for (const Task& t : s.tasks) {
+        EXPECT_EQ(t.experiment.latency.model, sim::LatencyKind::kConstant);
+        EXPECT_EQ(t.experiment.latency.frame_policy, sim::FramePolicy::kLatest);
+        EXPECT_EQ(t.experiment.speed, 1.0);
+      }
+    }
+    if (entry.path().stem() == "drift_latency_synthetic") {
+      EXPECT_EQ(s.tasks.size(), 2u * 3 * 5 * 6 * 5);
+      for (const Task& t : s.tasks) {
+        EXPECT_EQ(t.experiment.estimator.id, "synthetic");
+        EXPECT_EQ(t.experiment.trajectory.name, "s1");
+        EXPECT_EQ(t.experiment.latency.model, sim::LatencyKind::kConstant);
+      }
+    }
   }
   EXPECT_GE(files, 3);
 }
@@ -132,6 +150,9 @@ TEST(SweepCli, SmokeSweepRunsOnTwoJobsAndResumesWithoutRerunning) {
                           "paths_closed_adis16448_s2_1.0.png"}) {
     EXPECT_GT(fs::file_size(out / "plots" / png), 1000u) << png;
   }
+  // no drift axis: no drift-latency heat map
+  for (const auto& entry : fs::directory_iterator(out / "plots"))
+    EXPECT_FALSE(entry.path().filename().string().starts_with("heatmap_")) << entry.path();
 }
 
 TEST(SweepCli, FailingAndHangingTasksAreRecordedAndTheSweepCompletes) {
@@ -388,6 +409,38 @@ TEST(SweepCli, ReportComparesWithThePaper) {
       has(page.out, "--compare paper prints tables (--format md, latex or csv), not a page"))
       << page.out;
   EXPECT_FALSE(fs::exists(out / "thesis.md"));
+}
+
+// a 2-task drift-latency sweep of the synthetic estimator: the report draws its heat map
+TEST(SweepCli, ReportDrawsTheDriftLatencyHeatMap) {
+  const fs::path out = scratch("drift_latency");
+  fs::create_directories(out);
+  const fs::path sweep_file = out / "drift_latency.yaml";
+  writeFileAtomic(sweep_file,
+                  "name: drift_latency_it\n"
+                  "experiment: default\n"
+                  "set:\n"
+                  "  - estimator=synthetic\n"
+                  "  - estimator.start_duration_s=2\n"
+                  "  - latency.model=constant\n"
+                  "axes:\n"
+                  "  - key: estimator.drift_percent\n"
+                  "    values: [0.5, 4]\n"
+                  "  - key: latency.constant_ms\n"
+                  "    values: [50]\n");
+  const auto run = runCli("sweep run " + sweep_file.string() + " --jobs 1 --no-progress --out " +
+                          (out / "run").string());
+  ASSERT_EQ(run.code, 0) << run.out;
+  EXPECT_TRUE(has(run.out, "2 tasks, 0 skipped (complete), 2 ok")) << run.out;
+  const auto report =
+      runCli("sweep report " + (out / "run").string() + " --plots " + (out / "plots").string());
+  ASSERT_EQ(report.code, 0) << report.out;
+  EXPECT_TRUE(
+      has(report.out, "wrote " + (out / "plots" / "heatmap_closed_adis16448_s1_1.0.png").string()))
+      << report.out;
+  const fs::path png = out / "plots" / "heatmap_closed_adis16448_s1_1.0.png";
+  ASSERT_TRUE(fs::is_regular_file(png));
+  EXPECT_GT(fs::file_size(png), 1000u);
 }
 
 TEST(SweepCli, SlurmWritesAJobArrayScript) {

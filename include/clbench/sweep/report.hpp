@@ -66,11 +66,47 @@ std::vector<unsigned char> renderBoxPlotPng(const std::vector<nlohmann::json>& r
 
 /// `table`'s metric against the mean capture-to-delivery latency (PNG bytes): per
 /// column without its latency axes (`latency`, `latency.*`) a line through the mean
-/// metric at each latency (rounded to 0.1 ms), over
-/// every trajectory, speed and repeat with both values. Empty when the table has fewer
-/// than two distinct latencies (nothing to plot against).
+/// metric at each value of those axes, placed at the mean latency of its tasks (without a
+/// latency axis: at each latency rounded to 0.1 ms), over every trajectory, speed and
+/// repeat with both values. Empty when the table has fewer than two such latencies
+/// (nothing to plot against).
 std::vector<unsigned char> renderLatencyPlotPng(const std::vector<nlohmann::json>& rows,
                                                 const ReportTable& table);
+
+/// The drift-latency surface of the paper's Fig. 1, measured: for rows whose sweep varies
+/// the synthetic estimator's drift (axis `estimator.drift_percent`) and the modelled latency
+/// (axis `latency.constant_ms`), the headline metric of each (drift, latency) over the
+/// repeats. One map per (loop mode, IMU, trajectory, speed, other axes: say
+/// `estimator.yaw_drift_deg_per_m`); a cell follows the tables' rules (ReportCell: mean over
+/// repeats, a dash for a repeat without a value or a mean above `max_rmse_m` closed loop, a
+/// repeat that did not end ok open loop).
+struct DriftLatencyMap {
+  std::string mode;  ///< "closed" or "open"
+  std::string imu;
+  std::string trajectory;
+  double speed_mps = 0.0;
+  std::string series;  ///< the column without its drift and latency axes, e.g. "synthetic
+                       ///< estimator.yaw_drift_deg_per_m=0.1"
+  std::string metric;  ///< the column of the results database
+  std::vector<double> drift_percent;           ///< %, the map's rows, ascending
+  std::vector<double> latency_ms;              ///< ms, its columns, ascending
+  std::vector<std::vector<ReportCell>> cells;  ///< [drift][latency]; repeats 0 where no task ran
+  /// A file name stem: "closed_adis16448_s1_1.0" and "_KEY-VALUE" per other axis (the
+  /// key's last part).
+  std::string stem() const;
+};
+
+/// The maps of `rows` (database rows; rows still running are ignored); empty when no row
+/// has both axes. Throws InvalidArgument when an axis value is not a number (naming the
+/// task and the column).
+std::vector<DriftLatencyMap> buildDriftLatencyMaps(const std::vector<nlohmann::json>& rows,
+                                                   double max_rmse_m = 10.0);
+
+/// A heat map (PNG bytes) of `map`: latency across, drift up, each cell coloured by its
+/// mean metric on a logarithmic scale (the legend bar beside it) and labelled with it; a
+/// dash cell grey and crossed, labelled with its repeats that have a value. Throws
+/// InvalidArgument when no cell has a value.
+std::vector<unsigned char> renderDriftLatencyMapPng(const DriftLatencyMap& map);
 
 /// A top view (PNG bytes) of one row of `table` (trajectory, speed): the actual paths of
 /// every finished repeat, coloured by estimator as in the box plot, over the desired path

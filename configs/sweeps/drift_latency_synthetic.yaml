@@ -1,0 +1,32 @@
+# Drift x latency, the surface (issue 32; the paper's Fig. 1 measured): the synthetic
+# estimator (the true pose with a set drift and noise, through the latency model and the
+# fusion filter; no images are rendered) over drift_percent 0.25, 0.5, 1, 2 and 4 % of the
+# distance travelled x heading drift (yaw_drift_deg_per_m) 0, 0.1 (its default) and
+# 0.4 deg/m x a constant modelled latency of 0, 17, 33, 50, 67 and 100 ms per frame (the
+# latest-frame policy, as drift_latency_designs.yaml), closed loop at 1.0 m/s on s1, both
+# IMUs, 5 repeats (the drift's direction and the noise are seeded).
+# 2 IMUs x 5 drifts x 3 heading drifts x 6 latencies x 5 repeats = 900 tasks.
+# Only s1: a task there costs about 1.1 s of wall time (0.6 s episode, 0.2 s process start),
+# m1 about 1.6 s and l1 2.3 s, so s1 and m1 would be 1800 tasks and ~45 min on one core, l1
+# too ~80 min; drift is per distance, so the surface's question is answered on one path,
+# and its latency axis (how the fusion filter bridges the delay) is the IMU's, so both stay.
+# `clbench sweep report DIR --plots P` draws one heat map per IMU and heading drift.
+# COST
+name: drift_latency_synthetic
+experiment: default
+set:
+  - estimator=synthetic
+  - latency.model=constant
+  - latency.frame_policy=latest
+  - speed=1.0
+  - trajectory=s1
+axes:
+  - key: imu
+    values: [adis16448, mpu6000]
+  - key: estimator.yaw_drift_deg_per_m
+    values: [0, 0.1, 0.4]
+  - key: estimator.drift_percent
+    values: [0.25, 0.5, 1, 2, 4]
+  - key: latency.constant_ms
+    values: [0, 17, 33, 50, 67, 100]
+repeats: 5
