@@ -6,7 +6,10 @@
 # the spread over repeats is drift_latency_synthetic.yaml's question, not this one's.
 # 2 IMUs x 3 trajectories x 5 designs x 6 latencies = 180 tasks. `clbench sweep report DIR
 # --plots P` draws tracking RMSE against latency per design, one plot per IMU.
-# COST
+# Cost: about 7.4 h of simulated time; 8.9 h on one core by `clbench sweep estimate
+# drift_latency_designs --from docs/results/status.db` (wall time per simulated second of
+# each design in the status sweep, an earlier code version, at a load average of 3.5-4 on 2
+# cores): sliding_window 3.1 h, msckf, gf and orb 1.7-1.8 h each, direct 0.6 h.
 name: drift_latency_designs
 experiment: default
 set:

@@ -11,7 +11,8 @@
 # too ~80 min; drift is per distance, so the surface's question is answered on one path,
 # and its latency axis (how the fusion filter bridges the delay) is the IMU's, so both stay.
 # `clbench sweep report DIR --plots P` draws one heat map per IMU and heading drift.
-# COST
+# Cost: 900 tasks in 569 s with --jobs 1 on a machine at a load average of about 4 on its
+# 2 cores (a timed run: `clbench sweep run drift_latency_synthetic --jobs 1`), 0.62 s per task.
 name: drift_latency_synthetic
 experiment: default
 set:

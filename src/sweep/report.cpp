@@ -577,7 +577,7 @@ std::vector<unsigned char> renderDriftLatencyMapPng(const DriftLatencyMap& map) 
 
   const int n_lat = static_cast<int>(map.latency_ms.size());
   const int n_drift = static_cast<int>(map.drift_percent.size());
-  const int left = 90, top = 70, bottom = 60, bar_w = 24, bar_gap = 30, bar_labels = 80;
+  const int left = 90, top = 100, bottom = 60, bar_w = 24, bar_gap = 30, bar_labels = 80;
   const int cell_w = std::max(60, 720 / std::max(1, n_lat));
   const int cell_h = std::max(40, 360 / std::max(1, n_drift));
   const int grid_w = cell_w * n_lat, grid_h = cell_h * n_drift;
@@ -651,16 +651,24 @@ std::vector<unsigned char> renderDriftLatencyMapPng(const DriftLatencyMap& map) 
                 cv::Point(bx + bar_w + 8, y + 5), plot::kFont, 0.45, plot::kTextColor, 1,
                 cv::LINE_AA);
   }
-  cv::putText(image, map.metric + " [m]", cv::Point(bx - 20, top - 12), plot::kFont, 0.45,
-              plot::kTextColor, 1, cv::LINE_AA);
+  const std::string unit_label = map.metric + " [m]";
+  int baseline = 0;
+  const int unit_w = cv::getTextSize(unit_label, plot::kFont, 0.45, 1, &baseline).width;
+  cv::putText(image, unit_label, cv::Point(std::min(bx, w - 10 - unit_w), top - 12), plot::kFont,
+              0.45, plot::kTextColor, 1, cv::LINE_AA);
 
   std::string title = (map.mode == "open" ? "Open loop, IMU " : "Closed loop, IMU ") + map.imu +
                       ", " + map.trajectory + " at " + speedText(map.speed_mps) + " m/s";
   if (map.series.find(' ') != std::string::npos)
     title += ", " + map.series.substr(map.series.find(' ') + 1);
   plot::drawTitle(image, title, 10);
-  cv::putText(image, "mean over repeats; grey, crossed: a failure (- repeats with a value/repeats)",
-              cv::Point(10, 52), plot::kFont, 0.42, plot::kTextColor, 1, cv::LINE_AA);
+  int repeats = 0;
+  for (const auto& cells : map.cells)
+    for (const ReportCell& c : cells) repeats = std::max(repeats, c.repeats);
+  cv::putText(image,
+              "mean over up to " + std::to_string(repeats) +
+                  " repeats; grey, crossed: a failure (- repeats with a value/repeats)",
+              cv::Point(10, 58), plot::kFont, 0.45, plot::kTextColor, 1, cv::LINE_AA);
   return plot::encodePng(image);
 }
 
