@@ -63,7 +63,8 @@ class SyntheticEstimator final : public FusedPoseEstimator, public TruthFeed {
       : FusedPoseEstimator(context, params.fusion),
         params_(params),
         rng_(context.streams.stream("estimator.synthetic")),
-        drift_heading_(rng_.uniform(-kPi, kPi)) {}
+        drift_rng_(context.streams.stream("estimator.synthetic.drift")),
+        drift_heading_(drift_rng_.uniform(-kPi, kPi)) {}
   bool usesImages() const override { return false; }
 
  protected:
@@ -71,12 +72,24 @@ class SyntheticEstimator final : public FusedPoseEstimator, public TruthFeed {
     const SE3 T_w_b = takeCaptureTruth(f.index);
     const Vec3 p = T_w_b.translation();
     if (last_p_) {
-      // drift grows with the distance travelled, in a slowly wandering horizontal direction
-      const double d = (p - *last_p_).head<2>().norm();
-      drift_heading_ += 0.2 * std::sqrt(std::max(d, 0.0)) * rng_.gaussian();
-      offset_ += 0.01 * params_.drift_percent * d *
-                 Vec3(std::cos(drift_heading_), std::sin(drift_heading_), 0.0);
+      // drift grows with the distance travelled, in a slowly wandering horizontal direction: a
+      // random walk over fixed steps of distance from its own stream, so the drift at a distance
+      // does not depend on which frames were measured (a dropped frame changes nothing)
+      double d = (p - *last_p_).head<2>().norm();
       yaw_error_ += degToRad(params_.yaw_drift_deg_per_m) * d;
+      while (d > 0.0) {
+        const double remaining = kDriftStepM - step_travelled_;
+        const double step = std::min(d, remaining);
+        offset_ += 0.01 * params_.drift_percent * step *
+                   Vec3(std::cos(drift_heading_), std::sin(drift_heading_), 0.0);
+        d -= step;
+        if (step < remaining) {
+          step_travelled_ += step;
+        } else {
+          drift_heading_ += 0.2 * std::sqrt(kDriftStepM) * drift_rng_.gaussian();
+          step_travelled_ = 0.0;
+        }
+      }
     }
     last_p_ = p;
     const Vec3 noise_p(rng_.gaussian(), rng_.gaussian(), rng_.gaussian());
@@ -87,9 +100,12 @@ class SyntheticEstimator final : public FusedPoseEstimator, public TruthFeed {
   }
 
  private:
+  static constexpr double kDriftStepM = 0.05;  ///< m, distance between drift direction changes
   SyntheticParams params_;
-  Rng rng_;
+  Rng rng_;        ///< the white noise of each measurement
+  Rng drift_rng_;  ///< the drift direction's random walk
   double drift_heading_;
+  double step_travelled_ = 0.0;  ///< m, distance travelled in the current drift step
   Vec3 offset_ = Vec3::Zero();
   double yaw_error_ = 0.0;
   std::optional<Vec3> last_p_;
