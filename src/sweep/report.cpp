@@ -46,7 +46,7 @@ struct ResultRow {
   std::string trajectory;       ///< Summary::trajectory
   std::string estimator;        ///< the report's column: Summary::estimator and the other axes
   std::string series;           ///< the column without the latency model's axes
-  std::string map_series;       ///< the column without the latency model's axes and the drift axis
+  std::string map_series;       ///< the column without the drift-latency map's two axes
   std::string latency_setting;  ///< the values of the latency axes; empty without one
   double speed_mps;             ///< m/s, Summary::speed_mps
   double latency_mean_ms;       ///< ms, Summary::latency_ms.mean_ms
@@ -85,14 +85,15 @@ std::string axisText(const nlohmann::json& value) {
 enum class Without {
   kNothing,          ///< the report's column
   kLatency,          ///< a line of the latency plot
-  kDriftAndLatency,  ///< a drift-latency map
+  kDriftAndLatency,  ///< a drift-latency map (its two axes; other latency axes stay)
 };
 
 /// The report's column of a database row: its estimator, then "key=value" for each axis
 /// of the sweep that is not a table, a row, the estimator or the repeat (say
 /// `estimator.tracking_prior` or `latency.cpu_scale`), so that no cell averages tasks of
 /// different settings; without the latency model's axes (`latency`, `latency.*`) for one
-/// line of the latency plot, and also without the drift axis for one drift-latency map.
+/// line of the latency plot; without the drift axis and `latency.constant_ms` for one
+/// drift-latency map.
 std::string columnLabel(const nlohmann::json& row, Without without) {
   std::string label = text(row, "estimator");
   for (const auto& [column, value] : row.items()) {
@@ -101,8 +102,9 @@ std::string columnLabel(const nlohmann::json& row, Without without) {
     if (key == "imu" || key == "trajectory" || key == "speed" || key == "estimator" ||
         key == "mode" || key == "repeat")
       continue;
-    if (without != Without::kNothing && isLatencyAxis(key)) continue;
-    if (without == Without::kDriftAndLatency && key == kDriftAxis) continue;
+    if (without == Without::kLatency && isLatencyAxis(key)) continue;
+    if (without == Without::kDriftAndLatency && (key == kDriftAxis || key == kConstantLatencyAxis))
+      continue;
     label += " " + key + "=" + axisText(value);
   }
   return label;

@@ -416,6 +416,19 @@ TEST(Report, DriftLatencyMapsAreMeansOverRepeatsPerHeadingDrift) {
   EXPECT_FALSE(yaw.cells[1][0].dash);
   EXPECT_FALSE(buildDriftLatencyMaps(driftRows(), 20.0)[1].cells[2][1].dash);
   EXPECT_EQ(yaw.stem(), "closed_adis16448_s1_1.0_yaw_drift_deg_per_m-0.4");
+  // another latency axis is one of the other axes: a map per value
+  std::vector<nlohmann::json> policies;
+  for (const char* policy : {"latest", "queue"}) {
+    for (nlohmann::json r : driftRows()) {
+      r["axis.latency.frame_policy"] = policy;
+      policies.push_back(r);
+    }
+  }
+  const auto by_policy = buildDriftLatencyMaps(policies);
+  ASSERT_EQ(by_policy.size(), 4u);
+  EXPECT_EQ(by_policy[3].series,
+            "synthetic estimator.yaw_drift_deg_per_m=0.4 latency.frame_policy=queue");
+  EXPECT_EQ(by_policy[3].cells[2][1].repeats, 2);
 }
 
 TEST(Report, NoDriftLatencyMapWithoutTheDriftAxisOrTheLatencyAxis) {

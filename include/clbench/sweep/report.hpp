@@ -85,9 +85,9 @@ struct DriftLatencyMap {
   std::string imu;
   std::string trajectory;
   double speed_mps = 0.0;
-  std::string series;  ///< the column without its drift and latency axes, e.g. "synthetic
-                       ///< estimator.yaw_drift_deg_per_m=0.1"
-  std::string metric;  ///< the column of the results database
+  std::string series;                          ///< the column without the two axes, e.g. "synthetic
+                                               ///< estimator.yaw_drift_deg_per_m=0.1"
+  std::string metric;                          ///< the column of the results database
   std::vector<double> drift_percent;           ///< %, the map's rows, ascending
   std::vector<double> latency_ms;              ///< ms, its columns, ascending
   std::vector<std::vector<ReportCell>> cells;  ///< [drift][latency]; repeats 0 where no task ran
