@@ -203,7 +203,15 @@ void addReport(CLI::App& sweep) {
         std::snprintf(speed, sizeof speed, "%.1f", t.rows[r].second);
         const fs::path overlay =
             fs::path(a->plots) / ("paths_" + stem + "_" + t.rows[r].first + "_" + speed + ".png");
-        writeFileAtomic(overlay, sweep::renderPathOverlayPng(rows, t, r, db_file.parent_path()));
+        // a database without its run directories (say one kept under docs/results) has no paths
+        std::string png;
+        try {
+          png = sweep::renderPathOverlayPng(rows, t, r, db_file.parent_path());
+        } catch (const InvalidArgument& e) {
+          std::fprintf(stderr, "skipped %s: %s\n", overlay.c_str(), e.what());
+          continue;
+        }
+        writeFileAtomic(overlay, png);
         std::fprintf(stderr, "wrote %s\n", overlay.c_str());
       }
     }

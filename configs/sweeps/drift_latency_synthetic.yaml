@@ -6,13 +6,14 @@
 # latest-frame policy, as drift_latency_designs.yaml), closed loop at 1.0 m/s on s1, both
 # IMUs, 5 repeats (the drift's direction and the noise are seeded).
 # 2 IMUs x 5 drifts x 3 heading drifts x 6 latencies x 5 repeats = 900 tasks.
-# Only s1: a task there costs about 1.1 s of wall time (0.6 s episode, 0.2 s process start),
-# m1 about 1.6 s and l1 2.3 s, so s1 and m1 would be 1800 tasks and ~45 min on one core, l1
-# too ~80 min; drift is per distance, so the surface's question is answered on one path,
+# Only s1: one `clbench run` of the synthetic estimator took 0.8 s of wall time on s1, 1.4 s
+# on m1 and 2.1 s on l1, so s1 and m1 would be 1800 tasks and about three times the cost,
+# l1 too about six times; drift is per distance, so the surface's question is answered on one path,
 # and its latency axis (how the fusion filter bridges the delay) is the IMU's, so both stay.
 # `clbench sweep report DIR --plots P` draws one heat map per IMU and heading drift.
-# Cost: 900 tasks in 569 s with --jobs 1 on a machine at a load average of about 4 on its
-# 2 cores (a timed run: `clbench sweep run drift_latency_synthetic --jobs 1`), 0.62 s per task.
+# Cost: 18.7 h of simulated time in 463 s with --jobs 1 (a timed run at a load average of
+# 1.0-1.7 on 2 cores: 0.51 s per task); `clbench sweep estimate drift_latency_synthetic
+# --from docs/results/drift_latency_synthetic.db` gives 0.13 h.
 name: drift_latency_synthetic
 experiment: default
 set:

@@ -441,6 +441,15 @@ TEST(SweepCli, ReportDrawsTheDriftLatencyHeatMap) {
   const fs::path png = out / "plots" / "heatmap_closed_adis16448_s1_1.0.png";
   ASSERT_TRUE(fs::is_regular_file(png));
   EXPECT_GT(fs::file_size(png), 1000u);
+  // a database kept without its run directories: the heat map, no path overlays
+  fs::create_directories(out / "kept");
+  fs::copy_file(out / "run" / "results.sqlite", out / "kept" / "drift_latency.db");
+  const auto kept = runCli("sweep report " + (out / "kept" / "drift_latency.db").string() +
+                           " --plots " + (out / "kept_plots").string());
+  ASSERT_EQ(kept.code, 0) << kept.out;
+  EXPECT_TRUE(fs::is_regular_file(out / "kept_plots" / "heatmap_closed_adis16448_s1_1.0.png"));
+  EXPECT_FALSE(fs::exists(out / "kept_plots" / "paths_closed_adis16448_s1_1.0.png"));
+  EXPECT_TRUE(has(kept.out, "no run directory for s1 at 1.0 m/s")) << kept.out;
 }
 
 TEST(SweepCli, SlurmWritesAJobArrayScript) {
