@@ -149,7 +149,9 @@ void addReport(CLI::App& sweep) {
   cmd->add_option("--out", a->out, "write the tables to this file (default: standard output)");
   cmd->add_option("--plots", a->plots,
                   "also write per table a box plot (and an RMSE-latency plot when latencies vary) "
-                  "and per row a path overlay (PNG) into this folder");
+                  "and per row a path overlay (PNG) into this folder, and a drift-latency heat "
+                  "map when the sweep has the axes estimator.drift_percent and "
+                  "latency.constant_ms");
   cmd->add_option("--compare", a->compare,
                   "paper: the paper's published tables with clbench's value beside the paper's "
                   "in each cell (md, latex or csv); --plots then writes one comparison scatter "
@@ -206,9 +208,26 @@ void addReport(CLI::App& sweep) {
         std::snprintf(speed, sizeof speed, "%.1f", t.rows[r].second);
         const fs::path overlay =
             fs::path(a->plots) / ("paths_" + stem + "_" + t.rows[r].first + "_" + speed + ".png");
-        writeFileAtomic(overlay, sweep::renderPathOverlayPng(rows, t, r, db_file.parent_path()));
+        // a database without its run directories (say one kept under docs/results) has no paths
+        std::string png;
+        try {
+          png = sweep::renderPathOverlayPng(rows, t, r, db_file.parent_path());
+        } catch (const InvalidArgument& e) {
+          std::fprintf(stderr, "skipped %s: %s\n", overlay.c_str(), e.what());
+          continue;
+        }
+        writeFileAtomic(overlay, png);
         std::fprintf(stderr, "wrote %s\n", overlay.c_str());
       }
+    }
+    // the drift-latency surface, when the sweep varies the synthetic drift and the latency
+    for (const sweep::DriftLatencyMap& m : sweep::buildDriftLatencyMaps(rows, a->max_rmse_m)) {
+      if (a->plots.empty()) break;
+      const auto png = sweep::renderDriftLatencyMapPng(m);
+      const fs::path file = fs::path(a->plots) / ("heatmap_" + m.stem() + ".png");
+      writeFileAtomic(file,
+                      std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
+      std::fprintf(stderr, "wrote %s\n", file.c_str());
     }
     if (a->out.empty()) {
       std::cout << text;
