@@ -92,7 +92,7 @@ ComparisonTable compare(const ReportTable& ours, const PaperTable& paper, bool r
   for (std::size_t g = 0; g < t.speeds_mps.size(); ++g) {
     for (std::size_t c = 0; c < t.columns.size(); ++c) {
       ComparisonGroup& s = t.groups[g][c];
-      std::vector<double> means;
+      std::vector<double> means, paper_values;
       double latency_sum_ms = 0.0, compute_sum_ms = 0.0;
       int latencies = 0, computes = 0;
       for (std::size_t r = 0; r < t.rows.size(); ++r) {
@@ -114,6 +114,7 @@ ComparisonTable compare(const ReportTable& ours, const PaperTable& paper, bool r
         if (cell.paper.present()) {
           ++s.paper_cells;
           s.paper_failures += cell.paper.dash() ? 1 : 0;
+          if (!cell.paper.dash()) paper_values.push_back(cell.paper.value);
         }
       }
       s.average = meanOf(means);
@@ -123,6 +124,14 @@ ComparisonTable compare(const ReportTable& ours, const PaperTable& paper, bool r
       if (column >= 0) {
         s.paper_average = paper.average[static_cast<std::size_t>(column)];
         s.paper_latency_ms = paper.latency_ms[static_cast<std::size_t>(column)];
+      }
+      // a slice's average is over the slice's cells, the paper's too (its printed average
+      // is over all its rows)
+      if (rows_run_only && s.paper_cells > 0) {
+        const double v = meanOf(paper_values);
+        s.paper_average = PaperValue{.printed = paper_values.empty() ? "-" : fixed(v, "%.2f"),
+                                     .value = v,
+                                     .source = paper.label + ", the mean of the slice's cells"};
       }
     }
   }

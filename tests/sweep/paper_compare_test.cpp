@@ -293,6 +293,9 @@ TEST(PaperCompare, AColumnWithAnotherAxisIsStillItsDesign) {
   EXPECT_EQ(slice.speeds_mps, std::vector<double>{0.5});
   EXPECT_EQ(slice.groups.size(), 1u);
   EXPECT_EQ(slice.cells[0][3].paper.printed, t.cells[s1][3].paper.printed);
+  // the paper's average of the slice is its cell there, not the printed all-row average
+  EXPECT_EQ(slice.groups[0][3].paper_average.printed, slice.cells[0][3].paper.printed);
+  EXPECT_NE(t.groups[0][3].paper_average.printed, slice.groups[0][3].paper_average.printed);
 }
 
 }  // namespace

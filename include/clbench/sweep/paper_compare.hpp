@@ -66,7 +66,8 @@ struct ComparisonTable {
 /// The comparisons of `ours` (buildTables) with `paper` (loadPaperTables), in the order of
 /// `paper`. Throws InvalidArgument when no table of `ours` has a paper table, naming the
 /// tables of both. With `rows_run_only`, only the rows and speed groups the results ran
-/// (a slice of the study beside the paper's cells, as the README's main job prints).
+/// (a slice of the study beside the paper's cells, as the README's main job prints), and
+/// the paper's average of a group is the mean of the slice's cells, not its printed one.
 std::vector<ComparisonTable> compareWithPaper(const std::vector<ReportTable>& ours,
                                               const std::vector<PaperTable>& paper,
                                               bool rows_run_only = false);
