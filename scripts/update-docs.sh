@@ -29,5 +29,12 @@ a, b = text.index(begin) + len(begin), text.index(end)
 open(path, "w").write(text[:a] + table.rstrip("\n") + "\n\n" + text[b:])
 PY
 echo "updated $here/README.md"
+# an experiment's tables beside its database: docs/results/NAME.md from NAME.db
+for db in "$here"/docs/results/*.db; do
+  md=${db%.db}.md
+  [[ -f $md ]] || continue
+  "$cli" sweep report "$db" --out "$md" >/dev/null
+  echo "updated $md"
+done
 # the page names the database and itself as this command does: run it from the top folder
 (cd "$here" && "$cli" report docs/results/status.db --format page --out docs/results.md)
