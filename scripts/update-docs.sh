@@ -7,28 +7,23 @@
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 cli=${CLBENCH_CLI:-$here/build/bin/clbench}
-doc=$here/docs/configuration.md
-schema=$("$cli" config schema)
-python3 - "$doc" "$schema" <<'PY'
+# between FILE MARKER: puts stdin, as it is, between FILE's "<!-- MARKER:begin -->" line
+# and its "<!-- MARKER:end -->"
+between() {
+  python3 -c '
 import sys
-path, schema = sys.argv[1], sys.argv[2]
-text = open(path).read()
-begin, end = "<!-- schema:begin -->\n", "<!-- schema:end -->"
+path, marker = sys.argv[1], sys.argv[2]
+text, new = open(path).read(), sys.stdin.read()
+begin, end = "<!-- %s:begin -->\n" % marker, "<!-- %s:end -->" % marker
 a, b = text.index(begin) + len(begin), text.index(end)
-open(path, "w").write(text[:a] + schema.rstrip("\n") + "\n" + text[b:])
-PY
-echo "updated $doc"
+open(path, "w").write(text[:a] + new + text[b:])
+' "$1" "$2"
+  echo "updated $1"
+}
+"$cli" config schema | between "$here/docs/configuration.md" schema
 # the README's first result: the main job's table from its committed database
-demo=$("$cli" sweep report "$here/docs/results/demo.db" --compare paper --rows-run-only)
-python3 - "$here/README.md" "$demo" <<'PY'
-import sys
-path, table = sys.argv[1], sys.argv[2]
-text = open(path).read()
-begin, end = "<!-- demo:begin -->\n", "<!-- demo:end -->"
-a, b = text.index(begin) + len(begin), text.index(end)
-open(path, "w").write(text[:a] + table.rstrip("\n") + "\n\n" + text[b:])
-PY
-echo "updated $here/README.md"
+"$cli" sweep report "$here/docs/results/demo.db" --compare paper --rows-run-only |
+  between "$here/README.md" demo
 # an experiment's tables beside its database: docs/results/NAME.md from NAME.db
 for db in "$here"/docs/results/*.db; do
   md=${db%.db}.md
