@@ -75,10 +75,10 @@ void Experiment::visit(config::Visitor& v) {
   v.field("study", study, {.doc = "optional: repeat over latency delays and seeds"});
   if (v.mode() != config::VisitMode::kLoad) return;
   // a per-design latency profile becomes the chosen design's figures
-  if (!latency.designs.empty()) {
+  if (!latency.designs.empty() && !latency.resolveDesign(estimator.id)) {
     std::string ids;
     for (const DesignLatency& d : latency.designs) ids += (ids.empty() ? "" : ", ") + d.estimator;
-    v.require(latency.resolveDesign(estimator.id), "latency.designs",
+    v.require(false, "latency.designs",
               "has no entry for estimator '" + estimator.id + "' (entries: " + ids + ")");
   }
   // one stereo rig: the robot's right camera mount and the camera's (renderer, estimators)

@@ -9,7 +9,6 @@
 /// y down) to the world.
 #include <cstddef>
 #include <cstdint>
-#include <deque>
 #include <functional>
 #include <optional>
 #include <vector>
