@@ -46,6 +46,10 @@ std::string summaryTable(const sim::Summary& s) {
         std::to_string(s.loss->count) + " / " + cell(s.loss->lost_s, "%.2f") + " / " +
             cell(s.loss->longest_s, "%.2f") + " / " + cell(s.loss->dead_reckoned_s, "%.2f s"));
   }
+  if (s.goal) {
+    row("goal", std::string(s.goal->reached ? "reached" : "NOT reached") + ": ended " +
+                    cell(s.goal->final_error_m, "%.3f m") + " from the path's end");
+  }
   const std::optional<sim::Timing>& t = s.timing;
   row("simulated / wall / real-time factor",
       cell(t ? t->sim_s : std::optional<double>(), "%.1f s") + " / " +

@@ -133,6 +133,11 @@ void FailureParams::visit(config::Visitor& v) {
           {.unit = "s",
            .doc = "on_loss dead_reckon: a longer loss ends the episode as a navigation failure",
            .rule = dead_reckon});
+  v.field("goal_radius_m", goal_radius_m,
+          {.unit = "m",
+           .doc = "a robot ending farther from the desired path's end is flagged "
+                  "(goal.reached false; not a failure)",
+           .rule = config::positive()});
 }
 
 void ScoringParams::visit(config::Visitor& v) {

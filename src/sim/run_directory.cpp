@@ -126,6 +126,12 @@ Summary summarize(const Experiment& e, const EpisodeRecord& r) {
     failure = "navigation failure: tracking RMSE above " +
               std::to_string(e.failure.max_tracking_rmse_m) + " m";
   }
+  if (!r.desired.empty() && !r.actual.empty()) {
+    const double d = (r.actual.back().T_w_b.translation().head<2>() -
+                      r.desired.back().T_w_b.translation().head<2>())
+                         .norm();
+    s.goal = GoalSummary{.final_error_m = d, .reached = d <= e.failure.goal_radius_m};
+  }
   s.status = failure.empty() ? "ok" : "failed";
   if (!failure.empty()) s.failure = failure;
 

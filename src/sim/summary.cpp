@@ -177,6 +177,9 @@ json Summary::toJson() const {
                  {"longest_s", loss->longest_s},
                  {"dead_reckoned_s", loss->dead_reckoned_s}};
   }
+  if (goal) {
+    s["goal"] = {{"final_error_m", goal->final_error_m}, {"reached", goal->reached}};
+  }
   s["status"] = status;
   s["failure"] = orNull(failure);
   s["experiment"] = experiment;
@@ -253,6 +256,12 @@ Summary Summary::fromJson(const json& j) {
                          .longest_s = l.number("longest_s"),
                          .dead_reckoned_s = l.number("dead_reckoned_s")};
     l.done();
+  }
+  if (r.has("goal")) {
+    ObjectReader g(r.at("goal"), "goal");
+    s.goal =
+        GoalSummary{.final_error_m = g.number("final_error_m"), .reached = g.boolean("reached")};
+    g.done();
   }
   s.status = r.text("status");
   s.failure = r.textOrNull("failure");

@@ -143,7 +143,8 @@ std::string paperText(const PaperValue& v) { return v.present() ? v.printed : kN
 std::string oursText(const ReportCell& c) {
   if (c.repeats == 0) return kNotAvailable;
   if (c.dash) return "-";
-  return fixed(c.mean, "%.3f") + " (" + fixed(c.min, "%.3f") + "-" + fixed(c.max, "%.3f") + ")";
+  return fixed(c.mean, "%.3f") + goalMark(c) + " (" + fixed(c.min, "%.3f") + "-" +
+         fixed(c.max, "%.3f") + ")";
 }
 
 std::string averageText(const ComparisonGroup& s) {
@@ -209,6 +210,15 @@ std::vector<TextLine> textLines(const ComparisonTable& t) {
   return out;
 }
 
+bool anyGoalMark(const ComparisonTable& t) {
+  for (const auto& row : t.cells) {
+    for (const ComparisonCell& c : row) {
+      if (!goalMark(c.ours).empty()) return true;
+    }
+  }
+  return false;
+}
+
 std::string csvLine(const ComparisonTable& t, const std::string& kind,
                     const std::string& trajectory, double speed, const ComparisonColumn& column,
                     const std::string& numbers, const std::string& ours, const PaperValue& paper) {
@@ -260,6 +270,7 @@ std::string formatComparison(const std::vector<ComparisonTable>& tables,
         out += "\n";
       }
       out += "\n";
+      if (anyGoalMark(t)) out += std::string(kGoalNote) + ".\n\n";
     }
   } else if (format == "latex") {
     for (const ComparisonTable& t : tables) {
@@ -274,7 +285,9 @@ std::string formatComparison(const std::vector<ComparisonTable>& tables,
         for (const std::string& cell : line.cells) out += " & " + cell;
         out += line.group_end ? " \\\\\n    \\hline\n" : " \\\\\n";
       }
-      out += "  \\end{tabular}\n\\end{table}\n\n";
+      out += "  \\end{tabular}\n";
+      if (anyGoalMark(t)) out += "  \\par\\footnotesize " + latexEscape(kGoalNote) + ".\n";
+      out += "\\end{table}\n\n";
     }
   } else if (format == "csv") {
     out =

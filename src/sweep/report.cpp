@@ -53,6 +53,7 @@ struct ResultRow {
   double compute_mean_ms;       ///< ms, Summary::compute_ms.mean_ms
   double tracking_rmse_m;       ///< m, Summary::tracking.rmse_m
   double aligned_rmse_m;        ///< m, Summary::estimation.aligned_rmse_m
+  double goal_reached;          ///< Summary::goal.reached: 1, 0, or NaN when not recorded
 
   /// The task ran to its end (ok or failed), not crashed or still running.
   bool finished() const { return status == "ok" || status == "failed"; }
@@ -147,6 +148,13 @@ double axisNumber(const nlohmann::json& row, const std::string& key) {
 
 std::string estimatorOfColumn(const std::string& label) { return label.substr(0, label.find(' ')); }
 
+std::string goalMark(const ReportCell& c) { return !c.dash && c.goal_missed > 0 ? "*" : ""; }
+
+const char* const kGoalNote =
+    "*: in at least one repeat the robot ended more than failure.goal_radius_m (1 m) from the "
+    "desired path's end (summary goal.reached false): it did not arrive, though the tracking "
+    "RMSE stayed under the dash rule";
+
 namespace {
 
 std::vector<ResultRow> resultRows(const std::vector<nlohmann::json>& rows) {
@@ -166,12 +174,15 @@ std::vector<ResultRow> resultRows(const std::vector<nlohmann::json>& rows) {
                    .latency_mean_ms = number(row, "latency_ms.mean"),
                    .compute_mean_ms = number(row, "compute_ms.mean"),
                    .tracking_rmse_m = number(row, metricColumn("closed")),
-                   .aligned_rmse_m = number(row, metricColumn("open"))});
+                   .aligned_rmse_m = number(row, metricColumn("open")),
+                   .goal_reached = number(row, "goal.reached")});
   }
   return out;
 }
 
-std::string cellText(const ReportCell& c) { return c.dash ? "-" : fixed(c.mean, "%.3f"); }
+std::string cellText(const ReportCell& c) {
+  return c.dash ? "-" : fixed(c.mean, "%.3f") + goalMark(c);
+}
 
 template <class T>
 std::size_t indexOf(std::vector<T>& list, const T& item) {
@@ -195,6 +206,7 @@ struct Sample {
   double latency_ms;
   double compute_ms;
   bool ok;
+  bool goal_missed;  ///< the robot ended outside the goal radius (Summary::goal.reached false)
 };
 
 /// The cell of `samples` (one cell's repeats) in a table of `mode`, under the tables' rules.
@@ -221,6 +233,8 @@ ReportCell makeCell(const std::vector<Sample>& samples, const std::string& mode,
   c.latency_ms = meanOf(latencies);
   c.computes = static_cast<int>(std::count_if(computes.begin(), computes.end(), finite));
   c.compute_ms = meanOf(computes);
+  c.goal_missed = static_cast<int>(
+      std::count_if(samples.begin(), samples.end(), [](const Sample& x) { return x.goal_missed; }));
   const bool all_ok =
       std::all_of(samples.begin(), samples.end(), [](const Sample& x) { return x.ok; });
   c.dash = c.values < c.repeats || (mode == "open" ? !all_ok : !(c.mean <= max_rmse_m));
@@ -255,7 +269,8 @@ std::vector<ReportTable> buildTables(const std::vector<nlohmann::json>& rows, do
     const std::size_t r = indexOf(t->rows, std::make_pair(row.trajectory, row.speed_mps));
     const std::size_t e = indexOf(t->estimators, row.estimator);
     samples[static_cast<std::size_t>(t - tables.begin())][{r, e}].push_back(
-        {row.metric(mode), row.latency_mean_ms, row.compute_mean_ms, row.status == "ok"});
+        {row.metric(mode), row.latency_mean_ms, row.compute_mean_ms, row.status == "ok",
+         row.goal_reached == 0.0});
   }
   for (std::size_t ti = 0; ti < tables.size(); ++ti) {
     ReportTable& t = tables[ti];
@@ -276,6 +291,19 @@ std::vector<ReportTable> buildTables(const std::vector<nlohmann::json>& rows, do
   return tables;
 }
 
+namespace {
+
+bool anyGoalMark(const ReportTable& t) {
+  for (const auto& row : t.cells) {
+    for (const ReportCell& c : row) {
+      if (!goalMark(c).empty()) return true;
+    }
+  }
+  return false;
+}
+
+}  // namespace
+
 std::string formatTables(const std::vector<ReportTable>& tables, const std::string& format) {
   std::string out;
   if (format == "md") {
@@ -295,6 +323,7 @@ std::string formatTables(const std::vector<ReportTable>& tables, const std::stri
       out += "\n| latency (ms) | |";
       for (double l : t.latency_ms) out.append(" ").append(fixed(l, "%.1f")).append(" |");
       out += "\n\n";
+      if (anyGoalMark(t)) out += std::string(kGoalNote) + ".\n\n";
     }
   } else if (format == "latex") {
     for (const ReportTable& t : tables) {
@@ -313,10 +342,12 @@ std::string formatTables(const std::vector<ReportTable>& tables, const std::stri
       for (double a : t.average) out.append(" & ").append(fixed(a, "%.3f"));
       out += " \\\\\n    Latency (ms) &";
       for (double l : t.latency_ms) out.append(" & ").append(fixed(l, "%.1f"));
-      out += " \\\\\n    \\hline\n  \\end{tabular}\n\\end{table}\n\n";
+      out += " \\\\\n    \\hline\n  \\end{tabular}\n";
+      if (anyGoalMark(t)) out += "  \\par\\footnotesize " + latexEscape(kGoalNote) + ".\n";
+      out += "\\end{table}\n\n";
     }
   } else if (format == "csv") {
-    out = "mode,imu,metric,trajectory,speed_mps,estimator,repeats,values,mean,cell\n";
+    out = "mode,imu,metric,trajectory,speed_mps,estimator,repeats,values,mean,goal_missed,cell\n";
     for (const ReportTable& t : tables) {
       for (std::size_t r = 0; r < t.rows.size(); ++r) {
         for (std::size_t e = 0; e < t.estimators.size(); ++e) {
@@ -325,7 +356,7 @@ std::string formatTables(const std::vector<ReportTable>& tables, const std::stri
                  csvField(t.rows[r].first) + "," + speedText(t.rows[r].second) + "," +
                  csvField(t.estimators[e]) + "," + std::to_string(c.repeats) + "," +
                  std::to_string(c.values) + "," + (c.values > 0 ? fixed(c.mean, "%.6f") : "") +
-                 "," + cellText(c) + "\n";
+                 "," + std::to_string(c.goal_missed) + "," + cellText(c) + "\n";
         }
       }
     }

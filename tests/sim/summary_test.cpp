@@ -7,6 +7,7 @@
 
 #include "clbench/core/error.hpp"
 #include "clbench/core/files.hpp"
+#include "clbench/sim/experiment.hpp"
 #include "clbench/sim/run_directory.hpp"
 
 namespace clb::sim {
@@ -48,6 +49,7 @@ Summary everything() {
   s.frames = {.captured = 10, .processed = 8, .dropped = 2};
   s.track_loss_ratio = 0.125;
   s.loss = LossSummary{.count = 2, .lost_s = 1.5, .longest_s = 1.25, .dead_reckoned_s = 0.75};
+  s.goal = GoalSummary{.final_error_m = 2.5, .reached = false};
   s.warnings = {.ode_messages = 3, .embree_errors = 1};
   s.timing = Timing{.sim_s = 2.0, .wall_s = 0.5, .real_time_factor = 4.0};
   s.version = BuildVersion{.clbench = "0.1.0", .git = "abc"};
@@ -82,6 +84,43 @@ TEST(Summary, GoldenFilesReadBackAndWriteTheSameBytes) {
   // nor the losses, which the builds before dead reckoning did not count
   EXPECT_FALSE(first.loss.has_value());
   EXPECT_FALSE(first.toJson().contains("loss"));
+  // nor where the robot ended
+  EXPECT_FALSE(first.goal.has_value());
+  EXPECT_FALSE(dataset.goal.has_value());
+  ASSERT_TRUE(closed.goal.has_value());
+  EXPECT_TRUE(closed.goal->reached);
+}
+
+/// A closed-loop record whose desired path ends at (10, 0) and whose robot ends at `end`.
+EpisodeRecord endingAt(const Vec3& end) {
+  EpisodeRecord r;
+  for (int i = 0; i <= 10; ++i) {
+    SE3 T = SE3::Identity();
+    T.translation() = Vec3(i, 0.0, 0.0);
+    r.desired.push_back({fromSeconds(i), T});
+    T.translation() = i == 10 ? end : Vec3(i, 0.0, 0.0);
+    r.actual.push_back({fromSeconds(i), T});
+  }
+  r.planned_end_ns = r.end_ns = r.valid_estimate_ns = fromSeconds(10);  // never lost
+  return r;
+}
+
+TEST(Summary, TheGoalIsReachedWithinTheGoalRadiusOfThePathsEnd) {
+  const Experiment e = loadExperiment("default", {});
+  ASSERT_EQ(e.failure.goal_radius_m, 1.0);
+  // the height does not count: the distance is the horizontal one
+  const Summary near = summarize(e, endingAt(Vec3(10.6, 0.8, 5.0)));
+  ASSERT_TRUE(near.goal.has_value());
+  EXPECT_NEAR(near.goal->final_error_m, 1.0, 1e-12);
+  EXPECT_TRUE(near.goal->reached);
+  const Summary far = summarize(e, endingAt(Vec3(7.0, -4.0, 0.0)));
+  EXPECT_NEAR(far.goal->final_error_m, 5.0, 1e-12);
+  EXPECT_FALSE(far.goal->reached);
+  EXPECT_TRUE(far.ok());  // a flag, not a failure: the tracking RMSE is under 10 m
+  const Summary wider = summarize(loadExperiment("default", {"failure.goal_radius_m=6"}),
+                                  endingAt(Vec3(7.0, -4.0, 0.0)));
+  EXPECT_TRUE(wider.goal->reached);
+  EXPECT_FALSE(summarize(e, EpisodeRecord{}).goal.has_value());  // nothing driven
 }
 
 TEST(Summary, EveryMemberRoundTrips) {
@@ -96,6 +135,8 @@ TEST(Summary, EveryMemberRoundTrips) {
   EXPECT_FALSE(j["tracking"].contains("median_m"));
   EXPECT_EQ(j["loss"]["count"], 2);
   EXPECT_EQ(j["loss"]["dead_reckoned_s"], 0.75);
+  EXPECT_EQ(j["goal"]["final_error_m"], 2.5);
+  EXPECT_EQ(j["goal"]["reached"], false);
   // nlohmann::json's own conversions go through the same pair
   const nlohmann::json converted = s;
   EXPECT_EQ(converted, j);

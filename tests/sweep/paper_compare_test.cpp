@@ -132,6 +132,15 @@ TEST(PaperCompare, GroupsHaveAveragesFailuresAndLatencies) {
   EXPECT_FALSE(faster.paper_latency_ms.present());
 }
 
+TEST(PaperCompare, ACellWhoseRobotDidNotArriveIsMarkedAndExplained) {
+  std::vector<nlohmann::json> r = rows();
+  r[1]["goal.reached"] = 0;  // direct on s1 at 0.5 m/s, one of two repeats
+  const std::string md = formatComparison(comparison(r), "md");
+  EXPECT_NE(md.find("| s1 | 0.5 | 0.150* (0.100-0.200) vs 0.23 |"), std::string::npos) << md;
+  EXPECT_NE(md.find(std::string(kGoalNote) + "."), std::string::npos) << md;
+  EXPECT_EQ(formatComparison(comparison(), "md").find(kGoalNote), std::string::npos);
+}
+
 TEST(PaperCompare, FormatsMarkdownLatexAndCsv) {
   const auto tables = comparison();
   const std::string md = formatComparison(tables, "md");

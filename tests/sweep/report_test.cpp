@@ -130,6 +130,27 @@ TEST(Report, OpenLoopOmitsRepeatsThatDidNotEndOk) {
   EXPECT_FALSE(tables[0].cells[1][0].dash);
 }
 
+TEST(Report, ACellWhoseRobotDidNotArriveIsMarkedAndExplained) {
+  std::vector<nlohmann::json> study = rows();
+  for (nlohmann::json& r : study) r["goal.reached"] = 1;
+  study[1]["goal.reached"] = 0;  // truth on s1, one of two repeats
+  study[5]["goal.reached"] = 0;  // a dash already says more
+  const auto tables = buildTables(study);
+  EXPECT_EQ(tables[0].cells[0][0].goal_missed, 1);
+  EXPECT_EQ(tables[0].cells[1][0].goal_missed, 0);
+  EXPECT_EQ(tables[0].cells[1][1].goal_missed, 1);
+  const std::string md = formatTables(tables, "md");
+  EXPECT_NE(md.find("| s1 | 1.0 | 0.150* | - |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| s2 | 1.0 | 0.400 | - |"), std::string::npos) << md;
+  EXPECT_NE(md.find(std::string(kGoalNote) + "."), std::string::npos) << md;
+  EXPECT_NE(formatTables(tables, "latex").find("\\footnotesize"), std::string::npos);
+  EXPECT_NE(formatTables(tables, "csv").find(",s1,1.0,truth,2,2,0.150000,1,0.150*\n"),
+            std::string::npos);
+  // results without the field (builds before it) are not marked, and carry no note
+  const std::string old = formatTables(buildTables(rows()), "md");
+  EXPECT_EQ(old.find('*'), std::string::npos) << old;
+}
+
 TEST(Report, FormatsMarkdownLatexAndCsv) {
   const auto tables = buildTables(rows());
   const std::string md = formatTables(tables, "md");
@@ -141,7 +162,7 @@ TEST(Report, FormatsMarkdownLatexAndCsv) {
   EXPECT_NE(tex.find("s1 & 1.0 & 0.150 & - \\\\"), std::string::npos) << tex;
   EXPECT_NE(tex.find("\\begin{tabular}{llrr}"), std::string::npos) << tex;
   const std::string csv = formatTables(tables, "csv");
-  EXPECT_NE(csv.find("closed,adis16448,tracking.rmse_m,s2,1.0,synthetic,2,2,11.500000,-\n"),
+  EXPECT_NE(csv.find("closed,adis16448,tracking.rmse_m,s2,1.0,synthetic,2,2,11.500000,0,-\n"),
             std::string::npos)
       << csv;
   EXPECT_THROW(formatTables(tables, "html"), InvalidArgument);

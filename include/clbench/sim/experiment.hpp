@@ -49,6 +49,10 @@ struct FailureParams {
   /// densities alone (the random-walking tilt leaks gravity, g * sigma_g * t^2.5 / sqrt(20),
   /// plus the integrated accelerometer noise); the ADIS16448 takes about 42 s.
   double max_dead_reckon_s = 20.0;
+  /// m, a run whose robot ends farther than this from the desired path's end is flagged
+  /// (summary `goal.reached` false, a mark in the report): not a failure, since the paper's
+  /// rule is the tracking RMSE, but a run that did not arrive (issue 31)
+  double goal_radius_m = 1.0;
   void visit(config::Visitor& v);
 };
 

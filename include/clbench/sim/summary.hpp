@@ -91,6 +91,14 @@ struct LossSummary {
   bool operator==(const LossSummary&) const = default;
 };
 
+/// Where the robot ended (JSON: `goal`): its last true pose against the desired path's end.
+struct GoalSummary {
+  double final_error_m = 0.0;  ///< m, horizontal distance of the last true pose from the path's end
+  bool reached = false;        ///< final_error_m <= the experiment's failure.goal_radius_m
+
+  bool operator==(const GoalSummary&) const = default;
+};
+
 /// Messages from the simulation libraries (JSON: `warnings`; 0 expected).
 struct WarningCounts {
   std::int64_t ode_messages = 0;    ///< ODE messages during the episode
@@ -147,6 +155,8 @@ struct Summary {
   double track_loss_ratio = 0.0;       ///< 1 - valid-estimate time / planned trajectory duration
   /// the losses (absent only in the summaries of builds before issue 31's dead reckoning)
   std::optional<LossSummary> loss;
+  /// where the robot ended (absent in dataset runs and in summaries of builds before the flag)
+  std::optional<GoalSummary> goal;
   WarningCounts warnings;  ///< ODE and Embree messages
 
   // the machine and the build (absent after withoutTiming)

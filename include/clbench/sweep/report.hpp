@@ -35,8 +35,14 @@ struct ReportCell {
   double latency_ms = 0.0;  ///< ms, mean `latency_ms.mean` over `latencies`
   int computes = 0;         ///< repeats with a finite `compute_ms.mean`
   double compute_ms = 0.0;  ///< ms, mean `compute_ms.mean` (the processing span) over `computes`
+  int goal_missed = 0;      ///< repeats whose robot ended outside failure.goal_radius_m
   bool dash = true;         ///< omitted under the rule above
 };
+
+/// The mark of a cell with a run that did not arrive (ReportCell::goal_missed): "*" after a
+/// value that is not a dash, else empty; kGoalNote explains it under a table.
+std::string goalMark(const ReportCell& c);
+extern const char* const kGoalNote;
 
 struct ReportTable {
   std::string mode;  ///< "closed" or "open"
