@@ -66,6 +66,11 @@ void KltParams::visit(config::Visitor& v) {
           {.unit = "px",
            .doc = "median rotation-compensated motion below which a frame pair is rotation only",
            .rule = config::atLeast(0)});
+  v.field("min_corner_ratio", min_corner_ratio,
+          {.doc = "least ratio of the smaller to the larger eigenvalue of the structure tensor "
+                  "over the Lucas-Kanade window, at detection and after each track (an edge "
+                  "lets a window slide along it); 0 = no test",
+           .rule = inRange(0.0, 1.0)});
   v.require(window_px % 2 == 1, "window_px", "must be odd");
   v.require(min_disparity_px < max_disparity_px, "max_disparity_px",
             "must be above min_disparity_px");
@@ -138,6 +143,34 @@ double median(std::vector<double> values) {
   const auto mid = values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2);
   std::nth_element(values.begin(), mid, values.end());
   return *mid;
+}
+
+/// The ratio of the smaller to the larger eigenvalue of the structure tensor (sums of
+/// central-difference gradient products) over the `window` x `window` pixels around p
+/// (rounded; the part of it one pixel inside the image): near 1 at a corner, near 0 on a
+/// straight edge, where a Lucas-Kanade window is held across the edge but free along it.
+/// 0 for a flat window.
+double cornerRatio(const cv::Mat& image, const Vec2& p, int window) {
+  const int cx = static_cast<int>(std::lround(p.x())), cy = static_cast<int>(std::lround(p.y()));
+  const int half = window / 2;
+  const int x0 = std::max(1, cx - half), x1 = std::min(image.cols - 2, cx + half);
+  const int y0 = std::max(1, cy - half), y1 = std::min(image.rows - 2, cy + half);
+  std::int64_t xx = 0, yy = 0, xy = 0;
+  for (int y = y0; y <= y1; ++y) {
+    const std::uint8_t* above = image.ptr<std::uint8_t>(y - 1);
+    const std::uint8_t* row = image.ptr<std::uint8_t>(y);
+    const std::uint8_t* below = image.ptr<std::uint8_t>(y + 1);
+    for (int x = x0; x <= x1; ++x) {
+      const int gx = row[x + 1] - row[x - 1], gy = below[x] - above[x];
+      xx += gx * gx;
+      yy += gy * gy;
+      xy += gx * gy;
+    }
+  }
+  const double a = static_cast<double>(xx), b = static_cast<double>(yy),
+               c = static_cast<double>(xy);
+  const double mean = 0.5 * (a + b), spread = std::hypot(0.5 * (a - b), c);
+  return mean + spread > 0.0 ? (mean - spread) / (mean + spread) : 0.0;
 }
 
 /// Pyramidal Lucas-Kanade from `from` to `to` of the points `p`, starting at `q` (updated),
@@ -283,6 +316,11 @@ void StereoKltTracker::trackFromPrevious(const Frame& frame, const Mat3* R_cprev
   for (std::size_t k = 0; k < alive.size(); ++k) {
     if (!inlier[k]) {
       ++stats.rejected_ransac;
+      continue;
+    }
+    if (params_.min_corner_ratio > 0.0 &&
+        cornerRatio(frame.left, cur_alive[k], params_.window_px) < params_.min_corner_ratio) {
+      ++stats.rejected_edge;
       continue;
     }
     Track t = tracks_[alive[k]];
@@ -478,6 +516,9 @@ void StereoKltTracker::detect(Frame& frame, TrackStats& stats) {
     const Vec2 p(x, y);
     const std::size_t cell = cellOf(p);
     if (in_cell[cell] >= per_cell || taken.anyWithin(p)) continue;
+    if (params_.min_corner_ratio > 0.0 &&
+        cornerRatio(image, p, params_.window_px) < params_.min_corner_ratio)
+      continue;  // an edge point, not a corner
     ++in_cell[cell];
     taken.add(p);
     tracks_.push_back(Track{next_id_++, p, p, false, 1});

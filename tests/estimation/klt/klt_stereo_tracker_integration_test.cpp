@@ -56,6 +56,7 @@ TEST(KltStereoRendered, TracksAlongS1AgreeWithTheRenderedGeometry) {
   const int n_frames = 120;  // 4 s: the robot accelerates and starts its first turn
 
   std::vector<double> disparity_error, track_error, features, stereo, length;
+  int rejected_edge = 0;
   SE3 T_w_prev = SE3::Identity();
   sensors::DepthImage prev_depth;
   std::map<std::uint64_t, Vec2> prev_px;
@@ -82,6 +83,7 @@ TEST(KltStereoRendered, TracksAlongS1AgreeWithTheRenderedGeometry) {
       track_error.push_back(
           (sensors::projectPoint(camera, T_ccur_cprev * p_prev) - o.left_px).norm());
     }
+    rejected_edge += f.stats.rejected_edge;
     features.push_back(static_cast<double>(f.features.size()));
     stereo.push_back(static_cast<double>(f.stats.stereo_matched));
     length.push_back(f.features.empty() ? 0.0
@@ -104,11 +106,16 @@ TEST(KltStereoRendered, TracksAlongS1AgreeWithTheRenderedGeometry) {
       "track error vs true motion: %zu tracks, median %.3f px, 90%% %.3f px, 99%% %.3f px\n",
       track_error.size(), quantile(track_error, 0.5), quantile(track_error, 0.9),
       quantile(track_error, 0.99));
-  // measured (default parameters): features min 103, stereo median 99, track length 22;
-  // disparity error median 0.16 px, 90 % 1.4 px; track error median 0.28 px, 90 % 0.95 px.
-  // The errors come from the 2 % pixel noise on low-contrast surfaces: without noise the
-  // medians are 0.06 and 0.05 px
-  EXPECT_GE(quantile(features, 0.0), 80.0);
+  std::printf("tracks ended on an edge (corner ratio below %.2f): %d\n",
+              KltParams{}.min_corner_ratio, rejected_edge);
+  // measured (default parameters): features min 79, stereo median 91, track length 18.8;
+  // disparity error median 0.14 px, 90 % 0.85 px; track error median 0.27 px, 90 % 0.87 px;
+  // 301 tracks ended on an edge. Without the corner-ratio test (min_corner_ratio 0):
+  // features min 103, stereo median 99, track length 22, disparity error 90 % 1.37 px,
+  // track error 90 % 0.95 px. The errors come from the 2 % pixel noise on low-contrast
+  // surfaces: without noise the medians are 0.06 and 0.05 px
+  EXPECT_GT(rejected_edge, 0);  // the office's wall edges against the sky strip
+  EXPECT_GE(quantile(features, 0.0), 70.0);
   EXPECT_GE(quantile(stereo, 0.5), 70.0);
   EXPECT_GE(quantile(length, 0.5), 10.0);
   EXPECT_LT(quantile(disparity_error, 0.5), 0.25);

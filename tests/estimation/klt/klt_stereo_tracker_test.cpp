@@ -416,6 +416,44 @@ TEST(KltTracker, AfterResetTheOutputEqualsAFreshTrackers) {
   }
 }
 
+/// Blob texture left of x = 160; right of it a straight vertical step (70 | 190 grey at x =
+/// 240) with Gaussian pixel noise of 6 grey levels (the renderer's is 2 % of 255): noise makes the
+/// edge's smaller eigenvalue a corner's, so only the eigenvalue ratio tells it from one.
+sensors::Image8 textureAndNoisyEdge(const BlobTexture& tex) {
+  sensors::Image8 img = renderImage(tex, [](const Vec2& p) { return p; });
+  Rng noise(11);
+  for (int y = 0; y < img.height; ++y) {
+    for (int x = 160; x < img.width; ++x) {
+      const double v = (x < 240 ? 70.0 : 190.0) + 6.0 * noise.gaussian();
+      img.pixels[static_cast<std::size_t>(y * img.width + x)] =
+          static_cast<std::uint8_t>(std::clamp(std::lround(v), 0L, 255L));
+    }
+  }
+  return img;
+}
+
+TEST(KltTracker, CornersOnAStraightEdgeAreRefused) {
+  const BlobTexture tex(4);
+  const sensors::Image8 img = textureAndNoisyEdge(tex);
+  const auto count = [&](double min_corner_ratio) {
+    KltParams params;  // the default corner floor: the edge's noise passes it
+    params.min_corner_ratio = min_corner_ratio;
+    StereoKltTracker tracker(params, smallCamera());
+    std::pair<int, int> n{0, 0};  // (on the edge, on the texture)
+    for (const FeatureObservation& o : tracker.track(img, img, nullptr).features) {
+      if (std::abs(o.left_px.x() - 239.5) < 4.0) ++n.first;
+      if (o.left_px.x() < 150.0) ++n.second;
+    }
+    return n;
+  };
+  const auto [edge_without, texture_without] = count(0.0);
+  const auto [edge_with, texture_with] = count(KltParams{}.min_corner_ratio);
+  EXPECT_GE(edge_without, 5);  // without the test the edge is full of "corners"
+  EXPECT_EQ(edge_with, 0);
+  EXPECT_GE(texture_with, texture_without * 3 / 4);  // the blobs' corners stay
+  EXPECT_GE(texture_with, 20);
+}
+
 TEST(KltParams, ConfigRulesAreChecked) {
   KltParams params, bad;
   EXPECT_THROW(config::loadText("window_px: 20\n", "test", bad), ConfigError);

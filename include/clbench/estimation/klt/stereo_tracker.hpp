@@ -44,6 +44,7 @@ struct KltParams {
   double ransac_threshold_px = 1.0;
   int ransac_iterations = 200;
   double min_parallax_px = 1.0;
+  double min_corner_ratio = 0.3;
 
   void visit(config::Visitor& v);
 };
@@ -64,6 +65,8 @@ struct TrackStats {
                                ///< left the image
   int rejected_ransac = 0;     ///< tracked but outliers of the frame-to-frame RANSAC
   int merged = 0;              ///< tracked but closer than min_distance_px to a longer track
+  int rejected_edge = 0;       ///< tracked onto an edge: the window's corner ratio fell
+                               ///< below min_corner_ratio
   int added = 0;               ///< new features detected in this frame
   int stereo_matched = 0;      ///< features of this frame with a stereo match
   bool rotation_only = false;  ///< the frame pair had too little parallax for the epipolar test
