@@ -44,6 +44,7 @@ void addRun(CLI::App& sweep) {
     std::optional<int> task_index;
     double timeout_s = 0.0;
     bool no_progress = false;
+    bool keep_recorded = false;
   };
   auto a = std::make_shared<Args>();
   CLI::App* cmd = sweep.add_subcommand(
@@ -59,6 +60,9 @@ void addRun(CLI::App& sweep) {
                   "per-task wall-time limit in s (0: none); a task over it is killed");
   cmd->add_option("--db", a->db, "results database (default: OUT/results.sqlite)");
   cmd->add_flag("--no-progress", a->no_progress, "no progress line");
+  cmd->add_flag("--keep-recorded", a->keep_recorded,
+                "a task the database records as ok or failed by this build is done, even "
+                "without its run directory (a database from another machine or session)");
   cmd->callback([a] {
     const sweep::Sweep s = sweep::loadSweep(a->source);
     sweep::RunOptions o;
@@ -68,6 +72,7 @@ void addRun(CLI::App& sweep) {
     o.jobs = a->jobs;
     o.timeout_s = a->timeout_s;
     o.progress = !a->no_progress;
+    o.keep_recorded = a->keep_recorded;
     if (a->task_index) o.selection = {*a->task_index};
     if (!a->shard.empty())
       o.selection = sweep::shardIndices(a->shard, static_cast<int>(s.tasks.size()));

@@ -188,6 +188,20 @@ std::string checkRunDirectory(const fs::path& run_dir, sim::Summary& summary) {
   return {};
 }
 
+/// True when `stored` holds a finished row (ok or failed) of task `id` written by this
+/// build (its `version.git` equal to gitRevision()).
+bool recordedByThisBuild(const std::map<std::string, nlohmann::json>& stored,
+                         const std::string& id) {
+  const auto it = stored.find(id);
+  if (it == stored.end()) return false;
+  const nlohmann::json& row = it->second;
+  const auto text = [&row](const char* key) {
+    return row.contains(key) && row[key].is_string() ? row[key].get<std::string>() : std::string();
+  };
+  const std::string status = text("task_status");
+  return (status == "ok" || status == "failed") && text("version.git") == gitRevision();
+}
+
 /// The launch columns of a row: kept when a row is recovered after a crash (the load
 /// audit of measured latencies reads them).
 constexpr const char* kLaunchColumns[] = {"task_host", "task_load1", "task_jobs",
@@ -336,6 +350,10 @@ RunStats runSweep(const Sweep& sweep, const RunOptions& options) {
   for (const Task* t : selected) {
     const fs::path run_dir = taskDirectory(options.out_dir, *t);
     if (const std::string problem = runDirectoryProblem(run_dir); !problem.empty()) {
+      if (options.keep_recorded && recordedByThisBuild(stored, t->id)) {
+        ++stats.skipped;
+        continue;
+      }
       std::error_code ec;
       if (fs::exists(run_dir, ec)) {
         log::warning("task ", t->index, " (", t->label(), ") is incomplete: ", problem,

@@ -229,6 +229,44 @@ TEST(SweepCli, ShardsMergeIntoOneDatabase) {
   EXPECT_EQ(runCli("sweep run " + file.string() + " --task-index 2 --out " + out.string()).code, 1);
 }
 
+// a database carried without its run directories (committed, or from another machine)
+// resumes with --keep-recorded: its finished rows of this build count as done, a row of
+// another build runs again; without the flag every task without a run directory runs
+TEST(SweepCli, KeepRecordedResumesFromADatabaseWithoutItsRunDirectories) {
+  const fs::path out = scratch("recorded");
+  const fs::path file = out.parent_path() / "tiny_recorded.yaml";
+  std::ofstream(file)
+      << "name: tiny\nexperiment: default\nset: [estimator.start_duration_s=1, estimator=truth]\n"
+         "axes:\n  - key: speed\n    values: [1.0, 1.5]\n";
+  const fs::path db = out.parent_path() / "carried.sqlite";
+  ASSERT_EQ(runCli("sweep run " + file.string() + " --out " + out.string() + " --db " +
+                   db.string())
+                .code,
+            0);
+  fs::remove_all(out);  // only the database is carried on
+  {
+    ResultsDb carried(db);
+    std::vector<nlohmann::json> rows = carried.rows();
+    ASSERT_EQ(rows.size(), 2u);
+    rows[1]["version.git"] = "another-build";
+    carried.put(rows[1]);
+  }
+  const fs::path again = scratch("recorded_again");
+  const auto kept = runCli("sweep run " + file.string() + " --keep-recorded --out " +
+                           again.string() + " --db " + db.string());
+  ASSERT_EQ(kept.code, 0) << kept.out;
+  EXPECT_TRUE(has(kept.out, "2 tasks, 1 skipped (complete), 1 ok")) << kept.out;
+  EXPECT_FALSE(fs::exists(again / "tasks" / ResultsDb(db).rows()[0]["task_id"].get<std::string>()));
+  const auto rows = ResultsDb(db).rows();
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_NE(rows[1]["version.git"], "another-build");  // ran again, by this build
+  const auto rerun =
+      runCli("sweep run " + file.string() + " --out " + scratch("recorded_all").string() +
+             " --db " + db.string());
+  ASSERT_EQ(rerun.code, 0) << rerun.out;
+  EXPECT_TRUE(has(rerun.out, "2 tasks, 0 skipped (complete), 2 ok")) << rerun.out;
+}
+
 TEST(SweepCli, WarnsWhenMeasuredLatenciesShareTheCores) {
   const fs::path out = scratch("measured");
   const fs::path file = out.parent_path() / "measured.yaml";

@@ -7,7 +7,8 @@
 /// its reason; the sweep goes on. A task whose run directory is complete (every file of
 /// a run directory, and a summary.json that parses: `runDirectoryProblem`) is skipped
 /// (run directories are written atomically, so killing the sweep loses nothing
-/// finished). The parent is the only writer of its results database: it holds the
+/// finished); with `keep_recorded`, so is one the database records as finished by this
+/// build. The parent is the only writer of its results database: it holds the
 /// database's lock (`lockDatabase`) for the whole run, so a second `sweep run` on the
 /// same database fails at once. Before the first task, a run measures the machine's render
 /// bench (`PROGRAM bench render`, see `renderBench`) and records it, the host, its cores and
@@ -31,11 +32,16 @@ struct RunOptions {
   double timeout_s = 0.0;         ///< s, wall-time limit per task; 0: none
   bool progress = true;           ///< progress line (drawn on a terminal only)
   bool render_bench = true;       ///< measure the render bench before the first task
+  /// A task whose run directory is missing or incomplete but whose row in the database is
+  /// ok or failed and was written by this build (`version.git` equal to gitRevision())
+  /// counts as done: a database carried from another machine or an earlier session
+  /// resumes there without its run directories. A row of another build runs again.
+  bool keep_recorded = false;
 };
 
 struct RunStats {
   int selected = 0;  ///< tasks in the selection
-  int skipped = 0;   ///< already complete
+  int skipped = 0;   ///< already complete (or recorded, with keep_recorded)
   int ok = 0;        ///< ran, episode ok
   int failed = 0;    ///< ran, episode failed (track loss, divergence, ...: summary status "failed")
   int errors = 0;    ///< crashed, aborted, timed out or exited non-zero
