@@ -2,8 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
 
 namespace clb::sim {
 namespace {
@@ -57,6 +61,44 @@ TEST(Experiment, ResolvedConfigReloadsIdentically) {
   config::loadText(yaml, "resolved.yaml", back, {.config_root = kConfigs, .overrides = {}});
   EXPECT_EQ(config::toYaml(back), yaml);
   EXPECT_EQ(back.seed, 99u);
+}
+
+// gf is orb plus its own fields: the resolved shipped gf holds, under `orb`, exactly the
+// resolved shipped orb (the shared base), and besides it only its good-feature budget and
+// selection and lazy stereo
+TEST(Experiment, TheShippedGfIsTheShippedOrbPlusOnlyItsOwnFields) {
+  const auto lines = [](const std::string& text) {
+    std::vector<std::string> out;
+    std::istringstream in(text);
+    for (std::string line; std::getline(in, line);) out.push_back(line);
+    return out;
+  };
+  const std::vector<std::string> orb =
+      lines(config::toYaml(loadExperiment("default", {"estimator=orb"}, kConfigs).estimator));
+  const std::vector<std::string> gf =
+      lines(config::toYaml(loadExperiment("default", {"estimator=gf"}, kConfigs).estimator));
+  const auto common = [](const std::string& line) {
+    return line.starts_with("id:") || line.starts_with("start_motion:") ||
+           line.starts_with("start_duration_s:");
+  };
+  std::vector<std::string> orb_fields;
+  for (const std::string& line : orb)
+    if (!common(line)) orb_fields.push_back(line);
+  std::vector<std::string> gf_orb;  // the `orb` block of gf, one indent less
+  std::vector<std::string> gf_own;  // gf's other top-level keys
+  bool in_orb = false;
+  for (const std::string& line : gf) {
+    if (!line.starts_with(" ")) in_orb = line == "orb:";
+    if (in_orb && line.starts_with("  ")) {
+      gf_orb.push_back(line.substr(2));
+    } else if (!line.starts_with(" ") && line != "orb:" && !common(line)) {
+      gf_own.push_back(line.substr(0, line.find(':')));
+    }
+  }
+  EXPECT_GT(orb_fields.size(), 50u);
+  EXPECT_EQ(gf_orb, orb_fields);
+  EXPECT_EQ(gf_own, (std::vector<std::string>{"good_features", "lazy_stereo"}));
+  EXPECT_TRUE(std::find(gf.begin(), gf.end(), "  selection: stochastic_greedy") != gf.end());
 }
 
 // latency=paper: a per-design profile that the experiment resolves by its estimator, and
