@@ -137,7 +137,7 @@ void reportComparison(const std::vector<sweep::ReportTable>& tables, const std::
 
 void addReport(CLI::App& sweep) {
   struct Args {
-    std::string dir, format = "md", out, plots, compare;
+    std::string dir, format = "md", out, plots, compare, study;
     bool rows_run_only = false;
     double max_rmse_m = 10.0;
   };
@@ -159,9 +159,13 @@ void addReport(CLI::App& sweep) {
                   "latency.constant_ms");
   cmd->add_option("--compare", a->compare,
                   "paper: the paper's published tables with clbench's value beside the paper's "
-                  "in each cell (md, latex or csv); --plots then writes one comparison scatter "
-                  "per table")
+                  "in each cell (md, latex or csv, or as the tables of a page); --plots then "
+                  "writes one comparison scatter per table")
       ->check(CLI::IsMember({"paper"}));
+  cmd->add_option("--study", a->study,
+                  "with --format page: a sweep of which the results are a part (e.g. "
+                  "paper_closed_loop); the page says how many of its tasks are done and how the "
+                  "rest resumes");
   cmd->add_flag("--rows-run-only", a->rows_run_only,
                 "with --compare: only the paper's rows (trajectory, speed) that the results ran");
   cmd->add_option("--max-rmse", a->max_rmse_m,
@@ -176,19 +180,29 @@ void addReport(CLI::App& sweep) {
     const auto tables = sweep::buildTables(rows, a->max_rmse_m);
     if (a->rows_run_only && a->compare.empty())
       throw UsageError("--rows-run-only needs --compare paper");
-    if (!a->compare.empty()) {
-      if (a->format == "page")
-        throw UsageError("--compare paper prints tables (--format md, latex or csv), not a page");
+    if (!a->study.empty() && a->format != "page") throw UsageError("--study needs --format page");
+    if (!a->compare.empty() && a->format != "page") {
       reportComparison(tables, a->format, a->out, a->plots, a->rows_run_only);
       return;
     }
-    const std::string text =
-        a->format == "page"
-            ? sweep::formatPage(rows, db.runs(),
-                                {.db = a->dir,
-                                 .page = a->out.empty() ? std::string("PAGE.md") : a->out,
-                                 .max_rmse_m = a->max_rmse_m})
-            : sweep::formatTables(tables, a->format);
+    if (a->rows_run_only) throw UsageError("--rows-run-only prints tables, not a page");
+    std::string text;
+    if (a->format == "page") {
+      sweep::PageOptions page{.db = a->dir,
+                              .page = a->out.empty() ? std::string("PAGE.md") : a->out,
+                              .max_rmse_m = a->max_rmse_m};
+      if (!a->compare.empty() || !a->study.empty()) {
+        // a page of the study: its own tables, no estimate of the study's cost
+        page.cost_sweeps.clear();
+        page.test = "Docs.GeneratedPagesMatchTheirCommands";
+        if (!a->study.empty()) page.title = "Results: " + a->study;
+        page.study = a->study;
+        if (!a->compare.empty()) page.paper = sweep::loadPaperTables(sweep::publishedTablesFile());
+      }
+      text = sweep::formatPage(rows, db.runs(), page);
+    } else {
+      text = sweep::formatTables(tables, a->format);
+    }
     for (const sweep::ReportTable& t : tables) {
       if (a->plots.empty()) break;
       const auto png = sweep::renderBoxPlotPng(rows, t);

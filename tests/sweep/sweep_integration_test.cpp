@@ -239,10 +239,9 @@ TEST(SweepCli, KeepRecordedResumesFromADatabaseWithoutItsRunDirectories) {
       << "name: tiny\nexperiment: default\nset: [estimator.start_duration_s=1, estimator=truth]\n"
          "axes:\n  - key: speed\n    values: [1.0, 1.5]\n";
   const fs::path db = out.parent_path() / "carried.sqlite";
-  ASSERT_EQ(runCli("sweep run " + file.string() + " --out " + out.string() + " --db " +
-                   db.string())
-                .code,
-            0);
+  ASSERT_EQ(
+      runCli("sweep run " + file.string() + " --out " + out.string() + " --db " + db.string()).code,
+      0);
   fs::remove_all(out);  // only the database is carried on
   {
     ResultsDb carried(db);
@@ -260,9 +259,8 @@ TEST(SweepCli, KeepRecordedResumesFromADatabaseWithoutItsRunDirectories) {
   const auto rows = ResultsDb(db).rows();
   ASSERT_EQ(rows.size(), 2u);
   EXPECT_NE(rows[1]["version.git"], "another-build");  // ran again, by this build
-  const auto rerun =
-      runCli("sweep run " + file.string() + " --out " + scratch("recorded_all").string() +
-             " --db " + db.string());
+  const auto rerun = runCli("sweep run " + file.string() + " --out " +
+                            scratch("recorded_all").string() + " --db " + db.string());
   ASSERT_EQ(rerun.code, 0) << rerun.out;
   EXPECT_TRUE(has(rerun.out, "2 tasks, 0 skipped (complete), 2 ok")) << rerun.out;
 }
@@ -410,7 +408,8 @@ TEST(SweepCli, ABadAxisValueFailsListAndRunBeforeAnyTask) {
 
 // report --compare paper on a small database made through the results_db API: the paper's
 // table with clbench's value beside it, a user's estimator as one more column, the plot;
-// an unknown --compare value and a page with --compare are usage errors that write nothing
+// an unknown --compare value is a usage error that writes nothing; a page with --compare
+// and --study
 TEST(SweepCli, ReportComparesWithThePaper) {
   const fs::path out = scratch("compare");
   fs::create_directories(out);
@@ -427,7 +426,9 @@ TEST(SweepCli, ReportComparesWithThePaper) {
               {"speed_mps", 1.5},
               {"estimator", estimator},
               {"tracking.rmse_m", rmse},
-              {"latency_ms.mean", 30.0}});
+              {"latency_ms.mean", 30.0},
+              {"version.git", "0123456789ab"},
+              {"sweep", "mine"}});
     }
   }
   const auto md = runCli("sweep report " + out.string() + " --compare paper");
@@ -448,12 +449,27 @@ TEST(SweepCli, ReportComparesWithThePaper) {
                               (out / "thesis.md").string());
   EXPECT_EQ(unknown.code, 2) << unknown.out;
   EXPECT_TRUE(has(unknown.out, "--compare: thesis not in {paper}")) << unknown.out;
-  const auto page = runCli("sweep report " + out.string() + " --compare paper --format page");
-  EXPECT_EQ(page.code, 2) << page.out;
-  EXPECT_TRUE(
-      has(page.out, "--compare paper prints tables (--format md, latex or csv), not a page"))
-      << page.out;
   EXPECT_FALSE(fs::exists(out / "thesis.md"));
+  // a page of the study: the comparison as its tables, and how far a sweep it is part of
+  // has come (none of the smoke sweep's tasks is among these)
+  const auto page =
+      runCli("report " + out.string() + " --compare paper --format page --study smoke --out " +
+             (out / "page.md").string());
+  ASSERT_EQ(page.code, 0) << page.out;
+  const std::string text = readFile(out / "page.md");
+  EXPECT_TRUE(text.starts_with("# Results: smoke\n")) << text;
+  EXPECT_TRUE(has(text, " --format page --compare paper --study smoke --out ")) << text;
+  EXPECT_TRUE(has(text, "(Docs.GeneratedPagesMatchTheirCommands)")) << text;
+  EXPECT_TRUE(has(text, "| progress | 0 of the 4 tasks of `smoke` (by task id) |\n")) << text;
+  EXPECT_TRUE(has(text, "--keep-recorded")) << text;
+  EXPECT_TRUE(has(text,
+                  "| m2 | 1.5 | n/a vs 4.21 | n/a vs - | 0.130 (0.120-0.140) vs 0.39 | "
+                  "n/a vs - | n/a vs - | 0.500 (0.500-0.500) vs n/a |\n"))
+      << text;
+  EXPECT_FALSE(has(text, "What the paper study costs")) << text;
+  const auto study_tables = runCli("sweep report " + out.string() + " --study smoke");
+  EXPECT_EQ(study_tables.code, 2) << study_tables.out;
+  EXPECT_TRUE(has(study_tables.out, "--study needs --format page")) << study_tables.out;
 }
 
 // a 2-task drift-latency sweep of the synthetic estimator: the report draws its heat map

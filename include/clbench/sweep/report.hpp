@@ -20,6 +20,7 @@
 #include <nlohmann/json.hpp>
 
 #include "clbench/sim/summary.hpp"
+#include "clbench/sweep/paper_tables.hpp"
 
 namespace clb::sweep {
 
@@ -137,14 +138,25 @@ struct PageOptions {
   /// sweeps (names in the config root's sweeps/) whose cost on the database's machine the
   /// page estimates from its wall times (estimate.hpp), on that machine's cores at once
   std::vector<std::string> cost_sweeps = {"paper_closed_loop", "paper_open_loop"};
+  std::string title = "Results";  ///< the page's heading
+  /// the test that checks the page against its database, as the page's comment names it
+  std::string test = "Docs.ResultsPageMatchesItsDatabase";
+  /// the paper's tables (loadPaperTables): when given, the tables are the comparison with
+  /// the paper (paper_compare.hpp: clbench's cell beside the paper's, `--compare paper`)
+  std::vector<PaperTable> paper;
+  /// a sweep (a name in the config root's sweeps/) of which the database holds a part: the
+  /// page says how many of its tasks are done and how the rest resumes; empty: none
+  std::string study;
 };
 
 /// A Markdown results page (`clbench report DB --format page`) from the rows of a results
 /// database's table `tasks` and its `runs` (results_db.hpp): a header with the code
 /// version of the tasks (`version.git`, and the commit where a run recorded it), the dates,
 /// the cost, the latency models, the machine of each run with its render bench, the commands
-/// that reproduce the page; the estimated cost of `options.cost_sweeps` (the paper study); then
-/// the tables of buildTables and one line per episode. A
+/// that reproduce the page (one `sweep run` per sweep of the rows, each with the share of
+/// its tasks the database holds); the estimated cost of `options.cost_sweeps` (the paper
+/// study); then the tables of buildTables (or, with `options.paper`, their comparison with
+/// the paper's) and one line per episode. A
 /// function of its arguments and the sweep files it names (no clock, no machine), so a test
 /// can regenerate it.
 /// Throws InvalidArgument when no task finished, when the finished tasks ran on more than
