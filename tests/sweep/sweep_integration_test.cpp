@@ -204,12 +204,17 @@ TEST(SweepCli, FailingAndHangingTasksAreRecordedAndTheSweepCompletes) {
   EXPECT_LT(slow_rows[0]["task_wall_s"].get<double>(), 5.0);
 }
 
-TEST(SweepCli, ShardsMergeIntoOneDatabase) {
-  const fs::path out = scratch("shards");
-  const fs::path file = out.parent_path() / "tiny.yaml";
+/// A sweep file of two quick tasks (truth at 1.0 and 1.5 m/s, a 1 s start) at `file`.
+fs::path writeTinySweep(const fs::path& file) {
   std::ofstream(file)
       << "name: tiny\nexperiment: default\nset: [estimator.start_duration_s=1, estimator=truth]\n"
          "axes:\n  - key: speed\n    values: [1.0, 1.5]\n";
+  return file;
+}
+
+TEST(SweepCli, ShardsMergeIntoOneDatabase) {
+  const fs::path out = scratch("shards");
+  const fs::path file = writeTinySweep(out.parent_path() / "tiny.yaml");
   for (const char* shard : {"0/2", "1/2"}) {
     const auto r =
         runCli("sweep run " + file.string() + " --shard " + shard + " --out " + out.string() +
@@ -234,10 +239,7 @@ TEST(SweepCli, ShardsMergeIntoOneDatabase) {
 // another build runs again; without the flag every task without a run directory runs
 TEST(SweepCli, KeepRecordedResumesFromADatabaseWithoutItsRunDirectories) {
   const fs::path out = scratch("recorded");
-  const fs::path file = out.parent_path() / "tiny_recorded.yaml";
-  std::ofstream(file)
-      << "name: tiny\nexperiment: default\nset: [estimator.start_duration_s=1, estimator=truth]\n"
-         "axes:\n  - key: speed\n    values: [1.0, 1.5]\n";
+  const fs::path file = writeTinySweep(out.parent_path() / "tiny_recorded.yaml");
   const fs::path db = out.parent_path() / "carried.sqlite";
   ASSERT_EQ(
       runCli("sweep run " + file.string() + " --out " + out.string() + " --db " + db.string()).code,
