@@ -211,12 +211,8 @@ std::vector<TextLine> textLines(const ComparisonTable& t) {
 }
 
 bool anyGoalMark(const ComparisonTable& t) {
-  for (const auto& row : t.cells) {
-    for (const ComparisonCell& c : row) {
-      if (!goalMark(c.ours).empty()) return true;
-    }
-  }
-  return false;
+  return internal::anyGoalMark(t.cells,
+                               [](const ComparisonCell& c) -> const ReportCell& { return c.ours; });
 }
 
 std::string csvLine(const ComparisonTable& t, const std::string& kind,

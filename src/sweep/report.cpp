@@ -295,12 +295,7 @@ std::vector<ReportTable> buildTables(const std::vector<nlohmann::json>& rows, do
 namespace {
 
 bool anyGoalMark(const ReportTable& t) {
-  for (const auto& row : t.cells) {
-    for (const ReportCell& c : row) {
-      if (!goalMark(c).empty()) return true;
-    }
-  }
-  return false;
+  return internal::anyGoalMark(t.cells, [](const ReportCell& c) -> const ReportCell& { return c; });
 }
 
 }  // namespace

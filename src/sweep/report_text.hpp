@@ -10,6 +10,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "clbench/sweep/report.hpp"
+
 namespace clb::sweep::internal {
 
 inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
@@ -65,6 +67,18 @@ inline std::string latexEscape(const std::string& s) {
     out += c;
   }
   return out;
+}
+
+/// Whether any cell of `cells` (rows of cells) carries the goal mark (goalMark of the
+/// ReportCell that `ours` gives for a cell): then the table gets kGoalNote under it.
+template <class Cells, class Ours>
+bool anyGoalMark(const Cells& cells, Ours ours) {
+  for (const auto& row : cells) {
+    for (const auto& c : row) {
+      if (!goalMark(ours(c)).empty()) return true;
+    }
+  }
+  return false;
 }
 
 }  // namespace clb::sweep::internal

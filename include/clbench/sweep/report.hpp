@@ -153,12 +153,11 @@ struct PageOptions {
 /// database's table `tasks` and its `runs` (results_db.hpp): a header with the code
 /// version of the tasks (`version.git`, and the commit where a run recorded it), the dates,
 /// the cost, the latency models, the machine of each run with its render bench, the commands
-/// that reproduce the page (one `sweep run` per sweep of the rows, each with the share of
-/// its tasks the database holds); the estimated cost of `options.cost_sweeps` (the paper
-/// study); then the tables of buildTables (or, with `options.paper`, their comparison with
-/// the paper's) and one line per episode. A
-/// function of its arguments and the sweep files it names (no clock, no machine), so a test
-/// can regenerate it.
+/// that reproduce the page (one `sweep run` per sweep of the rows; with `options.study`, how
+/// many of that sweep's tasks the database holds and how the rest resumes); the estimated cost of
+/// `options.cost_sweeps` (the paper study); then the tables of buildTables (or, with
+/// `options.paper`, their comparison with the paper's) and one line per episode. A function of its
+/// arguments and the sweep files it names (no clock, no machine), so a test can regenerate it.
 /// Throws InvalidArgument when no task finished, when the finished tasks ran on more than
 /// one code version (one page shows one) or on a build that was not committed ("-dirty",
 /// "unknown").
