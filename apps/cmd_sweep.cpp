@@ -10,6 +10,7 @@
 
 #include "clbench/core/files.hpp"
 #include "clbench/sweep/estimate.hpp"
+#include "clbench/sweep/findings.hpp"
 #include "clbench/sweep/paper_compare.hpp"
 #include "clbench/sweep/report.hpp"
 #include "clbench/sweep/results_db.hpp"
@@ -137,7 +138,7 @@ void reportComparison(const std::vector<sweep::ReportTable>& tables, const std::
 
 void addReport(CLI::App& sweep) {
   struct Args {
-    std::string dir, format = "md", out, plots, compare, study;
+    std::string dir, format = "md", out, plots, compare, study, marks;
     bool rows_run_only = false;
     double max_rmse_m = 10.0;
   };
@@ -156,7 +157,9 @@ void addReport(CLI::App& sweep) {
                   "also write per table a box plot (and an RMSE-latency plot when latencies vary) "
                   "and per row a path overlay (PNG) into this folder, and a drift-latency heat "
                   "map when the sweep has the axes estimator.drift_percent and "
-                  "latency.constant_ms");
+                  "latency.constant_ms; with --format page, the page's figures (no path "
+                  "overlays; with --compare, comparison scatters for the box plots), which the "
+                  "page shows");
   cmd->add_option("--compare", a->compare,
                   "paper: the paper's published tables with clbench's value beside the paper's "
                   "in each cell (md, latex or csv, or as the tables of a page); --plots then "
@@ -166,6 +169,10 @@ void addReport(CLI::App& sweep) {
                   "with --format page: a sweep of which the results are a part (e.g. "
                   "paper_closed_loop); the page says how many of its tasks are done and how the "
                   "rest resumes");
+  cmd->add_option("--marks", a->marks,
+                  "with --plots: a results database (or sweep directory) whose designs the "
+                  "drift-latency heat maps mark at their drift and latency (say the paper "
+                  "study's)");
   cmd->add_flag("--rows-run-only", a->rows_run_only,
                 "with --compare: only the paper's rows (trajectory, speed) that the results ran");
   cmd->add_option("--max-rmse", a->max_rmse_m,
@@ -178,6 +185,15 @@ void addReport(CLI::App& sweep) {
     const sweep::ResultsDb db(db_file, sweep::ResultsDb::Access::kRead);
     const auto rows = db.rows();
     const auto tables = sweep::buildTables(rows, a->max_rmse_m);
+    std::vector<nlohmann::json> mark_rows;
+    if (!a->marks.empty()) {
+      if (a->plots.empty()) throw UsageError("--marks needs --plots (the heat maps it marks)");
+      const fs::path marks_file =
+          fs::is_directory(a->marks) ? fs::path(a->marks) / "results.sqlite" : fs::path(a->marks);
+      if (!fs::is_regular_file(marks_file))
+        throw FileError(marks_file.string(), "--marks: no results database");
+      mark_rows = sweep::ResultsDb(marks_file, sweep::ResultsDb::Access::kRead).rows();
+    }
     if (a->rows_run_only && a->compare.empty())
       throw UsageError("--rows-run-only needs --compare paper");
     if (!a->study.empty() && a->format != "page") throw UsageError("--study needs --format page");
@@ -187,10 +203,13 @@ void addReport(CLI::App& sweep) {
     }
     if (a->rows_run_only) throw UsageError("--rows-run-only prints tables, not a page");
     std::string text;
+    std::vector<sweep::ReportFigure> figures;
     if (a->format == "page") {
       sweep::PageOptions page{.db = a->dir,
                               .page = a->out.empty() ? std::string("PAGE.md") : a->out,
-                              .max_rmse_m = a->max_rmse_m};
+                              .max_rmse_m = a->max_rmse_m,
+                              .plots = a->plots,
+                              .marks = a->marks};
       if (!a->compare.empty() || !a->study.empty()) {
         // a page of the study: its own tables, no estimate of the study's cost
         page.cost_sweeps.clear();
@@ -200,24 +219,23 @@ void addReport(CLI::App& sweep) {
         if (!a->compare.empty()) page.paper = sweep::loadPaperTables(sweep::publishedTablesFile());
       }
       text = sweep::formatPage(rows, db.runs(), page);
+      if (!a->plots.empty())
+        figures = sweep::reportFigures(rows, page.paper, a->max_rmse_m, mark_rows);
     } else {
       text = sweep::formatTables(tables, a->format);
+      if (!a->plots.empty()) figures = sweep::reportFigures(rows, {}, a->max_rmse_m, mark_rows);
     }
-    for (const sweep::ReportTable& t : tables) {
-      if (a->plots.empty()) break;
-      const auto png = sweep::renderBoxPlotPng(rows, t);
-      const std::string stem = t.mode + "_" + t.imu;
-      const fs::path file = fs::path(a->plots) / ("boxplot_" + stem + ".png");
+    for (const sweep::ReportFigure& f : figures) {
+      const fs::path file = fs::path(a->plots) / f.file;
       writeFileAtomic(file,
-                      std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
+                      std::string_view(reinterpret_cast<const char*>(f.png.data()), f.png.size()));
       std::fprintf(stderr, "wrote %s\n", file.c_str());
-      if (const auto latency_png = sweep::renderLatencyPlotPng(rows, t); !latency_png.empty()) {
-        const fs::path latency_file = fs::path(a->plots) / ("latency_" + stem + ".png");
-        writeFileAtomic(latency_file,
-                        std::string_view(reinterpret_cast<const char*>(latency_png.data()),
-                                         latency_png.size()));
-        std::fprintf(stderr, "wrote %s\n", latency_file.c_str());
-      }
+    }
+    // a page's figures are its tables'; a report also draws each row's paths, where the
+    // database's run directories are at hand
+    for (const sweep::ReportTable& t : tables) {
+      if (a->plots.empty() || a->format == "page") break;
+      const std::string stem = t.mode + "_" + t.imu;
       for (std::size_t r = 0; r < t.rows.size(); ++r) {
         const auto& cells = t.cells[r];
         if (std::none_of(cells.begin(), cells.end(),
@@ -238,15 +256,6 @@ void addReport(CLI::App& sweep) {
         writeFileAtomic(overlay, png);
         std::fprintf(stderr, "wrote %s\n", overlay.c_str());
       }
-    }
-    // the drift-latency surface, when the sweep varies the synthetic drift and the latency
-    for (const sweep::DriftLatencyMap& m : sweep::buildDriftLatencyMaps(rows, a->max_rmse_m)) {
-      if (a->plots.empty()) break;
-      const auto png = sweep::renderDriftLatencyMapPng(m);
-      const fs::path file = fs::path(a->plots) / ("heatmap_" + m.stem() + ".png");
-      writeFileAtomic(file,
-                      std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
-      std::fprintf(stderr, "wrote %s\n", file.c_str());
     }
     if (a->out.empty()) {
       std::cout << text;
@@ -361,6 +370,60 @@ void addSlurm(CLI::App& sweep) {
   });
 }
 
+void addFindings(CLI::App& app) {
+  struct Args {
+    std::string measured, paper_latency, open_loop, latency_sweep, surface, out;
+    double max_rmse_m = 10.0;
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* cmd = app.add_subcommand(
+      "findings",
+      "The paper's findings, each a rule put through the paper's cells and clbench's results, "
+      "with its verdict (a Markdown page)");
+  cmd->add_option("--measured", a->measured,
+                  "results database of the closed-loop matrix under measured latency "
+                  "(paper_closed_loop)");
+  cmd->add_option("--paper-latency", a->paper_latency,
+                  "results database of the closed-loop matrix under the paper's latency "
+                  "(paper_closed_loop_paper_latency)");
+  cmd->add_option("--open-loop", a->open_loop,
+                  "results database of the open-loop table (paper_open_loop)");
+  cmd->add_option("--latency-sweep", a->latency_sweep,
+                  "results database of the designs at constant latencies (drift_latency_designs)");
+  cmd->add_option("--surface", a->surface,
+                  "results database of the synthetic drift-latency surface "
+                  "(drift_latency_synthetic)");
+  cmd->add_option("--out", a->out, "the page to write (default: standard output)");
+  cmd->add_option("--max-rmse", a->max_rmse_m,
+                  "m, mean tracking RMSE above which a cell is a navigation failure")
+      ->capture_default_str();
+  cmd->callback([a] {
+    sweep::FindingsInputs in{.paper = sweep::loadPaperTables(sweep::publishedTablesFile()),
+                             .max_rmse_m = a->max_rmse_m,
+                             .page = a->out.empty() ? std::string("PAGE.md") : a->out};
+    const auto load = [](const std::string& db, const char* flag) {
+      sweep::FindingsSource source{.db = db};
+      if (db.empty()) return source;
+      if (!fs::is_regular_file(db))
+        throw FileError(db, std::string(flag) + ": no results database");
+      source.rows = sweep::ResultsDb(db, sweep::ResultsDb::Access::kRead).rows();
+      return source;
+    };
+    in.measured = load(a->measured, "--measured");
+    in.paper_latency = load(a->paper_latency, "--paper-latency");
+    in.open_loop = load(a->open_loop, "--open-loop");
+    in.latency_sweep = load(a->latency_sweep, "--latency-sweep");
+    in.surface = load(a->surface, "--surface");
+    const std::string text = sweep::formatFindings(in);
+    if (a->out.empty()) {
+      std::cout << text;
+    } else {
+      writeFileAtomic(a->out, text);
+      std::printf("wrote %s\n", a->out.c_str());
+    }
+  });
+}
+
 }  // namespace
 
 void addSweepCommands(CLI::App& app) {
@@ -374,6 +437,7 @@ void addSweepCommands(CLI::App& app) {
   addMerge(*sweep);
   addReport(*sweep);
   addReport(app);  // also as `clbench report DIR`, the name the paper study uses
+  addFindings(app);
   addSlurm(*sweep);
 }
 

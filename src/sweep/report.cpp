@@ -574,6 +574,78 @@ std::vector<DriftLatencyMap> buildDriftLatencyMaps(const std::vector<nlohmann::j
 
 namespace {
 
+/// A task's drift: its relative translation error (%) over its longest evaluated segment
+/// and that segment's length (m); NaN when it has none.
+std::pair<double, double> longestSegmentDrift(const nlohmann::json& row) {
+  double drift = kNaN, segment = kNaN;
+  for (int k = 0;; ++k) {
+    const std::string prefix = "estimation.relative." + std::to_string(k) + ".";
+    if (!row.contains(prefix + "segment_m")) break;
+    const double m = number(row, prefix + "segment_m");
+    const double percent = number(row, prefix + "trans_mean_percent");
+    if (std::isfinite(m) && std::isfinite(percent) && !(m <= segment)) {
+      segment = m;
+      drift = percent;
+    }
+  }
+  return {drift, segment};
+}
+
+}  // namespace
+
+void markDesigns(std::vector<DriftLatencyMap>& maps, const std::vector<nlohmann::json>& rows) {
+  const std::vector<ResultRow> results = resultRows(rows);
+  for (DriftLatencyMap& m : maps) {
+    struct Sum {
+      double drift = 0, segment = 0, latency = 0, metric = 0;
+      int tasks = 0, metrics = 0;
+    };
+    std::vector<std::pair<std::string, Sum>> sums;  // per column, in the rows' order
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+      const ResultRow& r = results[i];
+      if (!r.finished() || r.mode != m.mode || r.imu != m.imu || r.trajectory != m.trajectory ||
+          r.speed_mps != m.speed_mps || text(rows[i], "estimator") == "synthetic")
+        continue;
+      const auto [drift, segment] = longestSegmentDrift(rows[i]);
+      if (!std::isfinite(drift) || !std::isfinite(r.latency_mean_ms)) continue;
+      auto it = std::find_if(sums.begin(), sums.end(),
+                             [&](const auto& s) { return s.first == r.estimator; });
+      if (it == sums.end()) it = sums.insert(sums.end(), {r.estimator, Sum{}});
+      Sum& sum = it->second;
+      sum.drift += drift;
+      sum.segment = std::max(sum.segment, segment);
+      sum.latency += r.latency_mean_ms;
+      ++sum.tasks;
+      if (const double v = r.metric(m.mode); std::isfinite(v)) {
+        sum.metric += v;
+        ++sum.metrics;
+      }
+    }
+    for (const auto& [label, sum] : sums) {
+      m.marks.push_back({.label = label,
+                         .drift_percent = sum.drift / sum.tasks,
+                         .segment_m = sum.segment,
+                         .latency_ms = sum.latency / sum.tasks,
+                         .metric = sum.metrics > 0 ? sum.metric / sum.metrics : kNaN,
+                         .tasks = sum.tasks});
+    }
+  }
+}
+
+namespace {
+
+/// Where `v` falls on a grid of ascending `values` whose i-th value is at index i:
+/// linear between neighbours (in `transform`ed values), clamped to [0, size - 1].
+template <typename F>
+double gridPosition(const std::vector<double>& values, double v, F transform) {
+  if (values.size() < 2 || v <= values.front()) return 0.0;
+  if (v >= values.back()) return static_cast<double>(values.size() - 1);
+  std::size_t i = 1;
+  while (values[i] < v) ++i;
+  const double a = transform(values[i - 1]), b = transform(values[i]);
+  return static_cast<double>(i - 1) + (transform(v) - a) / (b - a);
+}
+
 /// The colour (RGB) of `t` in [0, 1] on the viridis scale (dark blue to yellow).
 std::array<std::uint8_t, 3> viridis(double t) {
   static constexpr std::array<std::array<double, 3>, 6> kStops{
@@ -698,6 +770,49 @@ std::vector<unsigned char> renderDriftLatencyMapPng(const DriftLatencyMap& map) 
   cv::putText(image, unit_label, cv::Point(std::min(bx, w - 10 - unit_w), top - 12), plot::kFont,
               0.45, plot::kTextColor, 1, cv::LINE_AA);
 
+  // the designs: a ringed dot at their (drift, latency) between the cells' centres
+  // the columns' latency as the marks measure it: capture to delivery (above the camera
+  // period, a frame also waits for the busy estimator), the mean over each column's cells
+  std::vector<double> delivered(map.latency_ms);
+  for (std::size_t l = 0; l < delivered.size(); ++l) {
+    double sum = 0.0;
+    int n = 0;
+    for (const auto& cells : map.cells) {
+      if (cells[l].latencies == 0) continue;
+      sum += cells[l].latency_ms;
+      ++n;
+    }
+    if (n > 0) delivered[l] = sum / n;
+  }
+  for (const DriftLatencyMap::Mark& mark : map.marks) {
+    const double col = gridPosition(delivered, mark.latency_ms, [](double x) { return x; });
+    // drift in log: the rows double; a drift of zero or below sits on the first row
+    const double row = mark.drift_percent > 0.0
+                           ? gridPosition(map.drift_percent, mark.drift_percent,
+                                          [](double x) { return std::log(std::max(x, 1e-9)); })
+                           : 0.0;
+    const cv::Point at(left + static_cast<int>(std::lround((col + 0.5) * cell_w)),
+                       top + static_cast<int>(std::lround((n_drift - 0.5 - row) * cell_h)));
+    const bool outside = mark.latency_ms < delivered.front() ||
+                         mark.latency_ms > delivered.back() ||
+                         mark.drift_percent < map.drift_percent.front() ||
+                         mark.drift_percent > map.drift_percent.back();
+    cv::circle(image, at, 7, white, cv::FILLED, cv::LINE_AA);
+    cv::circle(image, at, 7, black, 2, cv::LINE_AA);
+    cv::circle(image, at, 3, outside ? white : black, cv::FILLED, cv::LINE_AA);
+    const std::string label = mark.label +
+                              (std::isfinite(mark.metric) ? " " + fixed(mark.metric, "%.3f") : "") +
+                              (outside ? " (beyond the map)" : "");
+    int baseline = 0;
+    const cv::Size size = cv::getTextSize(label, plot::kFont, 0.45, 1, &baseline);
+    const cv::Point text_at = at + cv::Point(10, -8);
+    cv::rectangle(image,
+                  cv::Rect(text_at.x - 2, text_at.y - size.height - 2, size.width + 4,
+                           size.height + baseline + 4),
+                  white, cv::FILLED);
+    cv::putText(image, label, text_at, plot::kFont, 0.45, black, 1, cv::LINE_AA);
+  }
+
   std::string title = (map.mode == "open" ? "Open loop, IMU " : "Closed loop, IMU ") + map.imu +
                       ", " + map.trajectory + " at " + speedText(map.speed_mps) + " m/s";
   if (map.series.find(' ') != std::string::npos)
@@ -815,32 +930,86 @@ void unflattenInto(nlohmann::json& j, const std::string& column, const nlohmann:
 
 }  // namespace
 
-std::string formatPage(const std::vector<nlohmann::json>& rows,
-                       const std::vector<nlohmann::json>& runs, const PageOptions& options) {
-  // one code version: every finished task's build
-  std::map<std::string, int> versions;
-  std::string clbench_version;
-  for (const nlohmann::json& row : rows) {
-    if (!isFinished(row)) continue;
-    ++versions[text(row, "version.git")];
-    clbench_version = text(row, "version.clbench");
+std::vector<ReportFigure> reportFigures(const std::vector<nlohmann::json>& rows,
+                                        const std::vector<PaperTable>& paper, double max_rmse_m,
+                                        const std::vector<nlohmann::json>& mark_rows) {
+  std::vector<ReportFigure> figures;
+  const std::vector<ReportTable> tables = buildTables(rows, max_rmse_m);
+  const bool latency_axis = std::any_of(rows.begin(), rows.end(), [](const nlohmann::json& row) {
+    for (const auto& [column, value] : row.items()) {
+      if (column.starts_with("axis.") && !value.is_null() && isLatencyAxis(column.substr(5)))
+        return true;
+    }
+    return false;
+  });
+  if (!paper.empty()) {
+    for (const ComparisonTable& t : compareWithPaper(tables, paper)) {
+      figures.push_back({.file = "compare_" + t.mode + "_" + t.imu + ".png",
+                         .caption = "clbench's mean (up) against the paper's value (across) per "
+                                    "cell of " +
+                                    t.label + ", " + t.mode + " loop, IMU " + t.imu,
+                         .png = renderComparisonPng(t)});
+    }
   }
-  if (versions.empty())
-    throw InvalidArgument("results page: " + options.db + " has no finished task");
+  for (const ReportTable& t : tables) {
+    const std::string stem = t.mode + "_" + t.imu;
+    if (paper.empty()) {
+      figures.push_back(
+          {.file = "boxplot_" + stem + ".png",
+           .caption = t.metric + " per estimator and speed, " + t.mode + " loop, IMU " + t.imu,
+           .png = renderBoxPlotPng(rows, t)});
+    }
+    // against latency only where a sweep set it: measured latencies alone differ by trajectory,
+    // and a line through them would read the trajectories' difficulty as latency's effect
+    if (auto png = latency_axis ? renderLatencyPlotPng(rows, t) : std::vector<unsigned char>{};
+        !png.empty()) {
+      figures.push_back(
+          {.file = "latency_" + stem + ".png",
+           .caption = t.metric + " against the mean latency, " + t.mode + " loop, IMU " + t.imu,
+           .png = std::move(png)});
+    }
+  }
+  std::vector<DriftLatencyMap> maps = buildDriftLatencyMaps(rows, max_rmse_m);
+  markDesigns(maps, mark_rows);
+  for (const DriftLatencyMap& m : maps) {
+    figures.push_back({.file = "heatmap_" + m.stem() + ".png",
+                       .caption = m.metric + " over the synthetic drift and the latency, " +
+                                  m.mode + " loop, IMU " + m.imu + ", " + m.trajectory + " at " +
+                                  fixed(m.speed_mps, "%.1f") + " m/s, " + m.series,
+                       .png = renderDriftLatencyMapPng(m)});
+  }
+  return figures;
+}
+
+std::string codeVersionOf(const std::vector<nlohmann::json>& rows, const std::string& db) {
+  std::map<std::string, int> versions;
+  for (const nlohmann::json& row : rows) {
+    if (isFinished(row)) ++versions[text(row, "version.git")];
+  }
+  if (versions.empty()) throw InvalidArgument("results page: " + db + " has no finished task");
   if (versions.size() > 1) {
     std::string list;
     for (const auto& [v, n] : versions)
       list += (list.empty() ? "" : ", ") + v + " (" + std::to_string(n) + " tasks)";
-    throw InvalidArgument("results page: the tasks of " + options.db + " ran on " +
+    throw InvalidArgument("results page: the tasks of " + db + " ran on " +
                           std::to_string(versions.size()) + " code versions: " + list +
                           "; one page shows one code version: re-run the sweep on one build");
   }
   const std::string version = versions.begin()->first;
   if (version == "?" || version == "unknown" || version.ends_with("-dirty")) {
-    throw InvalidArgument("results page: the tasks of " + options.db + " ran on the build '" +
-                          version +
+    throw InvalidArgument("results page: the tasks of " + db + " ran on the build '" + version +
                           "', which is not a committed code version: commit (and tag), rebuild "
                           "and re-run the sweep");
+  }
+  return version;
+}
+
+std::string formatPage(const std::vector<nlohmann::json>& rows,
+                       const std::vector<nlohmann::json>& runs, const PageOptions& options) {
+  const std::string version = codeVersionOf(rows, options.db);
+  std::string clbench_version;
+  for (const nlohmann::json& row : rows) {
+    if (isFinished(row)) clbench_version = text(row, "version.clbench");
   }
 
   std::map<std::string, int> statuses;
@@ -876,7 +1045,9 @@ std::string formatPage(const std::vector<nlohmann::json>& rows,
   const std::string page_command = "clbench report " + options.db + " --format page" +
                                    (options.paper.empty() ? "" : " --compare paper") +
                                    (options.study.empty() ? "" : " --study " + options.study) +
-                                   " --out " + options.page;
+                                   " --out " + options.page +
+                                   (options.plots.empty() ? "" : " --plots " + options.plots) +
+                                   (options.marks.empty() ? "" : " --marks " + options.marks);
   std::string out = "# " + options.title + "\n\n";
   out += "<!-- Generated by `" + page_command + "`; do not edit. A test (" + options.test +
          ") fails when this page differs from what its database gives. -->\n\n";
@@ -994,6 +1165,23 @@ std::string formatPage(const std::vector<nlohmann::json>& rows,
                             "md");
   }
 
+  if (!options.plots.empty()) {
+    out += "## Figures\n\n";
+    if (!options.marks.empty()) {
+      out += "The heat maps mark each design of `" + options.marks +
+             "` that ran the map's trajectory, speed and IMU: a ringed dot at its mean drift (its "
+             "relative translation error over its longest evaluated segment, which for the "
+             "synthetic estimator without heading drift reads its drift) and its mean "
+             "capture-to-delivery latency, labelled with its mean tracking RMSE, to be read "
+             "against the cell's colour.\n\n";
+    }
+    const std::filesystem::path page_dir = std::filesystem::path(options.page).parent_path();
+    for (const ReportFigure& f : reportFigures(rows, options.paper, options.max_rmse_m)) {
+      const std::string link =
+          (std::filesystem::path(options.plots) / f.file).lexically_relative(page_dir).string();
+      out += "![" + f.file + "](" + link + ")\n\n" + f.caption + ".\n\n";
+    }
+  }
   out +=
       "## Episodes\n\n| task | status | tracking RMSE (m) | estimation RMSE, aligned (m) | "
       "latency mean (ms) | frames dropped | track loss | wall (s) |\n"

@@ -246,6 +246,31 @@ TEST(ReportPage, NamesTheCodeVersionTheMachineAndTheCommands) {
   EXPECT_EQ(page, formatPage(pageRows(), {pageRun()}, options));
 }
 
+// with a plots folder the page shows its figures, linked relative to the page, and names the
+// folder in its command; the figures are the report's (reportFigures), the same bytes twice
+TEST(ReportPage, ShowsItsFiguresFromThePlotsFolder) {
+  const PageOptions options{.db = "docs/results/x.db",
+                            .page = "docs/results/x.md",
+                            .cost_sweeps = {},
+                            .plots = "docs/results/x"};
+  const std::string page = formatPage(pageRows(), {pageRun()}, options);
+  const std::vector<ReportFigure> figures = reportFigures(pageRows());
+  ASSERT_FALSE(figures.empty());
+  EXPECT_EQ(figures.front().file, "boxplot_closed_adis16448.png");
+  for (const ReportFigure& f : figures) {
+    EXPECT_NE(page.find("![" + f.file + "](x/" + f.file + ")\n\n" + f.caption + ".\n"),
+              std::string::npos)
+        << page;
+    EXPECT_FALSE(f.png.empty()) << f.file;
+  }
+  EXPECT_NE(page.find("--out docs/results/x.md --plots docs/results/x`"), std::string::npos)
+      << page;
+  EXPECT_EQ(reportFigures(pageRows()).front().png, figures.front().png);
+  // without the folder, no figures
+  EXPECT_EQ(formatPage(pageRows(), {pageRun()}, {.cost_sweeps = {}}).find("## Figures"),
+            std::string::npos);
+}
+
 TEST(ReportPage, RefusesTwoCodeVersionsADirtyBuildAndNoFinishedTask) {
   std::vector<nlohmann::json> mixed = pageRows();
   mixed[0]["version.git"] = "results-x-2";
@@ -491,6 +516,51 @@ TEST(Report, DriftLatencyMapColoursEachCellAndMarksFailures) {
   for (auto& cells : empty.cells)
     for (ReportCell& c : cells) c.dash = true;
   EXPECT_THROW(renderDriftLatencyMapPng(empty), InvalidArgument);
+}
+
+// a design of another study sits on the map at its drift (relative error over its longest
+// segment) and its latency (between the columns' delivered latencies), labelled with its RMSE
+TEST(Report, DriftLatencyMapMarksTheDesignsOfAStudy) {
+  const auto design = [](const char* traj, const char* est, double rmse, double latency,
+                         double long_percent) {
+    nlohmann::json r = result(traj, 1.0, est, "ok", rmse, latency);
+    r["estimation.relative.0.segment_m"] = 1.0;
+    r["estimation.relative.0.trans_mean_percent"] = 5.0;  // a shorter segment: not the drift
+    r["estimation.relative.1.segment_m"] = 10.0;
+    r["estimation.relative.1.trans_mean_percent"] = long_percent;
+    return r;
+  };
+  std::vector<nlohmann::json> study{
+      design("s1", "gf", 0.10, 20.0, 0.5),          design("s1", "gf", 0.20, 40.0, 1.5),
+      design("m1", "msckf", 0.3, 10.0, 1.0),         // another trajectory: no mark
+      design("s1", "synthetic", 0.3, 10.0, 1.0),     // the surface's own estimator: no mark
+      result("s1", 1.0, "orb", "ok", 0.2, 10.0),     // no drift: no mark
+      result("s1", 1.0, "direct", "error", nullptr)  // crashed: no mark
+  };
+  auto maps = buildDriftLatencyMaps(driftRows());
+  const std::vector<unsigned char> bare = renderDriftLatencyMapPng(maps[0]);
+  markDesigns(maps, study);
+  ASSERT_EQ(maps[0].marks.size(), 1u);
+  ASSERT_EQ(maps[1].marks.size(), 1u);  // every map of the trajectory, speed and IMU
+  const DriftLatencyMap::Mark& gf = maps[0].marks[0];
+  EXPECT_EQ(gf.label, "gf");
+  EXPECT_DOUBLE_EQ(gf.drift_percent, 1.0);
+  EXPECT_DOUBLE_EQ(gf.segment_m, 10.0);
+  EXPECT_DOUBLE_EQ(gf.latency_ms, 30.0);
+  EXPECT_NEAR(gf.metric, 0.15, 1e-12);
+  EXPECT_EQ(gf.tasks, 2);
+  // drawn: the columns deliver 5 and 55 ms (driftRow), so 30 ms is halfway between their
+  // centres, on the 1 % row's centre: (90 + 360, 100 + 1.5 * 120) px, a black dot
+  const cv::Mat marked = cv::imdecode(renderDriftLatencyMapPng(maps[0]), cv::IMREAD_COLOR);
+  const cv::Mat plain = cv::imdecode(bare, cv::IMREAD_COLOR);
+  ASSERT_FALSE(marked.empty());
+  const auto dark = [](const cv::Mat& m, int x, int y) {
+    const cv::Vec3b p = m.at<cv::Vec3b>(y, x);
+    return p[0] + p[1] + p[2] < 60;
+  };
+  EXPECT_TRUE(dark(marked, 450, 280));
+  EXPECT_FALSE(dark(plain, 450, 280));
+  EXPECT_FALSE(dark(marked, 455, 280));  // the white ring around the dot
 }
 
 TEST(Report, LatencyPlotHasOnePointPerLatencySetting) {

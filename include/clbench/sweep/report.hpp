@@ -105,6 +105,16 @@ struct DriftLatencyMap {
   std::vector<double> drift_percent;           ///< %, the map's rows, ascending
   std::vector<double> latency_ms;              ///< ms, its columns, ascending
   std::vector<std::vector<ReportCell>> cells;  ///< [drift][latency]; repeats 0 where no task ran
+  /// A design placed on the map (markDesigns): where it sits, and what it scored there.
+  struct Mark {
+    std::string label;           ///< its column (ReportTable::estimators), e.g. "gf"
+    double drift_percent = 0.0;  ///< %, its mean drift (relative translation error)
+    double segment_m = 0.0;      ///< m, the segment length the drift is measured over
+    double latency_ms = 0.0;     ///< ms, its mean capture-to-delivery latency
+    double metric = 0.0;         ///< its mean metric (the map's column); NaN: none
+    int tasks = 0;               ///< tasks averaged
+  };
+  std::vector<Mark> marks;
   /// A file name stem: "closed_adis16448_s1_1.0" and "_KEY-VALUE" per other axis (the
   /// key's last part).
   std::string stem() const;
@@ -116,10 +126,23 @@ struct DriftLatencyMap {
 std::vector<DriftLatencyMap> buildDriftLatencyMaps(const std::vector<nlohmann::json>& rows,
                                                    double max_rmse_m = 10.0);
 
+/// Marks on each map the designs of `rows` (another study's database rows, say the paper
+/// study's closed-loop matrix): per column (ReportTable::estimators) of the finished tasks of
+/// the map's loop mode, IMU, trajectory and speed, one mark at its mean drift and its mean
+/// latency (`latency_ms.mean`), labelled with its mean metric (the map's). A task's drift
+/// is its relative translation error over its longest evaluated segment
+/// (`estimation.relative.N.trans_mean_percent` with the largest `segment_m`), which for the
+/// synthetic estimator without heading drift reads its drift_percent. Rows of the synthetic
+/// estimator, and tasks without a drift or a latency, mark nothing.
+void markDesigns(std::vector<DriftLatencyMap>& maps, const std::vector<nlohmann::json>& rows);
+
 /// A heat map (PNG bytes) of `map`: latency across, drift up, each cell coloured by its
 /// mean metric on a logarithmic scale (the legend bar beside it) and labelled with it; a
-/// dash cell grey and crossed, labelled with its repeats that have a value. Throws
-/// InvalidArgument when no cell has a value.
+/// dash cell grey and crossed, labelled with its repeats that have a value; each mark a
+/// ringed dot where its drift and latency fall between the map's rows (their drift_percent,
+/// in log) and columns (their cells' mean capture-to-delivery latency, linear), clamped to
+/// the map's edges and then labelled "beyond the map", labelled with its column and metric.
+/// Throws InvalidArgument when no cell has a value.
 std::vector<unsigned char> renderDriftLatencyMapPng(const DriftLatencyMap& map);
 
 /// A top view (PNG bytes) of one row of `table` (trajectory, speed): the actual paths of
@@ -129,6 +152,26 @@ std::vector<unsigned char> renderDriftLatencyMapPng(const DriftLatencyMap& map);
 /// the row has a run directory, FileError / ConfigError for unreadable ones.
 std::string renderPathOverlayPng(const std::vector<nlohmann::json>& rows, const ReportTable& table,
                                  std::size_t row, const std::filesystem::path& sweep_dir);
+
+/// A figure of a report: its file name in the plots folder, a caption, its PNG bytes.
+struct ReportFigure {
+  std::string file;     ///< e.g. "compare_closed_adis16448.png"
+  std::string caption;  ///< what it shows, one line
+  std::vector<unsigned char> png;
+};
+
+/// The figures of the tables of `rows` (`report --plots`, and a page's figures): with
+/// `paper` (loadPaperTables), per comparison with the paper a scatter of clbench against the
+/// paper (compare_MODE_IMU.png, renderComparisonPng), else per table a box plot
+/// (boxplot_MODE_IMU.png); when the rows have a latency axis (`latency`, `latency.*`), per
+/// table whose latencies vary its RMSE-latency plot (latency_MODE_IMU.png); per drift-latency map
+/// its heat map (heatmap_STEM.png), with the designs of `mark_rows` marked (markDesigns). The path
+/// overlays, which need the run directories, are not among them. Throws as the renderers and
+/// compareWithPaper do.
+std::vector<ReportFigure> reportFigures(const std::vector<nlohmann::json>& rows,
+                                        const std::vector<PaperTable>& paper = {},
+                                        double max_rmse_m = 10.0,
+                                        const std::vector<nlohmann::json>& mark_rows = {});
 
 /// What a results page names besides its database's contents.
 struct PageOptions {
@@ -147,7 +190,18 @@ struct PageOptions {
   /// a sweep (a name in the config root's sweeps/) of which the database holds a part: the
   /// page says how many of its tasks are done and how the rest resumes; empty: none
   std::string study;
+  /// the folder of the page's figures (reportFigures of its rows and `paper`), as the page's
+  /// commands name it: the page shows each figure, linked relative to the page; empty: none
+  std::string plots;
+  /// a results database (as the page's commands name it) whose designs the heat maps mark
+  /// (markDesigns); empty: none
+  std::string marks;
 };
+
+/// The code version (`version.git`) that ran every finished task of `rows` (a database
+/// named `db` in the messages). Throws InvalidArgument when no task finished, when they ran
+/// on more than one version, or on a build that was not committed ("-dirty", "unknown").
+std::string codeVersionOf(const std::vector<nlohmann::json>& rows, const std::string& db);
 
 /// A Markdown results page (`clbench report DB --format page`) from the rows of a results
 /// database's table `tasks` and its `runs` (results_db.hpp): a header with the code
@@ -156,7 +210,8 @@ struct PageOptions {
 /// that reproduce the page (one `sweep run` per sweep of the rows; with `options.study`, how
 /// many of that sweep's tasks the database holds and how the rest resumes); the estimated cost of
 /// `options.cost_sweeps` (the paper study); then the tables of buildTables (or, with
-/// `options.paper`, their comparison with the paper's) and one line per episode. A function of its
+/// `options.paper`, their comparison with the paper's), the figures (with `options.plots`) and
+/// one line per episode. A function of its
 /// arguments and the sweep files it names (no clock, no machine), so a test can regenerate it.
 /// Throws InvalidArgument when no task finished, when the finished tasks ran on more than
 /// one code version (one page shows one) or on a build that was not committed ("-dirty",
