@@ -2,8 +2,9 @@
 # Regenerates the generated parts of docs/ from the built CLI:
 # the field reference in docs/configuration.md (between the schema markers), the README's
 # first result (between the demo markers) from docs/results/demo.db, and the results page
-# docs/results.md from its database docs/results/status.db, each page of docs/results/ that
-# names its generating command (the study's pages), and each NAME.md beside a NAME.db.
+# docs/results.md from its database docs/results/status.db, and each page of docs/results/
+# that names its generating command (the study's pages, the experiments' pages, the
+# findings) with its figures.
 # A test (docs_integration_test) fails when they are stale.
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -37,14 +38,6 @@ for md in "$here"/docs/results/*.md; do
   [[ -z $plots ]] || rm -rf "${here:?}/$plots"
   # shellcheck disable=SC2086  # the command's words, as the page gives them
   (cd "$here" && "$cli" $command >/dev/null)
-  echo "updated $md"
-done
-# an experiment's tables beside its database: docs/results/NAME.md from NAME.db
-for db in "$here"/docs/results/*.db; do
-  md=${db%.db}.md
-  [[ -f $md ]] || continue
-  [[ -z $(generated "$md" || true) ]] || continue  # a page: above
-  "$cli" sweep report "$db" --out "$md" >/dev/null
   echo "updated $md"
 done
 # the page names the database and itself as this command does: run it from the top folder

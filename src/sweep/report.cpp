@@ -951,7 +951,10 @@ std::vector<ReportFigure> reportFigures(const std::vector<nlohmann::json>& rows,
                          .png = renderComparisonPng(t)});
     }
   }
-  for (const ReportTable& t : tables) {
+  std::vector<DriftLatencyMap> maps = buildDriftLatencyMaps(rows, max_rmse_m);
+  // a drift-latency sweep's heat maps show both of its axes; a box or a line per drift
+  // and latency setting would only crowd the tables' figures
+  for (const ReportTable& t : maps.empty() ? tables : std::vector<ReportTable>{}) {
     const std::string stem = t.mode + "_" + t.imu;
     if (paper.empty()) {
       figures.push_back(
@@ -969,7 +972,6 @@ std::vector<ReportFigure> reportFigures(const std::vector<nlohmann::json>& rows,
            .png = std::move(png)});
     }
   }
-  std::vector<DriftLatencyMap> maps = buildDriftLatencyMaps(rows, max_rmse_m);
   markDesigns(maps, mark_rows);
   for (const DriftLatencyMap& m : maps) {
     figures.push_back({.file = "heatmap_" + m.stem() + ".png",
@@ -1118,7 +1120,10 @@ std::string formatPage(const std::vector<nlohmann::json>& rows,
     out += "The rest of `" + options.study +
            "` resumes from this database, on a build of that commit: `clbench sweep run " +
            options.study + " --out runs/" + options.study + " --db " + options.db +
-           " --keep-recorded --jobs 1` (measured latency: at most one task per free core).\n\n";
+           " --keep-recorded --jobs 1`" +
+           (latency_models.contains("measured")
+                ? " (measured latency: at most one task per free core).\n\n"
+                : " (modelled latency: `--jobs` may use every core).\n\n");
   }
   out += latency_models.contains("measured")
              ? "The run directories are not kept with the database.\n\n"

@@ -144,27 +144,6 @@ TEST(Docs, GeneratedPagesMatchTheirCommands) {
   EXPECT_GE(pages, 1);
 }
 
-// an experiment's committed database docs/results/NAME.db and its tables NAME.md (the
-// report's markdown) agree
-TEST(Docs, ExperimentTablesMatchTheirDatabases) {
-  int pages = 0;
-  for (const auto& entry : std::filesystem::directory_iterator(
-           std::filesystem::path(CLBENCH_SOURCE_DIR) / "docs" / "results")) {
-    if (entry.path().extension() != ".db") continue;
-    std::filesystem::path md = entry.path();
-    md.replace_extension(".md");
-    if (!std::filesystem::exists(md)) continue;
-    if (!generatingCommand(clb::readFile(md)).empty()) continue;  // a page: the test above
-    ++pages;
-    const auto report = clb::testing::runCli("sweep report " + entry.path().string(),
-                                             clb::testing::Stderr::kSeparate);
-    ASSERT_EQ(report.code, 0) << report.out;
-    EXPECT_EQ(clb::readFile(md), report.out)
-        << md << " differs from its database: run scripts/update-docs.sh";
-  }
-  EXPECT_GE(pages, 1);
-}
-
 TEST(Docs, ReadmeGivesTheTwoCommands) {
   const std::string readme = clb::readFile(std::filesystem::path(CLBENCH_SOURCE_DIR) / "README.md");
   EXPECT_NE(readme.find("scripts/demo.sh"), std::string::npos);

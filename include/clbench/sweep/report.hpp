@@ -165,9 +165,10 @@ struct ReportFigure {
 /// paper (compare_MODE_IMU.png, renderComparisonPng), else per table a box plot
 /// (boxplot_MODE_IMU.png); when the rows have a latency axis (`latency`, `latency.*`), per
 /// table whose latencies vary its RMSE-latency plot (latency_MODE_IMU.png); per drift-latency map
-/// its heat map (heatmap_STEM.png), with the designs of `mark_rows` marked (markDesigns). The path
-/// overlays, which need the run directories, are not among them. Throws as the renderers and
-/// compareWithPaper do.
+/// its heat map (heatmap_STEM.png), with the designs of `mark_rows` marked (markDesigns). Rows
+/// that form drift-latency maps get only their maps (and comparisons): a box or a line per
+/// drift and latency setting would crowd the tables' figures. The path overlays, which need
+/// the run directories, are not among them. Throws as the renderers and compareWithPaper do.
 std::vector<ReportFigure> reportFigures(const std::vector<nlohmann::json>& rows,
                                         const std::vector<PaperTable>& paper = {},
                                         double max_rmse_m = 10.0,
