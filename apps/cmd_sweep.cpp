@@ -113,6 +113,14 @@ void addMerge(CLI::App& sweep) {
 
 /// `sweep report --compare paper`: the comparisons and their plots, computed whole before
 /// any file is written.
+/// The results database of `path`: a sweep directory's results.sqlite, or the file itself;
+/// throws FileError ("`what`no results database") when there is none.
+fs::path resultsDatabaseOf(const std::string& path, const std::string& what = "") {
+  const fs::path file = fs::is_directory(path) ? fs::path(path) / "results.sqlite" : fs::path(path);
+  if (!fs::is_regular_file(file)) throw FileError(file.string(), what + "no results database");
+  return file;
+}
+
 void reportComparison(const std::vector<sweep::ReportTable>& tables, const std::string& format,
                       const std::string& out, const std::string& plots, bool rows_run_only) {
   const auto comparisons = sweep::compareWithPaper(
@@ -179,20 +187,16 @@ void addReport(CLI::App& sweep) {
                   "m, mean tracking RMSE above which a cell is a navigation failure")
       ->capture_default_str();
   cmd->callback([a] {
-    const fs::path db_file =
-        fs::is_directory(a->dir) ? fs::path(a->dir) / "results.sqlite" : fs::path(a->dir);
-    if (!fs::is_regular_file(db_file)) throw FileError(db_file.string(), "no results database");
+    const fs::path db_file = resultsDatabaseOf(a->dir);
     const sweep::ResultsDb db(db_file, sweep::ResultsDb::Access::kRead);
     const auto rows = db.rows();
     const auto tables = sweep::buildTables(rows, a->max_rmse_m);
     std::vector<nlohmann::json> mark_rows;
     if (!a->marks.empty()) {
       if (a->plots.empty()) throw UsageError("--marks needs --plots (the heat maps it marks)");
-      const fs::path marks_file =
-          fs::is_directory(a->marks) ? fs::path(a->marks) / "results.sqlite" : fs::path(a->marks);
-      if (!fs::is_regular_file(marks_file))
-        throw FileError(marks_file.string(), "--marks: no results database");
-      mark_rows = sweep::ResultsDb(marks_file, sweep::ResultsDb::Access::kRead).rows();
+      mark_rows = sweep::ResultsDb(resultsDatabaseOf(a->marks, "--marks: "),
+                                   sweep::ResultsDb::Access::kRead)
+                      .rows();
     }
     if (a->rows_run_only && a->compare.empty())
       throw UsageError("--rows-run-only needs --compare paper");
@@ -203,7 +207,7 @@ void addReport(CLI::App& sweep) {
     }
     if (a->rows_run_only) throw UsageError("--rows-run-only prints tables, not a page");
     std::string text;
-    std::vector<sweep::ReportFigure> figures;
+    std::vector<sweep::PaperTable> paper;  // a page's comparison with the paper
     if (a->format == "page") {
       sweep::PageOptions page{.db = a->dir,
                               .page = a->out.empty() ? std::string("PAGE.md") : a->out,
@@ -219,12 +223,13 @@ void addReport(CLI::App& sweep) {
         if (!a->compare.empty()) page.paper = sweep::loadPaperTables(sweep::publishedTablesFile());
       }
       text = sweep::formatPage(rows, db.runs(), page);
-      if (!a->plots.empty())
-        figures = sweep::reportFigures(rows, page.paper, a->max_rmse_m, mark_rows);
+      paper = page.paper;
     } else {
       text = sweep::formatTables(tables, a->format);
-      if (!a->plots.empty()) figures = sweep::reportFigures(rows, {}, a->max_rmse_m, mark_rows);
     }
+    const std::vector<sweep::ReportFigure> figures =
+        a->plots.empty() ? std::vector<sweep::ReportFigure>{}
+                         : sweep::reportFigures(rows, paper, a->max_rmse_m, mark_rows);
     for (const sweep::ReportFigure& f : figures) {
       const fs::path file = fs::path(a->plots) / f.file;
       writeFileAtomic(file,

@@ -203,20 +203,20 @@ std::string findingBest(const std::vector<ComparisonTable>& paper_only,
 
 // ---- 2. ORB and VINS fail often ---------------------------------------------------------
 
-/// A design's failures and cells over both IMUs' tables.
-struct FailureCount {
-  int failures = 0, cells = 0;
-};
-
-std::map<std::string, FailureCount> failuresOverImus(const std::vector<ComparisonTable>& tables,
-                                                     bool paper_side) {
-  std::map<std::string, FailureCount> out;
+/// Each design's failures and cells summed over both IMUs' tables, in the paper's order.
+std::vector<DesignScore> failuresOverImus(const std::vector<ComparisonTable>& tables,
+                                          bool paper_side) {
+  std::vector<DesignScore> out;
   for (const std::string& imu : kImus) {
     const ComparisonTable* t = tableOf(tables, "closed", imu);
     if (t == nullptr) continue;
     for (const DesignScore& s : designScores(*t, paper_side)) {
-      out[s.design].failures += s.failures;
-      out[s.design].cells += s.cells;
+      auto sum = std::find_if(out.begin(), out.end(),
+                              [&s](const DesignScore& x) { return x.design == s.design; });
+      if (sum == out.end())
+        sum = out.insert(out.end(), DesignScore{.estimator = s.estimator, .design = s.design});
+      sum->failures += s.failures;
+      sum->cells += s.cells;
     }
   }
   return out;
@@ -231,41 +231,35 @@ std::string findingFailures(const std::vector<ComparisonTable>& paper_only,
       "of SVO, MSC and GF.\n\n" +
       tableHead(headWith({"design", "paper"}, regimes));
   const auto paper = failuresOverImus(paper_only, true);
-  std::vector<std::map<std::string, FailureCount>> ours;
+  std::vector<std::vector<DesignScore>> ours;
   for (const Regime& r : regimes) ours.push_back(failuresOverImus(r.tables, false));
-  const auto text = [](const FailureCount& f) {
-    return f.cells == 0 ? std::string("no cells")
-                        : std::to_string(f.failures) + " of " + std::to_string(f.cells);
+  const auto text = [](const DesignScore* f) {
+    return f == nullptr || f->cells == 0
+               ? std::string("no cells")
+               : std::to_string(f->failures) + " of " + std::to_string(f->cells);
   };
-  std::vector<std::string> designs;
-  if (const ComparisonTable* t = tableOf(paper_only, "closed"))
-    for (const DesignScore& s : designScores(*t, true)) designs.push_back(s.design);
-  for (const std::string& d : designs) {
-    out += "| " + d + " | " + text(paper.count(d) ? paper.at(d) : FailureCount{}) + " |";
-    for (const auto& o : ours) out += cellOf(text(o.count(d) ? o.at(d) : FailureCount{}));
+  for (const DesignScore& p : paper) {
+    out += "| " + p.design + " | " + text(&p) + " |";
+    for (const auto& o : ours) out += cellOf(text(scoreOf(o, p.design)));
     out += "\n";
   }
-  const auto holds = [](const std::map<std::string, FailureCount>& f) {
-    const auto failures = [&f](const char* d) { return f.count(d) ? f.at(d).failures : 0; };
+  const auto holds = [](const std::vector<DesignScore>& f) {
+    const auto failures = [&f](const char* d) {
+      const DesignScore* s = scoreOf(f, d);
+      return s == nullptr ? 0 : s->failures;
+    };
     const int often = std::min(failures("ORB"), failures("VINS"));
     return often > std::max({failures("SVO"), failures("MSC"), failures("GF")});
   };
   out += "\nVerdicts:\n\n";
   for (std::size_t k = 0; k < regimes.size(); ++k) {
-    std::vector<std::string> missing;
-    for (const std::string& d : designs) {
-      const int need = paper.count(d) ? paper.at(d).cells : 0;
-      const int have = ours[k].count(d) ? ours[k].at(d).cells : 0;
-      if (have < need)
-        missing.push_back(d + " (" + std::to_string(have) + " of " + std::to_string(need) + ")");
-    }
+    const auto open = missingCells(ours[k], paper, "");
     const Verdict v =
-        !missing.empty()
-            ? Verdict{"open", "cells not yet run: " + listOf(missing)}
-            : Verdict{holds(ours[k]) == holds(paper) ? "reproduced" : "not reproduced",
-                      std::string("the rule ") + (holds(ours[k]) ? "holds" : "does not hold") +
-                          " for clbench and " + (holds(paper) ? "holds" : "does not hold") +
-                          " for the paper"};
+        open ? *open
+             : Verdict{holds(ours[k]) == holds(paper) ? "reproduced" : "not reproduced",
+                       std::string("the rule ") + (holds(ours[k]) ? "holds" : "does not hold") +
+                           " for clbench and " + (holds(paper) ? "holds" : "does not hold") +
+                           " for the paper"};
     out += verdictLine(regimes[k].name, v);
   }
   return out + "\n";
@@ -674,29 +668,22 @@ std::string formatFindings(const FindingsInputs& in) {
       " m) closed loop, a track loss open loop. Why each verdict comes out as it does is "
       "[docs/findings.md](../findings.md)'s to say.\n\n";
   out += tableHead({"results", "database", "finished tasks", "code version"});
-  out += [&] {
-    std::string s;
-    const auto line = [](const std::string& what, const FindingsSource& src) {
-      if (src.db.empty()) return "| " + what + " | not given | | |\n";
-      int finished = 0;
-      for (const nlohmann::json& row : src.rows) {
-        const std::string status = internal::text(row, "task_status");
-        finished += status == "ok" || status == "failed";
-      }
-      return "| " + what + " | `" + src.db + "` | " + std::to_string(finished) + " | `" +
-             (finished > 0 ? codeVersionOf(src.rows, src.db) : std::string("-")) + "` |\n";
-    };
-    s += line("closed loop, measured latency", in.measured);
-    s += line("closed loop, the paper's latency", in.paper_latency);
-    s += line("open loop, measured latency", in.open_loop);
-    s += line("designs at constant latencies", in.latency_sweep);
-    s += line("the synthetic drift-latency surface", in.surface);
-    return s;
-  }();
   std::set<std::string> versions;
-  for (const FindingsSource* src :
-       {&in.measured, &in.paper_latency, &in.open_loop, &in.latency_sweep, &in.surface}) {
-    if (!src->db.empty() && !src->rows.empty()) versions.insert(codeVersionOf(src->rows, src->db));
+  for (const auto& [what, src] : std::vector<std::pair<std::string, const FindingsSource*>>{
+           {"closed loop, measured latency", &in.measured},
+           {"closed loop, the paper's latency", &in.paper_latency},
+           {"open loop, measured latency", &in.open_loop},
+           {"designs at constant latencies", &in.latency_sweep},
+           {"the synthetic drift-latency surface", &in.surface}}) {
+    if (src->db.empty()) {
+      out += "| " + what + " | not given | | |\n";
+      continue;
+    }
+    const auto finished = std::count_if(src->rows.begin(), src->rows.end(), internal::isFinished);
+    std::string version = "-";
+    if (finished > 0) versions.insert(version = codeVersionOf(src->rows, src->db));
+    out += "| " + what + " | `" + src->db + "` | " + std::to_string(finished) + " | `" + version +
+           "` |\n";
   }
   out += versions.size() <= 1
              ? "\nEvery result on this page is of one code version.\n\n"

@@ -27,6 +27,7 @@ namespace {
 
 using internal::csvField;
 using internal::fixed;
+using internal::isFinished;
 using internal::kNaN;
 using internal::latexEscape;
 using internal::meanOf;
@@ -894,11 +895,6 @@ std::string field(const nlohmann::json& row, const std::string& key, const char*
   return it->dump();
 }
 
-bool isFinished(const nlohmann::json& row) {
-  const std::string status = text(row, "task_status");
-  return status == "ok" || status == "failed";
-}
-
 /// "2026-12-24 06:50" of an ISO-8601 UTC stamp "2026-12-24T06:50:12.345Z".
 std::string minuteOf(const std::string& utc) {
   if (utc.size() < 16) return utc;
@@ -936,11 +932,7 @@ std::vector<ReportFigure> reportFigures(const std::vector<nlohmann::json>& rows,
   std::vector<ReportFigure> figures;
   const std::vector<ReportTable> tables = buildTables(rows, max_rmse_m);
   const bool latency_axis = std::any_of(rows.begin(), rows.end(), [](const nlohmann::json& row) {
-    for (const auto& [column, value] : row.items()) {
-      if (column.starts_with("axis.") && !value.is_null() && isLatencyAxis(column.substr(5)))
-        return true;
-    }
-    return false;
+    return !latencySetting(row).empty();
   });
   if (!paper.empty()) {
     for (const ComparisonTable& t : compareWithPaper(tables, paper)) {

@@ -28,6 +28,12 @@ inline double number(const nlohmann::json& row, const std::string& key) {
   return it != row.end() && it->is_number() ? it->get<double>() : kNaN;
 }
 
+/// A database row's task ran to its end (`task_status` ok or failed), not crashed or running.
+inline bool isFinished(const nlohmann::json& row) {
+  const std::string status = text(row, "task_status");
+  return status == "ok" || status == "failed";
+}
+
 /// `x` printed with the printf format `fmt`; "-" when not finite.
 inline std::string fixed(double x, const char* fmt) {
   if (!std::isfinite(x)) return "-";
