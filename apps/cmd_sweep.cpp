@@ -111,8 +111,6 @@ void addMerge(CLI::App& sweep) {
   });
 }
 
-/// `sweep report --compare paper`: the comparisons and their plots, computed whole before
-/// any file is written.
 /// The results database of `path`: a sweep directory's results.sqlite, or the file itself;
 /// throws FileError ("`what`no results database") when there is none.
 fs::path resultsDatabaseOf(const std::string& path, const std::string& what = "") {
@@ -120,6 +118,9 @@ fs::path resultsDatabaseOf(const std::string& path, const std::string& what = ""
   if (!fs::is_regular_file(file)) throw FileError(file.string(), what + "no results database");
   return file;
 }
+
+/// `sweep report --compare paper`: the comparisons and their plots, computed whole before
+/// any file is written.
 
 void reportComparison(const std::vector<sweep::ReportTable>& tables, const std::string& format,
                       const std::string& out, const std::string& plots, bool rows_run_only) {
@@ -315,6 +316,7 @@ void addEstimate(CLI::App& sweep) {
   struct Args {
     std::string source, from;
     int jobs = 1;
+    bool remaining = false;
   };
   auto a = std::make_shared<Args>();
   CLI::App* cmd = sweep.add_subcommand(
@@ -322,17 +324,23 @@ void addEstimate(CLI::App& sweep) {
       "What a sweep will cost: its tasks' planned simulated time times each estimator's wall "
       "time per simulated second in a results database of earlier runs on this machine");
   cmd->add_option("sweep", a->source, "sweep name (configs/sweeps/NAME.yaml) or path")->required();
-  cmd->add_option("--from", a->from, "results database of earlier runs (e.g. OUT/results.sqlite)")
+  cmd->add_option("--from", a->from,
+                  "results database of earlier runs, or a sweep directory (its results.sqlite)")
       ->required();
   cmd->add_option("--jobs,-j", a->jobs, "tasks at once")
       ->check(CLI::Range(1, 4096))
       ->capture_default_str();
+  cmd->add_flag("--remaining", a->remaining,
+                "only the tasks the database does not record as finished (ok or failed, by task "
+                "id): what `sweep run --db FROM --keep-recorded` has left to run");
   cmd->callback([a] {
     const sweep::Sweep s = sweep::loadSweep(a->source);
-    if (!fs::is_regular_file(a->from))
-      throw FileError(a->from, "no such results database (sweep estimate --from)");
-    const auto rows = sweep::ResultsDb(a->from, sweep::ResultsDb::Access::kRead).rows();
-    std::fputs(sweep::formatEstimate(sweep::estimateSweep(s, rows), a->jobs).c_str(), stdout);
+    const fs::path db = resultsDatabaseOf(a->from, "sweep estimate --from: ");
+    const auto rows = sweep::ResultsDb(db, sweep::ResultsDb::Access::kRead).rows();
+    const auto which =
+        a->remaining ? sweep::EstimateTasks::kUnfinished : sweep::EstimateTasks::kAll;
+    std::fputs(sweep::formatEstimate(sweep::estimateSweep(s, rows, which), a->jobs).c_str(),
+               stdout);
   });
 }
 

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <set>
 
 #include "clbench/config/config.hpp"
 #include "clbench/core/error.hpp"
@@ -31,13 +32,22 @@ std::string hours(double s) {
 
 }  // namespace
 
-SweepEstimate estimateSweep(const Sweep& sweep, const std::vector<nlohmann::json>& rows) {
+SweepEstimate estimateSweep(const Sweep& sweep, const std::vector<nlohmann::json>& rows,
+                            EstimateTasks which) {
   SweepEstimate out;
   out.sweep = sweep.spec.name;
+  out.sweep_tasks = static_cast<int>(sweep.tasks.size());
+  out.unfinished_only = which == EstimateTasks::kUnfinished;
+  std::set<std::string> finished;
+  if (out.unfinished_only) {
+    for (const nlohmann::json& row : rows)
+      if (internal::isFinished(row)) finished.insert(text(row, "task_id"));
+  }
   // tasks that differ only in IMU, estimator or seed share their planned time: made once
   // per (trajectory, controller, speed, start phase), as the desired trajectory is dear
   std::map<std::string, double> planned_s;
   for (const Task& t : sweep.tasks) {
+    if (finished.contains(t.id)) continue;
     const sim::Experiment& e = t.experiment;
     const std::string key = config::toYaml(e.trajectory) + config::toYaml(e.controller) +
                             std::to_string(e.speed) + "/" +
@@ -60,8 +70,7 @@ SweepEstimate estimateSweep(const Sweep& sweep, const std::vector<nlohmann::json
     double wall_s = 0.0, sim_s = 0.0;
     std::vector<double> loads;
     for (const nlohmann::json& row : rows) {
-      const std::string status = text(row, "task_status");
-      if (text(row, "estimator") != c.estimator || (status != "ok" && status != "failed")) continue;
+      if (text(row, "estimator") != c.estimator || !internal::isFinished(row)) continue;
       const double w = number(row, "task_wall_s"), s = number(row, "timing.sim_s");
       if (!std::isfinite(w) || !(s > 0.0)) continue;
       ++c.measured;
@@ -102,10 +111,13 @@ std::string formatEstimate(const SweepEstimate& e, int jobs) {
   }
   int tasks = 0;
   for (const EstimatorCost& c : e.estimators) tasks += c.tasks;
+  const std::string which = e.unfinished_only ? std::to_string(tasks) + " of its " +
+                                                    std::to_string(e.sweep_tasks) +
+                                                    " tasks not finished in the database"
+                                              : std::to_string(tasks) + " tasks";
   std::snprintf(buf, sizeof buf,
-                "\nsweep '%s': %d tasks, %s simulated; %s one task after another, %s on %d "
-                "at once%s\n",
-                e.sweep.c_str(), tasks, hours(e.sim_s).c_str(), hours(e.wall_s).c_str(),
+                "\nsweep '%s': %s, %s simulated; %s one task after another, %s on %d at once%s\n",
+                e.sweep.c_str(), which.c_str(), hours(e.sim_s).c_str(), hours(e.wall_s).c_str(),
                 hours(e.wall_s / jobs).c_str(), jobs,
                 e.complete ? "" : " (without the estimators that have no measurement)");
   out += buf;

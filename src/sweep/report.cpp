@@ -1063,16 +1063,41 @@ std::string formatPage(const std::vector<nlohmann::json>& rows,
   for (const auto& [m, n] : latency_models)
     models += (models.empty() ? "`" : ", `") + m + "` (" + std::to_string(n) + " tasks)";
   out += "| latency model | " + models + " |\n";
+  int cores = 1;  // of the machine the database's runs measured
+  for (const nlohmann::json& run : runs) {
+    if (const auto it = run.find("run_cores"); it != run.end() && it->is_number())
+      cores = std::max(cores, it->get<int>());
+  }
   if (!options.study.empty()) {
     const Sweep study = loadSweep(options.study);
+    const SweepEstimate rest = estimateSweep(study, rows, EstimateTasks::kUnfinished);
+    int left = 0;
+    for (const EstimatorCost& c : rest.estimators) left += c.tasks;
+    out += "| progress | " + std::to_string(rest.sweep_tasks - left) + " of the " +
+           std::to_string(rest.sweep_tasks) + " tasks of `" + options.study + "` (by task id)";
+    // rows of the sweep that its expansion here does not have: another code version
+    // resolved its tasks to other experiments (new defaults, say)
     std::set<std::string> ids;
-    for (const nlohmann::json& row : rows)
-      if (isFinished(row)) ids.insert(text(row, "task_id"));
-    const auto done = std::count_if(study.tasks.begin(), study.tasks.end(),
-                                    [&ids](const Task& t) { return ids.contains(t.id); });
-    out += "| progress | " + std::to_string(done) + " of the " +
-           std::to_string(study.tasks.size()) + " tasks of `" + options.study +
-           "` (by task id) |\n";
+    for (const Task& t : study.tasks) ids.insert(t.id);
+    const auto foreign = std::count_if(rows.begin(), rows.end(), [&](const nlohmann::json& row) {
+      return isFinished(row) && text(row, "sweep") == options.study &&
+             !ids.contains(text(row, "task_id"));
+    });
+    if (foreign > 0) {
+      out += "; " + std::to_string(foreign) + " finished tasks of `" + options.study +
+             "` in the database are not among them (its code version expanded the sweep to "
+             "other experiments)";
+    }
+    if (left > 0) {
+      out += "; left to run, " + std::to_string(left) + " tasks: " +
+             (rest.complete ? "about " + fixed(rest.wall_s / 3600.0 / cores, "%.2f") + " h on " +
+                                  std::to_string(cores) + " cores"
+                            : std::string("not estimated, a design of theirs has no finished "
+                                          "task")) +
+             " (`clbench sweep estimate " + options.study + " --from " + options.db +
+             " --remaining --jobs " + std::to_string(cores) + "`)";
+    }
+    out += " |\n";
   }
   out += "\n";
   if (!latency_models.contains("measured")) {
@@ -1122,11 +1147,6 @@ std::string formatPage(const std::vector<nlohmann::json>& rows,
              : "With the modelled latency, the build of that code version gives the same "
                "episodes; the run directories are not kept with the database.\n\n";
 
-  int cores = 1;  // of the machine the database's runs measured
-  for (const nlohmann::json& run : runs) {
-    if (const auto it = run.find("run_cores"); it != run.end() && it->is_number())
-      cores = std::max(cores, it->get<int>());
-  }
   if (!options.cost_sweeps.empty()) {
     out +=
         "## What the paper study costs on this machine\n\nEach sweep's tasks' planned "

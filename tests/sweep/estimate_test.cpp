@@ -56,5 +56,47 @@ TEST(SweepEstimate, PlannedTimeTimesTheMeasuredWallPerSimulatedSecond) {
   EXPECT_THROW(formatEstimate(e, 0), InvalidArgument);
 }
 
+TEST(SweepEstimate, UnfinishedCoversOnlyTheTasksTheDatabaseHasNotFinished) {
+  const Sweep s = loadSweep("smoke", kConfigs);  // s1, s2 x delayed_truth, synthetic
+  ASSERT_EQ(s.tasks.size(), 4u);
+  const auto withId = [](nlohmann::json r, const Task& t) {
+    r["task_id"] = t.id;
+    return r;
+  };
+  const Task* truth = nullptr;
+  const Task* synthetic = nullptr;
+  for (const Task& t : s.tasks) {
+    if (t.experiment.estimator.id == "delayed_truth" && !truth) truth = &t;
+    if (t.experiment.estimator.id == "synthetic" && !synthetic) synthetic = &t;
+  }
+  ASSERT_TRUE(truth && synthetic);
+  const std::vector<nlohmann::json> rows = {
+      withId(row("delayed_truth", "ok", 10.0, 100.0, 1.0), *truth),
+      withId(row("synthetic", "failed", 5.0, 100.0, 1.0), *synthetic),
+      withId(row("synthetic", "running", 1.0, 1.0, 1.0), s.tasks.back())};  // not finished
+  const SweepEstimate all = estimateSweep(s, rows);
+  const SweepEstimate rest = estimateSweep(s, rows, EstimateTasks::kUnfinished);
+  EXPECT_FALSE(all.unfinished_only);
+  EXPECT_TRUE(rest.unfinished_only);
+  EXPECT_EQ(rest.sweep_tasks, 4);
+  int left = 0;
+  for (const EstimatorCost& c : rest.estimators) {
+    left += c.tasks;
+    EXPECT_EQ(c.tasks, 1) << c.estimator;     // one of each estimator's two tasks is left
+    EXPECT_EQ(c.measured, 1) << c.estimator;  // its rate still comes from the finished one
+  }
+  EXPECT_EQ(left, 2);
+  EXPECT_TRUE(rest.complete);
+  EXPECT_NEAR(rest.sim_s,
+              all.sim_s - toSeconds(sim::plannedEndNs(truth->experiment)) -
+                  toSeconds(sim::plannedEndNs(synthetic->experiment)),
+              1e-9);
+  EXPECT_LT(rest.wall_s, all.wall_s);
+  const std::string text = formatEstimate(rest, 1);
+  EXPECT_NE(text.find("sweep 'smoke': 2 of its 4 tasks not finished in the database, "),
+            std::string::npos)
+      << text;
+}
+
 }  // namespace
 }  // namespace clb::sweep

@@ -271,6 +271,55 @@ TEST(ReportPage, ShowsItsFiguresFromThePlotsFolder) {
             std::string::npos);
 }
 
+// a page of a study counts the study's tasks the database has finished (by task id), the
+// database's tasks of the sweep that another code version expanded differently, and what the
+// rest costs at the database's rates, with the command that says so
+TEST(ReportPage, ProgressOfAStudySaysWhatIsDoneWhatIsForeignAndWhatIsLeft) {
+  const Sweep smoke = loadSweep("smoke");  // s1, s2 x delayed_truth, synthetic
+  const auto taskOf = [&](const std::string& estimator) {
+    return std::find_if(smoke.tasks.begin(), smoke.tasks.end(),
+                        [&](const Task& t) { return t.experiment.estimator.id == estimator; })
+        ->id;
+  };
+  std::vector<nlohmann::json> study = pageRows();
+  for (std::size_t i = 0; i < study.size(); ++i) {
+    nlohmann::json& r = study[i];
+    r["sweep"] = "smoke";
+    if (r["estimator"] == "truth") r["estimator"] = "delayed_truth";
+    r["task_id"] = "foreign" + std::to_string(i);
+  }
+  study[0]["task_id"] = taskOf("delayed_truth");  // ok
+  study[2]["task_id"] = taskOf("synthetic");      // ok
+  const PageOptions options{
+      .db = "docs/results/x.db", .page = "docs/x.md", .cost_sweeps = {}, .study = "smoke"};
+  const std::string page = formatPage(study, {pageRun()}, options);
+  const SweepEstimate rest = estimateSweep(smoke, study, EstimateTasks::kUnfinished);
+  ASSERT_TRUE(rest.complete);
+  char hours[32];
+  std::snprintf(hours, sizeof hours, "%.2f", rest.wall_s / 3600.0 / 2);
+  EXPECT_NE(page.find("| progress | 2 of the 4 tasks of `smoke` (by task id); 4 finished tasks of "
+                      "`smoke` in the database are not among them (its code version expanded "
+                      "the sweep to other experiments); left to run, 2 tasks: about " +
+                      std::string(hours) +
+                      " h on 2 cores (`clbench sweep estimate smoke --from docs/results/x.db "
+                      "--remaining --jobs 2`) |\n"),
+            std::string::npos)
+      << page;
+  // all of them done: no estimate
+  for (std::size_t i = 0; i < smoke.tasks.size(); ++i) {
+    study[i]["task_id"] = smoke.tasks[i].id;
+    study[i]["task_status"] = "ok";
+    study[i]["version.git"] = "results-x-1";
+    study[i]["version.clbench"] = "0.1.0";
+  }
+  const std::string done = formatPage(study, {pageRun()}, options);
+  EXPECT_NE(done.find("| progress | 4 of the 4 tasks of `smoke` (by task id); 3 finished tasks of "
+                      "`smoke` in the database are not among them (its code version expanded "
+                      "the sweep to other experiments) |\n"),
+            std::string::npos)
+      << done;
+}
+
 TEST(ReportPage, RefusesTwoCodeVersionsADirtyBuildAndNoFinishedTask) {
   std::vector<nlohmann::json> mixed = pageRows();
   mixed[0]["version.git"] = "results-x-2";

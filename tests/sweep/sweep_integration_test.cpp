@@ -147,6 +147,11 @@ TEST(SweepCli, SmokeSweepRunsOnTwoJobsAndResumesWithoutRerunning) {
   EXPECT_TRUE(has(estimate.out, "| delayed_truth | 2 | ")) << estimate.out;
   EXPECT_TRUE(has(estimate.out, "sweep 'smoke': 4 tasks, ")) << estimate.out;
   EXPECT_TRUE(has(estimate.out, "on 2 at once\n")) << estimate.out;
+  // resumed from its database, nothing is left; the sweep directory names its database
+  const auto remaining = runCli("sweep estimate smoke --remaining --from " + out.string());
+  ASSERT_EQ(remaining.code, 0) << remaining.out;
+  EXPECT_TRUE(has(remaining.out, "sweep 'smoke': 0 of its 4 tasks not finished in the database"))
+      << remaining.out;
   const auto no_db = runCli("sweep estimate smoke --from " + (out / "none.sqlite").string());
   EXPECT_NE(no_db.code, 0);
   EXPECT_TRUE(has(no_db.out, "none.sqlite")) << no_db.out;
@@ -462,7 +467,14 @@ TEST(SweepCli, ReportComparesWithThePaper) {
   EXPECT_TRUE(text.starts_with("# Results: smoke\n")) << text;
   EXPECT_TRUE(has(text, " --format page --compare paper --study smoke --out ")) << text;
   EXPECT_TRUE(has(text, "(Docs.GeneratedPagesMatchTheirCommands)")) << text;
-  EXPECT_TRUE(has(text, "| progress | 0 of the 4 tasks of `smoke` (by task id) |\n")) << text;
+  // the smoke sweep's designs have no finished task here: its rest is not estimated
+  EXPECT_TRUE(
+      has(text,
+          "| progress | 0 of the 4 tasks of `smoke` (by task id); left to run, 4 tasks: not "
+          "estimated, a design of theirs has no finished task (`clbench sweep estimate "
+          "smoke --from " +
+              out.string() + " --remaining --jobs "))
+      << text;
   EXPECT_TRUE(has(text, "--keep-recorded")) << text;
   EXPECT_TRUE(has(text,
                   "| m2 | 1.5 | n/a vs 4.21 | n/a vs - | 0.130 (0.120-0.140) vs 0.39 | "

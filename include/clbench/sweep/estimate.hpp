@@ -25,14 +25,24 @@ struct EstimatorCost {
 
 struct SweepEstimate {
   std::string sweep;
+  int sweep_tasks = 0;                    ///< all of the sweep's tasks
+  bool unfinished_only = false;           ///< of the tasks the database has not finished
   std::vector<EstimatorCost> estimators;  ///< in the order the sweep's tasks first use them
   double sim_s = 0.0;                     ///< s, all tasks
   double wall_s = 0.0;                    ///< s, one task after another (measured estimators)
   bool complete = true;                   ///< every estimator has a measurement
 };
 
+/// Which of a sweep's tasks an estimate covers.
+enum class EstimateTasks {
+  kAll,
+  kUnfinished,  ///< those the database does not record as ok or failed (by task id): what
+                ///< `sweep run --keep-recorded` on it has left to run
+};
+
 /// The estimate of `sweep` from the rows of a results database (ResultsDb::rows()).
-SweepEstimate estimateSweep(const Sweep& sweep, const std::vector<nlohmann::json>& rows);
+SweepEstimate estimateSweep(const Sweep& sweep, const std::vector<nlohmann::json>& rows,
+                            EstimateTasks which = EstimateTasks::kAll);
 
 /// A Markdown table, one row per estimator, and the totals: one task after another and on
 /// `jobs` tasks at once (the serial time over `jobs`: a bound that packing and shared

@@ -189,7 +189,9 @@ struct PageOptions {
   /// the paper (paper_compare.hpp: clbench's cell beside the paper's, `--compare paper`)
   std::vector<PaperTable> paper;
   /// a sweep (a name in the config root's sweeps/) of which the database holds a part: the
-  /// page says how many of its tasks are done and how the rest resumes; empty: none
+  /// page says how many of its tasks are done (and how many of the database's tasks of it
+  /// another code version expanded differently), what the rest costs at the database's
+  /// rates (estimateSweep of the unfinished tasks) and how it resumes; empty: none
   std::string study;
   /// the folder of the page's figures (reportFigures of its rows and `paper`), as the page's
   /// commands name it: the page shows each figure, linked relative to the page; empty: none
