@@ -1,6 +1,7 @@
 #include "clbench/sweep/findings.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <map>
 #include <optional>
@@ -353,6 +354,57 @@ double constantLatencyOf(const std::string& label) {
   }
 }
 
+/// One design's cells that two comparison tables (two latency regimes) both ran.
+struct PairedCells {
+  std::string design;
+  int cells = 0;                       ///< run in both
+  std::array<int, 2> failures{};       ///< of them, dashes in the first, the second
+  std::array<double, 2> latency_ms{};  ///< ms, mean cell latency over `cells`; NaN: none
+  int both_ok = 0;                     ///< of `cells`, a dash in neither
+  std::array<double, 2> mean{};        ///< m, mean cell value over `both_ok`; NaN: none
+  int higher = 0;                      ///< of `both_ok`, a higher value in the second
+};
+
+/// The paper's designs of `a` (in its order) paired with the same estimator's column of
+/// `b`, cell for cell by (trajectory, speed).
+std::vector<PairedCells> pairedCells(const ComparisonTable& a, const ComparisonTable& b) {
+  std::vector<PairedCells> out;
+  std::set<std::string> seen;
+  for (std::size_t ca = 0; ca < a.columns.size(); ++ca) {
+    const ComparisonColumn& column = a.columns[ca];
+    if (column.paper_design.empty() || !seen.insert(column.estimator).second) continue;
+    const auto cb = std::find_if(b.columns.begin(), b.columns.end(),
+                                 [&](const auto& c) { return c.estimator == column.estimator; });
+    if (cb == b.columns.end()) continue;
+    PairedCells p{.design = column.paper_design};
+    std::array<std::vector<double>, 2> latencies, values;
+    for (std::size_t ra = 0; ra < a.rows.size(); ++ra) {
+      const auto rb = std::find(b.rows.begin(), b.rows.end(), a.rows[ra]);
+      if (rb == b.rows.end()) continue;
+      const std::array<const ReportCell*, 2> cell{
+          &a.cells[ra][ca].ours, &b.cells[static_cast<std::size_t>(rb - b.rows.begin())]
+                                         [static_cast<std::size_t>(cb - b.columns.begin())]
+                                             .ours};
+      if (cell[0]->repeats == 0 || cell[1]->repeats == 0) continue;
+      ++p.cells;
+      for (std::size_t k = 0; k < 2; ++k) {
+        p.failures[k] += cell[k]->dash;
+        if (cell[k]->latencies > 0) latencies[k].push_back(cell[k]->latency_ms);
+      }
+      if (cell[0]->dash || cell[1]->dash) continue;
+      ++p.both_ok;
+      for (std::size_t k = 0; k < 2; ++k) values[k].push_back(cell[k]->mean);
+      p.higher += cell[1]->mean > cell[0]->mean;
+    }
+    for (std::size_t k = 0; k < 2; ++k) {
+      p.latency_ms[k] = meanOf(latencies[k]);
+      p.mean[k] = meanOf(values[k]);
+    }
+    out.push_back(p);
+  }
+  return out;
+}
+
 std::string findingLatency(const FindingsInputs& in, const std::vector<Regime>& regimes) {
   std::string out =
       "## 4. Latency hurts closed-loop tracking\n\n"
@@ -432,26 +484,26 @@ std::string findingLatency(const FindingsInputs& in, const std::vector<Regime>& 
     }
     out += "\n";
   }
-  // the two regimes side by side: the paper's latencies against this machine's
+  // the two regimes side by side, cell for cell: the paper's latencies against this machine's
   if (regimes.size() == 2 && !regimes[0].tables.empty() && !regimes[1].tables.empty()) {
     out +=
-        "The two regimes side by side, per design and IMU: the mean latency and the mean "
-        "tracking RMSE over the cells both ran without a dash (failed cells of the cells run "
-        "in brackets), under measured latency / under the paper's latency profile.\n\n" +
-        tableHead({"design", "IMU", "latency (ms)", "tracking RMSE (m)"});
+        "The two regimes side by side, per design and IMU, on the cells both have run: their "
+        "navigation failures and mean latency under measured latency / under the paper's "
+        "latency profile, and over the cells neither failed, the mean tracking RMSE and in how "
+        "many of them the paper's latency gave the higher value.\n\n" +
+        tableHead({"design", "IMU", "cells", "failures", "latency (ms)", "tracking RMSE (m)",
+                   "higher with the paper's latency"});
     for (const std::string& imu : kImus) {
       const ComparisonTable* a = tableOf(regimes[0].tables, "closed", imu);
       const ComparisonTable* b = tableOf(regimes[1].tables, "closed", imu);
       if (a == nullptr || b == nullptr) continue;
-      const auto sa = designScores(*a, false), sb = designScores(*b, false);
-      for (const DesignScore& x : sa) {
-        const DesignScore* y = scoreOf(sb, x.design);
-        if (y == nullptr || x.cells == 0 || y->cells == 0) continue;
-        out += "| " + x.design + " | " + imu + " | " + fixed(x.latency_ms, "%.1f") + " / " +
-               fixed(y->latency_ms, "%.1f") + " | " + fixed(x.mean, "%.3f") + " (" +
-               std::to_string(x.failures) + "/" + std::to_string(x.cells) + ") / " +
-               fixed(y->mean, "%.3f") + " (" + std::to_string(y->failures) + "/" +
-               std::to_string(y->cells) + ") |\n";
+      for (const PairedCells& p : pairedCells(*a, *b)) {
+        if (p.cells == 0) continue;
+        out += "| " + p.design + " | " + imu + " | " + std::to_string(p.cells) + " | " +
+               std::to_string(p.failures[0]) + " / " + std::to_string(p.failures[1]) + " | " +
+               fixed(p.latency_ms[0], "%.1f") + " / " + fixed(p.latency_ms[1], "%.1f") + " | " +
+               fixed(p.mean[0], "%.3f") + " / " + fixed(p.mean[1], "%.3f") + " | " +
+               std::to_string(p.higher) + " of " + std::to_string(p.both_ok) + " |\n";
       }
     }
     out += "\n";

@@ -209,6 +209,31 @@ TEST(Findings, LatencySweepAndOpenLoopRankings) {
   EXPECT_NE(open.find("latency SVO < GF < MSC < ORB < VINS"), std::string::npos) << open;
 }
 
+// the two closed-loop regimes compared cell for cell on the cells both ran: a partial
+// paper-latency matrix is compared with the measured matrix's same cells only
+TEST(Findings, TheTwoRegimesAreComparedOnTheCellsBothRan) {
+  FindingsInputs in = inputs();
+  for (const nlohmann::json& r : closedMatrix()) {
+    if (r["imu"] != "adis16448" || r["trajectory"] != "s1") continue;  // 3 cells per design
+    nlohmann::json p = r;
+    if (p["estimator"] == "gf") p["tracking.rmse_m"] = p["tracking.rmse_m"].get<double>() + 0.1;
+    p["latency_ms.mean"] = 30.0;
+    in.paper_latency.rows.push_back(p);
+  }
+  in.paper_latency.db = "docs/results/p.db";
+  const std::string page = formatFindings(in);
+  // gf: 3 cells, none failed, its RMSE higher in all three under the paper's latency
+  EXPECT_NE(page.find("| GF | adis16448 | 3 | 0 / 0 | 9.0 / 30.0 | 0.100 / 0.200 | 3 of 3 |\n"),
+            std::string::npos)
+      << page;
+  // orb failed in s1 at 0.5 m/s in both (its first cell): two cells left, the same values
+  EXPECT_NE(page.find("| ORB | adis16448 | 3 | 1 / 1 | 12.0 / 30.0 | 0.150 / 0.150 | 0 of 2 |\n"),
+            std::string::npos)
+      << page;
+  // no MPU6000 cells under the paper's latency: no row
+  EXPECT_EQ(page.find("| GF | mpu6000 | "), std::string::npos) << page;
+}
+
 TEST(Findings, RefusesNoResultsAndMixedBuildsInOneDatabase) {
   FindingsInputs in = inputs();
   in.measured = {};
