@@ -45,6 +45,14 @@ std::string formatNumber(double value) {
   return text;
 }
 
+void drawYGridLine(cv::Mat& image, int y, int left, int right, const std::string& label) {
+  cv::line(image, cv::Point(left, y), cv::Point(right, y), kMajorGridColor, 1);
+  int baseline = 0;
+  const int tw = cv::getTextSize(label, kFont, 0.45, 1, &baseline).width;
+  cv::putText(image, label, cv::Point(left - tw - 8, y + 5), kFont, 0.45, kTextColor, 1,
+              cv::LINE_AA);
+}
+
 void drawTitle(cv::Mat& image, const std::string& title, int left) {
   if (title.empty()) return;
   cv::putText(image, title, cv::Point(left, 30), kFont, 0.7, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);

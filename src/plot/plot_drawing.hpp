@@ -29,6 +29,10 @@ TickAxis niceAxis(double lo, double hi, int target);
 /// A tick or axis value, shortest form ("%g").
 std::string formatNumber(double value);
 
+/// A major grid line across the plot at row `y`, from x = `left` to x = `right`, with its
+/// tick label right-aligned 8 px left of `left`.
+void drawYGridLine(cv::Mat& image, int y, int left, int right, const std::string& label);
+
 /// The plot title at the top left, at x = `left`.
 void drawTitle(cv::Mat& image, const std::string& title, int left);
 

@@ -363,15 +363,12 @@ std::vector<unsigned char> renderComparisonPng(const ComparisonTable& table) {
   cv::Mat image(h, w, CV_8UC3, cv::Scalar(255, 255, 255));
   for (double v = axis.lo; v <= axis.hi + 1e-9 * axis.step; v += axis.step) {
     const double tick = std::abs(v) < 1e-9 * axis.step ? 0.0 : v;
-    cv::line(image, cv::Point(left, toY(tick)), cv::Point(w - right, toY(tick)),
-             plot::kMajorGridColor, 1);
+    const std::string label = plot::formatNumber(tick);
+    plot::drawYGridLine(image, toY(tick), left, w - right, label);
     cv::line(image, cv::Point(toX(tick), top), cv::Point(toX(tick), h - bottom),
              plot::kMajorGridColor, 1);
-    const std::string label = plot::formatNumber(tick);
     int baseline = 0;
     const int tw = cv::getTextSize(label, plot::kFont, 0.45, 1, &baseline).width;
-    cv::putText(image, label, cv::Point(left - tw - 8, toY(tick) + 5), plot::kFont, 0.45,
-                plot::kTextColor, 1, cv::LINE_AA);
     cv::putText(image, label, cv::Point(toX(tick) - tw / 2, h - bottom + 20), plot::kFont, 0.45,
                 plot::kTextColor, 1, cv::LINE_AA);
   }

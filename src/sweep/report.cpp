@@ -406,13 +406,7 @@ std::vector<unsigned char> renderBoxPlotPng(const std::vector<nlohmann::json>& r
   cv::Mat image(h, w, CV_8UC3, cv::Scalar(255, 255, 255));
   for (double v = y.lo; v <= y.hi + 1e-9 * y.step; v += y.step) {
     const double tick = std::abs(v) < 1e-9 * y.step ? 0.0 : v;
-    cv::line(image, cv::Point(left, toY(tick)), cv::Point(w - right, toY(tick)),
-             plot::kMajorGridColor, 1);
-    const std::string label = plot::formatNumber(tick);
-    int baseline = 0;
-    const int tw = cv::getTextSize(label, plot::kFont, 0.45, 1, &baseline).width;
-    cv::putText(image, label, cv::Point(left - tw - 8, toY(tick) + 5), plot::kFont, 0.45,
-                plot::kTextColor, 1, cv::LINE_AA);
+    plot::drawYGridLine(image, toY(tick), left, w - right, plot::formatNumber(tick));
   }
   const double group_w = static_cast<double>(w - left - right) / static_cast<double>(speeds.size());
   const double box_w = std::min(90.0, group_w * 0.8 / static_cast<double>(table.estimators.size()));
