@@ -19,6 +19,10 @@ using nlohmann::json;
 
 namespace {
 
+// the failures judged on a finished episode, as summary.json begins their reasons
+const std::string kTrackLoss = "track loss ";
+const std::string kRmseBound = "navigation failure: tracking RMSE above ";
+
 double percentile(std::vector<double> v, double p) {
   if (v.empty()) return 0.0;
   std::sort(v.begin(), v.end());
@@ -63,6 +67,10 @@ ErrorSummary errorSummary(const Trajectory& reference, const Trajectory& estimat
 }
 
 }  // namespace
+
+bool stoppedEarly(const std::string& failure) {
+  return !failure.empty() && !failure.starts_with(kTrackLoss) && !failure.starts_with(kRmseBound);
+}
 
 Summary summarize(const Experiment& e, const EpisodeRecord& r) {
   Summary s;
@@ -117,14 +125,13 @@ Summary summarize(const Experiment& e, const EpisodeRecord& r) {
                        .longest_s = toSeconds(r.loss.longest_ns),
                        .dead_reckoned_s = toSeconds(r.loss.dead_reckoned_ns)};
 
-  std::string failure = r.failure;
+  std::string failure = r.failure;  // the scheduler's: it stopped the episode
   if (failure.empty() && track_loss >= e.failure.track_loss_threshold) {
-    failure = "track loss " + std::to_string(track_loss) +
+    failure = kTrackLoss + std::to_string(track_loss) +
               " >= " + std::to_string(e.failure.track_loss_threshold);
   }
   if (failure.empty() && s.tracking.rmse_m && *s.tracking.rmse_m > e.failure.max_tracking_rmse_m) {
-    failure = "navigation failure: tracking RMSE above " +
-              std::to_string(e.failure.max_tracking_rmse_m) + " m";
+    failure = kRmseBound + std::to_string(e.failure.max_tracking_rmse_m) + " m";
   }
   if (!r.desired.empty() && !r.actual.empty()) {
     const double d = (r.actual.back().T_w_b.translation().head<2>() -

@@ -715,9 +715,10 @@ std::string formatFindings(const FindingsInputs& in) {
       "when some parts do (per IMU, per design), and **open** while a design the rule needs has "
       "not run all of its cells. clbench's designs are this project's own implementations of "
       "the paper's (docs/estimators.md); a cell is the mean over the repeats run so far, and "
-      "a dash is a navigation failure (mean tracking RMSE over " +
+      "a dash is a navigation failure closed loop (mean tracking RMSE over " +
       fixed(in.max_rmse_m, "%.0f") +
-      " m) closed loop, a track loss open loop. Why each verdict comes out as it does is "
+      " m, or a repeat stopped before its path's end: diverged, left the world, dead-reckoned "
+      "past its bound), a track loss open loop. Why each verdict comes out as it does is "
       "[docs/findings.md](../findings.md)'s to say.\n\n";
   out += tableHead({"results", "database", "finished tasks", "code version"});
   std::set<std::string> versions;

@@ -16,6 +16,7 @@
 #include "clbench/io/tum.hpp"
 #include "clbench/metrics/error_plot.hpp"
 #include "clbench/sim/experiment.hpp"
+#include "clbench/sim/run_directory.hpp"
 #include "clbench/sweep/results_db.hpp"
 #include "plot/plot_drawing.hpp"
 #include "clbench/sweep/estimate.hpp"
@@ -56,13 +57,18 @@ struct ResultRow {
   double tracking_rmse_m;       ///< m, Summary::tracking.rmse_m
   double aligned_rmse_m;        ///< m, Summary::estimation.aligned_rmse_m
   double goal_reached;          ///< Summary::goal.reached: 1, 0, or NaN when not recorded
+  bool stopped_early;           ///< sim::stoppedEarly(Summary::failure)
 
   /// The task ran to its end (ok or failed), not crashed or still running.
   bool finished() const { return status == "ok" || status == "failed"; }
   /// The headline metric of a table of `table_mode`: the aligned estimation error open
-  /// loop, the tracking error closed loop.
+  /// loop, the tracking error closed loop. A closed-loop episode stopped before its path's
+  /// end (diverged, left the world, dead reckoning past its bound) has none: its RMSE up
+  /// to the stop is not the path's, and the robot did not navigate it (a navigation
+  /// failure, so its cell is a dash).
   double metric(const std::string& table_mode) const {
-    return table_mode == "open" ? aligned_rmse_m : tracking_rmse_m;
+    if (table_mode == "open") return aligned_rmse_m;
+    return stopped_early ? kNaN : tracking_rmse_m;
   }
 };
 
@@ -159,6 +165,13 @@ const char* const kGoalNote =
 
 namespace {
 
+/// A failed task whose summary's failure stopped the episode early (sim::stoppedEarly).
+bool stoppedEarly(const nlohmann::json& row) {
+  const auto failure = row.find("failure");
+  return text(row, "task_status") == "failed" && failure != row.end() && failure->is_string() &&
+         sim::stoppedEarly(failure->get<std::string>());
+}
+
 std::vector<ResultRow> resultRows(const std::vector<nlohmann::json>& rows) {
   std::vector<ResultRow> out;
   for (const nlohmann::json& row : rows) {
@@ -177,7 +190,8 @@ std::vector<ResultRow> resultRows(const std::vector<nlohmann::json>& rows) {
                    .compute_mean_ms = number(row, "compute_ms.mean"),
                    .tracking_rmse_m = number(row, metricColumn("closed")),
                    .aligned_rmse_m = number(row, metricColumn("open")),
-                   .goal_reached = number(row, "goal.reached")});
+                   .goal_reached = number(row, "goal.reached"),
+                   .stopped_early = stoppedEarly(row)});
   }
   return out;
 }
@@ -1159,10 +1173,12 @@ std::string formatPage(const std::vector<nlohmann::json>& rows,
   out +=
       "## Tables\n\nCells: closed loop, the tracking RMSE (m) of the robot against its "
       "desired path; open loop, the estimation error after alignment (m). A dash: the "
-      "episode crashed, the estimate failed (open loop) or the tracking RMSE passed " +
+      "episode crashed, the estimate failed (open loop), or, closed loop, a navigation "
+      "failure: the mean tracking RMSE passed " +
       fixed(options.max_rmse_m, "%.0f") +
-      " m (a navigation failure). The latency row is the mean capture-to-delivery "
-      "latency.";
+      " m, or a repeat stopped before its path's end (the estimate diverged, the robot left "
+      "the world or dead-reckoned past its bound). The latency row is the mean "
+      "capture-to-delivery latency.";
   if (options.paper.empty()) {
     out += "\n\n" + formatTables(buildTables(rows, options.max_rmse_m), "md");
   } else {

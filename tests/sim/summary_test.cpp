@@ -123,6 +123,34 @@ TEST(Summary, TheGoalIsReachedWithinTheGoalRadiusOfThePathsEnd) {
   EXPECT_FALSE(summarize(e, EpisodeRecord{}).goal.has_value());  // nothing driven
 }
 
+// the failures the scheduler reports stopped the episode; those judged on the finished
+// episode (track loss, the tracking RMSE bound) did not
+TEST(Summary, StoppedEarlyTellsTheSchedulersFailuresFromTheFinishedEpisodes) {
+  const Experiment e = loadExperiment("default", {});
+  EpisodeRecord lost = endingAt(Vec3(10.0, 0.0, 0.0));
+  lost.valid_estimate_ns = fromSeconds(1);  // a valid estimate for 1 s of 10
+  const Summary track_loss = summarize(e, lost);
+  ASSERT_TRUE(track_loss.failure.has_value());
+  EXPECT_TRUE(track_loss.failure->starts_with("track loss ")) << *track_loss.failure;
+  EXPECT_FALSE(stoppedEarly(*track_loss.failure));
+  EpisodeRecord off = endingAt(Vec3(10.0, 0.0, 0.0));
+  for (auto& p : off.actual) p.T_w_b.translation().y() += 20.0;  // 20 m beside the path
+  const Summary far = summarize(e, off);
+  ASSERT_TRUE(far.failure.has_value());
+  EXPECT_TRUE(far.failure->starts_with("navigation failure: tracking RMSE above")) << *far.failure;
+  EXPECT_FALSE(stoppedEarly(*far.failure));
+  EpisodeRecord left = endingAt(Vec3(10.0, 0.0, 0.0));
+  left.failure = "left the world: more than 30.000000 m from the origin";
+  const Summary stopped = summarize(e, left);
+  EXPECT_EQ(stopped.failure, left.failure);
+  EXPECT_TRUE(stoppedEarly(*stopped.failure));
+  EXPECT_TRUE(stoppedEarly("diverged: non-finite estimate"));
+  EXPECT_TRUE(
+      stoppedEarly("navigation failure: dead reckoning for more than 20.000 s (lost since "
+                   "31.000 s)"));
+  EXPECT_FALSE(stoppedEarly(""));
+}
+
 TEST(Summary, EveryMemberRoundTrips) {
   const Summary s = everything();
   const nlohmann::json j = s.toJson();

@@ -58,6 +58,28 @@ std::vector<nlohmann::json> rows() {
   };
 }
 
+// closed loop, a repeat stopped before its path's end has no tracking RMSE: a dash, though
+// its RMSE up to the stop is under 10 m; a track-loss failure ran to the end and counts
+TEST(Report, AClosedLoopRepeatStoppedEarlyIsANavigationFailure) {
+  nlohmann::json left = result("s1", 1.0, "orb", "failed", 4.1);
+  left["failure"] = "left the world: more than 30.000000 m from the origin";
+  nlohmann::json lost = result("s2", 1.0, "orb", "failed", 0.4);
+  lost["failure"] = "track loss 0.500000 >= 0.400000";
+  const auto tables = buildTables({left, lost, result("s1", 1.0, "gf", "ok", 0.2)});
+  ASSERT_EQ(tables.size(), 1u);
+  const ReportTable& t = tables[0];
+  ASSERT_EQ(t.estimators, (std::vector<std::string>{"orb", "gf"}));
+  EXPECT_TRUE(t.cells[0][0].dash);
+  EXPECT_EQ(t.cells[0][0].repeats, 1);
+  EXPECT_EQ(t.cells[0][0].values, 0);
+  EXPECT_FALSE(t.cells[1][0].dash);
+  EXPECT_DOUBLE_EQ(t.cells[1][0].mean, 0.4);
+  // open loop, a failed repeat is a dash whatever its failure (the paper omits track losses)
+  nlohmann::json open = left;
+  open["mode"] = "open";
+  EXPECT_TRUE(buildTables({open})[0].cells[0][0].dash);
+}
+
 TEST(Report, CellsAreMeansOverRepeatsWithFailuresAsDashes) {
   const auto tables = buildTables(rows());
   ASSERT_EQ(tables.size(), 1u);

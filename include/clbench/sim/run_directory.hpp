@@ -22,6 +22,12 @@ namespace clb::sim {
 /// failure, tracking, estimation and latency statistics, frame counts, track loss, timing.
 Summary summarize(const Experiment& experiment, const EpisodeRecord& record);
 
+/// Whether `failure` (a Summary::failure) stopped its episode before the path's end: the
+/// estimate diverged, the robot left the world, or dead reckoning passed its bound. The
+/// failures judged on a finished episode (a track loss ratio, the tracking RMSE bound)
+/// did not; an episode stopped early has no tracking RMSE over its whole path.
+bool stoppedEarly(const std::string& failure);
+
 /// The files every complete run directory holds (`error.png` is written only when there
 /// are errors to plot, and is not among them).
 const std::vector<std::string>& runDirectoryFiles();
