@@ -121,7 +121,6 @@ fs::path resultsDatabaseOf(const std::string& path, const std::string& what = ""
 
 /// `sweep report --compare paper`: the comparisons and their plots, computed whole before
 /// any file is written.
-
 void reportComparison(const std::vector<sweep::ReportTable>& tables, const std::string& format,
                       const std::string& out, const std::string& plots, bool rows_run_only) {
   const auto comparisons = sweep::compareWithPaper(

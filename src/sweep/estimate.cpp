@@ -109,8 +109,7 @@ std::string formatEstimate(const SweepEstimate& e, int jobs) {
     }
     out += buf;
   }
-  int tasks = 0;
-  for (const EstimatorCost& c : e.estimators) tasks += c.tasks;
+  const int tasks = e.tasks();
   const std::string which = e.unfinished_only ? std::to_string(tasks) + " of its " +
                                                     std::to_string(e.sweep_tasks) +
                                                     " tasks not finished in the database"

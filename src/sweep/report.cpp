@@ -1079,8 +1079,7 @@ std::string formatPage(const std::vector<nlohmann::json>& rows,
   if (!options.study.empty()) {
     const Sweep study = loadSweep(options.study);
     const SweepEstimate rest = estimateSweep(study, rows, EstimateTasks::kUnfinished);
-    int left = 0;
-    for (const EstimatorCost& c : rest.estimators) left += c.tasks;
+    const int left = rest.tasks();
     out += "| progress | " + std::to_string(rest.sweep_tasks - left) + " of the " +
            std::to_string(rest.sweep_tasks) + " tasks of `" + options.study + "` (by task id)";
     // rows of the sweep that its expansion here does not have: another code version

@@ -31,6 +31,13 @@ struct SweepEstimate {
   double sim_s = 0.0;                     ///< s, all tasks
   double wall_s = 0.0;                    ///< s, one task after another (measured estimators)
   bool complete = true;                   ///< every estimator has a measurement
+
+  /// The tasks the estimate covers: its estimators' tasks.
+  int tasks() const {
+    int n = 0;
+    for (const EstimatorCost& c : estimators) n += c.tasks;
+    return n;
+  }
 };
 
 /// Which of a sweep's tasks an estimate covers.
